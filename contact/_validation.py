@@ -1,0 +1,91 @@
+"""Input validation shared by the public wrappers (never inside Numba)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "FrictionInputError",
+    "check_scalar",
+    "check_stiffness",
+    "check_path",
+]
+
+
+class FrictionInputError(ValueError):
+    """Invalid user input; the message names the parameter, rule and value."""
+
+
+def _fmt(value: Any) -> str:
+    try:
+        arr = np.asarray(value)
+        if arr.ndim == 0:
+            return repr(arr.item())
+        return np.array2string(arr, threshold=8, precision=6)
+    except Exception:  # pragma: no cover - formatting must never fail
+        return repr(value)
+
+
+def check_scalar(name: str, value: Any, *, minimum: float | None = 0.0,
+                 strict: bool = False, maximum: float | None = None) -> float:
+    """Return ``value`` as a finite float, or raise :class:`FrictionInputError`."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise FrictionInputError(f"`{name}` must be a real number, got {_fmt(value)}") from None
+    if not math.isfinite(x):
+        raise FrictionInputError(f"`{name}` must be finite, got {x!r}")
+    if minimum is not None:
+        if strict and not x > minimum:
+            raise FrictionInputError(f"`{name}` must be > {minimum:g}, got {x!r}")
+        if not strict and not x >= minimum:
+            raise FrictionInputError(f"`{name}` must be >= {minimum:g}, got {x!r}")
+    if maximum is not None and not x <= maximum:
+        raise FrictionInputError(f"`{name}` must be <= {maximum:g}, got {x!r}")
+    return x
+
+
+def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
+    """Return the stiffness as a (2, 2) float array; scalar means isotropic.
+
+    Raises if it is not finite, not symmetric or not positive definite.
+    """
+    arr = np.asarray(k, dtype=float) if not isinstance(k, np.ndarray) or k.dtype != float else k
+    if arr.ndim == 0:
+        x = check_scalar(name, arr, minimum=0.0, strict=True)
+        return np.array([[x, 0.0], [0.0, x]])
+    if arr.shape != (2, 2):
+        raise FrictionInputError(f"`{name}` must be a scalar or have shape (2, 2), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise FrictionInputError(f"`{name}` must be finite, got {_fmt(arr)}")
+    scale = max(np.abs(arr).max(), 1e-300)
+    if abs(arr[0, 1] - arr[1, 0]) > 1e-12 * scale:
+        raise FrictionInputError(f"`{name}` must be symmetric, got {_fmt(arr)}")
+    sym = np.array([[arr[0, 0], 0.5 * (arr[0, 1] + arr[1, 0])],
+                    [0.5 * (arr[0, 1] + arr[1, 0]), arr[1, 1]]])
+    det = sym[0, 0] * sym[1, 1] - sym[0, 1] ** 2
+    if not (sym[0, 0] > 0.0 and det > 0.0):
+        raise FrictionInputError(f"`{name}` must be symmetric positive definite, got {_fmt(arr)}")
+    return sym
+
+
+def check_path(name: str, u: Any, *, allow_batch: bool = True) -> np.ndarray:
+    """Return a displacement path as a C-contiguous float array.
+
+    Accepts shape (N, 2), or (M, N, 2) when ``allow_batch``; N >= 1.
+    """
+    arr = np.ascontiguousarray(u, dtype=float)
+    ok = (arr.ndim == 2 and arr.shape[1] == 2) or (allow_batch and arr.ndim == 3 and arr.shape[2] == 2)
+    if not ok:
+        want = "(N, 2) or (M, N, 2)" if allow_batch else "(N, 2)"
+        raise FrictionInputError(f"`{name}` must have shape {want}, got shape {arr.shape}")
+    if arr.shape[-2] < 1:
+        raise FrictionInputError(f"`{name}` must hold at least one sample, got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise FrictionInputError(
+            f"`{name}` must be finite, got {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}")
+    return arr

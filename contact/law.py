@@ -1,0 +1,330 @@
+"""The two-dimensional stick-slip contact element (Yang & Menq 1998, Section 2).
+
+A massless elastic element of stiffness ``k`` (2x2, symmetric positive
+definite) in series with a Coulomb point of friction coefficient ``mu`` under
+the normal load ``n``.  With ``u`` the relative displacement and ``w`` the slip
+position of the contact point (both in the contact plane, [m]),
+
+.. math::
+
+    \\mathbf f = \\mathbf k (\\mathbf u - \\mathbf w), \\qquad
+    |\\mathbf f| \\le \\mu n, \\qquad
+    \\dot{\\mathbf w} = \\lambda\\, \\mathbf f / |\\mathbf f|,\\ \\lambda \\ge 0,
+
+``f`` being the force that the element exerts on the ground (eq. 1 of the
+paper in dimensional form; the force on the moving body is ``-f``).  Stick is
+``|f| < mu n`` with ``w`` fixed (eq. 2); slip is ``|f| = mu n`` with ``w``
+moving along ``f`` (eq. 3), which for an isotropic ``k`` gives eq. (9).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from . import _kernels
+from ._validation import FrictionInputError, check_path, check_scalar, check_stiffness
+
+__all__ = ["Contact2D", "ContactState", "PathResult", "simulate_batch"]
+
+_EMPTY = np.empty(0)
+_EMPTY8 = np.empty(0, dtype=np.uint8)
+
+
+class ContactState(NamedTuple):
+    """State of a contact between two calls.
+
+    Attributes
+    ----------
+    u : ndarray, shape (2,)
+        Last committed relative displacement [m].
+    f : ndarray, shape (2,)
+        Force on the ground at that displacement [N].
+    energy : float
+        Energy dissipated so far [J].
+    """
+
+    u: np.ndarray
+    f: np.ndarray
+    energy: float
+
+
+class PathResult(NamedTuple):
+    """Result of :meth:`Contact2D.simulate_path` (N samples).
+
+    Attributes
+    ----------
+    f : ndarray, shape (N, 2)
+        Force on the ground after each sample [N].
+    w : ndarray, shape (N, 2)
+        Slip position of the contact point [m].
+    slipping : ndarray of bool, shape (N,)
+        True where the segment that ends at the sample slipped.
+    slip : ndarray, shape (N,)
+        Length slipped on each segment [m].
+    energy : ndarray, shape (N,)
+        Cumulative dissipated energy [J].
+    state : ContactState
+        State after the last sample (pass it to the next call to go on).
+    """
+
+    f: np.ndarray
+    w: np.ndarray
+    slipping: np.ndarray
+    slip: np.ndarray
+    energy: np.ndarray
+    state: ContactState
+
+
+class Contact2D:
+    """Elastic element in series with a 2D Coulomb friction point.
+
+    Parameters
+    ----------
+    k : float or array_like, shape (2, 2)
+        Contact stiffness [N/m]; a scalar means isotropic ``k * I``.  Must be
+        symmetric positive definite.
+    mu : float
+        Friction coefficient [1], ``>= 0``.
+    normal_load : float
+        Constant normal load ``n`` [N], ``>= 0``.  ``mu * normal_load == 0``
+        is valid: the element then transmits no force.
+    substeps : int, optional
+        Anisotropic ``k`` only: each path segment is split into this many
+        return-mapping steps (default 1).  See Notes.
+
+    Notes
+    -----
+    The path between two samples is a straight line.  For an isotropic
+    ``k`` the update is exact on each segment: stick is linear, the
+    stick-to-slip crossing solves ``|f0 + k s e| = mu n`` in closed form, and
+    during slip the angle ``psi`` between ``f`` and the segment direction
+    ``e`` obeys
+
+    .. math::
+
+        \\frac{d\\psi}{d\\sigma} = -\\sin\\psi,\\quad
+        \\sigma = \\frac{k s}{\\mu n}
+        \\;\\Rightarrow\\;
+        \\tan\\frac{\\psi}{2} = \\tan\\frac{\\psi_0}{2} e^{-\\sigma},
+
+    (eq. 9 of the paper on a straight segment).  Splitting a segment into
+    any number of pieces therefore gives the same force to round-off.
+
+    For an anisotropic ``k`` the paper's dimensionless form (eqs. 1-14,
+    ``u_bar = k u / mu n`` with a scalar ``k``) no longer applies: the slip
+    velocity ``w_dot`` is parallel to ``f`` but ``f_dot = k (u_dot - w_dot)`` is
+    not.  Stick stays exact; a segment whose trial force
+    ``f + k du`` leaves the disk is closed by the implicit (backward-Euler)
+    return mapping ``f + gamma k f = f_trial``, ``|f| = mu n``, a scalar
+    equation for the slip multiplier ``gamma`` solved by Newton's method.
+    This is first order in the slip increment: the force error on a curved
+    path is about ``C * |k du| / (mu n)`` times ``mu n`` with ``C`` of order 0.5
+    (measured in ``tests/test_law.py``), so use ``substeps`` or a finer path
+    where that matters.  With ``k`` isotropic the exact kernel is used.
+    """
+
+    def __init__(self, k, mu: float, normal_load: float, *, substeps: int = 1) -> None:
+        self.k = check_stiffness(k)
+        self.mu = check_scalar("mu", mu)
+        self.normal_load = check_scalar("normal_load", normal_load)
+        if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+            raise FrictionInputError(f"`substeps` must be an integer >= 1, got {substeps!r}")
+        self.substeps = int(substeps)
+        self.isotropic = bool(self.k[0, 1] == 0.0 and self.k[0, 0] == self.k[1, 1])
+        self._kinv = np.linalg.inv(self.k)
+
+    # ------------------------------------------------------------------ info
+    @property
+    def slip_limit(self) -> float:
+        """Slip load ``mu * normal_load`` [N]."""
+        return self.mu * self.normal_load
+
+    def __repr__(self) -> str:
+        kk = self.k[0, 0] if self.isotropic else self.k.tolist()
+        return f"Contact2D(k={kk!r}, mu={self.mu!r}, normal_load={self.normal_load!r})"
+
+    # ----------------------------------------------------------------- state
+    def initial_state(self, u0=(0.0, 0.0), f0=None) -> ContactState:
+        """State at displacement ``u0`` [m] with force ``f0`` [N] (default 0).
+
+        Raises if ``|f0| > mu * normal_load`` (beyond round-off).
+        """
+        u0 = _vec2("u0", u0)
+        f0 = np.zeros(2) if f0 is None else _vec2("f0", f0)
+        F = self.slip_limit
+        if np.hypot(*f0) > F * (1.0 + 1e-12) + 1e-300:
+            raise FrictionInputError(
+                f"`f0` must satisfy |f0| <= mu*normal_load = {F!r}, got |f0| = {np.hypot(*f0)!r}")
+        return ContactState(u0, f0, 0.0)
+
+    def slip_position(self, u, f) -> np.ndarray:
+        """Slip position ``w = u - k^{-1} f`` [m] for displacements and forces."""
+        return np.asarray(u, float) - np.asarray(f, float) @ self._kinv.T
+
+    # ------------------------------------------------------------ simulation
+    def _run(self, u, state_arr, F, f_out, slip_out, e_out, s_out):
+        if self.isotropic:
+            _kernels.path_iso(u, self.k[0, 0], F, state_arr, f_out, slip_out, e_out, s_out)
+        else:
+            _kernels.path_aniso(u, self.k, F, self.substeps, state_arr, f_out, slip_out, e_out, s_out)
+
+    def simulate(self, u, f0=None) -> np.ndarray:
+        """Force path for a displacement path.
+
+        Parameters
+        ----------
+        u : array_like, shape (N, 2) or (M, N, 2)
+            Relative displacement samples [m]; straight lines in between.
+            A 3D array is M independent paths of the same contact.
+        f0 : array_like, shape (2,) or (M, 2), optional
+            Force at ``u[0]`` [N] (default zero), ``|f0| <= mu n``.
+
+        Returns
+        -------
+        f : ndarray, same shape as ``u``
+            Force on the ground [N]; ``f[0] == f0``.
+        """
+        u = check_path("u", u)
+        if u.ndim == 3:
+            m = u.shape[0]
+            return simulate_batch(self.k, np.full(m, self.mu), np.full(m, self.normal_load),
+                                  u, f0, substeps=self.substeps)
+        st = self.initial_state(u[0], f0)
+        res = self.simulate_path(u, st)
+        return res.f
+
+    def simulate_path(self, u, state: ContactState | None = None, *, f0=None,
+                      normal_load=None) -> PathResult:
+        """Run the contact along a path, with full details and state carry.
+
+        Parameters
+        ----------
+        u : array_like, shape (N, 2)
+            Displacement samples [m].
+        state : ContactState, optional
+            Where to start.  Given, the path runs from ``state.u`` through
+            ``u[0], u[1], ...`` (so consecutive calls chain exactly).  Absent,
+            it starts at ``u[0]`` with force ``f0``.
+        f0 : array_like, shape (2,), optional
+            Initial force [N] when ``state`` is absent (default zero).
+        normal_load : array_like, shape (N,), optional
+            Time-varying normal load [N] on the segment that ends at each
+            sample (slip limit ``mu * n_i``); default the constant load.
+
+        Returns
+        -------
+        PathResult
+        """
+        u = check_path("u", u, allow_batch=False)
+        n = u.shape[0]
+        if state is None:
+            state = self.initial_state(u[0], f0)
+        elif f0 is not None:
+            raise FrictionInputError("`f0` must not be given together with `state`")
+        if not isinstance(state, ContactState):
+            raise FrictionInputError(f"`state` must be a ContactState, got {type(state).__name__}")
+        if normal_load is None:
+            F = np.array([self.slip_limit])
+        else:
+            nl = np.ascontiguousarray(normal_load, dtype=float)
+            if nl.shape != (n,):
+                raise FrictionInputError(f"`normal_load` must have shape ({n},), got shape {nl.shape}")
+            if not np.all(np.isfinite(nl)) or np.any(nl < 0):
+                bad = nl[~(np.isfinite(nl) & (nl >= 0))][0]
+                raise FrictionInputError(f"`normal_load` must be finite and >= 0, got {bad!r}")
+            F = self.mu * nl
+        st = np.array([state.u[0], state.u[1], state.f[0], state.f[1], state.energy], dtype=float)
+        f = np.empty((n, 2))
+        slip = np.empty(n)
+        energy = np.empty(n)
+        sliding = np.empty(n, dtype=np.uint8)
+        self._run(u, st, F, f, slip, energy, sliding)
+        w = self.slip_position(u, f)
+        new_state = ContactState(st[0:2].copy(), st[2:4].copy(), float(st[4]))
+        return PathResult(f, w, sliding.astype(bool), slip, energy, new_state)
+
+
+def _vec2(name: str, v) -> np.ndarray:
+    arr = np.asarray(v, dtype=float)
+    if arr.shape != (2,):
+        raise FrictionInputError(f"`{name}` must have shape (2,), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise FrictionInputError(f"`{name}` must be finite, got {arr.tolist()!r}")
+    return arr.copy()
+
+
+def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.ndarray:
+    """Force paths for M contacts and/or M paths at once (parallel over M).
+
+    Parameters
+    ----------
+    k : float or array_like, shape (2, 2), (M,) or (M, 2, 2)
+        Stiffness of each contact [N/m] (scalar entries mean isotropic).
+    mu : float or array_like, shape (M,)
+        Friction coefficients [1].
+    normal_load : float or array_like, shape (M,)
+        Normal loads [N].
+    u : array_like, shape (M, N, 2)
+        Displacement paths [m].
+    f0 : array_like, shape (2,) or (M, 2), optional
+        Initial forces [N] (default zero).
+    substeps : int, optional
+        Return-mapping substeps for anisotropic contacts.
+
+    Returns
+    -------
+    f : ndarray, shape (M, N, 2)
+        Force on the ground [N].
+    """
+    u = check_path("u", u)
+    if u.ndim != 3:
+        raise FrictionInputError(f"`u` must have shape (M, N, 2), got shape {u.shape}")
+    m, n, _ = u.shape
+    karr = np.asarray(k, dtype=float)
+    if karr.ndim == 0 or karr.shape == (2, 2):
+        kk = np.broadcast_to(check_stiffness(karr), (m, 2, 2)).copy()
+    elif karr.shape == (m,):
+        kk = np.stack([check_stiffness(x, f"k[{i}]") for i, x in enumerate(karr)])
+    elif karr.shape == (m, 2, 2):
+        kk = np.stack([check_stiffness(x, f"k[{i}]") for i, x in enumerate(karr)])
+    else:
+        raise FrictionInputError(f"`k` must be a scalar or have shape (2, 2), ({m},) or ({m}, 2, 2), got shape {karr.shape}")
+    mus = _per_contact("mu", mu, m)
+    nls = _per_contact("normal_load", normal_load, m)
+    F = (mus * nls).reshape(m, 1).copy()
+    if f0 is None:
+        f0a = np.zeros((m, 2))
+    else:
+        f0a = np.asarray(f0, dtype=float)
+        if f0a.shape == (2,):
+            f0a = np.broadcast_to(f0a, (m, 2))
+        if f0a.shape != (m, 2) or not np.all(np.isfinite(f0a)):
+            raise FrictionInputError(f"`f0` must be finite with shape (2,) or ({m}, 2), got {f0a!r}")
+        over = np.hypot(f0a[:, 0], f0a[:, 1]) > F[:, 0] * (1 + 1e-12) + 1e-300
+        if np.any(over):
+            i = int(np.argmax(over))
+            raise FrictionInputError(
+                f"`f0` must satisfy |f0| <= mu*normal_load, got |f0[{i}]| = {np.hypot(*f0a[i])!r} > {F[i, 0]!r}")
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
+        raise FrictionInputError(f"`substeps` must be an integer >= 1, got {substeps!r}")
+    states = np.empty((m, 5))
+    states[:, 0:2] = u[:, 0, :]
+    states[:, 2:4] = f0a
+    states[:, 4] = 0.0
+    f = np.empty_like(u)
+    _kernels.path_batch(u, kk, F, int(substeps), states, f)
+    return f
+
+
+def _per_contact(name: str, v, m: int) -> np.ndarray:
+    arr = np.asarray(v, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(m, float(arr))
+    if arr.shape != (m,):
+        raise FrictionInputError(f"`{name}` must be a scalar or have shape ({m},), got shape {arr.shape}")
+    bad = ~np.isfinite(arr) | (arr < 0)
+    if np.any(bad):
+        raise FrictionInputError(f"`{name}` must be finite and >= 0, got {arr[bad][0]!r}")
+    return arr
