@@ -4,14 +4,25 @@ Public API
 ----------
 Contact2D, ContactState, PathResult, simulate_batch
     The contact element and its exact path integration (Section 2).
+steady_state, full_slip_boundary, describing_function, rigid_coulomb_df
+    Elliptical motion: steady states, stick-slip diagram, describing
+    functions (Sections 3-4).
 FrictionInputError
     The ``ValueError`` subclass raised for invalid input.
 """
 
 from ._validation import FrictionInputError
+from .ellipse import (DescribingFunction, SteadyState, describing_function,
+                      full_slip_boundary, rigid_coulomb_df, steady_state)
 from .law import Contact2D, ContactState, PathResult, simulate_batch
 
 __all__ = [
+    "DescribingFunction",
+    "SteadyState",
+    "describing_function",
+    "full_slip_boundary",
+    "rigid_coulomb_df",
+    "steady_state",
     "Contact2D",
     "ContactState",
     "FrictionInputError",

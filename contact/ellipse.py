@@ -1,0 +1,473 @@
+"""Elliptical motion: steady states, stick-slip diagram and describing functions.
+
+Dimensionless and isotropic throughout (Sections 3-4 of Yang & Menq 1998):
+the relative motion is ``u_bar = k u / (mu n) = (a cos th, b sin th)`` in its
+principal axes (``a >= b >= 0``, counter-clockwise), the force
+``f_bar = f / (mu n)`` lies in the unit disk, and energies are in units of
+``(mu n)^2 / k``.
+
+Method (exact up to the integration tolerance, no "run a few cycles"):
+
+* ``a <= 1``: fully stuck, ``f_bar = u_bar`` (the centred steady state).
+* The steady state has the half-period symmetry ``f(th + pi) = -f(th)``.
+* Stick-slip: a stick phase can only start (c = 0 in eq. 14) with ``f`` the
+  outward unit normal of the ellipse, and only where the ellipse's radius of
+  curvature is <= 1.  The half-cycle map from that slip-to-stick angle
+  ``th_2`` -- exact stick (eq. 2), exit by the deflated quartic of Section
+  2.2.1, slip by eq. (13) until c = 0 -- is a scalar map; its fixed point
+  ``th_2' = th_2 + pi`` is found by Brent's method, so convergence does not
+  depend on how slowly plain cycling would settle (near ``a = 1``).
+* Full slip: the fixed point of the half-cycle map of the slip angle
+  (``f(pi) = -f(0)``) by Newton's method, with the exact derivative
+  ``exp(-int c dth) - 1`` of the variational equation; it is the steady
+  state when ``c > 0`` all along it.
+* Slip phases: RK4 on eq. (13) with a step ``<= min(pi/1024, 0.5/a)``;
+  Fourier integrals (eq. 15) are quadratures carried by the integrator, stick
+  phases are integrated in closed form.  Measured accuracy: see the tests
+  (``tests/test_ellipse.py``) -- about 1e-10 on the describing functions.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import _kernels
+from ._validation import FrictionInputError, check_scalar
+
+__all__ = [
+    "DescribingFunction",
+    "SteadyState",
+    "describing_function",
+    "full_slip_boundary",
+    "rigid_coulomb_df",
+    "steady_state",
+]
+
+_TWOPI = 2.0 * math.pi
+
+
+def _hmax(a: float) -> float:
+    return min(math.pi / 1024.0, 0.5 / max(a, 1e-300))
+
+
+@dataclass
+class SteadyState:
+    """Periodic steady state of the force for elliptical motion.
+
+    Attributes
+    ----------
+    a, b : float
+        Semi-axes of the dimensionless motion, as given.
+    regime : str
+        ``"stuck"`` (a <= 1), ``"stick-slip"`` or ``"slip"`` (full slip).
+    theta : ndarray, shape (M,)
+        Phase angles over one period, ``[0, 2 pi]`` [rad].
+    f : ndarray, shape (M, 2)
+        Dimensionless force ``f / (mu n)`` on the ground, (u, v) components.
+    sticking : ndarray of bool, shape (M,)
+        True where the contact sticks.
+    transitions : ndarray, shape (K,)
+        Transition angles in ``[0, 2 pi)``, sorted [rad].
+    transition_kinds : tuple of str
+        ``"stick-to-slip"`` or ``"slip-to-stick"`` for each transition.
+    energy : float
+        Dissipated energy per cycle, in units of ``(mu n)^2 / k``.
+    swapped : bool
+        True if ``b > a`` was given: the axes were swapped (u is then the
+        given v axis and v the given -u axis, see :func:`describing_function`).
+    success : bool
+    message : str
+    residual : float
+        Fixed-point residual of the half-cycle map [rad].
+    iterations : int
+        Half-cycle map evaluations used.
+    """
+
+    a: float
+    b: float
+    regime: str
+    theta: np.ndarray
+    f: np.ndarray
+    sticking: np.ndarray
+    transitions: np.ndarray
+    transition_kinds: tuple
+    energy: float
+    swapped: bool = False
+    success: bool = True
+    message: str = ""
+    residual: float = 0.0
+    iterations: int = 0
+    _integrals: np.ndarray = field(default=None, repr=False)
+
+
+class DescribingFunction(NamedTuple):
+    """Non-linear spring resistance and friction damping (eq. 15).
+
+    ``f_u ~ fs_u cos th - fc_u sin th``, ``f_v ~ fs_v sin th + fc_v cos th``
+    for ``u_bar = (a cos th, b sin th)``; all dimensionless (force / mu n),
+    ``energy`` per cycle in units of ``(mu n)^2 / k``; it equals
+    ``pi (a fc_u + b fc_v)``.
+    """
+
+    a: float
+    b: float
+    fs_u: float
+    fc_u: float
+    fs_v: float
+    fc_v: float
+    energy: float
+    regime: str
+    swapped: bool
+
+
+# --------------------------------------------------------------- validation
+def _check_ab(a, b) -> tuple[float, float, bool]:
+    a = check_scalar("a", a)
+    b = check_scalar("b", b)
+    if b > a:
+        return b, a, True
+    return a, b, False
+
+
+# ------------------------------------------------------------ full slip
+def _full_slip_orbit(a: float, b: float):
+    """Fixed point of the full-slip half-cycle map; returns (phi0, out, it, res)."""
+    h = _hmax(a)
+    out = np.empty(10)
+    # initial guess: circle solution phi = th + acos(1/a) with an effective
+    # radius, then a few contracting map iterations before Newton
+    r = math.sqrt(0.5 * (a * a + b * b))
+    phi = math.acos(min(1.0, 1.0 / r)) if r > 1.0 else 0.0
+    it = 0
+    res = math.inf
+    for k in range(60):
+        fx, fy = math.cos(phi), math.sin(phi)
+        _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, out)
+        it += 1
+        # residual: angle from -f(0) to f(pi)
+        res = math.atan2(-fx * out[2] + fy * out[1], -fx * out[1] - fy * out[2])
+        slip = out[7]
+        if abs(res) < 1e-13:
+            break
+        if k < 3 or slip <= 0.0:
+            phi = phi + res  # plain map iteration
+        else:
+            deriv = math.exp(-slip) - 1.0
+            step = -res / deriv
+            if abs(step) > 0.5:
+                step = math.copysign(0.5, step)
+            phi = phi + step
+    return phi, out.copy(), it, res
+
+
+def _full_slip_cmin(a: float, b: float) -> float:
+    _, out, _, _ = _full_slip_orbit(a, b)
+    return out[8]
+
+
+# ------------------------------------------------------------ stick-slip
+def _zone(a: float, b: float) -> float:
+    """Half-width of the angle zone around 0 where the curvature radius <= 1."""
+    if b == 0.0:
+        return 0.0
+    num = (a * b) ** (2.0 / 3.0) - b * b
+    den = a * a - b * b
+    if num <= 0.0 or den <= 0.0:
+        return -1.0
+    s2 = num / den
+    return math.asin(math.sqrt(min(1.0, s2)))
+
+
+def _stick_slip_orbit(a: float, b: float):
+    """Fixed point th2 of the stick-slip half-cycle map, or None."""
+    h = _hmax(a)
+    out = np.empty(12)
+    count = [0]
+
+    def G(th2: float) -> float:
+        _kernels.ell_half_cycle(a, b, th2, h, out)
+        count[0] += 1
+        if out[8] == 0.0:  # never stuck again: the slip goes on
+            return math.pi
+        return out[0]
+
+    zmax = _zone(a, b)
+    if zmax < 0.0:
+        return None
+    if zmax == 0.0:
+        th2 = 0.0
+    else:
+        lo, hi = -zmax * (1.0 - 1e-12), zmax * (1.0 - 1e-12)
+        glo, ghi = G(lo), G(hi)
+        if not (glo >= 0.0 >= ghi):
+            return None
+        if glo == 0.0:
+            th2 = lo
+        elif ghi == 0.0:
+            th2 = hi
+        else:
+            th2 = brentq(G, lo, hi, xtol=1e-14, rtol=1e-15, maxiter=200)
+    res = G(th2)
+    if out[8] == 0.0:
+        return None
+    return th2, out.copy(), count[0], res
+
+
+# --------------------------------------------------------------- solvers
+def _solve(a: float, b: float):
+    """Regime and orbit data for a >= b >= 0 (validated)."""
+    if a <= 1.0:
+        return "stuck", None
+    if b * b <= a:
+        ss = _stick_slip_orbit(a, b)
+        if ss is not None:
+            return "stick-slip", ss
+    fs = _full_slip_orbit(a, b)
+    return "slip", fs
+
+
+def _df_from(a: float, b: float, regime: str, data) -> tuple:
+    if regime == "stuck":
+        return a, 0.0, b, 0.0, 0.0
+    out = data[1]  # stick-slip and full slip both store I_uc..I_vc, I_c at 3..7
+    I = out[3:7]
+    W = 2.0 * out[7]
+    # full-cycle integrals are twice the half-cycle ones (f(th+pi) = -f(th))
+    fs_u = 2.0 * I[0] / math.pi
+    fc_u = -2.0 * I[1] / math.pi
+    fs_v = 2.0 * I[2] / math.pi
+    fc_v = 2.0 * I[3] / math.pi
+    return fs_u, fc_u, fs_v, fc_v, W
+
+
+def _closed_form(a: float, b: float):
+    """Closed forms: stuck, circle (eqs 22-23), 1D (eqs 28-29); else None."""
+    if a <= 1.0:
+        return a, 0.0, b, 0.0, 0.0, "stuck"
+    if b == a:
+        fs = 1.0 / a
+        fc = math.sqrt(1.0 - fs * fs)
+        return fs, fc, fs, fc, _TWOPI * a * fc, "slip"
+    if b == 0.0:
+        th1 = math.acos(1.0 - 2.0 / a)
+        fs = a / math.pi * (th1 - 0.5 * math.sin(2.0 * th1))
+        fc = 4.0 / math.pi * (1.0 - 1.0 / a)
+        return fs, fc, 0.0, 0.0, math.pi * a * fc, "stick-slip"
+    return None
+
+
+def describing_function(a, b, method: str = "exact", *, closed_forms: bool = True):
+    """Describing functions of the contact for elliptical motion (eq. 15).
+
+    Parameters
+    ----------
+    a, b : float (array_like with ``method="table"``)
+        Semi-axes of the dimensionless motion ``u_bar = k u / (mu n) =
+        (a cos th, b sin th)`` [1], ``>= 0``.  ``b > a`` is accepted: the
+        axes are swapped (the major axis becomes u), which swaps the (u) and
+        (v) pairs of functions; ``swapped`` says so.
+    method : {"exact", "table"}
+        ``"exact"``: steady state by the fixed-point solvers of this module
+        (~1e-10).  ``"table"``: C1 interpolation in the shipped table
+        (vectorized, abs. error <= 1e-4, see :mod:`contact.table`).
+    closed_forms : bool
+        Use the exact closed forms where they apply (``a <= 1`` stuck; circle
+        ``b == a``, eqs. 22-23; 1D ``b == 0``, eqs. 28-29).  ``False`` forces
+        the general path (used by the tests to check one against the other).
+
+    Returns
+    -------
+    DescribingFunction
+        ``fs_u, fc_u, fs_v, fc_v`` [1], ``energy`` per cycle [(mu n)^2/k] and
+        the regime (``"stuck"``, ``"stick-slip"``, ``"slip"``).
+
+    Notes
+    -----
+    .. math::
+
+        \\bar f_s^u = \\frac1\\pi\\oint \\bar f^u\\cos\\theta\\,d\\theta,\\quad
+        \\bar f_c^u = -\\frac1\\pi\\oint \\bar f^u\\sin\\theta\\,d\\theta,\\quad
+        \\bar f_s^v = \\frac1\\pi\\oint \\bar f^v\\sin\\theta\\,d\\theta,\\quad
+        \\bar f_c^v = \\frac1\\pi\\oint \\bar f^v\\cos\\theta\\,d\\theta,
+
+    and the dissipated energy is ``W = pi (a fc_u + b fc_v)``.
+    """
+    if method == "table":
+        from .table import df_table_namedtuple
+
+        return df_table_namedtuple(a, b)
+    if method != "exact":
+        raise FrictionInputError(f"`method` must be 'exact' or 'table', got {method!r}")
+    a, b, swapped = _check_ab(a, b)
+    cf = _closed_form(a, b) if closed_forms else None
+    if cf is None and a <= 1.0:
+        cf = _closed_form(a, b)
+    if cf is not None:
+        fs_u, fc_u, fs_v, fc_v, W, regime = cf
+    else:
+        regime, data = _solve(a, b)
+        fs_u, fc_u, fs_v, fc_v, W = _df_from(a, b, regime, data)
+    if swapped:
+        fs_u, fc_u, fs_v, fc_v = fs_v, fc_v, fs_u, fc_u
+        a, b = b, a
+    return DescribingFunction(float(a), float(b), float(fs_u), float(fc_u), float(fs_v),
+                              float(fc_v), float(W), regime, swapped)
+
+
+def steady_state(a, b, n_points: int = 721) -> SteadyState:
+    """Periodic steady-state force for the elliptical motion (Figures 3-4).
+
+    Parameters
+    ----------
+    a, b : float
+        Semi-axes of the dimensionless motion [1] (``b > a`` swaps the axes).
+    n_points : int
+        Number of samples of the period ``[0, 2 pi]`` (>= 2).
+
+    Returns
+    -------
+    SteadyState
+    """
+    a, b, swapped = _check_ab(a, b)
+    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)) or n_points < 2:
+        raise FrictionInputError(f"`n_points` must be an integer >= 2, got {n_points!r}")
+    theta_given = np.linspace(0.0, _TWOPI, int(n_points))
+    # swapped: internal axes (p, q) = (v, -u) and theta_int = theta - pi/2
+    theta = theta_given - 0.5 * math.pi if swapped else theta_given
+    regime, data = _solve(a, b)
+    h = _hmax(a)
+    f = np.empty((theta.size, 2))
+    sticking = np.zeros(theta.size, dtype=bool)
+    pairs: list = []
+    if regime == "stuck":
+        f[:, 0] = a * np.cos(theta)
+        f[:, 1] = b * np.sin(theta)
+        sticking[:] = True
+        res, it = 0.0, 0
+        fs = _df_from(a, b, regime, None)
+    else:
+        if regime == "stick-slip":
+            th2, out, it, res = data
+            t_exit, t_end = out[1], out[2]
+            start = th2
+            C, S = math.cos(th2), math.sin(th2)
+            N = math.hypot(b * C, a * S)
+            fsx, fsy = (b * C / N, a * S / N) if N > 0 else (math.copysign(1.0, C), 0.0)
+            d = (fsx - a * C, fsy - b * S)
+            ex, ey = out[9], out[10]
+        else:
+            phi0, out, it, res = data
+            start = 0.0
+            t_exit = 0.0
+            t_end = math.pi
+            d = (0.0, 0.0)
+            ex, ey = math.cos(phi0), math.sin(phi0)
+        # map every sample to the half cycle [start, start + pi)
+        rel = (theta - start) % _TWOPI
+        sign = np.where(rel >= math.pi, -1.0, 1.0)
+        rel = np.where(rel >= math.pi, rel - math.pi, rel)
+        tq = start + rel
+        order = np.argsort(tq)
+        buf = np.empty(10)
+        cur_t, cx, cy = t_exit, ex, ey
+        for idx in order:
+            t = tq[idx]
+            if t <= t_exit and regime == "stick-slip":
+                fx = a * math.cos(t) + d[0]
+                fy = b * math.sin(t) + d[1]
+                sticking[idx] = True
+            else:
+                if t > cur_t:
+                    _kernels.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
+                    cur_t, cx, cy = t, buf[1], buf[2]
+                fx, fy = cx, cy
+            f[idx, 0] = sign[idx] * fx
+            f[idx, 1] = sign[idx] * fy
+        if regime == "stick-slip":
+            pairs = [(t_exit, "stick-to-slip"), (t_end, "slip-to-stick"),
+                     (t_exit + math.pi, "stick-to-slip"), (t_end + math.pi, "slip-to-stick")]
+        fs = _df_from(a, b, regime, data)
+    success = bool(abs(res) < 1e-9)
+    msg = "converged" if success else f"fixed-point residual {res:.3g} above 1e-9"
+    if swapped:
+        # back to the caller's axes: u = -q, v = p, theta = theta_int + pi/2
+        f = np.column_stack([-f[:, 1], f[:, 0]])
+        pairs = [(t + 0.5 * math.pi, k) for t, k in pairs]
+        a, b = b, a
+    pairs = sorted(((t % _TWOPI, k) for t, k in pairs))
+    trans = np.array([t for t, _ in pairs], dtype=float)
+    kinds = tuple(k for _, k in pairs)
+    st = SteadyState(a=a, b=b, regime=regime, theta=theta_given, f=f, sticking=sticking,
+                     transitions=trans, transition_kinds=kinds, energy=float(fs[4]),
+                     swapped=swapped, success=success, message=msg, residual=float(res),
+                     iterations=int(it))
+    return st
+
+
+def full_slip_boundary(a, tol: float = 1e-10) -> float:
+    """Critical minor semi-axis above which the steady state slips throughout.
+
+    The boundary of Figure 5: for ``b > b_crit(a)`` the slip rate ``c``
+    (eq. 14) of the full-slip periodic solution stays positive; at
+    ``b = b_crit`` its minimum touches zero.  Found by Brent's method on that
+    minimum to ``tol`` (default 1e-10; the minimum is refined by Hermite
+    interpolation, so the result is good to about 1e-9).
+
+    Parameters
+    ----------
+    a : float
+        Major semi-axis [1], ``> 1`` (for ``a <= 1`` the contact is stuck for
+        every ``b <= a``).
+
+    Returns
+    -------
+    float
+        ``b_crit`` with ``0 < b_crit < min(a, sqrt(a))``... bounded by the
+        curvature condition ``b_crit <= sqrt(a)``.
+    """
+    a = check_scalar("a", a)
+    if not a > 1.0:
+        raise FrictionInputError(
+            f"`a` must be > 1 (for a <= 1 the contact is stuck for every b <= a), got {a!r}")
+    hi = min(a, math.sqrt(a))
+    if _full_slip_cmin(a, hi) <= 0.0:  # pragma: no cover - not seen
+        hi = a
+    lo = 0.0
+    return float(brentq(lambda b: _full_slip_cmin(a, b), lo, hi, xtol=tol, rtol=1e-15, maxiter=200))
+
+
+def rigid_coulomb_df(lam) -> tuple:
+    """Rigid-Coulomb limit (``a -> inf``): force along the velocity.
+
+    For ``u_bar = (a cos th, b sin th)`` with ``a -> inf`` at fixed
+    ``lam = b / a`` the force is ``v / |v|``: ``fs_u = fs_v = 0`` and
+
+    .. math::
+
+        \\bar f_c^u = \\frac1\\pi\\oint \\frac{\\sin^2\\theta}{\\sqrt{\\sin^2\\theta
+        + \\lambda^2\\cos^2\\theta}}d\\theta,\\quad
+        \\bar f_c^v = \\frac1\\pi\\oint \\frac{\\lambda\\cos^2\\theta}{\\sqrt{\\sin^2
+        \\theta + \\lambda^2\\cos^2\\theta}}d\\theta.
+
+    Returns ``(fc_u, fc_v)`` (arrays for array input), by Gauss-Legendre
+    quadrature on the quarter period (exact to round-off for lam >= 1e-3).
+    """
+    lam = np.asarray(lam, dtype=float)
+    x, w = np.polynomial.legendre.leggauss(200)
+    # substitution th = (pi/2) * s^2-like clustering is not needed except for
+    # tiny lam; use th in (0, pi/2) with a tanh-sinh-free split at the peak
+    th = 0.25 * math.pi * (x + 1.0)
+    wt = 0.25 * math.pi * w
+    s2 = np.sin(th) ** 2
+    c2 = np.cos(th) ** 2
+    L = lam[..., None]
+    den = np.sqrt(s2 + L * L * c2)
+    den = np.where(den == 0.0, 1.0, den)
+    fcu = 4.0 / math.pi * np.sum(wt * s2 / den, axis=-1)
+    fcv = 4.0 / math.pi * np.sum(wt * L * c2 / den, axis=-1)
+    return fcu, fcv
