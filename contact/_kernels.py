@@ -387,10 +387,13 @@ def _ell_c(a, b, th, fx, fy):
 
 
 @njit(cache=True, error_model="numpy")
-def _hermite_root(p0, m0, p1, m1, h):
-    """Root in (0, h) of the cubic Hermite interpolant (p0 > 0 >= p1)."""
+def _hermite_root(p0, m0, p1, m1, h, tend):
+    """First root in (0, tend] of the cubic Hermite interpolant on [0, h].
+
+    Requires p(0) > 0 >= p(tend) (bisection on the cubic).
+    """
     lo = 0.0
-    hi = 1.0
+    hi = tend / h
     for _ in range(60):
         t = 0.5 * (lo + hi)
         t2 = t * t
@@ -471,8 +474,19 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
         nfx, nfy = _ell_rk4(a, b, th, h, fx, fy, q)
         th1 = th0 + (i + 1) * h
         c1, dc1 = _ell_c(a, b, th1, nfx, nfy)
-        if stop and c1 <= 0.0 and c > 0.0:
-            tau = _hermite_root(c, dc, c1, dc1, h)
+        hit = False
+        tend = h
+        if stop and c > 0.0:
+            if c1 <= 0.0:
+                hit = True
+            elif dc < 0.0 and dc1 > 0.0:
+                # c may dip below zero inside the step (grazing slip)
+                tm, pm = _hermite_min(c, dc, c1, dc1, h)
+                if pm <= 0.0:
+                    hit = True
+                    tend = tm
+        if hit:
+            tau = _hermite_root(c, dc, c1, dc1, h, tend)
             for _ in range(3):
                 for j in range(5):
                     q[j] = qs[j]
@@ -572,8 +586,6 @@ def ell_stick_exit(a, b, ths, fx, fy):
                 break
             th -= st
         dl = (th - ths) % twopi
-        if dl > twopi - 1e-10:
-            dl = 0.0
         if dl < best:
             best = dl
     return ths + best
@@ -629,7 +641,7 @@ def ell_half_cycle(a, b, th2, hmax, out):
     ex *= r
     ey *= r
     sl = np.empty(10)
-    ell_slip(a, b, the, ex, ey, the + 2.0 * math.pi, hmax, True, sl)
+    ell_slip(a, b, the, ex, ey, the + 8.0 * math.pi, hmax, True, sl)
     out[0] = sl[0] - th2 - math.pi
     out[1] = the
     out[2] = sl[0]

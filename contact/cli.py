@@ -133,15 +133,29 @@ def _png_path(text: str) -> str:
 
 
 # ---------------------------------------------------------------- subcommands
+def _item(x):
+    """Python scalar of a scalar or size-1 array (the table method returns arrays)."""
+    return np.asarray(x).item() if isinstance(x, np.ndarray) else x
+
+
+def _table_unavailable(exc: ImportError) -> FrictionInputError:
+    return FrictionInputError(f"`method` 'table' is not available in this installation ({exc})")
+
+
 def _cmd_df(args) -> dict:
     import contact
-    r = contact.describing_function(args.a, args.b, method=args.method)
+    try:
+        r = contact.describing_function(args.a, args.b, method=args.method)
+    except ModuleNotFoundError as exc:
+        if args.method == "table" and exc.name is not None and exc.name.startswith("contact"):
+            raise _table_unavailable(exc) from None
+        raise
     return {
-        "a": float(r.a), "b": float(r.b),
-        "fs_u": float(r.fs_u), "fc_u": float(r.fc_u),
-        "fs_v": float(r.fs_v), "fc_v": float(r.fc_v),
-        "energy": float(r.energy), "regime": str(r.regime),
-        "swapped": bool(r.swapped), "method": args.method,
+        "a": float(_item(r.a)), "b": float(_item(r.b)),
+        "fs_u": float(_item(r.fs_u)), "fc_u": float(_item(r.fc_u)),
+        "fs_v": float(_item(r.fs_v)), "fc_v": float(_item(r.fc_v)),
+        "energy": float(_item(r.energy)), "regime": str(_item(r.regime)),
+        "swapped": bool(_item(r.swapped)), "method": args.method,
     }
 
 

@@ -52,7 +52,11 @@ _TWOPI = 2.0 * math.pi
 
 
 def _hmax(a: float) -> float:
-    return min(math.pi / 1024.0, 0.5 / max(a, 1e-300))
+    """RK4 step of the slip ODE; the error falls as h^4 (about 1e-10 here)."""
+    return min(math.pi / 1024.0, 0.25 / max(a, 1e-300))
+
+
+_COARSE = 4.0  # root finding runs on a 4x coarser step, then is polished
 
 
 @dataclass
@@ -136,37 +140,48 @@ def _check_ab(a, b) -> tuple[float, float, bool]:
 
 # ------------------------------------------------------------ full slip
 def _full_slip_orbit(a: float, b: float):
-    """Fixed point of the full-slip half-cycle map; returns (phi0, out, it, res)."""
-    h = _hmax(a)
+    """Fixed point of the full-slip half-cycle map; returns (phi0, out, it, res).
+
+    Newton's method on the coarse step to convergence, then on the fine step
+    (quadratic convergence from there: one or two iterations).
+    """
     out = np.empty(10)
-    # initial guess: circle solution phi = th + acos(1/a) with an effective
-    # radius, then a few contracting map iterations before Newton
     r = math.sqrt(0.5 * (a * a + b * b))
+    # initial guess: circle solution phi = th + acos(1/r) (eq. 19), r the
+    # rms semi-axis
     phi = math.acos(min(1.0, 1.0 / r)) if r > 1.0 else 0.0
     it = 0
     res = math.inf
-    for k in range(60):
-        fx, fy = math.cos(phi), math.sin(phi)
-        _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, out)
-        it += 1
-        # residual: angle from -f(0) to f(pi)
-        res = math.atan2(-fx * out[2] + fy * out[1], -fx * out[1] - fy * out[2])
-        slip = out[7]
-        if abs(res) < 1e-13:
-            break
-        if k < 3 or slip <= 0.0:
-            phi = phi + res  # plain map iteration
-        else:
-            deriv = math.exp(-slip) - 1.0
-            step = -res / deriv
-            if abs(step) > 0.5:
-                step = math.copysign(0.5, step)
-            phi = phi + step
+    for h, tol, kmax in ((_COARSE * _hmax(a), 1e-11, 60), (_hmax(a), 1e-14, 8)):
+        for k in range(kmax):
+            fx, fy = math.cos(phi), math.sin(phi)
+            _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, out)
+            it += 1
+            # residual: angle from -f(0) to f(pi)
+            res = math.atan2(-fx * out[2] + fy * out[1], -fx * out[1] - fy * out[2])
+            slip = out[7]
+            if abs(res) < tol:
+                break
+            if slip <= 0.0:
+                phi = phi + res  # plain map iteration (contracting where c > 0)
+            else:
+                step = -res / (math.exp(-slip) - 1.0)
+                if abs(step) > 0.5:
+                    step = math.copysign(0.5, step)
+                phi = phi + step
     return phi, out.copy(), it, res
 
 
 def _full_slip_cmin(a: float, b: float) -> float:
-    _, out, _, _ = _full_slip_orbit(a, b)
+    """Minimum slip rate c (eq. 14) on the full-slip orbit; -1 if none exists.
+
+    Without a periodic full-slip orbit (the half-cycle map of the slip angle
+    has no fixed point: seen for a close to 1 and b well below a) the
+    steady state cannot be full slip.
+    """
+    _, out, _, res = _full_slip_orbit(a, b)
+    if not abs(res) < 1e-10:
+        return -1.0
     return out[8]
 
 
@@ -183,52 +198,100 @@ def _zone(a: float, b: float) -> float:
     return math.asin(math.sqrt(min(1.0, s2)))
 
 
+def _wrap_half(x: float) -> float:
+    """Reduce an angle modulo pi to (-pi/2, pi/2] (half-period symmetry)."""
+    return x - math.pi * math.floor(x / math.pi + 0.5)
+
+
 def _stick_slip_orbit(a: float, b: float):
-    """Fixed point th2 of the stick-slip half-cycle map, or None."""
-    h = _hmax(a)
+    """Fixed point th2 of the stick-slip half-cycle map, or None.
+
+    The map T: th2 -> (next slip-to-stick angle) - pi is what cycling does,
+    so plain iteration converges to the physical (attracting) steady state
+    from anywhere; it is accelerated by secant steps once two iterates lie
+    on a smooth branch (near a = 1 plain iteration would take thousands of
+    cycles).  T may jump where a slip phase grazes c = 0; a secant step that
+    does not reduce the residual falls back to plain iteration.  Runs on a
+    coarse step, then secant-polished on the fine step.
+    Returns (th2, out, evaluations, residual) or None if the iteration
+    reaches full slip (no stick within a whole cycle).
+    """
     out = np.empty(12)
     count = [0]
 
-    def G(th2: float) -> float:
+    def G(th2: float, h: float) -> float:
         _kernels.ell_half_cycle(a, b, th2, h, out)
         count[0] += 1
-        if out[8] == 0.0:  # never stuck again: the slip goes on
-            return math.pi
-        return out[0]
+        if out[8] == 0.0:  # never stuck again within four cycles: full slip
+            return math.nan
+        return _wrap_half(out[2]) - th2
 
+    hf = _hmax(a)
+    hc = _COARSE * hf
     zmax = _zone(a, b)
     if zmax < 0.0:
         return None
     if zmax == 0.0:
         th2 = 0.0
     else:
-        lo, hi = -zmax * (1.0 - 1e-12), zmax * (1.0 - 1e-12)
-        glo, ghi = G(lo), G(hi)
-        if not (glo >= 0.0 >= ghi):
-            return None
-        if glo == 0.0:
-            th2 = lo
-        elif ghi == 0.0:
-            th2 = hi
-        else:
-            th2 = brentq(G, lo, hi, xtol=1e-14, rtol=1e-15, maxiter=200)
-    res = G(th2)
-    if out[8] == 0.0:
-        return None
+        th2 = 0.0
+        prev = None
+        for h, tol in ((hc, 1e-12), (hf, 1e-14)):
+            prev = None
+            best = None
+            for _ in range(300):
+                g = G(th2, h)
+                if math.isnan(g):
+                    return None
+                if best is None or abs(g) < abs(best[1]):
+                    best = (th2, g)
+                if abs(g) <= tol:
+                    break
+                nxt = _wrap_half(th2 + g)  # plain iteration (physical cycling)
+                if prev is not None and abs(g) < 0.05 and abs(prev[1]) < 0.05 and g != prev[1]:
+                    sec = th2 - g * (th2 - prev[0]) / (g - prev[1])
+                    if abs(g) < abs(prev[1]) and abs(sec) <= zmax:
+                        nxt = sec
+                    elif abs(g) >= abs(prev[1]):
+                        nxt = _wrap_half(best[0] + best[1])
+                prev = (th2, g)
+                if abs(nxt - th2) < 1e-16:
+                    break
+                th2 = nxt
+            th2 = best[0]
+    res = G(th2, hf)
+    if math.isnan(res) or not abs(res) < 1e-9:
+        return None  # no stick-slip fixed point: the iteration drifts to full slip
     return th2, out.copy(), count[0], res
 
 
 # --------------------------------------------------------------- solvers
 def _solve(a: float, b: float):
-    """Regime and orbit data for a >= b >= 0 (validated)."""
+    """Regime and orbit data for a >= b >= 0 (validated).
+
+    ``b^2 > a`` means a curvature radius > 1 everywhere on the ellipse, so no
+    stick phase can start (a stick can begin only where c = 0 and the
+    radius of curvature is <= 1): full slip.  Otherwise the stick-slip
+    iteration either converges or runs into full slip.
+    """
     if a <= 1.0:
         return "stuck", None
     if b * b <= a:
         ss = _stick_slip_orbit(a, b)
         if ss is not None:
             return "stick-slip", ss
-    fs = _full_slip_orbit(a, b)
-    return "slip", fs
+    return "slip", _full_slip_orbit(a, b)
+
+
+def _check_solution(regime: str, data) -> tuple[bool, str]:
+    if regime == "stuck":
+        return True, "fully stuck (a <= 1)"
+    res = data[3]
+    if not abs(res) < 1e-9:
+        return False, f"fixed-point residual {res:.3g} rad above 1e-9"
+    if regime == "slip" and data[1][8] < -1e-9:
+        return False, f"full-slip orbit has c < 0 (min {data[1][8]:.3g}): no valid steady state found"
+    return True, f"converged ({regime}, residual {res:.2g} rad)"
 
 
 def _df_from(a: float, b: float, regime: str, data) -> tuple:
@@ -311,6 +374,9 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
         fs_u, fc_u, fs_v, fc_v, W, regime = cf
     else:
         regime, data = _solve(a, b)
+        ok, msg = _check_solution(regime, data)
+        if not ok:  # pragma: no cover - not seen on 0 <= b <= a <= 1000
+            raise RuntimeError(f"describing_function({a!r}, {b!r}): {msg}")
         fs_u, fc_u, fs_v, fc_v, W = _df_from(a, b, regime, data)
     if swapped:
         fs_u, fc_u, fs_v, fc_v = fs_v, fc_v, fs_u, fc_u
@@ -392,8 +458,7 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
             pairs = [(t_exit, "stick-to-slip"), (t_end, "slip-to-stick"),
                      (t_exit + math.pi, "stick-to-slip"), (t_end + math.pi, "slip-to-stick")]
         fs = _df_from(a, b, regime, data)
-    success = bool(abs(res) < 1e-9)
-    msg = "converged" if success else f"fixed-point residual {res:.3g} above 1e-9"
+    success, msg = _check_solution(regime, data)
     if swapped:
         # back to the caller's axes: u = -q, v = p, theta = theta_int + pi/2
         f = np.column_stack([-f[:, 1], f[:, 0]])

@@ -257,6 +257,9 @@ def surface_grid(amax: float = 4.0, n: int | None = None, method: str = "auto") 
             out = {k: np.broadcast_to(np.asarray(getattr(r, k), dtype=float), A.shape).copy()
                    for k in _FIELDS}
             return dict(a=A, b=B, method="table", **out)
+        except ImportError as exc:  # no table module in this installation
+            if method == "table" or not (exc.name or "").startswith("contact"):
+                raise
         except (NotImplementedError, OSError, LookupError, FrictionInputError):
             if method == "table":
                 raise
