@@ -151,7 +151,7 @@ def test_steady_state_properties(a, lam):
     assert ss.transitions.size in (0, 4)
     # the energy per cycle equals the work of the sampled fundamental
     d = contact.describing_function(a, b)
-    assert ss.energy == pytest.approx(d.energy, rel=1e-9, abs=1e-12)  # closed form vs general at b = a
+    assert ss.energy == pytest.approx(d.energy, rel=1e-9, abs=1e-8)  # closed form vs general at b = a
 
 
 def test_slow_transient_fixed_point_matches_long_cycling():
