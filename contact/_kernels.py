@@ -38,18 +38,25 @@ def _expm1_neg(x):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _log1p(x):
-    """``log(1 + x)`` for ``x >= 0``; Taylor polynomial below 1e-2."""
-    if x < 1e-2:
+def _log1p_neg(x):
+    """``log(1 + x)`` for ``-1 < x <= 0``; Taylor polynomial above -1e-2."""
+    if x > -1e-2:
         return x * (1.0 - x * (0.5 - x * (1.0 / 3.0 - x * (0.25 - x * (0.2 - x * (
             1.0 / 6.0 - x * (1.0 / 7.0 - x * 0.125)))))))
     return math.log(1.0 + x)
 
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def segment_iso(fx, fy, dux, duy, k, F):
-    """Exact update of the force over one straight segment, isotropic ``k``.
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
+    """Core of :func:`segment_iso`: returns ``(fx, fy, lin, q)``.
+
+    The slipped length is ``lin + (F / k) * log1p(q)`` (``-1/2 <= q <= 0``);
+    keeping the logarithm out lets path kernels that only need the total
+    energy accumulate ``prod(1 + q)`` instead (one ``log`` per ~500 slip
+    steps rather than one per step).
+
+    Exact update of the force over one straight segment, isotropic ``k``.
 
     Parameters are the force ``(fx, fy)`` [N] at the start of the segment,
     the displacement increment ``(dux, duy)`` [m], the scalar stiffness ``k``
@@ -62,13 +69,14 @@ def segment_iso(fx, fy, dux, duy, k, F):
     ``(F/k) [sigma - ln((1 + t_0^2)/(1 + t^2))]`` with ``t = tan(psi/2)``.
     """
     if F <= 0.0:
-        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
+        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy), 0.0
     slip = 0.0
     f2 = fx * fx + fy * fy
     F2 = F * F
-    if f2 > F2:
+    if f2 > F2 * (1.0 + 4e-14):
         # slip limit dropped below the current force: instantaneous slip
-        # along f (radial return; exact for isotropic k).
+        # along f (radial return; exact for isotropic k).  The tolerance
+        # keeps round-off of |f| = F from taking (mispredicting) this branch.
         fn = math.sqrt(f2)
         slip = (fn - F) / k
         fx = fx * (F / fn)
@@ -76,20 +84,20 @@ def segment_iso(fx, fy, dux, duy, k, F):
         f2 = F2
     L2 = dux * dux + duy * duy
     if L2 == 0.0:
-        return fx, fy, slip
+        return fx, fy, slip, 0.0
     tx = fx + k * dux
     ty = fy + k * duy
     if tx * tx + ty * ty <= F2:
-        return tx, ty, slip  # stick over the whole segment
+        return tx, ty, slip, 0.0  # stick over the whole segment
     L = math.sqrt(L2)
     iL = 1.0 / L
     ex = dux * iL
     ey = duy * iL
-    iF = 1.0 / F
     p = fx * ex + fy * ey
     c = F2 - f2
-    if c <= 4.5e-16 * F2 and p > 0.0:
-        # continuing slip: f is on the circle (to round-off) and the segment
+    if c <= 1e-14 * F2 and p > 0.0:
+        # continuing slip: f is on the circle (to 1e-14, i.e. round-off of the
+        # previous slip update, which must not flip this branch) and the segment
         # points outward, so the crossing is at s = 0.  This branch keeps
         # sigma off the force's dependency chain (speed), same result.
         sD = p
@@ -106,22 +114,49 @@ def segment_iso(fx, fy, dux, duy, k, F):
         if s > L:
             s = L
         sigma = k * (L - s) * iF
-    # at the crossing: cos psi0 = sD / F and sin psi0 = (e x f0) / F, so
-    # t0 = tan(psi0 / 2) = (e x f0) / (F + sD)
-    t0 = (ex * fy - ey * fx) / (F + sD)
-    em = _expm1_neg(sigma)  # exp(-sigma) - 1
-    t1 = t0 * (1.0 + em)
-    q = 1.0 + t1 * t1
-    iq = F / q
-    cf = (1.0 - t1 * t1) * iq
-    sf = 2.0 * t1 * iq
+    # At the crossing x0 = cos psi0 = sD / F and y0 = sin psi0 = (e x f0) / F.
+    # tan(psi/2) = tan(psi0/2) E with E = exp(-sigma) is, for the unit
+    # vector z = x + i y, the Moebius map z1 = ((1+E) z + 1-E)/((1-E) z + 1+E),
+    # which on |z| = 1 reduces to
+    #   z1 = (B + A x0 + 2 i E y0) / (A + B x0),  A = 1 + E^2, B = 1 - E^2:
+    # one division on the force's dependency chain.
+    # exp(-sigma) - 1 carries an absolute error ~1e-16, which is all that
+    # matters below (the force and the slipped length are O(1) sums).
+    em = math.exp(-sigma) - 1.0  # E - 1
+    E = 1.0 + em
+    B = -em * (2.0 + em)  # 1 - E^2, accurate for small sigma
+    A = 2.0 - B
+    x0 = sD * iF
+    y0 = (ex * fy - ey * fx) * iF
+    r = F / (A + B * x0)
+    cf = (B + A * x0) * r
+    sf = 2.0 * E * y0 * r
     nfx = cf * ex - sf * ey
     nfy = cf * ey + sf * ex
-    # slipped length (F/k) [sigma - ln((1 + t0^2)/(1 + t1^2))], written so
-    # that it keeps its relative accuracy as sigma -> 0
-    x = -t0 * t0 * em * (2.0 + em) * iq * iF
-    slip += (F / k) * (sigma - _log1p(x))
-    return nfx, nfy, slip
+    # slipped length (F/k) [sigma - ln((1 + t0^2)/(1 + t1^2))]
+    #   = (F/k) [sigma + ln(1 - B (1 - x0) / 2)]
+    slip += Fk * sigma
+    # 1 - x0 has an absolute error ~1e-16, so q keeps an error ~1e-16 * B
+    return nfx, nfy, slip, -0.5 * B * (1.0 - x0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def segment_iso(fx, fy, dux, duy, k, F):
+    """Exact update of the force over one straight segment, isotropic ``k``.
+
+    Parameters are the force ``(fx, fy)`` [N] at the start of the segment,
+    the displacement increment ``(dux, duy)`` [m], the scalar stiffness ``k``
+    [N/m] and the slip limit ``F`` [N].  Returns ``(fx, fy, slip)`` with
+    ``slip`` the length slipped by the contact point [m] (energy ``F*slip``).
+    See :func:`_seg_iso` for the closed form.
+    """
+    if F <= 0.0:
+        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
+    Fk = F / k
+    nfx, nfy, lin, q = _seg_iso(fx, fy, dux, duy, k, F, 1.0 / F, Fk)
+    if q != 0.0:
+        lin += Fk * _log1p_neg(q)
+    return nfx, nfy, lin
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -198,7 +233,7 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     return nfx, nfy, slip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     """Force along a sampled path, isotropic stiffness (exact).
 
@@ -225,23 +260,47 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     want_e = energy_out.shape[0] == n
     want_s = sliding_out.shape[0] == n
     Fi = F[0]
-    for i in range(n):
-        if nF > 1:
-            Fi = F[i]
-        nx = u[i, 0]
-        ny = u[i, 1]
-        fx, fy, sl = segment_iso(fx, fy, nx - ux, ny - uy, k, Fi)
-        ux = nx
-        uy = ny
-        e += Fi * sl
-        f_out[i, 0] = fx
-        f_out[i, 1] = fy
-        if want_slip:
-            slip_out[i] = sl
-        if want_e:
-            energy_out[i] = e
-        if want_s:
-            sliding_out[i] = 1 if sl > 0.0 else 0
+    if nF == 1 and not (want_slip or want_e or want_s):
+        # force only: accumulate the energy's logarithmic part as a product
+        # (exact to round-off, see _seg_iso), which halves the cost of a
+        # slip step.  prod(1 + q) >= 2^-n, flushed before it can underflow.
+        lin = 0.0
+        logacc = 0.0
+        prod = 1.0
+        iF = 1.0 / Fi if Fi > 0.0 else 0.0
+        Fk = Fi / k
+        for i in range(n):
+            nx = u[i, 0]
+            ny = u[i, 1]
+            fx, fy, dl, q = _seg_iso(fx, fy, nx - ux, ny - uy, k, Fi, iF, Fk)
+            ux = nx
+            uy = ny
+            lin += dl
+            prod *= 1.0 + q
+            if prod < 1e-200:
+                logacc += math.log(prod)
+                prod = 1.0
+            f_out[i, 0] = fx
+            f_out[i, 1] = fy
+        e += Fi * (lin + Fk * (logacc + math.log(prod)))
+    else:
+        for i in range(n):
+            if nF > 1:
+                Fi = F[i]
+            nx = u[i, 0]
+            ny = u[i, 1]
+            fx, fy, sl = segment_iso(fx, fy, nx - ux, ny - uy, k, Fi)
+            ux = nx
+            uy = ny
+            e += Fi * sl
+            f_out[i, 0] = fx
+            f_out[i, 1] = fy
+            if want_slip:
+                slip_out[i] = sl
+            if want_e:
+                energy_out[i] = e
+            if want_s:
+                sliding_out[i] = 1 if sl > 0.0 else 0
     state[0] = ux
     state[1] = uy
     state[2] = fx
@@ -611,25 +670,26 @@ def ell_stick_integrals(a, b, ths, the, dx, dy, out):
 
 
 @njit(cache=True, error_model="numpy")
-def ell_half_cycle(a, b, th2, hmax, out):
-    """Stick-slip half-cycle map from the slip-to-stick angle ``th2``.
+def ell_half_cycle(a, b, beta, hmax, out):
+    """Stick-slip half-cycle map from a stick start.
 
-    Starts sticking at th2 with f = outward unit normal of the ellipse (the
-    only force with |f| = 1 and c = 0 whose stick is consistent), finds the
+    A stick phase starts (slip-to-stick, c = 0) with f the outward unit
+    normal of the ellipse at th2, the only force with |f| = 1 and c = 0
+    whose stick is consistent.  The start is parametrised by the direction
+    ``beta`` of that normal, ``f = (cos beta, sin beta)``, with
+    ``tan th2 = (b/a) tan beta``: for nearly 1D motion th2 ~ (b/a)^2 while
+    beta ~ b/a, so beta keeps the precision that th2 would lose.  Finds the
     stick-to-slip exit, then slips until c = 0.
 
-    out (12,): [G = th2' - th2 - pi, th_exit, th2', I_uc, I_us, I_vs, I_vc,
-    I_c, event, f_exit_x, f_exit_y, c_min] over the half cycle [th2, th2'].
+    out (12,): [beta' (direction of f at the next stick start, ~beta + pi),
+    th_exit, th2', I_uc, I_us, I_vs, I_vc, I_c, event, f_exit_x, f_exit_y,
+    th2] over the half cycle [th2, th2'].
     """
+    fx = math.cos(beta)
+    fy = math.sin(beta)
+    th2 = math.atan2(b * fy, a * fx)
     C = math.cos(th2)
     S = math.sin(th2)
-    N = math.sqrt(b * b * C * C + a * a * S * S)
-    if N == 0.0:
-        fx = 1.0 if C >= 0.0 else -1.0
-        fy = 0.0
-    else:
-        fx = b * C / N
-        fy = a * S / N
     the = ell_stick_exit(a, b, th2, fx, fy)
     dx = fx - a * C
     dy = fy - b * S
@@ -642,7 +702,7 @@ def ell_half_cycle(a, b, th2, hmax, out):
     ey *= r
     sl = np.empty(10)
     ell_slip(a, b, the, ex, ey, the + 8.0 * math.pi, hmax, True, sl)
-    out[0] = sl[0] - th2 - math.pi
+    out[0] = math.atan2(sl[2], sl[1])
     out[1] = the
     out[2] = sl[0]
     out[3] = st[0] + sl[3]
@@ -653,4 +713,4 @@ def ell_half_cycle(a, b, th2, hmax, out):
     out[8] = sl[9]
     out[9] = ex
     out[10] = ey
-    out[11] = sl[8]
+    out[11] = th2

@@ -204,27 +204,29 @@ def _wrap_half(x: float) -> float:
 
 
 def _stick_slip_orbit(a: float, b: float):
-    """Fixed point th2 of the stick-slip half-cycle map, or None.
+    """Fixed point of the stick-slip half-cycle map, or None.
 
-    The map T: th2 -> (next slip-to-stick angle) - pi is what cycling does,
-    so plain iteration converges to the physical (attracting) steady state
-    from anywhere; it is accelerated by secant steps once two iterates lie
-    on a smooth branch (near a = 1 plain iteration would take thousands of
-    cycles).  T may jump where a slip phase grazes c = 0; a secant step that
-    does not reduce the residual falls back to plain iteration.  Runs on a
-    coarse step, then secant-polished on the fine step.
-    Returns (th2, out, evaluations, residual) or None if the iteration
-    reaches full slip (no stick within a whole cycle).
+    The map T: beta -> (direction of f at the next stick start) - pi, with
+    beta the direction of the force at a stick start (see
+    ``_kernels.ell_half_cycle``), is what cycling does, so plain iteration
+    converges to the physical (attracting) steady state from anywhere; it is
+    accelerated by secant steps once two iterates lie on a smooth branch
+    (near a = 1 plain iteration would take thousands of cycles).  T may jump
+    where a slip phase grazes c = 0; a secant step that does not reduce the
+    residual falls back to plain iteration.  Runs on a coarse step, then on
+    the fine step.  Returns (th2, out, evaluations, residual) or None if the
+    iteration runs into full slip (no stick within four cycles) or does not
+    converge.
     """
     out = np.empty(12)
     count = [0]
 
-    def G(th2: float, h: float) -> float:
-        _kernels.ell_half_cycle(a, b, th2, h, out)
+    def G(beta: float, h: float) -> float:
+        _kernels.ell_half_cycle(a, b, beta, h, out)
         count[0] += 1
         if out[8] == 0.0:  # never stuck again within four cycles: full slip
             return math.nan
-        return _wrap_half(out[2]) - th2
+        return _wrap_half(out[0]) - beta
 
     hf = _hmax(a)
     hc = _COARSE * hf
@@ -232,37 +234,37 @@ def _stick_slip_orbit(a: float, b: float):
     if zmax < 0.0:
         return None
     if zmax == 0.0:
-        th2 = 0.0
+        beta = 0.0
     else:
-        th2 = 0.0
-        prev = None
+        bmax = math.atan2(a * math.sin(zmax), b * math.cos(zmax))
+        beta = 0.0
         for h, tol in ((hc, 1e-12), (hf, 1e-14)):
             prev = None
             best = None
             for _ in range(300):
-                g = G(th2, h)
+                g = G(beta, h)
                 if math.isnan(g):
                     return None
                 if best is None or abs(g) < abs(best[1]):
-                    best = (th2, g)
+                    best = (beta, g)
                 if abs(g) <= tol:
                     break
-                nxt = _wrap_half(th2 + g)  # plain iteration (physical cycling)
+                nxt = _wrap_half(beta + g)  # plain iteration (physical cycling)
                 if prev is not None and abs(g) < 0.05 and abs(prev[1]) < 0.05 and g != prev[1]:
-                    sec = th2 - g * (th2 - prev[0]) / (g - prev[1])
-                    if abs(g) < abs(prev[1]) and abs(sec) <= zmax:
+                    sec = beta - g * (beta - prev[0]) / (g - prev[1])
+                    if abs(g) < abs(prev[1]) and abs(sec) <= bmax:
                         nxt = sec
                     elif abs(g) >= abs(prev[1]):
                         nxt = _wrap_half(best[0] + best[1])
-                prev = (th2, g)
-                if abs(nxt - th2) < 1e-16:
+                prev = (beta, g)
+                if abs(nxt - beta) < 1e-17:
                     break
-                th2 = nxt
-            th2 = best[0]
-    res = G(th2, hf)
+                beta = nxt
+            beta = best[0]
+    res = G(beta, hf)
     if math.isnan(res) or not abs(res) < 1e-9:
         return None  # no stick-slip fixed point: the iteration drifts to full slip
-    return th2, out.copy(), count[0], res
+    return out[11], out.copy(), count[0], res
 
 
 # --------------------------------------------------------------- solvers
@@ -421,11 +423,9 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
             th2, out, it, res = data
             t_exit, t_end = out[1], out[2]
             start = th2
-            C, S = math.cos(th2), math.sin(th2)
-            N = math.hypot(b * C, a * S)
-            fsx, fsy = (b * C / N, a * S / N) if N > 0 else (math.copysign(1.0, C), 0.0)
-            d = (fsx - a * C, fsy - b * S)
+            # the stick-start force (cos beta, sin beta) = f_exit - (u(exit) - u(th2))
             ex, ey = out[9], out[10]
+            d = (ex - a * math.cos(t_exit), ey - b * math.sin(t_exit))
         else:
             phi0, out, it, res = data
             start = 0.0

@@ -192,8 +192,10 @@ class Contact2D:
             return simulate_batch(self.k, np.full(m, self.mu), np.full(m, self.normal_load),
                                   u, f0, substeps=self.substeps)
         st = self.initial_state(u[0], f0)
-        res = self.simulate_path(u, st)
-        return res.f
+        sa = np.array([st.u[0], st.u[1], st.f[0], st.f[1], 0.0])
+        f = np.empty_like(u)
+        self._run(u, sa, np.array([self.slip_limit]), f, _EMPTY, _EMPTY, _EMPTY8)
+        return f
 
     def simulate_path(self, u, state: ContactState | None = None, *, f0=None,
                       normal_load=None) -> PathResult:

@@ -133,6 +133,22 @@ def test_energy_identity_and_bounds(a, lam):
         assert -1e-12 <= x <= 4.0 / math.pi + 1e-12
 
 
+@pytest.mark.parametrize("a", [1.01, 2.0, 10.0, 1000.0])
+def test_nearly_one_dimensional_motion(a):
+    """b/a -> 0: fs_v and fc_v are odd in b (linear), fs_u, fc_u tend to eqs 28-29.
+
+    The stick start angle scales as (b/a)^2 there; the solver works with the
+    force direction (scale b/a) so fs_v/b stays accurate down to 1e-10.
+    """
+    ref = contact.describing_function(a, 1e-6 * a)  # linear regime (b^2 terms < 1e-10)
+    z = contact.describing_function(a, 0.0)
+    for lam in (1e-8, 1e-10):
+        d = contact.describing_function(a, lam * a)
+        assert d.fs_v / (lam * a) == pytest.approx(ref.fs_v / (1e-6 * a), rel=1e-5)
+        assert d.fc_v / (lam * a) == pytest.approx(ref.fc_v / (1e-6 * a), rel=1e-5, abs=1e-9)
+        assert d.fs_u == pytest.approx(z.fs_u, abs=1e-9) and d.fc_u == pytest.approx(z.fc_u, abs=1e-9)
+
+
 @settings(deadline=None, max_examples=25)
 @given(a=st.floats(1.001, 20.0), lam=st.floats(0.0, 1.0))
 def test_steady_state_properties(a, lam):
@@ -164,12 +180,13 @@ def test_slow_transient_fixed_point_matches_long_cycling():
     th2, out, it, res = E._stick_slip_orbit(a, b)
     assert abs(res) < 1e-12 and it < 60
     buf = np.empty(12)
-    x = 0.0
+    beta = 0.0  # direction of the force at the stick start
     h = E._hmax(a)
     for _ in range(20000):
-        _kernels.ell_half_cycle(a, b, x, h, buf)
-        x = E._wrap_half(buf[2])
-    assert x == pytest.approx(th2, abs=1e-10)
+        _kernels.ell_half_cycle(a, b, beta, h, buf)
+        beta = E._wrap_half(buf[0])
+    _kernels.ell_half_cycle(a, b, beta, h, buf)
+    assert buf[11] == pytest.approx(th2, abs=1e-10)
 
 
 # ------------------------------------------------------- stick-slip diagram
