@@ -47,20 +47,18 @@ def _log1p_neg(x):
 
 
 
-@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+@njit(cache=True, inline="always", error_model="numpy")
 def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
     """Core of :func:`segment_iso`: returns ``(fx, fy, lin, q)``.
 
     The slipped length is ``lin + (F / k) * log1p(q)`` (``-1/2 <= q <= 0``);
     keeping the logarithm out lets path kernels that only need the total
     energy accumulate ``prod(1 + q)`` instead (one ``log`` per ~500 slip
-    steps rather than one per step).
+    steps rather than one per step).  ``iF = 1/F`` and ``Fk = F/k`` are
+    passed in so that path loops compute them once.
 
-    Exact update of the force over one straight segment, isotropic ``k``.
-
-    Parameters are the force ``(fx, fy)`` [N] at the start of the segment,
-    the displacement increment ``(dux, duy)`` [m], the scalar stiffness ``k``
-    [N/m] and the slip limit ``F`` [N].  Returns ``(fx, fy, slip)``.
+    Works in the paper's dimensionless variables (force / F, displacement
+    * k / F), so that no square of a force can overflow or underflow.
 
     Along a straight segment of direction ``e`` the angle ``psi`` between
     ``f`` and ``e`` obeys ``d psi / d sigma = -sin psi`` during slip, with
@@ -71,50 +69,59 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
     if F <= 0.0:
         return 0.0, 0.0, math.sqrt(dux * dux + duy * duy), 0.0
     slip = 0.0
-    f2 = fx * fx + fy * fy
-    F2 = F * F
-    if f2 > F2 * (1.0 + 4e-14):
+    gx = fx * iF
+    gy = fy * iF
+    g2 = gx * gx + gy * gy
+    if g2 > 1.0 + 4e-14:
         # slip limit dropped below the current force: instantaneous slip
         # along f (radial return; exact for isotropic k).  The tolerance
         # keeps round-off of |f| = F from taking (mispredicting) this branch.
-        fn = math.sqrt(f2)
-        slip = (fn - F) / k
-        fx = fx * (F / fn)
-        fy = fy * (F / fn)
-        f2 = F2
-    L2 = dux * dux + duy * duy
-    if L2 == 0.0:
+        gn = math.sqrt(g2)
+        slip = Fk * (gn - 1.0)
+        gx = gx / gn
+        gy = gy / gn
+        fx = F * gx
+        fy = F * gy
+        g2 = 1.0
+    if dux == 0.0 and duy == 0.0:
         return fx, fy, slip, 0.0
-    tx = fx + k * dux
-    ty = fy + k * duy
-    if tx * tx + ty * ty <= F2:
-        return tx, ty, slip, 0.0  # stick over the whole segment
-    L = math.sqrt(L2)
+    kF = k * iF
+    vx = dux * kF  # dimensionless increment
+    vy = duy * kF
+    tx = gx + vx
+    ty = gy + vy
+    if tx * tx + ty * ty <= 1.0:
+        return fx + k * dux, fy + k * duy, slip, 0.0  # stick over the whole segment
+    L = math.sqrt(vx * vx + vy * vy)
     iL = 1.0 / L
-    ex = dux * iL
-    ey = duy * iL
-    p = fx * ex + fy * ey
-    c = F2 - f2
-    if c <= 1e-14 * F2 and p > 0.0:
+    ex = vx * iL
+    ey = vy * iL
+    p = gx * ex + gy * ey
+    c = 1.0 - g2
+    if c <= 1e-14 and p > 0.0:
         # continuing slip: f is on the circle (to 1e-14, i.e. round-off of the
-        # previous slip update, which must not flip this branch) and the segment
-        # points outward, so the crossing is at s = 0.  This branch keeps
-        # sigma off the force's dependency chain (speed), same result.
+        # previous slip update, which must not flip this branch) and the
+        # segment points outward, so the crossing is at s = 0.  This branch
+        # keeps sigma off the force's dependency chain (speed), same result.
         sD = p
-        sigma = k * L * iF
+        sigma = L
     else:
         if c < 0.0:
             c = 0.0
         sD = math.sqrt(p * p + c)
-        # path length s at which |f + k s e| = F (positive root, stable form)
+        # dimensionless length s at which |g + s e| = 1 (positive root,
+        # stable form)
         if p > 0.0:
-            s = c / (k * (p + sD))
+            s = c / (p + sD)
         else:
-            s = (sD - p) / k
-        if s > L:
-            s = L
-        sigma = k * (L - s) * iF
-    # At the crossing x0 = cos psi0 = sD / F and y0 = sin psi0 = (e x f0) / F.
+            s = sD - p
+        if s >= L:
+            # the crossing lies beyond the segment: it sticks throughout (the
+            # trial test above can miss this by round-off when f starts on
+            # the circle and the segment is tiny)
+            return fx + k * dux, fy + k * duy, slip, 0.0
+        sigma = L - s
+    # At the crossing x0 = cos psi0 = sD and y0 = sin psi0 = e x g.
     # tan(psi/2) = tan(psi0/2) E with E = exp(-sigma) is, for the unit
     # vector z = x + i y, the Moebius map z1 = ((1+E) z + 1-E)/((1-E) z + 1+E),
     # which on |z| = 1 reduces to
@@ -124,10 +131,10 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
     # matters below (the force and the slipped length are O(1) sums).
     em = math.exp(-sigma) - 1.0  # E - 1
     E = 1.0 + em
-    B = -em * (2.0 + em)  # 1 - E^2, accurate for small sigma
+    B = -em * (2.0 + em)  # 1 - E^2
     A = 2.0 - B
-    x0 = sD * iF
-    y0 = (ex * fy - ey * fx) * iF
+    x0 = sD
+    y0 = ex * gy - ey * gx
     r = F / (A + B * x0)
     cf = (B + A * x0) * r
     sf = 2.0 * E * y0 * r
@@ -163,7 +170,9 @@ def segment_iso(fx, fy, dux, duy, k, F):
 def _return_map(tx, ty, c, s, k1, k2, F):
     """Backward-Euler return mapping ``f + gamma K f = t``, ``|f| = F``.
 
-    ``K = Q diag(k1, k2) Q^T`` with ``Q = [[c, -s], [s, c]]``.  The scalar
+    ``K = Q diag(k1, k2) Q^T`` with ``Q = [[c, -s], [s, c]]``.  Called with
+    dimensionless forces (``F = 1``): ``gamma`` [m/N] is unchanged by that
+    scaling, the slipped length is ``gamma * F``.  The scalar
     equation ``sum_i t_i^2 / (1 + gamma k_i)^2 = F^2`` is convex and
     decreasing in ``gamma``; Newton from a lower bound converges
     monotonically.  Returns ``(fx, fy, gamma)``.
@@ -179,12 +188,17 @@ def _return_map(tx, ty, c, s, k1, k2, F):
         y1 = a1 * d1
         y2 = a2 * d2
         h = y1 * y1 + y2 * y2 - F * F
+        # iterates approach the root from below (h > 0); h <= 0 means the
+        # root is reached to round-off, which is also all that the step
+        # test can resolve (h carries an absolute rounding ~eps F^2)
+        if h <= 0.0:
+            break
         dh = -2.0 * (y1 * y1 * k1 * d1 + y2 * y2 * k2 * d2)
         if dh == 0.0:
             break
         step = h / dh
         g -= step
-        if abs(step) <= 1e-16 * (abs(g) + 1e-300):
+        if -step <= 4e-16 * g:
             break
     d1 = 1.0 / (1.0 + g * k1)
     d2 = 1.0 / (1.0 + g * k2)
@@ -208,32 +222,35 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     """
     if F <= 0.0:
         return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
+    # dimensionless forces (f / F): no square of a force can over/underflow
+    iF = 1.0 / F
     slip = 0.0
-    F2 = F * F
-    f2 = fx * fx + fy * fy
-    if f2 > F2:
+    gx = fx * iF
+    gy = fy * iF
+    if gx * gx + gy * gy > 1.0 + 4e-14:
         # load drop: slip with dw parallel to the new force, du = 0
-        nfx, nfy, g = _return_map(fx, fy, c, s, k1, k2, F)
+        nx, ny, g = _return_map(gx, gy, c, s, k1, k2, 1.0)
         slip += g * F
-        fx = nfx
-        fy = nfy
-        f2 = F2
+        fx = F * nx
+        fy = F * ny
+        gx = nx
+        gy = ny
     if dux == 0.0 and duy == 0.0:
         return fx, fy, slip
-    gx = kxx * dux + kxy * duy
-    gy = kxy * dux + kyy * duy
-    tx = fx + gx
-    ty = fy + gy
-    if tx * tx + ty * ty <= F2:
-        return tx, ty, slip
+    kx = kxx * dux + kxy * duy
+    ky = kxy * dux + kyy * duy
+    tx = gx + kx * iF
+    ty = gy + ky * iF
+    if tx * tx + ty * ty <= 1.0:
+        return fx + kx, fy + ky, slip
     # the backward-Euler return map depends on the trial force only, so the
     # stick part of the segment needs no separate treatment.
-    nfx, nfy, g = _return_map(tx, ty, c, s, k1, k2, F)
+    nx, ny, g = _return_map(tx, ty, c, s, k1, k2, 1.0)
     slip += g * F
-    return nfx, nfy, slip
+    return F * nx, F * ny, slip
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy")
 def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     """Force along a sampled path, isotropic stiffness (exact).
 

@@ -29,6 +29,19 @@ def _fmt(value: Any) -> str:
         return repr(value)
 
 
+def _as_float_array(name: str, value: Any) -> np.ndarray:
+    """``np.asarray(value, float)`` that raises FrictionInputError, not TypeError."""
+    if isinstance(value, np.ndarray) and value.dtype == float:
+        return value
+    try:
+        if np.iscomplexobj(value):
+            raise FrictionInputError(f"`{name}` must be real, got {_fmt(value)}")
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise FrictionInputError(
+            f"`{name}` must be a real number or a rectangular array of real numbers, got {value!r:.80}") from None
+
+
 def check_scalar(name: str, value: Any, *, minimum: float | None = 0.0,
                  strict: bool = False, maximum: float | None = None) -> float:
     """Return ``value`` as a finite float, or raise :class:`FrictionInputError`."""
@@ -53,7 +66,7 @@ def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
 
     Raises if it is not finite, not symmetric or not positive definite.
     """
-    arr = np.asarray(k, dtype=float) if not isinstance(k, np.ndarray) or k.dtype != float else k
+    arr = _as_float_array(name, k)
     if arr.ndim == 0:
         x = check_scalar(name, arr, minimum=0.0, strict=True)
         return np.array([[x, 0.0], [0.0, x]])
@@ -77,7 +90,7 @@ def check_path(name: str, u: Any, *, allow_batch: bool = True) -> np.ndarray:
 
     Accepts shape (N, 2), or (M, N, 2) when ``allow_batch``; N >= 1.
     """
-    arr = np.ascontiguousarray(u, dtype=float)
+    arr = np.ascontiguousarray(_as_float_array(name, u))
     ok = (arr.ndim == 2 and arr.shape[1] == 2) or (allow_batch and arr.ndim == 3 and arr.shape[2] == 2)
     if not ok:
         want = "(N, 2) or (M, N, 2)" if allow_batch else "(N, 2)"
@@ -87,5 +100,5 @@ def check_path(name: str, u: Any, *, allow_batch: bool = True) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
         raise FrictionInputError(
-            f"`{name}` must be finite, got {arr[tuple(bad)]!r} at index {tuple(int(i) for i in bad)}")
+            f"`{name}` must be finite, got {float(arr[tuple(bad)])!r} at index {tuple(int(i) for i in bad)}")
     return arr

@@ -119,9 +119,12 @@ class Contact2D:
     ``f + k du`` leaves the disk is closed by the implicit (backward-Euler)
     return mapping ``f + gamma k f = f_trial``, ``|f| = mu n``, a scalar
     equation for the slip multiplier ``gamma`` solved by Newton's method.
-    This is first order in the slip increment: the force error on a curved
-    path is about ``C * |k du| / (mu n)`` times ``mu n`` with ``C`` of order 0.5
-    (measured in ``tests/test_law.py``), so use ``substeps`` or a finer path
+    This is first order in the slip increment: on a curved path the force
+    error is about ``C * |k du|`` with, measured in ``tests/test_law.py``,
+    ``C = 0.13-0.15`` for ``k = [[20, 5], [5, 10]]`` on an ellipse at
+    100-800 samples per cycle (0.004-0.22 on other ellipses) and
+    ``C = 1/(2 a)`` for a circle of dimensionless radius ``a`` (isotropic k
+    through this kernel), so use ``substeps`` or a finer path
     where that matters.  With ``k`` isotropic the exact kernel is used.
     """
 
@@ -156,7 +159,7 @@ class Contact2D:
         F = self.slip_limit
         if np.hypot(*f0) > F * (1.0 + 1e-12) + 1e-300:
             raise FrictionInputError(
-                f"`f0` must satisfy |f0| <= mu*normal_load = {F!r}, got |f0| = {np.hypot(*f0)!r}")
+                f"`f0` must satisfy |f0| <= mu*normal_load = {float(F)!r}, got |f0| = {float(np.hypot(*f0))!r}")
         return ContactState(u0, f0, 0.0)
 
     def slip_position(self, u, f) -> np.ndarray:
@@ -235,7 +238,7 @@ class Contact2D:
                 raise FrictionInputError(f"`normal_load` must have shape ({n},), got shape {nl.shape}")
             if not np.all(np.isfinite(nl)) or np.any(nl < 0):
                 bad = nl[~(np.isfinite(nl) & (nl >= 0))][0]
-                raise FrictionInputError(f"`normal_load` must be finite and >= 0, got {bad!r}")
+                raise FrictionInputError(f"`normal_load` must be finite and >= 0, got {float(bad)!r}")
             F = self.mu * nl
         st = np.array([state.u[0], state.u[1], state.f[0], state.f[1], state.energy], dtype=float)
         f = np.empty((n, 2))
@@ -303,12 +306,12 @@ def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.n
         if f0a.shape == (2,):
             f0a = np.broadcast_to(f0a, (m, 2))
         if f0a.shape != (m, 2) or not np.all(np.isfinite(f0a)):
-            raise FrictionInputError(f"`f0` must be finite with shape (2,) or ({m}, 2), got {f0a!r}")
+            raise FrictionInputError(f"`f0` must be finite with shape (2,) or ({m}, 2), got {f0a.tolist()!r}")
         over = np.hypot(f0a[:, 0], f0a[:, 1]) > F[:, 0] * (1 + 1e-12) + 1e-300
         if np.any(over):
             i = int(np.argmax(over))
             raise FrictionInputError(
-                f"`f0` must satisfy |f0| <= mu*normal_load, got |f0[{i}]| = {np.hypot(*f0a[i])!r} > {F[i, 0]!r}")
+                f"`f0` must satisfy |f0| <= mu*normal_load, got |f0[{i}]| = {float(np.hypot(*f0a[i]))!r} > {float(F[i, 0])!r}")
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise FrictionInputError(f"`substeps` must be an integer >= 1, got {substeps!r}")
     states = np.empty((m, 5))
@@ -328,5 +331,5 @@ def _per_contact(name: str, v, m: int) -> np.ndarray:
         raise FrictionInputError(f"`{name}` must be a scalar or have shape ({m},), got shape {arr.shape}")
     bad = ~np.isfinite(arr) | (arr < 0)
     if np.any(bad):
-        raise FrictionInputError(f"`{name}` must be finite and >= 0, got {arr[bad][0]!r}")
+        raise FrictionInputError(f"`{name}` must be finite and >= 0, got {float(arr[bad][0])!r}")
     return arr
