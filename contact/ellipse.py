@@ -492,8 +492,10 @@ def full_slip_boundary(a, tol: float = 1e-10) -> float:
     Returns
     -------
     float
-        ``b_crit`` with ``0 < b_crit < min(a, sqrt(a))``... bounded by the
-        curvature condition ``b_crit <= sqrt(a)``.
+        ``b_crit``, with ``0 < b_crit < min(a, sqrt(a))``: above ``sqrt(a)``
+        the ellipse's radius of curvature exceeds 1 everywhere and no stick
+        phase can start.  Measured: ``b_crit -> 1/a`` as ``a -> 1`` and
+        ``b_crit / sqrt(a) -> 0.4767`` as ``a -> inf`` (0.4767 at a = 1000).
     """
     a = check_scalar("a", a)
     if not a > 1.0:
