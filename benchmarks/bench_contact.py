@@ -86,11 +86,14 @@ def main(argv=None) -> int:
             frac = slip_fraction(k, u, f0)
             c = Contact2D(k, 1.0, 1.0)
             t1 = best_of(lambda: c.simulate(u, f0), args.repeat)
+            buf = np.zeros_like(u)  # reused output: no page faults in the timing
+            t1o = best_of(lambda: c.simulate(u, f0, out=buf), args.repeat)
             u2 = np.stack([u, u])
             f02 = None if f0 is None else np.stack([f0, f0])
             t2 = best_of(lambda: simulate_batch(k, 1.0, 1.0, u2, f02), args.repeat)
             rows.append(dict(k=kind, path=pname, slip_fraction=frac,
                              simulate_ns_per_step=1e9 * t1 / n,
+                             simulate_out_ns_per_step=1e9 * t1o / n,
                              batch2_ns_per_step=1e9 * t2 / (2 * n)))
 
     info = dict(samples=n, repeat=args.repeat, threads=threads, numba=numba.__version__,
@@ -100,11 +103,14 @@ def main(argv=None) -> int:
     else:
         print(f"contact throughput: {n:.0e} samples/path, best of {args.repeat}, "
               f"numba {numba.__version__}, {threads} threads for the batch")
-        print(f"{'k':<6} {'path':<6} {'slip frac':>9} {'simulate ns/step':>17} {'batch(2 paths) ns/step':>23}")
+        print(f"{'k':<6} {'path':<6} {'slip frac':>9} {'simulate ns/step':>17} {'simulate(out=) ns/step':>23} "
+              f"{'batch(2 paths) ns/step':>23}")
         for r in rows:
             print(f"{r['k']:<6} {r['path']:<6} {r['slip_fraction']:>9.3f} "
-                  f"{r['simulate_ns_per_step']:>17.1f} {r['batch2_ns_per_step']:>23.1f}")
-        print("ns/step = wall time / (paths * samples); batch: 2 paths on 2 threads")
+                  f"{r['simulate_ns_per_step']:>17.1f} {r['simulate_out_ns_per_step']:>23.1f} "
+                  f"{r['batch2_ns_per_step']:>23.1f}")
+        print("ns/step = wall time / (paths * samples); simulate allocates its output (first-touch page")
+        print("faults, ~2.5 ns/step here), simulate(out=) reuses one; batch: 2 paths on 2 threads")
     return 0
 
 

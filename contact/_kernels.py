@@ -86,12 +86,60 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
     if dux == 0.0 and duy == 0.0:
         return fx, fy, slip, 0.0
     kF = k * iF
+    # trial force; its dimensionless form decides stick (|t| <= 1 up to the
+    # round-off of a force on the circle, so that zero-length segments stick)
+    sfx = fx + k * dux
+    sfy = fy + k * duy
+    tx = sfx * iF
+    ty = sfy * iF
+    if tx * tx + ty * ty <= 1.0 + 4e-14:
+        return sfx, sfy, slip, 0.0  # stick over the whole segment
     vx = dux * kF  # dimensionless increment
     vy = duy * kF
-    tx = gx + vx
-    ty = gy + vy
-    if tx * tx + ty * ty <= 1.0:
-        return fx + k * dux, fy + k * duy, slip, 0.0  # stick over the whole segment
+    nfx, nfy, lin, q = _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk)
+    return nfx, nfy, slip + lin, q
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _moebius(gx, gy, ex, ey, sD, sigma, F, Fk):
+    """Slip over dimensionless length ``sigma`` from the crossing point.
+
+    ``g = f/F`` at the segment start, ``e`` the unit direction, ``sD`` the
+    cosine of the angle between ``e`` and the force at the crossing.
+    Returns ``(fx, fy, lin, q)`` as :func:`_seg_iso`.
+    """
+    # At the crossing x0 = cos psi0 = sD and y0 = sin psi0 = e x g.
+    # tan(psi/2) = tan(psi0/2) E with E = exp(-sigma) is, for the unit
+    # vector z = x + i y, the Moebius map z1 = ((1+E) z + 1-E)/((1-E) z + 1+E),
+    # which on |z| = 1 reduces to
+    #   z1 = (B + A x0 + 2 i E y0) / (A + B x0),  A = 1 + E^2, B = 1 - E^2:
+    # one division on the force's dependency chain.
+    # exp(-sigma) - 1 carries an absolute error ~1e-16, which is all that
+    # matters below (the force and the slipped length are O(1) sums).
+    em = math.exp(-sigma) - 1.0  # E - 1
+    E = 1.0 + em
+    B = -em * (2.0 + em)  # 1 - E^2
+    A = 2.0 - B
+    x0 = sD
+    y0 = ex * gy - ey * gx
+    r = F / (A + B * x0)
+    cf = (B + A * x0) * r
+    sf = 2.0 * E * y0 * r
+    nfx = cf * ex - sf * ey
+    nfy = cf * ey + sf * ex
+    # slipped length (F/k) [sigma - ln((1 + t0^2)/(1 + t1^2))]
+    #   = (F/k) [sigma + ln(1 - B (1 - x0) / 2)]
+    # 1 - x0 has an absolute error ~1e-16, so q keeps an error ~1e-16 * B
+    return nfx, nfy, Fk * sigma, -0.5 * B * (1.0 - x0)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
+    """Slip part of :func:`_seg_iso`: the trial force ``g + v`` is outside.
+
+    ``g = f / F`` (``|g| <= 1``), ``v = k du / F``.  Returns
+    ``(fx, fy, lin, q)`` as :func:`_seg_iso`.
+    """
     L = math.sqrt(vx * vx + vy * vy)
     iL = 1.0 / L
     ex = vx * iL
@@ -117,34 +165,11 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
             s = sD - p
         if s >= L:
             # the crossing lies beyond the segment: it sticks throughout (the
-            # trial test above can miss this by round-off when f starts on
-            # the circle and the segment is tiny)
-            return fx + k * dux, fy + k * duy, slip, 0.0
+            # trial test can miss this by round-off when f starts on the
+            # circle and the segment is tiny)
+            return fx + k * dux, fy + k * duy, 0.0, 0.0
         sigma = L - s
-    # At the crossing x0 = cos psi0 = sD and y0 = sin psi0 = e x g.
-    # tan(psi/2) = tan(psi0/2) E with E = exp(-sigma) is, for the unit
-    # vector z = x + i y, the Moebius map z1 = ((1+E) z + 1-E)/((1-E) z + 1+E),
-    # which on |z| = 1 reduces to
-    #   z1 = (B + A x0 + 2 i E y0) / (A + B x0),  A = 1 + E^2, B = 1 - E^2:
-    # one division on the force's dependency chain.
-    # exp(-sigma) - 1 carries an absolute error ~1e-16, which is all that
-    # matters below (the force and the slipped length are O(1) sums).
-    em = math.exp(-sigma) - 1.0  # E - 1
-    E = 1.0 + em
-    B = -em * (2.0 + em)  # 1 - E^2
-    A = 2.0 - B
-    x0 = sD
-    y0 = ex * gy - ey * gx
-    r = F / (A + B * x0)
-    cf = (B + A * x0) * r
-    sf = 2.0 * E * y0 * r
-    nfx = cf * ex - sf * ey
-    nfy = cf * ey + sf * ex
-    # slipped length (F/k) [sigma - ln((1 + t0^2)/(1 + t1^2))]
-    #   = (F/k) [sigma + ln(1 - B (1 - x0) / 2)]
-    slip += Fk * sigma
-    # 1 - x0 has an absolute error ~1e-16, so q keeps an error ~1e-16 * B
-    return nfx, nfy, slip, -0.5 * B * (1.0 - x0)
+    return _moebius(gx, gy, ex, ey, sD, sigma, F, Fk)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -250,7 +275,7 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     return F * nx, F * ny, slip
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     """Force along a sampled path, isotropic stiffness (exact).
 
@@ -284,22 +309,73 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
         lin = 0.0
         logacc = 0.0
         prod = 1.0
-        iF = 1.0 / Fi if Fi > 0.0 else 0.0
-        Fk = Fi / k
-        for i in range(n):
-            nx = u[i, 0]
-            ny = u[i, 1]
-            fx, fy, dl, q = _seg_iso(fx, fy, nx - ux, ny - uy, k, Fi, iF, Fk)
-            ux = nx
-            uy = ny
+        if Fi <= 0.0:
+            fx = 0.0
+            fy = 0.0
+            f_out[:, :] = 0.0
+            if n > 0:
+                ux = u[n - 1, 0]
+                uy = u[n - 1, 1]
+        else:
+            iF = 1.0 / Fi
+            Fk = Fi / k
+            kF = k * iF
+            # one radial return if the state's force is above the limit; after
+            # that |f| <= F (1 + 2e-14) holds at every sample, which the stick
+            # test below tolerates, so zero-length segments stick.
+            fx, fy, dl, q = _seg_iso(fx, fy, 0.0, 0.0, k, Fi, iF, Fk)
             lin += dl
-            prod *= 1.0 + q
-            if prod < 1e-200:
-                logacc += math.log(prod)
-                prod = 1.0
-            f_out[i, 0] = fx
-            f_out[i, 1] = fy
-        e += Fi * (lin + Fk * (logacc + math.log(prod)))
+            # the loop carries the dimensionless force g = f / F (one multiply
+            # less on the dependency chain); f = F g is written out
+            gx = fx * iF
+            gy = fy * iF
+            on = gx * gx + gy * gy >= 1.0 - 1e-14  # force on the slip circle
+            for i in range(n):
+                nx = u[i, 0]
+                ny = u[i, 1]
+                vx = (nx - ux) * kF  # dimensionless increment
+                vy = (ny - uy) * kF
+                ux = nx
+                uy = ny
+                if on:
+                    # continuing slip needs no trial force: on the circle the
+                    # segment slips iff it points outward (g . v > 0) and the
+                    # trial leaves the disk beyond the stick test's tolerance
+                    pv = gx * vx + gy * vy
+                    L2 = vx * vx + vy * vy
+                    if pv > 0.0 and 2.0 * pv + L2 > 4e-14:
+                        L = math.sqrt(L2)
+                        iL = 1.0 / L
+                        gx, gy, dl, q = _moebius(gx, gy, vx * iL, vy * iL, pv * iL, L, 1.0, Fk)
+                        lin += dl
+                        prod *= 1.0 + q
+                        if prod < 1e-200:
+                            logacc += math.log(prod)
+                            prod = 1.0
+                        f_out[i, 0] = Fi * gx
+                        f_out[i, 1] = Fi * gy
+                        continue
+                tx = gx + vx
+                ty = gy + vy
+                if tx * tx + ty * ty <= 1.0 + 4e-14:
+                    gx = tx
+                    gy = ty
+                    on = False
+                else:
+                    # dimensionless call: F = 1, k -> k/F (so g + (k/F) du = g + v)
+                    gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, vx / kF, vy / kF,
+                                              vx, vy, kF, 1.0, Fk)
+                    on = dl > 0.0
+                    lin += dl
+                    prod *= 1.0 + q
+                    if prod < 1e-200:
+                        logacc += math.log(prod)
+                        prod = 1.0
+                f_out[i, 0] = Fi * gx
+                f_out[i, 1] = Fi * gy
+            fx = Fi * gx
+            fy = Fi * gy
+            e += Fi * (lin + Fk * (logacc + math.log(prod)))
     else:
         for i in range(n):
             if nF > 1:

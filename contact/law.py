@@ -173,7 +173,7 @@ class Contact2D:
         else:
             _kernels.path_aniso(u, self.k, F, self.substeps, state_arr, f_out, slip_out, e_out, s_out)
 
-    def simulate(self, u, f0=None) -> np.ndarray:
+    def simulate(self, u, f0=None, *, out: np.ndarray | None = None) -> np.ndarray:
         """Force path for a displacement path.
 
         Parameters
@@ -183,20 +183,35 @@ class Contact2D:
             A 3D array is M independent paths of the same contact.
         f0 : array_like, shape (2,) or (M, 2), optional
             Force at ``u[0]`` [N] (default zero), ``|f0| <= mu n``.
+        out : ndarray, shape (N, 2), float64, C-contiguous, optional
+            Where to write the force (2D ``u`` only); reusing it avoids the
+            page faults of a fresh allocation on long paths.
 
         Returns
         -------
         f : ndarray, same shape as ``u``
             Force on the ground [N]; ``f[0] == f0``.
+
+        Notes
+        -----
+        The force-only loop accumulates the dissipated energy as a product
+        (see ``_kernels._seg_iso``) and takes a shortcut for continuing slip;
+        it equals :meth:`simulate_path` to round-off.
         """
         u = check_path("u", u)
+        if out is not None:
+            if (not isinstance(out, np.ndarray) or out.dtype != np.float64 or out.shape != u.shape
+                    or not out.flags.c_contiguous or u.ndim != 2):
+                raise FrictionInputError(
+                    f"`out` must be a C-contiguous float64 array of shape {u.shape} (2D u only), "
+                    f"got {getattr(out, 'dtype', type(out).__name__)} {getattr(out, 'shape', '')}")
         if u.ndim == 3:
             m = u.shape[0]
             return simulate_batch(self.k, np.full(m, self.mu), np.full(m, self.normal_load),
                                   u, f0, substeps=self.substeps)
         st = self.initial_state(u[0], f0)
         sa = np.array([st.u[0], st.u[1], st.f[0], st.f[1], 0.0])
-        f = np.empty_like(u)
+        f = np.empty_like(u) if out is None else out
         self._run(u, sa, np.array([self.slip_limit]), f, _EMPTY, _EMPTY, _EMPTY8)
         return f
 

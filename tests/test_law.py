@@ -465,7 +465,9 @@ def test_simulate_path_outputs(k):
     assert isinstance(res.state, ContactState)
     np.testing.assert_array_equal(res.f[0], f0)
     np.testing.assert_allclose(res.w, u - res.f @ np.linalg.inv(kmat(k)).T, rtol=0, atol=ROUND * ELL)
-    np.testing.assert_array_equal(c.simulate(u, f0), res.f)
+    # simulate's force-only loop takes a shortcut for continuing slip and
+    # fuses multiply-adds: equal to simulate_path to round-off, not bitwise
+    np.testing.assert_allclose(c.simulate(u, f0), res.f, rtol=0, atol=ROUND * F)
     assert c.slip_limit == F
     # one sample: nothing moves
     one = c.simulate_path(u[:1], f0=f0)
