@@ -1,0 +1,65 @@
+"""Modal structures with a 2D friction contact (Yang & Menq 1998, Section 5).
+
+Public API
+----------
+ModalSystem, STUCK, ContactSpec, resolve_contact
+    N-mode structure with one contact; Table 1 is ``ModalSystem.yang_menq()``;
+    the two exact linear limits (no contact, fully stuck).
+decompose_ellipse, compose_ellipse, Ellipse
+    Principal axes, phase and sense of a single-harmonic 2D motion.
+harmonic_balance, hb_point, frequency_sweep, optimal_normal_load, frequency_grid
+    Single-term harmonic balance with the describing functions (Section 5.2),
+    pseudo-arclength continuation in frequency, refined peaks (Table 2), the
+    optimal normal load.
+time_integrate, TimeIntResult
+    Direct time integration until periodic (the arbiter, Section 5.3).
+compare_hb_ti
+    Harmonic balance against time integration of the same model.
+DFProvider, TableProvider, ExactProvider, PathProvider, default_provider
+    Describing-function providers for the harmonic balance.
+"""
+
+from .continuation import Branch, NewtonResult, newton, trace_branch
+from .describing import (DFProvider, ExactProvider, FunctionProvider, PathProvider,
+                         TableProvider, default_provider)
+from .ellipse import Ellipse, compose_ellipse, decompose_ellipse
+from .harmonic_balance import (FIG8_LOADS, FRFResult, HBPoint, OptimumResult, Peak,
+                               frequency_grid, frequency_sweep, harmonic_balance, hb_point,
+                               optimal_normal_load)
+from .modal import STUCK, ContactSpec, ModalSystem, resolve_contact
+from .timeint import TimeIntResult, time_integrate
+from .validation import Comparison, compare_hb_ti
+
+__all__ = [
+    "FIG8_LOADS",
+    "STUCK",
+    "Branch",
+    "Comparison",
+    "ContactSpec",
+    "DFProvider",
+    "Ellipse",
+    "ExactProvider",
+    "FRFResult",
+    "FunctionProvider",
+    "HBPoint",
+    "ModalSystem",
+    "NewtonResult",
+    "OptimumResult",
+    "PathProvider",
+    "Peak",
+    "TableProvider",
+    "TimeIntResult",
+    "compare_hb_ti",
+    "compose_ellipse",
+    "decompose_ellipse",
+    "default_provider",
+    "frequency_grid",
+    "frequency_sweep",
+    "harmonic_balance",
+    "hb_point",
+    "newton",
+    "optimal_normal_load",
+    "resolve_contact",
+    "time_integrate",
+    "trace_branch",
+]
