@@ -15,6 +15,14 @@ time_integrate, TimeIntResult
     Direct time integration until periodic (the arbiter, Section 5.3).
 compare_hb_ti
     Harmonic balance against time integration of the same model.
+multi_harmonic_balance, mhb_point, MHBResult, MHBPoint, aft_forces
+    Multi-harmonic balance with alternating frequency-time evaluation of the
+    exact contact law: several contacts, anisotropic stiffness, time-varying
+    normal load (``docs/mhb.md``).
+time_integrate_contacts, ContactsTimeIntResult
+    Direct time integration of the same general model (its arbiter).
+ModalContact, load_modal_model
+    A contact of a modal model; modal data files (``ModalSystem.from_file``).
 DFProvider, TableProvider, ExactProvider, PathProvider, default_provider
     Describing-function providers for the harmonic balance.
 """
@@ -27,6 +35,9 @@ from .harmonic_balance import (FIG8_LOADS, FRFResult, HBPoint, OptimumResult, Pe
                                frequency_grid, frequency_sweep, harmonic_balance, hb_point,
                                optimal_normal_load)
 from .modal import STUCK, ContactSpec, ModalSystem, resolve_contact
+from .modal_io import ModalContact, load_modal_model
+from .mhb import (ContactsTimeIntResult, MHBPoint, MHBResult, aft_forces, mhb_point,
+                  multi_harmonic_balance, resolve_contacts, time_integrate_contacts)
 from .timeint import TimeIntResult, time_integrate
 from .validation import Comparison, compare_hb_ti
 
@@ -36,12 +47,16 @@ __all__ = [
     "Branch",
     "Comparison",
     "ContactSpec",
+    "ContactsTimeIntResult",
     "DFProvider",
     "Ellipse",
     "ExactProvider",
     "FRFResult",
     "FunctionProvider",
     "HBPoint",
+    "MHBPoint",
+    "MHBResult",
+    "ModalContact",
     "ModalSystem",
     "NewtonResult",
     "OptimumResult",
@@ -49,6 +64,7 @@ __all__ = [
     "Peak",
     "TableProvider",
     "TimeIntResult",
+    "aft_forces",
     "compare_hb_ti",
     "compose_ellipse",
     "decompose_ellipse",
@@ -57,9 +73,14 @@ __all__ = [
     "frequency_sweep",
     "harmonic_balance",
     "hb_point",
+    "load_modal_model",
+    "mhb_point",
+    "multi_harmonic_balance",
     "newton",
     "optimal_normal_load",
     "resolve_contact",
+    "resolve_contacts",
     "time_integrate",
+    "time_integrate_contacts",
     "trace_branch",
 ]

@@ -7,6 +7,10 @@ Registered by :mod:`contact.cli` through :func:`register` (see its
     Frequency responses by harmonic balance for a list of normal loads
     (Figure 8), with refined peaks and their aspect ratios (Table 2);
     ``--validate`` adds time-integration points, ``--plot`` draws Figure 8.
+    ``--harmonics H`` switches to the multi-harmonic balance
+    (:func:`oscillator.multi_harmonic_balance`, ``--samples S``; the JSON has
+    the same fields plus ``"harmonics"``); ``--model FILE`` loads a modal
+    model with its contacts (``docs/mhb.md``).
 ``timeint``
     Direct time integration at one load and frequency until periodic.
 ``optimum``
@@ -81,15 +85,41 @@ def _label(n) -> Any:
 
 
 # -------------------------------------------------------------------- frf
+def _frf_system(args):
+    """The modal system (Table 1 or ``--model``) and the list of contact sets to trace."""
+    from .modal import ModalSystem
+
+    if args.model is None:
+        loads = args.normal_load if args.normal_load is not None else [_load(x) for x in _DEFAULT_LOADS]
+        return ModalSystem.yang_menq(), [_label(n) for n in loads]
+    system = ModalSystem.from_file(args.model)
+    if not system.contacts:
+        if args.normal_load is None:
+            raise FrictionInputError(
+                "`--normal-load` must be given for a model file without contacts (a CSV mode table)")
+        return system, [_label(n) for n in args.normal_load]
+    if args.normal_load is None:
+        return system, [None]  # the model's own contacts and loads
+    # every contact at each given constant load
+    return system, [[c.with_normal_load(_label(n)) for c in system.contacts] for n in args.normal_load]
+
+
 def _cmd_frf(args) -> dict:
+    if args.harmonics is not None:
+        return _cmd_frf_mhb(args)
     from .harmonic_balance import frequency_grid, harmonic_balance
     from .describing import default_provider
-    from .modal import ModalSystem
     from .validation import compare_hb_ti
 
-    system = ModalSystem.yang_menq()
+    system, loads = _frf_system(args)
+    if args.model is not None and system.contacts:
+        cs = system.contacts
+        if len(cs) != 1 or not cs[0].isotropic or not cs[0].constant_load:
+            raise FrictionInputError(
+                "`--model` has several contacts, an anisotropic k or a time-varying normal load: "
+                "use `--harmonics H` (multi-harmonic balance)")
+        loads = [cs[0].label if ld is None else ld[0].label for ld in loads]
     f = frequency_grid(args.fmin, args.fmax, args.step)
-    loads = args.normal_load
     prov = default_provider(args.provider)
     prog = _Progress(args, "harmonic balance")
     t0 = time.perf_counter()
@@ -106,10 +136,7 @@ def _cmd_frf(args) -> dict:
                "n_frequencies": int(f.size)}
     comps = []
     if args.validate:
-        vf = frequency_grid(args.fmin, args.fmax, args.validate_step)
-        # validation frequencies on the HB grid (nearest grid value)
-        idx = np.unique(np.clip(np.rint((vf - f[0]) / args.step).astype(int), 0, f.size - 1))
-        vf = f[idx]
+        vf = _validation_grid(args, f)
         prog = _Progress(args, "time integration")
         total = len(results) * vf.size
         done = [0]
@@ -123,6 +150,19 @@ def _cmd_frf(args) -> dict:
             comps.append(c)
         payload["validation"] = [c.to_dict() for c in comps]
         payload["max_abs_rel_dev"] = max(c.max_abs_rel_dev for c in comps)
+    return _frf_finish(args, payload, results, comps)
+
+
+def _validation_grid(args, f):
+    from .harmonic_balance import frequency_grid
+
+    vf = frequency_grid(args.fmin, args.fmax, args.validate_step)
+    # validation frequencies on the HB grid (nearest grid value)
+    idx = np.unique(np.clip(np.rint((vf - f[0]) / args.step).astype(int), 0, f.size - 1))
+    return f[idx]
+
+
+def _frf_finish(args, payload, results, comps) -> dict:
     if args.plot:
         payload["file"] = _plot_fig8(results, comps, args.plot)
     ok = all(r.success for r in results) and all(c.success for c in comps)
@@ -134,6 +174,61 @@ def _cmd_frf(args) -> dict:
     return payload
 
 
+def _cmd_frf_mhb(args) -> dict:
+    """``frf --harmonics H``: multi-harmonic balance (AFT), same payload plus ``harmonics``."""
+    from .harmonic_balance import frequency_grid
+    from .mhb import multi_harmonic_balance, resolve_contacts, time_integrate_contacts
+    from .validation import Comparison
+
+    if args.harmonics < 1:
+        raise FrictionInputError(f"`--harmonics` must be an integer >= 1, got {args.harmonics!r}")
+    system, loads = _frf_system(args)
+    f = frequency_grid(args.fmin, args.fmax, args.step)
+    prog = _Progress(args, f"multi-harmonic balance (H = {args.harmonics})")
+    t0 = time.perf_counter()
+    results = []
+    sets = []
+    for i, n in enumerate(loads):
+        cts = resolve_contacts(system, n)
+        sets.append(cts)
+        results.append(multi_harmonic_balance(system, cts, f, harmonics=args.harmonics,
+                                              samples=args.samples))
+        prog(i + 1, len(loads))
+    elapsed = time.perf_counter() - t0
+    payload = {"curves": [r.to_dict() for r in results], "provider": "aft", "elapsed_s": elapsed,
+               "n_frequencies": int(f.size), "harmonics": int(args.harmonics),
+               "samples": int(args.samples), "n_contacts": len(sets[0]) if sets else 0}
+    comps = []
+    if args.validate:
+        vf = _validation_grid(args, f)
+        prog = _Progress(args, "time integration")
+        total = len(results) * vf.size
+        k = 0
+        for r, cts in zip(results, sets):
+            hx, tx, hy, ty, tis = [], [], [], [], []
+            ok = True
+            for fr in vf:
+                cands = r.at(float(fr))
+                ti = time_integrate_contacts(system, cts, float(fr))
+                ok &= ti.success
+                best = min(cands, key=lambda p: abs(p.amp_x - ti.amp_x)) if cands else None
+                hx.append(best.amp_x if best else math.nan)
+                hy.append(best.amp_y if best else math.nan)
+                tx.append(ti.amp_x)
+                ty.append(ti.amp_y)
+                tis.append(ti)
+                k += 1
+                prog(k, total)
+            hx, hy, tx, ty = map(np.array, (hx, hy, tx, ty))
+            dev = hx / tx - 1.0
+            j = int(np.nanargmax(np.abs(dev)))
+            comps.append(Comparison(r.normal_load, vf, hx, tx, hy, ty, dev, float(abs(dev[j])),
+                                    float(vf[j]), tis, bool(ok)))
+        payload["validation"] = [c.to_dict() for c in comps]
+        payload["max_abs_rel_dev"] = max(c.max_abs_rel_dev for c in comps)
+    return _frf_finish(args, payload, results, comps)
+
+
 def _plot_fig8(results, comps, path: str) -> str:
     import matplotlib
     matplotlib.use("Agg")
@@ -143,7 +238,9 @@ def _plot_fig8(results, comps, path: str) -> str:
     fig, ax = plt.subplots(figsize=(7.5, 5.0))
     for i, r in enumerate(results):
         g = r.on_grid
-        lab = f"n = {r.normal_load:g}" if r.normal_load != "stuck" else "fully stuck"
+        nl = r.normal_load
+        lab = ("fully stuck" if nl == "stuck" else f"n = {nl:g}" if isinstance(nl, float)
+               else f"n = {nl}")
         line, = ax.plot(r.freq_hz, r.amp_x, lw=1.2, label=lab)
         if comps:
             c = comps[i]
@@ -168,8 +265,9 @@ def _plot_fig8(results, comps, path: str) -> str:
 
 
 def _fmt_frf(p: dict) -> str:
-    rows = [f"harmonic balance ({p['provider']}), {p['n_frequencies']} frequencies, "
-            f"{p['elapsed_s']:.2f} s"]
+    kind = (f"multi-harmonic balance (H = {p['harmonics']}, S = {p['samples']})" if "harmonics" in p
+            else f"harmonic balance ({p['provider']})")
+    rows = [f"{kind}, {p['n_frequencies']} frequencies, {p['elapsed_s']:.2f} s"]
     rows.append(f"{'normal load':>12} {'peak Hz':>9} {'amp_x':>10} {'b/a':>6}")
     for c in p["curves"]:
         nl = c["normal_load"]
@@ -180,7 +278,8 @@ def _fmt_frf(p: dict) -> str:
             rows.append(f"{name if k == 0 else '':>12} {pk['freq_hz']:9.4f} {pk['amp_x']:10.5f} "
                         f"{pk['aspect_ratio']:6.3f}")
     if "validation" in p:
-        rows.append("harmonic balance vs time integration (x fundamental):")
+        rows.append(("multi-" if "harmonics" in p else "") +
+                    "harmonic balance vs time integration (x fundamental):")
         for v in p["validation"]:
             nl = v["normal_load"]
             name = f"{nl:g}" if isinstance(nl, float) else str(nl)
@@ -233,8 +332,9 @@ def register(subparsers) -> None:
         "frf", help="frequency responses by harmonic balance (Figure 8, Table 2)",
         description="Single-term harmonic balance of the 2DOF oscillator of Table 1 for each "
         "normal load, continued in frequency; peaks refined between samples.")
-    p.add_argument("--normal-load", nargs="+", type=_load, default=[_load(x) for x in _DEFAULT_LOADS],
-                   metavar="N", help="normal loads [N] (numbers or 'stuck'; default: Figure 8)")
+    p.add_argument("--normal-load", nargs="+", type=_load, default=None,
+                   metavar="N", help="normal loads [N] (numbers or 'stuck'; default: Figure 8, or the "
+                   "model file's loads with --model; with --model every contact gets each load)")
     p.add_argument("--fmin", type=_real, default=0.8, help="lowest frequency [Hz] (default 0.8)")
     p.add_argument("--fmax", type=_real, default=1.7, help="highest frequency [Hz] (default 1.7)")
     p.add_argument("--step", type=_real, default=0.0025, help="frequency step [Hz] (default 0.0025)")
@@ -245,6 +345,14 @@ def register(subparsers) -> None:
     p.add_argument("--validate-step", type=_real, default=0.02,
                    help="frequency step of the time-integration points [Hz] (default 0.02)")
     p.add_argument("--plot", metavar="FILE.png", default=None, help="draw Figure 8")
+    p.add_argument("--harmonics", type=int, default=None, metavar="H",
+                   help="multi-harmonic balance with harmonics 0..H (alternating frequency-time "
+                   "evaluation of the exact contact law) instead of the single-term path")
+    p.add_argument("--samples", type=int, default=256, metavar="S",
+                   help="AFT samples per period with --harmonics (default 256, >= 4H + 4)")
+    p.add_argument("--model", metavar="FILE", default=None,
+                   help="modal model with its contacts (JSON, or a CSV mode table; docs/mhb.md) "
+                   "instead of Table 1")
     _json_flag(p)
     p.set_defaults(handler=_cmd_frf, format_text=_fmt_frf)
 

@@ -128,6 +128,11 @@ class ModalSystem:
         ``diag(20, 20)``, the paper's value).
     mu : float, optional
         Default friction coefficient (default 0.5, the paper's value).
+    contacts : sequence of ModalContact, optional
+        Several contacts, each with its own mode shapes, stiffness, ``mu``
+        and normal load (:class:`oscillator.modal_io.ModalContact`; used by
+        :func:`oscillator.multi_harmonic_balance`).  Default: none (the
+        single contact above, ``mode_shape``, ``contact_stiffness``, ``mu``).
 
     Notes
     -----
@@ -152,6 +157,7 @@ class ModalSystem:
     force_phase_deg: np.ndarray = field(default=None)  # type: ignore[assignment]
     contact_stiffness: np.ndarray = field(default=None)  # type: ignore[assignment]
     mu: float = 0.5
+    contacts: tuple = ()
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -179,8 +185,27 @@ class ModalSystem:
         k.setflags(write=False)
         set_(self, "contact_stiffness", k)
         set_(self, "mu", check_scalar("mu", self.mu))
+        if self.contacts is None:
+            set_(self, "contacts", ())
+        if not isinstance(self.contacts, (tuple, list)):
+            raise FrictionInputError(
+                f"`contacts` must be a sequence of ModalContact, got {type(self.contacts).__name__}")
+        if self.contacts:
+            from .modal_io import check_contacts
+            set_(self, "contacts", tuple(check_contacts(self, self.contacts)))
 
     # ------------------------------------------------------------ factories
+    @classmethod
+    def from_file(cls, path) -> "ModalSystem":
+        """Modal model from a file (JSON with its contacts, or a CSV mode table).
+
+        The format is documented in ``docs/mhb.md`` and
+        :mod:`oscillator.modal_io`; invalid files raise
+        :class:`contact.FrictionInputError` naming the field.
+        """
+        from .modal_io import load_modal_model
+        return load_modal_model(path)
+
     @classmethod
     def yang_menq(cls) -> "ModalSystem":
         """Table 1 of Yang & Menq (1998): the 2DOF oscillator of Figure 7.

@@ -1,0 +1,115 @@
+"""Benchmarks of the multi-harmonic balance (prints figures; no assertions).
+
+* Speed: ``multi_harmonic_balance`` with H = 5, S = 256 on Table 1 with one
+  contact, a 361-frequency sweep (0.8-1.7 Hz by 0.0025 Hz) with continuation
+  and refined peaks, after a warm-up; one core.  Target <= 10 s per sweep.
+* ``--table``: the error-vs-H table of ``docs/mhb.md``: for each normal load
+  of Figure 8, the largest ``|amp_x / amp_x_TI - 1|`` (fundamental of x) over
+  the grid, for the single-term describing-function path and for the MHB
+  with H = 1, 3, 5, 7, 9 (S = 256), against direct time integration from
+  rest (``--ti-steps`` steps per period, default 4096, until periodic to
+  1e-9).  A few minutes.
+
+Run::
+
+    python benchmarks/bench_mhb.py                 # speed
+    python benchmarks/bench_mhb.py --table         # + error-vs-H table (markdown)
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import platform
+import time
+
+import numpy as np
+
+
+def _cpu() -> str:
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def bench_speed(H: int, S: int, repeat: int, loads) -> None:
+    import oscillator as o
+
+    s = o.ModalSystem.yang_menq()
+    f = o.frequency_grid()
+    print(f"MHB sweep: Table 1, one contact, H = {H}, S = {S}, {f.size} frequencies, "
+          f"one core ({_cpu()}, {os.cpu_count()} logical CPUs)")
+    t = time.perf_counter()
+    o.multi_harmonic_balance(s, 2.0, f[:40], harmonics=H, samples=S)  # JIT / cache load
+    print(f"  warm-up (40 frequencies)  {time.perf_counter() - t:8.3f} s")
+    print(f"  {'n [N]':>6} {'best [s]':>9} {'points':>7} {'ms/point':>9}  peaks")
+    for n in loads:
+        times = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            r = o.multi_harmonic_balance(s, n, f, harmonics=H, samples=S)
+            times.append(time.perf_counter() - t)
+        pk = ", ".join(f"{p.freq_hz:.4f} Hz {p.amp_x:.4f} m" for p in r.peaks)
+        print(f"  {str(n):>6} {min(times):9.3f} {len(r.points):7d} {1e3 * min(times) / len(r.points):9.3f}"
+              f"  {'ok ' if r.success else 'FAIL'} {pk}")
+
+
+def _nearest(res, fr, target):
+    c = res.at(float(fr))
+    if not c:
+        return math.nan
+    return min(c, key=lambda p: abs(p.amp_x - target)).amp_x
+
+
+def error_table(loads, Hs, S: int, ti_steps: int, step: float) -> None:
+    import oscillator as o
+
+    s = o.ModalSystem.yang_menq()
+    f = o.frequency_grid(0.8, 1.7, step)
+    print(f"\nError vs H: max |amp_x / amp_x_TI - 1| over {f.size} frequencies 0.8-1.7 Hz, "
+          f"MHB S = {S}, TI {ti_steps} steps/period from rest (tol 1e-9)\n")
+    head = "| n [N] | single-term (DF) | " + " | ".join(f"H = {h}" for h in Hs) + " |"
+    print(head)
+    print("|---" * (2 + len(Hs)) + "|")
+    t_all = time.perf_counter()
+    for n in loads:
+        t0 = time.perf_counter()
+        ti = np.array([o.time_integrate(s, n, float(fr), steps_per_period=ti_steps).amp_x for fr in f])
+        t_ti = time.perf_counter() - t0
+        cells = []
+        st = o.harmonic_balance(s, n, f)
+        dev = np.array([_nearest(st, fr, a) for fr, a in zip(f, ti)]) / ti - 1
+        j = int(np.nanargmax(np.abs(dev)))
+        cells.append(f"{100 * abs(dev[j]):.3f}% ({f[j]:.4f})")
+        for H in Hs:
+            r = o.multi_harmonic_balance(s, n, f, harmonics=H, samples=S)
+            dev = np.array([_nearest(r, fr, a) for fr, a in zip(f, ti)]) / ti - 1
+            j = int(np.nanargmax(np.abs(dev)))
+            cells.append(f"{100 * abs(dev[j]):.3f}% ({f[j]:.4f})" + ("" if r.success else " FAIL"))
+        print(f"| {n:g} | " + " | ".join(cells) + f" |   <!-- TI {t_ti:.0f} s -->", flush=True)
+    print(f"\n(entries: largest deviation and its frequency [Hz]; total {time.perf_counter() - t_all:.0f} s)")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--harmonics", type=int, default=5)
+    ap.add_argument("--samples", type=int, default=256)
+    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--table", action="store_true", help="also the error-vs-H table (minutes)")
+    ap.add_argument("--ti-steps", type=int, default=4096)
+    ap.add_argument("--step", type=float, default=0.0025, help="frequency step of the table [Hz]")
+    ap.add_argument("--loads", type=float, nargs="+", default=[0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0])
+    a = ap.parse_args()
+    bench_speed(a.harmonics, a.samples, a.repeat, a.loads)
+    if a.table:
+        error_table(a.loads, [1, 3, 5, 7, 9], a.samples, a.ti_steps, a.step)
+
+
+if __name__ == "__main__":
+    main()
