@@ -7,6 +7,8 @@ Contact2D, ContactState, PathResult, simulate_batch
 steady_state, full_slip_boundary, describing_function, rigid_coulomb_df
     Elliptical motion: steady states, stick-slip diagram, describing
     functions (Sections 3-4).
+df_table, full_slip_boundary_table, DFTable
+    The shipped describing-function table (C1 interpolation, vectorized).
 FrictionInputError
     The ``ValueError`` subclass raised for invalid input.
 """
@@ -15,6 +17,7 @@ from ._validation import FrictionInputError
 from .ellipse import (DescribingFunction, SteadyState, describing_function,
                       full_slip_boundary, rigid_coulomb_df, steady_state)
 from .law import Contact2D, ContactState, PathResult, simulate_batch
+from .table import DFTable, df_table, full_slip_boundary_table
 
 __all__ = [
     "DescribingFunction",
@@ -28,4 +31,7 @@ __all__ = [
     "FrictionInputError",
     "PathResult",
     "simulate_batch",
+    "DFTable",
+    "df_table",
+    "full_slip_boundary_table",
 ]
