@@ -740,6 +740,16 @@ def ell_stick_exit(a, b, ths, fx, fy):
         dl = (th - ths) % twopi
         if dl < best:
             best = dl
+    # Validity: the force must stay in the disk during the stick phase.  Near
+    # the full-slip boundary the exit is a near-double root at dl ~ 0+ that
+    # round-off can move to 2 pi - 0, which would select the re-entry root:
+    # then g > 0 at the middle of the candidate stick phase, and the stick
+    # phase has (to round-off) zero length.
+    tm = ths + 0.5 * best
+    ux = a * math.cos(tm) + dx
+    uy = b * math.sin(tm) + dy
+    if best > 1e-6 and ux * ux + uy * uy - 1.0 > 1e-12:
+        best = 0.0
     return ths + best
 
 

@@ -57,6 +57,12 @@ def _hmax(a: float) -> float:
 
 
 _COARSE = 4.0  # root finding runs on a 4x coarser step, then is polished
+# Within ~1e-9 of b_crit the stick phases are so short that the stick-slip
+# fixed point cannot be isolated (its slip phases graze c = 0); there the
+# full-slip orbit, whose slip rate dips below zero by less than this, is used:
+# the describing functions are C1 across the boundary, so the error is of the
+# order of the (vanishing) stick phase.
+_C_GRAZE = 1e-5
 
 
 @dataclass
@@ -172,6 +178,37 @@ def _full_slip_orbit(a: float, b: float):
     return phi, out.copy(), it, res
 
 
+def _full_slip_orbit_robust(a: float, b: float):
+    """:func:`_full_slip_orbit`, with a bracketing fallback where Newton fails.
+
+    Near a = 1 and just above b_crit the half-cycle map is so weakly
+    contracting that Newton's method from the circle guess can fail; then the
+    stable fixed point (residual decreasing through zero) is bracketed on a
+    scan of the slip angle and found by Brent's method.
+    """
+    phi, out, it, res = _full_slip_orbit(a, b)
+    if abs(res) < 1e-10:
+        return phi, out, it, res
+    h = _hmax(a)
+    buf = np.empty(10)
+    count = [it]
+
+    def R(p: float) -> float:
+        fx, fy = math.cos(p), math.sin(p)
+        _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
+        count[0] += 1
+        return math.atan2(-fx * buf[2] + fy * buf[1], -fx * buf[1] - fy * buf[2])
+
+    ps = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 361)
+    rs = [R(p) for p in ps]
+    for k in range(len(ps) - 1):
+        if rs[k] > 0.0 >= rs[k + 1] and rs[k] - rs[k + 1] < 1.0:
+            p = brentq(R, ps[k], ps[k + 1], xtol=1e-15, rtol=1e-15, maxiter=200)
+            r = R(p)
+            return p, buf.copy(), count[0], r
+    return phi, out, count[0], res
+
+
 def _full_slip_cmin(a: float, b: float) -> float:
     """Minimum slip rate c (eq. 14) on the full-slip orbit; -1 if none exists.
 
@@ -179,7 +216,7 @@ def _full_slip_cmin(a: float, b: float) -> float:
     has no fixed point: seen for a close to 1 and b well below a) the
     steady state cannot be full slip.
     """
-    _, out, _, res = _full_slip_orbit(a, b)
+    _, out, _, res = _full_slip_orbit_robust(a, b)
     if not abs(res) < 1e-10:
         return -1.0
     return out[8]
@@ -264,6 +301,11 @@ def _stick_slip_orbit(a: float, b: float):
     res = G(beta, hf)
     if math.isnan(res) or not abs(res) < 1e-9:
         return None  # no stick-slip fixed point: the iteration drifts to full slip
+    # a genuine half-period orbit sticks again after about half a cycle; near
+    # the full-slip boundary a slip phase can graze past the next stick zone
+    # and the wrapped map then has spurious fixed points spanning whole cycles
+    if round((out[2] - out[11]) / math.pi) != 1:
+        return None
     return out[11], out.copy(), count[0], res
 
 
@@ -282,7 +324,7 @@ def _solve(a: float, b: float):
         ss = _stick_slip_orbit(a, b)
         if ss is not None:
             return "stick-slip", ss
-    return "slip", _full_slip_orbit(a, b)
+    return "slip", _full_slip_orbit_robust(a, b)
 
 
 def _check_solution(regime: str, data) -> tuple[bool, str]:
@@ -291,7 +333,7 @@ def _check_solution(regime: str, data) -> tuple[bool, str]:
     res = data[3]
     if not abs(res) < 1e-9:
         return False, f"fixed-point residual {res:.3g} rad above 1e-9"
-    if regime == "slip" and data[1][8] < -1e-9:
+    if regime == "slip" and data[1][8] < -_C_GRAZE:
         return False, f"full-slip orbit has c < 0 (min {data[1][8]:.3g}): no valid steady state found"
     return True, f"converged ({regime}, residual {res:.2g} rad)"
 

@@ -6,8 +6,8 @@ fixed grid by ``scripts/make_df_table.py`` and shipped as package data
 (``contact/data/df_table.npz``, 2.4 MB).  :func:`df_table` evaluates a C1
 piecewise-cubic interpolant of them and its exact partial derivatives (for
 Newton Jacobians), vectorized, in a Numba kernel: about 2e7 points per second
-for the values and 1e7 with the derivatives on one 2 GHz core
-(``benchmarks/bench_table.py``).
+for the values and 1e7 with the derivatives on one otherwise idle 2 GHz core
+(about half that on a busy shared machine; ``benchmarks/bench_table.py``).
 
 Regions (``a >= b >= 0``; ``b > a`` swaps the axes exactly as
 :func:`contact.describing_function` does: the (u) and (v) function pairs and
@@ -60,7 +60,8 @@ Regions (``a >= b >= 0``; ``b > a`` swaps the axes exactly as
 
     with ``Delta_A(beta) = f_table(A, beta sqrt(A)) - f_RC(beta/sqrt(A))``
     (so the values and ``d/db`` are continuous at ``a = A``) and ``Q`` a
-    tabulated C1 function that matches ``d/da`` there (to about 1e-9).  This
+    tabulated C1 function that matches ``d/da`` there (to ~1e-8 absolute,
+    ~1e-5 of its size).  This
     is the two-term expansion ``f - f_RC = r Phi_1(beta) + r^2 Phi_2(beta)``,
     ``r = a^{-1/2}``, on the scale ``b ~ sqrt(a)`` of the stick phases (the
     stick-slip region is ``b < 0.4766 sqrt(a)`` there), which reduces to
@@ -70,7 +71,8 @@ Regions (``a >= b >= 0``; ``b > a`` swaps the axes exactly as
     error (``TABLE_INFO["far_errors"]``, exact solver at ``a = 2000 .. 1e5``):
     a few 1e-6, against up to 4e-2 for ``f_RC`` alone; the correction
     vanishes like ``a^{-1/2}``.  Across ``b = a`` this region is continuous
-    and C1 to about 1e-8 (the (u), (v) values are symmetrized there).
+    (the (u), (v) values are symmetrized there) and its derivatives are
+    continuous to ~1e-6 of their size.
 
 Errors: measured by the generator against the exact solver on a validation
 sample with a fixed seed and stored with the table (``TABLE_INFO["errors"]``);

@@ -272,3 +272,19 @@ def test_rigid_coulomb_limit_circle_and_line():
     d = contact.describing_function(1000.0, 300.0)
     fcu, fcv = contact.rigid_coulomb_df(0.3)
     assert abs(d.fc_u - fcu) < 5e-3 and abs(d.fc_v - fcv) < 5e-3
+
+
+@pytest.mark.parametrize("a,b", [(100.0, 4.775905311538081), (1000.0, 15.073779313008096),
+                                 (10.0, 1.540826051584225), (300.0, 8.260347248401207),
+                                 (1.000001, 0.9999990010028758)])
+def test_within_1e9_of_the_boundary(a, b):
+    """Points found by the table generator within ~1e-9 of b_crit.
+
+    The solver once returned spurious whole-cycle 'stick-slip' orbits there
+    (fs_u ~ 2a) or failed; the reference is the table (an independent
+    generator: bracketing full-slip solver, bisection for b_crit, 4e-6).
+    The describing functions are continuous across the boundary.
+    """
+    d = contact.describing_function(a, b)
+    ref = contact.df_table(a, b)
+    np.testing.assert_allclose([d.fs_u, d.fc_u, d.fs_v, d.fc_v], ref, atol=2e-5)
