@@ -10,9 +10,11 @@ output bytes depend only on the grid, the solver and the library versions
 
     PYTHONPATH=. python scripts/make_df_table.py [--processes 2] [--out PATH]
 
-Runtime on the reference machine (2 cores, 2 GHz, two processes): about
-40 s (20 000 nodes at ~1 ms, b_c, and the validation sample of 3 100 points
-plus 36 points at a = 2000 .. 1e5); it prints its progress on stderr.
+Runtime on the reference machine (2 cores, 2 GHz): 40-80 s with two
+processes, depending on the load (20 000 nodes at ~1 ms, b_c at the 154
+``s`` nodes and at a = 1e4, 1e5, and the validation sample of 3 100 points
+plus 36 at a = 2000 .. 1e5); progress goes to stderr.  ``--processes 1``
+gives the same bytes.
 
 Grid (``GRID`` below)
 ---------------------

@@ -125,6 +125,7 @@ def test_closed_forms_circle_and_1d():
     fs = a / math.pi * (th1 - 0.5 * np.sin(2.0 * th1))
     fc = 4.0 / math.pi * (1.0 - 1.0 / a)
     np.testing.assert_allclose(v, np.column_stack([fs, fc, 0 * a, 0 * a]), rtol=0, atol=2e-7)  # eqs. 28-29
+    assert np.all(v[:, 2:] == 0.0)  # f_v = 0 for one-dimensional motion, exactly
 
 
 # --------------------------------------------------------------------------- derivatives, C1
