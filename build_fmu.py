@@ -1,0 +1,502 @@
+#!/usr/bin/env python3
+"""Build the FMI 2.0 co-simulation FMUs and the SSP file of frictionfmu.
+
+Usage::
+
+    python build_fmu.py [--out dist] [--normal-load-input] [--normal-load N] [--frequency F]
+
+writes
+
+* ``dist/FrictionContact2D.fmu``: the 2D friction contact (``fmu_src/frictioncontact2d.py``);
+  with ``--normal-load-input`` also ``dist/FrictionContact2D_load_input.fmu``,
+  the same model with ``normal_load`` a time-varying input instead of a parameter;
+* ``dist/ModalOscillator2DOF.fmu``: the modal 2DOF of Table 1 (``fmu_src/modaloscillator2dof.py``);
+* ``dist/YangMenq2DOF.ssp``: an SSP 1.0 system connecting the two with the
+  paper's parameters (normal load and excitation frequency from the options).
+
+Each FMU is a pythonfmu 0.7 slave (pythonfmu's export binary, renamed to the
+model identifier) with its Python code in ``resources/``:
+
+* ``<package>_slave.py`` (named in ``slavemodule.txt``): the slave module,
+  i.e. the ``fmu_src`` adapter with the bootstrap of ``fmu_src/_bootstrap.py``
+  inlined;
+* ``<package>/``: a private package holding pythonfmu's Python part, the
+  library modules the adapter needs (``contact.law``, ``contact._kernels``,
+  ``contact._validation``; ``oscillator.discretize``) with their absolute
+  imports rewritten into the package, ``fmi_common`` and a ``MANIFEST`` of
+  hashes.  ``<package>`` is ``_frictionfmu_<version>_<model>_<hash>``, the
+  hash covering every shipped source, so no two different FMUs (or builds)
+  share a ``sys.modules`` entry.
+
+``modelDescription.xml`` starts from pythonfmu's ``Fmi2Slave.to_xml()`` of an
+instance of the slave (made in a subprocess, so the build process imports
+nothing of the FMU) and is completed here: units and ``UnitDefinitions``,
+``min``/``max``, descriptions, ``DefaultExperiment``, exact ``Outputs`` and
+``InitialUnknowns`` dependencies (declared by the slave modules), a GUID
+derived from the content hash and honest capability flags.
+
+The module also serves the tests: :func:`build_all` and :func:`build_cached`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+import zipfile
+from pathlib import Path
+from xml.dom import minidom
+from xml.etree import ElementTree as ET
+
+ROOT = Path(__file__).resolve().parent
+FMU_SRC = ROOT / "fmu_src"
+
+CONTACT_MODEL = "FrictionContact2D"
+OSCILLATOR_MODEL = "ModalOscillator2DOF"
+SYSTEM_NAME = "YangMenq2DOF"
+
+#: Base-unit exponents (FMI 2.0 ``BaseUnit``) of the units the FMUs use.
+UNITS = {
+    "m": {"m": 1},
+    "m/s": {"m": 1, "s": -1},
+    "N": {"kg": 1, "m": 1, "s": -2},
+    "N/m": {"kg": 1, "s": -2},
+    "J": {"kg": 1, "m": 2, "s": -2},
+    "kg": {"kg": 1},
+    "Hz": {"s": -1},
+    "deg": {"rad": 1, "factor": 0.017453292519943295},
+    "1": {},
+}
+
+#: Paper's parameters (Yang & Menq 1998, Table 1) bound in the SSP file.
+PAPER_CONTACT = {"k_xx": 20.0, "k_xy": 0.0, "k_yy": 20.0, "mu": 0.5}
+PAPER_OSCILLATOR = {"m_1": 1.0, "m_2": 1.0, "f_1": 0.9, "f_2": 1.1, "zeta_1": 0.02, "zeta_2": 0.02,
+                    "phi_1x": 1.0, "phi_1y": 1.0, "phi_2x": 1.0, "phi_2y": -1.0,
+                    "Q_1": 1.0, "Q_2": 1.0, "alpha_1": 0.0, "alpha_2": 0.0}
+
+_MINIMAL_INIT = '"""{doc} (private copy shipped inside a frictionfmu FMU)."""\n'
+
+
+# ----------------------------------------------------------------- helpers
+def project_version() -> str:
+    text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+    m = re.search(r'^version\s*=\s*"([^"]+)"', text, re.M)
+    return m.group(1) if m else "0"
+
+
+def _pythonfmu_dir() -> Path:
+    import pythonfmu
+
+    return Path(pythonfmu.__file__).resolve().parent
+
+
+def _rewrite_imports(text: str, pkg: str, path: str) -> str:
+    """Point absolute imports of ``contact``/``oscillator`` into the private package."""
+    out = re.sub(r"^(\s*)from (contact|oscillator)(\.| )", rf"\1from {pkg}.\2\3", text, flags=re.M)
+    if re.search(r"^\s*import (contact|oscillator)\b", out, re.M):
+        raise RuntimeError(f"{path}: plain `import contact/oscillator` cannot be vendored; "
+                           f"use `from contact... import ...`")
+    return out
+
+
+def _model_files(model: str) -> dict:
+    """Relative path in the private package -> source text."""
+    files = {}
+    pf = _pythonfmu_dir()
+    for f in sorted(pf.glob("*.py")):
+        files[f"pythonfmu/{f.name}"] = f.read_text(encoding="utf-8")
+    files["fmi_common.py"] = (FMU_SRC / "fmi_common.py").read_text(encoding="utf-8")
+    files["contact/__init__.py"] = _MINIMAL_INIT.format(doc="Contact library")
+    files["contact/_validation.py"] = (ROOT / "contact/_validation.py").read_text(encoding="utf-8")
+    if model == CONTACT_MODEL:
+        for name in ("law.py", "_kernels.py"):
+            files[f"contact/{name}"] = (ROOT / "contact" / name).read_text(encoding="utf-8")
+    else:
+        files["oscillator/__init__.py"] = _MINIMAL_INIT.format(doc="Oscillator library")
+        files["oscillator/discretize.py"] = (ROOT / "oscillator/discretize.py").read_text(encoding="utf-8")
+    return files
+
+
+def _slave_template(model: str) -> Path:
+    return FMU_SRC / ("frictioncontact2d.py" if model == CONTACT_MODEL else "modaloscillator2dof.py")
+
+
+def _stage(model: str, config: dict, dest: Path) -> dict:
+    """Write the ``resources`` folder of ``model`` into ``dest``; return build info."""
+    files = _model_files(model)
+    template = _slave_template(model).read_text(encoding="utf-8")
+    bootstrap = (FMU_SRC / "_bootstrap.py").read_text(encoding="utf-8")
+    version = project_version()
+    h = hashlib.sha256()
+    for key in sorted(files):
+        h.update(key.encode() + b"\0" + files[key].encode() + b"\0")
+    h.update(template.encode() + bootstrap.encode() + json.dumps(config, sort_keys=True).encode())
+    h.update(model.encode() + version.encode())
+    digest = h.hexdigest()
+    short = "fc2d" if model == CONTACT_MODEL else "mo2d"
+    pkg = f"_frictionfmu_{version.replace('.', '_')}_{short}_{digest[:12]}"
+    cfg = dict(config, package=pkg)
+    slave = re.sub(r"^_CONFIG = dict\(.*\)  # set by build_fmu.py$", f"_CONFIG = {cfg!r}", template,
+                   count=1, flags=re.M)
+    if slave == template:
+        raise RuntimeError(f"{_slave_template(model)}: no `_CONFIG = dict(...)  # set by build_fmu.py` line")
+    if "# @BOOTSTRAP@" not in slave:
+        raise RuntimeError(f"{_slave_template(model)}: no `# @BOOTSTRAP@` marker")
+    slave = slave.replace("# @BOOTSTRAP@", bootstrap, 1)
+    res = dest / "resources"
+    pdir = res / pkg
+    manifest = []
+    for rel, text in sorted(files.items()):
+        text = _rewrite_imports(text, pkg, rel)
+        p = pdir / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(text, encoding="utf-8")
+        manifest.append(f"{hashlib.sha256(text.encode()).hexdigest()}  {rel}")
+    (pdir / "__init__.py").write_text(
+        f'"""Private package of the {model} FMU (frictionfmu {version})."""\n\n'
+        f"VERSION = {version!r}\nMODEL = {model!r}\nPACKAGE = {pkg!r}\n", encoding="utf-8")
+    (pdir / "MANIFEST").write_text(f"{pkg}\n" + "\n".join(manifest) + "\n", encoding="utf-8")
+    stem = f"{pkg}_slave"
+    (res / f"{stem}.py").write_text(slave, encoding="utf-8")
+    (res / "slavemodule.txt").write_text(stem, encoding="utf-8")
+    return {"package": pkg, "stem": stem, "digest": digest, "version": version}
+
+
+_DESCRIBE = r"""
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import importlib
+mod = importlib.import_module(sys.argv[2])
+cls = getattr(mod, sys.argv[3])
+inst = cls(instance_name="build_fmu", resources=sys.argv[1])
+from xml.etree.ElementTree import tostring
+print(json.dumps({"xml": tostring(inst.to_xml(), encoding="unicode"),
+                  "variables": mod.VARIABLES,
+                  "outputs": mod.OUTPUT_DEPENDENCIES,
+                  "initial": mod.INITIAL_DEPENDENCIES,
+                  "class": {k: getattr(cls, k) for k in ("description", "author", "version", "license")}}))
+"""
+
+
+def _describe(res: Path, stem: str, model: str) -> dict:
+    env = dict(os.environ, FRICTIONFMU_CACHE_DIR=str(res.parent / "cache"))
+    proc = subprocess.run([sys.executable, "-c", _DESCRIBE, str(res), stem, model],
+                          capture_output=True, text=True, env=env)
+    if proc.returncode != 0:
+        raise RuntimeError(f"could not instantiate the {model} slave:\n{proc.stderr}")
+    shutil.rmtree(res.parent / "cache", ignore_errors=True)
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def _num(x) -> str:
+    if isinstance(x, bool):
+        return "true" if x else "false"
+    if isinstance(x, int):
+        return str(x)
+    return f"{float(x):.17g}"
+
+
+def _model_description(model: str, info: dict, desc: dict, experiment: dict) -> bytes:
+    """pythonfmu's XML, completed (see module docstring)."""
+    src = ET.fromstring(desc["xml"])
+    specs = {v[0]: v for v in desc["variables"]}
+    root = ET.Element("fmiModelDescription")
+    root.set("fmiVersion", "2.0")
+    root.set("modelName", model)
+    root.set("guid", "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"frictionfmu:{model}:{info['digest']}")) + "}")
+    cls = desc["class"]
+    root.set("description", cls["description"])
+    root.set("author", cls["author"])
+    root.set("version", info["version"])
+    root.set("license", cls["license"])
+    root.set("generationTool", f"frictionfmu build_fmu.py (PythonFMU {src.get('generationTool', '').split()[-1]})")
+    root.set("generationDateAndTime", time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(
+        int(os.environ.get("SOURCE_DATE_EPOCH", time.time())))))
+    root.set("variableNamingConvention", "structured")
+    cs = ET.SubElement(root, "CoSimulation")
+    for key, val in (("modelIdentifier", model),
+                     ("needsExecutionTool", "true"),   # a Python interpreter with numpy/numba
+                     ("canHandleVariableCommunicationStepSize", "true"),
+                     ("canInterpolateInputs", "false"),
+                     ("maxOutputDerivativeOrder", "0"),
+                     ("canRunAsynchronuously", "false"),
+                     ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                     ("canNotUseMemoryManagementFunctions", "true"),
+                     ("canGetAndSetFMUstate", "true"),
+                     ("canSerializeFMUstate", "true"),
+                     ("providesDirectionalDerivative", "false")):
+        cs.set(key, val)
+    used = []
+    for v in desc["variables"]:
+        if v[6] is not None and v[6] not in used:
+            used.append(v[6])
+    units = ET.SubElement(root, "UnitDefinitions")
+    for name in used:
+        u = ET.SubElement(units, "Unit", name=name)
+        exps = dict(UNITS[name])
+        base = ET.SubElement(u, "BaseUnit")
+        factor = exps.pop("factor", None)
+        for k in ("kg", "m", "s", "A", "K", "mol", "cd", "rad"):
+            if k in exps:
+                base.set(k, str(exps[k]))
+        if factor is not None:
+            base.set("factor", _num(factor))
+    cats = src.find("LogCategories")
+    if cats is not None:
+        root.append(cats)
+    ET.SubElement(root, "DefaultExperiment", {k: _num(v) for k, v in experiment.items()})
+    mv = ET.SubElement(root, "ModelVariables")
+    index = {}
+    for i, sv in enumerate(src.find("ModelVariables")):
+        name = sv.get("name")
+        spec = specs[name]
+        _, vtype, causality, variability, initial, start, unit, vmin, vmax, text = spec
+        if int(sv.get("valueReference")) != i or sv.get("causality") != causality:
+            raise RuntimeError(f"{model}: variable {name} does not match its declaration")
+        index[name] = i + 1
+        attrs = {"name": name, "valueReference": str(i), "description": text,
+                 "causality": causality, "variability": variability}
+        if initial is not None:
+            attrs["initial"] = initial
+        out = ET.SubElement(mv, "ScalarVariable", attrs)
+        t = ET.SubElement(out, vtype)
+        if start is not None:
+            t.set("start", _num(start))
+        if unit is not None:
+            t.set("unit", unit)
+        if vmin is not None:
+            t.set("min", _num(vmin))
+        if vmax is not None:
+            t.set("max", _num(vmax))
+    ms = ET.SubElement(root, "ModelStructure")
+
+    def unknowns(parent_tag, deps):
+        parent = ET.SubElement(ms, parent_tag)
+        for name, on in deps.items():
+            ET.SubElement(parent, "Unknown", {
+                "index": str(index[name]),
+                "dependencies": " ".join(str(index[d]) for d in on),
+                "dependenciesKind": " ".join("dependent" for _ in on)})
+
+    outputs = [v[0] for v in desc["variables"] if v[2] == "output"]
+    if sorted(outputs) != sorted(desc["outputs"]) or sorted(outputs) != sorted(desc["initial"]):
+        raise RuntimeError(f"{model}: dependencies must be declared for every output")
+    unknowns("Outputs", {o: desc["outputs"][o] for o in outputs})
+    unknowns("InitialUnknowns", {o: desc["initial"][o] for o in outputs})
+    text = minidom.parseString(ET.tostring(root, encoding="unicode")).toprettyxml(indent="  ", encoding="UTF-8")
+    return text
+
+
+def _patched_linux_library(data: bytes) -> bytes:
+    """pythonfmu's Linux library with its exit-time use-after-free removed (fmu_src/elfpatch.py)."""
+    sys.path.insert(0, str(FMU_SRC))
+    try:
+        import elfpatch
+    finally:
+        sys.path.remove(str(FMU_SRC))
+    try:
+        patched, _ = elfpatch.patch(data)
+    except elfpatch.PatchError as exc:
+        print(f"build_fmu.py: warning: pythonfmu's library could not be patched ({exc}); hosts may "
+              f"abort at exit with heap corruption", file=sys.stderr)
+        return data
+    return patched
+
+
+def _zip_dir(folder: Path, zip_path: Path, extra: dict) -> None:
+    """Write ``folder`` and ``extra`` (arcname -> bytes) into a zip, deterministic order."""
+    tmp = zip_path.with_suffix(zip_path.suffix + f".tmp{os.getpid()}")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        for arc, data in sorted(extra.items()):
+            zf.writestr(zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0)), data,
+                        compress_type=zipfile.ZIP_DEFLATED)
+        for p in sorted(folder.rglob("*")):
+            if p.is_file() and "__pycache__" not in p.parts:
+                arc = p.relative_to(folder).as_posix()
+                info = zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0))
+                info.external_attr = (0o755 if p.suffix in (".so", ".dll", ".dylib") else 0o644) << 16
+                zf.writestr(info, p.read_bytes(), compress_type=zipfile.ZIP_DEFLATED)
+    os.replace(tmp, zip_path)
+
+
+def build_fmu(model: str, out_dir, *, normal_load_input: bool = False, filename: str | None = None) -> Path:
+    """Build one FMU (``FrictionContact2D`` or ``ModalOscillator2DOF``) into ``out_dir``."""
+    if model not in (CONTACT_MODEL, OSCILLATOR_MODEL):
+        raise ValueError(f"unknown model {model!r}")
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if model == CONTACT_MODEL:
+        config = {"normal_load_input": bool(normal_load_input), "tag": "FC2D"}
+        experiment = {"startTime": 0.0, "stopTime": 10.0, "stepSize": 0.01}
+    else:
+        if normal_load_input:
+            raise ValueError("`normal_load_input` applies to the contact FMU only")
+        config = {"tag": "MO2D"}
+        experiment = {"startTime": 0.0, "stopTime": 60.0, "stepSize": 1.0 / (1.3 * 400)}
+    with tempfile.TemporaryDirectory(prefix="frictionfmu_build_") as tmpd:
+        stage = Path(tmpd) / "fmu"
+        info = _stage(model, config, stage)
+        desc = _describe(stage / "resources", info["stem"], model)
+        md = _model_description(model, info, desc, experiment)
+        bins = _pythonfmu_dir() / "resources" / "binaries"
+        for lib in sorted(bins.rglob("*")):
+            if lib.suffix in (".so", ".dll", ".dylib"):
+                target = stage / "binaries" / lib.parent.name / f"{model}{lib.suffix}"
+                target.parent.mkdir(parents=True, exist_ok=True)
+                data = lib.read_bytes()
+                if lib.parent.name == "linux64":
+                    data = _patched_linux_library(data)
+                target.write_bytes(data)
+        name = filename or f"{model}.fmu"
+        path = out_dir / name
+        _zip_dir(stage, path, {"modelDescription.xml": md})
+    return path
+
+
+# --------------------------------------------------------------------- SSP
+def _ssd(contact_fmu: str, oscillator_fmu: str, normal_load: float, frequency: float,
+         step_size: float, stop_time: float) -> bytes:
+    SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+    SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+    SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+    OSP = "http://opensimulationplatform.com/SSP/OSPAnnotations"
+    ET.register_namespace("ssd", SSD)
+    ET.register_namespace("ssc", SSC)
+    ET.register_namespace("ssv", SSV)
+    ET.register_namespace("osp", OSP)
+
+    def q(ns, tag):
+        return f"{{{ns}}}{tag}"
+
+    root = ET.Element(q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": SYSTEM_NAME})
+    system = ET.SubElement(root, q(SSD, "System"), {
+        "name": SYSTEM_NAME,
+        "description": "2DOF modal oscillator of Yang & Menq (1998, Table 1) with a 2D friction contact"})
+    elements = ET.SubElement(system, q(SSD, "Elements"))
+
+    def component(name, source, connectors, params):
+        c = ET.SubElement(elements, q(SSD, "Component"),
+                          {"name": name, "source": source, "type": "application/x-fmu-sharedlibrary"})
+        conns = ET.SubElement(c, q(SSD, "Connectors"))
+        for cname, kind, unit in connectors:
+            cc = ET.SubElement(conns, q(SSD, "Connector"), {"name": cname, "kind": kind})
+            ET.SubElement(cc, q(SSC, "Real"), {"unit": unit})
+        pb = ET.SubElement(ET.SubElement(c, q(SSD, "ParameterBindings")), q(SSD, "ParameterBinding"))
+        pset = ET.SubElement(ET.SubElement(pb, q(SSD, "ParameterValues")), q(SSV, "ParameterSet"),
+                             {"version": "1.0", "name": f"{name}_parameters"})
+        plist = ET.SubElement(pset, q(SSV, "Parameters"))
+        for pname, val in params.items():
+            p = ET.SubElement(plist, q(SSV, "Parameter"), {"name": pname})
+            ET.SubElement(p, q(SSV, "Real"), {"value": _num(val)})
+
+    component("oscillator", f"resources/{oscillator_fmu}",
+              [("f_x", "input", "N"), ("f_y", "input", "N"), ("x", "output", "m"),
+               ("y", "output", "m"), ("v_x", "output", "m/s"), ("v_y", "output", "m/s")],
+              dict(PAPER_OSCILLATOR, frequency=frequency))
+    component("contact", f"resources/{contact_fmu}",
+              [("u_x", "input", "m"), ("u_y", "input", "m"), ("f_x", "output", "N"),
+               ("f_y", "output", "N"), ("dissipated_energy", "output", "J")],
+              dict(PAPER_CONTACT, normal_load=normal_load))
+    conns = ET.SubElement(system, q(SSD, "Connections"))
+    for a, ac, b, bc in (("oscillator", "x", "contact", "u_x"), ("oscillator", "y", "contact", "u_y"),
+                         ("contact", "f_x", "oscillator", "f_x"), ("contact", "f_y", "oscillator", "f_y")):
+        ET.SubElement(conns, q(SSD, "Connection"),
+                      {"startElement": a, "startConnector": ac, "endElement": b, "endConnector": bc})
+    units = ET.SubElement(root, q(SSD, "Units"))
+    for name in ("m", "m/s", "N", "J"):
+        u = ET.SubElement(units, q(SSC, "Unit"), {"name": name})
+        ET.SubElement(u, q(SSC, "BaseUnit"), {k: str(v) for k, v in UNITS[name].items()})
+    de = ET.SubElement(root, q(SSD, "DefaultExperiment"), {"startTime": "0", "stopTime": _num(stop_time)})
+    ann = ET.SubElement(ET.SubElement(de, q(SSD, "Annotations")), q(SSC, "Annotation"),
+                        {"type": "com.opensimulationplatform"})
+    ET.SubElement(ET.SubElement(ann, q(OSP, "Algorithm")), q(OSP, "FixedStepAlgorithm"),
+                  {"baseStepSize": _num(step_size)})
+    return minidom.parseString(ET.tostring(root, encoding="unicode")).toprettyxml(indent="  ", encoding="UTF-8")
+
+
+def build_ssp(out_dir, contact_fmu, oscillator_fmu, *, normal_load: float = 5.0,
+              frequency: float = 1.3, steps_per_period: int = 400, periods: int = 120) -> Path:
+    """Write ``YangMenq2DOF.ssp`` (SSD + both FMUs in ``resources/``)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    contact_fmu, oscillator_fmu = Path(contact_fmu), Path(oscillator_fmu)
+    h = 1.0 / (frequency * steps_per_period)
+    ssd = _ssd(contact_fmu.name, oscillator_fmu.name, normal_load, frequency, h, periods / frequency)
+    path = out_dir / f"{SYSTEM_NAME}.ssp"
+    with tempfile.TemporaryDirectory(prefix="frictionfmu_ssp_") as tmpd:
+        stage = Path(tmpd)
+        (stage / "resources").mkdir()
+        shutil.copy2(contact_fmu, stage / "resources" / contact_fmu.name)
+        shutil.copy2(oscillator_fmu, stage / "resources" / oscillator_fmu.name)
+        _zip_dir(stage, path, {"SystemStructure.ssd": ssd})
+    return path
+
+
+# ------------------------------------------------------------------ driver
+def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: float = 5.0,
+              frequency: float = 1.3) -> dict:
+    """Build both FMUs and the SSP file; return ``{name: path}``."""
+    out = Path(out_dir)
+    paths = {"contact": build_fmu(CONTACT_MODEL, out),
+             "oscillator": build_fmu(OSCILLATOR_MODEL, out)}
+    if normal_load_input:
+        paths["contact_load_input"] = build_fmu(CONTACT_MODEL, out, normal_load_input=True,
+                                                filename=f"{CONTACT_MODEL}_load_input.fmu")
+    paths["ssp"] = build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
+                             frequency=frequency)
+    return paths
+
+
+def source_digest() -> str:
+    """Hash of everything that goes into the FMUs (for build caches)."""
+    h = hashlib.sha256()
+    for p in [Path(__file__), *sorted(FMU_SRC.glob("*.py")), ROOT / "contact/law.py",
+              ROOT / "contact/_kernels.py", ROOT / "contact/_validation.py",
+              ROOT / "oscillator/discretize.py", ROOT / "pyproject.toml"]:
+        h.update(p.read_bytes())
+    h.update(str(_pythonfmu_dir()).encode())
+    return h.hexdigest()[:16]
+
+
+def build_cached(base_dir) -> dict:
+    """Build everything once into ``base_dir/fmus-<digest>`` (tests: one build per session).
+
+    A completed build is marked by ``paths.json``; later calls return it.
+    """
+    target = Path(base_dir) / f"fmus-{source_digest()}"
+    marker = target / "paths.json"
+    if marker.is_file():
+        return {k: Path(v) for k, v in json.loads(marker.read_text()).items()}
+    target.mkdir(parents=True, exist_ok=True)
+    paths = build_all(target, normal_load_input=True)
+    marker.write_text(json.dumps({k: str(v) for k, v in paths.items()}))
+    return paths
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--out", default=str(ROOT / "dist"), help="output folder (default: dist/)")
+    p.add_argument("--normal-load-input", action="store_true",
+                   help="also build FrictionContact2D_load_input.fmu (normal_load as an input)")
+    p.add_argument("--normal-load", type=float, default=5.0, help="normal load in the SSP file [N] (default 5)")
+    p.add_argument("--frequency", type=float, default=1.3,
+                   help="excitation frequency in the SSP file [Hz] (default 1.3)")
+    args = p.parse_args(argv)
+    paths = build_all(args.out, normal_load_input=args.normal_load_input,
+                      normal_load=args.normal_load, frequency=args.frequency)
+    for key, path in paths.items():
+        print(f"{key:>20}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
