@@ -204,6 +204,10 @@ class FMUPair:
         dc, do = default_fmu_paths()
         self.contact_path = Path(contact_fmu) if contact_fmu is not None else dc
         self.oscillator_path = Path(oscillator_fmu) if oscillator_fmu is not None else do
+        for name, p in (("contact_fmu", self.contact_path), ("oscillator_fmu", self.oscillator_path)):
+            if not p.is_file():
+                raise FrictionInputError(f"`{name}` not found: {str(p)!r} (build the FMUs with "
+                                         f"`python build_fmu.py`, or pass the path)")
         self.oscillator = _Slave(self.oscillator_path, "oscillator")
         try:
             self.contact = _Slave(self.contact_path, "contact")
