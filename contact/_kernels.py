@@ -290,6 +290,10 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     slip_out : (N,) or (0,) slip length of each segment [m].
     energy_out : (N,) or (0,) cumulative dissipated energy [J].
     sliding_out : (N,) or (0,) uint8, 1 where the segment ended slipping.
+
+    A non-finite sample of ``u`` makes the force NaN from there to the end
+    of the path (every branch propagates it), so the force-only caller can
+    validate ``u`` by looking at the final state instead of a separate pass.
     """
     n = u.shape[0]
     ux = state[0]
@@ -817,3 +821,4 @@ def ell_half_cycle(a, b, beta, hmax, out):
     out[9] = ex
     out[10] = ey
     out[11] = th2
+

@@ -64,7 +64,8 @@ def check_scalar(name: str, value: Any, *, minimum: float | None = 0.0,
 def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
     """Return the stiffness as a (2, 2) float array; scalar means isotropic.
 
-    Raises if it is not finite, not symmetric or not positive definite.
+    Raises if it is not finite, not symmetric or not positive definite.  A
+    matrix isotropic to 1e-12 (relative) is returned as exactly ``k I``.
     """
     arr = _as_float_array(name, k)
     if arr.ndim == 0:
@@ -82,10 +83,15 @@ def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
     det = sym[0, 0] * sym[1, 1] - sym[0, 1] ** 2
     if not (sym[0, 0] > 0.0 and det > 0.0):
         raise FrictionInputError(f"`{name}` must be symmetric positive definite, got {_fmt(arr)}")
+    # isotropic to round-off (e.g. a rotated k I): use the exact isotropic
+    # kernel rather than the first-order return mapping
+    if abs(sym[0, 1]) <= 1e-12 * scale and abs(sym[0, 0] - sym[1, 1]) <= 1e-12 * scale:
+        kk = 0.5 * (sym[0, 0] + sym[1, 1])
+        sym = np.array([[kk, 0.0], [0.0, kk]])
     return sym
 
 
-def check_path(name: str, u: Any, *, allow_batch: bool = True) -> np.ndarray:
+def check_path(name: str, u: Any, *, allow_batch: bool = True, finite: bool = True) -> np.ndarray:
     """Return a displacement path as a C-contiguous float array.
 
     Accepts shape (N, 2), or (M, N, 2) when ``allow_batch``; N >= 1.
@@ -97,8 +103,13 @@ def check_path(name: str, u: Any, *, allow_batch: bool = True) -> np.ndarray:
         raise FrictionInputError(f"`{name}` must have shape {want}, got shape {arr.shape}")
     if arr.shape[-2] < 1:
         raise FrictionInputError(f"`{name}` must hold at least one sample, got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        bad = np.argwhere(~np.isfinite(arr))[0]
-        raise FrictionInputError(
-            f"`{name}` must be finite, got {float(arr[tuple(bad)])!r} at index {tuple(int(i) for i in bad)}")
+    if finite and not np.all(np.isfinite(arr)):
+        raise_nonfinite(name, arr)
     return arr
+
+
+def raise_nonfinite(name: str, arr: np.ndarray) -> None:
+    """Raise the error for the first non-finite entry of ``arr``."""
+    bad = np.argwhere(~np.isfinite(arr))[0]
+    raise FrictionInputError(
+        f"`{name}` must be finite, got {float(arr[tuple(bad)])!r} at index {tuple(int(i) for i in bad)}")

@@ -24,7 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _kernels
-from ._validation import FrictionInputError, check_path, check_scalar, check_stiffness
+from ._validation import FrictionInputError, check_path, check_scalar, check_stiffness, raise_nonfinite
 
 __all__ = ["Contact2D", "ContactState", "PathResult", "simulate_batch"]
 
@@ -198,7 +198,10 @@ class Contact2D:
         (see ``_kernels._seg_iso``) and takes a shortcut for continuing slip;
         it equals :meth:`simulate_path` to round-off.
         """
-        u = check_path("u", u)
+        # 2D: finiteness is checked inside the kernel's force-only loop
+        u = check_path("u", u, finite=False)
+        if u.ndim == 3 or not self.isotropic:
+            u = check_path("u", u)
         if out is not None:
             if (not isinstance(out, np.ndarray) or out.dtype != np.float64 or out.shape != u.shape
                     or not out.flags.c_contiguous or u.ndim != 2):
@@ -212,7 +215,19 @@ class Contact2D:
         st = self.initial_state(u[0], f0)
         sa = np.array([st.u[0], st.u[1], st.f[0], st.f[1], 0.0])
         f = np.empty_like(u) if out is None else out
-        self._run(u, sa, np.array([self.slip_limit]), f, _EMPTY, _EMPTY, _EMPTY8)
+        if self.isotropic:
+            _kernels.path_iso(u, self.k[0, 0], np.array([self.slip_limit]), sa, f, _EMPTY, _EMPTY, _EMPTY8)
+            # a non-finite sample leaves a NaN force at the end (see path_iso);
+            # with mu n = 0 the force is identically zero, so check u itself
+            if not (np.isfinite(sa[2]) and np.isfinite(sa[3])) or self.slip_limit <= 0.0:
+                if not np.all(np.isfinite(u)):
+                    raise_nonfinite("u", u)
+                if not (np.isfinite(sa[2]) and np.isfinite(sa[3])):
+                    raise FrictionInputError(
+                        "`u` is too large for the stiffness: the force overflowed "
+                        f"(max |u| = {float(np.abs(u).max())!r})")
+        else:
+            self._run(u, sa, np.array([self.slip_limit]), f, _EMPTY, _EMPTY, _EMPTY8)
         return f
 
     def simulate_path(self, u, state: ContactState | None = None, *, f0=None,
