@@ -25,19 +25,6 @@ from numba import njit, prange
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _expm1_neg(x):
-    """``exp(-x) - 1`` for ``x >= 0``, to full relative accuracy.
-
-    Taylor polynomial below 1e-2 (truncation < 1e-20 relative), ``exp``
-    above (relative error < 1e-14).  Cheaper than ``math.expm1``.
-    """
-    if x < 1e-2:
-        return -x * (1.0 - x * 0.5 * (1.0 - x * (1.0 / 3.0) * (1.0 - x * 0.25 * (
-            1.0 - x * 0.2 * (1.0 - x * (1.0 / 6.0) * (1.0 - x * (1.0 / 7.0) * (1.0 - x * 0.125)))))))
-    return math.exp(-x) - 1.0
-
-
-@njit(cache=True, inline="always", error_model="numpy")
 def _log1p_neg(x):
     """``log(1 + x)`` for ``-1 < x <= 0``; Taylor polynomial above -1e-2."""
     if x > -1e-2:
@@ -65,9 +52,9 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
     ``sigma = k s / F`` (``s`` the path length).  Hence
     ``tan(psi/2) = tan(psi_0/2) exp(-sigma)``, and the length slipped is
     ``(F/k) [sigma - ln((1 + t_0^2)/(1 + t^2))]`` with ``t = tan(psi/2)``.
+
+    Requires ``F > 0`` (callers handle ``F <= 0``: no force).
     """
-    if F <= 0.0:
-        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy), 0.0
     slip = 0.0
     gx = fx * iF
     gy = fy * iF
@@ -275,6 +262,19 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     return F * nx, F * ny, slip
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_slip, want_e, want_s):
+    """Write sample ``i`` of the optional per-sample outputs of the path kernels."""
+    f_out[i, 0] = fx
+    f_out[i, 1] = fy
+    if want_slip:
+        slip_out[i] = sl
+    if want_e:
+        energy_out[i] = e
+    if want_s:
+        sliding_out[i] = 1 if sl > 0.0 else 0
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     """Force along a sampled path, isotropic stiffness (exact).
@@ -390,14 +390,7 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
             ux = nx
             uy = ny
             e += Fi * sl
-            f_out[i, 0] = fx
-            f_out[i, 1] = fy
-            if want_slip:
-                slip_out[i] = sl
-            if want_e:
-                energy_out[i] = e
-            if want_s:
-                sliding_out[i] = 1 if sl > 0.0 else 0
+            _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_slip, want_e, want_s)
     state[0] = ux
     state[1] = uy
     state[2] = fx
@@ -448,14 +441,7 @@ def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding
         ux = nx
         uy = ny
         e += Fi * sl
-        f_out[i, 0] = fx
-        f_out[i, 1] = fy
-        if want_slip:
-            slip_out[i] = sl
-        if want_e:
-            energy_out[i] = e
-        if want_s:
-            sliding_out[i] = 1 if sl > 0.0 else 0
+        _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_slip, want_e, want_s)
     state[0] = ux
     state[1] = uy
     state[2] = fx

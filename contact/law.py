@@ -198,10 +198,11 @@ class Contact2D:
         (see ``_kernels._seg_iso``) and takes a shortcut for continuing slip;
         it equals :meth:`simulate_path` to round-off.
         """
-        # 2D: finiteness is checked inside the kernel's force-only loop
+        # 2D isotropic: finiteness is checked from the kernel's final state
+        # below; 3D input is validated by simulate_batch
         u = check_path("u", u, finite=False)
-        if u.ndim == 3 or not self.isotropic:
-            u = check_path("u", u)
+        if u.ndim == 2 and not self.isotropic and not np.all(np.isfinite(u)):
+            raise_nonfinite("u", u)
         if out is not None:
             if (not isinstance(out, np.ndarray) or out.dtype != np.float64 or out.shape != u.shape
                     or not out.flags.c_contiguous or u.ndim != 2):

@@ -36,21 +36,6 @@ def _fl(lo, hi):
 
 
 # ------------------------------------------------------------------ scalar helpers
-@pytest.mark.parametrize("x", np.r_[0.0, np.logspace(-14, 1.7, 60), 9.99e-3, 1e-2, 1.001e-2])
-def test_expm1_neg(x):
-    """``exp(-x) - 1`` against ``math.expm1``.
-
-    Below 1e-2 a Taylor polynomial (truncation < 1e-20); above, ``exp`` whose
-    cancellation costs ``eps/x <= 2.3e-14`` relative at ``x = 1e-2``.
-    """
-    ref = math.expm1(-x)
-    got = kern._expm1_neg(x)
-    if x == 0.0:
-        assert got == 0.0
-    else:
-        assert abs(got - ref) <= 3e-14 * abs(ref)
-
-
 def test_log1p_helper():
     """``log(1 + x)`` helper against ``math.log1p`` on its documented domain.
 
