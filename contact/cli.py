@@ -57,7 +57,7 @@ PROG = "frictionfmu"
 
 #: Modules that may contribute subcommands via ``register(subparsers)``; each
 #: is imported lazily and skipped if (exactly) that module does not exist.
-EXTENSIONS: tuple[str, ...] = ("oscillator._cli", "oscillator._cli_cosim")
+EXTENSIONS: tuple[str, ...] = ("oscillator._cli", "oscillator._cli_cosim", "oscillator._cli_reproduce")
 
 
 # --------------------------------------------------------------------- helpers
