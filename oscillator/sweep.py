@@ -556,7 +556,9 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
 
     t_start = time.perf_counter()
     try:
-        if scheduler == "serial":
+        if not todo:
+            n_used, sched_name, startup, wall = 0, "serial" if scheduler == "serial" else "none", 0.0, 0.0
+        elif scheduler == "serial":
             n_used, sched_name = 1, "serial"
             startup = 0.0
             t0 = time.perf_counter()
