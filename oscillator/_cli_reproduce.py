@@ -48,12 +48,25 @@ def _show(args) -> bool:
 
 
 # ------------------------------------------------------------------ reproduce
+def _command(args) -> str:
+    parts = ["frictionfmu", "reproduce", "--out", str(args.out)]
+    for flag, on in (("--quick", args.quick), ("--resume", args.resume), ("--no-scaling", args.no_scaling),
+                     ("--json", args.json)):
+        if on:
+            parts.append(flag)
+    for flag, v in (("--scheduler", args.scheduler), ("--workers", args.workers), ("--fmu-dir", args.fmu_dir)):
+        if v is not None:
+            parts += [flag, str(v)]
+    return " ".join(parts)
+
+
 def _cmd_reproduce(args) -> dict:
     from .reproduce import reproduce
 
     r = reproduce(args.out, quick=args.quick, scheduler=args.scheduler, n_workers=args.workers,
                   resume=args.resume, fmu_dir=args.fmu_dir,
-                  scaling=(False if args.no_scaling else None), progress=_show(args))
+                  scaling=(False if args.no_scaling else None), progress=_show(args),
+                  command=_command(args))
     return r.to_dict()
 
 

@@ -460,7 +460,7 @@ def _fmt_pct(v) -> Optional[str]:
 def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
               n_workers: Optional[int] = None, resume: bool = False, fmu_dir=None,
               scaling: Optional[bool] = None, progress: bool = False,
-              extra_jobs: Sequence[SweepJob] = ()) -> ReproduceResult:
+              extra_jobs: Sequence[SweepJob] = (), command: Optional[str] = None) -> ReproduceResult:
     """Reproduce the paper into ``out`` (module docstring).
 
     Parameters
@@ -485,6 +485,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
         Progress bars on stderr.
     extra_jobs : sequence of SweepJob
         Jobs added to the validation sweep (reported like the others).
+    command : str, optional
+        The command line shown in the report.
 
     Returns
     -------
@@ -543,7 +545,7 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     checks["cosim_ti_beyond_tolerance"] = co_bad
 
     report = _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t2, checks,
-                           failures, stages.items, time.perf_counter() - t_all)
+                           failures, stages.items, time.perf_counter() - t_all, command)
     t0 = time.perf_counter()
     index = _report_html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})
@@ -577,7 +579,7 @@ def _jsonable(o):
 
 
 def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t2, checks, failures,
-                  stage_items, elapsed) -> dict:
+                  stage_items, elapsed, command=None) -> dict:
     system = ModalSystem.yang_menq()
     g = _grids(quick)
     params = {
@@ -607,7 +609,8 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
             + ", ".join(f"n = {k}: {_fmt_pct(v)}" for k, v in checks["hb_ti_max_rel_dev"].items()) + ".",
             f"FMU co-simulation vs time integration: "
             + ", ".join(f"n = {k}: {_fmt_pct(v)}" for k, v in checks["cosim_ti_max_rel_dev"].items()) + ".",
-            f"Table 2, linear rows (n = 0 and stuck) equal the paper's printed values to 2 decimals: "
+            f"Table 2, linear rows (n = 0 and stuck): peak frequencies and aspect ratios (at the printed "
+            f"frequencies) equal the paper's printed values to its 2 decimals: "
             f"{'yes' if t2['linear_rows_match_paper'] else 'NO'}."]
     if checks["hb_ti_beyond_tolerance"]:
         summ.append(
@@ -683,8 +686,8 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
     return {
         "title": "frictionfmu: Yang & Menq (1998) reproduced",
         "generated": _dt.datetime.now().isoformat(timespec="seconds"),
-        "command": " ".join(["frictionfmu"] + sys.argv[1:]) if Path(sys.argv[0]).name == "frictionfmu"
-        else "oscillator.reproduce.reproduce(...)",
+        "command": command or (f"oscillator.reproduce.reproduce({str(out)!r}, quick={quick}, "
+                               f"scheduler={scheduler!r})"),
         "summary": summ,
         "parameters": params,
         "versions": _versions(),

@@ -43,6 +43,7 @@ import os
 import socket
 import tempfile
 import time
+import uuid
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Union
@@ -617,9 +618,12 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
             return nw, name, startup, 0.0
         fb = client.scatter(blobs, broadcast=True) if blobs is not None else None
         futs = {}
-        for j in todo:
-            fut = client.submit(run_job, j.to_dict(), fb, key=f"frictionfmu-{hashlib.sha1(j.key.encode()).hexdigest()}-{os.getpid()}-{t1}",
-                                pure=False, retries=0)
+        # the expensive jobs first (co-simulation, then time integration): the short ones fill
+        # the gaps at the end, so that the workers finish together
+        for j in sorted(todo, key=lambda j: j.kind != "cosim"):
+            tag = hashlib.sha1(j.key.encode()).hexdigest()[:16]
+            fut = client.submit(run_job, j.to_dict(), fb, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
+                                pure=False, retries=0, priority=2 if j.kind == "cosim" else 1)
             futs[fut] = j
         for fut in as_completed(list(futs)):
             j = futs[fut]
