@@ -56,6 +56,8 @@ __all__ = ["COLUMNS", "SweepJob", "SweepResult", "make_grid", "read_journal", "r
            "run_sweep", "write_table", "default_workers"]
 
 KINDS = ("timeint", "cosim")
+#: How long to try to reach an existing scheduler (``scheduler="tcp://..."``).
+CONNECT_TIMEOUT = "20s"
 STARTS = ("hb", "rest")
 
 #: Columns of a result row, in table order.
@@ -604,7 +606,7 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
             raise FrictionInputError(
                 f"`scheduler` must be None, 'serial' or an address like 'tcp://HOST:PORT', got {scheduler!r}")
         try:
-            client = Client(scheduler, timeout="20s")
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError) as exc:
             raise FrictionInputError(f"`scheduler` {scheduler!r} could not be reached: {exc}") from None
         name = scheduler

@@ -243,3 +243,60 @@ def test_cli_sweep_errors(monkeypatch, capsys, argv, match):
     code = main(argv + ["--json"])
     d = json.loads(capsys.readouterr().out)
     assert code == 2 and match in d["error"]
+
+
+def test_existing_scheduler_address(serial, fmus):  # noqa: F811
+    """``scheduler="tcp://..."``: an already running cluster (here a LocalCluster started by the test,
+    reached only through its address, as a remote one would be)."""
+    import logging
+
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                      silence_logs=logging.ERROR) as cluster:
+        addr = cluster.scheduler_address
+        assert addr.startswith("tcp://")
+        jobs = _jobs()[-4:]                       # 2 co-simulations, the mu/k job, the failing job
+        r = run_sweep(jobs, scheduler=addr, contact_fmu=fmus["contact"], oscillator_fmu=fmus["oscillator"])
+        assert r.scheduler == addr and r.workers == 2
+        ref = {x["key"]: x for x in serial.rows}
+        for row in r.rows:
+            assert row["status"] == ref[row["key"]]["status"]
+            assert row["amp_x"] == ref[row["key"]]["amp_x"]
+        # the cluster is not shut down by the sweep
+        assert cluster.scheduler_info["workers"]
+
+
+def test_unreachable_scheduler(monkeypatch):
+    import oscillator.sweep
+    monkeypatch.setattr(oscillator.sweep, "CONNECT_TIMEOUT", "2s")
+    with pytest.raises(FrictionInputError, match="could not be reached"):
+        run_sweep([SweepJob("timeint", 1, 1.2)], scheduler="tcp://127.0.0.1:9")
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "openpty"), reason="needs a pseudo-terminal")
+@pytest.mark.parametrize("json_flag", [False, True])
+def test_progress_bar_only_on_a_terminal_without_json(tmp_path, json_flag):
+    import os
+    import subprocess
+    import sys
+    m, s = os.openpty()
+    argv = [sys.executable, "-m", "contact.cli", "sweep", "--normal-load", "1", "--freq", "1.2", "1.3",
+            "--serial", "--out", str(tmp_path / "p.csv")] + (["--json"] if json_flag else [])
+    p = subprocess.run(argv, stdin=s, stdout=subprocess.PIPE, stderr=s, timeout=300)
+    os.close(s)
+    data = b""
+    while True:
+        try:
+            chunk = os.read(m, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        data += chunk
+    os.close(m)
+    assert p.returncode == 0
+    if json_flag:
+        assert b"sweep [" not in data and json.loads(p.stdout)["n_jobs"] == 2
+    else:
+        assert b"sweep [" in data and b"2/2" in data
