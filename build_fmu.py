@@ -281,9 +281,10 @@ def _model_description(model: str, info: dict, desc: dict, experiment: dict) -> 
     def unknowns(parent_tag, deps):
         parent = ET.SubElement(ms, parent_tag)
         for name, on in deps.items():
+            on = sorted({index[d] for d in on})     # FMI 2.0: ascending indices, no duplicates
             ET.SubElement(parent, "Unknown", {
                 "index": str(index[name]),
-                "dependencies": " ".join(str(index[d]) for d in on),
+                "dependencies": " ".join(str(i) for i in on),
                 "dependenciesKind": " ".join("dependent" for _ in on)})
 
     outputs = [v[0] for v in desc["variables"] if v[2] == "output"]

@@ -275,6 +275,92 @@ def _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_sli
         sliding_out[i] = 1 if sl > 0.0 else 0
 
 
+@njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
+def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
+    """Force-only loop of :func:`path_iso` (constant slip limit ``Fi``).
+
+    Returns the final ``(ux, uy, fx, fy, e)``.  ``energy`` (a constant at
+    each inlined call site, so the compiler drops the dead branch): track the
+    dissipated energy ``e``; without it ``e`` is returned unchanged.
+    """
+    n = u.shape[0]
+    # force only: accumulate the energy's logarithmic part as a product
+    # (exact to round-off, see _seg_iso), which halves the cost of a
+    # slip step.  prod(1 + q) >= 2^-n, flushed before it can underflow.
+    lin = 0.0
+    logacc = 0.0
+    prod = 1.0
+    if Fi <= 0.0:
+        fx = 0.0
+        fy = 0.0
+        f_out[:, :] = 0.0
+        if n > 0:
+            ux = u[n - 1, 0]
+            uy = u[n - 1, 1]
+    else:
+        iF = 1.0 / Fi
+        Fk = Fi / k
+        kF = k * iF
+        # one radial return if the state's force is above the limit; after
+        # that |f| <= F (1 + 2e-14) holds at every sample, which the stick
+        # test below tolerates, so zero-length segments stick.
+        fx, fy, dl, q = _seg_iso(fx, fy, 0.0, 0.0, k, Fi, iF, Fk)
+        lin += dl
+        # the loop carries the dimensionless force g = f / F (one multiply
+        # less on the dependency chain); f = F g is written out
+        gx = fx * iF
+        gy = fy * iF
+        on = gx * gx + gy * gy >= 1.0 - 1e-14  # force on the slip circle
+        for i in range(n):
+            nx = u[i, 0]
+            ny = u[i, 1]
+            vx = (nx - ux) * kF  # dimensionless increment
+            vy = (ny - uy) * kF
+            ux = nx
+            uy = ny
+            if on:
+                # continuing slip needs no trial force: on the circle the
+                # segment slips iff it points outward (g . v > 0) and the
+                # trial leaves the disk beyond the stick test's tolerance
+                pv = gx * vx + gy * vy
+                L2 = vx * vx + vy * vy
+                if pv > 0.0 and 2.0 * pv + L2 > 4e-14:
+                    L = math.sqrt(L2)
+                    iL = 1.0 / L
+                    gx, gy, dl, q = _moebius(gx, gy, vx * iL, vy * iL, pv * iL, L, 1.0, Fk)
+                    lin += dl
+                    prod *= 1.0 + q
+                    if prod < 1e-200:
+                        logacc += math.log(prod)
+                        prod = 1.0
+                    f_out[i, 0] = Fi * gx
+                    f_out[i, 1] = Fi * gy
+                    continue
+            tx = gx + vx
+            ty = gy + vy
+            if tx * tx + ty * ty <= 1.0 + 4e-14:
+                gx = tx
+                gy = ty
+                on = False
+            else:
+                # dimensionless call: F = 1, k -> k/F (so g + (k/F) du = g + v)
+                gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, vx / kF, vy / kF,
+                                          vx, vy, kF, 1.0, Fk)
+                on = dl > 0.0
+                lin += dl
+                prod *= 1.0 + q
+                if prod < 1e-200:
+                    logacc += math.log(prod)
+                    prod = 1.0
+            f_out[i, 0] = Fi * gx
+            f_out[i, 1] = Fi * gy
+        fx = Fi * gx
+        fy = Fi * gy
+        if energy:
+            e += Fi * (lin + Fk * (logacc + math.log(prod)))
+    return ux, uy, fx, fy, e
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     """Force along a sampled path, isotropic stiffness (exact).
@@ -307,79 +393,7 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     want_s = sliding_out.shape[0] == n
     Fi = F[0]
     if nF == 1 and not (want_slip or want_e or want_s):
-        # force only: accumulate the energy's logarithmic part as a product
-        # (exact to round-off, see _seg_iso), which halves the cost of a
-        # slip step.  prod(1 + q) >= 2^-n, flushed before it can underflow.
-        lin = 0.0
-        logacc = 0.0
-        prod = 1.0
-        if Fi <= 0.0:
-            fx = 0.0
-            fy = 0.0
-            f_out[:, :] = 0.0
-            if n > 0:
-                ux = u[n - 1, 0]
-                uy = u[n - 1, 1]
-        else:
-            iF = 1.0 / Fi
-            Fk = Fi / k
-            kF = k * iF
-            # one radial return if the state's force is above the limit; after
-            # that |f| <= F (1 + 2e-14) holds at every sample, which the stick
-            # test below tolerates, so zero-length segments stick.
-            fx, fy, dl, q = _seg_iso(fx, fy, 0.0, 0.0, k, Fi, iF, Fk)
-            lin += dl
-            # the loop carries the dimensionless force g = f / F (one multiply
-            # less on the dependency chain); f = F g is written out
-            gx = fx * iF
-            gy = fy * iF
-            on = gx * gx + gy * gy >= 1.0 - 1e-14  # force on the slip circle
-            for i in range(n):
-                nx = u[i, 0]
-                ny = u[i, 1]
-                vx = (nx - ux) * kF  # dimensionless increment
-                vy = (ny - uy) * kF
-                ux = nx
-                uy = ny
-                if on:
-                    # continuing slip needs no trial force: on the circle the
-                    # segment slips iff it points outward (g . v > 0) and the
-                    # trial leaves the disk beyond the stick test's tolerance
-                    pv = gx * vx + gy * vy
-                    L2 = vx * vx + vy * vy
-                    if pv > 0.0 and 2.0 * pv + L2 > 4e-14:
-                        L = math.sqrt(L2)
-                        iL = 1.0 / L
-                        gx, gy, dl, q = _moebius(gx, gy, vx * iL, vy * iL, pv * iL, L, 1.0, Fk)
-                        lin += dl
-                        prod *= 1.0 + q
-                        if prod < 1e-200:
-                            logacc += math.log(prod)
-                            prod = 1.0
-                        f_out[i, 0] = Fi * gx
-                        f_out[i, 1] = Fi * gy
-                        continue
-                tx = gx + vx
-                ty = gy + vy
-                if tx * tx + ty * ty <= 1.0 + 4e-14:
-                    gx = tx
-                    gy = ty
-                    on = False
-                else:
-                    # dimensionless call: F = 1, k -> k/F (so g + (k/F) du = g + v)
-                    gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, vx / kF, vy / kF,
-                                              vx, vy, kF, 1.0, Fk)
-                    on = dl > 0.0
-                    lin += dl
-                    prod *= 1.0 + q
-                    if prod < 1e-200:
-                        logacc += math.log(prod)
-                        prod = 1.0
-                f_out[i, 0] = Fi * gx
-                f_out[i, 1] = Fi * gy
-            fx = Fi * gx
-            fy = Fi * gy
-            e += Fi * (lin + Fk * (logacc + math.log(prod)))
+        ux, uy, fx, fy, e = _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, True)
     else:
         for i in range(n):
             if nF > 1:
@@ -396,6 +410,23 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     state[2] = fx
     state[3] = fy
     state[4] = e
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def path_iso_force(u, k, F, state, f_out):
+    """Force along a sampled path, isotropic stiffness, constant slip limit: force only.
+
+    The loop of :func:`path_iso` without the energy bookkeeping (for callers
+    that return only the force: ``Contact2D.simulate``, ``simulate_batch``).
+    ``state`` (5,) in/out as in :func:`path_iso`, except that ``state[4]``
+    (the energy) is left unchanged; ``F`` has shape (1,).
+    """
+    ux, uy, fx, fy, e = _iso_fast(u, k, F[0], state[0], state[1], state[2], state[3], state[4], f_out,
+                                  False)
+    state[0] = ux
+    state[1] = uy
+    state[2] = fx
+    state[3] = fy
 
 
 @njit(cache=True, error_model="numpy")
@@ -454,7 +485,8 @@ def path_batch(u, kmat, F, substeps, states, f_out):
     """Many paths / contacts at once.
 
     u : (M, N, 2); kmat : (M, 2, 2); F : (M, NF) with NF in {1, N};
-    states : (M, 5) in/out; f_out : (M, N, 2).
+    states : (M, 5) in/out (the energy ``states[:, 4]`` is tracked only with a
+    varying slip limit, ``NF == N``); f_out : (M, N, 2).
     Isotropic matrices use the exact kernel.
     """
     m = u.shape[0]
@@ -463,7 +495,10 @@ def path_batch(u, kmat, F, substeps, states, f_out):
         empty8 = np.empty(0, dtype=np.uint8)
         kj = kmat[j]
         if kj[0, 1] == 0.0 and kj[1, 0] == 0.0 and kj[0, 0] == kj[1, 1]:
-            path_iso(u[j], kj[0, 0], F[j], states[j], f_out[j], empty, empty, empty8)
+            if F.shape[1] == 1:
+                path_iso_force(u[j], kj[0, 0], F[j], states[j], f_out[j])
+            else:
+                path_iso(u[j], kj[0, 0], F[j], states[j], f_out[j], empty, empty, empty8)
         else:
             path_aniso(u[j], kj, F[j], substeps, states[j], f_out[j], empty, empty, empty8)
 

@@ -217,7 +217,7 @@ class Contact2D:
         sa = np.array([st.u[0], st.u[1], st.f[0], st.f[1], 0.0])
         f = np.empty_like(u) if out is None else out
         if self.isotropic:
-            _kernels.path_iso(u, self.k[0, 0], np.array([self.slip_limit]), sa, f, _EMPTY, _EMPTY, _EMPTY8)
+            _kernels.path_iso_force(u, self.k[0, 0], np.array([self.slip_limit]), sa, f)
             # a non-finite sample leaves a NaN force at the end (see path_iso);
             # with mu n = 0 the force is identically zero, so check u itself
             if not (np.isfinite(sa[2]) and np.isfinite(sa[3])) or self.slip_limit <= 0.0:

@@ -22,8 +22,19 @@ Semantics
   with ``f = k (u - w)`` the library's force on the ground.  ``slipping``:
   the segment ending at the current input slipped; ``dissipated_energy``
   [J]: cumulative friction work; ``w_x``, ``w_y`` [m]: slip position.
-* The contact starts relaxed (zero force) at the input of the end of
-  initialization.
+* At the end of initialization (``fmi2ExitInitializationMode``) the
+  committed state is the current input ``u`` with the force on the ground
+  ``f = -(f0_x, f0_y)`` (parameters, default 0: relaxed).  A force beyond
+  the slip limit is returned onto it by the library's kernel, exactly as
+  ``contact.Contact2D.simulate_path`` does with a state whose force exceeds
+  the limit: radially for an isotropic ``k`` (``segment_iso``), by the
+  load-drop return mapping of ``segment_aniso`` otherwise; that
+  instantaneous slip counts in ``dissipated_energy`` and sets ``slipping``.
+  The outputs in initialization mode and right after it show that state
+  (``w = u - k^-1 f``).  So the outputs at the samples ``u[0], u[1], ...``
+  (``u[0]`` the input at the end of initialization) are those of
+  ``Contact2D.simulate_path(u, ContactState(u[0], -f0, 0))`` at every
+  sample, and ``-Contact2D.simulate(u, f0=-f0)`` if ``|f0| <= mu n``.
 * ``normal_load`` [N] is a fixed parameter, or (FMU built with
   ``--normal-load-input``) a continuous input; the slip limit of a segment is
   ``mu * normal_load`` at its end (``Contact2D.simulate_path(normal_load=)``).
@@ -54,8 +65,11 @@ Fmi2Status = _enums.Fmi2Status
 FrictionInputError = _validation.FrictionInputError
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])
-_STATE_VERSION = 1
-_STATE_LEN = 16
+#: serialized state: version 2 = 18 values (version 1, 16 values without ``f0_x``,
+#: ``f0_y``, is still read, with ``f0 = 0``: the relaxed start of those builds)
+_STATE_VERSION = 2
+_STATE_LEN = 18
+_STATE_FORMATS = {1: 16, 2: 18}
 
 # name, type, causality, variability, initial, start, unit, min, max, description
 VARIABLES = [
@@ -87,15 +101,29 @@ VARIABLES = [
      "continuous" if _NL_INPUT else "fixed", None if _NL_INPUT else "exact", 5.0, "N", 0.0, None,
      "Normal load (>= 0); slip limit mu * normal_load"
      + (" at the end of each segment (time-varying input)" if _NL_INPUT else "")),
+    ("f0_x", "Real", "parameter", "fixed", "exact", 0.0, "N", None, None,
+     "Initial contact force on the moving body at the end of initialization, x (default 0: "
+     "relaxed); a force beyond the slip limit mu*normal_load is returned onto it (radially "
+     "for isotropic k)"),
+    ("f0_y", "Real", "parameter", "fixed", "exact", 0.0, "N", None, None,
+     "Initial contact force on the moving body at the end of initialization, y (default 0: "
+     "relaxed); a force beyond the slip limit mu*normal_load is returned onto it (radially "
+     "for isotropic k)"),
 ]
 _INPUTS = ("u_x", "u_y", "normal_load") if _NL_INPUT else ("u_x", "u_y")
-_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu") + (() if _NL_INPUT else ("normal_load",))
+#: parameters that define the contact (a state restore rebuilds it if one differs)
+_CONTACT_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu") + (() if _NL_INPUT else ("normal_load",))
+_PARAMETERS = _CONTACT_PARAMETERS + ("f0_x", "f0_y")
 _OUTPUTS = ("f_x", "f_y", "slipping", "dissipated_energy", "w_x", "w_y")
 #: ModelStructure: every output depends on the current inputs (direct feedthrough) ...
 OUTPUT_DEPENDENCIES = {name: _INPUTS for name in _OUTPUTS}
-#: ... and, in initialization mode (contact relaxed at the input), only w on u.
-INITIAL_DEPENDENCIES = {"f_x": (), "f_y": (), "slipping": (), "dissipated_energy": (),
-                        "w_x": ("u_x",), "w_y": ("u_y",)}
+#: ... and, in initialization mode (FMI 2.0: the knowns are the inputs and the variables with
+#: initial="exact", i.e. the parameters), the force, slipping and energy on the initial force,
+#: the slip limit and (anisotropic return mapping) k; w also on u.
+_INIT_KNOWNS = ("k_xx", "k_xy", "k_yy", "mu", "normal_load", "f0_x", "f0_y")
+INITIAL_DEPENDENCIES = {"f_x": _INIT_KNOWNS, "f_y": _INIT_KNOWNS, "slipping": _INIT_KNOWNS,
+                        "dissipated_energy": _INIT_KNOWNS,
+                        "w_x": ("u_x",) + _INIT_KNOWNS, "w_y": ("u_y",) + _INIT_KNOWNS}
 
 
 
@@ -233,21 +261,21 @@ class FrictionContact2D(Fmi2Slave):
 
     def exit_initialization_mode(self):
         try:
-            self._contact = self._build_contact()
+            c = self._build_contact()
             for name in _INPUTS:
                 v = self._values[name]
                 if not math.isfinite(v):
                     raise FrictionInputError(f"`{name}` must be finite, got {v!r}")
+            # load the kernel now that k is known (Numba's one-time start-up: 0.3 s warm, a
+            # few seconds cold), so that the first step is as fast as the others
+            st, slipping, F = _initial_state(self._values, c)
         except FrictionInputError as exc:
             self.log(f"exitInitializationMode: invalid parameter: {exc}", Fmi2Status.error)
             raise
-        # load the kernel now that k is known (Numba's one-time start-up: 0.3 s warm, a few
-        # seconds cold), so that the first step is as fast as the others
-        _load_kernel(self._contact.isotropic)
-        v = self._values
-        self._st = (float(v["u_x"]), float(v["u_y"]), 0.0, 0.0, 0.0)
-        self._slipping = False
-        self._F = self._contact.mu * self._load()
+        self._contact = c
+        self._st = st
+        self._slipping = slipping
+        self._F = F
         self._initialized = True
         self._cache = None
         self._pending = None
@@ -316,7 +344,7 @@ class FrictionContact2D(Fmi2Slave):
         v = self._values
         ux, uy = v["u_x"], v["u_y"]
         if not self._initialized:
-            out = (0.0, 0.0, False, 0.0, ux, uy)  # relaxed at the current input
+            out = _initial_outputs(v)             # the state exitInitializationMode would commit
         elif not math.isfinite(ux + uy) or (_NL_INPUT and self._bad_input() is not None):
             nan = math.nan
             out = (nan, nan, False, nan, nan, nan)
@@ -358,7 +386,7 @@ class FrictionContact2D(Fmi2Slave):
         return (float(st[0]), float(st[1]), float(st[2]), float(st[3]), float(st[4]),
                 1.0 if self._slipping else 0.0, float(self._F),
                 v["u_x"], v["u_y"], v["normal_load"], v["k_xx"], v["k_xy"], v["k_yy"], v["mu"],
-                1.0 if self._initialized else 0.0, float(self._time))
+                1.0 if self._initialized else 0.0, float(self._time), v["f0_x"], v["f0_y"])
 
     def _set_fmu_state(self, state):
         try:
@@ -367,10 +395,12 @@ class FrictionContact2D(Fmi2Slave):
         except (TypeError, ValueError) as exc:
             self.log(f"fmi2SetFMUstate rejected: {exc}", Fmi2Status.error)
             raise
-        (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t) = vals
+        (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
         values = dict(self._values)
-        values.update(u_x=inx, u_y=iny, normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu)
-        same = self._contact is not None and all(self._values.get(k) == values[k] for k in _PARAMETERS)
+        values.update(u_x=inx, u_y=iny, normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu,
+                      f0_x=f0x, f0_y=f0y)
+        same = self._contact is not None and all(self._values.get(k) == values[k]
+                                                 for k in _CONTACT_PARAMETERS)
         self._values = values
         self._initialized = init != 0.0
         if not self._initialized:
@@ -396,7 +426,9 @@ class FrictionContact2D(Fmi2Slave):
     @staticmethod
     def _fmu_state_from_bytes(data):
         try:
-            _, vals = _common.decode_state(_CONFIG["tag"], {_STATE_VERSION: _STATE_LEN}, data)
+            version, vals = _common.decode_state(_CONFIG["tag"], _STATE_FORMATS, data)
+            if version == 1:
+                vals = vals + (0.0, 0.0)        # builds without f0 started relaxed
             _check_state(vals)
         except ValueError as exc:
             raise _common.StateFormatError(f"fmi2DeSerializeFMUstate rejected the bytes: {exc}") from None
@@ -419,12 +451,66 @@ def _contact_from(v):
     return _law.Contact2D([[kxx, kxy], [kxy, kyy]], mu, n)
 
 
+def _initial_state(v, c):
+    """State committed at the end of initialization: ``((u_x, u_y, f_x, f_y, energy), slipping, F)``.
+
+    ``v`` are the variable values, ``c`` the validated ``Contact2D``; ``f`` is the force on the
+    ground ``-(f0_x, f0_y)``.  A force beyond the slip limit ``F`` is returned onto it by the
+    library's kernel on a zero-length segment (the first sample of ``Contact2D.simulate_path``
+    from a state with that force; its slip counts as dissipated energy).  Raises
+    ``FrictionInputError`` naming ``f0_x``/``f0_y`` if they are invalid.
+    """
+    check = _validation.check_scalar
+    f0x = check("f0_x", v["f0_x"], minimum=None)
+    f0y = check("f0_y", v["f0_y"], minimum=None)
+    ux, uy = float(v["u_x"]), float(v["u_y"])
+    F = c.mu * (v["normal_load"] if _NL_INPUT else c.normal_load)
+    _load_kernel(c.isotropic)
+    if f0x == 0.0 and f0y == 0.0:
+        return (ux, uy, 0.0, 0.0, 0.0), False, F        # relaxed
+    if c.isotropic:
+        fx, fy, sl = _kernels.segment_iso(-f0x, -f0y, 0.0, 0.0, float(c.k[0, 0]), F)
+        e, slipping = F * sl, sl > 0.0
+    else:
+        st = np.array([ux, uy, -f0x, -f0y, 0.0])
+        s1 = np.zeros(1, dtype=np.uint8)
+        _kernels.path_aniso(np.array([[ux, uy]]), c.k, np.array([F]), c.substeps, st,
+                            np.zeros((1, 2)), np.zeros(1), np.zeros(1), s1)
+        fx, fy, e, slipping = st[2], st[3], st[4], bool(s1[0])
+    fx, fy, e = float(fx), float(fy), float(e)
+    if not (_common.finite(fx, fy, e) and math.hypot(fx, fy) <= F * (1.0 + 1e-9) + 1e-300):
+        raise FrictionInputError(
+            f"`f0_x`, `f0_y`: the initial force ({f0x!r}, {f0y!r}) N is too large to be returned "
+            f"onto the slip limit mu*normal_load = {F!r} N")
+    return (ux, uy, fx, fy, e), bool(slipping), F
+
+
+def _initial_outputs(v):
+    """Outputs in initialization mode: those of the state ``_initial_state`` would commit.
+
+    Relaxed (``f = 0``, ``w = u``) for ``f0 = 0`` whatever the other parameters; otherwise NaN
+    while a parameter is invalid (``fmi2ExitInitializationMode`` then fails and says why).
+    """
+    ux, uy = v["u_x"], v["u_y"]
+    if v["f0_x"] == 0.0 and v["f0_y"] == 0.0:
+        return (0.0, 0.0, False, 0.0, ux, uy)
+    try:
+        c = _contact_from(v)
+        (_, _, fx, fy, e), slipping, _ = _initial_state(v, c)
+    except FrictionInputError:
+        nan = math.nan
+        return (nan, nan, False, nan, nan, nan)
+    ki = c._kinv
+    return (-fx, -fy, slipping, e, ux - (ki[0, 0] * fx + ki[0, 1] * fy),
+            uy - (ki[1, 0] * fx + ki[1, 1] * fy))
+
+
 def _check_state(vals):
     """Raise StateFormatError unless ``vals`` is a consistent state (see ``_get_fmu_state``)."""
     if len(vals) != _STATE_LEN:
         raise _common.StateFormatError(f"FMU state must hold {_STATE_LEN} values, got {len(vals)}")
-    (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t) = vals
-    if not _common.finite(ux, uy, fx, fy, e, slipping, F, n, kxx, kxy, kyy, mu, init, t):
+    (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
+    if not _common.finite(ux, uy, fx, fy, e, slipping, F, n, kxx, kxy, kyy, mu, init, t, f0x, f0y):
         raise _common.StateFormatError("FMU state holds a non-finite value")
     if slipping not in (0.0, 1.0) or init not in (0.0, 1.0):
         raise _common.StateFormatError("FMU state flags must be 0 or 1")

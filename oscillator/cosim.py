@@ -22,6 +22,13 @@ previous try; both FMUs are rolled back until ``f_{k+1}`` changes by less
 than ``iteration_tol`` (relative to the slip limit).  This is the implicit
 trapezoidal coupling; both variants are second order in ``h``.
 
+Started on a harmonic-balance point (``initial=hb``), the oscillator starts
+on ``q(t) = Re(q_hat exp(i omega t))`` at ``t = 0`` and the contact with the
+force :func:`oscillator.time_integrate` starts with at the same step ``h``
+(the contact FMU's ``f0_x``, ``f0_y``; see :func:`cosimulate`), not relaxed:
+a relaxed contact leaves an offset of the slip position that friction
+removes only slowly (0.1 % per period at ``n = 20`` N, 1.5 Hz).
+
 The run goes period by period until the response is periodic, with the
 same criterion as :func:`oscillator.time_integrate` (Poincare residual and
 its geometric extrapolation below ``tol``), and returns a
@@ -42,12 +49,12 @@ from typing import Any, Optional
 
 import numpy as np
 
-from contact import FrictionInputError
+from contact import Contact2D, ContactState, FrictionInputError
 from contact._validation import check_scalar
 
 from .ellipse import decompose_ellipse
 from .modal import ModalSystem, resolve_contact
-from .timeint import TimeIntResult
+from .timeint import TimeIntResult, _initial_state
 
 __all__ = ["CosimResult", "cosimulate", "default_fmu_paths", "FMUPair"]
 
@@ -261,6 +268,26 @@ def _initial_modal(system: ModalSystem, initial: Any, omega: float):
     return qh.real.copy(), (1j * omega * qh).real.copy()
 
 
+def _initial_contact_force(system: ModalSystem, spec, initial: Any, omega: float, h: float) -> np.ndarray:
+    """Force on the ground [N] at ``t = 0`` with which :func:`oscillator.time_integrate` starts.
+
+    ``time_integrate`` (``timeint._initial_state``) puts the contact at
+    ``t = -h`` at ``u(-h) = Phi^T Re(q_hat exp(-i omega h))`` with the force
+    ``Re(F_hat exp(-i omega h))`` (``F_hat`` = ``initial.contact_force``) or,
+    without one, ``k u(-h)``, scaled onto the slip disk if it is outside; its
+    force at ``t = 0`` is the exact response of the contact to the straight
+    segment ``u(-h) -> u(0)``.  Zero at rest.
+    """
+    if initial is None or (isinstance(initial, str) and initial == "rest"):
+        return np.zeros(2)
+    n = system.n_modes
+    st = _initial_state(system, spec, initial, omega, h, n)
+    u0 = system.mode_shape.T @ st[:n]
+    c = Contact2D(spec.k, spec.mu, spec.normal_load)
+    prev = ContactState(st[2 * n + 2:2 * n + 4].copy(), st[2 * n:2 * n + 2].copy(), 0.0)
+    return c.simulate_path(u0[None, :], prev).f[0].copy()
+
+
 def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem] = None,
                contact_fmu=None, oscillator_fmu=None, fmus: Optional[FMUPair] = None,
                steps_per_period: int = 400, tol: float = 1e-6, min_periods: int = 3,
@@ -304,8 +331,18 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
     iteration_tol : float, optional
         Fixed-point tolerance on the force, relative to ``mu n`` (default 1e-12).
     initial : None, complex array_like (N,), or object with ``modal_amplitudes``
-        Start at rest (default) or on ``q(t) = Re(q_hat exp(i omega t))`` at
-        ``t = 0`` (the contact starts relaxed).
+        Start at rest (default: contact relaxed) or on
+        ``q(t) = Re(q_hat exp(i omega t))`` at ``t = 0`` (the oscillator's
+        ``q0``, ``qd0``) with the contact force that
+        :func:`oscillator.time_integrate` starts with at the same step ``h``,
+        set as the contact FMU's ``f0_x``, ``f0_y`` (minus: force on the
+        body): time integration puts the contact at ``t = -h`` at
+        ``u(-h) = Phi^T Re(q_hat exp(-i omega h))`` with the force on the
+        ground ``Re(F_hat exp(-i omega h))`` for an object with
+        ``contact_force`` ``F_hat`` (a harmonic-balance point), else
+        ``k u(-h)`` (stuck around ``w = 0``), scaled onto the slip disk
+        ``mu n`` if it lies outside; the start force is the contact's exact
+        response to the segment ``u(-h) -> u(0)``.
     progress : callable, optional
         ``progress(period, residual)`` after each period.
 
@@ -336,6 +373,7 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
     h = 1.0 / (f0 * nper)
     omega = 2.0 * math.pi * f0
     q0, qd0 = _initial_modal(system, initial, omega)
+    f_start = _initial_contact_force(system, spec, initial, omega, h)   # on the ground
     F = spec.slip_limit
     fscale = F if F > 0.0 else 1.0
     phi = np.asarray(system.mode_shape, dtype=float)       # (2 modes, 2 directions)
@@ -364,6 +402,12 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         of.setInteger(osc.refs("input_hold"), [0 if iterate else 1])
         cparams = {"k_xx": k[0, 0], "k_xy": k[0, 1], "k_yy": k[1, 1], "mu": spec.mu,
                    "normal_load": spec.normal_load}
+        if f_start[0] != 0.0 or f_start[1] != 0.0:
+            if "f0_x" not in con.vr or "f0_y" not in con.vr:
+                raise FrictionInputError(
+                    "`contact_fmu` has no parameters f0_x, f0_y (an older build): it cannot start "
+                    "with the contact force of `initial`; rebuild it with `python build_fmu.py`")
+            cparams.update(f0_x=-f_start[0], f0_y=-f_start[1])
         cf.setReal(con.refs(*cparams), [float(v) for v in cparams.values()])
         of.exitInitializationMode()
         vr_motion = osc.refs("x", "y", "v_x", "v_y")

@@ -292,10 +292,12 @@ def _stage_scaling(out: Path, rows: List[dict], fmus: dict, n_jobs: int, progres
     ok = [r for r in rows if r["kind"] == "cosim" and r["status"] == "ok"]
     if len(ok) < 2:
         return {"skipped": "fewer than 2 successful co-simulation jobs"}
-    # a spread of costs: every k-th of the jobs sorted by cost
+    # the jobs of median cost: outliers (a slow, non-converging point) would measure the
+    # longest job, not the engine
     ok.sort(key=lambda r: r["elapsed_s"])
-    idx = np.unique(np.linspace(0, len(ok) - 1, min(n_jobs, len(ok))).round().astype(int))
-    pick = [ok[i] for i in idx]
+    m = min(n_jobs, len(ok))
+    lo = (len(ok) - m) // 2
+    pick = ok[lo:lo + m]
     jobs = [SweepJob("cosim", r["normal_load"], r["freq_hz"], tag="scaling") for r in pick]
     res = {}
     total = 2 * len(jobs)
@@ -311,13 +313,14 @@ def _stage_scaling(out: Path, rows: List[dict], fmus: dict, n_jobs: int, progres
         same = all(a["amp_x"] == b["amp_x"] for a, b in zip(s.rows, pick))
         res[w] = {"wall_s": s.wall_s, "startup_s": s.startup_s, "job_seconds": s.job_seconds,
                   "failed": s.n_failed, "identical_to_validation": same}
-    steps = sum(r["steps"] for r in pick)
-    cost = float(np.mean([r["elapsed_s"] for r in pick]))
+    steps = sum(r["steps"] for r in ok)
+    cost = float(np.mean([r["elapsed_s"] for r in ok]))
+    cost_med = float(np.median([r["elapsed_s"] for r in ok]))
     out_d = {"jobs": len(jobs), "wall_1_s": res[1]["wall_s"], "wall_2_s": res[2]["wall_s"],
              "speedup": res[1]["wall_s"] / res[2]["wall_s"] if res[2]["wall_s"] > 0 else math.nan,
              "startup_1_s": res[1]["startup_s"], "startup_2_s": res[2]["startup_s"],
-             "cost_per_point_s": cost,
-             "us_per_step": 1e6 * sum(r["elapsed_s"] for r in pick) / steps if steps else math.nan,
+             "cost_per_point_s": cost, "cost_per_point_median_s": cost_med, "cosim_points": len(ok),
+             "us_per_step": 1e6 * sum(r["elapsed_s"] for r in ok) / steps if steps else math.nan,
              "identical": bool(res[1]["identical_to_validation"] and res[2]["identical_to_validation"]),
              "failed": res[1]["failed"] + res[2]["failed"]}
     _write_csv(out / "scaling.csv", ["workers", "jobs", "wall_s [s]", "startup_s [s]", "sum_job_s [s]",
@@ -537,6 +540,9 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     checks["table2_linear_rows_match_paper"] = t2["linear_rows_match_paper"]
     checks.update({f"contact_{k}": v for k, v in contact.get("checks", {}).items()})
     failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
+    not_periodic = [{"job": r["key"], "message": r["message"]} for r in sweep.rows
+                    if r["status"] == "ok" and not r["success"]]
+    checks["not_periodic"] = not_periodic
     hb_bad = {k: v for k, v in checks["hb_ti_max_rel_dev"].items()
               if not (isinstance(v, float) and v <= HB_TI_TOLERANCE)}
     co_bad = {k: v for k, v in checks["cosim_ti_max_rel_dev"].items()
@@ -550,8 +556,9 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     index = _report_html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})
     files.append("index.html")
-    ok = (not failures) and not co_bad and t2["linear_rows_match_paper"]
-    msg = (f"report in {out}: {len(jobs)} validation jobs ({sweep.n_failed} failed), "
+    ok = (not failures) and not co_bad and t2["linear_rows_match_paper"] and not not_periodic
+    msg = (f"report in {out}: {len(jobs)} validation jobs ({sweep.n_failed} failed, "
+           f"{len(not_periodic)} not periodic), "
            f"HB vs TI beyond {HB_TI_TOLERANCE:.0%} at n = {sorted(hb_bad) or 'none'}, "
            f"co-simulation vs TI beyond {COSIM_TI_TOLERANCE:.1%} at n = {sorted(co_bad) or 'none'}; "
            f"{time.perf_counter() - t_all:.1f} s")
@@ -622,9 +629,13 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
     if scal and "speedup" in scal:
         summ.append(f"Scaling: {scal['jobs']} co-simulation jobs took {scal['wall_1_s']:.2f} s on 1 worker "
                     f"and {scal['wall_2_s']:.2f} s on 2 workers (speed-up {scal['speedup']:.2f}); "
-                    f"{scal['cost_per_point_s']:.2f} s per co-simulation point "
+                    f"{scal['cost_per_point_s']:.2f} s per co-simulation point on average, median "
+                    f"{scal['cost_per_point_median_s']:.2f} s "
                     f"({scal['us_per_step']:.1f} us per coupled step).")
     summ.append(f"Failed jobs: {len(failures)}.")
+    np_ = checks.get("not_periodic", [])
+    summ.append(f"Jobs that did not meet their periodicity criterion within their period limit: {len(np_)}"
+                + (": " + "; ".join(f"{x['job']} ({x['message']})" for x in np_) if np_ else "") + ".")
     sections = list(contact.get("sections", []))
     sections.append({
         "id": "figure8", "title": "Figure 8: frequency response by harmonic balance, checked",
@@ -668,7 +679,7 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
     if scal and "speedup" in scal:
         sections.append({
             "id": "scaling", "title": "Validation engine: 1 worker vs 2 workers (Dask LocalCluster)",
-            "text": [f"The same {scal['jobs']} co-simulation jobs (a spread of costs picked from the validation "
+            "text": [f"The same {scal['jobs']} co-simulation jobs (those of median cost in the validation "
                      "sweep) on a fresh LocalCluster of 1 and of 2 single-threaded worker processes; wall "
                      "time from the first submission to the last result, after the workers were started "
                      "and warmed up (start-up shown apart). Results identical to the validation sweep's: "
@@ -678,9 +689,11 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
                         "rows": [[1, scal["wall_1_s"], scal["startup_1_s"], 1.0],
                                  [2, scal["wall_2_s"], scal["startup_2_s"], scal["speedup"]]],
                         "csv": scal["file"]},
-                       {"caption": "Cost per co-simulation point",
-                        "columns": ["mean wall per point [s]", "per coupled step [us]"],
-                        "rows": [[scal["cost_per_point_s"], scal["us_per_step"]]]}],
+                       {"caption": "Cost per co-simulation point (all co-simulation jobs of the sweep)",
+                        "columns": ["points", "mean per point [s]", "median per point [s]",
+                                    "per coupled step [us]"],
+                        "rows": [[scal["cosim_points"], scal["cost_per_point_s"],
+                                  scal["cost_per_point_median_s"], scal["us_per_step"]]]}],
         })
     stage_items = list(stage_items)
     return {

@@ -209,6 +209,95 @@ def test_time_varying_normal_load(fmus):
     assert np.array_equal(slipping[1:], path.slipping)
 
 
+def _ref_from_state(c, u, f0_ground):
+    """Library reference for an FMU started with force ``-f0_ground`` on the body at ``u[0]``."""
+    return c.simulate_path(u, contact.ContactState(u[0].copy(), np.asarray(f0_ground, float), 0.0))
+
+
+@pytest.mark.parametrize("kpar", [K_ISO, K_ANISO], ids=["isotropic", "anisotropic"])
+@pytest.mark.parametrize("ratio", [0.0, 0.3, 0.999, 1.0, 2.5, 1e6], ids=lambda r: f"f0={r}F")
+def test_initial_force_matches_library(fmus, kpar, ratio):
+    """f0_x, f0_y: the FMU starts with force -f0 on the ground (= simulate(f0=...), any step sizes).
+
+    Reference: ``Contact2D.simulate_path`` from the state ``(u[0], -f0)``: its sample 0 is the
+    zero-length segment on which the library's kernel returns a force beyond the slip limit
+    (radially for isotropic k), exactly what the FMU commits at exitInitializationMode; within
+    the limit also ``Contact2D.simulate(u, f0=-f0)`` (the force-only kernel, 1e-12).
+    """
+    mu, n = 0.5, 10.0
+    F = mu * n
+    rng = np.random.default_rng(int(ratio * 1000) % 2**32)
+    k = np.array([[kpar["k_xx"], kpar["k_xy"]], [kpar["k_xy"], kpar["k_yy"]]])
+    c = contact.Contact2D(k, mu, n)
+    u = np.cumsum(rng.normal(size=(80, 2)) * 0.7 * F / kpar["k_xx"], axis=0) + np.array([3e-6, -1e-6])
+    f0 = ratio * F * np.array([np.cos(2.0), np.sin(2.0)])        # on the body
+    params = dict(kpar, mu=mu, normal_load=n, f0_x=f0[0], f0_y=f0[1])
+    runs = []
+    for h in (1e-6, 0.01, 123.0, None):
+        s = open_contact(fmus["contact"], params, u0=u[0], init=False)
+        try:
+            vo = s.refs("f_x", "f_y", "dissipated_energy", "w_x", "w_y")
+            before = s.fmu.getReal(vo)                  # initialization mode: the same state
+            s.fmu.exitInitializationMode()
+            out, slipping = drive(s, u, h=h, rng=None if h else np.random.default_rng(7))
+        finally:
+            s.close()
+        assert np.array_equal(before, out[0])
+        runs.append((out, slipping))
+    for out, slipping in runs[1:]:                       # rate independence
+        assert np.array_equal(out, runs[0][0]) and np.array_equal(slipping, runs[0][1])
+    out, slipping = runs[0]
+    ref = _ref_from_state(c, u, -f0)
+    assert _rel(out[:, :2], -ref.f) <= RTOL
+    assert np.max(np.abs(out[:, 2] - ref.energy)) <= 1e-12 * max(np.max(ref.energy), F * 1e-12)
+    assert np.max(np.abs(out[:, 3:] - ref.w)) <= 1e-12 * max(np.max(np.abs(ref.w)), 1e-300)
+    assert np.array_equal(slipping, ref.slipping)
+    f_start = -out[0, :2]                                # force on the ground at the start
+    if ratio <= 1.0:
+        assert np.array_equal(f_start, -f0) and out[0, 2] == 0.0 and not slipping[0]
+        assert _rel(out[:, :2], -c.simulate(u, f0=-f0)) <= RTOL
+    else:
+        assert np.hypot(*f_start) == pytest.approx(F, rel=1e-14) and slipping[0]
+        if kpar is K_ISO:                                # radial return, its slip dissipates
+            assert f_start / F == pytest.approx(-f0 / np.hypot(*f0), abs=1e-15)
+            assert out[0, 2] == pytest.approx(F * (np.hypot(*f0) - F) / kpar["k_xx"], rel=1e-12)
+        assert out[0, 2] > 0.0
+        assert _rel(out[:, :2], -c.simulate(u, f0=f_start)) <= RTOL
+    assert np.allclose(out[0, 3:], u[0] - np.linalg.solve(k, f_start), rtol=0, atol=1e-15)
+
+
+def test_initial_force_relaxed_default_is_unchanged(fmus):
+    """f0 = 0 (default) and explicitly 0: bit-identical to the relaxed start (= simulate(u))."""
+    u = ellipse(5e-5, 2e-5, 40)
+    outs = []
+    for extra in ({}, {"f0_x": 0.0, "f0_y": -0.0}):
+        s = open_contact(fmus["contact"], dict(K_ISO, mu=0.5, normal_load=10.0, **extra), u0=u[0])
+        try:
+            outs.append(drive(s, u, h=0.1)[0])
+        finally:
+            s.close()
+    assert np.array_equal(outs[0], outs[1])
+    assert _rel(outs[0][:, :2], -contact.Contact2D(2.0e5, 0.5, 10.0).simulate(u)) <= RTOL
+
+
+def test_initial_force_with_load_input(fmus):
+    """normal_load as an input: the return uses mu * normal_load at the end of initialization."""
+    u = ellipse(5e-5, 3e-5, 32)
+    loads = np.full(len(u), 4.0)
+    s = open_contact(fmus["contact_load_input"], dict(K_ISO, mu=0.5, f0_x=3.0, f0_y=0.0), u0=u[0],
+                     init=False)
+    try:
+        s.fmu.setReal(s.refs("normal_load"), [4.0])
+        s.fmu.exitInitializationMode()
+        out, _ = drive(s, u, h=0.01, loads=loads)
+    finally:
+        s.close()
+    c = contact.Contact2D(2.0e5, 0.5, 4.0)
+    ref = _ref_from_state(c, u, [-3.0, 0.0])
+    assert out[0, :2].tolist() == [2.0, 0.0]             # returned onto mu n = 2 N
+    assert _rel(out[:, :2], -ref.f) <= RTOL
+
+
 def test_zero_slip_limit_transmits_nothing(fmus):
     u = ellipse(5e-5, 3e-5, 20)
     s = open_contact(fmus["contact"], dict(K_ISO, mu=0.5, normal_load=0.0), u0=u[0])
@@ -243,7 +332,12 @@ def test_model_description_is_complete(fmus):
     outs = {u.get("index"): u.get("dependencies").split() for u in root.find("ModelStructure/Outputs")}
     assert outs[index["f_x"]] == [index["u_x"], index["u_y"]]
     init = {u.get("index"): u.get("dependencies").split() for u in root.find("ModelStructure/InitialUnknowns")}
-    assert init[index["f_x"]] == [] and init[index["w_x"]] == [index["u_x"]]
+    # FMI 2.0: the knowns of InitialUnknowns are the inputs and the variables with initial="exact"
+    knowns = sorted(int(index[p]) for p in ("k_xx", "k_xy", "k_yy", "mu", "normal_load", "f0_x", "f0_y"))
+    assert [int(i) for i in init[index["f_x"]]] == knowns
+    assert [int(i) for i in init[index["w_x"]]] == sorted(knowns + [int(index["u_x"])])
+    assert sv["f0_x"].get("causality") == "parameter" and sv["f0_y"][0].get("unit") == "N"
+    assert sv["f0_x"].get("variability") == "fixed" and sv["f0_x"][0].get("start") == "0"
     with zipfile.ZipFile(fmus["oscillator"]) as zf:
         root = ET.fromstring(zf.read("modelDescription.xml"))
     sv = [v.get("name") for v in root.find("ModelVariables")]

@@ -71,6 +71,73 @@ def test_jacobi_is_first_order(pair):
     assert abs(e[1]) < 1e-2
 
 
+def test_start_force_is_that_of_time_integration():
+    """The contact's start force from an HB point / complex amplitudes (cosim's f0_x, f0_y).
+
+    Reference: an independent restatement of ``time_integrate``'s start
+    (``timeint._initial_state``: state at ``t = -h``, force clipped to the
+    slip disk) followed by the exact contact response to ``u(-h) -> u(0)``
+    (``Contact2D.simulate``, the force-only kernel: 1e-13).
+    """
+    from contact import Contact2D
+    from oscillator import hb_point
+    from oscillator.cosim import _initial_contact_force
+    from oscillator.modal import resolve_contact
+
+    n, fr, nper = 20.0, 1.5, 400
+    w, h = 2 * np.pi * fr, 1.0 / (fr * nper)
+    spec = resolve_contact(SYSTEM, n)
+    F = spec.slip_limit
+    c = Contact2D(SYSTEM.contact_stiffness, SYSTEM.mu, n)
+    phi = SYSTEM.mode_shape
+    hb = hb_point(SYSTEM, n, fr)
+    for qh, fh in ((hb.modal_amplitudes, hb.contact_force), (1e-3 * hb.modal_amplitudes, None),
+                   (10.0 * hb.modal_amplitudes, None)):
+        um = phi.T @ (qh * np.exp(-1j * w * h)).real
+        u0 = phi.T @ qh.real
+        fm = SYSTEM.contact_stiffness @ um if fh is None else (fh * np.exp(-1j * w * h)).real
+        fm = fm * min(1.0, F / np.hypot(*fm))
+        ref = c.simulate(np.array([um, u0]), f0=fm)[1]
+        init = qh if fh is None else hb
+        got = _initial_contact_force(SYSTEM, spec, init, w, h)
+        assert np.allclose(got, ref, rtol=1e-13, atol=1e-13 * F)
+    # small amplitudes, no force: stuck around w = 0, i.e. k u(0); large: clipped, in the disk
+    assert np.allclose(_initial_contact_force(SYSTEM, spec, 1e-3 * hb.modal_amplitudes, w, h),
+                       SYSTEM.contact_stiffness @ (phi.T @ (1e-3 * hb.modal_amplitudes).real),
+                       rtol=1e-12, atol=0)
+    big = 10.0 * hb.modal_amplitudes
+    assert np.hypot(*(SYSTEM.contact_stiffness @ (phi.T @ (big * np.exp(-1j * w * h)).real))) > 2 * F
+    assert np.hypot(*_initial_contact_force(SYSTEM, spec, big, w, h)) <= F * (1 + 1e-14)
+    assert np.array_equal(_initial_contact_force(SYSTEM, spec, None, w, h), [0.0, 0.0])
+
+
+def test_hb_start_converges_like_time_integration(pair):
+    """From an HB point the contact starts with the HB force (f0_x, f0_y), as time_integrate does.
+
+    n = 20 N, 1.5 Hz (stick-slip).  With the contact relaxed at the start
+    (before f0) the slip position kept an offset that decayed by 0.1 % per
+    period: not periodic after 600 periods (residual 3.6e-5).  Reference:
+    ``time_integrate`` from the same point with the same step (400 per period)
+    and tolerance, measured 58 periods (cosim: 57); at its default 1024 steps
+    and tol 1e-9, 95.  The bound 3x leaves room for the two schemes'
+    different transients (Gauss-Seidel coupling, first-order hold, the
+    oscillator's exact propagator) while any slow mode (hundreds of periods)
+    fails it.  Amplitude: within 0.5 % of the 1024-step time integration as in
+    ``test_agrees_with_library_time_integration`` (measured 1.1e-4).
+    """
+    from oscillator import hb_point
+
+    hb = hb_point(SYSTEM, 20.0, 1.5)
+    ti_same = time_integrate(SYSTEM, 20.0, 1.5, initial=hb, steps_per_period=400, tol=1e-6)
+    ti = time_integrate(SYSTEM, 20.0, 1.5, initial=hb)
+    assert ti_same.success and ti.success
+    r = cosimulate(20.0, 1.5, fmus=pair, initial=hb, steps_per_period=400, tol=1e-6, max_periods=600)
+    assert r.success, r.message
+    assert r.cycles < 3 * ti_same.cycles and r.cycles < 3 * ti.cycles, (r.cycles, ti_same.cycles, ti.cycles)
+    assert abs(r.amp_x / ti.amp_x - 1.0) < 5e-3
+    assert abs(r.amp_y / ti.amp_y - 1.0) < 5e-3
+
+
 def test_bad_arguments(pair):
     from contact import FrictionInputError
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import contact
-from test_fmu_contact import K_ANISO, drive, ellipse, fmus, open_contact  # noqa: F401 (fixture)
+from test_fmu_contact import K_ANISO, K_ISO, drive, ellipse, fmus, open_contact  # noqa: F401 (fixture)
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy.fmi1 import FMICallException  # noqa: E402
@@ -91,7 +91,8 @@ def test_contact_serialized_state_continues_in_a_new_instance(fmus):
         rest_a, _ = drive(a, u[32:], h=0.1)
     finally:
         a.close()
-    assert len(data) == 16 + 8 * 16 + 4 and data[:4] == b"FFMU"
+    assert len(data) == 16 + 8 * 18 + 4 and data[:4] == b"FFMU"     # format version 2: 18 values
+    assert struct.unpack_from("<HH", data, 12) == (2, 18)
     b = open_contact(fmus["contact"], dict(K_ANISO, mu=0.1, normal_load=1.0))   # other parameters
     try:
         st = _deserialize(b.fmu, data)
@@ -117,15 +118,19 @@ def _bad_variants(data: bytes):
     yield "wrong magic", b"XXXX" + data[4:]
     yield "wrong model", body[:4] + b"MO2D\0\0\0\0" + body[12:] + struct.pack("<I", zlib.crc32(
         body[:4] + b"MO2D\0\0\0\0" + body[12:]))
-    v2 = body[:12] + struct.pack("<H", 2) + body[14:]
-    yield "unknown version", v2 + struct.pack("<I", zlib.crc32(v2))
+    v99 = body[:12] + struct.pack("<H", 99) + body[14:]
+    yield "unknown version", v99 + struct.pack("<I", zlib.crc32(v99))
+    version, n = struct.unpack_from("<HH", data, 12)
+    if version > 1:     # a known older version with the current number of values
+        v1 = body[:12] + struct.pack("<H", 1) + body[14:]
+        yield "old version, wrong count", v1 + struct.pack("<I", zlib.crc32(v1))
     # valid checksum, physically impossible force (|f| > mu n)
-    vals = list(struct.unpack_from("<16d", data, 16))
+    vals = list(struct.unpack_from(f"<{n}d", data, 16))
     vals[2] = 1e6
-    bad = body[:16] + struct.pack("<16d", *vals)
+    bad = body[:16] + struct.pack(f"<{n}d", *vals)
     yield "inconsistent", bad + struct.pack("<I", zlib.crc32(bad))
     vals[2] = float("nan")
-    bad = body[:16] + struct.pack("<16d", *vals)
+    bad = body[:16] + struct.pack(f"<{n}d", *vals)
     yield "nan", bad + struct.pack("<I", zlib.crc32(bad))
 
 
@@ -140,7 +145,7 @@ def test_corrupt_state_bytes_are_rejected(fmus, which):
         data = _serialize(f, st)
         f.freeFMUstate(st)
         for name, bad in _bad_variants(data):
-            if which == "oscillator" and name in ("inconsistent", "wrong model"):
+            if which == "oscillator" and name in ("inconsistent", "wrong model", "old version, wrong count"):
                 continue
             del log[:]
             with pytest.raises(FMICallException):
@@ -155,16 +160,85 @@ def test_corrupt_state_bytes_are_rejected(fmus, which):
 
 @pytest.mark.parametrize("param, value, word", [
     ("mu", -0.1, "`mu`"), ("normal_load", -1.0, "`normal_load`"), ("k_xx", 0.0, "`k_xx`"),
-    ("k_xy", 30.0, "`k_xy`"), ("mu", float("nan"), "`mu`"), ("k_yy", float("inf"), "`k_yy`")])
+    ("k_xy", 30.0, "`k_xy`"), ("mu", float("nan"), "`mu`"), ("k_yy", float("inf"), "`k_yy`"),
+    ("f0_x", float("nan"), "`f0_x`"), ("f0_y", float("inf"), "`f0_y`"), ("f0_x", -1e308, "`f0_x`")])
 def test_contact_invalid_parameter_fails_initialization(fmus, param, value, word):
     log = []
     s = open_contact(fmus["contact"], {param: value}, log=log, init=False)
     try:
+        if param.startswith("f0"):      # no state to show in initialization mode either
+            assert all(np.isnan(s.fmu.getReal(s.refs("f_x", "f_y", "w_x"))))
         with pytest.raises(FMICallException):
             s.fmu.exitInitializationMode()
     finally:
         s.close()
     assert any(word in m and "invalid parameter" in m for st, m in log if st >= 3), log
+
+
+def test_contact_initial_force_is_fixed_after_initialization(fmus):
+    log = []
+    s = open_contact(fmus["contact"], dict(mu=0.5, normal_load=10.0, f0_x=1.0), log=log)
+    try:
+        with pytest.raises(FMICallException):
+            s.fmu.setReal(s.refs("f0_x"), [2.0])
+        assert s.fmu.getReal(s.refs("f0_x", "f_x")) == [1.0, 1.0]
+    finally:
+        s.close()
+    assert any("`f0_x` is a fixed parameter" in m for _, m in log), log
+
+
+def test_contact_state_keeps_the_initial_force(fmus):
+    """A state taken in initialization mode carries f0: restored elsewhere, the same start."""
+    u = ellipse(6e-5, 3e-5, 30)
+    kp = dict(K_ANISO, mu=0.5, normal_load=10.0, f0_x=4.0, f0_y=-2.5)
+    a = open_contact(fmus["contact"], kp, u0=u[0], init=False)
+    b = open_contact(fmus["contact"], dict(K_ANISO, mu=0.1, normal_load=1.0), u0=u[0], init=False)
+    try:
+        st = a.fmu.getFMUstate()
+        data = _serialize(a.fmu, st)
+        a.fmu.freeFMUstate(st)
+        st = _deserialize(b.fmu, data)
+        b.fmu.setFMUstate(st)
+        b.fmu.freeFMUstate(st)
+        assert b.fmu.getReal(b.refs("f0_x", "f0_y", "mu")) == [4.0, -2.5, 0.5]
+        outs = []
+        for s in (a, b):
+            s.fmu.exitInitializationMode()
+            outs.append(drive(s, u, h=0.1)[0])
+    finally:
+        a.close()
+        b.close()
+    assert np.array_equal(outs[0], outs[1])
+    assert outs[0][0, :2].tolist() == [4.0, -2.5]
+
+
+def test_contact_reads_version_1_states(fmus):
+    """Format version 1 (16 values, builds without f0) still loads, as a relaxed start (f0 = 0)."""
+    u = ellipse(8e-5, 2e-5, 40)
+    kp = dict(K_ISO, mu=0.5, normal_load=10.0)
+    a = open_contact(fmus["contact"], kp, u0=u[0])
+    try:
+        drive(a, u[:21], h=0.1)
+        st = a.fmu.getFMUstate()
+        data = _serialize(a.fmu, st)
+        a.fmu.freeFMUstate(st)
+        rest_a, _ = drive(a, u[20:], h=0.1)
+    finally:
+        a.close()
+    vals = struct.unpack_from("<18d", data, 16)
+    assert vals[16:] == (0.0, 0.0)
+    body = data[:12] + struct.pack("<HH", 1, 16) + struct.pack("<16d", *vals[:16])
+    v1 = body + struct.pack("<I", zlib.crc32(body))
+    b = open_contact(fmus["contact"], dict(K_ISO, mu=0.1, normal_load=1.0, f0_x=0.3))
+    try:
+        st = _deserialize(b.fmu, v1)
+        b.fmu.setFMUstate(st)
+        b.fmu.freeFMUstate(st)
+        rest_b, _ = drive(b, u[20:], h=0.1)
+        assert b.fmu.getReal(b.refs("f0_x", "f0_y")) == [0.0, 0.0]
+    finally:
+        b.close()
+    assert np.array_equal(rest_a, rest_b)
 
 
 @pytest.mark.parametrize("param, value", [("m_1", 0.0), ("f_2", -1.0), ("zeta_1", -0.01),

@@ -312,6 +312,23 @@ def test_path_iso_state_and_optional_outputs():
     np.testing.assert_array_equal(f[0], kern.segment_iso(0.1, 0.0, u[0, 0], u[0, 1], 10.0, 1.0)[:2])
 
 
+def test_path_iso_force_is_path_iso_without_energy():
+    """``path_iso_force`` runs the same force arithmetic as ``path_iso``
+    (bitwise equal force and state) and leaves the energy slot alone."""
+    rng = np.random.default_rng(3)
+    u = np.cumsum(rng.normal(scale=0.08, size=(400, 2)), axis=0)
+    for F in (np.array([1.0]), np.array([0.0])):
+        st1 = np.array([0.0, 0.0, 0.3, -0.2, 2.5])
+        st2 = st1.copy()
+        f1 = np.empty_like(u)
+        f2 = np.empty_like(u)
+        kern.path_iso(u, 10.0, F, st1, f1, E0, E0, E8)
+        kern.path_iso_force(u, 10.0, F, st2, f2)
+        np.testing.assert_array_equal(f1, f2)
+        np.testing.assert_array_equal(st1[:4], st2[:4])
+        assert st2[4] == 2.5
+
+
 def test_path_aniso_substeps_equal_repeated_segments():
     """``substeps = m`` is m calls of ``segment_aniso`` on ``du / m`` (definition)."""
     K = np.array([[20.0, 5.0], [5.0, 10.0]])

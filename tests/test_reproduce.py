@@ -133,6 +133,8 @@ def test_validation_table_and_journal(report):
     journal = [json.loads(x) for x in (out / "jobs.jsonl").read_text().splitlines()]
     assert len(rows) == d["sweep"]["n_jobs"] == len(journal)
     assert all(r["status"] == "ok" for r in rows)
+    assert all(r["success"] == "True" for r in rows)           # every point met its periodicity test
+    assert d["checks"]["not_periodic"] == []
     assert {r["kind"] for r in rows} == {"timeint", "cosim"}
     assert d["failures"] == []
 
