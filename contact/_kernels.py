@@ -121,6 +121,30 @@ def _moebius(gx, gy, ex, ey, sD, sigma, F, Fk):
 
 
 @njit(cache=True, inline="always", error_model="numpy")
+def _moebius_on(gx, gy, vx, vy, pv, L2):
+    """:func:`_moebius` for continuing slip, dimensionless (``F = 1``), one division.
+
+    ``g`` is on the unit circle, ``v`` the dimensionless increment with
+    ``|v|^2 = L2`` and ``pv = g . v > 0``: the crossing is at the segment
+    start, ``sigma = L``, ``x0 = pv / L``, ``y0 = (v x g) / L``.  Over the
+    common denominator ``L (A L + B pv)`` the map of :func:`_moebius` needs a
+    single division (and ``1/L`` only for ``q``, dead code where the energy is
+    not tracked).  Returns ``(gx, gy, L, q)``.
+    """
+    L = math.sqrt(L2)
+    em = math.exp(-L) - 1.0  # E - 1
+    E = 1.0 + em
+    B = -em * (2.0 + em)  # 1 - E^2
+    A = 2.0 - B
+    c = B * L + A * pv                    # L (B + A x0)
+    s2 = 2.0 * E * (vx * gy - vy * gx)    # 2 E L y0
+    rD = 1.0 / (A * L2 + B * pv * L)      # 1 / (L^2 (A + B x0))
+    nx = (c * vx - s2 * vy) * rD
+    ny = (c * vy + s2 * vx) * rD
+    return nx, ny, L, -0.5 * B * (1.0 - pv / L)
+
+
+@njit(cache=True, inline="always", error_model="numpy")
 def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
     """Slip part of :func:`_seg_iso`: the trial force ``g + v`` is outside.
 
@@ -262,19 +286,6 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     return F * nx, F * ny, slip
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_slip, want_e, want_s):
-    """Write sample ``i`` of the optional per-sample outputs of the path kernels."""
-    f_out[i, 0] = fx
-    f_out[i, 1] = fy
-    if want_slip:
-        slip_out[i] = sl
-    if want_e:
-        energy_out[i] = e
-    if want_s:
-        sliding_out[i] = 1 if sl > 0.0 else 0
-
-
 @njit(cache=True, inline="always", error_model="numpy", fastmath={"contract"})
 def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
     """Force-only loop of :func:`path_iso` (constant slip limit ``Fi``).
@@ -325,14 +336,13 @@ def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
                 pv = gx * vx + gy * vy
                 L2 = vx * vx + vy * vy
                 if pv > 0.0 and 2.0 * pv + L2 > 4e-14:
-                    L = math.sqrt(L2)
-                    iL = 1.0 / L
-                    gx, gy, dl, q = _moebius(gx, gy, vx * iL, vy * iL, pv * iL, L, 1.0, Fk)
-                    lin += dl
-                    prod *= 1.0 + q
-                    if prod < 1e-200:
-                        logacc += math.log(prod)
-                        prod = 1.0
+                    gx, gy, L, q = _moebius_on(gx, gy, vx, vy, pv, L2)
+                    if energy:
+                        lin += Fk * L
+                        prod *= 1.0 + q
+                        if prod < 1e-200:
+                            logacc += math.log(prod)
+                            prod = 1.0
                     f_out[i, 0] = Fi * gx
                     f_out[i, 1] = Fi * gy
                     continue
@@ -347,11 +357,12 @@ def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
                 gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, vx / kF, vy / kF,
                                           vx, vy, kF, 1.0, Fk)
                 on = dl > 0.0
-                lin += dl
-                prod *= 1.0 + q
-                if prod < 1e-200:
-                    logacc += math.log(prod)
-                    prod = 1.0
+                if energy:
+                    lin += dl
+                    prod *= 1.0 + q
+                    if prod < 1e-200:
+                        logacc += math.log(prod)
+                        prod = 1.0
             f_out[i, 0] = Fi * gx
             f_out[i, 1] = Fi * gy
         fx = Fi * gx
@@ -404,7 +415,15 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
             ux = nx
             uy = ny
             e += Fi * sl
-            _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_slip, want_e, want_s)
+            # written here, not by an inlined helper: one made path_aniso 5x slower
+            f_out[i, 0] = fx
+            f_out[i, 1] = fy
+            if want_slip:
+                slip_out[i] = sl
+            if want_e:
+                energy_out[i] = e
+            if want_s:
+                sliding_out[i] = 1 if sl > 0.0 else 0
     state[0] = ux
     state[1] = uy
     state[2] = fx
@@ -472,7 +491,14 @@ def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding
         ux = nx
         uy = ny
         e += Fi * sl
-        _record(i, fx, fy, sl, e, f_out, slip_out, energy_out, sliding_out, want_slip, want_e, want_s)
+        f_out[i, 0] = fx
+        f_out[i, 1] = fy
+        if want_slip:
+            slip_out[i] = sl
+        if want_e:
+            energy_out[i] = e
+        if want_s:
+            sliding_out[i] = 1 if sl > 0.0 else 0
     state[0] = ux
     state[1] = uy
     state[2] = fx

@@ -431,11 +431,12 @@ def _plot_figure8(out: Path, hb_res, rows: List[dict]) -> str:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(9.0, 6.0))
-    for r in hb_res:
+    cmap = plt.get_cmap("tab10")
+    for i, r in enumerate(hb_res):
         n = r.normal_load
         lab = "fully stuck" if n == "stuck" else f"n = {n:g} N"
-        line, = ax.plot(r.freq_hz, r.amp_x, lw=1.2, label=lab)
-        col = line.get_color()
+        col = "black" if n == "stuck" else cmap(i % 10)
+        ax.plot(r.freq_hz, r.amp_x, lw=1.2, label=lab, color=col, ls="--" if n == "stuck" else "-")
         ti = sorted([x for x in rows if x["kind"] == "timeint" and x["normal_load"] == n and x["status"] == "ok"],
                     key=lambda x: x["freq_hz"])
         ax.plot([x["freq_hz"] for x in ti], [x["amp_x"] for x in ti], ls="none", marker="o", ms=4,
