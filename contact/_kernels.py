@@ -138,7 +138,7 @@ def _moebius_on(gx, gy, vx, vy, pv, L2):
     A = 2.0 - B
     c = B * L + A * pv                    # L (B + A x0)
     s2 = 2.0 * E * (vx * gy - vy * gx)    # 2 E L y0
-    rD = 1.0 / (A * L2 + B * pv * L)      # 1 / (L^2 (A + B x0))
+    rD = 1.0 / ((B * L) * pv + A * L2)    # 1 / (L^2 (A + B x0)); one fma after pv
     nx = (c * vx - s2 * vy) * rD
     ny = (c * vy + s2 * vx) * rD
     return nx, ny, L, -0.5 * B * (1.0 - pv / L)
