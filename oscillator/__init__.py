@@ -25,8 +25,15 @@ ModalContact, load_modal_model
     A contact of a modal model; modal data files (``ModalSystem.from_file``).
 DFProvider, TableProvider, ExactProvider, PathProvider, default_provider
     Describing-function providers for the harmonic balance.
+cosimulate, CosimResult, FMUPair
+    Co-simulation of the two FMUs built by ``build_fmu.py`` (fmpy master).
+SweepJob, SweepResult, run_sweep, make_grid, write_table
+    Time-integration and co-simulation points as independent Dask jobs.
+reproduce, ReproduceResult
+    The report of the whole paper (``frictionfmu reproduce``).
 """
 
+from .cosim import CosimResult, FMUPair, cosimulate
 from .continuation import Branch, NewtonResult, newton, trace_branch
 from .describing import (DFProvider, ExactProvider, FunctionProvider, PathProvider,
                          TableProvider, default_provider)
@@ -38,6 +45,8 @@ from .modal import STUCK, ContactSpec, ModalSystem, resolve_contact
 from .modal_io import ModalContact, load_modal_model
 from .mhb import (ContactsTimeIntResult, MHBPoint, MHBResult, aft_forces, mhb_point,
                   multi_harmonic_balance, resolve_contacts, time_integrate_contacts)
+from .reproduce import ReproduceResult, reproduce
+from .sweep import SweepJob, SweepResult, make_grid, run_sweep, write_table
 from .timeint import TimeIntResult, time_integrate
 from .validation import Comparison, compare_hb_ti
 
@@ -47,6 +56,8 @@ __all__ = [
     "Branch",
     "Comparison",
     "ContactSpec",
+    "CosimResult",
+    "FMUPair",
     "ContactsTimeIntResult",
     "DFProvider",
     "Ellipse",
@@ -61,12 +72,16 @@ __all__ = [
     "NewtonResult",
     "OptimumResult",
     "PathProvider",
+    "ReproduceResult",
+    "SweepJob",
+    "SweepResult",
     "Peak",
     "TableProvider",
     "TimeIntResult",
     "aft_forces",
     "compare_hb_ti",
     "compose_ellipse",
+    "cosimulate",
     "decompose_ellipse",
     "default_provider",
     "frequency_grid",
@@ -74,13 +89,17 @@ __all__ = [
     "harmonic_balance",
     "hb_point",
     "load_modal_model",
+    "make_grid",
     "mhb_point",
     "multi_harmonic_balance",
     "newton",
     "optimal_normal_load",
     "resolve_contact",
+    "reproduce",
     "resolve_contacts",
+    "run_sweep",
     "time_integrate",
     "time_integrate_contacts",
     "trace_branch",
+    "write_table",
 ]
