@@ -672,10 +672,11 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
         "figures": [],
         "tables": [{"caption": "Largest deviations per normal load", "columns": comp["summary_head"],
                     "rows": comp["summary"], "csv": "comparison_summary.csv"},
-                   {"caption": "Every validation point (x amplitude [m])",
+                   {"caption": "The co-simulation points (x amplitude [m]); every time-integration point "
+                               "is in comparison.csv",
                     "columns": ["normal_load [N]", "freq_hz [Hz]", "HB", "TI", "cosim", "HB/TI-1",
                                 "cosim/TI-1", "tag"],
-                    "rows": comp["rows"], "csv": "comparison.csv"}],
+                    "rows": [r for r in comp["rows"] if r[4] is not None], "csv": "comparison.csv"}],
     })
     if scal and "speedup" in scal:
         sections.append({
