@@ -557,7 +557,11 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     index = _report_html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})
     files.append("index.html")
-    ok = (not failures) and not co_bad and t2["linear_rows_match_paper"] and not not_periodic
+    contact_bad = {k: v for k, v in contact.get("checks", {}).items()
+                   if k in _report_contact.TOLERANCES and not (v <= _report_contact.TOLERANCES[k][0])}
+    checks["contact_beyond_tolerance"] = contact_bad
+    ok = (not failures) and not co_bad and t2["linear_rows_match_paper"] and not not_periodic \
+        and not contact_bad
     msg = (f"report in {out}: {len(jobs)} validation jobs ({sweep.n_failed} failed, "
            f"{len(not_periodic)} not periodic), "
            f"HB vs TI beyond {HB_TI_TOLERANCE:.0%} at n = {sorted(hb_bad) or 'none'}, "

@@ -125,6 +125,7 @@ def test_cosim_vs_time_integration(report):
             assert abs(float(r["cosim_amp_x [m]"]) / float(r["ti_amp_x [m]"]) - 1.0) <= COSIM_TI_TOLERANCE
     assert n == 16
     assert d["checks"]["cosim_ti_beyond_tolerance"] == {}
+    assert d["checks"]["contact_beyond_tolerance"] == {}
 
 
 def test_validation_table_and_journal(report):
