@@ -331,6 +331,33 @@ def _stage_scaling(out: Path, rows: List[dict], fmus: dict, n_jobs: int, progres
     return out_d
 
 
+def _mhb_check(out: Path, rows: List[dict], loads: Sequence[str], harmonics: int = 5) -> dict:
+    """Multi-harmonic balance (``harmonics``) against the same time-integration points, for the
+    loads where single-term harmonic balance is beyond :data:`HB_TI_TOLERANCE`."""
+    from .mhb import multi_harmonic_balance
+
+    system = ModalSystem.yang_menq()
+    res: Dict[str, Any] = {}
+    table = []
+    for lab in loads:
+        n = "stuck" if lab == "stuck" else float(lab)
+        ti = sorted({round(float(r["freq_hz"]), 12): r for r in rows
+                     if r["kind"] == "timeint" and r["normal_load"] == n and r["status"] == "ok"}.items())
+        if not ti:
+            continue
+        f = np.array([k for k, _ in ti])
+        a_ti = np.array([r["amp_x"] for _, r in ti])
+        m = multi_harmonic_balance(system, n, f, harmonics=harmonics, refine_peaks=False)
+        a = np.asarray(m.amp_x)[np.asarray(m.on_grid)]
+        dev = np.abs(a / a_ti - 1.0)
+        i = int(np.argmax(dev))
+        res[lab] = float(dev[i])
+        table.append([lab, harmonics, len(f), float(dev[i]), float(f[i]), bool(m.success)])
+    name = _write_csv(out / "mhb_check.csv", ["normal_load [N]", "harmonics", "TI points",
+                                              "max |MHB/TI-1|", "at [Hz]", "success"], table)
+    return {"max_rel_dev": res, "rows": table, "file": name, "harmonics": harmonics}
+
+
 def _by_key(rows):
     return {(r["kind"], r["normal_load"], round(float(r["freq_hz"]), 9)): r for r in rows}
 
@@ -536,6 +563,12 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
 
     comp, t2, fig8 = stages.run("figure 8 and tables", _tables)
     files += comp["files"] + [t2["file"], fig8]
+    over = sorted(k for k, v in comp["checks"]["hb_ti_max_rel_dev"].items()
+                  if not (isinstance(v, float) and v <= HB_TI_TOLERANCE))
+    mhb = {}
+    if over:
+        mhb = stages.run("multi-harmonic check", lambda progress: _mhb_check(out, sweep.rows, over))
+        files.append(mhb["file"])
 
     checks = dict(comp["checks"])
     checks["table2_linear_rows_match_paper"] = t2["linear_rows_match_paper"]
@@ -550,9 +583,12 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
               if not (isinstance(v, float) and v <= COSIM_TI_TOLERANCE)}
     checks["hb_ti_beyond_tolerance"] = hb_bad
     checks["cosim_ti_beyond_tolerance"] = co_bad
+    checks["mhb_ti_max_rel_dev"] = mhb.get("max_rel_dev", {})
+    mhb_bad = {k: v for k, v in checks["mhb_ti_max_rel_dev"].items() if not (v <= HB_TI_TOLERANCE)}
+    checks["mhb_ti_beyond_tolerance"] = mhb_bad
 
     report = _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t2, checks,
-                           failures, stages.items, time.perf_counter() - t_all, command)
+                           failures, stages.items, time.perf_counter() - t_all, command, mhb)
     t0 = time.perf_counter()
     index = _report_html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})
@@ -561,7 +597,7 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
                    if k in _report_contact.TOLERANCES and not (v <= _report_contact.TOLERANCES[k][0])}
     checks["contact_beyond_tolerance"] = contact_bad
     ok = (not failures) and not co_bad and t2["linear_rows_match_paper"] and not not_periodic \
-        and not contact_bad
+        and not contact_bad and not mhb_bad
     msg = (f"report in {out}: {len(jobs)} validation jobs ({sweep.n_failed} failed, "
            f"{len(not_periodic)} not periodic), "
            f"HB vs TI beyond {HB_TI_TOLERANCE:.0%} at n = {sorted(hb_bad) or 'none'}, "
@@ -591,7 +627,7 @@ def _jsonable(o):
 
 
 def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t2, checks, failures,
-                  stage_items, elapsed, command=None) -> dict:
+                  stage_items, elapsed, command=None, mhb=None) -> dict:
     system = ModalSystem.yang_menq()
     g = _grids(quick)
     params = {
@@ -629,8 +665,10 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
             "Single-term harmonic balance differs from time integration by more than "
             f"{HB_TI_TOLERANCE:.0%} at n = {', '.join(sorted(checks['hb_ti_beyond_tolerance']))}: this is the "
             "single-harmonic approximation itself (the periodic response there has strong higher "
-            "harmonics); multi-harmonic balance (frictionfmu frf --harmonics 5) agrees with time "
-            "integration to 0.06 % (docs/table2.md, docs/mhb.md).")
+            "harmonics). Multi-harmonic balance (H = 5, the exact contact law by AFT; frictionfmu frf "
+            "--harmonics 5) on the same time-integration points: largest deviation "
+            + ", ".join(f"n = {k}: {_fmt_pct(v)}" for k, v in (mhb or {}).get("max_rel_dev", {}).items())
+            + " (mhb_check.csv).")
     if scal and "speedup" in scal:
         summ.append(f"Scaling: {scal['jobs']} co-simulation jobs took {scal['wall_1_s']:.2f} s on 1 worker "
                     f"and {scal['wall_2_s']:.2f} s on 2 workers (speed-up {scal['speedup']:.2f}); "
@@ -675,7 +713,12 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
                  "integration (the FMU issue)."],
         "figures": [],
         "tables": [{"caption": "Largest deviations per normal load", "columns": comp["summary_head"],
-                    "rows": comp["summary"], "csv": "comparison_summary.csv"},
+                    "rows": comp["summary"], "csv": "comparison_summary.csv"}]
+        + ([{"caption": "Multi-harmonic balance (H = 5) where single-term harmonic balance is beyond "
+                        "its tolerance, against the same time-integration points",
+             "columns": ["normal_load [N]", "harmonics", "TI points", "max |MHB/TI-1|", "at [Hz]", "success"],
+             "rows": mhb["rows"], "csv": mhb["file"]}] if mhb else [])
+        + [
                    {"caption": "The co-simulation points (x amplitude [m]); every time-integration point "
                                "is in comparison.csv",
                     "columns": ["normal_load [N]", "freq_hz [Hz]", "HB", "TI", "cosim", "HB/TI-1",

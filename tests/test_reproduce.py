@@ -110,6 +110,11 @@ def test_hb_vs_time_integration(report):
         assert int(r["TI points"]) >= 19
         bound = N2_BOUND if r["normal_load [N]"] == "2" else HB_TI_TOLERANCE
         assert dev <= bound, r
+    # where single-term HB is beyond 2 % (n = 2), multi-harmonic balance H = 5 on the same points is
+    # within 0.5 % (docs/mhb.md: 0.055 % on the 0.0025 Hz grid; AFT polygon error ~3e-5)
+    mhb = d["checks"]["mhb_ti_max_rel_dev"]
+    assert set(mhb) == set(d["checks"]["hb_ti_beyond_tolerance"]) == {"2"}
+    assert mhb["2"] <= 0.005
     # every point, recomputed from the columns
     for r in _csv(out / "comparison.csv"):
         hb, ti = float(r["hb_amp_x [m]"]), float(r["ti_amp_x [m]"])
