@@ -212,3 +212,26 @@ def test_failed_jobs_are_reported(tmp_path):
     rows = _csv(tmp_path / "r" / "validation.csv")
     assert any(r["status"] == "ok" for r in rows)
     assert math.isfinite(r.checks["hb_ti_max_rel_dev"]["1"])
+
+
+def test_stage_progress_bars(monkeypatch):
+    """One bar per stage on stderr when asked (terminal, no --json); nothing otherwise."""
+    import importlib
+    import io
+
+    R = importlib.import_module("oscillator.reproduce")   # the module (the package exports the function)
+    buf = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", buf)
+    st = R._Stages(lambda name: R._Bar(name))
+    assert st.run("stage one", lambda progress: [progress(i, 3) for i in (1, 2, 3)] and 7) == 7
+    out = buf.getvalue()
+    assert "stage one" in out and "3/3" in out and out.endswith("\n")
+    assert st.items[0]["name"] == "stage one" and st.items[0]["status"] == "ok"
+    buf2 = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", buf2)
+    quiet = R._Stages(lambda name: R._NoBar())
+    quiet.run("stage two", lambda progress: progress(1, 1))
+    assert buf2.getvalue() == ""
+    with pytest.raises(ZeroDivisionError):
+        quiet.run("broken", lambda progress: 1 / 0)
+    assert quiet.items[-1]["status"].startswith("failed: ZeroDivisionError")
