@@ -300,3 +300,29 @@ def test_progress_bar_only_on_a_terminal_without_json(tmp_path, json_flag):
         assert b"sweep [" not in data and json.loads(p.stdout)["n_jobs"] == 2
     else:
         assert b"sweep [" in data and b"2/2" in data
+
+
+def test_worker_killed_mid_sweep_loses_nothing(serial, fmus):  # noqa: F811
+    """SIGKILL one worker process after the first row: its nanny restarts it, Dask reruns the job it
+    held, and every job still returns its row, equal to the serial run's."""
+    import os
+    import signal
+
+    killed = []
+
+    def progress(i, n, row):
+        if not killed and row.get("worker"):
+            pid = int(row["worker"].rsplit(":", 1)[1])
+            if pid != os.getpid():
+                os.kill(pid, signal.SIGKILL)
+                killed.append(pid)
+
+    jobs = _jobs()
+    r = run_sweep(jobs, n_workers=2, contact_fmu=fmus["contact"], oscillator_fmu=fmus["oscillator"],
+                  progress=progress)
+    assert killed
+    ref = {x["key"]: x for x in serial.rows}
+    assert len(r.rows) == len(jobs)
+    for row in r.rows:
+        assert row["status"] == ref[row["key"]]["status"], row["error"]
+        assert row["amp_x"] == ref[row["key"]]["amp_x"]
