@@ -748,12 +748,11 @@ def ell_stick_exit(a, b, ths, fx, fy):
     C0 = 0.5 * (a * a + b * b) + dx * dx + dy * dy - 1.0
     z2 = complex(math.cos(ths), math.sin(ths))
     B = complex(Br, Bi)
-    Bc = complex(Br, -Bi)
-    # synthetic division by (z - z2) twice
+    # synthetic division by (z - z2) twice (the remainders, which involve the
+    # coefficient conj(B), vanish at the double root and are not needed)
     q3 = complex(A, 0.0)
     q2 = B + z2 * q3
     q1 = C0 + z2 * q2
-    q0 = Bc + z2 * q1
     r2 = q3
     r1 = q2 + z2 * r2
     r0 = q1 + z2 * r1

@@ -23,7 +23,7 @@ import argparse
 import math
 import sys
 import time
-from typing import Any, List
+from typing import Any
 
 import numpy as np
 

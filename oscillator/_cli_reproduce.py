@@ -13,20 +13,9 @@ import sys
 import time
 from pathlib import Path
 
+from ._cli import _load, _real  # the same argument types as `frf` / `timeint`
+
 __all__ = ["register"]
-
-
-def _real(text: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
-
-
-def _load(text: str):
-    if text == "stuck":
-        return "stuck"
-    return _real(text)
 
 
 def _stiffness(text: str):
@@ -198,7 +187,7 @@ def register(subparsers) -> None:
         "checked against time integration and FMU co-simulation (run on Dask), as PNG/CSV files and a "
         "self-contained index.html.")
     p.add_argument("--out", default="report", help="report directory (default report/)")
-    p.add_argument("--quick", action="store_true", help="coarser validation sweep (about 1.5 min on 2 cores)")
+    p.add_argument("--quick", action="store_true", help="coarser validation sweep (35-80 s on 2 cores, under 1.5 min)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster), or 'serial'")
     p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the cores)")

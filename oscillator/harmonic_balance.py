@@ -34,7 +34,6 @@ by the same path with ``F = 0`` and ``F = k z``: they are exact.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from dataclasses import dataclass, field
 from typing import Any, Callable, List, Optional, Sequence
@@ -562,7 +561,6 @@ def _refine_peak(prob: _Problem, p0, p1, tol: float):
     """
     s = p0.sigma
     c = p0.t / s
-    d0 = p0.t * s
     x0 = p0.x
     s_end = float(c @ (p1.x - x0))
     if not s_end > 0:

@@ -78,7 +78,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, List, Optional, Sequence
+from typing import Any, List
 
 import numpy as np
 from scipy.optimize import brentq

@@ -37,7 +37,6 @@ import csv
 import datetime as _dt
 import json
 import math
-import os
 import platform
 import subprocess
 import sys
@@ -48,11 +47,11 @@ from typing import Any, Callable, Dict, List, Optional, Sequence
 
 import numpy as np
 
-from contact import FrictionInputError
+from contact.cli import to_jsonable
 
 from .harmonic_balance import FIG8_LOADS, frequency_grid, frequency_sweep
 from .modal import ModalSystem
-from .sweep import SweepJob, default_workers, run_sweep, write_table
+from .sweep import SweepJob, check_cluster_args, default_workers, run_sweep, write_table
 from .table2 import PAPER_TABLE2
 
 __all__ = ["ReproduceResult", "reproduce", "validation_jobs", "HB_TI_TOLERANCE"]
@@ -362,7 +361,7 @@ def _by_key(rows):
     return {(r["kind"], r["normal_load"], round(float(r["freq_hz"]), 9)): r for r in rows}
 
 
-def _comparison(out: Path, rows: List[dict], hb_res) -> dict:
+def _comparison(out: Path, rows: List[dict]) -> dict:
     """HB vs TI vs cosim tables and the per-load checks."""
     idx = _by_key(rows)
     comp_rows = []
@@ -525,6 +524,7 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     """
     from . import _report_contact, _report_html
 
+    check_cluster_args(scheduler, n_workers)
     t_all = time.perf_counter()
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -553,7 +553,7 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
 
     def _tables(progress):
         progress(0, 3)
-        comp = _comparison(out, sweep.rows, hb["results"])
+        comp = _comparison(out, sweep.rows)
         progress(1, 3)
         t2 = _table2(out, sweep.rows, hb["results"])
         progress(2, 3)
@@ -607,23 +607,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
                           failures=failures, success=ok, message=msg, scaling=scal,
                           sweep=sweep.summary())
     with open(out / "summary.json", "w", encoding="utf-8") as fh:
-        json.dump(_jsonable(res.to_dict()), fh, indent=1)
+        json.dump(to_jsonable(res.to_dict()), fh, indent=1)
     return res
-
-
-def _jsonable(o):
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if isinstance(o, (np.floating, float)):
-        v = float(o)
-        return v if math.isfinite(v) else None
-    if isinstance(o, (np.integer,)):
-        return int(o)
-    if isinstance(o, np.bool_):
-        return bool(o)
-    return o
 
 
 def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t2, checks, failures,
@@ -653,9 +638,9 @@ def _build_report(out, quick, scheduler, sweep, scal, contact, hb, fmus, comp, t
         "workers": sweep.workers,
     }
     summ = [f"Validation sweep: {sweep.message}.",
-            f"Harmonic balance vs time integration (x amplitude): largest deviation per load "
+            "Harmonic balance vs time integration (x amplitude): largest deviation per load "
             + ", ".join(f"n = {k}: {_fmt_pct(v)}" for k, v in checks["hb_ti_max_rel_dev"].items()) + ".",
-            f"FMU co-simulation vs time integration: "
+            "FMU co-simulation vs time integration: "
             + ", ".join(f"n = {k}: {_fmt_pct(v)}" for k, v in checks["cosim_ti_max_rel_dev"].items()) + ".",
             f"Table 2, linear rows (n = 0 and stuck): peak frequencies and aspect ratios (at the printed "
             f"frequencies) equal the paper's printed values to its 2 decimals: "

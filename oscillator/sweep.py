@@ -38,7 +38,6 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 import os
 import socket
 import tempfile
@@ -52,8 +51,8 @@ import numpy as np
 
 from contact import FrictionInputError
 
-__all__ = ["COLUMNS", "SweepJob", "SweepResult", "make_grid", "read_journal", "run_job",
-           "run_sweep", "write_table", "default_workers"]
+__all__ = ["COLUMNS", "SweepJob", "SweepResult", "check_cluster_args", "make_grid", "read_journal",
+           "run_job", "run_sweep", "write_table", "default_workers"]
 
 KINDS = ("timeint", "cosim")
 #: How long to try to reach an existing scheduler (``scheduler="tcp://..."``).
@@ -259,11 +258,10 @@ def _system_for(job: SweepJob):
 
 def _empty_row(job: SweepJob) -> dict:
     row = {c: None for c in COLUMNS}
-    sys_k = job.stiffness
     row.update(key=job.key, kind=job.kind, tag=job.tag, normal_load=job.normal_load,
                freq_hz=job.freq_hz, mu=job.mu, steps_per_period=job.spp, start=job.start)
-    if sys_k is not None:
-        row.update(k_xx=sys_k[0], k_xy=sys_k[1], k_yy=sys_k[2])
+    if job.stiffness is not None:
+        row.update(zip(("k_xx", "k_xy", "k_yy"), job.stiffness))
     row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
     return row
 
@@ -290,14 +288,15 @@ def run_job(job: Union[SweepJob, dict], fmu_blobs: Optional[dict] = None) -> dic
     row = _empty_row(job)
     try:
         from .harmonic_balance import hb_point
+        from .modal import resolve_contact
         from .timeint import time_integrate
 
         system = _system_for(job)
-        k = system.contact_stiffness
-        row.update(mu=float(system.mu), k_xx=float(k[0, 0]), k_xy=float(k[0, 1]), k_yy=float(k[1, 1]))
+        spec = resolve_contact(system, job.normal_load)
+        k = spec.k
+        row.update(mu=float(spec.mu), k_xx=float(k[0, 0]), k_xy=float(k[0, 1]), k_yy=float(k[1, 1]))
         initial = None
-        iso = abs(k[0, 1]) <= 1e-12 * abs(k[0, 0]) and abs(k[0, 0] - k[1, 1]) <= 1e-12 * abs(k[0, 0])
-        if iso:
+        if spec.isotropic:  # what harmonic balance accepts
             hb = hb_point(system, job.normal_load, job.freq_hz)
             row.update(hb_amp_x=float(hb.amp_x), hb_amp_y=float(hb.amp_y),
                        hb_aspect_ratio=float(hb.aspect_ratio), hb_regime=str(hb.regime),
@@ -489,6 +488,17 @@ def _worker_env() -> dict:
             "NUMBA_NUM_THREADS": "1"}
 
 
+def check_cluster_args(scheduler: Optional[str], n_workers: Optional[int]) -> None:
+    """Validate ``scheduler`` and ``n_workers`` of :func:`run_sweep` (before any work starts)."""
+    if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers
+                                  or n_workers < 1):
+        raise FrictionInputError(f"`n_workers` must be an integer >= 1, got {n_workers!r}")
+    if scheduler is not None and scheduler != "serial" and (not isinstance(scheduler, str)
+                                                            or "://" not in scheduler):
+        raise FrictionInputError(
+            f"`scheduler` must be None, 'serial' or an address like 'tcp://HOST:PORT', got {scheduler!r}")
+
+
 def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
               n_workers: Optional[int] = None, journal: Union[str, Path, None] = None,
               resume: bool = False, contact_fmu=None, oscillator_fmu=None,
@@ -530,9 +540,7 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     if len(set(keys)) != len(keys):
         dup = next(k for k in keys if keys.count(k) > 1)
         raise FrictionInputError(f"`jobs` must be distinct, got {dup!r} twice")
-    if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers
-                                  or n_workers < 1):
-        raise FrictionInputError(f"`n_workers` must be an integer >= 1, got {n_workers!r}")
+    check_cluster_args(scheduler, n_workers)
     if resume and journal is None:
         raise FrictionInputError("`resume` needs a `journal`")
     jpath = Path(journal) if journal is not None else None
@@ -557,7 +565,6 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         if progress is not None:
             progress(n_done, total, row)
 
-    t_start = time.perf_counter()
     try:
         if not todo:
             n_used, sched_name, startup, wall = 0, "serial" if scheduler == "serial" else "none", 0.0, 0.0
@@ -574,11 +581,11 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         jr.close()
     ordered = [rows[k] for k in keys]
     failures = [r for r in ordered if r.get("status") != "ok"]
-    job_s = float(sum((r.get("elapsed_s") or 0.0) for r in ordered if r["key"] in {j.key for j in todo}))
+    todo_keys = {j.key for j in todo}
+    job_s = float(sum((r.get("elapsed_s") or 0.0) for r in ordered if r["key"] in todo_keys))
     n_comp = len(todo)
     msg = (f"{total} jobs: {n_comp} computed, {len(done)} from the journal, {len(failures)} failed; "
            f"{wall:.2f} s on {n_used} worker(s) ({sched_name})")
-    del t_start
     return SweepResult(rows=ordered, n_jobs=total, n_computed=n_comp, n_reused=len(done),
                        n_failed=len(failures), wall_s=wall, startup_s=startup, workers=n_used,
                        scheduler=sched_name, job_seconds=job_s, success=not failures, message=msg,
@@ -602,9 +609,6 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
         client = Client(cluster)
         name = "local"
     else:
-        if not isinstance(scheduler, str) or "://" not in scheduler:
-            raise FrictionInputError(
-                f"`scheduler` must be None, 'serial' or an address like 'tcp://HOST:PORT', got {scheduler!r}")
         try:
             client = Client(scheduler, timeout=CONNECT_TIMEOUT)
         except (OSError, TimeoutError) as exc:

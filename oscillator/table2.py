@@ -13,7 +13,6 @@ integrations per load).
 from __future__ import annotations
 
 import argparse
-import math
 from typing import List
 
 import numpy as np
@@ -80,8 +79,8 @@ def table2_rows(provider=None, validate: bool = False) -> List[dict]:
 
 
 def _markdown(rows: List[dict], provider_name: str) -> str:
-    out = [f"| n [N] | HB peak [Hz] | HB amp_x [m] | HB b/a | TI amp_x at HB peak | TI b/a | "
-           f"TI peak [Hz] | paper b/a (Hz) |",
+    out = ["| n [N] | HB peak [Hz] | HB amp_x [m] | HB b/a | TI amp_x at HB peak | TI b/a | "
+           "TI peak [Hz] | paper b/a (Hz) |",
            "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         nl = r["normal_load"]

@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import csv
 import json
-import math
 
-import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
