@@ -3,7 +3,7 @@
 
 Usage::
 
-    python build_fmu.py [--out dist] [--normal-load-input] [--normal-load N] [--frequency F]
+    python build_fmu.py [--out dist] [--normal-load-input] [--normal-load N] [--frequency F] [--native]
 
 writes
 
@@ -13,6 +13,9 @@ writes
 * ``dist/ModalOscillator2DOF.fmu``: the modal 2DOF of Table 1 (``fmu_src/modaloscillator2dof.py``);
 * ``dist/YangMenq2DOF.ssp``: an SSP 1.0 system connecting the two with the
   paper's parameters (normal load and excitation frequency from the options).
+* with ``--native`` also ``dist/native/``: the same FMUs and SSP compiled from the
+  same Numba kernels with a C FMI wrapper, no Python at run time (``fmu_src/native/``,
+  ``docs/native.md``).
 
 Each FMU is a pythonfmu 0.7 slave (pythonfmu's export binary, renamed to the
 model identifier) with its Python code in ``resources/``:
@@ -20,13 +23,16 @@ model identifier) with its Python code in ``resources/``:
 * ``<package>_slave.py`` (named in ``slavemodule.txt``): the slave module,
   i.e. the ``fmu_src`` adapter with the bootstrap of ``fmu_src/_bootstrap.py``
   inlined;
-* ``<package>/``: a private package holding pythonfmu's Python part, the
-  library modules the adapter needs (``contact.law``, ``contact._kernels``,
-  ``contact._validation``; ``oscillator.discretize``) with their absolute
-  imports rewritten into the package, ``fmi_common`` and a ``MANIFEST`` of
-  hashes.  ``<package>`` is ``_frictionfmu_<version>_<model>_<hash>``, the
-  hash covering every shipped source, so no two different FMUs (or builds)
-  share a ``sys.modules`` entry.
+* ``<package>/``: a private package holding pythonfmu's Python part,
+  ``fmi_common`` (the slave base class and state format), the library
+  modules the slave imports and, transitively, the ``contact``/``oscillator``
+  modules those import (derived with ``ast`` by ``fmu_src/shipping.py``,
+  their absolute imports rewritten into the package; minimal ``__init__.py``
+  files for the packages on the way) and a ``MANIFEST`` of hashes.
+  ``<package>`` is ``_frictionfmu_<version>_<model>_<hash>``, the hash
+  covering every shipped source, so no two different FMUs (or builds) share
+  a ``sys.modules`` entry, and the GUID changes exactly when the FMU's code
+  does (editing a library module the FMU does not ship leaves it alone).
 
 ``modelDescription.xml`` starts from pythonfmu's ``Fmi2Slave.to_xml()`` of an
 instance of the slave (made in a subprocess, so the build process imports
@@ -35,13 +41,15 @@ nothing of the FMU) and is completed here: units and ``UnitDefinitions``,
 ``InitialUnknowns`` dependencies (declared by the slave modules), a GUID
 derived from the content hash and honest capability flags.
 
-The module also serves the tests: :func:`build_all` and :func:`build_cached`.
+The module also serves the tests: :func:`build_all`, :func:`build_cached`,
+:func:`library_modules` and :func:`fmu_guid`.
 """
 
 from __future__ import annotations
 
 import argparse
 import hashlib
+import importlib.util
 import json
 import os
 import re
@@ -82,12 +90,26 @@ PAPER_OSCILLATOR = {"m_1": 1.0, "m_2": 1.0, "f_1": 0.9, "f_2": 1.1, "zeta_1": 0.
                     "phi_1x": 1.0, "phi_1y": 1.0, "phi_2x": 1.0, "phi_2y": -1.0,
                     "Q_1": 1.0, "Q_2": 1.0, "alpha_1": 0.0, "alpha_2": 0.0}
 
-_MINIMAL_INIT = '"""{doc} (private copy shipped inside a frictionfmu FMU)."""\n'
+SLAVES = {CONTACT_MODEL: "frictioncontact2d.py", OSCILLATOR_MODEL: "modaloscillator2dof.py"}
+#: top-level names the slave module imports from the private package (besides the libraries)
+_INFRASTRUCTURE = ("fmi_common", "pythonfmu")
 
 
 # ----------------------------------------------------------------- helpers
-def project_version() -> str:
-    text = (ROOT / "pyproject.toml").read_text(encoding="utf-8")
+def _fmu_src_module(name: str, root: Path = ROOT):
+    """A build-time helper module of ``fmu_src/`` (``elfpatch``, ``shipping``), loaded by path."""
+    key = f"_build_fmu_{name}_{hashlib.sha256(str(root).encode()).hexdigest()[:8]}"
+    mod = sys.modules.get(key)
+    if mod is None:
+        spec = importlib.util.spec_from_file_location(key, root / "fmu_src" / f"{name}.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[key] = mod
+        spec.loader.exec_module(mod)
+    return mod
+
+
+def project_version(root: Path = ROOT) -> str:
+    text = (root / "pyproject.toml").read_text(encoding="utf-8")
     m = re.search(r'^version\s*=\s*"([^"]+)"', text, re.M)
     return m.group(1) if m else "0"
 
@@ -98,64 +120,104 @@ def _pythonfmu_dir() -> Path:
     return Path(pythonfmu.__file__).resolve().parent
 
 
-def _rewrite_imports(text: str, pkg: str, path: str) -> str:
-    """Point absolute imports of ``contact``/``oscillator`` into the private package."""
-    out = re.sub(r"^(\s*)from (contact|oscillator)(\.| )", rf"\1from {pkg}.\2\3", text, flags=re.M)
-    if re.search(r"^\s*import (contact|oscillator)\b", out, re.M):
-        raise RuntimeError(f"{path}: plain `import contact/oscillator` cannot be vendored; "
-                           f"use `from contact... import ...`")
-    return out
+def _slave_template(model: str, root: Path = ROOT) -> Path:
+    if model not in SLAVES:
+        raise ValueError(f"unknown model {model!r}")
+    return root / "fmu_src" / SLAVES[model]
 
 
-def _model_files(model: str) -> dict:
-    """Relative path in the private package -> source text."""
+def library_modules(model: str, root: Path = ROOT) -> dict:
+    """``{module: source file}`` of the library modules the FMU ``model`` ships.
+
+    The closure of the slave's imports of ``contact``/``oscillator`` modules
+    (see ``fmu_src/shipping.py``).
+    """
+    return _fmu_src_module("shipping", root).library_closure(root, _slave_template(model, root))
+
+
+def _model_files(model: str, root: Path = ROOT) -> dict:
+    """Relative path in the private package -> source text (before import rewriting)."""
     files = {}
-    pf = _pythonfmu_dir()
-    for f in sorted(pf.glob("*.py")):
+    for f in sorted(_pythonfmu_dir().glob("*.py")):
         files[f"pythonfmu/{f.name}"] = f.read_text(encoding="utf-8")
-    files["fmi_common.py"] = (FMU_SRC / "fmi_common.py").read_text(encoding="utf-8")
-    files["contact/__init__.py"] = _MINIMAL_INIT.format(doc="Contact library")
-    files["contact/_validation.py"] = (ROOT / "contact/_validation.py").read_text(encoding="utf-8")
-    if model == CONTACT_MODEL:
-        for name in ("law.py", "_kernels.py"):
-            files[f"contact/{name}"] = (ROOT / "contact" / name).read_text(encoding="utf-8")
-    else:
-        files["oscillator/__init__.py"] = _MINIMAL_INIT.format(doc="Oscillator library")
-        files["oscillator/discretize.py"] = (ROOT / "oscillator/discretize.py").read_text(encoding="utf-8")
+    files["fmi_common.py"] = (root / "fmu_src" / "fmi_common.py").read_text(encoding="utf-8")
+    modules = library_modules(model, root)
+    files.update(_fmu_src_module("shipping", root).package_inits(modules))
+    for name, path in modules.items():
+        files[path.relative_to(root).as_posix()] = path.read_text(encoding="utf-8")
     return files
 
 
-def _slave_template(model: str) -> Path:
-    return FMU_SRC / ("frictioncontact2d.py" if model == CONTACT_MODEL else "modaloscillator2dof.py")
+def _config(model: str, normal_load_input: bool) -> tuple:
+    """``(config, DefaultExperiment)`` of ``model``."""
+    if model == CONTACT_MODEL:
+        return ({"normal_load_input": bool(normal_load_input), "tag": "FC2D"},
+                {"startTime": 0.0, "stopTime": 10.0, "stepSize": 0.01})
+    if model != OSCILLATOR_MODEL:
+        raise ValueError(f"unknown model {model!r}")
+    if normal_load_input:
+        raise ValueError("`normal_load_input` applies to the contact FMU only")
+    return {"tag": "MO2D"}, {"startTime": 0.0, "stopTime": 60.0, "stepSize": 1.0 / (1.3 * 400)}
 
 
-def _stage(model: str, config: dict, dest: Path) -> dict:
-    """Write the ``resources`` folder of ``model`` into ``dest``; return build info."""
-    files = _model_files(model)
-    template = _slave_template(model).read_text(encoding="utf-8")
-    bootstrap = (FMU_SRC / "_bootstrap.py").read_text(encoding="utf-8")
-    version = project_version()
+def _sources(model: str, config: dict, root: Path = ROOT) -> dict:
+    """Everything that goes into the FMU's code, with its content digest."""
+    files = _model_files(model, root)
+    template = _slave_template(model, root).read_text(encoding="utf-8")
+    bootstrap = (root / "fmu_src" / "_bootstrap.py").read_text(encoding="utf-8")
+    version = project_version(root)
     h = hashlib.sha256()
     for key in sorted(files):
         h.update(key.encode() + b"\0" + files[key].encode() + b"\0")
     h.update(template.encode() + bootstrap.encode() + json.dumps(config, sort_keys=True).encode())
     h.update(model.encode() + version.encode())
-    digest = h.hexdigest()
-    short = "fc2d" if model == CONTACT_MODEL else "mo2d"
-    pkg = f"_frictionfmu_{version.replace('.', '_')}_{short}_{digest[:12]}"
-    cfg = dict(config, package=pkg)
+    return {"files": files, "template": template, "bootstrap": bootstrap, "version": version,
+            "digest": h.hexdigest()}
+
+
+def _guid(model: str, digest: str) -> str:
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"frictionfmu:{model}:{digest}")) + "}"
+
+
+def fmu_guid(model: str, *, normal_load_input: bool = False, root: Path = ROOT) -> str:
+    """The GUID ``build_fmu`` gives ``model`` (from the shipped content only), without building."""
+    config, _ = _config(model, normal_load_input)
+    return _guid(model, _sources(model, config, root)["digest"])
+
+
+def _render_slave(model: str, template: str, bootstrap: str, cfg: dict) -> str:
+    """The slave module: ``_CONFIG`` set, the bootstrap inlined, its imports into the package."""
+    where = _slave_template(model)
     slave = re.sub(r"^_CONFIG = dict\(.*\)  # set by build_fmu.py$", f"_CONFIG = {cfg!r}", template,
                    count=1, flags=re.M)
     if slave == template:
-        raise RuntimeError(f"{_slave_template(model)}: no `_CONFIG = dict(...)  # set by build_fmu.py` line")
-    if "# @BOOTSTRAP@" not in slave:
-        raise RuntimeError(f"{_slave_template(model)}: no `# @BOOTSTRAP@` marker")
-    slave = slave.replace("# @BOOTSTRAP@", bootstrap, 1)
+        raise RuntimeError(f"{where}: no `_CONFIG = dict(...)  # set by build_fmu.py` line")
+    head, marker, tail = slave.partition("# @BOOTSTRAP@")
+    if not marker:
+        raise RuntimeError(f"{where}: no `# @BOOTSTRAP@` marker")
+    tops = "|".join(_INFRASTRUCTURE + ("contact", "oscillator"))
+    if re.search(rf"^\s*(from|import) ({tops})\b", head, re.M):
+        raise RuntimeError(f"{where}: imports of the private package must follow the bootstrap marker")
+    shipping = _fmu_src_module("shipping")
+    tail = shipping.rewrite_imports(tail, cfg["package"], str(where),
+                                    shipping.LIBRARIES + _INFRASTRUCTURE)
+    return head + bootstrap + tail
+
+
+def _stage(model: str, config: dict, dest: Path) -> dict:
+    """Write the ``resources`` folder of ``model`` into ``dest``; return build info."""
+    src = _sources(model, config)
+    files, version, digest = src["files"], src["version"], src["digest"]
+    short = "fc2d" if model == CONTACT_MODEL else "mo2d"
+    pkg = f"_frictionfmu_{version.replace('.', '_')}_{short}_{digest[:12]}"
+    cfg = dict(config, package=pkg)
+    slave = _render_slave(model, src["template"], src["bootstrap"], cfg)
+    rewrite = _fmu_src_module("shipping").rewrite_imports
     res = dest / "resources"
     pdir = res / pkg
     manifest = []
     for rel, text in sorted(files.items()):
-        text = _rewrite_imports(text, pkg, rel)
+        text = rewrite(text, pkg, rel)
         p = pdir / rel
         p.parent.mkdir(parents=True, exist_ok=True)
         p.write_text(text, encoding="utf-8")
@@ -211,7 +273,7 @@ def _model_description(model: str, info: dict, desc: dict, experiment: dict) -> 
     root = ET.Element("fmiModelDescription")
     root.set("fmiVersion", "2.0")
     root.set("modelName", model)
-    root.set("guid", "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"frictionfmu:{model}:{info['digest']}")) + "}")
+    root.set("guid", _guid(model, info["digest"]))
     cls = desc["class"]
     root.set("description", cls["description"])
     root.set("author", cls["author"])
@@ -298,11 +360,7 @@ def _model_description(model: str, info: dict, desc: dict, experiment: dict) -> 
 
 def _patched_linux_library(data: bytes) -> bytes:
     """pythonfmu's Linux library with its exit-time use-after-free removed (fmu_src/elfpatch.py)."""
-    sys.path.insert(0, str(FMU_SRC))
-    try:
-        import elfpatch
-    finally:
-        sys.path.remove(str(FMU_SRC))
+    elfpatch = _fmu_src_module("elfpatch")
     try:
         patched, _ = elfpatch.patch(data)
     except elfpatch.PatchError as exc:
@@ -330,18 +388,9 @@ def _zip_dir(folder: Path, zip_path: Path, extra: dict) -> None:
 
 def build_fmu(model: str, out_dir, *, normal_load_input: bool = False, filename: str | None = None) -> Path:
     """Build one FMU (``FrictionContact2D`` or ``ModalOscillator2DOF``) into ``out_dir``."""
-    if model not in (CONTACT_MODEL, OSCILLATOR_MODEL):
-        raise ValueError(f"unknown model {model!r}")
+    config, experiment = _config(model, normal_load_input)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    if model == CONTACT_MODEL:
-        config = {"normal_load_input": bool(normal_load_input), "tag": "FC2D"}
-        experiment = {"startTime": 0.0, "stopTime": 10.0, "stepSize": 0.01}
-    else:
-        if normal_load_input:
-            raise ValueError("`normal_load_input` applies to the contact FMU only")
-        config = {"tag": "MO2D"}
-        experiment = {"startTime": 0.0, "stopTime": 60.0, "stepSize": 1.0 / (1.3 * 400)}
     with tempfile.TemporaryDirectory(prefix="frictionfmu_build_") as tmpd:
         stage = Path(tmpd) / "fmu"
         info = _stage(model, config, stage)
@@ -459,10 +508,9 @@ def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: f
 def source_digest() -> str:
     """Hash of everything that goes into the FMUs (for build caches)."""
     h = hashlib.sha256()
-    for p in [Path(__file__), *sorted(FMU_SRC.glob("*.py")), ROOT / "contact/law.py",
-              ROOT / "contact/_kernels.py", ROOT / "contact/_validation.py",
-              ROOT / "oscillator/discretize.py", ROOT / "pyproject.toml"]:
-        h.update(p.read_bytes())
+    shipped = {p for model in SLAVES for p in library_modules(model).values()}
+    for p in [Path(__file__), *sorted(FMU_SRC.glob("*.py")), *sorted(shipped), ROOT / "pyproject.toml"]:
+        h.update(str(p.relative_to(ROOT)).encode() + b"\0" + p.read_bytes())
     h.update(str(_pythonfmu_dir()).encode())
     return h.hexdigest()[:16]
 
@@ -482,6 +530,14 @@ def build_cached(base_dir) -> dict:
     return paths
 
 
+def _native_builder():
+    """``fmu_src/native/build.py`` as a module (the native FMUs: numba.cfunc kernels + C glue)."""
+    spec = importlib.util.spec_from_file_location("frictionfmu_native_build", FMU_SRC / "native" / "build.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -491,9 +547,17 @@ def main(argv=None) -> int:
     p.add_argument("--normal-load", type=float, default=5.0, help="normal load in the SSP file [N] (default 5)")
     p.add_argument("--frequency", type=float, default=1.3,
                    help="excitation frequency in the SSP file [Hz] (default 1.3)")
+    p.add_argument("--native", action="store_true",
+                   help="also build the native FMUs and SSP (no Python at run time) into OUT/native "
+                        "(needs ziglang; docs/native.md)")
     args = p.parse_args(argv)
     paths = build_all(args.out, normal_load_input=args.normal_load_input,
                       normal_load=args.normal_load, frequency=args.frequency)
+    if args.native:
+        paths.update({f"native_{k}": v for k, v in _native_builder().build_native(
+            Path(args.out) / "native", normal_load=args.normal_load, frequency=args.frequency,
+            normal_load_input=args.normal_load_input,
+            reference=paths if args.normal_load_input else None).items()})
     for key, path in paths.items():
         print(f"{key:>20}: {path}")
     return 0

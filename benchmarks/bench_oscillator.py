@@ -59,8 +59,8 @@ def bench_sweep(provider: str, repeat: int) -> None:
 
 def bench_timeint(nsteps: int) -> None:
     import oscillator as o
-    from oscillator import _kernels
     from oscillator.timeint import timeint_coefficients
+    from oscillator.timeint._kernels import timeint_steps
 
     s = o.ModalSystem.yang_menq()
     print(f"Time integration, one core ({_cpu()}):")
@@ -75,11 +75,11 @@ def bench_timeint(nsteps: int) -> None:
         w = 2 * math.pi * freq
         st = np.zeros(8)
         # warm up, and settle into the periodic regime
-        _kernels.timeint_steps(A, B, C, phx, phy, qc, qs, math.cos(w * h), math.sin(w * h),
-                               20.0, spec.slip_limit, 1024 * 200, st)
+        timeint_steps(A, B, C, phx, phy, qc, qs, math.cos(w * h), math.sin(w * h),
+                      20.0, spec.slip_limit, 1024 * 200, st)
         t = time.perf_counter()
-        _kernels.timeint_steps(A, B, C, phx, phy, qc, qs, math.cos(w * h), math.sin(w * h),
-                               20.0, spec.slip_limit, nsteps, st)
+        timeint_steps(A, B, C, phx, phy, qc, qs, math.cos(w * h), math.sin(w * h),
+                      20.0, spec.slip_limit, nsteps, st)
         dt = time.perf_counter() - t
         # the full integrator: from rest until periodic (tol 1e-9)
         o.time_integrate(s, load, freq, max_periods=3, min_periods=2)

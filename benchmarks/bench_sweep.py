@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Wall time of a validation sweep on 1 vs 2 Dask workers, and the cost per co-simulation point.
 
-The jobs are those of ``frictionfmu reproduce`` (:func:`oscillator.reproduce.validation_jobs`):
+The jobs are those of ``frictionfmu reproduce`` (:func:`oscillator.report.reproduce.validation_jobs`):
 by default the co-simulation jobs of the quick report (4 loads x 4
 frequencies) plus its time-integration jobs.  Each configuration runs on a
 fresh ``LocalCluster`` of single-threaded worker processes; the wall time is
@@ -40,7 +40,7 @@ def main() -> None:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args()
 
-    from oscillator.reproduce import validation_jobs
+    from oscillator.report.reproduce import validation_jobs
     from oscillator.sweep import default_workers, run_sweep
 
     if args.dist is None:

@@ -10,6 +10,7 @@ import numpy as np
 __all__ = [
     "FrictionInputError",
     "check_scalar",
+    "check_int",
     "check_stiffness",
     "check_path",
 ]
@@ -59,6 +60,22 @@ def check_scalar(name: str, value: Any, *, minimum: float | None = 0.0,
     if maximum is not None and not x <= maximum:
         raise FrictionInputError(f"`{name}` must be <= {maximum:g}, got {x!r}")
     return x
+
+
+def check_int(name: str, v: Any, minimum: int) -> int:
+    """Return ``v`` as an ``int`` if it is an integer ``>= minimum``, else raise.
+
+    ``bool`` is rejected (``True`` is not a count) and so are floats, even
+    integral ones (``3.0``): counts are given as integers.
+
+    Raises
+    ------
+    FrictionInputError
+        "`name` must be an integer >= minimum, got v".
+    """
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
+        raise FrictionInputError(f"`{name}` must be an integer >= {minimum}, got {v!r}")
+    return int(v)
 
 
 def check_stiffness(k: Any, name: str = "k") -> np.ndarray:

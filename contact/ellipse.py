@@ -24,7 +24,7 @@ Method (exact up to the integration tolerance, no "run a few cycles"):
 * Slip phases: RK4 on eq. (13) with a step ``<= min(pi/1024, 0.5/a)``;
   Fourier integrals (eq. 15) are quadratures carried by the integrator, stick
   phases are integrated in closed form.  Measured accuracy: see the tests
-  (``tests/test_ellipse.py``) -- about 1e-10 on the describing functions.
+  (``tests/contact/test_ellipse.py``) -- about 1e-10 on the describing functions.
 """
 
 from __future__ import annotations
@@ -36,13 +36,16 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import brentq
 
-from . import _kernels
+from . import _ellipse_kernels
 from ._validation import FrictionInputError, check_scalar
+from .closed_forms import closed_form, rigid_coulomb_df
+from .table import df_table_fields
 
 __all__ = [
     "DescribingFunction",
     "SteadyState",
     "describing_function",
+    "df_table_namedtuple",
     "full_slip_boundary",
     "rigid_coulomb_df",
     "steady_state",
@@ -161,7 +164,7 @@ def _full_slip_orbit(a: float, b: float):
     for h, tol, kmax in ((_COARSE * _hmax(a), 1e-11, 60), (_hmax(a), 1e-14, 8)):
         for k in range(kmax):
             fx, fy = math.cos(phi), math.sin(phi)
-            _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, out)
+            _ellipse_kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, out)
             it += 1
             # residual: angle from -f(0) to f(pi)
             res = math.atan2(-fx * out[2] + fy * out[1], -fx * out[1] - fy * out[2])
@@ -195,7 +198,7 @@ def _full_slip_orbit_robust(a: float, b: float):
 
     def R(p: float) -> float:
         fx, fy = math.cos(p), math.sin(p)
-        _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
+        _ellipse_kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
         count[0] += 1
         return math.atan2(-fx * buf[2] + fy * buf[1], -fx * buf[1] - fy * buf[2])
 
@@ -245,7 +248,7 @@ def _stick_slip_orbit(a: float, b: float):
 
     The map T: beta -> (direction of f at the next stick start) - pi, with
     beta the direction of the force at a stick start (see
-    ``_kernels.ell_half_cycle``), is what cycling does, so plain iteration
+    ``_ellipse_kernels.ell_half_cycle``), is what cycling does, so plain iteration
     converges to the physical (attracting) steady state from anywhere; it is
     accelerated by secant steps once two iterates lie on a smooth branch
     (near a = 1 plain iteration would take thousands of cycles).  T may jump
@@ -259,7 +262,7 @@ def _stick_slip_orbit(a: float, b: float):
     count = [0]
 
     def G(beta: float, h: float) -> float:
-        _kernels.ell_half_cycle(a, b, beta, h, out)
+        _ellipse_kernels.ell_half_cycle(a, b, beta, h, out)
         count[0] += 1
         if out[8] == 0.0:  # never stuck again within four cycles: full slip
             return math.nan
@@ -352,20 +355,15 @@ def _df_from(a: float, b: float, regime: str, data) -> tuple:
     return fs_u, fc_u, fs_v, fc_v, W
 
 
-def _closed_form(a: float, b: float):
-    """Closed forms: stuck, circle (eqs 22-23), 1D (eqs 28-29); else None."""
-    if a <= 1.0:
-        return a, 0.0, b, 0.0, 0.0, "stuck"
-    if b == a:
-        fs = 1.0 / a
-        fc = math.sqrt(1.0 - fs * fs)
-        return fs, fc, fs, fc, _TWOPI * a * fc, "slip"
-    if b == 0.0:
-        th1 = math.acos(1.0 - 2.0 / a)
-        fs = a / math.pi * (th1 - 0.5 * math.sin(2.0 * th1))
-        fc = 4.0 / math.pi * (1.0 - 1.0 / a)
-        return fs, fc, 0.0, 0.0, math.pi * a * fc, "stick-slip"
-    return None
+def df_table_namedtuple(a, b, *, table=None) -> DescribingFunction:
+    """Tabulated describing functions (:func:`contact.table.df_table_fields`) as a NamedTuple.
+
+    Fields are arrays of the broadcast shape for array input (floats, a
+    ``str`` regime and a ``bool`` for scalar input); ``table`` a
+    :class:`contact.table.DFTable` (default: the shipped one).  Used by
+    ``describing_function(a, b, method="table")``.
+    """
+    return DescribingFunction(**df_table_fields(a, b, table=table))
 
 
 def describing_function(a, b, method: str = "exact", *, closed_forms: bool = True):
@@ -405,15 +403,13 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
     and the dissipated energy is ``W = pi (a fc_u + b fc_v)``.
     """
     if method == "table":
-        from .table import df_table_namedtuple
-
         return df_table_namedtuple(a, b)
     if method != "exact":
         raise FrictionInputError(f"`method` must be 'exact' or 'table', got {method!r}")
     a, b, swapped = _check_ab(a, b)
-    cf = _closed_form(a, b) if closed_forms else None
+    cf = closed_form(a, b) if closed_forms else None
     if cf is None and a <= 1.0:
-        cf = _closed_form(a, b)
+        cf = closed_form(a, b)
     if cf is not None:
         fs_u, fc_u, fs_v, fc_v, W, regime = cf
     else:
@@ -491,7 +487,7 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
                 sticking[idx] = True
             else:
                 if t > cur_t:
-                    _kernels.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
+                    _ellipse_kernels.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
                     cur_t, cx, cy = t, buf[1], buf[2]
                 fx, fy = cx, cy
             f[idx, 0] = sign[idx] * fx
@@ -548,35 +544,3 @@ def full_slip_boundary(a, tol: float = 1e-10) -> float:
         hi = a
     lo = 0.0
     return float(brentq(lambda b: _full_slip_cmin(a, b), lo, hi, xtol=tol, rtol=1e-15, maxiter=200))
-
-
-def rigid_coulomb_df(lam) -> tuple:
-    """Rigid-Coulomb limit (``a -> inf``): force along the velocity.
-
-    For ``u_bar = (a cos th, b sin th)`` with ``a -> inf`` at fixed
-    ``lam = b / a`` the force is ``v / |v|``: ``fs_u = fs_v = 0`` and
-
-    .. math::
-
-        \\bar f_c^u = \\frac1\\pi\\oint \\frac{\\sin^2\\theta}{\\sqrt{\\sin^2\\theta
-        + \\lambda^2\\cos^2\\theta}}d\\theta,\\quad
-        \\bar f_c^v = \\frac1\\pi\\oint \\frac{\\lambda\\cos^2\\theta}{\\sqrt{\\sin^2
-        \\theta + \\lambda^2\\cos^2\\theta}}d\\theta.
-
-    Returns ``(fc_u, fc_v)`` (arrays for array input), by Gauss-Legendre
-    quadrature on the quarter period (exact to round-off for lam >= 1e-3).
-    """
-    lam = np.asarray(lam, dtype=float)
-    x, w = np.polynomial.legendre.leggauss(200)
-    # substitution th = (pi/2) * s^2-like clustering is not needed except for
-    # tiny lam; use th in (0, pi/2) with a tanh-sinh-free split at the peak
-    th = 0.25 * math.pi * (x + 1.0)
-    wt = 0.25 * math.pi * w
-    s2 = np.sin(th) ** 2
-    c2 = np.cos(th) ** 2
-    L = lam[..., None]
-    den = np.sqrt(s2 + L * L * c2)
-    den = np.where(den == 0.0, 1.0, den)
-    fcu = 4.0 / math.pi * np.sum(wt * s2 / den, axis=-1)
-    fcv = 4.0 / math.pi * np.sum(wt * L * c2 / den, axis=-1)
-    return fcu, fcv

@@ -23,7 +23,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _kernels
+from . import _law_kernels
 from ._validation import FrictionInputError, check_path, check_scalar, check_stiffness, raise_nonfinite
 
 __all__ = ["Contact2D", "ContactState", "PathResult", "simulate_batch"]
@@ -120,7 +120,7 @@ class Contact2D:
     return mapping ``f + gamma k f = f_trial``, ``|f| = mu n``, a scalar
     equation for the slip multiplier ``gamma`` solved by Newton's method.
     This is first order in the slip increment: on a curved path the force
-    error is about ``C * |k du|`` with, measured in ``tests/test_law.py``,
+    error is about ``C * |k du|`` with, measured in ``tests/contact/test_law.py``,
     ``C = 0.13-0.15`` for ``k = [[20, 5], [5, 10]]`` on an ellipse at
     100-800 samples per cycle (0.004-0.22 on other ellipses) and
     ``C = 1/(2 a)`` for a circle of dimensionless radius ``a`` (isotropic k
@@ -169,9 +169,9 @@ class Contact2D:
     # ------------------------------------------------------------ simulation
     def _run(self, u, state_arr, F, f_out, slip_out, e_out, s_out):
         if self.isotropic:
-            _kernels.path_iso(u, self.k[0, 0], F, state_arr, f_out, slip_out, e_out, s_out)
+            _law_kernels.path_iso(u, self.k[0, 0], F, state_arr, f_out, slip_out, e_out, s_out)
         else:
-            _kernels.path_aniso(u, self.k, F, self.substeps, state_arr, f_out, slip_out, e_out, s_out)
+            _law_kernels.path_aniso(u, self.k, F, self.substeps, state_arr, f_out, slip_out, e_out, s_out)
 
     def simulate(self, u, f0=None, *, out: np.ndarray | None = None) -> np.ndarray:
         """Force path for a displacement path.
@@ -195,7 +195,7 @@ class Contact2D:
         Notes
         -----
         The force-only loop accumulates the dissipated energy as a product
-        (see ``_kernels._seg_iso``) and takes a shortcut for continuing slip;
+        (see ``_law_kernels._seg_iso``) and takes a shortcut for continuing slip;
         it equals :meth:`simulate_path` to round-off.
         """
         # 2D isotropic: finiteness is checked from the kernel's final state
@@ -217,7 +217,7 @@ class Contact2D:
         sa = np.array([st.u[0], st.u[1], st.f[0], st.f[1], 0.0])
         f = np.empty_like(u) if out is None else out
         if self.isotropic:
-            _kernels.path_iso_force(u, self.k[0, 0], np.array([self.slip_limit]), sa, f)
+            _law_kernels.path_iso_force(u, self.k[0, 0], np.array([self.slip_limit]), sa, f)
             # a non-finite sample leaves a NaN force at the end (see path_iso);
             # with mu n = 0 the force is identically zero, so check u itself
             if not (np.isfinite(sa[2]) and np.isfinite(sa[3])) or self.slip_limit <= 0.0:
@@ -350,7 +350,7 @@ def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.n
     states[:, 2:4] = f0a
     states[:, 4] = 0.0
     f = np.empty_like(u)
-    _kernels.path_batch(u, kk, F, int(substeps), states, f)
+    _law_kernels.path_batch(u, kk, F, int(substeps), states, f)
     return f
 
 

@@ -21,7 +21,9 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from . import ellipse
 from ._validation import FrictionInputError, check_scalar
+from .closed_forms import closed_form_1d, closed_form_circle
 
 __all__ = ["plot_trajectory", "plot_stick_slip_diagram", "plot_surfaces", "surface_grid"]
 
@@ -181,35 +183,6 @@ def plot_stick_slip_diagram(a_grid, b_crit, ax=None):
 
 
 # ------------------------------------------------------------------ Figure 6
-def _closed_form_1d(a: np.ndarray):
-    """``(fs_u, fc_u)`` for one-dimensional motion ``b = 0`` (eqs. 26-29).
-
-    Stuck (``fs_u = a, fc_u = 0``) for ``a <= 1``; else eqs. (28)-(29) with
-    ``theta_1 = arccos(1 - 2/a)`` (eq. 27).  ``fs_v = fc_v = 0``.
-    """
-    a = np.asarray(a, dtype=float)
-    slip = a > 1.0
-    safe = np.where(slip, a, 2.0)
-    th1 = np.arccos(1.0 - 2.0 / safe)
-    fs = np.where(slip, safe / np.pi * (th1 - 0.5 * np.sin(2.0 * th1)), a)
-    fc = np.where(slip, 4.0 / np.pi * (1.0 - 1.0 / safe), 0.0)
-    return fs, fc
-
-
-def _closed_form_circle(a: np.ndarray):
-    """``(fs, fc)`` for circular motion ``b = a``, equal in u and v (eqs. 22-23).
-
-    Stuck (``fs = a, fc = 0``) for ``a <= 1``; else ``fs = 1/a`` and
-    ``fc = sqrt(1 - 1/a^2)``.
-    """
-    a = np.asarray(a, dtype=float)
-    slip = a > 1.0
-    safe = np.where(slip, a, 2.0)
-    fs = np.where(slip, 1.0 / safe, a)
-    fc = np.where(slip, np.sqrt(1.0 - 1.0 / safe ** 2), 0.0)
-    return fs, fc
-
-
 _FIELDS = ("fs_u", "fc_u", "fs_v", "fc_v")
 
 
@@ -225,7 +198,7 @@ def surface_grid(amax: float = 4.0, n: int | None = None, method: str = "auto") 
         with the exact method, ``n`` with the table).  Default 81 (table) or
         40 (exact).
     method : {"auto", "table", "exact"}
-        ``"auto"`` uses ``contact.describing_function(..., method="table")``
+        ``"auto"`` uses ``ellipse.describing_function(..., method="table")``
         (vectorized) if it works, else the exact steady state point by point.
 
     Returns
@@ -235,8 +208,6 @@ def surface_grid(amax: float = 4.0, n: int | None = None, method: str = "auto") 
         on the grid ``a = linspace(0, amax)``, ``b = lambda * a``;
         ``method``: the method used.
     """
-    import contact
-
     amax = check_scalar("amax", amax, minimum=0.0, strict=True)
     if method not in ("auto", "table", "exact"):
         raise FrictionInputError(f"`method` must be 'auto', 'table' or 'exact', got {method!r}")
@@ -253,7 +224,7 @@ def surface_grid(amax: float = 4.0, n: int | None = None, method: str = "auto") 
         na = int(n) if n is not None else 81
         A, B = grid(na, na)
         try:
-            r = contact.describing_function(A, B, method="table")
+            r = ellipse.describing_function(A, B, method="table")
             out = {k: np.broadcast_to(np.asarray(getattr(r, k), dtype=float), A.shape).copy()
                    for k in _FIELDS}
             return dict(a=A, b=B, method="table", **out)
@@ -267,7 +238,7 @@ def surface_grid(amax: float = 4.0, n: int | None = None, method: str = "auto") 
     A, B = grid(na, na // 2 + 1)
     out = {k: np.empty(A.shape) for k in _FIELDS}
     for idx in np.ndindex(A.shape):
-        r = contact.describing_function(float(A[idx]), float(B[idx]), method="exact")
+        r = ellipse.describing_function(float(A[idx]), float(B[idx]), method="exact")
         for k in _FIELDS:
             out[k][idx] = float(getattr(r, k))
     return dict(a=A, b=B, method="exact", **out)
@@ -308,8 +279,8 @@ def plot_surfaces(data: Mapping[str, Any] | Any, fig=None):
         fig = plt.figure(figsize=(11, 9))
     amax = float(np.nanmax(A))
     ac = np.linspace(0.0, amax, 201)
-    fs1, fc1 = _closed_form_1d(ac)
-    fsc, fcc = _closed_form_circle(ac)
+    fs1, fc1 = closed_form_1d(ac)
+    fsc, fcc = closed_form_circle(ac)
     zero = np.zeros_like(ac)
     curves = {"fs_u": (fs1, fsc), "fc_u": (fc1, fcc), "fs_v": (zero, fsc), "fc_v": (zero, fcc)}
     titles = {"fs_u": "(a) spring resistance $\\bar f_s^{u}$",

@@ -1,9 +1,23 @@
-"""FMI helpers shared by the frictionfmu slaves (shipped inside each FMU).
+"""FMI machinery shared by the frictionfmu slaves (shipped inside each FMU).
 
 ``build_fmu.py`` copies this module into each FMU's private package
 (``resources/<package>/fmi_common.py``, the package name is unique per FMU
-and build), so it must import nothing from the project: only the standard
-library.
+and build) beside that package's copy of pythonfmu's Python part
+(``<package>/pythonfmu/``), which it imports relatively.  It imports nothing
+else of the project: only the standard library.  Imported from ``fmu_src/``
+itself (tools, tests) it uses the installed pythonfmu.
+
+Slave base class
+----------------
+:class:`SlaveBase` is the whole FMI side of a slave: the variable table and
+its registration with pythonfmu, the fast ``fmi2GetReal``/``fmi2SetReal``
+paths, fixed parameters, the status and log conventions of
+``fmi2ExitInitializationMode``/``fmi2DoStep``/``fmi2SetFMUstate`` and the
+serialized state format below.  A slave (one module per FMU) declares its
+table and state format as class attributes and implements only what is its
+own: :meth:`SlaveBase._outputs`, :meth:`~SlaveBase._initialize`,
+:meth:`~SlaveBase._step`, :meth:`~SlaveBase._get_fmu_state`,
+:meth:`~SlaveBase._load_state` and :meth:`~SlaveBase._check_state`.
 
 FMU state format
 ----------------
@@ -25,22 +39,36 @@ checksum, so truncated, padded or corrupted bytes raise
 
 from __future__ import annotations
 
+import ctypes
 import math
 import struct
+import sys
 import zlib
-from typing import Sequence, Tuple
+from typing import Dict, Optional, Sequence, Tuple
 
-__all__ = ["StateFormatError", "encode_state", "decode_state", "finite", "HEADER", "pin"]
+if __package__:     # inside an FMU's private package: its own copy of pythonfmu
+    from .pythonfmu import Boolean, Fmi2Slave, Integer, Real
+    from .pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+else:               # imported from fmu_src/ (tools, tests): the installed pythonfmu
+    from pythonfmu import Boolean, Fmi2Slave, Integer, Real
+    from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
+
+__all__ = ["SlaveBase", "StateFormatError", "encode_state", "decode_state", "finite",
+           "variable_names", "HEADER", "pin"]
 
 MAGIC = b"FFMU"
 HEADER = struct.Struct("<4s8sHH")
 CRC = struct.Struct("<I")
+
+#: pythonfmu variable class and value conversion of each FMI type of the table
+_TYPES = {"Real": (Real, float), "Integer": (Integer, int), "Boolean": (Boolean, bool)}
 
 
 class StateFormatError(ValueError):
     """Serialized FMU state bytes that cannot be loaded (the message says why)."""
 
 
+# ------------------------------------------------------------ state format
 def _tag(tag: str) -> bytes:
     raw = tag.encode("ascii")
     if len(raw) > 8:
@@ -116,26 +144,235 @@ def finite(*values: float) -> bool:
 def pin(obj, count: int = 1 << 20) -> None:
     """Add ``count`` references to ``obj`` so that it is never freed.
 
-    pythonfmu 0.7 drops one reference too many to the slave's ``log_queue``
-    (the list it caches at instantiation) each time a Python exception
-    reaches it (every ``fmi2Fatal``); after two such calls the list is freed
-    and the next call crashes the host.  Pinning the list costs one list per
-    instance, kept for the life of the process.
+    pythonfmu 0.7 drops one reference too many to the slave, its
+    ``log_queue`` (the list it caches at instantiation) and its class each
+    time a Python exception reaches it (every ``fmi2Fatal``); after two such
+    calls the object is freed and the next call crashes the host.  Pinning
+    costs the object, kept for the life of the process.
     """
-    import ctypes
-
     incref = ctypes.pythonapi.Py_IncRef
     incref.argtypes = [ctypes.py_object]
     incref.restype = None
-    # one call per reference would be slow; Py_IncRef is cheap but 1e6 calls
-    # are not: bump the reference count field directly when it is safe.
-    if hasattr(__import__("sys"), "getrefcount") and ctypes.sizeof(ctypes.c_ssize_t) == 8:
+    # one call per reference would be slow: bump the reference count field directly when it is
+    # safe (CPython, 64 bit: the first field of every object is ob_refcnt)
+    if hasattr(sys, "getrefcount") and ctypes.sizeof(ctypes.c_ssize_t) == 8:
         refcnt = ctypes.c_ssize_t.from_address(id(obj))
         before = refcnt.value
         incref(obj)
-        if refcnt.value == before + 1:      # the first field is ob_refcnt (CPython)
+        if refcnt.value == before + 1:
             refcnt.value += count - 1
-            return
         return
     for _ in range(min(count, 1024)):  # pragma: no cover - non-CPython fallback
         incref(obj)
+
+
+# -------------------------------------------------------- variable table
+def variable_names(variables: Sequence[tuple], causality: str) -> Tuple[str, ...]:
+    """Names of the variables of ``causality`` in a slave's table, in table order."""
+    return tuple(spec[0] for spec in variables if spec[2] == causality)
+
+
+class SlaveBase(Fmi2Slave):
+    """FMI 2.0 co-simulation slave with a declared variable table (pythonfmu 0.7).
+
+    Subclasses set ``description`` (pythonfmu's model description; ``author``,
+    ``license`` and ``version`` are common) and the class attributes
+
+    ``VARIABLES``
+        The table, in value-reference order: ``(name, type, causality,
+        variability, initial, start, unit, min, max, description)``; ``type``
+        is ``"Real"``, ``"Integer"`` or ``"Boolean"``.  ``build_fmu.py``
+        writes ``modelDescription.xml`` from it.
+    ``STATE_TAG``, ``STATE_VERSION``, ``STATE_FORMATS``
+        The model tag, the version written and ``{version: n_values}`` of
+        the versions read (see the module docstring).
+    ``INPUT_ERROR``
+        The exception class of invalid parameters and inputs (logged and
+        re-raised by ``fmi2ExitInitializationMode``).
+
+    ``INPUTS``, ``OUTPUTS`` and ``PARAMETERS`` (names, table order) are
+    derived from ``VARIABLES``.  Values of inputs and parameters live in
+    ``self._values`` (name -> value); outputs are read from
+    :meth:`_outputs`; parameters are fixed after initialization.
+    """
+
+    author = "frictionfmu"
+    license = "MIT"
+    version = "0.1.0"
+
+    VARIABLES: Sequence[tuple] = ()
+    INPUTS: Tuple[str, ...] = ()
+    OUTPUTS: Tuple[str, ...] = ()
+    PARAMETERS: Tuple[str, ...] = ()
+    STATE_TAG = ""
+    STATE_VERSION = 1
+    STATE_FORMATS: Dict[int, int] = {}
+    INPUT_ERROR = ValueError
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        cls.INPUTS = variable_names(cls.VARIABLES, "input")
+        cls.OUTPUTS = variable_names(cls.VARIABLES, "output")
+        cls.PARAMETERS = variable_names(cls.VARIABLES, "parameter")
+        # pythonfmu calls the state (de)serializers on the class and drops a reference to it on
+        # every exception (see pin)
+        pin(cls)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        # pythonfmu 0.7 releases one reference too many to the objects involved each time a
+        # Python exception reaches it (fmi2Fatal): pin them
+        pin(self)
+        pin(self.log_queue)
+        table = self.VARIABLES
+        self._values = {spec[0]: spec[5] for spec in table if spec[5] is not None}
+        self._convert = {spec[0]: _TYPES[spec[1]][1] for spec in table}
+        self._initialized = False
+        self._time = 0.0
+        for spec in table:
+            self.register_variable(self._make_variable(spec))
+        # value reference -> index in _outputs() / input name, for the fast paths
+        self._fast_get = {i: self.OUTPUTS.index(spec[0]) for i, spec in enumerate(table)
+                          if spec[1] == "Real" and spec[2] == "output"}
+        self._fast_set = {i: spec[0] for i, spec in enumerate(table)
+                          if spec[1] == "Real" and spec[2] == "input"}
+
+    # ------------------------------------------------------------ variables
+    def _make_variable(self, spec):
+        name, vtype, causality, variability, initial = spec[:5]
+        kwargs = dict(causality=getattr(Fmi2Causality, causality),
+                      variability=getattr(Fmi2Variability, variability),
+                      description=spec[9])
+        if initial is not None:
+            kwargs["initial"] = getattr(Fmi2Initial, initial)
+        if causality == "output":
+            k = self.OUTPUTS.index(name)
+            kwargs["getter"] = lambda: self._outputs()[k]
+        else:
+            kwargs["getter"] = lambda: self._values[name]
+            kwargs["setter"] = lambda v: self._set(name, v)
+        return _TYPES[vtype][0](name, **kwargs)
+
+    # fast paths of pythonfmu's get_real / set_real for outputs and inputs
+    def get_real(self, vrs):
+        fast = self._fast_get
+        try:
+            idx = [fast[vr] for vr in vrs]
+        except KeyError:
+            return super().get_real(vrs)
+        out = self._outputs()
+        return [out[i] for i in idx]
+
+    def set_real(self, vrs, values):
+        fast = self._fast_set
+        try:
+            names = [fast[vr] for vr in vrs]
+        except KeyError:
+            return super().set_real(vrs, values)
+        vals = self._values
+        for name, x in zip(names, values):
+            vals[name] = float(x)
+        self._inputs_changed()
+
+    def _set(self, name, value):
+        if self._initialized and name in self.PARAMETERS:
+            msg = f"`{name}` is a fixed parameter and cannot be set after initialization (got {value!r})"
+            self.log(msg, Fmi2Status.error)
+            raise self.INPUT_ERROR(msg)
+        self._values[name] = self._convert[name](value)
+        self._inputs_changed()
+
+    def _inputs_changed(self) -> None:
+        """Hook: an input or parameter value was set (drop what was computed from the old ones)."""
+
+    def _nonfinite_input(self) -> Optional[str]:
+        """Message naming the first non-finite input, or None."""
+        for name in self.INPUTS:
+            v = self._values[name]
+            if not math.isfinite(v):
+                return f"input `{name}` must be finite, got {v!r}"
+        return None
+
+    # ---------------------------------------------------------- life cycle
+    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
+        self._time = float(start_time)
+
+    def exit_initialization_mode(self):
+        try:
+            self._initialize()
+        except self.INPUT_ERROR as exc:
+            self.log(f"exitInitializationMode: invalid parameter: {exc}", Fmi2Status.error)
+            raise
+
+    def do_step(self, current_time, step_size):
+        """``fmi2DoStep``: True if committed; False (``fmi2Discard``, state unchanged, logged) if not."""
+        try:
+            h = float(step_size)
+            if not (math.isfinite(h) and h > 0.0):
+                reason = f"`communicationStepSize` must be > 0 and finite, got {h!r}"
+            elif not self._initialized:
+                reason = "the FMU is not initialized"
+            else:
+                reason = self._step(float(current_time), h)
+            if reason is None:
+                return True
+            self.log(f"doStep rejected: {reason}; the state is unchanged", Fmi2Status.error)
+            return False
+        except Exception as exc:  # pythonfmu would report fmi2Fatal without the message
+            self.log(f"doStep failed: {type(exc).__name__}: {exc}", Fmi2Status.fatal)
+            raise
+
+    # --------------------------------------------------------- the model's
+    def _outputs(self) -> tuple:
+        """The outputs in ``OUTPUTS`` order at the current inputs."""
+        raise NotImplementedError
+
+    def _initialize(self) -> None:
+        """``fmi2ExitInitializationMode``: validate (raise ``INPUT_ERROR``) and commit the start."""
+        raise NotImplementedError
+
+    def _step(self, t: float, h: float) -> Optional[str]:
+        """Commit a step ``[t, t + h]`` (``h`` valid, initialized); None, or why it is refused."""
+        raise NotImplementedError
+
+    def _get_fmu_state(self) -> tuple:
+        """The whole state as plain floats (``STATE_FORMATS[STATE_VERSION]`` of them)."""
+        raise NotImplementedError
+
+    def _load_state(self, vals: tuple) -> None:
+        """Restore the state ``vals``: validate first (raise ``ValueError``), then change the slave."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _check_state(vals: tuple) -> None:
+        """Raise :class:`StateFormatError` unless ``vals`` is a consistent state."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _upgrade_state(version: int, vals: tuple) -> tuple:
+        """The values of an older format ``version`` in the current format (default: as read)."""
+        return vals
+
+    # ----------------------------------------------------------- FMU state
+    def _set_fmu_state(self, state):
+        try:
+            self._load_state(tuple(float(x) for x in state))
+        except (TypeError, ValueError) as exc:
+            self.log(f"fmi2SetFMUstate rejected: {exc}", Fmi2Status.error)
+            raise
+
+    # pythonfmu 0.7 calls these two on the class (unbound): an exception becomes fmi2Fatal with
+    # its message in the log
+    @classmethod
+    def _fmu_state_to_bytes(cls, state):
+        return encode_state(cls.STATE_TAG, cls.STATE_VERSION, state)
+
+    @classmethod
+    def _fmu_state_from_bytes(cls, data):
+        try:
+            version, vals = decode_state(cls.STATE_TAG, cls.STATE_FORMATS, data)
+            vals = cls._upgrade_state(version, vals)
+            cls._check_state(vals)
+        except ValueError as exc:
+            raise StateFormatError(f"fmi2DeSerializeFMUstate rejected the bytes: {exc}") from None
+        return vals

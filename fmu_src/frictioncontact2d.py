@@ -1,10 +1,18 @@
 """FMI 2.0 co-simulation slave ``FrictionContact2D`` (pythonfmu 0.7).
 
-A thin adapter of the contact library (``contact.law`` and its Numba kernels
-``path_iso`` / ``path_aniso``) to FMI; no physics lives here.  ``build_fmu.py``
-turns this file into the FMU's slave module: it sets ``_CONFIG``, inlines the
-bootstrap of ``_bootstrap.py`` at the marker below, and ships the library in
-a private package (``_CONFIG["package"]``).
+A thin adapter of the contact library to FMI; no physics lives here.  Each
+step calls the very kernels the native build (``fmu_src/native/``) compiles
+into its binary: ``contact_setup`` (the stiffness as ``Contact2D`` prepares
+it), ``contact_initial`` (the committed start), ``contact_eval`` (one
+straight segment by ``segment_iso`` / ``segment_aniso``, energy, slipping,
+slip position) and ``contact_state_ok`` of ``contact._law_step_kernels``,
+so both builds run the same code.  The FMI side (variable table, fast
+get/set, state format) is ``fmi_common.SlaveBase``.  ``build_fmu.py`` turns
+this file into the FMU's slave module: it sets ``_CONFIG``, inlines the
+bootstrap of ``_bootstrap.py`` at the marker below, points the imports of
+``contact``, ``fmi_common`` (and pythonfmu) into the FMU's private package
+(``_CONFIG["package"]``) and ships there exactly the library modules these
+imports need.
 
 Semantics
 ---------
@@ -49,27 +57,17 @@ _PKG = _CONFIG["package"]
 
 _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
-import importlib  # noqa: E402
-
+# build_fmu.py points these imports into the private package and ships exactly the library
+# modules they need (the closure of their imports of contact/oscillator modules)
 import numpy as np  # noqa: E402
 
-_pf = importlib.import_module(_PKG + ".pythonfmu")
-_enums = importlib.import_module(_PKG + ".pythonfmu.enums")
-_common = importlib.import_module(_PKG + ".fmi_common")
-_law = importlib.import_module(_PKG + ".contact.law")
-_kernels = importlib.import_module(_PKG + ".contact._kernels")
-_validation = importlib.import_module(_PKG + ".contact._validation")
-
-Fmi2Slave = _pf.Fmi2Slave
-Fmi2Status = _enums.Fmi2Status
-FrictionInputError = _validation.FrictionInputError
+from contact._law_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, SETUP_ERRORS,  # noqa: E402
+                                       ST_LEN, contact_eval, contact_initial, contact_setup,
+                                       contact_state_ok)
+from contact._validation import FrictionInputError  # noqa: E402
+from fmi_common import SlaveBase, StateFormatError, finite  # noqa: E402
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])
-#: serialized state: version 2 = 18 values (version 1, 16 values without ``f0_x``,
-#: ``f0_y``, is still read, with ``f0 = 0``: the relaxed start of those builds)
-_STATE_VERSION = 2
-_STATE_LEN = 18
-_STATE_FORMATS = {1: 16, 2: 18}
 
 # name, type, causality, variability, initial, start, unit, min, max, description
 VARIABLES = [
@@ -111,10 +109,9 @@ VARIABLES = [
      "for isotropic k)"),
 ]
 _INPUTS = ("u_x", "u_y", "normal_load") if _NL_INPUT else ("u_x", "u_y")
+_OUTPUTS = ("f_x", "f_y", "slipping", "dissipated_energy", "w_x", "w_y")
 #: parameters that define the contact (a state restore rebuilds it if one differs)
 _CONTACT_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu") + (() if _NL_INPUT else ("normal_load",))
-_PARAMETERS = _CONTACT_PARAMETERS + ("f0_x", "f0_y")
-_OUTPUTS = ("f_x", "f_y", "slipping", "dissipated_energy", "w_x", "w_y")
 #: ModelStructure: every output depends on the current inputs (direct feedthrough) ...
 OUTPUT_DEPENDENCIES = {name: _INPUTS for name in _OUTPUTS}
 #: ... and, in initialization mode (FMI 2.0: the knowns are the inputs and the variables with
@@ -124,14 +121,16 @@ _INIT_KNOWNS = ("k_xx", "k_xy", "k_yy", "mu", "normal_load", "f0_x", "f0_y")
 INITIAL_DEPENDENCIES = {"f_x": _INIT_KNOWNS, "f_y": _INIT_KNOWNS, "slipping": _INIT_KNOWNS,
                         "dissipated_energy": _INIT_KNOWNS,
                         "w_x": ("u_x",) + _INIT_KNOWNS, "w_y": ("u_y",) + _INIT_KNOWNS}
+#: serialized state: version 2 = 18 values (version 1, 16 values without ``f0_x``,
+#: ``f0_y``, is still read, with ``f0 = 0``: the relaxed start of those builds)
+_STATE_FORMATS = {1: 16, 2: 18}
+_NAN_OUTPUTS = (math.nan, math.nan, False, math.nan, math.nan, math.nan)
+
+_LOADED = []
 
 
-
-_LOADED = set()
-
-
-def _load_kernel(isotropic):
-    """Load (from Numba's cache, or compile) the kernel before the first step (once per process).
+def _load_kernels():
+    """Load (from Numba's cache, or compile) the step kernels before their first use (once per process).
 
     Numba's first compilation in a process imports ``numba.np.arraymath``,
     which probes for BLAS by importing ``scipy.linalg``: 0.3-0.4 s, and it
@@ -142,199 +141,174 @@ def _load_kernel(isotropic):
     and ``np.correlate``, and nothing else changes.  A host that has
     imported ``scipy.linalg`` or initialized Numba already is not touched.
     """
-    import sys
-    if isotropic in _LOADED:
+    if _LOADED:
         return
-    _LOADED.add(isotropic)
+    import sys
+    _LOADED.append(True)
     block = "scipy.linalg" not in sys.modules and "numba.np.arraymath" not in sys.modules
     if block:
         sys.modules["scipy.linalg"] = None
     try:
-        st = np.zeros(5)
-        args = (np.zeros((1, 2)), np.ones(1), st, np.zeros((1, 2)), np.zeros(1), np.zeros(1),
-                np.zeros(1, dtype=np.uint8))
-        if isotropic:
-            _kernels.segment_iso(0.0, 0.0, 0.0, 0.0, 1.0, 1.0)
-        else:
-            _kernels.path_aniso(args[0], np.eye(2), args[1], 1, *args[2:])
+        aux, st, u, out = np.zeros(AUX_LEN), np.zeros(ST_LEN), np.zeros(3), np.zeros(OUT_LEN)
+        contact_setup(np.array([1.0, 0.0, 1.0, 0.5, 1.0]), aux)
+        contact_initial(aux, u, 0.0, 0.0, out)
+        contact_eval(aux, st, u, out)
+        contact_state_ok(st)
     finally:
         if block and sys.modules.get("scipy.linalg", 0) is None:
             del sys.modules["scipy.linalg"]
 
 
-class FrictionContact2D(Fmi2Slave):
+def _parameters(v):
+    """``par`` of ``contact_setup``: ``k_xx, k_xy, k_yy, mu, normal_load`` from the values ``v``."""
+    return np.array([v["k_xx"], v["k_xy"], v["k_yy"], v["mu"], v["normal_load"]], dtype=float)
+
+
+def _setup_message(code, v):
+    var, rule = SETUP_ERRORS[code]
+    return (f"`{var}` {rule}, got k_xx={v['k_xx']!r}, k_xy={v['k_xy']!r}, k_yy={v['k_yy']!r}, "
+            f"mu={v['mu']!r}, normal_load={v['normal_load']!r}")
+
+
+def _setup(v, aux):
+    """Validate the contact parameters of ``v`` and write ``aux`` (``contact_setup``).
+
+    Raises ``FrictionInputError`` naming the first invalid parameter.
+    """
+    _load_kernels()
+    code = contact_setup(_parameters(v), aux)
+    if code:
+        raise FrictionInputError(_setup_message(code, v))
+
+
+def _initial(v, aux, out):
+    """The state committed at the end of initialization into ``out`` (``contact_initial``).
+
+    The force on the ground ``-(f0_x, f0_y)`` is returned onto the slip limit
+    by the library's kernel on a zero-length segment (the first sample of
+    ``Contact2D.simulate_path`` from a state with that force; its slip counts
+    as dissipated energy).  Raises ``FrictionInputError`` naming ``f0_x`` /
+    ``f0_y`` if they are invalid.
+    """
+    f0x, f0y = v["f0_x"], v["f0_y"]
+    code = contact_initial(aux, np.array([v["u_x"], v["u_y"], v["normal_load"]], dtype=float),
+                           float(f0x), float(f0y), out)
+    if code in (1, 2):
+        name = INITIAL_ERRORS[code][0]
+        raise FrictionInputError(f"`{name}` must be finite, got {v[name]!r}")
+    if code:
+        raise FrictionInputError(
+            f"`f0_x`, `f0_y`: the initial force ({f0x!r}, {f0y!r}) N is too large to be returned "
+            f"onto the slip limit mu*normal_load = {float(v['mu']) * v['normal_load']!r} N")
+
+
+def _as_outputs(o):
+    """The outputs tuple from a kernel's ``out`` as a list of floats."""
+    return (o[0], o[1], o[2] != 0.0, o[3], o[4], o[5])
+
+
+def _initial_outputs(v):
+    """Outputs in initialization mode: those of the state ``_initial`` would commit.
+
+    Relaxed (``f = 0``, ``w = u``) for ``f0 = 0`` whatever the other parameters; otherwise NaN
+    while a parameter is invalid (``fmi2ExitInitializationMode`` then fails and says why).
+    """
+    _load_kernels()
+    aux, out = np.zeros(AUX_LEN), np.zeros(OUT_LEN)
+    if contact_setup(_parameters(v), aux) != 0 and (v["f0_x"] != 0.0 or v["f0_y"] != 0.0):
+        return _NAN_OUTPUTS       # (relaxed needs no valid parameter: aux stays zero)
+    try:
+        _initial(v, aux, out)
+    except FrictionInputError:
+        return _NAN_OUTPUTS
+    return _as_outputs(out.tolist())
+
+
+def _check_state(vals):
+    """Raise StateFormatError unless ``vals`` is a consistent state (see ``_get_fmu_state``)."""
+    if len(vals) != _STATE_FORMATS[2]:
+        raise StateFormatError(f"FMU state must hold {_STATE_FORMATS[2]} values, got {len(vals)}")
+    (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
+    if not finite(ux, uy, fx, fy, e, slipping, F, n, kxx, kxy, kyy, mu, init, t, f0x, f0y):
+        raise StateFormatError("FMU state holds a non-finite value")
+    if slipping not in (0.0, 1.0) or init not in (0.0, 1.0):
+        raise StateFormatError("FMU state flags must be 0 or 1")
+    if init == 1.0:
+        v = dict(normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu)
+        try:
+            _setup(v, np.zeros(AUX_LEN))
+        except FrictionInputError as exc:
+            raise StateFormatError(f"FMU state holds an invalid parameter: {exc}") from None
+        if not contact_state_ok(np.array(vals[:ST_LEN], dtype=float)):
+            raise StateFormatError(
+                f"FMU state is inconsistent: |f| = {math.hypot(fx, fy)!r} exceeds the slip "
+                f"limit {F!r}, or a negative energy/limit")
+
+
+class FrictionContact2D(SlaveBase):
     """2D stick-slip friction contact (Yang & Menq 1998) as an FMI 2.0 co-simulation slave."""
 
-    author = "frictionfmu"
     description = ("2D stick-slip friction contact (Yang & Menq, J. Sound Vib. 1998): elastic "
                    "element in series with a Coulomb point; exact response to straight-line "
                    "input segments; outputs are the force on the moving body")
-    license = "MIT"
-    version = "0.1.0"
+
+    VARIABLES = VARIABLES
+    STATE_TAG = _CONFIG["tag"]
+    STATE_VERSION = 2
+    STATE_FORMATS = _STATE_FORMATS
+    INPUT_ERROR = FrictionInputError
+    _check_state = staticmethod(_check_state)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        # pythonfmu 0.7 releases one reference too many to the objects involved
-        # each time a Python exception reaches it (fmi2Fatal): pin them
-        _common.pin(self)
-        _common.pin(self.log_queue)
-        self._values = {}
-        for spec in VARIABLES:
-            self._values[spec[0]] = spec[5]
-        self._initialized = False
-        self._time = 0.0
-        self._contact = None
-        self._st = (0.0,) * 5           # committed (u_x, u_y, f_x, f_y, energy), f on the ground
-        self._slipping = False          # the committed segment slipped
-        self._F = 0.0                   # slip limit of the committed segment
+        # the buffers of the kernels (layouts: contact._law_step_kernels)
+        self._aux = np.zeros(AUX_LEN)   # derived contact data (contact_setup)
+        self._st = np.zeros(ST_LEN)     # committed u_x, u_y, f_x, f_y, energy, slipping, F
+        self._u = np.zeros(3)           # inputs of the last evaluation: u_x, u_y, normal_load
+        self._out = np.zeros(OUT_LEN)   # its outputs, then the state a commit takes
         self._cache = None              # outputs at the current inputs (tuple) or None
-        self._pending = None            # (state array, slipping, F) to commit, or None
-        self._trial = np.zeros(5)
-        self._u1 = np.zeros((1, 2))
-        self._F1 = np.zeros(1)
-        self._f1 = np.zeros((1, 2))
-        self._sl1 = np.zeros(1)
-        self._e1 = np.zeros(1)
-        self._s1 = np.zeros(1, dtype=np.uint8)
-        for i, spec in enumerate(VARIABLES):
-            self.register_variable(self._make_variable(spec, i))
-        self._fast_get = {}
-        self._fast_set = {}
-        for i, spec in enumerate(VARIABLES):
-            if spec[1] == "Real" and spec[2] == "output":
-                self._fast_get[i] = _OUTPUTS.index(spec[0])
-            elif spec[1] == "Real" and spec[2] == "input":
-                self._fast_set[i] = spec[0]
+        self._pending = False           # _u/_out hold an evaluation that doStep commits
 
-    # ------------------------------------------------------------ variables
-    def _make_variable(self, spec, index):
-        name, vtype, causality, variability, initial, start = spec[:6]
-        cls = getattr(_pf, vtype)
-        kwargs = dict(causality=getattr(_enums.Fmi2Causality, causality),
-                      variability=getattr(_enums.Fmi2Variability, variability),
-                      description=spec[9])
-        if initial is not None:
-            kwargs["initial"] = getattr(_enums.Fmi2Initial, initial)
-        if causality == "output":
-            k = _OUTPUTS.index(name)
-            kwargs["getter"] = lambda: self._outputs()[k]
-        else:
-            kwargs["getter"] = lambda: self._values[name]
-            kwargs["setter"] = lambda v: self._set(name, v)
-        return cls(name, **kwargs)
-
-    # fast paths of pythonfmu's get_real / set_real for outputs and inputs
-    def get_real(self, vrs):
-        fast = self._fast_get
-        try:
-            idx = [fast[vr] for vr in vrs]
-        except KeyError:
-            return super().get_real(vrs)
-        out = self._outputs()
-        return [out[i] for i in idx]
-
-    def set_real(self, vrs, values):
-        fast = self._fast_set
-        try:
-            names = [fast[vr] for vr in vrs]
-        except KeyError:
-            return super().set_real(vrs, values)
-        vals = self._values
-        for name, x in zip(names, values):
-            vals[name] = float(x)
+    def _inputs_changed(self):
         self._cache = None
-        self._pending = None
-
-    def _set(self, name, value):
-        if name in _PARAMETERS and self._initialized:
-            msg = (f"`{name}` is a fixed parameter and cannot be set after initialization "
-                   f"(got {value!r})")
-            self.log(msg, Fmi2Status.error)
-            raise FrictionInputError(msg)
-        self._values[name] = float(value)
-        self._cache = None
-        self._pending = None
+        self._pending = False
 
     # ---------------------------------------------------------- life cycle
-    def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self._time = float(start_time)
-
-    def exit_initialization_mode(self):
-        try:
-            c = self._build_contact()
-            for name in _INPUTS:
-                v = self._values[name]
-                if not math.isfinite(v):
-                    raise FrictionInputError(f"`{name}` must be finite, got {v!r}")
-            # load the kernel now that k is known (Numba's one-time start-up: 0.3 s warm, a
-            # few seconds cold), so that the first step is as fast as the others
-            st, slipping, F = _initial_state(self._values, c)
-        except FrictionInputError as exc:
-            self.log(f"exitInitializationMode: invalid parameter: {exc}", Fmi2Status.error)
-            raise
-        self._contact = c
-        self._st = st
-        self._slipping = slipping
-        self._F = F
+    def _initialize(self):
+        v = self._values
+        _setup(v, self._aux)
+        for name in _INPUTS:
+            if not math.isfinite(v[name]):
+                raise FrictionInputError(f"`{name}` must be finite, got {v[name]!r}")
+        out = np.zeros(OUT_LEN)
+        _initial(v, self._aux, out)
+        self._out[:] = out
+        self._u[:] = (v["u_x"], v["u_y"], v["normal_load"])
+        self._commit()
         self._initialized = True
-        self._cache = None
-        self._pending = None
 
-    def _build_contact(self):
-        return _contact_from(self._values)
+    def _commit(self):
+        """The evaluation in ``_u``/``_out`` becomes the committed state."""
+        st = self._st
+        st[0] = self._u[0]
+        st[1] = self._u[1]
+        st[2:] = self._out[6:]
+        self._pending = False
 
-    @property
-    def _contact(self):
-        return self.__dict__.get("_contact_obj")
-
-    @_contact.setter
-    def _contact(self, c):
-        self.__dict__["_contact_obj"] = c
-        self._kinv = None if c is None else tuple(float(x) for x in c._kinv.ravel())
-        self._iso = None if c is None else bool(c.isotropic)
-        self._k = None if c is None else float(c.k[0, 0])
-        self._mu = None if c is None else float(c.mu)
-        self._slip_limit = None if c is None else float(c.mu * c.normal_load)
-
-    def _load(self):
-        return self._values["normal_load"] if _NL_INPUT else self._contact.normal_load
-
-    def do_step(self, current_time, step_size):
-        try:
-            h = float(step_size)
-            if not (math.isfinite(h) and h > 0.0):
-                self.log(f"doStep rejected: `communicationStepSize` must be > 0 and finite, got "
-                         f"{h!r}; the state is unchanged", Fmi2Status.error)
-                return False
-            if not self._initialized:
-                self.log("doStep rejected: the FMU is not initialized", Fmi2Status.error)
-                return False
-            out = self._outputs()
-            if out[0] != out[0]:        # NaN: a non-finite or invalid input
-                self.log(f"doStep rejected: {self._bad_input() or 'the outputs would be non-finite'}; "
-                         f"the state is unchanged",
-                         Fmi2Status.error)
-                return False
-            if self._pending is not None:
-                st, slipping, F = self._pending
-                self._st = st
-                self._slipping = slipping
-                self._F = F
-                self._pending = None
-            self._time = float(current_time) + h
-            return True
-        except Exception as exc:  # pythonfmu would report fmi2Fatal without the message
-            self.log(f"doStep failed: {type(exc).__name__}: {exc}", Fmi2Status.fatal)
-            raise
+    def _step(self, t, h):
+        out = self._outputs()
+        if out[0] != out[0]:        # NaN: a non-finite or invalid input
+            return self._bad_input() or "the outputs would be non-finite"
+        if self._pending:
+            self._commit()
+        self._time = t + h
+        return None
 
     def _bad_input(self):
-        for name in _INPUTS:
-            v = self._values[name]
-            if not math.isfinite(v):
-                return f"input `{name}` must be finite, got {v!r}"
-        if _NL_INPUT and self._values["normal_load"] < 0.0:
-            return f"input `normal_load` must be >= 0, got {self._values['normal_load']!r}"
-        return None
+        bad = self._nonfinite_input()
+        if bad is None and _NL_INPUT and self._values["normal_load"] < 0.0:
+            bad = f"input `normal_load` must be >= 0, got {self._values['normal_load']!r}"
+        return bad
 
     # ------------------------------------------------------------- outputs
     def _outputs(self):
@@ -346,183 +320,42 @@ class FrictionContact2D(Fmi2Slave):
         if not self._initialized:
             out = _initial_outputs(v)             # the state exitInitializationMode would commit
         elif not math.isfinite(ux + uy) or (_NL_INPUT and self._bad_input() is not None):
-            nan = math.nan
-            out = (nan, nan, False, nan, nan, nan)
+            out = _NAN_OUTPUTS
         else:
-            F = self._mu * v["normal_load"] if _NL_INPUT else self._slip_limit
-            st = self._st
-            if ux == st[0] and uy == st[1] and F == self._F:
-                f0, f1, e, slipping = st[2], st[3], st[4], self._slipping
-            elif self._iso:
-                # one straight segment, exact (the update of path_iso, scalar entry point)
-                f0, f1, sl = _kernels.segment_iso(st[2], st[3], ux - st[0], uy - st[1], self._k, F)
-                e = st[4] + F * sl
-                slipping = sl > 0.0
-                self._pending = ((ux, uy, f0, f1, e), slipping, F)
-            else:
-                c = self._contact
-                tr = self._trial
-                tr[:] = st
-                self._u1[0, 0] = ux
-                self._u1[0, 1] = uy
-                self._F1[0] = F
-                _kernels.path_aniso(self._u1, c.k, self._F1, c.substeps, tr, self._f1,
-                                    self._sl1, self._e1, self._s1)
-                f0, f1, e = float(tr[2]), float(tr[3]), float(tr[4])
-                slipping = bool(self._s1[0])
-                self._pending = ((ux, uy, f0, f1, e), slipping, F)
-            # slip position w = u - k^-1 f (Contact2D.slip_position, inlined for speed)
-            ki = self._kinv
-            f0, f1 = float(f0), float(f1)
-            out = (-f0, -f1, slipping, float(e), ux - (ki[0] * f0 + ki[1] * f1),
-                   uy - (ki[2] * f0 + ki[3] * f1))
+            # one straight segment from the committed input (contact_eval: the library's
+            # segment_iso / segment_aniso, energy, slipping, w = u - k^-1 f)
+            u = self._u
+            u[0] = ux
+            u[1] = uy
+            u[2] = v["normal_load"]
+            contact_eval(self._aux, self._st, u, self._out)
+            out = _as_outputs(self._out.tolist())
+            self._pending = True
         self._cache = out
         return out
 
     # ----------------------------------------------------------- FMU state
     def _get_fmu_state(self):
         v = self._values
-        st = self._st
-        return (float(st[0]), float(st[1]), float(st[2]), float(st[3]), float(st[4]),
-                1.0 if self._slipping else 0.0, float(self._F),
-                v["u_x"], v["u_y"], v["normal_load"], v["k_xx"], v["k_xy"], v["k_yy"], v["mu"],
-                1.0 if self._initialized else 0.0, float(self._time), v["f0_x"], v["f0_y"])
+        return (*self._st.tolist(), v["u_x"], v["u_y"], v["normal_load"], v["k_xx"], v["k_xy"],
+                v["k_yy"], v["mu"], 1.0 if self._initialized else 0.0, float(self._time),
+                v["f0_x"], v["f0_y"])
 
-    def _set_fmu_state(self, state):
-        try:
-            vals = tuple(float(x) for x in state)
-            _check_state(vals)
-        except (TypeError, ValueError) as exc:
-            self.log(f"fmi2SetFMUstate rejected: {exc}", Fmi2Status.error)
-            raise
+    def _load_state(self, vals):
+        _check_state(vals)
         (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
         values = dict(self._values)
         values.update(u_x=inx, u_y=iny, normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu,
                       f0_x=f0x, f0_y=f0y)
-        same = self._contact is not None and all(self._values.get(k) == values[k]
-                                                 for k in _CONTACT_PARAMETERS)
+        if init != 0.0:
+            _setup(values, self._aux)             # valid: checked by _check_state
         self._values = values
         self._initialized = init != 0.0
-        if not self._initialized:
-            self._contact = None
-        elif not same:
-            self._contact = self._build_contact()
-        self._st = (ux, uy, fx, fy, e)
-        self._slipping = slipping != 0.0
-        self._F = F
-        self._time = t
+        self._st[:] = vals[:ST_LEN]
         self._cache = None
-        self._pending = None
-
-    def _check_state(self, vals):
-        _check_state(vals)
-
-    # pythonfmu 0.7 calls these two on the class (unbound), so they are static;
-    # an exception becomes fmi2Fatal with its message in the log.
-    @staticmethod
-    def _fmu_state_to_bytes(state):
-        return _common.encode_state(_CONFIG["tag"], _STATE_VERSION, state)
+        self._pending = False
+        self._time = t
 
     @staticmethod
-    def _fmu_state_from_bytes(data):
-        try:
-            version, vals = _common.decode_state(_CONFIG["tag"], _STATE_FORMATS, data)
-            if version == 1:
-                vals = vals + (0.0, 0.0)        # builds without f0 started relaxed
-            _check_state(vals)
-        except ValueError as exc:
-            raise _common.StateFormatError(f"fmi2DeSerializeFMUstate rejected the bytes: {exc}") from None
-        return vals
-
-
-def _contact_from(v):
-    """Validated ``contact.Contact2D`` from the parameter values (messages name the FMU parameter)."""
-    check = _validation.check_scalar
-    kxx = check("k_xx", v["k_xx"], minimum=None)
-    kxy = check("k_xy", v["k_xy"], minimum=None)
-    kyy = check("k_yy", v["k_yy"], minimum=None)
-    if not (kxx > 0.0 and kxx * kyy - kxy * kxy > 0.0):
-        bad = "k_xx" if not kxx > 0.0 else "k_xy"
-        raise FrictionInputError(
-            f"`{bad}`: the stiffness [[k_xx, k_xy], [k_xy, k_yy]] must be positive definite "
-            f"(k_xx > 0 and k_xx*k_yy - k_xy^2 > 0), got k_xx={kxx!r}, k_xy={kxy!r}, k_yy={kyy!r}")
-    mu = check("mu", v["mu"])
-    n = check("normal_load", v["normal_load"])
-    return _law.Contact2D([[kxx, kxy], [kxy, kyy]], mu, n)
-
-
-def _initial_state(v, c):
-    """State committed at the end of initialization: ``((u_x, u_y, f_x, f_y, energy), slipping, F)``.
-
-    ``v`` are the variable values, ``c`` the validated ``Contact2D``; ``f`` is the force on the
-    ground ``-(f0_x, f0_y)``.  A force beyond the slip limit ``F`` is returned onto it by the
-    library's kernel on a zero-length segment (the first sample of ``Contact2D.simulate_path``
-    from a state with that force; its slip counts as dissipated energy).  Raises
-    ``FrictionInputError`` naming ``f0_x``/``f0_y`` if they are invalid.
-    """
-    check = _validation.check_scalar
-    f0x = check("f0_x", v["f0_x"], minimum=None)
-    f0y = check("f0_y", v["f0_y"], minimum=None)
-    ux, uy = float(v["u_x"]), float(v["u_y"])
-    F = c.mu * (v["normal_load"] if _NL_INPUT else c.normal_load)
-    _load_kernel(c.isotropic)
-    if f0x == 0.0 and f0y == 0.0:
-        return (ux, uy, 0.0, 0.0, 0.0), False, F        # relaxed
-    if c.isotropic:
-        fx, fy, sl = _kernels.segment_iso(-f0x, -f0y, 0.0, 0.0, float(c.k[0, 0]), F)
-        e, slipping = F * sl, sl > 0.0
-    else:
-        st = np.array([ux, uy, -f0x, -f0y, 0.0])
-        s1 = np.zeros(1, dtype=np.uint8)
-        _kernels.path_aniso(np.array([[ux, uy]]), c.k, np.array([F]), c.substeps, st,
-                            np.zeros((1, 2)), np.zeros(1), np.zeros(1), s1)
-        fx, fy, e, slipping = st[2], st[3], st[4], bool(s1[0])
-    fx, fy, e = float(fx), float(fy), float(e)
-    if not (_common.finite(fx, fy, e) and math.hypot(fx, fy) <= F * (1.0 + 1e-9) + 1e-300):
-        raise FrictionInputError(
-            f"`f0_x`, `f0_y`: the initial force ({f0x!r}, {f0y!r}) N is too large to be returned "
-            f"onto the slip limit mu*normal_load = {F!r} N")
-    return (ux, uy, fx, fy, e), bool(slipping), F
-
-
-def _initial_outputs(v):
-    """Outputs in initialization mode: those of the state ``_initial_state`` would commit.
-
-    Relaxed (``f = 0``, ``w = u``) for ``f0 = 0`` whatever the other parameters; otherwise NaN
-    while a parameter is invalid (``fmi2ExitInitializationMode`` then fails and says why).
-    """
-    ux, uy = v["u_x"], v["u_y"]
-    if v["f0_x"] == 0.0 and v["f0_y"] == 0.0:
-        return (0.0, 0.0, False, 0.0, ux, uy)
-    try:
-        c = _contact_from(v)
-        (_, _, fx, fy, e), slipping, _ = _initial_state(v, c)
-    except FrictionInputError:
-        nan = math.nan
-        return (nan, nan, False, nan, nan, nan)
-    ki = c._kinv
-    return (-fx, -fy, slipping, e, ux - (ki[0, 0] * fx + ki[0, 1] * fy),
-            uy - (ki[1, 0] * fx + ki[1, 1] * fy))
-
-
-def _check_state(vals):
-    """Raise StateFormatError unless ``vals`` is a consistent state (see ``_get_fmu_state``)."""
-    if len(vals) != _STATE_LEN:
-        raise _common.StateFormatError(f"FMU state must hold {_STATE_LEN} values, got {len(vals)}")
-    (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
-    if not _common.finite(ux, uy, fx, fy, e, slipping, F, n, kxx, kxy, kyy, mu, init, t, f0x, f0y):
-        raise _common.StateFormatError("FMU state holds a non-finite value")
-    if slipping not in (0.0, 1.0) or init not in (0.0, 1.0):
-        raise _common.StateFormatError("FMU state flags must be 0 or 1")
-    if init == 1.0:
-        try:
-            _contact_from(dict(normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu))
-        except FrictionInputError as exc:
-            raise _common.StateFormatError(f"FMU state holds an invalid parameter: {exc}") from None
-        if F < 0.0 or e < 0.0 or math.hypot(fx, fy) > F * (1.0 + 1e-9) + 1e-300:
-            raise _common.StateFormatError(
-                f"FMU state is inconsistent: |f| = {math.hypot(fx, fy)!r} exceeds the slip "
-                f"limit {F!r}, or a negative energy/limit")
-
-
-_common.pin(FrictionContact2D)  # see __init__: the state (de)serializers are called on the class
+    def _upgrade_state(version, vals):
+        return vals + (0.0, 0.0) if version == 1 else vals      # builds without f0 started relaxed

@@ -31,24 +31,35 @@ SweepJob, SweepResult, run_sweep, make_grid, write_table
     Time-integration and co-simulation points as independent Dask jobs.
 reproduce, ReproduceResult
     The report of the whole paper (``frictionfmu reproduce``).
+
+Subpackages, bottom to top (a module imports only its own layer or below)
+-------------------------------------------------------------------------
+``model`` (system, contacts, model files, ellipses, discretization); ``balance`` (harmonic
+balance) and ``timeint`` (time integration), siblings; ``cosim`` (the FMU master); ``sweep``
+(Dask jobs); ``report`` (``frictionfmu reproduce``, Table 2, Figure 8, HB vs TI); ``cli`` (the
+``frictionfmu`` console script, :func:`oscillator.cli.main`).
 """
 
-from .cosim import CosimResult, FMUPair, cosimulate
-from .continuation import Branch, NewtonResult, newton, trace_branch
-from .describing import (DFProvider, ExactProvider, FunctionProvider, PathProvider,
-                         TableProvider, default_provider)
-from .ellipse import Ellipse, compose_ellipse, decompose_ellipse
-from .harmonic_balance import (FIG8_LOADS, FRFResult, HBPoint, OptimumResult, Peak,
-                               frequency_grid, frequency_sweep, harmonic_balance, hb_point,
-                               optimal_normal_load)
-from .modal import STUCK, ContactSpec, ModalSystem, resolve_contact
-from .modal_io import ModalContact, load_modal_model
-from .mhb import (ContactsTimeIntResult, MHBPoint, MHBResult, aft_forces, mhb_point,
-                  multi_harmonic_balance, resolve_contacts, time_integrate_contacts)
-from .reproduce import ReproduceResult, reproduce
-from .sweep import SweepJob, SweepResult, make_grid, run_sweep, write_table
-from .timeint import TimeIntResult, time_integrate
-from .validation import Comparison, compare_hb_ti
+from .balance.aft import aft_forces
+from .balance.continuation import Branch, NewtonResult, newton, trace_branch
+from .balance.describing import (DFProvider, ExactProvider, FunctionProvider, PathProvider,
+                                 TableProvider, default_provider)
+from .balance.multi import mhb_point, multi_harmonic_balance
+from .balance.results import FRFResult, HBPoint, MHBPoint, MHBResult, Peak
+from .balance.single import (FIG8_LOADS, OptimumResult, frequency_grid, frequency_sweep,
+                             harmonic_balance, hb_point, optimal_normal_load)
+from .cosim.fmus import FMUPair
+from .cosim.master import CosimResult, cosimulate
+from .model.contacts import STUCK, ContactSpec, ModalContact, resolve_contact, resolve_contacts
+from .model.ellipse import Ellipse, compose_ellipse, decompose_ellipse
+from .model.system import ModalSystem, load_modal_model
+from .report.compare import Comparison, compare_hb_ti
+from .report.reproduce import ReproduceResult, reproduce
+from .sweep.jobs import SweepJob, make_grid
+from .sweep.journal import write_table
+from .sweep.runner import SweepResult, run_sweep
+from .timeint.contacts import ContactsTimeIntResult, time_integrate_contacts
+from .timeint.single import TimeIntResult, time_integrate
 
 __all__ = [
     "FIG8_LOADS",

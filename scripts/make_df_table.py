@@ -64,9 +64,11 @@ from scipy.optimize import brentq
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
 import contact  # noqa: E402
-from contact import _kernels  # noqa: E402
+from contact import _ellipse_kernels  # noqa: E402
 from contact import ellipse as _ellipse  # noqa: E402
 from contact import table as _table  # noqa: E402
+from contact._table_kernels import RC_FLOOR  # noqa: E402
+from contact.closed_forms import rigid_coulomb_kernel  # noqa: E402
 
 GRID = {
     "a_max": 1000.0,
@@ -143,14 +145,14 @@ SMALL_E = 1e-4
 def _slip_residual_fn(a, b, h, buf):
     def R(p):
         fx, fy = math.cos(p), math.sin(p)
-        _kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
+        _ellipse_kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
         # angle from -f(0) to f(pi), as in contact.ellipse._full_slip_orbit
         return math.atan2(-fx * buf[2] + fy * buf[1], -fx * buf[1] - fy * buf[2])
     return R
 
 
 def full_slip_orbit(a: float, b: float):
-    """Full-slip periodic orbit ``out`` (see ``_kernels.ell_slip``) or None.
+    """Full-slip periodic orbit ``out`` (see ``contact._ellipse_kernels.ell_slip``) or None.
 
     Newton's method of :mod:`contact.ellipse` first; where it fails, the
     stable fixed point of the half-cycle map of the slip angle by Brent's
@@ -290,7 +292,7 @@ def far_data(tab_partial, A, d1, d2, bcA, bc_far):
     bA = np.concatenate([(bn[:-1, None] + sub[None, :] * np.diff(bn)[:, None]).ravel(), bn[-1:]])
     bet = bA / sA
     v, da, db = _table.df_table(np.full_like(bA, A), bA, derivatives=True, table=tab_partial)
-    lam = np.maximum(bA / A, _table._RC_FLOOR)
+    lam = np.maximum(bA / A, RC_FLOOR)
     rc = rc_eval(lam)
     # Delta'_A = d/drho Delta along fixed beta at rho = 1
     dprime = -2.0 * A * da - bA[:, None] * db
@@ -329,7 +331,7 @@ def rc_eval(lam):
     out = np.empty((lam.size, 4))
     buf = np.empty(4)
     for k, lv in enumerate(np.asarray(lam, float).ravel()):
-        _table._rc_eval(float(lv), buf)
+        rigid_coulomb_kernel(float(lv), buf)
         out[k] = buf
     return out
 
@@ -498,7 +500,7 @@ def main(argv=None) -> int:
         if pool is not None:
             pool.close()
             pool.join()
-    arrays = {"format_version": np.array(_table._FORMAT_VERSION), "node": node, "s": sn, "one_minus_bc": qbc,
+    arrays = {"format_version": np.array(_table.FORMAT_VERSION), "node": node, "s": sn, "one_minus_bc": qbc,
               "dist_stick": d1, "dist_slip": d2,
               "par": par, "q_beta": bet, "q": qv, "far": far, "info_json": np.array(json.dumps(info, sort_keys=True))}
     digest, size = write_npz(args.out, arrays)

@@ -1,0 +1,90 @@
+"""The one place the Numba JIT is configured (private; shared by every kernel module).
+
+Every kernel in the project is compiled with ``cache=True`` (on-disk cache)
+and ``error_model="numpy"`` (division by zero gives inf/nan instead of
+raising, and no zero checks in the hot loops).  The decorators below add the
+three options in use on top of that; they produce exactly the options the
+kernels were compiled with before (so code generation and speed are
+unchanged):
+
+=====================================  ==============================================================
+decorator                              ``numba.njit`` options
+=====================================  ==============================================================
+``@kernel``                            ``cache=True, error_model="numpy"``
+``@kernel(fastmath=True)``             ... ``+ fastmath={"contract"}`` (fused multiply-add only)
+``@inline_kernel``                     ... ``+ inline="always"`` (inlined at Numba-IR level)
+``@inline_kernel(fastmath=True)``      ... ``+ inline="always", fastmath={"contract"}``
+``@parallel_kernel``                   ... ``+ parallel=True`` (loops over ``prange`` in threads)
+=====================================  ==============================================================
+
+``fastmath=True`` means only the ``"contract"`` flag (FMA contraction), never
+the full fast-math set: results stay IEEE apart from the rounding of fused
+multiply-adds.
+
+Notes
+-----
+* ``inline="always"`` inlines the helper into every caller at Numba-IR level.
+  That is usually free, but it is not always: an inlined helper once made
+  ``path_aniso`` 5x slower.  Run ``benchmarks/bench_contact.py`` after
+  changing which helpers are inlined.
+* Numba's cache checks only the source file of the cached function, not of
+  the kernels it inlines from other modules.  After editing a kernel module
+  that others call, clear the caches:
+  ``find . -name '*.nbi' -o -name '*.nbc' | xargs rm -f``.
+
+Examples
+--------
+>>> from contact._jit import kernel, inline_kernel
+>>> @inline_kernel
+... def _sq(x):
+...     return x * x
+>>> @kernel(fastmath=True)
+... def norm2(x, y):
+...     return _sq(x) + _sq(y)
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from numba import njit, prange
+
+__all__ = ["BASE_OPTIONS", "FASTMATH", "kernel", "inline_kernel", "parallel_kernel", "options", "prange"]
+
+#: Options every kernel is compiled with.
+BASE_OPTIONS: dict = {"cache": True, "error_model": "numpy"}
+
+#: The fast-math flags used with ``fastmath=True``: FMA contraction only.
+FASTMATH: frozenset = frozenset({"contract"})
+
+
+def options(*, fastmath: bool = False, inline: bool = False, parallel: bool = False) -> dict:
+    """Return the ``numba.njit`` keyword arguments of one decorator variant."""
+    opts = dict(BASE_OPTIONS)
+    if inline:
+        opts["inline"] = "always"
+    if parallel:
+        opts["parallel"] = True
+    if fastmath:
+        opts["fastmath"] = set(FASTMATH)
+    return opts
+
+
+def _decorator(fn: Callable | None, **variant) -> Callable:
+    jit = njit(**options(**variant))
+    return jit if fn is None else jit(fn)
+
+
+def kernel(fn: Callable | None = None, *, fastmath: bool = False) -> Callable:
+    """Compile ``fn`` as a cached kernel: ``@kernel`` or ``@kernel(fastmath=True)``."""
+    return _decorator(fn, fastmath=fastmath)
+
+
+def inline_kernel(fn: Callable | None = None, *, fastmath: bool = False) -> Callable:
+    """A kernel inlined into its callers: ``@inline_kernel`` or ``@inline_kernel(fastmath=True)``."""
+    return _decorator(fn, fastmath=fastmath, inline=True)
+
+
+def parallel_kernel(fn: Callable | None = None) -> Callable:
+    """A kernel whose ``prange`` loops run in parallel threads: ``@parallel_kernel``."""
+    return _decorator(fn, parallel=True)

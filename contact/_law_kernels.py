@@ -1,0 +1,536 @@
+"""Numba kernels of the 2D stick-slip contact law (private; shipped inside the contact FMU).
+
+Conventions (see ``contact.law`` for the public, validated wrappers):
+
+* ``f`` is the elastic force on the ground, ``f = k (u - w)`` [N], with the
+  Coulomb limit ``|f| <= F`` where ``F = mu * normal_load`` [N].
+* Between two samples the relative displacement ``u`` moves on a straight
+  line.  For an isotropic stiffness the slip on that segment is integrated in
+  closed form (exact); for an anisotropic stiffness the stick part and the
+  stick-to-slip crossing are exact and the slip part uses an implicit
+  (backward-Euler) return mapping of the flow rule ``dw = lambda f/|f|``.
+
+Every kernel takes plain floats / arrays and writes into ``out`` arrays.
+Segment helpers return tuples ``(fx, fy, slip)`` where ``slip = |Delta w|``
+[m] is the length slipped by the contact point on the segment; the energy
+dissipated on the segment is ``F * slip`` [J].
+
+Public kernels (used by ``contact.law``, the oscillator kernels, the contact
+FMU): :func:`segment_iso`, :func:`segment_aniso`, :func:`return_map`,
+:func:`path_iso`, :func:`path_iso_force`, :func:`path_aniso`,
+:func:`path_batch`.  This module imports only ``contact._jit``, numpy and
+numba, so the contact FMU can ship it on its own.  The elliptical-motion
+kernels of Section 3 are in ``contact._ellipse_kernels``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ._jit import inline_kernel, kernel, parallel_kernel, prange
+
+
+@inline_kernel
+def _log1p_neg(x):
+    """``log(1 + x)`` for ``-1 < x <= 0``; Taylor polynomial above -1e-2."""
+    if x > -1e-2:
+        return x * (1.0 - x * (0.5 - x * (1.0 / 3.0 - x * (0.25 - x * (0.2 - x * (
+            1.0 / 6.0 - x * (1.0 / 7.0 - x * 0.125)))))))
+    return math.log(1.0 + x)
+
+
+@inline_kernel
+def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
+    """Core of :func:`segment_iso`: returns ``(fx, fy, lin, q)``.
+
+    The slipped length is ``lin + (F / k) * log1p(q)`` (``-1/2 <= q <= 0``);
+    keeping the logarithm out lets path kernels that only need the total
+    energy accumulate ``prod(1 + q)`` instead (one ``log`` per ~500 slip
+    steps rather than one per step).  ``iF = 1/F`` and ``Fk = F/k`` are
+    passed in so that path loops compute them once.
+
+    Works in the paper's dimensionless variables (force / F, displacement
+    * k / F), so that no square of a force can overflow or underflow.
+
+    Along a straight segment of direction ``e`` the angle ``psi`` between
+    ``f`` and ``e`` obeys ``d psi / d sigma = -sin psi`` during slip, with
+    ``sigma = k s / F`` (``s`` the path length).  Hence
+    ``tan(psi/2) = tan(psi_0/2) exp(-sigma)``, and the length slipped is
+    ``(F/k) [sigma - ln((1 + t_0^2)/(1 + t^2))]`` with ``t = tan(psi/2)``.
+
+    Requires ``F > 0`` (callers handle ``F <= 0``: no force).
+    """
+    slip = 0.0
+    gx = fx * iF
+    gy = fy * iF
+    g2 = gx * gx + gy * gy
+    if g2 > 1.0 + 4e-14:
+        # slip limit dropped below the current force: instantaneous slip
+        # along f (radial return; exact for isotropic k).  The tolerance
+        # keeps round-off of |f| = F from taking (mispredicting) this branch.
+        gn = math.sqrt(g2)
+        slip = Fk * (gn - 1.0)
+        gx = gx / gn
+        gy = gy / gn
+        fx = F * gx
+        fy = F * gy
+        g2 = 1.0
+    if dux == 0.0 and duy == 0.0:
+        return fx, fy, slip, 0.0
+    kF = k * iF
+    # trial force; its dimensionless form decides stick (|t| <= 1 up to the
+    # round-off of a force on the circle, so that zero-length segments stick)
+    sfx = fx + k * dux
+    sfy = fy + k * duy
+    tx = sfx * iF
+    ty = sfy * iF
+    if tx * tx + ty * ty <= 1.0 + 4e-14:
+        return sfx, sfy, slip, 0.0  # stick over the whole segment
+    vx = dux * kF  # dimensionless increment
+    vy = duy * kF
+    nfx, nfy, lin, q = _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk)
+    return nfx, nfy, slip + lin, q
+
+
+@inline_kernel
+def _moebius(gx, gy, ex, ey, sD, sigma, F, Fk):
+    """Slip over dimensionless length ``sigma`` from the crossing point.
+
+    ``g = f/F`` at the segment start, ``e`` the unit direction, ``sD`` the
+    cosine of the angle between ``e`` and the force at the crossing.
+    Returns ``(fx, fy, lin, q)`` as :func:`_seg_iso`.
+    """
+    # At the crossing x0 = cos psi0 = sD and y0 = sin psi0 = e x g.
+    # tan(psi/2) = tan(psi0/2) E with E = exp(-sigma) is, for the unit
+    # vector z = x + i y, the Moebius map z1 = ((1+E) z + 1-E)/((1-E) z + 1+E),
+    # which on |z| = 1 reduces to
+    #   z1 = (B + A x0 + 2 i E y0) / (A + B x0),  A = 1 + E^2, B = 1 - E^2:
+    # one division on the force's dependency chain.
+    # exp(-sigma) - 1 carries an absolute error ~1e-16, which is all that
+    # matters below (the force and the slipped length are O(1) sums).
+    em = math.exp(-sigma) - 1.0  # E - 1
+    E = 1.0 + em
+    B = -em * (2.0 + em)  # 1 - E^2
+    A = 2.0 - B
+    x0 = sD
+    y0 = ex * gy - ey * gx
+    r = F / (A + B * x0)
+    cf = (B + A * x0) * r
+    sf = 2.0 * E * y0 * r
+    nfx = cf * ex - sf * ey
+    nfy = cf * ey + sf * ex
+    # slipped length (F/k) [sigma - ln((1 + t0^2)/(1 + t1^2))]
+    #   = (F/k) [sigma + ln(1 - B (1 - x0) / 2)]
+    # 1 - x0 has an absolute error ~1e-16, so q keeps an error ~1e-16 * B
+    return nfx, nfy, Fk * sigma, -0.5 * B * (1.0 - x0)
+
+
+@inline_kernel
+def _moebius_on(gx, gy, vx, vy, pv, L2):
+    """:func:`_moebius` for continuing slip, dimensionless (``F = 1``), one division.
+
+    ``g`` is on the unit circle, ``v`` the dimensionless increment with
+    ``|v|^2 = L2`` and ``pv = g . v > 0``: the crossing is at the segment
+    start, ``sigma = L``, ``x0 = pv / L``, ``y0 = (v x g) / L``.  Over the
+    common denominator ``L (A L + B pv)`` the map of :func:`_moebius` needs a
+    single division (and ``1/L`` only for ``q``, dead code where the energy is
+    not tracked).  Returns ``(gx, gy, L, q)``.
+    """
+    L = math.sqrt(L2)
+    em = math.exp(-L) - 1.0  # E - 1
+    E = 1.0 + em
+    B = -em * (2.0 + em)  # 1 - E^2
+    A = 2.0 - B
+    c = B * L + A * pv                    # L (B + A x0)
+    s2 = 2.0 * E * (vx * gy - vy * gx)    # 2 E L y0
+    rD = 1.0 / ((B * L) * pv + A * L2)    # 1 / (L^2 (A + B x0)); one fma after pv
+    nx = (c * vx - s2 * vy) * rD
+    ny = (c * vy + s2 * vx) * rD
+    return nx, ny, L, -0.5 * B * (1.0 - pv / L)
+
+
+@inline_kernel
+def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
+    """Slip part of :func:`_seg_iso`: the trial force ``g + v`` is outside.
+
+    ``g = f / F`` (``|g| <= 1``), ``v = k du / F``.  Returns
+    ``(fx, fy, lin, q)`` as :func:`_seg_iso`.
+    """
+    L = math.sqrt(vx * vx + vy * vy)
+    iL = 1.0 / L
+    ex = vx * iL
+    ey = vy * iL
+    p = gx * ex + gy * ey
+    c = 1.0 - g2
+    if c <= 1e-14 and p > 0.0:
+        # continuing slip: f is on the circle (to 1e-14, i.e. round-off of the
+        # previous slip update, which must not flip this branch) and the
+        # segment points outward, so the crossing is at s = 0.  This branch
+        # keeps sigma off the force's dependency chain (speed), same result.
+        sD = p
+        sigma = L
+    else:
+        if c < 0.0:
+            c = 0.0
+        sD = math.sqrt(p * p + c)
+        # dimensionless length s at which |g + s e| = 1 (positive root,
+        # stable form)
+        if p > 0.0:
+            s = c / (p + sD)
+        else:
+            s = sD - p
+        if s >= L:
+            # the crossing lies beyond the segment: it sticks throughout (the
+            # trial test can miss this by round-off when f starts on the
+            # circle and the segment is tiny)
+            return fx + k * dux, fy + k * duy, 0.0, 0.0
+        sigma = L - s
+    return _moebius(gx, gy, ex, ey, sD, sigma, F, Fk)
+
+
+@inline_kernel
+def segment_iso(fx, fy, dux, duy, k, F):
+    """Exact update of the force over one straight segment, isotropic ``k``.
+
+    Parameters are the force ``(fx, fy)`` [N] at the start of the segment,
+    the displacement increment ``(dux, duy)`` [m], the scalar stiffness ``k``
+    [N/m] and the slip limit ``F`` [N].  Returns ``(fx, fy, slip)`` with
+    ``slip`` the length slipped by the contact point [m] (energy ``F*slip``).
+    See :func:`_seg_iso` for the closed form.
+    """
+    if F <= 0.0:
+        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
+    Fk = F / k
+    nfx, nfy, lin, q = _seg_iso(fx, fy, dux, duy, k, F, 1.0 / F, Fk)
+    if q != 0.0:
+        lin += Fk * _log1p_neg(q)
+    return nfx, nfy, lin
+
+
+@inline_kernel
+def return_map(tx, ty, c, s, k1, k2, F):
+    """Backward-Euler return mapping ``f + gamma K f = t``, ``|f| = F``.
+
+    ``K = Q diag(k1, k2) Q^T`` with ``Q = [[c, -s], [s, c]]``.  Called with
+    dimensionless forces (``F = 1``): ``gamma`` [m/N] is unchanged by that
+    scaling, the slipped length is ``gamma * F``.  The scalar
+    equation ``sum_i t_i^2 / (1 + gamma k_i)^2 = F^2`` is convex and
+    decreasing in ``gamma``; Newton from a lower bound converges
+    monotonically.  Returns ``(fx, fy, gamma)``.
+    """
+    a1 = c * tx + s * ty
+    a2 = -s * tx + c * ty
+    tn = math.sqrt(tx * tx + ty * ty)
+    kmax = k1 if k1 > k2 else k2
+    g = (tn / F - 1.0) / kmax  # lower bound of the root
+    for _ in range(60):
+        d1 = 1.0 / (1.0 + g * k1)
+        d2 = 1.0 / (1.0 + g * k2)
+        y1 = a1 * d1
+        y2 = a2 * d2
+        h = y1 * y1 + y2 * y2 - F * F
+        # iterates approach the root from below (h > 0); h <= 0 means the
+        # root is reached to round-off, which is also all that the step
+        # test can resolve (h carries an absolute rounding ~eps F^2)
+        if h <= 0.0:
+            break
+        dh = -2.0 * (y1 * y1 * k1 * d1 + y2 * y2 * k2 * d2)
+        if dh == 0.0:
+            break
+        step = h / dh
+        g -= step
+        if -step <= 4e-16 * g:
+            break
+    d1 = 1.0 / (1.0 + g * k1)
+    d2 = 1.0 / (1.0 + g * k2)
+    y1 = a1 * d1
+    y2 = a2 * d2
+    # project exactly onto the circle (removes the last round-off)
+    r = F / math.sqrt(y1 * y1 + y2 * y2)
+    y1 *= r
+    y2 *= r
+    return c * y1 - s * y2, s * y1 + c * y2, g
+
+
+@inline_kernel
+def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
+    """Update over one straight segment for a general SPD stiffness.
+
+    Stick is exact; a segment whose trial force leaves the slip disk is
+    closed by one backward-Euler return mapping (closest-point projection in
+    the energy norm of ``K^{-1}``), first order in the slip increment.  ``c, s, k1, k2`` are the eigen-decomposition of ``K``.
+    Returns ``(fx, fy, slip)``.
+    """
+    if F <= 0.0:
+        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
+    # dimensionless forces (f / F): no square of a force can over/underflow
+    iF = 1.0 / F
+    slip = 0.0
+    gx = fx * iF
+    gy = fy * iF
+    if gx * gx + gy * gy > 1.0 + 4e-14:
+        # load drop: slip with dw parallel to the new force, du = 0
+        nx, ny, g = return_map(gx, gy, c, s, k1, k2, 1.0)
+        slip += g * F
+        fx = F * nx
+        fy = F * ny
+        gx = nx
+        gy = ny
+    if dux == 0.0 and duy == 0.0:
+        return fx, fy, slip
+    kx = kxx * dux + kxy * duy
+    ky = kxy * dux + kyy * duy
+    tx = gx + kx * iF
+    ty = gy + ky * iF
+    if tx * tx + ty * ty <= 1.0:
+        return fx + kx, fy + ky, slip
+    # the backward-Euler return map depends on the trial force only, so the
+    # stick part of the segment needs no separate treatment.
+    nx, ny, g = return_map(tx, ty, c, s, k1, k2, 1.0)
+    slip += g * F
+    return F * nx, F * ny, slip
+
+
+@inline_kernel(fastmath=True)
+def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
+    """Force-only loop of :func:`path_iso` (constant slip limit ``Fi``).
+
+    Returns the final ``(ux, uy, fx, fy, e)``.  ``energy`` (a constant at
+    each inlined call site, so the compiler drops the dead branch): track the
+    dissipated energy ``e``; without it ``e`` is returned unchanged.
+    """
+    n = u.shape[0]
+    # force only: accumulate the energy's logarithmic part as a product
+    # (exact to round-off, see _seg_iso), which halves the cost of a
+    # slip step.  prod(1 + q) >= 2^-n, flushed before it can underflow.
+    lin = 0.0
+    logacc = 0.0
+    prod = 1.0
+    if Fi <= 0.0:
+        fx = 0.0
+        fy = 0.0
+        f_out[:, :] = 0.0
+        if n > 0:
+            ux = u[n - 1, 0]
+            uy = u[n - 1, 1]
+    else:
+        iF = 1.0 / Fi
+        Fk = Fi / k
+        kF = k * iF
+        # one radial return if the state's force is above the limit; after
+        # that |f| <= F (1 + 2e-14) holds at every sample, which the stick
+        # test below tolerates, so zero-length segments stick.
+        fx, fy, dl, q = _seg_iso(fx, fy, 0.0, 0.0, k, Fi, iF, Fk)
+        lin += dl
+        # the loop carries the dimensionless force g = f / F (one multiply
+        # less on the dependency chain); f = F g is written out
+        gx = fx * iF
+        gy = fy * iF
+        on = gx * gx + gy * gy >= 1.0 - 1e-14  # force on the slip circle
+        for i in range(n):
+            nx = u[i, 0]
+            ny = u[i, 1]
+            vx = (nx - ux) * kF  # dimensionless increment
+            vy = (ny - uy) * kF
+            ux = nx
+            uy = ny
+            if on:
+                # continuing slip needs no trial force: on the circle the
+                # segment slips iff it points outward (g . v > 0) and the
+                # trial leaves the disk beyond the stick test's tolerance
+                pv = gx * vx + gy * vy
+                L2 = vx * vx + vy * vy
+                if pv > 0.0 and 2.0 * pv + L2 > 4e-14:
+                    gx, gy, L, q = _moebius_on(gx, gy, vx, vy, pv, L2)
+                    if energy:
+                        lin += Fk * L
+                        prod *= 1.0 + q
+                        if prod < 1e-200:
+                            logacc += math.log(prod)
+                            prod = 1.0
+                    f_out[i, 0] = Fi * gx
+                    f_out[i, 1] = Fi * gy
+                    continue
+            tx = gx + vx
+            ty = gy + vy
+            if tx * tx + ty * ty <= 1.0 + 4e-14:
+                gx = tx
+                gy = ty
+                on = False
+            else:
+                # dimensionless call: F = 1, k -> k/F (so g + (k/F) du = g + v)
+                gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, vx / kF, vy / kF,
+                                          vx, vy, kF, 1.0, Fk)
+                on = dl > 0.0
+                if energy:
+                    lin += dl
+                    prod *= 1.0 + q
+                    if prod < 1e-200:
+                        logacc += math.log(prod)
+                        prod = 1.0
+            f_out[i, 0] = Fi * gx
+            f_out[i, 1] = Fi * gy
+        fx = Fi * gx
+        fy = Fi * gy
+        if energy:
+            e += Fi * (lin + Fk * (logacc + math.log(prod)))
+    return ux, uy, fx, fy, e
+
+
+@kernel(fastmath=True)
+def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
+    """Force along a sampled path, isotropic stiffness (exact).
+
+    u : (N, 2) displacement samples [m]; the path runs on straight lines
+        from ``(state[0], state[1])`` through ``u[0], u[1], ...``.
+    k : scalar stiffness [N/m].
+    F : (M,) slip limit [N]; ``M == 1`` (constant) or ``M == N`` (value on
+        the segment that ends at sample i).
+    state : (5,) in/out ``[u_x, u_y, f_x, f_y, energy]``: last committed
+        displacement, force and cumulative dissipated energy [J].
+    f_out : (N, 2) force on the ground after each sample [N].
+    slip_out : (N,) or (0,) slip length of each segment [m].
+    energy_out : (N,) or (0,) cumulative dissipated energy [J].
+    sliding_out : (N,) or (0,) uint8, 1 where the segment ended slipping.
+
+    A non-finite sample of ``u`` makes the force NaN from there to the end
+    of the path (every branch propagates it), so the force-only caller can
+    validate ``u`` by looking at the final state instead of a separate pass.
+    """
+    n = u.shape[0]
+    ux = state[0]
+    uy = state[1]
+    fx = state[2]
+    fy = state[3]
+    e = state[4]
+    nF = F.shape[0]
+    want_slip = slip_out.shape[0] == n
+    want_e = energy_out.shape[0] == n
+    want_s = sliding_out.shape[0] == n
+    Fi = F[0]
+    if nF == 1 and not (want_slip or want_e or want_s):
+        ux, uy, fx, fy, e = _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, True)
+    else:
+        for i in range(n):
+            if nF > 1:
+                Fi = F[i]
+            nx = u[i, 0]
+            ny = u[i, 1]
+            fx, fy, sl = segment_iso(fx, fy, nx - ux, ny - uy, k, Fi)
+            ux = nx
+            uy = ny
+            e += Fi * sl
+            # written here, not by an inlined helper: one made path_aniso 5x slower
+            f_out[i, 0] = fx
+            f_out[i, 1] = fy
+            if want_slip:
+                slip_out[i] = sl
+            if want_e:
+                energy_out[i] = e
+            if want_s:
+                sliding_out[i] = 1 if sl > 0.0 else 0
+    state[0] = ux
+    state[1] = uy
+    state[2] = fx
+    state[3] = fy
+    state[4] = e
+
+
+@kernel(fastmath=True)
+def path_iso_force(u, k, F, state, f_out):
+    """Force along a sampled path, isotropic stiffness, constant slip limit: force only.
+
+    The loop of :func:`path_iso` without the energy bookkeeping (for callers
+    that return only the force: ``Contact2D.simulate``, ``simulate_batch``).
+    ``state`` (5,) in/out as in :func:`path_iso`, except that ``state[4]``
+    (the energy) is left unchanged; ``F`` has shape (1,).
+    """
+    ux, uy, fx, fy, e = _iso_fast(u, k, F[0], state[0], state[1], state[2], state[3], state[4], f_out,
+                                  False)
+    state[0] = ux
+    state[1] = uy
+    state[2] = fx
+    state[3] = fy
+
+
+@kernel
+def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding_out):
+    """Force along a sampled path, general SPD stiffness ``kmat`` (2, 2).
+
+    Same arguments as :func:`path_iso`; each segment is split into
+    ``substeps`` equal parts (the return-mapping error is first order in the
+    slip increment, so it falls as ``1/substeps``).
+    """
+    kxx = kmat[0, 0]
+    kxy = kmat[0, 1]
+    kyy = kmat[1, 1]
+    # eigen-decomposition of the symmetric 2x2 matrix
+    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)
+    c = math.cos(th)
+    s = math.sin(th)
+    k1 = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
+    k2 = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    n = u.shape[0]
+    ux = state[0]
+    uy = state[1]
+    fx = state[2]
+    fy = state[3]
+    e = state[4]
+    nF = F.shape[0]
+    want_slip = slip_out.shape[0] == n
+    want_e = energy_out.shape[0] == n
+    want_s = sliding_out.shape[0] == n
+    Fi = F[0]
+    inv = 1.0 / substeps
+    for i in range(n):
+        if nF > 1:
+            Fi = F[i]
+        nx = u[i, 0]
+        ny = u[i, 1]
+        dux = (nx - ux) * inv
+        duy = (ny - uy) * inv
+        sl = 0.0
+        for _ in range(substeps):
+            fx, fy, d = segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, Fi)
+            sl += d
+        ux = nx
+        uy = ny
+        e += Fi * sl
+        f_out[i, 0] = fx
+        f_out[i, 1] = fy
+        if want_slip:
+            slip_out[i] = sl
+        if want_e:
+            energy_out[i] = e
+        if want_s:
+            sliding_out[i] = 1 if sl > 0.0 else 0
+    state[0] = ux
+    state[1] = uy
+    state[2] = fx
+    state[3] = fy
+    state[4] = e
+
+
+@parallel_kernel
+def path_batch(u, kmat, F, substeps, states, f_out):
+    """Many paths / contacts at once.
+
+    u : (M, N, 2); kmat : (M, 2, 2); F : (M, NF) with NF in {1, N};
+    states : (M, 5) in/out (the energy ``states[:, 4]`` is tracked only with a
+    varying slip limit, ``NF == N``); f_out : (M, N, 2).
+    Isotropic matrices use the exact kernel.
+    """
+    m = u.shape[0]
+    for j in prange(m):
+        empty = np.empty(0)
+        empty8 = np.empty(0, dtype=np.uint8)
+        kj = kmat[j]
+        if kj[0, 1] == 0.0 and kj[1, 0] == 0.0 and kj[0, 0] == kj[1, 1]:
+            if F.shape[1] == 1:
+                path_iso_force(u[j], kj[0, 0], F[j], states[j], f_out[j])
+            else:
+                path_iso(u[j], kj[0, 0], F[j], states[j], f_out[j], empty, empty, empty8)
+        else:
+            path_aniso(u[j], kj, F[j], substeps, states[j], f_out[j], empty, empty, empty8)

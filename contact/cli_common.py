@@ -1,0 +1,328 @@
+"""The shared command-line toolkit of ``frictionfmu`` (argument types, JSON, figures, progress).
+
+Every subcommand of the console script, ``contact``'s and the ones other
+packages add, is written against this module:
+
+* :func:`make_parser` builds the top-level parser from *registrars*, callables
+  ``register(subparsers)`` that add subcommands; :func:`run_main` parses,
+  runs the chosen handler and turns its result into output and an exit code.
+* A registrar adds parsers with ``subparsers.add_parser(...)`` and for each
+  calls ``parser.set_defaults(handler=fn)``, ``fn(args) -> dict`` returning
+  the JSON payload; :func:`add_json_flag` adds the standard ``--json`` flag,
+  and ``set_defaults(format_text=g)`` with ``g(payload) -> str`` overrides the
+  default human-readable rendering (:func:`format_text`).
+* Argument types: :func:`parse_real` (any float literal), :func:`plot_path`
+  (a non-empty file name); :func:`save_figure` writes a matplotlib figure.
+* :class:`Progress`: the one terminal progress bar.
+
+Output contract (:func:`run_main`)
+----------------------------------
+With ``--json`` exactly one JSON object is printed on stdout (non-finite
+numbers as ``null``, see :func:`to_jsonable`) and nothing else there.
+Exit codes: 0 success; 1 a computation did not converge (the payload has
+``"success": False``; it is still printed); 2 invalid input (a
+:class:`~contact.FrictionInputError` or an argparse error), reported on
+stderr as ``<prog>: error: <message>`` and, with ``--json``, also as
+``{"error": "<message>"}`` on stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from typing import Any, Callable, Iterable, Sequence, TextIO
+
+import numpy as np
+
+from ._validation import FrictionInputError
+
+__all__ = [
+    "CLIParser",
+    "Progress",
+    "UsageError",
+    "add_json_flag",
+    "dumps",
+    "format_text",
+    "make_parser",
+    "parse_real",
+    "plot_path",
+    "run_main",
+    "save_figure",
+    "to_jsonable",
+]
+
+Registrar = Callable[[Any], None]
+
+
+# ------------------------------------------------------------------ parsing
+class UsageError(Exception):
+    """An argparse error, raised instead of exiting so that ``--json`` can report it."""
+
+
+class CLIParser(argparse.ArgumentParser):
+    """``ArgumentParser`` whose errors raise :class:`UsageError` (message includes the usage)."""
+
+    def error(self, message: str):  # noqa: D401 - argparse API
+        raise UsageError(f"{self.format_usage()}{self.prog}: error: {message}")
+
+
+def add_json_flag(parser: argparse.ArgumentParser) -> None:
+    """Add the standard ``--json`` flag to a subcommand parser."""
+    parser.add_argument("--json", action="store_true",
+                        help="print one JSON object on stdout (NaN as null) and nothing else")
+
+
+def parse_real(text: str) -> float:
+    """argparse type: any float literal.
+
+    ``nan`` and ``inf`` pass; the library rejects them later with a message
+    naming the parameter.  Anything else raises
+    ``argparse.ArgumentTypeError("invalid number: '<text>'")``.
+    """
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
+
+
+def plot_path(text: str) -> str:
+    """argparse type of ``--plot FILE``: a non-empty file name."""
+    if not text:
+        raise argparse.ArgumentTypeError("the plot file name must not be empty")
+    return text
+
+
+def make_parser(prog: str, description: str, registrars: Iterable[Registrar] = (),
+                *, distribution: str = "frictionfmu") -> CLIParser:
+    """Top-level parser with ``--version`` and the subcommands of every registrar.
+
+    Parameters
+    ----------
+    prog : str
+        Program name (error messages start with it).
+    description : str
+        ``--help`` text.
+    registrars : iterable of callables
+        Each is called once with the subparsers object, in order.
+    distribution : str
+        Installed distribution whose version ``--version`` prints.
+    """
+    parser = CLIParser(prog=prog, description=description)
+    try:
+        from importlib.metadata import version
+        ver = version(distribution)
+    except Exception:
+        ver = "unknown"
+    parser.add_argument("--version", action="version", version=f"%(prog)s {ver}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=CLIParser)
+    sub.required = True
+    for register in registrars:
+        register(sub)
+    return parser
+
+
+# ------------------------------------------------------------------- output
+def to_jsonable(obj: Any) -> Any:
+    """Convert numpy scalars/arrays, tuples and non-finite floats for :func:`json.dumps`.
+
+    Dict keys become strings, tuples/lists/arrays lists, numpy scalars Python
+    scalars; non-finite floats (NaN, +-inf) become ``None`` (JSON ``null``);
+    any other object its ``str``.
+    """
+    if isinstance(obj, dict):
+        return {str(k): to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        return x if math.isfinite(x) else None
+    if obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, np.generic):
+        return to_jsonable(obj.item())
+    return str(obj)
+
+
+def dumps(payload: dict) -> str:
+    """The strict JSON text of ``payload`` (via :func:`to_jsonable`; no NaN literals)."""
+    return json.dumps(to_jsonable(payload), allow_nan=False)
+
+
+def format_text(payload: dict) -> str:
+    """Default human-readable rendering: one ``key: value`` line per payload entry."""
+    lines = []
+    for key, val in payload.items():
+        val = to_jsonable(val)
+        if isinstance(val, float):
+            val = f"{val:.10g}"
+        elif isinstance(val, list):
+            val = ", ".join(f"{v:.10g}" if isinstance(v, float) else str(v) for v in val) or "-"
+        lines.append(f"{key:>16}: {val}")
+    return "\n".join(lines)
+
+
+def save_figure(fig, path: str, *, option: str = "--plot", dpi: int = 120) -> str:
+    """Write a matplotlib figure to ``path`` and close it; return ``path``.
+
+    Raises
+    ------
+    FrictionInputError
+        "`--plot` could not be written: ..." if the file cannot be written.
+    """
+    import matplotlib.pyplot as plt  # lazy: matplotlib only when a figure is saved
+    try:
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    except OSError as exc:
+        raise FrictionInputError(f"`{option}` could not be written: {exc}") from None
+    finally:
+        plt.close(fig)
+    return path
+
+
+# ----------------------------------------------------------------- progress
+class Progress:
+    """The terminal progress bar: ``bar(done, total)``, then ``bar.close()``.
+
+    Draws ``label [#######.....] done/total  elapsed s`` on one line of
+    ``stream`` (default ``sys.stderr``), but only when that stream is a
+    terminal and JSON output was not asked for; otherwise every call is a
+    no-op, so the bar can be passed as a ``progress`` callback
+    unconditionally.  The line ends when ``done >= total`` or at
+    :meth:`close` (also a context manager).
+
+    Parameters
+    ----------
+    label : str
+        Text in front of the bar.
+    json : bool
+        ``--json`` was given: never draw.
+    stream : text stream, optional
+        Where to draw; default ``sys.stderr`` (looked up when the bar is made).
+    enabled : bool, optional
+        Force drawing on or off (default: ``stream.isatty() and not json``).
+    width : int
+        Number of bar cells.
+    label_width : int
+        Left-justify the label to this width (aligns successive bars).
+
+    Examples
+    --------
+    >>> bar = Progress("sweep", json=True)      # silent
+    >>> for i in range(3):
+    ...     bar(i + 1, 3)
+    >>> bar.close()
+    """
+
+    def __init__(self, label: str = "", *, json: bool = False, stream: TextIO | None = None,
+                 enabled: bool | None = None, width: int = 28, label_width: int = 0) -> None:
+        self.stream = sys.stderr if stream is None else stream
+        if enabled is None:
+            isatty = getattr(self.stream, "isatty", None)
+            enabled = (not json) and bool(isatty and isatty())
+        self.enabled = bool(enabled)
+        self.label = label
+        self.width = int(width)
+        self.label_width = int(label_width)
+        self.t0 = time.perf_counter()
+        self._open = False  # a line is drawn and not yet ended
+
+    @classmethod
+    def for_args(cls, args: argparse.Namespace, label: str = "", **kw) -> "Progress":
+        """A bar that is silent if ``args.json`` is set."""
+        return cls(label, json=bool(getattr(args, "json", False)), **kw)
+
+    def __call__(self, done: int, total: int, label: str | None = None, *_ignored: Any) -> None:
+        """Draw ``done`` of ``total``; a ``str`` ``label`` replaces the label.
+
+        Further positional arguments (e.g. the row that ``run_sweep`` passes)
+        are ignored, and so is a non-``str`` third argument.
+        """
+        if isinstance(label, str):
+            self.label = label
+        if not self.enabled:
+            return
+        w = self.width
+        k = int(w * done / max(total, 1))
+        k = min(max(k, 0), w)
+        el = time.perf_counter() - self.t0
+        self.stream.write(f"\r{self.label:<{self.label_width}} [{'#' * k}{'.' * (w - k)}] "
+                          f"{done}/{total} {el:6.1f}s")
+        self._open = done < total
+        if not self._open:
+            self.stream.write("\n")
+        self.stream.flush()
+
+    def status(self, text: str) -> None:
+        """Draw a free-form status line ``label: text  elapsed s`` (no total known)."""
+        if not self.enabled:
+            return
+        el = time.perf_counter() - self.t0
+        head = f"{self.label}: " if self.label else ""
+        self.stream.write(f"\r{head}{text}, {el:5.1f}s")
+        self.stream.flush()
+        self._open = True
+
+    def close(self) -> None:
+        """End the line if one is drawn (idempotent)."""
+        if self._open:
+            self.stream.write("\n")
+            self.stream.flush()
+            self._open = False
+
+    def __enter__(self) -> "Progress":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# --------------------------------------------------------------------- main
+def _error(prog: str, message: str, want_json: bool, usage: str | None = None) -> int:
+    if usage is not None:
+        sys.stderr.write(usage if usage.endswith("\n") else usage + "\n")
+    else:
+        sys.stderr.write(f"{prog}: error: {message}\n")
+    if want_json:
+        sys.stdout.write(json.dumps({"error": message}) + "\n")
+    return 2
+
+
+def run_main(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv`` (default ``sys.argv[1:]``), run the handler, print; return the exit code.
+
+    See the module docstring for the output contract and exit codes.
+    ``parser`` is normally made by :func:`make_parser` (a :class:`CLIParser`).
+    """
+    prog = parser.prog
+    argv = list(sys.argv[1:] if argv is None else argv)
+    want_json = "--json" in argv
+    try:
+        args = parser.parse_args(argv)
+    except UsageError as exc:
+        text = str(exc)
+        return _error(prog, text.rsplit(": error: ", 1)[-1], want_json, usage=text)
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0) if not isinstance(exc.code, str) else 2
+    want_json = bool(getattr(args, "json", False))
+    try:
+        payload = args.handler(args)
+    except FrictionInputError as exc:
+        return _error(prog, str(exc), want_json)
+    if want_json:
+        sys.stdout.write(dumps(payload) + "\n")
+    else:
+        fmt = getattr(args, "format_text", None) or format_text
+        print(fmt(payload))
+    if payload.get("success", True) is False:
+        sys.stderr.write(f"{prog}: warning: {payload.get('message', 'computation did not converge')}\n")
+        return 1
+    return 0

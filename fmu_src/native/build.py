@@ -1,0 +1,408 @@
+#!/usr/bin/env python3
+"""Build the native FMI 2.0 co-simulation FMUs of frictionfmu (no Python at run time).
+
+Usage::
+
+    python fmu_src/native/build.py [--out dist/native] [--normal-load N] [--frequency F]
+                                   [--normal-load-input] [--targets linux64,win64,...]
+
+writes ``FrictionContact2D.fmu``, ``ModalOscillator2DOF.fmu`` and
+``YangMenq2DOF.ssp`` (with ``--normal-load-input`` also
+``FrictionContact2D_load_input.fmu``) into the output folder.
+
+How a binary is made (docs/native.md):
+
+1. ``kernels.py`` (a subprocess with an empty Numba cache) wraps the
+   library's kernels (``contact._law_step_kernels`` around ``segment_iso`` /
+   ``segment_aniso`` of ``contact._law_kernels``;
+   ``oscillator.model._discretize_kernels``) in ``numba.cfunc`` entry points
+   and emits their LLVM IR as position-independent object code for a
+   generic CPU of each target with llvmlite;
+2. the variable table is read with ``ast`` from the pythonfmu slave's
+   ``VARIABLES`` list (``fmu_src/frictioncontact2d.py``,
+   ``fmu_src/modaloscillator2dof.py``) into a generated C header;
+3. ``python -m ziglang cc`` compiles the C glue (``glue.c`` and the model
+   file) and links it with the kernel object into a shared library per
+   platform (Linux against glibc 2.17);
+4. ``modelDescription.xml`` is the pythonfmu build's (``build_fmu.py``, built
+   in the same run), with only the GUID, the generation tool and the
+   capability flags changed.
+
+The module also serves the tests and benchmarks: :func:`build_native`,
+:func:`build_native_cached`, :func:`read_variables`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import ast
+import hashlib
+import importlib.util
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
+FMU_SRC = ROOT / "fmu_src"
+
+CONTACT_MODEL = "FrictionContact2D"
+OSCILLATOR_MODEL = "ModalOscillator2DOF"
+
+#: FMI platform folder -> (LLVM triple of the kernel object, zig cc target, library suffix)
+PLATFORMS = {
+    "linux64": ("x86_64-unknown-linux-gnu", "x86_64-linux-gnu.2.17", ".so"),
+    "win64": ("x86_64-pc-windows-gnu", "x86_64-windows-gnu", ".dll"),
+    "darwin64": ("x86_64-apple-macosx11.0.0", "x86_64-macos.11.0", ".dylib"),
+    "aarch64-darwin": ("arm64-apple-macosx11.0.0", "aarch64-macos.11.0", ".dylib"),
+    "aarch64-linux": ("aarch64-unknown-linux-gnu", "aarch64-linux-gnu.2.17", ".so"),
+}
+ALL = tuple(PLATFORMS)
+
+#: the oscillator slave's ``_check_params``, rule by rule in its order (a test checks each
+#: against the pythonfmu build): finite, > 0, >= 0, 0 or 1
+OSCILLATOR_RULES = (
+    [(n, "R_FINITE") for n in ("q0_1", "q0_2", "qd0_1", "qd0_2", "phi_1x", "phi_1y", "phi_2x", "phi_2y",
+                               "alpha_1", "alpha_2")]
+    + [(n, "R_POSITIVE") for n in ("m_1", "m_2", "f_1", "f_2")]
+    + [(n, "R_NONNEG") for n in ("zeta_1", "zeta_2", "Q_1", "Q_2", "frequency")]
+    + [("input_hold", "R_BINARY")])
+#: the parameter layout of ``oscillator.model._discretize_kernels`` for two modes
+OSCILLATOR_KERNEL_PARAMETERS = ("m_1", "m_2", "f_1", "f_2", "zeta_1", "zeta_2", "phi_1x", "phi_1y",
+                                "phi_2x", "phi_2y", "Q_1", "Q_2", "alpha_1", "alpha_2", "frequency")
+
+_SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "modaloscillator2dof.c", "kernels.py", "build.py",
+            "fmi2/fmi2Functions.h", "fmi2/fmi2FunctionTypes.h", "fmi2/fmi2TypesPlatform.h"]
+_KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
+                   "oscillator/model/_discretize_kernels.py"]
+
+
+# ---------------------------------------------------------------- variables
+def read_variables(slave: Path, *, normal_load_input: bool = False) -> list:
+    """The ``VARIABLES`` list of a pythonfmu slave module, read with ``ast`` (not imported).
+
+    The list may use ``_NL_INPUT`` (the contact's normal-load-input variant);
+    nothing else is in scope when it is evaluated.
+    """
+    tree = ast.parse(Path(slave).read_text(encoding="utf-8"), str(slave))
+    for node in tree.body:
+        if (isinstance(node, ast.Assign) and len(node.targets) == 1
+                and isinstance(node.targets[0], ast.Name) and node.targets[0].id == "VARIABLES"):
+            code = compile(ast.Expression(node.value), str(slave), "eval")
+            value = eval(code, {"__builtins__": {}}, {"_NL_INPUT": bool(normal_load_input)})
+            return [tuple(v) for v in value]
+    raise RuntimeError(f"{slave}: no module-level `VARIABLES = [...]`")
+
+
+def _c_string(s: str) -> str:
+    return json.dumps(s)
+
+
+def _vars_header(model: str, variables: list, guid: str, extra: list) -> str:
+    ctype = {"Real": "T_REAL", "Integer": "T_INTEGER", "Boolean": "T_BOOLEAN"}
+    caus = {"parameter": "C_PARAMETER", "input": "C_INPUT", "output": "C_OUTPUT"}
+    lines = [f"/* generated by fmu_src/native/build.py from the VARIABLES of the {model} slave */",
+             f"#define MODEL_IDENTIFIER {_c_string(model)}", f"#define MODEL_GUID {_c_string(guid)}",
+             f"#define NVARS {len(variables)}"]
+    for vr, v in enumerate(variables):
+        lines.append(f"#define VR_{v[0]} {vr}")
+    lines.append("static const VarInfo VARS[NVARS] = {")
+    for v in variables:
+        start = 0.0 if v[5] is None else float(v[5])
+        lines.append(f"    {{{_c_string(v[0])}, {ctype[v[1]]}, {caus[v[2]]}, {start!r}}},")
+    lines.append("};")
+    return "\n".join(lines + extra + [""])
+
+
+def _contact_extra(variables: list, errors: dict, nl_input: bool) -> list:
+    setup = errors["setup"]
+    n = max(int(k) for k in setup) + 1
+    names = ["NULL"] * n
+    msgs = ["NULL"] * n
+    for k, (var, msg) in setup.items():
+        names[int(k)] = _c_string(var)
+        msgs[int(k)] = _c_string(msg)
+    return [f"#define NL_INPUT {int(nl_input)}",
+            f"#define FC2D_SETUP_VARIABLES {{{', '.join(names)}}}",
+            f"#define FC2D_SETUP_MESSAGES {{{', '.join(msgs)}}}"]
+
+
+def _oscillator_extra(variables: list) -> list:
+    index = {v[0]: i for i, v in enumerate(variables)}
+    rules = ", ".join(f"{{{index[n]}, {r}}}" for n, r in OSCILLATOR_RULES)
+    kpar = ", ".join(str(index[n]) for n in OSCILLATOR_KERNEL_PARAMETERS)
+    spar = ", ".join(str(i) for i, v in enumerate(variables) if v[2] == "parameter")
+    return [f"#define PARAM_RULES {{{rules}}}", f"#define KERNEL_PAR_VRS {{{kpar}}}",
+            f"#define STATE_PAR_VRS {{{spar}}}"]
+
+
+# ------------------------------------------------------------- digests
+def _versions() -> str:
+    out = []
+    for mod in ("numba", "llvmlite", "ziglang"):
+        try:
+            from importlib.metadata import version
+
+            out.append(f"{mod} {version(mod)}")
+        except Exception:  # pragma: no cover - reported by the build itself
+            out.append(f"{mod} ?")
+    return ", ".join(out)
+
+
+def source_digest() -> str:
+    """Hash of everything the native FMUs are made from (for build caches)."""
+    h = hashlib.sha256()
+    paths = [HERE / s for s in _SOURCES] + [ROOT / s for s in _KERNEL_SOURCES]
+    paths += [FMU_SRC / "frictioncontact2d.py", FMU_SRC / "modaloscillator2dof.py"]
+    for p in paths:
+        h.update(p.name.encode() + b"\0" + p.read_bytes())
+    h.update(_versions().encode())
+    # the modelDescription.xml comes from the pythonfmu build: its sources count too
+    bf = _load_build_fmu()
+    h.update(str(bf.source_digest() if hasattr(bf, "source_digest") else "").encode())
+    return h.hexdigest()[:16]
+
+
+# ------------------------------------------------------------- compiling
+def compile_kernels(out_dir: Path, platforms) -> dict:
+    """Kernel objects for ``platforms`` into ``out_dir`` (``kernels.py`` in a subprocess)."""
+    triples = [PLATFORMS[p][0] for p in platforms]
+    with tempfile.TemporaryDirectory(prefix="frictionfmu_numba_") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        proc = subprocess.run([sys.executable, str(HERE / "kernels.py"), str(ROOT), str(out_dir), *triples],
+                              capture_output=True, text=True, env=env)
+    if proc.returncode != 0:
+        raise RuntimeError(f"compiling the kernels failed:\n{proc.stderr[-4000:]}")
+    return json.loads((out_dir / "kernels.json").read_text())
+
+
+def zig_cc(target: str, args: list, cwd: Path) -> None:
+    """``python -m ziglang cc -target <target> <args>`` (raises with its output on failure)."""
+    cmd = [sys.executable, "-m", "ziglang", "cc", "-target", target, *args]
+    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=str(cwd))
+    if proc.returncode != 0:
+        raise RuntimeError(f"zig cc failed ({' '.join(cmd)}):\n{proc.stdout}{proc.stderr}")
+
+
+def link_library(platform: str, model_c: str, obj: Path, gen: Path, out: Path) -> Path:
+    """Compile the glue and ``model_c`` and link them with the kernel object ``obj``."""
+    _, target, _ = PLATFORMS[platform]
+    args = ["-shared", "-O2", "-std=c99", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror",
+            "-Wno-unused-parameter", "-I", str(HERE / "fmi2"), "-I", str(HERE), "-I", str(gen),
+            "-o", str(out), str(HERE / "glue.c"), str(HERE / model_c), str(obj)]
+    if platform.endswith("linux") or platform == "linux64":
+        args += ["-fPIC", "-s", "-Wl,--as-needed", "-lm"]
+    elif "darwin" in platform:
+        args += ["-Wl,-install_name,@rpath/" + out.name]
+    else:
+        args += ["-s"]
+    zig_cc(target, args, out.parent)
+    return out
+
+
+# ------------------------------------------------------------- modelDescription
+def native_model_description(xml: bytes, *, guid: str, tool: str) -> bytes:
+    """The pythonfmu build's ``modelDescription.xml`` with the native GUID, tool and flags.
+
+    Only attribute values change (by text substitution, so the rest of the
+    file stays byte for byte the same).
+    """
+    text = xml.decode("utf-8")
+
+    def set_attr(tag: str, name: str, value: str, s: str) -> str:
+        pat = re.compile(rf"(<{tag}\b[^>]*?\s{name}=\")[^\"]*(\")", re.S)
+        new, n = pat.subn(lambda m: m.group(1) + value + m.group(2), s, count=1)
+        if n != 1:
+            raise RuntimeError(f"modelDescription.xml: no {name} attribute on <{tag}>")
+        return new
+
+    text = set_attr("fmiModelDescription", "guid", guid, text)
+    text = set_attr("fmiModelDescription", "generationTool", tool, text)
+    for name, value in (("needsExecutionTool", "false"), ("canBeInstantiatedOnlyOncePerProcess", "false"),
+                        ("canHandleVariableCommunicationStepSize", "true"), ("canGetAndSetFMUstate", "true"),
+                        ("canSerializeFMUstate", "true")):
+        text = set_attr("CoSimulation", name, value, text)
+    return text.encode("utf-8")
+
+
+def _load_build_fmu():
+    mod = sys.modules.get("build_fmu")
+    if mod is not None and Path(getattr(mod, "__file__", "")).resolve() == (ROOT / "build_fmu.py").resolve():
+        return mod
+    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("build_fmu", mod)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def pythonfmu_reference(out_dir: Path, *, normal_load: float, frequency: float) -> dict:
+    """The pythonfmu build (``build_fmu.build_all`` with the load-input variant) into ``out_dir``."""
+    bf = _load_build_fmu()
+    return {k: Path(v) for k, v in bf.build_all(out_dir, normal_load_input=True, normal_load=normal_load,
+                                                   frequency=frequency).items()}
+
+
+# ------------------------------------------------------------- FMUs
+def _zip(path: Path, files: dict) -> None:
+    tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
+    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        for arc, data in sorted(files.items()):
+            info = zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0))
+            info.external_attr = (0o755 if arc.startswith("binaries/") else 0o644) << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            zf.writestr(info, data)
+    os.replace(tmp, path)
+
+
+def _guid(model: str, variant: str, digest: str) -> str:
+    return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"frictionfmu-native:{model}:{variant}:{digest}")) + "}"
+
+
+def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, work: Path, out: Path,
+              platforms, *, normal_load_input: bool = False) -> Path:
+    """One native FMU at ``out`` (``reference_fmu``: the pythonfmu build of the same variant)."""
+    tag, model_c, slave = (("fc2d", "frictioncontact2d.c", "frictioncontact2d.py") if model == CONTACT_MODEL
+                           else ("mo2d", "modaloscillator2dof.c", "modaloscillator2dof.py"))
+    digest = source_digest()
+    variant = "load_input" if normal_load_input else "default"
+    guid = _guid(model, variant, digest)
+    variables = read_variables(FMU_SRC / slave, normal_load_input=normal_load_input)
+    extra = (_contact_extra(variables, manifest["errors"]["fc2d"], normal_load_input) if tag == "fc2d"
+             else _oscillator_extra(variables))
+    gen = work / f"gen-{tag}-{variant}"
+    gen.mkdir(parents=True, exist_ok=True)
+    (gen / f"{tag}_vars.h").write_text(_vars_header(model, variables, guid, extra))
+    shutil.copy2(objdir / f"{tag}_kernels.h", gen / f"{tag}_kernels.h")
+    with zipfile.ZipFile(reference_fmu) as zf:
+        xml = zf.read("modelDescription.xml")
+    tool = f"frictionfmu fmu_src/native/build.py ({_versions()}; Numba kernels, C FMI 2.0 glue)"
+    files = {"modelDescription.xml": native_model_description(xml, guid=guid, tool=tool)}
+    for platform in platforms:
+        triple, _, suffix = PLATFORMS[platform]
+        lib = gen / platform / f"{model}{suffix}"
+        lib.parent.mkdir(parents=True, exist_ok=True)
+        link_library(platform, model_c, objdir / manifest["objects"][f"{tag}/{triple}"], gen, lib)
+        files[f"binaries/{platform}/{model}{suffix}"] = lib.read_bytes()
+    _zip(out, files)
+    return out
+
+
+def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: float = 1.3,
+                 targets=ALL, normal_load_input: bool = False, reference: dict | None = None,
+                 kernels_dir=None) -> dict:
+    """Build the native FMUs and the SSP file into ``out_dir``; return ``{name: path}``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder (created).
+    normal_load, frequency : float
+        Normal load [N] and excitation frequency [Hz] bound in the SSP file.
+    targets : sequence of str
+        FMI platform folders to build (default all of :data:`PLATFORMS`).
+    normal_load_input : bool
+        Also build ``FrictionContact2D_load_input.fmu`` (``normal_load`` an input).
+    reference : dict, optional
+        The pythonfmu build to take the modelDescription.xml from
+        (``build_fmu.build_all``'s result with ``normal_load_input=True``);
+        default: built here.
+    kernels_dir : path, optional
+        Keep the kernel objects and headers there (default: a temporary folder).
+
+    Returns
+    -------
+    dict
+        ``contact``, ``oscillator``, ``ssp`` (and ``contact_load_input``) paths.
+    """
+    targets = tuple(targets)
+    unknown = [t for t in targets if t not in PLATFORMS]
+    if unknown or not targets:
+        raise ValueError(f"`targets` must be a non-empty subset of {ALL}, got {targets!r}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix="frictionfmu_native_") as tmpd:
+        work = Path(tmpd)
+        if reference is None:
+            reference = pythonfmu_reference(work / "pythonfmu", normal_load=normal_load, frequency=frequency)
+        objdir = Path(kernels_dir) if kernels_dir is not None else work / "kernels"
+        manifest = compile_kernels(objdir, targets)
+        paths = {
+            "contact": build_one(CONTACT_MODEL, reference["contact"], objdir, manifest, work,
+                                 out / f"{CONTACT_MODEL}.fmu", targets),
+            "oscillator": build_one(OSCILLATOR_MODEL, reference["oscillator"], objdir, manifest, work,
+                                    out / f"{OSCILLATOR_MODEL}.fmu", targets),
+        }
+        if normal_load_input:
+            paths["contact_load_input"] = build_one(
+                CONTACT_MODEL, reference["contact_load_input"], objdir, manifest, work,
+                out / f"{CONTACT_MODEL}_load_input.fmu", targets, normal_load_input=True)
+        bf = _load_build_fmu()
+        paths["ssp"] = bf.build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
+                                    frequency=frequency)
+    return paths
+
+
+def build_native_cached(base_dir, *, targets=ALL) -> dict:
+    """Build once into ``base_dir/native-<digest>`` (tests: one build per session).
+
+    Builds the load-input variant too, and keeps the pythonfmu reference
+    build (``pythonfmu_*`` keys) and the kernel objects (``kernels``) next
+    to it.  A completed build is marked by ``paths.json``.
+    """
+    base = Path(base_dir)
+    target = base / f"native-{source_digest()}-{'-'.join(targets)}"
+    marker = target / "paths.json"
+    if marker.is_file():
+        return {k: Path(v) for k, v in json.loads(marker.read_text()).items()}
+    base.mkdir(parents=True, exist_ok=True)
+    with open(base / ".lock", "w") as lock:
+        try:
+            import fcntl
+
+            fcntl.flock(lock, fcntl.LOCK_EX)      # concurrent test processes: one builds
+        except ImportError:  # pragma: no cover - Windows
+            pass
+        if marker.is_file():
+            return {k: Path(v) for k, v in json.loads(marker.read_text()).items()}
+        if target.exists():
+            shutil.rmtree(target)
+        target.mkdir(parents=True)
+        ref = pythonfmu_reference(target / "pythonfmu", normal_load=5.0, frequency=1.3)
+        kdir = target / "kernels"
+        paths = build_native(target, targets=targets, normal_load_input=True, reference=ref, kernels_dir=kdir)
+        paths.update({f"pythonfmu_{k}": v for k, v in ref.items()})
+        paths["kernels"] = kdir
+        marker.write_text(json.dumps({k: str(v) for k, v in paths.items()}))
+        old = sorted((d for d in base.glob("native-*") if d != target), key=lambda d: d.stat().st_mtime)
+        for d in old[:-2]:                        # keep the two most recent other builds
+            shutil.rmtree(d, ignore_errors=True)
+    return paths
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--out", default=str(ROOT / "dist" / "native"), help="output folder (default: dist/native)")
+    p.add_argument("--normal-load", type=float, default=5.0, help="normal load in the SSP file [N] (default 5)")
+    p.add_argument("--frequency", type=float, default=1.3, help="excitation frequency in the SSP file [Hz]")
+    p.add_argument("--normal-load-input", action="store_true",
+                   help="also build FrictionContact2D_load_input.fmu (normal_load as an input)")
+    p.add_argument("--targets", default=",".join(ALL), help=f"platforms (default: {','.join(ALL)})")
+    args = p.parse_args(argv)
+    paths = build_native(args.out, normal_load=args.normal_load, frequency=args.frequency,
+                         targets=[t for t in args.targets.split(",") if t],
+                         normal_load_input=args.normal_load_input)
+    for key, path in paths.items():
+        print(f"{key:>20}: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,143 @@
+"""Numba kernels of the condensed multi-harmonic balance (private): linear terms, residual, Jacobian.
+
+Public, validated wrappers live in :mod:`oscillator.balance.multi`.  For
+harmonics ``h = 0..H`` of the contact displacements ``U_h`` (``P = 2C``
+contact coordinates) the residual is ``U_h - U_lin,h(omega) + G_h(omega) F_h(U)``
+with ``G_h = Phi^T diag(1/D_h) Phi`` (``docs/mhb.md``); ``F_h`` and its Jacobian
+come from the AFT (:mod:`oscillator.balance._aft_kernels`).
+"""
+
+from __future__ import annotations
+
+from contact._jit import kernel
+
+
+@kernel
+def mhb_linear(omega, H, mass, wr, zeta, Phi, qre, qim, G, dG, ul, dul):
+    """Condensed linear terms at ``omega`` [rad/s] for harmonics ``0..H``.
+
+    ``D_h = m_r (w_r^2 - h^2 omega^2 + 2 i zeta_r w_r h omega)``;
+    ``G_h = Phi^T diag(1/D_h) Phi`` (P x P, ``P = 2C`` contact coordinates,
+    ``Phi`` (N, P)), ``ul_1 = Phi^T diag(1/D_1) Q`` (the excitation is on
+    the fundamental only) and their ``omega`` derivatives.
+    ``G, dG`` complex (H+1, P, P) out; ``ul, dul`` complex (P,) out.
+    """
+    N = mass.shape[0]
+    P = Phi.shape[1]
+    for h in range(H + 1):
+        for i in range(P):
+            for j in range(P):
+                G[h, i, j] = 0.0
+                dG[h, i, j] = 0.0
+    for i in range(P):
+        ul[i] = 0.0
+        dul[i] = 0.0
+    for r in range(N):
+        for h in range(H + 1):
+            den = mass[r] * complex(wr[r] * wr[r] - h * h * omega * omega, 2.0 * zeta[r] * wr[r] * h * omega)
+            Hr = 1.0 / den
+            dH = -Hr * Hr * mass[r] * complex(-2.0 * h * h * omega, 2.0 * zeta[r] * wr[r] * h)
+            for i in range(P):
+                pi = Phi[r, i]
+                if pi == 0.0:
+                    continue
+                for j in range(P):
+                    pj = Phi[r, j]
+                    G[h, i, j] += pi * pj * Hr
+                    dG[h, i, j] += pi * pj * dH
+            if h == 1:
+                Q = complex(qre[r], qim[r])
+                for i in range(P):
+                    ul[i] += Phi[r, i] * Hr * Q
+                    dul[i] += Phi[r, i] * dH * Q
+    return 0
+
+
+@kernel
+def mhb_assemble(x, us, H, G, dG, ul, dul, fhat, dF, R, Jm):
+    """Residual and Jacobian of the condensed multi-harmonic balance.
+
+    Unknowns ``x`` (n + 1,), ``n = P (2H + 1)``, ``P = 2C``: ``x[p*M + m] =
+    us[p] * U[p, m]`` (contact coordinate ``p = 2c + a``, coefficient ``m`` as
+    in :func:`aft_eval`), ``x[n]`` the frequency (its column is ``d/d omega``).
+    Harmonic ``h`` of the residual, ``U_h - ul_h + G_h F_h`` (complex; real
+    for ``h = 0``), scaled by ``us`` like the unknowns.  ``fhat`` (P, M),
+    ``dF`` (C, 2M, 2M) from :func:`aft_eval`.  ``R`` (n,), ``Jm`` (n, n+1) out.
+    """
+    P = us.shape[0]
+    M = 2 * H + 1
+    n = P * M
+    for i in range(n):
+        R[i] = 0.0
+        for j in range(n + 1):
+            Jm[i, j] = 0.0
+    for p in range(P):
+        sp = us[p]
+        for h in range(H + 1):
+            if h == 0:
+                # real: U_0 + Re(G_0) F_0
+                i0 = p * M
+                acc = x[i0]
+                dacc = 0.0
+                for e in range(P):
+                    g = G[0, p, e].real
+                    acc += sp * g * fhat[e, 0]
+                    dacc += sp * dG[0, p, e].real * fhat[e, 0]
+                R[i0] = acc
+                Jm[i0, n] = dacc
+                Jm[i0, i0] += 1.0
+                for e in range(P):
+                    g = sp * G[0, p, e].real
+                    if g == 0.0:
+                        continue
+                    c = e // 2
+                    a = e % 2
+                    rowF = dF[c, a * M + 0]
+                    for b in range(2):
+                        e2 = 2 * c + b
+                        ise = 1.0 / us[e2]
+                        for q in range(M):
+                            Jm[i0, e2 * M + q] += g * rowF[b * M + q] * ise
+                continue
+            ir = p * M + 2 * h - 1
+            ii = ir + 1
+            re = x[ir]
+            im = x[ii]
+            if h == 1:
+                re -= sp * ul[p].real
+                im -= sp * ul[p].imag
+                Jm[ir, n] -= sp * dul[p].real
+                Jm[ii, n] -= sp * dul[p].imag
+            for e in range(P):
+                g = G[h, p, e]
+                dg = dG[h, p, e]
+                fr = fhat[e, 2 * h - 1]
+                fi = fhat[e, 2 * h]
+                re += sp * (g.real * fr - g.imag * fi)
+                im += sp * (g.real * fi + g.imag * fr)
+                Jm[ir, n] += sp * (dg.real * fr - dg.imag * fi)
+                Jm[ii, n] += sp * (dg.real * fi + dg.imag * fr)
+            R[ir] = re
+            R[ii] = im
+            Jm[ir, ir] += 1.0
+            Jm[ii, ii] += 1.0
+            for e in range(P):
+                g = G[h, p, e]
+                gr = sp * g.real
+                gi = sp * g.imag
+                if gr == 0.0 and gi == 0.0:
+                    continue
+                c = e // 2
+                a = e % 2
+                rowr = dF[c, a * M + 2 * h - 1]
+                rowi = dF[c, a * M + 2 * h]
+                for b in range(2):
+                    e2 = 2 * c + b
+                    ise = 1.0 / us[e2]
+                    for q in range(M):
+                        col = e2 * M + q
+                        dr = rowr[b * M + q] * ise
+                        di = rowi[b * M + q] * ise
+                        Jm[ir, col] += gr * dr - gi * di
+                        Jm[ii, col] += gr * di + gi * dr
+    return 0

@@ -1,0 +1,296 @@
+"""Results of the harmonic balance: points, peaks, frequency responses (single-term and multi-harmonic).
+
+:class:`HBPoint` is one solution of the single-term balance (Section 5.2 of
+the paper) at one frequency; :class:`MHBPoint` adds the harmonic content of
+the multi-harmonic balance.  :class:`FRFResult` (:class:`MHBResult`) is a
+traced frequency response made of them, with its refined resonance peaks
+(:class:`Peak`) and folds.  Amplitudes are of the contact displacement ``(x,
+y)`` [m] (contact 0 for several contacts), ``x(t) = Re(X exp(i omega t))``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, List
+
+import numpy as np
+
+__all__ = ["HBPoint", "Peak", "FRFResult", "MHBPoint", "MHBResult"]
+
+
+@dataclass
+class HBPoint:
+    """One harmonic-balance solution.
+
+    Attributes
+    ----------
+    freq_hz : float
+    X, Y : complex
+        Complex amplitudes of ``x``, ``y`` at the contact [m].
+    amp_x, amp_y : float
+        ``|X|``, ``|Y|`` [m].
+    phase_x_deg, phase_y_deg : float
+        Phases of ``X``, ``Y`` relative to the excitation [deg].
+    a, b : float
+        Semi-axes of the relative-motion ellipse [m].
+    a_bar, b_bar : float
+        Same in the paper's dimensionless units ``k a / (mu n)`` (inf for
+        ``n = 0``, 0 when stuck).
+    aspect_ratio : float
+        ``b / a`` (Table 2).
+    regime : str
+        ``"free"`` (n = 0), ``"stuck"``, ``"stick-slip"`` or ``"slip"``.
+    residual : float
+        ``max |R|`` of the dimensionless residual at the solution.
+    iterations : int
+        Newton iterations of the corrector.
+    success : bool
+    modal_amplitudes : ndarray, complex, shape (N,)
+        ``q_r`` [m] (``q = H (Q - Phi^T F)``).
+    contact_force : ndarray, complex, shape (2,)
+        Fundamental of the contact force on the ground [N].
+    energy_per_cycle : float
+        Friction dissipation per cycle from the fundamental,
+        ``pi Im(conj(z) . F)`` [J].
+    on_grid : bool
+        True for points at a requested frequency (False: auxiliary
+        continuation points, e.g. around folds).
+    """
+
+    freq_hz: float
+    X: complex
+    Y: complex
+    amp_x: float
+    amp_y: float
+    phase_x_deg: float
+    phase_y_deg: float
+    a: float
+    b: float
+    a_bar: float
+    b_bar: float
+    aspect_ratio: float
+    regime: str
+    residual: float
+    iterations: int
+    success: bool
+    modal_amplitudes: np.ndarray = field(repr=False)
+    contact_force: np.ndarray = field(repr=False)
+    energy_per_cycle: float = 0.0
+    on_grid: bool = True
+
+
+@dataclass
+class Peak:
+    """A resonance peak of ``|X|`` located by refinement along the branch."""
+
+    freq_hz: float
+    amp_x: float
+    amp_y: float
+    aspect_ratio: float
+    a_bar: float
+    b_bar: float
+    regime: str
+    refined: bool
+
+    def to_dict(self) -> dict:
+        return {"freq_hz": self.freq_hz, "amp_x": self.amp_x, "amp_y": self.amp_y,
+                "aspect_ratio": self.aspect_ratio, "regime": self.regime,
+                "refined": self.refined}
+
+
+@dataclass
+class FRFResult:
+    """Frequency response by harmonic balance for one contact.
+
+    Point arrays are in branch order (along the continuation); at a fold a
+    frequency can appear more than once.  ``on_grid`` marks the points at the
+    requested frequencies.
+
+    Attributes
+    ----------
+    normal_load : float or "stuck"
+    freq_hz, amp_x, amp_y, phase_x_deg, phase_y_deg, a_bar, b_bar, aspect_ratio,
+    residual : ndarray, shape (P,)
+    X, Y : ndarray, complex, shape (P,)
+    regime : ndarray of str, shape (P,)
+    iterations : ndarray of int, shape (P,)
+    on_grid : ndarray of bool, shape (P,)
+    points : list of HBPoint
+    peaks : list of Peak
+    folds_hz : list of float
+        Approximate turning-point frequencies (``dfreq/ds`` changes sign).
+    success : bool
+        Every requested frequency was reached and every point converged.
+    message : str
+    provider : str
+    elapsed : float [s]
+    """
+
+    normal_load: Any
+    points: List[HBPoint]
+    peaks: List[Peak]
+    folds_hz: List[float]
+    success: bool
+    message: str
+    provider: str
+    elapsed: float = 0.0
+
+    def _arr(self, name, dtype=float):
+        return np.array([getattr(p, name) for p in self.points], dtype=dtype)
+
+    @property
+    def freq_hz(self) -> np.ndarray:
+        return self._arr("freq_hz")
+
+    @property
+    def amp_x(self) -> np.ndarray:
+        return self._arr("amp_x")
+
+    @property
+    def amp_y(self) -> np.ndarray:
+        return self._arr("amp_y")
+
+    @property
+    def phase_x_deg(self) -> np.ndarray:
+        return self._arr("phase_x_deg")
+
+    @property
+    def phase_y_deg(self) -> np.ndarray:
+        return self._arr("phase_y_deg")
+
+    @property
+    def X(self) -> np.ndarray:
+        return self._arr("X", complex)
+
+    @property
+    def Y(self) -> np.ndarray:
+        return self._arr("Y", complex)
+
+    @property
+    def a_bar(self) -> np.ndarray:
+        return self._arr("a_bar")
+
+    @property
+    def b_bar(self) -> np.ndarray:
+        return self._arr("b_bar")
+
+    @property
+    def aspect_ratio(self) -> np.ndarray:
+        return self._arr("aspect_ratio")
+
+    @property
+    def residual(self) -> np.ndarray:
+        return self._arr("residual")
+
+    @property
+    def iterations(self) -> np.ndarray:
+        return self._arr("iterations", int)
+
+    @property
+    def regime(self) -> np.ndarray:
+        return np.array([p.regime for p in self.points])
+
+    @property
+    def on_grid(self) -> np.ndarray:
+        return self._arr("on_grid", bool)
+
+    def at(self, freq_hz: float) -> List[HBPoint]:
+        """All grid solutions at ``freq_hz`` (several on a folded part)."""
+        return [p for p in self.points if p.on_grid and abs(p.freq_hz - freq_hz) <= 1e-9 * max(1.0, freq_hz)]
+
+    def to_dict(self, grid_only: bool = True) -> dict:
+        """JSON-ready dict (the ``frf --json`` format)."""
+        pts = [p for p in self.points if p.on_grid or not grid_only]
+        return {
+            "normal_load": self.normal_load,
+            "freq_hz": [p.freq_hz for p in pts],
+            "amp_x": [p.amp_x for p in pts],
+            "amp_y": [p.amp_y for p in pts],
+            "phase_x_deg": [p.phase_x_deg for p in pts],
+            "phase_y_deg": [p.phase_y_deg for p in pts],
+            "aspect_ratio": [p.aspect_ratio for p in pts],
+            "regime": [p.regime for p in pts],
+            "residual": [p.residual for p in pts],
+            "iterations": [p.iterations for p in pts],
+            "success": [p.success for p in pts],
+            "peaks": [pk.to_dict() for pk in self.peaks],
+            "folds_hz": list(self.folds_hz),
+            "converged": self.success,
+            "message": self.message,
+        }
+
+
+@dataclass
+class MHBPoint(HBPoint):
+    """One multi-harmonic balance solution: :class:`HBPoint` plus the harmonic content.
+
+    The :class:`HBPoint` fields describe contact 0 and the fundamental
+    (``X, Y``, ``amp_x`` = ``|X_1|``, ellipse ``a, b``, ``contact_force`` its
+    fundamental, ``modal_amplitudes`` the modal fundamental);
+    ``energy_per_cycle`` is the friction dissipation of all contacts over all
+    harmonics, ``pi sum_h h Im(conj(U_h) . F_h)`` [J].
+
+    Attributes
+    ----------
+    harmonics : ndarray, complex, shape (H + 1, 2C)
+        Contact displacement harmonics ``U_h`` [m] (``U_0`` real), columns
+        ``(x_0, y_0, x_1, y_1, ...)`` per contact.
+    force_harmonics : ndarray, complex, shape (H + 1, 2C)
+        Contact force harmonics (on the ground) [N].
+    modal_harmonics : ndarray, complex, shape (H + 1, N)
+        Modal harmonics ``q_h`` [m].
+    amp_x_p2p, amp_y_p2p : float
+        Half the peak-to-peak excursion of contact 0's ``x``, ``y`` [m].
+    contact_regimes : list of str
+        ``"free"``, ``"stuck"``, ``"stick-slip"``, ``"slip"`` or
+        ``"separating"`` (some samples separated) per contact.
+    aft_cycles : int
+        Largest number of contact cycles needed for the periodic state.
+    """
+
+    harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    force_harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    modal_harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    amp_x_p2p: float = 0.0
+    amp_y_p2p: float = 0.0
+    contact_regimes: list = field(default_factory=list)
+    aft_cycles: int = 0
+
+    def harmonic_amplitudes(self, coordinate: int = 0) -> np.ndarray:
+        """``|U_h|`` [m], ``h = 0..H``, of contact coordinate ``coordinate`` (0: x of contact 0)."""
+        return np.abs(self.harmonics[:, coordinate])
+
+
+@dataclass
+class MHBResult(FRFResult):
+    """Frequency response by multi-harmonic balance: :class:`FRFResult` plus.
+
+    Attributes
+    ----------
+    harmonics : int
+        ``H``.
+    samples : int
+        AFT samples per period ``S``.
+    contacts : list of ModalContact
+    """
+
+    harmonics: int = 1
+    samples: int = 0
+    contacts: list = field(default_factory=list, repr=False)
+
+    def harmonic_amplitudes(self, coordinate: int = 0) -> np.ndarray:
+        """``|U_h|`` per point, shape (P, H + 1) [m]."""
+        return np.array([p.harmonic_amplitudes(coordinate) for p in self.points])
+
+    def to_dict(self, grid_only: bool = True) -> dict:
+        """The single-term ``frf --json`` fields plus ``"harmonics"`` and the harmonic content."""
+        d = super().to_dict(grid_only)
+        pts = [p for p in self.points if p.on_grid or not grid_only]
+        d["harmonics"] = self.harmonics
+        d["samples"] = self.samples
+        d["harmonic_amp_x"] = [p.harmonic_amplitudes(0).tolist() for p in pts]
+        d["harmonic_amp_y"] = [p.harmonic_amplitudes(1).tolist() for p in pts]
+        d["amp_x_p2p"] = [p.amp_x_p2p for p in pts]
+        d["energy_per_cycle"] = [p.energy_per_cycle for p in pts]
+        d["contact_regimes"] = [p.contact_regimes for p in pts]
+        return d

@@ -1,0 +1,52 @@
+"""Argument types of the oscillator subcommands, on top of :mod:`contact.cli_common`.
+
+:func:`parse_normal_load` (a number or ``stuck``) and :func:`parse_stiffness` (``20`` or
+``20,5,10``) are argparse types; :func:`load_value` turns a parsed load into the value the
+library takes.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Tuple, Union
+
+__all__ = ["parse_normal_load", "parse_stiffness", "load_value", "DEFAULT_LOADS"]
+
+#: The normal loads of Figure 8 (the default of ``frf --normal-load``).
+DEFAULT_LOADS = ("0", "0.5", "1", "2", "5", "10", "15", "20", "stuck")
+
+
+def parse_normal_load(text: str) -> Union[float, str]:
+    """argparse type of a normal load [N]: a number, or ``stuck`` (also ``inf``, ``infinity``).
+
+    The sign is not checked here: the library rejects a negative load with a message naming
+    the parameter.
+    """
+    t = text.strip().lower()
+    if t in ("stuck", "inf", "infinity"):
+        return "stuck"
+    try:
+        return float(t)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"invalid normal load: {text!r} (a number >= 0 or 'stuck')") from None
+
+
+def parse_stiffness(text: str) -> Union[float, Tuple[float, float, float]]:
+    """argparse type of a contact stiffness [N/m]: ``20`` (isotropic) or ``20,5,10``
+    (``k_xx, k_xy, k_yy``)."""
+    parts = text.split(",")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid stiffness: {text!r} (a number or k_xx,k_xy,k_yy)") from None
+    if len(vals) == 1:
+        return vals[0]
+    if len(vals) == 3:
+        return tuple(vals)
+    raise argparse.ArgumentTypeError(f"invalid stiffness: {text!r} (a number or k_xx,k_xy,k_yy)")
+
+
+def load_value(n) -> Union[float, str]:
+    """A parsed normal load as the library takes it: ``"stuck"`` or a float."""
+    return "stuck" if n == "stuck" else float(n)

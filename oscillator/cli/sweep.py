@@ -1,0 +1,154 @@
+"""``frictionfmu sweep``: the report's validation engine on a user's grid of points.
+
+Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  The jobs are the
+product of the given normal loads, frequencies, friction coefficients, stiffnesses and kinds, or
+the rows of a ``--grid`` CSV; :func:`oscillator.run_sweep` runs them on Dask and the table is
+written by :func:`oscillator.write_table`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import itertools
+from pathlib import Path
+from typing import List
+
+import numpy as np
+
+from contact import FrictionInputError
+from contact.cli_common import Progress, add_json_flag, parse_real
+
+from ..sweep.jobs import SweepJob
+from ..sweep.journal import write_table
+from ..sweep.runner import run_sweep
+from .common import parse_normal_load, parse_stiffness
+
+__all__ = ["register"]
+
+
+def _grid_from_csv(path: str, args) -> List[SweepJob]:
+    """Jobs from a CSV with columns normal_load, freq_hz and optionally kind, mu, k_xx, k_xy, k_yy,
+    steps_per_period, start, tag."""
+    p = Path(path)
+    if not p.is_file():
+        raise FrictionInputError(f"`--grid` file not found: {path!r}")
+    jobs = []
+    with open(p, newline="", encoding="utf-8") as fh:
+        rd = csv.DictReader(fh)
+        if rd.fieldnames is None or not {"normal_load", "freq_hz"} <= set(rd.fieldnames):
+            raise FrictionInputError(f"`--grid` must have columns normal_load and freq_hz, got {rd.fieldnames!r}")
+        for i, row in enumerate(rd, start=2):
+            def get(name, conv, default=None):
+                v = (row.get(name) or "").strip()
+                if not v:
+                    return default
+                try:
+                    return conv(v)
+                except (ValueError, argparse.ArgumentTypeError):
+                    raise FrictionInputError(f"`--grid` line {i}: invalid {name} {v!r}") from None
+            k = None
+            if (row.get("k_xx") or "").strip():
+                kxx = get("k_xx", float)
+                k = (kxx, get("k_xy", float, 0.0), get("k_yy", float, kxx))
+            for kind in ([get("kind", str)] if get("kind", str) else args.kind):
+                jobs.append(SweepJob(kind, get("normal_load", parse_normal_load), get("freq_hz", float),
+                                     mu=get("mu", float), k=k,
+                                     steps_per_period=get("steps_per_period", int, args.steps_per_period),
+                                     start=get("start", str, args.start), tag=get("tag", str, "")))
+    return jobs
+
+
+def _frequencies(args) -> List[float]:
+    if args.freq is not None:
+        return list(args.freq)
+    if args.fmin is None or args.fmax is None:
+        raise FrictionInputError("`--freq F ...` or `--fmin`/`--fmax` is required")
+    if not args.step > 0:
+        raise FrictionInputError(f"`--step` must be > 0, got {args.step!r}")
+    if args.fmax < args.fmin:
+        raise FrictionInputError(f"`--fmax` must be >= `--fmin`, got {args.fmax!r} < {args.fmin!r}")
+    m = int(np.floor((args.fmax - args.fmin) / args.step + 1e-9)) + 1
+    return [round(args.fmin + i * args.step, 12) for i in range(m)]
+
+
+def _jobs(args) -> List[SweepJob]:
+    """The jobs of ``--grid``, or the product of the grid options (no co-simulation of 'stuck')."""
+    if args.grid is not None:
+        jobs = _grid_from_csv(args.grid, args)
+    else:
+        if args.normal_load is None:
+            raise FrictionInputError("`--normal-load` (or `--grid FILE.csv`) is required")
+        freqs = _frequencies(args)
+        jobs = [SweepJob(kind, n, f, mu=mu, k=k, steps_per_period=args.steps_per_period, start=args.start)
+                for kind, mu, k, n, f in itertools.product(args.kind, args.mu or [None], args.k or [None],
+                                                           args.normal_load, freqs)
+                if not (kind == "cosim" and n == "stuck")]
+    if not jobs:
+        raise FrictionInputError("the grid is empty")
+    return jobs
+
+
+def _cmd_sweep(args) -> dict:
+    jobs = _jobs(args)
+    out = Path(args.out)
+    if out.suffix.lower() not in (".csv", ".parquet"):
+        raise FrictionInputError(f"`--out` must end in .csv or .parquet, got {args.out!r}")
+    journal = Path(args.journal) if args.journal else out.with_name(out.name + ".jsonl")
+    scheduler = "serial" if args.serial else args.scheduler
+    with Progress.for_args(args, "sweep") as bar:
+        res = run_sweep(jobs, scheduler=scheduler, n_workers=args.workers, journal=journal,
+                        resume=args.resume, contact_fmu=args.contact_fmu,
+                        oscillator_fmu=args.oscillator_fmu, progress=bar)
+    write_table(res.rows, out)
+    d = res.summary()
+    d["out"] = str(out)
+    d["rows"] = [{k: r.get(k) for k in ("key", "status", "amp_x", "amp_y", "aspect_ratio", "hb_amp_x",
+                                         "elapsed_s", "error")} for r in res.rows]
+    return d
+
+
+def _fmt_sweep(p: dict) -> str:
+    rows = [p["message"], f"table: {p['out']} (journal {p['journal']})"]
+    for f in p["failures"]:
+        rows.append(f"  FAILED {f['key']}: {f['error']}")
+    return "\n".join(rows)
+
+
+def register(subparsers) -> None:
+    """Add ``sweep`` to the ``frictionfmu`` CLI."""
+    s = subparsers.add_parser(
+        "sweep", help="time integration / co-simulation over a grid of points, on Dask",
+        description="Steady-state responses of the Table 1 oscillator over the product of the given "
+        "normal loads, frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by "
+        "time integration and/or FMU co-simulation, as independent Dask jobs. Rows are journaled as "
+        "they arrive (OUT.jsonl); --resume computes only the missing ones.")
+    s.add_argument("--normal-load", type=parse_normal_load, nargs="+", metavar="N",
+                   help="normal loads [N] or 'stuck'")
+    s.add_argument("--freq", type=parse_real, nargs="+", metavar="F", help="frequencies [Hz]")
+    s.add_argument("--fmin", type=parse_real, default=None, help="or a grid: first frequency [Hz]")
+    s.add_argument("--fmax", type=parse_real, default=None, help="last frequency [Hz]")
+    s.add_argument("--step", type=parse_real, default=0.05, help="frequency step [Hz] (default 0.05)")
+    s.add_argument("--mu", type=parse_real, nargs="+", default=None, help="friction coefficients (default 0.5)")
+    s.add_argument("--k", type=parse_stiffness, nargs="+", default=None, metavar="K",
+                   help="contact stiffnesses [N/m]: 20 or 20,5,10 for (k_xx,k_xy,k_yy) (default 20)")
+    s.add_argument("--kind", nargs="+", choices=("timeint", "cosim"), default=["timeint"],
+                   help="timeint (default) and/or cosim")
+    s.add_argument("--steps-per-period", type=int, default=None,
+                   help="default 1024 (timeint) / 400 (cosim)")
+    s.add_argument("--start", choices=("hb", "rest"), default="hb",
+                   help="initial state: the harmonic-balance solution (default) or rest")
+    s.add_argument("--grid", default=None, metavar="CSV",
+                   help="points from a CSV (columns normal_load, freq_hz[, kind, mu, k_xx, k_xy, k_yy, "
+                   "steps_per_period, start, tag])")
+    s.add_argument("--out", required=True, metavar="FILE", help="result table, .csv or .parquet")
+    s.add_argument("--journal", default=None, help="journal (default OUT.jsonl)")
+    s.add_argument("--resume", action="store_true", help="compute only the points missing from the journal")
+    s.add_argument("--scheduler", default=None, metavar="ADDR",
+                   help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster)")
+    s.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the cores)")
+    s.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
+    s.add_argument("--contact-fmu", default=None, metavar="FMU", help="default dist/FrictionContact2D.fmu")
+    s.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default dist/ModalOscillator2DOF.fmu")
+    add_json_flag(s)
+    s.set_defaults(handler=_cmd_sweep, format_text=_fmt_sweep)

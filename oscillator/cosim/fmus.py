@@ -1,0 +1,309 @@
+"""The two FMUs of the co-simulation: paths, extraction, instantiation, parameters.
+
+``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu`` are built by
+``python build_fmu.py`` (variables and their meaning: ``docs/fmu.md``) in two
+builds with the same variables and state format (:data:`FMU_BUILDS`): the
+pythonfmu build (``dist/``, the default) and, with ``--native``, the native
+build (``dist/native/``: the same Numba kernels compiled into a C FMI library,
+no Python at run time; ``docs/native.md``).
+:class:`FMUSlave` is one instantiated FMU (fmpy ``FMU2Slave``) with its value
+references by name; :class:`FMUPair` holds both, instantiated once and reset
+between runs; :func:`initialize_pair` sets a run's parameters and takes both
+through initialization.  fmpy is imported only when an FMU is opened.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import shutil
+from pathlib import Path
+from typing import Any, Optional
+
+import numpy as np
+
+from contact._validation import FrictionInputError
+
+from ..model.contacts import ContactSpec
+from ..model.system import ModalSystem
+
+__all__ = ["CONTACT_FMU", "OSCILLATOR_FMU", "FMU_BUILDS", "FMUPair", "FMUSlave", "check_fmu_build",
+           "default_fmu_paths", "fmu_build_of", "initialize_pair"]
+
+CONTACT_FMU = "FrictionContact2D.fmu"
+OSCILLATOR_FMU = "ModalOscillator2DOF.fmu"
+#: The two builds of the FMUs: ``"pythonfmu"`` (``dist/``) and ``"native"`` (``dist/native/``).
+FMU_BUILDS = ("pythonfmu", "native")
+
+#: Variables a contact FMU must have (the master reads and writes them).
+CONTACT_VARIABLES = ("u_x", "u_y", "f_x", "f_y", "dissipated_energy", "mu", "normal_load")
+#: Variables an oscillator FMU must have.
+OSCILLATOR_VARIABLES = ("f_x", "f_y", "x", "y", "v_x", "v_y", "frequency", "input_hold")
+
+
+def check_fmu_build(fmus: Any, name: str = "fmus") -> str:
+    """``fmus`` validated as one of :data:`FMU_BUILDS` (``None``: ``"pythonfmu"``)."""
+    if fmus is None:
+        return "pythonfmu"
+    if not (isinstance(fmus, str) and fmus in FMU_BUILDS):
+        raise FrictionInputError(f"`{name}` must be one of {', '.join(map(repr, FMU_BUILDS))}, got {fmus!r}")
+    return fmus
+
+
+def _build_hint(native: bool) -> str:
+    return "`python build_fmu.py --native`" if native else "`python build_fmu.py`"
+
+
+def default_fmu_paths(directory=None, *, native: bool = False) -> tuple[Path, Path]:
+    """``(contact, oscillator)`` FMU paths in ``directory`` (``directory/native`` with ``native``).
+
+    Default ``directory``: ``$FRICTIONFMU_DIST`` if set, else ``dist/`` in
+    the current directory, else ``dist/`` of the source checkout this package
+    runs from; the first that holds both FMUs.  ``native=True`` looks in the
+    ``native/`` folder of each (where ``python build_fmu.py --native`` writes
+    the native FMUs).
+    """
+    candidates = []
+    if directory is not None:
+        candidates.append(Path(directory))
+    else:
+        if os.environ.get("FRICTIONFMU_DIST"):
+            candidates.append(Path(os.environ["FRICTIONFMU_DIST"]))
+        candidates.append(Path.cwd() / "dist")
+        candidates.append(Path(__file__).resolve().parents[2] / "dist")
+    if native:
+        candidates = [d / "native" for d in candidates]
+    for d in candidates:
+        if (d / CONTACT_FMU).is_file() and (d / OSCILLATOR_FMU).is_file():
+            return d / CONTACT_FMU, d / OSCILLATOR_FMU
+    d = candidates[0]
+    return d / CONTACT_FMU, d / OSCILLATOR_FMU
+
+
+def fmu_build_of(*fmus) -> str:
+    """The build of FMUs: ``"native"`` if every one says ``needsExecutionTool="false"`` in its
+    model description, else ``"pythonfmu"`` (a pythonfmu FMU needs its Python interpreter).
+
+    ``fmus``: fmpy model descriptions or ``.fmu`` paths.
+    """
+    mds = []
+    for f in fmus:
+        if not hasattr(f, "coSimulation"):
+            from fmpy import read_model_description
+
+            f = read_model_description(str(f))
+        mds.append(f)
+    native = all(md.coSimulation is not None and not md.coSimulation.needsExecutionTool for md in mds)
+    return "native" if native and mds else "pythonfmu"
+
+
+_EXTRACTED: dict = {}
+
+
+def _cleanup_extracted() -> None:
+    for d in list(_EXTRACTED.values()):
+        shutil.rmtree(d, ignore_errors=True)
+    _EXTRACTED.clear()
+
+
+atexit.register(_cleanup_extracted)
+
+
+def _extract(path: Path) -> str:
+    """Extract an FMU once per process (removed at exit)."""
+    from fmpy import extract
+
+    key = (str(path.resolve()), path.stat().st_mtime_ns)
+    d = _EXTRACTED.get(key)
+    if d is None or not os.path.isdir(d):
+        d = extract(str(path))
+        _EXTRACTED[key] = d
+    return d
+
+
+class FMUSlave:
+    """An instantiated FMU with its value references by name.
+
+    Parameters
+    ----------
+    path : path
+        The ``.fmu`` file (extracted once per process, removed at exit).
+    instance_name : str
+    log : list, optional
+        Collects ``(status, message)`` of the FMU's log messages (then all
+        categories are logged).
+
+    Attributes
+    ----------
+    md : fmpy model description
+    vr : dict
+        Value reference of each variable by name.
+    fmu : fmpy.fmi2.FMU2Slave
+    """
+
+    def __init__(self, path: Path, instance_name: str, log: Optional[list] = None) -> None:
+        from fmpy import read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        if not Path(path).is_file():
+            raise FrictionInputError(
+                f"FMU not found: {str(path)!r} (build it with `python build_fmu.py`, or pass its path)")
+        self.md = read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=_extract(Path(path)),
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        self._callbacks = None
+        if log is None:
+            self.fmu.instantiate(loggingOn=False)
+        else:
+            self._instantiate_logging(log)
+
+    def _instantiate_logging(self, log: list) -> None:
+        from ctypes import byref
+
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+        def _logger(env, inst, status, category, message):
+            log.append((int(status), message.decode("utf-8", "replace")))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(_logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(cb))
+        except Exception:  # pragma: no cover - older fmpy: unformatted messages
+            pass
+        self._callbacks = (cb, _logger)
+        self.fmu.instantiate(callbacks=cb, loggingOn=True)
+
+    def refs(self, *names) -> list:
+        """Value references of the variables ``names``."""
+        return [self.vr[n] for n in names]
+
+    def close(self) -> None:
+        """``fmi2Terminate`` and ``fmi2FreeInstance`` (errors ignored)."""
+        for call in (self.fmu.terminate, self.fmu.freeInstance):
+            try:
+                call()
+            except Exception:
+                pass
+
+
+class FMUPair:
+    """The two FMUs, instantiated once and reused for several runs (``fmi2Reset``).
+
+    Parameters
+    ----------
+    contact_fmu, oscillator_fmu : path, optional
+        Default :func:`default_fmu_paths` of the build ``fmus`` (a path given wins).
+    fmus : {"pythonfmu", "native"}, optional
+        Which build the default paths point to (default ``"pythonfmu"``).
+
+    Attributes
+    ----------
+    fmu_build : str
+        The build that runs: ``"native"`` if both model descriptions say
+        ``needsExecutionTool="false"``, else ``"pythonfmu"`` (read from the
+        FMUs, so it is right for paths given too).
+    """
+
+    def __init__(self, contact_fmu=None, oscillator_fmu=None, *, fmus: str = "pythonfmu") -> None:
+        native = check_fmu_build(fmus) == "native"
+        dc, do = default_fmu_paths(native=native)
+        self.contact_path = Path(contact_fmu) if contact_fmu is not None else dc
+        self.oscillator_path = Path(oscillator_fmu) if oscillator_fmu is not None else do
+        for name, p in (("contact_fmu", self.contact_path), ("oscillator_fmu", self.oscillator_path)):
+            if not p.is_file():
+                raise FrictionInputError(f"`{name}` not found: {str(p)!r} (build the FMUs with "
+                                         f"{_build_hint(native)}, or pass the path)")
+        self.oscillator = FMUSlave(self.oscillator_path, "oscillator")
+        try:
+            self.contact = FMUSlave(self.contact_path, "contact")
+        except BaseException:
+            self.oscillator.close()
+            raise
+        for name in CONTACT_VARIABLES:
+            if name not in self.contact.vr:
+                raise FrictionInputError(f"`contact_fmu` has no variable {name!r}: not a FrictionContact2D FMU")
+        for name in OSCILLATOR_VARIABLES:
+            if name not in self.oscillator.vr:
+                raise FrictionInputError(f"`oscillator_fmu` has no variable {name!r}: not a ModalOscillator2DOF FMU")
+        self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
+        self._used = False
+
+    def reset(self) -> None:
+        """``fmi2Reset`` both FMUs, unless this is their first run."""
+        if self._used:
+            self.oscillator.fmu.reset()
+            self.contact.fmu.reset()
+        self._used = True
+
+    def close(self) -> None:
+        self.contact.close()
+        self.oscillator.close()
+
+    def __enter__(self) -> "FMUPair":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def oscillator_parameters(system: ModalSystem, freq_hz: float, q0: np.ndarray,
+                          qd0: np.ndarray) -> dict:
+    """The oscillator FMU's real parameters for ``system`` (2 modes) at ``freq_hz`` [Hz],
+    starting at modal displacements ``q0`` [m] and velocities ``qd0`` [m/s]."""
+    phi = np.asarray(system.mode_shape, dtype=float)
+    return {"m_1": system.mass[0], "m_2": system.mass[1],
+            "f_1": system.freq_hz[0], "f_2": system.freq_hz[1],
+            "zeta_1": system.damping_ratio[0], "zeta_2": system.damping_ratio[1],
+            "phi_1x": phi[0, 0], "phi_1y": phi[0, 1], "phi_2x": phi[1, 0], "phi_2y": phi[1, 1],
+            "Q_1": system.force_amplitude[0], "Q_2": system.force_amplitude[1],
+            "alpha_1": system.force_phase_deg[0], "alpha_2": system.force_phase_deg[1],
+            "frequency": freq_hz, "q0_1": q0[0], "q0_2": q0[1], "qd0_1": qd0[0], "qd0_2": qd0[1]}
+
+
+def contact_parameters(pair: FMUPair, spec: ContactSpec, f_start: np.ndarray) -> dict:
+    """The contact FMU's parameters: ``k``, ``mu``, ``n`` and, if not zero, the start force
+    (``f0_x, f0_y``: force on the body, ``-f_start``; ``f_start`` on the ground [N])."""
+    k = spec.k
+    cparams = {"k_xx": k[0, 0], "k_xy": k[0, 1], "k_yy": k[1, 1], "mu": spec.mu,
+               "normal_load": spec.normal_load}
+    if f_start[0] != 0.0 or f_start[1] != 0.0:
+        if "f0_x" not in pair.contact.vr or "f0_y" not in pair.contact.vr:
+            raise FrictionInputError(
+                "`contact_fmu` has no parameters f0_x, f0_y (an older build): it cannot start "
+                "with the contact force of `initial`; rebuild it with `python build_fmu.py`")
+        cparams.update(f0_x=-f_start[0], f0_y=-f_start[1])
+    return cparams
+
+
+def initialize_pair(pair: FMUPair, oparams: dict, cparams: dict, input_hold: int):
+    """Reset both FMUs, set the parameters, initialize; return ``(motion, force)`` at ``t = 0``.
+
+    The oscillator leaves initialization first; its displacement ``(x, y)``
+    is the contact's input when the contact leaves initialization.  Returns
+    the oscillator's outputs ``[x, y, v_x, v_y]`` and the contact's
+    ``[f_x, f_y, dissipated_energy]`` (force on the body) as lists.
+    """
+    pair.reset()
+    osc, con = pair.oscillator, pair.contact
+    of, cf = osc.fmu, con.fmu
+    of.setupExperiment(startTime=0.0)
+    cf.setupExperiment(startTime=0.0)
+    of.enterInitializationMode()
+    cf.enterInitializationMode()
+    of.setReal(osc.refs(*oparams), [float(v) for v in oparams.values()])
+    of.setInteger(osc.refs("input_hold"), [input_hold])
+    cf.setReal(con.refs(*cparams), [float(v) for v in cparams.values()])
+    of.exitInitializationMode()
+    motion = of.getReal(osc.refs("x", "y", "v_x", "v_y"))
+    cf.setReal(con.refs("u_x", "u_y"), motion[:2])
+    cf.exitInitializationMode()
+    return motion, cf.getReal(con.refs("f_x", "f_y", "dissipated_energy"))

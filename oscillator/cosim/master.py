@@ -1,0 +1,368 @@
+"""Co-simulation of the modal oscillator and the friction contact FMUs (fmpy master).
+
+A fixed-step master over :class:`fmpy.fmi2.FMU2Slave` that couples
+``ModalOscillator2DOF.fmu`` (no direct feedthrough) and
+``FrictionContact2D.fmu`` (direct feedthrough), both built by
+``build_fmu.py`` (:mod:`oscillator.cosim.fmus`).  Each communication step
+``t_k -> t_k + h`` is by default a Gauss-Seidel sweep
+(:mod:`oscillator.cosim.couplings` lists the schemes):
+
+1. the oscillator steps with the contact force ``f_k`` (force on the body)
+   as input: its first-order hold ramps through ``f_k`` with the slope of the
+   last two forces, and the modal equations are propagated exactly;
+2. the contact commits its input ``u_k`` (``doStep``), gets the new
+   displacement ``u_{k+1} = (x, y)(t_{k+1})`` and returns the force for it
+   at once (direct feedthrough): the exact response to the straight segment
+   ``u_k -> u_{k+1}``, as in :func:`oscillator.time_integrate`.
+
+With ``iterate=True`` each step is instead iterated to a fixed point with FMU
+state rollback (``fmi2GetFMUstate`` / ``fmi2SetFMUstate``): the oscillator
+(zero-order hold) is fed the mean ``(f_k + f_{k+1})/2`` of the force over
+the step, ``f_{k+1}`` being the contact's answer to the oscillator's
+previous try; both FMUs are rolled back until ``f_{k+1}`` changes by less
+than ``iteration_tol`` (relative to the slip limit).  This is the implicit
+trapezoidal coupling; both variants are second order in ``h``.
+
+Started on a harmonic-balance point (``initial=hb``), the oscillator starts
+on ``q(t) = Re(q_hat exp(i omega t))`` at ``t = 0`` and the contact with the
+force :func:`oscillator.time_integrate` starts with at the same step ``h``
+(the contact FMU's ``f0_x``, ``f0_y``; see :func:`cosimulate`), not relaxed:
+a relaxed contact leaves an offset of the slip position that friction
+removes only slowly (0.1 % per period at ``n = 20`` N, 1.5 Hz).
+
+The run goes period by period until the response is periodic, with the
+same criterion as :func:`oscillator.time_integrate` (Poincare residual and
+its geometric extrapolation below ``tol``, :mod:`oscillator.timeint.periodicity`),
+and returns a
+:class:`CosimResult`: the fields of :class:`oscillator.TimeIntResult` plus
+the step data.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Optional, Union
+
+import numpy as np
+
+from contact._validation import FrictionInputError, check_int, check_scalar
+from contact.law import Contact2D, ContactState
+
+from ..model.contacts import ContactSpec, resolve_contact
+from ..model.system import ModalSystem
+from ..timeint.periodicity import (fundamental_fields, periodicity_fields, poincare_update,
+                                   scaled_change)
+from ..timeint.single import TimeIntResult, initial_state
+from .couplings import Coupling, Exchange, coupling_for
+from .fmus import (FMU_BUILDS, FMUPair, check_fmu_build, contact_parameters, initialize_pair,
+                   oscillator_parameters)
+
+__all__ = ["CosimResult", "cosimulate", "initial_contact_force", "initial_modal"]
+
+
+@dataclass
+class CosimResult(TimeIntResult):
+    """Result of :func:`cosimulate`: :class:`oscillator.TimeIntResult` plus the step data.
+
+    Additional attributes
+    ---------------------
+    step_size : float
+        Communication step ``h`` [s].
+    steps_per_period : int
+    coupling : str
+        ``"gauss-seidel"``, ``"jacobi"`` or ``"gauss-seidel-iterative"``.
+    iterations : int
+        Oscillator steps taken in total (``steps`` without iteration).
+    max_iterations_used : int
+        Largest number of sweeps of one step (1 without iteration).
+    fmu_build : str
+        ``"native"`` or ``"pythonfmu"``: the build of the FMUs that ran
+        (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
+
+    ``q`` are the modal displacements recovered from the contact motion
+    (``q = Phi^-T (x, y)``), ``f`` the force on the ground (``-`` the contact
+    FMU's outputs), ``slip`` the cumulative slip length ``W / (mu n)``;
+    ``work_in`` and ``energy_damping`` use the trapezoidal rule on the
+    contact point velocities.  ``state`` holds ``(x, y, v_x, v_y, f_x, f_y)``
+    at the end (force on the ground).
+    """
+
+    step_size: float = 0.0
+    steps_per_period: int = 0
+    coupling: str = "gauss-seidel"
+    iterations: int = 0
+    max_iterations_used: int = 1
+    fmu_build: str = "pythonfmu"
+
+    def to_dict(self) -> dict:
+        d = super().to_dict()
+        d.update(step_size=self.step_size, steps_per_period=self.steps_per_period,
+                 coupling=self.coupling, iterations=self.iterations,
+                 max_iterations_used=self.max_iterations_used, elapsed_s=self.elapsed,
+                 fmu_build=self.fmu_build)
+        return d
+
+
+def _is_rest(initial: Any) -> bool:
+    return initial is None or (isinstance(initial, str) and initial == "rest")
+
+
+def initial_modal(system: ModalSystem, initial: Any, omega: float):
+    """``(q0, qd0)`` [m], [m/s] at ``t = 0`` from ``initial`` (see :func:`cosimulate`).
+
+    ``None`` or ``"rest"``: zeros; complex modal amplitudes ``q_hat`` (N,) or
+    an object with ``modal_amplitudes``: ``Re(q_hat)``, ``Re(i omega q_hat)``.
+    """
+    n = system.n_modes
+    if _is_rest(initial):
+        return np.zeros(n), np.zeros(n)
+    if hasattr(initial, "modal_amplitudes"):
+        initial = initial.modal_amplitudes
+    qh = np.asarray(initial)
+    if qh.shape != (n,) or not np.all(np.isfinite(qh)):
+        raise FrictionInputError(
+            f"`initial` must be None, 'rest', finite complex modal amplitudes of shape ({n},) or an "
+            f"object with `modal_amplitudes`, got {initial!r:.80}")
+    qh = qh.astype(complex)
+    return qh.real.copy(), (1j * omega * qh).real.copy()
+
+
+def initial_contact_force(system: ModalSystem, spec: ContactSpec, initial: Any, omega: float,
+                          h: float) -> np.ndarray:
+    """Force on the ground [N] at ``t = 0`` with which :func:`oscillator.time_integrate` starts.
+
+    ``time_integrate`` (:func:`oscillator.timeint.initial_state`) puts the
+    contact at ``t = -h`` at ``u(-h) = Phi^T Re(q_hat exp(-i omega h))`` with
+    the force ``Re(F_hat exp(-i omega h))`` (``F_hat`` = ``initial.contact_force``)
+    or, without one, ``k u(-h)``, scaled onto the slip disk if it is outside;
+    its force at ``t = 0`` is the exact response of the contact to the
+    straight segment ``u(-h) -> u(0)``.  Zero at rest.
+    """
+    if _is_rest(initial):
+        return np.zeros(2)
+    n = system.n_modes
+    st = initial_state(system, spec, initial, omega, h)
+    u0 = system.mode_shape.T @ st[:n]
+    c = Contact2D(spec.k, spec.mu, spec.normal_load)
+    prev = ContactState(st[2 * n + 2:2 * n + 4].copy(), st[2 * n:2 * n + 2].copy(), 0.0)
+    return c.simulate_path(u0[None, :], prev).f[0].copy()
+
+
+def _check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
+    """``(system, spec)``: the default Table 1 system, 2 modes, a finite load."""
+    system = ModalSystem.yang_menq() if system is None else system
+    if not isinstance(system, ModalSystem):
+        raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
+    if system.n_modes != 2:
+        raise FrictionInputError(f"`system` must have 2 modes for the 2DOF FMU, got {system.n_modes}")
+    if isinstance(normal_load, str) or (isinstance(normal_load, (int, float)) and math.isinf(normal_load)):
+        raise FrictionInputError(f"`normal_load` must be a finite number >= 0 for co-simulation, got {normal_load!r}")
+    return system, resolve_contact(system, normal_load)
+
+
+class _Periods:
+    """The record of the current period and the periodicity test (one per run)."""
+
+    def __init__(self, nper: int, max_periods: int, slip_limit: float) -> None:
+        self.xs = np.empty((nper, 4))      # x, y, v_x, v_y at the nodes
+        self.fs = np.empty((nper, 2))      # force on the ground
+        self.es = np.empty(nper)           # dissipated energy
+        self.hist = np.zeros(max_periods)
+        self.F = slip_limit
+        self.fscale = slip_limit if slip_limit > 0.0 else 1.0
+        self.p = 0
+        self.res = self.est = math.inf
+        self.periodic = False
+
+    def record(self, motions: list, outputs: list) -> None:
+        """The period's nodes: oscillator outputs ``[x, y, v_x, v_y]`` and contact outputs
+        ``[f_x, f_y, dissipated_energy]`` (force on the body) at each node."""
+        self.xs[:] = motions
+        out = np.array(outputs)
+        np.negative(out[:, :2], out=self.fs)
+        self.es[:] = out[:, 2]
+
+    def residual(self, s0: np.ndarray, s1: np.ndarray) -> float:
+        """Poincare residual: ``x, y`` over their largest value in the period, the velocities
+        likewise, the force (if the contact can carry one) over the slip limit."""
+        xs = self.xs
+        dscale = max(np.max(np.abs(xs[:, :2])), 1e-300)
+        vscale = max(np.max(np.abs(xs[:, 2:])), 1e-300)
+        d = scaled_change(s1, s0, 0, 2, dscale, 0.0)
+        d = scaled_change(s1, s0, 2, 4, vscale, d)
+        if self.F > 0.0:
+            d = scaled_change(s1, s0, 4, 6, self.fscale, d)
+        return float(d)
+
+    def close(self, s0: np.ndarray, s1: np.ndarray, min_periods: int, tol: float) -> bool:
+        """End of a period: residual, extrapolation, test; ``True`` when periodic."""
+        self.p += 1
+        self.res = self.residual(s0, s1)
+        _, est, periodic = poincare_update(self.hist, self.p, self.res, min_periods, tol)
+        self.est = float(est)
+        self.periodic = bool(periodic)
+        return self.periodic
+
+
+def _state(x: Exchange) -> np.ndarray:
+    """``(x, y, v_x, v_y, f_x, f_y)``: the motion and the force on the ground."""
+    return np.array(list(x.motion) + [-x.fb[0], -x.fb[1]])
+
+
+def _run(x: Exchange, coupling: Coupling, rec: _Periods, nper: int, h: float, min_periods: int,
+         tol: float, max_periods: int, progress) -> int:
+    """Run period by period until periodic or ``max_periods``; return the steps taken.
+
+    The outputs at the nodes are kept as the lists fmpy returns and copied
+    into the period's record once per period (cheaper than per step).
+    """
+    motions = [None] * nper
+    outputs = [None] * nper
+    step_fn = coupling.step
+    t = 0.0
+    step = 0
+    while rec.p < max_periods:
+        s0 = _state(x)
+        for j in range(nper):
+            motions[j] = x.motion
+            outputs[j] = x.fb
+            step_fn(x, t, h)
+            step += 1
+            t = step * h
+        rec.record(motions, outputs)
+        done = rec.close(s0, _state(x), min_periods, tol)
+        if progress is not None:
+            progress(rec.p, rec.res)
+        if done:
+            break
+    return step
+
+
+def _result(system: ModalSystem, spec: ContactSpec, f0: float, nper: int, h: float,
+            x: Exchange, rec: _Periods, tol: float, steps: int, elapsed: float,
+            coupling: Coupling, fmu_build: str) -> CosimResult:
+    """Post-processing of the last period (:mod:`oscillator.timeint.periodicity`)."""
+    omega = 2.0 * math.pi * f0
+    xs, es, F = rec.xs, rec.es, rec.F
+    es_end = x.fb[2]
+    phiT_inv = np.linalg.inv(np.asarray(system.mode_shape, dtype=float).T)   # (x, y) -> q
+    q = xs[:, :2] @ phiT_inv.T
+    qd = xs[:, 2:] @ phiT_inv.T
+    tt = np.arange(nper) * h
+    # excitation work and modal damping energy over the last period (periodic trapezoid)
+    ex = np.real(system.modal_force[None, :] * np.exp(1j * omega * tt)[:, None])
+    c = 2.0 * system.damping_ratio * system.omega * system.mass
+    slip = np.zeros(nper) if F == 0.0 else np.maximum(es - es[0], 0.0) / F
+    slip = np.append(slip[1:], max(es_end - es[0], 0.0) / F if F > 0.0 else 0.0)
+    return CosimResult(
+        freq_hz=f0, normal_load=spec.label, **fundamental_fields(xs[:, 0], xs[:, 1], omega, h),
+        energy_per_cycle=float(es_end - es[0]), work_in=float(h * np.sum(ex * qd)),
+        energy_damping=float(h * np.sum(c[None, :] * qd * qd)),
+        **periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, tol, rec.hist),
+        t=tt, q=q, x=xs[:, 0].copy(), y=xs[:, 1].copy(), f=rec.fs.copy(), slip=slip,
+        state=_state(x), steps=steps, elapsed=elapsed, step_size=h, steps_per_period=nper,
+        coupling=coupling.name, iterations=x.sweeps, max_iterations_used=x.max_used,
+        fmu_build=fmu_build)
+
+
+def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem] = None,
+               contact_fmu=None, oscillator_fmu=None, fmus: Union[str, FMUPair, None] = "pythonfmu",
+               steps_per_period: int = 400, tol: float = 1e-6, min_periods: int = 3,
+               max_periods: int = 5000, coupling: str = "gauss-seidel", iterate: bool = False,
+               max_iterations: int = 50,
+               iteration_tol: float = 1e-12, initial: Any = None, progress=None) -> CosimResult:
+    """Co-simulate the oscillator and the contact FMUs at one frequency until periodic.
+
+    Parameters
+    ----------
+    normal_load : float
+        Normal load ``n`` [N] (``>= 0``; the fully stuck limit is not an FMU).
+    freq_hz : float
+        Excitation frequency [Hz] (``> 0``).
+    system : ModalSystem, optional
+        Two-mode structure and its default contact (``k``, ``mu``); default
+        Table 1 (``ModalSystem.yang_menq()``).  Its data are set as FMU parameters.
+    contact_fmu, oscillator_fmu : path, optional
+        The FMUs (default :func:`oscillator.cosim.default_fmu_paths` of the
+        build ``fmus``; a path given wins).
+    fmus : {"pythonfmu", "native"} or FMUPair, optional
+        Which build to run: ``"pythonfmu"`` (default, ``dist/``) or
+        ``"native"`` (``dist/native/``, built by ``python build_fmu.py
+        --native``: the same kernels without Python at run time, the same
+        results to round-off); or already instantiated FMUs to reuse (reset
+        before the run).  ``None`` is ``"pythonfmu"``.
+    steps_per_period : int, optional
+        Communication steps per excitation period (default 400), ``h = 1 / (f N)``.
+    tol : float, optional
+        Periodicity tolerance (relative, default 1e-6; see
+        :func:`oscillator.time_integrate`).
+    min_periods, max_periods : int, optional
+    coupling : {"gauss-seidel", "jacobi"}, optional
+        ``"gauss-seidel"`` (default, module docstring) or ``"jacobi"``: both
+        FMUs step with the inputs of the previous communication point and
+        exchange outputs after the step, as Open Simulation Platform's fixed
+        step algorithm (libcosim) does; the oscillator then sees the force one
+        step late, a first-order error (0.4-2 % in amplitude at 400 steps
+        per period near the resonances of Table 1), kept to reproduce such
+        masters exactly.  The schemes: :mod:`oscillator.cosim.couplings`.
+    iterate : bool, optional
+        Gauss-Seidel only: iterate each step to a fixed point with FMU state
+        rollback (module docstring).
+    max_iterations : int, optional
+        Sweeps per step at most when iterating (default 50).
+    iteration_tol : float, optional
+        Fixed-point tolerance on the force, relative to ``mu n`` (default 1e-12).
+    initial : None, complex array_like (N,), or object with ``modal_amplitudes``
+        Start at rest (default: contact relaxed) or on
+        ``q(t) = Re(q_hat exp(i omega t))`` at ``t = 0`` (the oscillator's
+        ``q0``, ``qd0``) with the contact force that
+        :func:`oscillator.time_integrate` starts with at the same step ``h``,
+        set as the contact FMU's ``f0_x``, ``f0_y`` (minus: force on the
+        body): time integration puts the contact at ``t = -h`` at
+        ``u(-h) = Phi^T Re(q_hat exp(-i omega h))`` with the force on the
+        ground ``Re(F_hat exp(-i omega h))`` for an object with
+        ``contact_force`` ``F_hat`` (a harmonic-balance point), else
+        ``k u(-h)`` (stuck around ``w = 0``), scaled onto the slip disk
+        ``mu n`` if it lies outside; the start force is the contact's exact
+        response to the segment ``u(-h) -> u(0)`` (:func:`initial_contact_force`).
+    progress : callable, optional
+        ``progress(period, residual)`` after each period.
+
+    Returns
+    -------
+    CosimResult
+        ``fmu_build`` says which build ran.
+    """
+    own = not isinstance(fmus, FMUPair)
+    if own and not (fmus is None or (isinstance(fmus, str) and fmus in FMU_BUILDS)):
+        raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, FMU_BUILDS))} or an "
+                                 f"FMUPair, got {fmus!r}")
+    system, spec = _check_system(system, normal_load)
+    f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
+    nper = check_int("steps_per_period", steps_per_period, 8)
+    min_p = check_int("min_periods", min_periods, 2)
+    max_p = check_int("max_periods", max_periods, min_p)
+    max_it = check_int("max_iterations", max_iterations, 1)
+    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
+    itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
+    scheme = coupling_for(coupling, iterate)
+    h = 1.0 / (f0 * nper)
+    omega = 2.0 * math.pi * f0
+    q0, qd0 = initial_modal(system, initial, omega)
+    f_start = initial_contact_force(system, spec, initial, omega, h)   # on the ground
+    F = spec.slip_limit
+    pair = FMUPair(contact_fmu, oscillator_fmu, fmus=check_fmu_build(fmus)) if own else fmus
+    t_start = time.perf_counter()
+    try:
+        motion, fb = initialize_pair(pair, oscillator_parameters(system, f0, q0, qd0),
+                                     contact_parameters(pair, spec, f_start), scheme.input_hold)
+        x = Exchange(pair, motion, fb, max_it, itol * (F if F > 0.0 else 1.0))
+        rec = _Periods(nper, max_p, F)
+        steps = _run(x, scheme, rec, nper, h, min_p, tol, max_p, progress)
+    finally:
+        elapsed = time.perf_counter() - t_start
+        if own:
+            pair.close()
+    return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair.fmu_build)

@@ -1,0 +1,32 @@
+"""The report of ``frictionfmu reproduce``: the paper's figures and tables, checked.
+
+Modules
+-------
+reproduce
+    :func:`reproduce` (the stages, the validation sweep, ``summary.json``), :class:`ReproduceResult`,
+    :func:`validation_jobs`.
+compare
+    Harmonic balance against time integration (:func:`compare_hb_ti`, :class:`Comparison`), the
+    report's comparison tables and the multi-harmonic check; the tolerances.
+table2
+    Table 2 beside the paper's (the one builder, :func:`build_table2`; ``python -m
+    oscillator.report.table2``).
+figures
+    Figure 8 (the one plotter, also used by ``frictionfmu frf --plot``).
+contact_figures
+    Figures 3-6 of the contact library with their checks.
+sections, html
+    The report as dataclasses, and its self-contained ``index.html``.
+paper
+    The values the paper prints (Table 2) and the cases of Figures 3-4.
+scaling, rows, csvfile
+    The 1-vs-2-worker measurement; reading the sweep's rows; writing the CSV files.
+"""
+
+from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, Comparison, compare_frf_ti, compare_hb_ti
+from .paper import PAPER_TABLE2
+from .reproduce import ReproduceResult, reproduce, validation_jobs
+from .table2 import Table2, build_table2
+
+__all__ = ["reproduce", "ReproduceResult", "validation_jobs", "HB_TI_TOLERANCE", "COSIM_TI_TOLERANCE",
+           "Comparison", "compare_hb_ti", "compare_frf_ti", "PAPER_TABLE2", "Table2", "build_table2"]

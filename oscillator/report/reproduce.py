@@ -1,0 +1,415 @@
+"""``frictionfmu reproduce``: the whole paper as a self-contained report, checked.
+
+:func:`reproduce` writes into ``out``:
+
+* Figures 3/4, 5 and 6 of the contact library with their data
+  (:mod:`oscillator.report.contact_figures`);
+* Figure 8 (``figure8.png``): the x-amplitude FRFs of the Table 1 oscillator
+  for ``n = 0, 0.5, 1, 2, 5, 10, 15, 20`` and fully stuck by single-term
+  harmonic balance (lines), with direct time-integration points over the whole
+  band and FMU co-simulation points over the resonance band (markers);
+  ``figure8_hb.csv``, ``validation.csv`` (every job) behind it;
+* Table 2 beside the paper's printed values (``table2.csv``), time integration
+  at each harmonic-balance peak;
+* the harmonic balance vs time integration vs co-simulation table with the
+  differences (``comparison.csv``) and the per-load summary
+  (``comparison_summary.csv``);
+* the scaling measurement of the validation engine on 1 and 2 workers
+  (``scaling.csv``) and the cost per co-simulation point;
+* ``index.html``: one self-contained page (figures embedded) with all of it,
+  the parameters, the package versions and the run time of each stage;
+  ``summary.json``: the summary printed by ``--json``.
+
+The time-integration and co-simulation points are independent jobs run by
+:func:`oscillator.sweep.run_sweep` on Dask (a ``LocalCluster`` sized to the
+machine, or ``scheduler``); they are journaled in ``out/jobs.jsonl`` as
+they arrive, and ``resume=True`` computes only the missing ones.  A failed job
+is listed in the report with its error; the others' results are kept.
+
+FMUs: ``fmu_dir`` if given; otherwise fresh FMUs built from this source
+checkout by ``build_fmu.py`` into ``out/fmu/`` (if the checkout is there),
+else :func:`oscillator.cosim.default_fmu_paths`.
+
+Progress: ``progress(done, total, stage)`` is called as each stage advances (the library
+draws nothing itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress`).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from contact import FrictionInputError
+from contact.cli_common import Progress, to_jsonable
+
+from ..balance.single import FIG8_LOADS, frequency_grid, frequency_sweep, hb_point
+from ..cosim.fmus import CONTACT_FMU, OSCILLATOR_FMU, default_fmu_paths
+from ..model.system import ModalSystem
+from ..sweep.jobs import SweepJob
+from ..sweep.journal import write_table
+from ..sweep.runner import check_cluster_args, run_sweep
+from . import html
+from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, comparison_tables, mhb_check
+from .contact_figures import ContactFigures, contact_figures
+from .csvfile import write_csv
+from .figures import plot_figure8
+from .rows import index_rows, load_label, ok_rows
+from .scaling import Scaling, measure_scaling
+from .sections import build_report
+from .table2 import Table2, build_table2
+
+__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "HB_TI_TOLERANCE", "COSIM_TI_TOLERANCE"]
+
+#: ``progress(done, total, stage)``: the stage ``stage`` has done ``done`` of ``total`` steps.
+ProgressCallback = Callable[[int, int, str], Any]
+
+
+@dataclass(frozen=True)
+class Grids:
+    """The validation grids of the report (``quick`` or full)."""
+
+    ti_freqs: np.ndarray
+    cosim_freqs: np.ndarray
+    cosim_loads: List[float]
+    scaling_jobs: int
+
+
+def _grids(quick: bool) -> Grids:
+    if quick:
+        return Grids(np.round(np.arange(0.80, 1.7001, 0.05), 10), np.array([1.0, 1.15, 1.3, 1.45]),
+                     [0.5, 2.0, 5.0, 20.0], 4)
+    return Grids(np.round(np.arange(0.80, 1.7001, 0.02), 10), np.round(np.arange(0.90, 1.6001, 0.05), 10),
+                 [0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0], 12)
+
+
+def validation_jobs(quick: bool = False, hb_peaks: Optional[Dict[Any, List[float]]] = None) -> List[SweepJob]:
+    """The report's time-integration and co-simulation jobs.
+
+    Time integration at every load of Figure 8 over the band (0.05 Hz apart
+    with ``quick``, else 0.02 Hz), plus at every harmonic-balance peak
+    (``hb_peaks``: load -> peak frequencies, tag ``"table2"``); co-simulation
+    over the resonance band (``quick``: 4 loads x 4 frequencies; else 7 loads
+    x 0.9-1.6 Hz by 0.05 Hz).
+    """
+    g = _grids(quick)
+    jobs: List[SweepJob] = []
+    for n in FIG8_LOADS:
+        for f in g.ti_freqs:
+            jobs.append(SweepJob("timeint", n, float(f), tag="fig8"))
+    keys = {j.key for j in jobs}
+    for n, fs in (hb_peaks or {}).items():
+        for f in fs:
+            j = SweepJob("timeint", n, float(f), tag="table2")
+            if j.key not in keys:
+                jobs.append(j)
+                keys.add(j.key)
+    for n in g.cosim_loads:
+        for f in g.cosim_freqs:
+            jobs.append(SweepJob("cosim", n, float(f), tag="fig8"))
+            j = SweepJob("timeint", n, float(f), tag="cosim-ref")
+            if j.key not in keys:
+                jobs.append(j)
+                keys.add(j.key)
+    return jobs
+
+
+@dataclass
+class ReproduceResult:
+    """Result of :func:`reproduce`: the summary printed by ``--json``.
+
+    Attributes
+    ----------
+    out : str
+        Report directory.
+    index : str
+        Path of ``index.html``.
+    files : list of str
+        Files written (relative to ``out``).
+    stages : list of dict
+        ``{"name", "seconds", "status"}`` of each stage.
+    checks : dict
+        Measured agreement figures (see ``index.html``).
+    failures : list of dict
+        ``{"job", "error"}`` of the failed jobs.
+    success : bool
+        No failed job and no check beyond its tolerance.
+    message : str
+    scaling : dict
+        The 1-vs-2-worker measurement (``{}`` if not run).
+    sweep : dict
+        :meth:`oscillator.SweepResult.summary` of the validation sweep.
+    """
+
+    out: str
+    index: str
+    files: List[str]
+    stages: List[dict]
+    checks: dict
+    failures: List[dict]
+    success: bool
+    message: str
+    scaling: dict = field(default_factory=dict)
+    sweep: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        return {"out": self.out, "index": self.index, "files": self.files, "stages": self.stages,
+                "checks": self.checks, "failures": self.failures, "scaling": self.scaling,
+                "sweep": self.sweep, "success": self.success, "message": self.message}
+
+
+class _Stages:
+    """Runs the report's stages in order, timing each and reporting its progress."""
+
+    def __init__(self, progress: Optional[ProgressCallback]) -> None:
+        self.items: List[dict] = []
+        self.progress = progress
+
+    def run(self, name: str, fn: Callable[[Callable[[int, int], None]], Any]) -> Any:
+        """``fn(progress)`` with ``progress(i, n)`` forwarded as ``self.progress(i, n, name)``."""
+        cb = self.progress
+
+        def progress(i: int, n: int, *_rest) -> None:
+            if cb is not None:
+                cb(i, n, name)
+
+        t0 = time.perf_counter()
+        status = "ok"
+        try:
+            return fn(progress)
+        except BaseException as exc:
+            status = f"failed: {type(exc).__name__}: {exc}"
+            raise
+        finally:
+            self.items.append({"name": name, "seconds": time.perf_counter() - t0, "status": status})
+
+
+# ------------------------------------------------------------------ stages
+@dataclass(frozen=True)
+class FMUSet:
+    """The two FMUs of the co-simulation jobs and where they came from."""
+
+    contact: str
+    oscillator: str
+    source: str
+
+
+def _find_build_script() -> Optional[Path]:
+    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
+        p = root / "build_fmu.py"
+        if p.is_file() and (p.parent / "fmu_src").is_dir():
+            return p
+    return None
+
+
+def _stage_fmus(out: Path, fmu_dir, progress) -> FMUSet:
+    progress(0, 1)
+    if fmu_dir is not None:
+        d = Path(fmu_dir)
+        fmus = FMUSet(str(d / CONTACT_FMU), str(d / OSCILLATOR_FMU), f"given directory {d}")
+    else:
+        script = _find_build_script()
+        if script is not None:
+            dest = out / "fmu"
+            r = subprocess.run([sys.executable, str(script), "--out", str(dest)], capture_output=True,
+                               text=True, timeout=600)
+            if r.returncode != 0:
+                raise RuntimeError(f"build_fmu.py failed ({r.returncode}): {r.stderr.strip()[-400:]}")
+            fmus = FMUSet(str(dest / CONTACT_FMU), str(dest / OSCILLATOR_FMU),
+                          f"built from this checkout by {script.name} into fmu/")
+        else:
+            dc, do = default_fmu_paths()
+            fmus = FMUSet(str(dc), str(do), "default_fmu_paths()")
+    progress(1, 1)
+    return fmus
+
+
+def _stage_hb(out: Path, progress) -> tuple:
+    """Figure 8 by harmonic balance: the results and ``figure8_hb.csv``."""
+    res = frequency_sweep(ModalSystem.yang_menq(), FIG8_LOADS, frequency_grid(), progress=progress)
+    rows = []
+    for r in res:
+        for p, fr, on in zip(r.points, r.freq_hz, r.on_grid):
+            rows.append([load_label(r.normal_load), fr, p.amp_x, p.amp_y, p.aspect_ratio, p.regime,
+                         bool(on), bool(p.success)])
+    name = write_csv(out / "figure8_hb.csv",
+                     ["normal_load [N]", "freq_hz [Hz]", "amp_x [m]", "amp_y [m]", "aspect_ratio [-]",
+                      "regime", "on_grid", "success"], rows)
+    return res, name
+
+
+def _table2(out: Path, rows: List[dict], hb_res) -> Table2:
+    """Table 2 with time integration from the validation sweep (``table2.csv``)."""
+    system = ModalSystem.yang_menq()
+    idx = index_rows(rows)
+
+    def ti_at(n, f):
+        ti = idx.get(("timeint", n, round(f, 9)))
+        return (ti["amp_x"], ti["aspect_ratio"]) if ti is not None and ti["status"] == "ok" else None
+
+    t2 = build_table2(hb_res, ti_at, hb_at=lambda n, f: hb_point(system, n, f).aspect_ratio)
+    t2.write_csv(out / "table2.csv")
+    return t2
+
+
+def _figure8(out: Path, hb_res, rows: List[dict]) -> str:
+    def points(kind, n):
+        sel = ok_rows(rows, kind, n)
+        return [r["freq_hz"] for r in sel], [r["amp_x"] for r in sel]
+
+    fig = plot_figure8(hb_res, ti=[points("timeint", r.normal_load) for r in hb_res],
+                       cosim=[points("cosim", r.normal_load) for r in hb_res], xlim=(0.8, 1.7))
+    fig.savefig(out / "figure8.png", dpi=120, bbox_inches="tight")
+    return "figure8.png"
+
+
+def _beyond(devs: Dict[str, Any], tol: float) -> Dict[str, Any]:
+    return {k: v for k, v in devs.items() if not (isinstance(v, float) and v <= tol)}
+
+
+def _checks(contact: ContactFigures, comp, t2: Table2, sweep, mhb) -> dict:
+    """The ``checks`` of ``summary.json`` (``contact_beyond_tolerance`` is added at the end)."""
+    checks: Dict[str, Any] = {"hb_ti_max_rel_dev": comp.hb_ti_max_rel_dev,
+                              "cosim_ti_max_rel_dev": comp.cosim_ti_max_rel_dev,
+                              "table2_linear_rows_match_paper": t2.linear_rows_match_paper}
+    checks.update({f"contact_{k}": v for k, v in contact.checks.items()})
+    checks["not_periodic"] = [{"job": r["key"], "message": r["message"]} for r in sweep.rows
+                              if r["status"] == "ok" and not r["success"]]
+    checks["hb_ti_beyond_tolerance"] = _beyond(comp.hb_ti_max_rel_dev, HB_TI_TOLERANCE)
+    checks["cosim_ti_beyond_tolerance"] = _beyond(comp.cosim_ti_max_rel_dev, COSIM_TI_TOLERANCE)
+    checks["mhb_ti_max_rel_dev"] = mhb.max_rel_dev if mhb else {}
+    checks["mhb_ti_beyond_tolerance"] = {k: v for k, v in checks["mhb_ti_max_rel_dev"].items()
+                                         if not (v <= HB_TI_TOLERANCE)}
+    return checks
+
+
+def _check_progress(progress) -> Optional[ProgressCallback]:
+    if progress is None or progress is False:
+        return None
+    if progress is True:  # compatibility: the terminal bar that the CLI draws
+        return Progress(label_width=22)
+    if not callable(progress):
+        raise FrictionInputError("`progress` must be a callable progress(done, total, stage) or None, "
+                                 f"got {progress!r}")
+    return progress
+
+
+def _run_sweep_stages(stages: _Stages, out: Path, quick: bool, scheduler, n_workers, resume, fmu_dir,
+                      scaling: bool, extra_jobs) -> tuple:
+    """The stages up to the validation sweep and the scaling measurement."""
+    contact = stages.run("contact figures", lambda p: contact_figures(out, quick=quick, progress=p))
+    hb_res, hb_file = stages.run("harmonic balance", lambda p: _stage_hb(out, p))
+    fmus = stages.run("FMUs", lambda p: _stage_fmus(out, fmu_dir, p))
+    peaks = {r.normal_load: [pk.freq_hz for pk in r.peaks] for r in hb_res}
+    jobs = validation_jobs(quick, peaks) + list(extra_jobs)
+    sweep = stages.run("validation sweep", lambda p: run_sweep(
+        jobs, scheduler=scheduler, n_workers=n_workers, journal=out / "jobs.jsonl", resume=resume,
+        contact_fmu=fmus.contact, oscillator_fmu=fmus.oscillator, progress=p))
+    write_table(sweep.rows, out / "validation.csv")
+    files = contact.files + [hb_file, "jobs.jsonl", "validation.csv"]
+    scal: Optional[Scaling] = None
+    if scaling:
+        scal = stages.run("scaling 1 vs 2 workers", lambda p: measure_scaling(
+            out, sweep.rows, fmus, _grids(quick).scaling_jobs, p))
+        if scal.file:
+            files.append(scal.file)
+    return contact, hb_res, fmus, jobs, sweep, scal, files
+
+
+def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
+              n_workers: Optional[int] = None, resume: bool = False, fmu_dir=None,
+              scaling: Optional[bool] = None, progress: Union[ProgressCallback, bool, None] = None,
+              extra_jobs: Sequence[SweepJob] = (), command: Optional[str] = None) -> ReproduceResult:
+    """Reproduce the paper into ``out`` (module docstring).
+
+    Parameters
+    ----------
+    out : path
+        Report directory (created).
+    quick : bool
+        Coarser validation grids (about a minute and a half on 2 cores).
+    scheduler : str, optional
+        ``None``: a ``LocalCluster`` of ``n_workers`` processes; an address
+        ``tcp://HOST:PORT``; ``"serial"``.
+    n_workers : int, optional
+        Local cluster size (default: the usable cores).
+    resume : bool
+        Reuse the finished jobs of ``out/jobs.jsonl``.
+    fmu_dir : path, optional
+        Directory holding ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``.
+    scaling : bool, optional
+        Measure the validation engine on 1 and 2 workers (default: yes with
+        the local cluster, no with ``scheduler``).
+    progress : callable, optional
+        ``progress(done, total, stage)`` as each stage advances (``stage``: its name, as in
+        ``stages``).  Nothing is drawn by default; ``True`` (kept for compatibility) draws
+        :class:`contact.cli_common.Progress` bars on a terminal.
+    extra_jobs : sequence of SweepJob
+        Jobs added to the validation sweep (reported like the others).
+    command : str, optional
+        The command line shown in the report.
+
+    Returns
+    -------
+    ReproduceResult
+    """
+    check_cluster_args(scheduler, n_workers)
+    progress = _check_progress(progress)
+    t_all = time.perf_counter()
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    if scaling is None:
+        scaling = scheduler is None
+    stages = _Stages(progress)
+    contact, hb_res, fmus, jobs, sweep, scal, files = _run_sweep_stages(
+        stages, out, quick, scheduler, n_workers, resume, fmu_dir, scaling, extra_jobs)
+
+    def tables(p):
+        p(0, 3)
+        comp = comparison_tables(out, sweep.rows)
+        p(1, 3)
+        t2 = _table2(out, sweep.rows, hb_res)
+        p(2, 3)
+        fig8 = _figure8(out, hb_res, sweep.rows)
+        p(3, 3)
+        return comp, t2, fig8
+
+    comp, t2, fig8 = stages.run("figure 8 and tables", tables)
+    files += comp.files + [t2.file, fig8]
+    over = sorted(_beyond(comp.hb_ti_max_rel_dev, HB_TI_TOLERANCE))
+    mhb = None
+    if over:
+        mhb = stages.run("multi-harmonic check", lambda p: mhb_check(out, sweep.rows, over, progress=p))
+        files.append(mhb.file)
+    checks = _checks(contact, comp, t2, sweep, mhb)
+    failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
+    report = build_report(
+        command=command or (f"oscillator.reproduce.reproduce({str(out)!r}, quick={quick}, "
+                            f"scheduler={scheduler!r})"),
+        quick=quick, grids=_grids(quick), fmu_source=fmus.source, sweep=sweep,
+        contact_sections=contact.sections, table2=t2, comparison=comp, mhb=mhb, scaling=scal,
+        checks=checks, failures=failures, stages=stages.items)
+    t0 = time.perf_counter()
+    index = html.write_index_html(out, report)
+    stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})
+    files.append("index.html")
+    checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
+    bad = (failures or checks["cosim_ti_beyond_tolerance"] or not t2.linear_rows_match_paper
+           or checks["not_periodic"] or checks["contact_beyond_tolerance"] or checks["mhb_ti_beyond_tolerance"])
+    msg = (f"report in {out}: {len(jobs)} validation jobs ({sweep.n_failed} failed, "
+           f"{len(checks['not_periodic'])} not periodic), "
+           f"HB vs TI beyond {HB_TI_TOLERANCE:.0%} at n = {sorted(checks['hb_ti_beyond_tolerance']) or 'none'}, "
+           f"co-simulation vs TI beyond {COSIM_TI_TOLERANCE:.1%} at n = "
+           f"{sorted(checks['cosim_ti_beyond_tolerance']) or 'none'}; {time.perf_counter() - t_all:.1f} s")
+    res = ReproduceResult(out=str(out), index=str(index), files=files, stages=stages.items, checks=checks,
+                          failures=failures, success=not bad, message=msg,
+                          scaling=scal.to_dict() if scal is not None else {}, sweep=sweep.summary())
+    with open(out / "summary.json", "w", encoding="utf-8") as fh:
+        json.dump(to_jsonable(res.to_dict()), fh, indent=1)
+    return res

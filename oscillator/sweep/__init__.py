@@ -1,0 +1,23 @@
+"""Validation sweeps on Dask: time integration and FMU co-simulation points as independent jobs.
+
+Modules (each imports only the ones above it in this list and the layers
+below: :mod:`oscillator.cosim`, :mod:`oscillator.timeint`,
+:mod:`oscillator.balance`, :mod:`oscillator.model`, :mod:`contact`):
+
+* :mod:`~oscillator.sweep.jobs`: :class:`SweepJob`, :func:`make_grid`,
+  :func:`run_job` (one point, one row with the keys :data:`COLUMNS`), the
+  FMU files shipped to the workers.
+* :mod:`~oscillator.sweep.journal`: the JSON-lines journal
+  (:func:`read_journal`) and :func:`write_table` (CSV or Parquet).
+* :mod:`~oscillator.sweep.runner`: :func:`run_sweep` on a Dask cluster (or
+  serially), :class:`SweepResult`, :func:`check_cluster_args`,
+  :func:`default_workers`.
+"""
+
+from .jobs import COLUMNS, KINDS, STARTS, SweepJob, make_grid, run_job
+from .journal import read_journal, write_table
+from .runner import CONNECT_TIMEOUT, SweepResult, check_cluster_args, default_workers, run_sweep
+
+__all__ = ["COLUMNS", "SweepJob", "SweepResult", "check_cluster_args", "make_grid", "read_journal",
+           "run_job", "run_sweep", "write_table", "default_workers", "KINDS", "STARTS",
+           "CONNECT_TIMEOUT"]

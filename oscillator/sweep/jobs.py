@@ -1,0 +1,339 @@
+"""The jobs of a validation sweep: one steady-state point each, run by :func:`run_job`.
+
+A *job* (:class:`SweepJob`) is one steady-state computation of the 2DOF
+oscillator of Table 1 at one ``(normal load, frequency, mu, contact
+stiffness)`` point, by the library's direct time integration
+(:func:`oscillator.time_integrate`, ``kind="timeint"``) or by co-simulation
+of the two FMUs (:func:`oscillator.cosim.cosimulate`, ``kind="cosim"``).
+Each job also records the single-term harmonic-balance amplitude at the same
+point (:func:`oscillator.hb_point`), which is also the initial state of the
+run (``start="hb"``; ``start="rest"`` starts at rest as the paper's arbiter
+would).  Every job returns a *row*, a flat dict of plain numbers and strings
+with the keys :data:`COLUMNS`; a job that raises is returned as a row with
+``status = "error"`` and the error text.
+
+FMU jobs: the FMU files are read once by the client (:func:`pack_fmus`) and
+shipped to the workers as bytes; each worker process writes and extracts its
+own copy and instantiates its own pair of FMUs, reused for all its jobs
+(``fmi2Reset`` between runs).  Either build of the FMUs
+(``fmus="pythonfmu"`` or ``"native"``, :data:`oscillator.cosim.FMU_BUILDS`);
+a ``cosim`` row records the build that ran (``fmu_build``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import os
+import socket
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+import numpy as np
+
+from contact._validation import FrictionInputError
+
+from ..balance.single import hb_point
+from ..cosim.fmus import FMUPair, check_fmu_build, default_fmu_paths, fmu_build_of
+from ..cosim.master import cosimulate
+from ..model.contacts import resolve_contact
+from ..model.system import ModalSystem
+from ..timeint.single import time_integrate
+
+__all__ = ["COLUMNS", "KINDS", "STARTS", "SweepJob", "empty_row", "make_grid", "pack_fmus",
+           "run_job", "warm_up"]
+
+KINDS = ("timeint", "cosim")
+STARTS = ("hb", "rest")
+
+#: Columns of a result row, in table order.
+COLUMNS = (
+    "key", "kind", "tag", "normal_load", "freq_hz", "mu", "k_xx", "k_xy", "k_yy",
+    "steps_per_period", "start", "status", "error",
+    "amp_x", "amp_y", "phase_x_deg", "phase_y_deg", "aspect_ratio", "a", "b",
+    "energy_per_cycle", "cycles", "steps", "periodicity_residual", "success", "message",
+    "hb_amp_x", "hb_amp_y", "hb_aspect_ratio", "hb_regime", "hb_success", "rel_dev_hb",
+    "elapsed_s", "worker", "finished_at", "fmu_build",
+)
+
+
+def _fmt_float(v: float) -> str:
+    return repr(float(v))
+
+
+@dataclass(frozen=True)
+class SweepJob:
+    """One steady-state point of the Table 1 oscillator.
+
+    Parameters
+    ----------
+    kind : {"timeint", "cosim"}
+        Library time integration or FMU co-simulation.
+    normal_load : float or "stuck"
+        Normal load ``n`` [N] (``"stuck"``: the fully stuck limit, time
+        integration only).
+    freq_hz : float
+        Excitation frequency [Hz], ``> 0``.
+    mu : float, optional
+        Friction coefficient [1] (default: Table 1, 0.5).
+    k : float or (k_xx, k_xy, k_yy), optional
+        Contact stiffness [N/m], isotropic or the three entries of the
+        symmetric matrix (default: Table 1, 20 N/m isotropic).
+    steps_per_period : int, optional
+        Default 1024 for ``timeint`` and 400 for ``cosim`` (the functions'
+        defaults).
+    start : {"hb", "rest"}
+        Initial state: the harmonic-balance solution at the point (default),
+        or rest.
+    tag : str
+        Free label carried into the row (e.g. the report stage).
+    """
+
+    kind: str
+    normal_load: Union[float, str]
+    freq_hz: float
+    mu: Optional[float] = None
+    k: Optional[Union[float, tuple]] = None
+    steps_per_period: Optional[int] = None
+    start: str = "hb"
+    tag: str = ""
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise FrictionInputError(f"`kind` must be one of {KINDS}, got {self.kind!r}")
+        if self.start not in STARTS:
+            raise FrictionInputError(f"`start` must be one of {STARTS}, got {self.start!r}")
+        nl = self.normal_load
+        if isinstance(nl, str):
+            if nl != "stuck":
+                raise FrictionInputError(f"`normal_load` must be a number >= 0 or 'stuck', got {nl!r}")
+            if self.kind == "cosim":
+                raise FrictionInputError("`normal_load` 'stuck' has no FMU co-simulation (kind='cosim')")
+        else:
+            object.__setattr__(self, "normal_load", float(nl))
+        object.__setattr__(self, "freq_hz", float(self.freq_hz))
+        if self.mu is not None:
+            object.__setattr__(self, "mu", float(self.mu))
+        if self.k is not None:
+            k = self.k
+            if np.ndim(k) == 0:
+                k = float(k)
+            else:
+                k = tuple(float(v) for v in np.asarray(k, dtype=float).ravel())
+                if len(k) != 3:
+                    raise FrictionInputError(
+                        f"`k` must be a number or (k_xx, k_xy, k_yy), got {self.k!r}")
+            object.__setattr__(self, "k", k)
+        if self.steps_per_period is not None:
+            object.__setattr__(self, "steps_per_period", int(self.steps_per_period))
+
+    @property
+    def stiffness(self) -> tuple:
+        """``(k_xx, k_xy, k_yy)`` [N/m] or ``None`` for the default."""
+        if self.k is None:
+            return None
+        if isinstance(self.k, float):
+            return (self.k, 0.0, self.k)
+        return self.k
+
+    @property
+    def spp(self) -> int:
+        if self.steps_per_period is not None:
+            return self.steps_per_period
+        return 1024 if self.kind == "timeint" else 400
+
+    @property
+    def key(self) -> str:
+        """Identity of the job (exact floats): the journal and ``resume`` match on it."""
+        nl = self.normal_load if isinstance(self.normal_load, str) else _fmt_float(self.normal_load)
+        mu = "default" if self.mu is None else _fmt_float(self.mu)
+        k = "default" if self.k is None else ",".join(_fmt_float(v) for v in self.stiffness)
+        return (f"{self.kind}|n={nl}|f={_fmt_float(self.freq_hz)}|mu={mu}|k={k}"
+                f"|spp={self.spp}|start={self.start}")
+
+    def to_dict(self) -> dict:
+        return {"kind": self.kind, "normal_load": self.normal_load, "freq_hz": self.freq_hz,
+                "mu": self.mu, "k": self.k, "steps_per_period": self.steps_per_period,
+                "start": self.start, "tag": self.tag}
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "SweepJob":
+        return cls(**{f.name: d[f.name] for f in dataclasses.fields(cls) if f.name in d})
+
+
+def make_grid(normal_loads: Sequence, freqs_hz: Sequence, *, kinds: Sequence[str] = ("timeint",),
+              mus: Sequence = (None,), ks: Sequence = (None,), steps_per_period: Optional[int] = None,
+              start: str = "hb", tag: str = "") -> List[SweepJob]:
+    """The full product of the given values as a list of :class:`SweepJob`.
+
+    Order: kind, mu, k, normal load, frequency (the last varies fastest).
+    ``"stuck"`` loads are skipped for ``cosim``.
+    """
+    jobs = []
+    for kind in kinds:
+        for mu in mus:
+            for k in ks:
+                for n in normal_loads:
+                    if kind == "cosim" and isinstance(n, str):
+                        continue
+                    for f in freqs_hz:
+                        jobs.append(SweepJob(kind, n, f, mu=mu, k=k,
+                                             steps_per_period=steps_per_period, start=start, tag=tag))
+    return jobs
+
+
+# ------------------------------------------------------------------ FMUs on the workers
+def pack_fmus(contact_fmu, oscillator_fmu, fmus: str = "pythonfmu") -> dict:
+    """The FMU files as bytes, to ship to the workers (the ``fmu_blobs`` of :func:`run_job`).
+
+    Default paths: :func:`oscillator.cosim.default_fmu_paths` of the build
+    ``fmus`` (``"pythonfmu"`` or ``"native"``; a path given wins).  A missing
+    file gives ``{"error": message, ...}``: every ``cosim`` job then fails
+    with it.  ``fmu_build`` is the build of the files
+    (:func:`oscillator.cosim.fmus.fmu_build_of`).
+    """
+    native = check_fmu_build(fmus) == "native"
+    dc, do = default_fmu_paths(native=native)
+    cp = Path(contact_fmu) if contact_fmu is not None else dc
+    op = Path(oscillator_fmu) if oscillator_fmu is not None else do
+    for name, p in (("contact_fmu", cp), ("oscillator_fmu", op)):
+        if not p.is_file():
+            hint = "`python build_fmu.py --native`" if native else "`python build_fmu.py`"
+            return {"error": f"`{name}` not found: {str(p)!r} (build the FMUs with "
+                             f"{hint}, or pass the path)", "sha256": "missing", "fmu_build": None}
+    cb, ob = cp.read_bytes(), op.read_bytes()
+    sha = hashlib.sha256(cb + b"\0" + ob).hexdigest()
+    return {"contact": cb, "oscillator": ob, "contact_name": cp.name, "oscillator_name": op.name,
+            "sha256": sha, "fmu_build": fmu_build_of(cp, op)}
+
+
+_WORKER: Dict[str, Any] = {}
+
+
+def _worker_fmus(blobs: Optional[dict], fmus: str = "pythonfmu"):
+    """This process's FMU pair, built from the shipped bytes (or the default paths of the build
+    ``fmus``) once."""
+    if blobs is None:
+        dc, do = default_fmu_paths(native=fmus == "native")
+        ident = ("paths", str(dc), str(do))
+        paths = (dc, do)
+    else:
+        ident = ("blobs", blobs["sha256"])
+        paths = None
+    pair = _WORKER.get("pair")
+    if pair is not None and _WORKER.get("ident") == ident:
+        return pair
+    if pair is not None:
+        pair.close()
+        _WORKER.pop("pair", None)
+    if paths is None:
+        if "error" in blobs:
+            raise FrictionInputError(blobs["error"])
+        d = Path(tempfile.gettempdir()) / f"frictionfmu-worker-{os.getpid()}-{blobs['sha256'][:12]}"
+        d.mkdir(parents=True, exist_ok=True)
+        paths = []
+        for name in ("contact", "oscillator"):
+            p = d / blobs[name + "_name"]
+            if not p.is_file():
+                tmp = p.with_suffix(".part")
+                tmp.write_bytes(blobs[name])
+                os.replace(tmp, p)
+            paths.append(p)
+    pair = FMUPair(*paths)
+    _WORKER["pair"] = pair
+    _WORKER["ident"] = ident
+    return pair
+
+
+def _system_for(job: SweepJob):
+    system = ModalSystem.yang_menq()
+    changes = {}
+    if job.mu is not None:
+        changes["mu"] = job.mu
+    if job.k is not None:
+        kxx, kxy, kyy = job.stiffness
+        changes["contact_stiffness"] = np.array([[kxx, kxy], [kxy, kyy]])
+    return dataclasses.replace(system, **changes) if changes else system
+
+
+def empty_row(job: SweepJob) -> dict:
+    """The row of ``job`` before it runs: its identity, every result column ``None``."""
+    row = {c: None for c in COLUMNS}
+    row.update(key=job.key, kind=job.kind, tag=job.tag, normal_load=job.normal_load,
+               freq_hz=job.freq_hz, mu=job.mu, steps_per_period=job.spp, start=job.start)
+    if job.stiffness is not None:
+        row.update(zip(("k_xx", "k_xy", "k_yy"), job.stiffness))
+    row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+    return row
+
+
+def run_job(job: Union[SweepJob, dict], fmu_blobs: Optional[dict] = None, fmus: str = "pythonfmu") -> dict:
+    """Run one job and return its row (never raises for a failing computation).
+
+    Parameters
+    ----------
+    job : SweepJob or dict
+    fmu_blobs : dict, optional
+        FMU bytes shipped by :func:`run_sweep` (``cosim`` jobs, :func:`pack_fmus`);
+        ``None`` uses :func:`oscillator.cosim.default_fmu_paths` of this
+        process for the build ``fmus``.
+    fmus : {"pythonfmu", "native"}
+        The build without ``fmu_blobs`` (the bytes decide otherwise).
+
+    Returns
+    -------
+    dict
+        A row with the keys of :data:`COLUMNS`; ``status`` is ``"ok"`` or
+        ``"error"`` (then ``error`` holds ``"ExceptionType: message"``);
+        ``fmu_build`` of a ``cosim`` row: the build that ran.
+    """
+    t0 = time.perf_counter()
+    if isinstance(job, dict):
+        job = SweepJob.from_dict(job)
+    row = empty_row(job)
+    try:
+        system = _system_for(job)
+        spec = resolve_contact(system, job.normal_load)
+        k = spec.k
+        row.update(mu=float(spec.mu), k_xx=float(k[0, 0]), k_xy=float(k[0, 1]), k_yy=float(k[1, 1]))
+        initial = None
+        if spec.isotropic:  # what harmonic balance accepts
+            hb = hb_point(system, job.normal_load, job.freq_hz)
+            row.update(hb_amp_x=float(hb.amp_x), hb_amp_y=float(hb.amp_y),
+                       hb_aspect_ratio=float(hb.aspect_ratio), hb_regime=str(hb.regime),
+                       hb_success=bool(hb.success))
+            if job.start == "hb" and hb.success:
+                initial = hb
+        if job.kind == "timeint":
+            r = time_integrate(system, job.normal_load, job.freq_hz, steps_per_period=job.spp,
+                               initial=initial)
+        else:
+            pair = _worker_fmus(fmu_blobs, check_fmu_build(fmus))
+            row["fmu_build"] = pair.fmu_build
+            r = cosimulate(job.normal_load, job.freq_hz, system=system, fmus=pair,
+                           steps_per_period=job.spp, initial=initial)
+        d = r.to_dict()
+        for c in ("amp_x", "amp_y", "phase_x_deg", "phase_y_deg", "aspect_ratio", "a", "b",
+                  "energy_per_cycle", "cycles", "steps", "periodicity_residual", "success", "message"):
+            v = d.get(c)
+            row[c] = v.item() if hasattr(v, "item") else v
+        if row["hb_amp_x"] is not None and r.amp_x:
+            row["rel_dev_hb"] = row["hb_amp_x"] / r.amp_x - 1.0
+        row["status"] = "ok"
+    except Exception as exc:  # reported in the row, never lost
+        row["status"] = "error"
+        row["error"] = f"{type(exc).__name__}: {exc}"
+    row["elapsed_s"] = time.perf_counter() - t0
+    row["finished_at"] = time.strftime("%Y-%m-%dT%H:%M:%S")
+    return row
+
+
+def warm_up() -> int:
+    """Compile (or load from cache) the kernels in a worker before timing; returns its pid."""
+    s = ModalSystem.yang_menq()
+    time_integrate(s, 1.0, 1.2, steps_per_period=64, max_periods=4, tol=1e-3)
+    hb_point(s, 1.0, 1.2)
+    return os.getpid()

@@ -1,0 +1,266 @@
+"""Running a validation sweep: the jobs on a Dask cluster (or serially), one row per job.
+
+:func:`run_sweep` runs a list of :class:`oscillator.sweep.SweepJob` on
+``dask.distributed``: a ``LocalCluster`` sized to the machine (one
+single-threaded worker process per core) by default, or an existing cluster
+(``scheduler="tcp://HOST:PORT"``).  ``scheduler="serial"`` runs the same job
+function (:func:`oscillator.sweep.run_job`) in this process, one job after
+the other (for debugging and as the reference of the tests).
+
+* A job that raises is returned as a row with ``status = "error"`` and the
+  error text, a worker that dies is reported the same way: no failure loses
+  the other jobs' results.
+* Rows are appended to a JSON-lines *journal* as they arrive (one line per
+  job, flushed and fsync'ed, :mod:`oscillator.sweep.journal`), so an
+  interrupted run keeps what it finished; ``resume=True`` reads the journal
+  and runs only the jobs without a successful row (failed jobs are retried).
+  A truncated last line (a run killed while writing) is ignored.
+* FMU jobs: the FMU files are read once by the client and shipped to the
+  workers as bytes (``Client.scatter``); each worker process writes and
+  extracts its own copy and instantiates its own pair of FMUs, reused for all
+  its jobs (``fmi2Reset`` between runs).  A remote worker therefore needs
+  ``frictionfmu`` installed, not the client's files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+import os
+import time
+import uuid
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Dict, List, Optional, Sequence, Union
+
+from contact._validation import FrictionInputError
+
+from .jobs import SweepJob, empty_row, pack_fmus, run_job, warm_up
+from .journal import Journal, read_journal
+
+__all__ = ["CONNECT_TIMEOUT", "SweepResult", "check_cluster_args", "default_workers", "run_sweep"]
+
+#: How long to try to reach an existing scheduler (``scheduler="tcp://..."``).
+CONNECT_TIMEOUT = "20s"
+
+
+def default_workers() -> int:
+    """Worker processes of the default ``LocalCluster``: the cores this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@dataclass
+class SweepResult:
+    """Result of :func:`run_sweep`.
+
+    Attributes
+    ----------
+    rows : list of dict
+        One row per job, in the order of the jobs (:data:`COLUMNS`).
+    n_jobs, n_computed, n_reused, n_failed : int
+        Jobs in all, run in this call, taken from the journal (``resume``),
+        with ``status = "error"``.
+    wall_s : float
+        Wall time of the computation (after the cluster was up and warm) [s].
+    startup_s : float
+        Time to start (or connect to) the cluster and warm the workers [s].
+    workers : int
+        Worker processes used (1 for ``"serial"``).
+    scheduler : str
+        ``"serial"``, ``"local"`` or the address of the scheduler.
+    job_seconds : float
+        Sum of the jobs' own run times [s] (the serial cost).
+    success : bool
+        ``True`` if no job failed.
+    message : str
+    journal : str or None
+    """
+
+    rows: List[dict]
+    n_jobs: int
+    n_computed: int
+    n_reused: int
+    n_failed: int
+    wall_s: float
+    startup_s: float
+    workers: int
+    scheduler: str
+    job_seconds: float
+    success: bool
+    message: str
+    journal: Optional[str] = None
+    failures: List[dict] = field(default_factory=list)
+
+    def summary(self) -> dict:
+        d = {k: getattr(self, k) for k in ("n_jobs", "n_computed", "n_reused", "n_failed", "wall_s",
+                                           "startup_s", "workers", "scheduler", "job_seconds",
+                                           "success", "message", "journal")}
+        d["failures"] = [{"key": r["key"], "error": r["error"]} for r in self.failures]
+        return d
+
+
+def _worker_env() -> dict:
+    return {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+            "NUMBA_NUM_THREADS": "1"}
+
+
+def check_cluster_args(scheduler: Optional[str], n_workers: Optional[int]) -> None:
+    """Validate ``scheduler`` and ``n_workers`` of :func:`run_sweep` (before any work starts)."""
+    if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers
+                                  or n_workers < 1):
+        raise FrictionInputError(f"`n_workers` must be an integer >= 1, got {n_workers!r}")
+    if scheduler is not None and scheduler != "serial" and (not isinstance(scheduler, str)
+                                                            or "://" not in scheduler):
+        raise FrictionInputError(
+            f"`scheduler` must be None, 'serial' or an address like 'tcp://HOST:PORT', got {scheduler!r}")
+
+
+def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
+              n_workers: Optional[int] = None, journal: Union[str, Path, None] = None,
+              resume: bool = False, contact_fmu=None, oscillator_fmu=None,
+              progress: Optional[Callable[[int, int, dict], None]] = None,
+              on_row: Optional[Callable[[dict], None]] = None) -> SweepResult:
+    """Run the jobs on Dask (or serially) and collect one row per job.
+
+    Parameters
+    ----------
+    jobs : sequence of SweepJob
+    scheduler : str, optional
+        ``None`` (default): a new ``dask.distributed.LocalCluster`` with
+        ``n_workers`` single-threaded worker processes; ``"tcp://HOST:PORT"``:
+        an existing scheduler; ``"serial"``: this process, no Dask.
+    n_workers : int, optional
+        Local cluster size (default :func:`default_workers`, the cores).
+    journal : path, optional
+        JSON-lines file the rows are appended to as they arrive.
+    resume : bool
+        Keep the journal's successful rows and run only the other jobs
+        (without it the journal is overwritten).
+    contact_fmu, oscillator_fmu : path, optional
+        FMUs for the ``cosim`` jobs (default
+        :func:`oscillator.cosim.default_fmu_paths`).
+    progress : callable, optional
+        ``progress(done, total, row)`` after each job.
+    on_row : callable, optional
+        ``on_row(row)`` for each new row, as it arrives.
+
+    Returns
+    -------
+    SweepResult
+    """
+    jobs = list(jobs)
+    for j in jobs:
+        if not isinstance(j, SweepJob):
+            raise FrictionInputError(f"`jobs` must hold SweepJob objects, got {type(j).__name__}")
+    keys = [j.key for j in jobs]
+    if len(set(keys)) != len(keys):
+        dup = next(k for k in keys if keys.count(k) > 1)
+        raise FrictionInputError(f"`jobs` must be distinct, got {dup!r} twice")
+    check_cluster_args(scheduler, n_workers)
+    if resume and journal is None:
+        raise FrictionInputError("`resume` needs a `journal`")
+    jpath = Path(journal) if journal is not None else None
+    done: Dict[str, dict] = {}
+    if resume:
+        done = {k: r for k, r in read_journal(jpath).items() if r.get("status") == "ok"}
+    todo = [j for j in jobs if j.key not in done]
+    rows: Dict[str, dict] = {j.key: done[j.key] for j in jobs if j.key in done}
+    need_fmu = any(j.kind == "cosim" for j in todo)
+    blobs = pack_fmus(contact_fmu, oscillator_fmu) if need_fmu else None
+    total = len(jobs)
+    n_done = len(rows)
+    jr = Journal(jpath, append=resume)
+
+    def accept(row: dict) -> None:
+        nonlocal n_done
+        rows[row["key"]] = row
+        jr.write(row)
+        n_done += 1
+        if on_row is not None:
+            on_row(row)
+        if progress is not None:
+            progress(n_done, total, row)
+
+    try:
+        if not todo:
+            n_used, sched_name, startup, wall = 0, "serial" if scheduler == "serial" else "none", 0.0, 0.0
+        elif scheduler == "serial":
+            n_used, sched_name = 1, "serial"
+            startup = 0.0
+            t0 = time.perf_counter()
+            for j in todo:
+                accept(run_job(j, blobs))
+            wall = time.perf_counter() - t0
+        else:
+            n_used, sched_name, startup, wall = _run_dask(todo, blobs, scheduler, n_workers, accept)
+    finally:
+        jr.close()
+    ordered = [rows[k] for k in keys]
+    failures = [r for r in ordered if r.get("status") != "ok"]
+    todo_keys = {j.key for j in todo}
+    job_s = float(sum((r.get("elapsed_s") or 0.0) for r in ordered if r["key"] in todo_keys))
+    n_comp = len(todo)
+    msg = (f"{total} jobs: {n_comp} computed, {len(done)} from the journal, {len(failures)} failed; "
+           f"{wall:.2f} s on {n_used} worker(s) ({sched_name})")
+    return SweepResult(rows=ordered, n_jobs=total, n_computed=n_comp, n_reused=len(done),
+                       n_failed=len(failures), wall_s=wall, startup_s=startup, workers=n_used,
+                       scheduler=sched_name, job_seconds=job_s, success=not failures, message=msg,
+                       journal=None if jpath is None else str(jpath), failures=failures)
+
+
+def _run_dask(todo, blobs, scheduler, n_workers, accept):
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:  # pragma: no cover - dask is a dependency
+        raise FrictionInputError("the sweep needs dask.distributed (`pip install \"dask[distributed]\"`)") from None
+    t0 = time.perf_counter()
+    cluster = None
+    if scheduler is None:
+        nw = default_workers() if n_workers is None else int(n_workers)
+        cluster = LocalCluster(n_workers=nw, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR,
+                               env=_worker_env())
+        client = Client(cluster)
+        name = "local"
+    else:
+        try:
+            client = Client(scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError) as exc:
+            raise FrictionInputError(f"`scheduler` {scheduler!r} could not be reached: {exc}") from None
+        name = scheduler
+    try:
+        nw = len(client.scheduler_info().get("workers", {}))
+        if todo:
+            client.run(warm_up)
+        startup = time.perf_counter() - t0
+        t1 = time.perf_counter()
+        if not todo:
+            return nw, name, startup, 0.0
+        fb = client.scatter(blobs, broadcast=True) if blobs is not None else None
+        futs = {}
+        # the expensive jobs first (co-simulation, then time integration): the short ones fill
+        # the gaps at the end, so that the workers finish together
+        for j in sorted(todo, key=lambda j: j.kind != "cosim"):
+            tag = hashlib.sha1(j.key.encode()).hexdigest()[:16]
+            fut = client.submit(run_job, j.to_dict(), fb, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
+                                pure=False, retries=0, priority=2 if j.kind == "cosim" else 1)
+            futs[fut] = j
+        for fut in as_completed(list(futs)):
+            j = futs[fut]
+            try:
+                row = fut.result()
+            except Exception as exc:  # the worker died, or the job could not be run at all
+                row = empty_row(j)
+                row["worker"] = None
+                row.update(status="error", error=f"{type(exc).__name__}: {exc}",
+                           finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+            accept(row)
+        wall = time.perf_counter() - t1
+        return nw, name, startup, wall
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

@@ -1,0 +1,419 @@
+"""Numba kernels of the direct time integration (private).
+
+Public, validated wrappers: :func:`oscillator.timeint.time_integrate` (one
+contact, :func:`timeint_run`) and :func:`oscillator.timeint.time_integrate_contacts`
+(several contacts, general ``k``, time-varying normal load, :func:`ti_run`).
+Kernels take plain floats, arrays and the small named tuples below, and write
+into ``out`` arrays.
+
+Scheme (second order in the step ``h``): central differences on the modal
+equations, for each mode ``r``::
+
+    q[n+1] = A_r q[n] - B_r q[n-1] + C_r g_r[n]
+    g_r[n] = Re(Q_r e^{i w t_n}) - sum_c phi_cr . f_c[n]
+
+with ``A = (2 - w_r^2 h^2)/(1 + z_r w_r h)``, ``B = (1 - z_r w_r h)/(1 + z_r w_r h)``,
+``C = h^2 / (m_r (1 + z_r w_r h))``.  The contact force at node ``n`` is the
+contact's update over the straight displacement segment ``u[n-1] -> u[n]``.
+Periodicity: :mod:`oscillator.timeint.periodicity`.
+
+Conventions: the contact force ``f`` is the force on the ground,
+``f = k (u - w)``; the structure feels ``-f``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import namedtuple
+
+import numpy as np
+
+from contact._jit import kernel
+from contact._law_jac_kernels import FREE, ISO, STUCK, interval_slip_limit, seg_sample
+from contact._law_kernels import segment_aniso, segment_iso
+
+from .periodicity import poincare_update, scaled_change
+
+#: The modal recursion, each field ``(N,)``: ``a, b, c`` the coefficients ``A, B, C``,
+#: ``damp_h`` the modal damping ``c_r / h`` (energy balance only), ``qc, qs`` the excitation
+#: ``Re Q`` and ``Im Q`` (the force is ``Re(Q e^{i w t}) = qc cos(w t) - qs sin(w t)``).
+Scheme = namedtuple("Scheme", "a b c damp_h qc qs")
+
+#: One contact (:func:`timeint_run`): its mode-shape rows ``phx, phy`` ``(N,)``; ``iso``
+#: (bool) with the isotropic stiffness ``k``, else ``kxx, kxy, kyy`` and the eigen-decomposition
+#: ``ec, es, k1, k2`` (``contact._law_kernels.segment_aniso``); the slip limit ``F`` [N]
+#: (``inf``: stuck, ``0``: no contact).
+ContactLaw = namedtuple("ContactLaw", "phx phy iso k kxx kxy kyy ec es k1 k2 F")
+
+#: Several contacts (:func:`ti_run`): ``Phi`` ``(N, 2C)`` the mode shapes at the contact
+#: coordinates; per contact ``kind`` (``FREE, STUCK, ISO, ANISO``), ``kpar`` ``(C, 8)``,
+#: ``substeps`` (as ``contact._law_jac_kernels.seg_d``), ``mu`` and ``nload`` ``(C, Hn + 1)``
+#: complex, the normal-load harmonics ``N_ch`` [N] (``n_c(t) = Re sum_h N_ch e^{i h w t}``).
+Contacts = namedtuple("Contacts", "Phi kind kpar substeps mu nload")
+
+#: The run: ``nper`` steps of ``h`` [s] per period, excitation ``omega`` [rad/s] with
+#: ``cw, sw = cos(omega h), sin(omega h)``; stop after ``min_periods .. max_periods`` periods
+#: (periodicity tolerance ``tol``).
+Run = namedtuple("Run", "nper h omega cw sw min_periods max_periods tol")
+
+
+# --------------------------------------------------------------------------
+# one contact
+# --------------------------------------------------------------------------
+
+
+@kernel
+def _period(scheme, law, nper, cw, sw, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f):
+    """Integrate one excitation period of ``nper`` steps (:func:`timeint_run`).
+
+    The excitation phasor ``(c, s)`` starts at ``(1, 0)`` (a period start)
+    and is rotated by ``(cw, sw)`` each step.  ``q, qp`` (in/out) are the
+    modal displacements at the current and the previous node, ``qn`` work
+    space; ``(fx, fy)`` the force and ``(uxp, uyp)`` the displacement at the
+    previous node.  Records the period in ``traj_q`` ``(nper, N)`` and
+    ``traj_f`` ``(nper, 3)`` (``fx, fy``, cumulative slip).
+
+    Returns ``(fx, fy, uxp, uyp, slip, work_in, energy_damping, qmax)``: the
+    contact state at the end, the slip length [m], the excitation work and
+    the modal damping energy [J] over the period (central-difference
+    velocity ``(q[n+1] - q[n-1]) / 2h``), and the largest ``|q_r|``.
+    """
+    n = q.shape[0]
+    a_, b_, c_, damp_h, qc, qs = scheme
+    phx, phy, iso, k, kxx, kxy, kyy, ec, es, k1, k2, F = law
+    c = 1.0
+    s = 0.0
+    slip = 0.0
+    w_in = 0.0
+    e_damp = 0.0
+    qmax = 0.0
+    for j in range(nper):
+        ux = 0.0
+        uy = 0.0
+        for r in range(n):
+            ux += phx[r] * q[r]
+            uy += phy[r] * q[r]
+        if iso:
+            fx, fy, sl = segment_iso(fx, fy, ux - uxp, uy - uyp, k, F)
+        else:
+            fx, fy, sl = segment_aniso(fx, fy, ux - uxp, uy - uyp, kxx, kxy, kyy, ec, es, k1, k2, F)
+        slip += sl
+        uxp = ux
+        uyp = uy
+        traj_f[j, 0] = fx
+        traj_f[j, 1] = fy
+        traj_f[j, 2] = slip
+        for r in range(n):
+            qr = q[r]
+            traj_q[j, r] = qr
+            ex = qc[r] * c - qs[r] * s
+            qnew = a_[r] * qr - b_[r] * qp[r] + c_[r] * (ex - (phx[r] * fx + phy[r] * fy))
+            qn[r] = qnew
+            dq = 0.5 * (qnew - qp[r])
+            w_in += ex * dq
+            e_damp += damp_h[r] * dq * dq
+            a = abs(qr)
+            if a > qmax:
+                qmax = a
+        for r in range(n):
+            qp[r] = q[r]
+            q[r] = qn[r]
+        cn = c * cw - s * sw
+        s = s * cw + c * sw
+        c = cn
+    return fx, fy, uxp, uyp, slip, w_in, e_damp, qmax
+
+
+@kernel
+def _nodal_state(q, qp, fx, fy, out):
+    """``out = [q, q_prev, fx, fy]``: the state compared by the periodicity criterion."""
+    n = q.shape[0]
+    for r in range(n):
+        out[r] = q[r]
+        out[n + r] = qp[r]
+    out[2 * n] = fx
+    out[2 * n + 1] = fy
+
+
+@kernel
+def timeint_run(scheme, law, run, state, traj_q, traj_f, stats, hist):
+    """Central-difference integration with one exact contact until periodic.
+
+    The contact update over each step's segment is ``segment_iso`` (exact)
+    or, for an anisotropic ``k``, ``segment_aniso`` (backward-Euler return
+    mapping).  The Poincare residual of a period compares the nodal state
+    ``[q, q_prev]`` over the largest modal amplitude of the period and, for
+    ``0 < F < inf``, the force over ``F``
+    (:func:`oscillator.timeint.periodicity.poincare_update`).
+
+    Parameters
+    ----------
+    scheme : Scheme
+    law : ContactLaw
+    run : Run
+    state : (2N + 4,) in/out
+        ``[q (N), q_prev (N), fx, fy, ux_prev, uy_prev]``: ``q`` at a period
+        start, ``q_prev`` one step earlier, and the contact force and
+        displacement at that earlier node.
+    traj_q : (nper, N) out
+        Modal displacements at the nodes of the last period.
+    traj_f : (nper, 3) out
+        ``(fx, fy, cumulative slip)`` at the nodes of the last period.
+    stats : (8,) out
+        ``[periods, residual, rho, energy_friction, converged, work_in,
+        energy_damping, estimate]`` (energies over the last period [J]).
+    hist : (max_periods,) out
+        Poincare residual of each period.
+    """
+    n = scheme.a.shape[0]
+    F = law.F
+    q = state[:n].copy()
+    qp = state[n:2 * n].copy()
+    qn = np.empty(n)
+    s0 = np.empty(2 * n + 2)
+    s1 = np.empty(2 * n + 2)
+    fx = state[2 * n]
+    fy = state[2 * n + 1]
+    uxp = state[2 * n + 2]
+    uyp = state[2 * n + 3]
+    friction = F > 0.0 and F < math.inf
+    fscale = F if friction else 1.0
+    rho = math.nan
+    res = math.inf
+    est = math.inf
+    conv = False
+    p = 0
+    slip = w_in = e_damp = 0.0
+    while p < run.max_periods:
+        _nodal_state(q, qp, fx, fy, s0)
+        fx, fy, uxp, uyp, slip, w_in, e_damp, qmax = _period(
+            scheme, law, run.nper, run.cw, run.sw, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f)
+        p += 1
+        _nodal_state(q, qp, fx, fy, s1)
+        res = scaled_change(s1, s0, 0, 2 * n, qmax if qmax > 0.0 else 1.0, 0.0)
+        if friction:
+            res = scaled_change(s1, s0, 2 * n, 2 * n + 2, fscale, res)
+        rho, est, conv = poincare_update(hist, p, res, run.min_periods, run.tol)
+        if conv:
+            break
+    state[:n] = q
+    state[n:2 * n] = qp
+    state[2 * n] = fx
+    state[2 * n + 1] = fy
+    state[2 * n + 2] = uxp
+    state[2 * n + 3] = uyp
+    stats[0] = p
+    stats[1] = res
+    stats[2] = rho
+    stats[3] = F * slip if slip > 0.0 else 0.0
+    stats[4] = 1.0 if conv else 0.0
+    stats[5] = w_in
+    stats[6] = e_damp
+    stats[7] = est
+
+
+@kernel
+def timeint_steps(coef_a, coef_b, coef_c, phx, phy, qc, qs, cw, sw, k, F, nsteps, state):
+    """Bare stepping loop (isotropic contact, no bookkeeping) for benchmarks.
+
+    Same recursion as :func:`timeint_run`; ``state`` as there.  Returns the
+    accumulated slip length [m].
+    """
+    n = coef_a.shape[0]
+    q = np.empty(n)
+    qp = np.empty(n)
+    qn = np.empty(n)
+    for r in range(n):
+        q[r] = state[r]
+        qp[r] = state[n + r]
+    fx = state[2 * n]
+    fy = state[2 * n + 1]
+    uxp = state[2 * n + 2]
+    uyp = state[2 * n + 3]
+    c = 1.0
+    s = 0.0
+    slip = 0.0
+    for j in range(nsteps):
+        ux = 0.0
+        uy = 0.0
+        for r in range(n):
+            ux += phx[r] * q[r]
+            uy += phy[r] * q[r]
+        fx, fy, sl = segment_iso(fx, fy, ux - uxp, uy - uyp, k, F)
+        slip += sl
+        uxp = ux
+        uyp = uy
+        for r in range(n):
+            g = qc[r] * c - qs[r] * s - (phx[r] * fx + phy[r] * fy)
+            qn[r] = coef_a[r] * q[r] - coef_b[r] * qp[r] + coef_c[r] * g
+        for r in range(n):
+            qp[r] = q[r]
+            q[r] = qn[r]
+        cn = c * cw - s * sw
+        s = s * cw + c * sw
+        c = cn
+    for r in range(n):
+        state[r] = q[r]
+        state[n + r] = qp[r]
+    state[2 * n] = fx
+    state[2 * n + 1] = fy
+    state[2 * n + 2] = uxp
+    state[2 * n + 3] = uyp
+    return slip
+
+
+# --------------------------------------------------------------------------
+# several contacts, general k, time-varying normal load
+# --------------------------------------------------------------------------
+
+
+@kernel
+def _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f):
+    """One excitation period with several contacts (:func:`ti_run`); returns ``max |q_r|``.
+
+    At each node ``t`` the force of every contact is its update over the
+    straight segment ``u_c(t - h) -> u_c(t)``: ``contact._law_jac_kernels.seg_sample``
+    (exact for isotropic ``k``, ``substeps`` backward-Euler return mappings
+    otherwise) with the slip limit ``mu_c max(n_c(t), 0)`` at the segment's
+    end, zero force when ``n_c(t) <= 0``, the re-contact located inside the
+    step (``interval_slip_limit``).  ``q, qp`` and the contact state
+    ``fx, fy, uxp, uyp`` (C,) in/out as in :func:`_period` (``uxp, uyp``:
+    ``u_c(t - h)``); records ``traj_q`` ``(nper, N)`` and ``traj_f`` ``(nper, C, 2)``.
+    (One loop: a call per step of a helper taking the arrays costs their
+    reference counting: 1.4-2x the time of the step, measured.)
+    """
+    N = q.shape[0]
+    C = fx.shape[0]
+    Phi, kind, kpar, substeps, mu, nload = cts
+    a_, b_, c_, _, qc, qs = scheme
+    h = run.h
+    omega = run.omega
+    J = np.empty((2, 4))
+    Jt = np.empty((2, 4))
+    qmax = 0.0
+    for j in range(run.nper):
+        t = j * h
+        for c in range(C):
+            ux = 0.0
+            uy = 0.0
+            for r in range(N):
+                ux += Phi[r, 2 * c] * q[r]
+                uy += Phi[r, 2 * c + 1] * q[r]
+            kd = kind[c]
+            if kd == FREE:
+                fx[c] = 0.0
+                fy[c] = 0.0
+            elif kd == STUCK:
+                kp = kpar[c]
+                fx[c] = kp[1] * ux + kp[2] * uy
+                fy[c] = kp[2] * ux + kp[3] * uy
+            else:
+                F, Fmid, lam = interval_slip_limit(nload[c], mu[c], omega, t - h, t)
+                a, b, code = seg_sample(kd, kpar[c], substeps[c], fx[c], fy[c], ux - uxp[c],
+                                        uy - uyp[c], F, Fmid, lam, J, Jt)
+                fx[c] = a
+                fy[c] = b
+            uxp[c] = ux
+            uyp[c] = uy
+            traj_f[j, c, 0] = fx[c]
+            traj_f[j, c, 1] = fy[c]
+        cw = math.cos(omega * t)
+        sw = math.sin(omega * t)
+        for r in range(N):
+            qr = q[r]
+            traj_q[j, r] = qr
+            g = qc[r] * cw - qs[r] * sw
+            for c in range(C):
+                g -= Phi[r, 2 * c] * fx[c] + Phi[r, 2 * c + 1] * fy[c]
+            qn[r] = a_[r] * qr - b_[r] * qp[r] + c_[r] * g
+            a = abs(qr)
+            if a > qmax:
+                qmax = a
+        for r in range(N):
+            qp[r] = q[r]
+            q[r] = qn[r]
+    return qmax
+
+
+@kernel
+def _nodal_state_contacts(q, qp, fx, fy, out):
+    """``out = [q, q_prev, (fx_c, fy_c) per contact]`` (the periodicity criterion's state)."""
+    N = q.shape[0]
+    for r in range(N):
+        out[r] = q[r]
+        out[N + r] = qp[r]
+    for c in range(fx.shape[0]):
+        out[2 * N + 2 * c] = fx[c]
+        out[2 * N + 2 * c + 1] = fy[c]
+
+
+@kernel
+def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
+    """Central-difference integration with several contacts until periodic (the MHB arbiter).
+
+    The recursion of :func:`timeint_run`; the contact forces of
+    :func:`_ti_period`.  The Poincare residual compares ``[q, q_prev]``
+    over the largest modal amplitude of the period and the force of each
+    friction contact (``ISO``, ``ANISO``) over ``mu_c sum_h |N_ch|``.
+
+    Parameters
+    ----------
+    scheme : Scheme (``damp_h`` unused)
+    cts : Contacts
+    run : Run (``cw, sw`` unused: the excitation is evaluated at each node)
+    state : (2N + 4C,) in/out
+        ``[q, q_prev, (fx, fy, ux_prev, uy_prev) per contact]``.
+    traj_q : (nper, N) out; traj_f : (nper, C, 2) out (last period).
+    stats : (4,) out: ``[periods, residual, converged, estimate]``.
+    hist : (max_periods,) out.
+    """
+    N = scheme.a.shape[0]
+    C = cts.kind.shape[0]
+    q = state[:N].copy()
+    qp = state[N:2 * N].copy()
+    qn = np.empty(N)
+    s0 = np.empty(2 * N + 2 * C)
+    s1 = np.empty(2 * N + 2 * C)
+    fx = np.empty(C)
+    fy = np.empty(C)
+    uxp = np.empty(C)
+    uyp = np.empty(C)
+    Fsc = np.empty(C)
+    for c in range(C):
+        o = 2 * N + 4 * c
+        fx[c] = state[o]
+        fy[c] = state[o + 1]
+        uxp[c] = state[o + 2]
+        uyp[c] = state[o + 3]
+        mx = 0.0
+        for hh in range(cts.nload.shape[1]):
+            mx += abs(cts.nload[c, hh])
+        Fsc[c] = cts.mu[c] * mx if cts.mu[c] * mx > 0.0 else 1.0
+    p = 0
+    res = math.inf
+    est = math.inf
+    conv = False
+    while p < run.max_periods:
+        _nodal_state_contacts(q, qp, fx, fy, s0)
+        qmax = _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f)
+        p += 1
+        _nodal_state_contacts(q, qp, fx, fy, s1)
+        res = scaled_change(s1, s0, 0, 2 * N, qmax if qmax > 0.0 else 1.0, 0.0)
+        for c in range(C):
+            if cts.kind[c] >= ISO:
+                res = scaled_change(s1, s0, 2 * N + 2 * c, 2 * N + 2 * c + 2, Fsc[c], res)
+        rho, est, conv = poincare_update(hist, p, res, run.min_periods, run.tol)
+        if conv:
+            break
+    state[:N] = q
+    state[N:2 * N] = qp
+    for c in range(C):
+        o = 2 * N + 4 * c
+        state[o] = fx[c]
+        state[o + 1] = fy[c]
+        state[o + 2] = uxp[c]
+        state[o + 3] = uyp[c]
+    stats[0] = p
+    stats[1] = res
+    stats[2] = 1.0 if conv else 0.0
+    stats[3] = est

@@ -1,0 +1,183 @@
+"""Shared helpers of the FMU tests: the session build, an fmpy slave wrapper, input paths.
+
+Import as ``from _support.fmu import fmus, open_contact, ...`` (``fmus`` is a
+session fixture: importing it into a test module makes it available there).
+The FMUs are built once per session into pytest's base temporary folder by
+``build_fmu.build_cached`` (later calls, also from other modules, reuse the
+build).  The wrapper :class:`Slave` uses fmpy only, so these tests do not
+depend on the co-simulation driver's private classes.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import sys
+from pathlib import Path
+from typing import Optional
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+K_ISO = {"k_xx": 2.0e5, "k_xy": 0.0, "k_yy": 2.0e5}
+K_ANISO = {"k_xx": 2.0e5, "k_xy": 5.0e4, "k_yy": 1.0e5}
+
+
+def load_build_fmu(root: Path = ROOT):
+    """``build_fmu.py`` of the checkout ``root`` as a module (not via ``sys.path``)."""
+    name = "build_fmu" if root == ROOT else f"build_fmu_{abs(hash(str(root)))}"
+    mod = sys.modules.get(name)
+    if mod is not None and Path(mod.__file__).resolve() == (root / "build_fmu.py").resolve():
+        return mod
+    spec = importlib.util.spec_from_file_location(name, root / "build_fmu.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    """Build the FMUs once per session: ``{"contact", "oscillator", "contact_load_input", "ssp"}``."""
+    base = tmp_path_factory.getbasetemp()
+    os.environ.setdefault("FRICTIONFMU_CACHE_DIR", str(base / "frictionfmu-cache"))
+    return load_build_fmu().build_cached(base)
+
+
+_EXTRACTED: dict = {}
+
+
+def extract(path: Path) -> str:
+    """Extract an FMU once per process (fmpy removes nothing: the folder lives in /tmp)."""
+    from fmpy import extract as fmpy_extract
+
+    key = (str(Path(path).resolve()), Path(path).stat().st_mtime_ns)
+    d = _EXTRACTED.get(key)
+    if d is None or not os.path.isdir(d):
+        d = fmpy_extract(str(path))
+        _EXTRACTED[key] = d
+    return d
+
+
+class Slave:
+    """An instantiated FMU (fmpy ``FMU2Slave``) with its value references by name.
+
+    ``log``, a list, collects ``(status, message)`` of the FMU's log messages
+    (then all categories are logged).
+    """
+
+    def __init__(self, path: Path, instance_name: str, log: Optional[list] = None) -> None:
+        from fmpy import read_model_description
+        from fmpy.fmi2 import FMU2Slave
+
+        self.md = read_model_description(str(path))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(Path(path)),
+                             modelIdentifier=self.md.coSimulation.modelIdentifier,
+                             instanceName=instance_name)
+        self._callbacks = None
+        if log is None:
+            self.fmu.instantiate(loggingOn=False)
+            return
+        from ctypes import byref
+
+        from fmpy import calloc, free
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+        def _logger(env, inst, status, category, message):
+            log.append((int(status), message.decode("utf-8", "replace")))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(_logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        try:
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(cb))
+        except Exception:  # pragma: no cover - older fmpy: unformatted messages
+            pass
+        self._callbacks = (cb, _logger)
+        self.fmu.instantiate(callbacks=cb, loggingOn=True)
+
+    def refs(self, *names):
+        return [self.vr[n] for n in names]
+
+    def close(self) -> None:
+        for call in (self.fmu.terminate, self.fmu.freeInstance):
+            try:
+                call()
+            except Exception:
+                pass
+
+
+def open_contact(path, params=None, u0=(0.0, 0.0), log=None, init=True) -> Slave:
+    """FrictionContact2D set up with ``params`` at input ``u0`` (initialized unless ``init=False``)."""
+    s = Slave(Path(path), "contact", log)
+    f = s.fmu
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    if params:
+        f.setReal(s.refs(*params), [float(v) for v in params.values()])
+    f.setReal(s.refs("u_x", "u_y"), list(map(float, u0)))
+    if init:
+        f.exitInitializationMode()
+    return s
+
+
+def open_oscillator(path, params=None, log=None, init=True) -> Slave:
+    """ModalOscillator2DOF set up with ``params`` (``input_hold`` as an Integer)."""
+    s = Slave(Path(path), "oscillator", log)
+    f = s.fmu
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    if params:
+        ints = {k: v for k, v in params.items() if k == "input_hold"}
+        reals = {k: v for k, v in params.items() if k != "input_hold"}
+        if reals:
+            f.setReal(s.refs(*reals), [float(v) for v in reals.values()])
+        if ints:
+            f.setInteger(s.refs(*ints), [int(v) for v in ints.values()])
+    if init:
+        f.exitInitializationMode()
+    return s
+
+
+def drive(s: Slave, u, h=None, loads=None, rng=None):
+    """Feed samples ``u[1:]``, return the outputs at every sample (feedthrough, then doStep).
+
+    Returns ``(out, slipping)``: ``out`` of shape ``(len(u), 5)`` holds ``f_x, f_y,
+    dissipated_energy, w_x, w_y``; ``slipping`` of shape ``(len(u),)``.  The step size is
+    ``h``, or random in ``[1e-4, 1)`` drawn from ``rng``; ``loads`` feeds ``normal_load``.
+    """
+    f = s.fmu
+    vu = s.refs("u_x", "u_y")
+    vo = s.refs("f_x", "f_y", "dissipated_energy", "w_x", "w_y")
+    vs = s.refs("slipping")
+    out = [f.getReal(vo)]
+    slip = [f.getBoolean(vs)[0]]
+    t = 0.0
+    for i in range(1, len(u)):
+        f.setReal(vu, [float(u[i, 0]), float(u[i, 1])])
+        if loads is not None:
+            f.setReal(s.refs("normal_load"), [float(loads[i])])
+        out.append(f.getReal(vo))
+        slip.append(f.getBoolean(vs)[0])
+        step = h if rng is None else float(rng.uniform(1e-4, 1.0))
+        f.doStep(t, step)
+        t += step
+    return np.array(out), np.array(slip, dtype=bool)
+
+
+def ellipse(a, b, n_per, cycles=2.0, phase=0.3):
+    """Samples of the ellipse ``(a cos th, b sin th)`` [m], ``n_per`` per cycle, shape ``(n, 2)``."""
+    th = np.linspace(0.0, 2 * np.pi * cycles, int(n_per * cycles) + 1) + phase
+    return np.column_stack([a * np.cos(th), b * np.sin(th)])
+
+
+def rel(a, b) -> float:
+    """Largest absolute difference relative to the largest ``|b|``."""
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))

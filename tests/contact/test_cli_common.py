@@ -1,0 +1,205 @@
+"""Tests of :mod:`contact.cli_common`, the shared CLI toolkit.
+
+No numerics here: the references are the output contract of the module
+docstring (exit codes 0/1/2, one strict JSON object with ``--json``, errors on
+stderr), the JSON encoding rules of :func:`to_jsonable` and the rule that the
+progress bar draws only on a terminal and never with ``--json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+
+import numpy as np
+import pytest
+
+from contact import FrictionInputError
+from contact import cli_common as cc
+
+
+# ------------------------------------------------------------------ parsing
+@pytest.mark.parametrize("text, value", [("2", 2.0), ("-1.5e3", -1500.0), (" 0.25 ", 0.25)])
+def test_parse_real(text, value):
+    assert cc.parse_real(text) == value
+
+
+def test_parse_real_passes_nonfinite_to_the_library():
+    assert np.isnan(cc.parse_real("nan")) and cc.parse_real("inf") == float("inf")
+
+
+@pytest.mark.parametrize("text", ["", "x", "1,5", "2 3", "0x10"])
+def test_parse_real_errors(text):
+    with pytest.raises(argparse.ArgumentTypeError, match="invalid number"):
+        cc.parse_real(text)
+
+
+def test_plot_path():
+    assert cc.plot_path("a.png") == "a.png"
+    with pytest.raises(argparse.ArgumentTypeError, match="must not be empty"):
+        cc.plot_path("")
+
+
+# ------------------------------------------------------------------- output
+def test_to_jsonable():
+    obj = {1: np.float64(0.5), "a": (np.int64(3), np.bool_(True)), "nan": float("nan"),
+           "inf": -np.inf, "arr": np.array([[1.0, np.nan]]), "none": None, "s": "x",
+           "f32": np.float32(0.25), "obj": object}
+    out = cc.to_jsonable(obj)
+    assert out == {"1": 0.5, "a": [3, True], "nan": None, "inf": None, "arr": [[1.0, None]],
+                   "none": None, "s": "x", "f32": 0.25, "obj": str(object)}
+    assert type(out["a"][0]) is int and type(out["a"][1]) is bool
+    json.dumps(out, allow_nan=False)  # strict JSON
+
+
+def test_dumps_is_strict_json():
+    text = cc.dumps({"x": float("nan"), "y": [np.inf, 1]})
+    assert text == '{"x": null, "y": [null, 1]}'
+
+
+def test_format_text():
+    text = cc.format_text({"a": 1.0 / 3.0, "l": [0.5, "s"], "e": []})
+    assert text.splitlines() == [f"{'a':>16}: 0.3333333333", f"{'l':>16}: 0.5, s", f"{'e':>16}: -"]
+
+
+def test_save_figure(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig = plt.figure()
+    out = cc.save_figure(fig, str(tmp_path / "f.png"))
+    assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
+    assert out == str(tmp_path / "f.png")
+    with pytest.raises(FrictionInputError, match="`--out` could not be written"):
+        cc.save_figure(plt.figure(), str(tmp_path / "missing" / "f.png"), option="--out")
+
+
+# ----------------------------------------------------------------- progress
+class _Stream(io.StringIO):
+    def __init__(self, tty: bool):
+        super().__init__()
+        self.tty = tty
+
+    def isatty(self):
+        return self.tty
+
+
+def test_progress_silent_without_a_terminal():
+    s = _Stream(tty=False)
+    bar = cc.Progress("work", stream=s)
+    for i in range(4):
+        bar(i + 1, 4)
+    bar.status("x")
+    bar.close()
+    assert s.getvalue() == "" and not bar.enabled
+
+
+def test_progress_silent_with_json_on_a_terminal():
+    s = _Stream(tty=True)
+    bar = cc.Progress("work", json=True, stream=s)
+    bar(1, 2)
+    bar.close()
+    assert s.getvalue() == ""
+    args = argparse.Namespace(json=True)
+    assert not cc.Progress.for_args(args, "x", stream=s).enabled
+    assert cc.Progress.for_args(argparse.Namespace(json=False), "x", stream=s).enabled
+
+
+def test_progress_draws_on_a_terminal():
+    s = _Stream(tty=True)
+    bar = cc.Progress("work", stream=s, width=10)
+    bar(1, 4)
+    assert s.getvalue().startswith("\rwork [##........] 1/4 ")
+    bar(2, 4, "other label", {"row": 1})  # a str third argument relabels, more are ignored
+    assert "\rother label [#####.....] 2/4 " in s.getvalue()
+    bar(3, 4, {"row": 2})  # a non-str third argument (run_sweep's row) is ignored
+    assert "\rother label [#######...] 3/4 " in s.getvalue()
+    assert not s.getvalue().endswith("\n")
+    bar(4, 4)  # complete: the line ends
+    assert s.getvalue().endswith("s\n")
+    bar.close()  # nothing more to end
+    assert s.getvalue().count("\n") == 1
+
+
+def test_progress_close_ends_an_open_line_once():
+    s = _Stream(tty=True)
+    with cc.Progress("p", stream=s) as bar:
+        bar(1, 3)
+        bar.status("period 3, residual 1e-3")
+        assert "\rp: period 3, residual 1e-3, " in s.getvalue()
+    bar.close()
+    assert s.getvalue().endswith("\n") and s.getvalue().count("\n") == 1
+
+
+def test_progress_clamps_and_survives_zero_total():
+    s = _Stream(tty=True)
+    bar = cc.Progress("z", stream=s, width=4)
+    bar(0, 0)
+    bar(7, 3)
+    assert "[####]" in s.getvalue() and "[....]" in s.getvalue()
+
+
+def test_progress_enabled_override():
+    s = _Stream(tty=False)
+    bar = cc.Progress("f", stream=s, enabled=True)
+    bar(1, 1)
+    assert s.getvalue().startswith("\rf [") and " 1/1 " in s.getvalue() and s.getvalue().endswith("\n")
+
+
+# --------------------------------------------------------------------- main
+def _parser():
+    def register(sub):
+        p = sub.add_parser("ok")
+        p.add_argument("x", type=cc.parse_real)
+        cc.add_json_flag(p)
+        p.set_defaults(handler=lambda a: {"x": a.x, "arr": np.array([a.x, np.nan])})
+        p = sub.add_parser("bad")
+        cc.add_json_flag(p)
+        p.set_defaults(handler=lambda a: (_ for _ in ()).throw(FrictionInputError("`y` must be > 0, got -1")))
+        p = sub.add_parser("fail")
+        cc.add_json_flag(p)
+        p.set_defaults(handler=lambda a: {"success": False, "message": "no convergence"},
+                       format_text=lambda d: "custom text")
+
+    return cc.make_parser("prog", "test program", (register,))
+
+
+def test_run_main_success_json(capsys):
+    assert cc.run_main(_parser(), ["ok", "2", "--json"]) == 0
+    out, err = capsys.readouterr()
+    assert json.loads(out) == {"x": 2.0, "arr": [2.0, None]} and out.count("\n") == 1 and err == ""
+
+
+def test_run_main_text(capsys):
+    assert cc.run_main(_parser(), ["ok", "2"]) == 0
+    out, _ = capsys.readouterr()
+    assert out.splitlines()[0] == f"{'x':>16}: 2"
+
+
+@pytest.mark.parametrize("argv", [["ok", "x", "--json"], ["nope", "--json"]])
+def test_run_main_usage_error_exit_2(capsys, argv):
+    assert cc.run_main(_parser(), argv) == 2
+    out, err = capsys.readouterr()
+    assert "prog" in err and "error:" in err and "usage:" in err
+    assert set(json.loads(out)) == {"error"}
+
+
+def test_run_main_input_error_exit_2(capsys):
+    assert cc.run_main(_parser(), ["bad", "--json"]) == 2
+    out, err = capsys.readouterr()
+    assert json.loads(out) == {"error": "`y` must be > 0, got -1"}
+    assert err == "prog: error: `y` must be > 0, got -1\n"
+
+
+def test_run_main_unsuccessful_exit_1(capsys):
+    assert cc.run_main(_parser(), ["fail"]) == 1
+    out, err = capsys.readouterr()
+    assert out == "custom text\n" and "prog: warning: no convergence" in err
+
+
+def test_run_main_help_and_version_exit_0(capsys):
+    assert cc.run_main(_parser(), ["--help"]) == 0
+    assert cc.run_main(_parser(), ["--version"]) == 0
+    out, _ = capsys.readouterr()
+    assert "test program" in out and "prog " in out

@@ -1,0 +1,268 @@
+"""``frictionfmu reproduce --quick``: the report exists, holds the expected values and renders.
+
+The run is the real command (a subprocess, as a user types it; its Dask
+LocalCluster spawns worker processes), once per session (~1.5 min on 2 cores).
+
+Reference values:
+* linear-limit peaks: the undamped natural frequencies of the free and the
+  stuck system (``ModalSystem.natural_frequencies``; with 2 % damping the
+  |X| peak lies within 0.5 % of them) and Table 2 of the paper (n = 0 and
+  stuck, printed to 2 decimals);
+* harmonic balance vs time integration: the oscillator issue's 2 %, except at
+  n = 2 where single-term harmonic balance itself is 4.5 % off near 1.04 Hz
+  (docs/table2.md; bounded here by 5 %);
+* co-simulation vs time integration: the FMU issue's 0.5 % at 400 steps per
+  period.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from oscillator import ModalSystem
+from oscillator.report.compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE
+from oscillator.report.paper import PAPER_TABLE2
+from _support._chromium import dump_dom, find_chromium
+from _support.fmu import fmus  # noqa: F401 (session fixture)
+from _support.report_outline import diff, report_structure
+
+#: single-term HB at n = 2 (docs/table2.md: 4.50 % at 1.04 Hz on the 0.0025 Hz grid)
+N2_BOUND = 0.05
+
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def _run(args, **kw):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + sys.path))
+    return subprocess.run([sys.executable, "-m", "oscillator.cli"] + args, capture_output=True, text=True,
+                          env=env, timeout=900, **kw)
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory, fmus):  # noqa: F811
+    out = tmp_path_factory.mktemp("report")
+    p = _run(["reproduce", "--quick", "--out", str(out), "--fmu-dir", str(fmus["contact"].parent),
+              "--json"])
+    assert p.returncode == 0, p.stderr[-3000:]
+    lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
+    assert len(lines) == 1                      # one JSON object on stdout
+    return out, json.loads(lines[0]), p.stderr
+
+
+def _csv(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_outputs_exist(report):
+    out, d, _ = report
+    assert d["success"], d["message"]
+    for name in ("index.html", "figure8.png", "figure5.png", "figure6.png", "figure8_hb.csv",
+                 "validation.csv", "table2.csv", "comparison.csv", "comparison_summary.csv",
+                 "scaling.csv", "jobs.jsonl", "summary.json"):
+        assert (out / name).is_file(), name
+    for f in d["files"]:
+        assert (out / f).is_file(), f
+    pngs = [f for f in d["files"] if f.endswith(".png")]
+    assert len(pngs) >= 4
+    for f in pngs:
+        assert (out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert [s["status"] for s in d["stages"]] == ["ok"] * len(d["stages"])
+    assert json.loads((out / "summary.json").read_text())["message"] == d["message"]
+
+
+def test_report_structure_is_pinned(report):
+    """Files, CSV columns, summary.json keys, check and stage names, and the outline of index.html
+    (headings, paragraphs, captions, column headers, parameter names; numbers masked) are those of
+    the report before the issue-10 refactor (``report_pins.json``, from ``reproduce --quick``)."""
+    out, _, _ = report
+    pins = json.loads((Path(__file__).with_name("report_pins.json")).read_text(encoding="utf-8"))
+    assert diff(pins, report_structure(out)) == []
+
+
+def test_quiet_with_json(report):
+    _, _, stderr = report
+    assert "\r" not in stderr and "###" not in stderr           # no progress bar
+
+
+def test_linear_rows_of_table2(report):
+    out, d, _ = report
+    rows = _csv(out / "table2.csv")
+    s = ModalSystem.yang_menq()
+    for load, stuck in (("0", False), ("stuck", True)):
+        rs = [r for r in rows if r["normal_load [N]"] == load]
+        f_peaks = sorted(float(r["HB peak [Hz]"]) for r in rs)
+        fn = np.sort(s.natural_frequencies(stuck=stuck))
+        assert len(f_peaks) == 2
+        np.testing.assert_allclose(f_peaks, fn, rtol=5e-3)
+        paper = sorted(PAPER_TABLE2[0.0 if load == "0" else "stuck"], key=lambda t: t[1])
+        for r, (ba, fp) in zip(sorted(rs, key=lambda r: float(r["HB peak [Hz]"])), paper):
+            assert round(float(r["HB peak [Hz]"]), 2) == fp
+            assert round(float(r["HB b/a at paper's peak frequency"]), 2) == ba
+            # time integration at the peak: the linear limits are exact, to the integrator's O(h^2)
+            assert float(r["TI amp_x at peak [m]"]) == pytest.approx(float(r["HB amp_x [m]"]), rel=1e-4)
+    assert d["checks"]["table2_linear_rows_match_paper"] is True
+
+
+def test_hb_vs_time_integration(report):
+    out, d, _ = report
+    rows = _csv(out / "comparison_summary.csv")
+    assert len(rows) == 9
+    for r in rows:
+        dev = float(r["max |HB/TI-1|"])
+        assert int(r["TI points"]) >= 19
+        bound = N2_BOUND if r["normal_load [N]"] == "2" else HB_TI_TOLERANCE
+        assert dev <= bound, r
+    # where single-term HB is beyond 2 % (n = 2), multi-harmonic balance H = 5 on the same points is
+    # within 0.5 % (docs/mhb.md: 0.055 % on the 0.0025 Hz grid; AFT polygon error ~3e-5)
+    mhb = d["checks"]["mhb_ti_max_rel_dev"]
+    assert set(mhb) == set(d["checks"]["hb_ti_beyond_tolerance"]) == {"2"}
+    assert mhb["2"] <= 0.005
+    # every point, recomputed from the columns
+    for r in _csv(out / "comparison.csv"):
+        hb, ti = float(r["hb_amp_x [m]"]), float(r["ti_amp_x [m]"])
+        assert float(r["hb/ti-1 [-]"]) == pytest.approx(hb / ti - 1.0, rel=1e-9, abs=1e-15)
+
+
+def test_cosim_vs_time_integration(report):
+    out, d, _ = report
+    n = 0
+    for r in _csv(out / "comparison.csv"):
+        if r["cosim_amp_x [m]"]:
+            n += 1
+            assert abs(float(r["cosim_amp_x [m]"]) / float(r["ti_amp_x [m]"]) - 1.0) <= COSIM_TI_TOLERANCE
+    assert n == 16
+    assert d["checks"]["cosim_ti_beyond_tolerance"] == {}
+    assert d["checks"]["contact_beyond_tolerance"] == {}
+
+
+def test_validation_table_and_journal(report):
+    out, d, _ = report
+    rows = _csv(out / "validation.csv")
+    journal = [json.loads(x) for x in (out / "jobs.jsonl").read_text().splitlines()]
+    assert len(rows) == d["sweep"]["n_jobs"] == len(journal)
+    assert all(r["status"] == "ok" for r in rows)
+    assert all(r["success"] == "True" for r in rows)           # every point met its periodicity test
+    assert d["checks"]["not_periodic"] == []
+    assert {r["kind"] for r in rows} == {"timeint", "cosim"}
+    assert d["failures"] == []
+
+
+def test_scaling_measured(report):
+    out, d, _ = report
+    sc = d["scaling"]
+    assert sc["jobs"] >= 2 and sc["wall_1_s"] > 0 and sc["wall_2_s"] > 0
+    assert sc["identical"] is True                # the numbers do not depend on the worker count
+    assert sc["speedup"] == pytest.approx(sc["wall_1_s"] / sc["wall_2_s"])
+    assert len(_csv(out / "scaling.csv")) == 2
+
+
+def test_index_html_content(report):
+    out, d, _ = report
+    html = (out / "index.html").read_text()
+    assert "http://" not in html and "https://" not in html       # self-contained
+    assert html.count("data:image/png;base64,") >= 4
+    for text in ("Table 2", "Figure 8", "numba", "dask", "validation sweep", "scaling"):
+        assert text.lower() in html.lower(), text
+
+
+@pytest.mark.skipif(find_chromium() is None, reason="chromium is not installed")
+def test_index_html_renders_in_chromium(report):
+    out, d, _ = report
+    dom = dump_dom(out / "index.html", timeout=120)
+    import re
+    loaded = re.search(r'data-images-loaded="(\d+)"', dom)
+    total = re.search(r'data-images-total="(\d+)"', dom)
+    assert loaded and total, dom[:500]
+    assert int(total.group(1)) >= 4 and loaded.group(1) == total.group(1)
+    assert "<table" in dom and "Table 2" in dom
+
+
+def test_resume_does_not_recompute(report, tmp_path, fmus):  # noqa: F811
+    """Resume from the finished journal: no job runs again; a removed job is recomputed."""
+    out, d, _ = report
+    import shutil
+    dst = tmp_path / "rep"
+    shutil.copytree(out, dst)
+    lines = (dst / "jobs.jsonl").read_text().splitlines()
+    keep = [ln for ln in lines if json.loads(ln)["kind"] == "timeint"]    # drop the co-simulations
+    dropped = len(lines) - len(keep)
+    (dst / "jobs.jsonl").write_text("\n".join(keep) + "\n")
+    p = _run(["reproduce", "--quick", "--out", str(dst), "--fmu-dir", str(fmus["contact"].parent),
+              "--resume", "--no-scaling", "--json"])
+    assert p.returncode == 0, p.stderr[-3000:]
+    d2 = json.loads(p.stdout)
+    assert d2["sweep"]["n_computed"] == dropped and d2["sweep"]["n_reused"] == len(keep)
+    assert d2["checks"]["hb_ti_max_rel_dev"] == d["checks"]["hb_ti_max_rel_dev"]
+    assert d2["checks"]["cosim_ti_max_rel_dev"] == d["checks"]["cosim_ti_max_rel_dev"]
+
+
+def test_failed_jobs_are_reported(tmp_path, capfd):
+    """No FMUs: every co-simulation job fails, is listed in the report, and the rest is there.
+
+    The library draws nothing: progress goes to the callback, ``(done, total, stage)`` per stage."""
+    from oscillator.report.reproduce import reproduce
+    from oscillator.sweep import SweepJob
+
+    calls = []
+    r = reproduce(tmp_path / "r", quick=True, scheduler="serial", fmu_dir=tmp_path / "no-fmus",
+                  scaling=False, extra_jobs=[SweepJob("timeint", 1.0, 1.2, mu=-1.0)],
+                  progress=lambda i, n, stage: calls.append((i, n, stage)))
+    assert not r.success
+    kinds = {f["job"].split("|")[0] for f in r.failures}
+    assert kinds == {"cosim", "timeint"}
+    assert any("`mu` must be >= 0" in f["error"] for f in r.failures)
+    assert all("not found" in f["error"] for f in r.failures if f["job"].startswith("cosim"))
+    html = (tmp_path / "r" / "index.html").read_text()
+    assert "Failed jobs" in html and "not found" in html
+    # the other jobs' results are in the report
+    rows = _csv(tmp_path / "r" / "validation.csv")
+    assert any(r["status"] == "ok" for r in rows)
+    assert math.isfinite(r.checks["hb_ti_max_rel_dev"]["1"])
+    # progress: every stage but index.html reported, in order, ending at done == total
+    names = [s["name"] for s in r.stages]
+    assert names == ["contact figures", "harmonic balance", "FMUs", "validation sweep",
+                     "figure 8 and tables", "multi-harmonic check", "index.html"]
+    assert list(dict.fromkeys(c[2] for c in calls)) == names[:-1]
+    for stage in names[:-1]:
+        last = [c for c in calls if c[2] == stage][-1]
+        assert last[0] == last[1], (stage, last)
+    err = capfd.readouterr().err
+    assert "\r" not in err and "###" not in err
+
+
+def test_stages_time_and_report_progress():
+    """The stage runner: each stage's progress(i, n) reaches the callback with the stage name; a
+    failing stage is recorded with its error and re-raised."""
+    from oscillator.report.reproduce import _Stages
+
+    calls = []
+    st = _Stages(lambda i, n, stage: calls.append((i, n, stage)))
+    assert st.run("stage one", lambda progress: [progress(i, 3) for i in (1, 2, 3)] and 7) == 7
+    assert calls == [(1, 3, "stage one"), (2, 3, "stage one"), (3, 3, "stage one")]
+    assert st.items[0]["name"] == "stage one" and st.items[0]["status"] == "ok"
+    quiet = _Stages(None)
+    quiet.run("stage two", lambda progress: progress(1, 1))
+    with pytest.raises(ZeroDivisionError):
+        quiet.run("broken", lambda progress: 1 / 0)
+    assert quiet.items[-1]["status"].startswith("failed: ZeroDivisionError")
+    assert [s["name"] for s in quiet.items] == ["stage two", "broken"]
+
+
+def test_progress_argument():
+    """``progress`` must be a callable (or None/False); anything else is rejected by name."""
+    from contact import FrictionInputError
+    from oscillator.report.reproduce import reproduce
+
+    with pytest.raises(FrictionInputError, match="`progress`"):
+        reproduce("unused-dir", progress=3)
