@@ -14,6 +14,7 @@ Run::
 
     python benchmarks/bench_mhb.py                 # speed
     python benchmarks/bench_mhb.py --table         # + error-vs-H table (markdown)
+    python benchmarks/bench_mhb.py --contact3d --harmonics 7   # 3D model vs 2D, ms per point
 """
 
 from __future__ import annotations
@@ -58,6 +59,34 @@ def bench_speed(H: int, S: int, repeat: int, loads) -> None:
         pk = ", ".join(f"{p.freq_hz:.4f} Hz {p.amp_x:.4f} m" for p in r.peaks)
         print(f"  {str(n):>6} {min(times):9.3f} {len(r.points):7d} {1e3 * min(times) / len(r.points):9.3f}"
               f"  {'ok ' if r.success else 'FAIL'} {pk}")
+
+
+def bench_3d(H: int, S: int, repeat: int, preloads) -> None:
+    """MHB per point on the 3D benchmark model (docs/examples/table1_3d.json) against the 2D
+    Table 1 model (n = n0) at the same H, S and frequency grid."""
+    import oscillator as o
+    from oscillator.model.system import ModalSystem
+
+    s2 = o.ModalSystem.yang_menq()
+    s3 = ModalSystem.from_file(os.path.join(os.path.dirname(__file__), "..", "docs", "examples",
+                                            "table1_3d.json"))
+    f = o.frequency_grid()
+    o.multi_harmonic_balance(s3, s3.contacts[0], f[:40], harmonics=H, samples=S)  # JIT / cache load
+    print(f"\n3D benchmark model vs 2D Table 1, H = {H}, S = {S}, {f.size} frequencies")
+    print(f"  {'n0 [N]':>6} {'3D ms/point':>12} {'points':>7} {'2D ms/point':>12} {'points':>7} {'ratio':>6}")
+    for n0 in preloads:
+        per = []
+        for sysm, ct in ((s3, s3.contacts[0].with_preload(n0)), (s2, n0)):
+            best, npts = math.inf, 0
+            for _ in range(repeat):
+                t = time.perf_counter()
+                r = o.multi_harmonic_balance(sysm, ct, f, harmonics=H, samples=S)
+                el = time.perf_counter() - t
+                if el / len(r.points) < best:
+                    best, npts = el / len(r.points), len(r.points)
+            per.append((1e3 * best, npts))
+        print(f"  {n0:6g} {per[0][0]:12.3f} {per[0][1]:7d} {per[1][0]:12.3f} {per[1][1]:7d} "
+              f"{per[0][0] / per[1][0]:6.2f}", flush=True)
 
 
 def _nearest(res, fr, target):
@@ -105,7 +134,13 @@ def main() -> None:
     ap.add_argument("--ti-steps", type=int, default=4096)
     ap.add_argument("--step", type=float, default=0.0025, help="frequency step of the table [Hz]")
     ap.add_argument("--loads", type=float, nargs="+", default=[0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0])
+    ap.add_argument("--contact3d", action="store_true",
+                    help="only the 3D benchmark model vs the 2D model (ms per point)")
+    ap.add_argument("--preloads", type=float, nargs="+", default=[0.5, 1.0, 2.0, 4.0])
     a = ap.parse_args()
+    if a.contact3d:
+        bench_3d(a.harmonics, a.samples, a.repeat, a.preloads)
+        return
     bench_speed(a.harmonics, a.samples, a.repeat, a.loads)
     if a.table:
         error_table(a.loads, [1, 3, 5, 7, 9], a.samples, a.ti_steps, a.step)

@@ -77,7 +77,7 @@ def _ell_c(a, b, th, fx, fy):
 
 
 @kernel
-def _hermite_root(p0, m0, p1, m1, h, tend):
+def hermite_root(p0, m0, p1, m1, h, tend):
     """First root in (0, tend] of the cubic Hermite interpolant on [0, h].
 
     Requires p(0) > 0 >= p(tend) (bisection on the cubic).
@@ -99,7 +99,7 @@ def _hermite_root(p0, m0, p1, m1, h, tend):
 
 
 @kernel
-def _hermite_min(p0, m0, p1, m1, h):
+def hermite_min(p0, m0, p1, m1, h):
     """Minimum on [0, h] of the cubic Hermite interpolant: (t, p(t))."""
     # p(t) = A t^3 + B t^2 + C t + D on t in [0, 1]
     A = 2 * p0 + h * m0 - 2 * p1 + h * m1
@@ -171,12 +171,12 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
                 hit = True
             elif dc < 0.0 and dc1 > 0.0:
                 # c may dip below zero inside the step (grazing slip)
-                tm, pm = _hermite_min(c, dc, c1, dc1, h)
+                tm, pm = hermite_min(c, dc, c1, dc1, h)
                 if pm <= 0.0:
                     hit = True
                     tend = tm
         if hit:
-            tau = _hermite_root(c, dc, c1, dc1, h, tend)
+            tau = hermite_root(c, dc, c1, dc1, h, tend)
             for _ in range(3):
                 for j in range(5):
                     q[j] = qs[j]
@@ -198,7 +198,7 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
             cmin = min(cmin, 0.0)
             break
         if c1 < cmin or (dc < 0.0 and dc1 > 0.0):
-            tm, pm = _hermite_min(c, dc, c1, dc1, h)
+            tm, pm = hermite_min(c, dc, c1, dc1, h)
             if pm < cmin:
                 cmin = pm
         th = th1
@@ -354,3 +354,4 @@ def ell_half_cycle(a, b, beta, hmax, out):
     out[9] = ex
     out[10] = ey
     out[11] = th2
+

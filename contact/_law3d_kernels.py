@@ -203,7 +203,8 @@ def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
     x0 = dx * ex + dy * ey
     y0 = dx * ey - dy * ex
     xr = r1 * ds / Rs
-    if opens:
+    if opens or not xr > -1.0:
+        # an opening, or a limit that reaches 0 at the end by round-off (re = 0, xr <= -1)
         tau = math.inf
         bT = -math.inf
         em = -1.0

@@ -36,13 +36,15 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import brentq
 
-from . import _ellipse_kernels
+from . import _ellipse_kernels as _cart
+from . import _ellipse_rel_kernels as _rel
 from ._validation import FrictionInputError, check_scalar
 from .closed_forms import closed_form, rigid_coulomb_df
-from .table import df_table_fields
+from .table import df_table_fields, full_slip_boundary_table
 
 __all__ = [
     "DescribingFunction",
+    "LARGE_A",
     "SteadyState",
     "describing_function",
     "df_table_namedtuple",
@@ -52,6 +54,11 @@ __all__ = [
 ]
 
 _TWOPI = 2.0 * math.pi
+#: Major semi-axis above which :func:`describing_function` and
+#: :func:`full_slip_boundary` give the large-``a`` asymptotics of
+#: :mod:`contact.table` (its ``A``): the exact solver's cost grows like ``a``
+#: (its RK4 step is ``0.25/a``), about 5 ms at ``a = 1000``.
+LARGE_A = 1000.0
 
 
 def _hmax(a: float) -> float:
@@ -66,6 +73,7 @@ _COARSE = 4.0  # root finding runs on a 4x coarser step, then is polished
 # the describing functions are C1 across the boundary, so the error is of the
 # order of the (vanishing) stick phase.
 _C_GRAZE = 1e-5
+_ROUNDOFF = 1e-13  # largest negative damping/energy taken for round-off of zero (then 0)
 
 
 @dataclass
@@ -148,36 +156,45 @@ def _check_ab(a, b) -> tuple[float, float, bool]:
 
 
 # ------------------------------------------------------------ full slip
+def _circle_guess(a: float, b: float) -> float:
+    """Slip angle of the circle of rms radius ``r`` (eq. 19): ``acos(1/r) = atan(sqrt(r^2 - 1))``.
+
+    ``r^2 - 1`` is formed from ``a - 1`` and ``b - 1`` (no cancellation near
+    ``a = b = 1``); 0 if ``r <= 1``.
+    """
+    d = 0.5 * ((a - 1.0) * (a + 1.0) + (b - 1.0) * (b + 1.0))
+    return math.atan(math.sqrt(d)) if d > 0.0 else 0.0
+
+
 def _full_slip_orbit(a: float, b: float):
     """Fixed point of the full-slip half-cycle map; returns (phi0, out, it, res).
 
-    Newton's method on the coarse step to convergence, then on the fine step
-    (quadratic convergence from there: one or two iterations).
+    ``phi0`` is the slip angle at ``th = 0`` (the force ``(cos phi0, sin
+    phi0)``) and ``res = psi(pi) - psi(0)`` the residual of the half-cycle
+    map in the rotating frame (:func:`contact._ellipse_rel_kernels.rel_slip`,
+    relative precision near ``a = b = 1``).  Newton's method with the exact
+    derivative ``expm1(-int c dth)`` of the variational equation, on the
+    coarse step, then on the fine step; it stops when the Newton step falls
+    below ``1e-13 |phi0|`` (the result is that close to the fixed point).
     """
-    out = np.empty(10)
-    r = math.sqrt(0.5 * (a * a + b * b))
-    # initial guess: circle solution phi = th + acos(1/r) (eq. 19), r the
-    # rms semi-axis
-    phi = math.acos(min(1.0, 1.0 / r)) if r > 1.0 else 0.0
+    out = np.empty(11)
+    phi = _circle_guess(a, b)
     it = 0
     res = math.inf
-    for h, tol, kmax in ((_COARSE * _hmax(a), 1e-11, 60), (_hmax(a), 1e-14, 8)):
-        for k in range(kmax):
-            fx, fy = math.cos(phi), math.sin(phi)
-            _ellipse_kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, out)
+    for h, rtol, kmax in ((_COARSE * _hmax(a), 1e-9, 60), (_hmax(a), 1e-13, 8)):
+        for _ in range(kmax):
+            _rel.rel_slip(a, b, 0.0, phi, math.pi, h, False, out)
             it += 1
-            # residual: angle from -f(0) to f(pi)
-            res = math.atan2(-fx * out[2] + fy * out[1], -fx * out[1] - fy * out[2])
-            slip = out[7]
-            if abs(res) < tol:
+            res = out[10]
+            d = math.expm1(-out[7])  # d(res)/d(phi0) = exp(-int c) - 1
+            if not math.isfinite(res):
                 break
-            if slip <= 0.0:
-                phi = phi + res  # plain map iteration (contracting where c > 0)
-            else:
-                step = -res / (math.exp(-slip) - 1.0)
-                if abs(step) > 0.5:
-                    step = math.copysign(0.5, step)
-                phi = phi + step
+            step = res if not d < 0.0 else -res / d  # plain map iteration where c <= 0
+            if abs(step) > 0.5:
+                step = math.copysign(0.5, step)
+            if abs(step) <= rtol * abs(phi) or res == 0.0:
+                break
+            phi = phi + step
     return phi, out.copy(), it, res
 
 
@@ -193,14 +210,13 @@ def _full_slip_orbit_robust(a: float, b: float):
     if abs(res) < 1e-10:
         return phi, out, it, res
     h = _hmax(a)
-    buf = np.empty(10)
+    buf = np.empty(11)
     count = [it]
 
     def R(p: float) -> float:
-        fx, fy = math.cos(p), math.sin(p)
-        _ellipse_kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
+        _rel.rel_slip(a, b, 0.0, p, math.pi, h, False, buf)
         count[0] += 1
-        return math.atan2(-fx * buf[2] + fy * buf[1], -fx * buf[1] - fy * buf[2])
+        return buf[10]
 
     ps = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 361)
     rs = [R(p) for p in ps]
@@ -227,15 +243,34 @@ def _full_slip_cmin(a: float, b: float) -> float:
 
 # ------------------------------------------------------------ stick-slip
 def _zone(a: float, b: float) -> float:
-    """Half-width of the angle zone around 0 where the curvature radius <= 1."""
+    """Half-width of the angle zone around 0 where the curvature radius <= 1.
+
+    ``sin^2 = ((ab)^(2/3) - b^2) / (a^2 - b^2)``, the numerator as
+    ``b^2 expm1((2/3) ln a - (4/3) ln b)`` where that is small (no
+    cancellation near ``a = b = 1``).
+    """
     if b == 0.0:
         return 0.0
-    num = (a * b) ** (2.0 / 3.0) - b * b
-    den = a * a - b * b
+    x = (2.0 / 3.0) * math.log1p(a - 1.0) - (4.0 / 3.0) * (math.log1p(b - 1.0) if b > 0.5 else math.log(b))
+    num = b * b * math.expm1(x) if x < 1.0 else (a * b) ** (2.0 / 3.0) - b * b
+    den = (a - b) * (a + b)
     if num <= 0.0 or den <= 0.0:
         return -1.0
     s2 = num / den
     return math.asin(math.sqrt(min(1.0, s2)))
+
+
+def _corner(a: float, b: float) -> bool:
+    """Near ``a = b = 1``: stick-slip in the rotating frame (``contact._ellipse_rel_kernels``).
+
+    There the force stays close to the phase direction and every deciding
+    quantity is small; elsewhere, in particular for nearly one-dimensional
+    motion (the force close to an axis during slip, where the rotating frame
+    would cancel), the Cartesian kernels of ``contact._ellipse_kernels``.
+    For ``a - 1 < 1e-6`` the slip phases are so short that the force stays
+    near the phase direction unless ``b`` is tiny.
+    """
+    return abs(a - 1.0) + abs(b - 1.0) < 0.5 or (a - 1.0 < 1e-6 and b >= 0.01)
 
 
 def _wrap_half(x: float) -> float:
@@ -248,7 +283,7 @@ def _stick_slip_orbit(a: float, b: float):
 
     The map T: beta -> (direction of f at the next stick start) - pi, with
     beta the direction of the force at a stick start (see
-    ``_ellipse_kernels.ell_half_cycle``), is what cycling does, so plain iteration
+    ``_ellipse_rel_kernels.rel_half_cycle``), is what cycling does, so plain iteration
     converges to the physical (attracting) steady state from anywhere; it is
     accelerated by secant steps once two iterates lie on a smooth branch
     (near a = 1 plain iteration would take thousands of cycles).  T may jump
@@ -258,11 +293,12 @@ def _stick_slip_orbit(a: float, b: float):
     iteration runs into full slip (no stick within four cycles) or does not
     converge.
     """
-    out = np.empty(12)
+    out = np.empty(13)
     count = [0]
+    half_cycle = _rel.rel_half_cycle if _corner(a, b) else _cart.ell_half_cycle
 
     def G(beta: float, h: float) -> float:
-        _ellipse_kernels.ell_half_cycle(a, b, beta, h, out)
+        half_cycle(a, b, beta, h, out)
         count[0] += 1
         if out[8] == 0.0:  # never stuck again within four cycles: full slip
             return math.nan
@@ -281,13 +317,19 @@ def _stick_slip_orbit(a: float, b: float):
         for h, tol in ((hc, 1e-12), (hf, 1e-14)):
             prev = None
             best = None
+            stale = 0
             for _ in range(300):
                 g = G(beta, h)
                 if math.isnan(g):
                     return None
                 if best is None or abs(g) < abs(best[1]):
                     best = (beta, g)
-                if abs(g) <= tol:
+                    stale = 0
+                else:
+                    stale += 1
+                # at the noise floor of the map (~1e-11 near b_crit for large a)
+                # the iterates cycle: stop once the best one is acceptable
+                if abs(g) <= tol or (stale >= 12 and abs(best[1]) < 1e-10):
                     break
                 nxt = _wrap_half(beta + g)  # plain iteration (physical cycling)
                 if prev is not None and abs(g) < 0.05 and abs(prev[1]) < 0.05 and g != prev[1]:
@@ -336,7 +378,8 @@ def _check_solution(regime: str, data) -> tuple[bool, str]:
     res = data[3]
     if not abs(res) < 1e-9:
         return False, f"fixed-point residual {res:.3g} rad above 1e-9"
-    if regime == "slip" and data[1][8] < -_C_GRAZE:
+    # c dips below zero by less than _C_GRAZE of its mean (of order a - 1 near a = b = 1)
+    if regime == "slip" and data[1][8] < -_C_GRAZE * min(1.0, data[1][7] / math.pi):
         return False, f"full-slip orbit has c < 0 (min {data[1][8]:.3g}): no valid steady state found"
     return True, f"converged ({regime}, residual {res:.2g} rad)"
 
@@ -345,14 +388,29 @@ def _df_from(a: float, b: float, regime: str, data) -> tuple:
     if regime == "stuck":
         return a, 0.0, b, 0.0, 0.0
     out = data[1]  # stick-slip and full slip both store I_uc..I_vc, I_c at 3..7
-    I = out[3:7]
+    I = out[3:7].copy()
     W = 2.0 * out[7]
+    if regime == "stick-slip":
+        # the half cycle [th2, th2'] closes to the fixed-point residual, not
+        # exactly to pi: extend the integrals by the gap with the end force (the
+        # gap times an O(1) integrand matters where the functions deviate from
+        # the stuck ones by less, near a = b = 1)
+        t1, g1 = out[2], out[0]
+        dt = (out[11] + math.pi) - t1
+        cg, sg, ct, st = math.cos(g1), math.sin(g1), math.cos(t1), math.sin(t1)
+        I += dt * np.array([cg * ct, cg * st, sg * st, sg * ct])
     # full-cycle integrals are twice the half-cycle ones (f(th+pi) = -f(th))
     fs_u = 2.0 * I[0] / math.pi
     fc_u = -2.0 * I[1] / math.pi
     fs_v = 2.0 * I[2] / math.pi
     fc_v = 2.0 * I[3] / math.pi
-    return fs_u, fc_u, fs_v, fc_v, W
+    # damping and energy are >= 0; a negative value here is round-off of a
+    # vanishing one (|value| < 1e-30 near a = 1 + 1e-16, b << 1): clip it
+    return fs_u, _nonneg(fc_u), fs_v, _nonneg(fc_v), _nonneg(W)
+
+
+def _nonneg(x: float) -> float:
+    return 0.0 if -_ROUNDOFF <= x < 0.0 else x
 
 
 def df_table_namedtuple(a, b, *, table=None) -> DescribingFunction:
@@ -412,6 +470,9 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
         cf = closed_form(a, b)
     if cf is not None:
         fs_u, fc_u, fs_v, fc_v, W, regime = cf
+    elif a > LARGE_A:  # large-a asymptotics (rigid Coulomb + a^-1/2 correction)
+        t = df_table_fields(a, b)
+        fs_u, fc_u, fs_v, fc_v, W, regime = (t[k] for k in ("fs_u", "fc_u", "fs_v", "fc_v", "energy", "regime"))
     else:
         regime, data = _solve(a, b)
         ok, msg = _check_solution(regime, data)
@@ -462,7 +523,7 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
             t_exit, t_end = out[1], out[2]
             start = th2
             # the stick-start force (cos beta, sin beta) = f_exit - (u(exit) - u(th2))
-            ex, ey = out[9], out[10]
+            ex, ey, psi = out[9], out[10], out[12]  # out[12]: rotating frame only
             d = (ex - a * math.cos(t_exit), ey - b * math.sin(t_exit))
         else:
             phi0, out, it, res = data
@@ -470,15 +531,16 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
             t_exit = 0.0
             t_end = math.pi
             d = (0.0, 0.0)
-            ex, ey = math.cos(phi0), math.sin(phi0)
+            ex, ey, psi = math.cos(phi0), math.sin(phi0), phi0
         # map every sample to the half cycle [start, start + pi)
         rel = (theta - start) % _TWOPI
         sign = np.where(rel >= math.pi, -1.0, 1.0)
         rel = np.where(rel >= math.pi, rel - math.pi, rel)
         tq = start + rel
         order = np.argsort(tq)
-        buf = np.empty(10)
+        buf = np.empty(11)
         cur_t, cx, cy = t_exit, ex, ey
+        cart = regime == "stick-slip" and not _corner(a, b)
         for idx in order:
             t = tq[idx]
             if t <= t_exit and regime == "stick-slip":
@@ -486,9 +548,12 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
                 fy = b * math.sin(t) + d[1]
                 sticking[idx] = True
             else:
-                if t > cur_t:
-                    _ellipse_kernels.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
+                if t > cur_t and cart:  # slip on, in the frame the orbit was found in
+                    _cart.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
                     cur_t, cx, cy = t, buf[1], buf[2]
+                elif t > cur_t:  # rotating frame, lag psi = phi - th
+                    _rel.rel_slip(a, b, cur_t, psi, t, h, False, buf)
+                    cur_t, cx, cy, psi = t, buf[1], buf[2], psi + buf[10]
                 fx, fy = cx, cy
             f[idx, 0] = sign[idx] * fx
             f[idx, 1] = sign[idx] * fy
@@ -517,30 +582,63 @@ def full_slip_boundary(a, tol: float = 1e-10) -> float:
 
     The boundary of Figure 5: for ``b > b_crit(a)`` the slip rate ``c``
     (eq. 14) of the full-slip periodic solution stays positive; at
-    ``b = b_crit`` its minimum touches zero.  Found by Brent's method on that
-    minimum to ``tol`` (default 1e-10; the minimum is refined by Hermite
-    interpolation, so the result is good to about 1e-9).
+    ``b = b_crit`` its minimum touches zero.
 
     Parameters
     ----------
     a : float
-        Major semi-axis [1], ``> 1`` (for ``a <= 1`` the contact is stuck for
-        every ``b <= a``).
+        Major semi-axis [1], ``> 1`` and finite (for ``a <= 1`` the contact is
+        stuck for every ``b <= a``).
+    tol : float
+        Absolute tolerance of the root finding [1], finite and ``> 0``.
 
     Returns
     -------
     float
         ``b_crit``, with ``0 < b_crit < min(a, sqrt(a))``: above ``sqrt(a)``
         the ellipse's radius of curvature exceeds 1 everywhere and no stick
-        phase can start.  Measured: ``b_crit -> 1/a`` as ``a -> 1`` and
-        ``b_crit / sqrt(a) -> 0.4767`` as ``a -> inf`` (0.4767 at a = 1000).
+        phase can start.
+
+    Notes
+    -----
+    Three ranges (time bounded for every finite ``a``: about 1-15 ms):
+
+    * ``1 + 1e-5 < a <= 1000``: Brent's method on the minimum of ``c`` (Hermite
+      refined) to ``tol`` plus 1e-15 relative, bracketed around the tabulated
+      boundary; good to about 1e-9 with the default ``tol``.
+    * ``1 < a <= 1 + 1e-5``: the expansion ``b_crit = 1/a + (15/8) e^2 - 7.3 e^3``,
+      ``e = a - 1``, fitted to this solver (``e = 3e-6 .. 1e-2``); error below
+      ``1e-15`` there (the root finding could not resolve more near ``b = 1``).
+    * ``a > 1000``: the large-``a`` form of the table,
+      ``sqrt(a) (c0 + c1 rho + c2 rho^2)``, ``rho = sqrt(1000/a)``, through
+      exact values at ``a = 1e3, 1e4, 1e5``: relative error below 1e-6
+      (``b_crit / sqrt(a) -> 0.47657`` as ``a -> inf``).
     """
     a = check_scalar("a", a)
     if not a > 1.0:
         raise FrictionInputError(
             f"`a` must be > 1 (for a <= 1 the contact is stuck for every b <= a), got {a!r}")
-    hi = min(a, math.sqrt(a))
-    if _full_slip_cmin(a, hi) <= 0.0:  # pragma: no cover - not seen
-        hi = a
-    lo = 0.0
-    return float(brentq(lambda b: _full_slip_cmin(a, b), lo, hi, xtol=tol, rtol=1e-15, maxiter=200))
+    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
+    e = a - 1.0
+    if a > LARGE_A:
+        return float(full_slip_boundary_table(a))
+    if e <= 1e-5:
+        return 1.0 / a + e * e * (1.875 - 7.3 * e)
+
+    def cmin(b: float) -> float:
+        return -1.0 if b <= 0.0 else _full_slip_cmin(a, b)  # b = 0: 1D motion, never full slip
+
+    top = min(a, math.sqrt(a))
+    guess = float(full_slip_boundary_table(a))
+    lo, hi, flo, fhi = 0.0, top, -1.0, None
+    for w in (1e-6, 1e-4, 1e-2):  # bracket around the tabulated value (error < 3e-7)
+        lo_w, hi_w = max(0.0, guess - w * guess), min(top, guess + w * guess)
+        f1, f2 = cmin(lo_w), cmin(hi_w)
+        if f1 <= 0.0 < f2:
+            lo, hi, flo, fhi = lo_w, hi_w, f1, f2
+            break
+    if fhi is None and not cmin(top) > 0.0:  # pragma: no cover - not seen
+        top = hi = a
+    if flo == 0.0:
+        return lo
+    return float(brentq(cmin, lo, hi, xtol=tol, rtol=1e-15, maxiter=200))

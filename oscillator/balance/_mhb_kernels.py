@@ -57,16 +57,18 @@ def mhb_linear(omega, H, mass, wr, zeta, Phi, qre, qim, G, dG, ul, dul):
 def mhb_assemble(x, us, H, G, dG, ul, dul, fhat, dF, R, Jm):
     """Residual and Jacobian of the condensed multi-harmonic balance.
 
-    Unknowns ``x`` (n + 1,), ``n = P (2H + 1)``, ``P = 2C``: ``x[p*M + m] =
+    Unknowns ``x`` (n + 1,), ``n = P (2H + 1)``, ``P = dC``: ``x[p*M + m] =
     us[p] * U[p, m]`` (contact coordinate ``p = 2c + a``, coefficient ``m`` as
     in :func:`aft_eval`), ``x[n]`` the frequency (its column is ``d/d omega``).
     Harmonic ``h`` of the residual, ``U_h - ul_h + G_h F_h`` (complex; real
     for ``h = 0``), scaled by ``us`` like the unknowns.  ``fhat`` (P, M),
-    ``dF`` (C, 2M, 2M) from :func:`aft_eval`.  ``R`` (n,), ``Jm`` (n, n+1) out.
+    ``dF`` (C, dM, dM) from :func:`aft_eval` (``d = 2`` coordinates per contact,
+    or 3 with 3D contacts, ``P = dC``).  ``R`` (n,), ``Jm`` (n, n+1) out.
     """
     P = us.shape[0]
     M = 2 * H + 1
     n = P * M
+    d = dF.shape[1] // M
     for i in range(n):
         R[i] = 0.0
         for j in range(n + 1):
@@ -90,11 +92,11 @@ def mhb_assemble(x, us, H, G, dG, ul, dul, fhat, dF, R, Jm):
                     g = sp * G[0, p, e].real
                     if g == 0.0:
                         continue
-                    c = e // 2
-                    a = e % 2
+                    c = e // d
+                    a = e % d
                     rowF = dF[c, a * M + 0]
-                    for b in range(2):
-                        e2 = 2 * c + b
+                    for b in range(d):
+                        e2 = d * c + b
                         ise = 1.0 / us[e2]
                         for q in range(M):
                             Jm[i0, e2 * M + q] += g * rowF[b * M + q] * ise
@@ -127,12 +129,12 @@ def mhb_assemble(x, us, H, G, dG, ul, dul, fhat, dF, R, Jm):
                 gi = sp * g.imag
                 if gr == 0.0 and gi == 0.0:
                     continue
-                c = e // 2
-                a = e % 2
+                c = e // d
+                a = e % d
                 rowr = dF[c, a * M + 2 * h - 1]
                 rowi = dF[c, a * M + 2 * h]
-                for b in range(2):
-                    e2 = 2 * c + b
+                for b in range(d):
+                    e2 = d * c + b
                     ise = 1.0 / us[e2]
                     for q in range(M):
                         col = e2 * M + q

@@ -54,9 +54,13 @@ from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK, slip_limits
 from contact._validation import FrictionInputError, check_int
 
 from ..model.contacts import ModalContact, kernel_stiffness
+from ._aft3d_kernels import aft3d_eval
 from ._aft_kernels import aft_eval
 
-__all__ = ["AFT", "aft_forces", "pack_harmonics", "unpack_harmonics"]
+__all__ = ["AFT", "ISO3", "aft_forces", "pack_harmonics", "unpack_harmonics"]
+
+#: The kind of a 3D contact (``kn``, ``n0``; isotropic ``k``, exact law) in :attr:`AFT.kind`.
+ISO3 = 4
 
 
 class AFT:
@@ -80,10 +84,14 @@ class AFT:
         Synthesis matrix ``[1, cos th, -sin th, cos 2th, ...]`` and projection
         weights at ``th_j = 2 pi j / S``.
     kind : ndarray of int, shape (C,)
-        ``FREE``, ``STUCK``, ``ISO`` or ``ANISO`` (``contact._law_jac_kernels``).
-    us : ndarray, shape (2C,)
+        ``FREE``, ``STUCK``, ``ISO`` or ``ANISO`` (``contact._law_jac_kernels``),
+        or :data:`ISO3` (a 3D contact).
+    d : int
+        Coordinates per contact: 2, or 3 (``x, y, z``) if any contact is 3D
+        (then a 2D contact's ``z`` is a zero coordinate with zero force).
+    us : ndarray, shape (dC,)
         Scales of the dimensionless unknowns, ``k_max / (mu n_mean)`` per
-        contact (1 for a free or stuck contact).
+        contact (3D: ``max(k, kn) / (mu n0)``; 1 for a free or stuck contact).
     info : ndarray, shape (C, 8)
         Of the last evaluation (see ``_aft_kernels.aft_eval``).
     """
@@ -113,10 +121,20 @@ class AFT:
         self.Fs = np.zeros((C, S))
         self.Fm = np.zeros((C, S))
         self.Lam = np.full((C, S), -1.0)
-        self.us = np.ones(2 * C)
+        self.d = d = 3 if any(ct.is_3d for ct in contacts) else 2
+        self.us = np.ones(d * C)
         for c, ct in enumerate(contacts):
             self.kpar[c] = kernel_stiffness(ct.k)
             self.sub[c] = ct.substeps
+            if ct.is_3d:
+                self.kind[c] = ISO3
+                if not ct.isotropic:
+                    raise FrictionInputError(
+                        f"`contacts[{c}].k` must be isotropic for the multi-harmonic balance of a 3D "
+                        f"contact (anisotropic: use time_integrate_contacts), got {ct.k.tolist()!r}")
+                sc = max(float(ct.k[0, 0]), ct.kn) / (ct.mu * ct.n0) if ct.mu * ct.n0 > 0 else 1.0
+                self.us[d * c:d * c + 3] = sc
+                continue
             if ct.stuck:
                 self.kind[c] = STUCK
                 continue
@@ -130,19 +148,66 @@ class AFT:
             # dimensionless unknowns u_bar = k u / (mu n) (the paper's, with the
             # largest eigenvalue of k and the mean slip limit)
             kmax = float(np.max(np.linalg.eigvalsh(ct.k)))
-            self.us[2 * c:2 * c + 2] = kmax / float(np.mean(Fs))
+            self.us[d * c:d * c + 2] = kmax / float(np.mean(Fs))
         self.tol = tol
         self.max_cycles = max_cycles
-        self.fhat = np.empty((C, 2, M))
-        self.dF = np.empty((C, 2 * M, 2 * M))
-        self.fout = np.empty((C, S, 2))
+        self.fhat = np.empty((C, d, M))
+        self.dF = np.empty((C, d * M, d * M))
+        self.fout = np.empty((C, S, d))
         self.info = np.empty((C, 8))
+        if d == 3:
+            self._split(contacts)
+
+    def _split(self, contacts: List[ModalContact]) -> None:
+        """The 2D and the 3D contacts of a problem with 3 coordinates per contact."""
+        i3 = np.flatnonzero(self.kind == ISO3)
+        i2 = np.flatnonzero(self.kind != ISO3)
+        self.i2, self.i3 = i2, i3
+        self.p2 = tuple(np.ascontiguousarray(a[i2]) for a in (self.Fs, self.Fm, self.Lam, self.kind,
+                                                             self.kpar, self.sub))
+        self.p3 = tuple(np.array([getattr(contacts[c], f) if f != "k" else contacts[c].k[0, 0] for c in i3],
+                                 dtype=float) for f in ("k", "mu", "kn", "n0"))
+        M, S = self.M, self.S
+        self.b2 = (np.empty((i2.size, 2, M)), np.empty((i2.size, 2 * M, 2 * M)), np.empty((i2.size, S, 2)),
+                   np.empty((i2.size, 8)))
+        self.b3 = (np.empty((i3.size, 3, M)), np.empty((i3.size, 3 * M, 3 * M)), np.empty((i3.size, S, 3)),
+                   np.empty((i3.size, 8)))
 
     def __call__(self, U: np.ndarray, want_jac: bool = True):
-        """``U`` (C, 2, M) [m] -> ``fhat`` (C, 2, M) [N], ``dF`` (C, 2M, 2M) (internal buffers)."""
-        aft_eval(np.ascontiguousarray(U), self.T, self.W, self.Fs, self.Fm, self.Lam, self.kind, self.kpar, self.sub,
-                   self.tol, self.max_cycles, want_jac, self.fhat, self.dF, self.fout, self.info)
+        """``U`` (C, d, M) [m] -> ``fhat`` (C, d, M) [N], ``dF`` (C, dM, dM) (internal buffers)."""
+        if self.d == 2:
+            aft_eval(np.ascontiguousarray(U), self.T, self.W, self.Fs, self.Fm, self.Lam, self.kind, self.kpar,
+                     self.sub, self.tol, self.max_cycles, want_jac, self.fhat, self.dF, self.fout, self.info)
+            return self.fhat, self.dF
+        M = self.M
+        self.fhat[:] = 0.0
+        self.dF[:] = 0.0
+        self.fout[:] = 0.0
+        if self.i2.size:
+            fh, dF, fo, inf = self.b2
+            aft_eval(np.ascontiguousarray(U[self.i2, :2]), self.T, self.W, *self.p2, self.tol, self.max_cycles,
+                     want_jac, fh, dF, fo, inf)
+            self.fhat[self.i2, :2] = fh
+            self.dF[self.i2, :2 * M, :2 * M] = dF
+            self.fout[self.i2, :, :2] = fo
+            self.info[self.i2] = inf
+        if self.i3.size:
+            fh, dF, fo, inf = self.b3
+            aft3d_eval(np.ascontiguousarray(U[self.i3]), self.T, self.W, *self.p3, self.tol, self.max_cycles,
+                       fh, dF, fo, inf)
+            self.fhat[self.i3] = fh
+            self.dF[self.i3] = dF
+            self.fout[self.i3] = fo
+            self.info[self.i3] = inf
         return self.fhat, self.dF
+
+    def open_fraction(self) -> np.ndarray:
+        """Fraction of the samples of the last evaluation at which each contact is open (3D), shape (C,)."""
+        out = np.zeros(self.C)
+        for c in range(self.C):
+            if self.kind[c] == ISO3:
+                out[c] = float(np.mean(self.fout[c, :, 2] <= 0.0))
+        return out
 
     def regimes(self) -> List[str]:
         out = []
@@ -172,9 +237,10 @@ def aft_forces(contact: ModalContact, u_harmonics, *, samples: int = 256, jacobi
     ----------
     contact : ModalContact
         (its ``mode_shape`` is not used).
-    u_harmonics : array_like, complex, shape (H + 1, 2)
-        ``U_h`` of ``(x, y)`` [m], ``u(theta) = U_0 + Re sum_h U_h e^{i h theta}``
-        (``Im U_0`` ignored).
+    u_harmonics : array_like, complex, shape (H + 1, 2) or, 3D contact, (H + 1, 3)
+        ``U_h`` of ``(x, y)`` (3D: ``(x, y, z)``) [m],
+        ``u(theta) = U_0 + Re sum_h U_h e^{i h theta}`` (``Im U_0`` ignored);
+        finite.  A 3D contact with (H + 1, 2) means ``z = 0``.
     samples : int
         Samples per period ``S``.
     jacobian : bool
@@ -184,19 +250,28 @@ def aft_forces(contact: ModalContact, u_harmonics, *, samples: int = 256, jacobi
 
     Returns
     -------
-    F : ndarray, complex, shape (H + 1, 2)
-        Force harmonics (force on the ground) [N].
-    f : ndarray, shape (S, 2)
+    F : ndarray, complex, shape (H + 1, 2) or (H + 1, 3)
+        Force harmonics (force on the ground; 3D: ``(f_x, f_y, n)``) [N].
+    f : ndarray, shape (S, 2) or (S, 3)
         Force samples of the periodic cycle at ``theta_j = 2 pi j / S`` [N].
     info : dict
-        ``cycles``, ``converged``, ``slipping``, ``regime``.
+        ``cycles``, ``converged``, ``slipping``, ``regime`` (3D: also ``open_fraction``).
     dF : ndarray (only with ``jacobian``)
     """
     if not isinstance(contact, ModalContact):
         raise FrictionInputError(f"`contact` must be a ModalContact, got {type(contact).__name__}")
-    Uh = np.asarray(u_harmonics, dtype=complex)
-    if Uh.ndim != 2 or Uh.shape[1] != 2 or Uh.shape[0] < 2:
-        raise FrictionInputError(f"`u_harmonics` must have shape (H + 1, 2) with H >= 1, got {Uh.shape}")
+    try:
+        Uh = np.asarray(u_harmonics, dtype=complex)
+    except (TypeError, ValueError):
+        raise FrictionInputError(f"`u_harmonics` must be complex numbers, got {u_harmonics!r:.80}") from None
+    d = 3 if contact.is_3d else 2
+    if contact.is_3d and Uh.ndim == 2 and Uh.shape[1] == 2:
+        Uh = np.column_stack([Uh, np.zeros(Uh.shape[0])])
+    if Uh.ndim != 2 or Uh.shape[1] != d or Uh.shape[0] < 2:
+        raise FrictionInputError(f"`u_harmonics` must have shape (H + 1, {d}) with H >= 1, got {Uh.shape}")
+    if not np.all(np.isfinite(Uh)):
+        bad = Uh[~np.isfinite(Uh)][0]
+        raise FrictionInputError(f"`u_harmonics` must be finite, got {bad!r}")
     H = Uh.shape[0] - 1
     S = check_int("samples", samples, 4 * H + 4)
     aft = AFT([contact], H, S)
@@ -205,15 +280,18 @@ def aft_forces(contact: ModalContact, u_harmonics, *, samples: int = 256, jacobi
     F = unpack_harmonics(fhat[0], H)
     info = {"cycles": int(aft.info[0, 0]), "converged": bool(aft.info[0, 1] > 0.5),
             "slipping": bool(aft.info[0, 2] > 0.5), "regime": aft.regimes()[0]}
+    if contact.is_3d:
+        F[0, 2] += contact.n0  # the normal load itself (the AFT's z force is n - n0)
+        info["open_fraction"] = float(aft.open_fraction()[0])
     if jacobian:
         return F, aft.fout[0].copy(), info, dF[0].copy()
     return F, aft.fout[0].copy(), info
 
 
 def pack_harmonics(Uh: np.ndarray, H: int) -> np.ndarray:
-    """complex (C, H+1, 2) -> real (C, 2, M)."""
+    """complex (C, H+1, d) -> real (C, d, M)."""
     C = Uh.shape[0]
-    U = np.empty((C, 2, 2 * H + 1))
+    U = np.empty((C, Uh.shape[2], 2 * H + 1))
     U[:, :, 0] = Uh[:, 0, :].real
     for h in range(1, H + 1):
         U[:, :, 2 * h - 1] = Uh[:, h, :].real

@@ -30,7 +30,10 @@ The contact forces ``F_h(U)`` and their exact Jacobian come from the
 alternating frequency-time evaluation of the exact contact law,
 :mod:`oscillator.balance.aft` (the periodic steady-state convention, the
 analytic Jacobian and the time-varying normal load are documented there and
-in ``docs/mhb.md``).  The normal load is given, not an unknown.
+in ``docs/mhb.md``).  The normal load of a 2D contact is given, not an
+unknown; a 3D contact (``kn``, ``n0``) adds its normal coordinate ``z`` and the
+load ``n = max(0, n0 + kn u_z)`` follows the motion (AFT of the exact 3D law,
+:mod:`oscillator.balance._aft3d_kernels`; 3 coordinates per contact then).
 
 Frequency is followed by the FRF driver :mod:`oscillator.balance.frf`,
 exactly as the single-term path; results are :class:`MHBResult` (an
@@ -57,7 +60,7 @@ from ..model.contacts import ModalContact, resolve_contacts
 from ..model.ellipse import decompose_ellipse
 from ..model.system import ModalSystem
 from ._mhb_kernels import mhb_assemble, mhb_linear
-from .aft import AFT, unpack_harmonics
+from .aft import AFT, ISO3, unpack_harmonics
 from .frf import check_freqs, solve_start, trace_frf
 from .results import HBPoint, MHBPoint, MHBResult
 
@@ -88,11 +91,14 @@ class MHBProblem:
         self.S = S
         self.M = 2 * H + 1
         self.C = len(contacts)
-        self.P = 2 * self.C
-        self.n = self.P * self.M
         self.aft = AFT(contacts, H, S, aft_tol)
+        self.d = d = self.aft.d
+        self.P = d * self.C
+        self.n = self.P * self.M
         self.us = self.aft.us
-        self.Phi = np.ascontiguousarray(np.column_stack([c.mode_shape for c in contacts]))
+        # (N, dC); with 3D contacts a 2D contact's z column is zero
+        self.Phi = np.ascontiguousarray(np.column_stack(
+            [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in contacts]))
         self.mass = np.ascontiguousarray(system.mass)
         self.wr = np.ascontiguousarray(system.omega)
         self.zeta = np.ascontiguousarray(system.damping_ratio)
@@ -116,7 +122,7 @@ class MHBProblem:
             self._om = om
 
     def U_of(self, x: np.ndarray) -> np.ndarray:
-        return (x[:self.n].reshape(self.P, self.M) / self.us[:, None]).reshape(self.C, 2, self.M)
+        return (x[:self.n].reshape(self.P, self.M) / self.us[:, None]).reshape(self.C, self.d, self.M)
 
     def __call__(self, x: np.ndarray):
         self.nev += 1
@@ -162,10 +168,13 @@ class MHBProblem:
     def guess(self, f_hz: float, which: str) -> np.ndarray:
         """Linear response (fundamental) with every friction contact stuck or free."""
         s = self.system
+        d = self.d
         Kc = np.zeros((self.P, self.P))
         for c, ct in enumerate(self.contacts):
             if self.aft.kind[c] == STUCK or (which == "stuck" and self.aft.kind[c] != FREE):
-                Kc[2 * c:2 * c + 2, 2 * c:2 * c + 2] = ct.k
+                Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
+            if self.aft.kind[c] == ISO3:
+                Kc[d * c + 2, d * c + 2] = ct.kn  # closed normal spring
         Dm = s.dynamic_stiffness(f_hz) + self.Phi @ Kc @ self.Phi.T
         q = np.linalg.solve(Dm, s.modal_force)
         Uh = np.zeros((self.H + 1, self.P), dtype=complex)
@@ -190,10 +199,12 @@ class MHBProblem:
             cycles = int(np.max(self.aft.info[:, 0])) if self.C else 0
             Uh = unpack_harmonics(U.reshape(self.P, self.M), self.H)      # (H+1, P)
             Fh = unpack_harmonics(fhat.reshape(self.P, self.M), self.H)   # (H+1, P)
+            for c in np.flatnonzero(self.aft.kind == ISO3):
+                Fh[0, self.d * c + 2] += self.contacts[c].n0  # report n (the AFT gives n - n0)
             w = 2.0 * math.pi * f_hz
             hs = np.arange(self.H + 1)[:, None]
             D = s.mass * (s.omega ** 2 - (hs * w) ** 2 + 2j * s.damping_ratio * s.omega * hs * w)
-            rhs = -Fh @ self.Phi.T
+            rhs = -unpack_harmonics(fhat.reshape(self.P, self.M), self.H) @ self.Phi.T
             rhs[1] += s.modal_force
             qh = rhs / D
             energy = float(math.pi * np.sum(hs * np.imag(np.conj(Uh) * Fh)))

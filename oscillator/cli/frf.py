@@ -82,10 +82,18 @@ def _validate(args, f, items, compare_one) -> list:
     return comps
 
 
+#: ``frf --model`` with a 3D contact (``kn``, ``n0``) runs the MHB with this many harmonics
+#: unless ``--harmonics`` is given (the single-term HB has no 3D contact).
+HARMONICS_3D = 7
+
+
 def _cmd_frf(args) -> dict:
     if args.harmonics is not None:
         return _cmd_frf_mhb(args)
     system, loads = _frf_system(args)
+    if args.model is not None and any(c.is_3d for c in system.contacts):
+        args.harmonics = HARMONICS_3D
+        return _cmd_frf_mhb(args)
     if args.model is not None and system.contacts:
         cs = system.contacts
         if len(cs) != 1 or not cs[0].isotropic or not cs[0].constant_load:

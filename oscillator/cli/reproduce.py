@@ -1,13 +1,16 @@
 """``frictionfmu reproduce``: the report of the whole paper (:func:`oscillator.reproduce`).
 
 Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  One progress bar
-per stage on a terminal (none with ``--json``).
+per stage on a terminal (none with ``--json``).  The co-simulation points run the native FMUs
+where they are built or can be built (``--fmus auto``, :mod:`oscillator.report.fmus`); the
+report states which build ran.
 """
 
 from __future__ import annotations
 
 from contact.cli_common import Progress, add_json_flag
 
+from ..report.fmus import REPORT_FMUS
 from ..report.reproduce import reproduce
 
 __all__ = ["register"]
@@ -20,7 +23,8 @@ def _command(args) -> str:
                      ("--json", args.json)):
         if on:
             parts.append(flag)
-    for flag, v in (("--scheduler", args.scheduler), ("--workers", args.workers), ("--fmu-dir", args.fmu_dir)):
+    for flag, v in (("--scheduler", args.scheduler), ("--workers", args.workers), ("--fmu-dir", args.fmu_dir),
+                    ("--fmus", None if args.fmus == "auto" else args.fmus)):
         if v is not None:
             parts += [flag, str(v)]
     return " ".join(parts)
@@ -52,7 +56,7 @@ def _cmd_reproduce(args) -> dict:
         r = reproduce(args.out, quick=args.quick, scheduler=args.scheduler, n_workers=args.workers,
                       resume=args.resume, fmu_dir=args.fmu_dir,
                       scaling=(False if args.no_scaling else None), progress=bars,
-                      command=_command(args))
+                      command=_command(args), fmus=args.fmus)
     finally:
         bars.close()
     return r.to_dict()
@@ -82,6 +86,9 @@ def register(subparsers) -> None:
     p.add_argument("--resume", action="store_true", help="reuse the finished jobs of OUT/jobs.jsonl")
     p.add_argument("--fmu-dir", default=None, metavar="DIR",
                    help="directory with the FMUs (default: build them from this checkout into OUT/fmu)")
+    p.add_argument("--fmus", choices=REPORT_FMUS, default="auto",
+                   help="FMU build of the co-simulation points: auto (default: native when built or "
+                   "buildable, else pythonfmu), native or pythonfmu")
     p.add_argument("--no-scaling", action="store_true", help="skip the 1-vs-2-worker measurement")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_reproduce, format_text=_fmt_reproduce)

@@ -3,7 +3,8 @@
 Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  The jobs are the
 product of the given normal loads, frequencies, friction coefficients, stiffnesses and kinds, or
 the rows of a ``--grid`` CSV; :func:`oscillator.run_sweep` runs them on Dask and the table is
-written by :func:`oscillator.write_table`.
+written by :func:`oscillator.write_table`.  ``--native`` runs the co-simulation jobs with the native
+FMUs (``dist/native/``); each row records the build that ran (``fmu_build``).
 """
 
 from __future__ import annotations
@@ -99,12 +100,13 @@ def _cmd_sweep(args) -> dict:
     with Progress.for_args(args, "sweep") as bar:
         res = run_sweep(jobs, scheduler=scheduler, n_workers=args.workers, journal=journal,
                         resume=args.resume, contact_fmu=args.contact_fmu,
-                        oscillator_fmu=args.oscillator_fmu, progress=bar)
+                        oscillator_fmu=args.oscillator_fmu, fmus="native" if args.native else "pythonfmu",
+                        progress=bar)
     write_table(res.rows, out)
     d = res.summary()
     d["out"] = str(out)
     d["rows"] = [{k: r.get(k) for k in ("key", "status", "amp_x", "amp_y", "aspect_ratio", "hb_amp_x",
-                                         "elapsed_s", "error")} for r in res.rows]
+                                         "elapsed_s", "error", "fmu_build")} for r in res.rows]
     return d
 
 
@@ -148,6 +150,9 @@ def register(subparsers) -> None:
                    help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster)")
     s.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the cores)")
     s.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
+    s.add_argument("--native", action="store_true",
+                   help="co-simulate with the native FMUs (dist/native/, `python build_fmu.py --native`) "
+                   "instead of the pythonfmu ones; --contact-fmu and --oscillator-fmu still win")
     s.add_argument("--contact-fmu", default=None, metavar="FMU", help="default dist/FrictionContact2D.fmu")
     s.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default dist/ModalOscillator2DOF.fmu")
     add_json_flag(s)

@@ -238,6 +238,17 @@ class ModalContact:
     substeps : int, optional
         Anisotropic ``k``: backward-Euler return mappings per sample interval
         (default 1; the return mapping is first order in the slip increment).
+    kn, n0 : float, optional
+        A **3D contact** (``contact.law3d.Contact3D``): normal stiffness
+        ``kn > 0`` [N/m] and preload ``n0 >= 0`` [N] at zero normal
+        displacement; the normal load follows the motion,
+        ``n = max(0, n0 + kn u_z)`` (open at ``n = 0``), instead of a given
+        ``normal_load`` (leave it at its default).  ``mode_shape`` may then
+        have a third column ``phi_rz`` (normal, ``u_z > 0`` presses; shape
+        (N, 3); an (N, 2) shape means ``phi_rz = 0``) and is stored as (N, 3).
+        ``u = 0`` is the static equilibrium under the preload: the structure
+        feels ``-(f_x, f_y, n - n0)`` (a static force balances ``n0``).
+        ``normal_load`` is stored as ``[n0]``.
     """
 
     mode_shape: np.ndarray
@@ -246,6 +257,8 @@ class ModalContact:
     normal_load: Any = 0.0
     name: str = "contact"
     substeps: int = 1
+    kn: Any = None
+    n0: Any = None
 
     def __post_init__(self) -> None:
         set_ = object.__setattr__
@@ -253,17 +266,28 @@ class ModalContact:
         shp = np.asarray(self.mode_shape, dtype=float) if not isinstance(self.mode_shape, str) else None
         if shp is None or shp.ndim not in (1, 2):
             raise FrictionInputError(f"`{pre}.mode_shape` must be an (N, 2) array, got {self.mode_shape!r:.80}")
-        if shp.ndim == 1 and shp.shape == (2,):
-            shp = shp.reshape(1, 2)
-        if shp.ndim != 2 or shp.shape[1] != 2 or shp.shape[0] < 1:
+        three = self.kn is not None or self.n0 is not None
+        if shp.ndim == 1 and shp.shape in ((2,), (3,)):
+            shp = shp.reshape(1, -1)
+        if shp.ndim != 2 or shp.shape[1] not in (2, 3) or shp.shape[0] < 1:
             raise FrictionInputError(
-                f"`{pre}.mode_shape` must have shape (N, 2) (one (x, y) pair per mode), got shape {shp.shape}")
+                f"`{pre}.mode_shape` must have shape (N, 2) or (N, 3) (one (x, y[, z]) row per mode), "
+                f"got shape {shp.shape}")
+        if shp.shape[1] == 3 and not three:
+            raise FrictionInputError(
+                f"`{pre}.mode_shape` must have shape (N, 2) for a 2D contact (a normal column z needs "
+                f"`kn` and `n0`: a 3D contact), got shape {shp.shape}")
         if not np.all(np.isfinite(shp)):
             raise FrictionInputError(f"`{pre}.mode_shape` must be finite, got {shp.tolist()!r}")
+        if three and shp.shape[1] == 2:
+            shp = np.column_stack([shp, np.zeros(shp.shape[0])])
         set_(self, "mode_shape", _frozen(shp.copy()))
         set_(self, "k", _frozen(check_stiffness(self.k, f"{pre}.k")))
         set_(self, "mu", check_scalar(f"{pre}.mu", self.mu))
-        set_(self, "normal_load", normal_load_harmonics(f"{pre}.normal_load", self.normal_load))
+        if three:
+            _check_3d(self, pre)
+        else:
+            set_(self, "normal_load", normal_load_harmonics(f"{pre}.normal_load", self.normal_load))
         set_(self, "substeps", check_int(f"{pre}.substeps", self.substeps, 1))
         if not isinstance(self.name, str):
             raise FrictionInputError(f"`contact.name` must be a string, got {self.name!r}")
@@ -271,6 +295,11 @@ class ModalContact:
     @property
     def n_modes(self) -> int:
         return int(self.mode_shape.shape[0])
+
+    @property
+    def is_3d(self) -> bool:
+        """A 3D contact (``kn``, ``n0``: the normal load follows the normal motion)."""
+        return self.kn is not None
 
     @property
     def stuck(self) -> bool:
@@ -311,14 +340,45 @@ class ModalContact:
         return self.mu * np.maximum(n, 0.0)
 
     def with_normal_load(self, normal_load) -> "ModalContact":
+        """The same contact at another normal load (a 3D contact: at another preload ``n0``)."""
+        if self.is_3d:
+            return self.with_preload(normal_load)
         return ModalContact(self.mode_shape, self.k, self.mu, normal_load, self.name, self.substeps)
 
+    def with_preload(self, n0) -> "ModalContact":
+        """A 3D contact at another preload ``n0`` [N]."""
+        if not self.is_3d:
+            raise FrictionInputError(f"`n0` applies to a 3D contact only (contact {self.name!r} has no `kn`)")
+        return ModalContact(self.mode_shape, self.k, self.mu, 0.0, self.name, self.substeps, self.kn, n0)
+
     def to_dict(self) -> dict:
+        base = {"name": self.name, "mode_shape": self.mode_shape.tolist(), "k": self.k.tolist(),
+                "mu": self.mu}
+        if self.is_3d:
+            return {**base, "kn": self.kn, "n0": self.n0, "substeps": self.substeps}
         nl = self.label
         if isinstance(nl, list):
             nl = {"mean": nl[0], "harmonics": nl[1:]}
-        return {"name": self.name, "mode_shape": self.mode_shape.tolist(), "k": self.k.tolist(),
-                "mu": self.mu, "normal_load": nl, "substeps": self.substeps}
+        return {**base, "normal_load": nl, "substeps": self.substeps}
+
+
+def _check_3d(c: ModalContact, pre: str) -> None:
+    """Validate ``kn``, ``n0`` of a 3D contact; its ``normal_load`` becomes ``[n0]``."""
+    if c.kn is None or c.n0 is None:
+        missing = "kn" if c.kn is None else "n0"
+        raise FrictionInputError(f"`{pre}.{missing}` is missing (a 3D contact needs both `kn` and `n0`)")
+    nl = c.normal_load
+    if not (np.ndim(nl) == 0 and not isinstance(nl, (str, bool)) and float(nl) == 0.0):
+        raise FrictionInputError(f"`{pre}.normal_load` must not be given for a 3D contact (the normal "
+                                 f"load follows from `n0` and `kn`), got {nl!r:.80}")
+    if isinstance(c.kn, (bool, str)) or isinstance(c.n0, (bool, str)):
+        bad = "kn" if isinstance(c.kn, (bool, str)) else "n0"
+        raise FrictionInputError(f"`{pre}.{bad}` must be a number, got {getattr(c, bad)!r}")
+    kn = check_scalar(f"{pre}.kn", c.kn, minimum=0.0, strict=True)
+    n0 = check_scalar(f"{pre}.n0", c.n0, minimum=0.0)
+    object.__setattr__(c, "kn", kn)
+    object.__setattr__(c, "n0", n0)
+    object.__setattr__(c, "normal_load", _frozen(np.array([n0], dtype=complex)))
 
 
 # --------------------------------------------------------------------------

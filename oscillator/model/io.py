@@ -31,11 +31,20 @@ JSON (``.json``)::
       ]                                             # {"mean": n0, "harmonics": [[re, im], ...]}
     }
 
+A 3D contact (``contact.law3d.Contact3D``) gives ``"kn"`` (normal stiffness
+[N/m], ``> 0``) and ``"n0"`` (preload [N] at zero normal displacement,
+``>= 0``) instead of ``"normal_load"``, and its ``"mode_shape"`` rows may
+have a third, normal entry ``phi_rz`` (``u_z > 0`` presses; default 0)::
+
+    {"name": "platform", "mode_shape": [[1.0, 1.0, 0.4], [1.0, -1.0, -0.3]],
+     "k": 20.0, "mu": 0.5, "kn": 40.0, "n0": 1.0}
+
 The modal arrays may instead come from a CSV table, ``"modes": "modes.csv"``
 (path relative to the JSON file), one row per mode, with a header naming the
 columns ``freq_hz, damping_ratio, mass, force_amplitude, force_phase_deg`` and
-``<contact name>.x``, ``<contact name>.y`` for the mode shapes of the contacts
-that give no ``"mode_shape"``.  A bare ``.csv`` file is a model without
+``<contact name>.x``, ``<contact name>.y`` (and, for a 3D contact, optionally
+``<contact name>.z``) for the mode shapes of the contacts that give no
+``"mode_shape"``.  A bare ``.csv`` file is a model without
 contact parameters: its mode shapes are the columns ``phi_x, phi_y`` and the
 contact is the default one of :class:`oscillator.ModalSystem` (``k = 20``,
 ``mu = 0.5``, normal load given at the call).
@@ -58,7 +67,7 @@ from .contacts import ModalContact
 __all__ = ["read_model", "model_fields"]
 
 _MODE_FIELDS = ("freq_hz", "damping_ratio", "mass", "force_amplitude", "force_phase_deg")
-_CONTACT_FIELDS = ("name", "mode_shape", "k", "mu", "normal_load", "substeps")
+_CONTACT_FIELDS = ("name", "mode_shape", "k", "mu", "normal_load", "substeps", "kn", "n0")
 
 
 # --------------------------------------------------------------------------
@@ -164,18 +173,17 @@ def model_fields(d: dict, base_dir: str = ".", source: str = "model") -> dict:
         if name in names:
             raise FrictionInputError(f"`contacts[{i}].name` {name!r} is used twice")
         names.add(name)
-        for f in ("k", "mu", "normal_load"):
+        three = "kn" in c or "n0" in c
+        if three and "normal_load" in c:
+            raise FrictionInputError(f"`contacts[{i}].normal_load` must not be given for a 3D contact "
+                                     f"(`kn`, `n0`: the load follows the normal motion; contact {name!r})")
+        for f in ("k", "mu") + (("kn", "n0") if three else ("normal_load",)):
             if f not in c:
                 raise FrictionInputError(f"`contacts[{i}].{f}` is missing (contact {name!r})")
-        if "mode_shape" in c:
-            shp = c["mode_shape"]
-        elif f"{name}.x" in cols and f"{name}.y" in cols:
-            shp = np.column_stack([cols[f"{name}.x"], cols[f"{name}.y"]])
-        else:
-            raise FrictionInputError(f"`contacts[{i}].mode_shape` is missing (contact {name!r}; "
-                                     f"give it, or CSV columns '{name}.x' and '{name}.y')")
+        shp = _contact_shape(c, i, name, cols)
         try:
-            mc = ModalContact(shp, c["k"], c["mu"], c["normal_load"], name, c.get("substeps", 1))
+            mc = ModalContact(shp, c["k"], c["mu"], c.get("normal_load", 0.0), name, c.get("substeps", 1),
+                              c.get("kn"), c.get("n0"))
         except FrictionInputError as exc:
             raise FrictionInputError(str(exc).replace(f"contacts[{name}]", f"contacts[{i}]")) from None
         contacts.append(mc)
@@ -185,8 +193,23 @@ def model_fields(d: dict, base_dir: str = ".", source: str = "model") -> dict:
             raise FrictionInputError(
                 f"`contacts[{i}].mode_shape` must have one row per mode ({n}), got shape {c.mode_shape.shape}")
     first = contacts[0]
-    return dict(mode_shape=first.mode_shape, contact_stiffness=first.k, mu=first.mu,
+    return dict(mode_shape=first.mode_shape[:, :2], contact_stiffness=first.k, mu=first.mu,
                 contacts=tuple(contacts), **kw)
+
+
+def _contact_shape(c: dict, i: int, name: str, cols: dict):
+    """Mode shapes of contact ``i``: its ``mode_shape`` or the CSV columns ``name.x``, ``name.y``
+    (and ``name.z``, the normal component of a 3D contact, if present)."""
+    if "mode_shape" in c:
+        return c["mode_shape"]
+    if f"{name}.x" in cols and f"{name}.y" in cols:
+        zs = [cols[f"{name}.z"]] if f"{name}.z" in cols else []
+        if zs and "kn" not in c and "n0" not in c:
+            raise FrictionInputError(f"`{name}.z` (CSV column): contact {i} ({name!r}) has a normal "
+                                     "column, so it needs `kn` and `n0` (a 3D contact)")
+        return np.column_stack([cols[f"{name}.x"], cols[f"{name}.y"]] + zs)
+    raise FrictionInputError(f"`contacts[{i}].mode_shape` is missing (contact {name!r}; "
+                             f"give it, or CSV columns '{name}.x' and '{name}.y')")
 
 
 def read_model(path) -> dict:
@@ -211,6 +234,9 @@ def read_model(path) -> dict:
         for f in ("phi_x", "phi_y"):
             if f not in cols:
                 raise FrictionInputError(f"`{f}` column is missing from the CSV model {p!r}")
+        if "phi_z" in cols:
+            raise FrictionInputError(f"`phi_z` column: a bare CSV model {p!r} has the default 2D contact; "
+                                     "give a 3D contact (`kn`, `n0`) in a JSON model")
         data = {f: cols[f] for f in _MODE_FIELDS if f in cols}
         kw = _system_kwargs(data, p)
         return dict(mode_shape=np.column_stack([cols["phi_x"], cols["phi_y"]]), **kw)

@@ -19,6 +19,9 @@ sections, html
     The report as dataclasses, and its self-contained ``index.html``.
 paper
     The values the paper prints (Table 2) and the cases of Figures 3-4.
+fmus
+    The FMUs of the co-simulation points (:func:`~oscillator.report.fmus.stage_fmus`): the native
+    pair when it is built or can be built, else pythonfmu, and which build ran.
 scaling, rows, csvfile
     The 1-vs-2-worker measurement; reading the sweep's rows; writing the CSV files.
 """

@@ -26,9 +26,15 @@ machine, or ``scheduler``); they are journaled in ``out/jobs.jsonl`` as
 they arrive, and ``resume=True`` computes only the missing ones.  A failed job
 is listed in the report with its error; the others' results are kept.
 
-FMUs: ``fmu_dir`` if given; otherwise fresh FMUs built from this source
-checkout by ``build_fmu.py`` into ``out/fmu/`` (if the checkout is there),
-else :func:`oscillator.cosim.default_fmu_paths`.
+FMUs (:mod:`oscillator.report.fmus`): the native pair (``docs/native.md``)
+whenever it is built or can be built, else the pythonfmu pair: ``fmu_dir``
+(its ``native/`` folder first) if given; otherwise fresh FMUs built from this
+source checkout into ``out/fmu/`` (``build_fmu.py``) and ``out/fmu/native/``
+(``fmu_src/native/build.py``, this platform only; skipped where the
+``ziglang`` toolchain is missing), else
+:func:`oscillator.cosim.default_fmu_paths`.  ``summary.json`` (``fmu_build``),
+the parameters and the co-simulation table of ``index.html`` state the build
+that ran.
 
 Progress: ``progress(done, total, stage)`` is called as each stage advances (the library
 draws nothing itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress`).
@@ -37,8 +43,6 @@ draws nothing itself; ``frictionfmu reproduce`` passes :class:`contact.cli_commo
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,7 +54,6 @@ from contact import FrictionInputError
 from contact.cli_common import Progress, to_jsonable
 
 from ..balance.single import FIG8_LOADS, frequency_grid, frequency_sweep, hb_point
-from ..cosim.fmus import CONTACT_FMU, OSCILLATOR_FMU, default_fmu_paths
 from ..model.system import ModalSystem
 from ..sweep.jobs import SweepJob
 from ..sweep.journal import write_table
@@ -60,6 +63,7 @@ from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, comparison_tables, mhb
 from .contact_figures import ContactFigures, contact_figures
 from .csvfile import write_csv
 from .figures import plot_figure8
+from .fmus import REPORT_FMUS, stage_fmus
 from .rows import index_rows, load_label, ok_rows
 from .scaling import Scaling, measure_scaling
 from .sections import build_report
@@ -145,6 +149,8 @@ class ReproduceResult:
         The 1-vs-2-worker measurement (``{}`` if not run).
     sweep : dict
         :meth:`oscillator.SweepResult.summary` of the validation sweep.
+    fmu_build : str
+        Build of the FMUs of the co-simulation points: ``"native"`` or ``"pythonfmu"``.
     """
 
     out: str
@@ -157,11 +163,13 @@ class ReproduceResult:
     message: str
     scaling: dict = field(default_factory=dict)
     sweep: dict = field(default_factory=dict)
+    fmu_build: str = "pythonfmu"
 
     def to_dict(self) -> dict:
         return {"out": self.out, "index": self.index, "files": self.files, "stages": self.stages,
                 "checks": self.checks, "failures": self.failures, "scaling": self.scaling,
-                "sweep": self.sweep, "success": self.success, "message": self.message}
+                "sweep": self.sweep, "success": self.success, "message": self.message,
+                "fmu_build": self.fmu_build}
 
 
 class _Stages:
@@ -191,45 +199,6 @@ class _Stages:
 
 
 # ------------------------------------------------------------------ stages
-@dataclass(frozen=True)
-class FMUSet:
-    """The two FMUs of the co-simulation jobs and where they came from."""
-
-    contact: str
-    oscillator: str
-    source: str
-
-
-def _find_build_script() -> Optional[Path]:
-    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
-        p = root / "build_fmu.py"
-        if p.is_file() and (p.parent / "fmu_src").is_dir():
-            return p
-    return None
-
-
-def _stage_fmus(out: Path, fmu_dir, progress) -> FMUSet:
-    progress(0, 1)
-    if fmu_dir is not None:
-        d = Path(fmu_dir)
-        fmus = FMUSet(str(d / CONTACT_FMU), str(d / OSCILLATOR_FMU), f"given directory {d}")
-    else:
-        script = _find_build_script()
-        if script is not None:
-            dest = out / "fmu"
-            r = subprocess.run([sys.executable, str(script), "--out", str(dest)], capture_output=True,
-                               text=True, timeout=600)
-            if r.returncode != 0:
-                raise RuntimeError(f"build_fmu.py failed ({r.returncode}): {r.stderr.strip()[-400:]}")
-            fmus = FMUSet(str(dest / CONTACT_FMU), str(dest / OSCILLATOR_FMU),
-                          f"built from this checkout by {script.name} into fmu/")
-        else:
-            dc, do = default_fmu_paths()
-            fmus = FMUSet(str(dc), str(do), "default_fmu_paths()")
-    progress(1, 1)
-    return fmus
-
-
 def _stage_hb(out: Path, progress) -> tuple:
     """Figure 8 by harmonic balance: the results and ``figure8_hb.csv``."""
     res = frequency_sweep(ModalSystem.yang_menq(), FIG8_LOADS, frequency_grid(), progress=progress)
@@ -301,16 +270,16 @@ def _check_progress(progress) -> Optional[ProgressCallback]:
 
 
 def _run_sweep_stages(stages: _Stages, out: Path, quick: bool, scheduler, n_workers, resume, fmu_dir,
-                      scaling: bool, extra_jobs) -> tuple:
+                      scaling: bool, extra_jobs, fmu_choice: str) -> tuple:
     """The stages up to the validation sweep and the scaling measurement."""
     contact = stages.run("contact figures", lambda p: contact_figures(out, quick=quick, progress=p))
     hb_res, hb_file = stages.run("harmonic balance", lambda p: _stage_hb(out, p))
-    fmus = stages.run("FMUs", lambda p: _stage_fmus(out, fmu_dir, p))
+    fmus = stages.run("FMUs", lambda p: stage_fmus(out, fmu_dir, p, fmu_choice))
     peaks = {r.normal_load: [pk.freq_hz for pk in r.peaks] for r in hb_res}
     jobs = validation_jobs(quick, peaks) + list(extra_jobs)
     sweep = stages.run("validation sweep", lambda p: run_sweep(
         jobs, scheduler=scheduler, n_workers=n_workers, journal=out / "jobs.jsonl", resume=resume,
-        contact_fmu=fmus.contact, oscillator_fmu=fmus.oscillator, progress=p))
+        contact_fmu=fmus.contact, oscillator_fmu=fmus.oscillator, fmus=fmus.build, progress=p))
     write_table(sweep.rows, out / "validation.csv")
     files = contact.files + [hb_file, "jobs.jsonl", "validation.csv"]
     scal: Optional[Scaling] = None
@@ -325,7 +294,8 @@ def _run_sweep_stages(stages: _Stages, out: Path, quick: bool, scheduler, n_work
 def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
               n_workers: Optional[int] = None, resume: bool = False, fmu_dir=None,
               scaling: Optional[bool] = None, progress: Union[ProgressCallback, bool, None] = None,
-              extra_jobs: Sequence[SweepJob] = (), command: Optional[str] = None) -> ReproduceResult:
+              extra_jobs: Sequence[SweepJob] = (), command: Optional[str] = None,
+              fmus: str = "auto") -> ReproduceResult:
     """Reproduce the paper into ``out`` (module docstring).
 
     Parameters
@@ -342,7 +312,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     resume : bool
         Reuse the finished jobs of ``out/jobs.jsonl``.
     fmu_dir : path, optional
-        Directory holding ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``.
+        Directory holding ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``
+        (the pair in its ``native/`` folder is preferred).
     scaling : bool, optional
         Measure the validation engine on 1 and 2 workers (default: yes with
         the local cluster, no with ``scheduler``).
@@ -354,12 +325,19 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
         Jobs added to the validation sweep (reported like the others).
     command : str, optional
         The command line shown in the report.
+    fmus : {"auto", "native", "pythonfmu"}
+        Build of the co-simulation FMUs: ``"auto"`` (default) the native pair
+        when it is built or can be built, else pythonfmu
+        (:func:`oscillator.report.fmus.stage_fmus`); ``"native"`` or an error;
+        ``"pythonfmu"``.
 
     Returns
     -------
     ReproduceResult
     """
     check_cluster_args(scheduler, n_workers)
+    if fmus not in REPORT_FMUS:
+        raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, REPORT_FMUS))}, got {fmus!r}")
     progress = _check_progress(progress)
     t_all = time.perf_counter()
     out = Path(out)
@@ -367,8 +345,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     if scaling is None:
         scaling = scheduler is None
     stages = _Stages(progress)
-    contact, hb_res, fmus, jobs, sweep, scal, files = _run_sweep_stages(
-        stages, out, quick, scheduler, n_workers, resume, fmu_dir, scaling, extra_jobs)
+    contact, hb_res, fmu_set, jobs, sweep, scal, files = _run_sweep_stages(
+        stages, out, quick, scheduler, n_workers, resume, fmu_dir, scaling, extra_jobs, fmus)
 
     def tables(p):
         p(0, 3)
@@ -392,7 +370,7 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     report = build_report(
         command=command or (f"oscillator.reproduce.reproduce({str(out)!r}, quick={quick}, "
                             f"scheduler={scheduler!r})"),
-        quick=quick, grids=_grids(quick), fmu_source=fmus.source, sweep=sweep,
+        quick=quick, grids=_grids(quick), fmu_source=fmu_set.source, fmu_build=fmu_set.build, sweep=sweep,
         contact_sections=contact.sections, table2=t2, comparison=comp, mhb=mhb, scaling=scal,
         checks=checks, failures=failures, stages=stages.items)
     t0 = time.perf_counter()
@@ -409,7 +387,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
            f"{sorted(checks['cosim_ti_beyond_tolerance']) or 'none'}; {time.perf_counter() - t_all:.1f} s")
     res = ReproduceResult(out=str(out), index=str(index), files=files, stages=stages.items, checks=checks,
                           failures=failures, success=not bad, message=msg,
-                          scaling=scal.to_dict() if scal is not None else {}, sweep=sweep.summary())
+                          scaling=scal.to_dict() if scal is not None else {}, sweep=sweep.summary(),
+                          fmu_build=fmu_set.build)
     with open(out / "summary.json", "w", encoding="utf-8") as fh:
         json.dump(to_jsonable(res.to_dict()), fh, indent=1)
     return res

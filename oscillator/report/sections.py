@@ -108,7 +108,16 @@ def _devs(d: Dict[str, float]) -> str:
 
 
 # ---------------------------------------------------------------- parameters, summary
-def _parameters(grids, fmu_source: str, quick: bool, sweep) -> Dict[str, Any]:
+#: What each FMU build is, for the report's parameters.
+FMU_BUILD_TEXT = {
+    "native": "native (the library's Numba kernels compiled into a C FMI 2.0 library, no Python at "
+              "run time; docs/native.md)",
+    "pythonfmu": "pythonfmu (the library's Python code and Numba kernels inside the FMUs, run by "
+                 "pythonfmu; docs/fmu.md)",
+}
+
+
+def _parameters(grids, fmu_source: str, quick: bool, sweep, fmu_build: str) -> Dict[str, Any]:
     system = ModalSystem.yang_menq()
     return {
         "modal masses [kg]": ", ".join(f"{v:g}" for v in system.mass),
@@ -128,6 +137,7 @@ def _parameters(grids, fmu_source: str, quick: bool, sweep) -> Dict[str, Any]:
                          f"{', '.join(load_label(n) for n in grids.cosim_loads)} at "
                          f"{', '.join(f'{f:g}' for f in grids.cosim_freqs)} Hz",
         "FMUs": fmu_source,
+        "FMU build": FMU_BUILD_TEXT.get(fmu_build, fmu_build),
         "mode": "quick" if quick else "full",
         "scheduler": sweep.scheduler,
         "workers": sweep.workers,
@@ -135,11 +145,12 @@ def _parameters(grids, fmu_source: str, quick: bool, sweep) -> Dict[str, Any]:
 
 
 def _summary(sweep, checks: dict, table2: Table2, mhb: Optional[MHBCheck], scaling: Optional[Scaling],
-             failures: Sequence[dict]) -> List[str]:
+             failures: Sequence[dict], fmu_build: str) -> List[str]:
     summ = [f"Validation sweep: {sweep.message}.",
             "Harmonic balance vs time integration (x amplitude): largest deviation per load "
             + _devs(checks["hb_ti_max_rel_dev"]) + ".",
-            "FMU co-simulation vs time integration: " + _devs(checks["cosim_ti_max_rel_dev"]) + ".",
+            f"FMU co-simulation ({fmu_build} FMUs) vs time integration: "
+            + _devs(checks["cosim_ti_max_rel_dev"]) + ".",
             f"Table 2, linear rows (n = 0 and stuck): peak frequencies and aspect ratios (at the printed "
             f"frequencies) equal the paper's printed values to its 2 decimals: "
             f"{'yes' if table2.linear_rows_match_paper else 'NO'}."]
@@ -192,15 +203,15 @@ def table2_section(t2: Table2) -> Section:
         tables=[Table("Table 2", list(t2.head), t2.cells(), t2.file)])
 
 
-def comparison_section(comp: ComparisonTables, mhb: Optional[MHBCheck]) -> Section:
+def comparison_section(comp: ComparisonTables, mhb: Optional[MHBCheck], fmu_build: str = "pythonfmu") -> Section:
     tables = [Table("Largest deviations per normal load", list(comp.summary_head), comp.summary,
                     "comparison_summary.csv")]
     if mhb:
         tables.append(Table("Multi-harmonic balance (H = 5) where single-term harmonic balance is beyond "
                             "its tolerance, against the same time-integration points",
                             list(MHB_CHECK_COLUMNS), mhb.rows, mhb.file))
-    tables.append(Table("The co-simulation points (x amplitude [m]); every time-integration point "
-                        "is in comparison.csv",
+    tables.append(Table(f"The co-simulation points (x amplitude [m]; {fmu_build} FMUs); every "
+                        "time-integration point is in comparison.csv",
                         ["normal_load [N]", "freq_hz [Hz]", "HB", "TI", "cosim", "HB/TI-1", "cosim/TI-1",
                          "tag"], comp.cosim_rows, "comparison.csv"))
     return Section(
@@ -230,7 +241,7 @@ def scaling_section(s: Scaling) -> Section:
 def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, contact_sections:
                  Sequence[Section], table2: Table2, comparison: ComparisonTables,
                  mhb: Optional[MHBCheck], scaling: Optional[Scaling], checks: dict,
-                 failures: Sequence[dict], stages: Sequence[dict]) -> Report:
+                 failures: Sequence[dict], stages: Sequence[dict], fmu_build: str = "pythonfmu") -> Report:
     """The report page of :func:`oscillator.reproduce`.
 
     Parameters
@@ -243,6 +254,8 @@ def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, co
         The validation grids (``ti_freqs``, ``cosim_freqs``, ``cosim_loads``).
     fmu_source : str
         Where the FMUs came from.
+    fmu_build : str
+        Their build, ``"native"`` or ``"pythonfmu"`` (:mod:`oscillator.report.fmus`).
     sweep : SweepResult
         The validation sweep (message, scheduler, workers).
     contact_sections : sequence of Section
@@ -258,10 +271,11 @@ def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, co
         ``{"name", "seconds", "status"}`` of the stages run so far.
     """
     sections = list(contact_sections)
-    sections += [figure8_section(), table2_section(table2), comparison_section(comparison, mhb)]
+    sections += [figure8_section(), table2_section(table2), comparison_section(comparison, mhb, fmu_build)]
     if scaling is not None and scaling.measured:
         sections.append(scaling_section(scaling))
     return Report(title=TITLE, generated=_dt.datetime.now().isoformat(timespec="seconds"), command=command,
-                  summary=_summary(sweep, checks, table2, mhb, scaling, failures),
-                  parameters=_parameters(grids, fmu_source, quick, sweep), versions=package_versions(),
+                  summary=_summary(sweep, checks, table2, mhb, scaling, failures, fmu_build),
+                  parameters=_parameters(grids, fmu_source, quick, sweep, fmu_build),
+                  versions=package_versions(),
                   stages=list(stages), sections=sections, failures=list(failures))

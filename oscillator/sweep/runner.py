@@ -19,7 +19,11 @@ the other (for debugging and as the reference of the tests).
   workers as bytes (``Client.scatter``); each worker process writes and
   extracts its own copy and instantiates its own pair of FMUs, reused for all
   its jobs (``fmi2Reset`` between runs).  A remote worker therefore needs
-  ``frictionfmu`` installed, not the client's files.
+  ``frictionfmu`` installed, not the client's files.  ``fmus="native"``
+  ships the native build (``dist/native/``, no Python inside the FMUs) in
+  place of the pythonfmu one; each ``cosim`` row records the build that ran
+  (``fmu_build``), and ``resume`` recomputes the ``cosim`` rows of the other
+  build.
 """
 
 from __future__ import annotations
@@ -35,6 +39,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Union
 
 from contact._validation import FrictionInputError
 
+from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, empty_row, pack_fmus, run_job, warm_up
 from .journal import Journal, read_journal
 
@@ -77,6 +82,11 @@ class SweepResult:
         ``True`` if no job failed.
     message : str
     journal : str or None
+    failures : list of dict
+        The rows with ``status = "error"``.
+    fmu_build : str or None
+        Build of the FMUs shipped to the ``cosim`` jobs run in this call
+        (``"pythonfmu"`` or ``"native"``; ``None`` if none ran).
     """
 
     rows: List[dict]
@@ -93,12 +103,14 @@ class SweepResult:
     message: str
     journal: Optional[str] = None
     failures: List[dict] = field(default_factory=list)
+    fmu_build: Optional[str] = None
 
     def summary(self) -> dict:
         d = {k: getattr(self, k) for k in ("n_jobs", "n_computed", "n_reused", "n_failed", "wall_s",
                                            "startup_s", "workers", "scheduler", "job_seconds",
                                            "success", "message", "journal")}
         d["failures"] = [{"key": r["key"], "error": r["error"]} for r in self.failures]
+        d["fmu_build"] = self.fmu_build
         return d
 
 
@@ -120,7 +132,7 @@ def check_cluster_args(scheduler: Optional[str], n_workers: Optional[int]) -> No
 
 def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
               n_workers: Optional[int] = None, journal: Union[str, Path, None] = None,
-              resume: bool = False, contact_fmu=None, oscillator_fmu=None,
+              resume: bool = False, contact_fmu=None, oscillator_fmu=None, fmus: str = "pythonfmu",
               progress: Optional[Callable[[int, int, dict], None]] = None,
               on_row: Optional[Callable[[dict], None]] = None) -> SweepResult:
     """Run the jobs on Dask (or serially) and collect one row per job.
@@ -138,10 +150,15 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         JSON-lines file the rows are appended to as they arrive.
     resume : bool
         Keep the journal's successful rows and run only the other jobs
-        (without it the journal is overwritten).
+        (without it the journal is overwritten); a ``cosim`` row of the
+        other FMU build than this call's is run again.
     contact_fmu, oscillator_fmu : path, optional
         FMUs for the ``cosim`` jobs (default
-        :func:`oscillator.cosim.default_fmu_paths`).
+        :func:`oscillator.cosim.default_fmu_paths` of the build ``fmus``; a
+        path given wins).
+    fmus : {"pythonfmu", "native"}
+        Which build of the FMUs the ``cosim`` jobs run (default
+        ``"pythonfmu"``; ``"native"``: ``dist/native/``).
     progress : callable, optional
         ``progress(done, total, row)`` after each job.
     on_row : callable, optional
@@ -160,16 +177,20 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         dup = next(k for k in keys if keys.count(k) > 1)
         raise FrictionInputError(f"`jobs` must be distinct, got {dup!r} twice")
     check_cluster_args(scheduler, n_workers)
+    fmus = check_fmu_build(fmus)
     if resume and journal is None:
         raise FrictionInputError("`resume` needs a `journal`")
     jpath = Path(journal) if journal is not None else None
     done: Dict[str, dict] = {}
+    blobs = pack_fmus(contact_fmu, oscillator_fmu, fmus) if any(j.kind == "cosim" for j in jobs) else None
     if resume:
-        done = {k: r for k, r in read_journal(jpath).items() if r.get("status") == "ok"}
+        build = (blobs or {}).get("fmu_build") or fmus      # journal rows before fmu_build: pythonfmu
+        done = {k: r for k, r in read_journal(jpath).items() if r.get("status") == "ok"
+                and (r.get("kind") != "cosim" or (r.get("fmu_build") or "pythonfmu") == build)}
     todo = [j for j in jobs if j.key not in done]
     rows: Dict[str, dict] = {j.key: done[j.key] for j in jobs if j.key in done}
-    need_fmu = any(j.kind == "cosim" for j in todo)
-    blobs = pack_fmus(contact_fmu, oscillator_fmu) if need_fmu else None
+    if not any(j.kind == "cosim" for j in todo):
+        blobs = None
     total = len(jobs)
     n_done = len(rows)
     jr = Journal(jpath, append=resume)
@@ -208,7 +229,8 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     return SweepResult(rows=ordered, n_jobs=total, n_computed=n_comp, n_reused=len(done),
                        n_failed=len(failures), wall_s=wall, startup_s=startup, workers=n_used,
                        scheduler=sched_name, job_seconds=job_s, success=not failures, message=msg,
-                       journal=None if jpath is None else str(jpath), failures=failures)
+                       journal=None if jpath is None else str(jpath), failures=failures,
+                       fmu_build=None if blobs is None else blobs.get("fmu_build"))
 
 
 def _run_dask(todo, blobs, scheduler, n_workers, accept):

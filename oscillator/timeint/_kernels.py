@@ -28,7 +28,8 @@ from collections import namedtuple
 
 import numpy as np
 
-from contact._jit import kernel
+from contact._jit import inline_kernel, kernel
+from contact._law3d_kernels import segment3d_aniso, segment3d_iso
 from contact._law_jac_kernels import FREE, ISO, STUCK, interval_slip_limit, seg_sample
 from contact._law_kernels import segment_aniso, segment_iso
 
@@ -45,11 +46,17 @@ Scheme = namedtuple("Scheme", "a b c damp_h qc qs")
 #: (``inf``: stuck, ``0``: no contact).
 ContactLaw = namedtuple("ContactLaw", "phx phy iso k kxx kxy kyy ec es k1 k2 F")
 
-#: Several contacts (:func:`ti_run`): ``Phi`` ``(N, 2C)`` the mode shapes at the contact
-#: coordinates; per contact ``kind`` (``FREE, STUCK, ISO, ANISO``), ``kpar`` ``(C, 8)``,
+#: Several contacts (:func:`ti_run`): ``Phi`` ``(N, dC)`` the mode shapes at the contact
+#: coordinates (``d = 2``, or 3 with 3D contacts: ``x, y, z``); per contact ``kind`` (``FREE,
+#: STUCK, ISO, ANISO``, or ``ISO3, ANISO3`` for a 3D contact), ``kpar`` ``(C, 8)``,
 #: ``substeps`` (as ``contact._law_jac_kernels.seg_d``), ``mu`` and ``nload`` ``(C, Hn + 1)``
-#: complex, the normal-load harmonics ``N_ch`` [N] (``n_c(t) = Re sum_h N_ch e^{i h w t}``).
-Contacts = namedtuple("Contacts", "Phi kind kpar substeps mu nload")
+#: complex, the normal-load harmonics ``N_ch`` [N] (``n_c(t) = Re sum_h N_ch e^{i h w t}``;
+#: 3D: ``[n0]``, the force scale only), ``kn``, ``n0`` ``(C,)`` of the 3D contacts.
+Contacts = namedtuple("Contacts", "Phi kind kpar substeps mu nload kn n0")
+
+#: 3D contacts (``contact._law3d_kernels``): isotropic (exact), general SPD (return mapping).
+ISO3 = 4
+ANISO3 = 5
 
 #: The run: ``nper`` steps of ``h`` [s] per period, excitation ``omega`` [rad/s] with
 #: ``cw, sw = cos(omega h), sin(omega h)``; stop after ``min_periods .. max_periods`` periods
@@ -284,7 +291,7 @@ def _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f):
     """
     N = q.shape[0]
     C = fx.shape[0]
-    Phi, kind, kpar, substeps, mu, nload = cts
+    Phi, kind, kpar, substeps, mu, nload, _, _ = cts
     a_, b_, c_, _, qc, qs = scheme
     h = run.h
     omega = run.omega
@@ -335,6 +342,102 @@ def _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f):
     return qmax
 
 
+@inline_kernel
+def _seg3(kd, kp, sub, mu, fx, fy, dux, duy, Na, Nb):
+    """One step of a 3D contact (``ISO3``: exact; ``ANISO3``: ``sub`` return mappings)."""
+    if not mu > 0.0:
+        return 0.0, 0.0
+    if kd == ISO3:
+        a, b, _, _, _ = segment3d_iso(fx, fy, dux, duy, kp[0], mu, Na, Nb, False)
+        return a, b
+    kxx, kxy, kyy = kp[1], kp[2], kp[3]
+    det = kxx * kyy - kxy * kxy
+    inv = 1.0 / sub
+    N0 = Na
+    for i in range(sub):
+        N1 = Nb if i == sub - 1 else Na + (Nb - Na) * ((i + 1) * inv)
+        fx, fy, _, _, _ = segment3d_aniso(fx, fy, dux * inv, duy * inv, kxx, kxy, kyy, kp[4], kp[5], kp[6],
+                                          kp[7], kyy / det, -kxy / det, kxx / det, mu, N0, N1)
+        N0 = N1
+    return fx, fy
+
+
+@kernel
+def _ti_period3(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, uzp, traj_q, traj_f):
+    """:func:`_ti_period` with 3 coordinates per contact (3D contacts present).
+
+    A 3D contact's step is the element's own update over the straight segment
+    ``u_c(t - h) -> u_c(t)`` with the normal load ``N = n0 + kn u_z`` linear
+    along it (:func:`_seg3`); the structure feels ``-(f_x, f_y, n - n0)``
+    (equilibrium under the preload at ``u = 0``).  ``uzp`` (C,) in/out;
+    ``traj_f`` ``(nper, C, 3)``: ``f_x, f_y, n`` (``n = 0`` for a 2D contact).
+    """
+    N = q.shape[0]
+    C = fx.shape[0]
+    Phi, kind, kpar, substeps, mu, nload, kn, n0 = cts
+    a_, b_, c_, _, qc, qs = scheme
+    h = run.h
+    omega = run.omega
+    J = np.empty((2, 4))
+    Jt = np.empty((2, 4))
+    fz = np.zeros(C)
+    qmax = 0.0
+    for j in range(run.nper):
+        t = j * h
+        for c in range(C):
+            ux = 0.0
+            uy = 0.0
+            uz = 0.0
+            for r in range(N):
+                ux += Phi[r, 3 * c] * q[r]
+                uy += Phi[r, 3 * c + 1] * q[r]
+                uz += Phi[r, 3 * c + 2] * q[r]
+            kd = kind[c]
+            n = 0.0
+            if kd == FREE:
+                fx[c] = 0.0
+                fy[c] = 0.0
+            elif kd == STUCK:
+                kp = kpar[c]
+                fx[c] = kp[1] * ux + kp[2] * uy
+                fy[c] = kp[2] * ux + kp[3] * uy
+            elif kd >= ISO3:
+                Na = n0[c] + kn[c] * uzp[c]
+                Nb = n0[c] + kn[c] * uz
+                fx[c], fy[c] = _seg3(kd, kpar[c], substeps[c], mu[c], fx[c], fy[c], ux - uxp[c], uy - uyp[c],
+                                     Na, Nb)
+                n = Nb if Nb > 0.0 else 0.0
+                fz[c] = n - n0[c]
+            else:
+                F, Fmid, lam = interval_slip_limit(nload[c], mu[c], omega, t - h, t)
+                a, b, code = seg_sample(kd, kpar[c], substeps[c], fx[c], fy[c], ux - uxp[c],
+                                        uy - uyp[c], F, Fmid, lam, J, Jt)
+                fx[c] = a
+                fy[c] = b
+            uxp[c] = ux
+            uyp[c] = uy
+            uzp[c] = uz
+            traj_f[j, c, 0] = fx[c]
+            traj_f[j, c, 1] = fy[c]
+            traj_f[j, c, 2] = n
+        cw = math.cos(omega * t)
+        sw = math.sin(omega * t)
+        for r in range(N):
+            qr = q[r]
+            traj_q[j, r] = qr
+            g = qc[r] * cw - qs[r] * sw
+            for c in range(C):
+                g -= Phi[r, 3 * c] * fx[c] + Phi[r, 3 * c + 1] * fy[c] + Phi[r, 3 * c + 2] * fz[c]
+            qn[r] = a_[r] * qr - b_[r] * qp[r] + c_[r] * g
+            a = abs(qr)
+            if a > qmax:
+                qmax = a
+        for r in range(N):
+            qp[r] = q[r]
+            q[r] = qn[r]
+    return qmax
+
+
 @kernel
 def _nodal_state_contacts(q, qp, fx, fy, out):
     """``out = [q, q_prev, (fx_c, fy_c) per contact]`` (the periodicity criterion's state)."""
@@ -361,9 +464,10 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
     scheme : Scheme (``damp_h`` unused)
     cts : Contacts
     run : Run (``cw, sw`` unused: the excitation is evaluated at each node)
-    state : (2N + 4C,) in/out
-        ``[q, q_prev, (fx, fy, ux_prev, uy_prev) per contact]``.
-    traj_q : (nper, N) out; traj_f : (nper, C, 2) out (last period).
+    state : (2N + 4C,) in/out, with 3D contacts (2N + 5C,)
+        ``[q, q_prev, (fx, fy, ux_prev, uy_prev) per contact]`` (then ``uz_prev`` per contact).
+    traj_q : (nper, N) out; traj_f : (nper, C, 2) out (last period; 3D: (nper, C, 3),
+        :func:`_ti_period3`).
     stats : (4,) out: ``[periods, residual, converged, estimate]``.
     hist : (max_periods,) out.
     """
@@ -378,6 +482,11 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
     fy = np.empty(C)
     uxp = np.empty(C)
     uyp = np.empty(C)
+    three = cts.Phi.shape[1] == 3 * C
+    uzp = np.zeros(C)
+    if three:
+        for c in range(C):
+            uzp[c] = state[2 * N + 4 * C + c]
     Fsc = np.empty(C)
     for c in range(C):
         o = 2 * N + 4 * c
@@ -395,7 +504,10 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
     conv = False
     while p < run.max_periods:
         _nodal_state_contacts(q, qp, fx, fy, s0)
-        qmax = _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f)
+        if three:
+            qmax = _ti_period3(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, uzp, traj_q, traj_f)
+        else:
+            qmax = _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f)
         p += 1
         _nodal_state_contacts(q, qp, fx, fy, s1)
         res = scaled_change(s1, s0, 0, 2 * N, qmax if qmax > 0.0 else 1.0, 0.0)
@@ -413,6 +525,8 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
         state[o + 1] = fy[c]
         state[o + 2] = uxp[c]
         state[o + 3] = uyp[c]
+        if three:
+            state[2 * N + 4 * C + c] = uzp[c]
     stats[0] = p
     stats[1] = res
     stats[2] = 1.0 if conv else 0.0

@@ -10,8 +10,12 @@ general ``k``.  A normal load ``n(t) = Re sum_h N_h e^{i h omega t}`` is handled
 as in the AFT (slip limit ``mu n`` at the step's end, a fall applied by
 radial return, zero force while ``n <= 0``, re-contact located inside the
 step).  For one isotropic contact with a constant load this is the same
-scheme as :func:`oscillator.timeint.time_integrate`.  The run stops when the
-response is periodic (:mod:`oscillator.timeint.periodicity`).
+scheme as :func:`oscillator.timeint.time_integrate`.  A 3D contact (``kn``,
+``n0``) is updated by the element's own kernels (``contact._law3d_kernels``:
+exact for isotropic ``k``, ``substeps`` return mappings otherwise) with the
+normal load ``n0 + kn u_z`` linear along the step; the structure feels
+``-(f_x, f_y, n - n0)`` (``docs/mhb.md``, "Structures with 3D contacts").  The
+run stops when the response is periodic (:mod:`oscillator.timeint.periodicity`).
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from contact._validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, kernel_stiffness, resolve_contacts
 from ..model.system import ModalSystem
-from ._kernels import Contacts, Run, Scheme, ti_run
+from ._kernels import ANISO3, ISO3, Contacts, Run, Scheme, ti_run
 from .periodicity import periodicity_message
 from .single import timeint_coefficients
 
@@ -46,12 +50,13 @@ class ContactsTimeIntResult:
         Fundamental of contact 0's ``x``, ``y`` over the last period [m].
     amp_x_p2p, amp_y_p2p : float
         Half the peak-to-peak excursions [m].
-    harmonics : ndarray, complex, shape (Hmax + 1, 2C)
+    harmonics : ndarray, complex, shape (Hmax + 1, dC)
         Harmonics of the contact displacements over the last period [m]
-        (``Hmax = steps_per_period // 2 - 1``, capped at 50).
-    force_harmonics : ndarray, complex, shape (Hmax + 1, 2C)
-    t : (M,) ; q : (M, N) ; u : (M, 2C) ; f : (M, C, 2)
-        Last period [s], [m], [m], [N].
+        (``Hmax = steps_per_period // 2 - 1``, capped at 50); ``d = 2``, or
+        3 (``x, y, z``) if any contact is 3D (``kn``, ``n0``).
+    force_harmonics : ndarray, complex, shape (Hmax + 1, dC)
+    t : (M,) ; q : (M, N) ; u : (M, dC) ; f : (M, C, d)
+        Last period [s], [m], [m], [N] (3D: ``f_x, f_y, n``; ``n = 0`` for a 2D contact).
     cycles : int
     periodicity_residual, residual_estimate : float
     success : bool
@@ -85,9 +90,12 @@ class ContactsTimeIntResult:
 def _max_circular_frequency(system: ModalSystem, Phi: np.ndarray, cts: List[ModalContact]) -> float:
     """Largest natural circular frequency [rad/s] with every contact stuck (the stability bound)."""
     C = len(cts)
-    Kc = np.zeros((2 * C, 2 * C))
+    d = Phi.shape[1] // C
+    Kc = np.zeros((d * C, d * C))
     for c, ct in enumerate(cts):
-        Kc[2 * c:2 * c + 2, 2 * c:2 * c + 2] = ct.k
+        Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
+        if ct.is_3d:
+            Kc[d * c + 2, d * c + 2] = ct.kn
     m = system.mass
     Kst = np.diag(m * system.omega ** 2) + Phi @ Kc @ Phi.T
     ms = 1.0 / np.sqrt(m)
@@ -101,20 +109,35 @@ def _contact_arrays(cts: List[ModalContact], Phi: np.ndarray) -> Contacts:
     kpar = np.empty((C, 8))
     sub = np.empty(C, dtype=np.int64)
     mu = np.empty(C)
+    kn = np.zeros(C)
+    n0 = np.zeros(C)
     hn = max([1] + [0 if ct.stuck else ct.normal_load.size for ct in cts])
     nload = np.zeros((C, hn), dtype=complex)
     for c, ct in enumerate(cts):
         kpar[c] = kernel_stiffness(ct.k)
         sub[c] = ct.substeps
         mu[c] = ct.mu
-        if ct.stuck:
+        if ct.is_3d:
+            kind[c] = ISO3 if ct.isotropic else ANISO3
+            kn[c] = ct.kn
+            n0[c] = ct.n0
+            nload[c, 0] = ct.n0  # the force scale of the periodicity criterion
+        elif ct.stuck:
             kind[c] = STUCK
         else:
             nload[c, :ct.normal_load.size] = ct.normal_load
             Fs = ct.slip_limit(np.linspace(0, 2 * math.pi, 64, endpoint=False))
             kind[c] = FREE if not np.any(Fs > 0) and np.all(nload[c, 1:] == 0) else (
                 ISO if ct.isotropic else ANISO)
-    return Contacts(Phi, kind, kpar, sub, mu, nload)
+    return Contacts(Phi, kind, kpar, sub, mu, nload, kn, n0)
+
+
+def contact_mode_shapes(cts: List[ModalContact]) -> np.ndarray:
+    """``Phi`` (N, dC): the contacts' mode shapes, ``d = 3`` (``x, y, z``) if any contact is 3D
+    (a 2D contact's ``z`` column is then zero), else 2."""
+    d = 3 if any(ct.is_3d for ct in cts) else 2
+    return np.ascontiguousarray(np.column_stack(
+        [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in cts]))
 
 
 def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, *,
@@ -160,7 +183,8 @@ def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, 
     N = system.n_modes
     C = len(cts)
     A, B, Cc, ch, h = timeint_coefficients(system, f0, nper)
-    Phi = np.ascontiguousarray(np.column_stack([c.mode_shape for c in cts]))
+    Phi = contact_mode_shapes(cts)
+    d = Phi.shape[1] // C
     wmax = _max_circular_frequency(system, Phi, cts)
     omega = 2.0 * math.pi * f0
     if wmax * h > 1.0:
@@ -172,7 +196,7 @@ def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, 
     run = Run(nper, h, omega, math.cos(omega * h), math.sin(omega * h), min_p, max_p, tol)
     state = contacts_initial_state(system, cts, initial, omega, h)
     traj_q = np.empty((nper, N))
-    traj_f = np.empty((nper, C, 2))
+    traj_f = np.empty((nper, C, d))
     stats = np.zeros(4)
     hist = np.zeros(max_p)
     t0 = time.perf_counter()
@@ -181,7 +205,7 @@ def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, 
     u = traj_q @ Phi
     Hmax = min(nper // 2 - 1, 50)
     spec_u = np.fft.rfft(u, axis=0) / nper
-    spec_f = np.fft.rfft(traj_f.reshape(nper, 2 * C), axis=0) / nper
+    spec_f = np.fft.rfft(traj_f.reshape(nper, d * C), axis=0) / nper
     Uh = spec_u[:Hmax + 1].copy()
     Uh[1:] *= 2.0
     Fh = spec_f[:Hmax + 1].copy()
@@ -206,12 +230,15 @@ def contacts_initial_state(system: ModalSystem, cts: List[ModalContact], initial
 
     Returns
     -------
-    ndarray, shape (2N + 4C,)
-        ``[q(0), q(-h), (fx, fy, ux, uy) at t = -h per contact]`` [m], [N].
+    ndarray, shape (2N + 4C,), with 3D contacts (2N + 5C,)
+        ``[q(0), q(-h), (fx, fy, ux, uy) at t = -h per contact]`` [m], [N]
+        (then ``uz`` at ``t = -h`` per contact).
     """
     N = system.n_modes
     C = len(cts)
-    size = 2 * N + 4 * C
+    Phi = contact_mode_shapes(cts)
+    d = Phi.shape[1] // C
+    size = 2 * N + 4 * C + (C if d == 3 else 0)
     state = np.zeros(size)
     if initial is None:
         return state
@@ -229,11 +256,20 @@ def contacts_initial_state(system: ModalSystem, cts: List[ModalContact], initial
         state[:N] = at(qh, 0.0)
         state[N:2 * N] = at(qh, -h)
         fm = at(Fh, -h)
-        um = state[N:2 * N] @ np.column_stack([c.mode_shape for c in cts])
+        um = state[N:2 * N] @ Phi
         for c, ct in enumerate(cts):
             o = 2 * N + 4 * c
-            fc = fm[2 * c:2 * c + 2].copy()
-            if not ct.stuck:
+            fc = fm[d * c:d * c + 2].copy()
+            if d == 3:
+                state[2 * N + 4 * C + c] = um[d * c + 2]
+            if ct.is_3d:
+                F = ct.mu * max(ct.n0 + ct.kn * um[d * c + 2], 0.0)
+                nf = math.hypot(*fc)
+                if F <= 0:
+                    fc[:] = 0.0
+                elif nf > F:
+                    fc *= F / nf
+            elif not ct.stuck:
                 F = float(ct.slip_limit(np.array([-omega * h]))[0])
                 nf = math.hypot(*fc)
                 if F <= 0:
@@ -241,7 +277,7 @@ def contacts_initial_state(system: ModalSystem, cts: List[ModalContact], initial
                 elif nf > F:
                     fc *= F / nf
             state[o:o + 2] = fc
-            state[o + 2:o + 4] = um[2 * c:2 * c + 2]
+            state[o + 2:o + 4] = um[d * c:d * c + 2]
         return state
     arr = np.asarray(initial, dtype=float)
     if arr.shape != (size,) or not np.all(np.isfinite(arr)):

@@ -554,3 +554,19 @@ def test_bad_f0_state_and_out():
         c.simulate(u, out=np.empty((2, 2)))
     with pytest.raises(FrictionInputError, match="the force overflowed"):
         Contact3D(1e300, KN, MU, 1e300).simulate(np.array([[0.0, 0.0, 0.0], [1e300, 0.0, 0.0]]))
+
+
+@pytest.mark.parametrize("nb", [4.704674330265583e-18, 1e-300, 5e-324, 1e-17])
+def test_limit_reaching_zero_by_round_off_at_segment_end(nb):
+    """Regression (found by the 3D AFT): a normal load falling to a tiny positive value at the end
+    of a slipping segment made ``r1 ds / Rs`` round to just below -1 and the update NaN.  The
+    limit there is ``mu nb`` (round-off above 0), so the force must be finite and within it, to
+    the round-off of the kernel's force scale ``S ~ max(k|du|, mu Na, |f|) = 0.41`` N."""
+    from contact._law3d_kernels import segment3d_iso
+    d = 0.203125
+    for want in (False, True):
+        fx, fy, slip, en, _ = segment3d_iso(0.01318359375, 0.0, d * math.cos(5.5), d * math.sin(5.5),
+                                            2.0, 0.5, 0.125, nb, want)
+        assert all(math.isfinite(v) for v in (fx, fy, slip, en))
+        assert math.hypot(fx, fy) <= 0.5 * nb + 4 * 2.2e-16 * 0.41
+        assert slip >= 0.0 and en >= 0.0

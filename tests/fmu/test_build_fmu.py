@@ -120,6 +120,22 @@ def test_ships_exactly_the_import_closure(fmus, key):
         assert not text.startswith("# TRANSITIONAL SHIM"), f"{rel} is a shim"
 
 
+#: what each slave runs: the contact the step kernels the native build compiles (one source for
+#: both builds, docs/native.md); the oscillator scipy's expm (docs/native.md says why)
+SHIPPED = {"FrictionContact2D": {"contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
+                                 "contact/_validation.py"},
+           "ModalOscillator2DOF": {"contact/_validation.py", "oscillator/model/discretize.py"}}
+
+
+@pytest.mark.parametrize("key", sorted(FMUS))
+def test_shipped_modules(fmus, key):  # noqa: F811
+    model = FMUS[key][0]
+    _, files = _shipped(fmus[key])
+    library = {rel for rel in files if rel.split("/")[0] in ("contact", "oscillator")
+               and not rel.endswith("__init__.py")}
+    assert library == SHIPPED[model]
+
+
 def test_contact_fmu_ships_no_ellipse_or_table_code(fmus):
     """Only the contact law: no elliptical-motion or table kernels (they do not change its GUID)."""
     _, files = _shipped(fmus["contact"])

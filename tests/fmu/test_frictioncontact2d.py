@@ -295,3 +295,22 @@ def test_contact_bad_step_is_refused_and_state_kept(fmus, bad):
         s.close()
     ref = -contact.Contact2D(2e5, 0.5, 10.0).simulate(u)
     assert np.max(np.abs(out[:, :2] - ref[14:])) <= 1e-12 * np.max(np.abs(ref))
+
+
+def test_slave_runs_the_native_builds_kernels():
+    """One formula, one place: the slave's physics comes only from the step kernels the native
+    build compiles (``contact._law_step_kernels``, ``fmu_src/native/kernels.py``), not from the
+    law's own kernels or ``Contact2D`` (docs/native.md)."""
+    import ast
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    tree = ast.parse((root / "fmu_src" / "frictioncontact2d.py").read_text(encoding="utf-8"))
+    imported = {(n.module, a.name) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
+    library = {(m, a) for m, a in imported if m and m.split(".")[0] in ("contact", "oscillator")}
+    kernels = {a for m, a in library if m == "contact._law_step_kernels"}
+    assert {"contact_setup", "contact_initial", "contact_eval", "contact_state_ok"} <= kernels
+    assert {m for m, _ in library} == {"contact._law_step_kernels", "contact._validation"}
+    assert {a for m, a in library if m == "contact._validation"} == {"FrictionInputError"}
+    native = (root / "fmu_src" / "native" / "kernels.py").read_text(encoding="utf-8")
+    assert "import contact._law_step_kernels as L" in native

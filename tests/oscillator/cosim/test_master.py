@@ -192,3 +192,39 @@ def test_cli_errors(fmus, monkeypatch, capsys, tmp_path):
                                          "--contact-fmu", str(tmp_path / "missing.fmu"),
                                          "--oscillator-fmu", str(fmus["oscillator"])])
     assert rc == 2 and "build_fmu.py" in json.loads(cap.out)["error"]
+
+
+# ------------------------------------------------------------------ the native FMUs
+from _support.native import native_dist, native_fmus  # noqa: E402, F401 (session fixtures)
+
+
+@pytest.mark.parametrize("coupling", ["jacobi", "gauss-seidel"])
+def test_native_equals_pythonfmu(native_dist, monkeypatch, coupling):  # noqa: F811
+    """``fmus="native"`` (dist/native/) gives the results of ``fmus="pythonfmu"`` (dist/): the same
+    kernels run in both builds, so every recorded value agrees to round-off (1e-9 relative to the
+    largest magnitude of each output over the period; measured about 1e-13), the period and step
+    counts exactly."""
+    monkeypatch.setenv("FRICTIONFMU_DIST", str(native_dist))
+    kw = dict(coupling=coupling, tol=1e-6, max_periods=400)
+    nat = cosimulate(5.0, 1.3, fmus="native", **kw)
+    py = cosimulate(5.0, 1.3, fmus="pythonfmu", **kw)
+    assert (nat.fmu_build, py.fmu_build) == ("native", "pythonfmu")
+    assert nat.to_dict()["fmu_build"] == "native" and py.to_dict()["fmu_build"] == "pythonfmu"
+    assert nat.success and py.success
+    assert (nat.cycles, nat.steps) == (py.cycles, py.steps)
+    dn, dp = nat.to_dict(), py.to_dict()
+    for name in ("amp_x", "amp_y", "a", "b", "energy_per_cycle", "work_in", "energy_damping"):
+        assert abs(dn[name] - dp[name]) <= 1e-9 * abs(dp[name]), name
+    for name in ("phase_x_deg", "phase_y_deg"):          # [deg]: relative to a full turn
+        assert abs(dn[name] - dp[name]) <= 1e-9 * 360.0, name
+    for name in ("x", "y", "f", "slip", "q", "state"):
+        a, b = np.asarray(getattr(nat, name)), np.asarray(getattr(py, name))
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), name
+
+
+def test_fmus_argument_errors():
+    from contact import FrictionInputError
+
+    for bad in ("Native", "c", 3, object()):
+        with pytest.raises(FrictionInputError, match=r"`fmus` must be one of 'pythonfmu', 'native' or an FMUPair"):
+            cosimulate(5.0, 1.3, fmus=bad)

@@ -158,6 +158,18 @@ def test_validation_table_and_journal(report):
     assert d["failures"] == []
 
 
+def test_report_states_the_fmu_build(report):
+    """``--fmu-dir`` of the session's pythonfmu build (no native/ folder): the pythonfmu pair ran,
+    and summary.json, every cosim row, the parameters and the co-simulation table say so."""
+    out, d, _ = report
+    assert d["fmu_build"] == "pythonfmu" and d["sweep"]["fmu_build"] == "pythonfmu"
+    rows = _csv(out / "validation.csv")
+    assert {r["fmu_build"] for r in rows if r["kind"] == "cosim"} == {"pythonfmu"}
+    assert {r["fmu_build"] for r in rows if r["kind"] == "timeint"} == {""}
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "FMU build</td><td>pythonfmu" in page and "(x amplitude [m]; pythonfmu FMUs)" in page
+
+
 def test_scaling_measured(report):
     out, d, _ = report
     sc = d["scaling"]

@@ -261,3 +261,49 @@ def test_worker_killed_mid_sweep_loses_nothing(serial, fmus):  # noqa: F811
     for row in r.rows:
         assert row["status"] == ref[row["key"]]["status"], row["error"]
         assert row["amp_x"] == ref[row["key"]]["amp_x"]
+
+
+# ------------------------------------------------------------------ the native FMUs
+from _support.native import native_fmus  # noqa: E402, F401 (session fixture)
+
+
+def test_native_fmus_on_a_cluster(native_fmus, tmp_path, monkeypatch):  # noqa: F811
+    """``fmus="native"``: the native bytes are the ones scattered to the workers (a 1-worker
+    LocalCluster), each cosim row records the build that ran, and the rows equal those of the
+    pythonfmu build of the same sources to round-off (the same kernels; 1e-9 relative)."""
+    jobs = make_grid([2.0, 20.0], [1.3], kinds=("cosim",), steps_per_period=128)
+    dist = tmp_path / "dist"
+    (dist / "native").mkdir(parents=True)
+    for key, dest in (("contact", dist / "native"), ("oscillator", dist / "native")):
+        (dest / native_fmus[key].name).write_bytes(native_fmus[key].read_bytes())
+    monkeypatch.setenv("FRICTIONFMU_DIST", str(dist))     # the client's default paths: dist/native/
+    nat = run_sweep(jobs, n_workers=1, fmus="native", journal=tmp_path / "j.jsonl")
+    py = run_sweep(jobs, scheduler="serial", contact_fmu=native_fmus["pythonfmu_contact"],
+                   oscillator_fmu=native_fmus["pythonfmu_oscillator"])
+    assert nat.success and py.success and nat.fmu_build == "native" and py.fmu_build == "pythonfmu"
+    assert nat.summary()["fmu_build"] == "native"
+    for a, b in zip(nat.rows, py.rows):
+        assert (a["fmu_build"], b["fmu_build"]) == ("native", "pythonfmu")
+        assert a["steps"] == b["steps"] and a["cycles"] == b["cycles"]
+        for c in ("amp_x", "amp_y", "aspect_ratio", "energy_per_cycle"):
+            assert abs(a[c] - b[c]) <= 1e-9 * abs(b[c]), c
+    assert {r["fmu_build"] for r in read_journal(tmp_path / "j.jsonl").values()} == {"native"}
+
+
+def test_resume_recomputes_the_other_build(native_fmus, tmp_path):  # noqa: F811
+    jobs = make_grid([2.0], [1.3], kinds=("cosim", "timeint"), steps_per_period=128)
+    jr = tmp_path / "j.jsonl"
+    py = dict(contact_fmu=native_fmus["pythonfmu_contact"], oscillator_fmu=native_fmus["pythonfmu_oscillator"])
+    nat = dict(contact_fmu=native_fmus["contact"], oscillator_fmu=native_fmus["oscillator"])
+    first = run_sweep(jobs, scheduler="serial", journal=jr, **py)
+    assert first.n_computed == 2 and first.rows[0]["fmu_build"] == "pythonfmu"
+    assert first.rows[1]["fmu_build"] is None                      # time integration: no FMU
+    again = run_sweep(jobs, scheduler="serial", journal=jr, resume=True, fmus="native", **nat)
+    assert again.n_computed == 1 and again.rows[0]["fmu_build"] == "native"   # the cosim job only
+    same = run_sweep(jobs, scheduler="serial", journal=jr, resume=True, fmus="native", **nat)
+    assert same.n_computed == 0
+
+
+def test_fmus_argument_is_checked():
+    with pytest.raises(FrictionInputError, match=r"`fmus` must be one of 'pythonfmu', 'native', got 'c'"):
+        run_sweep([SweepJob("timeint", 1, 1.2)], scheduler="serial", fmus="c")

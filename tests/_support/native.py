@@ -1,0 +1,52 @@
+"""The native FMUs (fmu_src/native/) for the tests of the co-simulation, sweep, CLI and report.
+
+Import as ``from _support.native import native_fmus, native_dist`` (session fixtures: importing
+them into a test module makes them available there).  The FMUs come from the cached native build
+of ``fmu_src/native/harness.py`` (``build.build_native_cached``, the same cache as
+``tests/fmu/test_native_*.py``: ``$FRICTIONFMU_NATIVE_CACHE``, default
+``~/.cache/frictionfmu/native-build``), built once per source digest, so a session builds at
+most once (about 30 s) and reruns take no build time.  Without the native toolchain (the
+``ziglang`` package) the tests that use them are skipped.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def harness():
+    """``fmu_src/native/harness.py`` as a module (the name tests/fmu/test_native_*.py use)."""
+    name = "frictionfmu_native_harness"
+    if name not in sys.modules:
+        spec = importlib.util.spec_from_file_location(name, ROOT / "fmu_src" / "native" / "harness.py")
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[name] = mod
+        spec.loader.exec_module(mod)
+    return sys.modules[name]
+
+
+@pytest.fixture(scope="session")
+def native_fmus():
+    """The cached native build: ``contact``, ``oscillator``, ``ssp``, and the pythonfmu build of
+    the same sources they were made from (``pythonfmu_contact``, ``pythonfmu_oscillator``)."""
+    pytest.importorskip("ziglang")
+    return harness().native_build()
+
+
+@pytest.fixture(scope="session")
+def native_dist(tmp_path_factory, native_fmus):
+    """A ``dist/`` as ``python build_fmu.py --native`` writes it: the pythonfmu pair in ``dist/``,
+    the native pair in ``dist/native/`` (copies of :func:`native_fmus`)."""
+    dist = tmp_path_factory.mktemp("native-dist") / "dist"
+    (dist / "native").mkdir(parents=True)
+    for key, dest in (("pythonfmu_contact", dist), ("pythonfmu_oscillator", dist),
+                      ("contact", dist / "native"), ("oscillator", dist / "native")):
+        shutil.copy2(native_fmus[key], dest / Path(native_fmus[key]).name)
+    return dist

@@ -1,0 +1,74 @@
+"""Which FMUs the report's co-simulation points run (oscillator/report/fmus.py).
+
+Reference: the rules of the module docstring (native whenever it is built or can be built,
+pythonfmu as the fallback where the toolchain is missing, the reason stated) and the builds'
+model descriptions (``needsExecutionTool``).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from _support.fmu import fmus  # noqa: F401 (session fixture)
+from _support.native import native_dist, native_fmus  # noqa: F401 (session fixtures)
+from contact import FrictionInputError
+from oscillator.report import fmus as RF
+from oscillator.report.reproduce import reproduce
+from oscillator.report.sections import comparison_section
+
+
+def test_given_directory_prefers_its_native_folder(native_dist):  # noqa: F811
+    s = RF.stage_fmus(native_dist.parent, native_dist)
+    assert s.build == "native" and s.contact == str(native_dist / "native" / "FrictionContact2D.fmu")
+    assert "native/" in s.source
+    s = RF.stage_fmus(native_dist.parent, native_dist, fmus="pythonfmu")
+    assert s.build == "pythonfmu" and s.contact == str(native_dist / "FrictionContact2D.fmu")
+    s = RF.stage_fmus(native_dist.parent, native_dist / "native")          # the native folder itself
+    assert s.build == "native"
+
+
+def test_given_pythonfmu_directory(fmus, tmp_path):  # noqa: F811
+    d = fmus["contact"].parent
+    s = RF.stage_fmus(tmp_path, d)
+    assert s.build == "pythonfmu" and s.source == f"given directory {d}"
+    with pytest.raises(FrictionInputError, match="`fmus` 'native'.*not native"):
+        RF.stage_fmus(tmp_path, d, fmus="native")
+    with pytest.raises(FrictionInputError, match=r"`fmus` must be one of 'auto', 'native', 'pythonfmu', got 'c'"):
+        RF.stage_fmus(tmp_path, d, fmus="c")
+
+
+def test_fallback_without_the_toolchain(tmp_path, monkeypatch):
+    """No ziglang: the pythonfmu pair built from the checkout, and the report says why."""
+    real = RF.importlib.util.find_spec
+    monkeypatch.setattr(RF.importlib.util, "find_spec", lambda name, *a: None if name == "ziglang" else real(name, *a))
+    monkeypatch.setattr(RF, "default_fmu_paths", lambda *a, **k: (tmp_path / "none" / "FrictionContact2D.fmu",
+                                                                  tmp_path / "none" / "ModalOscillator2DOF.fmu"))
+    s = RF.stage_fmus(tmp_path, None)
+    assert s.build == "pythonfmu" and s.contact == str(tmp_path / "fmu" / "FrictionContact2D.fmu")
+    assert "ziglang" in s.source and "not installed" in s.source
+    with pytest.raises(FrictionInputError, match="`fmus` 'native'.*ziglang"):
+        RF.stage_fmus(tmp_path, None, fmus="native")
+
+
+def test_native_built_from_the_checkout(tmp_path):
+    """With the toolchain: the native pair for this platform in out/fmu/native/ (about 15 s)."""
+    pytest.importorskip("ziglang")
+    if RF.host_platform() is None:
+        pytest.skip("no native build for this platform")
+    s = RF.stage_fmus(tmp_path, None)
+    assert s.build == "native" and s.contact == str(tmp_path / "fmu" / "native" / "FrictionContact2D.fmu")
+    assert (tmp_path / "fmu" / "FrictionContact2D.fmu").is_file()          # the pythonfmu pair too
+
+
+def test_reproduce_checks_the_argument():
+    with pytest.raises(FrictionInputError, match="`fmus` must be one of"):
+        reproduce("unused-dir", fmus="fmpy")
+
+
+def test_caption_states_the_build():
+    class Comp:
+        summary_head, summary, cosim_rows = ["normal_load [N]"], [], []
+
+    for build in ("native", "pythonfmu"):
+        sec = comparison_section(Comp(), None, build)
+        assert f"{build} FMUs" in sec.tables[-1].caption
