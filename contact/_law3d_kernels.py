@@ -42,6 +42,7 @@ import numpy as np
 
 from ._jit import inline_kernel, kernel
 from ._law_kernels import return_map
+from ._stiffness_kernels import stiffness_eig
 
 STICK = 0
 SLIP = 1
@@ -382,11 +383,7 @@ def path3d_aniso(u, kmat, mu, n0, kn, substeps, state, f_out, slip_out, energy_o
     the sum of all samples of ``u`` (finite if ``u`` is, but for overflow).
     """
     kxx, kxy, kyy = kmat[0, 0], kmat[0, 1], kmat[1, 1]
-    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)  # eigen-decomposition, as path_aniso
-    c = math.cos(th)
-    s = math.sin(th)
-    k1 = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
-    k2 = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)  # as path_aniso
     det = kxx * kyy - kxy * kxy
     ixx, ixy, iyy = kyy / det, -kxy / det, kxx / det
     n = u.shape[0]

@@ -30,6 +30,7 @@ import math
 import numpy as np
 
 from ._jit import inline_kernel, kernel, parallel_kernel, prange
+from ._stiffness_kernels import stiffness_eig
 
 
 @inline_kernel
@@ -70,6 +71,8 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
         # slip limit dropped below the current force: instantaneous slip
         # along f (radial return; exact for isotropic k).  The tolerance
         # keeps round-off of |f| = F from taking (mispredicting) this branch.
+        # (|f| > 1e150 F overflows g2: slip and energy become inf, which the
+        # wrappers report; the FMU's initialization rejects it, error 3)
         gn = math.sqrt(g2)
         slip = Fk * (gn - 1.0)
         gx = gx / gn
@@ -88,7 +91,7 @@ def _seg_iso(fx, fy, dux, duy, k, F, iF, Fk):
     ty = sfy * iF
     if tx * tx + ty * ty <= 1.0 + 4e-14:
         return sfx, sfy, slip, 0.0  # stick over the whole segment
-    vx = dux * kF  # dimensionless increment
+    vx = dux * kF  # dimensionless increment (may overflow: see _slip_iso)
     vy = duy * kF
     nfx, nfy, lin, q = _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk)
     return nfx, nfy, slip + lin, q
@@ -157,8 +160,15 @@ def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
 
     ``g = f / F`` (``|g| <= 1``), ``v = k du / F``.  Returns
     ``(fx, fy, lin, q)`` as :func:`_seg_iso`.
+
+    Scale-invariant: for ``|v| > 1e150`` (where ``|v|^2`` would overflow, or
+    ``v`` itself did) the direction comes from ``du`` and the segment is
+    :func:`_slip_huge`, its exact limit.
     """
-    L = math.sqrt(vx * vx + vy * vy)
+    L2 = vx * vx + vy * vy
+    if not L2 < 1e300:  # also inf; NaN input stays NaN in the branch
+        return _slip_huge(fx, fy, gx, gy, g2, dux, duy, F, Fk)
+    L = math.sqrt(L2)
     iL = 1.0 / L
     ex = vx * iL
     ey = vy * iL
@@ -190,6 +200,28 @@ def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
     return _moebius(gx, gy, ex, ey, sD, sigma, F, Fk)
 
 
+@kernel
+def _slip_huge(fx, fy, gx, gy, g2, dux, duy, F, Fk):
+    """:func:`_slip_iso` for a dimensionless length ``|k du / F| > 1e150``.
+
+    Beyond the crossing at dimensionless length ``s`` the slip runs over
+    ``sigma = L - s > 1e150``, so ``exp(-sigma) = 0`` in :func:`_moebius`:
+    the force ends at ``F e`` (``e = du / |du|``) exactly, the slipped
+    length is ``|du| - (F/k) s`` and ``q = -(1 - x0)/2``.  Norms by
+    ``hypot`` (no square overflows); a NaN input gives NaN.
+    """
+    dn = math.hypot(dux, duy)
+    ex = dux / dn
+    ey = duy / dn
+    p = gx * ex + gy * ey
+    c = 1.0 - g2
+    if c < 0.0:
+        c = 0.0
+    sD = math.sqrt(p * p + c)
+    s = c / (p + sD) if p > 0.0 else sD - p
+    return F * ex, F * ey, dn - Fk * s, -0.5 * (1.0 - sD)
+
+
 @inline_kernel
 def segment_iso(fx, fy, dux, duy, k, F):
     """Exact update of the force over one straight segment, isotropic ``k``.
@@ -201,7 +233,8 @@ def segment_iso(fx, fy, dux, duy, k, F):
     See :func:`_seg_iso` for the closed form.
     """
     if F <= 0.0:
-        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
+        d2 = dux * dux + duy * duy
+        return 0.0, 0.0, math.sqrt(d2) if d2 < 1e300 else math.hypot(dux, duy)
     Fk = F / k
     nfx, nfy, lin, q = _seg_iso(fx, fy, dux, duy, k, F, 1.0 / F, Fk)
     if q != 0.0:
@@ -261,7 +294,9 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     Stick is exact; a segment whose trial force leaves the slip disk is
     closed by one backward-Euler return mapping (closest-point projection in
     the energy norm of ``K^{-1}``), first order in the slip increment.  ``c, s, k1, k2`` are the eigen-decomposition of ``K``.
-    Returns ``(fx, fy, slip)``.
+    Returns ``(fx, fy, slip)``.  A trial force beyond ``1e154 F`` (whose
+    square overflows) gives NaN here, at no cost to the common path: see
+    ``contact._law_safe_kernels.segment_aniso_safe``.
     """
     if F <= 0.0:
         return 0.0, 0.0, math.sqrt(dux * dux + duy * duy)
@@ -332,17 +367,20 @@ def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
         for i in range(n):
             nx = u[i, 0]
             ny = u[i, 1]
-            vx = (nx - ux) * kF  # dimensionless increment
-            vy = (ny - uy) * kF
+            dx = nx - ux
+            dy = ny - uy
+            vx = dx * kF  # dimensionless increment
+            vy = dy * kF
             ux = nx
             uy = ny
             if on:
                 # continuing slip needs no trial force: on the circle the
                 # segment slips iff it points outward (g . v > 0) and the
-                # trial leaves the disk beyond the stick test's tolerance
+                # trial leaves the disk beyond the stick test's tolerance.
+                # |v|^2 >= 1e300 (or inf) goes to _slip_iso's exact limit.
                 pv = gx * vx + gy * vy
                 L2 = vx * vx + vy * vy
-                if pv > 0.0 and 2.0 * pv + L2 > 4e-14:
+                if pv > 0.0 and 4e-14 < 2.0 * pv + L2 < 1e300:
                     gx, gy, L, q = _moebius_on(gx, gy, vx, vy, pv, L2)
                     if energy:
                         lin += Fk * L
@@ -361,7 +399,7 @@ def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
                 on = False
             else:
                 # dimensionless call: F = 1, k -> k/F (so g + (k/F) du = g + v)
-                gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, vx / kF, vy / kF,
+                gx, gy, dl, q = _slip_iso(gx, gy, gx, gy, gx * gx + gy * gy, dx, dy,
                                           vx, vy, kF, 1.0, Fk)
                 on = dl > 0.0
                 if energy:
@@ -466,12 +504,7 @@ def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding
     kxx = kmat[0, 0]
     kxy = kmat[0, 1]
     kyy = kmat[1, 1]
-    # eigen-decomposition of the symmetric 2x2 matrix
-    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)
-    c = math.cos(th)
-    s = math.sin(th)
-    k1 = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
-    k2 = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)
     n = u.shape[0]
     ux = state[0]
     uy = state[1]

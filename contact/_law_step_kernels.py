@@ -52,6 +52,7 @@ import math
 
 from ._jit import kernel
 from ._law_kernels import segment_aniso, segment_iso
+from ._stiffness_kernels import stiffness_eig
 
 __all__ = ["contact_setup", "contact_initial", "contact_eval", "contact_state_ok", "AUX_LEN",
            "ST_LEN", "OUT_LEN", "SETUP_ERRORS", "INITIAL_ERRORS"]
@@ -118,10 +119,7 @@ def contact_setup(par, aux):
         kyy = kk
         kxy = 0.0
     iso = kxy == 0.0 and kxx == kyy
-    # eigen-decomposition of the symmetric 2x2 matrix, as path_aniso computes it
-    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)
-    c = math.cos(th)
-    s = math.sin(th)
+    c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)   # as path_aniso
     det = kxx * kyy - kxy * kxy
     aux[A_ISO] = 1.0 if iso else 0.0
     aux[A_K] = kxx
@@ -130,8 +128,8 @@ def contact_setup(par, aux):
     aux[A_KYY] = kyy
     aux[A_C] = c
     aux[A_S] = s
-    aux[A_K1] = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
-    aux[A_K2] = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    aux[A_K1] = k1
+    aux[A_K2] = k2
     aux[A_KI00] = kyy / det
     aux[A_KI01] = -kxy / det
     aux[A_KI10] = -kxy / det

@@ -9,7 +9,10 @@ import numpy as np
 
 __all__ = [
     "FrictionInputError",
+    "as_float_array",
+    "check_nonneg_array",
     "check_scalar",
+    "check_vec2",
     "check_int",
     "check_stiffness",
     "check_path",
@@ -35,8 +38,12 @@ def _as_float_array(name: str, value: Any) -> np.ndarray:
     if isinstance(value, np.ndarray) and value.dtype == float:
         return value
     try:
-        if np.iscomplexobj(value):
-            raise FrictionInputError(f"`{name}` must be real, got {_fmt(value)}")
+        complex_ = np.iscomplexobj(value)
+    except Exception:  # pragma: no cover - odd objects: left to np.asarray below
+        complex_ = False
+    if complex_:
+        raise FrictionInputError(f"`{name}` must be a real number (not complex), got {_fmt(value)}")
+    try:
         return np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise FrictionInputError(
@@ -46,6 +53,8 @@ def _as_float_array(name: str, value: Any) -> np.ndarray:
 def check_scalar(name: str, value: Any, *, minimum: float | None = 0.0,
                  strict: bool = False, maximum: float | None = None) -> float:
     """Return ``value`` as a finite float, or raise :class:`FrictionInputError`."""
+    if np.iscomplexobj(value):  # numpy complex scalars would silently lose the imaginary part
+        raise FrictionInputError(f"`{name}` must be a real number (not complex), got {_fmt(value)}")
     try:
         x = float(value)
     except (TypeError, ValueError):
@@ -97,7 +106,8 @@ def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
         raise FrictionInputError(f"`{name}` must be symmetric, got {_fmt(arr)}")
     sym = np.array([[arr[0, 0], 0.5 * (arr[0, 1] + arr[1, 0])],
                     [0.5 * (arr[0, 1] + arr[1, 0]), arr[1, 1]]])
-    det = sym[0, 0] * sym[1, 1] - sym[0, 1] ** 2
+    n = sym / scale  # the determinant of k itself under/overflows for |k| < 1e-154 or > 1e154
+    det = n[0, 0] * n[1, 1] - n[0, 1] ** 2
     if not (sym[0, 0] > 0.0 and det > 0.0):
         raise FrictionInputError(f"`{name}` must be symmetric positive definite, got {_fmt(arr)}")
     # isotropic to round-off (e.g. a rotated k I): use the exact isotropic
@@ -106,6 +116,39 @@ def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
         kk = 0.5 * (sym[0, 0] + sym[1, 1])
         sym = np.array([[kk, 0.0], [0.0, kk]])
     return sym
+
+
+def as_float_array(name: str, value: Any) -> np.ndarray:
+    """``np.asarray(value, float)``, raising :class:`FrictionInputError` for complex or non-numeric input."""
+    return _as_float_array(name, value)
+
+
+def check_nonneg_array(name: str, value: Any) -> np.ndarray:
+    """Return ``value`` as a float array (any shape) of finite entries ``>= 0``, or raise.
+
+    The message names the first offending entry and its index.
+    """
+    if value is None:
+        raise FrictionInputError(f"`{name}` must be a real number or array, got None")
+    arr = _as_float_array(name, value)
+    bad = ~(np.isfinite(arr) & (arr >= 0.0))
+    if bad.any():
+        idx = tuple(int(i) for i in np.argwhere(bad)[0]) if arr.ndim else ()
+        x = float(arr[idx])
+        rule = "finite" if not math.isfinite(x) else ">= 0"
+        where = f" at index {idx}" if arr.ndim else ""
+        raise FrictionInputError(f"`{name}` must be {rule}, got {x!r}{where}")
+    return arr
+
+
+def check_vec2(name: str, v: Any) -> np.ndarray:
+    """Return ``v`` as a finite float array of shape (2,) (a copy), or raise."""
+    arr = _as_float_array(name, v)
+    if arr.shape != (2,):
+        raise FrictionInputError(f"`{name}` must have shape (2,), got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise FrictionInputError(f"`{name}` must be finite, got {arr.tolist()!r}")
+    return arr.copy()
 
 
 def check_path(name: str, u: Any, *, allow_batch: bool = True, finite: bool = True) -> np.ndarray:

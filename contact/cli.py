@@ -23,7 +23,9 @@ Exit codes: 0 success; 1 a computation did not converge (the JSON is still
 printed, with ``"success": false``); 2 invalid input (a
 :class:`~contact.FrictionInputError` or an argparse error), reported on stderr
 as ``frictionfmu: error: <message>`` and, with ``--json``, as
-``{"error": "<message>"}`` on stdout.
+``{"error": "<message>"}`` on stdout.  Inputs are validated before any work
+(``--plot`` must name a file with a figure extension, ``--n`` is bounded by
+:data:`N_MAX`), so an invalid one writes no file.
 
 Extending
 ---------
@@ -107,17 +109,33 @@ def _cmd_trajectory(args) -> dict:
 
 
 def _diagram_grid(amax: float, n: int) -> np.ndarray:
-    """``n`` values of ``a`` in ``(1, amax]``, clustered towards ``a = 1``."""
+    """``n`` values of ``a`` in ``(1, amax]``, clustered towards ``a = 1``.
+
+    Fewer if ``amax`` is so close to 1 that some round to 1 or coincide (the
+    distinct floats above 1 are kept; ``amax`` always is).
+    """
     s = np.arange(1, n + 1) / n
-    return 1.0 + (amax - 1.0) * s * s
+    a = 1.0 + (amax - 1.0) * s * s
+    return np.unique(a[a > 1.0])
+
+
+#: Largest ``--n`` of ``diagram`` (one full_slip_boundary, <= 25 ms, per value) and of
+#: ``surfaces`` (n^2 table points; n^2/2 exact points at about 0.5 ms each, hence the smaller cap).
+N_MAX = {"diagram": 2000, "surfaces": 2000, "surfaces-exact": 200}
+
+
+def _check_n(n, key: str) -> None:
+    if n is not None and not 2 <= n <= N_MAX[key]:
+        raise FrictionInputError(f"`n` must be an integer in [2, {N_MAX[key]}], got {n!r}")
 
 
 def _cmd_diagram(args) -> dict:
-    plots = _plots()
     amax = check_scalar("amax", args.amax, minimum=1.0, strict=True)
-    if args.n < 2:
-        raise FrictionInputError(f"`n` must be >= 2, got {args.n!r}")
+    _check_n(args.n, "diagram")
+    plots = _plots()
     a_grid = _diagram_grid(amax, args.n)
+    if a_grid.size < 2:
+        raise FrictionInputError(f"`amax` must leave room for 2 distinct values of a in (1, amax], got {amax!r}")
     b_crit = np.array([ellipse.full_slip_boundary(a) for a in a_grid])
     payload = {"a": a_grid, "b_critical": b_crit}
     payload["file"] = save_figure(plots.plot_stick_slip_diagram(a_grid, b_crit), args.plot)
@@ -125,8 +143,9 @@ def _cmd_diagram(args) -> dict:
 
 
 def _cmd_surfaces(args) -> dict:
-    plots = _plots()
     amax = check_scalar("amax", args.amax, minimum=0.0, strict=True)
+    _check_n(args.n, "surfaces-exact" if args.method == "exact" else "surfaces")
+    plots = _plots()
     grid = plots.surface_grid(amax=amax, n=args.n, method=args.method)
     fig = plots.plot_surfaces(grid)
     payload = {"method": grid["method"], "amax": amax, "shape": list(grid["a"].shape)}
@@ -183,7 +202,8 @@ def register(sub) -> None:
     p = sub.add_parser("diagram", help="stick-slip diagram in the (a, b) plane (Figure 5)")
     p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
     p.add_argument("--amax", type=parse_real, default=4.0, help="largest a (default 4)")
-    p.add_argument("--n", type=int, default=60, help="number of a values in (1, amax] (default 60)")
+    p.add_argument("--n", type=int, default=60,
+                   help=f"number of a values in (1, amax] (default 60, at most {N_MAX['diagram']})")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_diagram, format_text=_fmt_diagram)
 
@@ -191,7 +211,8 @@ def register(sub) -> None:
     p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
     p.add_argument("--amax", type=parse_real, default=4.0, help="largest a (default 4)")
     p.add_argument("--n", type=int, default=None,
-                   help="grid points per direction (default 81 with the table, 40 exact)")
+                   help="grid points per direction (default 81 with the table, 40 exact; at most "
+                   f"{N_MAX['surfaces']}, {N_MAX['surfaces-exact']} exact)")
     p.add_argument("--method", choices=("auto", "table", "exact"), default="auto",
                    help="auto (default): the table if available, else exact")
     add_json_flag(p)

@@ -12,7 +12,8 @@ packages add, is written against this module:
   and ``set_defaults(format_text=g)`` with ``g(payload) -> str`` overrides the
   default human-readable rendering (:func:`format_text`).
 * Argument types: :func:`parse_real` (any float literal), :func:`plot_path`
-  (a non-empty file name); :func:`save_figure` writes a matplotlib figure.
+  (a figure file name with a known extension); :func:`save_figure` writes a
+  matplotlib figure.
 * :class:`Progress`: the one terminal progress bar.
 
 Output contract (:func:`run_main`)
@@ -20,7 +21,8 @@ Output contract (:func:`run_main`)
 With ``--json`` exactly one JSON object is printed on stdout (non-finite
 numbers as ``null``, see :func:`to_jsonable`) and nothing else there.
 Exit codes: 0 success; 1 a computation did not converge (the payload has
-``"success": False``; it is still printed); 2 invalid input (a
+``"success": False``; it is still printed; a handler that raises
+``RuntimeError`` gives the payload ``{"success": false, "message": ...}``); 2 invalid input (a
 :class:`~contact.FrictionInputError` or an argparse error), reported on
 stderr as ``<prog>: error: <message>`` and, with ``--json``, also as
 ``{"error": "<message>"}`` on stdout.
@@ -31,6 +33,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import time
 from typing import Any, Callable, Iterable, Sequence, TextIO
@@ -43,7 +46,9 @@ __all__ = [
     "CLIParser",
     "Progress",
     "UsageError",
+    "PLOT_FORMATS",
     "add_json_flag",
+    "check_plot_path",
     "dumps",
     "format_text",
     "make_parser",
@@ -88,11 +93,47 @@ def parse_real(text: str) -> float:
         raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
 
 
+#: File name extensions ``--plot`` accepts (formats of matplotlib's Agg canvas); the
+#: format is taken from the extension, so the file written is exactly the one named.
+PLOT_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp", "pgf")
+
+
+def check_plot_path(text: str, option: str = "--plot") -> str:
+    """Return ``text`` if it names a figure file matplotlib can write, else raise.
+
+    The name must be non-empty, must not be an existing directory and must
+    end in one of :data:`PLOT_FORMATS` (case-insensitive): without an
+    extension matplotlib would append ``.png`` (``--plot .`` wrote ``.png``)
+    and an unknown one fails only after the computation.
+
+    Raises
+    ------
+    FrictionInputError
+        "`--plot` must ..." naming ``option``.
+    """
+    if not isinstance(text, str) or not text:
+        raise FrictionInputError(f"`{option}` must be a non-empty file name, got {text!r}")
+    if os.path.isdir(text):
+        raise FrictionInputError(f"`{option}` must be a file name, not the directory {text!r}")
+    ext = os.path.splitext(os.path.basename(text))[1][1:].lower()
+    if ext not in PLOT_FORMATS:
+        raise FrictionInputError(f"`{option}` must end in one of .{', .'.join(PLOT_FORMATS)} "
+                                 f"(the figure format), got {text!r}")
+    return text
+
+
 def plot_path(text: str) -> str:
-    """argparse type of ``--plot FILE``: a non-empty file name."""
+    """argparse type of ``--plot FILE``: a figure file name (see :func:`check_plot_path`).
+
+    Raises ``argparse.ArgumentTypeError`` (argparse then names the option:
+    ``argument --plot: ...``, exit 2).
+    """
     if not text:
         raise argparse.ArgumentTypeError("the plot file name must not be empty")
-    return text
+    try:
+        return check_plot_path(text)
+    except FrictionInputError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def make_parser(prog: str, description: str, registrars: Iterable[Registrar] = (),
@@ -176,12 +217,16 @@ def save_figure(fig, path: str, *, option: str = "--plot", dpi: int = 120) -> st
     Raises
     ------
     FrictionInputError
-        "`--plot` could not be written: ..." if the file cannot be written.
+        "`--plot` could not be written: ..." if the file cannot be written,
+        and the errors of :func:`check_plot_path` (checked first).
     """
     import matplotlib.pyplot as plt  # lazy: matplotlib only when a figure is saved
     try:
+        check_plot_path(path, option)
         fig.savefig(path, dpi=dpi, bbox_inches="tight")
-    except OSError as exc:
+    except FrictionInputError:
+        raise
+    except (OSError, ValueError) as exc:  # ValueError: a format this matplotlib cannot write
         raise FrictionInputError(f"`{option}` could not be written: {exc}") from None
     finally:
         plt.close(fig)
@@ -317,6 +362,9 @@ def run_main(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None)
         payload = args.handler(args)
     except FrictionInputError as exc:
         return _error(prog, str(exc), want_json)
+    except RuntimeError as exc:  # a solver that did not converge: exit 1, never a traceback
+        payload = {"success": False, "message": f"{type(exc).__name__}: {exc}"}
+        args.format_text = None  # the subcommand's own rendering expects its full payload
     if want_json:
         sys.stdout.write(dumps(payload) + "\n")
     else:

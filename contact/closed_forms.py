@@ -39,6 +39,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
+from ._validation import check_nonneg_array
 
 __all__ = [
     "closed_form",
@@ -236,9 +237,9 @@ def rigid_coulomb_df(lam) -> tuple:
     Parameters
     ----------
     lam : array_like
-        Aspect ratio ``b/a`` [-] (any real; ``|lam| > 1`` uses the swap
-        ``fc_u(lam) = fc_v(1/lam)``, ``fc_v(lam) = fc_u(1/lam)``; ``fc_v``
-        is odd in ``lam``).
+        Aspect ratio ``b/a`` [-] of the semi-axes, finite and ``>= 0``
+        (``lam > 1`` uses the swap ``fc_u(lam) = fc_v(1/lam)``,
+        ``fc_v(lam) = fc_u(1/lam)``).
 
     Returns
     -------
@@ -247,8 +248,14 @@ def rigid_coulomb_df(lam) -> tuple:
         module docstring; complete elliptic integrals by the arithmetic-
         geometric mean (exact to round-off).  Arrays of the shape of ``lam``
         for array input.
+
+    Raises
+    ------
+    FrictionInputError
+        If ``lam`` is not real, not finite or negative (NaN, ``None``, -1:
+        the damping of a motion with semi-axes ``>= 0`` is ``>= 0``).
     """
-    arr = np.asarray(lam, dtype=float)
+    arr = check_nonneg_array("lam", lam)
     flat = np.ascontiguousarray(arr).reshape(-1)
     fcu = np.empty(flat.shape[0])
     fcv = np.empty(flat.shape[0])

@@ -21,10 +21,23 @@ Method (exact up to the integration tolerance, no "run a few cycles"):
   (``f(pi) = -f(0)``) by Newton's method, with the exact derivative
   ``exp(-int c dth) - 1`` of the variational equation; it is the steady
   state when ``c > 0`` all along it.
-* Slip phases: RK4 on eq. (13) with a step ``<= min(pi/1024, 0.5/a)``;
+* Slip phases: RK4 on eq. (13) with a step ``<= min(pi/1024, 0.25/a)``;
   Fourier integrals (eq. 15) are quadratures carried by the integrator, stick
   phases are integrated in closed form.  Measured accuracy: see the tests
   (``tests/contact/test_ellipse.py``) -- about 1e-10 on the describing functions.
+* Near ``a = b = 1`` (the corner of Figure 5) the deciding quantities (the
+  lag of the force behind the phase, the slip rate, the stick-exit function)
+  are of order ``a - 1`` and are formed from ``a - 1``, ``b - 1`` only, in the
+  rotating frame of ``contact._ellipse_rel_kernels``: damping and energy keep
+  their relative precision down to ``a = 1 + 2.2e-16`` (a negative value of
+  round-off size, below 1e-13, is returned as 0).
+* Large ``a`` (``> LARGE_A``, where the cost of the fixed-step RK4 grows like
+  ``a``): the describing functions and ``b_crit`` are the large-``a``
+  asymptotics of :mod:`contact.table` (rigid Coulomb plus its ``a^-1/2``
+  correction; 2e-5 absolute, 1e-6 relative on ``b_crit``), the steady state
+  the slaved solution plus an inner window (``contact._ellipse_far_kernels``).
+  Every finite input up to :data:`MAX_AXIS` answers in bounded time (at most
+  a few tens of ms; ``benchmarks/bench_limits.py``).
 """
 
 from __future__ import annotations
@@ -36,7 +49,9 @@ from typing import NamedTuple
 import numpy as np
 from scipy.optimize import brentq
 
+from . import _ellipse_far_kernels as _far
 from . import _ellipse_kernels as _cart
+from . import _ellipse_orbit_kernels as _orb
 from . import _ellipse_rel_kernels as _rel
 from ._validation import FrictionInputError, check_scalar
 from .closed_forms import closed_form, rigid_coulomb_df
@@ -45,6 +60,7 @@ from .table import df_table_fields, full_slip_boundary_table
 __all__ = [
     "DescribingFunction",
     "LARGE_A",
+    "MAX_AXIS",
     "SteadyState",
     "describing_function",
     "df_table_namedtuple",
@@ -59,14 +75,13 @@ _TWOPI = 2.0 * math.pi
 #: :mod:`contact.table` (its ``A``): the exact solver's cost grows like ``a``
 #: (its RK4 step is ``0.25/a``), about 5 ms at ``a = 1000``.
 LARGE_A = 1000.0
+#: Largest semi-axis accepted: the energy per cycle (about ``4 (a + b)``) and
+#: the squares of the large-``a`` window stay finite.
+MAX_AXIS = 1e300
 
 
-def _hmax(a: float) -> float:
-    """RK4 step of the slip ODE; the error falls as h^4 (about 1e-10 here)."""
-    return min(math.pi / 1024.0, 0.25 / max(a, 1e-300))
-
-
-_COARSE = 4.0  # root finding runs on a 4x coarser step, then is polished
+_hmax = _orb.hmax  # RK4 step of the slip ODE, min(pi/1024, 0.25/a)
+_wrap_half = _orb.wrap_half  # an angle modulo pi, in (-pi/2, pi/2]
 # Within ~1e-9 of b_crit the stick phases are so short that the stick-slip
 # fixed point cannot be isolated (its slip phases graze c = 0); there the
 # full-slip orbit, whose slip rate dips below zero by less than this, is used:
@@ -148,210 +163,68 @@ class DescribingFunction(NamedTuple):
 
 # --------------------------------------------------------------- validation
 def _check_ab(a, b) -> tuple[float, float, bool]:
-    a = check_scalar("a", a)
-    b = check_scalar("b", b)
+    a = check_scalar("a", a, maximum=MAX_AXIS)
+    b = check_scalar("b", b, maximum=MAX_AXIS)
     if b > a:
         return b, a, True
     return a, b, False
 
 
 # ------------------------------------------------------------ full slip
-def _circle_guess(a: float, b: float) -> float:
-    """Slip angle of the circle of rms radius ``r`` (eq. 19): ``acos(1/r) = atan(sqrt(r^2 - 1))``.
-
-    ``r^2 - 1`` is formed from ``a - 1`` and ``b - 1`` (no cancellation near
-    ``a = b = 1``); 0 if ``r <= 1``.
-    """
-    d = 0.5 * ((a - 1.0) * (a + 1.0) + (b - 1.0) * (b + 1.0))
-    return math.atan(math.sqrt(d)) if d > 0.0 else 0.0
-
-
 def _full_slip_orbit(a: float, b: float):
     """Fixed point of the full-slip half-cycle map; returns (phi0, out, it, res).
 
-    ``phi0`` is the slip angle at ``th = 0`` (the force ``(cos phi0, sin
-    phi0)``) and ``res = psi(pi) - psi(0)`` the residual of the half-cycle
-    map in the rotating frame (:func:`contact._ellipse_rel_kernels.rel_slip`,
-    relative precision near ``a = b = 1``).  Newton's method with the exact
-    derivative ``expm1(-int c dth)`` of the variational equation, on the
-    coarse step, then on the fine step; it stops when the Newton step falls
-    below ``1e-13 |phi0|`` (the result is that close to the fixed point).
+    See ``contact._ellipse_orbit_kernels.full_slip_orbit`` (Newton's method;
+    rotating frame near ``a = b = 1``; ``out`` is the record of the orbit).
     """
     out = np.empty(11)
-    phi = _circle_guess(a, b)
-    it = 0
-    res = math.inf
-    for h, rtol, kmax in ((_COARSE * _hmax(a), 1e-9, 60), (_hmax(a), 1e-13, 8)):
-        for _ in range(kmax):
-            _rel.rel_slip(a, b, 0.0, phi, math.pi, h, False, out)
-            it += 1
-            res = out[10]
-            d = math.expm1(-out[7])  # d(res)/d(phi0) = exp(-int c) - 1
-            if not math.isfinite(res):
-                break
-            step = res if not d < 0.0 else -res / d  # plain map iteration where c <= 0
-            if abs(step) > 0.5:
-                step = math.copysign(0.5, step)
-            if abs(step) <= rtol * abs(phi) or res == 0.0:
-                break
-            phi = phi + step
-    return phi, out.copy(), it, res
+    phi, it, res = _orb.full_slip_orbit(a, b, out)
+    return phi, out, it, res
 
 
 def _full_slip_orbit_robust(a: float, b: float):
     """:func:`_full_slip_orbit`, with a bracketing fallback where Newton fails.
 
-    Near a = 1 and just above b_crit the half-cycle map is so weakly
-    contracting that Newton's method from the circle guess can fail; then the
-    stable fixed point (residual decreasing through zero) is bracketed on a
-    scan of the slip angle and found by Brent's method.
+    See ``contact._ellipse_orbit_kernels.full_slip_orbit_robust`` (scan of the
+    slip angle and bisection); returns (phi0, out, it, res).
     """
-    phi, out, it, res = _full_slip_orbit(a, b)
-    if abs(res) < 1e-10:
-        return phi, out, it, res
-    h = _hmax(a)
-    buf = np.empty(11)
-    count = [it]
-
-    def R(p: float) -> float:
-        _rel.rel_slip(a, b, 0.0, p, math.pi, h, False, buf)
-        count[0] += 1
-        return buf[10]
-
-    ps = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 361)
-    rs = [R(p) for p in ps]
-    for k in range(len(ps) - 1):
-        if rs[k] > 0.0 >= rs[k + 1] and rs[k] - rs[k + 1] < 1.0:
-            p = brentq(R, ps[k], ps[k + 1], xtol=1e-15, rtol=1e-15, maxiter=200)
-            r = R(p)
-            return p, buf.copy(), count[0], r
-    return phi, out, count[0], res
+    out = np.empty(11)
+    phi, it, res = _orb.full_slip_orbit_robust(a, b, out)
+    return phi, out, it, res
 
 
 def _full_slip_cmin(a: float, b: float) -> float:
-    """Minimum slip rate c (eq. 14) on the full-slip orbit; -1 if none exists.
+    """Minimum slip rate c (eq. 14) on the full-slip orbit; -1 if none is found.
 
     Without a periodic full-slip orbit (the half-cycle map of the slip angle
     has no fixed point: seen for a close to 1 and b well below a) the
-    steady state cannot be full slip.
+    steady state cannot be full slip.  Newton's method only (no bracketing
+    fallback): near b_crit it agrees with the fallback on the sign of the
+    minimum (checked on 600 random points within 1e-9..1e-1 of b_crit).
     """
-    _, out, _, res = _full_slip_orbit_robust(a, b)
+    _, out, _, res = _full_slip_orbit(a, b)
     if not abs(res) < 1e-10:
         return -1.0
     return out[8]
 
 
 # ------------------------------------------------------------ stick-slip
-def _zone(a: float, b: float) -> float:
-    """Half-width of the angle zone around 0 where the curvature radius <= 1.
-
-    ``sin^2 = ((ab)^(2/3) - b^2) / (a^2 - b^2)``, the numerator as
-    ``b^2 expm1((2/3) ln a - (4/3) ln b)`` where that is small (no
-    cancellation near ``a = b = 1``).
-    """
-    if b == 0.0:
-        return 0.0
-    x = (2.0 / 3.0) * math.log1p(a - 1.0) - (4.0 / 3.0) * (math.log1p(b - 1.0) if b > 0.5 else math.log(b))
-    num = b * b * math.expm1(x) if x < 1.0 else (a * b) ** (2.0 / 3.0) - b * b
-    den = (a - b) * (a + b)
-    if num <= 0.0 or den <= 0.0:
-        return -1.0
-    s2 = num / den
-    return math.asin(math.sqrt(min(1.0, s2)))
-
-
-def _corner(a: float, b: float) -> bool:
-    """Near ``a = b = 1``: stick-slip in the rotating frame (``contact._ellipse_rel_kernels``).
-
-    There the force stays close to the phase direction and every deciding
-    quantity is small; elsewhere, in particular for nearly one-dimensional
-    motion (the force close to an axis during slip, where the rotating frame
-    would cancel), the Cartesian kernels of ``contact._ellipse_kernels``.
-    For ``a - 1 < 1e-6`` the slip phases are so short that the force stays
-    near the phase direction unless ``b`` is tiny.
-    """
-    return abs(a - 1.0) + abs(b - 1.0) < 0.5 or (a - 1.0 < 1e-6 and b >= 0.01)
-
-
-def _wrap_half(x: float) -> float:
-    """Reduce an angle modulo pi to (-pi/2, pi/2] (half-period symmetry)."""
-    return x - math.pi * math.floor(x / math.pi + 0.5)
+_corner = _orb.corner  # near a = b = 1: the rotating-frame kernels
 
 
 def _stick_slip_orbit(a: float, b: float):
     """Fixed point of the stick-slip half-cycle map, or None.
 
-    The map T: beta -> (direction of f at the next stick start) - pi, with
-    beta the direction of the force at a stick start (see
-    ``_ellipse_rel_kernels.rel_half_cycle``), is what cycling does, so plain iteration
-    converges to the physical (attracting) steady state from anywhere; it is
-    accelerated by secant steps once two iterates lie on a smooth branch
-    (near a = 1 plain iteration would take thousands of cycles).  T may jump
-    where a slip phase grazes c = 0; a secant step that does not reduce the
-    residual falls back to plain iteration.  Runs on a coarse step, then on
-    the fine step.  Returns (th2, out, evaluations, residual) or None if the
-    iteration runs into full slip (no stick within four cycles) or does not
-    converge.
+    See ``contact._ellipse_orbit_kernels.stick_slip_orbit`` (accelerated plain
+    iteration of the map that cycling is).  Returns (th2, out, evaluations,
+    residual) or None if the iteration runs into full slip (no stick within
+    four cycles) or does not converge.
     """
     out = np.empty(13)
-    count = [0]
-    half_cycle = _rel.rel_half_cycle if _corner(a, b) else _cart.ell_half_cycle
-
-    def G(beta: float, h: float) -> float:
-        half_cycle(a, b, beta, h, out)
-        count[0] += 1
-        if out[8] == 0.0:  # never stuck again within four cycles: full slip
-            return math.nan
-        return _wrap_half(out[0]) - beta
-
-    hf = _hmax(a)
-    hc = _COARSE * hf
-    zmax = _zone(a, b)
-    if zmax < 0.0:
+    found, count, res = _orb.stick_slip_orbit(a, b, _corner(a, b), out)
+    if not found:
         return None
-    if zmax == 0.0:
-        beta = 0.0
-    else:
-        bmax = math.atan2(a * math.sin(zmax), b * math.cos(zmax))
-        beta = 0.0
-        for h, tol in ((hc, 1e-12), (hf, 1e-14)):
-            prev = None
-            best = None
-            stale = 0
-            for _ in range(300):
-                g = G(beta, h)
-                if math.isnan(g):
-                    return None
-                if best is None or abs(g) < abs(best[1]):
-                    best = (beta, g)
-                    stale = 0
-                else:
-                    stale += 1
-                # at the noise floor of the map (~1e-11 near b_crit for large a)
-                # the iterates cycle: stop once the best one is acceptable
-                if abs(g) <= tol or (stale >= 12 and abs(best[1]) < 1e-10):
-                    break
-                nxt = _wrap_half(beta + g)  # plain iteration (physical cycling)
-                if prev is not None and abs(g) < 0.05 and abs(prev[1]) < 0.05 and g != prev[1]:
-                    sec = beta - g * (beta - prev[0]) / (g - prev[1])
-                    if abs(g) < abs(prev[1]) and abs(sec) <= bmax:
-                        nxt = sec
-                    elif abs(g) >= abs(prev[1]):
-                        nxt = _wrap_half(best[0] + best[1])
-                prev = (beta, g)
-                if abs(nxt - beta) < 1e-17:
-                    break
-                beta = nxt
-            beta = best[0]
-    res = G(beta, hf)
-    if math.isnan(res) or not abs(res) < 1e-9:
-        return None  # no stick-slip fixed point: the iteration drifts to full slip
-    # a genuine half-period orbit sticks again after about half a cycle; near
-    # the full-slip boundary a slip phase can graze past the next stick zone
-    # and the wrapped map then has spurious fixed points spanning whole cycles
-    if round((out[2] - out[11]) / math.pi) != 1:
-        return None
-    return out[11], out.copy(), count[0], res
+    return out[11], out, count, res
 
 
 # --------------------------------------------------------------- solvers
@@ -434,14 +307,23 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
         (a cos th, b sin th)`` [1], ``>= 0``.  ``b > a`` is accepted: the
         axes are swapped (the major axis becomes u), which swaps the (u) and
         (v) pairs of functions; ``swapped`` says so.
+        Finite and ``<= MAX_AXIS`` (the energy ``~4 (a + b)`` must be finite).
     method : {"exact", "table"}
         ``"exact"``: steady state by the fixed-point solvers of this module
-        (~1e-10).  ``"table"``: C1 interpolation in the shipped table
-        (vectorized, abs. error <= 1e-4, see :mod:`contact.table`).
+        (~1e-10) for ``max(a, b) <= LARGE_A``, beyond the large-``a``
+        asymptotics of :mod:`contact.table` (rigid-Coulomb limit plus its
+        ``a^-1/2`` correction, continued from the table at ``a = 1000``):
+        absolute error below 2e-5 (measured against the exact solver at
+        ``a = 1e3 .. 3e4``: at most 9e-6, at ``b ~ 3 sqrt(a)``); the exact
+        solver's cost grows like
+        ``a`` (5 ms at ``a = 1000``, 30 ms at ``1e4``).  ``"table"``: C1
+        interpolation in the shipped table (vectorized, abs. error <= 1e-4, see
+        :mod:`contact.table`).
     closed_forms : bool
         Use the exact closed forms where they apply (``a <= 1`` stuck; circle
         ``b == a``, eqs. 22-23; 1D ``b == 0``, eqs. 28-29).  ``False`` forces
-        the general path (used by the tests to check one against the other).
+        the general path (used by the tests to check one against the other;
+        for ``a > LARGE_A`` that is the asymptotics).
 
     Returns
     -------
@@ -458,7 +340,19 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
         \\bar f_s^v = \\frac1\\pi\\oint \\bar f^v\\sin\\theta\\,d\\theta,\\quad
         \\bar f_c^v = \\frac1\\pi\\oint \\bar f^v\\cos\\theta\\,d\\theta,
 
-    and the dissipated energy is ``W = pi (a fc_u + b fc_v)``.
+    and the dissipated energy is ``W = pi (a fc_u + b fc_v)``.  Damping and
+    energy are ``>= 0``.  Time: bounded for every finite input (at most a few
+    tens of ms, see ``benchmarks/bench_limits.py``).
+
+    Raises
+    ------
+    FrictionInputError
+        ``a`` or ``b`` not real, not finite, negative or above ``MAX_AXIS``;
+        an unknown ``method``.
+    RuntimeError
+        If the fixed-point solvers do not converge (not seen on random
+        samples of ``0 <= b <= a <= LARGE_A``, including ``a - 1`` down to
+        2.2e-16); the CLI reports it with exit code 1.
     """
     if method == "table":
         return df_table_namedtuple(a, b)
@@ -486,82 +380,132 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
                               float(fc_v), float(W), regime, swapped)
 
 
+def _orbit_samples(a: float, b: float, regime: str, data, theta: np.ndarray):
+    """Force and stick flags at ``theta`` on the orbit ``data`` of :func:`_solve`; transition pairs."""
+    h = _hmax(a)
+    f = np.empty((theta.size, 2))
+    sticking = np.zeros(theta.size, dtype=bool)
+    if regime == "stick-slip":
+        th2, out, it, res = data
+        t_exit, t_end = out[1], out[2]
+        start = th2
+        # the stick-start force (cos beta, sin beta) = f_exit - (u(exit) - u(th2))
+        ex, ey, psi = out[9], out[10], out[12]  # psi: rotating frame only
+        d = (ex - a * math.cos(t_exit), ey - b * math.sin(t_exit))
+    else:
+        phi0, out, it, res = data
+        start = t_exit = 0.0
+        t_end = math.pi
+        d = (0.0, 0.0)
+        ex, ey, psi = math.cos(phi0), math.sin(phi0), phi0
+    # map every sample to the half cycle [start, start + pi)
+    rel = (theta - start) % _TWOPI
+    sign = np.where(rel >= math.pi, -1.0, 1.0)
+    rel = np.where(rel >= math.pi, rel - math.pi, rel)
+    tq = start + rel
+    buf = np.empty(11)
+    cur_t, cx, cy = t_exit, ex, ey
+    cart = not _corner(a, b)
+    for idx in np.argsort(tq):
+        t = tq[idx]
+        if t <= t_exit and regime == "stick-slip":
+            fx = a * math.cos(t) + d[0]
+            fy = b * math.sin(t) + d[1]
+            sticking[idx] = True
+        else:
+            if t > cur_t and cart:  # slip on, in the frame the orbit was found in
+                _cart.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
+                cur_t, cx, cy = t, buf[1], buf[2]
+            elif t > cur_t:  # rotating frame, lag psi = phi - th
+                _rel.rel_slip(a, b, cur_t, psi, t, h, False, buf)
+                cur_t, cx, cy, psi = t, buf[1], buf[2], psi + buf[10]
+            fx, fy = cx, cy
+        f[idx] = sign[idx] * fx, sign[idx] * fy
+    pairs = []
+    if regime == "stick-slip":
+        pairs = [(t_exit, "stick-to-slip"), (t_end, "slip-to-stick"),
+                 (t_exit + math.pi, "stick-to-slip"), (t_end + math.pi, "slip-to-stick")]
+    return f, sticking, pairs
+
+
+def _far_samples(a: float, b: float, theta: np.ndarray):
+    """:func:`_orbit_samples` for ``a > LARGE_A`` (``contact._ellipse_far_kernels``); + regime, steps."""
+    W = _far.far_window(a, b)[0]
+    # half cycle [-W, pi - W), the window around th = 0 first (W may be far
+    # below the resolution of pi: reduce modulo pi first, then shift)
+    k = np.floor(theta / math.pi)
+    rel = theta - k * math.pi
+    sign = np.where(k % 2 == 0, 1.0, -1.0)
+    late = rel >= math.pi - W
+    tq = np.where(late, rel - math.pi, rel)
+    sign = np.where(late, -sign, sign)
+    order = np.argsort(tq)
+    fs = np.empty((theta.size, 2))
+    st = np.zeros(theta.size, dtype=bool)
+    tr = np.empty(2)
+    steps = _far.far_sample(a, b, np.ascontiguousarray(tq[order]), fs, st, tr)
+    f = np.empty_like(fs)
+    sticking = np.empty_like(st)
+    f[order] = fs * sign[order, None]
+    sticking[order] = st
+    pairs = []
+    if not math.isnan(tr[0]):
+        pairs = [(tr[0], "stick-to-slip"), (tr[1], "slip-to-stick"),
+                 (tr[0] + math.pi, "stick-to-slip"), (tr[1] + math.pi, "slip-to-stick")]
+    return f, sticking, pairs, ("stick-slip" if pairs else "slip"), steps
+
+
 def steady_state(a, b, n_points: int = 721) -> SteadyState:
     """Periodic steady-state force for the elliptical motion (Figures 3-4).
 
     Parameters
     ----------
     a, b : float
-        Semi-axes of the dimensionless motion [1] (``b > a`` swaps the axes).
+        Semi-axes of the dimensionless motion [1], finite, ``>= 0`` and
+        ``<= MAX_AXIS`` (``b > a`` swaps the axes).
     n_points : int
-        Number of samples of the period ``[0, 2 pi]`` (>= 2).
+        Number of samples of the period ``[0, 2 pi]``, ``2 <= n_points <= 10**7``.
 
     Returns
     -------
     SteadyState
+
+    Notes
+    -----
+    For ``max(a, b) <= LARGE_A`` the orbit of :func:`describing_function`'s
+    solver (force to ~1e-10).  Beyond, the slip ODE is stiff (the force
+    follows the velocity within ``dth ~ 1/a``): the force is the slaved
+    (quasi-static) solution except in a window of width ``~ 2 sqrt(2000/a)``
+    around the reversals, where the full stick-slip problem is integrated
+    from the slaved force (``contact._ellipse_far_kernels``), in bounded time
+    (about 1-2 ms for any ``a``); measured against the exact solver at
+    ``a = 1.5e3 .. 2e4``: force within 6e-10.  The ``energy`` is then the one
+    of :func:`describing_function` (its large-``a`` asymptotics, 2e-5
+    absolute on the describing functions), ``residual`` 0 and ``iterations``
+    the RK4 steps taken.
     """
     a, b, swapped = _check_ab(a, b)
-    if isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer)) or n_points < 2:
-        raise FrictionInputError(f"`n_points` must be an integer >= 2, got {n_points!r}")
+    if (isinstance(n_points, bool) or not isinstance(n_points, (int, np.integer))
+            or not 2 <= n_points <= 10 ** 7):
+        raise FrictionInputError(f"`n_points` must be an integer in [2, 10**7], got {n_points!r}")
     theta_given = np.linspace(0.0, _TWOPI, int(n_points))
     # swapped: internal axes (p, q) = (v, -u) and theta_int = theta - pi/2
     theta = theta_given - 0.5 * math.pi if swapped else theta_given
-    regime, data = _solve(a, b)
-    h = _hmax(a)
-    f = np.empty((theta.size, 2))
-    sticking = np.zeros(theta.size, dtype=bool)
     pairs: list = []
-    if regime == "stuck":
-        f[:, 0] = a * np.cos(theta)
-        f[:, 1] = b * np.sin(theta)
-        sticking[:] = True
-        res, it = 0.0, 0
-        fs = _df_from(a, b, regime, None)
+    if a <= 1.0:
+        regime, res, it, energy = "stuck", 0.0, 0, 0.0
+        f = np.column_stack([a * np.cos(theta), b * np.sin(theta)])
+        sticking = np.ones(theta.size, dtype=bool)
+        success, msg = True, "fully stuck (a <= 1)"
+    elif a > LARGE_A:
+        f, sticking, pairs, regime, it = _far_samples(a, b, theta)
+        energy = float(df_table_fields(a, b)["energy"])
+        res, success, msg = 0.0, True, "large a: slaved force with an inner window at the reversals"
     else:
-        if regime == "stick-slip":
-            th2, out, it, res = data
-            t_exit, t_end = out[1], out[2]
-            start = th2
-            # the stick-start force (cos beta, sin beta) = f_exit - (u(exit) - u(th2))
-            ex, ey, psi = out[9], out[10], out[12]  # out[12]: rotating frame only
-            d = (ex - a * math.cos(t_exit), ey - b * math.sin(t_exit))
-        else:
-            phi0, out, it, res = data
-            start = 0.0
-            t_exit = 0.0
-            t_end = math.pi
-            d = (0.0, 0.0)
-            ex, ey, psi = math.cos(phi0), math.sin(phi0), phi0
-        # map every sample to the half cycle [start, start + pi)
-        rel = (theta - start) % _TWOPI
-        sign = np.where(rel >= math.pi, -1.0, 1.0)
-        rel = np.where(rel >= math.pi, rel - math.pi, rel)
-        tq = start + rel
-        order = np.argsort(tq)
-        buf = np.empty(11)
-        cur_t, cx, cy = t_exit, ex, ey
-        cart = regime == "stick-slip" and not _corner(a, b)
-        for idx in order:
-            t = tq[idx]
-            if t <= t_exit and regime == "stick-slip":
-                fx = a * math.cos(t) + d[0]
-                fy = b * math.sin(t) + d[1]
-                sticking[idx] = True
-            else:
-                if t > cur_t and cart:  # slip on, in the frame the orbit was found in
-                    _cart.ell_slip(a, b, cur_t, cx, cy, t, h, False, buf)
-                    cur_t, cx, cy = t, buf[1], buf[2]
-                elif t > cur_t:  # rotating frame, lag psi = phi - th
-                    _rel.rel_slip(a, b, cur_t, psi, t, h, False, buf)
-                    cur_t, cx, cy, psi = t, buf[1], buf[2], psi + buf[10]
-                fx, fy = cx, cy
-            f[idx, 0] = sign[idx] * fx
-            f[idx, 1] = sign[idx] * fy
-        if regime == "stick-slip":
-            pairs = [(t_exit, "stick-to-slip"), (t_end, "slip-to-stick"),
-                     (t_exit + math.pi, "stick-to-slip"), (t_end + math.pi, "slip-to-stick")]
-        fs = _df_from(a, b, regime, data)
-    success, msg = _check_solution(regime, data)
+        regime, data = _solve(a, b)
+        f, sticking, pairs = _orbit_samples(a, b, regime, data, theta)
+        res, it, energy = data[3], data[2], _df_from(a, b, regime, data)[4]
+        success, msg = _check_solution(regime, data)
     if swapped:
         # back to the caller's axes: u = -q, v = p, theta = theta_int + pi/2
         f = np.column_stack([-f[:, 1], f[:, 0]])
@@ -570,11 +514,10 @@ def steady_state(a, b, n_points: int = 721) -> SteadyState:
     pairs = sorted(((t % _TWOPI, k) for t, k in pairs))
     trans = np.array([t for t, _ in pairs], dtype=float)
     kinds = tuple(k for _, k in pairs)
-    st = SteadyState(a=a, b=b, regime=regime, theta=theta_given, f=f, sticking=sticking,
-                     transitions=trans, transition_kinds=kinds, energy=float(fs[4]),
-                     swapped=swapped, success=success, message=msg, residual=float(res),
-                     iterations=int(it))
-    return st
+    return SteadyState(a=a, b=b, regime=regime, theta=theta_given, f=f, sticking=sticking,
+                       transitions=trans, transition_kinds=kinds, energy=float(energy),
+                       swapped=swapped, success=success, message=msg, residual=float(res),
+                       iterations=int(it))
 
 
 def full_slip_boundary(a, tol: float = 1e-10) -> float:
@@ -625,13 +568,17 @@ def full_slip_boundary(a, tol: float = 1e-10) -> float:
     if e <= 1e-5:
         return 1.0 / a + e * e * (1.875 - 7.3 * e)
 
+    memo: dict = {}
+
     def cmin(b: float) -> float:
-        return -1.0 if b <= 0.0 else _full_slip_cmin(a, b)  # b = 0: 1D motion, never full slip
+        if b not in memo:  # b = 0: 1D motion, never full slip
+            memo[b] = -1.0 if b <= 0.0 else _full_slip_cmin(a, b)
+        return memo[b]
 
     top = min(a, math.sqrt(a))
-    guess = float(full_slip_boundary_table(a))
+    guess = 1.0 / a + 1.875 * e * e if e < 1e-2 else float(full_slip_boundary_table(a))
     lo, hi, flo, fhi = 0.0, top, -1.0, None
-    for w in (1e-6, 1e-4, 1e-2):  # bracket around the tabulated value (error < 3e-7)
+    for w in (1e-6, 1e-4, 1e-2):  # bracket around the tabulated value (error < 3e-7) or e^2 form
         lo_w, hi_w = max(0.0, guess - w * guess), min(top, guess + w * guess)
         f1, f2 = cmin(lo_w), cmin(hi_w)
         if f1 <= 0.0 < f2:

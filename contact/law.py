@@ -23,13 +23,50 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import _law_kernels
-from ._validation import FrictionInputError, check_path, check_scalar, check_stiffness, raise_nonfinite
+from . import _law_kernels, _law_safe_kernels
+from ._validation import (FrictionInputError, as_float_array, check_path, check_scalar, check_stiffness,
+                          check_vec2, raise_nonfinite)
 
 __all__ = ["Contact2D", "ContactState", "PathResult", "simulate_batch"]
 
 _EMPTY = np.empty(0)
 _EMPTY8 = np.empty(0, dtype=np.uint8)
+
+#: Bounds of the dimensionless scale: ``mu * normal_load`` is 0 or in
+#: ``[1e-300, 1e300]`` and every eigenvalue of ``k`` over it is in
+#: ``[1e-300, 1e300]``, so that ``k u / (mu n)``, its inverse and ``1/(mu n)``
+#: are normal floats (the kernels work in these units).
+SCALE_MIN, SCALE_MAX = 1e-300, 1e300
+
+
+def check_slip_limit(k: np.ndarray, F, what: str = "`mu` * `normal_load`", mu=1.0, load=1.0) -> None:
+    """Raise :class:`FrictionInputError` unless every slip limit ``F`` fits the stiffness ``k``.
+
+    ``F`` (scalar or array) must be finite and ``0`` (``mu`` or ``load`` 0)
+    or in ``[SCALE_MIN, SCALE_MAX]``, and so must the eigenvalues of ``k`` (2, 2) and the
+    eigenvalues divided by each ``F > 0`` (see :data:`SCALE_MIN`).
+    """
+    Fa = np.asarray(F, dtype=float).reshape(-1)
+    # a product of positive factors that underflowed to 0 is not a zero slip limit
+    under = (Fa == 0.0) & (np.asarray(mu, dtype=float).reshape(-1) > 0.0) & (np.asarray(load, dtype=float).reshape(-1) > 0.0)
+    if under.any():
+        raise FrictionInputError(f"{what} must be 0 (mu or the load 0) or >= {SCALE_MIN:g} N, got an underflow to 0")
+    ev = np.linalg.eigvalsh(k)
+    if not (ev.min() >= SCALE_MIN and ev.max() <= SCALE_MAX):
+        raise FrictionInputError(f"`k` must have eigenvalues in [{SCALE_MIN:g}, {SCALE_MAX:g}] N/m, got {ev.tolist()!r}")
+    pos = Fa[Fa > 0.0]
+    bad = ~np.isfinite(Fa) | ((Fa > 0.0) & ((Fa < SCALE_MIN) | (Fa > SCALE_MAX)))
+    if bad.any():
+        x = float(Fa[bad][0])
+        raise FrictionInputError(f"{what} must be finite and 0 or in [{SCALE_MIN:g}, {SCALE_MAX:g}] N, got {x!r}")
+    if pos.size:
+        lo, hi = float(pos.min()), float(pos.max())
+        r1, r2 = float(ev.min()) / hi, float(ev.max()) / lo
+        if not (r1 >= SCALE_MIN and r2 <= SCALE_MAX):
+            raise FrictionInputError(
+                f"`k` / ({what.replace('`', '')}) must be in [{SCALE_MIN:g}, {SCALE_MAX:g}] 1/m (the dimensionless "
+                f"displacement k u / (mu n) is formed from it), got eigenvalues of k {ev.tolist()!r} and "
+                f"slip limits in [{lo!r}, {hi!r}]")
 
 
 class ContactState(NamedTuple):
@@ -132,6 +169,7 @@ class Contact2D:
         self.k = check_stiffness(k)
         self.mu = check_scalar("mu", mu)
         self.normal_load = check_scalar("normal_load", normal_load)
+        check_slip_limit(self.k, self.mu * self.normal_load, mu=self.mu, load=self.normal_load)
         if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
             raise FrictionInputError(f"`substeps` must be an integer >= 1, got {substeps!r}")
         self.substeps = int(substeps)
@@ -171,7 +209,12 @@ class Contact2D:
         if self.isotropic:
             _law_kernels.path_iso(u, self.k[0, 0], F, state_arr, f_out, slip_out, e_out, s_out)
         else:
+            st0 = state_arr.copy()
             _law_kernels.path_aniso(u, self.k, F, self.substeps, state_arr, f_out, slip_out, e_out, s_out)
+            if not np.all(np.isfinite(state_arr)):  # a trial force overflowed, or non-finite input
+                state_arr[:] = st0
+                _law_safe_kernels.path_aniso_safe(u, self.k, F, self.substeps, state_arr, f_out, slip_out,
+                                                  e_out, s_out)
 
     def simulate(self, u, f0=None, *, out: np.ndarray | None = None) -> np.ndarray:
         """Force path for a displacement path.
@@ -220,15 +263,11 @@ class Contact2D:
             _law_kernels.path_iso_force(u, self.k[0, 0], np.array([self.slip_limit]), sa, f)
             # a non-finite sample leaves a NaN force at the end (see path_iso);
             # with mu n = 0 the force is identically zero, so check u itself
-            if not (np.isfinite(sa[2]) and np.isfinite(sa[3])) or self.slip_limit <= 0.0:
-                if not np.all(np.isfinite(u)):
-                    raise_nonfinite("u", u)
-                if not (np.isfinite(sa[2]) and np.isfinite(sa[3])):
-                    raise FrictionInputError(
-                        "`u` is too large for the stiffness: the force overflowed "
-                        f"(max |u| = {float(np.abs(u).max())!r})")
+            if self.slip_limit <= 0.0 and not np.all(np.isfinite(u)):
+                raise_nonfinite("u", u)
         else:
             self._run(u, sa, np.array([self.slip_limit]), f, _EMPTY, _EMPTY, _EMPTY8)
+        _check_final(u, sa)
         return f
 
     def simulate_path(self, u, state: ContactState | None = None, *, f0=None,
@@ -253,7 +292,12 @@ class Contact2D:
         -------
         PathResult
         """
-        u = check_path("u", u, allow_batch=False)
+        u = check_path("u", u, allow_batch=False, finite=False)
+        lo, hi = u.min(), u.max()  # one pass each, no temporary; NaN propagates
+        if not (lo >= -1e307 and hi <= 1e307):
+            if not np.all(np.isfinite(u)):
+                raise_nonfinite("u", u)
+        huge = not (lo >= -1e307 and hi <= 1e307)  # |w| <= |u| + mu n / k_min < 1.8e308 otherwise
         n = u.shape[0]
         if state is None:
             state = self.initial_state(u[0], f0)
@@ -261,34 +305,64 @@ class Contact2D:
             raise FrictionInputError("`f0` must not be given together with `state`")
         if not isinstance(state, ContactState):
             raise FrictionInputError(f"`state` must be a ContactState, got {type(state).__name__}")
+        su = check_vec2("state.u", state.u)
+        sf = check_vec2("state.f", state.f)
+        se = check_scalar("state.energy", state.energy)
         if normal_load is None:
             F = np.array([self.slip_limit])
         else:
-            nl = np.ascontiguousarray(normal_load, dtype=float)
+            nl = np.ascontiguousarray(as_float_array("normal_load", normal_load))
             if nl.shape != (n,):
                 raise FrictionInputError(f"`normal_load` must have shape ({n},), got shape {nl.shape}")
             if not np.all(np.isfinite(nl)) or np.any(nl < 0):
                 bad = nl[~(np.isfinite(nl) & (nl >= 0))][0]
                 raise FrictionInputError(f"`normal_load` must be finite and >= 0, got {float(bad)!r}")
-            F = self.mu * nl
-        st = np.array([state.u[0], state.u[1], state.f[0], state.f[1], state.energy], dtype=float)
+            with np.errstate(over="ignore", under="ignore"):
+                F = self.mu * nl
+            check_slip_limit(self.k, F, "`mu` * `normal_load[i]`", mu=self.mu, load=nl)
+        st = np.array([su[0], su[1], sf[0], sf[1], se], dtype=float)
         f = np.empty((n, 2))
         slip = np.empty(n)
         energy = np.empty(n)
         sliding = np.empty(n, dtype=np.uint8)
         self._run(u, st, F, f, slip, energy, sliding)
+        _check_final(u, st, state=True, energy=True)
         w = self.slip_position(u, f)
+        if huge and not np.all(np.isfinite(w)):
+            raise FrictionInputError(f"`u` must leave the slip position u - k^-1 f finite: |u| up to "
+                                     f"{float(np.abs(u).max())!r} is too close to the float limit")
         new_state = ContactState(st[0:2].copy(), st[2:4].copy(), float(st[4]))
         return PathResult(f, w, sliding.astype(bool), slip, energy, new_state)
 
 
-def _vec2(name: str, v) -> np.ndarray:
-    arr = np.asarray(v, dtype=float)
-    if arr.shape != (2,):
-        raise FrictionInputError(f"`{name}` must have shape (2,), got shape {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise FrictionInputError(f"`{name}` must be finite, got {arr.tolist()!r}")
-    return arr.copy()
+_vec2 = check_vec2
+
+
+def _check_final(u: np.ndarray, st: np.ndarray, *, state: bool = False, energy: bool = False) -> None:
+    """Raise if the kernel's final state (5,) or (M, 5) is not finite (its energy: if ``energy``).
+
+    A non-finite sample of ``u`` propagates a NaN force to the end of its
+    path (see ``_law_kernels.path_iso``), and so does an increment of ``u``
+    that overflows (``|u[i] - u[i-1]| > 1.8e308``); an infinite energy is an
+    overflow of ``mu n |du|`` (or, with a ``state`` whose force exceeds the
+    slip limit by more than 1e150, of its radial return).  Increments up to
+    the float limit are otherwise integrated exactly (scale-invariant
+    kernels), so this costs nothing per sample.
+    """
+    if np.all(np.isfinite(st if energy else st[..., 2:4])):
+        return
+    if not np.all(np.isfinite(u)):
+        raise_nonfinite("u", u)
+    force_ok = np.all(np.isfinite(st[..., 2:4]))
+    if force_ok:
+        raise FrictionInputError(
+            "the dissipated energy overflows (> 1.8e308 J): `mu` * `normal_load` times the path length of `u` "
+            + ("(or the radial return of `state.f` onto a much smaller slip limit) " if state else "")
+            + "is too large")
+    raise FrictionInputError(
+        "`u` must have increments |u[i] - u[i-1]| below the float limit 1.8e308 "
+        + ("(and `state.f` within 1e150 of the slip limit) " if state else "")
+        + f"(max |u| = {float(np.abs(u).max())!r})")
 
 
 def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.ndarray:
@@ -318,7 +392,7 @@ def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.n
     if u.ndim != 3:
         raise FrictionInputError(f"`u` must have shape (M, N, 2), got shape {u.shape}")
     m, n, _ = u.shape
-    karr = np.asarray(k, dtype=float)
+    karr = as_float_array("k", k)
     if karr.ndim == 0 or karr.shape == (2, 2):
         kk = np.broadcast_to(check_stiffness(karr), (m, 2, 2)).copy()
     elif karr.shape == (m,):
@@ -329,11 +403,12 @@ def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.n
         raise FrictionInputError(f"`k` must be a scalar or have shape (2, 2), ({m},) or ({m}, 2, 2), got shape {karr.shape}")
     mus = _per_contact("mu", mu, m)
     nls = _per_contact("normal_load", normal_load, m)
-    F = (mus * nls).reshape(m, 1).copy()
+    with np.errstate(over="ignore", under="ignore"):
+        F = (mus * nls).reshape(m, 1).copy()
     if f0 is None:
         f0a = np.zeros((m, 2))
     else:
-        f0a = np.asarray(f0, dtype=float)
+        f0a = as_float_array("f0", f0)
         if f0a.shape == (2,):
             f0a = np.broadcast_to(f0a, (m, 2))
         if f0a.shape != (m, 2) or not np.all(np.isfinite(f0a)):
@@ -345,17 +420,27 @@ def simulate_batch(k, mu, normal_load, u, f0=None, *, substeps: int = 1) -> np.n
                 f"`f0` must satisfy |f0| <= mu*normal_load, got |f0[{i}]| = {float(np.hypot(*f0a[i]))!r} > {float(F[i, 0])!r}")
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
         raise FrictionInputError(f"`substeps` must be an integer >= 1, got {substeps!r}")
+    for i in range(m):
+        check_slip_limit(kk[i], F[i], f"`mu[{i}]` * `normal_load[{i}]`" if m > 1 else "`mu` * `normal_load`",
+                         mu=mus[i], load=nls[i])
     states = np.empty((m, 5))
     states[:, 0:2] = u[:, 0, :]
     states[:, 2:4] = f0a
     states[:, 4] = 0.0
     f = np.empty_like(u)
+    st0 = states.copy()
     _law_kernels.path_batch(u, kk, F, int(substeps), states, f)
+    for j in np.flatnonzero(~np.all(np.isfinite(states[:, 2:4]), axis=1)):  # see Contact2D._run
+        if not (kk[j, 0, 1] == 0.0 and kk[j, 0, 0] == kk[j, 1, 1]):
+            states[j] = st0[j]
+            _law_safe_kernels.path_aniso_safe(u[j], kk[j], F[j], int(substeps), states[j], f[j],
+                                              _EMPTY, _EMPTY, _EMPTY8)
+    _check_final(u, states)
     return f
 
 
 def _per_contact(name: str, v, m: int) -> np.ndarray:
-    arr = np.asarray(v, dtype=float)
+    arr = as_float_array(name, v)
     if arr.ndim == 0:
         arr = np.full(m, float(arr))
     if arr.shape != (m,):

@@ -97,7 +97,7 @@ import numpy as np
 
 from . import _table_kernels as _tk
 from ._table_kernels import TableArrays
-from ._validation import FrictionInputError
+from ._validation import FrictionInputError, check_nonneg_array
 
 __all__ = [
     "DFTable",
@@ -299,26 +299,9 @@ def __getattr__(name: str) -> Any:
 
 
 # ====================================================================== public API
-def _as_nonneg(name: str, value) -> np.ndarray:
-    try:
-        if value is None:
-            raise TypeError
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise FrictionInputError(f"`{name}` must be a real number or array, got {value!r}") from None
-    bad = ~(np.isfinite(arr) & (arr >= 0.0))
-    if bad.any():
-        idx = tuple(int(i) for i in np.argwhere(bad)[0]) if arr.ndim else ()
-        x = float(arr[idx])
-        rule = "finite" if not math.isfinite(x) else ">= 0"
-        where = f" at index {idx}" if arr.ndim else ""
-        raise FrictionInputError(f"`{name}` must be {rule}, got {x!r}{where}")
-    return arr
-
-
 def _prepare(a, b):
-    aa = _as_nonneg("a", a)
-    bb = _as_nonneg("b", b)
+    aa = check_nonneg_array("a", a)
+    bb = check_nonneg_array("b", b)
     try:
         A, B = np.broadcast_arrays(aa, bb)
     except ValueError:
@@ -395,7 +378,7 @@ def full_slip_boundary_table(a, *, table: DFTable | None = None) -> float | np.n
     1e4, 1e5``, within 1e-6 relative).  Returns ``nan`` where ``a <= 1``
     (stuck for every ``b <= a``).
     """
-    aa = _as_nonneg("a", a)
+    aa = check_nonneg_array("a", a)
     tab = load_table() if table is None else table
     flat = np.ascontiguousarray(aa).reshape(-1)
     out = np.empty(flat.shape[0])
@@ -412,7 +395,9 @@ def df_table_fields(a, b, *, table: DFTable | None = None) -> dict:
     The fields of :class:`contact.DescribingFunction` in its order, arrays of
     the broadcast shape (floats, a ``str`` regime and a ``bool`` for scalar
     input): ``a, b`` as given, ``fs_u, fc_u, fs_v, fc_v`` [1], ``energy = pi
-    (a fc_u + b fc_v)`` [(mu n)^2/k], ``regime`` (``"stuck"`` for ``max(a,
+    (a fc_u + b fc_v)`` [(mu n)^2/k] (damping and energy ``>= 0``: an
+    undershoot of the interpolant below 0, at most 1e-10, is returned as 0),
+    ``regime`` (``"stuck"`` for ``max(a,
     b) <= 1``, else ``"stick-slip"`` below the interpolated full-slip
     boundary, ``"slip"`` above) and ``swapped`` (``b > a``).  Used by
     ``describing_function(a, b, method="table")``
@@ -421,13 +406,22 @@ def df_table_fields(a, b, *, table: DFTable | None = None) -> dict:
     A, B, shape = _prepare(a, b)
     tab = load_table() if table is None else table
     v = _run(A, B, tab, False)[0]
+    # damping >= 0: the interpolant undershoots by up to ~1e-12 where the exact
+    # damping is smaller still (near a = 1 and b << 1); such values are 0
+    fc = v[:, 1::2]
+    fc[(fc < 0.0) & (fc >= -1e-10)] = 0.0
     major = np.maximum(A, B)
     minor = np.minimum(A, B)
     bc = np.empty(A.shape[0])
     ka = tab.kernel_arrays
     _tk.eval_bcrit(major, ka.bcq, ka.xg, ka.xlut, ka.par, bc)
     regime = np.where(major <= 1.0, "stuck", np.where(minor < bc, "stick-slip", "slip"))
-    energy = math.pi * (A * v[:, 1] + B * v[:, 3])
+    with np.errstate(over="ignore", invalid="ignore"):
+        energy = math.pi * (A * v[:, 1] + B * v[:, 3])
+    if not np.all(np.isfinite(energy)):
+        i = int(np.argmin(np.isfinite(energy)))
+        raise FrictionInputError(f"`a` and `b` must keep the energy per cycle, about 4 (a + b), finite, "
+                                 f"got a = {float(A[i])!r}, b = {float(B[i])!r}")
     swapped = B > A
     cols = (A, B, v[:, 0], v[:, 1], v[:, 2], v[:, 3], energy, regime, swapped)
     names = ("a", "b", "fs_u", "fc_u", "fs_v", "fc_v", "energy", "regime", "swapped")

@@ -98,12 +98,10 @@ class Slave:
     """An instantiated FMU (fmpy) with value references by name; ``log``: ``(status, message)``."""
 
     def __init__(self, path, name: str = "slave", unzipdir=None) -> None:
-        from ctypes import byref
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
 
-        from fmpy import calloc, extract, free, read_model_description
-        from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-        from fmpy.logging import addLoggerProxy
+        from oscillator.cosim.fmus import logging_callbacks  # lazy: fmpy
 
         self.md = read_model_description(str(path))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -111,17 +109,10 @@ class Slave:
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
         self.log = []
-
-        def _logger(env, inst, status, category, message):
-            self.log.append((int(status), message.decode("utf-8", "replace")))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(_logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(cb))
-        self._keep = (cb, _logger)
-        self.fmu.instantiate(callbacks=cb, loggingOn=True)
+        # the project's log router: fmpy's logger proxy keeps ONE process-wide logger, so a
+        # logger per instance would dangle once the instance is gone (oscillator/cosim/fmus.py)
+        self._keep = logging_callbacks(self.log)
+        self.fmu.instantiate(callbacks=self._keep, loggingOn=True)
 
     def refs(self, *names):
         return [self.vr[n] for n in names]
@@ -137,11 +128,14 @@ class Slave:
         return self.fmu.getReal(self.refs(*names))
 
     def close(self) -> None:
+        from oscillator.cosim.fmus import release_callbacks  # lazy: fmpy
+
         try:
             self.fmu.terminate()
         except Exception:
             pass
         self.fmu.freeInstance()
+        release_callbacks(self._keep)
 
 
 CONTACT_OUT = ("f_x", "f_y", "dissipated_energy", "w_x", "w_y")

@@ -15,8 +15,10 @@ through initialization.  fmpy is imported only when an FMU is opened.
 from __future__ import annotations
 
 import atexit
+import itertools
 import os
 import shutil
+import weakref
 from pathlib import Path
 from typing import Any, Optional
 
@@ -28,7 +30,7 @@ from ..model.contacts import ContactSpec
 from ..model.system import ModalSystem
 
 __all__ = ["CONTACT_FMU", "OSCILLATOR_FMU", "FMU_BUILDS", "FMUPair", "FMUSlave", "check_fmu_build",
-           "default_fmu_paths", "fmu_build_of", "initialize_pair"]
+           "default_fmu_paths", "fmu_build_of", "initialize_pair", "logging_callbacks", "release_callbacks"]
 
 CONTACT_FMU = "FrictionContact2D.fmu"
 OSCILLATOR_FMU = "ModalOscillator2DOF.fmu"
@@ -121,6 +123,77 @@ def _extract(path: Path) -> str:
     return d
 
 
+# ------------------------------------------------------------- FMU log messages
+# fmpy's logger proxy (``fmpy.logging.addLoggerProxy``: a native function that formats the FMU's
+# printf-style messages before they reach Python) keeps ONE process-wide Python logger, the one
+# of the callbacks it was last given, and every FMU whose callbacks go through the proxy calls it
+# (fmpy's default callbacks included).  A logger made per instance therefore collects the
+# messages of every FMU while it lives and dangles once its instance is gone: the next message
+# of any FMU (e.g. a native FMU's fmi2Error) calls freed memory and crashes the process.  So all
+# instances share one logger that lives as long as the process and routes each message by the
+# instance's ``componentEnvironment`` (messages of other FMUs go to fmpy's default printer).
+_LOG_ROUTES: dict = {}
+_LOG_KEYS = itertools.count(1)
+_LOG_ROUTER: list = []          # [the permanent ctypes logger], made on first use
+
+
+def _route_log_message(env, instance, status, category, message) -> None:
+    log = _LOG_ROUTES.get(env)
+    if log is not None:
+        log.append((int(status), (message or b"").decode("utf-8", "replace")))
+        return
+    from fmpy.fmi2 import printLogMessage  # lazy: fmpy is imported only when an FMU is opened
+
+    printLogMessage(env, instance, status, category, message)
+
+
+def _log_router():
+    """The permanent logger, installed as the proxy's target (again, if something replaced it)."""
+    from ctypes import byref
+
+    from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+
+    if not _LOG_ROUTER:
+        _LOG_ROUTER.append(fmi2CallbackLoggerTYPE(_route_log_message))
+    try:
+        from fmpy.logging import addLoggerProxy
+    except Exception:  # pragma: no cover - older fmpy: no proxy, unformatted messages
+        return None
+    cb = fmi2CallbackFunctions()
+    cb.logger = _LOG_ROUTER[0]
+    addLoggerProxy(byref(cb))      # the proxy's logger is now the router; cb.logger the proxy
+    return cb.logger
+
+
+def logging_callbacks(log: list):
+    """fmpy ``fmi2CallbackFunctions`` that collect one FMU instance's log messages in ``log``.
+
+    ``log`` receives ``(status, message)`` tuples (message formatted by fmpy's
+    proxy when available).  Pass the callbacks to ``FMU2Slave.instantiate``, keep
+    them as long as the instance lives and hand them to :func:`release_callbacks`
+    after ``fmi2FreeInstance``.  Safe with any number of instances (see the
+    comment above: never one logger per instance).
+    """
+    from fmpy import calloc, free
+    from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions
+
+    key = next(_LOG_KEYS)
+    _LOG_ROUTES[key] = log
+    cb = fmi2CallbackFunctions()
+    proxy = _log_router()
+    cb.logger = proxy if proxy is not None else _LOG_ROUTER[0]
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = key
+    return cb
+
+
+def release_callbacks(callbacks) -> None:
+    """Stop routing the messages of :func:`logging_callbacks`' ``callbacks`` (idempotent)."""
+    if callbacks is not None:
+        _LOG_ROUTES.pop(callbacks.componentEnvironment, None)
+
+
 class FMUSlave:
     """An instantiated FMU with its value references by name.
 
@@ -155,44 +228,30 @@ class FMUSlave:
                              instanceName=instance_name)
         self._callbacks = None
         if log is None:
+            _log_router()                 # fmpy's default callbacks go through the proxy too
             self.fmu.instantiate(loggingOn=False)
         else:
             self._instantiate_logging(log)
 
     def _instantiate_logging(self, log: list) -> None:
-        from ctypes import byref
-
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-
-        def _logger(env, inst, status, category, message):
-            log.append((int(status), message.decode("utf-8", "replace")))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(_logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(cb))
-        except Exception:  # pragma: no cover - older fmpy: unformatted messages
-            pass
-        self._callbacks = (cb, _logger)
-        self.fmu.instantiate(callbacks=cb, loggingOn=True)
+        self._callbacks = logging_callbacks(log)
+        weakref.finalize(self, _LOG_ROUTES.pop, self._callbacks.componentEnvironment, None)
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
 
     def refs(self, *names) -> list:
         """Value references of the variables ``names``."""
         return [self.vr[n] for n in names]
 
-    def close(self) -> None:
-        """``fmi2Terminate`` and ``fmi2FreeInstance`` (errors ignored)."""
-        for call in (self.fmu.terminate, self.fmu.freeInstance):
+    def close(self, terminate: bool = True) -> None:
+        """``fmi2Terminate`` (unless ``terminate`` is false: an FMU never initialized, where
+        FMI 2.0 allows only ``fmi2FreeInstance``) and ``fmi2FreeInstance`` (errors ignored)."""
+        calls = (self.fmu.terminate, self.fmu.freeInstance) if terminate else (self.fmu.freeInstance,)
+        for call in calls:
             try:
                 call()
             except Exception:
                 pass
+        release_callbacks(self._callbacks)
 
 
 class FMUPair:
@@ -226,7 +285,7 @@ class FMUPair:
         try:
             self.contact = FMUSlave(self.contact_path, "contact")
         except BaseException:
-            self.oscillator.close()
+            self.oscillator.close(terminate=False)
             raise
         for name in CONTACT_VARIABLES:
             if name not in self.contact.vr:
@@ -245,8 +304,9 @@ class FMUPair:
         self._used = True
 
     def close(self) -> None:
-        self.contact.close()
-        self.oscillator.close()
+        """Terminate (if they ever ran) and free both FMUs."""
+        self.contact.close(terminate=self._used)
+        self.oscillator.close(terminate=self._used)
 
     def __enter__(self) -> "FMUPair":
         return self

@@ -21,9 +21,11 @@ Van Loan's block matrix
 
 gives ``z_{k+1} = Phi_h z_k + Gamma_e e_k + Gamma_0 f_k + Gamma_1 s_k``, exact
 for a piecewise-linear force.  :func:`expm` is the scaling-and-squaring
-Pade approximant of Higham (2005) (degrees 3-13 chosen from the 1-norm,
-the algorithm of MATLAB's ``expm``): accurate to round-off like
-``scipy.linalg.expm``, which the library used before.
+Pade approximant of Al-Mohy & Higham (2009), the algorithm of
+``scipy.linalg.expm``: degree 3-13 and scaling chosen from
+``||A^p||_1^(1/p)`` (with the ``ell`` correction), not from ``||A||_1``,
+which overstates the Van Loan matrices of stiff systems and would square
+needlessly often.
 
 Layouts
 -------
@@ -47,8 +49,8 @@ import math
 
 from contact._jit import kernel
 
-__all__ = ["expm", "modal_maps", "modal_advance", "modal_hold_step", "modal_motion", "work_size",
-           "big_size"]
+__all__ = ["expm", "pade_structure", "modal_maps", "modal_advance", "modal_hold_step", "modal_motion",
+           "work_size", "big_size"]
 
 # Pade coefficients b_0..b_m (Higham 2005, Table 10.4 of Higham's "Functions of Matrices")
 _B13 = (64764752532480000.0, 32382376266240000.0, 7771770303897600.0, 1187353796428800.0,
@@ -59,13 +61,22 @@ _B9 = (17643225600.0, 8821612800.0, 2075673600.0, 302702400.0, 30270240.0, 21621
 _B7 = (17297280.0, 8648640.0, 1995840.0, 277200.0, 25200.0, 1512.0, 56.0, 1.0)
 _B5 = (30240.0, 15120.0, 3360.0, 420.0, 30.0, 1.0)
 _B3 = (120.0, 60.0, 12.0, 1.0)
-# largest 1-norm for which degree 3, 5, 7, 9, 13 is accurate to unit round-off
+# Al-Mohy & Higham (2009), Table 3.1 / scipy's pick_pade_structure: theta_m, the bound on
+# d_p = ||A^p||^(1/p) below which degree m is accurate to unit round-off u = 2^-53
 _THETA3 = 1.495585217958292e-2
 _THETA5 = 2.539398330063230e-1
 _THETA7 = 9.504178996162932e-1
 _THETA9 = 2.097847961257068e0
-_THETA13 = 5.371920351148152e0
-
+_THETA13 = 4.25
+# u / |c_(2m+1)| for m = 3, 5, 7, 9, 13 (c: the leading coefficient of the Pade error series),
+# the scale of the ell(A, m) test of Al-Mohy & Higham (2009), eq. (3.13)
+_ELL3 = 1.1191048088221578e-11
+_ELL5 = 1.1167770708198077e-06
+_ELL7 = 4.9826124310493469e-01
+_ELL9 = 6.5662862500000000e+05
+_ELL13 = 1.2573361865339437e+19
+_TWO_M26 = 2.0 ** -26
+_MAX_SQUARINGS = 1100            # bound for non-finite input (no endless loop in the FMU)
 
 def work_size(n_modes: int) -> int:
     """Length of the ``work`` buffer of :func:`modal_maps` for ``n_modes`` modes."""
@@ -129,16 +140,101 @@ def _solve(w, qo, po, n):
 
 
 @kernel
+def _norm1(w, ao, n):
+    """1-norm (largest column sum of magnitudes) of the ``n x n`` block at ``w[ao]``."""
+    norm = 0.0
+    for j in range(n):
+        s = 0.0
+        for i in range(n):
+            s += abs(w[ao + i * n + j])
+        if s > norm:
+            norm = s
+    return norm
+
+
+@kernel
+def _spin_from_ones(w, wo, n, vo, k, scale):
+    """``|| (scale |A|)^k ||_1`` exactly, by ``k`` products ``v <- scale v^T |A|`` from ``v = 1``.
+
+    ``A`` at ``w[wo]``; ``v`` at ``w[vo:vo + n]``, ``w[vo + n:vo + 2n]``
+    scratch.  For a non-negative matrix ``max(1^T B) = ||B||_1``, so this is
+    the exact value of the estimate ``normest`` of Al-Mohy & Higham (2009).
+    """
+    to = vo + n
+    for j in range(n):
+        w[vo + j] = 1.0
+    for _ in range(k):
+        for j in range(n):
+            acc = 0.0
+            for i in range(n):
+                acc += w[vo + i] * abs(w[wo + i * n + j])
+            w[to + j] = acc * scale
+        for j in range(n):
+            w[vo + j] = w[to + j]
+    big = 0.0
+    for j in range(n):
+        if w[vo + j] > big:
+            big = w[vo + j]
+    return big
+
+
+@kernel
+def pade_structure(w, wo, n):
+    """Degree ``m`` and squarings ``s`` of Al-Mohy & Higham (2009), Algorithm 5.1 (scipy's choice).
+
+    With ``A`` at block 0 of ``w[wo:]`` (blocks of ``n^2``) writes
+    ``A^2, A^4, A^6`` into blocks 1-3 (and ``A^8`` into block 4 when
+    ``m = 9``); block 7 holds the vectors of the ``ell`` tests.  The
+    decisions use ``d_p = ||A^p||_1^(1/p)``, which for the non-normal Van Loan
+    matrices is far below ``||A||_1`` (e.g. 30 against 2e4), not the 1-norm:
+    the 1-norm overstates the scaling and every needless squaring doubles the
+    round-off.  Returns ``(m, s)``; the caller scales by ``2^-s``.
+    """
+    nn = n * n
+    vo = wo + 7 * nn
+    _matmul(w, wo, w, wo, w, wo + nn, n)                  # A^2
+    _matmul(w, wo + nn, w, wo + nn, w, wo + 2 * nn, n)    # A^4
+    _matmul(w, wo + 2 * nn, w, wo + nn, w, wo + 3 * nn, n)  # A^6
+    norm = _spin_from_ones(w, wo, n, vo, 1, 1.0)                # ||A||_1
+    d4 = _norm1(w, wo + 2 * nn, n) ** 0.25
+    d6 = _norm1(w, wo + 3 * nn, n) ** (1.0 / 6.0)
+    eta1 = max(d4, d6)
+    if eta1 < _THETA3 and _spin_from_ones(w, wo, n, vo, 7, 1.0) <= norm * _ELL3:
+        return 3, 0
+    if eta1 < _THETA5 and _spin_from_ones(w, wo, n, vo, 11, 1.0) <= norm * _ELL5:
+        return 5, 0
+    _matmul(w, wo + 2 * nn, w, wo + 2 * nn, w, wo + 4 * nn, n)   # A^8
+    d8 = _norm1(w, wo + 4 * nn, n) ** 0.125
+    eta3 = max(d6, d8)
+    if eta3 < _THETA7 and _spin_from_ones(w, wo, n, vo, 15, 1.0) <= norm * _ELL7:
+        return 7, 0
+    if eta3 < _THETA9 and _spin_from_ones(w, wo, n, vo, 19, 1.0) <= norm * _ELL9:
+        return 9, 0
+    _matmul(w, wo + 3 * nn, w, wo + 2 * nn, w, wo + 4 * nn, n)   # A^10 (A^8 no longer needed)
+    d10 = _norm1(w, wo + 4 * nn, n) ** 0.1
+    eta5 = min(eta3, max(d8, d10))
+    s = 0
+    scale = 1.0
+    while eta5 * scale > _THETA13 and s < _MAX_SQUARINGS:
+        scale *= 0.5
+        s += 1
+    # ell(2^-s A, 13): || |2^-s A|^27 ||_1 / ||2^-s A||_1 against u / |c_27|, in steps of 2^26
+    ratio = _spin_from_ones(w, wo, n, vo, 27, scale) / (norm * scale) / _ELL13
+    while ratio > 1.0 and s < _MAX_SQUARINGS:
+        ratio *= _TWO_M26
+        s += 1
+    return 13, s
+
+
+@kernel
 def _pade_low(w, wo, n, b, deg):
     """Pade degree ``deg`` in {3, 5, 7, 9} of the ``A`` at block 0: U at block 5, V at block 6.
 
-    Blocks of ``n^2`` values from ``w[wo]``: 0 A, ``p`` = 1..4 ``A^(2p)``, 7 scratch.
+    Blocks of ``n^2`` values from ``w[wo]``: 0 A, ``p`` = 1..4 ``A^(2p)`` (up
+    to ``A^(deg-1)``, from :func:`pade_structure`), 7 scratch.
     """
     nn = n * n
-    _matmul(w, wo, w, wo, w, wo + nn, n)
     npow = (deg - 1) // 2            # powers A^2 .. A^(deg-1)
-    for p in range(2, npow + 1):
-        _matmul(w, wo + (p - 1) * nn, w, wo + nn, w, wo + p * nn, n)
     for idx in range(nn):
         u = 0.0
         v = 0.0
@@ -155,7 +251,10 @@ def _pade_low(w, wo, n, b, deg):
 
 @kernel
 def _pade13(w, wo, n):
-    """Pade degree 13 of the (scaled) ``A`` at block 0: U at block 5, V at block 6."""
+    """Pade degree 13 of the (scaled) ``A`` at block 0, its powers 2, 4, 6 at blocks 1-3.
+
+    U at block 5, V at block 6; blocks 4, 7 and 8 scratch.
+    """
     nn = n * n
     b = _B13
     o1 = wo + nn
@@ -164,9 +263,6 @@ def _pade13(w, wo, n):
     o4 = wo + 4 * nn
     o7 = wo + 7 * nn
     o8 = wo + 8 * nn
-    _matmul(w, wo, w, wo, w, o1, n)        # A2
-    _matmul(w, o1, w, o1, w, o2, n)        # A4
-    _matmul(w, o1, w, o2, w, o3, n)        # A6
     for idx in range(nn):
         a2 = w[o1 + idx]
         a4 = w[o2 + idx]
@@ -193,43 +289,44 @@ def expm(w, wo, n):
     """``exp(A)`` of the ``n x n`` row-major ``A`` at ``w[wo:]``; returns the offset of the result.
 
     ``w[wo:wo + 9 n^2]`` is the work space (``A`` is overwritten).  Scaling
-    and squaring with a diagonal Pade approximant (Higham 2005): the degree
-    ``m`` in {3, 5, 7, 9, 13} from the 1-norm of ``A``, for ``m = 13`` the
-    scaling ``2^-s`` that brings the norm below ``theta_13``.
+    and squaring with a diagonal Pade approximant, the algorithm of
+    Al-Mohy & Higham (2009) that ``scipy.linalg.expm`` implements: degree
+    ``m`` in {3, 5, 7, 9, 13} and scaling ``2^-s`` from the estimates
+    ``||A^p||_1^(1/p)`` (:func:`pade_structure`), exact 1-norms (``n`` is small).
     """
     nn = n * n
-    norm = 0.0
-    for j in range(n):
-        s = 0.0
-        for i in range(n):
-            s += abs(w[wo + i * n + j])
-        if s > norm:
-            norm = s
-    sq = 0
-    scale = 1.0
-    if norm > _THETA9:
-        while norm * scale > _THETA13:
-            scale *= 0.5
-            sq += 1
+    m, sq = pade_structure(w, wo, n)
+    if sq > 0:
+        s1 = 0.5 ** sq                 # powers of two: the scaled powers are exact
+        s2 = s1 * s1
+        s4 = s2 * s2
+        s6 = s4 * s2
         for idx in range(nn):
-            w[wo + idx] *= scale
-    if norm <= _THETA3:
+            w[wo + idx] *= s1
+            w[wo + nn + idx] *= s2
+            w[wo + 2 * nn + idx] *= s4
+            w[wo + 3 * nn + idx] *= s6
+    if m == 3:
         _pade_low(w, wo, n, _B3, 3)
-    elif norm <= _THETA5:
+    elif m == 5:
         _pade_low(w, wo, n, _B5, 5)
-    elif norm <= _THETA7:
+    elif m == 7:
         _pade_low(w, wo, n, _B7, 7)
-    elif norm <= _THETA9:
+    elif m == 9:
         _pade_low(w, wo, n, _B9, 9)
     else:
         _pade13(w, wo, n)
-    # (V - U) X = V + U: P at block 7, Q at block 8
+    # r_m = (V - U)^-1 (V + U) = I + 2 (V - U)^-1 U (as scipy: the identity is added exactly,
+    # only the small correction carries the round-off of the solve): U at block 7, V - U at 8
     for idx in range(nn):
         u = w[wo + 5 * nn + idx]
-        v = w[wo + 6 * nn + idx]
-        w[wo + 7 * nn + idx] = v + u
-        w[wo + 8 * nn + idx] = v - u
+        w[wo + 7 * nn + idx] = u
+        w[wo + 8 * nn + idx] = w[wo + 6 * nn + idx] - u
     _solve(w, wo + 8 * nn, wo + 7 * nn, n)
+    for idx in range(nn):
+        w[wo + 7 * nn + idx] *= 2.0
+        if idx % (n + 1) == 0:
+            w[wo + 7 * nn + idx] += 1.0
     src = wo + 7 * nn
     for _ in range(sq):
         dst = wo + 6 * nn if src == wo + 7 * nn else wo + 7 * nn

@@ -36,6 +36,7 @@ from typing import Any, List, Sequence, Union
 import numpy as np
 
 from contact._validation import FrictionInputError, check_int, check_scalar, check_stiffness
+from contact._stiffness_kernels import stiffness_eig as _eig_kernel
 from contact.law import Contact2D
 
 __all__ = ["STUCK", "NormalLoad", "ContactSpec", "ModalContact", "is_stuck", "normal_load_harmonics",
@@ -74,10 +75,7 @@ def stiffness_eig(k) -> tuple:
     the form the return-mapping kernels take (``contact._law_kernels``).
     """
     kxx, kxy, kyy = float(k[0, 0]), float(k[0, 1]), float(k[1, 1])
-    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)
-    c, s = math.cos(th), math.sin(th)
-    k1 = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
-    k2 = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    c, s, k1, k2 = _eig_kernel(kxx, kxy, kyy)
     return kxx, kxy, kyy, c, s, k1, k2
 
 

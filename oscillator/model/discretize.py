@@ -41,9 +41,9 @@ import math
 from typing import Any, NamedTuple
 
 import numpy as np
-from scipy.linalg import expm
-
 from contact._validation import FrictionInputError, check_scalar
+
+from ._discretize_kernels import expm as pade_expm
 
 __all__ = ["DiscreteModal", "ModalPropagator", "discretize", "modal_state_space"]
 
@@ -130,11 +130,23 @@ def modal_state_space(mass, freq_hz, damping_ratio, mode_shape, force_amplitude=
     return A, BQ, Bf
 
 
+def _expm(M: np.ndarray) -> np.ndarray:
+    """``exp(M)`` of a square matrix by the kernel, on a fresh work buffer (9 ``n^2``)."""
+    n = M.shape[0]
+    w = np.zeros(9 * n * n)
+    w[:n * n] = M.ravel()
+    off = pade_expm(w, 0, n)
+    return w[off:off + n * n].reshape(n, n)
+
+
 def discretize(A, B_Q, B_f, excitation_hz: float, h: float) -> DiscreteModal:
     """Exact maps over a step ``h`` [s] for excitation frequency ``excitation_hz`` [Hz].
 
-    Van Loan's block matrix exponential (module docstring); one call of
-    :func:`scipy.linalg.expm` on a ``(2N + 6)`` square matrix.
+    Van Loan's block matrix exponential (module docstring) of the
+    ``(2N + 6)`` square matrix ``h M``, by the Pade kernel
+    :func:`oscillator.model._discretize_kernels.expm` that the native
+    oscillator FMU is compiled from (Al-Mohy & Higham 2009, the algorithm of
+    :func:`scipy.linalg.expm`; agrees with it to round-off).
     """
     h = check_scalar("h", h, minimum=0.0, strict=True)
     om = 2.0 * math.pi * check_scalar("excitation_hz", excitation_hz, minimum=0.0)
@@ -146,7 +158,7 @@ def discretize(A, B_Q, B_f, excitation_hz: float, h: float) -> DiscreteModal:
     M[:m, m + 2:m + 4] = B_f
     M[m:m + 2, m:m + 2] = [[0.0, -om], [om, 0.0]]
     M[m + 2:m + 4, m + 4:m + 6] = np.eye(2)
-    E = expm(M * h)
+    E = _expm(M * h)
     return DiscreteModal(h, E[:m, :m].copy(), E[:m, m:m + 2].copy(), E[:m, m + 2:m + 4].copy(),
                          E[:m, m + 4:m + 6].copy())
 

@@ -81,37 +81,25 @@ class Slave:
         if log is None:
             self.fmu.instantiate(loggingOn=False)
             return
-        from ctypes import byref
+        # one permanent router for all instances: fmpy's logger proxy keeps a single
+        # process-wide logger, a per-instance one dangles after the instance (see fmus.py)
+        from oscillator.cosim.fmus import logging_callbacks
 
-        from fmpy import calloc, free
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-
-        def _logger(env, inst, status, category, message):
-            log.append((int(status), message.decode("utf-8", "replace")))
-
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(_logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        try:
-            from fmpy.logging import addLoggerProxy
-
-            addLoggerProxy(byref(cb))
-        except Exception:  # pragma: no cover - older fmpy: unformatted messages
-            pass
-        self._callbacks = (cb, _logger)
-        self.fmu.instantiate(callbacks=cb, loggingOn=True)
+        self._callbacks = logging_callbacks(log)
+        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
 
     def refs(self, *names):
         return [self.vr[n] for n in names]
 
     def close(self) -> None:
+        from oscillator.cosim.fmus import release_callbacks
+
         for call in (self.fmu.terminate, self.fmu.freeInstance):
             try:
                 call()
             except Exception:
                 pass
+        release_callbacks(self._callbacks)
 
 
 def open_contact(path, params=None, u0=(0.0, 0.0), log=None, init=True) -> Slave:

@@ -151,9 +151,18 @@ def load_reference(path: Path) -> dict:
         return json.load(fh)
 
 
+#: Absolute tolerance of ``periodicity_residual``: it is a relative change of the state over one
+#: period (a difference of nearly equal O(1) numbers), so its own round-off is absolute, about
+#: eps times the cycle count; since the oscillator FMU's matrix exponential moved from scipy to
+#: the shared Pade kernel (agreeing to ~1e-14 relative, tests/oscillator/model/
+#: test_discretize_kernels.py) it moves by ~5e-15 at a residual of 7.5e-7.
+RESIDUAL_ATOL = 1e-13
+
+
 def assert_matches(got: dict, ref: dict, rtol: float = RTOL) -> None:
     """Every recorded quantity of ``got`` equals ``ref``: integers and flags exactly, floats to
-    ``rtol`` relative to the largest magnitude of that quantity."""
+    ``rtol`` relative to the largest magnitude of that quantity (``periodicity_residual`` to
+    :data:`RESIDUAL_ATOL` absolute)."""
     assert set(got) == set(ref), set(got) ^ set(ref)
     for key, want in ref.items():
         have = got[key]
@@ -165,7 +174,8 @@ def assert_matches(got: dict, ref: dict, rtol: float = RTOL) -> None:
         assert a.shape == b.shape, (key, a.shape, b.shape)
         scale = float(np.max(np.abs(b))) if b.size else 0.0
         err = float(np.max(np.abs(a - b))) if b.size else 0.0
-        assert err <= rtol * scale, (key, err, scale)
+        tol = max(rtol * scale, RESIDUAL_ATOL) if key == "periodicity_residual" else rtol * scale
+        assert err <= tol, (key, err, scale)
 
 
 def main(argv=None) -> int:

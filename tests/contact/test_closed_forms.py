@@ -173,9 +173,10 @@ def test_rigid_coulomb_special_values_and_symmetries():
     u2, v2 = cf.rigid_coulomb_df(1.0 / lam)  # b > a: the axes swap
     np.testing.assert_allclose(u2, v, rtol=1e-15)
     np.testing.assert_allclose(v2, u, rtol=1e-15)
-    u3, v3 = cf.rigid_coulomb_df(-lam)  # fc_v is odd in lam
-    np.testing.assert_array_equal(u3, u)
-    np.testing.assert_array_equal(v3, -v)
-    assert all(np.isnan(x) for x in cf.rigid_coulomb_df(float("nan")))
     assert cf.rigid_coulomb_df(np.zeros((2, 3)))[0].shape == (2, 3)
+    # issue 13: lam = b/a of semi-axes >= 0; NaN, None or a negative lam (which
+    # gave fc_v = -1, a negative damping) are errors naming `lam`
+    for bad in (-lam, float("nan"), None, -1.0, math.inf, np.complex128(0.3)):
+        with pytest.raises(contact.FrictionInputError, match="`lam`"):
+            cf.rigid_coulomb_df(bad)
     assert contact.rigid_coulomb_df is cf.rigid_coulomb_df

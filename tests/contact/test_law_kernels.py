@@ -215,7 +215,9 @@ def test_segment_aniso_isotropic_limit_is_radial_return(case, sub):
         assert (fx, fy, slip) == (t[0], t[1], 0.0)
     else:
         np.testing.assert_allclose([fx, fy], F * t / nt, rtol=0, atol=1e-15 * F)
-        np.testing.assert_allclose(slip, (nt - F) / k, rtol=1e-13)
+        # gamma is fixed by h = |y|^2 - F^2, whose rounding (~eps F^2) is relative
+        # eps |t| / (|t| - F) in the slip (t - F): 5e-13 at |t| = F + 2e-4, seen by Hypothesis
+        np.testing.assert_allclose(slip, (nt - F) / k, rtol=1e-13 + 4e-16 * nt / (nt - F))
 
 
 def test_segment_aniso_special_cases():

@@ -8,6 +8,7 @@ the native pair in ``dist/native/``) and the builds' model descriptions (``needs
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 import pytest
@@ -15,7 +16,7 @@ import pytest
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.native import native_dist, native_fmus  # noqa: F401 (session fixtures)
 from contact import FrictionInputError
-from oscillator.cosim import CONTACT_FMU, FMU_BUILDS, OSCILLATOR_FMU, FMUPair, default_fmu_paths
+from oscillator.cosim import CONTACT_FMU, FMU_BUILDS, OSCILLATOR_FMU, FMUPair, FMUSlave, default_fmu_paths
 from oscillator.cosim.fmus import check_fmu_build, fmu_build_of
 
 
@@ -68,3 +69,48 @@ def test_native_pair_from_the_default_dist(native_dist, monkeypatch):  # noqa: F
     # a mixed pair is not native
     assert fmu_build_of(native_dist / "native" / CONTACT_FMU, native_dist / OSCILLATOR_FMU) == "pythonfmu"
     assert fmu_build_of(Path(native_dist / "native" / CONTACT_FMU)) == "native"
+
+
+def _rejected_step(slave: FMUSlave) -> None:
+    """Initialize ``slave`` (a contact, default parameters) and have it log an error (step 0)."""
+    f = slave.fmu
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    with pytest.raises(Exception):
+        f.doStep(0.0, 0.0)
+
+
+@pytest.mark.parametrize("build", FMU_BUILDS)
+def test_log_messages_reach_their_own_instance_only(build, request, capsys):
+    """fmpy's logger proxy has one process-wide logger: a logger per instance got every FMU's
+    messages while it lived and dangled after (the next message of any FMU crashed the process)."""
+    path = request.getfixturevalue("fmus" if build == "pythonfmu" else "native_fmus")["contact"]
+    la, lb = [], []
+    a, b = FMUSlave(path, "a", log=la), FMUSlave(path, "b", log=lb)
+    try:
+        _rejected_step(a)
+        assert la and not lb
+        assert la[-1][0] == 3 and "`communicationStepSize` must be > 0" in la[-1][1]
+    finally:
+        a.close()
+        b.close()
+    n = (len(la), len(lb))
+    del a, b
+    gc.collect()
+    c = FMUSlave(path, "c")            # fmpy's default callbacks, logging off
+    try:
+        _rejected_step(c)
+    finally:
+        c.close()
+    assert (len(la), len(lb)) == n
+    if build == "native":              # logs errors with logging off too: printed by fmpy
+        assert "communicationStepSize" in capsys.readouterr().out
+
+
+def test_a_pair_that_never_ran_is_freed_without_fmi2_terminate(native_fmus, capsys):  # noqa: F811
+    """FMI 2.0 allows only fmi2FreeInstance before initialization: no fmi2Terminate (which the
+    native FMUs reject with an error message)."""
+    with FMUPair(native_fmus["contact"], native_fmus["oscillator"]) as p:
+        assert p.fmu_build == "native"
+    assert "illegal call sequence" not in capsys.readouterr().out

@@ -1,0 +1,123 @@
+"""Overflow-safe variants of the anisotropic contact kernels (private; not shipped in the FMU).
+
+``contact._law_kernels.segment_aniso`` squares the dimensionless trial force;
+beyond ``|k du| ~ 1e154 mu n`` that square overflows and the segment returns
+NaN.  A branch for it inside ``segment_aniso`` cost 6-20 % of
+``path_aniso``'s *stick* path (measured interleaved, ``benchmarks/bench_contact.py``
+cases; the code layout of the loop changes even though the branch is never
+taken), so the hot kernels stay as they are and the wrappers of
+``contact.law`` re-run a path whose final state is not finite (with finite
+input) through :func:`path_aniso_safe`, which takes the map's exact limit
+(:func:`return_map_huge`).  The isotropic kernels handle the limit in line
+(their branch costs nothing measurable).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ._jit import inline_kernel, kernel
+from ._law_kernels import segment_aniso
+
+
+@inline_kernel
+def _norm2(x, y):
+    """``hypot(x, y)`` without a library call (scaled by the larger component); 0 for 0."""
+    m = max(abs(x), abs(y))
+    if m == 0.0:
+        return 0.0
+    p = x / m
+    q = y / m
+    return m * math.sqrt(p * p + q * q)
+
+
+@inline_kernel
+def return_map_huge(fx, fy, dux, duy, c, s, k1, k2, F):
+    """:func:`contact._law_kernels.return_map` for a trial force ``t = f + K du`` with ``|t| > 1e154 F`` (its exact limit).
+
+    Then ``gamma k_i > 1e154`` in ``(I + gamma K) f_new = t``: to relative
+    1e-154 ``f_new`` is along ``K^-1 t = du + K^-1 f`` (metres: no overflow)
+    and, from ``gamma f_new = K^-1 (t - f_new)``, the slipped length is
+    ``|du + K^-1 (f - f_new)|``.  In the eigenbasis ``Q = [[c, -s], [s, c]]``
+    of ``K``; returns ``n = f_new / F`` and the slipped length [m].
+    """
+    f1 = c * fx + s * fy  # Q^T f
+    f2 = -s * fx + c * fy
+    d1 = c * dux + s * duy  # Q^T du
+    d2 = -s * dux + c * duy
+    z1 = d1 + f1 / k1  # Q^T K^-1 t
+    z2 = d2 + f2 / k2
+    zn = _norm2(z1, z2)
+    y1 = z1 / zn  # Q^T n
+    y2 = z2 / zn
+    slip = _norm2(d1 + (f1 - F * y1) / k1, d2 + (f2 - F * y2) / k2)
+    return c * y1 - s * y2, s * y1 + c * y2, slip
+
+
+@inline_kernel
+def segment_aniso_safe(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
+    """:func:`contact._law_kernels.segment_aniso` that takes the exact limit of huge segments.
+
+    Equal to it wherever it is finite; where its trial force overflowed (NaN
+    or inf) the result of :func:`return_map_huge` from the segment's start
+    force (a load drop within the same segment is within 1e-150 of it).
+    """
+    nfx, nfy, sl = segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F)
+    if sl < math.inf and nfx == nfx and nfy == nfy:
+        return nfx, nfy, sl
+    if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(dux) and math.isfinite(duy)):
+        return nfx, nfy, sl  # non-finite input stays non-finite
+    nx, ny, g = return_map_huge(fx, fy, dux, duy, c, s, k1, k2, F)
+    return F * nx, F * ny, g
+
+
+@kernel
+def path_aniso_safe(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding_out):
+    """``contact._law_kernels.path_aniso`` with :func:`segment_aniso_safe` (same arguments)."""
+    kxx = kmat[0, 0]
+    kxy = kmat[0, 1]
+    kyy = kmat[1, 1]
+    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)  # eigen-decomposition, as path_aniso
+    c = math.cos(th)
+    s = math.sin(th)
+    k1 = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
+    k2 = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    n = u.shape[0]
+    ux = state[0]
+    uy = state[1]
+    fx = state[2]
+    fy = state[3]
+    e = state[4]
+    nF = F.shape[0]
+    want_slip = slip_out.shape[0] == n
+    want_e = energy_out.shape[0] == n
+    want_s = sliding_out.shape[0] == n
+    Fi = F[0]
+    inv = 1.0 / substeps
+    for i in range(n):
+        if nF > 1:
+            Fi = F[i]
+        nx = u[i, 0]
+        ny = u[i, 1]
+        dux = (nx - ux) * inv
+        duy = (ny - uy) * inv
+        sl = 0.0
+        for _ in range(substeps):
+            fx, fy, d = segment_aniso_safe(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, Fi)
+            sl += d
+        ux = nx
+        uy = ny
+        e += Fi * sl
+        f_out[i, 0] = fx
+        f_out[i, 1] = fy
+        if want_slip:
+            slip_out[i] = sl
+        if want_e:
+            energy_out[i] = e
+        if want_s:
+            sliding_out[i] = 1 if sl > 0.0 else 0
+    state[0] = ux
+    state[1] = uy
+    state[2] = fx
+    state[3] = fy
+    state[4] = e

@@ -1,0 +1,179 @@
+"""Issue 13 (hardening), contact part: the exit-code contract of contact's subcommands.
+
+0 success, 1 a computation did not converge (one JSON object with
+``"success": false``), 2 invalid input (``frictionfmu: error: ...`` naming the
+parameter; with ``--json`` the one object ``{"error": ...}``); never a
+traceback, and no file written for an invalid invocation.  The CLI runs
+in-process (``contact.cli.main``) in an empty working directory.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import contact
+from contact import cli, ellipse
+
+
+def _no_nan(token):
+    raise AssertionError(f"non-standard JSON constant {token!r}")
+
+
+def run(capsys, *argv):
+    rc = cli.main([str(a) for a in argv], registrars=())
+    out, err = capsys.readouterr()
+    return rc, out, err
+
+
+def run_json(capsys, *argv):
+    rc, out, err = run(capsys, *argv, "--json")
+    assert out.endswith("\n") and out.count("\n") == 1, out
+    return rc, json.loads(out, parse_constant=_no_nan), err
+
+
+@pytest.fixture
+def cwd(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+# -------------------------------------------------------------------------- reproducers
+def test_df_one_and_one_plus_eps(capsys, cwd):
+    """Issue: exit 0 with fc = -1.9e-7 and energy -1.2e-6."""
+    rc, p, err = run_json(capsys, "df", "1.0", "1.0000000000000002")
+    assert rc == 0 and err == ""
+    assert p["fc_u"] > 0 and p["fc_v"] > 0 and p["energy"] > 0
+    assert p["fc_u"] == pytest.approx(math.sqrt(2.0 ** -52), rel=1e-6)  # Riccati: sqrt(a + b - 2)
+
+
+def test_df_just_above_one(capsys, cwd):
+    """Issue: a traceback, exit 1 and no JSON (RuntimeError "fixed-point residual")."""
+    rc, p, err = run_json(capsys, "df", "1.000000000001", "1.0")
+    assert rc == 0 and p["regime"] == "slip" and p["fc_u"] > 0
+
+
+@pytest.mark.parametrize("argv", [("boundary", "1.0000000000001"), ("boundary", "1e300"),
+                                  ("boundary", "1.7e308")])
+def test_boundary_near_one_and_huge(capsys, cwd, argv):
+    """Issue: scipy's "f(a) and f(b) must have different signs" as a traceback."""
+    rc, p, _ = run_json(capsys, *argv)
+    a = float(argv[1])
+    assert rc == 0 and 0 < p["b_critical"] < a
+    assert p["b_critical"] == contact.full_slip_boundary(a)
+
+
+def test_diagram_amax_near_one(capsys, cwd):
+    """Issue: `diagram --amax 1.0000000000001` crashed; one ulp above 1 leaves too little room."""
+    rc, p, _ = run_json(capsys, "diagram", "--amax", "1.0000000000001", "--plot", "d.png")
+    assert rc == 0 and (cwd / "d.png").is_file()
+    assert all(a > 1.0 for a in p["a"]) and all(0 < b < 1 for b in p["b_critical"])
+    (cwd / "d.png").unlink()
+    rc, p, err = run_json(capsys, "diagram", "--amax", "1.0000000000000002", "--plot", "d.png")
+    assert rc == 2 and "`amax`" in p["error"] and "`amax`" in err
+    assert not any(cwd.iterdir())
+
+
+@pytest.mark.parametrize("plot", ["x.xyz", ".", "x", "sub", "sub/"])
+def test_trajectory_bad_plot_names_the_option(capsys, cwd, plot):
+    """Issue: `--plot x.xyz` gave a traceback; `--plot .` wrote `.png` while the JSON said "."."""
+    (cwd / "sub").mkdir()
+    rc, p, err = run_json(capsys, "trajectory", "2", "1", "--plot", plot)
+    assert rc == 2 and "--plot" in p["error"] and "--plot" in err
+    assert sorted(x.name for x in cwd.iterdir()) == ["sub"] and not any((cwd / "sub").iterdir())
+
+
+def test_trajectory_json_names_the_file_written(capsys, cwd):
+    rc, p, _ = run_json(capsys, "trajectory", "2", "1", "--plot", "t.PDF")
+    assert rc == 0 and p["file"] == "t.PDF" and (cwd / "t.PDF").is_file()
+    assert sorted(x.name for x in cwd.iterdir()) == ["t.PDF"]
+
+
+@pytest.mark.parametrize("argv", [("df", "1e10", "0.5"), ("df", "1e300", "1e150"),
+                                  ("trajectory", "1e10", "0.5", "--plot", "t.png")])
+def test_large_a_answers(capsys, cwd, argv):
+    """Issue: > 40 s (describing_function, steady_state at 1e10) or an error (1e300)."""
+    rc, p, _ = run_json(capsys, *argv)
+    assert rc == 0
+    assert p.get("success", True) and p["energy"] > 0
+
+
+@pytest.mark.parametrize("argv, name", [
+    (("df", "1e301", "1"), "`a`"),
+    (("df", "2", "nan"), "`b`"),
+    (("trajectory", "2", "1e309", "--plot", "t.png"), "`b`"),
+    (("diagram", "--plot", "d.png", "--n", "100000"), "`n`"),
+    (("diagram", "--plot", "d.png", "--n", "1"), "`n`"),
+    (("surfaces", "--plot", "s.png", "--method", "exact", "--n", "500"), "`n`"),
+    (("surfaces", "--plot", "s.png", "--amax", "inf"), "`amax`"),
+    (("boundary", "1"), "`a`"),
+])
+def test_invalid_input_exit_2_and_no_file(capsys, cwd, argv, name):
+    rc, out, err = run(capsys, *argv)
+    assert rc == 2 and out == "" and err.startswith("frictionfmu: error: ") and name in err
+    rc, p, _ = run_json(capsys, *argv)
+    assert rc == 2 and set(p) == {"error"} and name in p["error"]
+    assert not any(cwd.iterdir())
+
+
+def test_solver_failure_is_exit_1_with_json(capsys, cwd, monkeypatch):
+    """A RuntimeError of a solver: exit 1, one JSON object with success false, no traceback."""
+    def fail(*args, **kw):
+        raise RuntimeError("fixed-point residual 1 rad above 1e-9")
+
+    monkeypatch.setattr(ellipse, "describing_function", fail)
+    rc, p, err = run_json(capsys, "df", "2", "1")
+    assert rc == 1 and p["success"] is False and "fixed-point residual" in p["message"]
+    assert "warning" in err
+    rc, out, err = run(capsys, "df", "2", "1")  # text mode: the generic rendering
+    assert rc == 1 and "success" in out and "Traceback" not in err
+
+
+# -------------------------------------------------------------------- hostile arguments
+NUMBERS = st.one_of(st.floats(allow_nan=True, allow_infinity=True).map(repr),
+                    st.sampled_from(["1", "1.0000000000000002", "0.9999999999999999", "1e308", "-0",
+                                     "1e-320", "0x10", "1_000", "", " ", "nan", "-inf", "1e", "é"]),
+                    st.text(max_size=6))
+
+
+@settings(deadline=None, max_examples=150, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cmd=st.sampled_from(["df", "boundary"]), x=NUMBERS, y=NUMBERS, method=st.sampled_from(["exact", "table"]),
+       json_flag=st.booleans())
+@pytest.mark.timeout(300)
+def test_df_and_boundary_any_argument(capsys, cwd, cmd, x, y, method, json_flag):
+    argv = [cmd, x] + ([y, "--method", method] if cmd == "df" else [])
+    if json_flag:
+        argv.append("--json")
+    rc = cli.main(argv, registrars=())
+    out, err = capsys.readouterr()
+    assert rc in (0, 1, 2)
+    if json_flag:
+        p = json.loads(out, parse_constant=_no_nan)
+        assert ("error" in p) == (rc == 2)
+        if rc == 0 and cmd == "df":
+            assert p["fc_u"] >= 0 and p["fc_v"] >= 0 and p["energy"] >= 0
+    if rc == 2:
+        assert "error:" in err
+    assert "Traceback" not in err
+    assert not any(cwd.iterdir())
+
+
+@settings(deadline=None, max_examples=25, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(a=NUMBERS, b=NUMBERS, plot=st.sampled_from(["t.png", "t.xyz", ".", "", "t", "t.svg", "no/such/t.png"]))
+@pytest.mark.timeout(300)
+def test_trajectory_any_argument(capsys, cwd, a, b, plot):
+    rc = cli.main(["trajectory", a, b, "--plot", plot, "--json"], registrars=())
+    out, err = capsys.readouterr()
+    p = json.loads(out, parse_constant=_no_nan)
+    assert rc in (0, 1, 2) and ("error" in p) == (rc == 2)
+    written = sorted(x.name for x in cwd.iterdir())
+    if rc == 0:
+        assert written == [p["file"]]
+        os.unlink(cwd / p["file"])
+    else:
+        assert written == []
