@@ -45,7 +45,11 @@ def _fd(z, h):
         ok = ok and php == ph0 and phm == ph0 and bool(np.all(np.isfinite(fp)) and np.all(np.isfinite(fm)))
         c[:, j] = (fp - fm) / (2 * h)
         lft, rgt = (f0 - fm) / h, (fp - f0) / h
-        if np.max(np.abs(lft - rgt)) > 1e-4 * (1.0 + np.max(np.abs(c[:, j]))):
+        # a kink (e.g. |f_a| exactly on the limit) makes the one-sided quotients differ by
+        # about twice the error the assertion allows (1e-6 scale); on smooth branches they
+        # differ by h |f''| ~ 1e-7 |f''|, so this flags kinks and no smooth point of moderate
+        # curvature (Hypothesis found s = (1, 0, 1, 2, 1, 0.125): f_a on the limit)
+        if np.max(np.abs(lft - rgt)) > 1e-6 * (1.0 + np.max(np.abs(c[:, j]))):
             ok = False
     return c, ok
 
@@ -117,3 +121,11 @@ def test_k_integral_series_and_formula():
         t = np.linspace(0.0, 1.0, 200001)
         ref = np.trapezoid(t / (1 + x * t) ** 2, t)
         assert abs(k_integral(x) - ref) < 1e-9
+
+
+def test_start_exactly_on_the_limit_is_a_kink_not_a_failure():
+    """Regression: with f_a on the slip limit the segment update is not differentiable in f_a
+    (one-sided derivatives differ); the central-difference check must recognise the kink."""
+    z = _z((1.0, 0.0, 1.0, 2.0, 1.0, 0.125))
+    _, ok = _fd(z, 1e-7)
+    assert not ok
