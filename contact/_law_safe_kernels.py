@@ -18,6 +18,7 @@ import math
 
 from ._jit import inline_kernel, kernel
 from ._law_kernels import segment_aniso
+from ._stiffness_kernels import stiffness_eig
 
 
 @inline_kernel
@@ -77,11 +78,7 @@ def path_aniso_safe(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sl
     kxx = kmat[0, 0]
     kxy = kmat[0, 1]
     kyy = kmat[1, 1]
-    th = 0.5 * math.atan2(2.0 * kxy, kxx - kyy)  # eigen-decomposition, as path_aniso
-    c = math.cos(th)
-    s = math.sin(th)
-    k1 = c * c * kxx + 2.0 * c * s * kxy + s * s * kyy
-    k2 = s * s * kxx - 2.0 * c * s * kxy + c * c * kyy
+    c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)  # as path_aniso
     n = u.shape[0]
     ux = state[0]
     uy = state[1]
