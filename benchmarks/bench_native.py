@@ -131,7 +131,7 @@ def main(argv=None) -> int:
                        ("pythonfmu_oscillator", "ModalOscillator2DOF"))}
     lp = libpython()
     penv = python_env(tmp / "cache")
-    bf = H.load_build()._load_build_fmu()
+    bf = H.load_build()._builders()[1]
     ssp_nat = bf.build_ssp(tmp / "ssp-native", nat["contact"], nat["oscillator"], frequency=1.25)
     ssp_py = bf.build_ssp(tmp / "ssp-python", nat["pythonfmu_contact"], nat["pythonfmu_oscillator"],
                           frequency=1.25)

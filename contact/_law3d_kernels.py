@@ -461,9 +461,9 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
     (:func:`_on_slip`).  ``1/R_a``, ``tau`` and the exponential depend on ``u``
     only, off the force's dependency chain.  Other segments go through
     :func:`segment3d_iso`.  Returned: a sum of the inputs of the general and
-    open branches; a non-finite sample reaches one of them (the stick test
-    refuses an infinite load) or leaves a non-finite force, so sum and final
-    state are finite iff ``u`` is (but for overflow).
+    open branches and the stick branch's load; a non-finite sample reaches it
+    (a NaN load fails the stick test) or leaves a non-finite force, so sum and
+    final state are finite iff ``u`` is (but for overflow).
     """
     n = u.shape[0]
     three = u.shape[1] == 3
@@ -519,9 +519,10 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
             if general:
                 tx = fx + k * dux
                 ty = fy + k * duy
-                # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout
-                # (an infinite load goes to the general branch, which sees it)
-                if tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14) and Nb < math.inf:
+                # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout; an
+                # infinite load sticks too and reaches acc (cheaper than a test per sample)
+                if tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14):
+                    acc += Nb
                     fx = tx
                     fy = ty
                     on = False

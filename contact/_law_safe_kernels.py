@@ -1,4 +1,5 @@
-"""Overflow-safe variants of the anisotropic contact kernels (private; not shipped in the FMU).
+"""Overflow-safe variants of the anisotropic contact kernels (private; the contact FMU's step uses
+:func:`segment_aniso_safe`, ``contact._law_step_kernels``).
 
 ``contact._law_kernels.segment_aniso`` squares the dimensionless trial force;
 beyond ``|k du| ~ 1e154 mu n`` that square overflows and the segment returns

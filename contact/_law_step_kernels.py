@@ -18,7 +18,24 @@ module adds what a step needs around it and nothing of the law:
 * :func:`contact_eval`: the outputs for the current input (direct
   feedthrough, nothing committed) and the state a commit would take: one
   sample of ``path_iso``/``path_aniso`` (energy ``e + F * slip``,
-  ``slipping = slip > 0``, slip position ``w = u - k^-1 f``).
+  ``slipping = slip > 0``, slip position ``w = u - k^-1 f``), or an error
+  code when the step cannot be represented (slip limit out of range, energy
+  or slip position overflowing);
+* :func:`contact_state_check`: whether a committed state read from FMU
+  state bytes is physically consistent with the parameters.
+
+Overflow safety (issue 13): the parameters must satisfy the rules of
+``contact.law.check_slip_limit`` (``mu * normal_load`` 0 or in
+``[1e-300, 1e300]`` N, the eigenvalues of ``k`` in ``[1e-300, 1e300]`` N/m and
+over the slip limit in ``[1e-300, 1e300]`` 1/m), so that the dimensionless
+kernels work on normal floats; the positive-definiteness test and ``k^-1``
+use the stiffness scaled by its largest entry (``k_xx k_yy`` overflows
+beyond 1.3e154 N/m); the anisotropic segment is
+``contact._law_safe_kernels.segment_aniso_safe`` (the exact limit of a
+segment whose trial force overflows, where ``segment_aniso`` gives NaN).
+What still cannot be represented is an error code, never a NaN, inf or 0
+committed: a dissipated energy beyond 1.8e308 J, an increment of ``u`` that
+overflows, a load drop by more than 1e150 (isotropic).
 
 Every kernel takes flat float64 buffers and only indexes them (``a[i]``), so
 the same source compiles for numpy arrays (the library and tests) and for
@@ -31,7 +48,9 @@ them allocates or raises.  Layouts (indices are module constants):
 ``aux`` (:data:`AUX_LEN`): written by :func:`contact_setup`: ``iso`` (1.0
 isotropic), ``k`` (isotropic stiffness), ``kxx, kxy, kyy`` (the stiffness
 used), ``c, s, k1, k2`` (eigen-decomposition), ``ki00, ki01, ki10, ki11``
-(``k^-1``), ``mu``, ``substeps`` (1, as ``Contact2D``'s default).
+(``k^-1``), ``mu``, ``substeps`` (1, as ``Contact2D``'s default), ``flo``,
+``fhi`` (the range of slip limits ``F > 0`` this stiffness takes: ``F`` and
+the eigenvalues of ``k`` over ``F`` in ``[SCALE_MIN, SCALE_MAX]``).
 
 ``st`` (:data:`ST_LEN`): committed state ``u_x, u_y, f_x, f_y, energy,
 slipping, F`` (``f`` the force on the ground [N], ``F`` the slip limit of
@@ -50,21 +69,28 @@ from __future__ import annotations
 
 import math
 
-from ._jit import kernel
-from ._law_kernels import segment_aniso, segment_iso
-from ._stiffness_kernels import stiffness_eig
+from ._jit import inline_kernel, kernel
+from ._law_kernels import segment_iso
+from ._law_safe_kernels import segment_aniso_safe
+from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
+from ._step_stiffness_kernels import SCALE_MAX, SCALE_MIN, step_stiffness
 
-__all__ = ["contact_setup", "contact_initial", "contact_eval", "contact_state_ok", "AUX_LEN",
-           "ST_LEN", "OUT_LEN", "SETUP_ERRORS", "INITIAL_ERRORS"]
+__all__ = ["contact_setup", "contact_initial", "contact_eval", "contact_state_check", "AUX_LEN",
+           "ST_LEN", "OUT_LEN", "SETUP_ERRORS", "INITIAL_ERRORS", "SCALE_MIN", "SCALE_MAX"]
 
 # aux layout
 A_ISO, A_K, A_KXX, A_KXY, A_KYY, A_C, A_S, A_K1, A_K2 = 0, 1, 2, 3, 4, 5, 6, 7, 8
-A_KI00, A_KI01, A_KI10, A_KI11, A_MU, A_SUB = 9, 10, 11, 12, 13, 14
-AUX_LEN = 15
+A_KI00, A_KI01, A_KI10, A_KI11, A_MU, A_SUB, A_FLO, A_FHI = 9, 10, 11, 12, 13, 14, 15, 16
+AUX_LEN = 17
 ST_LEN = 7
 OUT_LEN = 11
 
-#: error codes of :func:`contact_setup`: (variable named, rule)
+#: relative tolerance of a restored slip limit against ``mu * normal_load``
+LIMIT_RTOL = 1e-12
+
+#: error codes, one numbering for :func:`contact_setup` (1-10), :func:`contact_eval` (9-12: a
+#: time-varying load breaks the slip-limit rules of 9, 10 too) and :func:`contact_state_check`
+#: (13-15): (variable named, rule)
 SETUP_ERRORS = {
     1: ("k_xx", "must be finite"),
     2: ("k_xy", "must be finite"),
@@ -75,6 +101,19 @@ SETUP_ERRORS = {
                 "(k_xx > 0 and k_xx*k_yy - k_xy^2 > 0)"),
     6: ("mu", "must be finite and >= 0"),
     7: ("normal_load", "must be finite and >= 0"),
+    8: ("k_xx", "the stiffness [[k_xx, k_xy], [k_xy, k_yy]] must have eigenvalues in [1e-300, 1e300] N/m"),
+    9: ("normal_load", "the slip limit mu*normal_load must be finite and 0 (mu or normal_load 0) or in "
+                       "[1e-300, 1e300] N"),
+    10: ("normal_load", "the stiffness over the slip limit, k/(mu*normal_load), must have eigenvalues in "
+                        "[1e-300, 1e300] 1/m"),
+    11: ("dissipated_energy", "would overflow (> 1.8e308 J): mu*normal_load times the length slipped, or the "
+                              "slip of a load drop by more than 1e150, is too large"),
+    12: ("u_x", "the increment of (u_x, u_y) from the committed input, or the slip position u - k^-1 f, "
+                "overflows the float range"),
+    13: ("dissipated_energy", "must be finite and >= 0 in a committed state"),
+    14: ("normal_load", "the committed slip limit must equal mu*normal_load of the parameters (to 1e-12 "
+                        "relative) and obey the rules of codes 9 and 10"),
+    15: ("f_x", "the committed force must lie in the slip disk |f| <= slip limit (to 1e-9 relative)"),
 }
 #: error codes of :func:`contact_initial`
 INITIAL_ERRORS = {
@@ -85,6 +124,26 @@ INITIAL_ERRORS = {
 
 
 @kernel
+def _limit_code(mu, n, flo, fhi):
+    """0, or the :data:`SETUP_ERRORS` code (9, 10) of a slip limit ``mu * n`` the kernels cannot take.
+
+    The rules of ``contact.law.check_slip_limit``: ``F = mu n`` finite; 0 only when ``mu`` or
+    ``n`` is 0 (not an underflow); otherwise ``F`` in ``[SCALE_MIN, SCALE_MAX]`` and in
+    ``[flo, fhi]`` (``aux``: the stiffness over ``F`` in ``[SCALE_MIN, SCALE_MAX]``).
+    """
+    F = mu * n
+    if not math.isfinite(F):
+        return 9
+    if F == 0.0:
+        return 9 if (mu > 0.0 and n > 0.0) else 0
+    if not (F >= SCALE_MIN and F <= SCALE_MAX):
+        return 9
+    if not (F >= flo and F <= fhi):
+        return 10
+    return 0
+
+
+@kernel
 def contact_setup(par, aux):
     """Validate the parameters ``par`` and write the derived data ``aux``.
 
@@ -92,36 +151,23 @@ def contact_setup(par, aux):
     ``Contact2D(k, mu, normal_load)``: the first failing rule gives the code
     (:data:`SETUP_ERRORS`, 0: valid).  ``aux`` is written only when valid.
     """
-    kxx = par[0]
-    kxy = par[1]
-    kyy = par[2]
     mu = par[3]
     n = par[4]
-    if not math.isfinite(kxx):
-        return 1
-    if not math.isfinite(kxy):
-        return 2
-    if not math.isfinite(kyy):
-        return 3
-    if not kxx > 0.0:
-        return 4
-    if not kxx * kyy - kxy * kxy > 0.0:
-        return 5
+    # the stiffness rules (one place for both contact FMUs: contact._step_stiffness_kernels)
+    (code, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo,
+     fhi) = step_stiffness(par[0], par[1], par[2])
+    if code and code != STIFFNESS_RANGE:
+        return code
     if not (math.isfinite(mu) and mu >= 0.0):
         return 6
     if not (math.isfinite(n) and n >= 0.0):
         return 7
-    # check_stiffness: a matrix isotropic to 1e-12 (relative) becomes exactly k I
-    scale = max(max(abs(kxx), abs(kxy)), max(abs(kyy), 1e-300))
-    if abs(kxy) <= 1e-12 * scale and abs(kxx - kyy) <= 1e-12 * scale:
-        kk = 0.5 * (kxx + kyy)
-        kxx = kk
-        kyy = kk
-        kxy = 0.0
-    iso = kxy == 0.0 and kxx == kyy
-    c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)   # as path_aniso
-    det = kxx * kyy - kxy * kxy
-    aux[A_ISO] = 1.0 if iso else 0.0
+    if code:
+        return 8
+    code = _limit_code(mu, n, flo, fhi)
+    if code:
+        return code
+    aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
     aux[A_K] = kxx
     aux[A_KXX] = kxx
     aux[A_KXY] = kxy
@@ -130,18 +176,20 @@ def contact_setup(par, aux):
     aux[A_S] = s
     aux[A_K1] = k1
     aux[A_K2] = k2
-    aux[A_KI00] = kyy / det
-    aux[A_KI01] = -kxy / det
-    aux[A_KI10] = -kxy / det
-    aux[A_KI11] = kxx / det
+    aux[A_KI00] = i00
+    aux[A_KI01] = i01
+    aux[A_KI10] = i01
+    aux[A_KI11] = i11
     aux[A_MU] = mu
+    aux[A_FLO] = flo
+    aux[A_FHI] = fhi
     aux[A_SUB] = 1.0
     return 0
 
 
 @kernel
 def _segment(aux, fx, fy, dux, duy, F):
-    """One sample of ``path_iso`` / ``path_aniso``: ``(fx, fy, slip)`` after ``du``."""
+    """One sample of ``path_iso`` / ``path_aniso`` (overflow-safe): ``(fx, fy, slip)`` after ``du``."""
     if aux[A_ISO] != 0.0:
         return segment_iso(fx, fy, dux, duy, aux[A_K], F)
     sub = int(aux[A_SUB])
@@ -150,8 +198,8 @@ def _segment(aux, fx, fy, dux, duy, F):
     dy = duy * inv
     sl = 0.0
     for _ in range(sub):
-        fx, fy, d = segment_aniso(fx, fy, dx, dy, aux[A_KXX], aux[A_KXY], aux[A_KYY], aux[A_C],
-                                  aux[A_S], aux[A_K1], aux[A_K2], F)
+        fx, fy, d = segment_aniso_safe(fx, fy, dx, dy, aux[A_KXX], aux[A_KXY], aux[A_KYY], aux[A_C],
+                                       aux[A_S], aux[A_K1], aux[A_K2], F)
         sl += d
     return fx, fy, sl
 
@@ -172,6 +220,29 @@ def _write(aux, ux, uy, fx, fy, e, slipping, F, out):
     out[10] = F
 
 
+@inline_kernel
+def _outputs_code(fx, fy, e, wx, wy):
+    """0 if the outputs (force, energy, slip position) are finite, else the :data:`SETUP_ERRORS`
+    code: 12 (force or slip position), 11 (energy).  Scalars: inlined into the step."""
+    if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(wx) and math.isfinite(wy)):
+        return 12
+    if not math.isfinite(e):
+        return 11
+    return 0
+
+
+@kernel
+def _checked(out):
+    """:func:`_outputs_code` of ``out``; on an error the outputs become NaN (``slipping`` 0), as for
+    a non-finite input (called after :func:`_write`)."""
+    code = _outputs_code(out[0], out[1], out[3], out[4], out[5])
+    if code:
+        for i in range(6):
+            out[i] = math.nan
+        out[2] = 0.0
+    return code
+
+
 @kernel
 def contact_initial(aux, u, f0x, f0y, out):
     """State at the end of initialization: input ``u``, force on the body ``(f0x, f0y)``.
@@ -179,7 +250,8 @@ def contact_initial(aux, u, f0x, f0y, out):
     The force on the ground ``-f0`` is returned onto the slip limit
     ``F = mu * u[2]`` by the kernel on a zero-length segment (that slip
     counts as dissipated energy).  Writes ``out`` (module docstring); returns
-    0 or an :data:`INITIAL_ERRORS` code (``out`` then undefined).
+    0 or an :data:`INITIAL_ERRORS` code (``out`` then undefined), or 12
+    (:data:`SETUP_ERRORS`) if the slip position overflows.
     """
     if not math.isfinite(f0x):
         return 1
@@ -190,14 +262,14 @@ def contact_initial(aux, u, f0x, f0y, out):
     F = aux[A_MU] * u[2]
     if f0x == 0.0 and f0y == 0.0:
         _write(aux, ux, uy, 0.0, 0.0, 0.0, 0.0, F, out)
-        return 0
+        return _checked(out)
     fx, fy, sl = _segment(aux, -f0x, -f0y, 0.0, 0.0, F)
     e = F * sl
     if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(e)
             and math.hypot(fx, fy) <= F * (1.0 + 1e-9) + 1e-300):
         return 3
     _write(aux, ux, uy, fx, fy, e, 1.0 if sl > 0.0 else 0.0, F, out)
-    return 0
+    return _checked(out)
 
 
 @kernel
@@ -206,30 +278,76 @@ def contact_eval(aux, st, u, out):
 
     The input moves on a straight line from ``st``'s ``u`` to ``u``; the slip
     limit of the segment is ``mu * u[2]``.  An input equal to the committed one
-    (same ``u`` and slip limit) gives the committed outputs.  Writes ``out``.
+    (same ``u`` and slip limit) gives the committed outputs.  Writes ``out``;
+    returns 0, or a :data:`SETUP_ERRORS` code (the outputs are then NaN and
+    ``out`` holds no state to commit): 9, 10 for a load ``u[2]`` that breaks
+    the slip-limit rules, 11 for a dissipated energy that overflows, 12 for a
+    force or slip position that does (an increment of ``u`` beyond the float
+    range).
     """
     ux = u[0]
     uy = u[1]
     F = aux[A_MU] * u[2]
     if ux == st[0] and uy == st[1] and F == st[6]:
         _write(aux, ux, uy, st[2], st[3], st[4], st[5], F, out)
-        return 0
+        return _checked(out)
+    if F != st[6]:          # a new slip limit (load input): within the kernels' range?
+        code = _limit_code(aux[A_MU], u[2], aux[A_FLO], aux[A_FHI])
+        if code:
+            _write(aux, ux, uy, math.nan, math.nan, math.nan, 0.0, F, out)
+            _checked(out)
+            return code
     fx, fy, sl = _segment(aux, st[2], st[3], ux - st[0], uy - st[1], F)
     e = st[4] + F * sl
     _write(aux, ux, uy, fx, fy, e, 1.0 if sl > 0.0 else 0.0, F, out)
-    return 0
+    if _outputs_code(fx, fy, e, out[4], out[5]) == 0:
+        return 0
+    return _checked(out)
 
 
 @kernel
-def contact_state_ok(st):
-    """1 if the committed state ``st`` is physically consistent, else 0.
+def contact_state_check(aux, st, n, fixed_load):
+    """0 if the committed state ``st`` is consistent with the contact ``aux``, else a code.
 
-    The slip limit and the energy are ``>= 0`` and the force lies in the slip
-    disk (to 1e-9 relative): what a restored FMU state must satisfy.
+    ``n`` is the normal load of the state (the parameter, or with
+    ``fixed_load`` 0 the current input of a load-input FMU).  Codes
+    (:data:`SETUP_ERRORS`): 13 the energy is negative or not finite; 14 the
+    slip limit ``F`` breaks the rules of ``contact_setup`` (9, 10) or, for a
+    fixed load, differs from ``mu n`` by more than :data:`LIMIT_RTOL`
+    (relative; a load input may have changed since the commit, so only
+    ``F = 0`` for ``mu = 0`` is required); 15 the force lies outside the
+    slip disk (to 1e-9 relative) or the slip position ``w = u - k^-1 f`` (an
+    output) is not finite.  ``aux`` must come from a successful
+    :func:`contact_setup`.
     """
     F = st[6]
-    if not (F >= 0.0 and st[4] >= 0.0):
-        return 0
-    if math.hypot(st[2], st[3]) > F * (1.0 + 1e-9) + 1e-300:
-        return 0
-    return 1
+    e = st[4]
+    if not (math.isfinite(e) and e >= 0.0):
+        return 13
+    if not (math.isfinite(F) and F >= 0.0):
+        return 14
+    mu = aux[A_MU]
+    if fixed_load != 0.0:
+        ref = mu * n
+        if not abs(F - ref) <= LIMIT_RTOL * ref:
+            return 14
+    elif mu == 0.0 and F != 0.0:
+        return 14
+    if F > 0.0 and not (F >= SCALE_MIN and F <= SCALE_MAX and F >= aux[A_FLO] and F <= aux[A_FHI]):
+        return 14
+    fx = st[2]
+    fy = st[3]
+    if not (math.isfinite(fx) and math.isfinite(fy)):
+        return 15
+    # |f| <= F (1 + 1e-9), by a scaled norm (no square overflows)
+    m = max(abs(fx), abs(fy))
+    if m > 0.0:
+        p = fx / m
+        q = fy / m
+        if m * math.sqrt(p * p + q * q) > F * (1.0 + 1e-9):
+            return 15
+    wx = st[0] - (aux[A_KI00] * fx + aux[A_KI01] * fy)
+    wy = st[1] - (aux[A_KI10] * fx + aux[A_KI11] * fy)
+    if not (math.isfinite(wx) and math.isfinite(wy)):
+        return 15
+    return 0

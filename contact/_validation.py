@@ -104,8 +104,8 @@ def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
     scale = max(np.abs(arr).max(), 1e-300)
     if abs(arr[0, 1] - arr[1, 0]) > 1e-12 * scale:
         raise FrictionInputError(f"`{name}` must be symmetric, got {_fmt(arr)}")
-    sym = np.array([[arr[0, 0], 0.5 * (arr[0, 1] + arr[1, 0])],
-                    [0.5 * (arr[0, 1] + arr[1, 0]), arr[1, 1]]])
+    off = 0.5 * arr[0, 1] + 0.5 * arr[1, 0]      # halves first: no overflow near the float maximum
+    sym = np.array([[arr[0, 0], off], [off, arr[1, 1]]])
     n = sym / scale  # the determinant of k itself under/overflows for |k| < 1e-154 or > 1e154
     det = n[0, 0] * n[1, 1] - n[0, 1] ** 2
     if not (sym[0, 0] > 0.0 and det > 0.0):
@@ -113,7 +113,7 @@ def check_stiffness(k: Any, name: str = "k") -> np.ndarray:
     # isotropic to round-off (e.g. a rotated k I): use the exact isotropic
     # kernel rather than the first-order return mapping
     if abs(sym[0, 1]) <= 1e-12 * scale and abs(sym[0, 0] - sym[1, 1]) <= 1e-12 * scale:
-        kk = 0.5 * (sym[0, 0] + sym[1, 1])
+        kk = 0.5 * sym[0, 0] + 0.5 * sym[1, 1]
         sym = np.array([[kk, 0.0], [0.0, kk]])
     return sym
 

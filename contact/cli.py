@@ -11,6 +11,9 @@ Subcommands (added by :func:`register`)
     time (Section 3, Figure 5).
 ``trajectory A B --plot FILE``
     Steady-state force path in the unit circle (Figures 3-4).
+``trajectory3d A B --normal-amplitude C --normal-phase PSI --plot FILE``
+    The 3D contact over a cycle of elliptical tangential and harmonic normal motion: force
+    path and normal load with stick, slip and open phases (:mod:`contact.plots3d`).
 ``diagram --plot FILE``
     Stick-slip diagram in the (a, b) plane (Figure 5).
 ``surfaces --plot FILE``
@@ -43,7 +46,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from . import ellipse, plots
+from . import ellipse, plots, plots3d
 from ._validation import FrictionInputError, check_scalar
 from .cli_common import (add_json_flag, make_parser, parse_real, plot_path, run_main, save_figure,
                          to_jsonable)
@@ -108,6 +111,35 @@ def _cmd_trajectory(args) -> dict:
     return payload
 
 
+def _cmd_trajectory3d(args) -> dict:
+    _plots()  # the Agg backend before pyplot
+    cyc = plots3d.cycle3d(args.a, args.b, args.normal_amplitude, args.normal_phase, samples=args.samples)
+    n = cyc.f[:, 2]
+    payload = {
+        "a": cyc.a, "b": cyc.b, "normal_amplitude": cyc.c, "normal_phase_deg": cyc.phase_deg,
+        "samples": int(args.samples), "regime": cyc.regime, "fractions": dict(cyc.fractions),
+        "transitions": [float(t) for t in cyc.transitions],
+        "transitions_deg": [float(np.degrees(t)) for t in cyc.transitions],
+        "transition_kinds": list(cyc.transition_kinds), "energy": cyc.energy,
+        "normal_load_min": float(n.min()), "normal_load_max": float(n.max()),
+        "cycles": cyc.cycles, "success": cyc.success, "message": cyc.message,
+    }
+    payload["file"] = save_figure(plots3d.plot_cycle3d(cyc), args.plot)
+    return payload
+
+
+def _fmt_trajectory3d(p: dict) -> str:
+    fr = p["fractions"]
+    rows = [f"a = {p['a']:.6g}, b = {p['b']:.6g}, c = {p['normal_amplitude']:.6g}, "
+            f"psi = {p['normal_phase_deg']:.6g} deg: {p['regime']} (stick {100 * fr['stick']:.2f} %, "
+            f"slip {100 * fr['slip']:.2f} %, open {100 * fr['open']:.2f} %)",
+            f"  normal load n/n0 in [{p['normal_load_min']:.6g}, {p['normal_load_max']:.6g}], "
+            f"energy per cycle W = {p['energy']:.8g}, {p['message']}"]
+    rows += [f"  theta = {t:8.3f} deg  {k}" for t, k in zip(p["transitions_deg"], p["transition_kinds"])]
+    rows.append(f"plot written to {p['file']}")
+    return "\n".join(rows)
+
+
 def _diagram_grid(amax: float, n: int) -> np.ndarray:
     """``n`` values of ``a`` in ``(1, amax]``, clustered towards ``a = 1``.
 
@@ -169,7 +201,7 @@ def _fmt_diagram(p: dict) -> str:
 
 
 def register(sub) -> None:
-    """Add the contact subcommands (df, boundary, trajectory, diagram, surfaces) to ``sub``.
+    """Add the contact subcommands (df, boundary, trajectory, trajectory3d, diagram, surfaces) to ``sub``.
 
     ``sub`` is the object returned by ``parser.add_subparsers(...)``; see
     :mod:`contact.cli_common` for the handler protocol.
@@ -198,6 +230,29 @@ def register(sub) -> None:
     p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_trajectory)
+
+    p = sub.add_parser(
+        "trajectory3d", help="3D contact over a cycle: force path, normal load, stick/slip/open",
+        description="Periodic state of the 3D contact (contact.law3d.Contact3D, isotropic kt) "
+        "under the tangential ellipse u = (A cos th, B sin th) and the normal motion "
+        "z = C cos(th + PSI), th = omega t, in the dimensionless form of trajectory with the "
+        "preload n0 as load scale: u = kt u_t/(mu n0), z = kn u_z/n0 (u_z > 0 presses), "
+        "force f/(mu n0), normal load n/n0 = max(0, 1 + z) (open for C > 1 during part of "
+        "the cycle), energy in units of (mu n0)^2/kt. C = 0 is trajectory A B. Plots the force "
+        "path and the normal load over the cycle with the stick, slip and open phases; "
+        "transitions are located to one sample (360/SAMPLES deg). Exit 1 if the state did not "
+        "become periodic.")
+    p.add_argument("a", type=parse_real, metavar="A", help="tangential semi-axis along x, kt*u_x/(mu*n0) [1]")
+    p.add_argument("b", type=parse_real, metavar="B", help="tangential semi-axis along y, kt*u_y/(mu*n0) [1]")
+    p.add_argument("--normal-amplitude", type=parse_real, default=0.0, metavar="C",
+                   help="normal amplitude kn*|u_z|/n0 [1] (default 0: constant load)")
+    p.add_argument("--normal-phase", type=parse_real, default=0.0, metavar="PSI",
+                   help="phase of u_z ahead of u_x [deg] (default 0)")
+    p.add_argument("--samples", type=int, default=3600,
+                   help="samples per cycle (default 3600, 16 to 1000000)")
+    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
+    add_json_flag(p)
+    p.set_defaults(handler=_cmd_trajectory3d, format_text=_fmt_trajectory3d)
 
     p = sub.add_parser("diagram", help="stick-slip diagram in the (a, b) plane (Figure 5)")
     p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")

@@ -23,7 +23,8 @@ numbers as ``null``, see :func:`to_jsonable`) and nothing else there.
 Exit codes: 0 success; 1 a computation did not converge (the payload has
 ``"success": False``; it is still printed; a handler that raises
 ``RuntimeError`` gives the payload ``{"success": false, "message": ...}``); 2 invalid input (a
-:class:`~contact.FrictionInputError` or an argparse error), reported on
+:class:`~contact.FrictionInputError`, an argparse error, or an ``OSError`` of a
+file the user named: missing, read-only or full folder), reported on
 stderr as ``<prog>: error: <message>`` and, with ``--json``, also as
 ``{"error": "<message>"}`` on stdout.
 """
@@ -31,12 +32,15 @@ stderr as ``<prog>: error: <message>`` and, with ``--json``, also as
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
+import secrets
 import sys
 import time
-from typing import Any, Callable, Iterable, Sequence, TextIO
+from pathlib import Path
+from typing import IO, Any, Callable, Iterable, Iterator, Sequence, TextIO, Union
 
 import numpy as np
 
@@ -44,6 +48,7 @@ from ._validation import FrictionInputError
 
 __all__ = [
     "CLIParser",
+    "atomic_write",
     "Progress",
     "UsageError",
     "PLOT_FORMATS",
@@ -101,8 +106,9 @@ PLOT_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", 
 def check_plot_path(text: str, option: str = "--plot") -> str:
     """Return ``text`` if it names a figure file matplotlib can write, else raise.
 
-    The name must be non-empty, must not be an existing directory and must
-    end in one of :data:`PLOT_FORMATS` (case-insensitive): without an
+    The name must be non-empty, must not be an existing directory, must be
+    in an existing folder and must end in one of :data:`PLOT_FORMATS`
+    (case-insensitive): without an
     extension matplotlib would append ``.png`` (``--plot .`` wrote ``.png``)
     and an unknown one fails only after the computation.
 
@@ -119,6 +125,9 @@ def check_plot_path(text: str, option: str = "--plot") -> str:
     if ext not in PLOT_FORMATS:
         raise FrictionInputError(f"`{option}` must end in one of .{', .'.join(PLOT_FORMATS)} "
                                  f"(the figure format), got {text!r}")
+    folder = os.path.dirname(text)
+    if folder and not os.path.isdir(folder):
+        raise FrictionInputError(f"`{option}` must be in an existing folder, got {text!r}")
     return text
 
 
@@ -211,23 +220,65 @@ def format_text(payload: dict) -> str:
     return "\n".join(lines)
 
 
+
+@contextlib.contextmanager
+def atomic_write(path: Union[str, Path], mode: str = "w", **open_kw: Any) -> Iterator[IO]:
+    """Open ``path`` for writing, atomically: ``with atomic_write(p) as fh: fh.write(...)``.
+
+    The block writes into ``.<name>.<pid>.<random>.part`` in the folder of
+    ``path`` (``O_EXCL``, mode ``0o666`` under the umask); when it ends without
+    an exception the data is flushed to disk and moved onto ``path``
+    (:func:`os.replace`).  Otherwise the temporary file is removed, ``path``
+    keeps its old content, and the exception propagates.  ``mode``: ``"w"``
+    or ``"wb"``; ``open_kw`` go to :func:`os.fdopen`.
+    """
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.part")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    try:
+        with os.fdopen(fd, mode, **open_kw) as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())  # a full disk is reported here, not after the rename
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
 def save_figure(fig, path: str, *, option: str = "--plot", dpi: int = 120) -> str:
-    """Write a matplotlib figure to ``path`` and close it; return ``path``.
+    """Write a matplotlib figure to ``path`` atomically and close it; return ``path``.
+
+    The format is the one of the extension (:func:`check_plot_path`), passed
+    to matplotlib explicitly, so the file written is exactly ``path`` (the
+    returned name, which the subcommands report as ``"file"``).  The figure
+    is written to a temporary file in the same folder and moved onto ``path``
+    with :func:`os.replace`: a full disk or a failing writer leaves neither a
+    truncated ``path`` nor the temporary file behind (an existing ``path`` is
+    kept as it was).
 
     Raises
     ------
     FrictionInputError
-        "`--plot` could not be written: ..." if the file cannot be written,
-        and the errors of :func:`check_plot_path` (checked first).
+        "`--plot` could not be written: ..." if the file cannot be written
+        (missing, read-only or full folder; a format this installation cannot
+        write, such as ``.pgf`` without a TeX system), and the errors of
+        :func:`check_plot_path` (checked first).
     """
     import matplotlib.pyplot as plt  # lazy: matplotlib only when a figure is saved
     try:
         check_plot_path(path, option)
-        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+        ext = os.path.splitext(os.path.basename(path))[1][1:].lower()
+        with atomic_write(path, "wb") as fh:
+            fig.savefig(fh, format=ext, dpi=dpi, bbox_inches="tight")
     except FrictionInputError:
         raise
-    except (OSError, ValueError) as exc:  # ValueError: a format this matplotlib cannot write
-        raise FrictionInputError(f"`{option}` could not be written: {exc}") from None
+    except (OSError, ValueError, RuntimeError) as exc:
+        # ValueError: a format this matplotlib cannot write; RuntimeError: a missing helper
+        # program (pgf needs a TeX system)
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        raise FrictionInputError(f"`{option}` could not be written to {path!r}: {why}") from None
     finally:
         plt.close(fig)
     return path
@@ -362,6 +413,11 @@ def run_main(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None)
         payload = args.handler(args)
     except FrictionInputError as exc:
         return _error(prog, str(exc), want_json)
+    except OSError as exc:  # a file the user named cannot be read or written (read-only, full disk)
+        return _error(prog, f"a file could not be read or written: {exc}", want_json)
+    except MemoryError as exc:  # sizes the library does not bound asked for more than the machine has
+        return _error(prog, f"the arguments ask for more memory than is available ({exc}): "
+                      "use smaller sizes", want_json)
     except RuntimeError as exc:  # a solver that did not converge: exit 1, never a traceback
         payload = {"success": False, "message": f"{type(exc).__name__}: {exc}"}
         args.format_text = None  # the subcommand's own rendering expects its full payload

@@ -34,7 +34,38 @@ a pickle (state bytes may come from elsewhere)::
 
 Decoding checks the length, the magic, the tag, the version, ``n`` and the
 checksum, so truncated, padded or corrupted bytes raise
-:class:`StateFormatError` and are never loaded.
+:class:`StateFormatError` and are never loaded; each slave's
+``_check_state`` then checks the physics of the values.
+
+pythonfmu 0.7's reference counting
+----------------------------------
+pythonfmu 0.7 (``PySlaveInstance.cpp``) gets two references wrong, and the
+slaves compensate each exactly, so that an instance is freed by
+``fmi2FreeInstance`` and nothing is kept for the life of the process:
+
+* every ``fmi2Instantiate`` runs ``findClass``, which re-executes the slave
+  module's source with the module's namespace as globals and a fresh dict as
+  locals, and then calls ``Py_DECREF`` on the module's ``__dict__`` (a
+  borrowed reference); it also leaks the ``__mro__`` list and the ``repr``
+  strings of every class bound in that dict.  The metaclass of
+  :class:`SlaveBase` recognizes the re-execution at the slave's ``class``
+  statement: it adds the reference back to the module's dict, leaves one
+  class in the dict (``_PythonfmuKey``; pythonfmu takes the slave "class" by
+  its name from the module, and the module's ``__getattr__`` answers with a
+  new :class:`_PythonfmuEntry` for this instance), and creates no class
+  (the statement binds None in the throw-away dict).  What pythonfmu still
+  leaks is its own, made as small as it can be: per instantiation the list
+  it makes of that class's ``__mro__`` and the bytes of two fixed reprs
+  (:data:`_KEY_MRO`), about 0.25 kB;
+* every Python exception that reaches it (reported as ``fmi2Fatal``) runs
+  ``cleanPyObject``, which releases the slave "class" (``pClass_``), the
+  instance and its log queue without forgetting them, so that
+  ``fmi2FreeInstance`` releases them once more.  Each method pythonfmu
+  calls is wrapped (:func:`_hosted_class`, :class:`_PythonfmuEntry`): an
+  exception leaving it first adds one reference to each of the three.
+
+Instances that Python code creates itself (tools, tests, the build) are
+plain slave instances and compensate nothing.
 """
 
 from __future__ import annotations
@@ -43,6 +74,7 @@ import ctypes
 import math
 import struct
 import sys
+import weakref
 import zlib
 from typing import Dict, Optional, Sequence, Tuple
 
@@ -54,7 +86,7 @@ else:               # imported from fmu_src/ (tools, tests): the installed pytho
     from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 
 __all__ = ["SlaveBase", "StateFormatError", "encode_state", "decode_state", "finite",
-           "variable_names", "HEADER", "pin"]
+           "variable_names", "with_starts", "HEADER"]
 
 MAGIC = b"FFMU"
 HEADER = struct.Struct("<4s8sHH")
@@ -141,29 +173,192 @@ def finite(*values: float) -> bool:
         return False
 
 
-def pin(obj, count: int = 1 << 20) -> None:
-    """Add ``count`` references to ``obj`` so that it is never freed.
+# ------------------------------------------------ pythonfmu 0.7's reference counting
+_incref = ctypes.PYFUNCTYPE(None, ctypes.py_object)(("Py_IncRef", ctypes.pythonapi))
+_incref.__doc__ = "Add one reference to an object (one that pythonfmu 0.7 releases too many)."
 
-    pythonfmu 0.7 drops one reference too many to the slave, its
-    ``log_queue`` (the list it caches at instantiation) and its class each
-    time a Python exception reaches it (every ``fmi2Fatal``); after two such
-    calls the object is freed and the next call crashes the host.  Pinning
-    costs the object, kept for the life of the process.
+#: the name under which pythonfmu finds the slave "class" (module ``__getattr__``)
+_ENTRY = "_frictionfmu_pythonfmu_entry"
+#: the instance methods pythonfmu 0.7 calls (PySlaveInstance.cpp)
+_CALLED = ("setup_experiment", "enter_initialization_mode", "exit_initialization_mode", "do_step",
+           "terminate", "get_integer", "get_real", "get_boolean", "get_string", "set_integer",
+           "set_real", "set_boolean", "set_string", "_get_fmu_state", "_set_fmu_state")
+_CO_OPTIMIZED = 0x0001      # code flag of a function body (module and exec'd code lack it)
+
+
+class _FixedRepr:
+    """An object whose ``repr`` is one preallocated string (calling it allocates nothing)."""
+
+    __slots__ = ("_text",)
+
+    def __init__(self, text):
+        self._text = sys.intern(text)
+
+    def __repr__(self):
+        return self._text
+
+
+#: what ``findClass`` reads as ``__mro__`` of the key class: its regex ``<class '...\.(\w+)'``
+#: must find ``Fmi2Slave`` at index >= 1; fixed reprs, so that what it leaks per instantiation
+#: is its list of two and two short bytes objects (about 0.25 kB instead of 0.9 kB)
+_KEY_MRO = (_FixedRepr("<frictionfmu pythonfmu entry>"), _FixedRepr("<class 'frictionfmu.Fmi2Slave'>"))
+
+
+class _KeyMeta(type(Fmi2Slave)):
+    """Metaclass of :class:`_PythonfmuKey`: its ``__mro__`` attribute is :data:`_KEY_MRO`
+    (Python's own method resolution uses the type's MRO slot, not this attribute)."""
+
+    @property
+    def __mro__(cls):
+        return _KEY_MRO
+
+
+class _PythonfmuKey(Fmi2Slave, metaclass=_KeyMeta):
+    """The one class left in ``findClass``'s namespace: an ``Fmi2Slave`` by name only."""
+
+
+class _PythonfmuEntry:
+    """pythonfmu 0.7's slave "class" of ONE instance (its ``pClass_``).
+
+    Called once (``fmi2Instantiate``; again on ``fmi2Reset``) it makes the
+    instance, of the slave's :func:`_hosted_class`; it serializes states
+    (``_fmu_state_to_bytes`` / ``_from_bytes``, which pythonfmu calls on the
+    class).  An exception leaving these adds back the references pythonfmu's
+    ``cleanPyObject`` releases too many: the entry's own, the instance's and
+    its log queue's.
     """
-    incref = ctypes.pythonapi.Py_IncRef
-    incref.argtypes = [ctypes.py_object]
-    incref.restype = None
-    # one call per reference would be slow: bump the reference count field directly when it is
-    # safe (CPython, 64 bit: the first field of every object is ob_refcnt)
-    if hasattr(sys, "getrefcount") and ctypes.sizeof(ctypes.c_ssize_t) == 8:
-        refcnt = ctypes.c_ssize_t.from_address(id(obj))
-        before = refcnt.value
-        incref(obj)
-        if refcnt.value == before + 1:
-            refcnt.value += count - 1
+
+    __slots__ = ("_cls", "_instance")
+
+    def __init__(self, cls):
+        self._cls = cls
+        self._instance = None
+
+    def __call__(self, **kwargs):
+        try:
+            inst = self._cls(**kwargs)
+        except BaseException:
+            old = self._instance() if self._instance is not None else None
+            if old is not None:
+                # fmi2Reset: initialize() released the old instance and queue without
+                # forgetting them, cleanPyObject releases them and the entry again, and
+                # fmi2FreeInstance once more
+                _incref(self)
+                for _ in range(2):
+                    old._pythonfmu_dropped(entry=False)
+            raise
+        inst._pythonfmu_entry = self
+        self._instance = weakref.ref(inst)
+        return inst
+
+    def _dropped(self):
+        _incref(self)
+        inst = self._instance() if self._instance is not None else None
+        if inst is not None:
+            inst._pythonfmu_dropped(entry=False)
+
+    def _fmu_state_to_bytes(self, state):
+        try:
+            return self._cls._fmu_state_to_bytes(state)
+        except BaseException:
+            self._dropped()
+            raise
+
+    def _fmu_state_from_bytes(self, data):
+        try:
+            return self._cls._fmu_state_from_bytes(data)
+        except BaseException:
+            self._dropped()
+            raise
+
+
+def _boundary(impl, name):
+    """``impl`` as called by pythonfmu: an exception first compensates ``cleanPyObject``."""
+    def call(self, *args):
+        try:
+            return impl(self, *args)
+        except BaseException:
+            self._pythonfmu_dropped()
+            raise
+    call.__name__ = call.__qualname__ = name
+    return call
+
+
+def _hosted_class(cls):
+    """The subclass of the slave class ``cls`` whose instances pythonfmu 0.7 hosts (made once)."""
+    hosted = cls.__dict__.get("_pythonfmu_hosted")
+    if hosted is not None:
+        return hosted
+    base_queue = cls._get_log_queue
+
+    def _get_log_queue(self):
+        queue = base_queue(self)
+        self._pythonfmu_queue = queue        # pythonfmu's pMessages_
+        return queue
+
+    def _pythonfmu_dropped(self, entry=True):
+        _incref(self)
+        queue = getattr(self, "_pythonfmu_queue", None)
+        if queue is not None:
+            _incref(queue)
+        if entry:
+            _incref(self._pythonfmu_entry)
+
+    ns = {name: _boundary(getattr(cls, name), name) for name in _CALLED}
+    ns.update(_get_log_queue=_get_log_queue, _pythonfmu_dropped=_pythonfmu_dropped,
+              __module__=cls.__module__, __qualname__=cls.__qualname__,
+              __doc__=f"{cls.__name__} as hosted by pythonfmu 0.7 (fmi_common: reference counting).")
+    hosted = type(cls)(cls.__name__, (cls,), ns)
+    cls._pythonfmu_hosted = hosted
+    return hosted
+
+
+def _module_getattr(cls, previous):
+    """The slave module's ``__getattr__``: a new :class:`_PythonfmuEntry` for :data:`_ENTRY`."""
+    def __getattr__(name):
+        if name == _ENTRY:
+            return _PythonfmuEntry(_hosted_class(cls))
+        if previous is not None:
+            return previous(name)
+        raise AttributeError(f"module {cls.__module__!r} has no attribute {name!r}")
+    __getattr__._frictionfmu_entry = True
+    return __getattr__
+
+
+def _rerun(frame, cls) -> None:
+    """The slave module is being re-executed by pythonfmu's ``findClass`` (see the module docstring)."""
+    local = frame.f_locals
+    if _ENTRY in local:         # a second slave class in the same file: done already
         return
-    for _ in range(min(count, 1024)):  # pragma: no cover - non-CPython fallback
-        incref(obj)
+    glob = frame.f_globals
+    _incref(glob)               # findClass's Py_DECREF(PyModule_GetDict(module))
+    for key in [k for k, v in local.items() if isinstance(v, type)]:
+        del local[key]          # each class there costs a leaked __mro__ list and reprs
+    local[_ENTRY] = _PythonfmuKey
+    current = glob.get("__getattr__")
+    if not getattr(current, "_frictionfmu_entry", False):
+        glob["__getattr__"] = _module_getattr(cls, current)
+
+
+class _SlaveMeta(type(Fmi2Slave)):
+    """Metaclass of :class:`SlaveBase`: recognizes pythonfmu 0.7's re-execution of a slave module.
+
+    A ``class`` statement run by module-level code whose locals are not its
+    globals (``exec(source, module.__dict__, {})``, which is what
+    ``findClass`` does) and whose name is already a slave class of that
+    module creates nothing: it fixes the namespace for pythonfmu
+    (:func:`_rerun`) and binds None there.
+    """
+
+    def __new__(mcls, name, bases, namespace, **kwargs):
+        frame = sys._getframe(1)
+        if not frame.f_code.co_flags & _CO_OPTIMIZED and frame.f_locals is not frame.f_globals:
+            old = frame.f_globals.get(name)
+            if (isinstance(old, _SlaveMeta) and old.__module__ == namespace.get("__module__")
+                    and old.__qualname__ == namespace.get("__qualname__")):
+                _rerun(frame, old)
+                return None
+        return super().__new__(mcls, name, bases, namespace, **kwargs)
 
 
 # -------------------------------------------------------- variable table
@@ -172,7 +367,35 @@ def variable_names(variables: Sequence[tuple], causality: str) -> Tuple[str, ...
     return tuple(spec[0] for spec in variables if spec[2] == causality)
 
 
-class SlaveBase(Fmi2Slave):
+def with_starts(variables: Sequence[tuple], start: Optional[dict]) -> list:
+    """A slave's table with the start values ``start`` (parameter name -> value) in place of its own.
+
+    The FMUs inside the SSP file are variants whose defaults are the file's bound values
+    (``fmu_src/ssp.py``): ``build_fmu.py`` passes them in ``_CONFIG["start"]``.  Raises
+    ``ValueError`` naming a name that is not a parameter of the table or a value that is not
+    a finite number of the variable's type.
+    """
+    table = [tuple(spec) for spec in variables]
+    if not start:
+        return table
+    parameters = variable_names(table, "parameter")
+    for name in sorted(start):
+        if name not in parameters:
+            raise ValueError(f"`start` must name parameters {parameters}, got {name!r}")
+    out = []
+    for spec in table:
+        if spec[0] in start:
+            value = start[spec[0]]
+            convert = _TYPES[spec[1]][1]
+            if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
+                    or convert(value) != value):
+                raise ValueError(f"`start` of `{spec[0]}` must be a finite {spec[1]}, got {value!r}")
+            spec = spec[:5] + (convert(value),) + spec[6:]
+        out.append(spec)
+    return out
+
+
+class SlaveBase(Fmi2Slave, metaclass=_SlaveMeta):
     """FMI 2.0 co-simulation slave with a declared variable table (pythonfmu 0.7).
 
     Subclasses set ``description`` (pythonfmu's model description; ``author``,
@@ -214,16 +437,9 @@ class SlaveBase(Fmi2Slave):
         cls.INPUTS = variable_names(cls.VARIABLES, "input")
         cls.OUTPUTS = variable_names(cls.VARIABLES, "output")
         cls.PARAMETERS = variable_names(cls.VARIABLES, "parameter")
-        # pythonfmu calls the state (de)serializers on the class and drops a reference to it on
-        # every exception (see pin)
-        pin(cls)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
-        # pythonfmu 0.7 releases one reference too many to the objects involved each time a
-        # Python exception reaches it (fmi2Fatal): pin them
-        pin(self)
-        pin(self.log_queue)
         table = self.VARIABLES
         self._values = {spec[0]: spec[5] for spec in table if spec[5] is not None}
         self._convert = {spec[0]: _TYPES[spec[1]][1] for spec in table}

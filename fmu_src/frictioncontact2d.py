@@ -5,7 +5,7 @@ step calls the very kernels the native build (``fmu_src/native/``) compiles
 into its binary: ``contact_setup`` (the stiffness as ``Contact2D`` prepares
 it), ``contact_initial`` (the committed start), ``contact_eval`` (one
 straight segment by ``segment_iso`` / ``segment_aniso``, energy, slipping,
-slip position) and ``contact_state_ok`` of ``contact._law_step_kernels``,
+slip position) and ``contact_state_check`` of ``contact._law_step_kernels``,
 so both builds run the same code.  The FMI side (variable table, fast
 get/set, state format) is ``fmi_common.SlaveBase``.  ``build_fmu.py`` turns
 this file into the FMU's slave module: it sets ``_CONFIG``, inlines the
@@ -63,9 +63,9 @@ import numpy as np  # noqa: E402
 
 from contact._law_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, SETUP_ERRORS,  # noqa: E402
                                        ST_LEN, contact_eval, contact_initial, contact_setup,
-                                       contact_state_ok)
+                                       contact_state_check)
 from contact._validation import FrictionInputError  # noqa: E402
-from fmi_common import SlaveBase, StateFormatError, finite  # noqa: E402
+from fmi_common import SlaveBase, StateFormatError, finite, with_starts  # noqa: E402
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])
 
@@ -108,6 +108,8 @@ VARIABLES = [
      "relaxed); a force beyond the slip limit mu*normal_load is returned onto it (radially "
      "for isotropic k)"),
 ]
+#: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
+VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))
 _INPUTS = ("u_x", "u_y", "normal_load") if _NL_INPUT else ("u_x", "u_y")
 _OUTPUTS = ("f_x", "f_y", "slipping", "dissipated_energy", "w_x", "w_y")
 #: parameters that define the contact (a state restore rebuilds it if one differs)
@@ -125,6 +127,10 @@ INITIAL_DEPENDENCIES = {"f_x": _INIT_KNOWNS, "f_y": _INIT_KNOWNS, "slipping": _I
 #: ``f0_y``, is still read, with ``f0 = 0``: the relaxed start of those builds)
 _STATE_FORMATS = {1: 16, 2: 18}
 _NAN_OUTPUTS = (math.nan, math.nan, False, math.nan, math.nan, math.nan)
+#: what each value of the serialized state is (``_get_fmu_state``), for messages
+_STATE_NAMES = ("committed u_x", "committed u_y", "committed f_x", "committed f_y", "dissipated_energy",
+                "slipping", "slip limit", "u_x", "u_y", "normal_load", "k_xx", "k_xy", "k_yy", "mu",
+                "initialized", "time", "f0_x", "f0_y")
 
 _LOADED = []
 
@@ -153,7 +159,7 @@ def _load_kernels():
         contact_setup(np.array([1.0, 0.0, 1.0, 0.5, 1.0]), aux)
         contact_initial(aux, u, 0.0, 0.0, out)
         contact_eval(aux, st, u, out)
-        contact_state_ok(st)
+        contact_state_check(aux, st, 1.0, 1.0)
     finally:
         if block and sys.modules.get("scipy.linalg", 0) is None:
             del sys.modules["scipy.linalg"]
@@ -196,6 +202,9 @@ def _initial(v, aux, out):
     if code in (1, 2):
         name = INITIAL_ERRORS[code][0]
         raise FrictionInputError(f"`{name}` must be finite, got {v[name]!r}")
+    if code == 12:
+        raise FrictionInputError(f"`u_x`, `u_y` ({v['u_x']!r}, {v['u_y']!r}): the slip position "
+                                 f"u - k^-1 f overflows the float range")
     if code:
         raise FrictionInputError(
             f"`f0_x`, `f0_y`: the initial force ({f0x!r}, {f0y!r}) N is too large to be returned "
@@ -225,24 +234,35 @@ def _initial_outputs(v):
 
 
 def _check_state(vals):
-    """Raise StateFormatError unless ``vals`` is a consistent state (see ``_get_fmu_state``)."""
+    """Raise StateFormatError unless ``vals`` is a consistent state (see ``_get_fmu_state``).
+
+    Checked (issue 13; the same rules as the native ``check_state``): every value finite, the
+    current inputs included; the flags 0 or 1; for an initialized state, the parameters as
+    ``fmi2ExitInitializationMode`` checks them (``contact_setup``) and the committed state
+    against them (``contact_state_check``: energy >= 0, slip limit ``mu * normal_load`` to
+    1e-12 and within the kernels' range, force in the slip disk to 1e-9, finite slip position).
+    """
     if len(vals) != _STATE_FORMATS[2]:
         raise StateFormatError(f"FMU state must hold {_STATE_FORMATS[2]} values, got {len(vals)}")
     (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
-    if not finite(ux, uy, fx, fy, e, slipping, F, n, kxx, kxy, kyy, mu, init, t, f0x, f0y):
-        raise StateFormatError("FMU state holds a non-finite value")
+    if not finite(*vals):
+        bad = [name for name, x in zip(_STATE_NAMES, vals) if not finite(x)]
+        raise StateFormatError(f"FMU state holds a non-finite value: {', '.join(bad)}")
     if slipping not in (0.0, 1.0) or init not in (0.0, 1.0):
         raise StateFormatError("FMU state flags must be 0 or 1")
     if init == 1.0:
         v = dict(normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu)
+        aux = np.zeros(AUX_LEN)
         try:
-            _setup(v, np.zeros(AUX_LEN))
+            _setup(v, aux)
         except FrictionInputError as exc:
             raise StateFormatError(f"FMU state holds an invalid parameter: {exc}") from None
-        if not contact_state_ok(np.array(vals[:ST_LEN], dtype=float)):
+        code = contact_state_check(aux, np.array(vals[:ST_LEN], dtype=float), n, 0.0 if _NL_INPUT else 1.0)
+        if code:
+            var, rule = SETUP_ERRORS[code]
             raise StateFormatError(
-                f"FMU state is inconsistent: |f| = {math.hypot(fx, fy)!r} exceeds the slip "
-                f"limit {F!r}, or a negative energy/limit")
+                f"FMU state is inconsistent: `{var}` {rule} (force ({fx!r}, {fy!r}) N, slip limit "
+                f"{F!r} N, mu={mu!r}, normal_load={n!r}, energy {e!r} J)")
 
 
 class FrictionContact2D(SlaveBase):
@@ -267,10 +287,12 @@ class FrictionContact2D(SlaveBase):
         self._u = np.zeros(3)           # inputs of the last evaluation: u_x, u_y, normal_load
         self._out = np.zeros(OUT_LEN)   # its outputs, then the state a commit takes
         self._cache = None              # outputs at the current inputs (tuple) or None
+        self._code = 0                  # contact_eval's error code for them (SETUP_ERRORS)
         self._pending = False           # _u/_out hold an evaluation that doStep commits
 
     def _inputs_changed(self):
         self._cache = None
+        self._code = 0
         self._pending = False
 
     # ---------------------------------------------------------- life cycle
@@ -297,12 +319,22 @@ class FrictionContact2D(SlaveBase):
 
     def _step(self, t, h):
         out = self._outputs()
-        if out[0] != out[0]:        # NaN: a non-finite or invalid input
-            return self._bad_input() or "the outputs would be non-finite"
+        if out[0] != out[0]:        # NaN: a non-finite or invalid input, or an overflow
+            return self._bad_input() or self._step_error()
         if self._pending:
             self._commit()
         self._time = t + h
         return None
+
+    def _step_error(self):
+        """Why ``contact_eval`` refused the current inputs (its code, with the values)."""
+        v = self._values
+        if not self._code:
+            return "the outputs would be non-finite"
+        var, rule = SETUP_ERRORS[self._code]
+        return (f"`{var}` {rule} (u_x={v['u_x']!r}, u_y={v['u_y']!r}, committed u=({self._st[0]!r}, "
+                f"{self._st[1]!r}), mu={v['mu']!r}, normal_load={v['normal_load']!r}, energy "
+                f"{self._st[4]!r} J)")
 
     def _bad_input(self):
         bad = self._nonfinite_input()
@@ -319,7 +351,7 @@ class FrictionContact2D(SlaveBase):
         ux, uy = v["u_x"], v["u_y"]
         if not self._initialized:
             out = _initial_outputs(v)             # the state exitInitializationMode would commit
-        elif not math.isfinite(ux + uy) or (_NL_INPUT and self._bad_input() is not None):
+        elif not (math.isfinite(ux) and math.isfinite(uy)) or (_NL_INPUT and self._bad_input() is not None):
             out = _NAN_OUTPUTS
         else:
             # one straight segment from the committed input (contact_eval: the library's
@@ -328,9 +360,9 @@ class FrictionContact2D(SlaveBase):
             u[0] = ux
             u[1] = uy
             u[2] = v["normal_load"]
-            contact_eval(self._aux, self._st, u, self._out)
+            self._code = contact_eval(self._aux, self._st, u, self._out)
             out = _as_outputs(self._out.tolist())
-            self._pending = True
+            self._pending = self._code == 0
         self._cache = out
         return out
 

@@ -35,7 +35,7 @@ _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 # build_fmu.py points these imports into the private package and ships exactly the library
 # modules they need (the closure of their imports of contact/oscillator modules)
 from contact._validation import FrictionInputError, check_scalar  # noqa: E402
-from fmi_common import SlaveBase, StateFormatError, finite, variable_names  # noqa: E402
+from fmi_common import SlaveBase, StateFormatError, finite, variable_names, with_starts  # noqa: E402
 from oscillator.model.discretize import ModalPropagator  # noqa: E402
 
 # name, type, causality, variability, initial, start, unit, min, max, description
@@ -92,6 +92,8 @@ VARIABLES = [
      "Input hold over a step: 1 first-order hold (ramp with the slope of the last two "
      "inputs), 0 zero-order hold"),
 ]
+#: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
+VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))
 _OUTPUTS = variable_names(VARIABLES, "output")
 _PARAMETERS = variable_names(VARIABLES, "parameter")
 #: ModelStructure: no direct feedthrough (outputs depend on the state only) ...

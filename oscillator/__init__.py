@@ -49,7 +49,7 @@ from .balance.results import FRFResult, HBPoint, MHBPoint, MHBResult, Peak
 from .balance.single import (FIG8_LOADS, OptimumResult, frequency_grid, frequency_sweep,
                              harmonic_balance, hb_point, optimal_normal_load)
 from .cosim.fmus import FMUPair
-from .cosim.master import CosimResult, cosimulate
+from .cosim.master import Cosim3DResult, CosimResult, cosimulate, cosimulate3d
 from .model.contacts import STUCK, ContactSpec, ModalContact, resolve_contact, resolve_contacts
 from .model.ellipse import Ellipse, compose_ellipse, decompose_ellipse
 from .model.system import ModalSystem, load_modal_model
@@ -93,6 +93,8 @@ __all__ = [
     "compare_hb_ti",
     "compose_ellipse",
     "cosimulate",
+    "cosimulate3d",
+    "Cosim3DResult",
     "decompose_ellipse",
     "default_provider",
     "frequency_grid",

@@ -6,8 +6,8 @@ Usage::
     python fmu_src/native/build.py [--out dist/native] [--normal-load N] [--frequency F]
                                    [--normal-load-input] [--targets linux64,win64,...]
 
-writes ``FrictionContact2D.fmu``, ``ModalOscillator2DOF.fmu`` and
-``YangMenq2DOF.ssp`` (with ``--normal-load-input`` also
+writes ``FrictionContact2D.fmu``, ``ModalOscillator2DOF.fmu``,
+``FrictionContact3D.fmu`` and ``YangMenq2DOF.ssp`` (with ``--normal-load-input`` also
 ``FrictionContact2D_load_input.fmu``) into the output folder.
 
 How a binary is made (docs/native.md):
@@ -24,7 +24,7 @@ How a binary is made (docs/native.md):
 3. ``python -m ziglang cc`` compiles the C glue (``glue.c`` and the model
    file) and links it with the kernel object into a shared library per
    platform (Linux against glibc 2.17);
-4. ``modelDescription.xml`` is the pythonfmu build's (``build_fmu.py``, built
+4. ``modelDescription.xml`` is the pythonfmu build's (:mod:`fmu_src.builder`, built
    in the same run), with only the GUID, the generation tool and the
    capability flags changed.
 
@@ -54,6 +54,7 @@ ROOT = HERE.parents[1]
 FMU_SRC = ROOT / "fmu_src"
 
 CONTACT_MODEL = "FrictionContact2D"
+CONTACT3D_MODEL = "FrictionContact3D"
 OSCILLATOR_MODEL = "ModalOscillator2DOF"
 
 #: FMI platform folder -> (LLVM triple of the kernel object, zig cc target, library suffix)
@@ -78,10 +79,16 @@ OSCILLATOR_RULES = (
 OSCILLATOR_KERNEL_PARAMETERS = ("m_1", "m_2", "f_1", "f_2", "zeta_1", "zeta_2", "phi_1x", "phi_1y",
                                 "phi_2x", "phi_2y", "Q_1", "Q_2", "alpha_1", "alpha_2", "frequency")
 
-_SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "modaloscillator2dof.c", "kernels.py", "build.py",
+_SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "frictioncontact3d.c", "modaloscillator2dof.c", "kernels.py",
+            "build.py",
             "fmi2/fmi2Functions.h", "fmi2/fmi2FunctionTypes.h", "fmi2/fmi2TypesPlatform.h"]
 _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
+                   "contact/_law3d_kernels.py", "contact/_law3d_step_kernels.py", "contact/_stiffness_kernels.py",
                    "oscillator/model/_discretize_kernels.py"]
+#: model -> (kernel tag, C model file, pythonfmu slave)
+_MODELS = {CONTACT_MODEL: ("fc2d", "frictioncontact2d.c", "frictioncontact2d.py"),
+           OSCILLATOR_MODEL: ("mo2d", "modaloscillator2dof.c", "modaloscillator2dof.py"),
+           CONTACT3D_MODEL: ("fc3d", "frictioncontact3d.c", "frictioncontact3d.py")}
 
 
 # ---------------------------------------------------------------- variables
@@ -121,7 +128,7 @@ def _vars_header(model: str, variables: list, guid: str, extra: list) -> str:
     return "\n".join(lines + extra + [""])
 
 
-def _contact_extra(variables: list, errors: dict, nl_input: bool) -> list:
+def _contact_extra(variables: list, errors: dict, nl_input: bool, prefix: str = "FC2D") -> list:
     setup = errors["setup"]
     n = max(int(k) for k in setup) + 1
     names = ["NULL"] * n
@@ -130,8 +137,8 @@ def _contact_extra(variables: list, errors: dict, nl_input: bool) -> list:
         names[int(k)] = _c_string(var)
         msgs[int(k)] = _c_string(msg)
     return [f"#define NL_INPUT {int(nl_input)}",
-            f"#define FC2D_SETUP_VARIABLES {{{', '.join(names)}}}",
-            f"#define FC2D_SETUP_MESSAGES {{{', '.join(msgs)}}}"]
+            f"#define {prefix}_SETUP_VARIABLES {{{', '.join(names)}}}",
+            f"#define {prefix}_SETUP_MESSAGES {{{', '.join(msgs)}}}"]
 
 
 def _oscillator_extra(variables: list) -> list:
@@ -160,13 +167,12 @@ def source_digest() -> str:
     """Hash of everything the native FMUs are made from (for build caches)."""
     h = hashlib.sha256()
     paths = [HERE / s for s in _SOURCES] + [ROOT / s for s in _KERNEL_SOURCES]
-    paths += [FMU_SRC / "frictioncontact2d.py", FMU_SRC / "modaloscillator2dof.py"]
+    paths += [FMU_SRC / slave for _, _, slave in _MODELS.values()]
     for p in paths:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
     h.update(_versions().encode())
     # the modelDescription.xml comes from the pythonfmu build: its sources count too
-    bf = _load_build_fmu()
-    h.update(str(bf.source_digest() if hasattr(bf, "source_digest") else "").encode())
+    h.update(_builders()[0].source_digest().encode())
     return h.hexdigest()[:16]
 
 
@@ -232,22 +238,20 @@ def native_model_description(xml: bytes, *, guid: str, tool: str) -> bytes:
     return text.encode("utf-8")
 
 
-def _load_build_fmu():
-    mod = sys.modules.get("build_fmu")
-    if mod is not None and Path(getattr(mod, "__file__", "")).resolve() == (ROOT / "build_fmu.py").resolve():
-        return mod
-    spec = importlib.util.spec_from_file_location("build_fmu", ROOT / "build_fmu.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("build_fmu", mod)
-    spec.loader.exec_module(mod)
-    return mod
+def _builders():
+    """:mod:`fmu_src.builder` and :mod:`fmu_src.ssp` (the pythonfmu build and the SSP file)."""
+    if str(ROOT) not in sys.path:                 # run as a script: ``python fmu_src/native/build.py``
+        sys.path.insert(0, str(ROOT))
+    from fmu_src import builder, ssp  # lazy: a script's sys.path is set just above
+
+    return builder, ssp
 
 
 def pythonfmu_reference(out_dir: Path, *, normal_load: float, frequency: float) -> dict:
-    """The pythonfmu build (``build_fmu.build_all`` with the load-input variant) into ``out_dir``."""
-    bf = _load_build_fmu()
-    return {k: Path(v) for k, v in bf.build_all(out_dir, normal_load_input=True, normal_load=normal_load,
-                                                   frequency=frequency).items()}
+    """The pythonfmu build with the load-input variant into ``out_dir`` (``normal_load`` and
+    ``frequency`` are the SSP's: the reference carries no SSP, they are accepted for symmetry)."""
+    builder, _ = _builders()
+    return {k: Path(v) for k, v in builder.build_pythonfmu(out_dir, normal_load_input=True).items()}
 
 
 # ------------------------------------------------------------- FMUs
@@ -267,17 +271,24 @@ def _guid(model: str, variant: str, digest: str) -> str:
 
 
 def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, work: Path, out: Path,
-              platforms, *, normal_load_input: bool = False) -> Path:
-    """One native FMU at ``out`` (``reference_fmu``: the pythonfmu build of the same variant)."""
-    tag, model_c, slave = (("fc2d", "frictioncontact2d.c", "frictioncontact2d.py") if model == CONTACT_MODEL
-                           else ("mo2d", "modaloscillator2dof.c", "modaloscillator2dof.py"))
+              platforms, *, normal_load_input: bool = False, start: dict | None = None) -> Path:
+    """One native FMU at ``out`` (``reference_fmu``: the pythonfmu build of the same variant).
+
+    ``start`` (parameter -> value): the variant with these defaults (the SSP file's copies;
+    ``reference_fmu`` must be built with the same ``start``), part of the GUID.
+    """
+    tag, model_c, slave = _MODELS[model]
     digest = source_digest()
     variant = "load_input" if normal_load_input else "default"
-    guid = _guid(model, variant, digest)
-    variables = read_variables(FMU_SRC / slave, normal_load_input=normal_load_input)
-    extra = (_contact_extra(variables, manifest["errors"]["fc2d"], normal_load_input) if tag == "fc2d"
-             else _oscillator_extra(variables))
     gen = work / f"gen-{tag}-{variant}"
+    variables = read_variables(FMU_SRC / slave, normal_load_input=normal_load_input)
+    if start:
+        variables = _builders()[0].with_starts(variables, start)
+        variant += ":start=" + json.dumps(start, sort_keys=True)
+        gen = gen.with_name(f"{gen.name}-{hashlib.sha256(variant.encode()).hexdigest()[:12]}")
+    guid = _guid(model, variant, digest)
+    extra = (_contact_extra(variables, manifest["errors"][tag], normal_load_input, tag.upper())
+             if tag in ("fc2d", "fc3d") else _oscillator_extra(variables))
     gen.mkdir(parents=True, exist_ok=True)
     (gen / f"{tag}_vars.h").write_text(_vars_header(model, variables, guid, extra))
     shutil.copy2(objdir / f"{tag}_kernels.h", gen / f"{tag}_kernels.h")
@@ -312,7 +323,7 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
         Also build ``FrictionContact2D_load_input.fmu`` (``normal_load`` an input).
     reference : dict, optional
         The pythonfmu build to take the modelDescription.xml from
-        (``build_fmu.build_all``'s result with ``normal_load_input=True``);
+        (:func:`fmu_src.builder.build_pythonfmu`'s result with ``normal_load_input=True``);
         default: built here.
     kernels_dir : path, optional
         Keep the kernel objects and headers there (default: a temporary folder).
@@ -320,7 +331,8 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
     Returns
     -------
     dict
-        ``contact``, ``oscillator``, ``ssp`` (and ``contact_load_input``) paths.
+        ``contact``, ``oscillator``, ``contact3d`` (if the reference has it), ``ssp``
+        (and ``contact_load_input``) paths.
     """
     targets = tuple(targets)
     unknown = [t for t in targets if t not in PLATFORMS]
@@ -340,14 +352,34 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
             "oscillator": build_one(OSCILLATOR_MODEL, reference["oscillator"], objdir, manifest, work,
                                     out / f"{OSCILLATOR_MODEL}.fmu", targets),
         }
+        if "contact3d" in reference:
+            paths["contact3d"] = build_one(CONTACT3D_MODEL, reference["contact3d"], objdir, manifest, work,
+                                           out / f"{CONTACT3D_MODEL}.fmu", targets)
         if normal_load_input:
             paths["contact_load_input"] = build_one(
                 CONTACT_MODEL, reference["contact_load_input"], objdir, manifest, work,
                 out / f"{CONTACT_MODEL}_load_input.fmu", targets, normal_load_input=True)
-        bf = _load_build_fmu()
-        paths["ssp"] = bf.build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
-                                    frequency=frequency)
+        paths["ssp"] = _builders()[1].build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
+                                                frequency=frequency, variant=ssp_variant(objdir, targets))
     return paths
+
+
+def ssp_variant(kernels_dir, targets=ALL):
+    """``variant(model, start, folder) -> FMU`` for :func:`fmu_src.ssp.build_ssp`: the native FMU
+    ``model`` with the defaults ``start``, linked from the kernel objects of ``kernels_dir``
+    (``kernels.json``, as :func:`compile_kernels` writes it) for ``targets``; its
+    ``modelDescription.xml`` is that of the pythonfmu variant with the same defaults."""
+    kdir, targets = Path(kernels_dir), tuple(targets)
+    builder, _ = _builders()
+
+    def variant(model: str, start: dict, folder) -> Path:
+        folder = Path(folder)
+        manifest = json.loads((kdir / "kernels.json").read_text())
+        reference = builder.build_fmu(model, folder / "reference", start=start)
+        return build_one(model, reference, kdir, manifest, folder / "work", folder / f"{model}.fmu", targets,
+                         start=start)
+
+    return variant
 
 
 def build_native_cached(base_dir, *, targets=ALL) -> dict:

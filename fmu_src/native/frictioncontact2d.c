@@ -6,6 +6,9 @@
  * force returned onto the slip limit, state consistency) comes from the
  * Numba kernels in contact/_law_step_kernels.py (fc2d_kernels.h); this file
  * only stores values, checks what is finite, logs and returns status codes.
+ * Error codes of the kernels (setup, a step that cannot be represented, an
+ * inconsistent restored state) share one numbering, FC2D_SETUP_VARIABLES /
+ * FC2D_SETUP_MESSAGES (contact._law_step_kernels.SETUP_ERRORS).
  *
  * Generated and passed by build.py: fc2d_vars.h (variable table from the
  * slave's VARIABLES, VR_* value references, NL_INPUT, the GUID) and
@@ -27,10 +30,16 @@ typedef struct {
     double out[FC2D_OUT_LEN];  /* outputs at the current inputs, then the state a commit takes */
     int initialized;
     int valid;                 /* out is up to date */
+    int code;                  /* fc2d_eval's error code for out (0: out holds a state to commit) */
 } Contact;
 
 static const char *const SETUP_MSG[] = FC2D_SETUP_MESSAGES;      /* by error code, from build.py */
 static const char *const SETUP_VAR[] = FC2D_SETUP_VARIABLES;
+
+/* what each value of the state vector is (get_state), for messages */
+static const char *const STATE_NAMES[STATE_LEN] = {
+    "committed u_x", "committed u_y", "committed f_x", "committed f_y", "dissipated_energy", "slipping",
+    "slip limit", "u_x", "u_y", "normal_load", "k_xx", "k_xy", "k_yy", "mu", "initialized", "time", "f0_x", "f0_y"};
 
 static Contact *M(const Instance *inst) { return (Contact *)inst->model; }
 
@@ -89,13 +98,14 @@ static void outputs(Instance *inst) {
     Contact *m = M(inst);
     double u[3];
     if (!m->valid) {
+        m->code = 0;
         if (!m->initialized) {
             initial_outputs(inst, m);
         } else if (bad_input(inst) >= 0) {
             nan_outputs(m->out);
         } else {
             inputs(inst, u);
-            fc2d_eval(m->aux, m->st, u, m->out);
+            m->code = fc2d_eval(m->aux, m->st, u, m->out);
         }
         m->valid = 1;
     }
@@ -141,6 +151,11 @@ static fmi2Status exit_init(Instance *inst) {
                  VARS[vr].name, glue_num(inst->v[vr], b1, 40));
         return fmi2Error;
     }
+    if (code == 12) {
+        glue_log(inst, fmi2Error, "fmi2ExitInitializationMode: invalid parameter: `u_x`, `u_y` (%s, %s): the "
+                 "slip position u - k^-1 f overflows the float range", glue_num(u[0], b1, 40), glue_num(u[1], b2, 40));
+        return fmi2Error;
+    }
     if (code != 0) {
         glue_log(inst, fmi2Error, "fmi2ExitInitializationMode: invalid parameter: `f0_x`, `f0_y`: the initial "
                  "force (%s, %s) N is too large to be returned onto the slip limit mu*normal_load = %s N",
@@ -166,6 +181,14 @@ static fmi2Status do_step(Instance *inst, double t, double h) {
         return fmi2Error;
     }
     outputs(inst);
+    if (m->code != 0) {
+        char b1[40], b2[40], b3[40], b4[40], b5[40];
+        glue_log(inst, fmi2Error, "fmi2DoStep rejected: `%s` %s (u_x=%s, u_y=%s, committed u=(%s, %s), "
+                 "normal_load=%s); the state is unchanged", SETUP_VAR[m->code], SETUP_MSG[m->code],
+                 glue_num(inst->v[VR_u_x], b1, 40), glue_num(inst->v[VR_u_y], b2, 40), glue_num(m->st[0], b3, 40),
+                 glue_num(m->st[1], b4, 40), glue_num(inst->v[VR_normal_load], b5, 40));
+        return fmi2Error;
+    }
     for (i = 0; i < 6; i++) {
         if (!isfinite(m->out[i])) {
             glue_log(inst, fmi2Error, "fmi2DoStep rejected: the outputs would be non-finite (`%s` = %s); the "
@@ -235,8 +258,8 @@ static int check_state(int version, const double *vals, int n, double *s, char *
     memcpy(s, vals, (size_t)n * sizeof(double));
     if (version == 1) s[16] = s[17] = 0.0;     /* builds without f0 started relaxed */
     for (i = 0; i < STATE_LEN; i++) {
-        if (i != 7 && i != 8 && !isfinite(s[i])) {       /* the inputs may be anything */
-            snprintf(msg, len, "FMU state holds a non-finite value");
+        if (!isfinite(s[i])) {                 /* the current inputs too (issue 13) */
+            snprintf(msg, len, "FMU state holds a non-finite value: %s", STATE_NAMES[i]);
             return 1;
         }
     }
@@ -251,9 +274,11 @@ static int check_state(int version, const double *vals, int n, double *s, char *
             snprintf(msg, len, "FMU state holds an invalid parameter: `%s` %s", SETUP_VAR[code], SETUP_MSG[code]);
             return 1;
         }
-        if (!fc2d_state_ok(s)) {
-            snprintf(msg, len, "FMU state is inconsistent: the force exceeds the slip limit %.17g, or a "
-                     "negative energy/limit", s[6]);
+        code = fc2d_state_check(aux, s, s[9], NL_INPUT ? 0.0 : 1.0);
+        if (code != 0) {
+            snprintf(msg, len, "FMU state is inconsistent: `%s` %s (force (%.17g, %.17g) N, slip limit %.17g N, "
+                     "mu=%.17g, normal_load=%.17g, energy %.17g J)", SETUP_VAR[code], SETUP_MSG[code], s[2], s[3],
+                     s[6], s[13], s[9], s[4]);
             return 1;
         }
     }

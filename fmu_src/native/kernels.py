@@ -8,7 +8,7 @@ imports nothing of the kernels and Numba compiles afresh)::
 For each model it wraps the kernel functions in ``numba.cfunc`` entry points
 (plain C signatures: ``double`` and ``double *`` arguments, ``int32``
 result), takes the LLVM IR Numba generated for them, links it into one
-module, renames the entry points to stable C names (``fc2d_*``,
+module, renames the entry points to stable C names (``fc2d_*``, ``fc3d_*``,
 ``mo2d_*``), makes every other symbol internal, optimizes the module for a
 generic CPU of each target triple and emits position-independent object code
 with llvmlite: ``OUT_DIR/<tag>-<triple>.o``.  ``OUT_DIR/<tag>_kernels.h``
@@ -32,7 +32,7 @@ from pathlib import Path
 
 #: external symbols the objects may reference (C99 math and the memory intrinsics)
 ALLOWED_EXTERNALS = frozenset({"exp", "log", "sqrt", "cos", "sin", "atan2", "hypot", "fabs", "memset",
-                               "memcpy", "memmove", "pow", "log1p", "expm1"})
+                               "memcpy", "memmove", "pow", "log1p", "expm1", "ceil"})
 
 
 def _stub_packages(root: Path) -> None:
@@ -48,8 +48,9 @@ def _entry_points():
     """``{tag: [(c_name, cfunc, c_prototype), ...]}`` and the header constants."""
     from numba import cfunc, types as nt
 
-    import contact._law_step_kernels as L
-    import oscillator.model._discretize_kernels as D
+    import contact._law3d_step_kernels as L3  # lazy: ROOT is put on sys.path by main()
+    import contact._law_step_kernels as L  # lazy: ROOT is put on sys.path by main()
+    import oscillator.model._discretize_kernels as D  # lazy: ROOT is put on sys.path by main()
 
     P = nt.CPointer(nt.float64)
     d = nt.float64
@@ -68,9 +69,25 @@ def _entry_points():
     def fc2d_eval(aux, st, u, out):
         return L.contact_eval(aux, st, u, out)
 
-    @cfunc(i32(P), **opts)
-    def fc2d_state_ok(st):
-        return L.contact_state_ok(st)
+    @cfunc(i32(P, P, d, d), **opts)
+    def fc2d_state_check(aux, st, n, fixed_load):
+        return L.contact_state_check(aux, st, n, fixed_load)
+
+    @cfunc(i32(P, P), **opts)
+    def fc3d_setup(par, aux):
+        return L3.contact3d_setup(par, aux)
+
+    @cfunc(i32(P, P, d, d, P), **opts)
+    def fc3d_initial(aux, u, f0x, f0y, out):
+        return L3.contact3d_initial(aux, u, f0x, f0y, out)
+
+    @cfunc(i32(P, P, P, P), **opts)
+    def fc3d_eval(aux, st, u, out):
+        return L3.contact3d_eval(aux, st, u, out)
+
+    @cfunc(i32(P, P), **opts)
+    def fc3d_state_check(aux, st):
+        return L3.contact3d_state_check(aux, st)
 
     @cfunc(i32(P, d, P, P), **opts)
     def mo2d_maps(par, h, big, work):
@@ -90,7 +107,15 @@ def _entry_points():
                   "int fc2d_initial(const double *aux, const double *u, double f0x, double f0y, double *out)"),
                  ("fc2d_eval", fc2d_eval,
                   "int fc2d_eval(const double *aux, const double *st, const double *u, double *out)"),
-                 ("fc2d_state_ok", fc2d_state_ok, "int fc2d_state_ok(const double *st)")],
+                 ("fc2d_state_check", fc2d_state_check,
+                  "int fc2d_state_check(const double *aux, const double *st, double n, double fixed_load)")],
+        "fc3d": [("fc3d_setup", fc3d_setup, "int fc3d_setup(const double *par, double *aux)"),
+                 ("fc3d_initial", fc3d_initial,
+                  "int fc3d_initial(const double *aux, const double *u, double f0x, double f0y, double *out)"),
+                 ("fc3d_eval", fc3d_eval,
+                  "int fc3d_eval(const double *aux, const double *st, const double *u, double *out)"),
+                 ("fc3d_state_check", fc3d_state_check,
+                  "int fc3d_state_check(const double *aux, const double *st)")],
         "mo2d": [("mo2d_maps", mo2d_maps, "int mo2d_maps(const double *par, double h, double *big, double *work)"),
                  ("mo2d_step", mo2d_step,
                   "int mo2d_step(const double *par, const double *big, const double *z, double t, double fx, "
@@ -99,10 +124,13 @@ def _entry_points():
     }
     consts = {
         "fc2d": {"FC2D_AUX_LEN": L.AUX_LEN, "FC2D_ST_LEN": L.ST_LEN, "FC2D_OUT_LEN": L.OUT_LEN},
+        "fc3d": {"FC3D_PAR_LEN": L3.PAR_LEN, "FC3D_AUX_LEN": L3.AUX_LEN, "FC3D_ST_LEN": L3.ST_LEN,
+                 "FC3D_OUT_LEN": L3.OUT_LEN},
         "mo2d": {"MO2D_NPAR": 7 * 2 + 1, "MO2D_BIG_LEN": D.big_size(2), "MO2D_WORK_LEN": D.work_size(2),
                  "MO2D_OUT_LEN": 2 * 2 + 4},
     }
-    errors = {"fc2d": {"setup": L.SETUP_ERRORS, "initial": L.INITIAL_ERRORS}, "mo2d": {}}
+    errors = {"fc2d": {"setup": L.SETUP_ERRORS, "initial": L.INITIAL_ERRORS},
+              "fc3d": {"setup": L3.SETUP_ERRORS, "initial": L3.INITIAL_ERRORS}, "mo2d": {}}
     return entries, consts, errors
 
 
@@ -139,7 +167,8 @@ def _externals(module) -> list:
     for f in module.functions:
         if f.is_declaration and f.name.startswith("llvm."):
             base = f.name.split(".")[1]
-            if base in ("exp", "log", "sqrt", "cos", "sin", "pow", "fabs", "memset", "memcpy", "memmove"):
+            if base in ("exp", "log", "sqrt", "cos", "sin", "pow", "fabs", "memset", "memcpy", "memmove",
+                        "ceil"):
                 out.add(base)
         elif f.is_declaration:
             out.add(f.name)

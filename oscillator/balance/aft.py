@@ -148,7 +148,8 @@ class AFT:
             # dimensionless unknowns u_bar = k u / (mu n) (the paper's, with the
             # largest eigenvalue of k and the mean slip limit)
             kmax = float(np.max(np.linalg.eigvalsh(ct.k)))
-            self.us[d * c:d * c + 2] = kmax / float(np.mean(Fs))
+            fmx = float(np.max(Fs))  # mean of Fs / max: no overflow of the sum at mu n = 1e308
+            self.us[d * c:d * c + 2] = kmax / (float(np.mean(Fs / fmx)) * fmx)
         self.tol = tol
         self.max_cycles = max_cycles
         self.fhat = np.empty((C, d, M))

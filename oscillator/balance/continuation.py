@@ -33,7 +33,8 @@ import numpy as np
 
 from ._continuation_kernels import newton_step, null_tangent
 
-__all__ = ["NewtonResult", "newton", "tangent", "BranchPoint", "Branch", "StepControl", "trace_branch"]
+__all__ = ["NewtonResult", "newton", "BranchError", "tangent", "BranchPoint", "Branch", "StepControl",
+           "trace_branch"]
 
 
 @dataclass
@@ -120,11 +121,16 @@ def newton(ev: Callable, x0, *, constraint: Optional[np.ndarray] = None, target:
     return NewtonResult(x, R, J, r, it, ok, msg)
 
 
+class BranchError(RuntimeError):
+    """The branch cannot be continued (no tangent at a point): ends the trace with a message."""
+
+
 def tangent(J: np.ndarray, sigma: np.ndarray, prev: Optional[np.ndarray] = None) -> np.ndarray:
     """Unit tangent of the branch in scaled coordinates ``x / sigma``.
 
     Null vector of ``J diag(sigma)`` (returned in scaled coordinates), oriented
-    so that ``t . prev > 0`` (or ``t_lam > 0`` without ``prev``).
+    so that ``t . prev > 0`` (or ``t_lam > 0`` without ``prev``).  Raises
+    :class:`BranchError` if ``J diag(sigma)`` is not finite or its SVD fails.
     """
     if prev is not None:
         t = np.empty(J.shape[1])
@@ -132,7 +138,13 @@ def tangent(J: np.ndarray, sigma: np.ndarray, prev: Optional[np.ndarray] = None)
                                  np.ascontiguousarray(prev, dtype=float), t):
             return t
     # SVD: last right singular vector
-    _, _, vt = np.linalg.svd(J * sigma[None, :])
+    Js = J * sigma[None, :]
+    if not np.all(np.isfinite(Js)):
+        raise BranchError("non-finite Jacobian: no tangent")
+    try:
+        _, _, vt = np.linalg.svd(Js)
+    except np.linalg.LinAlgError as exc:
+        raise BranchError(f"no tangent ({exc})") from None
     t = vt[-1]
     if prev is not None:
         if t @ prev < 0:
@@ -216,7 +228,13 @@ def trace_branch(ev: Callable, x0: np.ndarray, grid: np.ndarray, *,
     Branch
     """
     ctl = StepControl(tol, maxit, ds0, ds_min, ds_max, max_turn, ds_corner, max_steps)
-    return _Tracer(ev, grid, y_scale, ctl, stop_lam).run(x0)
+    tracer = _Tracer(ev, grid, y_scale, ctl, stop_lam)
+    try:
+        return tracer.run(x0)
+    except BranchError as exc:
+        lam = tracer.br.points[-1].x[-1] if tracer.br.points else float(grid[0])
+        tracer.fail(f"{exc} at lam = {lam:.8g}")
+        return tracer.br
 
 
 def _turn(t2: np.ndarray, tp: np.ndarray) -> float:

@@ -20,6 +20,7 @@ that is all the two balances differ in here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, List, Optional, Protocol, Sequence, Tuple
 
@@ -31,8 +32,16 @@ from contact._validation import FrictionInputError
 from .continuation import Branch, BranchPoint, NewtonResult, newton, tangent, trace_branch
 from .results import HBPoint, Peak
 
-__all__ = ["FRFProblem", "FRFTrace", "check_freqs", "solve_start", "trace_frf", "find_peaks",
-           "refine_peak"]
+__all__ = ["FRFProblem", "FRFTrace", "MAX_BALANCE_BYTES", "MAX_OMEGA_TERM", "check_freqs", "check_freq_range",
+           "check_mhb_memory", "amplitude_scale", "static_response", "cycle_energy", "solve_start", "trace_frf",
+           "find_peaks", "refine_peak"]
+
+#: dimensionless linear amplitudes in ``[2**-SCALE_BAND, 2**SCALE_BAND]`` are solved unscaled
+SCALE_BAND = 20
+#: largest and smallest amplitude with a representable scale: ``2**SCALE_LIMIT``, ``2**-SCALE_FLOOR``
+#: (the describing functions are evaluated at ``c`` times the resonant amplitude: headroom above)
+SCALE_LIMIT = 1000
+SCALE_FLOOR = 1020
 
 
 class FRFProblem(Protocol):
@@ -81,6 +90,200 @@ def check_freqs(freqs_hz) -> np.ndarray:
     if f.size > 1 and np.any(np.diff(f) <= 0):
         raise FrictionInputError("`freqs_hz` must be strictly increasing")
     return f
+
+
+#: Largest modal dynamic-stiffness term ``m_r max(omega_r^2, (h omega)^2)`` [N/m] a balance accepts
+#: (2**1000, 1e301: headroom for the sums of the condensed receptances; see :func:`check_freq_range`).
+MAX_OMEGA_TERM = 2.0 ** 1000
+
+
+def check_freq_range(system, fmax: float, harmonic: int = 1, name: str = "freqs_hz") -> None:
+    """Reject frequencies whose modal dynamic stiffness is not a float, before any is formed.
+
+    ``m_r (omega_r^2 - (h omega)^2 + 2 i zeta_r omega_r h omega)`` for the
+    highest harmonic ``h = harmonic`` at ``omega = 2 pi fmax`` must stay below
+    :data:`MAX_OMEGA_TERM` (formed in logarithms: no overflow, no warning).
+
+    Parameters
+    ----------
+    system : ModalSystem
+    fmax : float
+        Highest frequency [Hz] (checked finite and > 0).
+    harmonic : int
+        Highest harmonic balanced (1 for the single-term balance).
+    name : str
+        The parameter named in the error (``freqs_hz``, ``freq_hz``).
+
+    Raises
+    ------
+    FrictionInputError
+        "`freqs_hz` (a frequency grid's `fmax`) must be <= 3.6e+149 [Hz] for this model (the modal
+        dynamic stiffness m_r (h omega)^2, h <= 1, must stay below 2**1000), got 1e+307".
+    """
+    m = float(np.max(system.mass))
+    lg_w = math.log2(2.0 * math.pi * harmonic) + math.log2(fmax)
+    if math.log2(m) + 2.0 * lg_w <= 1000.0:
+        return
+    most = 2.0 ** (0.5 * (1000.0 - math.log2(m))) / (2.0 * math.pi * harmonic)
+    where = " (a frequency grid's `fmax`)" if name == "freqs_hz" else ""
+    raise FrictionInputError(
+        f"`{name}`{where} must be <= {most:.3g} [Hz] for this model (the modal dynamic stiffness "
+        f"m_r (h omega)^2, h <= {harmonic}, must stay below 2**1000), got {fmax:.6g}")
+
+
+#: Memory [bytes] a multi-harmonic balance may ask for (see :func:`check_mhb_memory`).
+MAX_BALANCE_BYTES = 2 ** 30
+
+
+def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
+                     limit: int = MAX_BALANCE_BYTES) -> int:
+    """Bound the memory of a multi-harmonic balance, before anything is allocated.
+
+    As :func:`oscillator.timeint.single.check_timeint_memory` for the time
+    integration.  With ``M = 2 H + 1`` real coefficients, ``S`` samples,
+    ``C`` contacts of ``d`` coordinates and ``n = d C M`` unknowns the AFT
+    and Newton's method keep about ``2 S M + (d + 14) C S`` numbers (the
+    transforms, slip limits and force samples) and ``C (d M)^2 + 4 n^2 +
+    4 (H + 1) (d C)^2`` (the Jacobians, the condensed receptances), 8 bytes
+    each.
+
+    Returns
+    -------
+    int
+        The memory needed [bytes].
+
+    Raises
+    ------
+    FrictionInputError
+        Naming ``harmonics`` (when the Jacobians alone exceed the limit at the
+        least ``samples = 4 H + 4``) or ``samples``, its largest allowed value
+        and the memory the call would need: "`samples` must be <= 4473889
+        (memory limit 1 GiB: 30 numbers per sample at H = 3), got 1000000000000,
+        which would need 2.4e+05 GB".
+    """
+    H, S, C, d = int(harmonics), int(samples), int(n_contacts), int(dims)
+
+    def need(h, s):
+        m = 2 * h + 1
+        n = d * C * m
+        return 8 * (2 * s * m + (d + 14) * C * s + C * (d * m) ** 2 + 4 * n * n + 4 * (h + 1) * (d * C) ** 2)
+
+    total = need(H, S)
+    if total <= limit:
+        return total
+    gib = f"{limit / 2 ** 30:g} GiB"
+    if need(H, 4 * H + 4) > limit:
+        most = 1
+        while need(2 * most, 8 * most + 4) <= limit:
+            most *= 2
+        lo, hi = most, 2 * most  # need(lo) <= limit < need(hi)
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            lo, hi = (mid, hi) if need(mid, 4 * mid + 4) <= limit else (lo, mid)
+        name, value, most = "harmonics", H, lo
+        why = f"memory limit {gib}: the Jacobians of {d * C} contact coordinates grow as H^2"
+    else:
+        per = need(H, 1) - need(H, 0)
+        most = (limit - need(H, 0)) // per
+        name, value = "samples", S
+        why = f"memory limit {gib}: {per // 8} numbers per sample at H = {H}"
+    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {value!r}, which would need "
+                             f"{total / 1e9:.3g} GB")
+
+
+def static_response(Phi, Q, mass, wr) -> np.ndarray:
+    """Bound on the static linear response [m] per coordinate: ``sum_r |Phi_rp| |Q_r| / (m_r w_r^2)``.
+
+    ``Phi`` (N, P) mode shapes at the contact coordinates; may be inf (checked
+    by :func:`oscillator.balance.frf.amplitude_scale`).
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        return np.abs(Phi).T @ (np.abs(Q) / (mass * wr * wr))
+
+
+def _pow2(m: np.ndarray) -> np.ndarray:
+    """Power of two near ``m`` (1 where ``m`` is 0 or not finite)."""
+    m = np.asarray(m, dtype=float)
+    ok = np.isfinite(m) & (m > 0)
+    return np.where(ok, np.ldexp(1.0, np.frexp(np.where(ok, m, 1.0))[1]), 1.0)
+
+
+def cycle_energy(z, f, weights=1.0) -> np.ndarray:
+    """Energy per cycle ``pi sum(w Im(conj(z) f))`` over the last axis [J].
+
+    ``z`` [m] and ``f`` [N] complex amplitudes (harmonic ``h`` weighted by
+    ``w = h``).  Formed with power-of-two scales of ``z`` and ``f`` (exact,
+    so the value is the plain sum's to the last bit): no overflow of the
+    products unless the energy itself exceeds the floats (then inf).  Where
+    that scaled-up value is zero within rounding (a stuck contact, ``f = k z``,
+    at amplitudes of 1e200) it is 0, not the overflowed rounding noise.
+    """
+    z = np.asarray(z, dtype=complex)
+    f = np.asarray(f, dtype=complex)
+    with np.errstate(over="ignore", invalid="ignore"):
+        sz = _pow2(np.max(np.abs(z), axis=-1))
+        sf = _pow2(np.max(np.abs(f), axis=-1))
+        zs = z / sz[..., None]
+        fs = f / sf[..., None]
+        inner = np.sum(weights * np.imag(np.conj(zs) * fs), axis=-1)
+        e = math.pi * inner * sz * sf
+        noise = np.abs(inner) <= 64.0 * np.finfo(float).eps * np.sum(np.abs(weights * zs * fs), axis=-1)
+        return np.where(~np.isfinite(e) & noise, 0.0, e)
+
+
+def amplitude_scale(us, static, what: str) -> float:
+    """Power of two ``c`` that brings the unknowns of a balance problem to order one.
+
+    Coulomb friction with a linear structure is homogeneous: forcing and slip
+    limit scaled together scale the response, so a model can ask for
+    dimensionless amplitudes ``k |z| / (mu n)`` of 1e150 or 1e-150 (forcing
+    or friction far out of proportion).  The balances then solve for
+    ``x / c`` with residuals ``R / c`` (the same Newton iterates, exactly, as
+    ``c`` is a power of two) so that no square or norm of the unknowns
+    overflows or underflows.  ``c = 1`` for amplitudes within
+    ``2**+-SCALE_BAND`` (results there are unchanged to the last bit).
+
+    Parameters
+    ----------
+    us : float or ndarray
+        Scale of the unknowns per coordinate (``k / (mu n)``, 1 for metres).
+    static : float or ndarray
+        Static linear response per coordinate [m] (``sum_r |phi_r| |Q_r| / (m_r w_r^2)``).
+        The amplitude is ``max(us * static)``, formed in logarithms (no overflow).
+    what : str
+        Names the parameters in the error.
+
+    Returns
+    -------
+    float
+        ``c``; 1 for a zero response; 0 when the amplitude is below
+        ``2**-SCALE_FLOOR`` (no scale is representable: the caller decides).
+
+    Raises
+    ------
+    FrictionInputError
+        If the amplitude is not finite or above ``2**SCALE_LIMIT``.
+    """
+    us = np.asarray(us, dtype=float)
+    static = np.asarray(static, dtype=float)
+    if not (np.all(np.isfinite(us)) and np.all(np.isfinite(static))):
+        raise FrictionInputError(f"{what} must give a finite linear response, got a dimensionless "
+                                 "scale or static response that overflows")
+    with np.errstate(divide="ignore"):
+        lg = np.log2(np.abs(us)) + np.log2(np.abs(static))
+    lg = lg[np.isfinite(lg)]
+    if lg.size == 0:
+        return 1.0
+    L = float(np.max(lg))
+    if L > SCALE_LIMIT:
+        raise FrictionInputError(
+            f"{what} must give a linear response below 2**{SCALE_LIMIT} (1e301) [m], or [k |z| / (mu n)] "
+            f"with friction, got about 10**{L * math.log10(2.0):.0f} (forcing too large, or mu n too small)")
+    if L < -SCALE_FLOOR:
+        return 0.0
+    if abs(L) <= SCALE_BAND:
+        return 1.0
+    return math.ldexp(1.0, int(round(L)))
 
 
 def solve_start(prob: FRFProblem, guesses: Sequence[np.ndarray], tol: float) -> NewtonResult:

@@ -61,7 +61,8 @@ from ..model.ellipse import decompose_ellipse
 from ..model.system import ModalSystem
 from ._mhb_kernels import mhb_assemble, mhb_linear
 from .aft import AFT, ISO3, unpack_harmonics
-from .frf import check_freqs, solve_start, trace_frf
+from .frf import (SCALE_FLOOR, amplitude_scale, check_freq_range, check_freqs, check_mhb_memory, cycle_energy,
+                  solve_start, static_response, trace_frf)
 from .results import HBPoint, MHBPoint, MHBResult
 
 __all__ = ["MHBProblem", "multi_harmonic_balance", "mhb_point"]
@@ -113,6 +114,21 @@ class MHBProblem:
         self._om = None
         self.nev = 0
         self.linear_only = bool(np.all((self.aft.kind == FREE) | (self.aft.kind == STUCK)))
+        # x holds us * U / c (c a power of two, 1 at ordinary amplitudes): frf.amplitude_scale
+        what = "`modal_force` (a model's `force_amplitude`) with the contacts' `mu * normal_load`"
+        self.c = amplitude_scale(self.us, static_response(self.Phi, Q, self.mass, self.wr), what)
+        if self.d == 3:
+            self.c = _scale_3d(self.c)
+        if self.c == 0.0 and not self.linear_only and self.d == 2:
+            # k |u| / (mu n) below 2**-1020 everywhere: the stuck response is the solution
+            self.__init__(system, [ct.with_normal_load("stuck") for ct in contacts], H, S, aft_tol)
+            self.contacts = contacts  # labels and loads as given
+            return
+        if self.c == 0.0:
+            raise FrictionInputError(
+                f"{what} must give a linear response above 2**-{SCALE_FLOOR} (9e-308) [m], or "
+                "[k |u| / (mu n)] with friction, got less (scale the model's units)")
+        self.ux = self.us / self.c
 
     def linear(self, f_hz: float):
         om = 2.0 * math.pi * f_hz
@@ -122,7 +138,7 @@ class MHBProblem:
             self._om = om
 
     def U_of(self, x: np.ndarray) -> np.ndarray:
-        return (x[:self.n].reshape(self.P, self.M) / self.us[:, None]).reshape(self.C, self.d, self.M)
+        return (x[:self.n].reshape(self.P, self.M) / self.ux[:, None]).reshape(self.C, self.d, self.M)
 
     def __call__(self, x: np.ndarray):
         self.nev += 1
@@ -130,7 +146,7 @@ class MHBProblem:
         fhat, dF = self.aft(self.U_of(x))
         R = np.empty(self.n)
         J = np.empty((self.n, self.n + 1))
-        mhb_assemble(x, self.us, self.H, self.G, self.dG, self.ul, self.dul,
+        mhb_assemble(x, self.ux, self.H, self.G, self.dG, self.ul, self.dul,
                        fhat.reshape(self.P, self.M), dF, R, J)
         J[:, self.n] *= 2.0 * math.pi  # d/df_hz
         return R, J
@@ -151,7 +167,7 @@ class MHBProblem:
         amax = float(np.max(np.abs(g[:-1]))) if g.size > 1 else 0.0
         if amax > 0 and not self.linear_only:
             h = g.copy()
-            h[:-1] *= 3.0 / amax
+            h[:-1] *= 3.0 / (amax * self.c)
             guesses.append(h)
         return guesses
 
@@ -163,7 +179,7 @@ class MHBProblem:
         for h in range(1, hmax + 1):
             U[:, 2 * h - 1] = Uh[h].real
             U[:, 2 * h] = Uh[h].imag
-        return np.append((U * self.us[:, None]).ravel(), f_hz)
+        return np.append((U * self.ux[:, None]).ravel(), f_hz)
 
     def guess(self, f_hz: float, which: str) -> np.ndarray:
         """Linear response (fundamental) with every friction contact stuck or free."""
@@ -196,6 +212,7 @@ class MHBProblem:
             U = self.U_of(x)
             fhat, _ = self.aft(U, want_jac=False)
             regimes = self.aft.regimes()
+            opened = self.aft.open_fraction()
             cycles = int(np.max(self.aft.info[:, 0])) if self.C else 0
             Uh = unpack_harmonics(U.reshape(self.P, self.M), self.H)      # (H+1, P)
             Fh = unpack_harmonics(fhat.reshape(self.P, self.M), self.H)   # (H+1, P)
@@ -207,7 +224,7 @@ class MHBProblem:
             rhs = -unpack_harmonics(fhat.reshape(self.P, self.M), self.H) @ self.Phi.T
             rhs[1] += s.modal_force
             qh = rhs / D
-            energy = float(math.pi * np.sum(hs * np.imag(np.conj(Uh) * Fh)))
+            energy = float(cycle_energy(Uh.ravel(), Fh.ravel(), np.repeat(hs[:, 0], Uh.shape[1])))
             X, Y = complex(Uh[1, 0]), complex(Uh[1, 1])
             el = decompose_ellipse(np.array([X, Y]))
             a, b = float(el.a), float(el.b)
@@ -230,11 +247,32 @@ class MHBProblem:
                 energy_per_cycle=energy, on_grid=bool(og[i]), harmonics=Uh, force_harmonics=Fh,
                 modal_harmonics=qh, amp_x_p2p=0.5 * float(ux.max() - ux.min()),
                 amp_y_p2p=0.5 * float(uy.max() - uy.min()), contact_regimes=regimes,
-                aft_cycles=cycles))
+                aft_cycles=cycles, open_fraction=[float(opened[c]) if self.aft.kind[c] == ISO3 else None
+                                                  for c in range(self.C)]))
         return out
 
     def point(self, x, residual, iterations, success, on_grid) -> MHBPoint:
         return self.points(x[None, :], residual, iterations, success, on_grid)[0]
+
+
+#: a 3D contact's dimensionless amplitude ``k |u| / (mu n0)`` must be >= 2**-SCALE_3D
+SCALE_3D = 33
+
+
+def _scale_3d(c: float) -> float:
+    """The scale of a problem with 3D contacts: never below 1.
+
+    The AFT resolves the normal force ``n0 + kn u_z`` to ``eps n0`` only, so a
+    response far below the preload's slip distance ``mu n0 / k`` is rounding
+    noise (it came out as 1e-17 m at forcing 1e-150, "converged"): below
+    ``2**-SCALE_3D`` (1e-10, noise 1e-6 relative) that is an error.
+    """
+    if c < 2.0 ** -SCALE_3D:  # c is 1 or the power of two nearest the amplitude
+        raise FrictionInputError(
+            "`modal_force` (a model's `force_amplitude`) with the 3D contacts' `mu * n0` must give a "
+            f"linear response k |u| / (mu n0) >= 2**-{SCALE_3D} (1e-10): the normal force n0 + kn u_z "
+            "is resolved to 1e-16 n0 only (raise the forcing or lower the preload n0)")
+    return max(c, 1.0)
 
 
 def _initial_x(prob: MHBProblem, initial, f0: float) -> np.ndarray:
@@ -260,6 +298,7 @@ def _setup(system, contacts, harmonics, samples, tol, aft_tol=1e-12):
     cts = resolve_contacts(system, contacts)
     H = check_int("harmonics", harmonics, 1)
     S = check_int("samples", samples, 4 * H + 4)
+    check_mhb_memory(H, S, len(cts), 3 if any(c.is_3d for c in cts) else 2)
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
     return MHBProblem(system, cts, H, S, aft_tol), tol
 
@@ -274,6 +313,7 @@ def mhb_point(system: ModalSystem, contacts: Any, freq_hz: float, *, harmonics: 
     """
     prob, tol = _setup(system, contacts, harmonics, samples, tol)
     f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
+    check_freq_range(system, f0, prob.H, "freq_hz")
     r = solve_start(prob, prob.guesses(f0, initial), tol)
     return prob.point(r.x, r.residual, r.iterations, r.success, True)
 
@@ -322,6 +362,7 @@ def multi_harmonic_balance(system: ModalSystem, contacts: Any, freqs_hz, *, harm
     t0 = time.perf_counter()
     prob, tol = _setup(system, contacts, harmonics, samples, tol)
     f = check_freqs(freqs_hz)
+    check_freq_range(system, float(f[-1]), prob.H)
     if prob.linear_only:
         tol = min(tol, 1e-14)
     tr = trace_frf(prob, f, tol, refine_peaks, initial)

@@ -10,6 +10,7 @@ y)`` [m] (contact 0 for several contacts), ``x(t) = Re(X exp(i omega t))``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, List
 
@@ -246,6 +247,10 @@ class MHBPoint(HBPoint):
         ``"separating"`` (some samples separated) per contact.
     aft_cycles : int
         Largest number of contact cycles needed for the periodic state.
+    open_fraction : list of float or None
+        Per contact, the fraction of the cycle during which a 3D contact is open
+        (``n = max(0, n0 + kn u_z) = 0``): the fraction of the ``S`` AFT samples
+        with ``n = 0`` (resolution ``1/S``) [1]; ``None`` for a 2D contact.
     """
 
     harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
@@ -255,6 +260,7 @@ class MHBPoint(HBPoint):
     amp_y_p2p: float = 0.0
     contact_regimes: list = field(default_factory=list)
     aft_cycles: int = 0
+    open_fraction: list = field(default_factory=list)
 
     def harmonic_amplitudes(self, coordinate: int = 0) -> np.ndarray:
         """``|U_h|`` [m], ``h = 0..H``, of contact coordinate ``coordinate`` (0: x of contact 0)."""
@@ -282,8 +288,15 @@ class MHBResult(FRFResult):
         """``|U_h|`` per point, shape (P, H + 1) [m]."""
         return np.array([p.harmonic_amplitudes(coordinate) for p in self.points])
 
+    def open_fractions(self, contact: int = 0) -> np.ndarray:
+        """Fraction of the cycle contact ``contact`` is open, per point, shape (P,) [1]
+        (:attr:`MHBPoint.open_fraction`; NaN for a 2D contact)."""
+        out = [p.open_fraction[contact] if len(p.open_fraction) > contact else None for p in self.points]
+        return np.array([math.nan if v is None else v for v in out], dtype=float)
+
     def to_dict(self, grid_only: bool = True) -> dict:
-        """The single-term ``frf --json`` fields plus ``"harmonics"`` and the harmonic content."""
+        """The single-term ``frf --json`` fields plus ``"harmonics"``, the harmonic content and
+        ``"open_fraction"`` (per point, per contact: float for a 3D contact, ``None`` for a 2D one)."""
         d = super().to_dict(grid_only)
         pts = [p for p in self.points if p.on_grid or not grid_only]
         d["harmonics"] = self.harmonics
@@ -293,4 +306,5 @@ class MHBResult(FRFResult):
         d["amp_x_p2p"] = [p.amp_x_p2p for p in pts]
         d["energy_per_cycle"] = [p.energy_per_cycle for p in pts]
         d["contact_regimes"] = [p.contact_regimes for p in pts]
+        d["open_fraction"] = [p.open_fraction for p in pts]
         return d

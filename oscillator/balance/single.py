@@ -49,7 +49,8 @@ from ..model.ellipse import decompose_ellipse
 from ..model.system import ModalSystem
 from ._hb_kernels import hb_axes, hb_force_batch, hb_linear, hb_residual
 from .describing import REGIMES, DFProvider, default_provider
-from .frf import check_freqs, solve_start, trace_frf
+from .frf import (SCALE_FLOOR, amplitude_scale, check_freq_range, check_freqs, cycle_energy, solve_start,
+                  static_response, trace_frf)
 from .results import FRFResult, HBPoint
 
 __all__ = [
@@ -61,22 +62,36 @@ __all__ = [
     "frequency_sweep",
     "optimal_normal_load",
     "frequency_grid",
+    "MAX_GRID_POINTS",
 ]
 
 #: Normal loads of Figure 8 of the paper [N] (plus the stuck limit).
 FIG8_LOADS: tuple = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, STUCK)
 
 
+#: Most frequencies a :func:`frequency_grid` may have (1e7: 80 MB of floats, and every one is solved).
+MAX_GRID_POINTS = 10_000_000
+
+
 def frequency_grid(fmin: float = 0.8, fmax: float = 1.7, step: float = 0.0025) -> np.ndarray:
-    """Equally spaced frequencies ``fmin, fmin + step, ..., fmax`` [Hz] (Figure 8 band)."""
+    """Equally spaced frequencies ``fmin, fmin + step, ..., fmax`` [Hz] (Figure 8 band).
+
+    At most :data:`MAX_GRID_POINTS` (1e7) frequencies; the count is formed in
+    floats and written compactly ("`step` must be >= 9e-08 [Hz] (at most 1e+07
+    frequencies from fmin = 0.8 to fmax = 1.7), got 1e-300, which gives 9e+299").
+    """
     fmin = check_scalar("fmin", fmin, minimum=0.0, strict=True)
     fmax = check_scalar("fmax", fmax, minimum=0.0, strict=True)
     step = check_scalar("step", step, minimum=0.0, strict=True)
     if not fmax > fmin:
-        raise FrictionInputError(f"`fmax` must be > fmin = {fmin!r}, got {fmax!r}")
-    n = int(math.floor((fmax - fmin) / step + 1e-9)) + 1
-    if n > 10_000_000:
-        raise FrictionInputError(f"`step` gives {n} frequencies (> 1e7), got step = {step!r}")
+        raise FrictionInputError(f"`fmax` must be > fmin = {fmin:g}, got {fmax:g}")
+    count = (fmax - fmin) / step  # float: inf or 1e300 for a tiny step, never a 300-digit integer
+    if not count < MAX_GRID_POINTS:
+        least = (fmax - fmin) / (MAX_GRID_POINTS - 1)
+        raise FrictionInputError(
+            f"`step` must be >= {least:.3g} [Hz] (at most {MAX_GRID_POINTS:.0e} frequencies from fmin = {fmin:g} "
+            f"to fmax = {fmax:g}), got {step:g}, which gives {count + 1:.3g}")
+    n = int(math.floor(count + 1e-9)) + 1
     return fmin + step * np.arange(n)
 
 
@@ -109,8 +124,10 @@ class HBProblem:
                 "`contact` must have an isotropic stiffness k*I for the harmonic balance (the "
                 f"describing functions of eq. 15 are dimensionless with a scalar k), got k = {spec.k.tolist()!r}")
         self.k = float(spec.k[0, 0])
-        # unknowns: u_bar = k z / (mu n) with friction; z [m] otherwise
-        self.us = self.k / spec.slip_limit if self.mode == 2 else 1.0
+        Q = system.modal_force
+        # unknowns: u_bar = k z / (mu n) with friction; z [m] otherwise; x holds u / c
+        self.us, self.c = self._scale(static_response(system.mode_shape, Q, system.mass, system.omega),
+                                      spec, float(np.max(np.abs(Q))))
         self.kc = self.k if self.mode != 0 else 0.0
         self.provider = provider if self.mode == 2 else None
         self.mass = np.ascontiguousarray(system.mass)
@@ -118,7 +135,6 @@ class HBProblem:
         self.zeta = np.ascontiguousarray(system.damping_ratio)
         self.phx = np.ascontiguousarray(system.mode_shape[:, 0])
         self.phy = np.ascontiguousarray(system.mode_shape[:, 1])
-        Q = system.modal_force
         self.qre = np.ascontiguousarray(Q.real)
         self.qim = np.ascontiguousarray(Q.imag)
         self.lin = np.zeros(12, dtype=complex)
@@ -128,10 +144,31 @@ class HBProblem:
         self._z4 = np.zeros(4)
         self.nev = 0
         self.linear_only = self.mode != 2
+        # the friction force F_bar is homogeneous of degree 0 in u, the stuck one of degree 1
+        self.kl = self.kc / self.c if self.mode == 2 else self.kc
+
+    def _scale(self, static: np.ndarray, spec: ContactSpec, qmax: float):
+        """``(us, c)``: unknowns ``u = us z`` held as ``u / c`` (:func:`.frf.amplitude_scale`).
+
+        With friction and ``k |z| / (mu n)`` below ``2**-SCALE_FLOOR`` the
+        contact is stuck: the problem becomes the stuck limit (exact).
+        """
+        what = "`modal_force` (a model's `force_amplitude`)"
+        if self.mode == 2:
+            us = self.k / spec.slip_limit
+            c = amplitude_scale(us, static, what + " with `mu * normal_load`")
+            if c != 0.0:
+                return us, c
+            self.mode = 1
+        c = amplitude_scale(1.0, static, what)
+        if c == 0.0:
+            raise FrictionInputError(f"{what} must give a linear response above 2**-{SCALE_FLOOR} (9e-308) "
+                                     f"[m], got max |Q| = {qmax:.3g}: scale the model's units")
+        return 1.0, c
 
     def linear(self, f_hz: float) -> np.ndarray:
         hb_linear(2.0 * math.pi * f_hz, self.mass, self.wr, self.zeta, self.phx, self.phy,
-                           self.qre, self.qim, self.kc, self.us, self.lin)
+                           self.qre, self.qim, self.kl, self.us / self.c, self.lin)
         return self.lin
 
     def __call__(self, x: np.ndarray):
@@ -139,7 +176,11 @@ class HBProblem:
         self.linear(x[4])
         if self.mode == 2:
             a, b = hb_axes(x)
-            vals, da, db = self.provider.scalar(a, b)
+            c = self.c
+            vals, da, db = self.provider.scalar(c * a, c * b)
+            if c != 1.0:  # derivatives in the scaled unknowns
+                da = da * c
+                db = db * c
         else:
             vals = da = db = self._z4
         R = np.empty(4)
@@ -158,7 +199,7 @@ class HBProblem:
         with friction the stuck shape scaled to ``a_bar = 3`` (rigid-Coulomb-like)."""
         guesses = []
         if initial is not None:
-            z = np.asarray(initial, dtype=complex).reshape(2) * self.us
+            z = np.asarray(initial, dtype=complex).reshape(2) * (self.us / self.c)
             guesses.append(np.array([z[0].real, z[1].real, z[0].imag, z[1].imag, f0]))
         g = self.guess(f0, "stuck")
         guesses += [g, self.guess(f0, "free")]
@@ -166,14 +207,14 @@ class HBProblem:
             a, _ = hb_axes(g)
             if a > 0:
                 h = g.copy()
-                h[:4] *= 3.0 / a
+                h[:4] *= 3.0 / (a * self.c)
                 guesses.append(h)
         return guesses
 
     def guess(self, f_hz: float, which: str) -> np.ndarray:
         s = self.system
         z = s.stuck_response(f_hz) if which == "stuck" else s.free_response(f_hz)
-        u = np.asarray(z) * self.us
+        u = np.asarray(z) * (self.us / self.c)
         return np.array([u[0].real, u[1].real, u[0].imag, u[1].imag, f_hz])
 
     def points(self, xs: np.ndarray, residual, iterations, success, on_grid) -> List[HBPoint]:
@@ -181,7 +222,7 @@ class HBProblem:
         xs = np.atleast_2d(np.asarray(xs, dtype=float))
         P = xs.shape[0]
         u = np.column_stack([xs[:, 0] + 1j * xs[:, 2], xs[:, 1] + 1j * xs[:, 3]])
-        z = u / self.us
+        z = u / (self.us / self.c)
         f_hz = xs[:, 4]
         el = decompose_ellipse(z)
         a = np.asarray(el.a, float).reshape(P)
@@ -205,7 +246,7 @@ class HBProblem:
             regimes = [REGIMES[int(c)] for c in codes]
         H = self.system.receptance(f_hz)  # (P, N)
         q = H * (self.system.modal_force[None, :] - F @ self.system.mode_shape.T)
-        energy = math.pi * np.imag(np.sum(z.conj() * F, axis=1))
+        energy = cycle_energy(z, F)
         X = z[:, 0]
         Y = z[:, 1]
         ax = np.abs(X)
@@ -242,6 +283,7 @@ def hb_point(system: ModalSystem, contact: Any, freq_hz: float, *, provider=None
         raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
     spec = resolve_contact(system, contact)
     f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
+    check_freq_range(system, f0, 1, "freq_hz")
     prob = HBProblem(system, spec, default_provider(provider) if not (spec.free or spec.stuck) else None)
     r = solve_start(prob, prob.guesses(f0, initial), tol)
     return prob.point(r.x, r.residual, r.iterations, r.success, True)
@@ -279,6 +321,7 @@ def harmonic_balance(system: ModalSystem, contact: Any, freqs_hz, *, provider=No
         raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
     spec = resolve_contact(system, contact)
     f = check_freqs(freqs_hz)
+    check_freq_range(system, float(f[-1]))
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
     prov = None if (spec.free or spec.stuck) else default_provider(provider)
     prob = HBProblem(system, spec, prov)

@@ -1,10 +1,10 @@
 """``frictionfmu cosim``: co-simulation of the two FMUs at one frequency (fmpy master).
 
-Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  The FMUs are those
-built by ``python build_fmu.py`` (``dist/`` of the current directory or of the source checkout,
-``$FRICTIONFMU_DIST``, or ``--contact-fmu`` / ``--oscillator-fmu``); with ``--native`` the native
-build in ``native/`` of that folder (``python build_fmu.py --native``, docs/native.md).  The JSON
-says which build ran (``fmu_build``).
+Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  The FMUs are
+``--contact-fmu`` / ``--oscillator-fmu``, else those of :func:`oscillator.cosim.default_fmu_paths`
+(``$FRICTIONFMU_DIST``, ``./dist`` built from the current sources, else built once into the user
+cache); with ``--native`` the native build (docs/native.md).  The JSON says which build ran
+(``fmu_build``).
 """
 
 from __future__ import annotations
@@ -22,9 +22,12 @@ __all__ = ["register"]
 
 def _cmd_cosim(args) -> dict:
     fmus = "native" if args.native else "pythonfmu"
-    dc, do = default_fmu_paths(native=args.native)
-    contact_fmu = args.contact_fmu or dc
-    oscillator_fmu = args.oscillator_fmu or do
+    if args.contact_fmu and args.oscillator_fmu:
+        contact_fmu, oscillator_fmu = args.contact_fmu, args.oscillator_fmu
+    else:
+        dc, do = default_fmu_paths(native=args.native)     # found, or built once into the user cache
+        contact_fmu = args.contact_fmu or dc
+        oscillator_fmu = args.oscillator_fmu or do
     if args.iterate and args.coupling != "gauss-seidel":
         raise FrictionInputError("`--iterate` applies to `--coupling gauss-seidel` only")
     system = ModalSystem.yang_menq()
@@ -65,7 +68,7 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "cosim", help="co-simulate the oscillator and contact FMUs at one frequency (fmpy)",
         description="Fixed-step co-simulation of ModalOscillator2DOF.fmu and FrictionContact2D.fmu "
-        "(built by `python build_fmu.py`) with the paper's Table 1, run until periodic.")
+        "(found in dist/ or built once into the user cache) with the paper's Table 1, run until periodic.")
     p.add_argument("--normal-load", type=parse_real, required=True, metavar="N", help="normal load [N] (>= 0)")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
     p.add_argument("--steps-per-period", type=int, default=400, help="communication steps per period (default 400)")
@@ -78,10 +81,10 @@ def register(subparsers) -> None:
     p.add_argument("--compare", action="store_true",
                    help="also run the library's time integration and report the deviation")
     p.add_argument("--native", action="store_true",
-                   help="run the native FMUs (dist/native/, built by `python build_fmu.py --native`: no "
+                   help="run the native FMUs (dist/native/ or the user cache, `frictionfmu build-fmu --native`: no "
                    "Python at run time, same results) instead of the pythonfmu ones; --contact-fmu and "
                    "--oscillator-fmu still win")
-    p.add_argument("--contact-fmu", default=None, metavar="FMU", help="default dist/FrictionContact2D.fmu")
-    p.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default dist/ModalOscillator2DOF.fmu")
+    p.add_argument("--contact-fmu", default=None, metavar="FMU", help="default: dist/FrictionContact2D.fmu or the user cache's")
+    p.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default: dist/ModalOscillator2DOF.fmu or the user cache's")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_cosim, format_text=_fmt, func=_cmd_cosim)

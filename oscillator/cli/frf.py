@@ -25,7 +25,7 @@ import time
 import numpy as np
 
 from contact import FrictionInputError
-from contact.cli_common import Progress, add_json_flag, parse_real, save_figure
+from contact.cli_common import Progress, add_json_flag, parse_real, plot_path, save_figure
 
 from ..balance.describing import default_provider
 from ..balance.multi import multi_harmonic_balance
@@ -237,7 +237,8 @@ def _register_frf(subparsers) -> None:
                    help="also integrate in time at every --validate-step Hz and compare")
     p.add_argument("--validate-step", type=parse_real, default=0.02,
                    help="frequency step of the time-integration points [Hz] (default 0.02)")
-    p.add_argument("--plot", metavar="FILE.png", default=None, help="draw Figure 8")
+    p.add_argument("--plot", type=plot_path, metavar="FILE.png", default=None,
+                   help="draw Figure 8 (checked before any computation: a figure extension)")
     p.add_argument("--harmonics", type=int, default=None, metavar="H",
                    help="multi-harmonic balance with harmonics 0..H (alternating frequency-time "
                    "evaluation of the exact contact law) instead of the single-term path")

@@ -4,6 +4,11 @@ Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  On
 per stage on a terminal (none with ``--json``).  The co-simulation points run the native FMUs
 where they are built or can be built (``--fmus auto``, :mod:`oscillator.report.fmus`); the
 report states which build ran.
+
+``--out`` must be a folder that can be written into (created if missing): an existing file, a
+folder that cannot be created, or a write that fails during the run (read-only, full disk) exits 2
+with the error naming ``out`` (one JSON object ``{"error": ...}`` with ``--json``).  Every file of
+the report is written atomically.
 """
 
 from __future__ import annotations
@@ -78,7 +83,8 @@ def register(subparsers) -> None:
         description="Write a report of Yang & Menq (1998): Figures 3-6 and 8, Table 2, harmonic balance "
         "checked against time integration and FMU co-simulation (run on Dask), as PNG/CSV files and a "
         "self-contained index.html.")
-    p.add_argument("--out", default="report", help="report directory (default report/)")
+    p.add_argument("--out", default="report",
+                   help="report folder, created if missing; not an existing file (default report/)")
     p.add_argument("--quick", action="store_true", help="coarser validation sweep (35-80 s on 2 cores, under 1.5 min)")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster), or 'serial'")

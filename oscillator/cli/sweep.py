@@ -5,72 +5,126 @@ product of the given normal loads, frequencies, friction coefficients, stiffness
 the rows of a ``--grid`` CSV; :func:`oscillator.run_sweep` runs them on Dask and the table is
 written by :func:`oscillator.write_table`.  ``--native`` runs the co-simulation jobs with the native
 FMUs (``dist/native/``); each row records the build that ran (``fmu_build``).
+
+Every input is checked before a job runs (exit 2): each point (:class:`oscillator.sweep.SweepJob`),
+at most :data:`oscillator.sweep.MAX_JOBS` jobs, a ``--grid`` file of at most
+:data:`GRID_MAX_BYTES` of UTF-8 CSV, ``--out`` and ``--journal`` writable regular files.  A sweep
+in which a job failed exits 1 and says in one line how many failed and why (``message``).
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import io
 import itertools
+import math
+import os
+import stat
 from pathlib import Path
 from typing import List
 
 import numpy as np
 
 from contact import FrictionInputError
+from contact._validation import check_scalar
 from contact.cli_common import Progress, add_json_flag, parse_real
 
-from ..sweep.jobs import SweepJob
-from ..sweep.journal import write_table
+from ..sweep.jobs import MAX_JOBS, SweepJob, check_job_count
+from ..sweep.journal import check_output_path, write_table
 from ..sweep.runner import run_sweep
 from .common import parse_normal_load, parse_stiffness
 
 __all__ = ["register"]
 
 
+#: Largest ``--grid`` CSV file read [bytes].
+GRID_MAX_BYTES = 64 * 2**20
+
+
+def _read_grid_text(path: str) -> str:
+    """The ``--grid`` file as text: a regular file of at most GRID_MAX_BYTES, UTF-8 (a BOM is dropped)."""
+    p = Path(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        raise FrictionInputError(f"`--grid` file not found: {path!r}") from None
+    except OSError as exc:
+        raise FrictionInputError(f"`--grid` {path!r} cannot be read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FrictionInputError(f"`--grid` must be a regular file, got {path!r}")
+    if st.st_size > GRID_MAX_BYTES:
+        raise FrictionInputError(f"`--grid` must be at most {GRID_MAX_BYTES} bytes, got {st.st_size}")
+    try:
+        with open(p, "rb") as fh:
+            data = fh.read(GRID_MAX_BYTES + 1)
+    except OSError as exc:
+        raise FrictionInputError(f"`--grid` {path!r} cannot be read: {exc.strerror or exc}") from None
+    try:
+        return data[:GRID_MAX_BYTES].decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise FrictionInputError(f"`--grid` must be UTF-8 text, got invalid byte(s) on line {line}") from None
+
+
 def _grid_from_csv(path: str, args) -> List[SweepJob]:
     """Jobs from a CSV with columns normal_load, freq_hz and optionally kind, mu, k_xx, k_xy, k_yy,
-    steps_per_period, start, tag."""
-    p = Path(path)
-    if not p.is_file():
-        raise FrictionInputError(f"`--grid` file not found: {path!r}")
-    jobs = []
-    with open(p, newline="", encoding="utf-8") as fh:
-        rd = csv.DictReader(fh)
+    steps_per_period, start, tag (at most MAX_JOBS jobs)."""
+    rd = csv.DictReader(io.StringIO(_read_grid_text(path), newline=""))
+    jobs: List[SweepJob] = []
+    try:
         if rd.fieldnames is None or not {"normal_load", "freq_hz"} <= set(rd.fieldnames):
-            raise FrictionInputError(f"`--grid` must have columns normal_load and freq_hz, got {rd.fieldnames!r}")
-        for i, row in enumerate(rd, start=2):
-            def get(name, conv, default=None):
-                v = (row.get(name) or "").strip()
-                if not v:
-                    return default
-                try:
-                    return conv(v)
-                except (ValueError, argparse.ArgumentTypeError):
-                    raise FrictionInputError(f"`--grid` line {i}: invalid {name} {v!r}") from None
-            k = None
-            if (row.get("k_xx") or "").strip():
-                kxx = get("k_xx", float)
-                k = (kxx, get("k_xy", float, 0.0), get("k_yy", float, kxx))
-            for kind in ([get("kind", str)] if get("kind", str) else args.kind):
-                jobs.append(SweepJob(kind, get("normal_load", parse_normal_load), get("freq_hz", float),
-                                     mu=get("mu", float), k=k,
-                                     steps_per_period=get("steps_per_period", int, args.steps_per_period),
-                                     start=get("start", str, args.start), tag=get("tag", str, "")))
+            raise FrictionInputError("`--grid` must have columns normal_load and freq_hz, got "
+                                     f"{rd.fieldnames!r:.200}")
+        for row in rd:
+            i = rd.line_num
+            try:
+                jobs.extend(_grid_row_jobs(row, i, args))
+            except FrictionInputError as exc:
+                raise FrictionInputError(f"`--grid` line {i}: {exc}") from None
+            check_job_count(len(jobs), "`--grid`")
+    except csv.Error as exc:       # a NUL byte, a field over csv.field_size_limit(), ...
+        raise FrictionInputError(f"`--grid` line {rd.line_num}: not a valid CSV row ({exc})") from None
     return jobs
 
 
+def _grid_row_jobs(row: dict, i: int, args) -> List[SweepJob]:
+    def get(name, conv, default=None):
+        v = (row.get(name) or "").strip()
+        if not v:
+            return default
+        try:
+            return conv(v)
+        except (ValueError, argparse.ArgumentTypeError):
+            raise FrictionInputError(f"invalid {name} {v!r:.80}") from None
+    k = None
+    if (row.get("k_xx") or "").strip():
+        kxx = get("k_xx", float)
+        k = (kxx, get("k_xy", float, 0.0), get("k_yy", float, kxx))
+    return [SweepJob(kind, get("normal_load", parse_normal_load), get("freq_hz", float),
+                     mu=get("mu", float), k=k,
+                     steps_per_period=get("steps_per_period", int, args.steps_per_period),
+                     start=get("start", str, args.start), tag=get("tag", str, ""))
+            for kind in ([get("kind", str)] if get("kind", str) else args.kind)]
+
+
 def _frequencies(args) -> List[float]:
+    """``--freq``, or the grid ``--fmin``..``--fmax`` by ``--step`` (at most MAX_JOBS points)."""
     if args.freq is not None:
         return list(args.freq)
     if args.fmin is None or args.fmax is None:
         raise FrictionInputError("`--freq F ...` or `--fmin`/`--fmax` is required")
-    if not args.step > 0:
-        raise FrictionInputError(f"`--step` must be > 0, got {args.step!r}")
-    if args.fmax < args.fmin:
-        raise FrictionInputError(f"`--fmax` must be >= `--fmin`, got {args.fmax!r} < {args.fmin!r}")
-    m = int(np.floor((args.fmax - args.fmin) / args.step + 1e-9)) + 1
-    return [round(args.fmin + i * args.step, 12) for i in range(m)]
+    fmin = check_scalar("--fmin", args.fmin, minimum=0.0, strict=True)
+    fmax = check_scalar("--fmax", args.fmax, minimum=0.0, strict=True)
+    step = check_scalar("--step", args.step, minimum=0.0, strict=True)
+    if fmax < fmin:
+        raise FrictionInputError(f"`--fmax` must be >= `--fmin`, got {fmax!r} < {fmin!r}")
+    span = (fmax - fmin) / step                       # may be inf for a tiny step: no int() of it
+    if not span + 1 <= MAX_JOBS:
+        raise FrictionInputError(f"`--fmin`/`--fmax`/`--step` must give at most {MAX_JOBS} frequencies "
+                                 f"(MAX_JOBS), got {span + 1:.6g}")
+    m = int(np.floor(span + 1e-9)) + 1
+    return [round(fmin + i * step, 12) for i in range(m)]
 
 
 def _jobs(args) -> List[SweepJob]:
@@ -81,9 +135,10 @@ def _jobs(args) -> List[SweepJob]:
         if args.normal_load is None:
             raise FrictionInputError("`--normal-load` (or `--grid FILE.csv`) is required")
         freqs = _frequencies(args)
+        axes = (args.kind, args.mu or [None], args.k or [None], args.normal_load, freqs)
+        check_job_count(math.prod(map(len, axes)), "the grid")          # before building it
         jobs = [SweepJob(kind, n, f, mu=mu, k=k, steps_per_period=args.steps_per_period, start=args.start)
-                for kind, mu, k, n, f in itertools.product(args.kind, args.mu or [None], args.k or [None],
-                                                           args.normal_load, freqs)
+                for kind, mu, k, n, f in itertools.product(*axes)
                 if not (kind == "cosim" and n == "stuck")]
     if not jobs:
         raise FrictionInputError("the grid is empty")
@@ -96,13 +151,25 @@ def _cmd_sweep(args) -> dict:
     if out.suffix.lower() not in (".csv", ".parquet"):
         raise FrictionInputError(f"`--out` must end in .csv or .parquet, got {args.out!r}")
     journal = Path(args.journal) if args.journal else out.with_name(out.name + ".jsonl")
+    check_output_path(out, "--out")                  # before any job runs
+    check_output_path(journal, "--journal")
+    if out.resolve() == journal.resolve():
+        raise FrictionInputError(f"`--journal` must not be the `--out` file, got {str(journal)!r}")
+    for name in ("contact_fmu", "oscillator_fmu"):     # a path given must name a file: bad input
+        given = getattr(args, name)
+        if given is not None and any(j.kind == "cosim" for j in jobs) and not Path(given).is_file():
+            raise FrictionInputError(f"`--{name.replace('_', '-')}` not found: {str(given)!r}")
     scheduler = "serial" if args.serial else args.scheduler
     with Progress.for_args(args, "sweep") as bar:
         res = run_sweep(jobs, scheduler=scheduler, n_workers=args.workers, journal=journal,
                         resume=args.resume, contact_fmu=args.contact_fmu,
                         oscillator_fmu=args.oscillator_fmu, fmus="native" if args.native else "pythonfmu",
                         progress=bar)
-    write_table(res.rows, out)
+    try:
+        write_table(res.rows, out)
+    except FrictionInputError as exc:
+        raise FrictionInputError(f"{exc} (the {len(res.rows)} rows are in the journal {str(journal)!r}: "
+                                 "run again with --resume)") from None
     d = res.summary()
     d["out"] = str(out)
     d["rows"] = [{k: r.get(k) for k in ("key", "status", "amp_x", "amp_y", "aspect_ratio", "hb_amp_x",

@@ -12,13 +12,14 @@ Modules (each imports only the ones above it in this list, the layers below:
   (:data:`COUPLINGS`: Gauss-Seidel, Jacobi, iterative Gauss-Seidel).
 * :mod:`~oscillator.cosim.master`: :func:`cosimulate` (period by period until
   periodic, :mod:`oscillator.timeint.periodicity`), :class:`CosimResult`, the
-  start from a harmonic-balance point (:func:`initial_contact_force`).
+  start from a harmonic-balance point (:func:`initial_contact_force`);
+  :func:`cosimulate3d` (:class:`Cosim3DResult`): the 3D contact with the 3D oscillator FMU.
 """
 
 from .couplings import COUPLINGS, Coupling
 from .fmus import CONTACT_FMU, FMU_BUILDS, OSCILLATOR_FMU, FMUPair, FMUSlave, default_fmu_paths
-from .master import CosimResult, cosimulate, initial_contact_force, initial_modal
+from .master import Cosim3DResult, CosimResult, cosimulate, cosimulate3d, initial_contact_force, initial_modal
 
-__all__ = ["CosimResult", "cosimulate", "default_fmu_paths", "FMUPair", "FMUSlave", "CONTACT_FMU",
+__all__ = ["CosimResult", "Cosim3DResult", "cosimulate", "cosimulate3d", "default_fmu_paths", "FMUPair", "FMUSlave", "CONTACT_FMU",
            "OSCILLATOR_FMU", "FMU_BUILDS", "COUPLINGS", "Coupling", "initial_contact_force", "initial_modal"]
 

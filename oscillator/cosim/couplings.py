@@ -43,10 +43,13 @@ class Exchange:
     ----------
     of, cf : fmpy.fmi2.FMU2Slave
         Oscillator and contact.
+    d : int
+        Directions at the contact: 2, or 3 for the 3D pair (``ModalOscillator3D`` and
+        ``FrictionContact3D``: ``z``, ``v_z``, ``u_z``, ``f_z`` too).
     vr_fin, vr_motion, vr_u, vr_fout : list
         Value references: the oscillator's force input, its outputs
-        ``x, y, v_x, v_y``, the contact's input ``u_x, u_y`` and its outputs
-        ``f_x, f_y, dissipated_energy``.
+        ``x, y, v_x, v_y`` (3D: ``x, y, z, v_x, v_y, v_z``), the contact's input
+        ``u_x, u_y`` (``u_z``) and its outputs ``f_x, f_y`` (``f_z``), ``dissipated_energy``.
     motion : list
         The oscillator's outputs at the current communication point.
     fb, prev_fb : list
@@ -62,20 +65,22 @@ class Exchange:
         Iterative scheme: sweeps per step at most, fixed-point tolerance.
     """
 
-    __slots__ = ("of", "cf", "vr_fin", "vr_motion", "vr_u", "vr_fout", "motion", "fb", "prev_fb",
+    __slots__ = ("of", "cf", "d", "vr_fin", "vr_motion", "vr_u", "vr_fout", "motion", "fb", "prev_fb",
                  "fin", "sweeps", "max_used", "max_iterations", "force_tol")
 
     def __init__(self, pair, motion, fb, max_iterations: int = 1, force_tol: float = 0.0) -> None:
         osc, con = pair.oscillator, pair.contact
         self.of, self.cf = osc.fmu, con.fmu
-        self.vr_fin = osc.refs("f_x", "f_y")
-        self.vr_motion = osc.refs("x", "y", "v_x", "v_y")
-        self.vr_u = con.refs("u_x", "u_y")
-        self.vr_fout = con.refs("f_x", "f_y", "dissipated_energy")
+        d = self.d = 3 if "f_z" in osc.vr else 2
+        dirs = "xyz"[:d]
+        self.vr_fin = osc.refs(*(f"f_{c}" for c in dirs))
+        self.vr_motion = osc.refs(*dirs, *(f"v_{c}" for c in dirs))
+        self.vr_u = con.refs(*(f"u_{c}" for c in dirs))
+        self.vr_fout = con.refs(*(f"f_{c}" for c in dirs), "dissipated_energy")
         self.motion = motion
         self.fb = fb
         self.prev_fb = list(fb)
-        self.fin = list(fb[:2])
+        self.fin = list(fb[:d])
         self.sweeps = 0
         self.max_used = 1
         self.max_iterations = max_iterations
@@ -85,11 +90,11 @@ class Exchange:
 def step_gauss_seidel(x: Exchange, t: float, h: float) -> None:
     """Oscillator with ``f_k``, then the contact: commit ``u_k``, answer for ``u_{k+1}``."""
     of, cf = x.of, x.cf
-    of.setReal(x.vr_fin, x.fb[:2])
+    of.setReal(x.vr_fin, x.fb[:x.d])
     of.doStep(t, h)
     x.motion = of.getReal(x.vr_motion)
     cf.doStep(t, h)
-    cf.setReal(x.vr_u, x.motion[:2])
+    cf.setReal(x.vr_u, x.motion[:x.d])
     x.sweeps += 1
     x.prev_fb = x.fb
     x.fb = cf.getReal(x.vr_fout)
@@ -101,9 +106,9 @@ def step_jacobi(x: Exchange, t: float, h: float) -> None:
     of.setReal(x.vr_fin, x.fin)
     of.doStep(t, h)
     cf.doStep(t, h)
-    x.fin = cf.getReal(x.vr_fout)[:2]     # force at the committed u_k
+    x.fin = cf.getReal(x.vr_fout)[:x.d]   # force at the committed u_k
     x.motion = of.getReal(x.vr_motion)
-    cf.setReal(x.vr_u, x.motion[:2])
+    cf.setReal(x.vr_u, x.motion[:x.d])
     x.sweeps += 1
     x.prev_fb = x.fb
     x.fb = cf.getReal(x.vr_fout)
@@ -125,17 +130,18 @@ def step_iterative(x: Exchange, t: float, h: float) -> None:
     fb, prev = x.fb, x.prev_fb
     so = of.getFMUstate()
     sc = cf.getFMUstate()
-    guess = [2.0 * fb[0] - prev[0], 2.0 * fb[1] - prev[1], 0.0]
+    nd = x.d
+    guess = [2.0 * fb[i] - prev[i] for i in range(nd)] + [0.0]
     try:
         for it in range(1, x.max_iterations + 1):
-            of.setReal(x.vr_fin, [0.5 * (fb[0] + guess[0]), 0.5 * (fb[1] + guess[1])])
+            of.setReal(x.vr_fin, [0.5 * (fb[i] + guess[i]) for i in range(nd)])
             of.doStep(t, h)
             x.motion = of.getReal(x.vr_motion)
             cf.doStep(t, h)
-            cf.setReal(x.vr_u, x.motion[:2])
+            cf.setReal(x.vr_u, x.motion[:nd])
             fnew = cf.getReal(x.vr_fout)
             x.sweeps += 1
-            d = max(abs(fnew[0] - guess[0]), abs(fnew[1] - guess[1]))
+            d = max(abs(fnew[i] - guess[i]) for i in range(nd))
             if d <= x.force_tol:
                 break
             if it == x.max_iterations:

@@ -1,7 +1,8 @@
 """The two FMUs of the co-simulation: paths, extraction, instantiation, parameters.
 
 ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu`` are built by
-``python build_fmu.py`` (variables and their meaning: ``docs/fmu.md``) in two
+``frictionfmu build-fmu`` or ``python build_fmu.py``, or on first use into the user cache
+(:func:`default_fmu_paths`; variables and their meaning: ``docs/fmu.md``) in two
 builds with the same variables and state format (:data:`FMU_BUILDS`): the
 pythonfmu build (``dist/``, the default) and, with ``--native``, the native
 build (``dist/native/``: the same Numba kernels compiled into a C FMI library,
@@ -53,33 +54,29 @@ def check_fmu_build(fmus: Any, name: str = "fmus") -> str:
 
 
 def _build_hint(native: bool) -> str:
-    return "`python build_fmu.py --native`" if native else "`python build_fmu.py`"
+    return "`frictionfmu build-fmu --native`" if native else "`frictionfmu build-fmu`"
 
 
-def default_fmu_paths(directory=None, *, native: bool = False) -> tuple[Path, Path]:
-    """``(contact, oscillator)`` FMU paths in ``directory`` (``directory/native`` with ``native``).
+def default_fmu_paths(directory=None, *, native: bool = False, build: bool = True,
+                      three_d: bool = False) -> tuple[Path, Path]:
+    """``(contact, oscillator)`` FMU paths: the pair a co-simulation runs when none is given.
 
-    Default ``directory``: ``$FRICTIONFMU_DIST`` if set, else ``dist/`` in
-    the current directory, else ``dist/`` of the source checkout this package
-    runs from; the first that holds both FMUs.  ``native=True`` looks in the
-    ``native/`` folder of each (where ``python build_fmu.py --native`` writes
-    the native FMUs).
+    ``directory`` if given, else ``$FRICTIONFMU_DIST`` if set, else ``./dist`` if it holds a pair
+    built from the current sources, else the user cache, where the pair is built once (keyed by
+    version and source digest; :func:`fmu_src.dist.find_fmus`, :func:`fmu_src.dist.cached_build`).
+    ``native=True``: the ``native/`` folder of each (where ``frictionfmu build-fmu --native`` writes
+    the native FMUs), or the cache's native build for this platform.  ``build=False`` never builds.
+    ``three_d=True``: the 3D pair ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu``
+    (pythonfmu; :func:`oscillator.cosim.master.cosimulate3d`).
     """
-    candidates = []
-    if directory is not None:
-        candidates.append(Path(directory))
-    else:
-        if os.environ.get("FRICTIONFMU_DIST"):
-            candidates.append(Path(os.environ["FRICTIONFMU_DIST"]))
-        candidates.append(Path.cwd() / "dist")
-        candidates.append(Path(__file__).resolve().parents[2] / "dist")
-    if native:
-        candidates = [d / "native" for d in candidates]
-    for d in candidates:
-        if (d / CONTACT_FMU).is_file() and (d / OSCILLATOR_FMU).is_file():
-            return d / CONTACT_FMU, d / OSCILLATOR_FMU
-    d = candidates[0]
-    return d / CONTACT_FMU, d / OSCILLATOR_FMU
+    from fmu_src.dist import find_fmus  # lazy: the build code is needed only when no path is given
+
+    try:
+        contact, oscillator, _ = find_fmus(directory, native=native, build=build, three_d=three_d)
+    except RuntimeError as exc:             # the build failed (e.g. no toolchain for native)
+        raise FrictionInputError(f"no {'native ' if native else ''}FMUs found and building them "
+                                 f"failed: {str(exc).strip().splitlines()[-1][:300]}") from exc
+    return Path(contact), Path(oscillator)
 
 
 def fmu_build_of(*fmus) -> str:
@@ -220,8 +217,14 @@ class FMUSlave:
 
         if not Path(path).is_file():
             raise FrictionInputError(
-                f"FMU not found: {str(path)!r} (build it with `python build_fmu.py`, or pass its path)")
-        self.md = read_model_description(str(path))
+                f"FMU not found: {str(path)!r} (build it with `frictionfmu build-fmu`, or pass its path)")
+        try:
+            self.md = read_model_description(str(path))
+        except Exception as exc:            # not a zip, no/invalid modelDescription.xml, ...
+            raise FrictionInputError(f"not an FMU: {str(path)!r} ({type(exc).__name__}: "
+                                     f"{str(exc)[:120]!r})") from None
+        if self.md.coSimulation is None:
+            raise FrictionInputError(f"not a co-simulation FMU: {str(path)!r}")
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=_extract(Path(path)),
                              modelIdentifier=self.md.coSimulation.modelIdentifier,
@@ -260,7 +263,8 @@ class FMUPair:
     Parameters
     ----------
     contact_fmu, oscillator_fmu : path, optional
-        Default :func:`default_fmu_paths` of the build ``fmus`` (a path given wins).
+        Default :func:`default_fmu_paths` of the build ``fmus`` (a path given wins; a pair
+        nobody built is built once into the user cache).
     fmus : {"pythonfmu", "native"}, optional
         Which build the default paths point to (default ``"pythonfmu"``).
 
@@ -274,7 +278,8 @@ class FMUPair:
 
     def __init__(self, contact_fmu=None, oscillator_fmu=None, *, fmus: str = "pythonfmu") -> None:
         native = check_fmu_build(fmus) == "native"
-        dc, do = default_fmu_paths(native=native)
+        if contact_fmu is None or oscillator_fmu is None:
+            dc, do = default_fmu_paths(native=native)
         self.contact_path = Path(contact_fmu) if contact_fmu is not None else dc
         self.oscillator_path = Path(oscillator_fmu) if oscillator_fmu is not None else do
         for name, p in (("contact_fmu", self.contact_path), ("oscillator_fmu", self.oscillator_path)):
@@ -339,7 +344,7 @@ def contact_parameters(pair: FMUPair, spec: ContactSpec, f_start: np.ndarray) ->
         if "f0_x" not in pair.contact.vr or "f0_y" not in pair.contact.vr:
             raise FrictionInputError(
                 "`contact_fmu` has no parameters f0_x, f0_y (an older build): it cannot start "
-                "with the contact force of `initial`; rebuild it with `python build_fmu.py`")
+                "with the contact force of `initial`; rebuild it with `frictionfmu build-fmu`")
         cparams.update(f0_x=-f_start[0], f0_y=-f_start[1])
     return cparams
 

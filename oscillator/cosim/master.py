@@ -43,23 +43,27 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Optional, Union
 
 import numpy as np
 
 from contact._validation import FrictionInputError, check_int, check_scalar
 from contact.law import Contact2D, ContactState
+from contact.law3d import Contact3D, ContactState3D
 
-from ..model.contacts import ContactSpec, resolve_contact
+from ..model.contacts import ContactSpec, resolve_contact, resolve_contacts
 from ..model.system import ModalSystem
 from ..timeint.periodicity import (fundamental_fields, periodicity_fields, poincare_update,
                                    scaled_change)
+from ..timeint.contacts import contacts_initial_state
 from ..timeint.single import TimeIntResult, initial_state
 from .couplings import Coupling, Exchange, coupling_for
-from .fmus import (FMU_BUILDS, FMUPair, check_fmu_build, contact_parameters, initialize_pair,
-                   oscillator_parameters)
+from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_fmu_build, contact_parameters, default_fmu_paths,
+                   fmu_build_of, initialize_pair, oscillator_parameters)
 
-__all__ = ["CosimResult", "cosimulate", "initial_contact_force", "initial_modal"]
+__all__ = ["Cosim3DResult", "CosimResult", "cosimulate", "cosimulate3d", "initial_contact3d",
+           "initial_contact_force", "initial_modal"]
 
 
 @dataclass
@@ -150,6 +154,20 @@ def initial_contact_force(system: ModalSystem, spec: ContactSpec, initial: Any, 
     return c.simulate_path(u0[None, :], prev).f[0].copy()
 
 
+def _run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol,
+                   coupling, iterate) -> tuple:
+    """The validated run arguments of :func:`cosimulate` / :func:`cosimulate3d` and the scheme:
+    ``(f0, nper, min_p, max_p, max_it, tol, itol, scheme)``."""
+    f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
+    nper = check_int("steps_per_period", steps_per_period, 8)
+    min_p = check_int("min_periods", min_periods, 2)
+    max_p = check_int("max_periods", max_periods, min_p)
+    max_it = check_int("max_iterations", max_iterations, 1)
+    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
+    itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
+    return f0, nper, min_p, max_p, max_it, tol, itol, coupling_for(coupling, iterate)
+
+
 def _check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
     """``(system, spec)``: the default Table 1 system, 2 modes, a finite load."""
     system = ModalSystem.yang_menq() if system is None else system
@@ -163,11 +181,13 @@ def _check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
 
 
 class _Periods:
-    """The record of the current period and the periodicity test (one per run)."""
+    """The record of the current period and the periodicity test (one per run); ``d``
+    directions at the contact (3: the 3D pair, the force scale ``slip_limit`` then ``n0``)."""
 
-    def __init__(self, nper: int, max_periods: int, slip_limit: float) -> None:
-        self.xs = np.empty((nper, 4))      # x, y, v_x, v_y at the nodes
-        self.fs = np.empty((nper, 2))      # force on the ground
+    def __init__(self, nper: int, max_periods: int, slip_limit: float, d: int = 2) -> None:
+        self.d = d
+        self.xs = np.empty((nper, 2 * d))  # x, y (z), v_x, v_y (v_z) at the nodes
+        self.fs = np.empty((nper, d))      # force on the ground
         self.es = np.empty(nper)           # dissipated energy
         self.hist = np.zeros(max_periods)
         self.F = slip_limit
@@ -178,22 +198,23 @@ class _Periods:
 
     def record(self, motions: list, outputs: list) -> None:
         """The period's nodes: oscillator outputs ``[x, y, v_x, v_y]`` and contact outputs
-        ``[f_x, f_y, dissipated_energy]`` (force on the body) at each node."""
+        ``[f_x, f_y, dissipated_energy]`` (force on the body) at each node (3D: with z)."""
+        d = self.d
         self.xs[:] = motions
         out = np.array(outputs)
-        np.negative(out[:, :2], out=self.fs)
-        self.es[:] = out[:, 2]
+        np.negative(out[:, :d], out=self.fs)
+        self.es[:] = out[:, d]
 
     def residual(self, s0: np.ndarray, s1: np.ndarray) -> float:
         """Poincare residual: ``x, y`` over their largest value in the period, the velocities
         likewise, the force (if the contact can carry one) over the slip limit."""
-        xs = self.xs
-        dscale = max(np.max(np.abs(xs[:, :2])), 1e-300)
-        vscale = max(np.max(np.abs(xs[:, 2:])), 1e-300)
-        d = scaled_change(s1, s0, 0, 2, dscale, 0.0)
-        d = scaled_change(s1, s0, 2, 4, vscale, d)
+        xs, n = self.xs, self.d
+        dscale = max(np.max(np.abs(xs[:, :n])), 1e-300)
+        vscale = max(np.max(np.abs(xs[:, n:])), 1e-300)
+        d = scaled_change(s1, s0, 0, n, dscale, 0.0)
+        d = scaled_change(s1, s0, n, 2 * n, vscale, d)
         if self.F > 0.0:
-            d = scaled_change(s1, s0, 4, 6, self.fscale, d)
+            d = scaled_change(s1, s0, 2 * n, 3 * n, self.fscale, d)
         return float(d)
 
     def close(self, s0: np.ndarray, s1: np.ndarray, min_periods: int, tol: float) -> bool:
@@ -207,8 +228,8 @@ class _Periods:
 
 
 def _state(x: Exchange) -> np.ndarray:
-    """``(x, y, v_x, v_y, f_x, f_y)``: the motion and the force on the ground."""
-    return np.array(list(x.motion) + [-x.fb[0], -x.fb[1]])
+    """``(x, y, v_x, v_y, f_x, f_y)``: the motion and the force on the ground (3D: with z)."""
+    return np.array(list(x.motion) + [-x.fb[i] for i in range(x.d)])
 
 
 def _run(x: Exchange, coupling: Coupling, rec: _Periods, nper: int, h: float, min_periods: int,
@@ -340,14 +361,9 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, FMU_BUILDS))} or an "
                                  f"FMUPair, got {fmus!r}")
     system, spec = _check_system(system, normal_load)
-    f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
-    nper = check_int("steps_per_period", steps_per_period, 8)
-    min_p = check_int("min_periods", min_periods, 2)
-    max_p = check_int("max_periods", max_periods, min_p)
-    max_it = check_int("max_iterations", max_iterations, 1)
-    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
-    itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
-    scheme = coupling_for(coupling, iterate)
+    f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
+        freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
+        iterate)
     h = 1.0 / (f0 * nper)
     omega = 2.0 * math.pi * f0
     q0, qd0 = initial_modal(system, initial, omega)
@@ -366,3 +382,215 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         if own:
             pair.close()
     return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair.fmu_build)
+
+
+# ------------------------------------------------------------------ the 3D pair
+@dataclass
+class Cosim3DResult:
+    """Result of :func:`cosimulate3d` (the last, periodic period).
+
+    Attributes
+    ----------
+    freq_hz, n0 : float
+        Excitation frequency [Hz] and the contact's preload [N].
+    X, Y, Z : complex
+        Fundamental harmonic of the contact motion [m], ``x ~ Re(X exp(i omega t))``.
+    amp_x, amp_y, amp_z : float
+        ``|X|``, ``|Y|``, ``|Z|`` [m].
+    open_fraction : float
+        Fraction of the period's nodes at which the contact is open (``n = 0``).
+    max_normal_load, energy_per_cycle : float
+        Largest normal load [N]; friction work over the period [J].
+    t : ndarray (M,); x : ndarray (M, 3); f : ndarray (M, 3)
+        Nodes [s], contact motion ``(x, y, z)`` [m] and the force on the ground
+        ``(f_x, f_y, n)`` [N].
+    cycles, periodicity_residual, residual_estimate, success, message
+        As :class:`oscillator.TimeIntResult`.
+    steps, step_size, steps_per_period, coupling, fmu_build, elapsed
+        As :class:`CosimResult`.
+    """
+
+    freq_hz: float
+    n0: float
+    X: complex
+    Y: complex
+    Z: complex
+    amp_x: float
+    amp_y: float
+    amp_z: float
+    open_fraction: float
+    max_normal_load: float
+    energy_per_cycle: float
+    t: np.ndarray
+    x: np.ndarray
+    f: np.ndarray
+    cycles: int
+    periodicity_residual: float
+    residual_estimate: float
+    success: bool
+    message: str
+    steps: int
+    step_size: float
+    steps_per_period: int
+    coupling: str
+    fmu_build: str
+    elapsed: float
+
+
+class _Pair3D:
+    """The 3D pair as :class:`Exchange` takes it (``oscillator``, ``contact``: FMUSlave)."""
+
+    def __init__(self, contact_fmu, oscillator_fmu) -> None:
+        self.oscillator = FMUSlave(Path(oscillator_fmu), "oscillator")
+        try:
+            self.contact = FMUSlave(Path(contact_fmu), "contact")
+        except BaseException:
+            self.oscillator.close(terminate=False)
+            raise
+        for slave, names, what in ((self.contact, ("u_z", "f_z", "kn", "n0"), "FrictionContact3D"),
+                                   (self.oscillator, ("f_z", "z", "phi_1z"), "ModalOscillator3D")):
+            missing = [n for n in names if n not in slave.vr]
+            if missing:
+                self.close()
+                raise FrictionInputError(f"the {what} FMU has no variable {missing[0]!r}: not a {what} FMU")
+        self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
+
+    def close(self) -> None:
+        self.contact.close()
+        self.oscillator.close()
+
+
+def _contact3d(system: ModalSystem, contact: Any):
+    """The one 3D contact of a two-mode ``system`` (``contact``: as ``resolve_contacts``)."""
+    if not isinstance(system, ModalSystem):
+        raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
+    if system.n_modes != 2:
+        raise FrictionInputError(f"`system` must have 2 modes for the 2DOF FMU, got {system.n_modes}")
+    cts = resolve_contacts(system, contact)
+    if len(cts) != 1 or not cts[0].is_3d:
+        raise FrictionInputError(f"`contact` must be one 3D contact (with `kn`, `n0`), got {len(cts)} "
+                                 f"contact(s){'' if len(cts) != 1 else ' without kn'}")
+    return cts[0]
+
+
+def initial_contact3d(system: ModalSystem, ct, initial: Any, omega: float, h: float) -> tuple:
+    """``(q0, qd0, f0)`` at ``t = 0`` [m], [m/s], [N] from ``initial`` (see :func:`cosimulate3d`).
+
+    At rest: zeros.  From an MHB point (``modal_harmonics``, ``force_harmonics``): its modal
+    harmonics and their derivative at ``t = 0``, and the tangential force on the ground with which
+    :func:`oscillator.time_integrate_contacts` starts at the same step ``h``: its state at ``t = -h``
+    (:func:`oscillator.timeint.contacts.contacts_initial_state`: the MHB force there projected onto
+    the slip disk ``mu n(u_z)``), carried by the exact ``Contact3D`` over ``u(-h) -> u(0)``.
+    """
+    n = system.n_modes
+    if _is_rest(initial):
+        return np.zeros(n), np.zeros(n), np.zeros(2)
+    if not (hasattr(initial, "modal_harmonics") and hasattr(initial, "force_harmonics")):
+        raise FrictionInputError(f"`initial` must be None, 'rest' or an MHB point (modal_harmonics, "
+                                 f"force_harmonics), got {type(initial).__name__}")
+    st = contacts_initial_state(system, [ct], initial, omega, h)
+    qh = np.asarray(initial.modal_harmonics)
+    qd0 = np.real(np.sum(1j * omega * np.arange(qh.shape[0])[:, None] * qh, axis=0))
+    u0 = st[:n] @ np.asarray(ct.mode_shape, dtype=float)
+    prev = ContactState3D(np.array([st[2 * n + 2], st[2 * n + 3], st[2 * n + 4]]), st[2 * n:2 * n + 2].copy(), 0.0)
+    f = Contact3D(ct.k, ct.kn, ct.mu, ct.n0).simulate_path(u0[None, :], prev).f[0, :2]
+    return st[:n].copy(), qd0, f.copy()
+
+
+def _initialize3d(pair: _Pair3D, system: ModalSystem, ct, f0: float, input_hold: int, start: tuple):
+    """Parameters of ``system`` and ``ct`` into the pair, initialized at ``start`` (``q0, qd0`` and
+    the contact's tangential force on the ground, :func:`initial_contact3d`); ``(motion, force)``."""
+    phi = np.asarray(ct.mode_shape, dtype=float)
+    q0, qd0, f_start = start
+    opar = {"q0_1": q0[0], "q0_2": q0[1], "qd0_1": qd0[0], "qd0_2": qd0[1], "m_1": system.mass[0], "m_2": system.mass[1], "f_1": system.freq_hz[0], "f_2": system.freq_hz[1],
+            "zeta_1": system.damping_ratio[0], "zeta_2": system.damping_ratio[1],
+            "Q_1": system.force_amplitude[0], "Q_2": system.force_amplitude[1],
+            "alpha_1": system.force_phase_deg[0], "alpha_2": system.force_phase_deg[1], "frequency": f0,
+            "f_static_z": ct.n0}           # the preload balanced at u = 0, as time_integrate_contacts
+    opar.update({f"phi_{r + 1}{c}": phi[r, i] for r in range(2) for i, c in enumerate("xyz")})
+    k = np.asarray(ct.k, dtype=float)
+    cpar = {"kt_xx": k[0, 0], "kt_xy": k[0, 1], "kt_yy": k[1, 1], "kn": ct.kn, "mu": ct.mu, "n0": ct.n0,
+            "f0_x": -f_start[0], "f0_y": -f_start[1]}        # f0: on the body
+    osc, con = pair.oscillator, pair.contact
+    of, cf = osc.fmu, con.fmu
+    for fmu in (of, cf):
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+    of.setReal(osc.refs(*opar), [float(v) for v in opar.values()])
+    of.setInteger(osc.refs("input_hold"), [input_hold])
+    cf.setReal(con.refs(*cpar), [float(v) for v in cpar.values()])
+    of.exitInitializationMode()
+    motion = of.getReal(osc.refs("x", "y", "z", "v_x", "v_y", "v_z"))
+    cf.setReal(con.refs("u_x", "u_y", "u_z"), motion[:3])
+    cf.exitInitializationMode()
+    return motion, cf.getReal(con.refs("f_x", "f_y", "f_z", "dissipated_energy"))
+
+
+def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscillator_fmu=None, contact: Any = None,
+                 steps_per_period: int = 400, tol: float = 1e-6, min_periods: int = 3,
+                 max_periods: int = 5000, coupling: str = "gauss-seidel", iterate: bool = False,
+                 max_iterations: int = 50, iteration_tol: float = 1e-12, initial: Any = None,
+                 progress=None) -> Cosim3DResult:
+    """Co-simulate ``ModalOscillator3D.fmu`` and ``FrictionContact3D.fmu`` at one frequency until periodic.
+
+    The two-mode ``system`` with one 3D contact (``kn``, ``n0``: e.g.
+    ``oscillator.load_modal_model("docs/examples/table1_3d.json")``), from
+    rest or an MHB point, with the coupling schemes of :func:`cosimulate` in three directions
+    (:mod:`oscillator.cosim.couplings`); the periodicity test of
+    :func:`cosimulate` with ``n0`` as the force scale.  The same model as
+    :func:`oscillator.time_integrate_contacts` (which it is tested against).
+
+    Parameters
+    ----------
+    freq_hz : float
+        Excitation frequency [Hz] (> 0).
+    system : ModalSystem
+        Two modes; its contact (or ``contact``, as ``time_integrate_contacts``'s
+        ``contacts``) must be one 3D contact.
+    contact_fmu, oscillator_fmu : path, optional
+        ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu`` (the contact also native);
+        default :func:`oscillator.cosim.default_fmu_paths` with ``three_d=True`` (built once
+        into the user cache if nobody built them).
+    steps_per_period, tol, min_periods, max_periods, coupling, iterate, max_iterations, iteration_tol, progress
+        As :func:`cosimulate`.
+    initial : None, "rest" or an MHB point
+        Start at rest (default) or on the MHB point's motion at ``t = 0`` with the contact force
+        :func:`oscillator.time_integrate_contacts` starts with (:func:`initial_contact3d`).
+
+    Returns
+    -------
+    Cosim3DResult
+    """
+    ct = _contact3d(system, contact)
+    f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
+        freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
+        iterate)
+    h = 1.0 / (f0 * nper)
+    scale = ct.n0 if ct.n0 > 0.0 else 1.0
+    start = initial_contact3d(system, ct, initial, 2.0 * math.pi * f0, h)
+    if contact_fmu is None or oscillator_fmu is None:
+        dc, do = default_fmu_paths(three_d=True)
+        contact_fmu = dc if contact_fmu is None else contact_fmu
+        oscillator_fmu = do if oscillator_fmu is None else oscillator_fmu
+    pair = _Pair3D(contact_fmu, oscillator_fmu)
+    t_start = time.perf_counter()
+    try:
+        motion, fb = _initialize3d(pair, system, ct, f0, scheme.input_hold, start)
+        x = Exchange(pair, motion, fb, max_it, itol * scale)
+        rec = _Periods(nper, max_p, scale, d=3)
+        steps = _run(x, scheme, rec, nper, h, min_p, tol, max_p, progress)
+    finally:
+        elapsed = time.perf_counter() - t_start
+        pair.close()
+    xs = rec.xs[:, :3].copy()
+    ff = fundamental_fields(xs[:, 0], xs[:, 1], 2.0 * math.pi * f0, h)
+    Z = fundamental_fields(xs[:, 2], xs[:, 2], 2.0 * math.pi * f0, h)["X"]
+    n = rec.fs[:, 2]
+    return Cosim3DResult(
+        freq_hz=f0, n0=float(ct.n0), X=ff["X"], Y=ff["Y"], Z=Z, amp_x=ff["amp_x"], amp_y=ff["amp_y"],
+        amp_z=abs(Z), open_fraction=float(np.mean(n == 0.0)), max_normal_load=float(n.max()),
+        energy_per_cycle=float(x.fb[3] - rec.es[0]), t=np.arange(nper) * h, x=xs, f=rec.fs.copy(),
+        cycles=rec.p, periodicity_residual=rec.res, residual_estimate=rec.est, success=rec.periodic,
+        message=periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, tol, rec.hist)["message"],
+        steps=steps, step_size=h, steps_per_period=nper, coupling=scheme.name, fmu_build=pair.fmu_build,
+        elapsed=elapsed)

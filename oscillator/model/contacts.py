@@ -35,7 +35,8 @@ from typing import Any, List, Sequence, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar, check_stiffness
+from contact._validation import (FrictionInputError, as_float_array, check_int, check_scalar, check_stiffness,
+                                 raise_nonfinite)
 from contact._stiffness_kernels import stiffness_eig as _eig_kernel
 from contact.law import Contact2D
 
@@ -106,12 +107,16 @@ def normal_load_harmonics(name: str, value: Any) -> np.ndarray:
             value = float(value)
         except ValueError:
             raise FrictionInputError(
-                f"`{name}` must be a number >= 0, 'stuck' or harmonics, got {value!r}") from None
+                f"`{name}` must be a number >= 0, 'stuck' or harmonics, got {value!r:.40}") from None
     if isinstance(value, bool):
         raise FrictionInputError(f"`{name}` must be a number >= 0, 'stuck' or harmonics, got {value!r}")
+    try:
+        ndim = np.ndim(value) if not isinstance(value, dict) else -1
+    except (TypeError, ValueError):  # a ragged list
+        raise FrictionInputError(f"`{name}` harmonics must be a flat list of numbers, got {value!r:.40}") from None
     if isinstance(value, dict):
         out = _harmonics_mapping(name, value)
-    elif np.ndim(value) == 0:
+    elif ndim == 0:
         try:
             n = float(value)
         except (TypeError, ValueError):
@@ -122,9 +127,9 @@ def normal_load_harmonics(name: str, value: Any) -> np.ndarray:
         try:
             out = np.asarray(value, dtype=complex).ravel()
         except (TypeError, ValueError):
-            raise FrictionInputError(f"`{name}` must be a number, 'stuck' or harmonics, got {value!r:.80}") from None
+            raise FrictionInputError(f"`{name}` must be a number, 'stuck' or harmonics, got {value!r:.40}") from None
         if out.size == 0 or not np.all(np.isfinite(out)):
-            raise FrictionInputError(f"`{name}` harmonics must be finite and non-empty, got {value!r:.80}")
+            raise FrictionInputError(f"`{name}` harmonics must be finite and non-empty, got {value!r:.40}")
         if out[0].imag != 0.0:
             raise FrictionInputError(f"`{name}` mean (entry 0) must be real, got {out[0]!r}")
     if out.size == 1 and out[0].real < 0:
@@ -140,7 +145,7 @@ def _frozen(arr: np.ndarray) -> np.ndarray:
 def _harmonics_mapping(name: str, value: dict) -> np.ndarray:
     unknown = set(value) - {"mean", "harmonics"}
     if unknown:
-        raise FrictionInputError(f"`{name}` has unknown key(s) {sorted(unknown)!r} "
+        raise FrictionInputError(f"`{name}` has unknown key(s) {sorted(unknown)!r:.40} "
                                  "(allowed: 'mean', 'harmonics')")
     if "mean" not in value:
         raise FrictionInputError(f"`{name}.mean` is missing")
@@ -150,14 +155,14 @@ def _harmonics_mapping(name: str, value: dict) -> np.ndarray:
         arr = np.asarray(hs, dtype=float)
     except (TypeError, ValueError):
         raise FrictionInputError(
-            f"`{name}.harmonics` must be a list of [re, im] pairs, got {hs!r:.80}") from None
+            f"`{name}.harmonics` must be a list of [re, im] pairs, got {hs!r:.40}") from None
     if arr.size == 0:
         arr = arr.reshape(0, 2)
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise FrictionInputError(
             f"`{name}.harmonics` must be a list of [re, im] pairs, got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise FrictionInputError(f"`{name}.harmonics` must be finite, got {arr.tolist()!r}")
+        raise_nonfinite(f"{name}.harmonics", arr)
     return np.concatenate([[n0], arr[:, 0] + 1j * arr[:, 1]]).astype(complex)
 
 
@@ -261,9 +266,9 @@ class ModalContact:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         pre = f"contacts[{self.name}]" if self.name else "contact"
-        shp = np.asarray(self.mode_shape, dtype=float) if not isinstance(self.mode_shape, str) else None
+        shp = as_float_array(f"{pre}.mode_shape", self.mode_shape) if not isinstance(self.mode_shape, str) else None
         if shp is None or shp.ndim not in (1, 2):
-            raise FrictionInputError(f"`{pre}.mode_shape` must be an (N, 2) array, got {self.mode_shape!r:.80}")
+            raise FrictionInputError(f"`{pre}.mode_shape` must be an (N, 2) array, got {self.mode_shape!r:.40}")
         three = self.kn is not None or self.n0 is not None
         if shp.ndim == 1 and shp.shape in ((2,), (3,)):
             shp = shp.reshape(1, -1)
@@ -276,7 +281,7 @@ class ModalContact:
                 f"`{pre}.mode_shape` must have shape (N, 2) for a 2D contact (a normal column z needs "
                 f"`kn` and `n0`: a 3D contact), got shape {shp.shape}")
         if not np.all(np.isfinite(shp)):
-            raise FrictionInputError(f"`{pre}.mode_shape` must be finite, got {shp.tolist()!r}")
+            raise_nonfinite(f"{pre}.mode_shape", shp)
         if three and shp.shape[1] == 2:
             shp = np.column_stack([shp, np.zeros(shp.shape[0])])
         set_(self, "mode_shape", _frozen(shp.copy()))
@@ -368,10 +373,10 @@ def _check_3d(c: ModalContact, pre: str) -> None:
     nl = c.normal_load
     if not (np.ndim(nl) == 0 and not isinstance(nl, (str, bool)) and float(nl) == 0.0):
         raise FrictionInputError(f"`{pre}.normal_load` must not be given for a 3D contact (the normal "
-                                 f"load follows from `n0` and `kn`), got {nl!r:.80}")
+                                 f"load follows from `n0` and `kn`), got {nl!r:.40}")
     if isinstance(c.kn, (bool, str)) or isinstance(c.n0, (bool, str)):
         bad = "kn" if isinstance(c.kn, (bool, str)) else "n0"
-        raise FrictionInputError(f"`{pre}.{bad}` must be a number, got {getattr(c, bad)!r}")
+        raise FrictionInputError(f"`{pre}.{bad}` must be a number, got {getattr(c, bad)!r:.40}")
     kn = check_scalar(f"{pre}.kn", c.kn, minimum=0.0, strict=True)
     n0 = check_scalar(f"{pre}.n0", c.n0, minimum=0.0)
     object.__setattr__(c, "kn", kn)

@@ -26,36 +26,87 @@ from typing import Any
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_scalar, check_stiffness
+from contact._validation import FrictionInputError, as_float_array, check_scalar, check_stiffness, raise_nonfinite
 
 from .contacts import ContactSpec, NormalLoad, check_contacts, resolve_contact
 from .io import model_fields, read_model
 
-__all__ = ["ModalSystem", "load_modal_model", "model_from_dict"]
+__all__ = ["ModalSystem", "load_modal_model", "model_from_dict", "MAX_MODAL"]
+
+#: Bound on the derived modal quantities of a :class:`ModalSystem`: the modal
+#: stiffness ``m_r (2 pi f_r)^2`` [N/m] (in ``[1 / MAX_MODAL, MAX_MODAL]``), the modal
+#: damping ``2 zeta_r (2 pi f_r) m_r`` [N s/m], ``1 / m_r`` [1/kg], the excitation
+#: ``Q_r`` [N] and the stuck contact stiffness ``phi_r^T k phi_r`` [N/m] (each
+#: ``<= MAX_MODAL``), so that the dynamic stiffness and the receptances stay finite;
+#: a violation is reported against the field the user gave.
+MAX_MODAL = 1e300
 
 
 def _vector(name: str, value: Any, n: int | None, *, minimum: float | None = None,
             strict: bool = False) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(value, dtype=float)) if not isinstance(value, str) else None
+    arr = np.atleast_1d(as_float_array(name, value)) if not isinstance(value, str) else None
     if arr is None or arr.ndim != 1:
-        raise FrictionInputError(f"`{name}` must be a 1D array of real numbers, got {value!r}")
+        raise FrictionInputError(f"`{name}` must be a 1D array of real numbers, got {value!r:.40}")
     if n is not None and arr.shape[0] != n:
         raise FrictionInputError(
             f"`{name}` must have one entry per mode ({n}), got shape {arr.shape}")
     if arr.shape[0] == 0:
         raise FrictionInputError(f"`{name}` must hold at least one mode, got an empty array")
     if not np.all(np.isfinite(arr)):
-        bad = arr[~np.isfinite(arr)][0]
-        raise FrictionInputError(f"`{name}` must be finite, got {bad!r}")
+        raise_nonfinite(name, arr)
     if minimum is not None:
         bad = ~(arr > minimum) if strict else ~(arr >= minimum)
         if np.any(bad):
             rule = ">" if strict else ">="
             i = int(np.argmax(bad))
-            raise FrictionInputError(f"`{name}` must be {rule} {minimum:g}, got {arr[i]!r} (mode {i})")
+            raise FrictionInputError(f"`{name}` must be {rule} {minimum:g}, got {float(arr[i])!r} (mode {i})")
     arr = arr.copy()
     arr.setflags(write=False)
     return arr
+
+
+def _check_modal_scale(mass: np.ndarray, freq_hz: np.ndarray, damping_ratio: np.ndarray) -> None:
+    """Raise if a derived modal quantity leaves its range (:data:`MAX_MODAL`), naming the input
+    field that drives it (the factor of largest magnitude) and the value it may take."""
+    lim = np.log10(MAX_MODAL)
+    with np.errstate(divide="ignore"):
+        lm, lw, lz = np.log10(mass), np.log10(2.0 * np.pi) + np.log10(freq_hz), np.log10(2.0) + np.log10(damping_ratio)
+    i = int(np.argmax(-lm))
+    if -lm[i] > lim:
+        raise FrictionInputError(f"`mass` must be >= {1.0 / MAX_MODAL:g} (its inverse enters the "
+                                 f"receptance), got {float(mass[i])!r} (mode {i})")
+    stiffness = "modal stiffness mass * (2 pi freq_hz)^2 [N/m]"
+    # (quantity, bound side, factors as (field, power, log10 of the field's factor) per mode)
+    for what, side, terms in ((stiffness, 1, (("mass", 1, lm), ("freq_hz", 2, lw))),
+                              (stiffness, -1, (("mass", 1, lm), ("freq_hz", 2, lw))),
+                              ("modal damping 2 damping_ratio (2 pi freq_hz) mass [N s/m]", 1,
+                               (("damping_ratio", 1, lz), ("freq_hz", 1, lw), ("mass", 1, lm)))):
+        total = sum(p * lg for _, p, lg in terms)
+        bad = side * total > lim
+        if not np.any(bad):
+            continue
+        i = int(np.argmax(bad))
+        field, p, lg = max(terms, key=lambda t: side * t[1] * t[2][i])
+        value = {"mass": mass, "freq_hz": freq_hz, "damping_ratio": damping_ratio}[field][i]
+        bound = value * 10.0 ** ((side * lim - total[i]) / p)
+        rule, limit = ("<=", f"<= {MAX_MODAL:g}") if side > 0 else (">=", f">= {1.0 / MAX_MODAL:g}")
+        raise FrictionInputError(f"`{field}` must be {rule} {bound:.4g} (mode {i}) so that the {what} stays "
+                                 f"{limit}, got {float(value)!r}")
+
+
+def _check_stuck_scale(shape_name: str, k_name: str, shp: np.ndarray, k: np.ndarray) -> None:
+    """Raise if the stuck contact stiffness ``|phi_r|^2 |k|`` of a mode exceeds :data:`MAX_MODAL`,
+    naming the mode shape or the stiffness (whichever is further from 1)."""
+    with np.errstate(divide="ignore"):
+        lp = 2.0 * np.log10(np.max(np.abs(shp), axis=1))
+    lk = np.log10(np.max(np.abs(k)))
+    total = lp + lk
+    lim = np.log10(MAX_MODAL)
+    if np.any(total > lim):
+        i = int(np.argmax(total > lim))
+        name = shape_name if lp[i] >= lk else k_name
+        raise FrictionInputError(f"`{name}` is too large: the stuck contact stiffness phi_r^T k phi_r "
+                                 f"of mode {i} (about 10^{total[i]:.0f} N/m) must stay <= {MAX_MODAL:g}")
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,18 +171,23 @@ class ModalSystem:
         set_(self, "mass", mass)
         set_(self, "freq_hz", _vector("freq_hz", self.freq_hz, n, minimum=0.0, strict=True))
         set_(self, "damping_ratio", _vector("damping_ratio", self.damping_ratio, n, minimum=0.0))
-        shp = np.asarray(self.mode_shape, dtype=float)
+        _check_modal_scale(self.mass, self.freq_hz, self.damping_ratio)
+        shp = as_float_array("mode_shape", self.mode_shape)
         if shp.ndim == 1 and n == 1 and shp.shape == (2,):
             shp = shp.reshape(1, 2)
         if shp.shape != (n, 2):
             raise FrictionInputError(
                 f"`mode_shape` must have shape ({n}, 2) (one (x, y) pair per mode), got shape {shp.shape}")
         if not np.all(np.isfinite(shp)):
-            raise FrictionInputError(f"`mode_shape` must be finite, got {shp.tolist()!r}")
+            raise_nonfinite("mode_shape", shp)
         shp = shp.copy()
         shp.setflags(write=False)
         set_(self, "mode_shape", shp)
         set_(self, "force_amplitude", _vector("force_amplitude", self.force_amplitude, n, minimum=0.0))
+        if np.any(self.force_amplitude > MAX_MODAL):
+            i = int(np.argmax(self.force_amplitude > MAX_MODAL))
+            raise FrictionInputError(f"`force_amplitude` must be <= {MAX_MODAL:g}, "
+                                     f"got {float(self.force_amplitude[i])!r} (mode {i})")
         ph = np.zeros(n) if self.force_phase_deg is None else self.force_phase_deg
         set_(self, "force_phase_deg", _vector("force_phase_deg", ph, n))
         k = np.diag([20.0, 20.0]) if self.contact_stiffness is None else self.contact_stiffness
@@ -146,17 +202,22 @@ class ModalSystem:
                 f"`contacts` must be a sequence of ModalContact, got {type(self.contacts).__name__}")
         if self.contacts:
             set_(self, "contacts", tuple(check_contacts(self, self.contacts)))
+        for i, c in enumerate(self.contacts):
+            _check_stuck_scale(f"contacts[{i}].mode_shape", f"contacts[{i}].k", c.mode_shape[:, :2], c.k)
+        _check_stuck_scale("mode_shape", "contact_stiffness", shp, k)
 
     # ------------------------------------------------------------ factories
     @classmethod
-    def from_file(cls, path) -> "ModalSystem":
+    def from_file(cls, path, *, allowed_dirs=()) -> "ModalSystem":
         """Modal model from a file (JSON with its contacts, or a CSV mode table).
 
         The format is documented in ``docs/mhb.md`` and
         :mod:`oscillator.model.io`; invalid files raise
-        :class:`contact.FrictionInputError` naming the field.
+        :class:`contact.FrictionInputError` naming the field.  A ``"modes"``
+        CSV must lie in the model file's folder or one of ``allowed_dirs``
+        (:func:`oscillator.model.io.read_model`, which also states the size limits).
         """
-        return cls(**read_model(path))
+        return cls(**read_model(path, allowed_dirs=allowed_dirs))
 
     @classmethod
     def yang_menq(cls) -> "ModalSystem":
@@ -283,7 +344,7 @@ class ModalSystem:
         return np.sqrt(np.maximum(lam, 0.0)) / (2.0 * np.pi)
 
 
-def load_modal_model(path) -> ModalSystem:
+def load_modal_model(path, *, allowed_dirs=()) -> ModalSystem:
     """Read a modal model file: ``.json`` (with contacts) or ``.csv`` (modes only).
 
     Returns
@@ -297,13 +358,14 @@ def load_modal_model(path) -> ModalSystem:
     FrictionInputError
         Unreadable file or invalid content; the message names the field.
     """
-    return ModalSystem.from_file(path)
+    return ModalSystem.from_file(path, allowed_dirs=allowed_dirs)
 
 
-def model_from_dict(d: dict, base_dir: str = ".", source: str = "model") -> ModalSystem:
+def model_from_dict(d: dict, base_dir: str = ".", source: str = "model", *,
+                    allowed_dirs=()) -> ModalSystem:
     """A :class:`ModalSystem` (with its contacts) from a parsed JSON model.
 
     See :mod:`oscillator.model.io` for the fields.  ``base_dir`` resolves a
-    ``"modes"`` CSV path.
+    ``"modes"`` CSV path, which must lie inside it or one of ``allowed_dirs``.
     """
-    return ModalSystem(**model_fields(d, base_dir, source))
+    return ModalSystem(**model_fields(d, base_dir, source, allowed_dirs=allowed_dirs))

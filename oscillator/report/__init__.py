@@ -13,8 +13,8 @@ table2
     oscillator.report.table2``).
 figures
     Figure 8 (the one plotter, also used by ``frictionfmu frf --plot``).
-contact_figures
-    Figures 3-6 of the contact library with their checks.
+contact_figures, contact_plots
+    Figures 3-6 of the contact library with their checks; their drawing (sized for the page).
 sections, html
     The report as dataclasses, and its self-contained ``index.html``.
 paper
@@ -23,7 +23,8 @@ fmus
     The FMUs of the co-simulation points (:func:`~oscillator.report.fmus.stage_fmus`): the native
     pair when it is built or can be built, else pythonfmu, and which build ran.
 scaling, rows, csvfile
-    The 1-vs-2-worker measurement; reading the sweep's rows; writing the CSV files.
+    The 1-vs-2-worker measurement and what its speed-up means; reading the sweep's rows; writing
+    the report's files, each atomically (:func:`~oscillator.report.csvfile.atomic_write`).
 """
 
 from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, Comparison, compare_frf_ti, compare_hb_ti

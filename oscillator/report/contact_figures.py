@@ -15,20 +15,23 @@ Figure 3
     (:class:`contact.Contact2D` with ``k = mu = n = 1``) driven along the
     ellipse from zero force, converging to the steady state of
     :func:`contact.steady_state` within a few cycles.
+    Its first :data:`N_TRANSITIONS` transitions are listed in a table and
+    labelled ``theta_k`` in the figure with the same numbers.
 Figure 4
     The three types of steady-state force trajectory (fully stuck,
     stick-slip, fully slipping), :func:`contact.plots.plot_trajectory`.
 Figure 5
     The stick-slip diagram, :func:`contact.full_slip_boundary` on ``(1, amax]``,
-    :func:`contact.plots.plot_stick_slip_diagram`.
+    :func:`contact.plots.plot_stick_slip_diagram`, the axes ending at ``amax``.
 Figure 6
     The describing functions ``fs_u, fc_u, fs_v, fc_v`` over
-    ``0 <= b <= a <= 4`` (:func:`contact.plots.surface_grid`,
-    :func:`contact.plots.plot_surfaces`, which draws the closed-form boundary
-    curves ``b = 0``, eqs. 28-29, and ``b = a``, eqs. 22-23).
+    ``0 <= b <= a <= 4`` (:func:`contact.plots.surface_grid`): 3D surfaces on
+    the triangle only, each beside its contour map, with the closed-form
+    boundary curves ``b = 0``, eqs. 28-29, and ``b = a``, eqs. 22-23.
 
-No pyplot: every figure is a bare :class:`matplotlib.figure.Figure`, so the
-stage is safe to run in a worker thread and leaves no global state behind.
+The drawing is :mod:`oscillator.report.contact_plots`.  No pyplot: every figure is a bare
+:class:`matplotlib.figure.Figure`, so the stage is safe to run in a worker thread and leaves no
+global state behind.  Every file is written atomically (:mod:`oscillator.report.csvfile`).
 """
 
 from __future__ import annotations
@@ -45,7 +48,8 @@ import contact
 from contact import FrictionInputError, plots
 from contact.closed_forms import closed_form_1d, closed_form_circle
 
-from .csvfile import write_csv
+from .contact_plots import plot_diagram, plot_surface_maps, plot_trajectories, plot_transient
+from .csvfile import save_png, write_csv
 from .paper import FIGURE3_AB, FIGURE4_CASES
 from .sections import Figure, Section, Table
 
@@ -79,6 +83,8 @@ TOLERANCES: dict[str, tuple[float, str]] = {
 }
 
 _DPI = 120
+#: Transitions of the Figure 3 transient listed in its table and labelled in the figure.
+N_TRANSITIONS = 8
 _FIELDS = ("fs_u", "fc_u", "fs_v", "fc_v")
 
 
@@ -93,14 +99,8 @@ def _closed_form(curve: str, a) -> dict:
 
 
 # ------------------------------------------------------------------ output
-def _figure(figsize):
-    from matplotlib.figure import Figure as MplFigure
-    return MplFigure(figsize=figsize)
-
-
 def _save(fig, out_dir: pathlib.Path, name: str, files: list) -> str:
-    fig.savefig(out_dir / name, dpi=_DPI, bbox_inches="tight", facecolor="white")
-    files.append(name)
+    files.append(save_png(fig, out_dir / name, dpi=_DPI))
     return name
 
 
@@ -142,43 +142,8 @@ def _figure3(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
     trans = [(float(0.5 * (th[i - 1] + th[i])), "stick-to-slip" if slipping[i] else "slip-to-stick")
              for i in edges]
 
-    fig = _figure((13.0, 5.5))
-    ax = fig.add_subplot(1, 2, 1)
-    phi = np.linspace(0.0, 2.0 * np.pi, 361)
-    ax.plot(np.cos(phi), np.sin(phi), color="0.6", lw=0.8, ls="--")
-    ax.axhline(0.0, color="0.85", lw=0.6, zorder=0)
-    ax.axvline(0.0, color="0.85", lw=0.6, zorder=0)
-    first = {True: True, False: True}
-    e = np.concatenate(([0], edges, [len(th)]))
-    for s, t in zip(e[:-1], e[1:]):
-        sl = bool(slipping[s])
-        seg = res.f[max(s - 1, 0):t]
-        ax.plot(seg[:, 0], seg[:, 1], color="tab:red" if sl else "tab:blue", lw=3.0 if sl else 1.0,
-                label=("slip" if sl else "stick") if first[sl] else None, zorder=3 if sl else 2)
-        first[sl] = False
-    ax.plot(0.0, 0.0, "ko", ms=5, zorder=5, label="start: stuck, $\\bar f = 0$")
-    for k, (t, kind) in enumerate(trans[:4]):  # the first cycle's transitions, labelled
-        p = np.array([np.interp(t, th, res.f[:, 0]), np.interp(t, th, res.f[:, 1])])
-        ax.plot(*p, marker="o" if kind == "stick-to-slip" else "s", ms=6, mfc="white", mec="k",
-                ls="none", zorder=6)
-        r = np.hypot(*p)
-        ax.annotate(f"$\\theta_{{{k + 1}}}$", p / r * 1.13 if r > 0 else p,
-                    ha="center", va="center", fontsize=10)
-    ax.set_xlim(-1.35, 1.35)
-    ax.set_ylim(-1.35, 1.35)
-    ax.set_aspect("equal")
-    ax.set_xlabel("$\\bar f^{u}$")
-    ax.set_ylabel("$\\bar f^{v}$")
-    ax.set_title(f"(a) force from zero, a = {a:g}, b = {b:g}, {ncyc} cycles", fontsize=10)
-    ax.legend(loc="lower left", fontsize=8)
-    ax2 = fig.add_subplot(1, 2, 2)
-    ax2.semilogy(th / (2.0 * np.pi), np.maximum(dev, 1e-16), color="tab:purple", lw=1.0)
-    ax2.set_xlabel("cycles $\\theta / 2\\pi$")
-    ax2.set_ylabel("$|\\bar f(\\theta) - \\bar f_{steady}(\\theta)|$")
-    ax2.set_title("(b) distance from the steady state (fixed point of the half-cycle map)",
-                  fontsize=10)
-    ax2.grid(True, which="both", alpha=0.3)
-    fig.suptitle("Figure 3: friction force by state-by-state simulation")
+    labelled = trans[:N_TRANSITIONS]  # the table's transitions, numbered as there
+    fig = plot_transient(th, res.f, slipping, labelled, dev, a, b, ncyc)
     png = _save(fig, out_dir, "figure3.png", files)
 
     step = max(1, m // 360)  # the CSV at 1 degree
@@ -188,7 +153,7 @@ def _figure3(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
                        "slipping [bool]", "f_u_steady [-]", "f_v_steady [-]"],
                       ([int(min(i // m, ncyc - 1)) + 1, th[i], u[i, 0], u[i, 1], res.f[i, 0],
                         res.f[i, 1], slipping[i], f_ss[i, 0], f_ss[i, 1]] for i in idx), files)
-    trans_rows = [[k + 1, t, math.degrees(t), kind] for k, (t, kind) in enumerate(trans[:8])]
+    trans_rows = [[k + 1, t, math.degrees(t), kind] for k, (t, kind) in enumerate(labelled)]
     trans_csv = _write_csv(out_dir, "figure3_transitions.csv",
                            ["k [-]", "theta [rad]", "theta [deg]", "kind"], trans_rows, files)
     conv_rows = [[k + 1, v] for k, v in enumerate(per_cycle)]
@@ -199,8 +164,11 @@ def _figure3(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
             f"The exact contact law (Section 2, integrated exactly on each straight segment) is "
             f"driven along the dimensionless ellipse u = ({a:g} cos theta, {b:g} sin theta), "
             f"{m} samples per cycle, starting stuck with zero force, as in Section 3 of the paper. "
-            f"Stick arcs are thin blue, slip arcs thick red on the unit circle; theta_1, theta_2, "
-            f"... are the transitions in order.",
+            f"Stick arcs are thin blue, slip arcs thick red on the unit circle; the first "
+            f"{len(labelled)} transitions are marked (circle: stick-to-slip, square: slip-to-stick) "
+            f"and labelled theta_1 .. theta_{len(labelled)}, numbered as in the table below; "
+            f"transitions at the same point of the circle share a label (from theta_5 on they "
+            f"repeat at the steady state's transition points).",
             f"As the paper states, the steady state is reached within a few cycles: the largest "
             f"distance from the steady state of contact.steady_state (found independently, as "
             f"the fixed point of the half-cycle map) falls from {per_cycle[0]:.3g} in the first "
@@ -211,7 +179,8 @@ def _figure3(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
         ],
         [Figure(png, "Figure 3. (a) Force trajectory from zero force to "
                 "the steady state; (b) distance from the steady state.")],
-        [Table("Transitions of the transient (first 8)", ["k", "theta [rad]", "theta [deg]", "kind"],
+        [Table(f"Transitions of the transient (first {len(labelled)}, labelled theta_k in the figure)",
+               ["k", "theta [rad]", "theta [deg]", "kind"],
                trans_rows, trans_csv),
          Table("Convergence: max |f - f_steady| per cycle", ["cycle", "max |f - f_steady| [-]"],
                conv_rows),
@@ -222,17 +191,7 @@ def _figure3(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
 # --------------------------------------------------------------- Figure 4
 def _figure4(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> Section:
     states = [(label, contact.steady_state(a, b)) for label, a, b in FIGURE4_CASES]
-    fig = _figure((19.5, 6.0))
-    for i, (label, ss) in enumerate(states):
-        ax = fig.add_subplot(1, 3, i + 1)
-        plots.plot_trajectory(ss, ax=ax)
-        leg = ax.get_legend()
-        if leg is not None:  # below the axes, so the three panels do not overlap
-            leg.remove()
-            ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=8, ncol=2)
-        ax.set_title(f"{label}\n{ax.get_title()}", fontsize=10)
-    fig.suptitle("Figure 4: three types of steady-state friction force trajectory")
-    fig.subplots_adjust(wspace=0.25)
+    fig = plot_trajectories(states)
     png = _save(fig, out_dir, "figure4.png", files)
 
     rows = []
@@ -302,10 +261,7 @@ def _figure5(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
     amax, n = 4.0, (30 if quick else 60)
     a_grid = _diagram_grid(amax, n)
     b_crit = np.array([contact.full_slip_boundary(a) for a in a_grid])
-    fig = _figure((6.0, 6.0))
-    ax = fig.add_subplot(1, 1, 1)
-    plots.plot_stick_slip_diagram(a_grid, b_crit, ax=ax)
-    ax.set_title("Figure 5: stick-slip diagram of elliptical motion")
+    fig = plot_diagram(a_grid, b_crit)
     png = _save(fig, out_dir, "figure5.png", files)
     data = _write_csv(out_dir, "figure5.csv", ["a [-]", "b_critical [-]"],
                       zip(a_grid, b_crit), files)
@@ -362,8 +318,7 @@ def _figure6(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
     worst_at = (float(A[iw]), float(B[iw]))
     energy = np.pi * (A * grid["fc_u"] + B * grid["fc_v"])
 
-    fig = _figure((11.0, 9.0))
-    plots.plot_surfaces(grid, fig=fig)
+    fig = plot_surface_maps(grid, b_crit=contact.full_slip_boundary_table)
     png = _save(fig, out_dir, "figure6.png", files)
     data = _write_csv(out_dir, "figure6.csv",
                       ["a [-]", "b [-]", "fs_u [-]", "fc_u [-]", "fs_v [-]", "fc_v [-]",
@@ -412,10 +367,14 @@ def _figure6(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
         [
             f"The describing functions fs_u, fc_u, fs_v, fc_v (eq. 15) on the grid "
             f"a = 0 .. {amax:g} ({A.shape[0]} values) by b/a = 0 .. 1 ({A.shape[1]} values), "
-            f"by the {method} method (contact.plots.surface_grid). The black curves are the "
+            f"by the {method} method (contact.plots.surface_grid), drawn on their domain "
+            f"0 <= b <= a only: a 3D view (left) and a contour map with labelled contours and a "
+            f"colour bar (right) of each function. The black curves are the "
             f"closed forms of one-dimensional motion b = 0, eqs. (28)-(29) (fs_v = fc_v = 0), "
             f"the red curves those of circular motion b = a, eqs. (22)-(23); both are stuck "
-            f"(fs = a or b, fc = 0) for a <= 1.",
+            f"(fs = a or b, fc = 0) for a <= 1. On the maps, the dashed white line a = 1 bounds "
+            f"the fully stuck region and the dotted white curve is the full-slip boundary "
+            f"b_crit(a) of Figure 5 (the shipped table's).",
             "Checks computed here: the surface's edges b = 0 and b = a against the closed forms; "
             "the general exact solver with the closed forms switched off (closed_forms=False) "
             "against them on the same points, an independent check of the solver against the "
@@ -424,7 +383,8 @@ def _figure6(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
             f"b = {worst_at[1]:.4g}).{table_err}",
         ],
         [Figure(png, "Figure 6. Dimensionless spring resistance and "
-                "friction damping of elliptical motion; boundary curves: closed forms.")],
+                "friction damping of elliptical motion on 0 <= b <= a: 3D views and contour maps; "
+                "boundary curves: closed forms.")],
         [Table("Numerical checks (max abs difference over the four functions; "
                "boundary-curve data in the CSV)", _CHECK_COLUMNS, _check_rows(checks, check_names), bnd)],
     )

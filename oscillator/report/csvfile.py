@@ -1,14 +1,25 @@
-"""The report's CSV files: a header row with units, then one row per record."""
+"""The report's files: every one written atomically; CSV with a header row with units.
+
+Each file of the report (CSV, PNG, ``index.html``, ``summary.json``) is written through
+:func:`atomic_write` (the one implementation, :func:`contact.cli_common.atomic_write`, which
+the sweep's journal and tables use too): into a temporary file in the same folder, then moved
+onto its name with :func:`os.replace`.  A full disk, a read-only folder or a crash mid-write
+leaves either the old file or the complete new one, never a file cut mid-row, and no temporary
+file behind.
+"""
 
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-__all__ = ["write_csv"]
+from contact.cli_common import atomic_write
+
+__all__ = ["atomic_write", "write_csv", "write_json", "write_text", "save_png"]
 
 
 def _cell(v: Any, bools_as_int: bool) -> Any:
@@ -28,7 +39,7 @@ def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]], 
     """Write ``rows`` under ``header`` to ``path`` (UTF-8, ``\\r\\n`` line ends as :mod:`csv`).
 
     ``None`` is written as an empty cell, floats as their shortest round-trip text, booleans as
-    ``True``/``False`` (or ``1``/``0`` with ``bools_as_int``).
+    ``True``/``False`` (or ``1``/``0`` with ``bools_as_int``).  Atomic (:func:`atomic_write`).
 
     Returns
     -------
@@ -36,9 +47,36 @@ def write_csv(path: Path, header: Sequence[str], rows: Iterable[Sequence[Any]], 
         The file name (``path.name``), as listed in the report.
     """
     path = Path(path)
-    with open(path, "w", newline="", encoding="utf-8") as fh:
+    with atomic_write(path, "w", newline="", encoding="utf-8") as fh:
         w = csv.writer(fh)
         w.writerow(header)
         for r in rows:
             w.writerow([_cell(v, bools_as_int) for v in r])
+    return path.name
+
+
+def write_text(path: Path, text: str) -> str:
+    """Write ``text`` to ``path`` (UTF-8, atomic); return the file name."""
+    path = Path(path)
+    with atomic_write(path, "w", encoding="utf-8") as fh:
+        fh.write(text)
+    return path.name
+
+
+def write_json(path: Path, obj: Any) -> str:
+    """Write the JSON-ready ``obj`` to ``path`` (indent 1, UTF-8, atomic); return the file name."""
+    return write_text(path, json.dumps(obj, indent=1))
+
+
+def save_png(fig, path: Path, *, dpi: int = 120) -> str:
+    """Save the matplotlib figure ``fig`` as PNG at ``path`` (tight box, white, atomic).
+
+    Returns
+    -------
+    str
+        The file name (``path.name``).
+    """
+    path = Path(path)
+    with atomic_write(path, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=dpi, bbox_inches="tight", facecolor="white")
     return path.name

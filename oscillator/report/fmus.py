@@ -2,41 +2,47 @@
 
 :func:`stage_fmus` decides (``frictionfmu reproduce``'s "FMUs" stage):
 
-* ``fmu_dir`` given: its ``native/`` pair if it holds one (``python build_fmu.py
+* ``fmu_dir`` given: its ``native/`` pair if it holds one (``frictionfmu build-fmu
   --native`` writes ``dist/native/``), else its own pair;
-* else, in a source checkout: the pythonfmu pair built by ``build_fmu.py``
-  into ``out/fmu/`` as before, and the native pair built by
-  ``fmu_src/native/build.py`` into ``out/fmu/native/`` for this machine's
-  platform only (about 15 s);
-* else the pair of :func:`oscillator.cosim.default_fmu_paths`, native if
-  ``dist/native/`` holds one.
+* else the pairs of :func:`oscillator.cosim.default_fmu_paths`: ``$FRICTIONFMU_DIST``,
+  ``./dist`` if built from the current sources, else the user cache, where they are built
+  once (the native pair for this machine's platform only, about 15 s the first time); both
+  are copied into ``out/fmu/`` (native: ``out/fmu/native/``), so the report holds the FMUs
+  it ran.
 
 The native pair is used whenever it is there; the pythonfmu pair is the
 fallback where the native toolchain (the ``ziglang`` package) is missing or
 the native build fails, and :attr:`FMUSet.source` says why.  ``fmus`` forces
 one build.  :attr:`FMUSet.build` is read from the FMUs' model descriptions
 (:func:`oscillator.cosim.fmus.fmu_build_of`), so the report states the build
-that ran.
+that ran.  The 3D pair of the section "Variable normal load and separation"
+(:attr:`FMUSet.contact3d`, :attr:`FMUSet.oscillator3d`) is taken from beside the 2D pair: the
+native ``FrictionContact3D.fmu`` with the native pair, ``ModalOscillator3D.fmu`` (pythonfmu
+only) from the pythonfmu folder above it.  This works the same from a source checkout and from an installed
+package (the wheel carries ``fmu_src``).
 """
 
 from __future__ import annotations
 
 import importlib.util
+import os
 import platform
-import subprocess
-import sys
+import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Optional
 
 from contact import FrictionInputError
+from fmu_src.dist import find_fmus, host_platform
 
-from ..cosim.fmus import CONTACT_FMU, OSCILLATOR_FMU, default_fmu_paths, fmu_build_of
+from ..cosim.fmus import CONTACT_FMU, OSCILLATOR_FMU, fmu_build_of
 
-__all__ = ["FMUSet", "REPORT_FMUS", "find_build_script", "host_platform", "stage_fmus"]
+__all__ = ["FMUSet", "REPORT_FMUS", "host_platform", "stage_fmus"]
 
 #: The ``fmus`` choices of :func:`stage_fmus` (``"auto"``: native where it can be had).
 REPORT_FMUS = ("auto", "native", "pythonfmu")
+#: The 3D pair (copied along with the 2D pair where it is beside it).
+PAIR3D = ("FrictionContact3D.fmu", "ModalOscillator3D.fmu")
 
 
 @dataclass(frozen=True)
@@ -51,31 +57,17 @@ class FMUSet:
         Where they came from (and why not native, for a pythonfmu pair).
     build : str
         ``"native"`` or ``"pythonfmu"``.
+    contact3d, oscillator3d : str
+        ``FrictionContact3D.fmu`` (of ``build`` where it exists) and ``ModalOscillator3D.fmu``
+        (pythonfmu), ``""`` where missing.
     """
 
     contact: str
     oscillator: str
     source: str
     build: str = "pythonfmu"
-
-
-def find_build_script() -> Optional[Path]:
-    """``build_fmu.py`` of the source checkout this package runs from (or of the current directory)."""
-    for root in (Path(__file__).resolve().parents[2], Path.cwd()):
-        p = root / "build_fmu.py"
-        if p.is_file() and (p.parent / "fmu_src").is_dir():
-            return p
-    return None
-
-
-def host_platform() -> Optional[str]:
-    """The FMI platform folder of this machine among the native build's, or ``None``."""
-    system, machine = platform.system(), platform.machine().lower()
-    if machine in ("x86_64", "amd64"):
-        return {"Linux": "linux64", "Windows": "win64", "Darwin": "darwin64"}.get(system)
-    if machine in ("aarch64", "arm64"):
-        return {"Linux": "aarch64-linux", "Darwin": "aarch64-darwin"}.get(system)
-    return None
+    contact3d: str = ""
+    oscillator3d: str = ""
 
 
 def _has_pair(d: Path) -> bool:
@@ -85,43 +77,59 @@ def _has_pair(d: Path) -> bool:
 def _fmu_set(d: Path, source: str) -> FMUSet:
     c, o = d / CONTACT_FMU, d / OSCILLATOR_FMU
     build = fmu_build_of(c, o) if c.is_file() and o.is_file() else "pythonfmu"
-    return FMUSet(str(c), str(o), source, build)
+    return FMUSet(str(c), str(o), source, build, *(_beside(d, n) for n in PAIR3D))
 
 
-def _build_native(script: Path, dest: Path) -> Optional[str]:
-    """Build the native pair for this platform into ``dest``; ``None``, or why it was not built."""
-    native = script.parent / "fmu_src" / "native" / "build.py"
-    target = host_platform()
-    if not native.is_file():
-        return "this checkout has no fmu_src/native/build.py"
-    if target is None:
-        return f"no native build for this platform ({platform.system()} {platform.machine()})"
+def _beside(d: Path, name: str) -> str:
+    """``d/name``, else for a ``native/`` folder ``d/../name`` (the pythonfmu one); ``""`` if neither."""
+    for p in (d / name,) + ((d.parent / name,) if d.name == "native" else ()):
+        if p.is_file():
+            return str(p)
+    return ""
+
+
+def _copy_pair(src_contact: Path, dest: Path) -> Path:
+    """Copy the pair beside ``src_contact`` into ``dest`` (atomically per file); ``dest``."""
+    dest.mkdir(parents=True, exist_ok=True)
+    for name in (CONTACT_FMU, OSCILLATOR_FMU) + tuple(n for n in PAIR3D if (src_contact.parent / n).is_file()):
+        tmp = dest / f".{name}.tmp{os.getpid()}"
+        shutil.copyfile(src_contact.parent / name, tmp)
+        os.replace(tmp, dest / name)
+    return dest
+
+
+def _native_pair() -> tuple:
+    """``(contact path, where from)`` of the native pair for this platform, or ``(None, why not)``."""
+    if host_platform() is None:
+        return None, f"no native build for this platform ({platform.system()} {platform.machine()})"
     if importlib.util.find_spec("ziglang") is None:
-        return "the native toolchain (the ziglang package) is not installed"
-    r = subprocess.run([sys.executable, str(native), "--out", str(dest), "--targets", target],
-                       capture_output=True, text=True, timeout=900)
-    if r.returncode != 0:
-        return f"the native build failed ({r.returncode}): {r.stderr.strip()[-300:]}"
-    return None
+        return None, "the native toolchain (the ziglang package) is not installed"
+    try:
+        dc, _, source = find_fmus(native=True)
+    except (RuntimeError, OSError) as exc:       # the native build failed
+        return None, f"the native build failed: {str(exc).strip().splitlines()[-1][:300]}"
+    if not _has_pair(Path(dc).parent):
+        return None, f"no native FMUs in {source}"
+    return Path(dc), source
 
 
-def _from_checkout(script: Path, out: Path, fmus: str, progress) -> FMUSet:
-    dest = out / "fmu"
-    r = subprocess.run([sys.executable, str(script), "--out", str(dest)], capture_output=True,
-                       text=True, timeout=600)
-    if r.returncode != 0:
-        raise RuntimeError(f"build_fmu.py failed ({r.returncode}): {r.stderr.strip()[-400:]}")
+def _default_pairs(out: Path, fmus: str, progress) -> FMUSet:
+    try:
+        dc, _, source = find_fmus()
+    except (RuntimeError, OSError) as exc:
+        raise FrictionInputError(f"no FMUs, and building them failed: {exc}") from exc
+    dc = Path(dc)
+    if not _has_pair(dc.parent):
+        raise FrictionInputError(f"no FMUs in {source} (build them with `frictionfmu build-fmu`)")
+    dest = _copy_pair(dc, out / "fmu")
     progress(1, 2)
-    python = f"built from this checkout by {script.name} into fmu/"
+    python = f"{source}, copied into fmu/"
     if fmus == "pythonfmu":
         return _fmu_set(dest, python)
-    why = _build_native(script, dest / "native")
-    if why is None:
-        return _fmu_set(dest / "native", f"built from this checkout by fmu_src/native/build.py "
-                                         f"into fmu/native/ ({host_platform()})")
-    found = default_fmu_paths(native=True)[0].parent
-    if _has_pair(found):
-        return _fmu_set(found, f"{found} (not rebuilt: {why})")
+    nc, why = _native_pair()
+    if nc is not None:
+        return _fmu_set(_copy_pair(nc, out / "fmu" / "native"),
+                        f"native build for {host_platform()}: {why}, copied into fmu/native/")
     if fmus == "native":
         raise FrictionInputError(f"`fmus` 'native': no native FMUs ({why})")
     return _fmu_set(dest, f"{python} (pythonfmu: {why})")
@@ -134,7 +142,7 @@ def stage_fmus(out: Path, fmu_dir=None, progress: Optional[Callable[[int, int], 
     Parameters
     ----------
     out : Path
-        Report directory (FMUs built from the checkout go to ``out/fmu/``).
+        Report directory (the FMUs found or built are copied into ``out/fmu/``).
     fmu_dir : path, optional
         Directory holding the FMUs (its ``native/`` pair is preferred).
     progress : callable, optional
@@ -147,22 +155,14 @@ def stage_fmus(out: Path, fmu_dir=None, progress: Optional[Callable[[int, int], 
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, REPORT_FMUS))}, got {fmus!r}")
     progress = progress or (lambda i, n: None)
     progress(0, 2)
-    script = find_build_script()
     if fmu_dir is not None:
         d = Path(fmu_dir)
         if fmus != "pythonfmu" and _has_pair(d / "native"):
             res = _fmu_set(d / "native", f"given directory {d} (its native/ folder)")
         else:
             res = _fmu_set(d, f"given directory {d}")
-    elif script is not None:
-        res = _from_checkout(script, out, fmus, progress)
     else:
-        dc, _ = default_fmu_paths(native=fmus != "pythonfmu")
-        if fmus != "pythonfmu" and _has_pair(dc.parent):
-            res = _fmu_set(dc.parent, "default_fmu_paths(native=True)")
-        else:
-            dc, _ = default_fmu_paths()
-            res = _fmu_set(dc.parent, "default_fmu_paths()")
+        res = _default_pairs(Path(out), fmus, progress)
     if fmus == "native" and res.build != "native":
         raise FrictionInputError(f"`fmus` 'native': the FMUs of {res.source} are not native")
     progress(2, 2)

@@ -18,6 +18,10 @@ Every key is optional (a missing key renders as empty):
     Time stamp (ISO 8601).
 ``command`` : str
     The command line that produced the report.
+``headline`` : str
+    One line under the title: the verdict, with the expected disagreements named.
+``success`` : bool
+    The verdict of ``headline`` (colours its box; ``None``: neutral).
 ``summary`` : list of str
     Bullet points at the top.
 ``parameters`` : dict
@@ -48,7 +52,6 @@ import dataclasses
 import html
 import math
 import numbers
-import os
 import pathlib
 import re
 import urllib.parse
@@ -58,10 +61,18 @@ import numpy as np
 
 from contact import FrictionInputError
 
-__all__ = ["write_index_html", "render_html", "format_cell", "EN_DASH"]
+from .csvfile import write_text
+
+__all__ = ["write_index_html", "render_html", "format_cell", "EN_DASH", "FIGURE_WIDTH_PX"]
 
 #: Rendering of a ``None`` cell (and of missing values).
 EN_DASH = "\u2013"
+
+#: Width of the page body [CSS px] and its left/right padding [CSS px]: a figure is shown at
+#: most :data:`FIGURE_WIDTH_PX` wide (``max-width: 100%``), scaled down if its PNG is wider.
+PAGE_MAX_WIDTH_PX = 1150
+PAGE_PADDING_PX = 32
+FIGURE_WIDTH_PX = PAGE_MAX_WIDTH_PX - 2 * PAGE_PADDING_PX
 
 _MIME = {".png": "image/png", ".jpg": "image/jpeg", ".jpeg": "image/jpeg",
          ".gif": "image/gif", ".svg": "image/svg+xml", ".webp": "image/webp"}
@@ -70,8 +81,12 @@ _CSS = """
 :root { --fg: #1b1f23; --muted: #586069; --line: #d0d7de; --bad: #b31d28; --ok: #22863a; }
 * { box-sizing: border-box; }
 body { font-family: -apple-system, "Segoe UI", Helvetica, Arial, sans-serif; color: var(--fg);
-       max-width: 1150px; margin: 0 auto; padding: 1.5em 2em 4em; line-height: 1.45; }
+       max-width: @PAGE@px; margin: 0 auto; padding: 1.5em @PAD@px 4em; line-height: 1.45; }
 h1 { font-size: 1.7em; margin-bottom: 0.2em; }
+p.headline { font-size: 1.1em; font-weight: 600; padding: 0.5em 0.8em; border-radius: 6px;
+             border: 1px solid var(--line); background: #f6f8fa; }
+p.headline.status-ok { border-color: var(--ok); }
+p.headline.status-bad { border-color: var(--bad); }
 h2 { font-size: 1.35em; border-bottom: 1px solid var(--line); padding-bottom: 0.2em; margin-top: 2em; }
 .meta { color: var(--muted); font-size: 0.92em; }
 .meta code { white-space: pre-wrap; word-break: break-all; }
@@ -96,7 +111,7 @@ section.failures pre { background: #fff5f5; border: 1px solid #f3c5c5; padding: 
                        white-space: pre-wrap; }
 .status-ok { color: var(--ok); }
 .status-bad { color: var(--bad); font-weight: 600; }
-"""
+""".replace("@PAGE@", str(PAGE_MAX_WIDTH_PX)).replace("@PAD@", str(PAGE_PADDING_PX))
 
 # Sets data-images-loaded / data-images-total on <body> after the load event
 # (all embedded images decoded); read by the headless-browser test.
@@ -301,7 +316,7 @@ def render_html(out_dir: pathlib.Path | str, report: Mapping[str, Any]) -> str:
     report = _map(report)
     out_dir = pathlib.Path(out_dir)
     title = str(report.get("title") or "frictionfmu report")
-    used: set = {"summary", "parameters", "runtime", "failures", "versions", "contents"}
+    used: set = {"summary", "parameters", "runtime", "failures", "versions", "contents", "headline"}
     toc: list[tuple[str, str]] = []
     body: list[str] = []
 
@@ -312,6 +327,10 @@ def render_html(out_dir: pathlib.Path | str, report: Mapping[str, Any]) -> str:
     if report.get("command"):
         head.append(f"Command: <code>{_e(report['command'])}</code>")
     head.append("</p>")
+    if report.get("headline"):
+        ok = report.get("success")
+        cls = "" if ok is None else (" status-ok" if ok else " status-bad")
+        head.append(f'<p class="headline{cls}" id="headline">{_e(report["headline"])}</p>')
 
     summary = _seq(report.get("summary"))
     if summary:
@@ -397,9 +416,6 @@ def write_index_html(out_dir: pathlib.Path | str, report: Mapping[str, Any]) -> 
     out_dir = pathlib.Path(out_dir)
     if not out_dir.is_dir():
         raise FrictionInputError(f"`out_dir` must be an existing directory, got {str(out_dir)!r}")
-    text = render_html(out_dir, report)
     path = out_dir / "index.html"
-    tmp = out_dir / f".index.html.{os.getpid()}.tmp"
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    write_text(path, render_html(out_dir, report))  # atomic: temporary file + os.replace
     return path

@@ -14,11 +14,21 @@
 * the harmonic balance vs time integration vs co-simulation table with the
   differences (``comparison.csv``) and the per-load summary
   (``comparison_summary.csv``);
+* "Variable normal load and separation": the 3D-contact benchmark's FRFs for several
+  preloads by MHB, time integration and co-simulation of the 3D FMU pair (the staged
+  :class:`~oscillator.report.fmus.FMUSet`'s ``contact3d``/``oscillator3d``;
+  :mod:`oscillator.report.normal_load_cosim`), the open fraction, the preload minimising the peak
+  (``normal_load*.csv``, ``normal_load.png``; :mod:`oscillator.report.normal_load`);
 * the scaling measurement of the validation engine on 1 and 2 workers
   (``scaling.csv``) and the cost per co-simulation point;
 * ``index.html``: one self-contained page (figures embedded) with all of it,
   the parameters, the package versions and the run time of each stage;
   ``summary.json``: the summary printed by ``--json``.
+
+Every file is written atomically (:func:`oscillator.report.csvfile.atomic_write`: a temporary
+file in ``out``, then :func:`os.replace`).  ``out`` must be a folder that can be written into
+(created if missing): an existing file, or a folder that cannot be created or written (read-only,
+full), is a :class:`~contact.FrictionInputError` naming ``out``, before and during the run.
 
 The time-integration and co-simulation points are independent jobs run by
 :func:`oscillator.sweep.run_sweep` on Dask (a ``LocalCluster`` sized to the
@@ -42,7 +52,7 @@ draws nothing itself; ``frictionfmu reproduce`` passes :class:`contact.cli_commo
 
 from __future__ import annotations
 
-import json
+import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,15 +71,19 @@ from ..sweep.runner import check_cluster_args, run_sweep
 from . import html
 from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, comparison_tables, mhb_check
 from .contact_figures import ContactFigures, contact_figures
-from .csvfile import write_csv
+from .csvfile import atomic_write, save_png, write_csv, write_json
 from .figures import plot_figure8
 from .fmus import REPORT_FMUS, stage_fmus
+from .normal_load import MODEL as NORMAL_LOAD_MODEL
+from .normal_load import normal_load_study
+from .normal_load_cosim import report_cosim3d
 from .rows import index_rows, load_label, ok_rows
-from .scaling import Scaling, measure_scaling
-from .sections import build_report
+from .scaling import Scaling, load_average, measure_scaling
+from .sections import build_report, verdict
 from .table2 import Table2, build_table2
 
-__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "HB_TI_TOLERANCE", "COSIM_TI_TOLERANCE"]
+__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "check_out_dir", "HB_TI_TOLERANCE",
+           "COSIM_TI_TOLERANCE"]
 
 #: ``progress(done, total, stage)``: the stage ``stage`` has done ``done`` of ``total`` steps.
 ProgressCallback = Callable[[int, int, str], Any]
@@ -143,8 +157,12 @@ class ReproduceResult:
     failures : list of dict
         ``{"job", "error"}`` of the failed jobs.
     success : bool
-        No failed job and no check beyond its tolerance.
+        No failed job and no check beyond its tolerance (single-term harmonic balance beyond its
+        tolerance where multi-harmonic balance agrees is the expected single-harmonic truncation:
+        named in ``message``, not a failure; :func:`oscillator.report.sections.verdict`).
     message : str
+        One line: the verdict as the headline of ``index.html`` states it (what failed, and the
+        expected disagreements by name), then the folder and the run time.
     scaling : dict
         The 1-vs-2-worker measurement (``{}`` if not run).
     sweep : dict
@@ -234,8 +252,7 @@ def _figure8(out: Path, hb_res, rows: List[dict]) -> str:
 
     fig = plot_figure8(hb_res, ti=[points("timeint", r.normal_load) for r in hb_res],
                        cosim=[points("cosim", r.normal_load) for r in hb_res], xlim=(0.8, 1.7))
-    fig.savefig(out / "figure8.png", dpi=120, bbox_inches="tight")
-    return "figure8.png"
+    return save_png(fig, out / "figure8.png", dpi=120)
 
 
 def _beyond(devs: Dict[str, Any], tol: float) -> Dict[str, Any]:
@@ -269,8 +286,36 @@ def _check_progress(progress) -> Optional[ProgressCallback]:
     return progress
 
 
+def check_out_dir(out) -> Path:
+    """The report folder ``out``, created if missing; a :class:`~contact.FrictionInputError` naming
+    ``out`` if it is an existing file, cannot be created or cannot be written into."""
+    try:
+        out = Path(out)
+    except TypeError:
+        raise FrictionInputError(f"`out` must be a folder path, got {out!r}") from None
+    if out.exists() and not out.is_dir():
+        raise FrictionInputError(f"`out` must be a folder, got the existing file {str(out)!r}")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        # a write probe: permissions alone do not tell (root, read-only mounts, ACLs)
+        with atomic_write(out / ".frictionfmu-write-test", "w"):
+            pass
+        (out / ".frictionfmu-write-test").unlink()
+    except OSError as exc:
+        raise FrictionInputError(f"`out` must be a writable folder, got {str(out)!r}: "
+                                 f"{exc.strerror or exc}") from None
+    return out
+
+
+def _in_folder(folder: Path, name) -> bool:
+    try:
+        return Path(os.path.abspath(os.fsdecode(name))).is_relative_to(Path(os.path.abspath(folder)))
+    except (TypeError, ValueError):
+        return False
+
+
 def _run_sweep_stages(stages: _Stages, out: Path, quick: bool, scheduler, n_workers, resume, fmu_dir,
-                      scaling: bool, extra_jobs, fmu_choice: str) -> tuple:
+                      scaling: bool, extra_jobs, fmu_choice: str, load_start) -> tuple:
     """The stages up to the validation sweep and the scaling measurement."""
     contact = stages.run("contact figures", lambda p: contact_figures(out, quick=quick, progress=p))
     hb_res, hb_file = stages.run("harmonic balance", lambda p: _stage_hb(out, p))
@@ -285,7 +330,7 @@ def _run_sweep_stages(stages: _Stages, out: Path, quick: bool, scheduler, n_work
     scal: Optional[Scaling] = None
     if scaling:
         scal = stages.run("scaling 1 vs 2 workers", lambda p: measure_scaling(
-            out, sweep.rows, fmus, _grids(quick).scaling_jobs, p))
+            out, sweep.rows, fmus, _grids(quick).scaling_jobs, p, load_start=load_start))
         if scal.file:
             files.append(scal.file)
     return contact, hb_res, fmus, jobs, sweep, scal, files
@@ -301,7 +346,7 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     Parameters
     ----------
     out : path
-        Report directory (created).
+        Report directory (created; :func:`check_out_dir`).
     quick : bool
         Coarser validation grids (about a minute and a half on 2 cores).
     scheduler : str, optional
@@ -334,19 +379,38 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     Returns
     -------
     ReproduceResult
+
+    Raises
+    ------
+    contact.FrictionInputError
+        Invalid arguments; ``out`` an existing file, or a folder that cannot be created or
+        written into (also when a write fails during the run: read-only, full disk).
     """
     check_cluster_args(scheduler, n_workers)
     if fmus not in REPORT_FMUS:
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, REPORT_FMUS))}, got {fmus!r}")
     progress = _check_progress(progress)
+    out = check_out_dir(out)
+    try:
+        return _reproduce(out, quick, scheduler, n_workers, resume, fmu_dir, scaling, progress, extra_jobs,
+                          command, fmus)
+    except OSError as exc:  # a read-only or full report folder: bad input, named
+        if exc.filename is None or not _in_folder(out, exc.filename):
+            raise
+        raise FrictionInputError(f"`out` could not be written: {os.fsdecode(exc.filename)!r}: "
+                                 f"{exc.strerror or exc}") from None
+
+
+def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling, progress, extra_jobs,
+               command, fmus) -> ReproduceResult:
+    """:func:`reproduce` once its arguments are checked."""
     t_all = time.perf_counter()
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    load_start = load_average()
     if scaling is None:
         scaling = scheduler is None
     stages = _Stages(progress)
     contact, hb_res, fmu_set, jobs, sweep, scal, files = _run_sweep_stages(
-        stages, out, quick, scheduler, n_workers, resume, fmu_dir, scaling, extra_jobs, fmus)
+        stages, out, quick, scheduler, n_workers, resume, fmu_dir, scaling, extra_jobs, fmus, load_start)
 
     def tables(p):
         p(0, 3)
@@ -365,30 +429,30 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     if over:
         mhb = stages.run("multi-harmonic check", lambda p: mhb_check(out, sweep.rows, over, progress=p))
         files.append(mhb.file)
+    cosim3d, no_cosim3d = report_cosim3d(fmu_set, NORMAL_LOAD_MODEL)   # the 3D pair beside the 2D one
+    nls = stages.run("normal load and separation", lambda p: normal_load_study(
+        out, quick=quick, progress=p, cosim=cosim3d, cosim_skipped=no_cosim3d))
+    files += nls.files
     checks = _checks(contact, comp, t2, sweep, mhb)
+    checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
+    checks.update(nls.checks())
     failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
+    success, headline = verdict(checks, failures, len(jobs))
     report = build_report(
         command=command or (f"oscillator.reproduce.reproduce({str(out)!r}, quick={quick}, "
                             f"scheduler={scheduler!r})"),
         quick=quick, grids=_grids(quick), fmu_source=fmu_set.source, fmu_build=fmu_set.build, sweep=sweep,
         contact_sections=contact.sections, table2=t2, comparison=comp, mhb=mhb, scaling=scal,
-        checks=checks, failures=failures, stages=stages.items)
+        checks=checks, failures=failures, stages=stages.items, headline=headline, success=success,
+        extra_sections=[nls.section()], extra_summary=[nls.summary_line()])
     t0 = time.perf_counter()
     index = html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})
     files.append("index.html")
-    checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
-    bad = (failures or checks["cosim_ti_beyond_tolerance"] or not t2.linear_rows_match_paper
-           or checks["not_periodic"] or checks["contact_beyond_tolerance"] or checks["mhb_ti_beyond_tolerance"])
-    msg = (f"report in {out}: {len(jobs)} validation jobs ({sweep.n_failed} failed, "
-           f"{len(checks['not_periodic'])} not periodic), "
-           f"HB vs TI beyond {HB_TI_TOLERANCE:.0%} at n = {sorted(checks['hb_ti_beyond_tolerance']) or 'none'}, "
-           f"co-simulation vs TI beyond {COSIM_TI_TOLERANCE:.1%} at n = "
-           f"{sorted(checks['cosim_ti_beyond_tolerance']) or 'none'}; {time.perf_counter() - t_all:.1f} s")
+    msg = f"{headline} Report in {out} ({time.perf_counter() - t_all:.1f} s)."
     res = ReproduceResult(out=str(out), index=str(index), files=files, stages=stages.items, checks=checks,
-                          failures=failures, success=not bad, message=msg,
+                          failures=failures, success=success, message=msg,
                           scaling=scal.to_dict() if scal is not None else {}, sweep=sweep.summary(),
                           fmu_build=fmu_set.build)
-    with open(out / "summary.json", "w", encoding="utf-8") as fh:
-        json.dump(to_jsonable(res.to_dict()), fh, indent=1)
+    write_json(out / "summary.json", to_jsonable(res.to_dict()))
     return res

@@ -28,7 +28,7 @@ from .rows import load_label
 from .scaling import Scaling
 from .table2 import Table2
 
-__all__ = ["Figure", "Table", "Section", "Report", "build_report", "package_versions", "PACKAGES"]
+__all__ = ["Figure", "Table", "Section", "Report", "build_report", "package_versions", "verdict", "PACKAGES"]
 
 #: Distributions whose versions the report lists.
 PACKAGES = ("frictionfmu", "numpy", "scipy", "numba", "llvmlite", "matplotlib", "fmpy", "pythonfmu",
@@ -80,6 +80,8 @@ class Report:
     stages: List[dict]
     sections: List[Section]
     failures: List[dict]
+    headline: str = ""
+    success: Optional[bool] = None
 
     def to_dict(self) -> dict:
         """The report dictionary (format in :mod:`oscillator.report.html`)."""
@@ -105,6 +107,73 @@ def _pct(v) -> Optional[str]:
 
 def _devs(d: Dict[str, float]) -> str:
     return ", ".join(f"n = {k}: {_pct(v)}" for k, v in d.items())
+
+
+# ---------------------------------------------------------------- the verdict
+def _load_name(label: str) -> str:
+    """``"2"`` -> ``"2 N"``; ``"stuck"`` as it is."""
+    return label if label == "stuck" else f"{label} N"
+
+
+def _loads(d: Dict[str, Any]) -> str:
+    return ", ".join(_load_name(k) for k in sorted(d))
+
+
+def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
+    """``(success, headline)`` of the report: the one line at the top of ``index.html`` and of
+    ``summary.json``'s message.
+
+    Success: no failed job, every job periodic, co-simulation within :data:`COSIM_TI_TOLERANCE`
+    of time integration, Table 2's linear rows as printed, the contact figures' checks within
+    their limits, and multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
+    harmonic balance is not.  Single-term harmonic balance beyond its tolerance is the
+    single-harmonic truncation, an expected disagreement when multi-harmonic balance agrees: the
+    headline names it, with both deviations, in either case.
+
+    Parameters
+    ----------
+    checks : dict
+        The ``checks`` of ``summary.json`` (with ``contact_beyond_tolerance``).
+    failures : sequence of dict
+        The failed jobs.
+    n_jobs : int
+        Validation jobs in all.
+
+    Returns
+    -------
+    (bool, str)
+    """
+    problems = []
+    if failures:
+        problems.append(f"{len(failures)} of {n_jobs} validation jobs failed")
+    if checks["not_periodic"]:
+        problems.append(f"{len(checks['not_periodic'])} jobs not periodic")
+    if checks["cosim_ti_beyond_tolerance"]:
+        problems.append(f"co-simulation beyond {COSIM_TI_TOLERANCE:.1%} of time integration at n = "
+                        + _loads(checks["cosim_ti_beyond_tolerance"]))
+    if not checks["table2_linear_rows_match_paper"]:
+        problems.append("Table 2's linear rows differ from the paper's")
+    if checks.get("contact_beyond_tolerance"):
+        problems.append("contact-figure checks beyond their limits: "
+                        + ", ".join(sorted(checks["contact_beyond_tolerance"])))
+    if checks["mhb_ti_beyond_tolerance"]:
+        problems.append(f"multi-harmonic balance beyond {HB_TI_TOLERANCE:.0%} of time integration at n = "
+                        + _loads(checks["mhb_ti_beyond_tolerance"]))
+    if checks.get("normal_load_ok") is False:  # oscillator.report.normal_load
+        problems.append("the 3D-contact study (MHB vs TI beyond 0.5 % or no consistent optimum)")
+    head = (f"FAILED: {'; '.join(problems)}" if problems else
+            f"All checks passed ({n_jobs} validation jobs, none failed)")
+    hb = checks["hb_ti_beyond_tolerance"]
+    if hb:
+        mhb = checks.get("mhb_ti_max_rel_dev", {})
+        per = "; ".join(f"n = {_load_name(k)}: {_pct(v)}, H = 5: {_pct(mhb.get(k))}"
+                        for k, v in sorted(hb.items()))
+        kind = "expected disagreement" if not checks["mhb_ti_beyond_tolerance"] else "disagreement"
+        head += (f"; {kind}: single-term harmonic balance differs from time integration by more than "
+                 f"{HB_TI_TOLERANCE:.0%} ({per}), the single-harmonic truncation (the contact force "
+                 "there has strong higher harmonics); multi-harmonic balance on the same points "
+                 + ("agrees" if not checks["mhb_ti_beyond_tolerance"] else "does not agree either"))
+    return not problems, head + "."
 
 
 # ---------------------------------------------------------------- parameters, summary
@@ -165,7 +234,7 @@ def _summary(sweep, checks: dict, table2: Table2, mhb: Optional[MHBCheck], scali
     if scaling is not None and scaling.measured:
         s = scaling
         summ.append(f"Scaling: {s.jobs} co-simulation jobs took {s.wall_1_s:.2f} s on 1 worker "
-                    f"and {s.wall_2_s:.2f} s on 2 workers (speed-up {s.speedup:.2f}); "
+                    f"and {s.wall_2_s:.2f} s on 2 workers. {s.comment} Cost: "
                     f"{s.cost_per_point_s:.2f} s per co-simulation point on average, median "
                     f"{s.cost_per_point_median_s:.2f} s ({s.us_per_step:.1f} us per coupled step).")
     summ.append(f"Failed jobs: {len(failures)}.")
@@ -229,9 +298,17 @@ def scaling_section(s: Scaling) -> Section:
          "sweep) on a fresh LocalCluster of 1 and of 2 single-threaded worker processes; wall "
          "time from the first submission to the last result, after the workers were started "
          "and warmed up (start-up shown apart). Results identical to the validation sweep's: "
-         f"{'yes' if s.identical else 'NO'}."],
-        tables=[Table("Scaling", ["workers", "wall [s]", "start-up [s]", "speed-up"],
-                      [[1, s.wall_1_s, s.startup_1_s, 1.0], [2, s.wall_2_s, s.startup_2_s, s.speedup]],
+         f"{'yes' if s.identical else 'NO'}.",
+         s.comment,
+         f"What the number means: with {s.jobs} whole jobs, 2 workers can at best be "
+         f"{s.best_speedup:.2f}x faster (a job is not split); the per-job overhead (dispatch, "
+         "result transfer) is paid once per job on either cluster; and the speed-up needs each "
+         "worker on a core of its own, so on a loaded machine it falls towards 1 whatever the "
+         "engine does. The run times per job on 1 and 2 workers, and the load averages, show "
+         "which of these happened."],
+        tables=[Table("Scaling", ["workers", "wall [s]", "start-up [s]", "sum of job times [s]", "speed-up"],
+                      [[1, s.wall_1_s, s.startup_1_s, s.work_per_job_s * s.jobs, 1.0],
+                       [2, s.wall_2_s, s.startup_2_s, s.work_per_job_s * s.jobs * s.slowdown_2, s.speedup]],
                       s.file),
                 Table("Cost per co-simulation point (all co-simulation jobs of the sweep)",
                       ["points", "mean per point [s]", "median per point [s]", "per coupled step [us]"],
@@ -241,7 +318,9 @@ def scaling_section(s: Scaling) -> Section:
 def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, contact_sections:
                  Sequence[Section], table2: Table2, comparison: ComparisonTables,
                  mhb: Optional[MHBCheck], scaling: Optional[Scaling], checks: dict,
-                 failures: Sequence[dict], stages: Sequence[dict], fmu_build: str = "pythonfmu") -> Report:
+                 failures: Sequence[dict], stages: Sequence[dict], fmu_build: str = "pythonfmu",
+                 headline: str = "", success: Optional[bool] = None,
+                 extra_sections: Sequence[Section] = (), extra_summary: Sequence[str] = ()) -> Report:
     """The report page of :func:`oscillator.reproduce`.
 
     Parameters
@@ -269,13 +348,20 @@ def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, co
         ``{"job", "error"}`` of the failed jobs.
     stages : sequence of dict
         ``{"name", "seconds", "status"}`` of the stages run so far.
+    headline, success
+        The verdict (:func:`verdict`), shown under the title.
+    extra_sections, extra_summary
+        Sections after the comparison (the normal-load study,
+        :mod:`oscillator.report.normal_load`) and their summary lines.
     """
     sections = list(contact_sections)
     sections += [figure8_section(), table2_section(table2), comparison_section(comparison, mhb, fmu_build)]
+    sections += list(extra_sections)  # e.g. the normal-load study (oscillator.report.normal_load)
     if scaling is not None and scaling.measured:
         sections.append(scaling_section(scaling))
     return Report(title=TITLE, generated=_dt.datetime.now().isoformat(timespec="seconds"), command=command,
-                  summary=_summary(sweep, checks, table2, mhb, scaling, failures, fmu_build),
+                  summary=_summary(sweep, checks, table2, mhb, scaling, failures, fmu_build) + list(extra_summary),
                   parameters=_parameters(grids, fmu_source, quick, sweep, fmu_build),
                   versions=package_versions(),
-                  stages=list(stages), sections=sections, failures=list(failures))
+                  stages=list(stages), sections=sections, failures=list(failures), headline=headline,
+                  success=success)

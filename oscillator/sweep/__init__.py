@@ -4,20 +4,21 @@ Modules (each imports only the ones above it in this list and the layers
 below: :mod:`oscillator.cosim`, :mod:`oscillator.timeint`,
 :mod:`oscillator.balance`, :mod:`oscillator.model`, :mod:`contact`):
 
-* :mod:`~oscillator.sweep.jobs`: :class:`SweepJob`, :func:`make_grid`,
-  :func:`run_job` (one point, one row with the keys :data:`COLUMNS`), the
-  FMU files shipped to the workers.
-* :mod:`~oscillator.sweep.journal`: the JSON-lines journal
-  (:func:`read_journal`) and :func:`write_table` (CSV or Parquet).
+* :mod:`~oscillator.sweep.jobs`: :class:`SweepJob` (validated when made),
+  :func:`make_grid`, :data:`MAX_JOBS`, :func:`run_job` (one point, one row
+  with the keys :data:`COLUMNS`), the FMU files shipped to the workers.
+* :mod:`~oscillator.sweep.journal`: the JSON-lines journal, read as untrusted
+  input (:func:`load_journal`, :func:`read_journal`, :func:`validate_row`),
+  and :func:`write_table` (CSV or Parquet, atomic).
 * :mod:`~oscillator.sweep.runner`: :func:`run_sweep` on a Dask cluster (or
   serially), :class:`SweepResult`, :func:`check_cluster_args`,
   :func:`default_workers`.
 """
 
-from .jobs import COLUMNS, KINDS, STARTS, SweepJob, make_grid, run_job
-from .journal import read_journal, write_table
+from .jobs import COLUMNS, KINDS, MAX_JOBS, STARTS, SweepJob, make_grid, run_job
+from .journal import load_journal, read_journal, validate_row, write_table
 from .runner import CONNECT_TIMEOUT, SweepResult, check_cluster_args, default_workers, run_sweep
 
 __all__ = ["COLUMNS", "SweepJob", "SweepResult", "check_cluster_args", "make_grid", "read_journal",
            "run_job", "run_sweep", "write_table", "default_workers", "KINDS", "STARTS",
-           "CONNECT_TIMEOUT"]
+           "CONNECT_TIMEOUT", "MAX_JOBS", "load_journal", "validate_row"]

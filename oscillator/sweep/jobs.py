@@ -12,29 +12,44 @@ would).  Every job returns a *row*, a flat dict of plain numbers and strings
 with the keys :data:`COLUMNS`; a job that raises is returned as a row with
 ``status = "error"`` and the error text.
 
+Every job is validated when it is made (:class:`SweepJob`: finite numbers,
+``mu >= 0``, a symmetric positive definite stiffness, a known kind), so a bad
+point is rejected before anything runs; a sweep has at most :data:`MAX_JOBS`
+jobs (:func:`check_job_count`).
+
 FMU jobs: the FMU files are read once by the client (:func:`pack_fmus`) and
-shipped to the workers as bytes; each worker process writes and extracts its
-own copy and instantiates its own pair of FMUs, reused for all its jobs
-(``fmi2Reset`` between runs).  Either build of the FMUs
+shipped to the workers as bytes with their SHA-256; each worker process writes
+its own copy into a private directory (:func:`tempfile.mkdtemp`, mode 0700),
+checks it against the SHA-256 before use, and instantiates its own pair of
+FMUs, reused for all its jobs (``fmi2Reset`` between runs).  The directory is
+removed by :func:`release_worker_fmus` (called by :func:`run_sweep` on every
+worker at the end of a sweep, and at the exit of the process); the ones of
+dead processes of the same user (a worker killed with SIGKILL) by the next
+worker that writes its copies.  Either build of the FMUs
 (``fmus="pythonfmu"`` or ``"native"``, :data:`oscillator.cosim.FMU_BUILDS`);
 a ``cosim`` row records the build that ran (``fmu_build``).
 """
 
 from __future__ import annotations
 
+import atexit
 import dataclasses
 import hashlib
+import math
 import os
+import re
+import shutil
 import socket
 import tempfile
 import time
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError
+from contact._validation import FrictionInputError, check_int, check_scalar, check_stiffness
 
 from ..balance.single import hb_point
 from ..cosim.fmus import FMUPair, check_fmu_build, default_fmu_paths, fmu_build_of
@@ -43,11 +58,15 @@ from ..model.contacts import resolve_contact
 from ..model.system import ModalSystem
 from ..timeint.single import time_integrate
 
-__all__ = ["COLUMNS", "KINDS", "STARTS", "SweepJob", "empty_row", "make_grid", "pack_fmus",
-           "run_job", "warm_up"]
+__all__ = ["COLUMNS", "KINDS", "MAX_JOBS", "STARTS", "SweepJob", "check_job_count", "empty_row",
+           "job_system", "make_grid", "pack_fmus", "release_worker_fmus", "run_job", "warm_up"]
 
 KINDS = ("timeint", "cosim")
 STARTS = ("hb", "rest")
+
+#: The most jobs one sweep may have (a grid, a ``--grid`` file, :func:`run_sweep`): 1e5 jobs are
+#: hours of work on a workstation (0.002-5 s a job) and about 0.2 GB of journal.
+MAX_JOBS = 100_000
 
 #: Columns of a result row, in table order.
 COLUMNS = (
@@ -102,33 +121,28 @@ class SweepJob:
     tag: str = ""
 
     def __post_init__(self) -> None:
-        if self.kind not in KINDS:
+        if not (isinstance(self.kind, str) and self.kind in KINDS):
             raise FrictionInputError(f"`kind` must be one of {KINDS}, got {self.kind!r}")
-        if self.start not in STARTS:
+        if not (isinstance(self.start, str) and self.start in STARTS):
             raise FrictionInputError(f"`start` must be one of {STARTS}, got {self.start!r}")
+        if not isinstance(self.tag, str):
+            raise FrictionInputError(f"`tag` must be a string, got {self.tag!r:.80}")
         nl = self.normal_load
         if isinstance(nl, str):
             if nl != "stuck":
-                raise FrictionInputError(f"`normal_load` must be a number >= 0 or 'stuck', got {nl!r}")
+                raise FrictionInputError(f"`normal_load` must be a number >= 0 or 'stuck', got {nl!r:.80}")
             if self.kind == "cosim":
                 raise FrictionInputError("`normal_load` 'stuck' has no FMU co-simulation (kind='cosim')")
         else:
-            object.__setattr__(self, "normal_load", float(nl))
-        object.__setattr__(self, "freq_hz", float(self.freq_hz))
+            object.__setattr__(self, "normal_load", check_scalar("normal_load", nl, minimum=0.0))
+        object.__setattr__(self, "freq_hz", check_scalar("freq_hz", self.freq_hz, minimum=0.0, strict=True))
         if self.mu is not None:
-            object.__setattr__(self, "mu", float(self.mu))
+            object.__setattr__(self, "mu", check_scalar("mu", self.mu, minimum=0.0))
         if self.k is not None:
-            k = self.k
-            if np.ndim(k) == 0:
-                k = float(k)
-            else:
-                k = tuple(float(v) for v in np.asarray(k, dtype=float).ravel())
-                if len(k) != 3:
-                    raise FrictionInputError(
-                        f"`k` must be a number or (k_xx, k_xy, k_yy), got {self.k!r}")
-            object.__setattr__(self, "k", k)
+            object.__setattr__(self, "k", _check_job_stiffness(self.k))
         if self.steps_per_period is not None:
-            object.__setattr__(self, "steps_per_period", int(self.steps_per_period))
+            object.__setattr__(self, "steps_per_period",
+                               check_int("steps_per_period", self.steps_per_period, 8))
 
     @property
     def stiffness(self) -> tuple:
@@ -164,14 +178,44 @@ class SweepJob:
         return cls(**{f.name: d[f.name] for f in dataclasses.fields(cls) if f.name in d})
 
 
+def _check_job_stiffness(k) -> Union[float, tuple]:
+    """``k`` of a job: an isotropic stiffness > 0 [N/m] or ``(k_xx, k_xy, k_yy)`` of a symmetric
+    positive definite matrix (:func:`contact._validation.check_stiffness`), as given."""
+    bad = f"`k` must be a number or (k_xx, k_xy, k_yy), got {k!r:.80}"
+    if isinstance(k, (str, bytes)):
+        raise FrictionInputError(bad)
+    try:
+        arr = np.asarray(k, dtype=object)
+    except ValueError:   # pragma: no cover - object arrays take ragged input
+        raise FrictionInputError(bad) from None
+    if arr.ndim == 0:
+        return check_scalar("k", k, minimum=0.0, strict=True)
+    if arr.shape != (3,):
+        raise FrictionInputError(bad)
+    entries = tuple(check_scalar("k", v, minimum=None) for v in arr)
+    kxx, kxy, kyy = entries
+    check_stiffness(np.array([[kxx, kxy], [kxy, kyy]]), "k")
+    return entries
+
+
+def check_job_count(n: int, what: str = "`jobs`") -> int:
+    """Return ``n``; raise unless ``n <= MAX_JOBS`` (``what`` names the input in the message)."""
+    if n > MAX_JOBS:
+        raise FrictionInputError(f"{what} must give at most {MAX_JOBS} jobs (MAX_JOBS), got {n:.6g}")
+    return n
+
+
 def make_grid(normal_loads: Sequence, freqs_hz: Sequence, *, kinds: Sequence[str] = ("timeint",),
               mus: Sequence = (None,), ks: Sequence = (None,), steps_per_period: Optional[int] = None,
               start: str = "hb", tag: str = "") -> List[SweepJob]:
     """The full product of the given values as a list of :class:`SweepJob`.
 
     Order: kind, mu, k, normal load, frequency (the last varies fastest).
-    ``"stuck"`` loads are skipped for ``cosim``.
+    ``"stuck"`` loads are skipped for ``cosim``.  At most :data:`MAX_JOBS`
+    jobs (checked before the grid is built).
     """
+    normal_loads, freqs_hz, kinds, mus, ks = (list(v) for v in (normal_loads, freqs_hz, kinds, mus, ks))
+    check_job_count(math.prod(map(len, (normal_loads, freqs_hz, kinds, mus, ks))), "the grid")
     jobs = []
     for kind in kinds:
         for mu in mus:
@@ -186,31 +230,139 @@ def make_grid(normal_loads: Sequence, freqs_hz: Sequence, *, kinds: Sequence[str
 
 
 # ------------------------------------------------------------------ FMUs on the workers
+def _fmu_file_name(name: str, default: str) -> str:
+    """A plain file name for a shipped FMU (never a path: the client's name is untrusted here)."""
+    base = os.path.basename(str(name))
+    return base if base not in ("", ".", "..") and base.endswith(".fmu") else default
+
+
 def pack_fmus(contact_fmu, oscillator_fmu, fmus: str = "pythonfmu") -> dict:
     """The FMU files as bytes, to ship to the workers (the ``fmu_blobs`` of :func:`run_job`).
 
     Default paths: :func:`oscillator.cosim.default_fmu_paths` of the build
-    ``fmus`` (``"pythonfmu"`` or ``"native"``; a path given wins).  A missing
-    file gives ``{"error": message, ...}``: every ``cosim`` job then fails
-    with it.  ``fmu_build`` is the build of the files
-    (:func:`oscillator.cosim.fmus.fmu_build_of`).
+    ``fmus`` (``"pythonfmu"`` or ``"native"``; a path given wins; a pair nobody
+    built is built once into the user cache, so only a path given, or
+    ``$FRICTIONFMU_DIST``, can name a missing file: that gives ``{"error": message, ...}``
+    and every ``cosim`` job then fails with it; the ``sweep`` command line rejects such a
+    path before it starts).  ``fmu_build`` is the build of the files
+    (:func:`oscillator.cosim.fmus.fmu_build_of`); ``contact_sha256`` and
+    ``oscillator_sha256`` the SHA-256 of each file, which the workers check
+    their copies against.
+
+    Raises
+    ------
+    FrictionInputError
+        If a file is not an FMU (not a zip archive with a model description), or the FMUs
+        could not be built.
     """
     native = check_fmu_build(fmus) == "native"
-    dc, do = default_fmu_paths(native=native)
+    if contact_fmu is None or oscillator_fmu is None:
+        dc, do = default_fmu_paths(native=native)
     cp = Path(contact_fmu) if contact_fmu is not None else dc
     op = Path(oscillator_fmu) if oscillator_fmu is not None else do
     for name, p in (("contact_fmu", cp), ("oscillator_fmu", op)):
         if not p.is_file():
-            hint = "`python build_fmu.py --native`" if native else "`python build_fmu.py`"
+            hint = "`frictionfmu build-fmu --native`" if native else "`frictionfmu build-fmu`"
             return {"error": f"`{name}` not found: {str(p)!r} (build the FMUs with "
                              f"{hint}, or pass the path)", "sha256": "missing", "fmu_build": None}
+        if not zipfile.is_zipfile(p):
+            raise FrictionInputError(f"`{name}` must be an FMU (a zip archive), got {str(p)!r}")
+    try:
+        build = fmu_build_of(cp, op)
+    except Exception as exc:  # an archive without a readable modelDescription.xml
+        raise FrictionInputError(f"`contact_fmu` {str(cp)!r} and `oscillator_fmu` {str(op)!r} must be "
+                                 f"FMUs with a model description: {type(exc).__name__}: {exc}"[:400]) from None
     cb, ob = cp.read_bytes(), op.read_bytes()
     sha = hashlib.sha256(cb + b"\0" + ob).hexdigest()
     return {"contact": cb, "oscillator": ob, "contact_name": cp.name, "oscillator_name": op.name,
-            "sha256": sha, "fmu_build": fmu_build_of(cp, op)}
+            "contact_sha256": hashlib.sha256(cb).hexdigest(),
+            "oscillator_sha256": hashlib.sha256(ob).hexdigest(), "sha256": sha, "fmu_build": build}
 
 
+#: This process's FMU pair (``"pair"``), what it was made from (``"ident"``) and the private
+#: directory holding the shipped copies (``"dir"``).
 _WORKER: Dict[str, Any] = {}
+
+
+def release_worker_fmus() -> int:
+    """Free this process's FMU pair and remove the private directory of its shipped copies.
+
+    Called by :func:`oscillator.sweep.run_sweep` on every worker (and in its own process) at
+    the end of a sweep, and at the exit of the process.  Returns the process id (for
+    ``Client.run``).
+    """
+    pair = _WORKER.pop("pair", None)
+    _WORKER.pop("ident", None)
+    d = _WORKER.pop("dir", None)
+    try:
+        if pair is not None:
+            pair.close()
+    finally:
+        if d is not None:
+            shutil.rmtree(d, ignore_errors=True)
+    return os.getpid()
+
+
+atexit.register(release_worker_fmus)
+
+
+def _sha256_file(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for chunk in iter(lambda: fh.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+#: The private directories of :func:`_write_shipped_fmus` (``tempfile.mkdtemp`` adds 8 characters).
+_WORKER_DIR = re.compile(r"frictionfmu-worker-(\d+)-[a-z0-9_]{8}")
+
+
+def _remove_stale_worker_dirs(base: str) -> None:
+    """Remove the FMU directories that dead processes of this user left in ``base`` (a worker
+    killed with SIGKILL never cleans up); those of live processes and other users stay."""
+    try:
+        entries = list(os.scandir(base))
+    except OSError:
+        return
+    for e in entries:
+        m = _WORKER_DIR.fullmatch(e.name)
+        if m is None or int(m.group(1)) == os.getpid():
+            continue
+        try:
+            if not e.is_dir(follow_symlinks=False) or e.stat(follow_symlinks=False).st_uid != os.getuid():
+                continue
+            os.kill(int(m.group(1)), 0)         # alive (or another user's): keep
+        except ProcessLookupError:
+            shutil.rmtree(e.path, ignore_errors=True)
+        except OSError:
+            continue
+
+
+def _write_shipped_fmus(blobs: dict) -> tuple:
+    """Write the shipped FMUs into a new private directory; check each against its SHA-256."""
+    files = []
+    for name, default in (("contact", "contact.fmu"), ("oscillator", "oscillator.fmu")):
+        data, want = blobs[name], blobs.get(name + "_sha256")
+        if not (isinstance(data, bytes) and isinstance(want, str)
+                and hashlib.sha256(data).hexdigest() == want):
+            raise FrictionInputError(f"the shipped `{name}_fmu` bytes do not match their SHA-256")
+        files.append((_fmu_file_name(blobs.get(name + "_name", ""), default), data, want))
+    if files[0][0] == files[1][0]:
+        files[1] = ("oscillator-" + files[1][0],) + files[1][1:]
+    _remove_stale_worker_dirs(tempfile.gettempdir())
+    d = Path(tempfile.mkdtemp(prefix=f"frictionfmu-worker-{os.getpid()}-"))   # mode 0700, new
+    _WORKER["dir"] = d
+    paths = []
+    for fname, data, want in files:
+        p = d / fname
+        fd = os.open(p, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        if _sha256_file(p) != want:      # what is loaded is what the client read
+            raise FrictionInputError(f"the copy of `{fname}` in {str(d)!r} does not match its SHA-256")
+        paths.append(p)
+    return tuple(paths)
 
 
 def _worker_fmus(blobs: Optional[dict], fmus: str = "pythonfmu"):
@@ -226,29 +378,19 @@ def _worker_fmus(blobs: Optional[dict], fmus: str = "pythonfmu"):
     pair = _WORKER.get("pair")
     if pair is not None and _WORKER.get("ident") == ident:
         return pair
-    if pair is not None:
-        pair.close()
-        _WORKER.pop("pair", None)
+    release_worker_fmus()
     if paths is None:
         if "error" in blobs:
             raise FrictionInputError(blobs["error"])
-        d = Path(tempfile.gettempdir()) / f"frictionfmu-worker-{os.getpid()}-{blobs['sha256'][:12]}"
-        d.mkdir(parents=True, exist_ok=True)
-        paths = []
-        for name in ("contact", "oscillator"):
-            p = d / blobs[name + "_name"]
-            if not p.is_file():
-                tmp = p.with_suffix(".part")
-                tmp.write_bytes(blobs[name])
-                os.replace(tmp, p)
-            paths.append(p)
+        paths = _write_shipped_fmus(blobs)
     pair = FMUPair(*paths)
     _WORKER["pair"] = pair
     _WORKER["ident"] = ident
     return pair
 
 
-def _system_for(job: SweepJob):
+def job_system(job: SweepJob) -> ModalSystem:
+    """The Table 1 system of ``job``: :meth:`ModalSystem.yang_menq` with the job's ``mu`` and ``k``."""
     system = ModalSystem.yang_menq()
     changes = {}
     if job.mu is not None:
@@ -295,7 +437,7 @@ def run_job(job: Union[SweepJob, dict], fmu_blobs: Optional[dict] = None, fmus: 
         job = SweepJob.from_dict(job)
     row = empty_row(job)
     try:
-        system = _system_for(job)
+        system = job_system(job)
         spec = resolve_contact(system, job.normal_load)
         k = spec.k
         row.update(mu=float(spec.mu), k_xx=float(k[0, 0]), k_xy=float(k[0, 1]), k_yy=float(k[1, 1]))

@@ -1,46 +1,287 @@
 """The sweep's journal (JSON lines, one row per job as it arrives) and its result tables.
 
-:func:`read_journal` reads a journal back (the last row of a key wins; a
-truncated line of a killed run is skipped); :class:`Journal` writes one;
-:func:`write_table` writes rows as CSV or Parquet (by the file suffix) with
-the columns :data:`oscillator.sweep.COLUMNS`.
+A journal is untrusted input: ``resume`` may read a file that a killed run cut
+mid-line, an older version wrote, or anybody edited.
+
+* :func:`load_journal` reads one back, bounded: at most
+  :data:`JOURNAL_MAX_BYTES` in all (a larger file is refused) and
+  :data:`JOURNAL_MAX_LINE` a line.  A line that is not UTF-8, not JSON, too
+  deeply nested, too long, or not an object with a string ``"key"`` is skipped
+  and counted (``n_skipped``); the last row of a key wins.
+  :func:`read_journal` is its rows alone.
+* :func:`validate_row` checks a row against the job it claims to be (the
+  schema of :data:`oscillator.sweep.COLUMNS`: every column present, the job's
+  identity, types, finite numbers, the FMU build): a row that fails counts as
+  missing, and :func:`oscillator.sweep.run_sweep` computes the job again.
+* :class:`Journal` appends rows (flushed and fsync'ed); :func:`write_table`
+  writes rows as CSV or Parquet (by the file suffix), atomically
+  (:func:`atomic_write`).
 """
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import json
+import math
 import os
+import secrets
+import stat
 from pathlib import Path
-from typing import Dict, Iterable, Optional, Union
+from typing import IO, Any, Dict, Iterable, Iterator, NamedTuple, Optional, Union
 
 from contact._validation import FrictionInputError
+from contact.cli_common import atomic_write
 
-from .jobs import COLUMNS
+from ..cosim.fmus import FMU_BUILDS
+from .jobs import COLUMNS, SweepJob, job_system
 
-__all__ = ["Journal", "read_journal", "write_table"]
+__all__ = ["JOURNAL_MAX_BYTES", "JOURNAL_MAX_LINE", "Journal", "JournalContents",
+           "check_output_path", "load_journal", "read_journal", "validate_row", "write_table"]
+
+#: Largest journal :func:`load_journal` reads [bytes] (a row is about 1.5 kB: some 170,000 rows).
+JOURNAL_MAX_BYTES = 256 * 2**20
+#: Longest journal line :func:`load_journal` parses [bytes]; a longer one is skipped.
+JOURNAL_MAX_LINE = 2**20
+#: Longest text a reused row may hold in one column [characters].
+_MAX_TEXT = 4096
+
+
+# ------------------------------------------------------------------ files
+def _kind_of(mode: int) -> str:
+    return "a directory" if stat.S_ISDIR(mode) else "not a regular file"
+
+
+def check_output_path(path: Union[str, Path], name: str) -> Path:
+    """``path`` as a file this process can write: missing or a regular file, in a folder that
+    exists (created) and accepts a new file (probed with a temporary file, removed at once).
+
+    Raises
+    ------
+    FrictionInputError
+        "`name` must be a regular file, got a directory: 'p'", or "`name` 'p' cannot be
+        written: <reason>" (a read-only or missing folder, a parent that is a file).
+    """
+    p = Path(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        st = None
+    except OSError as exc:
+        raise FrictionInputError(f"`{name}` {str(p)!r} cannot be written: {exc.strerror or exc}") from None
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise FrictionInputError(f"`{name}` must be a regular file, got {_kind_of(st.st_mode)}: {str(p)!r}")
+    try:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        probe = p.with_name(f".{p.name}.{os.getpid()}.{secrets.token_hex(4)}.probe")
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        os.unlink(probe)
+    except OSError as exc:
+        raise FrictionInputError(f"`{name}` {str(p)!r} cannot be written: {exc.strerror or exc}") from None
+    return p
+
+# ------------------------------------------------------------------ reading
+class JournalContents(NamedTuple):
+    """What :func:`load_journal` read: ``rows`` by job key (the last row of a key), the
+    non-empty lines, and the lines skipped as unreadable."""
+
+    rows: Dict[str, dict]
+    n_lines: int
+    n_skipped: int
+
+
+def _lines(fh) -> Iterator[Optional[bytes]]:
+    """The lines of a binary file, each at most JOURNAL_MAX_LINE bytes (``None`` for a longer one)."""
+    while True:
+        line = fh.readline(JOURNAL_MAX_LINE + 1)
+        if not line:
+            return
+        if len(line) > JOURNAL_MAX_LINE:
+            while line and not line.endswith(b"\n"):      # skip to its end
+                line = fh.readline(JOURNAL_MAX_LINE + 1)
+            yield None
+        else:
+            yield line
+
+
+def _parse(line: bytes) -> Optional[dict]:
+    try:
+        row = json.loads(line.decode("utf-8"))
+    except (ValueError, RecursionError):   # not UTF-8, not JSON, nested too deep, huge integers
+        return None
+    if isinstance(row, dict) and isinstance(row.get("key"), str):
+        return row
+    return None
+
+
+def load_journal(path: Union[str, Path]) -> JournalContents:
+    """Read a journal (missing: empty): rows by key, the last row of a key winning; see the module
+    docstring for what is skipped.
+
+    Raises
+    ------
+    FrictionInputError
+        If ``path`` is not a regular file (a directory, a FIFO, a device) or is larger than
+        :data:`JOURNAL_MAX_BYTES`.
+    """
+    p = Path(path)
+    try:
+        st = os.stat(p)
+    except FileNotFoundError:
+        return JournalContents({}, 0, 0)
+    except OSError as exc:
+        raise FrictionInputError(f"`journal` {str(p)!r} cannot be read: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise FrictionInputError(f"`journal` must be a regular file, got {_kind_of(st.st_mode)}: {str(p)!r}")
+    if st.st_size > JOURNAL_MAX_BYTES:
+        raise FrictionInputError(f"`journal` must be at most {JOURNAL_MAX_BYTES} bytes to resume from, got "
+                                 f"{st.st_size} ({str(p)!r}; start a new journal)")
+    out: Dict[str, dict] = {}
+    n_lines = n_skipped = 0
+    try:
+        with open(p, "rb") as fh:
+            limited = _lines(_Bounded(fh, JOURNAL_MAX_BYTES))
+            for line in limited:
+                if line is not None and not line.strip():
+                    continue
+                n_lines += 1
+                row = None if line is None else _parse(line)
+                if row is None:
+                    n_skipped += 1
+                else:
+                    out[row["key"]] = row
+    except OSError as exc:
+        raise FrictionInputError(f"`journal` {str(p)!r} cannot be read: {exc.strerror or exc}") from None
+    return JournalContents(out, n_lines, n_skipped)
+
+
+class _Bounded:
+    """A binary file's ``readline`` that stops after ``limit`` bytes in all (a file still growing)."""
+
+    def __init__(self, fh, limit: int) -> None:
+        self.fh, self.left = fh, limit
+
+    def readline(self, size: int) -> bytes:
+        if self.left <= 0:
+            return b""
+        line = self.fh.readline(min(size, self.left))
+        self.left -= len(line)
+        return line
 
 
 def read_journal(path: Union[str, Path]) -> Dict[str, dict]:
-    """Rows of a journal by job key (the last row of a key wins; broken lines are skipped)."""
-    out: Dict[str, dict] = {}
-    p = Path(path)
-    if not p.is_file():
-        return out
-    with open(p, "r", encoding="utf-8") as fh:
-        for line in fh:
-            line = line.strip()
-            if not line:
-                continue
-            try:
-                row = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(row, dict) and "key" in row:
-                out[row["key"]] = row
-    return out
+    """Rows of a journal by job key (:func:`load_journal`; broken lines are skipped)."""
+    return load_journal(path).rows
 
 
+# ------------------------------------------------------------------ the row schema
+#: Result columns of a successful row: (type, required, minimum).  ``float`` columns hold finite
+#: numbers; ``None`` is allowed where ``required`` is False (harmonic balance is not run for an
+#: anisotropic stiffness, ``rel_dev_hb`` needs both amplitudes).
+_RESULTS = {
+    "amp_x": (float, True, 0.0), "amp_y": (float, True, 0.0),
+    "phase_x_deg": (float, True, None), "phase_y_deg": (float, True, None),
+    "aspect_ratio": (float, True, 0.0), "a": (float, True, 0.0), "b": (float, True, 0.0),
+    "energy_per_cycle": (float, True, None), "cycles": (int, True, 0), "steps": (int, True, 0),
+    "periodicity_residual": (float, True, 0.0), "success": (bool, True, None),
+    "message": (str, True, None),
+    "hb_amp_x": (float, False, 0.0), "hb_amp_y": (float, False, 0.0),
+    "hb_aspect_ratio": (float, False, 0.0), "hb_regime": (str, False, None),
+    "hb_success": (bool, False, None), "rel_dev_hb": (float, False, None),
+    "elapsed_s": (float, True, 0.0), "worker": (str, False, None), "finished_at": (str, False, None),
+}
+
+_CONTACTS: Dict[tuple, tuple] = {}
+
+
+def _job_contact(job: SweepJob) -> tuple:
+    """``(mu, k_xx, k_xy, k_yy)`` a row of ``job`` records (those of :func:`job_system`)."""
+    ident = (job.mu, job.k)
+    if ident not in _CONTACTS:
+        s = job_system(job)
+        k = s.contact_stiffness
+        _CONTACTS[ident] = (float(s.mu), float(k[0, 0]), float(k[0, 1]), float(k[1, 1]))
+    return _CONTACTS[ident]
+
+
+def _value(v: Any, typ: type, required: bool, minimum) -> tuple:
+    """``(ok, value)``: ``v`` checked against one column's type (numbers as float/int)."""
+    if v is None:
+        return not required, None
+    if typ is bool:
+        return isinstance(v, bool), v
+    if typ is str:
+        if not isinstance(v, str) or len(v) > _MAX_TEXT:
+            return False, None
+        try:
+            v.encode("utf-8")                 # no lone surrogates: the CSV must be UTF-8
+        except UnicodeEncodeError:
+            return False, None
+        return True, v
+    if isinstance(v, bool) or not isinstance(v, (int, float)) or (typ is int and not isinstance(v, int)):
+        return False, None
+    if typ is float:
+        try:
+            v = float(v)
+        except OverflowError:                 # an integer beyond the float range
+            return False, None
+    return math.isfinite(v) and (minimum is None or v >= minimum), v
+
+
+def _same_number(v: Any, want: float) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and v == want
+
+
+def validate_row(row: Any, job: SweepJob, fmu_build: Optional[str] = None) -> Optional[dict]:
+    """A successful journal row of ``job`` as a clean row, or ``None`` if it is not one.
+
+    The row must be a mapping with every column of :data:`COLUMNS` (``fmu_build`` may be
+    missing: rows written before it existed were pythonfmu), ``status = "ok"`` and no
+    ``error``, the identity of ``job`` (key, kind, normal load, frequency, steps per period,
+    start, and the ``mu`` and stiffness of :func:`oscillator.sweep.jobs.job_system`), and
+    results of the right type: finite numbers (amplitudes, counts and times ``>= 0``), booleans,
+    UTF-8 text of at most 4096 characters.  A ``cosim`` row must be of the build ``fmu_build``
+    (default ``"pythonfmu"``), a ``timeint`` row of none.
+
+    Returns
+    -------
+    dict or None
+        The row with exactly the columns :data:`COLUMNS`, numbers as ``float``/``int``, the
+        ``tag`` of ``job`` (a free label, not part of the identity); ``None`` for a row to
+        compute again.
+    """
+    if not isinstance(row, dict) or any(c not in row for c in COLUMNS if c != "fmu_build"):
+        return None
+    if (row["key"] != job.key or row["kind"] != job.kind or row["start"] != job.start
+            or row["status"] != "ok" or row["error"] is not None):
+        return None
+    nl = row["normal_load"]
+    if not (nl == job.normal_load if isinstance(job.normal_load, str) else _same_number(nl, job.normal_load)):
+        return None
+    sp = row["steps_per_period"]
+    if not (isinstance(sp, int) and not isinstance(sp, bool) and sp == job.spp):
+        return None
+    want = (job.freq_hz,) + _job_contact(job)
+    if not all(_same_number(row[c], w) for c, w in zip(("freq_hz", "mu", "k_xx", "k_xy", "k_yy"), want)):
+        return None
+    build = row.get("fmu_build")
+    if job.kind == "cosim":
+        build = build or "pythonfmu"
+        if build not in FMU_BUILDS or build != (fmu_build or "pythonfmu"):
+            return None
+    elif build is not None:
+        return None
+    clean = {c: row[c] for c in COLUMNS if c != "fmu_build"}
+    for c, (typ, required, minimum) in _RESULTS.items():
+        ok, clean[c] = _value(row[c], typ, required, minimum)
+        if not ok:
+            return None
+    clean.update(normal_load=job.normal_load, freq_hz=job.freq_hz, mu=want[1], k_xx=want[2],
+                 k_xy=want[3], k_yy=want[4], tag=job.tag, fmu_build=build)
+    return {c: clean[c] for c in COLUMNS}
+
+
+# ------------------------------------------------------------------ writing
 class Journal:
     """The JSON-lines journal :func:`oscillator.sweep.run_sweep` appends rows to.
 
@@ -48,56 +289,88 @@ class Journal:
     the file (``resume``); a partial last line (a run killed mid-line) is
     ended first, so that the next row starts on a line of its own.  Each row
     is flushed and fsync'ed as it is written.
+
+    Raises
+    ------
+    FrictionInputError
+        If ``path`` is not a regular file or cannot be written (checked when it is opened,
+        before any job runs; also a write that fails later, e.g. on a full disk).
     """
 
     def __init__(self, path: Optional[Path], append: bool) -> None:
         self.fh = None
+        self.path = path
         if path is not None:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            if append and path.is_file():
-                # a run killed mid-line leaves a partial line: start on a fresh one
-                with open(path, "rb") as fh:
-                    fh.seek(0, os.SEEK_END)
-                    if fh.tell() > 0:
-                        fh.seek(-1, os.SEEK_END)
-                        if fh.read(1) != b"\n":
-                            with open(path, "ab") as fa:
-                                fa.write(b"\n")
-            self.fh = open(path, "a" if append else "w", encoding="utf-8")
+            check_output_path(path, "journal")
+            try:
+                if append and path.is_file():
+                    # a run killed mid-line leaves a partial line: start on a fresh one
+                    with open(path, "rb") as fh:
+                        fh.seek(0, os.SEEK_END)
+                        if fh.tell() > 0:
+                            fh.seek(-1, os.SEEK_END)
+                            if fh.read(1) != b"\n":
+                                with open(path, "ab") as fa:
+                                    fa.write(b"\n")
+                self.fh = open(path, "a" if append else "w", encoding="utf-8")
+            except OSError as exc:
+                raise FrictionInputError(f"`journal` {str(path)!r} cannot be written: "
+                                         f"{exc.strerror or exc}") from None
 
     def write(self, row: dict) -> None:
         if self.fh is not None:
-            self.fh.write(json.dumps(row, allow_nan=True) + "\n")
-            self.fh.flush()
-            os.fsync(self.fh.fileno())
+            try:
+                self.fh.write(json.dumps(row, allow_nan=True) + "\n")
+                self.fh.flush()
+                os.fsync(self.fh.fileno())
+            except OSError as exc:
+                raise FrictionInputError(f"`journal` {str(self.path)!r} could not be written: "
+                                         f"{exc.strerror or exc}") from None
 
     def close(self) -> None:
         if self.fh is not None:
-            self.fh.close()
+            with contextlib.suppress(OSError):
+                self.fh.close()
 
 
 def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
-    """Write rows as ``.csv`` or ``.parquet`` (columns :data:`COLUMNS`)."""
+    """Write rows as ``.csv`` or ``.parquet`` (columns :data:`COLUMNS`), atomically (:func:`atomic_write`).
+
+    Raises
+    ------
+    FrictionInputError
+        "`out` must end in .csv or .parquet", "`out` ... cannot be written: <reason>" (a
+        read-only or full folder: an existing file keeps its old content).
+    """
     p = Path(path)
     rows = list(rows)
     suffix = p.suffix.lower()
     if suffix not in (".csv", ".parquet"):
         raise FrictionInputError(f"`out` must end in .csv or .parquet, got {str(p)!r}")
-    p.parent.mkdir(parents=True, exist_ok=True)
-    if suffix == ".csv":
-        with open(p, "w", newline="", encoding="utf-8") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
-            w.writeheader()
-            for r in rows:
-                w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in COLUMNS})
-    else:
-        try:
-            import pyarrow as pa
-            import pyarrow.parquet as pq
-        except ImportError:  # pragma: no cover - pyarrow is a dependency
-            raise FrictionInputError("writing Parquet needs pyarrow (`pip install pyarrow`)") from None
-        cols = {c: [r.get(c) for r in rows] for c in COLUMNS}
-        # normal_load mixes numbers and "stuck": store it as text plus a numeric column
-        cols["normal_load"] = [None if v is None else str(v) for v in cols["normal_load"]]
-        pq.write_table(pa.table(cols), p)
+    check_output_path(p, "out")
+    try:
+        if suffix == ".csv":
+            with atomic_write(p, "w", newline="", encoding="utf-8") as fh:
+                w = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
+                w.writeheader()
+                for r in rows:
+                    w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in COLUMNS})
+        else:
+            table = _parquet_table(rows)
+            import pyarrow.parquet as pq  # lazy: pyarrow only for Parquet output
+            with atomic_write(p, "wb") as fh:
+                pq.write_table(table, fh)
+    except OSError as exc:
+        raise FrictionInputError(f"`out` {str(p)!r} cannot be written: {exc.strerror or exc}") from None
     return p
+
+
+def _parquet_table(rows: list):
+    try:
+        import pyarrow as pa  # lazy: pyarrow only for Parquet output
+    except ImportError:  # pragma: no cover - pyarrow is a dependency
+        raise FrictionInputError("writing Parquet needs pyarrow (`pip install pyarrow`)") from None
+    cols = {c: [r.get(c) for r in rows] for c in COLUMNS}
+    # normal_load mixes numbers and "stuck": store it as text plus a numeric column
+    cols["normal_load"] = [None if v is None else str(v) for v in cols["normal_load"]]
+    return pa.table(cols)

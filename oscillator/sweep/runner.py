@@ -14,11 +14,18 @@ the other (for debugging and as the reference of the tests).
   job, flushed and fsync'ed, :mod:`oscillator.sweep.journal`), so an
   interrupted run keeps what it finished; ``resume=True`` reads the journal
   and runs only the jobs without a successful row (failed jobs are retried).
-  A truncated last line (a run killed while writing) is ignored.
+  The journal is untrusted: unreadable lines are skipped and every row is
+  checked against its job (:func:`oscillator.sweep.journal.validate_row`); an
+  invalid row is computed again (both counted in the result).
+* At most :data:`oscillator.sweep.jobs.MAX_JOBS` jobs; the jobs, the journal
+  and the cluster arguments are checked before anything runs.
 * FMU jobs: the FMU files are read once by the client and shipped to the
-  workers as bytes (``Client.scatter``); each worker process writes and
-  extracts its own copy and instantiates its own pair of FMUs, reused for all
-  its jobs (``fmi2Reset`` between runs).  A remote worker therefore needs
+  workers as bytes with their SHA-256 (``Client.scatter``); each worker
+  process writes its own copy into a private temporary directory, checks it,
+  and instantiates its own pair of FMUs, reused for all its jobs
+  (``fmi2Reset`` between runs).  At the end of the sweep every worker frees
+  its pair and removes the directory
+  (:func:`oscillator.sweep.jobs.release_worker_fmus`).  A remote worker therefore needs
   ``frictionfmu`` installed, not the client's files.  ``fmus="native"``
   ships the native build (``dist/native/``, no Python inside the FMUs) in
   place of the pythonfmu one; each ``cosim`` row records the build that ran
@@ -33,6 +40,7 @@ import logging
 import os
 import time
 import uuid
+from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Union
@@ -40,10 +48,11 @@ from typing import Callable, Dict, List, Optional, Sequence, Union
 from contact._validation import FrictionInputError
 
 from ..cosim.fmus import check_fmu_build
-from .jobs import SweepJob, empty_row, pack_fmus, run_job, warm_up
-from .journal import Journal, read_journal
+from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up
+from .journal import Journal, check_output_path, load_journal, validate_row
 
-__all__ = ["CONNECT_TIMEOUT", "SweepResult", "check_cluster_args", "default_workers", "run_sweep"]
+__all__ = ["CONNECT_TIMEOUT", "SweepResult", "check_cluster_args", "default_workers", "failure_summary",
+           "run_sweep"]
 
 #: How long to try to reach an existing scheduler (``scheduler="tcp://..."``).
 CONNECT_TIMEOUT = "20s"
@@ -81,12 +90,20 @@ class SweepResult:
     success : bool
         ``True`` if no job failed.
     message : str
+        One line: the counts, or with failures "3 of 12 jobs failed: 2 x <error>; 1 x
+        <error> (...)", the errors grouped by their text, the most frequent first.
     journal : str or None
     failures : list of dict
         The rows with ``status = "error"``.
     fmu_build : str or None
         Build of the FMUs shipped to the ``cosim`` jobs run in this call
         (``"pythonfmu"`` or ``"native"``; ``None`` if none ran).
+    journal_skipped : int
+        ``resume``: journal lines that could not be read (not UTF-8, not JSON, too long or
+        deep, not an object with a string ``key``).
+    journal_invalid : int
+        ``resume``: successful rows of this sweep's jobs that failed
+        :func:`~oscillator.sweep.journal.validate_row` and were computed again.
     """
 
     rows: List[dict]
@@ -104,11 +121,14 @@ class SweepResult:
     journal: Optional[str] = None
     failures: List[dict] = field(default_factory=list)
     fmu_build: Optional[str] = None
+    journal_skipped: int = 0
+    journal_invalid: int = 0
 
     def summary(self) -> dict:
         d = {k: getattr(self, k) for k in ("n_jobs", "n_computed", "n_reused", "n_failed", "wall_s",
                                            "startup_s", "workers", "scheduler", "job_seconds",
-                                           "success", "message", "journal")}
+                                           "success", "message", "journal", "journal_skipped",
+                                           "journal_invalid")}
         d["failures"] = [{"key": r["key"], "error": r["error"]} for r in self.failures]
         d["fmu_build"] = self.fmu_build
         return d
@@ -147,11 +167,14 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     n_workers : int, optional
         Local cluster size (default :func:`default_workers`, the cores).
     journal : path, optional
-        JSON-lines file the rows are appended to as they arrive.
+        JSON-lines file the rows are appended to as they arrive (a regular
+        file in a writable folder, checked first).
     resume : bool
-        Keep the journal's successful rows and run only the other jobs
-        (without it the journal is overwritten); a ``cosim`` row of the
-        other FMU build than this call's is run again.
+        Keep the journal's successful rows of these jobs and run only the
+        other jobs (without it the journal is overwritten); unreadable lines
+        are skipped, a row that fails
+        :func:`~oscillator.sweep.journal.validate_row` and a ``cosim`` row of
+        the other FMU build than this call's are run again.
     contact_fmu, oscillator_fmu : path, optional
         FMUs for the ``cosim`` jobs (default
         :func:`oscillator.cosim.default_fmu_paths` of the build ``fmus``; a
@@ -167,28 +190,33 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     Returns
     -------
     SweepResult
+        ``success`` is ``False`` if any job failed; ``message`` then says in one line how
+        many and why.
+
+    Raises
+    ------
+    FrictionInputError
+        Before any job runs: more than :data:`~oscillator.sweep.jobs.MAX_JOBS` jobs, jobs
+        that are not distinct :class:`SweepJob`, bad cluster arguments, a ``journal`` that is
+        not a writable regular file (or, with ``resume``, larger than
+        :data:`~oscillator.sweep.journal.JOURNAL_MAX_BYTES`), an FMU file that is not an FMU.
+        During the run: a journal write that fails (a full disk).
     """
     jobs = list(jobs)
-    for j in jobs:
-        if not isinstance(j, SweepJob):
-            raise FrictionInputError(f"`jobs` must hold SweepJob objects, got {type(j).__name__}")
-    keys = [j.key for j in jobs]
-    if len(set(keys)) != len(keys):
-        dup = next(k for k in keys if keys.count(k) > 1)
-        raise FrictionInputError(f"`jobs` must be distinct, got {dup!r} twice")
+    keys = _check_jobs(jobs)
     check_cluster_args(scheduler, n_workers)
     fmus = check_fmu_build(fmus)
     if resume and journal is None:
         raise FrictionInputError("`resume` needs a `journal`")
-    jpath = Path(journal) if journal is not None else None
-    done: Dict[str, dict] = {}
+    jpath = check_output_path(journal, "journal") if journal is not None else None
     blobs = pack_fmus(contact_fmu, oscillator_fmu, fmus) if any(j.kind == "cosim" for j in jobs) else None
+    done: Dict[str, dict] = {}
+    skipped = invalid = 0
     if resume:
         build = (blobs or {}).get("fmu_build") or fmus      # journal rows before fmu_build: pythonfmu
-        done = {k: r for k, r in read_journal(jpath).items() if r.get("status") == "ok"
-                and (r.get("kind") != "cosim" or (r.get("fmu_build") or "pythonfmu") == build)}
+        done, skipped, invalid = _reusable_rows(jobs, jpath, build)
     todo = [j for j in jobs if j.key not in done]
-    rows: Dict[str, dict] = {j.key: done[j.key] for j in jobs if j.key in done}
+    rows: Dict[str, dict] = dict(done)
     if not any(j.kind == "cosim" for j in todo):
         blobs = None
     total = len(jobs)
@@ -212,8 +240,11 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
             n_used, sched_name = 1, "serial"
             startup = 0.0
             t0 = time.perf_counter()
-            for j in todo:
-                accept(run_job(j, blobs))
+            try:
+                for j in todo:
+                    accept(run_job(j, blobs))
+            finally:
+                release_worker_fmus()
             wall = time.perf_counter() - t0
         else:
             n_used, sched_name, startup, wall = _run_dask(todo, blobs, scheduler, n_workers, accept)
@@ -223,14 +254,67 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     failures = [r for r in ordered if r.get("status") != "ok"]
     todo_keys = {j.key for j in todo}
     job_s = float(sum((r.get("elapsed_s") or 0.0) for r in ordered if r["key"] in todo_keys))
-    n_comp = len(todo)
-    msg = (f"{total} jobs: {n_comp} computed, {len(done)} from the journal, {len(failures)} failed; "
-           f"{wall:.2f} s on {n_used} worker(s) ({sched_name})")
-    return SweepResult(rows=ordered, n_jobs=total, n_computed=n_comp, n_reused=len(done),
+    counts = (f"{len(todo)} computed, {len(done)} from the journal"
+              + (f", {skipped} journal line(s) skipped" if skipped else "")
+              + (f", {invalid} invalid journal row(s) computed again" if invalid else ""))
+    where = f"{wall:.2f} s on {n_used} worker(s) ({sched_name})"
+    msg = (f"{failure_summary(failures, total)} ({counts}; {where})" if failures
+           else f"{total} jobs: {counts}, 0 failed; {where}")
+    return SweepResult(rows=ordered, n_jobs=total, n_computed=len(todo), n_reused=len(done),
                        n_failed=len(failures), wall_s=wall, startup_s=startup, workers=n_used,
                        scheduler=sched_name, job_seconds=job_s, success=not failures, message=msg,
                        journal=None if jpath is None else str(jpath), failures=failures,
-                       fmu_build=None if blobs is None else blobs.get("fmu_build"))
+                       fmu_build=None if blobs is None else blobs.get("fmu_build"),
+                       journal_skipped=skipped, journal_invalid=invalid)
+
+
+def _check_jobs(jobs: List[SweepJob]) -> List[str]:
+    """The keys of ``jobs``, checked: at most MAX_JOBS distinct :class:`SweepJob`."""
+    check_job_count(len(jobs))
+    for j in jobs:
+        if not isinstance(j, SweepJob):
+            raise FrictionInputError(f"`jobs` must hold SweepJob objects, got {type(j).__name__}")
+    keys = [j.key for j in jobs]
+    if len(set(keys)) != len(keys):
+        seen: set = set()
+        dup = next(k for k in keys if k in seen or seen.add(k))
+        raise FrictionInputError(f"`jobs` must be distinct, got {dup!r} twice")
+    return keys
+
+
+def _reusable_rows(jobs: List[SweepJob], jpath: Path, build: str) -> tuple:
+    """``(rows, skipped, invalid)``: the journal's valid successful rows of ``jobs`` by key
+    (a ``cosim`` row of another FMU build is neither reused nor invalid: it is run again)."""
+    contents = load_journal(jpath)
+    done: Dict[str, dict] = {}
+    invalid = 0
+    for j in jobs:
+        r = contents.rows.get(j.key)
+        if r is None or r.get("status") != "ok":
+            continue                                   # missing, or failed: run (again)
+        if j.kind == "cosim" and (r.get("fmu_build") or "pythonfmu") != build:
+            continue
+        clean = validate_row(r, j, build)
+        if clean is None:
+            invalid += 1
+        else:
+            done[j.key] = clean
+    return done, contents.n_skipped, invalid
+
+
+def _reason(error: Optional[str]) -> str:
+    text = " ".join(str(error or "no error text").split())
+    return text if len(text) <= 120 else text[:117] + "..."
+
+
+def failure_summary(failures: Sequence[dict], total: int) -> str:
+    """"3 of 12 jobs failed: 2 x <error>; 1 x <error>": the rows' ``error`` texts grouped, the
+    most frequent first (at most 3 shown, each cut at 120 characters)."""
+    groups = Counter(_reason(r.get("error")) for r in failures)
+    parts = [f"{n} x {why}" for why, n in groups.most_common(3)]
+    if len(groups) > 3:
+        parts.append(f"{len(groups) - 3} other error(s)")
+    return f"{len(failures)} of {total} jobs failed: " + "; ".join(parts)
 
 
 def _run_dask(todo, blobs, scheduler, n_workers, accept):
@@ -283,6 +367,11 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
         wall = time.perf_counter() - t1
         return nw, name, startup, wall
     finally:
+        if blobs is not None:
+            try:   # free the FMUs and remove their private directories on every worker
+                client.run(release_worker_fmus)
+            except Exception:  # noqa: BLE001 - a dead worker; its process exit cleans up
+                pass
         client.close()
         if cluster is not None:
             cluster.close()

@@ -34,7 +34,7 @@ from ..model.contacts import ModalContact, kernel_stiffness, resolve_contacts
 from ..model.system import ModalSystem
 from ._kernels import ANISO3, ISO3, Contacts, Run, Scheme, ti_run
 from .periodicity import periodicity_message
-from .single import timeint_coefficients
+from .single import check_timeint_memory, min_steps_text, timeint_coefficients
 
 __all__ = ["ContactsTimeIntResult", "time_integrate_contacts"]
 
@@ -182,15 +182,18 @@ def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, 
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
     N = system.n_modes
     C = len(cts)
-    A, B, Cc, ch, h = timeint_coefficients(system, f0, nper)
     Phi = contact_mode_shapes(cts)
     d = Phi.shape[1] // C
+    # kept per step of the last period: q (N), forces (dC), u (dC), t (1) and the complex spectra
+    # of u and f (about dC each, half the steps at two numbers)
+    check_timeint_memory(nper, max_p, N + 4 * d * C + 1)
     wmax = _max_circular_frequency(system, Phi, cts)
     omega = 2.0 * math.pi * f0
-    if wmax * h > 1.0:
+    if wmax * (1.0 / (f0 * nper)) > 1.0:  # omega_max h, checked before the coefficients overflow
         raise FrictionInputError(
-            f"`steps_per_period` must be >= {math.ceil(wmax / f0)} for a stable and accurate step at "
+            f"`steps_per_period` must be >= {min_steps_text(wmax, f0)} for a stable and accurate step at "
             f"{f0!r} Hz (omega_max * h <= 1), got {nper}")
+    A, B, Cc, ch, h = timeint_coefficients(system, f0, nper)
     Q = system.modal_force
     scheme = Scheme(A, B, Cc, ch, np.ascontiguousarray(Q.real), np.ascontiguousarray(Q.imag))
     run = Run(nper, h, omega, math.cos(omega * h), math.sin(omega * h), min_p, max_p, tol)

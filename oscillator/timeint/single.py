@@ -40,7 +40,8 @@ from ..model.system import ModalSystem
 from ._kernels import ContactLaw, Run, Scheme, timeint_run
 from .periodicity import fundamental_fields, periodicity_fields
 
-__all__ = ["TimeIntResult", "initial_state", "time_integrate", "timeint_coefficients"]
+__all__ = ["MAX_TIMEINT_BYTES", "TimeIntResult", "check_timeint_memory", "initial_state", "min_steps_text",
+           "time_integrate", "timeint_coefficients"]
 
 
 @dataclass
@@ -154,6 +155,72 @@ class TimeIntResult:
         }
 
 
+#: Memory [bytes] a time integration may ask for: the last period's trajectory, the Poincare
+#: residual history and the post-processing of the last period (see :func:`check_timeint_memory`).
+MAX_TIMEINT_BYTES = 2 ** 30
+
+
+def check_timeint_memory(steps_per_period: int, max_periods: int, floats_per_step: int,
+                         limit: int = MAX_TIMEINT_BYTES) -> int:
+    """Bound the memory a time integration asks for, before anything is allocated.
+
+    The run keeps the last period (``floats_per_step`` 8-byte numbers per
+    step, including the post-processing of that period) and one residual
+    per period (``max_periods``), so it needs about
+    ``8 (steps_per_period floats_per_step + max_periods)`` bytes.
+
+    Parameters
+    ----------
+    steps_per_period, max_periods : int
+        As :func:`time_integrate` (validated integers).
+    floats_per_step : int
+        Numbers stored per step of the last period.
+    limit : int
+        Largest memory allowed [bytes] (default :data:`MAX_TIMEINT_BYTES`, 1 GiB).
+
+    Returns
+    -------
+    int
+        The memory needed [bytes].
+
+    Raises
+    ------
+    FrictionInputError
+        Naming ``steps_per_period`` or ``max_periods`` (whichever asks for
+        more), its largest allowed value and the memory the call would need:
+        "`steps_per_period` must be <= 8947848 (memory limit 1 GiB: 15 numbers
+        per step are kept for the last period), got 1000000000, which would
+        need 120 GB".
+    """
+    per_step = 8 * int(floats_per_step)
+    need = per_step * int(steps_per_period) + 8 * int(max_periods)
+    if need <= limit:
+        return need
+    gib = f"{limit / 2 ** 30:g} GiB"
+    if per_step * steps_per_period >= 8 * max_periods:
+        most = max((limit - 8 * max_periods) // per_step, 0)
+        why = f"memory limit {gib}: {floats_per_step} numbers per step are kept for the last period"
+        name, value = "steps_per_period", steps_per_period
+    else:
+        most = max((limit - per_step * steps_per_period) // 8, 0)
+        why = f"memory limit {gib}: one residual per period is kept"
+        name, value = "max_periods", max_periods
+    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {value!r}, which would need "
+                             f"{need / 1e9:.3g} GB")
+
+
+def min_steps_text(wmax: float, freq_hz: float) -> str:
+    """The least ``steps_per_period`` of a stable step as message text.
+
+    ``omega_max h <= 1`` with ``h = 1 / (freq_hz steps_per_period)`` needs
+    ``steps_per_period >= omega_max / freq_hz`` (``wmax`` [rad/s], ``freq_hz``
+    [Hz]); written ``1.49e+308`` rather than with 309 digits for a very slow
+    excitation.
+    """
+    need = wmax / freq_hz
+    return str(math.ceil(need)) if need < 1e15 else f"{need:.3g}"
+
+
 def timeint_coefficients(system: ModalSystem, freq_hz: float, steps_per_period: int):
     """Recursion coefficients ``(A, B, C, c/h, h)`` of the central-difference scheme.
 
@@ -219,13 +286,16 @@ def time_integrate(system: ModalSystem, contact: Any, freq_hz: float, *,
     min_p = check_int("min_periods", min_periods, 2)
     max_p = check_int("max_periods", max_periods, min_p)
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
-    A, B, C, ch, h = timeint_coefficients(system, f0, nper)
+    # kept per step of the last period: q (N), f and slip (3); x, y, t, f, slip of the result (6);
+    # the fundamental's phase factors and their temporaries (6)
+    check_timeint_memory(nper, max_p, system.n_modes + 15)
     omega = 2.0 * math.pi * f0
     wmax = float(np.max(system.natural_frequencies(stuck=True))) * 2.0 * math.pi
-    if wmax * h > 1.0:
+    if wmax * (1.0 / (f0 * nper)) > 1.0:  # omega_max h, checked before the coefficients overflow
         raise FrictionInputError(
-            f"`steps_per_period` must be >= {math.ceil(wmax / (omega * 1.0))} for a stable and "
+            f"`steps_per_period` must be >= {min_steps_text(wmax, f0)} for a stable and "
             f"accurate step at {f0!r} Hz (omega_max * h <= 1), got {nper}")
+    A, B, C, ch, h = timeint_coefficients(system, f0, nper)
     n = system.n_modes
     phx = np.ascontiguousarray(system.mode_shape[:, 0])
     phy = np.ascontiguousarray(system.mode_shape[:, 1])

@@ -18,7 +18,7 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-PACKAGES = ("contact", "oscillator")
+PACKAGES = ("contact", "oscillator", "fmu_src")
 
 #: Layers, bottom to top: (rank, group, patterns).  An import ``src -> dst`` is allowed when
 #: ``rank(dst) < rank(src)`` or both are in the same group.  Package ``__init__`` modules sit at
@@ -28,12 +28,16 @@ LAYERS = [
     (1, "contact.kernels", ["contact._*kernels", "contact.closed_forms"]),
     (2, "contact.elements", ["contact.law", "contact.law3d", "contact.table"]),
     (3, "contact.ellipse", ["contact.ellipse"]),
-    (4, "contact.tools", ["contact.plots", "contact.cli_common"]),
+    (4, "contact.tools", ["contact.plots", "contact.plots3d", "contact.cli_common"]),
     (5, "contact.cli", ["contact.cli"]),
     (6, "contact", ["contact"]),
     (10, "oscillator.model", ["oscillator.model", "oscillator.model.*"]),
     (11, "oscillator.balance", ["oscillator.balance", "oscillator.balance.*"]),
     (11, "oscillator.timeint", ["oscillator.timeint", "oscillator.timeint.*"]),
+    # the FMU adapters and their builds: the slaves use contact and oscillator.model, the
+    # co-simulation finds (or builds) FMUs with fmu_src.dist
+    (15, "fmu_src.harness", ["fmu_src.native.harness"]),   # test/benchmark harness of the native FMUs
+    (11, "fmu_src", ["fmu_src", "fmu_src.*"]),
     (12, "oscillator.cosim", ["oscillator.cosim", "oscillator.cosim.*"]),
     (13, "oscillator.sweep", ["oscillator.sweep", "oscillator.sweep.*"]),
     (14, "oscillator.report", ["oscillator.report", "oscillator.report.*"]),
@@ -128,6 +132,8 @@ def _imports(tree: Tree, src: str, text: str) -> list:
         target = _resolve(tree, src, node.module, node.level)
         if target.split(".")[0] not in PACKAGES:
             continue
+        if node.level and _known(tree, target) != target:
+            continue        # a relative import of what exists only inside a built FMU (fmi_common)
         plain = []
         for a in node.names:
             sub = f"{target}.{a.name}"

@@ -3,8 +3,8 @@
 Import as ``from _support.fmu import fmus, open_contact, ...`` (``fmus`` is a
 session fixture: importing it into a test module makes it available there).
 The FMUs are built once per session into pytest's base temporary folder by
-``build_fmu.build_cached`` (later calls, also from other modules, reuse the
-build).  The wrapper :class:`Slave` uses fmpy only, so these tests do not
+``build_fmu.build_cached`` into the session's FMU cache (``tests/conftest.py``; later calls,
+also from other modules and the library's default lookups, reuse the build).  The wrapper :class:`Slave` uses fmpy only, so these tests do not
 depend on the co-simulation driver's private classes.
 """
 
@@ -43,7 +43,8 @@ def fmus(tmp_path_factory):
     """Build the FMUs once per session: ``{"contact", "oscillator", "contact_load_input", "ssp"}``."""
     base = tmp_path_factory.getbasetemp()
     os.environ.setdefault("FRICTIONFMU_CACHE_DIR", str(base / "frictionfmu-cache"))
-    return load_build_fmu().build_cached(base)
+    # the session's FMU cache (tests/conftest.py), which the library's default lookups use too
+    return load_build_fmu().build_cached(os.environ.get("FRICTIONFMU_FMU_CACHE") or base / "fmu-cache")
 
 
 _EXTRACTED: dict = {}

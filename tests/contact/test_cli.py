@@ -280,7 +280,8 @@ def _subcommands(parser):
 
 
 def test_contact_cli_has_only_its_own_subcommands():
-    assert _subcommands(cli.build_parser()) == {"df", "boundary", "trajectory", "diagram", "surfaces"}
+    assert _subcommands(cli.build_parser()) == {"df", "boundary", "trajectory", "trajectory3d", "diagram",
+                                                "surfaces"}
 
 
 def test_registrars_add_subcommands(capsys):

@@ -71,8 +71,9 @@ def test_save_figure(tmp_path):
     out = cc.save_figure(fig, str(tmp_path / "f.png"))
     assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
     assert out == str(tmp_path / "f.png")
-    with pytest.raises(FrictionInputError, match="`--out` could not be written"):
+    with pytest.raises(FrictionInputError, match="`--out` must be in an existing folder"):
         cc.save_figure(plt.figure(), str(tmp_path / "missing" / "f.png"), option="--out")
+    assert not (tmp_path / "missing").exists()
 
 
 # ----------------------------------------------------------------- progress

@@ -177,3 +177,139 @@ def test_trajectory_any_argument(capsys, cwd, a, b, plot):
         os.unlink(cwd / p["file"])
     else:
         assert written == []
+
+
+# ------------------------------------------------------------------ the --plot file itself
+def one_json(out: str) -> dict:
+    """The one JSON object of a ``--json`` run (a single line, strict JSON)."""
+    assert out.endswith("\n") and out.count("\n") == 1, out
+    return json.loads(out, parse_constant=_no_nan)
+
+
+MAGIC = {"png": b"\x89PNG", "pdf": b"%PDF", "svg": b"<?xml", "svgz": b"\x1f\x8b", "eps": b"%!PS",
+         "ps": b"%!PS", "jpg": b"\xff\xd8", "jpeg": b"\xff\xd8", "tif": b"II*\x00", "tiff": b"II*\x00",
+         "webp": b"RIFF", "pgf": b"%% Creator"}
+
+
+@pytest.mark.parametrize("ext", sorted(MAGIC))
+def test_every_format_writes_exactly_the_named_file(capsys, cwd, ext):
+    """The format is the extension's (given to matplotlib explicitly): the file written is the
+    one named and the JSON says so; no temporary file is left.  ``.pgf`` needs a TeX system:
+    without one it is exit 2 naming --plot, and nothing is written."""
+    name = f"t.{ext.upper() if ext == 'png' else ext}"
+    rc, p, err = run_json(capsys, "trajectory", "2", "1", "--plot", name)
+    written = sorted(x.name for x in cwd.iterdir())
+    if ext == "pgf" and rc == 2:
+        assert "`--plot` could not be written to 't.pgf'" in p["error"] and written == []
+        return
+    assert rc == 0, err
+    assert p["file"] == name and written == [name]
+    assert (cwd / name).read_bytes()[:len(MAGIC[ext])] == MAGIC[ext]  # the extension's format
+
+
+def _disk_full(monkeypatch):
+    """matplotlib writes part of the figure, then the disk is full (ENOSPC)."""
+    import errno
+
+    from matplotlib.figure import Figure
+
+    def savefig(self, fname, *args, **kw):
+        fname.write(b"\x89PNG half a figure")
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Figure, "savefig", savefig)
+
+
+def test_full_disk_leaves_no_file_and_keeps_the_old_one(capsys, cwd, monkeypatch):
+    """Issue: a full disk left files cut mid-write.  Now: exit 2, one JSON object naming --plot,
+    no traceback, no temporary file, and an existing figure is left as it was."""
+    (cwd / "t.png").write_bytes(b"the old figure")
+    _disk_full(monkeypatch)
+    rc, out, err = run(capsys, "trajectory", "2", "1", "--plot", "t.png", "--json")
+    p = one_json(out)
+    assert rc == 2 and set(p) == {"error"} and "Traceback" not in err
+    assert p["error"] == "`--plot` could not be written to 't.png': No space left on device"
+    assert sorted(x.name for x in cwd.iterdir()) == ["t.png"]
+    assert (cwd / "t.png").read_bytes() == b"the old figure"
+
+
+def test_read_only_folder_is_exit_2(capsys, cwd, monkeypatch):
+    """A read-only output folder: exit 2 with one JSON object, no traceback, nothing written.
+    As root a mode-0500 folder is still writable, so there the refusal is simulated at the
+    file creation (EACCES, as the kernel gives a non-root user)."""
+    import errno
+
+    ro = cwd / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        probe = ro / "probe"
+        try:
+            probe.touch()
+            probe.unlink()
+            writable = True
+        except PermissionError:
+            writable = False
+        if writable:
+            real_open = os.open
+
+            def refuse(path, flags, *a):
+                if str(path).startswith(str(ro)) or str(path).startswith("ro/"):
+                    raise PermissionError(errno.EACCES, "Permission denied", path)
+                return real_open(path, flags, *a)
+
+            monkeypatch.setattr(os, "open", refuse)
+        rc, out, err = run(capsys, "trajectory", "2", "1", "--plot", "ro/t.png", "--json")
+        monkeypatch.undo()
+        p = one_json(out)
+        assert rc == 2 and set(p) == {"error"} and "Traceback" not in err
+        assert p["error"] == "`--plot` could not be written to 'ro/t.png': Permission denied"
+        assert list(ro.iterdir()) == []
+    finally:
+        ro.chmod(0o700)
+
+
+def test_missing_folder_is_refused_before_the_computation(capsys, cwd):
+    rc, p, err = run_json(capsys, "trajectory", "2", "1", "--plot", "no/such/t.png")
+    assert rc == 2 and "argument --plot: `--plot` must be in an existing folder" in p["error"]
+    assert not any(cwd.iterdir())
+
+
+# --------------------------------------------------------- the argument space, token by token
+POSITIONAL = {"df": 2, "boundary": 1, "trajectory": 2}
+VALID_AXIS = st.floats(0, 20).map(repr)
+SMALL = st.one_of(NUMBERS, VALID_AXIS, VALID_AXIS, VALID_AXIS)  # valid axes as well as hostile ones
+OPTIONS = st.one_of(
+    st.just(["--json"]),
+    st.sampled_from(["t.png", "t.svg", ".", "t.xyz", "", "no/t.png", "t.png/"]).map(lambda f: ["--plot", f]),
+    st.sampled_from(["exact", "table", "path", ""]).map(lambda m: ["--method", m]),
+    st.sampled_from([["--bogus"], ["--"], ["-1"], ["--n", "3"], ["--plot"], ["--method"], ["-h"]]))
+
+
+@settings(deadline=None, max_examples=120, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(cmd=st.sampled_from(sorted(POSITIONAL)), extra=st.sampled_from([0, 0, 0, -1, 1]),
+       data=st.data())
+@pytest.mark.timeout(300)
+def test_any_argument_list(capsys, cwd, cmd, extra, data):
+    """Any argument list (positionals hostile or not, options in any order, repeated, unknown):
+    exit 0, 1 or 2; with --json exactly one JSON object; no traceback; at most the one --plot
+    file written, and only on success."""
+    pos = data.draw(st.lists(SMALL, min_size=max(POSITIONAL[cmd] + extra, 0),
+                             max_size=max(POSITIONAL[cmd] + extra, 0)))
+    opts = data.draw(st.lists(OPTIONS, max_size=2))
+    if cmd == "trajectory" and data.draw(st.booleans()):
+        opts.append(["--plot", "t.png"])
+    argv = [cmd] + pos + [t for o in data.draw(st.permutations(opts)) for t in o]
+    rc = cli.main(argv, registrars=())
+    out, err = capsys.readouterr()
+    assert rc in (0, 1, 2) and "Traceback" not in err
+    helped = rc == 0 and "usage:" in out  # -h: argparse's help, nothing computed
+    if "--json" in argv and not helped:
+        p = one_json(out)
+        assert ("error" in p) == (rc == 2)
+    written = sorted(x.name for x in cwd.iterdir())
+    if rc in (0, 1) and cmd == "trajectory" and not helped:
+        assert len(written) == 1 and written[0] == argv[len(argv) - 1 - argv[::-1].index("--plot") + 1]
+        os.unlink(cwd / written[0])
+    else:
+        assert written == []

@@ -147,3 +147,15 @@ def test_check_int_rejects(v):
     with pytest.raises(FrictionInputError, match=r"^`steps` must be an integer >= 1, got ") as exc:
         check_int("steps", v, 1)
     assert str(exc.value).endswith(repr(v))
+
+
+def test_stiffness_near_the_float_maximum_does_not_overflow():
+    """Averaging the halves of ``k`` must not overflow (found by the model-file fuzzer)."""
+    import numpy as np
+
+    from contact._validation import check_stiffness
+
+    big = 1.7e308
+    assert np.array_equal(check_stiffness([[big, 0.0], [0.0, big]]), np.array([[big, 0.0], [0.0, big]]))
+    k = check_stiffness([[big, 1e308], [1e308, big]])
+    assert np.all(np.isfinite(k)) and k[0, 1] == 1e308

@@ -123,8 +123,8 @@ def test_ships_exactly_the_import_closure(fmus, key):
 #: what each slave runs: the kernels the native build compiles (one source for both builds,
 #: docs/native.md): the contact's step kernels, the oscillator's Pade expm
 SHIPPED = {"FrictionContact2D": {"contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
-                                 "contact/_stiffness_kernels.py",
-                                 "contact/_validation.py"},
+                                 "contact/_law_safe_kernels.py", "contact/_stiffness_kernels.py",
+                                 "contact/_step_stiffness_kernels.py", "contact/_validation.py"},
            "ModalOscillator2DOF": {"contact/_jit.py", "contact/_validation.py", "oscillator/model/discretize.py",
                                    "oscillator/model/_discretize_kernels.py"}}
 

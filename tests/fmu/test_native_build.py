@@ -183,7 +183,7 @@ def test_kernel_objects_reference_only_c_math(nat):
     kern = importlib.util.spec_from_file_location("frictionfmu_native_kernels", NATIVE / "kernels.py")
     mod = importlib.util.module_from_spec(kern)
     kern.loader.exec_module(mod)
-    assert len(manifest["externals"]) == 2 * len(B.PLATFORMS)
+    assert len(manifest["externals"]) == 3 * len(B.PLATFORMS)       # fc2d, fc3d, mo2d
     for key, ext in manifest["externals"].items():
         assert set(ext) <= mod.ALLOWED_EXTERNALS, (key, ext)
 
@@ -191,7 +191,7 @@ def test_kernel_objects_reference_only_c_math(nat):
 def test_c_files_compute_no_physics():
     """The glue and model files call no math function: the formulas are the kernels'."""
     calls = re.compile(r"\b(exp|log|log1p|sqrt|pow|hypot|atan2|a?sin|a?cos|a?tan|expm1|fma)\s*\(")
-    for name in ("glue.c", "frictioncontact2d.c", "modaloscillator2dof.c"):
+    for name in ("glue.c", "frictioncontact2d.c", "frictioncontact3d.c", "modaloscillator2dof.c"):
         text = re.sub(r"/\*.*?\*/", "", (NATIVE / name).read_text(), flags=re.S)
         assert not calls.findall(text), (name, calls.findall(text))
 
@@ -215,12 +215,17 @@ def test_fmutool_check(nat, key):
     assert "ERROR" not in out, out
 
 
-def test_ssp_is_build_fmus_with_the_native_fmus(nat):
+def test_ssp_is_build_fmus_with_the_native_fmus(nat, tmp_path):
+    """The native SSP is fmu_src.ssp's system with the native FMUs in it (same SSD as the
+    pythonfmu SSP built from the reference FMUs, apart from the time stamp)."""
+    from fmu_src import ssp as fmu_ssp
+
     with zipfile.ZipFile(nat["ssp"]) as zf:
         names = sorted(zf.namelist())
         ssd = zf.read("SystemStructure.ssd")
         inner = zf.read("resources/FrictionContact2D.fmu")
-    with zipfile.ZipFile(nat["pythonfmu_ssp"]) as zf:
+    python_ssp = fmu_ssp.build_ssp(tmp_path, nat["pythonfmu_contact"], nat["pythonfmu_oscillator"])
+    with zipfile.ZipFile(python_ssp) as zf:
         assert sorted(zf.namelist()) == names
         strip = re.compile(rb'generationDateAndTime="[^"]*"')
         assert strip.sub(b"", zf.read("SystemStructure.ssd")) == strip.sub(b"", ssd)

@@ -77,7 +77,12 @@ def test_contact_eval_shortcut_for_an_unmoved_input():
 
 @pytest.mark.parametrize("par, code", [((math.nan, 0, 20), 1), ((20, math.inf, 20), 2), ((20, 0, math.nan), 3),
                                        ((0.0, 0, 20), 4), ((20, 30, 20), 5), ((20, 0, 20, -0.1), 6),
-                                       ((20, 0, 20, 0.5, -1), 7), ((20, 0, 20, 0.5, math.inf), 7)])
+                                       ((20, 0, 20, 0.5, -1), 7), ((20, 0, 20, 0.5, math.inf), 7),
+                                       # the slip-limit rules of contact.law.check_slip_limit (issue 13)
+                                       ((1e301, 0, 1e301), 8), ((1e-301, 0, 1e-301), 8),
+                                       ((20, 0, 20, 1e300, 1e300), 9), ((20, 0, 20, 0.5, 1e-300), 9),
+                                       ((20, 0, 20, 1e-200, 1e-200), 9), ((1e-10, 0, 1e-10, 0.5, 1e295), 10),
+                                       ((1e300, 0, 1e300, 1e-10, 1e-10), 10)])
 def test_contact_setup_error_codes(par, code):
     full = list(par) + [0.5, 5.0][len(par) - 3:]
     assert SK.contact_setup(np.array(full, float), np.zeros(SK.AUX_LEN)) == code
@@ -98,8 +103,8 @@ def test_contact_initial_returns_the_force_onto_the_limit():
     assert np.allclose(out[:2], [2.0, 1.5], rtol=1e-15) and out[2] == 1.0 and out[3] == pytest.approx(2.5 * 0.125)
     assert SK.contact_initial(aux, np.array([0.1, 0.0, 5.0]), math.nan, 0.0, out) == 1
     assert SK.contact_initial(aux, np.array([0.1, 0.0, 5.0]), 1e308, 1e308, out) == 3
-    assert SK.contact_state_ok(np.array([0, 0, 2.5, 0, 0, 0, 2.5])) == 1
-    assert SK.contact_state_ok(np.array([0, 0, 2.6, 0, 0, 0, 2.5])) == 0
+    assert SK.contact_state_check(aux, np.array([0, 0, 2.5, 0, 0, 0, 2.5]), 5.0, 1.0) == 0
+    assert SK.contact_state_check(aux, np.array([0, 0, 2.6, 0, 0, 0, 2.5]), 5.0, 1.0) == 15
 
 
 @pytest.mark.parametrize("n", [1, 2, 4, 10])

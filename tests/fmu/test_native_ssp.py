@@ -1,149 +1,143 @@
-"""The native pair in system simulators: libcosim (libcosimpy) and ecos (ecospy's C++ CLI).
+"""The native SSP (``build_native``'s ``YangMenq2DOF.ssp``) with non-default bindings in every host.
 
-libcosim runs an SSP of the native FMUs (``build_fmu.build_ssp``, the
-structure of ``dist/native/YangMenq2DOF.ssp``) with its fixed-step (Jacobi)
-algorithm; its trajectory matches our driver's ``coupling="jacobi"`` with
-the same FMUs and with the pythonfmu pair to 1e-9 (libcosim keeps time in
-integer nanoseconds: 1.25 Hz at 400 steps per period is exactly 2 ms).
-Where ecospy's ``ecos`` binary runs (Debian's libtbb12), it simulates the SSP
-with an empty environment (exit 0) and writes the same trajectory (its CSV
-keeps 6 decimals).  ecos applies only the parameter set named with
-``--parameterSet`` (here the oscillator's); the contact's set equals the
-contact FMU's defaults at 5 N, so the run is the same system.
+The SSP binds 2 N and 1.25 Hz (the FMUs' defaults: 5 N, 1.3 Hz); its FMUs are
+native variants with those defaults (``fmu_src.native.build.ssp_variant``:
+the pythonfmu variant's model description, the generated variable header's
+start values).  In fmpy's ``simulate_ssp``, libcosim, ``ecos`` (no Python, an
+empty environment) and fmu-manipulation-toolbox's container, max |f| over the
+run must be mu n = 1 N and the trajectory and amp_x those of our driver's
+``coupling="jacobi"`` with the default native FMUs and the load and frequency
+set through FMI (tolerances as in test_ssp.py: 1e-9 of max |x| in double
+precision, 1e-6 from ecos's 6-decimal CSV).  The driver with the native pair
+equals the driver with the pythonfmu pair to 1e-9 (same kernels).
+
+What each host does with the bindings themselves is measured on an SSP whose
+FMUs keep their defaults and whose SSD binds 2 N, 1.25 Hz: libcosim applies
+each component's first set, ecos the set named with ``--parameterSet`` (the
+one name covers both components) and nothing without it, fmpy nothing.
 """
 
 from __future__ import annotations
 
-import csv
-import importlib.util
-import math
-import os
-import shutil
-import stat
-import subprocess
-import sys
-from pathlib import Path
+import io
+import re
+import zipfile
+from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
 
 pytest.importorskip("ziglang")
 
-import oscillator  # noqa: E402
+from fmu_src import ssp as fmu_ssp  # noqa: E402
+from fmu_src.dist import host_platform  # noqa: E402
+from _support import ssp_hosts as S  # noqa: E402
+from _support.native import harness  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
-FREQ, NPER, PERIODS, LOAD = 1.25, 400, 40, 5.0
-
-
-def _harness():
-    name = "frictionfmu_native_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "fmu_src" / "native" / "harness.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-H = _harness()
+H = harness()
 
 
 @pytest.fixture(scope="module")
 def nat():
+    if host_platform() is None:
+        pytest.skip("no native build for this platform")
     return H.native_build()
 
 
 @pytest.fixture(scope="module")
 def ssp(nat, tmp_path_factory):
-    bf = H.load_build()._load_build_fmu()
-    return bf.build_ssp(tmp_path_factory.mktemp("native_ssp"), nat["contact"], nat["oscillator"],
-                        normal_load=LOAD, frequency=FREQ, steps_per_period=NPER)
+    variant = H.load_build().ssp_variant(nat["kernels"], targets=(host_platform(),))
+    return fmu_ssp.build_ssp(tmp_path_factory.mktemp("native_ssp"), nat["contact"], nat["oscillator"],
+                             normal_load=S.LOAD, frequency=S.FREQ, steps_per_period=S.NPER,
+                             periods=S.PERIODS, variant=variant)
 
 
 @pytest.fixture(scope="module")
-def jacobi(nat):
-    kw = dict(coupling="jacobi", steps_per_period=NPER, min_periods=PERIODS, max_periods=PERIODS)
-    native = oscillator.cosimulate(LOAD, FREQ, contact_fmu=nat["contact"], oscillator_fmu=nat["oscillator"], **kw)
-    python = oscillator.cosimulate(LOAD, FREQ, contact_fmu=nat["pythonfmu_contact"],
-                                   oscillator_fmu=nat["pythonfmu_oscillator"], **kw)
-    return native, python
+def ref(nat):
+    return S.jacobi_reference(nat["contact"], nat["oscillator"])
 
 
-def _libcosim(ssp_path):
-    pytest.importorskip("libcosimpy")
-    from libcosimpy.CosimEnums import CosimVariableType
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.ERROR)
-    h_ns = round(1e9 / (FREQ * NPER))
-    ex = CosimExecution.from_ssp_file(str(ssp_path), step_size=h_ns)
-    osc = ex.slave_index_from_instance_name("oscillator")
-    refs = {v.name.decode(): v.reference for v in ex.slave_variables(osc)}
-    obs = CosimObserver.create_time_series()
-    ex.add_observer(obs)
-    for name in ("x", "y"):
-        obs.start_time_series(osc, refs[name], CosimVariableType.REAL)
-    assert ex.step(PERIODS * NPER)
-    first = (PERIODS - 1) * NPER
-    series = [obs.time_series_real_samples(osc, refs[n], from_step=first, sample_count=NPER) for n in ("x", "y")]
-    return np.array(series[0][0]) * 1e-9, np.array(series[0][2]), np.array(series[1][2])
-
-
-def test_libcosim_runs_the_native_ssp_and_matches_our_jacobi_coupling(ssp, jacobi):
-    native, python = jacobi
-    t, x, y = _libcosim(ssp)
-    h = 1.0 / (FREQ * NPER)
-    assert np.allclose(t - t[0], np.arange(NPER) * h, rtol=0, atol=1e-12)
-    for ref in (native, python):
-        scale = np.abs(ref.x).max()
-        assert np.abs(x - ref.x).max() <= 1e-9 * scale
-        assert np.abs(y - ref.y).max() <= 1e-9 * scale
-    om = 2 * math.pi * FREQ
-    assert abs(abs(2.0 / NPER * np.sum(x * np.exp(-1j * om * t))) / native.amp_x - 1.0) <= 1e-9
+@pytest.fixture(scope="module")
+def unbound_defaults(nat, tmp_path_factory):
+    """An SSP of the default native FMUs whose SSD binds ``LOAD``, ``FREQ`` (FMUs and bindings disagree)."""
+    d = tmp_path_factory.mktemp("native_ssp_defaults")
+    path = fmu_ssp.build_ssp(d, nat["contact"], nat["oscillator"], steps_per_period=S.NPER, periods=S.PERIODS)
+    with zipfile.ZipFile(path) as zf:
+        files = {n: zf.read(n) for n in zf.namelist()}
+    ssd = files["SystemStructure.ssd"].decode()
+    for name, old, new in (("normal_load", 5.0, S.LOAD), ("frequency", 1.3, S.FREQ)):
+        pat = rf'(<ssv:Parameter name="{name}">\s*<ssv:Real value=")[^"]*(")'
+        ssd, n = re.subn(pat, rf"\g<1>{new!r}\g<2>", ssd)
+        assert n == 1
+    files["SystemStructure.ssd"] = ssd.encode()
+    out = d / "edited" / path.name
+    out.parent.mkdir()
+    with zipfile.ZipFile(out, "w") as zf:
+        for n, data in files.items():
+            zf.writestr(n, data)
+    return out
 
 
-def _ecos(tmp_path):
-    try:
-        import ecospy  # noqa: F401
-    except OSError as exc:                       # its library needs libtbb.so.12 (Debian: libtbb12)
-        pytest.skip(f"ecospy does not load: {exc}")
-    except ImportError:
-        pytest.skip("ecospy is not installed")
-    src = Path(importlib.util.find_spec("ecospy").origin).parent / "binaries"
-    exe = src / "ecos"
-    if not exe.is_file():
-        pytest.skip("ecospy ships no ecos binary for this platform")
-    if not os.access(exe, os.X_OK):              # the wheel ships it without the executable bit
-        shutil.copytree(src, tmp_path / "ecos-bin")
-        exe = tmp_path / "ecos-bin" / "ecos"
-        exe.chmod(exe.stat().st_mode | stat.S_IXUSR)
-    return exe
+def _guid(fmu) -> str:
+    with zipfile.ZipFile(fmu) as zf:
+        return ET.fromstring(zf.read("modelDescription.xml")).get("guid")
 
 
-def test_ecos_runs_the_native_ssp_without_python_environment(ssp, jacobi, tmp_path):
-    exe = _ecos(tmp_path)
-    run = tmp_path / "run"
-    run.mkdir()
-    h = 1.0 / (FREQ * NPER)
-    stop = PERIODS / FREQ
-    # ecos applies one named parameter set (to the component that has it): the oscillator's
-    # (frequency); the contact's set holds its defaults (k = 20 N/m, mu = 0.5, n = 5 N)
-    proc = subprocess.run([str(exe), "simulate", "--path", str(ssp), "--stopTime", repr(stop),
-                           "--stepSize", repr(h), "--noParallel", "--parameterSet", "oscillator_parameters"],
-                          capture_output=True, text=True, cwd=run, env={}, timeout=300)
-    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    (out,) = run.glob("*.csv")
-    with out.open() as fh:
-        rows = list(csv.reader(fh))
-    head = [c.strip() for c in rows[0]]
-    data = np.array([[float(c) for c in r] for r in rows[1:]])
-    x = data[:, head.index("oscillator::x[REAL]")]
-    t = data[:, head.index("time")]
-    assert data[0, head.index("oscillator::frequency[REAL]")] == FREQ
-    assert data[0, head.index("contact::normal_load[REAL]")] == LOAD
-    native, _ = jacobi
-    last = x[(PERIODS - 1) * NPER:PERIODS * NPER]
-    assert np.allclose(t[(PERIODS - 1) * NPER:PERIODS * NPER], native.t + (PERIODS - 1) / FREQ, atol=1e-9)
-    assert np.abs(last - native.x).max() <= 1e-6          # the CSV's 6 decimals
+def test_native_ssp_holds_native_variants_with_the_bound_defaults(ssp, nat):
+    with zipfile.ZipFile(ssp) as zf:
+        inner = {n: zf.read(n) for n in zf.namelist() if n.endswith(".fmu")}
+    bound = fmu_ssp.bindings(S.LOAD, S.FREQ)
+    for comp, name in (("contact", "FrictionContact2D"), ("oscillator", "ModalOscillator2DOF")):
+        data = inner[f"resources/{name}.fmu"]
+        model, starts, native = fmu_ssp.fmu_defaults(io.BytesIO(data))
+        assert model == name and native
+        assert {k: starts[k] for k in bound[comp]} == bound[comp]
+        assert _guid(io.BytesIO(data)) != _guid(nat[comp])
+        assert any(n.startswith(f"binaries/{host_platform()}/") for n in zipfile.ZipFile(io.BytesIO(data)).namelist())
+
+
+def test_native_fmus_need_a_variant_builder_for_other_bindings(nat, tmp_path):
+    with pytest.raises(ValueError, match="native FMU.*variant="):
+        fmu_ssp.build_ssp(tmp_path, nat["contact"], nat["oscillator"], normal_load=S.LOAD, frequency=S.FREQ)
+
+
+def test_native_driver_equals_the_pythonfmu_driver(nat, ref):
+    py = S.jacobi_reference(nat["pythonfmu_contact"], nat["pythonfmu_oscillator"])
+    assert ref.fmu_build == "native" and py.fmu_build == "pythonfmu"
+    scale = np.abs(ref.x).max()
+    assert np.abs(py.x - ref.x).max() <= 1e-9 * scale and np.abs(py.y - ref.y).max() <= 1e-9 * scale
+
+
+def test_fmpy_simulate_ssp_runs_the_native_bound_system(ssp, ref):
+    S.check(S.run_fmpy(ssp), ref, atol_x=1e-9 * np.abs(ref.x).max())
+
+
+def test_libcosim_runs_the_native_bound_system(ssp, ref):
+    S.check(S.run_libcosim(ssp), ref, atol_x=1e-9 * np.abs(ref.x).max())
+
+
+def test_ecos_runs_the_native_ssp_without_python_environment(ssp, ref, tmp_path):
+    exe = S.ecos_binary(tmp_path)
+    run, first = S.run_ecos(exe, ssp, tmp_path / "run", {}, fmu_ssp.PARAMETER_SET)
+    assert first["contact::normal_load[REAL]"] == S.LOAD and first["oscillator::frequency[REAL]"] == S.FREQ
+    S.check(run, ref, atol_x=1e-6, atol_f=1e-6)        # the CSV's 6 decimals
+
+
+def test_container_of_the_native_ssp_runs_the_bound_system(ssp, ref, tmp_path):
+    S.check(S.run_container(ssp, tmp_path / "container"), ref, atol_x=1e-9 * np.abs(ref.x).max())
+
+
+def test_what_each_host_does_with_the_bindings(unbound_defaults, ref, tmp_path):
+    """FMUs at their defaults (5 N, 1.3 Hz), SSD binding 2 N, 1.25 Hz: libcosim applies the
+    bindings; ecos applies them with ``--parameterSet system_parameters`` (both components' sets
+    by the one name) and not without; fmpy's ``simulate_ssp`` does not."""
+    scale = np.abs(ref.x).max()
+    S.check(S.run_libcosim(unbound_defaults), ref, atol_x=1e-9 * scale)
+    ignored = S.run_fmpy(unbound_defaults)
+    assert abs(ignored.max_force - S.MU * S.LOAD) > 0.1 and np.abs(ignored.x - ref.x).max() > 1e-3
+    exe = S.ecos_binary(tmp_path)
+    run, first = S.run_ecos(exe, unbound_defaults, tmp_path / "named", {}, fmu_ssp.PARAMETER_SET)
+    assert first["contact::normal_load[REAL]"] == S.LOAD and first["oscillator::frequency[REAL]"] == S.FREQ
+    S.check(run, ref, atol_x=1e-6, atol_f=1e-6)
+    _, first = S.run_ecos(exe, unbound_defaults, tmp_path / "unnamed", {}, None)
+    assert first["contact::normal_load[REAL]"] == 5.0 and first["oscillator::frequency[REAL]"] == 1.3

@@ -10,6 +10,7 @@ import json
 
 import pytest
 
+from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.native import native_dist, native_fmus  # noqa: F401 (session fixtures)
 from oscillator.cli import main
 
@@ -52,9 +53,35 @@ def test_missing_native_fmus_exit_2(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("FRICTIONFMU_DIST", str(tmp_path))
     monkeypatch.chdir(tmp_path)
     rc, d = _run(capsys, ARGS + ["--native"])
-    assert rc == 2 and "not found" in d["error"] and "build_fmu.py --native" in d["error"]
+    assert rc == 2 and "not found" in d["error"] and "frictionfmu build-fmu --native" in d["error"]
 
 
 def test_bad_usage_exits_2(capsys):
     assert main(["cosim", "--normal-load", "5", "--freq", "1.3", "--native=yes"]) == 2
     assert "--native" in capsys.readouterr().err
+
+
+def test_cosim_without_paths_builds_into_the_user_cache(tmp_path, monkeypatch, capsys):
+    """No paths, no $FRICTIONFMU_DIST, no dist/: the pair is built once into the user cache."""
+    monkeypatch.delenv("FRICTIONFMU_DIST", raising=False)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("FRICTIONFMU_FMU_CACHE", str(tmp_path / "cache"))
+    rc, d = _run(capsys, ARGS)
+    assert rc == 0 and d["success"] and d["amp_x"] > 0, d
+    assert d["contact_fmu"].startswith(str(tmp_path / "cache"))
+    assert not (tmp_path / "dist").exists()
+
+
+def test_a_file_that_is_not_an_fmu_exits_2(tmp_path, monkeypatch, capsys, fmus):  # noqa: F811
+    """`--contact-fmu /etc/passwd` (any non-FMU file): exit 2, one JSON object, no traceback."""
+    bad_zip = tmp_path / "empty.zip.fmu"
+    import zipfile
+
+    with zipfile.ZipFile(bad_zip, "w") as zf:
+        zf.writestr("hello.txt", "no modelDescription.xml")
+    text = tmp_path / "passwd"
+    text.write_text("root:x:0:0:root:/root:/bin/bash\n")
+    for bad in (text, bad_zip, tmp_path):
+        rc, d = _run(capsys, ARGS + ["--contact-fmu", str(bad), "--oscillator-fmu", str(fmus["oscillator"])])
+        assert rc == 2 and ("FMU" in d["error"] or "contact_fmu" in d["error"]), d
+        assert "root:x" not in d["error"]

@@ -1,12 +1,14 @@
-"""``frictionfmu sweep --native`` (oscillator/cli/sweep.py): co-simulation jobs on the native FMUs.
+"""``frictionfmu sweep`` (oscillator/cli/sweep.py): the native FMUs, bad input, the exit codes.
 
 Reference: the pythonfmu run of the same two jobs (the same kernels: 1e-9 relative) and the row
-keys of the sweep's JSON plus ``fmu_build``.
+keys of the sweep's JSON plus ``fmu_build``; the CLI contract (exit 0 / 1 a job failed / 2 bad
+input, checked before any job runs, one JSON object with ``--json``).
 """
 
 from __future__ import annotations
 
 import json
+import os
 
 import pytest
 
@@ -37,13 +39,111 @@ def test_native_flag(native_dist, monkeypatch, capsys, tmp_path):  # noqa: F811
         assert a["amp_x"] == pytest.approx(b["amp_x"], rel=1e-9, abs=0.0)
 
 
-def test_missing_native_fmus_fail_the_jobs(tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("FRICTIONFMU_DIST", str(tmp_path))
-    monkeypatch.chdir(tmp_path)
-    rc, d = _run(capsys, ARGS + ["--native", "--out", str(tmp_path / "n.csv")])
-    assert rc == 1 and d["n_failed"] == 2 and "build_fmu.py --native" in d["failures"][0]["error"]
+def test_a_file_that_is_not_an_fmu_exits_2(tmp_path, capsys):
+    bad = tmp_path / "passwd.fmu"
+    bad.write_text("root:x:0:0:root:/root:/bin/bash\n")
+    rc = main(ARGS + ["--contact-fmu", str(bad), "--oscillator-fmu", str(bad), "--out", str(tmp_path / "n.csv")])
+    out = capsys.readouterr().out
+    assert rc == 2 and "`contact_fmu` must be an FMU" in json.loads(out)["error"] and "root:x" not in out
+    assert os.listdir(tmp_path) == ["passwd.fmu"]
 
 
 def test_bad_usage_exits_2(capsys):
     assert main(["sweep", "--normal-load", "2", "--freq", "1.3", "--out", "x.csv", "--native=yes"]) == 2
     assert "--native" in capsys.readouterr().err
+
+
+BASE = ["sweep", "--normal-load", "1", "--serial", "--json"]
+
+
+def _grid(tmp_path, data: bytes) -> str:
+    p = tmp_path / "grid.csv"
+    p.write_bytes(data)
+    return str(p)
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--freq", "nan"], "`freq_hz` must be finite, got nan"),
+    (["--freq", "1.2", "--mu", "0.5", "-1"], "`mu` must be >= 0, got -1.0"),
+    (["--freq", "1.2", "--k", "20,30,20"], "`k` must be symmetric positive definite"),
+    (["--freq", "1.2", "--normal-load", "-2"], "`normal_load` must be >= 0, got -2.0"),
+    (["--freq", "1.2", "--steps-per-period", "4"], "`steps_per_period` must be an integer >= 8"),
+    (["--fmin", "1", "--fmax", "1e9", "--step", "1e-3"], "must give at most 100000 frequencies"),
+    (["--fmin", "1", "--fmax", "1e300", "--step", "1e-300"], "must give at most 100000 frequencies"),
+    (["--fmin", "1", "--fmax", "nan"], "`--fmax` must be finite"),
+    (["--fmin", "1", "--fmax", "2", "--step", "0"], "`--step` must be > 0"),
+    (["--freq", *[str(1 + i / 1000) for i in range(400)], "--normal-load", *[str(i) for i in range(300)]],
+     "the grid must give at most 100000 jobs"),
+    (["--grid", "GRID:normal_load,freq_hz\n1,\xff\n"], "`--grid` must be UTF-8 text, got invalid byte(s) on line 2"),
+    (["--grid", "GRID:normal_load,freq_hz\n1,1.2\n1,-1\n"], "`--grid` line 3: `freq_hz` must be > 0"),
+    (["--grid", "GRID:normal_load,freq_hz\n1,1\x00\n"], "`--grid` line"),
+    (["--grid", "GRID:a,b\n1,2\n"], "`--grid` must have columns normal_load and freq_hz"),
+    (["--grid", "/dev/zero"], "`--grid` must be a regular file"),
+    (["--freq", "1.2", "--journal", "TMP"], "`--journal` must be a regular file, got a directory"),
+    (["--freq", "1.2", "--journal", "TMP", "--resume"], "`--journal` must be a regular file, got a directory"),
+    (["--freq", "1.2", "--journal", "OUT"], "`--journal` must not be the `--out` file"),
+])
+def test_bad_input_exits_2_before_anything_runs(tmp_path, capsys, extra, match):
+    out = tmp_path / "s.csv"
+    argv = []
+    for a in extra:
+        if a.startswith("GRID:"):
+            a = _grid(tmp_path, a[5:].encode("latin-1"))
+        argv.append({"TMP": str(tmp_path), "OUT": str(out)}.get(a, a))
+    rc = main(BASE + argv + ["--out", str(out)])
+    cap = capsys.readouterr()
+    assert rc == 2 and match in json.loads(cap.out)["error"], cap.out
+    assert "Traceback" not in cap.err
+    assert not out.exists() and not (tmp_path / "s.csv.jsonl").exists()       # nothing ran
+
+
+def test_unwritable_output_folder_exits_2(tmp_path, capsys):
+    """A folder this process cannot write into (/sys: EACCES even for root; else a chmod 0555 one)."""
+    folder = "/sys"
+    if os.access(folder, os.W_OK) and os.geteuid() != 0:
+        folder = str(tmp_path / "ro")
+        os.mkdir(folder, 0o555)
+    try:
+        open(os.path.join(folder, ".probe"), "w").close()
+        pytest.skip(f"{folder} is writable here")
+    except OSError:
+        pass
+    for json_flag in (["--json"], []):
+        rc = main(["sweep", "--normal-load", "1", "--freq", "1.2", "--serial", "--out",
+                   os.path.join(folder, "s.csv")] + json_flag)
+        cap = capsys.readouterr()
+        assert rc == 2 and "`--out`" in cap.err and "cannot be written" in cap.err and "Traceback" not in cap.err
+
+
+def test_table_written_atomically_and_kept_when_the_write_fails(tmp_path, capsys, monkeypatch):
+    """The table goes through a temporary file in its folder; a failing write (full disk) exits 2,
+    keeps the old table and says that the rows are in the journal."""
+    out = tmp_path / "s.csv"
+    argv = ["sweep", "--normal-load", "1", "--freq", "1.2", "--steps-per-period", "64", "--serial",
+            "--out", str(out), "--json"]
+    assert main(argv) == 0
+    capsys.readouterr()
+    good = out.read_text()
+    assert sorted(os.listdir(tmp_path)) == ["s.csv", "s.csv.jsonl"]
+    from oscillator.sweep import journal as journal_mod
+
+    def full(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(journal_mod, "atomic_write", full)
+    assert main(argv + ["--resume"]) == 2
+    err = json.loads(capsys.readouterr().out)["error"]
+    assert "No space left on device" in err and "--resume" in err
+    assert out.read_text() == good and sorted(os.listdir(tmp_path)) == ["s.csv", "s.csv.jsonl"]
+
+
+def test_a_missing_fmu_path_given_exits_2_before_any_job(tmp_path, capsys):
+    """`--contact-fmu` naming no file is bad input (exit 2), not a failed job; nothing is written."""
+    from oscillator.cli import main
+
+    out = tmp_path / "s.csv"
+    rc = main(["sweep", "--normal-load", "2", "--freq", "1.3", "--kind", "cosim", "--serial",
+               "--contact-fmu", str(tmp_path / "nope.fmu"), "--out", str(out), "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 2 and "`--contact-fmu` not found" in d["error"]
+    assert not out.exists() and not (tmp_path / "s.csv.jsonl").exists()

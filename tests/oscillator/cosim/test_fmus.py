@@ -47,7 +47,7 @@ def test_fmus_argument_is_checked(bad):
 def test_missing_native_fmus_say_how_to_build_them(tmp_path, monkeypatch):
     monkeypatch.setenv("FRICTIONFMU_DIST", str(tmp_path))
     monkeypatch.chdir(tmp_path)
-    with pytest.raises(FrictionInputError, match="not found.*build_fmu.py --native"):
+    with pytest.raises(FrictionInputError, match="not found.*frictionfmu build-fmu --native"):
         FMUPair(fmus="native")
 
 

@@ -191,7 +191,7 @@ def test_cli_errors(fmus, monkeypatch, capsys, tmp_path):
     rc, cap = _cli(monkeypatch, capsys, ["cosim", "--normal-load", "5", "--freq", "1.3", "--json",
                                          "--contact-fmu", str(tmp_path / "missing.fmu"),
                                          "--oscillator-fmu", str(fmus["oscillator"])])
-    assert rc == 2 and "build_fmu.py" in json.loads(cap.out)["error"]
+    assert rc == 2 and "frictionfmu build-fmu" in json.loads(cap.out)["error"]
 
 
 # ------------------------------------------------------------------ the native FMUs

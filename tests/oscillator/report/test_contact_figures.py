@@ -23,7 +23,7 @@ import pytest
 from scipy.optimize import brentq
 
 import contact
-from oscillator.report.contact_figures import TOLERANCES, contact_figures
+from oscillator.report.contact_figures import N_TRANSITIONS, TOLERANCES, contact_figures
 from oscillator.report.html import write_index_html
 from oscillator.report.paper import FIGURE3_AB, FIGURE4_CASES
 
@@ -176,6 +176,12 @@ def test_figure3_transient(stage):
     assert abs(float(trans[0]["theta [rad]"]) - t1) <= math.pi / 720 + 1e-12
     kinds = [r["kind"] for r in trans]
     assert kinds == ["stick-to-slip", "slip-to-stick"] * (len(kinds) // 2)
+    # the figure labels the table's transitions with the table's numbers (issue 12: theta_1-4
+    # in the figure, 8 rows in the table); the drawing: test_contact_plots.py
+    assert [int(r["k [-]"]) for r in trans] == list(range(1, N_TRANSITIONS + 1))
+    sec = {s.id: s for s in stage[1].sections}["figure3"]
+    assert f"labelled theta_1 .. theta_{N_TRANSITIONS}, numbered as in the table" in " ".join(sec.text)
+    assert len(sec.tables[0].rows) == N_TRANSITIONS
 
 
 # ---------------------------------------------------------------- Figure 4

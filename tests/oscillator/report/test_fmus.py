@@ -37,27 +37,31 @@ def test_given_pythonfmu_directory(fmus, tmp_path):  # noqa: F811
         RF.stage_fmus(tmp_path, d, fmus="c")
 
 
-def test_fallback_without_the_toolchain(tmp_path, monkeypatch):
-    """No ziglang: the pythonfmu pair built from the checkout, and the report says why."""
+def test_fallback_without_the_toolchain(tmp_path, monkeypatch, fmus):  # noqa: F811
+    """No ziglang: the pythonfmu pair (found or built), copied into out/fmu/, and the report says why."""
     real = RF.importlib.util.find_spec
     monkeypatch.setattr(RF.importlib.util, "find_spec", lambda name, *a: None if name == "ziglang" else real(name, *a))
-    monkeypatch.setattr(RF, "default_fmu_paths", lambda *a, **k: (tmp_path / "none" / "FrictionContact2D.fmu",
-                                                                  tmp_path / "none" / "ModalOscillator2DOF.fmu"))
+    monkeypatch.setenv("FRICTIONFMU_DIST", str(fmus["contact"].parent))
     s = RF.stage_fmus(tmp_path, None)
     assert s.build == "pythonfmu" and s.contact == str(tmp_path / "fmu" / "FrictionContact2D.fmu")
+    assert (tmp_path / "fmu" / "FrictionContact2D.fmu").read_bytes() == fmus["contact"].read_bytes()
     assert "ziglang" in s.source and "not installed" in s.source
     with pytest.raises(FrictionInputError, match="`fmus` 'native'.*ziglang"):
         RF.stage_fmus(tmp_path, None, fmus="native")
 
 
-def test_native_built_from_the_checkout(tmp_path):
-    """With the toolchain: the native pair for this platform in out/fmu/native/ (about 15 s)."""
+def test_native_from_the_user_cache(tmp_path, monkeypatch, fmus):  # noqa: F811
+    """With the toolchain and no dist/: the native pair for this platform is built once into the
+    user cache and copied into out/fmu/native/ (about 15 s the first time)."""
     pytest.importorskip("ziglang")
     if RF.host_platform() is None:
         pytest.skip("no native build for this platform")
-    s = RF.stage_fmus(tmp_path, None)
-    assert s.build == "native" and s.contact == str(tmp_path / "fmu" / "native" / "FrictionContact2D.fmu")
-    assert (tmp_path / "fmu" / "FrictionContact2D.fmu").is_file()          # the pythonfmu pair too
+    monkeypatch.delenv("FRICTIONFMU_DIST", raising=False)
+    monkeypatch.chdir(tmp_path)
+    s = RF.stage_fmus(tmp_path / "out", None)
+    assert s.build == "native" and s.contact == str(tmp_path / "out" / "fmu" / "native" / "FrictionContact2D.fmu")
+    assert (tmp_path / "out" / "fmu" / "FrictionContact2D.fmu").is_file()          # the pythonfmu pair too
+    assert "user cache" in s.source
 
 
 def test_reproduce_checks_the_argument():

@@ -81,6 +81,8 @@ def full_report(tmp_path) -> dict:
         "title": "Reproduction of Yang & Menq (1998)",
         "generated": "2024-01-02T03:04:05+00:00",
         "command": "frictionfmu reproduce --quick --out report/",
+        "headline": "All checks passed; expected disagreement: n = 2 N.",
+        "success": True,
         "summary": ["all figures written", "2 checks passed"],
         "parameters": {"quick": True, "amax": 4.0, "n": 41, "loads": [0.0, 2.0, 5.0]},
         "versions": {"numpy": "2.4.0", "frictionfmu": "0.1.0"},
@@ -132,7 +134,7 @@ def test_floats_in_rendered_table(tmp_path):
 def test_all_text_is_escaped(tmp_path):
     make_png(tmp_path / "f.png", 3)
     report = {
-        "title": EVIL, "generated": EVIL, "command": EVIL, "summary": [EVIL],
+        "title": EVIL, "generated": EVIL, "command": EVIL, "headline": EVIL, "summary": [EVIL],
         "parameters": {EVIL: EVIL}, "versions": {EVIL: EVIL},
         "stages": [{"name": EVIL, "seconds": 1.0, "status": EVIL}],
         "sections": [{"id": EVIL, "title": EVIL, "text": [EVIL],
@@ -315,3 +317,33 @@ def test_headless_chromium_render(tmp_path):
     # not blank: text, table rules and the two plots give real contrast
     assert gray.std() > 0.05, gray.std()
     assert (gray < 0.5).mean() > 0.002  # dark pixels (text, lines) present
+
+
+def test_headline_under_the_title(tmp_path):
+    """The verdict line sits right under the title, before the contents, coloured by ``success``."""
+    for success, cls in ((True, "headline status-ok"), (False, "headline status-bad"), (None, "headline")):
+        text = render_html(tmp_path, {"title": "T", "headline": "All checks passed; expected: n = 2 N.",
+                                      "success": success, "summary": ["s"]})
+        i_h1, i_head, i_nav = (text.index("<h1>"), text.index('id="headline"'),
+                               text.index('<nav class="toc"'))
+        assert i_h1 < i_head < i_nav
+        assert f'<p class="{cls}" id="headline">All checks passed; expected: n = 2 N.</p>' in text
+    assert 'id="headline"' not in render_html(tmp_path, {"title": "T"})
+
+
+def test_index_html_is_written_atomically(tmp_path, monkeypatch):
+    """A failing write (here: the disk full at the flush) keeps the old index.html whole and
+    leaves no temporary file."""
+    import os as _os
+
+    write_index_html(tmp_path, {"title": "old"})
+    old = (tmp_path / "index.html").read_text(encoding="utf-8")
+
+    def full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_os, "fsync", full)
+    with pytest.raises(OSError, match="No space"):
+        write_index_html(tmp_path, {"title": "new"})
+    assert (tmp_path / "index.html").read_text(encoding="utf-8") == old
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html"]

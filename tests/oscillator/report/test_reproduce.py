@@ -31,6 +31,7 @@ import pytest
 from oscillator import ModalSystem
 from oscillator.report.compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE
 from oscillator.report.paper import PAPER_TABLE2
+from oscillator.report.scaling import VERDICTS
 from _support._chromium import dump_dom, find_chromium
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.report_outline import diff, report_structure
@@ -79,6 +80,23 @@ def test_outputs_exist(report):
         assert (out / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert [s["status"] for s in d["stages"]] == ["ok"] * len(d["stages"])
     assert json.loads((out / "summary.json").read_text())["message"] == d["message"]
+    # every file written atomically: no temporary file left behind
+    assert not [p.name for p in out.rglob("*.part")]
+
+
+def test_headline_names_the_expected_disagreement(report):
+    """Issue 12: ``success: true`` while the n = 2 HB-TI row read "no", explained only further down.
+    The message (one line) and the top of index.html say it."""
+    out, d, _ = report
+    assert d["success"] is True and "\n" not in d["message"]
+    assert set(d["checks"]["hb_ti_beyond_tolerance"]) == {"2"}
+    head = d["message"].split(" Report in ")[0]
+    assert head.startswith("All checks passed (") and "expected disagreement: single-term harmonic balance" in head
+    assert "(n = 2 N: " in head and "H = 5: " in head
+    page = (out / "index.html").read_text(encoding="utf-8")
+    import html as _html
+    assert f'<p class="headline status-ok" id="headline">{_html.escape(head, quote=True)}</p>' in page
+    assert page.index('id="headline"') < page.index('<nav class="toc"')
 
 
 def test_report_structure_is_pinned(report):
@@ -87,7 +105,16 @@ def test_report_structure_is_pinned(report):
     the report before the issue-10 refactor (``report_pins.json``, from ``reproduce --quick``)."""
     out, _, _ = report
     pins = json.loads((Path(__file__).with_name("report_pins.json")).read_text(encoding="utf-8"))
-    assert diff(pins, report_structure(out)) == []
+    assert diff(_one_verdict(pins), _one_verdict(report_structure(out))) == []
+
+
+def _one_verdict(structure: dict) -> dict:
+    """The structure with the scaling verdict (which depends on the machine's load) as one token."""
+    def sub(text):
+        for v in VERDICTS.values():
+            text = text.replace(v, "<scaling verdict>")
+        return text
+    return {**structure, "html": [[sec, tag, sub(text)] for sec, tag, text in structure["html"]]}
 
 
 def test_quiet_with_json(report):
@@ -177,6 +204,15 @@ def test_scaling_measured(report):
     assert sc["identical"] is True                # the numbers do not depend on the worker count
     assert sc["speedup"] == pytest.approx(sc["wall_1_s"] / sc["wall_2_s"])
     assert len(_csv(out / "scaling.csv")) == 2
+    # issue 12: the speed-up (0.97 under load) came with no comment; now it never comes without
+    assert len(sc["load_start"]) == 3 and sc["cpu_count"] >= 1 and sc["usable_cores"] >= 1
+    assert 1.0 <= sc["best_speedup"] <= 2.0 and sc["slowdown_2"] > 0
+    assert sc["comment"].startswith(f"Speed-up {sc['speedup']:.2f} of at most {sc['best_speedup']:.2f}")
+    assert any(sc["comment"].endswith(v + ".") for v in VERDICTS.values())
+    assert (VERDICTS["loaded"] in sc["comment"]) == sc["loaded"]
+    import html as _html
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert page.count(_html.escape(sc["comment"], quote=True)) == 2       # summary and its section
 
 
 def test_index_html_content(report):
@@ -228,15 +264,18 @@ def test_failed_jobs_are_reported(tmp_path, capfd):
 
     calls = []
     r = reproduce(tmp_path / "r", quick=True, scheduler="serial", fmu_dir=tmp_path / "no-fmus",
-                  scaling=False, extra_jobs=[SweepJob("timeint", 1.0, 1.2, mu=-1.0)],
+                  scaling=False, extra_jobs=[SweepJob("timeint", 1.0, 1.2, k=1e6, steps_per_period=8)],
                   progress=lambda i, n, stage: calls.append((i, n, stage)))
     assert not r.success
     kinds = {f["job"].split("|")[0] for f in r.failures}
     assert kinds == {"cosim", "timeint"}
-    assert any("`mu` must be >= 0" in f["error"] for f in r.failures)
+    assert any("`steps_per_period` must be >=" in f["error"] for f in r.failures)   # beyond the stability limit
     assert all("not found" in f["error"] for f in r.failures if f["job"].startswith("cosim"))
     html = (tmp_path / "r" / "index.html").read_text()
     assert "Failed jobs" in html and "not found" in html
+    # the headline says it first, in one line (and the expected n = 2 disagreement after it)
+    assert r.message.startswith(f"FAILED: {len(r.failures)} of ") and "\n" not in r.message
+    assert '<p class="headline status-bad" id="headline">FAILED: ' in html
     # the other jobs' results are in the report
     rows = _csv(tmp_path / "r" / "validation.csv")
     assert any(r["status"] == "ok" for r in rows)
@@ -244,7 +283,8 @@ def test_failed_jobs_are_reported(tmp_path, capfd):
     # progress: every stage but index.html reported, in order, ending at done == total
     names = [s["name"] for s in r.stages]
     assert names == ["contact figures", "harmonic balance", "FMUs", "validation sweep",
-                     "figure 8 and tables", "multi-harmonic check", "index.html"]
+                     "figure 8 and tables", "multi-harmonic check", "normal load and separation",
+                     "index.html"]
     assert list(dict.fromkeys(c[2] for c in calls)) == names[:-1]
     for stage in names[:-1]:
         last = [c for c in calls if c[2] == stage][-1]
@@ -278,3 +318,27 @@ def test_progress_argument():
 
     with pytest.raises(FrictionInputError, match="`progress`"):
         reproduce("unused-dir", progress=3)
+
+
+def test_write_failing_during_the_run_names_out(tmp_path, monkeypatch):
+    """A write that fails mid-run (a full disk) under ``out`` is a FrictionInputError naming the
+    file, not a traceback (the CLI turns it into exit 2)."""
+    import importlib
+
+    from contact import FrictionInputError
+
+    rep = importlib.import_module("oscillator.report.reproduce")
+
+    def boom(*a, **k):
+        raise OSError(28, "No space left on device", str(tmp_path / "r" / "figure3.csv"))
+
+    monkeypatch.setattr(rep, "contact_figures", boom)
+    with pytest.raises(FrictionInputError, match=r"`out` could not be written: .*figure3.csv.*No space"):
+        rep.reproduce(tmp_path / "r", quick=True, scheduler="serial", scaling=False)
+
+    def elsewhere(*a, **k):
+        raise OSError(2, "No such file or directory", "/nonexistent/elsewhere")
+
+    monkeypatch.setattr(rep, "contact_figures", elsewhere)
+    with pytest.raises(FileNotFoundError):              # not under out: not relabelled
+        rep.reproduce(tmp_path / "r", quick=True, scheduler="serial", scaling=False)

@@ -12,6 +12,7 @@ import json
 import pytest
 
 from _support.fmu import fmus  # noqa: F401 (session fixture)
+from _support.sweep import FAILING_ERROR, failing_job
 from contact import FrictionInputError
 from oscillator import ModalSystem, hb_point, time_integrate
 from oscillator.cli import main
@@ -25,7 +26,7 @@ def _jobs():
     js = make_grid([0.5, 5.0, "stuck"], [1.1, 1.45], kinds=("timeint",))
     js += make_grid([2.0, 20.0], [1.3], kinds=("cosim",), steps_per_period=128)
     js.append(SweepJob("timeint", 2.0, 1.2, mu=0.3, k=(20.0, 0.0, 20.0)))
-    js.append(SweepJob("timeint", 2.0, 1.2, mu=-1.0))           # fails: mu < 0
+    js.append(failing_job(2.0, 1.2))                            # fails: beyond the stability limit
     return js
 
 
@@ -62,7 +63,8 @@ def test_mu_and_stiffness_reach_the_model(serial):
 def test_failed_job_is_reported_not_fatal(serial):
     bad = [r for r in serial.rows if r["status"] != "ok"]
     assert len(bad) == 1 and serial.n_failed == 1 and not serial.success
-    assert "`mu` must be >= 0, got -1" in bad[0]["error"]
+    assert bad[0]["error"].startswith(FAILING_ERROR)
+    assert serial.message.startswith(f"1 of {len(_jobs())} jobs failed: 1 x {FAILING_ERROR}")
     assert bad[0]["amp_x"] is None
     assert all(r["status"] == "ok" for r in serial.rows if r is not bad[0])
     assert serial.summary()["failures"][0]["key"] == bad[0]["key"]
@@ -77,13 +79,25 @@ def test_cosim_rows_agree_with_time_integration(serial):
             assert abs(r["amp_x"] / ti.amp_x - 1.0) < 0.02
 
 
-def test_local_cluster_two_workers_same_numbers(serial, fmus, tmp_path):  # noqa: F811
-    """The same jobs on a LocalCluster of 2 worker processes: the same rows, bit for bit."""
-    seen = []
+def test_local_cluster_two_workers_same_numbers(serial, fmus, tmp_path, monkeypatch):  # noqa: F811
+    """The same jobs on a LocalCluster of 2 worker processes: the same rows, bit for bit; the
+    workers' private FMU directories (in their TMPDIR) exist while they work and are gone after."""
+    import os
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setenv("TMPDIR", str(tmp))            # the worker processes' tempfile.gettempdir()
+    seen, dirs = [], set()
+
+    def progress(i, n, row):
+        seen.append(i)
+        dirs.update(e for e in os.listdir(tmp) if e.startswith("frictionfmu"))
+
     d = run_sweep(_jobs(), n_workers=2, journal=tmp_path / "dask.jsonl", contact_fmu=fmus["contact"],
-                  oscillator_fmu=fmus["oscillator"], progress=lambda i, n, row: seen.append(i))
+                  oscillator_fmu=fmus["oscillator"], progress=progress)
     assert d.workers == 2 and d.scheduler == "local"
     assert seen == list(range(1, len(_jobs()) + 1))
+    assert dirs and all(e.startswith("frictionfmu-worker-") for e in dirs)
+    assert not [e for e in os.listdir(tmp) if e.startswith("frictionfmu")]
     for a, b in zip(serial.rows, d.rows):
         assert a["key"] == b["key"] and a["status"] == b["status"]
         for c in ("amp_x", "amp_y", "aspect_ratio", "energy_per_cycle", "cycles", "hb_amp_x"):
@@ -95,7 +109,7 @@ def test_local_cluster_two_workers_same_numbers(serial, fmus, tmp_path):  # noqa
 
 def test_resume_computes_only_missing(tmp_path):
     jr = tmp_path / "j.jsonl"
-    first = make_grid([1.0], [1.2, 1.3]) + [SweepJob("timeint", 1.0, 1.4, mu=-1.0)]
+    first = make_grid([1.0], [1.2, 1.3]) + [failing_job(1.0, 1.4)]
     r1 = run_sweep(first, scheduler="serial", journal=jr)
     assert r1.n_failed == 1
     # an interrupted writer leaves a partial line: it must be ignored
@@ -119,7 +133,7 @@ def test_missing_fmu_fails_cosim_jobs_only(tmp_path):
     r = run_sweep(jobs, scheduler="serial", contact_fmu=tmp_path / "nope.fmu",
                   oscillator_fmu=tmp_path / "nope2.fmu")
     assert [x["status"] for x in r.rows] == ["error", "ok"]
-    assert "not found" in r.rows[0]["error"] and "build_fmu.py" in r.rows[0]["error"]
+    assert "not found" in r.rows[0]["error"] and "build-fmu" in r.rows[0]["error"]
 
 
 def test_bad_arguments(tmp_path):
@@ -133,6 +147,12 @@ def test_bad_arguments(tmp_path):
         run_sweep([SweepJob("timeint", 1, 1.2)], scheduler="localhost")
     with pytest.raises(FrictionInputError, match="SweepJob"):
         run_sweep([("timeint", 1, 1.2)], scheduler="serial")
+    from oscillator.sweep import jobs as jobs_mod
+    three = make_grid([1.0], [1.2, 1.3, 1.4])
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(jobs_mod, "MAX_JOBS", 2)
+        with pytest.raises(FrictionInputError, match="`jobs` must give at most 2 jobs"):
+            run_sweep(three, scheduler="serial")
 
 
 def _cli(monkeypatch, capsys, argv):
@@ -162,9 +182,26 @@ def test_cli_sweep_json_and_grid_file(monkeypatch, capsys, tmp_path):
 
 
 def test_cli_sweep_reports_failures(monkeypatch, capsys, tmp_path):
-    code, d = _cli(monkeypatch, capsys, ["sweep", "--normal-load", "1", "--freq", "1.2", "--mu", "0.5", "-1",
-                                         "--serial", "--out", str(tmp_path / "r.csv"), "--json"])
-    assert code == 1 and d["n_failed"] == 1 and "`mu` must be >= 0" in d["failures"][0]["error"]
+    """A failing job: exit 1, and the one line saying how many failed and why (stderr without
+    --json, ``message`` with it)."""
+    argv = ["sweep", "--normal-load", "1", "--freq", "1.2", "--k", "20", "1e6", "--steps-per-period", "64",
+            "--serial", "--out", str(tmp_path / "r.csv")]
+    code, d = _cli(monkeypatch, capsys, argv + ["--json"])
+    assert code == 1 and d["n_failed"] == 1 and not d["success"]
+    assert d["failures"][0]["error"].startswith(FAILING_ERROR)
+    assert d["message"].startswith(f"1 of 2 jobs failed: 1 x {FAILING_ERROR}") and "\n" not in d["message"]
+    assert main(argv + ["--resume"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "1 of 2 jobs failed: 1 x FrictionInputError" in err[0]
+
+
+def test_failure_summary_groups_the_reasons():
+    from oscillator.sweep.runner import failure_summary
+    rows = [{"error": "FrictionInputError: `contact_fmu` not found: 'x'"}] * 3 + [{"error": "A\n  b"}]
+    rows += [{"error": "E" * 300}, {"error": "F"}, {"error": None}]
+    msg = failure_summary(rows, 12)
+    assert msg.startswith("7 of 12 jobs failed: 3 x FrictionInputError: `contact_fmu` not found: 'x'; 1 x A b; ")
+    assert msg.endswith("2 other error(s)") and "E" * 117 + "..." in msg and "\n" not in msg
 
 
 @pytest.mark.parametrize("argv, match", [
@@ -237,11 +274,12 @@ def test_progress_bar_only_on_a_terminal_without_json(tmp_path, json_flag):
         assert b"sweep [" in data and b"2/2" in data
 
 
-def test_worker_killed_mid_sweep_loses_nothing(serial, fmus):  # noqa: F811
+def test_worker_killed_mid_sweep_loses_nothing(serial, fmus, tmp_path, monkeypatch):  # noqa: F811
     """SIGKILL one worker process after the first row: its nanny restarts it, Dask reruns the job it
     held, and every job still returns its row, equal to the serial run's."""
     import os
     import signal
+    monkeypatch.setenv("TMPDIR", str(tmp_path))       # the killed worker's FMU copies stay there
 
     killed = []
 

@@ -1,0 +1,329 @@
+"""What ``python build_fmu.py`` and ``frictionfmu build-fmu`` write, and the user cache of builds.
+
+:func:`build_all` writes the pythonfmu FMUs and the SSP file into a folder
+(``dist/`` by default) and, with ``native=True``, the native build into its
+``native/`` subfolder; :func:`add_arguments`/:func:`run` are the one command
+line both entry points share.
+
+:func:`cached_build` is where the co-simulation finds FMUs nobody built: it
+builds them once into the user cache (:func:`cache_dir`), in a folder keyed by
+the project version and the digest of every source that goes into the FMUs
+(``fmus-<version>-<digest>``, native: ``native-<version>-<digest>-<platform>``).
+The build runs in a private temporary folder inside the cache and is renamed
+into place when complete (``os.replace`` of a directory, atomic on one file
+system); a lock file serialises concurrent processes, so when several start at
+once one builds and the others wait for its result.  A completed build is
+marked by ``paths.json`` (relative paths), checked on every use.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Optional
+
+from fmu_src import builder, ssp
+
+__all__ = ["CACHE_ENV", "DIST_ENV", "build_all", "build_cached", "cache_dir", "cached_build", "current_guids",
+           "find_fmus", "host_platform",
+           "add_arguments", "run", "main"]
+
+#: Environment variable that moves the user cache of FMU builds.
+CACHE_ENV = "FRICTIONFMU_FMU_CACHE"
+#: How long a process waits for another one's build [s] before giving up.
+LOCK_TIMEOUT = 1800.0
+
+
+def host_platform() -> Optional[str]:
+    """The FMI platform folder of this machine among the native build's, or ``None``."""
+    system, machine = platform.system(), platform.machine().lower()
+    if machine in ("x86_64", "amd64"):
+        return {"Linux": "linux64", "Windows": "win64", "Darwin": "darwin64"}.get(system)
+    if machine in ("aarch64", "arm64"):
+        return {"Linux": "aarch64-linux", "Darwin": "aarch64-darwin"}.get(system)
+    return None
+
+
+def _native_build():
+    from fmu_src.native import build  # lazy: needs numba/llvmlite only when native FMUs are built
+
+    return build
+
+
+def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: float = 5.0,
+              frequency: float = 1.3, native: bool = False, targets=None) -> dict:
+    """Build the FMUs and the SSP file into ``out_dir``; return ``{name: path}``.
+
+    Parameters
+    ----------
+    out_dir : path
+        Output folder (created).
+    normal_load_input : bool
+        Also build ``FrictionContact2D_load_input.fmu`` (``normal_load`` an input).
+    normal_load, frequency : float
+        Normal load [N] and excitation frequency [Hz] bound in the SSP file.
+    native : bool
+        Also build the native FMUs and SSP into ``out_dir/native`` (``native_*`` keys).
+    targets : sequence of str, optional
+        Platforms of the native build (default all).
+    """
+    out = Path(out_dir)
+    paths = builder.build_pythonfmu(out, normal_load_input=normal_load_input)
+    paths["ssp"] = ssp.build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
+                                 frequency=frequency)
+    if native:
+        nb = _native_build()
+        kw = {} if targets is None else {"targets": tuple(targets)}
+        paths.update({f"native_{k}": v for k, v in nb.build_native(
+            out / "native", normal_load=normal_load, frequency=frequency,
+            normal_load_input=normal_load_input, reference=paths if normal_load_input else None,
+            **kw).items()})
+    return paths
+
+
+# ----------------------------------------------------------------- the user cache
+def cache_dir() -> Path:
+    """The user cache of FMU builds.
+
+    ``$FRICTIONFMU_FMU_CACHE`` if set; else ``%LOCALAPPDATA%\\frictionfmu\\Cache`` (Windows),
+    ``~/Library/Caches/frictionfmu`` (macOS), ``$XDG_CACHE_HOME/frictionfmu`` or
+    ``~/.cache/frictionfmu``.
+    """
+    env = os.environ.get(CACHE_ENV)
+    if env:
+        return Path(env)
+    if sys.platform == "win32" and os.environ.get("LOCALAPPDATA"):
+        return Path(os.environ["LOCALAPPDATA"]) / "frictionfmu" / "Cache"
+    if sys.platform == "darwin":
+        return Path.home() / "Library" / "Caches" / "frictionfmu"
+    return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "frictionfmu"
+
+
+def _read_marker(folder: Path) -> Optional[dict]:
+    """``paths.json`` of a completed build as absolute paths, or ``None`` (missing, broken, or
+    pointing at a file that is not there)."""
+    try:
+        rel = json.loads((folder / "paths.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError, UnicodeDecodeError):
+        return None
+    if not isinstance(rel, dict):
+        return None
+    paths = {}
+    for key, name in rel.items():
+        if not (isinstance(key, str) and isinstance(name, str)) or Path(name).is_absolute() or ".." in Path(name).parts:
+            return None
+        p = folder / name
+        if not p.exists():
+            return None
+        paths[key] = p
+    return paths
+
+
+class _Lock:
+    """An exclusive lock on ``path`` (``fcntl.flock``/``msvcrt.locking``), polled up to ``timeout`` [s].
+
+    Released by the OS if the holder dies, so a killed build never blocks the next one.
+    """
+
+    def __init__(self, path: Path, timeout: float = LOCK_TIMEOUT) -> None:
+        self.path, self.timeout, self.fh = path, timeout, None
+
+    def _try(self) -> bool:
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - Windows
+            import msvcrt
+
+            try:
+                msvcrt.locking(self.fh.fileno(), msvcrt.LK_NBLCK, 1)
+                return True
+            except OSError:
+                return False
+        try:
+            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return True
+        except OSError:
+            return False
+
+    def __enter__(self) -> "_Lock":
+        self.fh = open(self.path, "a+")
+        deadline = time.monotonic() + self.timeout
+        while not self._try():
+            if time.monotonic() > deadline:
+                self.fh.close()
+                raise RuntimeError(f"another process has held the FMU build lock {self.path} for "
+                                   f"{self.timeout:g} s; remove the cache folder's partial build and retry")
+            time.sleep(0.2)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.fh.close()                       # closing releases the lock
+
+
+def _build_once(root: Path, key: str, build) -> dict:
+    """``build(tmp_folder) -> {name: path}`` once into ``root/key`` (module docstring)."""
+    final = root / key
+    found = _read_marker(final)
+    if found is not None:
+        return found
+    root.mkdir(parents=True, exist_ok=True)
+    with _Lock(root / f".{key}.lock"):
+        found = _read_marker(final)            # built by another process while we waited
+        if found is not None:
+            return found
+        tmp = Path(tempfile.mkdtemp(prefix=f".{key}.tmp-", dir=root))
+        try:
+            paths = build(tmp)
+            rel = {k: Path(v).resolve().relative_to(tmp.resolve()).as_posix() for k, v in paths.items()}
+            (tmp / "paths.json").write_text(json.dumps(rel, indent=1, sort_keys=True), encoding="utf-8")
+            if final.exists():                 # an incomplete or broken build of the same key
+                shutil.rmtree(final)
+            os.replace(tmp, final)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+    found = _read_marker(final)
+    if found is None:  # pragma: no cover - the folder vanished under us
+        raise RuntimeError(f"the FMU build in {final} is incomplete")
+    return found
+
+
+def cached_build(*, native: bool = False, cache=None) -> dict:
+    """The FMUs of this version and these sources, built once into the user cache.
+
+    Parameters
+    ----------
+    native : bool
+        The native build for this machine's platform (``contact``, ``oscillator``,
+        ``contact_load_input``, ``ssp``) instead of the pythonfmu build (same keys).
+    cache : path, optional
+        Cache folder (default :func:`cache_dir`).
+
+    Returns
+    -------
+    dict
+        ``{name: Path}``; the FMUs of one build sit in one folder, named as in ``dist/``.
+    """
+    root = Path(cache) if cache is not None else cache_dir()
+    version = builder.project_version()
+    key = f"fmus-{version}-{builder.source_digest()}"
+    python = _build_once(root, key, lambda tmp: build_all(tmp, normal_load_input=True))
+    if not native:
+        return python
+    target = host_platform()
+    if target is None:
+        raise RuntimeError(f"no native build for this platform ({platform.system()} {platform.machine()})")
+    nb = _native_build()
+    nkey = f"native-{version}-{nb.source_digest()}-{target}"
+    return _build_once(root, nkey, lambda tmp: nb.build_native(
+        tmp, targets=(target,), normal_load_input=True, reference=python))
+
+
+#: Environment variable naming a folder of built FMUs (``dist/`` layout) that wins over ``./dist``.
+DIST_ENV = "FRICTIONFMU_DIST"
+
+
+def _guid_of(fmu: Path) -> Optional[str]:
+    import zipfile
+    from xml.etree import ElementTree as ET
+
+    try:
+        with zipfile.ZipFile(fmu) as zf:
+            return ET.fromstring(zf.read("modelDescription.xml")).get("guid")
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile, ET.ParseError):
+        return None
+
+
+def _pair_models(three_d: bool) -> tuple:
+    return ((builder.CONTACT3D_MODEL, builder.OSCILLATOR3D_MODEL) if three_d
+            else (builder.CONTACT_MODEL, builder.OSCILLATOR_MODEL))
+
+
+def current_guids(native: bool = False, three_d: bool = False) -> dict:
+    """``{model: GUID}`` that a build of the current sources gives (nothing is built)."""
+    models = _pair_models(three_d)
+    if native:
+        nb = _native_build()
+        digest = nb.source_digest()
+        return {m: nb._guid(m, "default", digest) for m in models}
+    return {m: builder.fmu_guid(m) for m in models}
+
+
+def find_fmus(directory=None, *, native: bool = False, build: bool = True, three_d: bool = False) -> tuple:
+    """``(contact, oscillator, source)``: the FMU pair to run and where it came from.
+
+    In this order: ``directory`` if given, else ``$FRICTIONFMU_DIST`` if set (each as is, also when
+    it holds no FMUs: the caller reports them missing); else ``./dist`` if it holds a pair built from
+    the current sources (its GUIDs are checked, so a stale ``dist/`` is passed over); else the user
+    cache (:func:`cached_build`, built now if missing, unless ``build`` is false).  ``native``: the
+    ``native/`` subfolder of each, or the cache's native build for this platform.  ``three_d``:
+    the 3D pair (``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; pythonfmu only, as there
+    is no native 3D oscillator).
+    """
+    if three_d and native:
+        raise ValueError("there is no native ModalOscillator3D: pass the native FrictionContact3D.fmu explicitly")
+    models = _pair_models(three_d)
+    names = (f"{models[0]}.fmu", f"{models[1]}.fmu")
+    sub = "native" if native else ""
+    for given, what in ((directory, "given folder"), (os.environ.get(DIST_ENV) or None, f"${DIST_ENV}")):
+        if given is not None:
+            d = Path(given) / sub
+            return d / names[0], d / names[1], f"{what} {d}"
+    d = Path.cwd() / "dist" / sub
+    pair = (d / names[0], d / names[1])
+    if all(p.is_file() for p in pair):
+        try:
+            want = current_guids(native, three_d)
+        except Exception:  # pragma: no cover - e.g. numba missing for the native digest
+            want = {}
+        if [_guid_of(p) for p in pair] == [want.get(models[0]), want.get(models[1])]:
+            return pair[0], pair[1], f"{d}"
+    if not build:
+        return pair[0], pair[1], f"{d}"
+    paths = cached_build(native=native)
+    keys = ("contact3d", "oscillator3d") if three_d else ("contact", "oscillator")
+    return paths[keys[0]], paths[keys[1]], f"user cache {paths[keys[0]].parent}"
+
+
+def build_cached(base_dir) -> dict:
+    """The pythonfmu build of :func:`cached_build` with ``base_dir`` as the cache (tests: one build
+    per session, shared by concurrent test processes)."""
+    return cached_build(cache=base_dir)
+
+
+# ----------------------------------------------------------------- command line
+def add_arguments(p, *, default_out: str = "dist") -> None:
+    """The options of ``build_fmu.py`` and ``frictionfmu build-fmu``."""
+    p.add_argument("--out", default=default_out, help=f"output folder (default: {default_out})")
+    p.add_argument("--normal-load-input", action="store_true",
+                   help="also build FrictionContact2D_load_input.fmu (normal_load as an input)")
+    p.add_argument("--normal-load", type=float, default=5.0, help="normal load bound in the SSP file [N] (default 5)")
+    p.add_argument("--frequency", type=float, default=1.3,
+                   help="excitation frequency bound in the SSP file [Hz] (default 1.3)")
+    p.add_argument("--native", action="store_true",
+                   help="also build the native FMUs and SSP (no Python at run time) into OUT/native "
+                        "(needs the ziglang package; docs/native.md)")
+
+
+def run(args) -> dict:
+    """Build what ``args`` (parsed by :func:`add_arguments`) asks for; ``{name: path}``."""
+    return build_all(args.out, normal_load_input=args.normal_load_input, normal_load=args.normal_load,
+                     frequency=args.frequency, native=args.native)
+
+
+def main(argv=None, *, default_out: str = "dist") -> int:
+    """``python build_fmu.py``: build, print ``name: path`` per file."""
+    import argparse
+
+    p = argparse.ArgumentParser(description="Build the FMI 2.0 co-simulation FMUs and the SSP file of "
+                                            "frictionfmu (docs/fmu.md, docs/native.md).")
+    add_arguments(p, default_out=default_out)
+    paths = run(p.parse_args(argv))
+    for key, path in paths.items():
+        print(f"{key:>20}: {path}")
+    return 0

@@ -1,0 +1,49 @@
+"""``frictionfmu build-fmu``: build the FMUs and the SSP file from the installed package.
+
+Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  The same code as
+``python build_fmu.py`` in a checkout (:mod:`fmu_src.dist`): the wheel carries ``fmu_src`` with
+its C sources, so a pip-installed package builds the same FMUs.
+"""
+
+from __future__ import annotations
+
+import time
+
+from contact._validation import check_scalar
+from contact.cli_common import add_json_flag, parse_real
+
+__all__ = ["register"]
+
+
+def _cmd_build(args) -> dict:
+    from fmu_src import dist  # lazy: the build code (and numba for --native) only for this command
+
+    check_scalar("normal_load", args.normal_load)                 # the SSP's bindings
+    check_scalar("frequency", args.frequency, strict=True)
+    t0 = time.perf_counter()
+    paths = dist.run(args)
+    return {"out": str(args.out), "files": {k: str(v) for k, v in paths.items()},
+            "native": bool(args.native), "normal_load": args.normal_load, "frequency": args.frequency,
+            "elapsed_s": time.perf_counter() - t0, "success": True, "message": f"{len(paths)} files written"}
+
+
+def _fmt(p: dict) -> str:
+    return "\n".join([f"{k:>20}: {v}" for k, v in p["files"].items()]
+                     + [f"{p['message']} in {p['elapsed_s']:.1f} s"])
+
+
+def register(subparsers) -> None:
+    """Add ``build-fmu`` to the ``frictionfmu`` CLI."""
+    from fmu_src import dist  # lazy: keeps `frictionfmu --help` from importing the build code
+
+    p = subparsers.add_parser(
+        "build-fmu", help="build the FMUs and the SSP file (pythonfmu; --native: no Python at run time)",
+        description="Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu and YangMenq2DOF.ssp into OUT "
+        "(and the native build into OUT/native with --native). The SSP binds the paper's Table 1 with "
+        "the given normal load and frequency; the FMUs inside it carry the same values as start values.")
+    dist.add_arguments(p, default_out="dist")
+    for action in p._actions:                    # numbers as the other subcommands parse them
+        if action.dest in ("normal_load", "frequency"):
+            action.type = parse_real
+    add_json_flag(p)
+    p.set_defaults(handler=_cmd_build, format_text=_fmt, func=_cmd_build)

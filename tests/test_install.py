@@ -1,0 +1,142 @@
+"""The installed package, as a new user has it: the wheel in a fresh virtual environment.
+
+The wheel is built from this checkout and installed (not editable) into a new virtual
+environment; the dependencies come from the environment running the tests (a ``.pth`` file
+appends its site-packages *after* the new environment's own, so the installed ``frictionfmu``
+wins and the checkout is never on ``sys.path``). Everything runs from an empty folder, with a
+private FMU cache and no ``$FRICTIONFMU_DIST``.
+
+Reference: issue 12's user path: ``frictionfmu build-fmu``; ``frictionfmu cosim --json`` with
+no FMU paths; the README's sweep example with no failed job; a sweep with a failing job exits 1.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+import sysconfig
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(cmd, cwd, env, timeout=900):
+    return subprocess.run(cmd, cwd=str(cwd), env=env, capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def venv(tmp_path_factory):
+    base = tmp_path_factory.mktemp("install")
+    wheels = base / "wheels"
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("FRICTIONFMU_", "PYTHONPATH"))}
+    env.update(PIP_NO_INPUT="1", PIP_DISABLE_PIP_VERSION_CHECK="1")
+    r = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)], base, env)
+    if r.returncode != 0:       # no network for the isolated build: the installed setuptools
+        r = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
+                  str(wheels), str(ROOT)], base, env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    (wheel,) = wheels.glob("frictionfmu-*.whl")
+    v = base / "venv"
+    r = _run([sys.executable, "-m", "venv", "--without-pip", str(v)], base, env)
+    assert r.returncode == 0, r.stderr[-2000:]
+    py = v / ("Scripts/python.exe" if os.name == "nt" else "bin/python")
+    site = Path(_run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], base, env)
+                .stdout.strip())
+    parent = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
+    (site / "zz_parent_env.pth").write_text("\n".join(sorted(parent)) + "\n")
+    r = _run([str(py), "-m", "pip", "install", "--no-deps", "-q", str(wheel)], base, env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    work = base / "empty"
+    work.mkdir()
+    env = dict(env, FRICTIONFMU_FMU_CACHE=str(base / "cache"), MPLBACKEND="Agg",
+               PATH=str(py.parent) + os.pathsep + env.get("PATH", ""))
+    env.pop("VIRTUAL_ENV", None)
+    return {"python": py, "bin": py.parent, "cwd": work, "env": env, "site": site, "cache": base / "cache"}
+
+
+def _cli(venv, *args, timeout=900):
+    exe = venv["bin"] / ("frictionfmu.exe" if os.name == "nt" else "frictionfmu")
+    return _run([str(exe), *args], venv["cwd"], venv["env"], timeout)
+
+
+def test_the_installed_package_runs_from_the_wheel(venv):
+    r = _run([str(venv["python"]), "-c", "import contact, oscillator, fmu_src; "
+              "print(contact.__file__); print(oscillator.__file__); print(fmu_src.__file__)"],
+             venv["cwd"], venv["env"])
+    assert r.returncode == 0, r.stderr
+    for line in r.stdout.split():
+        assert Path(line).resolve().is_relative_to(venv["site"].resolve()), line
+    for rel in ("fmu_src/native/glue.c", "fmu_src/native/fmi2/fmi2Functions.h", "fmu_src/native/build.py",
+                "fmu_src/frictioncontact2d.py", "fmu_src/_bootstrap.py"):
+        assert (venv["site"] / rel).is_file(), rel
+
+
+def test_build_fmu_from_the_installed_package(venv):
+    out = venv["cwd"] / "built"
+    r = _cli(venv, "build-fmu", "--out", str(out), "--normal-load", "10", "--frequency", "1.2", "--json")
+    assert r.returncode == 0, r.stderr[-3000:]
+    d = json.loads(r.stdout)
+    assert d["success"] and {"contact", "oscillator", "ssp"} <= set(d["files"])
+    for p in d["files"].values():
+        assert Path(p).is_file() and Path(p).parent == out
+    assert not (venv["cwd"] / "dist").exists()
+
+
+def test_build_fmu_native_from_the_installed_package(venv):
+    pytest.importorskip("ziglang")
+    out = venv["cwd"] / "built_native"
+    r = _cli(venv, "build-fmu", "--out", str(out), "--native", "--json")
+    assert r.returncode == 0, r.stderr[-3000:] + r.stdout[-3000:]
+    d = json.loads(r.stdout)
+    import zipfile
+
+    with zipfile.ZipFile(d["files"]["native_contact"]) as zf:
+        names = zf.namelist()
+    for lib in ("binaries/linux64/FrictionContact2D.so", "binaries/win64/FrictionContact2D.dll",
+                "binaries/darwin64/FrictionContact2D.dylib"):
+        assert lib in names
+
+
+def test_cosim_without_fmu_paths(venv):
+    """No dist/, no paths: the FMUs are built once into the user cache, then run."""
+    r = _cli(venv, "cosim", "--normal-load", "5", "--freq", "1.3", "--json")
+    assert r.returncode == 0, r.stderr[-3000:] + r.stdout[-2000:]
+    d = json.loads(r.stdout)
+    assert d["success"] is True and d["amp_x"] > 0
+    assert Path(d["contact_fmu"]).resolve().is_relative_to(venv["cache"].resolve())
+    r2 = _cli(venv, "cosim", "--normal-load", "5", "--freq", "1.3", "--json")          # reused
+    assert json.loads(r2.stdout)["contact_fmu"] == d["contact_fmu"]
+
+
+def _readme_sweep_example() -> str:
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    (code,) = [b for b in blocks if "run_sweep" in b]
+    return "\n".join(line[2:] if line.startswith("  ") else line for line in code.splitlines())
+
+
+def test_readme_sweep_example_has_no_failed_job(venv):
+    script = venv["cwd"] / "readme_sweep.py"
+    script.write_text(_readme_sweep_example() + "\n    print('SUCCESS', res.success, res.n_failed)\n")
+    r = _run([str(venv["python"]), str(script)], venv["cwd"], venv["env"])
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert "SUCCESS True 0" in r.stdout, r.stdout[-2000:]
+    assert (venv["cwd"] / "sweep.parquet").is_file()
+
+
+def test_sweep_with_a_failing_job_exits_1(venv):
+    """One job fails at run time (time step beyond the integrator's stability limit with
+    k = 1e6 N/m: tests/_support/sweep.py); the run keeps the other row, exits 1 and says why."""
+    out = venv["cwd"] / "s.csv"
+    r = _cli(venv, "sweep", "--normal-load", "5", "--freq", "1.2", "--kind", "timeint", "--k", "20", "1e6",
+             "--steps-per-period", "64", "--out", str(out), "--serial", "--json")
+    d = json.loads(r.stdout)
+    assert r.returncode == 1, (r.returncode, r.stderr[-2000:])
+    assert d["success"] is False and d["n_failed"] == 1 and d["message"].startswith("1 of 2 jobs failed")
+    assert "steps_per_period" in d["message"] and "\n" not in d["message"]
+    assert out.is_file()
