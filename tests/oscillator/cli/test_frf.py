@@ -226,3 +226,18 @@ def test_frf_any_argument(capsys, cwd, argv, json_flag):
         os.unlink(cwd / plot)
     else:
         assert written == []
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--harmonics", "3", "--samples", "1000000000000"], ["`samples` must be <=", "GB"]),
+    (["--fmin", "1e307", "--fmax", "1.1e307", "--step", "1e306"], ["`freqs_hz`", "`fmax`", "[Hz]"]),
+    (["--step", "1e-300"], ["`step` must be >= 9e-08", "1e+07"]),
+])
+def test_frf_hostile_sizes_issue13(capsys, argv, words):
+    """Issue 13: each is exit 2 with one JSON object naming the user's parameter and its bound, no
+    warnings on stderr, no internal names ("`z`") and no 300-digit numbers."""
+    rc, out, err = run(capsys, "frf", *argv, "--json")
+    p = one_json(out)
+    assert rc == 2 and all(w in p["error"] for w in words), p
+    assert "`z`" not in p["error"] and len(p["error"]) < 300
+    assert "Warning" not in err and "Traceback" not in err
