@@ -57,8 +57,7 @@ def _summary(out: Path) -> dict:
         kinds = [row.get("kind") for row in csv.DictReader(f)]
     return {"n_jobs": sweep.get("n_jobs", len(kinds)), "n_cosim": kinds.count("cosim"), "success": s.get("success"),
             "message": s.get("message"), "fmu_build": s.get("fmu_build"),
-            "stages": {k: v.get("elapsed_s") if isinstance(v, dict) else v
-                       for k, v in (s.get("stages") or {}).items()}}
+            "stages": s.get("stages")}
 
 
 def main(argv=None) -> int:
