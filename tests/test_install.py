@@ -49,7 +49,9 @@ def venv(tmp_path_factory):
                 .stdout.strip())
     parent = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
     (site / "zz_parent_env.pth").write_text("\n".join(sorted(parent)) + "\n")
-    r = _run([str(py), "-m", "pip", "install", "--no-deps", "-q", str(wheel)], base, env)
+    # --ignore-installed: the parent environment's frictionfmu (visible through the .pth) must
+    # not count as "already satisfied"
+    r = _run([str(py), "-m", "pip", "install", "--no-deps", "--ignore-installed", "-q", str(wheel)], base, env)
     assert r.returncode == 0, r.stderr[-3000:]
     work = base / "empty"
     work.mkdir()

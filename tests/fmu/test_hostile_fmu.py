@@ -334,7 +334,9 @@ def test_pythonfmu_instances_are_freed_and_rss_stays_flat(fmus, key):
 
     Exact: no slave instance is alive afterwards, and the module's dict has the reference count
     it had (pythonfmu's findClass releases one per instantiation, the slave adds it back).  RSS
-    (after ``gc.collect()`` and ``malloc_trim``): growth below 1.5 MB.  Measured over 200 cycles
+    (after ``gc.collect()`` and ``malloc_trim``): growth below 4 MB, half of what the old leak
+    (13.4 MB per 200 cycles, 8 MB per 120) gives, as the allocator's heap varies by run: a clean
+    CI run measured 1.69 MB for the oscillator over 120 cycles.  Measured over 200 cycles
     after 50: 0.73-0.78 MB (oscillator, mostly an early step); over 1000: 0.26-0.27 MB (contact),
     0.25-1.73 MB (oscillator; two runs), of which pythonfmu 0.7's findClass still leaks a list
     of two and two short bytes objects per instantiation; the build with pinned
@@ -343,4 +345,4 @@ def test_pythonfmu_instances_are_freed_and_rss_stays_flat(fmus, key):
     """
     r = run_cycles(fmus[key], 120, 30)
     assert r["live"] == 0 and r["dict_refs"] == 0, r
-    assert r["growth"] < 1.5 * 2**20, r
+    assert r["growth"] < 4 * 2**20, r
