@@ -250,7 +250,7 @@ def current_guids(native: bool = False, three_d: bool = False) -> dict:
     if native:
         nb = _native_build()
         digest = nb.source_digest()
-        return {m: nb._guid(m, "default", digest) for m in models}
+        return {m: nb.native_guid(m, "default", digest) for m in models}
     return {m: builder.fmu_guid(m) for m in models}
 
 

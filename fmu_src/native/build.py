@@ -266,7 +266,9 @@ def _zip(path: Path, files: dict) -> None:
     os.replace(tmp, path)
 
 
-def _guid(model: str, variant: str, digest: str) -> str:
+def native_guid(model: str, variant: str, digest: str) -> str:
+    """The GUID of the native build of ``model`` (``variant``: "default", "load_input", ...) from the
+    sources of ``digest`` (:func:`source_digest`)."""
     return "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, f"frictionfmu-native:{model}:{variant}:{digest}")) + "}"
 
 
@@ -286,7 +288,7 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
         variables = _builders()[0].with_starts(variables, start)
         variant += ":start=" + json.dumps(start, sort_keys=True)
         gen = gen.with_name(f"{gen.name}-{hashlib.sha256(variant.encode()).hexdigest()[:12]}")
-    guid = _guid(model, variant, digest)
+    guid = native_guid(model, variant, digest)
     extra = (_contact_extra(variables, manifest["errors"][tag], normal_load_input, tag.upper())
              if tag in ("fc2d", "fc3d") else _oscillator_extra(variables))
     gen.mkdir(parents=True, exist_ok=True)

@@ -38,8 +38,9 @@ def register(subparsers) -> None:
 
     p = subparsers.add_parser(
         "build-fmu", help="build the FMUs and the SSP file (pythonfmu; --native: no Python at run time)",
-        description="Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu and YangMenq2DOF.ssp into OUT "
-        "(and the native build into OUT/native with --native). The SSP binds the paper's Table 1 with "
+        description="Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu, "
+        "ModalOscillator3D.fmu and YangMenq2DOF.ssp into OUT (and the native build into OUT/native "
+        "with --native). The SSP binds the paper's Table 1 with "
         "the given normal load and frequency; the FMUs inside it carry the same values as start values.")
     dist.add_arguments(p, default_out="dist")
     for action in p._actions:                    # numbers as the other subcommands parse them
