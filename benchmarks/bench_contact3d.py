@@ -20,24 +20,41 @@ paper's ``u_bar`` at ``u_z = 0``.  1000 samples per cycle, ``th = 2 pi i / 1000`
   ``cos th < -2/3``, 27 % of the cycle; the closing is fast, so it slips on);
 * ``stick-2col`` / ``slip-2col``: the 2D paths as (N, 2) (constant ``n = n0``).
 
+Two regimes (the target of issue 14 is 3D <= 1.5x the 2D figure in both):
+
+* streaming: one path of ``--n`` samples (default 1e7: 240 MB in and 240 MB
+  out for 3D, 160 and 160 MB for 2D), far beyond the caches, so the stick
+  and open loops are bound by memory bandwidth, and 3D moves 1.5x the bytes;
+* in cache: a path of ``--n-cache`` samples (default 2e4, 0.96 MB in and out
+  for 3D: inside a 2 MB L2) run ``--cache-reps`` times per timing (the
+  regime of the harmonic-balance AFT and of short paths): compute bound.
+  Timed on the kernels behind ``simulate(out=)`` (``path_iso_force``,
+  ``path3d_iso_force``), without the wrappers' validation (about 15 us per
+  call for either).
+
 Reported: ns per sample, ``time / samples``, best of ``--repeat`` rounds (each
 round runs every case once, 2D and 3D interleaved, so both see the same load),
-after a JIT warm-up, with a fresh output (``simulate``) and a reused one
-(``simulate(out=)``); the ratio 3D / 2D (``out=``) for the matching 2D path;
-and ``simulate_path`` (energy, phases, ``w``; information).  The clock is
+after a JIT warm-up, with a reused output (``simulate(out=)``) and in cache;
+the ratio 3D / 2D for the matching 2D path in both regimes, and the verdict
+against the target; for information ``simulate`` with a fresh output
+(measured apart: each case ``--repeat`` times in a row, so that the freed
+pages of the last result are reused; the rest is page faults) and
+``simulate_path`` (energy, phases, ``w``).  The clock is
 the process CPU time by default (``--clock wall``: ``time.perf_counter`` as
 ``bench_contact.py``): on a machine shared with other jobs the wall time
 also counts their time slices.
 
 Usage::
 
-    PYTHONPATH=. python benchmarks/bench_contact3d.py [--n 10000000] [--repeat 3] [--clock cpu|wall] [--json]
+    PYTHONPATH=. python benchmarks/bench_contact3d.py [--n 10000000] [--n-cache 20000]
+        [--cache-reps 100] [--repeat 5] [--clock cpu|wall] [--json]
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import sys
 import time
@@ -46,9 +63,12 @@ import numba
 import numpy as np
 
 from contact import Contact2D
+from contact import _law3d_kernels as _k3
+from contact import _law_kernels as _k2
 from contact.law3d import Contact3D
 
 PER_CYCLE = 1000
+TARGET = 1.5  # issue 14: 3D per sample <= 1.5x the 2D figure
 
 
 def theta(n: int) -> np.ndarray:
@@ -62,6 +82,21 @@ def ellipse(a: float, b: float, n: int) -> np.ndarray:
 
 def with_z(uxy: np.ndarray, uz: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.c_[uxy, uz])
+
+
+def make_paths(n: int):
+    """The 2D stick and slip paths and the 3D cases ``{name: (u, 2D reference name)}``."""
+    th = theta(n)
+    stick2, slip2 = ellipse(0.5, 0.25, n), ellipse(10.0, 5.0, n)
+    paths3 = {
+        "stick": (with_z(stick2, 0.2 * np.sin(th)), "stick"),
+        "slip": (with_z(slip2, 0.3 * np.cos(th)), "slip"),
+        "open": (with_z(slip2, -2.0 - 0.3 * np.cos(th)), "stick"),
+        "mixed": (with_z(slip2, 1.5 * np.cos(th)), "slip"),
+        "stick-2col": (stick2, "stick"),
+        "slip-2col": (slip2, "slip"),
+    }
+    return stick2, slip2, paths3
 
 
 def cpu_time(fn) -> float:
@@ -88,23 +123,18 @@ def phase_fractions(c: Contact3D, u: np.ndarray, f0) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=10_000_000, help="samples per path (default 1e7)")
-    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs (default 3)")
+    ap.add_argument("--n-cache", type=int, default=20_000,
+                    help="samples of the in-cache paths (default 2e4)")
+    ap.add_argument("--cache-reps", type=int, default=100,
+                    help="runs of the in-cache path per timing (default 100)")
+    ap.add_argument("--repeat", type=int, default=5, help="best of this many rounds (default 5)")
     ap.add_argument("--clock", choices=sorted(CLOCKS), default="cpu",
                     help="cpu: process CPU time (default; robust on a shared machine), wall: perf_counter")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
     args = ap.parse_args(argv)
     n = args.n
-    th = theta(n)
-    stick2, slip2 = ellipse(0.5, 0.25, n), ellipse(10.0, 5.0, n)
+    stick2, slip2, paths3 = make_paths(n)
     paths2 = {"stick": stick2, "slip": slip2}
-    paths3 = {
-        "stick": (with_z(stick2, 0.2 * np.sin(th)), "stick"),
-        "slip": (with_z(slip2, 0.3 * np.cos(th)), "slip"),
-        "open": (with_z(slip2, -2.0 - 0.3 * np.cos(th)), "stick"),
-        "mixed": (with_z(slip2, 1.5 * np.cos(th)), "slip"),
-        "stick-2col": (stick2, "stick"),
-        "slip-2col": (slip2, "slip"),
-    }
     c2 = Contact2D(1.0, 1.0, 1.0)
     c3 = Contact3D(1.0, 1.0, 1.0, 1.0)
     for u in [stick2, paths3["slip"][0], paths3["mixed"][0]]:  # JIT warm-up
@@ -112,59 +142,129 @@ def main(argv=None) -> int:
         c3.simulate(u[:100])
         c3.simulate_path(u[:100])
 
-    # every case once per round, rounds interleaved (2D and 3D see the same machine load)
+    # every case once per round, rounds interleaved (2D and 3D see the same machine load).
+    # The streaming cases all run on the same memory: each copies its path into one input
+    # arena and writes into one output arena.  In a VM the host decides where guest pages
+    # live; with a buffer per case the same kernel on the same path took 3.7 to 7.3 ns per
+    # sample depending on the buffer.  After the copy a pass over a 512 MB array evicts the
+    # path from the caches, so that every case starts from memory.
+    arena_in, arena_out = np.ones(3 * n), np.ones(3 * n)
+    evict = np.ones(64 * 1024 * 1024)
     cases = {}
+    # measured apart, after the rounds: the cases that allocate their results.  Run inside
+    # the rounds, a simulate_path call made the next streaming case about 40 ms slower
+    # (3D stick: 7.4-8.2 instead of 3.6-3.8 ns per sample, in every round).
+    apart = {}
+
+    def streaming(u, cols_out, run):
+        """(timed function, samples, setup): ``run(u_view, out_view)`` on the arenas."""
+        uin = arena_in[:u.size].reshape(u.shape)
+        out = arena_out[:n * cols_out].reshape(n, cols_out)
+
+        def setup():
+            np.copyto(uin, u)
+            evict.sum()
+        return (lambda: run(uin, out)), n, setup
+
     for name, u in paths2.items():
         f0 = u[0] if name == "stick" else None
-        buf = np.zeros_like(u)
-        cases[("2d", name, "simulate")] = (lambda u=u, f0=f0: c2.simulate(u, f0), n)
-        cases[("2d", name, "out")] = (lambda u=u, f0=f0, buf=buf: c2.simulate(u, f0, out=buf), n)
+        cases[("2d", name, "out")] = streaming(u, 2, lambda v, o, f0=f0: c2.simulate(v, f0, out=o))
     m = min(n, 1_000_000)
     for name, u in paths2.items():
         f0 = u[0] if name == "stick" else None
-        cases[("2d", name, "path")] = (lambda u=u, f0=f0: c2.simulate_path(u[:m], f0=f0), m)
+        apart[("2d", name, "path")] = (lambda u=u, f0=f0: c2.simulate_path(u[:m], f0=f0), m)
     for name, (u, _) in paths3.items():
         f0 = u[0, :2] if name.startswith("stick") else None
-        buf = np.zeros((n, 3))
-        cases[("3d", name, "simulate")] = (lambda u=u, f0=f0: c3.simulate(u, f0), n)
-        cases[("3d", name, "out")] = (lambda u=u, f0=f0, buf=buf: c3.simulate(u, f0, out=buf), n)
-        cases[("3d", name, "path")] = (lambda u=u, f0=f0: c3.simulate_path(u[:m], f0=f0), m)
+        cases[("3d", name, "out")] = streaming(u, 3, lambda v, o, f0=f0: c3.simulate(v, f0, out=o))
+        apart[("3d", name, "path")] = (lambda u=u, f0=f0: c3.simulate_path(u[:m], f0=f0), m)
+    # in cache: the same paths, short, each timing runs them --cache-reps times
+    nc, reps = args.n_cache, args.cache_reps
+    cstick2, cslip2, cpaths3 = make_paths(nc)
+
+    def repeated(fn):
+        def run():
+            for _ in range(reps):
+                fn()
+        return run
+
+    # the kernels behind simulate(out=) themselves: the wrappers' validation costs about
+    # 15 us per call (2D and 3D alike), which would be a third of a 2e4-sample call
+    one = np.ones(1)
+    for name, u in {"stick": cstick2, "slip": cslip2}.items():
+        f0 = u[0] if name == "stick" else np.zeros(2)
+        buf = np.zeros_like(u)
+        cases[("2d", name, "cache")] = (repeated(lambda u=u, f0=f0, buf=buf: _k2.path_iso_force(
+            u, 1.0, one, np.array([u[0, 0], u[0, 1], f0[0], f0[1], 0.0]), buf)), nc * reps, None)
+    for name, (u, _) in cpaths3.items():
+        f0 = u[0, :2] if name.startswith("stick") else np.zeros(2)
+        z = u[0, 2] if u.shape[1] == 3 else 0.0
+        buf = np.zeros((nc, 3))
+        cases[("3d", name, "cache")] = (repeated(lambda u=u, f0=f0, z=z, buf=buf: _k3.path3d_iso_force(
+            u, 1.0, 1.0, 1.0, 1.0, np.array([u[0, 0], u[0, 1], z, f0[0], f0[1], 0.0]), buf)), nc * reps,
+            None)
     best = {key: np.inf for key in cases}
     for _ in range(args.repeat):
-        for key, (fn, count) in cases.items():
+        for key, (fn, count, setup) in cases.items():
+            if setup is not None:
+                setup()
             best[key] = min(best[key], CLOCKS[args.clock](fn) / count)
+    # fresh output (simulate without out=): its cost is mostly page faults, which depend on
+    # whether the pages were touched before (in a VM the first touch of guest memory also
+    # faults on the host: about 25 ns per sample here).  Measured apart, each case --repeat
+    # times in a row, so that the previous result's freed pages are the ones reused.
+    fresh = {("2d", name): (lambda u=u, f0=(u[0] if name == "stick" else None): c2.simulate(u, f0))
+             for name, u in paths2.items()}
+    fresh.update({("3d", name): (lambda u=u, f0=(u[0, :2] if name.startswith("stick") else None):
+                                 c3.simulate(u, f0)) for name, (u, _) in paths3.items()})
+    for (dim, name), fn in fresh.items():
+        best[(dim, name, "simulate")] = min(CLOCKS[args.clock](fn) for _ in range(args.repeat)) / n
+    for key, (fn, count) in apart.items():
+        best[key] = min(CLOCKS[args.clock](fn) for _ in range(args.repeat)) / count
     ref = {name: dict(simulate=1e9 * best[("2d", name, "simulate")], out=1e9 * best[("2d", name, "out")],
-                      simulate_path=1e9 * best[("2d", name, "path")]) for name in paths2}
+                      simulate_path=1e9 * best[("2d", name, "path")],
+                      cache=1e9 * best[("2d", name, "cache")]) for name in paths2}
     rows = []
     for name, (u, ref_name) in paths3.items():
         f0 = u[0, :2] if name.startswith("stick") else None
         out_ns = 1e9 * best[("3d", name, "out")]
+        cache_ns = 1e9 * best[("3d", name, "cache")]
         rows.append(dict(path=name, phases=phase_fractions(c3, u, f0),
                          simulate_ns=1e9 * best[("3d", name, "simulate")], simulate_out_ns=out_ns,
                          ref2d=ref_name, ref2d_out_ns=ref[ref_name]["out"],
                          ratio=out_ns / ref[ref_name]["out"],
+                         cache_ns=cache_ns, ref2d_cache_ns=ref[ref_name]["cache"],
+                         cache_ratio=cache_ns / ref[ref_name]["cache"],
                          simulate_path_ns=1e9 * best[("3d", name, "path")]))
+    target = [r for r in rows if r["path"] in ("stick", "slip", "open")]
+    worst = max(max(r["ratio"], r["cache_ratio"]) for r in target)
+    verdict = dict(target=TARGET, worst_ratio=worst, met=bool(worst <= TARGET))
 
-    info = dict(samples=n, repeat=args.repeat, clock=args.clock, numba=numba.__version__, numpy=np.__version__,
-                python=platform.python_version(), machine=platform.machine())
+    info = dict(samples=n, cache_samples=nc, cache_reps=reps, repeat=args.repeat, clock=args.clock,
+                numba=numba.__version__, numpy=np.__version__,
+                python=platform.python_version(), machine=platform.machine(),
+                load_average=list(os.getloadavg()) if hasattr(os, "getloadavg") else None)
     if args.json:
-        print(json.dumps(dict(info, reference_2d=ref, results=rows)))
+        print(json.dumps(dict(info, reference_2d=ref, results=rows, verdict=verdict)))
         return 0
-    print(f"contact throughput, 3D vs 2D: {n:.0e} samples/path, best of {args.repeat}, "
-          f"{args.clock} clock, numba {numba.__version__}")
+    print(f"contact throughput, 3D vs 2D: {n:.0e} samples/path (in cache: {nc:.0e} x {reps}), "
+          f"best of {args.repeat}, {args.clock} clock, numba {numba.__version__}")
     print("2D Contact2D.simulate (bench_contact.py method), ns/sample:")
     for name, r in ref.items():
         print(f"  {name:<6} simulate {r['simulate']:6.1f}   simulate(out=) {r['out']:6.1f}   "
-              f"simulate_path {r['simulate_path']:6.1f}")
+              f"in cache {r['cache']:6.2f}   simulate_path {r['simulate_path']:6.1f}")
     print(f"{'3D path':<11} {'stick/slip/open':>17} {'simulate':>9} {'out=':>7} {'2D out=':>8} "
-          f"{'ratio':>6} {'simulate_path':>14}")
+          f"{'ratio':>6} {'cache':>7} {'2D':>6} {'ratio':>6} {'simulate_path':>14}")
     for r in rows:
         ph = r["phases"]
         fr = f"{ph['stick']:.2f}/{ph['slip']:.2f}/{ph['open']:.2f}"
         print(f"{r['path']:<11} {fr:>17} {r['simulate_ns']:9.1f} {r['simulate_out_ns']:7.1f} "
-              f"{r['ref2d_out_ns']:8.1f} {r['ratio']:6.2f} {r['simulate_path_ns']:14.1f}")
+              f"{r['ref2d_out_ns']:8.1f} {r['ratio']:6.2f} {r['cache_ns']:7.2f} {r['ref2d_cache_ns']:6.2f} "
+              f"{r['cache_ratio']:6.2f} {r['simulate_path_ns']:14.1f}")
     print("ns/sample = time / samples; ratio = 3D simulate(out=) / 2D simulate(out=) on the")
-    print("matching 2D path; simulate_path on the first 1e6 samples (energy, phases, w)")
+    print("matching 2D path, streaming (out=) and in cache; simulate = fresh output (page faults,")
+    print("measured apart); simulate_path on the first 1e6 samples (energy, phases, w)")
+    print(f"target (issue 14): stick, slip, open <= {TARGET}x the 2D figure in both regimes: "
+          f"worst {worst:.2f}x, {'met' if verdict['met'] else 'NOT met'}")
     return 0
 
 

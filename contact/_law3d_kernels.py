@@ -454,16 +454,26 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
     """The loop of :func:`path3d_iso` (``full``, a constant at each call site: track the
     energy and the outputs) and :func:`path3d_iso_force` (force only).
 
-    Continuing slip takes a shortcut: with ``f = R_a e`` on the limit,
-    ``V = k du / R_a`` and ``x = R_b/R_a - 1``, the segment slips from its start
-    iff ``e . V > x`` (``lambda(0) > 0``) and the trial force fails the stick
-    test; ``e`` then moves by the Moebius map over ``tau = |V| log1p(x)/x``
-    (:func:`_on_slip`).  ``1/R_a``, ``tau`` and the exponential depend on ``u``
-    only, off the force's dependency chain.  Other segments go through
-    :func:`segment3d_iso`.  Returned: a sum of the inputs of the general and
-    open branches and the stick branch's load; a non-finite sample reaches it
-    (a NaN load fails the stick test) or leaves a non-finite force, so sum and
-    final state are finite iff ``u`` is (but for overflow).
+    The samples are taken in runs of one kind, each a tight loop that leaves at
+    the first sample of another kind; that sample goes through the general
+    update (:func:`segment3d_iso`), which also sets the kind of the next run:
+
+    * continuing slip (``on``): with ``f = R_a e`` on the limit,
+      ``V = k du / R_a`` and ``x = R_b/R_a - 1``, the segment slips from its
+      start iff ``e . V > x`` (``lambda(0) > 0``) and the trial force fails the
+      stick test; ``e`` then moves by the Moebius map over
+      ``tau = |V| log1p(x)/x`` (:func:`_on_slip`).  ``1/R_a``, ``tau`` and the
+      exponential depend on ``u`` only, off the force's dependency chain;
+    * stick (closed, not on the limit): ``f + k du`` inside the limit at the
+      sample end sticks throughout (``|f(s)| - R(s)`` is convex in ``s``);
+    * open at both ends (force only; with ``full`` open samples take the
+      general update, which also tracks the slip-point travel).
+
+    The indices are unsigned, so the runs index without negative-index
+    wraparound code.  Returned: a sum of the inputs of the general and open
+    samples and the stick samples' load; a non-finite sample reaches it (a NaN
+    load fails the stick test) or leaves a non-finite force, so sum and final
+    state are finite iff ``u`` is (but for overflow).
     """
     n = u.shape[0]
     three = u.shape[1] == 3
@@ -482,7 +492,110 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
         ex = fx / fn
         ey = fy / fn
     acc = 0.0
-    for i in range(n):
+    lim = 1.0 + 4e-14
+    m2 = (mu * mu) * lim
+    # unsigned indices: no negative-index wraparound in the loops below
+    one = np.uint64(1)
+    n = np.uint64(n)
+    i = np.uint64(0)
+    while i < n:
+        if on:
+            # a run of continuing slip (Na > 0 while on)
+            while i < n:
+                nx = u[i, 0]
+                ny = u[i, 1]
+                nz = u[i, 2] if three else 0.0
+                Nb = n0 + kn * nz
+                if not Nb > 0.0:
+                    break
+                Rb = mu * Nb
+                iRa = 1.0 / Ra
+                x = Rb * iRa - 1.0
+                dux = nx - ux
+                duy = ny - uy
+                Vx = (k * iRa) * dux
+                Vy = (k * iRa) * duy
+                pv = ex * Vx + ey * Vy
+                L2 = Vx * Vx + Vy * Vy
+                if not _slips_on(pv, L2, x):
+                    break
+                lo = log1p_over(x)
+                L = math.sqrt(L2)
+                em = math.expm1(-L * lo) if want else math.exp(-L * lo) - 1.0
+                if want:
+                    sl, de = slip_integrals(pv / L, (Vx * ey - Vy * ex) / L, L, x, 1.0, 1.0 + x,
+                                            1.0, L * lo, 2.0 * x * lo, em)
+                    sl *= Ra / k
+                    e += de * (Ra * Ra / k)
+                ex, ey = _on_slip(ex, ey, Vx, Vy, pv, L2, x, em)
+                fx = Rb * ex
+                fy = Rb * ey
+                ux, uy, uz = nx, ny, nz
+                Na = Nb
+                Ra = Rb
+                f_out[i, 0] = fx
+                f_out[i, 1] = fy
+                f_out[i, 2] = Nb
+                if want_slip:
+                    slip_out[i] = sl
+                if want_e:
+                    energy_out[i] = e
+                if want_p:
+                    phase_out[i] = SLIP
+                i += one
+        elif Na > 0.0:
+            # a run of sticking samples: f + k du inside the limit at the sample (the
+            # closed contact's |f(s)| - R(s) is convex in s, so inside at both ends is
+            # stick throughout); Na > 0 holds in the run, since each sample has Nb > 0
+            while i < n:
+                nx = u[i, 0]
+                ny = u[i, 1]
+                nz = u[i, 2] if three else 0.0
+                Nb = n0 + kn * nz
+                tx = fx + k * (nx - ux)
+                ty = fy + k * (ny - uy)
+                if not (Nb > 0.0 and tx * tx + ty * ty <= (Nb * Nb) * m2):
+                    break
+                # an infinite load sticks too and reaches acc (cheaper than a test per sample)
+                acc += Nb
+                fx = tx
+                fy = ty
+                ux, uy, uz = nx, ny, nz
+                Na = Nb
+                f_out[i, 0] = fx
+                f_out[i, 1] = fy
+                f_out[i, 2] = Nb
+                if want_slip:
+                    slip_out[i] = 0.0
+                if want_e:
+                    energy_out[i] = e
+                if want_p:
+                    phase_out[i] = STICK
+                i += one
+        elif not want:
+            # a run of open samples, force only (a NaN in u_z lands here too, and in acc)
+            fx = 0.0
+            fy = 0.0
+            while i < n:
+                nx = u[i, 0]
+                ny = u[i, 1]
+                nz = u[i, 2] if three else 0.0
+                Nb = n0 + kn * nz
+                if Nb > 0.0:
+                    break
+                acc += (nx + ny) + Nb
+                ux, uy, uz = nx, ny, nz
+                Na = Nb
+                f_out[i, 0] = 0.0
+                f_out[i, 1] = 0.0
+                f_out[i, 2] = 0.0
+                if want_p:
+                    phase_out[i] = OPEN
+                i += one
+        if i == n:
+            break
+        # one sample of any other kind: a transition, or open with the energy tracked
+        Ra = mu * Na
         nx = u[i, 0]
         ny = u[i, 1]
         nz = u[i, 2] if three else 0.0
@@ -492,61 +605,15 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
         ux, uy, uz = nx, ny, nz
         Rb = mu * Nb
         sl = 0.0
-        ph = STICK
-        general = True
-        if Nb > 0.0 and Na > 0.0:
-            if on:
-                iRa = 1.0 / Ra
-                x = Rb * iRa - 1.0
-                Vx = (k * iRa) * dux
-                Vy = (k * iRa) * duy
-                pv = ex * Vx + ey * Vy
-                L2 = Vx * Vx + Vy * Vy
-                if _slips_on(pv, L2, x):
-                    lo = log1p_over(x)
-                    L = math.sqrt(L2)
-                    em = math.expm1(-L * lo) if want else math.exp(-L * lo) - 1.0
-                    if want:
-                        sl, de = slip_integrals(pv / L, (Vx * ey - Vy * ex) / L, L, x, 1.0, 1.0 + x,
-                                                1.0, L * lo, 2.0 * x * lo, em)
-                        sl *= Ra / k
-                        e += de * (Ra * Ra / k)
-                    ex, ey = _on_slip(ex, ey, Vx, Vy, pv, L2, x, em)
-                    fx = Rb * ex
-                    fy = Rb * ey
-                    ph = SLIP
-                    general = False
-            if general:
-                tx = fx + k * dux
-                ty = fy + k * duy
-                # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout; an
-                # infinite load sticks too and reaches acc (cheaper than a test per sample)
-                if tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14):
-                    acc += Nb
-                    fx = tx
-                    fy = ty
-                    on = False
-                    Na = Nb
-                    Ra = Rb
-                    f_out[i, 0] = fx
-                    f_out[i, 1] = fy
-                    f_out[i, 2] = Nb
-                    if want_slip:
-                        slip_out[i] = 0.0
-                    if want_e:
-                        energy_out[i] = e
-                    if want_p:
-                        phase_out[i] = STICK
-                    continue
-        elif not (Nb > 0.0 or Na > 0.0):
-            general = False  # open throughout (a NaN in u_z lands here too: in acc)
-            fx = 0.0
+        if not (Nb > 0.0 or Na > 0.0):
+            fx = 0.0  # open throughout (a NaN in u_z lands here too: in acc)
             fy = 0.0
             acc += (dux + duy) + Nb
             ph = OPEN
+            on = False
             if want:
                 sl = math.sqrt(dux * dux + duy * duy)
-        if general:
+        else:
             acc += (dux + duy) + (Nb + fx + fy)
             fx, fy, sl, de, ph = segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want)
             e += de
@@ -566,6 +633,7 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
             energy_out[i] = e
         if want_p:
             phase_out[i] = ph
+        i += one
     state[0], state[1], state[2], state[3], state[4] = ux, uy, uz, fx, fy
     if full:
         state[5] = e

@@ -250,6 +250,48 @@ def test_simulate_equals_simulate_path_and_state_carry(k, u, data):
     np.testing.assert_array_equal(a.state.u, u[j - 1])
 
 
+def segment_by_segment(u, k=KT, kn=KN, mu=MU, n0=N0, f0=(0.0, 0.0)):
+    """The path through the general update ``segment3d_iso`` alone, one call per segment
+    (no run loops, no continuing-slip shortcut): forces (N, 3), cumulative energy, phases."""
+    fx, fy = f0
+    ua, e = u[0], 0.0
+    fs, es, ps = [], [], []
+    for ub in u:
+        Na, Nb = n0 + kn * ua[2], n0 + kn * ub[2]
+        fx, fy, _, de, ph = k3.segment3d_iso(fx, fy, ub[0] - ua[0], ub[1] - ua[1], k, mu, Na, Nb, True)
+        e += de
+        fs.append((fx, fy, max(Nb, 0.0)))
+        es.append(e)
+        ps.append(ph)
+        ua = ub
+    return np.array(fs), np.array(es), np.array(ps, dtype=np.uint8)
+
+
+@settings(**HYP)
+@given(u=paths3(min_n=2, max_n=80), data=st.data())
+def test_runs_equal_the_segment_update(u, data):
+    """The kernel's loop takes stick, continuing-slip and open samples in runs (tight loops left
+    at the first sample of another kind); every sample must be what the general update gives
+    it.  Reference: ``segment_by_segment``.  Tolerance ``ROUND`` of the largest limit: the
+    continuing-slip shortcut (one Moebius map) and ``segment3d_iso`` (the closed form through
+    ``closed_iso``) differ by round-off per segment; energies to 1e-10 relative (a sum)."""
+    c = Contact3D(KT, KN, MU, N0)
+    f0 = np.array([0.0, 0.0])
+    if MU * (N0 + KN * u[0, 2]) > 0.0:
+        f0 = data.draw(st.sampled_from([0.0, 0.5, 1.0])) * MU * (N0 + KN * u[0, 2]) * np.array([0.6, -0.8])
+    f_ref, e_ref, p_ref = segment_by_segment(u, f0=f0)
+    scale = ROUND * rmax(u)
+    full = c.simulate_path(u, f0=f0)
+    np.testing.assert_allclose(c.simulate(u, f0), f_ref, rtol=0, atol=scale)
+    np.testing.assert_allclose(full.f, f_ref, rtol=0, atol=scale)
+    np.testing.assert_allclose(full.energy, e_ref, rtol=1e-10, atol=scale * rmax(u) / KT)
+    # phases agree but where the segment ends on the limit to round-off (stick or slip)
+    differ = full.phase_code != p_ref
+    if differ.any():
+        rel = np.abs(np.hypot(f_ref[:, 0], f_ref[:, 1]) - MU * f_ref[:, 2]) / rmax(u)
+        assert np.all(rel[differ] <= 1e-12), (full.phase_code, p_ref)
+
+
 @settings(**HYP)
 @given(u=paths3(), angle=_finite(0.0, 2 * math.pi), shift=_finite(-1.0, 1.0))
 def test_rotation_and_translation(u, angle, shift):
