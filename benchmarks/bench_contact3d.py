@@ -63,7 +63,7 @@ import numba
 import numpy as np
 
 from contact import Contact2D
-from contact import _law3d_kernels as _k3
+from contact import _law3d_path_kernels as _k3
 from contact import _law_kernels as _k2
 from contact.law3d import Contact3D
 

@@ -34,6 +34,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _law3d_kernels as _k3
+from . import _law3d_path_kernels as _kp
 from ._validation import FrictionInputError, check_scalar, check_stiffness, raise_nonfinite
 
 __all__ = ["Contact3D", "ContactState3D", "PathResult3D", "PHASES"]
@@ -238,9 +239,9 @@ class Contact3D:
             _frictionless(u, self.n0, self.kn, st, f, slip, energy, phase)
             return
         if self.isotropic:
-            acc = _k3.path3d_iso(u, self.kt[0, 0], self.mu, self.n0, self.kn, st, f, slip, energy, phase)
+            acc = _kp.path3d_iso(u, self.kt[0, 0], self.mu, self.n0, self.kn, st, f, slip, energy, phase)
         else:
-            acc = _k3.path3d_aniso(u, self.kt, self.mu, self.n0, self.kn, self.substeps, st, f, slip,
+            acc = _kp.path3d_aniso(u, self.kt, self.mu, self.n0, self.kn, self.substeps, st, f, slip,
                                    energy, phase)
         _check_result(u, acc, st)
 
@@ -275,7 +276,7 @@ class Contact3D:
         st = np.array([*st0.u, *st0.f, 0.0])
         f = np.empty((n, 3)) if out is None else out
         if self.isotropic and self.mu > 0.0:
-            acc = _k3.path3d_iso_force(u, self.kt[0, 0], self.mu, self.n0, self.kn, st, f)
+            acc = _kp.path3d_iso_force(u, self.kt[0, 0], self.mu, self.n0, self.kn, st, f)
             _check_result(u, acc, st)
         else:
             self._run(u, st, f, _EMPTY, _EMPTY, _EMPTY8)

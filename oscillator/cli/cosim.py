@@ -5,6 +5,12 @@ Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  Th
 (``$FRICTIONFMU_DIST``, ``./dist`` built from the current sources, else built once into the user
 cache); with ``--native`` the native build (docs/native.md).  The JSON says which build ran
 (``fmu_build``).
+
+The structure is Table 1 (``ModalSystem.yang_menq()``), or ``--model FILE``: a two-mode model
+with one contact (``docs/mhb.md``).  A 3D contact (``kn``, ``n0``) runs the 3D pair
+(``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``: :func:`oscillator.cosimulate3d`), with
+``--normal-load`` as its preload ``n0`` (default: the model's); ``--compare`` then runs
+:func:`oscillator.time_integrate_contacts` on the same model.
 """
 
 from __future__ import annotations
@@ -12,27 +18,68 @@ from __future__ import annotations
 from contact import FrictionInputError
 from contact.cli_common import Progress, add_json_flag, parse_real
 
+import dataclasses
+from pathlib import Path
+
 from ..cosim.fmus import default_fmu_paths
-from ..cosim.master import cosimulate
+from ..cosim.master import cosimulate, cosimulate3d
 from ..model.system import ModalSystem
+from ..timeint.contacts import time_integrate_contacts
 from ..timeint.single import time_integrate
 
 __all__ = ["register"]
 
 
-def _cmd_cosim(args) -> dict:
-    fmus = "native" if args.native else "pythonfmu"
+def _cosim_system(args):
+    """``(system, contact)``: Table 1, or ``--model``'s two modes and its one contact (``None``:
+    Table 1 with ``--normal-load``)."""
+    if args.model is None:
+        if args.normal_load is None:
+            raise FrictionInputError("`--normal-load` must be given (or `--model` with its contact's load)")
+        return ModalSystem.yang_menq(), None
+    system = ModalSystem.from_file(args.model)
+    if system.n_modes != 2 or len(system.contacts) != 1:
+        raise FrictionInputError(
+            f"`--model` must have 2 modes and one contact for the 2DOF FMUs, got {system.n_modes} mode(s) "
+            f"and {len(system.contacts)} contact(s)")
+    ct = system.contacts[0]
+    if args.normal_load is not None:
+        ct = ct.with_normal_load(args.normal_load)
+    if not ct.is_3d and not ct.constant_load:
+        raise FrictionInputError("`--normal-load` must be given: the model's contact has a time-varying "
+                                 f"normal load (got {ct.label!r}), which the 2D contact FMU does not take")
+    return system, ct
+
+
+def _fmu_pair(args, three_d: bool):
+    """The FMU paths: given, else found (or built once) by :func:`default_fmu_paths`."""
     if args.contact_fmu and args.oscillator_fmu:
-        contact_fmu, oscillator_fmu = args.contact_fmu, args.oscillator_fmu
+        return args.contact_fmu, args.oscillator_fmu
+    if three_d:
+        dc, do = default_fmu_paths(three_d=True)  # the 3D oscillator is pythonfmu only
+        if args.native and not args.contact_fmu:
+            dc = Path(default_fmu_paths(native=True)[0]).parent / "FrictionContact3D.fmu"
+            if not dc.is_file():
+                raise FrictionInputError(f"no native FrictionContact3D.fmu beside the native 2D contact ({dc})")
     else:
         dc, do = default_fmu_paths(native=args.native)     # found, or built once into the user cache
-        contact_fmu = args.contact_fmu or dc
-        oscillator_fmu = args.oscillator_fmu or do
+    return args.contact_fmu or dc, args.oscillator_fmu or do
+
+
+def _cmd_cosim(args) -> dict:
     if args.iterate and args.coupling != "gauss-seidel":
         raise FrictionInputError("`--iterate` applies to `--coupling gauss-seidel` only")
-    system = ModalSystem.yang_menq()
+    system, ct = _cosim_system(args)
+    if ct is not None and ct.is_3d:
+        return _cmd_cosim3d(args, system, ct)
+    load = args.normal_load if ct is None else ct.label  # a number or "stuck"
+    contact_fmu, oscillator_fmu = _fmu_pair(args, False)
+    fmus = "native" if args.native else "pythonfmu"
+    if ct is not None:  # the model's one 2D contact as the system's own (what the 2DOF FMU takes)
+        system = dataclasses.replace(system, mode_shape=ct.mode_shape, contact_stiffness=ct.k, mu=ct.mu,
+                                     contacts=())
     with Progress.for_args(args, "cosim") as bar:
-        r = cosimulate(args.normal_load, args.freq, system=system, contact_fmu=contact_fmu,
+        r = cosimulate(load, args.freq, system=system, contact_fmu=contact_fmu,
                        oscillator_fmu=oscillator_fmu, fmus=fmus, steps_per_period=args.steps_per_period,
                        tol=args.tol, max_periods=args.max_periods, coupling=args.coupling,
                        iterate=args.iterate,
@@ -42,7 +89,34 @@ def _cmd_cosim(args) -> dict:
     d["oscillator_fmu"] = str(oscillator_fmu)
     d["us_per_step"] = 1e6 * r.elapsed / r.steps if r.steps else None
     if args.compare:
-        ti = time_integrate(system, args.normal_load, args.freq)
+        ti = time_integrate(system, load, args.freq)
+        d["timeint_amp_x"] = ti.amp_x
+        d["timeint_amp_y"] = ti.amp_y
+        d["rel_dev_amp_x"] = r.amp_x / ti.amp_x - 1.0 if ti.amp_x else None
+        d["success"] = bool(r.success and ti.success)
+    return d
+
+
+def _cmd_cosim3d(args, system, ct) -> dict:
+    """``cosim --model`` with a 3D contact: :func:`oscillator.cosimulate3d`."""
+    if args.iterate:
+        raise FrictionInputError("`--iterate` applies to the 2D pair only")
+    contact_fmu, oscillator_fmu = _fmu_pair(args, True)
+    with Progress.for_args(args, "cosim") as bar:
+        r = cosimulate3d(args.freq, system=system, contact=[ct], contact_fmu=contact_fmu,
+                         oscillator_fmu=oscillator_fmu, steps_per_period=args.steps_per_period,
+                         tol=args.tol, max_periods=args.max_periods, coupling=args.coupling,
+                         progress=lambda p, res: bar.status(f"period {p}, residual {res:.2e}"))
+    d = dict(contact="3d", freq_hz=r.freq_hz, n0=r.n0, amp_x=r.amp_x, amp_y=r.amp_y, amp_z=r.amp_z,
+             open_fraction=r.open_fraction, max_normal_load=r.max_normal_load,
+             energy_per_cycle=r.energy_per_cycle, cycles=r.cycles,
+             periodicity_residual=r.periodicity_residual, residual_estimate=r.residual_estimate,
+             success=r.success, message=r.message, steps=r.steps, step_size=r.step_size,
+             steps_per_period=r.steps_per_period, coupling=r.coupling, fmu_build=r.fmu_build,
+             elapsed_s=r.elapsed, contact_fmu=str(contact_fmu), oscillator_fmu=str(oscillator_fmu),
+             us_per_step=1e6 * r.elapsed / r.steps if r.steps else None)
+    if args.compare:
+        ti = time_integrate_contacts(system, [ct], args.freq)
         d["timeint_amp_x"] = ti.amp_x
         d["timeint_amp_y"] = ti.amp_y
         d["rel_dev_amp_x"] = r.amp_x / ti.amp_x - 1.0 if ti.amp_x else None
@@ -52,11 +126,17 @@ def _cmd_cosim(args) -> dict:
 
 def _fmt(p: dict) -> str:
     build = ", native FMUs" if p.get("fmu_build") == "native" else ""
-    rows = [f"co-simulation ({p['coupling']}{build}) at {p['freq_hz']:g} Hz, n = {p['normal_load']:g} N: "
-            f"{p['message']}",
-            f"  amp_x = {p['amp_x']:.8g} m, amp_y = {p['amp_y']:.8g} m, b/a = {p['aspect_ratio']:.4f}",
-            f"  {p['steps']} steps of {p['step_size']:.6g} s, {p['elapsed_s']:.2f} s "
-            f"({p['us_per_step']:.1f} us per step)"]
+    if p.get("contact") == "3d":
+        rows = [f"co-simulation of the 3D pair ({p['coupling']}{build}) at {p['freq_hz']:g} Hz, "
+                f"n0 = {p['n0']:g} N: {p['message']}",
+                f"  amp_x = {p['amp_x']:.8g} m, amp_y = {p['amp_y']:.8g} m, amp_z = {p['amp_z']:.8g} m, "
+                f"open {100 * p['open_fraction']:.1f} % of the period, max n = {p['max_normal_load']:.6g} N"]
+    else:
+        rows = [f"co-simulation ({p['coupling']}{build}) at {p['freq_hz']:g} Hz, n = {p['normal_load']:g} N: "
+                f"{p['message']}",
+                f"  amp_x = {p['amp_x']:.8g} m, amp_y = {p['amp_y']:.8g} m, b/a = {p['aspect_ratio']:.4f}"]
+    rows.append(f"  {p['steps']} steps of {p['step_size']:.6g} s, {p['elapsed_s']:.2f} s "
+                f"({p['us_per_step']:.1f} us per step)")
     if "timeint_amp_x" in p:
         rows.append(f"  library time integration: amp_x = {p['timeint_amp_x']:.8g} m "
                     f"(deviation {100 * p['rel_dev_amp_x']:+.4f} %)")
@@ -68,8 +148,12 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "cosim", help="co-simulate the oscillator and contact FMUs at one frequency (fmpy)",
         description="Fixed-step co-simulation of ModalOscillator2DOF.fmu and FrictionContact2D.fmu "
-        "(found in dist/ or built once into the user cache) with the paper's Table 1, run until periodic.")
-    p.add_argument("--normal-load", type=parse_real, required=True, metavar="N", help="normal load [N] (>= 0)")
+        "(found in dist/ or built once into the user cache) with the paper's Table 1, or of a two-mode "
+        "--model with one contact (a 3D contact: ModalOscillator3D.fmu and FrictionContact3D.fmu), "
+        "run until periodic.")
+    p.add_argument("--normal-load", type=parse_real, default=None, metavar="N",
+                   help="normal load [N] (>= 0; required without --model); a 3D contact: its preload n0 "
+                   "(default: the model's)")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
     p.add_argument("--steps-per-period", type=int, default=400, help="communication steps per period (default 400)")
     p.add_argument("--tol", type=parse_real, default=1e-6, help="periodicity tolerance (default 1e-6)")
@@ -84,7 +168,10 @@ def register(subparsers) -> None:
                    help="run the native FMUs (dist/native/ or the user cache, `frictionfmu build-fmu --native`: no "
                    "Python at run time, same results) instead of the pythonfmu ones; --contact-fmu and "
                    "--oscillator-fmu still win")
-    p.add_argument("--contact-fmu", default=None, metavar="FMU", help="default: dist/FrictionContact2D.fmu or the user cache's")
-    p.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default: dist/ModalOscillator2DOF.fmu or the user cache's")
+    p.add_argument("--model", metavar="FILE", default=None,
+                   help="two-mode model with one contact (JSON; docs/mhb.md), e.g. docs/examples/table1_3d.json "
+                   "(default: Table 1)")
+    p.add_argument("--contact-fmu", default=None, metavar="FMU", help="default: dist/FrictionContact2D.fmu (a 3D --model: FrictionContact3D.fmu) or the user cache's")
+    p.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default: dist/ModalOscillator2DOF.fmu (a 3D --model: ModalOscillator3D.fmu) or the user cache's")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_cosim, format_text=_fmt, func=_cmd_cosim)

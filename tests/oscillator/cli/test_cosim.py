@@ -1,18 +1,25 @@
-"""``frictionfmu cosim --native`` (oscillator/cli/cosim.py): the native FMUs of ``dist/native/``.
+"""``frictionfmu cosim`` (oscillator/cli/cosim.py): ``--native`` (the native FMUs of
+``dist/native/``) and ``--model`` (a two-mode model with one 2D or 3D contact).
 
 Reference: the same command on the pythonfmu FMUs of ``dist/`` (the same kernels, so the same
-amplitudes to round-off, 1e-9 relative) and the JSON keys of the pythonfmu run plus ``fmu_build``.
+amplitudes to round-off, 1e-9 relative) and the JSON keys of the pythonfmu run plus ``fmu_build``;
+for ``--model`` see the section below.
 """
 
 from __future__ import annotations
 
 import json
+import shutil
+from pathlib import Path
 
 import pytest
 
+from _support.contact3d_fmu import fmu3d, fmus3d  # noqa: F401 (session fixtures)
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.native import native_dist, native_fmus  # noqa: F401 (session fixtures)
 from oscillator.cli import main
+from oscillator.cosim.master import cosimulate3d
+from oscillator.model.system import load_modal_model
 
 ARGS = ["cosim", "--normal-load", "5", "--freq", "1.3", "--tol", "1e-4", "--json"]
 
@@ -85,3 +92,77 @@ def test_a_file_that_is_not_an_fmu_exits_2(tmp_path, monkeypatch, capsys, fmus):
         rc, d = _run(capsys, ARGS + ["--contact-fmu", str(bad), "--oscillator-fmu", str(fmus["oscillator"])])
         assert rc == 2 and ("FMU" in d["error"] or "contact_fmu" in d["error"]), d
         assert "root:x" not in d["error"]
+
+
+# --------------------------------------------------------------------------- cosim --model
+# References: a 2D model equal to Table 1 (docs/examples/table1.json) must give the default Table 1
+# run bit for bit (the same FMU parameters); a 3D model runs oscillator.cosimulate3d, whose result
+# the command must pass through unchanged, and --compare is time_integrate_contacts on the same model
+# (agreement 2e-5 to 1e-4 at these settings, tests/oscillator/cosim/test_master3d.py: tolerance 1e-3).
+EXAMPLES = Path(__file__).resolve().parents[3] / "docs" / "examples"
+MODEL3D = EXAMPLES / "table1_3d.json"
+
+
+def test_model_2d_equals_table_1(fmus, monkeypatch, capsys):  # noqa: F811
+    pair = ["--contact-fmu", str(fmus["contact"]), "--oscillator-fmu", str(fmus["oscillator"])]
+    rc, table = _run(capsys, ["cosim", "--normal-load", "2", "--freq", "1.3", "--tol", "1e-4", "--json"] + pair)
+    rc2, model = _run(capsys, ["cosim", "--model", str(EXAMPLES / "table1.json"), "--freq", "1.3", "--tol", "1e-4",
+                               "--json"] + pair)
+    assert rc == rc2 == 0 and model["normal_load"] == 2.0
+    for key in ("amp_x", "amp_y", "energy_per_cycle", "steps"):
+        assert model[key] == table[key], key
+    rc, five = _run(capsys, ["cosim", "--model", str(EXAMPLES / "table1.json"), "--normal-load", "5", "--freq",
+                             "1.3", "--tol", "1e-4", "--json"] + pair)
+    assert rc == 0 and five["normal_load"] == 5.0 and five["amp_x"] != model["amp_x"]
+
+
+def test_model_3d_runs_the_3d_pair(fmus3d, capsys):  # noqa: F811
+    pair = ["--contact-fmu", str(fmus3d["contact"]), "--oscillator-fmu", str(fmus3d["oscillator"])]
+    rc, d = _run(capsys, ["cosim", "--model", str(MODEL3D), "--freq", "1.0", "--normal-load", "0.5",
+                          "--tol", "1e-7", "--max-periods", "400", "--compare", "--json"] + pair)
+    assert rc == 0 and d["success"] and d["contact"] == "3d" and d["n0"] == 0.5, d
+    ref = cosimulate3d(1.0, system=load_modal_model(MODEL3D),
+                       contact=[load_modal_model(MODEL3D).contacts[0].with_preload(0.5)],
+                       contact_fmu=fmus3d["contact"], oscillator_fmu=fmus3d["oscillator"], tol=1e-7,
+                       max_periods=400)
+    for key in ("amp_x", "amp_y", "amp_z", "open_fraction", "max_normal_load", "cycles"):
+        assert d[key] == getattr(ref, key), key
+    assert 0.3 < d["open_fraction"] < 0.7                       # the contact opens (n0 = 0.5 N)
+    assert abs(d["rel_dev_amp_x"]) <= 1e-3 and d["timeint_amp_x"] > 0
+    main(["cosim", "--model", str(MODEL3D), "--freq", "1.0", "--tol", "1e-4"] + pair)
+    out = capsys.readouterr().out
+    assert "3D pair" in out and "n0 = 1 N" in out and "open" in out
+
+
+def test_model_3d_native_contact(fmus3d, native_fmus, tmp_path, monkeypatch, capsys):  # noqa: F811
+    """--native with a 3D model: the native FrictionContact3D.fmu (beside the native 2D contact) with
+    the pythonfmu ModalOscillator3D.fmu (there is no native one); same kernels, same amplitudes."""
+    dist = tmp_path / "dist"
+    (dist / "native").mkdir(parents=True)
+    for src, dest in ((fmus3d["contact"], dist), (fmus3d["oscillator"], dist),
+                      (native_fmus["contact"], dist / "native"), (native_fmus["contact3d"], dist / "native")):
+        shutil.copy2(src, dest / Path(src).name)
+    monkeypatch.setenv("FRICTIONFMU_DIST", str(dist))
+    args = ["cosim", "--model", str(MODEL3D), "--freq", "1.1", "--tol", "1e-5", "--json"]
+    rc, nat = _run(capsys, args + ["--native"])
+    rc2, py = _run(capsys, args)
+    assert rc == rc2 == 0, (nat, py)
+    assert nat["contact_fmu"] == str(dist / "native" / "FrictionContact3D.fmu")
+    assert py["contact_fmu"] == str(dist / "FrictionContact3D.fmu")
+    assert nat["oscillator_fmu"] == py["oscillator_fmu"] == str(dist / "ModalOscillator3D.fmu")
+    for key in ("amp_x", "amp_y", "amp_z", "open_fraction"):
+        assert nat[key] == pytest.approx(py[key], rel=1e-12, abs=0.0), key
+    (dist / "native" / "FrictionContact3D.fmu").unlink()
+    rc, d = _run(capsys, args + ["--native"])
+    assert rc == 2 and "no native FrictionContact3D.fmu" in d["error"]
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["--model", str(EXAMPLES / "two_contacts.json")], "2 modes and one contact"),
+    (["--model", str(EXAMPLES / "varying_load.json")], "time-varying normal load"),
+    ([], "`--normal-load` must be given"),
+    (["--model", str(MODEL3D), "--iterate"], "2D pair only"),
+])
+def test_model_bad_input_exits_2(argv, match, capsys):
+    rc, d = _run(capsys, ["cosim", "--freq", "1.1", "--json"] + argv)
+    assert rc == 2 and match in d["error"], d
