@@ -21,6 +21,16 @@ decorator                              ``numba.njit`` options
 the full fast-math set: results stay IEEE apart from the rounding of fused
 multiply-adds.
 
+One intrinsic (code generation the decorators cannot express):
+
+``prefetch_row(a, i)``: a software prefetch (``llvm.prefetch``, read, high
+locality) of row ``i`` of a C-contiguous 2D array ``a``, ``i`` an unsigned
+index.  A hint: it never faults, also past the end of ``a``, and it changes no
+result.  Used where a loop is latency bound on a dependency chain, so that too
+few of its iterations are in flight for the hardware prefetchers to hide the
+memory latency (the continuing-slip run of ``contact._law3d_path_kernels``:
+20.3 -> 16.6 ns per sample on 1e7 samples, ``benchmarks/bench_contact3d.py``).
+
 Notes
 -----
 * ``inline="always"`` inlines the helper into every caller at Numba-IR level.
@@ -47,9 +57,13 @@ from __future__ import annotations
 
 from typing import Callable
 
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
-__all__ = ["BASE_OPTIONS", "FASTMATH", "kernel", "inline_kernel", "parallel_kernel", "options", "prange"]
+__all__ = ["BASE_OPTIONS", "FASTMATH", "kernel", "inline_kernel", "parallel_kernel", "options", "prange",
+           "prefetch_row"]
 
 #: Options every kernel is compiled with.
 BASE_OPTIONS: dict = {"cache": True, "error_model": "numpy"}
@@ -88,3 +102,30 @@ def inline_kernel(fn: Callable | None = None, *, fastmath: bool = False) -> Call
 def parallel_kernel(fn: Callable | None = None) -> Callable:
     """A kernel whose ``prange`` loops run in parallel threads: ``@parallel_kernel``."""
     return _decorator(fn, parallel=True)
+
+
+@intrinsic
+def prefetch_row(typingctx, arr, i):
+    """Prefetch row ``i`` (unsigned) of the C-contiguous 2D array ``arr`` (see the module docstring)."""
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and isinstance(i, types.Integer)
+            and not i.signed):
+        return None
+    sig = types.void(arr, i)
+
+    def codegen(context, builder, signature, args):
+        a, idx = args
+        ary = context.make_array(signature.args[0])(context, builder, a)
+        row_stride = cgutils.unpack_tuple(builder, ary.strides, 2)[0]
+        i64 = ir.IntType(64)
+        idx = builder.zext(idx, i64) if idx.type.width < 64 else idx
+        addr = builder.add(builder.ptrtoint(ary.data, i64), builder.mul(idx, row_stride))
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        # p0i8: the name of typed-pointer LLVM (numba 0.58); newer LLVM upgrades it to p0
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0i8")
+        builder.call(fn, [builder.inttoptr(addr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3),
+                          ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen

@@ -20,7 +20,9 @@ here they are run along a sampled path.
   - open at both ends (force only; with the energy tracked, open samples take the general
     update, which also gives the slip-point travel).
 
-  The indices are unsigned, so the runs index without negative-index wraparound code.
+  The indices are unsigned, so the runs index without negative-index wraparound code.  The
+  continuing-slip run, latency bound on ``e``, prefetches its input and output 64 rows ahead
+  (``contact._jit.prefetch_row``).
   Finiteness of ``u`` without a separate pass: the kernels return a sum of the inputs of the
   general and open samples and the stick samples' load; a non-finite sample reaches it (a NaN
   load fails the stick test) or leaves a non-finite force, so sum and final state are finite
@@ -36,13 +38,15 @@ import math
 
 import numpy as np
 
-from ._jit import inline_kernel, kernel
+from ._jit import inline_kernel, kernel, prefetch_row
 from ._law3d_kernels import (OPEN, SLIP, STICK, log1p_over, segment3d_aniso, segment3d_iso,
                              slip_integrals)
 from ._stiffness_kernels import stiffness_eig
 
 _E = np.empty(0)
 _E8 = np.empty(0, dtype=np.uint8)
+#: rows ahead that the continuing-slip run prefetches (16, 64 and 256 measured the same)
+PREFETCH_ROWS = np.uint64(64)
 
 
 @kernel
@@ -201,6 +205,9 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
                 L2 = Vx * Vx + Vy * Vy
                 if not _slips_on(pv, L2, x):
                     break
+                # latency bound on e: prefetch (the hardware prefetchers fall behind out of cache)
+                prefetch_row(u, i + PREFETCH_ROWS)
+                prefetch_row(f_out, i + PREFETCH_ROWS)
                 ex, ey, sl, de = _slip_on_step(ex, ey, Vx, Vy, pv, L2, x, Ra, k, want)
                 if want:
                     e += de

@@ -67,3 +67,35 @@ def test_no_njit_outside_jit_in_contact():
                 if names & {"njit", "jit"}:
                     bad.append(f"{p.name}:{node.lineno}")
     assert not bad
+
+
+def test_prefetch_row_is_a_hint():
+    """``prefetch_row`` changes no result, also past the end of the array (a prefetch never faults),
+    appears as a prefetch in the generated code, and takes only unsigned row indices."""
+    import numba
+    import numpy as np
+
+    @_jit.kernel
+    def total(a, ahead):
+        s = 0.0
+        n = np.uint64(a.shape[0])
+        i = np.uint64(0)
+        while i < n:
+            _jit.prefetch_row(a, i + ahead)
+            s += a[i, 0] + a[i, 1]
+            i += np.uint64(1)
+        return s
+
+    a = np.arange(30.0).reshape(10, 3)
+    for ahead in (0, 1, 64, 2**40):
+        assert total(a, np.uint64(ahead)) == float(a[:, :2].sum())
+    plain = numba.njit(total.py_func)  # not cached: its code can be inspected
+    plain(a, np.uint64(1))
+    assert "prefetch" in plain.inspect_asm((numba.typeof(a), numba.uint64))
+
+    @_jit.kernel
+    def signed(a, i):
+        _jit.prefetch_row(a, i)
+
+    with pytest.raises(numba.core.errors.TypingError):
+        signed(a, 3)
