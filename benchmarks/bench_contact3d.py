@@ -99,6 +99,11 @@ def make_paths(n: int):
     return stick2, slip2, paths3
 
 
+def start_force(name: str, u: np.ndarray):
+    """``f0`` of a path: ``k u[0]`` on the stick paths (so every step sticks), else ``None`` (zero)."""
+    return u[0, :2] if name.startswith("stick") else None
+
+
 def cpu_time(fn) -> float:
     t0 = time.process_time()
     fn()
@@ -145,15 +150,20 @@ def main(argv=None) -> int:
     # every case once per round, rounds interleaved (2D and 3D see the same machine load).
     # The streaming cases all run on the same memory: each copies its path into one input
     # arena and writes into one output arena.  In a VM the host decides where guest pages
-    # live; with a buffer per case the same kernel on the same path took 3.7 to 7.3 ns per
-    # sample depending on the buffer.  After the copy a pass over a 512 MB array evicts the
-    # path from the caches, so that every case starts from memory.
+    # live (the same kernel on the same path took 3.6 to 5.0 ns per sample in different
+    # processes); on one arena every case at least runs on the same pages.  After the copy a
+    # pass over a 512 MB array evicts the path from the caches, so that every case starts
+    # from memory.
     arena_in, arena_out = np.ones(3 * n), np.ones(3 * n)
     evict = np.ones(64 * 1024 * 1024)
     cases = {}
-    # measured apart, after the rounds: the cases that allocate their results.  Run inside
-    # the rounds, a simulate_path call made the next streaming case about 40 ms slower
-    # (3D stick: 7.4-8.2 instead of 3.6-3.8 ns per sample, in every round).
+    # measured apart, after the rounds, each case --repeat times in a row: the cases that
+    # allocate their results.  Run inside the rounds, a simulate_path call made the next
+    # streaming case about 40 ms slower (3D stick: 7.4-8.2 instead of 3.6-3.8 ns per sample,
+    # in every round).  simulate with a fresh output costs mostly page faults, which depend
+    # on whether the pages were touched before (in a VM the first touch of guest memory also
+    # faults on the host: about 25 ns per sample here); in a row, the previous result's freed
+    # pages are the ones reused.
     apart = {}
 
     def streaming(u, cols_out, run):
@@ -166,17 +176,13 @@ def main(argv=None) -> int:
             evict.sum()
         return (lambda: run(uin, out)), n, setup
 
-    for name, u in paths2.items():
-        f0 = u[0] if name == "stick" else None
-        cases[("2d", name, "out")] = streaming(u, 2, lambda v, o, f0=f0: c2.simulate(v, f0, out=o))
     m = min(n, 1_000_000)
-    for name, u in paths2.items():
-        f0 = u[0] if name == "stick" else None
-        apart[("2d", name, "path")] = (lambda u=u, f0=f0: c2.simulate_path(u[:m], f0=f0), m)
-    for name, (u, _) in paths3.items():
-        f0 = u[0, :2] if name.startswith("stick") else None
-        cases[("3d", name, "out")] = streaming(u, 3, lambda v, o, f0=f0: c3.simulate(v, f0, out=o))
-        apart[("3d", name, "path")] = (lambda u=u, f0=f0: c3.simulate_path(u[:m], f0=f0), m)
+    for dim, c, cols, paths in (("2d", c2, 2, paths2), ("3d", c3, 3, {k: v[0] for k, v in paths3.items()})):
+        for name, u in paths.items():
+            f0 = start_force(name, u)
+            cases[(dim, name, "out")] = streaming(u, cols, lambda v, o, c=c, f0=f0: c.simulate(v, f0, out=o))
+            apart[(dim, name, "simulate")] = (lambda u=u, c=c, f0=f0: c.simulate(u, f0), n)
+            apart[(dim, name, "path")] = (lambda u=u, c=c, f0=f0: c.simulate_path(u[:m], f0=f0), m)
     # in cache: the same paths, short, each timing runs them --cache-reps times
     nc, reps = args.n_cache, args.cache_reps
     cstick2, cslip2, cpaths3 = make_paths(nc)
@@ -191,12 +197,14 @@ def main(argv=None) -> int:
     # 15 us per call (2D and 3D alike), which would be a third of a 2e4-sample call
     one = np.ones(1)
     for name, u in {"stick": cstick2, "slip": cslip2}.items():
-        f0 = u[0] if name == "stick" else np.zeros(2)
+        f0 = start_force(name, u)
+        f0 = np.zeros(2) if f0 is None else f0
         buf = np.zeros_like(u)
         cases[("2d", name, "cache")] = (repeated(lambda u=u, f0=f0, buf=buf: _k2.path_iso_force(
             u, 1.0, one, np.array([u[0, 0], u[0, 1], f0[0], f0[1], 0.0]), buf)), nc * reps, None)
     for name, (u, _) in cpaths3.items():
-        f0 = u[0, :2] if name.startswith("stick") else np.zeros(2)
+        f0 = start_force(name, u)
+        f0 = np.zeros(2) if f0 is None else f0
         z = u[0, 2] if u.shape[1] == 3 else 0.0
         buf = np.zeros((nc, 3))
         cases[("3d", name, "cache")] = (repeated(lambda u=u, f0=f0, z=z, buf=buf: _k3.path3d_iso_force(
@@ -208,16 +216,6 @@ def main(argv=None) -> int:
             if setup is not None:
                 setup()
             best[key] = min(best[key], CLOCKS[args.clock](fn) / count)
-    # fresh output (simulate without out=): its cost is mostly page faults, which depend on
-    # whether the pages were touched before (in a VM the first touch of guest memory also
-    # faults on the host: about 25 ns per sample here).  Measured apart, each case --repeat
-    # times in a row, so that the previous result's freed pages are the ones reused.
-    fresh = {("2d", name): (lambda u=u, f0=(u[0] if name == "stick" else None): c2.simulate(u, f0))
-             for name, u in paths2.items()}
-    fresh.update({("3d", name): (lambda u=u, f0=(u[0, :2] if name.startswith("stick") else None):
-                                 c3.simulate(u, f0)) for name, (u, _) in paths3.items()})
-    for (dim, name), fn in fresh.items():
-        best[(dim, name, "simulate")] = min(CLOCKS[args.clock](fn) for _ in range(args.repeat)) / n
     for key, (fn, count) in apart.items():
         best[key] = min(CLOCKS[args.clock](fn) for _ in range(args.repeat)) / count
     ref = {name: dict(simulate=1e9 * best[("2d", name, "simulate")], out=1e9 * best[("2d", name, "out")],
@@ -225,7 +223,7 @@ def main(argv=None) -> int:
                       cache=1e9 * best[("2d", name, "cache")]) for name in paths2}
     rows = []
     for name, (u, ref_name) in paths3.items():
-        f0 = u[0, :2] if name.startswith("stick") else None
+        f0 = start_force(name, u)
         out_ns = 1e9 * best[("3d", name, "out")]
         cache_ns = 1e9 * best[("3d", name, "cache")]
         rows.append(dict(path=name, phases=phase_fractions(c3, u, f0),

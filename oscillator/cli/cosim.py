@@ -84,17 +84,8 @@ def _cmd_cosim(args) -> dict:
                        tol=args.tol, max_periods=args.max_periods, coupling=args.coupling,
                        iterate=args.iterate,
                        progress=lambda p, res: bar.status(f"period {p}, residual {res:.2e}"))
-    d = r.to_dict()
-    d["contact_fmu"] = str(contact_fmu)
-    d["oscillator_fmu"] = str(oscillator_fmu)
-    d["us_per_step"] = 1e6 * r.elapsed / r.steps if r.steps else None
-    if args.compare:
-        ti = time_integrate(system, load, args.freq)
-        d["timeint_amp_x"] = ti.amp_x
-        d["timeint_amp_y"] = ti.amp_y
-        d["rel_dev_amp_x"] = r.amp_x / ti.amp_x - 1.0 if ti.amp_x else None
-        d["success"] = bool(r.success and ti.success)
-    return d
+    ti = time_integrate(system, load, args.freq) if args.compare else None
+    return _summary(r.to_dict(), r, contact_fmu, oscillator_fmu, ti)
 
 
 def _cmd_cosim3d(args, system, ct) -> dict:
@@ -107,16 +98,24 @@ def _cmd_cosim3d(args, system, ct) -> dict:
                          oscillator_fmu=oscillator_fmu, steps_per_period=args.steps_per_period,
                          tol=args.tol, max_periods=args.max_periods, coupling=args.coupling,
                          progress=lambda p, res: bar.status(f"period {p}, residual {res:.2e}"))
+    ti = time_integrate_contacts(system, [ct], args.freq) if args.compare else None
     d = dict(contact="3d", freq_hz=r.freq_hz, n0=r.n0, amp_x=r.amp_x, amp_y=r.amp_y, amp_z=r.amp_z,
              open_fraction=r.open_fraction, max_normal_load=r.max_normal_load,
              energy_per_cycle=r.energy_per_cycle, cycles=r.cycles,
              periodicity_residual=r.periodicity_residual, residual_estimate=r.residual_estimate,
              success=r.success, message=r.message, steps=r.steps, step_size=r.step_size,
              steps_per_period=r.steps_per_period, coupling=r.coupling, fmu_build=r.fmu_build,
-             elapsed_s=r.elapsed, contact_fmu=str(contact_fmu), oscillator_fmu=str(oscillator_fmu),
-             us_per_step=1e6 * r.elapsed / r.steps if r.steps else None)
-    if args.compare:
-        ti = time_integrate_contacts(system, [ct], args.freq)
+             elapsed_s=r.elapsed)
+    return _summary(d, r, contact_fmu, oscillator_fmu, ti)
+
+
+def _summary(d: dict, r, contact_fmu, oscillator_fmu, ti) -> dict:
+    """The JSON object: the result's ``d`` plus the FMUs, the cost per step and, with ``ti`` (the
+    library's time integration of the same model), its amplitudes and the deviation."""
+    d["contact_fmu"] = str(contact_fmu)
+    d["oscillator_fmu"] = str(oscillator_fmu)
+    d["us_per_step"] = 1e6 * r.elapsed / r.steps if r.steps else None
+    if ti is not None:
         d["timeint_amp_x"] = ti.amp_x
         d["timeint_amp_y"] = ti.amp_y
         d["rel_dev_amp_x"] = r.amp_x / ti.amp_x - 1.0 if ti.amp_x else None

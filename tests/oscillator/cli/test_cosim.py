@@ -121,8 +121,8 @@ def test_model_3d_runs_the_3d_pair(fmus3d, capsys):  # noqa: F811
     rc, d = _run(capsys, ["cosim", "--model", str(MODEL3D), "--freq", "1.0", "--normal-load", "0.5",
                           "--tol", "1e-7", "--max-periods", "400", "--compare", "--json"] + pair)
     assert rc == 0 and d["success"] and d["contact"] == "3d" and d["n0"] == 0.5, d
-    ref = cosimulate3d(1.0, system=load_modal_model(MODEL3D),
-                       contact=[load_modal_model(MODEL3D).contacts[0].with_preload(0.5)],
+    system = load_modal_model(MODEL3D)
+    ref = cosimulate3d(1.0, system=system, contact=[system.contacts[0].with_preload(0.5)],
                        contact_fmu=fmus3d["contact"], oscillator_fmu=fmus3d["oscillator"], tol=1e-7,
                        max_periods=400)
     for key in ("amp_x", "amp_y", "amp_z", "open_fraction", "max_normal_load", "cycles"):
