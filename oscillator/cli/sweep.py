@@ -9,7 +9,9 @@ FMUs (``dist/native/``); each row records the build that ran (``fmu_build``).
 Every input is checked before a job runs (exit 2): each point (:class:`oscillator.sweep.SweepJob`),
 at most :data:`oscillator.sweep.MAX_JOBS` jobs, a ``--grid`` file of at most
 :data:`GRID_MAX_BYTES` of UTF-8 CSV, ``--out`` and ``--journal`` writable regular files.  A sweep
-in which a job failed exits 1 and says in one line how many failed and why (``message``).
+in which a job failed exits 1 and says in one line how many failed and why (``message``).  A journal
+that already holds rows is refused (exit 2) unless ``--resume`` continues it or ``--overwrite``
+replaces it; one another sweep is writing is refused (exit 2, "journal in use").
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from contact import FrictionInputError
 from contact._validation import check_scalar
 from contact.cli_common import Progress, add_json_flag, parse_real
 
+from ..model.io import check_csv_row, csv_header, excerpt
 from ..sweep.jobs import MAX_JOBS, SweepJob, check_job_count
 from ..sweep.journal import check_output_path, write_table
 from ..sweep.runner import run_sweep
@@ -69,17 +72,26 @@ def _read_grid_text(path: str) -> str:
 
 def _grid_from_csv(path: str, args) -> List[SweepJob]:
     """Jobs from a CSV with columns normal_load, freq_hz and optionally kind, mu, k_xx, k_xy, k_yy,
-    steps_per_period, start, tag (at most MAX_JOBS jobs)."""
-    rd = csv.DictReader(io.StringIO(_read_grid_text(path), newline=""))
+    steps_per_period, start, tag (at most MAX_JOBS jobs).  The header and the rows follow the rule
+    of every CSV table the package reads (:func:`oscillator.model.io.csv_header`,
+    :func:`~oscillator.model.io.check_csv_row`): no column twice, one value per column; empty lines
+    are skipped."""
+    rd = csv.reader(io.StringIO(_read_grid_text(path), newline=""))
+    shown = excerpt(path, 200)
     jobs: List[SweepJob] = []
     try:
-        if rd.fieldnames is None or not {"normal_load", "freq_hz"} <= set(rd.fieldnames):
+        first = next((r for r in rd if r), None)
+        head = csv_header(first or [], "--grid", shown)
+        if not {"normal_load", "freq_hz"} <= set(head):
             raise FrictionInputError("`--grid` must have columns normal_load and freq_hz, got "
-                                     f"{rd.fieldnames!r:.200}")
-        for row in rd:
+                                     f"{head!r:.200}")
+        for cells in rd:
+            if not cells:
+                continue
             i = rd.line_num
+            check_csv_row(cells, head, i, "--grid", shown)
             try:
-                jobs.extend(_grid_row_jobs(row, i, args))
+                jobs.extend(_grid_row_jobs(dict(zip(head, cells)), i, args))
             except FrictionInputError as exc:
                 raise FrictionInputError(f"`--grid` line {i}: {exc}") from None
             check_job_count(len(jobs), "`--grid`")
@@ -162,7 +174,7 @@ def _cmd_sweep(args) -> dict:
     scheduler = "serial" if args.serial else args.scheduler
     with Progress.for_args(args, "sweep") as bar:
         res = run_sweep(jobs, scheduler=scheduler, n_workers=args.workers, journal=journal,
-                        resume=args.resume, contact_fmu=args.contact_fmu,
+                        resume=args.resume, overwrite=args.overwrite, contact_fmu=args.contact_fmu,
                         oscillator_fmu=args.oscillator_fmu, fmus="native" if args.native else "pythonfmu",
                         progress=bar)
     try:
@@ -191,7 +203,8 @@ def register(subparsers) -> None:
         description="Steady-state responses of the Table 1 oscillator over the product of the given "
         "normal loads, frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by "
         "time integration and/or FMU co-simulation, as independent Dask jobs. Rows are journaled as "
-        "they arrive (OUT.jsonl); --resume computes only the missing ones.")
+        "they arrive (OUT.jsonl, locked while a sweep writes it); --resume computes only the missing ones, "
+        "--overwrite replaces a journal that holds rows.")
     s.add_argument("--normal-load", type=parse_normal_load, nargs="+", metavar="N",
                    help="normal loads [N] or 'stuck'")
     s.add_argument("--freq", type=parse_real, nargs="+", metavar="F", help="frequencies [Hz]")
@@ -212,13 +225,17 @@ def register(subparsers) -> None:
                    "steps_per_period, start, tag])")
     s.add_argument("--out", required=True, metavar="FILE", help="result table, .csv or .parquet")
     s.add_argument("--journal", default=None, help="journal (default OUT.jsonl)")
-    s.add_argument("--resume", action="store_true", help="compute only the points missing from the journal")
+    again = s.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true", help="compute only the points missing from the journal")
+    again.add_argument("--overwrite", action="store_true",
+                       help="replace a journal that already holds rows (without it, or --resume, such a "
+                       "journal is refused)")
     s.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster)")
     s.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the cores)")
     s.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
     s.add_argument("--native", action="store_true",
-                   help="co-simulate with the native FMUs (dist/native/, `python build_fmu.py --native`) "
+                   help="co-simulate with the native FMUs (dist/native/, `frictionfmu build-fmu --native`) "
                    "instead of the pythonfmu ones; --contact-fmu and --oscillator-fmu still win")
     s.add_argument("--contact-fmu", default=None, metavar="FMU", help="default dist/FrictionContact2D.fmu")
     s.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default dist/ModalOscillator2DOF.fmu")

@@ -75,7 +75,8 @@ from contact._validation import FrictionInputError
 
 from .contacts import ModalContact
 
-__all__ = ["read_model", "model_fields", "read_limited", "resolve_reference", "excerpt",
+__all__ = ["read_model", "model_fields", "read_limited", "resolve_reference", "excerpt", "csv_header",
+           "check_csv_row",
            "MAX_JSON_BYTES", "MAX_CSV_BYTES", "MAX_JSON_DEPTH", "EXCERPT_CHARS"]
 
 _MODE_FIELDS = ("freq_hz", "damping_ratio", "mass", "force_amplitude", "force_phase_deg")
@@ -241,20 +242,46 @@ def _read_csv(path: str, name: str = "modes") -> dict:
         raise FrictionInputError(f"`{name}` file {shown} is not a valid CSV table: {exc}") from None
     if len(rows) < 2:
         raise FrictionInputError(f"`{name}` CSV file {shown} must have a header row and one row per mode")
-    head = [h.strip() for h in rows[0]]
+    head = csv_header(rows[0], name, shown)
+    cols = {h: [] for h in head}
+    for i, r in enumerate(rows[1:], start=2):
+        check_csv_row(r, head, i, name, shown)
+        for h, v in zip(head, r):
+            cols[h].append(v)
+    return cols
+
+
+def csv_header(row: Sequence[str], name: str, shown: str) -> List[str]:
+    """The column names of a CSV table's header ``row``, stripped; each must appear once.
+
+    The rule of every CSV table the package reads (a mode table, a ``sweep --grid``): ``name``
+    is the input, ``shown`` the file as an error message names it.
+
+    Raises
+    ------
+    FrictionInputError
+        "`name` CSV header has the column 'x' twice (file)".
+    """
+    head = [h.strip() for h in row]
     seen = set()
     for h in head:
         if h in seen:
             raise FrictionInputError(f"`{name}` CSV header has the column {excerpt(h)} twice ({shown})")
         seen.add(h)
-    cols = {h: [] for h in head}
-    for i, r in enumerate(rows[1:], start=2):
-        if len(r) != len(head):
-            raise FrictionInputError(
-                f"`{name}` CSV row {i} has {len(r)} values, the header {len(head)} ({shown})")
-        for h, v in zip(head, r):
-            cols[h].append(v)
-    return cols
+    return head
+
+
+def check_csv_row(row: Sequence[str], head: Sequence[str], i: int, name: str, shown: str) -> None:
+    """Check that the CSV row ``i`` (as the message counts it) has one value per header column.
+
+    Raises
+    ------
+    FrictionInputError
+        "`name` CSV row i has 4 values, the header 3 (file)" (a missing or an extra cell).
+    """
+    if len(row) != len(head):
+        raise FrictionInputError(
+            f"`{name}` CSV row {i} has {len(row)} values, the header {len(head)} ({shown})")
 
 
 def _column(cols: dict, column: str, field: str) -> List[float]:

@@ -22,9 +22,11 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import errno
 import json
 import math
 import os
+import re
 import secrets
 import stat
 from pathlib import Path
@@ -34,6 +36,7 @@ from contact._validation import FrictionInputError
 from contact.cli_common import atomic_write
 
 from ..cosim.fmus import FMU_BUILDS
+from ..model.contacts import STUCK
 from .jobs import COLUMNS, SweepJob, job_system
 
 __all__ = ["JOURNAL_MAX_BYTES", "JOURNAL_MAX_LINE", "Journal", "JournalContents",
@@ -282,40 +285,88 @@ def validate_row(row: Any, job: SweepJob, fmu_build: Optional[str] = None) -> Op
 
 
 # ------------------------------------------------------------------ writing
-class Journal:
-    """The JSON-lines journal :func:`oscillator.sweep.run_sweep` appends rows to.
+def _lock_exclusive(fd: int) -> bool:
+    """Take an exclusive, non-blocking lock on the open file ``fd``: ``False`` if another open
+    file holds it.  POSIX: ``flock`` (released by the kernel when the file is closed or the
+    process dies: a crash leaves no stale lock); Windows: ``msvcrt.locking`` of one byte far
+    beyond any journal's end (rows are appended below it, readers never reach it).  A file
+    system without locks (``ENOLCK``, ``EOPNOTSUPP``) is used unlocked."""
+    try:
+        if os.name == "nt":  # pragma: no cover - Windows
+            import msvcrt
+            os.lseek(fd, _LOCK_OFFSET, os.SEEK_SET)
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+        else:
+            import fcntl
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES, errno.EDEADLK):
+            return False
+        if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EINVAL):
+            raise
+    return True
 
-    ``path=None``: no journal (writes are ignored).  ``append=True`` keeps
-    the file (``resume``); a partial last line (a run killed mid-line) is
-    ended first, so that the next row starts on a line of its own.  Each row
-    is flushed and fsync'ed as it is written.
+
+#: Where the Windows lock byte sits [bytes from the start] (far beyond JOURNAL_MAX_BYTES).
+_LOCK_OFFSET = 2**62
+
+
+class Journal:
+    """The JSON-lines journal :func:`oscillator.sweep.run_sweep` appends rows to, locked while open.
+
+    ``path=None``: no journal (writes are ignored).  The file is opened without truncating
+    it and locked (exclusive, non-blocking, :func:`_lock_exclusive`) before anything is read
+    or written: a second run on the same journal, with or without ``resume``, is refused
+    while this one holds it, and the lock goes with the open file (:meth:`close`, or the
+    process's end, also after a crash).  ``append=True`` keeps the rows (``resume``); a
+    partial last line (a run killed mid-line) is ended first, so that the next row starts on
+    a line of its own.  ``append=False`` empties the file, which must then be empty or
+    ``overwrite`` true.  Each row is flushed and fsync'ed as it is written.
 
     Raises
     ------
     FrictionInputError
-        If ``path`` is not a regular file or cannot be written (checked when it is opened,
-        before any job runs; also a write that fails later, e.g. on a full disk).
+        If ``path`` is not a regular file or cannot be written; "journal in use: <path>"
+        (another run holds its lock); a journal with rows, ``append`` and ``overwrite``
+        false ("use --resume ... or --overwrite"); also a write that fails later (a full disk).
     """
 
-    def __init__(self, path: Optional[Path], append: bool) -> None:
+    def __init__(self, path: Optional[Path], append: bool, overwrite: bool = True) -> None:
         self.fh = None
         self.path = path
-        if path is not None:
-            check_output_path(path, "journal")
-            try:
-                if append and path.is_file():
-                    # a run killed mid-line leaves a partial line: start on a fresh one
-                    with open(path, "rb") as fh:
-                        fh.seek(0, os.SEEK_END)
-                        if fh.tell() > 0:
-                            fh.seek(-1, os.SEEK_END)
-                            if fh.read(1) != b"\n":
-                                with open(path, "ab") as fa:
-                                    fa.write(b"\n")
-                self.fh = open(path, "a" if append else "w", encoding="utf-8")
-            except OSError as exc:
-                raise FrictionInputError(f"`journal` {str(path)!r} cannot be written: "
-                                         f"{exc.strerror or exc}") from None
+        if path is None:
+            return
+        check_output_path(path, "journal")
+        flags = os.O_RDWR | os.O_CREAT | os.O_APPEND | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+        try:
+            fd = os.open(path, flags, 0o666)
+        except OSError as exc:
+            raise FrictionInputError(f"`journal` {str(path)!r} cannot be written: "
+                                     f"{exc.strerror or exc}") from None
+        try:
+            if not _lock_exclusive(fd):
+                raise FrictionInputError(f"journal in use: {str(path)!r} (another sweep is writing it; "
+                                         "wait for it to end or choose another `--journal`)")
+            size = os.fstat(fd).st_size
+            if not append and size > 0 and not overwrite:
+                raise FrictionInputError(f"the journal {str(path)!r} already holds rows: use --resume "
+                                         "to continue it or --overwrite to replace it")
+            if not append:
+                os.ftruncate(fd, 0)
+            elif size > 0:
+                # a run killed mid-line leaves a partial line: start on a fresh one
+                with open(path, "rb") as fh:
+                    fh.seek(size - 1)
+                    if fh.read(1) != b"\n":
+                        os.write(fd, b"\n")
+            self.fh = os.fdopen(fd, "a", encoding="utf-8")
+        except FrictionInputError:
+            os.close(fd)
+            raise
+        except OSError as exc:
+            os.close(fd)
+            raise FrictionInputError(f"`journal` {str(path)!r} cannot be written: "
+                                     f"{exc.strerror or exc}") from None
 
     def write(self, row: dict) -> None:
         if self.fh is not None:
@@ -328,9 +379,17 @@ class Journal:
                                          f"{exc.strerror or exc}") from None
 
     def close(self) -> None:
+        """Close the file and so release its lock (idempotent)."""
         if self.fh is not None:
+            fh, self.fh = self.fh, None
             with contextlib.suppress(OSError):
-                self.fh.close()
+                fh.close()
+
+    def __enter__(self) -> "Journal":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
@@ -354,7 +413,7 @@ def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
                 w = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
                 w.writeheader()
                 for r in rows:
-                    w.writerow({c: ("" if r.get(c) is None else r.get(c)) for c in COLUMNS})
+                    w.writerow({c: _csv_cell(r.get(c)) for c in COLUMNS})
         else:
             table = _parquet_table(rows)
             import pyarrow.parquet as pq  # lazy: pyarrow only for Parquet output
@@ -365,12 +424,38 @@ def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
     return p
 
 
+#: First characters that make a spreadsheet read a text cell as a formula (OWASP, "CSV Injection").
+_FORMULA_START = ("=", "+", "-", "@", "\t", "\r")
+#: A text cell that is a plain decimal number ("-1.5", "+2e-3"): a value, not a formula.
+_PLAIN_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
+
+
+def _csv_cell(v: Any) -> Any:
+    """A value as a CSV cell: ``None`` empty; a text that a spreadsheet would run as a formula
+    (starting with ``= + - @``, a tab or CR) prefixed with ``'`` (OWASP's neutralisation) unless it
+    is a plain number; numbers as they are (``-1.5`` stays a number)."""
+    if v is None:
+        return ""
+    if isinstance(v, str) and v.startswith(_FORMULA_START) and not _PLAIN_NUMBER.fullmatch(v):
+        return "'" + v
+    return v
+
+
 def _parquet_table(rows: list):
     try:
         import pyarrow as pa  # lazy: pyarrow only for Parquet output
     except ImportError:  # pragma: no cover - pyarrow is a dependency
         raise FrictionInputError("writing Parquet needs pyarrow (`pip install pyarrow`)") from None
     cols = {c: [r.get(c) for r in rows] for c in COLUMNS}
-    # normal_load mixes numbers and "stuck": store it as text plus a numeric column
-    cols["normal_load"] = [None if v is None else str(v) for v in cols["normal_load"]]
-    return pa.table(cols)
+    # normal_load mixes numbers and "stuck": the stuck limit is the infinite normal load
+    # (oscillator.model.contacts spells it so too), so that the column stays numeric
+    cols["normal_load"] = [None if v is None else math.inf if v == STUCK else v for v in cols["normal_load"]]
+    types = {c: _ARROW[t] for c, (t, _, _) in _RESULTS.items()}
+    types.update({c: "float64" for c in ("normal_load", "freq_hz", "mu", "k_xx", "k_xy", "k_yy")},
+                 steps_per_period="int64")
+    schema = pa.schema([(c, types.get(c, "string")) for c in COLUMNS])
+    return pa.table(cols, schema=schema)
+
+
+#: Arrow type of each Python column type of a row.
+_ARROW = {float: "float64", int: "int64", bool: "bool", str: "string"}

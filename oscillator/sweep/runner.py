@@ -154,7 +154,7 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
               n_workers: Optional[int] = None, journal: Union[str, Path, None] = None,
               resume: bool = False, contact_fmu=None, oscillator_fmu=None, fmus: str = "pythonfmu",
               progress: Optional[Callable[[int, int, dict], None]] = None,
-              on_row: Optional[Callable[[dict], None]] = None) -> SweepResult:
+              on_row: Optional[Callable[[dict], None]] = None, overwrite: bool = True) -> SweepResult:
     """Run the jobs on Dask (or serially) and collect one row per job.
 
     Parameters
@@ -168,10 +168,13 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         Local cluster size (default :func:`default_workers`, the cores).
     journal : path, optional
         JSON-lines file the rows are appended to as they arrive (a regular
-        file in a writable folder, checked first).
+        file in a writable folder, checked first).  It is locked (exclusive,
+        non-blocking) from before it is read until the call returns: a second
+        sweep on the same journal, resumed or not, is refused with "journal in
+        use" and leaves this one's rows alone.
     resume : bool
         Keep the journal's successful rows of these jobs and run only the
-        other jobs (without it the journal is overwritten); unreadable lines
+        other jobs (without it the journal is emptied first); unreadable lines
         are skipped, a row that fails
         :func:`~oscillator.sweep.journal.validate_row` and a ``cosim`` row of
         the other FMU build than this call's are run again.
@@ -186,6 +189,10 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         ``progress(done, total, row)`` after each job.
     on_row : callable, optional
         ``on_row(row)`` for each new row, as it arrives.
+    overwrite : bool
+        Without ``resume``: empty a journal that already holds rows (default ``True``, what
+        :func:`oscillator.report.reproduce` relies on); ``False`` refuses it instead (the
+        ``sweep`` command line without ``--overwrite``).
 
     Returns
     -------
@@ -199,7 +206,9 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         Before any job runs: more than :data:`~oscillator.sweep.jobs.MAX_JOBS` jobs, jobs
         that are not distinct :class:`SweepJob`, bad cluster arguments, a ``journal`` that is
         not a writable regular file (or, with ``resume``, larger than
-        :data:`~oscillator.sweep.journal.JOURNAL_MAX_BYTES`), an FMU file that is not an FMU.
+        :data:`~oscillator.sweep.journal.JOURNAL_MAX_BYTES`), a journal another sweep holds
+        ("journal in use: <path>"), a journal with rows without ``resume`` or ``overwrite``,
+        an FMU file that is not an FMU.
         During the run: a journal write that fails (a full disk).
     """
     jobs = list(jobs)
@@ -210,30 +219,31 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
         raise FrictionInputError("`resume` needs a `journal`")
     jpath = check_output_path(journal, "journal") if journal is not None else None
     blobs = pack_fmus(contact_fmu, oscillator_fmu, fmus) if any(j.kind == "cosim" for j in jobs) else None
-    done: Dict[str, dict] = {}
-    skipped = invalid = 0
-    if resume:
-        build = (blobs or {}).get("fmu_build") or fmus      # journal rows before fmu_build: pythonfmu
-        done, skipped, invalid = _reusable_rows(jobs, jpath, build)
-    todo = [j for j in jobs if j.key not in done]
-    rows: Dict[str, dict] = dict(done)
-    if not any(j.kind == "cosim" for j in todo):
-        blobs = None
-    total = len(jobs)
-    n_done = len(rows)
-    jr = Journal(jpath, append=resume)
-
-    def accept(row: dict) -> None:
-        nonlocal n_done
-        rows[row["key"]] = row
-        jr.write(row)
-        n_done += 1
-        if on_row is not None:
-            on_row(row)
-        if progress is not None:
-            progress(n_done, total, row)
-
+    # locked before it is read (resume) or emptied: a second run on it is refused at once
+    jr = Journal(jpath, append=resume, overwrite=overwrite)
     try:
+        done: Dict[str, dict] = {}
+        skipped = invalid = 0
+        if resume:
+            build = (blobs or {}).get("fmu_build") or fmus      # journal rows before fmu_build: pythonfmu
+            done, skipped, invalid = _reusable_rows(jobs, jpath, build)
+        todo = [j for j in jobs if j.key not in done]
+        rows: Dict[str, dict] = dict(done)
+        if not any(j.kind == "cosim" for j in todo):
+            blobs = None
+        total = len(jobs)
+        n_done = len(rows)
+
+        def accept(row: dict) -> None:
+            nonlocal n_done
+            rows[row["key"]] = row
+            jr.write(row)
+            n_done += 1
+            if on_row is not None:
+                on_row(row)
+            if progress is not None:
+                progress(n_done, total, row)
+
         if not todo:
             n_used, sched_name, startup, wall = 0, "serial" if scheduler == "serial" else "none", 0.0, 0.0
         elif scheduler == "serial":

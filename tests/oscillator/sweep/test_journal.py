@@ -65,7 +65,13 @@ def test_write_table_csv_and_parquet(fresh, tmp_path):
     t = pq.read_table(write_table(rows, tmp_path / "t.parquet"))
     assert t.num_rows == len(rows)
     assert t.column("amp_x").to_pylist()[1] == rows[1]["amp_x"]
-    assert "stuck" in t.column("normal_load").to_pylist()
+    # numeric columns are numeric; the stuck limit is the infinite normal load
+    assert str(t.schema.field("normal_load").type) == "double"
+    assert t.column("normal_load").to_pylist()[:3] == [math.inf, 0.0, 1.0]
+    for c in ("freq_hz", "mu", "k_xy", "amp_x", "hb_amp_x", "rel_dev_hb", "elapsed_s"):
+        assert str(t.schema.field(c).type) == "double", c
+    assert str(t.schema.field("cycles").type) == "int64" and str(t.schema.field("success").type) == "bool"
+    assert str(t.schema.field("error").type) == "string" and t.column("error").to_pylist()[-1] == rows[-1]["error"]
     with pytest.raises(FrictionInputError, match="`out`"):
         write_table(rows, tmp_path / "t.xlsx")
     assert sorted(os.listdir(tmp_path)) == ["t.csv", "t.parquet"]     # no temporary file left
@@ -249,3 +255,81 @@ def test_resume_from_any_journal(fresh, data):
     assert r.n_reused + r.n_computed == len(JOBS) and r.n_failed == 1
     for a, b in zip(r.rows, rows):
         assert _same(a, b), [(c, a[c], b[c]) for c in STABLE if a[c] != b[c]]
+
+
+def test_csv_neutralises_formula_cells_and_keeps_numbers(fresh, tmp_path):
+    """A text cell a spreadsheet would run (OWASP CSV injection: = + - @, tab, CR first) gets a
+    leading ``'``; numbers, negative ones too, and text that is a plain number stay as they are."""
+    texts = ["=HYPERLINK(\"http://x\")", "+1+cmd", "-2+3", "@SUM(A1)", "\tx", "\rx", "-1.5", "+2e-3", "a=b"]
+    rows = []
+    for t in texts:
+        r = dict(fresh[0][1], tag=t, phase_x_deg=-1.5, message=t)
+        rows.append(r)
+    with open(write_table(rows, tmp_path / "t.csv"), newline="", encoding="utf-8") as fh:
+        back = list(csv.DictReader(fh))
+    want = ["'" + t for t in texts[:6]] + texts[6:]
+    assert [b["tag"] for b in back] == want and [b["message"] for b in back] == want
+    assert {b["phase_x_deg"] for b in back} == {"-1.5"}
+    assert back[0]["key"] == rows[0]["key"]
+
+
+def test_second_sweep_on_a_journal_in_use_is_refused(tmp_path):
+    """Two overlapping sweeps on one journal: the second (with or without ``resume``) is refused
+    with "journal in use" before it touches the file, and the first one's rows are all there."""
+    jr = tmp_path / "j.jsonl"
+    jobs = make_grid([1.0], [1.2, 1.3, 1.4], steps_per_period=64)
+    refused = []
+
+    def second(i, n, row):
+        if i == 1:
+            for resume in (False, True):
+                with pytest.raises(FrictionInputError, match="journal in use") as exc:
+                    run_sweep(jobs[:1], scheduler="serial", journal=jr, resume=resume)
+                refused.append(str(exc.value))
+            assert len(jr.read_text().splitlines()) == 1       # untouched by the refused runs
+
+    res = run_sweep(jobs, scheduler="serial", journal=jr, progress=second)
+    assert len(refused) == 2 and str(jr) in refused[0]
+    assert set(read_journal(jr)) == {j.key for j in jobs} and res.success
+    assert len(jr.read_text().splitlines()) == 3
+    # the lock went with the first run: the next one may resume
+    assert run_sweep(jobs, scheduler="serial", journal=jr, resume=True).n_reused == 3
+
+
+def test_a_crashed_run_leaves_no_stale_lock(tmp_path):
+    """A process holding the journal killed with SIGKILL: its lock goes with it."""
+    import signal
+    import subprocess
+    import sys
+    jr = tmp_path / "j.jsonl"
+    code = ("import sys, time; from pathlib import Path; from oscillator.sweep.journal import Journal; "
+            "j = Journal(Path(sys.argv[1]), append=False); print('locked', flush=True); time.sleep(120)")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(sys.path))
+    p = subprocess.Popen([sys.executable, "-c", code, str(jr)], stdout=subprocess.PIPE, env=env, text=True)
+    try:
+        assert p.stdout.readline().strip() == "locked"
+        jobs = make_grid([1.0], [1.2], steps_per_period=64)
+        with pytest.raises(FrictionInputError, match="journal in use"):
+            run_sweep(jobs, scheduler="serial", journal=jr)
+    finally:
+        p.send_signal(signal.SIGKILL)
+        p.wait(timeout=60)
+        p.stdout.close()
+    assert run_sweep(jobs, scheduler="serial", journal=jr).n_computed == 1
+
+
+def test_a_journal_with_rows_is_replaced_only_when_asked(fresh, tmp_path):
+    """``overwrite=False`` (the CLI without ``--overwrite``) refuses a journal with rows and
+    leaves it as it was; an empty or missing journal is fine; the default replaces it."""
+    jr = tmp_path / "j.jsonl"
+    jr.write_text(fresh[1])
+    jobs = make_grid([1.0], [1.2], steps_per_period=64)
+    with pytest.raises(FrictionInputError, match=r"already holds rows: use --resume .* --overwrite") as exc:
+        run_sweep(jobs, scheduler="serial", journal=jr, overwrite=False)
+    assert str(jr) in str(exc.value) and jr.read_text() == fresh[1]
+    assert run_sweep(jobs, scheduler="serial", journal=jr, resume=True, overwrite=False).n_reused == 1
+    empty = tmp_path / "e.jsonl"
+    empty.write_text("")
+    assert run_sweep(jobs, scheduler="serial", journal=empty, overwrite=False).n_computed == 1
+    assert run_sweep(jobs, scheduler="serial", journal=jr).n_computed == 1
+    assert list(read_journal(jr)) == [jobs[0].key]
