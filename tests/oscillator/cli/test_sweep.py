@@ -78,6 +78,11 @@ def _grid(tmp_path, data: bytes) -> str:
     (["--grid", "GRID:normal_load,freq_hz\n1,1.2\n1,-1\n"], "`--grid` line 3: `freq_hz` must be > 0"),
     (["--grid", "GRID:normal_load,freq_hz\n1,1\x00\n"], "`--grid` line"),
     (["--grid", "GRID:a,b\n1,2\n"], "`--grid` must have columns normal_load and freq_hz"),
+    # the rule of the model's CSV tables (oscillator.model.io.csv_header / check_csv_row)
+    (["--grid", "GRID:normal_load,freq_hz,freq_hz\n1,1.2,1.3\n"], "`--grid` CSV header has the column 'freq_hz' twice"),
+    (["--grid", "GRID:normal_load,freq_hz\n1,1.2\n1,1.3,9\n"], "`--grid` CSV row 3 has 3 values, the header 2"),
+    (["--grid", "GRID:normal_load,freq_hz,mu\n1,1.2\n"], "`--grid` CSV row 2 has 2 values, the header 3"),
+    (["--freq", "1.2", "--resume", "--overwrite"], "not allowed with argument"),
     (["--grid", "/dev/zero"], "`--grid` must be a regular file"),
     (["--freq", "1.2", "--journal", "TMP"], "`--journal` must be a regular file, got a directory"),
     (["--freq", "1.2", "--journal", "TMP", "--resume"], "`--journal` must be a regular file, got a directory"),
@@ -147,3 +152,51 @@ def test_a_missing_fmu_path_given_exits_2_before_any_job(tmp_path, capsys):
     d = json.loads(capsys.readouterr().out)
     assert rc == 2 and "`--contact-fmu` not found" in d["error"]
     assert not out.exists() and not (tmp_path / "s.csv.jsonl").exists()
+
+
+def test_native_help_names_the_cli_command(capsys):
+    assert main(["sweep", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "`frictionfmu build-fmu --native`" in text and "build_fmu.py" not in text
+
+
+SMALL = ["sweep", "--normal-load", "1", "--freq", "1.2", "1.3", "--steps-per-period", "64", "--serial"]
+
+
+def test_rerun_over_a_journal_needs_resume_or_overwrite(tmp_path, capsys):
+    """A second ``sweep`` without ``--resume`` over a journal with rows exits 2 naming it, and
+    leaves it alone; ``--resume`` continues it, ``--overwrite`` replaces it."""
+    out = tmp_path / "s.csv"
+    jr = tmp_path / "s.csv.jsonl"
+    assert main(SMALL + ["--out", str(out)]) == 0
+    capsys.readouterr()
+    before = jr.read_text()
+    assert main(SMALL + ["--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("frictionfmu: error:") and str(jr) in err and "--resume" in err and "--overwrite" in err
+    assert jr.read_text() == before
+    rc, d = _run(capsys, SMALL + ["--out", str(out), "--resume", "--json"])
+    assert rc == 0 and d["n_reused"] == 2
+    rc, d = _run(capsys, SMALL + ["--out", str(out), "--overwrite", "--json"])
+    assert rc == 0 and d["n_computed"] == 2 and len(jr.read_text().splitlines()) == 2
+
+
+def test_overlapping_sweeps_on_one_journal(tmp_path, capsys):
+    """A sweep started while another writes the same journal exits 2 "journal in use" (also with
+    --resume or --overwrite); the first one's rows are all there."""
+    from oscillator.sweep import make_grid, run_sweep
+
+    jr = tmp_path / "j.jsonl"
+    jobs = make_grid([1.0], [1.2, 1.3, 1.4], steps_per_period=64)
+    codes = []
+
+    def second(i, n, row):
+        if i == 1:
+            for extra in ([], ["--resume"], ["--overwrite"]):
+                codes.append(main(SMALL + ["--journal", str(jr), "--out", str(tmp_path / "t.csv")] + extra))
+                codes.append(capsys.readouterr().err)
+
+    run_sweep(jobs, scheduler="serial", journal=jr, progress=second)
+    assert codes[::2] == [2, 2, 2]
+    assert all(f"frictionfmu: error: journal in use: {str(jr)!r}" in e and "Traceback" not in e for e in codes[1::2])
+    assert set(read_journal(jr)) == {j.key for j in jobs} and len(jr.read_text().splitlines()) == 3
