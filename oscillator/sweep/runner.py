@@ -382,6 +382,48 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
                 client.run(release_worker_fmus)
             except Exception:  # noqa: BLE001 - a dead worker; its process exit cleans up
                 pass
+        _close_cluster(client, cluster)
+
+
+#: Loggers whose messages while a local cluster shuts down are the shutdown's own noise.
+_SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
+
+
+def _quiet_shutdown_logs() -> dict:
+    """Raise every Dask/Tornado/asyncio logger of this process to CRITICAL; returns the old levels.
+
+    A worker's heartbeat that meets the scheduler closing its connections logs
+    "Failed to communicate with scheduler during heartbeat" with a 30-line ``CommClosedError``
+    traceback (a known race of ``distributed``, harmless: the cluster is going away).  Called on
+    the workers (``Client.run``) and in this process only once every result is in, so that a
+    real error while the jobs run is still logged.
+    """
+    old = {}
+    names = [n for n in list(logging.root.manager.loggerDict)
+             if n.split(".")[0] in _SHUTDOWN_LOGGERS] + list(_SHUTDOWN_LOGGERS)
+    for n in names:
+        lg = logging.getLogger(n)
+        old.setdefault(n, lg.level)
+        lg.setLevel(logging.CRITICAL)
+    return old
+
+
+def _close_cluster(client, cluster) -> None:
+    """Close the client, then (a local cluster) the cluster, its workers first and waited for;
+    the shutdown noise of ``distributed`` is silenced on the workers and here meanwhile
+    (:func:`_quiet_shutdown_logs`), the levels restored after.  An existing scheduler's
+    cluster is left running (only this client is closed)."""
+    if cluster is None:
         client.close()
-        if cluster is not None:
-            cluster.close()
+        return
+    try:
+        client.run(_quiet_shutdown_logs)
+    except Exception:  # noqa: BLE001 - a dead worker: nothing of it left to silence
+        pass
+    old = _quiet_shutdown_logs()
+    try:
+        client.close()
+        cluster.close()
+    finally:
+        for n, level in old.items():
+            logging.getLogger(n).setLevel(level)

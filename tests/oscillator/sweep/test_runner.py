@@ -345,3 +345,52 @@ def test_resume_recomputes_the_other_build(native_fmus, tmp_path):  # noqa: F811
 def test_fmus_argument_is_checked():
     with pytest.raises(FrictionInputError, match=r"`fmus` must be one of 'pythonfmu', 'native', got 'c'"):
         run_sweep([SweepJob("timeint", 1, 1.2)], scheduler="serial", fmus="c")
+
+
+#: A tiny sweep on a 2-worker LocalCluster in its own process.  The scheduler is made to refuse every
+#: worker heartbeat once the shutdown has begun (``retire_workers`` waits 2 s first: four heartbeats
+#: of each worker at the 0.5 s interval of a small cluster), which is what the race between a
+#: heartbeat and the scheduler closing its connections does now and then on a loaded machine
+#: (issue 19, item 2: a 30-line ``CommClosedError`` traceback after a successful ``reproduce``).
+_SHUTDOWN_SCRIPT = """
+import asyncio, logging
+from distributed import Scheduler
+from distributed.comm.core import CommClosedError
+from oscillator.sweep import SweepJob, run_sweep
+
+state = {"closing": False}
+retire, beat = Scheduler.retire_workers, Scheduler.heartbeat_worker
+
+async def slow_retire(self, *a, **k):
+    state["closing"] = True
+    await asyncio.sleep(2.0)
+    return await retire(self, *a, **k)
+
+def failing_beat(self, *a, **k):
+    if state["closing"]:
+        raise CommClosedError("in: TCP (closed): the scheduler is shutting down")
+    return beat(self, *a, **k)
+
+if __name__ == "__main__":
+    Scheduler.retire_workers, Scheduler.heartbeat_worker = slow_retire, failing_beat
+    levels = {n: logging.getLogger(n).level for n in ("distributed", "distributed.worker", "tornado")}
+    r = run_sweep([SweepJob("timeint", 1.0, f, steps_per_period=64) for f in (1.2, 1.3)], n_workers=2)
+    after = {n: logging.getLogger(n).level for n in levels}
+    print(r.success, r.workers, after == levels)
+"""
+
+
+def test_local_cluster_shutdown_prints_no_traceback(tmp_path):
+    """A successful sweep on a LocalCluster prints no traceback, even when heartbeats fail while the
+    cluster shuts down; the log levels of this process are restored after (later errors are seen)."""
+    import os
+    import subprocess
+    import sys
+    script = tmp_path / "tiny_sweep.py"
+    script.write_text(_SHUTDOWN_SCRIPT)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    p = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.split() == ["True", "2", "True"]
+    assert "Traceback" not in p.stderr and "CommClosedError" not in p.stderr, p.stderr[-2000:]
