@@ -13,9 +13,12 @@ mid-line, an older version wrote, or anybody edited.
   schema of :data:`oscillator.sweep.COLUMNS`: every column present, the job's
   identity, types, finite numbers, the FMU build): a row that fails counts as
   missing, and :func:`oscillator.sweep.run_sweep` computes the job again.
-* :class:`Journal` appends rows (flushed and fsync'ed); :func:`write_table`
-  writes rows as CSV or Parquet (by the file suffix), atomically
-  (:func:`atomic_write`).
+* :class:`Journal` appends rows (flushed and fsync'ed) to a journal it holds
+  locked (exclusive, non-blocking: a second sweep on it is refused, "journal
+  in use"); :func:`write_table` writes rows as CSV or Parquet (by the file
+  suffix), atomically (:func:`atomic_write`): CSV text cells a spreadsheet
+  would run as a formula get a leading ``'``; Parquet columns are typed, the
+  stuck limit's ``normal_load`` being ``inf``.
 """
 
 from __future__ import annotations

@@ -14,6 +14,8 @@ the other (for debugging and as the reference of the tests).
   job, flushed and fsync'ed, :mod:`oscillator.sweep.journal`), so an
   interrupted run keeps what it finished; ``resume=True`` reads the journal
   and runs only the jobs without a successful row (failed jobs are retried).
+  The journal is locked while a sweep runs on it: a second sweep on it is
+  refused ("journal in use").
   The journal is untrusted: unreadable lines are skipped and every row is
   checked against its job (:func:`oscillator.sweep.journal.validate_row`); an
   invalid row is computed again (both counted in the result).
