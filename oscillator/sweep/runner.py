@@ -246,20 +246,7 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
             if progress is not None:
                 progress(n_done, total, row)
 
-        if not todo:
-            n_used, sched_name, startup, wall = 0, "serial" if scheduler == "serial" else "none", 0.0, 0.0
-        elif scheduler == "serial":
-            n_used, sched_name = 1, "serial"
-            startup = 0.0
-            t0 = time.perf_counter()
-            try:
-                for j in todo:
-                    accept(run_job(j, blobs))
-            finally:
-                release_worker_fmus()
-            wall = time.perf_counter() - t0
-        else:
-            n_used, sched_name, startup, wall = _run_dask(todo, blobs, scheduler, n_workers, accept)
+        n_used, sched_name, startup, wall = _run_jobs(todo, blobs, scheduler, n_workers, accept)
     finally:
         jr.close()
     ordered = [rows[k] for k in keys]
@@ -278,6 +265,22 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
                        journal=None if jpath is None else str(jpath), failures=failures,
                        fmu_build=None if blobs is None else blobs.get("fmu_build"),
                        journal_skipped=skipped, journal_invalid=invalid)
+
+
+def _run_jobs(todo, blobs, scheduler, n_workers, accept) -> tuple:
+    """Run ``todo`` (none, serially, or on Dask), each row to ``accept``: ``(workers,
+    scheduler name, startup [s], wall [s])``."""
+    if not todo:
+        return 0, "serial" if scheduler == "serial" else "none", 0.0, 0.0
+    if scheduler != "serial":
+        return _run_dask(todo, blobs, scheduler, n_workers, accept)
+    t0 = time.perf_counter()
+    try:
+        for j in todo:
+            accept(run_job(j, blobs))
+    finally:
+        release_worker_fmus()
+    return 1, "serial", 0.0, time.perf_counter() - t0
 
 
 def _check_jobs(jobs: List[SweepJob]) -> List[str]:
