@@ -33,7 +33,7 @@ import re
 import secrets
 import stat
 from pathlib import Path
-from typing import IO, Any, Dict, Iterable, Iterator, NamedTuple, Optional, Union
+from typing import Any, Dict, Iterable, Iterator, NamedTuple, Optional, Union
 
 from contact._validation import FrictionInputError
 from contact.cli_common import atomic_write
@@ -363,13 +363,13 @@ class Journal:
                     if fh.read(1) != b"\n":
                         os.write(fd, b"\n")
             self.fh = os.fdopen(fd, "a", encoding="utf-8")
-        except FrictionInputError:
-            os.close(fd)
-            raise
         except OSError as exc:
             os.close(fd)
             raise FrictionInputError(f"`journal` {str(path)!r} cannot be written: "
                                      f"{exc.strerror or exc}") from None
+        except BaseException:      # refused above, or interrupted: the lock goes with the file
+            os.close(fd)
+            raise
 
     def write(self, row: dict) -> None:
         if self.fh is not None:
