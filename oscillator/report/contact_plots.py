@@ -14,8 +14,11 @@ the axis-label size (:data:`TEXT_PT`), never less.
 * :func:`plot_diagram` (Figure 5): :func:`contact.plots.plot_stick_slip_diagram` with the axes
   ending where the computed regions end.
 * :func:`plot_surface_maps` (Figure 6): for each describing function, the 3D surface over the
-  triangle ``0 <= b <= a <= amax`` only (no box panes or grid over the empty half ``b > a``) and
-  beside it a contour map (labelled contours, colour bar) with the regime boundaries.
+  triangle ``0 <= b <= a <= amax`` only (no box panes or grid over the empty half ``b > a``),
+  its three axes labelled, and beside it a contour map (labelled contours, a labelled colour
+  bar) with the regime boundaries; each contour label is placed on its contour where it is
+  farthest from the boundaries drawn on the map (:func:`contour_label_positions`), so none sits
+  on the dashed ``a = 1`` line.
 """
 
 from __future__ import annotations
@@ -29,13 +32,16 @@ from contact import plots
 from contact.closed_forms import closed_form_1d, closed_form_circle
 
 __all__ = ["plot_transient", "plot_trajectories", "plot_diagram", "plot_surface_maps", "label_groups",
-           "TEXT_PT"]
+           "contour_label_positions", "TEXT_PT"]
 
 #: Size of every text of the report's contact figures [pt]: matplotlib's axis-label size.
 TEXT_PT = 10.0
 
-_TITLES = {"fs_u": "(a) spring resistance $\\bar f_s^{u}$", "fc_u": "(b) friction damping $\\bar f_c^{u}$",
-           "fs_v": "(c) spring resistance $\\bar f_s^{v}$", "fc_v": "(d) friction damping $\\bar f_c^{v}$"}
+#: The symbol of each describing function (z axis of the 3D views, colour bars).
+_SYMBOLS = {"fs_u": "$\\bar f_s^{u}$", "fc_u": "$\\bar f_c^{u}$", "fs_v": "$\\bar f_s^{v}$",
+            "fc_v": "$\\bar f_c^{v}$"}
+_TITLES = {"fs_u": "(a) spring resistance " + _SYMBOLS["fs_u"], "fc_u": "(b) friction damping " + _SYMBOLS["fc_u"],
+           "fs_v": "(c) spring resistance " + _SYMBOLS["fs_v"], "fc_v": "(d) friction damping " + _SYMBOLS["fc_v"]}
 
 
 def _figure(figsize):
@@ -182,6 +188,8 @@ def _closed_curves(key: str, ac: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
 
 def _surface(ax, A, B, Z, key: str, amax: float, ac: np.ndarray) -> None:
     """The 3D view of one function over the triangle ``0 <= b <= a`` only."""
+    from matplotlib.ticker import MaxNLocator  # lazy: matplotlib only when drawing
+
     ax.plot_surface(A, B, np.ma.masked_invalid(Z), cmap="viridis", linewidth=0.15, edgecolor="0.4",
                     alpha=0.9, rstride=2, cstride=2, antialiased=True)
     one_d, circ = _closed_curves(key, ac)
@@ -197,10 +205,52 @@ def _surface(ax, A, B, Z, key: str, amax: float, ac: np.ndarray) -> None:
     ax.grid(False)
     ax.set_xlim(0.0, amax)
     ax.set_ylim(0.0, amax)
-    ax.set_xlabel("$a$")
-    ax.set_ylabel("$b$")
-    ax.set_title(_TITLES[key] + ": 3D view", fontsize=TEXT_PT)
+    ax.set_xlabel("$a$", fontsize=TEXT_PT + 2)
+    ax.set_ylabel("$b$", fontsize=TEXT_PT + 2)
+    ax.set_zlabel(_SYMBOLS[key] + " [-]", fontsize=TEXT_PT + 2, labelpad=8)
+    ticks = np.arange(0.0, amax + 1e-9, 1.0)
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    ax.zaxis.set_major_locator(MaxNLocator(nbins=5))
+    ax.tick_params(labelsize=TEXT_PT)
+    ax.set_title(_TITLES[key] + ": 3D view", fontsize=TEXT_PT + 1)
     ax.view_init(elev=28, azim=-60)
+
+
+def _distance(p: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Distance of each point ``p`` (shape (m, 2)) from the polyline ``line`` (shape (k, 2))."""
+    a, b = line[:-1], line[1:]
+    d = b - a
+    L2 = np.maximum(np.einsum("ij,ij->i", d, d), 1e-300)
+    t = np.clip(np.einsum("mij,ij->mi", p[:, None, :] - a[None], d) / L2, 0.0, 1.0)
+    q = a[None] + t[..., None] * d[None]
+    return np.sqrt(((p[:, None, :] - q) ** 2).sum(axis=2)).min(axis=1)
+
+
+def contour_label_positions(paths: Sequence[np.ndarray], avoid: Sequence[np.ndarray],
+                            clearance: float) -> List[Optional[Tuple[float, float]]]:
+    """Where to label each contour level: the vertex of its path farthest from every polyline
+    of ``avoid`` (the lines drawn on the map), or ``None`` when no vertex is ``clearance`` away.
+
+    Parameters
+    ----------
+    paths : sequence of ndarray, shape (m, 2)
+        The vertices of each level's contour (all its pieces) [data units].
+    avoid : sequence of ndarray, shape (k, 2)
+        Polylines a label must not cover [data units].
+    clearance : float
+        Smallest distance of a label's centre from ``avoid`` [data units].
+    """
+    out: List[Optional[Tuple[float, float]]] = []
+    for v in paths:
+        v = np.asarray(v, dtype=float).reshape(-1, 2)
+        if v.size == 0:
+            out.append(None)
+            continue
+        d = np.min([_distance(v, np.asarray(ln, dtype=float)) for ln in avoid], axis=0)
+        k = int(np.argmax(d))
+        out.append((float(v[k, 0]), float(v[k, 1])) if d[k] >= clearance else None)
+    return out
 
 
 def _contour_map(fig, ax, A, B, Z, key: str, amax: float, ac: np.ndarray,
@@ -212,12 +262,18 @@ def _contour_map(fig, ax, A, B, Z, key: str, amax: float, ac: np.ndarray,
     levels = MaxNLocator(nbins=10).tick_values(float(finite.min()), float(finite.max()))
     cf = ax.contourf(A, B, Z, levels=levels, cmap="viridis")
     cs = ax.contour(A, B, Z, levels=levels[1:-1], colors="k", linewidths=0.6)
-    ax.clabel(cs, fmt="%.2g", fontsize=TEXT_PT - 1, inline=True)
+    a1 = ac[ac > 1.0]
+    avoid = [np.array([[1.0, 0.0], [1.0, 1.0]]), np.array([[0.0, 0.0], [amax, 0.0], [amax, amax], [0.0, 0.0]])]
+    if b_crit is not None:
+        avoid.append(np.column_stack([a1, b_crit(a1)]))
+    pos = contour_label_positions([p.vertices for p in cs.get_paths()], avoid, 0.05 * amax)
+    manual = [p for p in pos if p is not None]
+    if manual:
+        ax.clabel(cs, fmt="%.2g", fontsize=TEXT_PT - 1, inline=True, manual=manual)
     ax.plot([0.0, amax], [0.0, 0.0], color="k", lw=2.0, label="$b=0$ (eqs. 28-29)")
     ax.plot([0.0, amax], [0.0, amax], color="tab:red", lw=2.0, label="$b=a$ (eqs. 22-23)")
     ax.plot([1.0, 1.0], [0.0, 1.0], color="w", lw=1.2, ls="--", label="$a = 1$: stuck for $a < 1$")
     if b_crit is not None:
-        a1 = ac[ac > 1.0]
         ax.plot(a1, b_crit(a1), color="w", lw=1.2, ls=":", label="$b_{crit}(a)$ (Figure 5)")
     ax.text(0.22 * amax, 0.6 * amax, "$b > a$: the same\nmotion, axes\nswapped", ha="center",
             va="center", fontsize=TEXT_PT, color="0.45")
@@ -227,7 +283,8 @@ def _contour_map(fig, ax, A, B, Z, key: str, amax: float, ac: np.ndarray,
     ax.set_xlabel("$a$")
     ax.set_ylabel("$b$")
     ax.set_title(_TITLES[key] + ": contour map", fontsize=TEXT_PT)
-    fig.colorbar(cf, ax=ax, shrink=0.9, pad=0.03)
+    bar = fig.colorbar(cf, ax=ax, shrink=0.9, pad=0.03)
+    bar.set_label(_SYMBOLS[key] + " [-]", fontsize=TEXT_PT + 1)
     if key == "fs_u":
         ax.legend(loc="upper left", fontsize=TEXT_PT - 1, framealpha=0.9, facecolor="0.6")
 
@@ -252,7 +309,7 @@ def plot_surface_maps(grid: Mapping[str, np.ndarray], b_crit: Optional[Callable]
     B = np.asarray(grid["b"], dtype=float)
     amax = float(np.nanmax(A))
     ac = np.linspace(0.0, amax, 201)
-    fig = _figure((12.0, 19.0))
+    fig = _figure((10.5, 17.5))
     for i, key in enumerate(("fs_u", "fc_u", "fs_v", "fc_v")):
         Z = np.asarray(grid[key], dtype=float)
         _surface(fig.add_subplot(4, 2, 2 * i + 1, projection="3d"), A, B, Z, key, amax, ac)

@@ -23,8 +23,8 @@ from PIL import Image
 
 import contact
 from contact import plots
-from oscillator.report.contact_plots import (TEXT_PT, label_groups, plot_diagram, plot_surface_maps,
-                                             plot_trajectories, plot_transient)
+from oscillator.report.contact_plots import (TEXT_PT, contour_label_positions, label_groups, plot_diagram,
+                                             plot_surface_maps, plot_trajectories, plot_transient)
 from oscillator.report.html import FIGURE_WIDTH_PX
 from oscillator.report.paper import FIGURE4_CASES
 
@@ -152,3 +152,55 @@ def test_figure6_has_a_colorbar_per_map_and_readable_legend(fig6):
     bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
     assert len(bars) == 4
     _check_legible(fig)
+
+
+def _renderer(fig):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    return FigureCanvasAgg(fig).get_renderer()
+
+
+def test_figure6_axes_colour_bars_labelled_and_3d_text_readable(fig6):
+    """Issue 19: the 3D views had no z label and small text, the colour bars no label.  Every 3D
+    view labels a, b and its function; every colour bar names its function; the 3D views' tick
+    and axis labels are at least 14 CSS px where the page shows the figure (about the report's
+    table text, 0.9 em of the 16 px body)."""
+    grid, fig = fig6
+    scale = min(1.0, FIGURE_WIDTH_PX / _png_width(fig))
+    three_d = [ax for ax in fig.axes if ax.name == "3d"]
+    bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    symbols = ["f_s^{u}", "f_c^{u}", "f_s^{v}", "f_c^{v}"]
+    for ax, sym in zip(three_d, symbols):
+        assert ax.get_xlabel() == "$a$" and ax.get_ylabel() == "$b$"
+        assert sym in ax.get_zlabel() and "[-]" in ax.get_zlabel()
+        texts = [ax.xaxis.label, ax.yaxis.label, ax.zaxis.label]
+        texts += [t for axis in (ax.xaxis, ax.yaxis, ax.zaxis) for t in axis.get_ticklabels()]
+        for t in texts:
+            assert t.get_fontsize() * DPI / 72.0 * scale >= 14.0, (t.get_text(), t.get_fontsize(), scale)
+    for bar, sym in zip(bars, symbols):
+        lab = bar.get_ylabel()
+        assert sym in lab and "[-]" in lab
+
+
+def test_figure6_contour_labels_clear_of_the_a1_line(fig6):
+    """Issue 19: contour labels sat over the dashed a = 1 line.  No label's box (as drawn)
+    crosses that line, and each map still labels several of its contours."""
+    grid, fig = fig6
+    rend = _renderer(fig)
+    maps = [ax for ax in fig.axes if ax.name != "3d" and ax.get_label() != "<colorbar>"]
+    for ax in maps:
+        dashed = [ln for ln in ax.lines if ln.get_label().startswith("$a = 1$")]
+        assert len(dashed) == 1
+        (x0, y0), (x1, y1) = ax.transData.transform(np.column_stack(dashed[0].get_data()))
+        labels = [t for t in ax.texts if re.fullmatch(r"[0-9.e+-]+", t.get_text())]
+        assert len(labels) >= 3
+        for t in labels:
+            bb = t.get_window_extent(rend)
+            assert not (bb.x0 <= x0 <= bb.x1 and bb.y0 <= max(y0, y1) and bb.y1 >= min(y0, y1)), \
+                (t.get_text(), t.get_position())
+
+
+def test_contour_label_positions():
+    # the vertex farthest from the lines; None when every vertex is too close
+    line = np.array([[1.0, 0.0], [1.0, 1.0]])
+    paths = [np.array([[0.9, 0.5], [1.0, 0.5], [2.0, 0.5]]), np.array([[1.01, 0.2], [0.99, 0.8]])]
+    assert contour_label_positions(paths, [line], 0.5) == [(2.0, 0.5), None]
