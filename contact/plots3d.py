@@ -43,6 +43,14 @@ __all__ = ["Cycle3D", "cycle3d", "plot_cycle3d", "SAMPLES_MAX"]
 #: Largest number of samples per cycle of :func:`cycle3d`.
 SAMPLES_MAX = 1_000_000
 _COLORS = {"stick": "tab:blue", "slip": "tab:red", "open": "0.55"}
+#: Marker of each kind of transition on the force path (legend order).
+_MARKS = {"into slip": "o", "into stick": "s", "opening": "^", "closing": "D"}
+
+
+def _mark(kind: str) -> str:
+    """The :data:`_MARKS` entry of a transition ``"<from>-to-<to>"``."""
+    src, dst = kind.split("-to-")
+    return "closing" if src == "open" else "opening" if dst == "open" else f"into {dst}"
 
 
 class Cycle3D(NamedTuple):
@@ -180,7 +188,8 @@ def plot_cycle3d(cyc: Cycle3D):
     ``|f| = n``, open at the origin in grey), with the limit circles of the smallest and largest
     normal load and the preload's (dashed); transitions marked (circle: into slip, square: into
     stick, triangle: opening, diamond: closing).  Right: ``n`` and ``|f_t|`` against ``theta``
-    over shaded phases.
+    over shaded phases.  Each panel's legend (the phases, the transition markers, the shaded
+    bands) lies below it, outside the data.
 
     Returns
     -------
@@ -214,20 +223,20 @@ def plot_cycle3d(cyc: Cycle3D):
                     arrowprops=dict(arrowstyle="-|>", color="k", lw=1.0, mutation_scale=14))
     ax.plot(*f[0, :2], "k.", ms=5, zorder=5)
     ax.annotate("$\\theta=0$", tuple(f[0, :2]), xytext=(6, -12), textcoords="offset points", fontsize=8)
-    marks = {"slip": "o", "stick": "s", "open": "^"}
     for t, k in zip(cyc.transitions, cyc.transition_kinds):
         j = int(round(t / (2 * np.pi) * (th.size - 1)))
-        to = k.split("-to-")[1]
-        m = "D" if k.startswith("open") else marks[to]
-        ax.plot(f[j, 0], f[j, 1], m, ms=7, mfc="white", mec="k", mew=1.2, zorder=6)
+        ax.plot(f[j, 0], f[j, 1], _MARKS[_mark(k)], ms=7, mfc="white", mec="k", mew=1.2, zorder=6)
         bx.axvline(np.degrees(t), color="k", lw=0.6, ls=":")
+    kinds = {_mark(k) for k in cyc.transition_kinds}
+    for lab in (m for m in _MARKS if m in kinds):  # what the transition markers mean
+        ax.plot([], [], _MARKS[lab], ms=7, mfc="white", mec="k", mew=1.2, ls="none", label=lab)
     ax.set_aspect("equal")
     lim = 1.15 * max(1.0, float(n.max()))
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)
     ax.set_xlabel("$\\bar f_x = f_x / (\\mu n_0)$")
     ax.set_ylabel("$\\bar f_y$")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=9, ncol=2, frameon=False)
     ax.set_title(f"a = {cyc.a:.4g}, b = {cyc.b:.4g}, c = {cyc.c:.4g}, $\\psi$ = {cyc.phase_deg:.4g}$^\\circ$",
                  fontsize=10)
     deg = np.degrees(th)
@@ -241,6 +250,11 @@ def plot_cycle3d(cyc: Cycle3D):
     bx.set_title(f"{cyc.regime}: stick {100 * fr['stick']:.1f} %, slip {100 * fr['slip']:.1f} %, open "
                  f"{100 * fr['open']:.1f} %; $\\bar W$ = {cyc.energy:.4g}", fontsize=10)
     bx.grid(alpha=0.3)
-    bx.legend(loc="upper right", fontsize=8)
+    for p in PHASES:  # the shaded bands, in the legend beside the curves
+        if p in labelled:
+            bx.fill_between([], [], color=_COLORS[p], alpha=0.15, lw=0, label=f"{p} (shaded)")
+    if len(cyc.transitions):
+        bx.plot([], [], color="k", lw=0.6, ls=":", label="transition")
+    bx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=9, ncol=3, frameon=False)
     fig.tight_layout()
     return fig

@@ -127,3 +127,31 @@ def test_cli_not_periodic_exit_1(capsys, tmp_path, monkeypatch):
                        tmp_path / "t.png", "--json")
     d = json.loads(out)
     assert rc == 1 and d["success"] is False and "did not repeat" in d["message"] and "warning" in err
+
+
+def test_plot_legends_name_the_bands_and_lie_outside_the_data():
+    """Issue 19: the stick/slip/open bands of the right panel were not in any legend, and the
+    legend lay over the curves.  Each panel's legend lists what is drawn (the phases, the
+    transition markers; the shaded bands and the curves) and its box, as drawn, does not meet
+    the panel's data area."""
+    import matplotlib.pyplot as plt
+
+    cyc = cycle3d(2.0, 0.5, 1.5, 30.0, samples=360)
+    assert cyc.regime == "stick-slip-open"
+    fig = plots3d.plot_cycle3d(cyc)
+    try:
+        ax, bx = fig.axes
+        left = [t.get_text() for t in ax.get_legend().get_texts()]
+        right = [t.get_text() for t in bx.get_legend().get_texts()]
+        assert {"stick", "into slip", "opening", "closing"} <= set(left)
+        assert {"stick (shaded)", "slip (shaded)", "open (shaded)", "transition"} <= set(right)
+        fig.canvas.draw()
+        rend = fig.canvas.get_renderer()
+        for a in (ax, bx):
+            leg = a.get_legend().get_window_extent(rend)
+            assert not leg.overlaps(a.get_window_extent(rend)), a
+            for ln in a.get_lines():                      # nor any drawn curve
+                if len(ln.get_xdata()):
+                    assert not leg.overlaps(ln.get_window_extent(rend))
+    finally:
+        plt.close(fig)
