@@ -34,6 +34,8 @@ import numpy as np
 
 from contact import Contact2D, simulate_batch
 
+import smoke
+
 K_ISO = 1.0
 K_ANISO = np.array([[20.0, 5.0], [5.0, 10.0]]) / 15.0
 PER_CYCLE = 1000
@@ -64,6 +66,7 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=10_000_000, help="samples per path (default 1e7)")
     ap.add_argument("--repeat", type=int, default=3, help="best of this many runs (default 3)")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    smoke.tiny(ap, n=2000, repeat=1)
     args = ap.parse_args(argv)
     n = args.n
     threads = min(2, numba.config.NUMBA_NUM_THREADS)

@@ -67,6 +67,8 @@ from contact import _law3d_path_kernels as _k3
 from contact import _law_kernels as _k2
 from contact.law3d import Contact3D
 
+import smoke
+
 PER_CYCLE = 1000
 TARGET = 1.5  # issue 14: 3D per sample <= 1.5x the 2D figure
 
@@ -136,6 +138,9 @@ def main(argv=None) -> int:
     ap.add_argument("--clock", choices=sorted(CLOCKS), default="cpu",
                     help="cpu: process CPU time (default; robust on a shared machine), wall: perf_counter")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--evict-mb", type=int, default=512,
+                    help="size of the array read to evict a path from the caches [MB] (default 512)")
+    smoke.tiny(ap, n=2000, n_cache=200, cache_reps=2, repeat=1, evict_mb=1)
     args = ap.parse_args(argv)
     n = args.n
     stick2, slip2, paths3 = make_paths(n)
@@ -155,7 +160,7 @@ def main(argv=None) -> int:
     # pass over a 512 MB array evicts the path from the caches, so that every case starts
     # from memory.
     arena_in, arena_out = np.ones(3 * n), np.ones(3 * n)
-    evict = np.ones(64 * 1024 * 1024)
+    evict = np.ones(args.evict_mb * 2 ** 20 // 8)
     cases = {}
     # measured apart, after the rounds, each case --repeat times in a row: the cases that
     # allocate their results.  Run inside the rounds, a simulate_path call made the next

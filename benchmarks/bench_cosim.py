@@ -13,6 +13,9 @@ Usage::
     python benchmarks/bench_cosim.py [--periods 20] [--repeat 3] [--dist DIR]
 
 ``--dist`` uses already built FMUs (default: build into a temporary folder).
+``FRICTIONFMU_BENCH_SMOKE=1`` (``benchmarks/smoke.py``): two periods, one repetition, the
+FMUs of the user cache (``fmu_src.dist.cached_build``) and the FMUs' runtime cache of the
+environment, so "cold" is warm there and the figures measure nothing.
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+
+import smoke  # noqa: E402
 
 _DUMMY = '''
 from pythonfmu import Fmi2Slave, Fmi2Causality, Fmi2Variability, Real, Integer, Boolean
@@ -131,7 +136,7 @@ _STARTUP = textwrap.dedent("""
 
 
 def startup(path: Path, cache: Path, inp: str, out: str) -> dict:
-    env = dict(os.environ, FRICTIONFMU_CACHE_DIR=str(cache))
+    env = dict(os.environ) if smoke.enabled() else dict(os.environ, FRICTIONFMU_CACHE_DIR=str(cache))
     p = subprocess.run([sys.executable, "-c", _STARTUP, str(path), out, inp], capture_output=True,
                        text=True, env=env, check=True)
     return json.loads(p.stdout.strip().splitlines()[-1])
@@ -142,6 +147,8 @@ def main(argv=None) -> int:
     ap.add_argument("--periods", type=int, default=20, help="periods per timed run (400 steps each)")
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--dist", default=None, help="folder with the built FMUs (default: build them)")
+    ap.add_argument("--warm-runs", type=int, default=3, help="warm start-up processes per FMU (default 3)")
+    smoke.tiny(ap, periods=2, repeat=1, warm_runs=1)
     args = ap.parse_args(argv)
     import numba
     import numpy
@@ -152,10 +159,16 @@ def main(argv=None) -> int:
           f"pythonfmu {pythonfmu.__version__}")
     with tempfile.TemporaryDirectory(prefix="bench_cosim_") as tmpd:
         tmp = Path(tmpd)
-        os.environ["FRICTIONFMU_CACHE_DIR"] = str(tmp / "cache-loop")
+        if not smoke.enabled():
+            os.environ["FRICTIONFMU_CACHE_DIR"] = str(tmp / "cache-loop")
         if args.dist:
             contact_fmu = Path(args.dist) / "FrictionContact2D.fmu"
             osc_fmu = Path(args.dist) / "ModalOscillator2DOF.fmu"
+        elif smoke.enabled():
+            from fmu_src.dist import cached_build
+
+            paths = cached_build()
+            contact_fmu, osc_fmu = paths["contact"], paths["oscillator"]
         else:
             import build_fmu
 
@@ -163,9 +176,9 @@ def main(argv=None) -> int:
             contact_fmu, osc_fmu = paths["contact"], paths["oscillator"]
         null_c, null_o = build_dummies(tmp)
         cold_c = startup(contact_fmu, tmp / "cache-start", "u_x", "f_x")
-        warm_c = [startup(contact_fmu, tmp / "cache-start", "u_x", "f_x") for _ in range(3)]
+        warm_c = [startup(contact_fmu, tmp / "cache-start", "u_x", "f_x") for _ in range(args.warm_runs)]
         cold_o = startup(osc_fmu, tmp / "cache-start", "f_x", "x")
-        warm_o = [startup(osc_fmu, tmp / "cache-start", "f_x", "x") for _ in range(3)]
+        warm_o = [startup(osc_fmu, tmp / "cache-start", "f_x", "x") for _ in range(args.warm_runs)]
         t_null, t_real = time_loops([(null_c, null_o), (contact_fmu, osc_fmu)], args.periods, args.repeat)
 
     def fmt(d):
@@ -181,7 +194,7 @@ def main(argv=None) -> int:
     print(f"| floor: two do-nothing pythonfmu FMUs, same loop | {1e6 * t_null:.1f} us |")
     print(f"| ratio | {t_real / t_null:.2f} |")
     print(f"| FrictionContact2D, cold (empty cache) | {fmt(cold_c)} |")
-    print(f"| FrictionContact2D, warm (median of 3 processes) | {fmt(med(warm_c))} |")
+    print(f"| FrictionContact2D, warm (median of {args.warm_runs} processes) | {fmt(med(warm_c))} |")
     print(f"| ModalOscillator2DOF, cold | {fmt(cold_o)} |")
     print(f"| ModalOscillator2DOF, warm | {fmt(med(warm_o))} |")
     return 0

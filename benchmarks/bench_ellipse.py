@@ -18,6 +18,8 @@ import numpy as np
 
 import contact
 
+import smoke
+
 
 def _time_points(points):
     out = []
@@ -32,6 +34,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--n", type=int, default=400, help="points per region")
     p.add_argument("--json", action="store_true")
+    smoke.tiny(p, n=10)
     args = p.parse_args(argv)
     rng = np.random.default_rng(1)
     contact.describing_function(2.0, 0.5, closed_forms=False)  # JIT warm-up

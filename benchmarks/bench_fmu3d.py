@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+import smoke
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -76,6 +78,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--steps", type=int, default=4000)
+    smoke.tiny(p, repeat=1, steps=50)
     args = p.parse_args(argv)
     H = _harness()
     nat = H.native_build()

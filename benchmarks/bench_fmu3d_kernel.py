@@ -26,6 +26,7 @@ import numpy as np
 from numba import njit
 
 import contact._law3d_step_kernels as L
+import smoke
 
 _EVAL = L.contact3d_eval
 
@@ -49,6 +50,7 @@ def main(argv=None) -> int:
     p.add_argument("--repeat", type=int, default=15)
     p.add_argument("--steps", type=int, default=20000)
     p.add_argument("--label", default="")
+    smoke.tiny(p, repeat=1, steps=100)
     args = p.parse_args(argv)
     th = np.linspace(0.0, 2.0 * np.pi * args.steps / 400.0, args.steps + 1)
     u = np.ascontiguousarray(np.column_stack([0.08 * np.cos(th), 0.05 * np.sin(th),

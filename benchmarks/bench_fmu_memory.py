@@ -23,6 +23,9 @@ Usage::
 
     python benchmarks/bench_fmu_memory.py [--cycles 1000] [--warm 100] [--valgrind 200]
         [--repeat 7] [--rev HEAD] [--skip-memory]
+
+``FRICTIONFMU_BENCH_SMOKE=1`` (``benchmarks/smoke.py``): 4 cycles after 2, valgrind over 2,
+one repetition, the pythonfmu FMUs of the user cache (``fmu_src.dist.cached_build``).
 """
 
 from __future__ import annotations
@@ -40,12 +43,10 @@ from pathlib import Path
 
 import numpy as np
 
+import smoke
+
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-
-_KERNEL_FILES = ["_jit.py", "_law_kernels.py", "_law_safe_kernels.py", "_stiffness_kernels.py",
-                 "_law_step_kernels.py"]
-
 
 def _native():
     import importlib.util
@@ -61,8 +62,9 @@ def _native():
 def memory(args, tmp: Path) -> None:
     from fmu_src import builder
     from fmu_src.cycles import run_cycles
+    from fmu_src.dist import cached_build
 
-    py = builder.build_pythonfmu(tmp / "pythonfmu")
+    py = cached_build() if smoke.enabled() else builder.build_pythonfmu(tmp / "pythonfmu")
     fmus = {"pythonfmu contact": py["contact"], "pythonfmu oscillator": py["oscillator"]}
     try:
         nat = _native().native_build()
@@ -102,11 +104,17 @@ def valgrind(args, tmp: Path) -> None:
 
 
 def _kernels_at(rev: str, tmp: Path):
-    """``contact._law_step_kernels`` of ``rev`` as module ``contact_<rev>._law_step_kernels``."""
+    """``contact._law_step_kernels`` of ``rev`` as module ``contact_<rev>._law_step_kernels``
+    (every private module of ``contact/`` at ``rev`` copied, so that its relative imports resolve
+    whichever modules the kernels of ``rev`` are split into)."""
     pkg = f"contact_{re.sub(r'[^0-9A-Za-z]', '_', rev)}"
     d = tmp / pkg
     d.mkdir()
-    for name in _KERNEL_FILES:
+    ls = subprocess.run(["git", "ls-tree", "--name-only", rev, "contact/"], cwd=ROOT, capture_output=True,
+                        text=True, check=True)
+    for name in (Path(x).name for x in ls.stdout.split()):
+        if not (name.startswith("_") and name.endswith(".py")) or name == "__init__.py":
+            continue
         p = subprocess.run(["git", "show", f"{rev}:contact/{name}"], cwd=ROOT, capture_output=True, text=True)
         if p.returncode == 0:
             (d / name).write_text(p.stdout)
@@ -197,6 +205,7 @@ def main(argv=None) -> int:
     p.add_argument("--repeat", type=int, default=7)
     p.add_argument("--rev", default="HEAD")
     p.add_argument("--skip-memory", action="store_true")
+    smoke.tiny(p, cycles=4, warm=2, valgrind=2, repeat=1)
     args = p.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="bench-fmu-memory-") as t:
         tmp = Path(t)

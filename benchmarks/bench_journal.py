@@ -26,12 +26,15 @@ sys.path.insert(0, str(ROOT))
 from oscillator.sweep import SweepJob, load_journal, run_job, validate_row  # noqa: E402
 from oscillator.sweep.journal import JOURNAL_MAX_BYTES  # noqa: E402
 
+import smoke  # noqa: E402
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rows", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--json", action="store_true")
+    smoke.tiny(ap, rows=50, repeat=1)
     args = ap.parse_args()
 
     base = run_job(SweepJob("timeint", 1.0, 1.2, steps_per_period=64))

@@ -24,6 +24,8 @@ import contact
 from contact import ellipse as E
 from contact.table import full_slip_boundary_table
 
+import smoke
+
 A_VALUES = [1 + 2.0 ** -52, 1 + 1e-12, 1 + 1e-6, 1.01, 2.0, 10.0, 100.0, 1000.0, 1000.5, 1e4, 1e6, 1e10, 1e100, 1e300]
 
 
@@ -68,6 +70,7 @@ def main(argv=None) -> int:
     p.add_argument("--json", action="store_true")
     p.add_argument("--quick", action="store_true", help="fewer repeats, no accuracy table")
     p.add_argument("--repeat", type=int, default=3)
+    smoke.tiny(p, repeat=1)
     args = p.parse_args(argv)
     rep = 1 if args.quick else args.repeat
     # JIT warm-up / cache load of every kernel used below

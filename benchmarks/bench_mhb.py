@@ -27,6 +27,8 @@ import time
 
 import numpy as np
 
+import smoke
+
 
 def _cpu() -> str:
     try:
@@ -39,11 +41,11 @@ def _cpu() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def bench_speed(H: int, S: int, repeat: int, loads) -> None:
+def bench_speed(H: int, S: int, repeat: int, loads, step: float) -> None:
     import oscillator as o
 
     s = o.ModalSystem.yang_menq()
-    f = o.frequency_grid()
+    f = o.frequency_grid(0.8, 1.7, step)
     print(f"MHB sweep: Table 1, one contact, H = {H}, S = {S}, {f.size} frequencies, "
           f"one core ({_cpu()}, {os.cpu_count()} logical CPUs)")
     t = time.perf_counter()
@@ -61,7 +63,7 @@ def bench_speed(H: int, S: int, repeat: int, loads) -> None:
               f"  {'ok ' if r.success else 'FAIL'} {pk}")
 
 
-def bench_3d(H: int, S: int, repeat: int, preloads) -> None:
+def bench_3d(H: int, S: int, repeat: int, preloads, step: float) -> None:
     """MHB per point on the 3D benchmark model (docs/examples/table1_3d.json) against the 2D
     Table 1 model (n = n0) at the same H, S and frequency grid."""
     import oscillator as o
@@ -70,7 +72,7 @@ def bench_3d(H: int, S: int, repeat: int, preloads) -> None:
     s2 = o.ModalSystem.yang_menq()
     s3 = ModalSystem.from_file(os.path.join(os.path.dirname(__file__), "..", "docs", "examples",
                                             "table1_3d.json"))
-    f = o.frequency_grid()
+    f = o.frequency_grid(0.8, 1.7, step)
     o.multi_harmonic_balance(s3, s3.contacts[0], f[:40], harmonics=H, samples=S)  # JIT / cache load
     print(f"\n3D benchmark model vs 2D Table 1, H = {H}, S = {S}, {f.size} frequencies")
     print(f"  {'n0 [N]':>6} {'3D ms/point':>12} {'points':>7} {'2D ms/point':>12} {'points':>7} {'ratio':>6}")
@@ -132,16 +134,18 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--table", action="store_true", help="also the error-vs-H table (minutes)")
     ap.add_argument("--ti-steps", type=int, default=4096)
-    ap.add_argument("--step", type=float, default=0.0025, help="frequency step of the table [Hz]")
+    ap.add_argument("--step", type=float, default=0.0025,
+                    help="frequency step of the sweeps and the table [Hz] (default 0.0025: 361 frequencies)")
     ap.add_argument("--loads", type=float, nargs="+", default=[0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0])
     ap.add_argument("--contact3d", action="store_true",
                     help="only the 3D benchmark model vs the 2D model (ms per point)")
     ap.add_argument("--preloads", type=float, nargs="+", default=[0.5, 1.0, 2.0, 4.0])
+    smoke.tiny(ap, harmonics=3, samples=64, repeat=1, ti_steps=256, step=0.15, loads=[2.0], preloads=[1.0])
     a = ap.parse_args()
     if a.contact3d:
-        bench_3d(a.harmonics, a.samples, a.repeat, a.preloads)
+        bench_3d(a.harmonics, a.samples, a.repeat, a.preloads, a.step)
         return
-    bench_speed(a.harmonics, a.samples, a.repeat, a.loads)
+    bench_speed(a.harmonics, a.samples, a.repeat, a.loads, a.step)
     if a.table:
         error_table(a.loads, [1, 3, 5, 7, 9], a.samples, a.ti_steps, a.step)
 

@@ -20,10 +20,13 @@ Prints, medians of ``--repeat`` runs (interleaved native / pythonfmu):
 
 Usage::
 
-    python benchmarks/bench_native.py [--repeat 5] [--steps 1000000]
+    python benchmarks/bench_native.py [--repeat 5] [--steps 1000000] [--libcosim-steps 100000]
 
 The FMUs come from the cached native build (``fmu_src/native/harness.py``:
-built on first use, a few minutes with all five platforms).
+built on first use, a few minutes with all five platforms).  The SSP binds 1.25 Hz, which is
+not the FMUs' default: its native oscillator is a variant linked for this machine's platform
+(``fmu_src.native.build.ssp_variant``, what ``build-fmu --native`` uses).
+``FRICTIONFMU_BENCH_SMOKE=1``: tiny sizes, one repetition (``benchmarks/smoke.py``).
 """
 
 from __future__ import annotations
@@ -41,8 +44,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "fmu_src" / "native"))
+sys.path.insert(0, str(ROOT))
 
 import harness as H  # noqa: E402
+import smoke  # noqa: E402
+from fmu_src import ssp as fmu_ssp  # noqa: E402
+from fmu_src.dist import host_platform  # noqa: E402
 
 
 def libpython():
@@ -120,6 +127,10 @@ def main(argv=None) -> int:
     p.add_argument("--repeat", type=int, default=5)
     p.add_argument("--steps", type=int, default=1_000_000, help="contact steps per C-host run (native)")
     p.add_argument("--periods", type=int, default=20, help="periods per fmpy-driver run")
+    p.add_argument("--libcosim-steps", type=int, default=100_000,
+                   help="coupled steps per libcosim run, native (pythonfmu: 1/25 of it)")
+    p.add_argument("--init-runs", type=int, default=20_000, help="instances per bench-init run")
+    smoke.tiny(p, repeat=1, steps=2000, periods=2, libcosim_steps=500, init_runs=20)
     args = p.parse_args(argv)
     nat = H.native_build()
     tmp = Path(tempfile.mkdtemp(prefix="bench_native_"))
@@ -131,10 +142,11 @@ def main(argv=None) -> int:
                        ("pythonfmu_oscillator", "ModalOscillator2DOF"))}
     lp = libpython()
     penv = python_env(tmp / "cache")
-    bf = H.load_build()._builders()[1]
-    ssp_nat = bf.build_ssp(tmp / "ssp-native", nat["contact"], nat["oscillator"], frequency=1.25)
-    ssp_py = bf.build_ssp(tmp / "ssp-python", nat["pythonfmu_contact"], nat["pythonfmu_oscillator"],
-                          frequency=1.25)
+    variant = H.load_build().ssp_variant(nat["kernels"], targets=(host_platform(),))
+    ssp_nat = fmu_ssp.build_ssp(tmp / "ssp-native", nat["contact"], nat["oscillator"], frequency=1.25,
+                                variant=variant)
+    ssp_py = fmu_ssp.build_ssp(tmp / "ssp-python", nat["pythonfmu_contact"], nat["pythonfmu_oscillator"],
+                               frequency=1.25)
     py_steps = max(args.steps // 200, 2000)
     if lp is not None:      # warm the pythonfmu contact's Numba cache once
         run([host, "--preload", lp, "bench-contact", *ex["pythonfmu_contact"], 10], penv)
@@ -146,11 +158,11 @@ def main(argv=None) -> int:
         if lp is not None:
             res["py"].append(run([host, "--preload", lp, "bench-contact", *ex["pythonfmu_contact"], py_steps], penv))
         res["host_pair"].append(run([host, "bench-pair", *ex["contact"], *ex["oscillator"], args.steps // 4]))
-        res["init_c"].append(run([host, "bench-init", *ex["contact"], 20000]))
-        res["init_o"].append(run([host, "bench-init", *ex["oscillator"], 20000]))
-        res["lc_nat"].append(libcosim_step_us(ssp_nat, 100_000))
-        res["lc_nat1"].append(libcosim_step_us(ssp_nat, 100_000, cpu=str(min(os.sched_getaffinity(0)))))
-        res["lc_py"].append(libcosim_step_us(ssp_py, 4000, env=penv))
+        res["init_c"].append(run([host, "bench-init", *ex["contact"], args.init_runs]))
+        res["init_o"].append(run([host, "bench-init", *ex["oscillator"], args.init_runs]))
+        res["lc_nat"].append(libcosim_step_us(ssp_nat, args.libcosim_steps))
+        res["lc_nat1"].append(libcosim_step_us(ssp_nat, args.libcosim_steps, cpu=str(min(os.sched_getaffinity(0)))))
+        res["lc_py"].append(libcosim_step_us(ssp_py, max(args.libcosim_steps // 25, 1), env=penv))
         res["fj_nat"].append(fmpy_step_us(nat["contact"], nat["oscillator"], "jacobi", args.periods))
         res["fj_py"].append(fmpy_step_us(nat["pythonfmu_contact"], nat["pythonfmu_oscillator"], "jacobi",
                                          args.periods))

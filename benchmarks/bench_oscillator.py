@@ -21,6 +21,8 @@ import time
 
 import numpy as np
 
+import smoke
+
 
 def _cpu() -> str:
     try:
@@ -33,11 +35,11 @@ def _cpu() -> str:
     return platform.processor() or "unknown CPU"
 
 
-def bench_sweep(provider: str, repeat: int) -> None:
+def bench_sweep(provider: str, repeat: int, step: float) -> None:
     import oscillator as o
 
     s = o.ModalSystem.yang_menq()
-    f = o.frequency_grid()
+    f = o.frequency_grid(0.8, 1.7, step)
     prov = o.default_provider(None if provider == "auto" else provider)
     print(f"Figure 8 sweep: {len(o.FIG8_LOADS)} curves x {f.size} frequencies, provider = {prov.name}")
     t = time.perf_counter()
@@ -97,11 +99,14 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--steps", type=int, default=20_000_000)
     ap.add_argument("--skip-sweep", action="store_true")
+    ap.add_argument("--step", type=float, default=0.0025,
+                    help="frequency step of the sweep [Hz] (default 0.0025: 361 frequencies)")
+    smoke.tiny(ap, repeat=1, steps=20_000, step=0.15)
     a = ap.parse_args()
     print(f"python {platform.python_version()}, {os.cpu_count()} CPUs")
     bench_timeint(a.steps)
     if not a.skip_sweep:
-        bench_sweep(a.provider, a.repeat)
+        bench_sweep(a.provider, a.repeat, a.step)
 
 
 if __name__ == "__main__":

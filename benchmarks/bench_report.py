@@ -16,6 +16,10 @@ warmed first so the FMU build is not counted unless ``--cold``):
 
 Prints the date, the machine and the 1-minute load average before and after
 each run (the README's figures must come from an idle machine: load < 0.3).
+
+``FRICTIONFMU_BENCH_SMOKE=1`` (``benchmarks/smoke.py``): only ``surfaces`` on an 11 x 11
+grid; the reports (minutes even with ``--quick``) are left out, and say so
+(``tests/oscillator/report/test_reproduce.py`` runs ``reproduce --quick``).
 """
 
 from __future__ import annotations
@@ -31,6 +35,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+import smoke
 
 
 def _load() -> float:
@@ -65,6 +71,10 @@ def main(argv=None) -> int:
     ap.add_argument("--full", action="store_true", help="also the full report")
     ap.add_argument("--cold", action="store_true", help="also a cold run (empty Numba and FMU caches)")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--surfaces-n", type=int, default=None,
+                    help="grid points per direction of `surfaces` (default: its own, 81)")
+    ap.add_argument("--no-reports", action="store_true", help="leave out the `reproduce` runs")
+    smoke.tiny(ap, surfaces_n=11, no_reports=True)
     args = ap.parse_args(argv)
     exe = shutil.which("frictionfmu") or sys.exit("frictionfmu is not installed")
     res = {"date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="minutes"),
@@ -74,23 +84,27 @@ def main(argv=None) -> int:
         tmp = Path(tmpd)
         env = dict(os.environ, FRICTIONFMU_FMU_CACHE=str(tmp / "fmu-cache"), MPLBACKEND="Agg")
         env.pop("FRICTIONFMU_DIST", None)
-        warm_up = _timed([exe, "reproduce", "--quick", "--out", str(tmp / "warmup"), "--json"], tmp, env)
-        res["runs"]["warm-up (FMU build, Numba cache filled)"] = warm_up
-        r = _timed([exe, "reproduce", "--quick", "--out", str(tmp / "quick"), "--json"], tmp, env)
-        r.update(_summary(tmp / "quick"))
-        res["runs"]["reproduce --quick (warm)"] = r
-        if args.cold:
+        if not args.no_reports:
+            warm_up = _timed([exe, "reproduce", "--quick", "--out", str(tmp / "warmup"), "--json"], tmp, env)
+            res["runs"]["warm-up (FMU build, Numba cache filled)"] = warm_up
+            r = _timed([exe, "reproduce", "--quick", "--out", str(tmp / "quick"), "--json"], tmp, env)
+            r.update(_summary(tmp / "quick"))
+            res["runs"]["reproduce --quick (warm)"] = r
+        if args.cold and not args.no_reports:
             cold = dict(env, NUMBA_CACHE_DIR=str(tmp / "numba-cold"), FRICTIONFMU_FMU_CACHE=str(tmp / "fmu-cold"),
                         FRICTIONFMU_CACHE_DIR=str(tmp / "fmu-runtime-cold"))
             r = _timed([exe, "reproduce", "--quick", "--out", str(tmp / "cold"), "--json"], tmp, cold)
             r.update(_summary(tmp / "cold"))
             res["runs"]["reproduce --quick (cold: empty Numba and FMU caches)"] = r
-        if args.full:
+        if args.full and not args.no_reports:
             r = _timed([exe, "reproduce", "--out", str(tmp / "full"), "--json"], tmp, env)
             r.update(_summary(tmp / "full"))
             res["runs"]["reproduce (full)"] = r
-        r = _timed([exe, "surfaces", "--plot", str(tmp / "figure6.png"), "--json"], tmp, env)
-        res["runs"]["surfaces --plot figure6.png"] = r
+        grid = [] if args.surfaces_n is None else ["--n", str(args.surfaces_n)]
+        r = _timed([exe, "surfaces", "--plot", str(tmp / "figure6.png"), *grid, "--json"], tmp, env)
+        res["runs"][" ".join(["surfaces --plot figure6.png", *grid])] = r
+        if args.no_reports:
+            res["not_run"] = ["reproduce (--no-reports)"]
     if args.json:
         print(json.dumps(res))
         return 0
@@ -98,6 +112,8 @@ def main(argv=None) -> int:
     for name, r in res["runs"].items():
         extra = f", {r['n_jobs']} jobs ({r['n_cosim']} co-simulations)" if r.get("n_jobs") else ""
         print(f"{name:<55} {r['wall_s']:7.1f} s  (load {r['load_before']:.2f} -> {r['load_after']:.2f}{extra})")
+    for name in res.get("not_run", []):
+        print(f"{name:<55} not run")
     return 0
 
 

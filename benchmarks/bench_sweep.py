@@ -14,6 +14,9 @@ Usage::
     python benchmarks/bench_sweep.py [--full] [--workers 1 2] [--dist DIR] [--json]
 
 ``--dist`` uses already built FMUs (default: build into a temporary folder).
+``FRICTIONFMU_BENCH_SMOKE=1`` (``benchmarks/smoke.py``): one time-integration and one
+co-simulation job (``--max-jobs``) on one worker, the FMUs of the user cache
+(``fmu_src.dist.cached_build``).
 """
 
 from __future__ import annotations
@@ -30,6 +33,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+import smoke  # noqa: E402
+
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -38,12 +43,19 @@ def main() -> None:
     ap.add_argument("--dist", default=None, help="directory with the built FMUs")
     ap.add_argument("--no-timeint", action="store_true", help="co-simulation jobs only")
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--max-jobs", type=int, default=None,
+                    help="at most this many jobs of each kind (default: all)")
+    smoke.tiny(ap, workers=[1], max_jobs=1)
     args = ap.parse_args()
 
     from oscillator.report.reproduce import validation_jobs
     from oscillator.sweep import default_workers, run_sweep
 
-    if args.dist is None:
+    if args.dist is None and smoke.enabled():
+        from fmu_src.dist import cached_build
+
+        dist = Path(cached_build()["contact"]).parent
+    elif args.dist is None:
         tmp = tempfile.mkdtemp(prefix="bench_sweep_")
         subprocess.run([sys.executable, str(ROOT / "build_fmu.py"), "--out", tmp], check=True,
                        capture_output=True)
@@ -54,6 +66,9 @@ def main() -> None:
     jobs = validation_jobs(quick=not args.full)
     if args.no_timeint:
         jobs = [j for j in jobs if j.kind == "cosim"]
+    if args.max_jobs is not None:
+        m = args.max_jobs
+        jobs = [j for j in jobs if j.kind == "timeint"][:m] + [j for j in jobs if j.kind == "cosim"][:m]
     n_cos = sum(j.kind == "cosim" for j in jobs)
     runs = {}
     ref = None

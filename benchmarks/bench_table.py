@@ -28,6 +28,8 @@ import numpy as np
 import contact
 from contact import table
 
+import smoke
+
 
 def _rate(fn, n, repeat):
     """(best wall-clock rate, median wall-clock rate, best CPU-time rate) [1/s]."""
@@ -60,6 +62,7 @@ def main(argv=None) -> int:
     p.add_argument("--validate", type=int, default=300, help="random points checked against the exact solver")
     p.add_argument("--seed", type=int, default=7)
     p.add_argument("--json", action="store_true")
+    smoke.tiny(p, n=1000, repeat=1, validate=5)
     args = p.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     a = 10 ** rng.uniform(0.0, 3.0, args.n)
