@@ -392,20 +392,43 @@ def _patched_linux_library(data: bytes) -> bytes:
     return patched
 
 
-def zip_dir(folder: Path, zip_path: Path, extra: dict) -> None:
-    """Write ``folder`` and ``extra`` (arcname -> bytes) into a zip, deterministic order."""
+def write_zip(zip_path: Path, entries) -> None:
+    """Write the zip ``zip_path`` atomically from ``entries`` (``(ZipInfo, bytes)`` pairs, deflated).
+
+    The data goes to ``<zip_path>.tmp<pid>`` beside it, renamed over ``zip_path`` when complete;
+    on any failure (a full disk, an interrupt) the temporary file is removed and an
+    :class:`OSError` names ``zip_path``.
+    """
+    zip_path = Path(zip_path)
     tmp = zip_path.with_suffix(zip_path.suffix + f".tmp{os.getpid()}")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+            for info, data in entries:
+                info.compress_type = zipfile.ZIP_DEFLATED
+                zf.writestr(info, data)
+        os.replace(tmp, zip_path)
+    except BaseException as exc:
+        try:
+            tmp.unlink()
+        except OSError:
+            pass
+        if isinstance(exc, OSError) and exc.filename is None:
+            raise OSError(exc.errno, exc.strerror or str(exc), str(zip_path)) from exc
+        raise
+
+
+def zip_dir(folder: Path, zip_path: Path, extra: dict) -> None:
+    """Write ``folder`` and ``extra`` (arcname -> bytes) into a zip, deterministic order (:func:`write_zip`)."""
+    def entries():
         for arc, data in sorted(extra.items()):
-            zf.writestr(zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0)), data,
-                        compress_type=zipfile.ZIP_DEFLATED)
+            yield zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0)), data
         for p in sorted(folder.rglob("*")):
             if p.is_file() and "__pycache__" not in p.parts:
-                arc = p.relative_to(folder).as_posix()
-                info = zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0))
+                info = zipfile.ZipInfo(p.relative_to(folder).as_posix(), date_time=(2024, 1, 1, 0, 0, 0))
                 info.external_attr = (0o755 if p.suffix in (".so", ".dll", ".dylib") else 0o644) << 16
-                zf.writestr(info, p.read_bytes(), compress_type=zipfile.ZIP_DEFLATED)
-    os.replace(tmp, zip_path)
+                yield info, p.read_bytes()
+
+    write_zip(zip_path, entries())
 
 
 def build_fmu(model: str, out_dir, *, normal_load_input: bool = False, filename: str | None = None,
@@ -440,17 +463,29 @@ def build_fmu(model: str, out_dir, *, normal_load_input: bool = False, filename:
     return path
 
 
-def build_pythonfmu(out_dir, *, normal_load_input: bool = False) -> dict:
-    """Build the pythonfmu FMUs into ``out_dir``: ``{"contact", "oscillator", "contact3d",
-    "oscillator3d"[, "contact_load_input"]}``."""
-    out = Path(out_dir)
-    paths = {"contact": build_fmu(CONTACT_MODEL, out),
-             "oscillator": build_fmu(OSCILLATOR_MODEL, out),
-             "contact3d": build_fmu(CONTACT3D_MODEL, out),
-             "oscillator3d": build_fmu(OSCILLATOR3D_MODEL, out)}
+def pythonfmu_files(normal_load_input: bool = False) -> dict:
+    """``{key: (model, file name, normal_load_input)}`` of :func:`build_pythonfmu`, in build order."""
+    files = {"contact": (CONTACT_MODEL, f"{CONTACT_MODEL}.fmu", False),
+             "oscillator": (OSCILLATOR_MODEL, f"{OSCILLATOR_MODEL}.fmu", False),
+             "contact3d": (CONTACT3D_MODEL, f"{CONTACT3D_MODEL}.fmu", False),
+             "oscillator3d": (OSCILLATOR3D_MODEL, f"{OSCILLATOR3D_MODEL}.fmu", False)}
     if normal_load_input:
-        paths["contact_load_input"] = build_fmu(CONTACT_MODEL, out, normal_load_input=True,
-                                                filename=f"{CONTACT_MODEL}_load_input.fmu")
+        files["contact_load_input"] = (CONTACT_MODEL, f"{CONTACT_MODEL}_load_input.fmu", True)
+    return files
+
+
+def build_pythonfmu(out_dir, *, normal_load_input: bool = False, stage=None) -> dict:
+    """Build the pythonfmu FMUs into ``out_dir``: ``{"contact", "oscillator", "contact3d",
+    "oscillator3d"[, "contact_load_input"]}`` (:func:`pythonfmu_files`).
+
+    ``stage(name)``, if given, is called with each file name before that FMU is built.
+    """
+    out = Path(out_dir)
+    paths = {}
+    for key, (model, name, nl_input) in pythonfmu_files(normal_load_input).items():
+        if stage is not None:
+            stage(name)
+        paths[key] = build_fmu(model, out, normal_load_input=nl_input, filename=name)
     return paths
 
 

@@ -26,7 +26,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Optional
+from typing import Callable, Optional
 
 from fmu_src import builder, ssp
 
@@ -57,8 +57,9 @@ def _native_build():
 
 
 def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: float = 5.0,
-              frequency: float = 1.3, native: bool = False, targets=None) -> dict:
-    """Build the FMUs and the SSP file into ``out_dir``; return ``{name: path}``.
+              frequency: float = 1.3, preload: float = 1.0, native: bool = False, targets=None,
+              progress: Optional[Callable] = None) -> dict:
+    """Build the FMUs and the SSP files into ``out_dir``; return ``{name: path}``.
 
     Parameters
     ----------
@@ -67,23 +68,49 @@ def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: f
     normal_load_input : bool
         Also build ``FrictionContact2D_load_input.fmu`` (``normal_load`` an input).
     normal_load, frequency : float
-        Normal load [N] and excitation frequency [Hz] bound in the SSP file.
+        Normal load [N] and excitation frequency [Hz] bound in ``YangMenq2DOF.ssp`` (the 2D
+        pair); the frequency also in ``YangMenq2DOF3D.ssp``; checked first
+        (:func:`fmu_src.ssp.experiment`).
+    preload : float
+        The 3D contact's preload ``n0`` [N] bound in ``YangMenq2DOF3D.ssp`` (the 3D benchmark
+        model, ``docs/examples/table1_3d.json``: 1 N).
     native : bool
-        Also build the native FMUs and SSP into ``out_dir/native`` (``native_*`` keys).
+        Also build the native FMUs and ``YangMenq2DOF.ssp`` into ``out_dir/native``
+        (``native_*`` keys).  There is no native 3D SSP: the 3D oscillator is pythonfmu only.
     targets : sequence of str, optional
         Platforms of the native build (default all).
+    progress : callable, optional
+        ``progress(done, total, label)`` before each stage (``label``: the file being built,
+        ``done`` of ``total`` stages finished) and ``progress(total, total, "done")`` at the end,
+        e.g. a :class:`contact.cli_common.Progress`; the library itself prints nothing.
     """
+    ssp.experiment(frequency)                    # refuse before anything is built
     out = Path(out_dir)
-    paths = builder.build_pythonfmu(out, normal_load_input=normal_load_input)
-    paths["ssp"] = ssp.build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
-                                 frequency=frequency)
+    total = len(builder.pythonfmu_files(normal_load_input)) + 2
     if native:
         nb = _native_build()
+        total += nb.native_stages(normal_load_input)
+    done = [0]
+
+    def stage(label: str) -> None:
+        if progress is not None:
+            progress(done[0], total, label)
+        done[0] += 1
+
+    paths = builder.build_pythonfmu(out, normal_load_input=normal_load_input, stage=stage)
+    stage(f"{ssp.SYSTEM_NAME}.ssp")
+    paths["ssp"] = ssp.build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
+                                 frequency=frequency)
+    stage(f"{ssp.SYSTEM3D_NAME}.ssp")
+    paths["ssp3d"] = ssp.build_ssp3d(out, paths["contact3d"], paths["oscillator3d"], n0=preload,
+                                     frequency=frequency)
+    if native:
         kw = {} if targets is None else {"targets": tuple(targets)}
         paths.update({f"native_{k}": v for k, v in nb.build_native(
             out / "native", normal_load=normal_load, frequency=frequency,
-            normal_load_input=normal_load_input, reference=paths if normal_load_input else None,
-            **kw).items()})
+            normal_load_input=normal_load_input, reference=paths, stage=stage, **kw).items()})
+    if progress is not None:
+        progress(total, total, "done")
     return paths
 
 
@@ -304,16 +331,22 @@ def add_arguments(p, *, default_out: str = "dist") -> None:
                    help="also build FrictionContact2D_load_input.fmu (normal_load as an input)")
     p.add_argument("--normal-load", type=float, default=5.0, help="normal load bound in the SSP file [N] (default 5)")
     p.add_argument("--frequency", type=float, default=1.3,
-                   help="excitation frequency bound in the SSP file [Hz] (default 1.3)")
+                   help="excitation frequency bound in both SSP files [Hz] (default 1.3; the SSP's step "
+                        "1/(400 frequency) and stop time 120/frequency must lie in [1e-300, 1e300] s)")
+    p.add_argument("--preload", type=float, default=1.0,
+                   help="the 3D contact's preload n0 bound in YangMenq2DOF3D.ssp [N] (default 1: the 3D "
+                        "benchmark model, docs/examples/table1_3d.json)")
     p.add_argument("--native", action="store_true",
-                   help="also build the native FMUs and SSP (no Python at run time) into OUT/native "
-                        "(needs the ziglang package; docs/native.md)")
+                   help="also build the native FMUs and YangMenq2DOF.ssp (no Python at run time) into "
+                        "OUT/native (needs the ziglang package; docs/native.md); there is no native "
+                        "YangMenq2DOF3D.ssp, as the 3D oscillator is pythonfmu only")
 
 
-def run(args) -> dict:
-    """Build what ``args`` (parsed by :func:`add_arguments`) asks for; ``{name: path}``."""
+def run(args, progress: Optional[Callable] = None) -> dict:
+    """Build what ``args`` (parsed by :func:`add_arguments`) asks for; ``{name: path}``
+    (``progress``: as :func:`build_all`)."""
     return build_all(args.out, normal_load_input=args.normal_load_input, normal_load=args.normal_load,
-                     frequency=args.frequency, native=args.native)
+                     frequency=args.frequency, preload=args.preload, native=args.native, progress=progress)
 
 
 def main(argv=None, *, default_out: str = "dist") -> int:
@@ -323,7 +356,13 @@ def main(argv=None, *, default_out: str = "dist") -> int:
     p = argparse.ArgumentParser(description="Build the FMI 2.0 co-simulation FMUs and the SSP file of "
                                             "frictionfmu (docs/fmu.md, docs/native.md).")
     add_arguments(p, default_out=default_out)
-    paths = run(p.parse_args(argv))
+    from contact.cli_common import Progress  # lazy: the command line only
+
+    bar = Progress("build_fmu.py")
+    try:
+        paths = run(p.parse_args(argv), progress=bar)
+    finally:
+        bar.close()
     for key, path in paths.items():
         print(f"{key:>20}: {path}")
     return 0

@@ -15,6 +15,9 @@ The bound values reach every host, whatever it does with the bindings:
   ``ssp_variant``), so a host that ignores the bindings (fmpy's
   ``simulate_ssp``, fmu-manipulation-toolbox's containers) runs the bound
   system;
+* the system carries OMSimulator's vendor annotation (``org.openmodelica``:
+  a fixed-step master with the experiment's step), without which OMSimulator
+  cannot tell the system type and aborts;
 * both components' sets share one name, :data:`PARAMETER_SET`: ecos merges
   the sets of one name across components and applies the one named with
   ``--parameterSet``; libcosim applies each component's first set (its
@@ -23,6 +26,7 @@ The bound values reach every host, whatever it does with the bindings:
 
 from __future__ import annotations
 
+import math
 import shutil
 import tempfile
 import zipfile
@@ -31,13 +35,18 @@ from typing import Callable, Optional
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
+from contact._validation import FrictionInputError, check_scalar
 from fmu_src.builder import UNITS, build_fmu, xml_number, zip_dir
 
 __all__ = ["PAPER_CONTACT", "PAPER_OSCILLATOR", "PARAMETER_SET", "SYSTEM_NAME", "bindings", "build_ssp",
            "fmu_defaults", "SYSTEM3D_NAME", "BENCHMARK_CONTACT3D", "BENCHMARK_OSCILLATOR3D", "bindings3d",
-           "build_ssp3d"]
+           "build_ssp3d", "OMS_NAMESPACE", "EXPERIMENT_LIMIT", "experiment"]
 
 SYSTEM_NAME = "YangMenq2DOF"
+#: OMSimulator's namespace of its vendor annotation (as in the SSP files OMSimulator itself exports)
+OMS_NAMESPACE = "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"
+#: the default experiment's step and stop time must lie in [1/EXPERIMENT_LIMIT, EXPERIMENT_LIMIT] [s]
+EXPERIMENT_LIMIT = 1e300
 #: the name of both components' parameter sets (``ecos --parameterSet system_parameters``)
 PARAMETER_SET = "system_parameters"
 
@@ -127,6 +136,34 @@ def _with_defaults(fmu: Path, bound: dict, folder: Path, variant: Optional[Calla
     return made
 
 
+def experiment(frequency: float, steps_per_period: int = 400, periods: int = 120) -> tuple:
+    """``(step, stop_time)`` [s] of an SSP file's default experiment, validated.
+
+    The step is ``1 / (frequency steps_per_period)``, the stop time ``periods / frequency``;
+    both must lie in ``[1e-300, 1e300]`` s (:data:`EXPERIMENT_LIMIT`), which bounds
+    ``frequency`` [Hz] to ``[periods 1e-300, 1e300 / steps_per_period]`` (a subnormal
+    frequency gave an infinite stop time, a huge one a zero step).
+
+    Raises
+    ------
+    FrictionInputError
+        naming ``frequency`` (or the count) and the bound.
+    """
+    f = check_scalar("frequency", frequency, strict=True)
+    for name, v in (("steps_per_period", steps_per_period), ("periods", periods)):
+        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+            raise FrictionInputError(f"`{name}` must be an integer >= 1, got {v!r}")
+    lo, hi = periods / EXPERIMENT_LIMIT, EXPERIMENT_LIMIT / steps_per_period
+    if not lo <= f <= hi:
+        raise FrictionInputError(
+            f"`frequency` must be in [{lo:.3g}, {hi:.3g}] [Hz] (the SSP's step 1/(frequency "
+            f"{steps_per_period}) and stop time {periods}/frequency within [1e-300, 1e300] s), got {f!r}")
+    h, stop = 1.0 / (f * steps_per_period), periods / f
+    if not (math.isfinite(h) and math.isfinite(stop) and h > 0.0):  # pragma: no cover - bounded above
+        raise FrictionInputError(f"`frequency` {f!r} gives a step {h!r} s and a stop time {stop!r} s")
+    return h, stop
+
+
 def _ssd(system_name: str, fmus: dict, bound: dict, step_size: float, stop_time: float) -> bytes:
     """The SSD of the system ``system_name`` (:data:`_LAYOUTS`): ``fmus`` and ``bound`` by component."""
     SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
@@ -137,6 +174,7 @@ def _ssd(system_name: str, fmus: dict, bound: dict, step_size: float, stop_time:
     ET.register_namespace("ssc", SSC)
     ET.register_namespace("ssv", SSV)
     ET.register_namespace("osp", OSP)
+    ET.register_namespace("oms", OMS_NAMESPACE)
 
     def q(ns, tag):
         return f"{{{ns}}}{tag}"
@@ -167,6 +205,14 @@ def _ssd(system_name: str, fmus: dict, bound: dict, step_size: float, stop_time:
     for a, ac, b, bc in connections:
         ET.SubElement(conns, q(SSD, "Connection"),
                       {"startElement": a, "startConnector": ac, "endElement": b, "endConnector": bc})
+    # OMSimulator needs its vendor annotation to know the system type (it aborts without);
+    # Annotations is the last child of ssd:System in the SSP 1.0 schema
+    oms = ET.SubElement(ET.SubElement(system, q(SSD, "Annotations")), q(SSC, "Annotation"),
+                        {"type": "org.openmodelica"})
+    info = ET.SubElement(ET.SubElement(oms, q(OMS_NAMESPACE, "Annotations")), q(OMS_NAMESPACE, "SimulationInformation"))
+    ET.SubElement(info, q(OMS_NAMESPACE, "FixedStepMaster"),
+                  {"description": "oms-ma", "stepSize": xml_number(step_size),
+                   "absoluteTolerance": "0.0001", "relativeTolerance": "0.0001"})
     units = ET.SubElement(root, q(SSD, "Units"))
     for name in ("m", "m/s", "N", "J"):
         u = ET.SubElement(units, q(SSC, "Unit"), {"name": name})
@@ -193,8 +239,10 @@ def build_ssp(out_dir, contact_fmu, oscillator_fmu, *, normal_load: float = 5.0,
     normal_load, frequency : float
         Normal load [N] and excitation frequency [Hz] bound in the file.
     steps_per_period, periods : int
-        The default experiment: base step ``1 / (frequency steps_per_period)`` [s] (OSP
-        annotation), stop time ``periods / frequency`` [s].
+        The default experiment: base step ``1 / (frequency steps_per_period)`` [s] (the OSP
+        annotation of ``DefaultExperiment`` and OMSimulator's ``FixedStepMaster`` annotation of
+        ``System``), stop time ``periods / frequency`` [s]; both within ``[1e-300, 1e300]`` s
+        (:func:`experiment`).
     variant : callable, optional
         ``variant(model, start, folder) -> FMU path``: the FMU ``model`` built into ``folder``
         with the defaults ``start`` (parameter -> value), for a bound value that differs from
@@ -226,9 +274,9 @@ def build_ssp3d(out_dir, contact3d_fmu, oscillator3d_fmu, *, n0: float = 1.0, fr
 
 def _write_ssp(out_dir, system_name: str, contact_fmu, oscillator_fmu, bound: dict, frequency: float,
                steps_per_period: int, periods: int, variant: Optional[Callable]) -> Path:
+    h, stop = experiment(frequency, steps_per_period, periods)
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    h = 1.0 / (frequency * steps_per_period)
     path = out_dir / f"{system_name}.ssp"
     with tempfile.TemporaryDirectory(prefix="frictionfmu_ssp_") as tmpd:
         stage = Path(tmpd) / "ssp"
@@ -238,7 +286,7 @@ def _write_ssp(out_dir, system_name: str, contact_fmu, oscillator_fmu, bound: di
             made = _with_defaults(fmu, bound[key], Path(tmpd) / f"variant-{key}", variant)
             shutil.copy2(made, stage / "resources" / fmu.name)
             names[key] = fmu.name
-        ssd = _ssd(system_name, names, bound, h, periods / frequency)
+        ssd = _ssd(system_name, names, bound, h, stop)
         zip_dir(stage, path, {"SystemStructure.ssd": ssd})
     return path
 

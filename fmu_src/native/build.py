@@ -256,14 +256,13 @@ def pythonfmu_reference(out_dir: Path, *, normal_load: float, frequency: float) 
 
 # ------------------------------------------------------------- FMUs
 def _zip(path: Path, files: dict) -> None:
-    tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
-    with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+    def entries():
         for arc, data in sorted(files.items()):
             info = zipfile.ZipInfo(arc, date_time=(2024, 1, 1, 0, 0, 0))
             info.external_attr = (0o755 if arc.startswith("binaries/") else 0o644) << 16
-            info.compress_type = zipfile.ZIP_DEFLATED
-            zf.writestr(info, data)
-    os.replace(tmp, path)
+            yield info, data
+
+    _builders()[0].write_zip(path, entries())
 
 
 def native_guid(model: str, variant: str, digest: str) -> str:
@@ -308,9 +307,25 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
     return out
 
 
+def native_files(normal_load_input: bool = False, *, contact3d: bool = True) -> dict:
+    """``{key: (model, file name, normal_load_input)}`` of the FMUs :func:`build_native` writes."""
+    files = {"contact": (CONTACT_MODEL, f"{CONTACT_MODEL}.fmu", False),
+             "oscillator": (OSCILLATOR_MODEL, f"{OSCILLATOR_MODEL}.fmu", False)}
+    if contact3d:
+        files["contact3d"] = (CONTACT3D_MODEL, f"{CONTACT3D_MODEL}.fmu", False)
+    if normal_load_input:
+        files["contact_load_input"] = (CONTACT_MODEL, f"{CONTACT_MODEL}_load_input.fmu", True)
+    return files
+
+
+def native_stages(normal_load_input: bool = False, *, contact3d: bool = True) -> int:
+    """How many times :func:`build_native` calls its ``stage``: the kernels, each FMU, the SSP."""
+    return 2 + len(native_files(normal_load_input, contact3d=contact3d))
+
+
 def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: float = 1.3,
                  targets=ALL, normal_load_input: bool = False, reference: dict | None = None,
-                 kernels_dir=None) -> dict:
+                 kernels_dir=None, stage=None) -> dict:
     """Build the native FMUs and the SSP file into ``out_dir``; return ``{name: path}``.
 
     Parameters
@@ -329,6 +344,9 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
         default: built here.
     kernels_dir : path, optional
         Keep the kernel objects and headers there (default: a temporary folder).
+    stage : callable, optional
+        ``stage(label)`` before each of the :func:`native_stages` steps (the kernels, each
+        FMU, the SSP file): the caller's progress report.
 
     Returns
     -------
@@ -347,20 +365,18 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
         if reference is None:
             reference = pythonfmu_reference(work / "pythonfmu", normal_load=normal_load, frequency=frequency)
         objdir = Path(kernels_dir) if kernels_dir is not None else work / "kernels"
+        jobs = native_files(normal_load_input, contact3d="contact3d" in reference)
+        if stage is not None:
+            stage(f"kernels ({len(targets)} platforms)")
         manifest = compile_kernels(objdir, targets)
-        paths = {
-            "contact": build_one(CONTACT_MODEL, reference["contact"], objdir, manifest, work,
-                                 out / f"{CONTACT_MODEL}.fmu", targets),
-            "oscillator": build_one(OSCILLATOR_MODEL, reference["oscillator"], objdir, manifest, work,
-                                    out / f"{OSCILLATOR_MODEL}.fmu", targets),
-        }
-        if "contact3d" in reference:
-            paths["contact3d"] = build_one(CONTACT3D_MODEL, reference["contact3d"], objdir, manifest, work,
-                                           out / f"{CONTACT3D_MODEL}.fmu", targets)
-        if normal_load_input:
-            paths["contact_load_input"] = build_one(
-                CONTACT_MODEL, reference["contact_load_input"], objdir, manifest, work,
-                out / f"{CONTACT_MODEL}_load_input.fmu", targets, normal_load_input=True)
+        paths = {}
+        for key, (model, name, nl_input) in jobs.items():
+            if stage is not None:
+                stage(f"native/{name}")
+            paths[key] = build_one(model, reference[key], objdir, manifest, work, out / name, targets,
+                                   normal_load_input=nl_input)
+        if stage is not None:
+            stage("native/YangMenq2DOF.ssp")
         paths["ssp"] = _builders()[1].build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
                                                 frequency=frequency, variant=ssp_variant(objdir, targets))
     return paths

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 
 from contact._validation import check_scalar
-from contact.cli_common import add_json_flag, parse_real
+from contact.cli_common import Progress, add_json_flag, parse_real
 
 __all__ = ["register"]
 
@@ -18,12 +18,24 @@ __all__ = ["register"]
 def _cmd_build(args) -> dict:
     from fmu_src import dist  # lazy: the build code (and numba for --native) only for this command
 
+    from fmu_src import ssp
+
     check_scalar("normal_load", args.normal_load)                 # the SSP's bindings
-    check_scalar("frequency", args.frequency, strict=True)
+    check_scalar("preload", args.preload)
+    ssp.experiment(args.frequency)
     t0 = time.perf_counter()
-    paths = dist.run(args)
+    bar = Progress.for_args(args, "build-fmu", label_width=44)   # on stderr: the file being built, done/total
+
+    def progress(done: int, total: int, label: str) -> None:
+        bar(done, total, f"build-fmu: {label}")
+
+    try:
+        paths = dist.run(args, progress=progress)
+    finally:
+        bar.close()
     return {"out": str(args.out), "files": {k: str(v) for k, v in paths.items()},
             "native": bool(args.native), "normal_load": args.normal_load, "frequency": args.frequency,
+            "preload": args.preload,
             "elapsed_s": time.perf_counter() - t0, "success": True, "message": f"{len(paths)} files written"}
 
 
@@ -39,12 +51,16 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "build-fmu", help="build the FMUs and the SSP file (pythonfmu; --native: no Python at run time)",
         description="Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu, "
-        "ModalOscillator3D.fmu and YangMenq2DOF.ssp into OUT (and the native build into OUT/native "
-        "with --native). The SSP binds the paper's Table 1 with "
-        "the given normal load and frequency; the FMUs inside it carry the same values as start values.")
+        "ModalOscillator3D.fmu, YangMenq2DOF.ssp and YangMenq2DOF3D.ssp into OUT (and, with --native, "
+        "the native FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu and "
+        "YangMenq2DOF.ssp into OUT/native; no native YangMenq2DOF3D.ssp, as the 3D oscillator is "
+        "pythonfmu only). YangMenq2DOF.ssp binds the paper's Table 1 with the given normal load and "
+        "frequency, YangMenq2DOF3D.ssp the 3D benchmark model (docs/examples/table1_3d.json) with "
+        "the given preload and frequency; the FMUs inside carry the same values as start values. "
+        "Progress (the file being built, done/total, elapsed) is shown on stderr.")
     dist.add_arguments(p, default_out="dist")
     for action in p._actions:                    # numbers as the other subcommands parse them
-        if action.dest in ("normal_load", "frequency"):
+        if action.dest in ("normal_load", "frequency", "preload"):
             action.type = parse_real
     add_json_flag(p)
     p.set_defaults(handler=_cmd_build, format_text=_fmt, func=_cmd_build)
