@@ -16,6 +16,9 @@ run.  The hosts:
 * fmu-manipulation-toolbox's container FMU made from the SSP (its SSD reader
   takes the structure only), run by ``fmpy.simulate_fmu``.
 
+:func:`check_ssd` is what OMSimulator (not installed here) needs of every SSP
+file: fmpy's SSP 1.0 schema validation, and OMSimulator's vendor annotation.
+
 The system is the SSP's: ``FREQ`` 1.25 Hz at ``NPER`` 400 steps per period
 (``h`` = 2 ms, an integer number of nanoseconds), ``PERIODS`` periods from
 rest, and the bound load ``LOAD`` = 2 N, not the FMUs' default 5 N: the contact
@@ -85,6 +88,36 @@ def check(run: HostRun, ref, *, atol_x: float, atol_f: float = 1e-12 * MU * LOAD
 
 
 # ----------------------------------------------------------------------------- hosts
+def check_ssd(ssp, step: float) -> None:
+    """``ssp`` is valid SSP 1.0 (fmpy's ``read_ssd(validate=True)``: the schema, element order
+    included) and its ``ssd:System`` ends with exactly one OMSimulator annotation
+    (``org.openmodelica``, ``oms:FixedStepMaster`` "oms-ma" with tolerances 1e-4, in the
+    namespace OMSimulator's own exports declare) whose ``stepSize`` is ``step`` [s], the step of
+    the default experiment's OSP annotation too."""
+    import zipfile
+    from xml.etree import ElementTree as ET
+
+    from fmpy.ssp.ssd import read_ssd
+
+    read_ssd(str(ssp), validate=True)
+    ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+          "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+          "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations",
+          "oms": "https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd"}
+    with zipfile.ZipFile(ssp) as zf:
+        root = ET.fromstring(zf.read("SystemStructure.ssd"))
+    system = root.find("ssd:System", ns)
+    assert system[-1].tag == f"{{{ns['ssd']}}}Annotations"
+    (ann,) = system.findall("ssd:Annotations/ssc:Annotation", ns)
+    assert ann.get("type") == "org.openmodelica"
+    (master,) = ann.findall("oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster", ns)
+    assert master.attrib == {"description": "oms-ma", "stepSize": master.get("stepSize"),
+                             "absoluteTolerance": "0.0001", "relativeTolerance": "0.0001"}
+    (osp,) = root.findall("ssd:DefaultExperiment/ssd:Annotations/ssc:Annotation/osp:Algorithm/"
+                          "osp:FixedStepAlgorithm", ns)
+    assert float(master.get("stepSize")) == float(osp.get("baseStepSize")) == step
+
+
 def run_fmpy(ssp) -> HostRun:
     from fmpy.ssp.simulation import simulate_ssp
 

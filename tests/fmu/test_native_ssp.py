@@ -96,6 +96,11 @@ def test_native_ssp_holds_native_variants_with_the_bound_defaults(ssp, nat):
         assert any(n.startswith(f"binaries/{host_platform()}/") for n in zipfile.ZipFile(io.BytesIO(data)).namelist())
 
 
+def test_native_ssp_is_valid_with_omsimulators_annotation(ssp):
+    """The native SSP is what OMSimulator was seen to abort on (issue 19)."""
+    S.check_ssd(ssp, S.H)
+
+
 def test_native_fmus_need_a_variant_builder_for_other_bindings(nat, tmp_path):
     with pytest.raises(ValueError, match="native FMU.*variant="):
         fmu_ssp.build_ssp(tmp_path, nat["contact"], nat["oscillator"], normal_load=S.LOAD, frequency=S.FREQ)

@@ -87,6 +87,12 @@ def test_ssp_structure_and_bound_defaults(ssp, fmus, tmp_path):
     assert same["resources/ModalOscillator2DOF.fmu"] == fmus["oscillator"].read_bytes()
 
 
+def test_ssp_is_valid_with_omsimulators_annotation(ssp, fmus, tmp_path):
+    """OMSimulator aborts on an SSP without its annotation (issue 19): present, with the step."""
+    S.check_ssd(ssp, S.H)
+    S.check_ssd(fmu_ssp.build_ssp(tmp_path, fmus["contact"], fmus["oscillator"]), 1.0 / (1.3 * 400))
+
+
 def test_reference_slips_and_differs_from_the_defaults(ref):
     """The reference run is the bound system: slipping at mu n = 1 N (not the 2.5 N of the defaults)."""
     assert ref.cycles == S.PERIODS and ref.step_size == S.H

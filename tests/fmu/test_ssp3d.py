@@ -107,6 +107,12 @@ def _libcosim(ssp_path):
     return {k: v[:m] for k, v in out.items()}
 
 
+def test_ssp3d_is_valid_with_omsimulators_annotation(ssp3d):
+    from _support import ssp_hosts
+
+    ssp_hosts.check_ssd(ssp3d, 1.0 / (FREQ * NPER))
+
+
 def test_ssp3d_structure(ssp3d):
     ns = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
           "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
