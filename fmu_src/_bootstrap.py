@@ -11,9 +11,19 @@
 # winner's copy), so concurrent processes are safe; Numba writes its own
 # cache files atomically as well.  If no cache folder can be written, the
 # package is imported from the extracted FMU (correct, only slower).
+#
+# The copy runs as whoever instantiates the FMU, so nobody else may write it:
+# the cache folder and the copy are created 0700 and, before use, must be
+# owned by this user with no access for group or others
+# (:func:`check_private_folder`; refused with a message otherwise), and every
+# file the package's ``MANIFEST`` lists must have the SHA-256 it lists, with no
+# other ``.py`` file in the package (a copy that fails is replaced by a fresh
+# one) before anything is imported.
+import hashlib as _hashlib
 import importlib.util as _ilu
 import os as _os
 import shutil as _shutil
+import stat as _stat
 import sys as _sys
 import tempfile as _tempfile
 
@@ -28,6 +38,41 @@ def _cache_root():
     return root
 
 
+def check_private_folder(path, what="FMU cache folder"):
+    """Raise ``PermissionError`` unless ``path`` is a folder owned by this user with mode 0700
+    (no access for group or others); nothing to check where there are no POSIX owners (Windows)."""
+    getuid = getattr(_os, "getuid", None)
+    if getuid is None:  # pragma: no cover - Windows: the per-user profile's ACLs
+        return
+    st = _os.stat(path)
+    uid, mode = getuid(), _stat.S_IMODE(st.st_mode)
+    if _stat.S_ISDIR(st.st_mode) and st.st_uid == uid and not mode & 0o077:
+        return
+    kind = "folder" if _stat.S_ISDIR(st.st_mode) else "non-folder"
+    raise PermissionError(
+        f"refusing the {what} {path}: a {kind} owned by uid {st.st_uid} with mode {mode:04o}, but it must "
+        f"be a folder owned by you (uid {uid}) with mode 0700 (no access for group or others), or another "
+        f"user could plant code that runs as you; fix: remove it (it is rebuilt), or, if it is yours and "
+        f"nobody else could have written it, `chmod 700 {path}`")
+
+
+def make_private_folder(path, what="FMU cache folder"):
+    """Create ``path`` and its missing parents with mode 0700, then :func:`check_private_folder`."""
+    path = _os.path.abspath(path)
+    missing = []
+    head = path
+    while not _os.path.lexists(head):
+        missing.append(head)
+        head = _os.path.dirname(head)
+    for p in reversed(missing):
+        try:
+            _os.mkdir(p, 0o700)
+        except FileExistsError:
+            pass
+    check_private_folder(path, what)
+    return path
+
+
 def _read(path):
     try:
         with open(path, "rb") as fh:
@@ -36,35 +81,80 @@ def _read(path):
         return None
 
 
+def _verified(folder, manifest):
+    """True if every file ``manifest`` (the bytes of a MANIFEST) lists is in ``folder`` with its
+    SHA-256, and ``folder`` holds no other ``.py`` file."""
+    try:
+        lines = manifest.decode("utf-8").splitlines()[1:]
+        listed = {}
+        for line in lines:
+            digest, rel = line.split("  ", 1)
+            listed[_os.path.normpath(rel)] = digest
+        for rel, digest in listed.items():
+            data = _read(_os.path.join(folder, rel))
+            if data is None or _hashlib.sha256(data).hexdigest() != digest:
+                return False
+        for base, dirs, files in _os.walk(folder):
+            dirs[:] = [d for d in dirs if d != "__pycache__"]
+            for name in files:
+                rel = _os.path.normpath(_os.path.relpath(_os.path.join(base, name), folder))
+                if name.endswith(".py") and rel not in listed:
+                    return False
+        return "__init__.py" in listed
+    except (ValueError, UnicodeDecodeError, OSError):
+        return False
+
+
 def _stable_copy(src):
-    """Return the folder holding the stable copy of package ``_PKG`` (or None)."""
+    """Return the folder holding the verified stable copy of package ``_PKG`` (or None).
+
+    Raises ``PermissionError`` for a cache folder or copy that another user could write.
+    """
     manifest = _read(_os.path.join(src, "MANIFEST"))
+    if manifest is None:
+        return None
     root = _cache_root()
     target = _os.path.join(root, _PKG)
-    if manifest is not None and _read(_os.path.join(target, "MANIFEST")) == manifest:
-        return target
     try:
-        _os.makedirs(root, exist_ok=True)
+        make_private_folder(root)
+    except PermissionError:
+        if _os.path.isdir(root):
+            raise  # there, but not private: refused
+        return None  # cannot be created: import from the extracted FMU
+    except OSError:
+        return None
+    if _os.path.lexists(target):
+        check_private_folder(target, "FMU package copy")
+        if _read(_os.path.join(target, "MANIFEST")) == manifest and _verified(target, manifest):
+            return target
+    try:
         tmp = _tempfile.mkdtemp(prefix=f".{_PKG}.tmp-", dir=root)
     except OSError:
         return None
     try:
-        _shutil.copytree(src, _os.path.join(tmp, _PKG),
-                         ignore=_shutil.ignore_patterns("__pycache__"))
+        fresh = _os.path.join(tmp, _PKG)
+        _shutil.copytree(src, fresh, ignore=_shutil.ignore_patterns("__pycache__"))
+        _os.chmod(fresh, 0o700)
+        if not _verified(fresh, manifest):
+            return None
         try:
-            _os.rename(_os.path.join(tmp, _PKG), target)
+            _os.rename(fresh, target)
         except OSError:
-            pass  # another process won the race, or a stale copy is in the way
-        if _read(_os.path.join(target, "MANIFEST")) == manifest:
+            pass  # another process won the race, or a stale or tampered copy is in the way
+        check_private_folder(target, "FMU package copy")
+        if _read(_os.path.join(target, "MANIFEST")) == manifest and _verified(target, manifest):
             return target
-        # a stale or partial copy (should not happen: names are content hashes)
         stale = _os.path.join(tmp, "stale")
         try:
             _os.rename(target, stale)
-            _os.rename(_os.path.join(tmp, _PKG), target)
+            _os.rename(fresh, target)
         except OSError:
             pass
-        return target if _read(_os.path.join(target, "MANIFEST")) == manifest else None
+        check_private_folder(target, "FMU package copy")
+        ok = _read(_os.path.join(target, "MANIFEST")) == manifest and _verified(target, manifest)
+        return target if ok else None
+    except PermissionError:
+        raise
     except OSError:
         return None
     finally:
@@ -76,7 +166,12 @@ def _load_private_package():
     if mod is not None:
         return mod
     src = _os.path.join(_HERE, _PKG)
-    where = _stable_copy(src) or src
+    where = _stable_copy(src)
+    if where is None:
+        manifest = _read(_os.path.join(src, "MANIFEST"))
+        if manifest is None or not _verified(src, manifest):
+            raise ImportError(f"the FMU's package {src} does not match its MANIFEST (a damaged FMU)")
+        where = src
     spec = _ilu.spec_from_file_location(_PKG, _os.path.join(where, "__init__.py"),
                                         submodule_search_locations=[where])
     mod = _ilu.module_from_spec(spec)

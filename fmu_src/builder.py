@@ -242,12 +242,14 @@ def _stage(model: str, config: dict, dest: Path) -> dict:
         text = rewrite(text, pkg, rel)
         p = pdir / rel
         p.parent.mkdir(parents=True, exist_ok=True)
-        p.write_text(text, encoding="utf-8")
+        p.write_bytes(text.encode("utf-8"))            # the bytes the MANIFEST hashes (no newline translation)
         manifest.append(f"{hashlib.sha256(text.encode()).hexdigest()}  {rel}")
-    (pdir / "__init__.py").write_text(
-        f'"""Private package of the {model} FMU (frictionfmu {version})."""\n\n'
-        f"VERSION = {version!r}\nMODEL = {model!r}\nPACKAGE = {pkg!r}\n", encoding="utf-8")
-    (pdir / "MANIFEST").write_text(f"{pkg}\n" + "\n".join(manifest) + "\n", encoding="utf-8")
+    init = (f'"""Private package of the {model} FMU (frictionfmu {version})."""\n\n'
+            f"VERSION = {version!r}\nMODEL = {model!r}\nPACKAGE = {pkg!r}\n")
+    (pdir / "__init__.py").write_bytes(init.encode("utf-8"))
+    manifest.append(f"{hashlib.sha256(init.encode()).hexdigest()}  __init__.py")
+    # every file of the package with its SHA-256: the bootstrap checks them all before importing
+    (pdir / "MANIFEST").write_bytes((f"{pkg}\n" + "\n".join(manifest) + "\n").encode("utf-8"))
     stem = f"{pkg}_slave" if digest == src["package_digest"] else f"{pkg}_slave_{digest[:12]}"
     (res / f"{stem}.py").write_text(slave, encoding="utf-8")
     (res / "slavemodule.txt").write_text(stem, encoding="utf-8")

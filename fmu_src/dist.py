@@ -14,6 +14,12 @@ into place when complete (``os.replace`` of a directory, atomic on one file
 system); a lock file serialises concurrent processes, so when several start at
 once one builds and the others wait for its result.  A completed build is
 marked by ``paths.json`` (relative paths), checked on every use.
+
+The cache runs code (the FMUs' Python), so nobody else may write it: the cache
+folder is created 0700 and, like every build folder in it, must be owned by
+this user with no access for group or others before it is used
+(``check_private_folder`` of :mod:`fmu_src._bootstrap`: ``PermissionError``
+naming the folder, its owner and mode, and the fix).
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ import time
 from pathlib import Path
 from typing import Callable, Optional
 
+import fmu_src._bootstrap as bootstrap  # the same owner and mode rule as the FMUs' own cache copy
 from fmu_src import builder, ssp
 
 __all__ = ["CACHE_ENV", "DIST_ENV", "build_all", "build_cached", "cache_dir", "cached_build", "current_guids",
@@ -196,11 +203,15 @@ class _Lock:
 def _build_once(root: Path, key: str, build) -> dict:
     """``build(tmp_folder) -> {name: path}`` once into ``root/key`` (module docstring)."""
     final = root / key
+    bootstrap.make_private_folder(root)
+    if os.path.lexists(final):
+        bootstrap.check_private_folder(final, "FMU build folder")
     found = _read_marker(final)
     if found is not None:
         return found
-    root.mkdir(parents=True, exist_ok=True)
     with _Lock(root / f".{key}.lock"):
+        if os.path.lexists(final):
+            bootstrap.check_private_folder(final, "FMU build folder")
         found = _read_marker(final)            # built by another process while we waited
         if found is not None:
             return found

@@ -80,3 +80,83 @@ def test_concurrent_first_start(fmus, tmp_path):
         assert p.returncode == 0, err
         assert json.loads(out.strip().splitlines()[-1])["f"] == pytest.approx(-2.5)
     assert not [q for q in cache.iterdir() if q.name.startswith(".")]   # no temporary leftovers
+
+
+# ---------------------------------------------------------------- issue 19, 5.8: planted code
+_PLANT = "open(__import__('os').environ['PLANT_MARK'], 'w').write('ran')\n"
+
+
+@pytest.fixture
+def boot(fmus, tmp_path, monkeypatch):
+    """The bootstrap as a module, set to the contact FMU's package (extracted to ``tmp_path/fmu``),
+    its cache in ``tmp_path/cache``; returns ``(module, src, target)``."""
+    import zipfile
+
+    import fmu_src._bootstrap as mod
+
+    with zipfile.ZipFile(fmus["contact"]) as zf:
+        zf.extractall(tmp_path / "fmu")
+    (manifest,) = (tmp_path / "fmu" / "resources").glob("*/MANIFEST")
+    monkeypatch.setattr(mod, "_PKG", manifest.parent.name, raising=False)
+    monkeypatch.setenv("FRICTIONFMU_CACHE_DIR", str(tmp_path / "cache"))
+    return mod, str(manifest.parent), tmp_path / "cache" / manifest.parent.name
+
+
+def test_copy_is_private_and_every_file_is_hashed(boot):
+    mod, src, target = boot
+    assert mod._stable_copy(src) == str(target)                      # the normal path
+    assert (target.parent.stat().st_mode & 0o777) == 0o700 == (target.stat().st_mode & 0o777)
+    listed = Path(src, "MANIFEST").read_text().splitlines()[1:]
+    shipped = {str(p.relative_to(src)) for p in Path(src).rglob("*.py")}
+    assert {line.split("  ", 1)[1] for line in listed} == shipped and "__init__.py" in shipped
+
+
+@pytest.mark.parametrize("planted", ["__init__.py", "contact/_law_kernels.py", "evil.py"])
+def test_planted_edit_beside_the_genuine_manifest_is_replaced(boot, planted):
+    """An edited (or an extra) module beside the real MANIFEST: the copy fails its hashes and is
+    replaced by a fresh one, so the planted code is never what gets imported."""
+    mod, src, target = boot
+    mod._stable_copy(src)
+    p = target / planted
+    p.write_text((p.read_text() if p.exists() else "") + _PLANT)
+    assert Path(src, "MANIFEST").read_bytes() == (target / "MANIFEST").read_bytes()
+    assert mod._stable_copy(src) == str(target)
+    assert not (target / "evil.py").exists()
+    for rel in ("__init__.py", "contact/_law_kernels.py"):
+        assert (target / rel).read_bytes() == Path(src, rel).read_bytes()
+
+
+def test_planted_init_never_runs_in_an_fmu(fmus, tmp_path):
+    """End to end (the issue's report): an edited ``__init__.py`` in the cache copy beside its real
+    MANIFEST, then the FMUs are instantiated: the edit does not run, the FMUs work."""
+    cache = tmp_path / "cache"
+    p = _run_two(fmus, cache)
+    assert p.wait(timeout=300) == 0
+    for init in cache.glob("_frictionfmu_*/__init__.py"):
+        init.write_text(init.read_text() + _PLANT)
+    mark = tmp_path / "ran"
+    p = _run_two(fmus, cache, {"PLANT_MARK": str(mark)})
+    out, err = p.communicate(timeout=300)
+    assert p.returncode == 0, err
+    assert json.loads(out.strip().splitlines()[-1])["f"] == pytest.approx(-2.5) and not mark.exists()
+
+
+@pytest.mark.parametrize("mode", [0o755, 0o777, 0o700])
+@pytest.mark.parametrize("which", ["root", "copy"])
+def test_folder_another_user_could_write_or_owns_is_refused(boot, monkeypatch, mode, which):
+    mod, src, target = boot
+    mod._stable_copy(src)
+    folder = target.parent if which == "root" else target
+    folder.chmod(mode)
+    if mode == 0o700 and which == "root":                             # right mode, another owner
+        monkeypatch.setattr(mod._os, "getuid", lambda: os.stat(folder).st_uid + 1)
+    elif mode == 0o700:                                               # the copy inside: a real chown
+        if os.geteuid() != 0:
+            pytest.skip("chown to another uid needs root (CI runs as root)")
+        os.chown(folder, 4242, -1)
+    with pytest.raises(PermissionError, match=rf"refusing the FMU .* {folder}: a folder owned by uid "
+                                              rf"{os.stat(folder).st_uid} with mode 0{mode:o}.*chmod 700"):
+        mod._stable_copy(src)
+    folder.chmod(0o700)
+    if os.geteuid() == 0:
+        os.chown(folder, 0, -1)

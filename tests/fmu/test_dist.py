@@ -48,8 +48,8 @@ def test_cache_builds_once_and_reuses(tmp_path, counting):
     folder = first["contact"].parent
     assert folder.name == f"fmus-{builder.project_version()}-{builder.source_digest()}"
     assert sorted(p.name for p in tmp_path.iterdir() if not p.name.endswith(".lock")) == [folder.name]
-    assert set(first) == {"contact", "oscillator", "contact_load_input", "ssp"} | (
-        {"contact3d", "oscillator3d"} & set(first))
+    assert set(first) == {"contact", "oscillator", "contact_load_input", "ssp", "contact3d", "oscillator3d",
+                          "ssp3d"}
     assert all(p.is_file() and p.parent == folder for p in first.values())
     rel = json.loads((folder / "paths.json").read_text())
     assert all(not Path(v).is_absolute() for v in rel.values())       # the folder may move
@@ -173,3 +173,35 @@ def test_cache_dir_follows_the_platform_conventions(monkeypatch, tmp_path):
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     if sys.platform.startswith("linux"):
         assert dist.cache_dir() == tmp_path / "xdg" / "frictionfmu"
+
+
+def test_cache_folders_are_private_and_others_refused(tmp_path, monkeypatch):
+    """Issue 19, 5.8: the cache root is made 0700; a root or build folder that another user could
+    write (mode 0755/0777) or that another uid owns is refused, naming folder, owner, mode and fix,
+    by ``cached_build`` and so by ``find_fmus``."""
+    monkeypatch.delenv("FRICTIONFMU_DIST", raising=False)
+    monkeypatch.chdir(tmp_path)
+    root = tmp_path / "new" / "cache"
+    monkeypatch.setenv("FRICTIONFMU_FMU_CACHE", str(root))
+    c, _, _ = dist.find_fmus()                                        # the normal path
+    build = c.parent
+    assert (root.stat().st_mode & 0o777) == 0o700 == (build.stat().st_mode & 0o777)
+    assert (root.parent.stat().st_mode & 0o777) == 0o700              # a missing parent too
+    for folder in (root, build):
+        for mode in (0o755, 0o777):
+            folder.chmod(mode)
+            with pytest.raises(PermissionError, match=rf"{folder}: a folder owned by uid {os.getuid()} with "
+                                                      rf"mode 0{mode:o}.*chmod 700 {folder}"):
+                dist.find_fmus()
+            folder.chmod(0o700)
+    assert dist.find_fmus()[0] == c
+    if os.geteuid() == 0:                                             # CI runs as root: a real other owner
+        os.chown(build, 4242, -1)
+        with pytest.raises(PermissionError, match=rf"{build}: a folder owned by uid 4242 with mode 0700"):
+            dist.find_fmus()
+        os.chown(build, 0, -1)
+    other = os.getuid() + 4242                                        # the folders now belong to another uid
+    monkeypatch.setattr(os, "getuid", lambda: other)
+    with pytest.raises(PermissionError, match=rf"{root}: a folder owned by uid {other - 4242} with mode 0700, "
+                                              rf"but it must be a folder owned by you \(uid {other}\)"):
+        dist.find_fmus()
