@@ -367,7 +367,7 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
         objdir = Path(kernels_dir) if kernels_dir is not None else work / "kernels"
         jobs = native_files(normal_load_input, contact3d="contact3d" in reference)
         if stage is not None:
-            stage(f"kernels ({len(targets)} platforms)")
+            stage(f"kernels ({len(targets)} platform{'' if len(targets) == 1 else 's'})")
         manifest = compile_kernels(objdir, targets)
         paths = {}
         for key, (model, name, nl_input) in jobs.items():

@@ -111,3 +111,27 @@ def test_full_disk_removes_the_temporary_and_names_the_file(tmp_path, capsys, mo
     assert str(out / "YangMenq2DOF.ssp") in d["error"]
     assert not [p.name for p in out.iterdir() if ".tmp" in p.name]
     assert not (out / "YangMenq2DOF.ssp").exists()
+
+
+def test_native_build_reports_each_stage_and_annotates_its_ssp(tmp_path):
+    """``build-fmu --native`` was silent for 52 s: ``build_all`` reports every stage (the kernels,
+    each native FMU, the native SSP) through its callback, and the native SSP carries
+    OMSimulator's annotation.  One platform only (the stages are the same for five)."""
+    pytest.importorskip("ziglang")
+    from fmu_src import dist
+
+    target = dist.host_platform()
+    if target is None:
+        pytest.skip("no native build for this platform")
+    calls = []
+    paths = dist.build_all(tmp_path, native=True, targets=(target,),
+                           progress=lambda *a: calls.append(a))
+    total = calls[-1][1]
+    assert [c[:2] for c in calls] == [(i, total) for i in range(total + 1)] and calls[-1][2] == "done"
+    labels = [c[2] for c in calls[:-1]]
+    assert labels[6:] == ["kernels (1 platform)", "native/FrictionContact2D.fmu",
+                          "native/ModalOscillator2DOF.fmu", "native/FrictionContact3D.fmu",
+                          "native/YangMenq2DOF.ssp"]
+    assert paths["native_ssp"] == tmp_path / "native" / "YangMenq2DOF.ssp"
+    assert "native_ssp3d" not in paths                       # no native 3D oscillator (docs, --help)
+    ssp_hosts.check_ssd(paths["native_ssp"], 1.0 / (1.3 * 400))
