@@ -16,9 +16,7 @@ __all__ = ["register"]
 
 
 def _cmd_build(args) -> dict:
-    from fmu_src import dist  # lazy: the build code (and numba for --native) only for this command
-
-    from fmu_src import ssp
+    from fmu_src import dist, ssp  # lazy: the build code (and numba for --native) only for this command
 
     check_scalar("normal_load", args.normal_load)                 # the SSP's bindings
     check_scalar("preload", args.preload)
