@@ -2,6 +2,7 @@
 
 ``oscillator.cosim.default_fmu_paths`` builds missing FMUs once into the user cache
 (``fmu_src.dist.cached_build``); the suite points that cache at pytest's base temporary folder,
+and the FMUs' package copies (``$FRICTIONFMU_CACHE_DIR``) to another folder there,
 so a test run never writes into ``~/.cache`` and the ``fmus`` fixture (``_support.fmu``) and the
 library's own lookups share one build.
 """
@@ -15,11 +16,16 @@ import pytest
 
 @pytest.fixture(scope="session", autouse=True)
 def _private_fmu_cache(tmp_path_factory):
-    key = "FRICTIONFMU_FMU_CACHE"
-    old = os.environ.get(key)
-    os.environ[key] = str(tmp_path_factory.getbasetemp() / "fmu-cache")
+    # the builds (fmu_src.dist) and the FMUs' package copies (fmu_src/_bootstrap.py): both must be
+    # private folders of this user, which pytest's base temporary folder is
+    base = tmp_path_factory.getbasetemp()
+    keys = {"FRICTIONFMU_FMU_CACHE": base / "fmu-cache", "FRICTIONFMU_CACHE_DIR": base / "frictionfmu-cache"}
+    old = {key: os.environ.get(key) for key in keys}
+    for key, folder in keys.items():
+        os.environ[key] = str(folder)
     yield
-    if old is None:
-        os.environ.pop(key, None)
-    else:
-        os.environ[key] = old
+    for key, value in old.items():
+        if value is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = value
