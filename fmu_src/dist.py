@@ -127,7 +127,8 @@ def cache_dir() -> Path:
 
     ``$FRICTIONFMU_FMU_CACHE`` if set; else ``%LOCALAPPDATA%\\frictionfmu\\Cache`` (Windows),
     ``~/Library/Caches/frictionfmu`` (macOS), ``$XDG_CACHE_HOME/frictionfmu`` or
-    ``~/.cache/frictionfmu``.
+    ``~/.cache/frictionfmu``.  Created 0700 on first use, and refused unless private
+    (module docstring).
     """
     env = os.environ.get(CACHE_ENV)
     if env:
@@ -298,7 +299,8 @@ def find_fmus(directory=None, *, native: bool = False, build: bool = True, three
     In this order: ``directory`` if given, else ``$FRICTIONFMU_DIST`` if set (each as is, also when
     it holds no FMUs: the caller reports them missing); else ``./dist`` if it holds a pair built from
     the current sources (its GUIDs are checked, so a stale ``dist/`` is passed over); else the user
-    cache (:func:`cached_build`, built now if missing, unless ``build`` is false).  ``native``: the
+    cache (:func:`cached_build`, built now if missing, unless ``build`` is false; a cache or build
+    folder another user owns or could write raises ``PermissionError``).  ``native``: the
     ``native/`` subfolder of each, or the cache's native build for this platform.  ``three_d``:
     the 3D pair (``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; pythonfmu only, as there
     is no native 3D oscillator).
