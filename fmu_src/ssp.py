@@ -26,7 +26,6 @@ The bound values reach every host, whatever it does with the bindings:
 
 from __future__ import annotations
 
-import math
 import shutil
 import tempfile
 import zipfile
@@ -35,7 +34,7 @@ from typing import Callable, Optional
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from contact._validation import FrictionInputError, check_scalar
+from contact._validation import FrictionInputError, check_int, check_scalar
 from fmu_src.builder import UNITS, build_fmu, xml_number, zip_dir
 
 __all__ = ["PAPER_CONTACT", "PAPER_OSCILLATOR", "PARAMETER_SET", "SYSTEM_NAME", "bindings", "build_ssp",
@@ -150,18 +149,13 @@ def experiment(frequency: float, steps_per_period: int = 400, periods: int = 120
         naming ``frequency`` (or the count) and the bound.
     """
     f = check_scalar("frequency", frequency, strict=True)
-    for name, v in (("steps_per_period", steps_per_period), ("periods", periods)):
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise FrictionInputError(f"`{name}` must be an integer >= 1, got {v!r}")
+    steps_per_period, periods = check_int("steps_per_period", steps_per_period, 1), check_int("periods", periods, 1)
     lo, hi = periods / EXPERIMENT_LIMIT, EXPERIMENT_LIMIT / steps_per_period
     if not lo <= f <= hi:
         raise FrictionInputError(
             f"`frequency` must be in [{lo:.3g}, {hi:.3g}] [Hz] (the SSP's step 1/(frequency "
             f"{steps_per_period}) and stop time {periods}/frequency within [1e-300, 1e300] s), got {f!r}")
-    h, stop = 1.0 / (f * steps_per_period), periods / f
-    if not (math.isfinite(h) and math.isfinite(stop) and h > 0.0):  # pragma: no cover - bounded above
-        raise FrictionInputError(f"`frequency` {f!r} gives a step {h!r} s and a stop time {stop!r} s")
-    return h, stop
+    return 1.0 / (f * steps_per_period), periods / f
 
 
 def _ssd(system_name: str, fmus: dict, bound: dict, step_size: float, stop_time: float) -> bytes:
