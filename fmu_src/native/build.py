@@ -49,6 +49,8 @@ import uuid
 import zipfile
 from pathlib import Path
 
+import fmu_src._bootstrap as bootstrap  # the FMU caches' owner and mode rule (0700, owned by this user)
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
 FMU_SRC = ROOT / "fmu_src"
@@ -412,7 +414,7 @@ def build_native_cached(base_dir, *, targets=ALL) -> dict:
     marker = target / "paths.json"
     if marker.is_file():
         return {k: Path(v) for k, v in json.loads(marker.read_text()).items()}
-    base.mkdir(parents=True, exist_ok=True)
+    bootstrap.make_private_folder(base, "native build cache")
     with open(base / ".lock", "w") as lock:
         try:
             import fcntl

@@ -230,3 +230,21 @@ def test_ssp_is_build_fmus_with_the_native_fmus(nat, tmp_path):
         strip = re.compile(rb'generationDateAndTime="[^"]*"')
         assert strip.sub(b"", zf.read("SystemStructure.ssd")) == strip.sub(b"", ssd)
     assert inner == nat["contact"].read_bytes()
+
+
+def test_native_build_cache_is_created_private(tmp_path, monkeypatch):
+    """The test harness's persistent native cache (default under ``~/.cache/frictionfmu``) is created
+    0700 with its missing parents, the FMU caches' rule: a 0755 parent made by the harness would be
+    refused by the pythonfmu bootstrap and ``find_fmus`` afterwards (issue 19, 5.8)."""
+    class Stop(Exception):
+        pass
+
+    def stop(*args, **kwargs):
+        raise Stop
+
+    monkeypatch.setattr(B, "pythonfmu_reference", stop)   # stop right after the folders are made
+    base = tmp_path / "cache" / "frictionfmu" / "native-build"
+    with pytest.raises(Stop):
+        B.build_native_cached(base, targets=("x86_64-linux",))
+    for p in (base, base.parent, base.parent.parent):
+        assert p.stat().st_mode & 0o777 == 0o700, p
