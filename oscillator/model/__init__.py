@@ -11,6 +11,8 @@ Modules (each imports only the ones above it in this list, and ``contact``):
 * :mod:`~oscillator.model.system`: :class:`ModalSystem` (Section 5 of the
   paper; Table 1 is ``ModalSystem.yang_menq()``), :func:`load_modal_model`.
 * :mod:`~oscillator.model.ellipse`: principal axes of a single-harmonic 2D motion.
+* :mod:`~oscillator.model.examples`: the example model files shipped in the package
+  (:func:`example_path`, :func:`example_names`; ``frictionfmu examples --out DIR``).
 * :mod:`~oscillator.model.discretize`: exact discretization of the linear modal
   equations (the oscillator FMU's propagator; its function ``discretize`` is
   not re-exported here, so that the name stays the module's).
@@ -20,6 +22,7 @@ from .contacts import (STUCK, ContactSpec, ModalContact, NormalLoad, check_conta
                        kernel_stiffness, normal_load_harmonics, resolve_contact, resolve_contacts,
                        stiffness_eig)
 from .discretize import DiscreteModal, ModalPropagator, modal_state_space
+from .examples import example_names, example_path
 from .ellipse import Ellipse, compose_ellipse, decompose_ellipse
 from .io import model_fields, read_model
 from .system import ModalSystem, load_modal_model, model_from_dict
@@ -36,6 +39,8 @@ __all__ = [
     "check_contacts",
     "compose_ellipse",
     "decompose_ellipse",
+    "example_names",
+    "example_path",
     "is_stuck",
     "kernel_stiffness",
     "load_modal_model",

@@ -37,7 +37,7 @@ from fmu_src.dist import find_fmus, host_platform
 
 from ..cosim.fmus import CONTACT_FMU, OSCILLATOR_FMU, fmu_build_of
 
-__all__ = ["FMUSet", "REPORT_FMUS", "host_platform", "stage_fmus"]
+__all__ = ["FMUSet", "REPORT_FMUS", "check_fmu_dir", "host_platform", "stage_fmus"]
 
 #: The ``fmus`` choices of :func:`stage_fmus` (``"auto"``: native where it can be had).
 REPORT_FMUS = ("auto", "native", "pythonfmu")
@@ -135,6 +135,54 @@ def _default_pairs(out: Path, fmus: str, progress) -> FMUSet:
     return _fmu_set(dest, f"{python} (pythonfmu: {why})")
 
 
+def _pair_folder(d: Path, fmus: str) -> Path:
+    """The folder of the 2D pair :func:`stage_fmus` takes from ``fmu_dir = d``."""
+    return d / "native" if fmus != "pythonfmu" and _has_pair(d / "native") else d
+
+
+def check_fmu_dir(fmu_dir, fmus: str = "auto") -> Path:
+    """``fmu_dir`` as a :class:`~pathlib.Path` once it is known to hold the report's FMUs.
+
+    The folder must exist and hold ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu`` (in
+    its ``native/`` folder or in itself; ``fmus="pythonfmu"``: in itself) and the 3D pair
+    ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu`` beside them (or, for a ``native/`` pair,
+    in the folder above), each an FMU whose model description can be read.  Checked before any
+    work, so that a wrong folder is bad input (``frictionfmu reproduce`` exits 2), not 100
+    failed co-simulation jobs after a minute of computing.
+
+    Raises
+    ------
+    contact.FrictionInputError
+        Naming ``fmu_dir``: missing, not a folder, an FMU missing or unreadable.
+    """
+    try:
+        d = Path(fmu_dir)
+    except TypeError:
+        raise FrictionInputError(f"`fmu_dir` must be a folder path, got {fmu_dir!r}") from None
+    if not d.exists():
+        raise FrictionInputError(f"`fmu_dir` must be an existing folder, got {str(d)!r} (no such folder)")
+    if not d.is_dir():
+        raise FrictionInputError(f"`fmu_dir` must be a folder, got the file {str(d)!r}")
+    pair = _pair_folder(d, fmus)
+    needed = [pair / CONTACT_FMU, pair / OSCILLATOR_FMU]
+    needed += [Path(_beside(pair, n)) if _beside(pair, n) else pair / n for n in PAIR3D]
+    missing = [p.name for p in needed if not p.is_file()]
+    if missing:
+        raise FrictionInputError(
+            f"`fmu_dir` must hold the FMUs of the report ({CONTACT_FMU}, {OSCILLATOR_FMU}, "
+            f"{', '.join(PAIR3D)}; `frictionfmu build-fmu --out DIR` writes them), got {str(d)!r} "
+            f"without {', '.join(missing)}")
+    from fmpy import read_model_description  # lazy: fmpy only when FMUs are given
+
+    for p in needed:
+        try:
+            read_model_description(str(p))
+        except Exception as exc:  # fmpy raises several types for a damaged archive
+            raise FrictionInputError(f"`fmu_dir`: {str(p)!r} is not a readable FMU: "
+                                     f"{type(exc).__name__}: {exc}") from None
+    return d
+
+
 def stage_fmus(out: Path, fmu_dir=None, progress: Optional[Callable[[int, int], None]] = None,
                fmus: str = "auto") -> FMUSet:
     """The FMUs of the report in ``out`` (module docstring).
@@ -156,8 +204,8 @@ def stage_fmus(out: Path, fmu_dir=None, progress: Optional[Callable[[int, int], 
     progress = progress or (lambda i, n: None)
     progress(0, 2)
     if fmu_dir is not None:
-        d = Path(fmu_dir)
-        if fmus != "pythonfmu" and _has_pair(d / "native"):
+        d = check_fmu_dir(fmu_dir, fmus)
+        if _pair_folder(d, fmus) != d:
             res = _fmu_set(d / "native", f"given directory {d} (its native/ folder)")
         else:
             res = _fmu_set(d, f"given directory {d}")

@@ -128,7 +128,7 @@ window.addEventListener("load", function () {
 _CSP = ("default-src 'none'; img-src data:; style-src 'unsafe-inline'; "
         "script-src 'unsafe-inline'; base-uri 'none'; form-action 'none'")
 
-_OK_STATUS = {"ok", "done", "success", "passed", "cached", "skipped"}
+_OK_STATUS = {"ok", "done", "success", "passed", "cached"}   # "not run", "skipped", "failed: ...": bad
 
 
 # ----------------------------------------------------------------- helpers

@@ -1,6 +1,6 @@
 """Report section "Variable normal load and separation": the 3D-contact benchmark (issue 14).
 
-The benchmark model ``docs/examples/table1_3d.json`` (Table 1 with normal components
+The benchmark model ``table1_3d.json`` (package data: :func:`oscillator.model.example_path`; Table 1 with normal components
 ``phi_z = (0.4, -0.3)`` of the mode shapes at a 3D contact, ``kn = 40`` N/m; ``docs/mhb.md``,
 "Structures with 3D contacts") has a normal load ``n(t) = max(0, n0 + kn u_z(t))`` that follows
 the motion, and the contact opens during part of the cycle near the resonances for small
@@ -43,6 +43,7 @@ from contact import FrictionInputError
 from ..balance.multi import mhb_point, multi_harmonic_balance
 from ..balance.results import MHBResult
 from ..model.contacts import ModalContact
+from ..model.examples import example_path
 from ..model.system import ModalSystem
 from ..timeint.contacts import time_integrate_contacts
 from .compare import Comparison, compare_frf_ti
@@ -55,8 +56,8 @@ __all__ = ["MODEL", "PRELOADS", "NORMAL_LOAD_TOLERANCE", "COSIM3D_TOLERANCE", "C
            "study_settings", "PreloadOptimum", "frf_peak", "optimal_preload", "NormalLoadStudy",
            "normal_load_study", "plot_normal_load"]
 
-#: The benchmark model (in the source checkout; the section is skipped where it is missing).
-MODEL = Path(__file__).resolve().parents[2] / "docs" / "examples" / "table1_3d.json"
+#: The benchmark model (package data, there in an installed package as in a checkout).
+MODEL = example_path("table1_3d.json")
 #: Preloads ``n0`` [N] of the frequency responses.
 PRELOADS = (0.5, 1.0, 2.0, 4.0)
 #: Tolerance of issue 14 on ``|MHB/TI - 1|`` of the x amplitude (H >= 7), openings included.
@@ -334,7 +335,7 @@ def normal_load_study(out, *, quick: bool = False, model=MODEL, preloads: Sequen
     if not ns or not all(n > 0 and math.isfinite(n) for n in ns):
         raise FrictionInputError(f"`preloads` must be finite numbers > 0, got {list(preloads)!r}")
     if not Path(model).is_file():
-        return NormalLoadStudy(s, skipped=f"benchmark model {model} not found (it is in the source checkout)")
+        return NormalLoadStudy(s, skipped=f"benchmark model {model} not found")
     system = ModalSystem.from_file(model)
     base = next((c for c in system.contacts if c.is_3d), None)
     if base is None:
@@ -472,7 +473,7 @@ def normal_load_section(st: NormalLoadStudy) -> Section:
         return Section("normal-load", title, [f"Not run: {st.skipped}."])
     s = st.settings
     text = [
-        "The Table 1 oscillator with a 3D contact (docs/examples/table1_3d.json: normal components "
+        "The Table 1 oscillator with a 3D contact (the example model table1_3d.json: normal components "
         "(0.4, -0.3) of the mode shapes at the contact, normal stiffness kn = 40 N/m, k = 20 N/m, "
         "mu = 0.5): the normal load n(t) = max(0, n0 + kn u_z(t)) follows the motion, the slip limit "
         "is mu n(t) and the contact opens (zero force) while n = 0. The preload n0 is the parameter.",

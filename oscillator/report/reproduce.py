@@ -38,16 +38,25 @@ is listed in the report with its error; the others' results are kept.
 
 FMUs (:mod:`oscillator.report.fmus`): the native pair (``docs/native.md``)
 whenever it is built or can be built, else the pythonfmu pair: ``fmu_dir``
-(its ``native/`` folder first) if given; otherwise fresh FMUs built from this
-source checkout into ``out/fmu/`` (``build_fmu.py``) and ``out/fmu/native/``
-(``fmu_src/native/build.py``, this platform only; skipped where the
-``ziglang`` toolchain is missing), else
-:func:`oscillator.cosim.default_fmu_paths`.  ``summary.json`` (``fmu_build``),
-the parameters and the co-simulation table of ``index.html`` state the build
-that ran.
+(its ``native/`` folder first) if given, checked before any work (a folder holding
+``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``, in it or in its ``native/``
+folder, and the 3D pair ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; else a
+:class:`~contact.FrictionInputError` naming ``fmu_dir``); otherwise the FMUs of
+:func:`fmu_src.dist.find_fmus` (``$FRICTIONFMU_DIST``, ``./dist`` if built from the current
+sources, else the user cache, built there once), copied into ``out/fmu/`` (native:
+``out/fmu/native/``).  ``summary.json`` (``fmu_build``), the parameters and the co-simulation
+table of ``index.html`` state the build that ran.
 
-Progress: ``progress(done, total, stage)`` is called as each stage advances (the library
-draws nothing itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress`).
+Progress: ``progress(done, total, stage)`` is called as each stage advances, first with
+``(0, 0, stage)`` when it starts (``total = 0``: not known yet), so that a stage whose first step
+is long (the Numba compilation of a first run) is seen to start (the library draws nothing
+itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress` bars).
+
+A section that could not run (``checks["not_run"]``: the benchmark model or the 3D FMU pair
+missing, fewer than two co-simulation jobs to measure the scaling with) makes the report fail:
+the headline names it ("1 section not run: ..."), ``success`` is false, ``frictionfmu
+reproduce`` exits 1 and the run-time table says "not run".  Only a part switched off by an
+argument (``scaling=False``, ``scheduler``) is left out silently.
 """
 
 from __future__ import annotations
@@ -73,7 +82,7 @@ from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, comparison_tables, mhb
 from .contact_figures import ContactFigures, contact_figures
 from .csvfile import atomic_write, save_png, write_csv, write_json
 from .figures import plot_figure8
-from .fmus import REPORT_FMUS, stage_fmus
+from .fmus import REPORT_FMUS, check_fmu_dir, stage_fmus
 from .normal_load import MODEL as NORMAL_LOAD_MODEL
 from .normal_load import normal_load_study
 from .normal_load_cosim import report_cosim3d
@@ -82,7 +91,8 @@ from .scaling import Scaling, load_average, measure_scaling
 from .sections import build_report, verdict
 from .table2 import Table2, build_table2
 
-__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "check_out_dir", "HB_TI_TOLERANCE",
+__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "check_out_dir", "check_out_dir_name",
+           "HB_TI_TOLERANCE",
            "COSIM_TI_TOLERANCE"]
 
 #: ``progress(done, total, stage)``: the stage ``stage`` has done ``done`` of ``total`` steps.
@@ -157,7 +167,8 @@ class ReproduceResult:
     failures : list of dict
         ``{"job", "error"}`` of the failed jobs.
     success : bool
-        No failed job and no check beyond its tolerance (single-term harmonic balance beyond its
+        Every section ran (``checks["not_run"]`` empty: a section that could not run is a failure,
+        its stage's status "not run: ..."), no failed job and no check beyond its tolerance (single-term harmonic balance beyond its
         tolerance where multi-harmonic balance agrees is the expected single-harmonic truncation:
         named in ``message``, not a failure; :func:`oscillator.report.sections.verdict`).
     message : str
@@ -207,6 +218,7 @@ class _Stages:
 
         t0 = time.perf_counter()
         status = "ok"
+        progress(0, 0)    # the stage starts, its total not known yet
         try:
             return fn(progress)
         except BaseException as exc:
@@ -214,6 +226,12 @@ class _Stages:
             raise
         finally:
             self.items.append({"name": name, "seconds": time.perf_counter() - t0, "status": status})
+
+    def mark_not_run(self, name: str, reason: str) -> None:
+        """The stage ``name`` ran but its part of the report could not: status ``"not run: reason"``."""
+        for item in self.items:
+            if item["name"] == name:
+                item["status"] = f"not run: {reason}"
 
 
 # ------------------------------------------------------------------ stages
@@ -275,6 +293,28 @@ def _checks(contact: ContactFigures, comp, t2: Table2, sweep, mhb) -> dict:
     return checks
 
 
+#: Titles of the parts of the report that can fail to run, as the headline names them.
+NORMAL_LOAD_TITLE = "Variable normal load and separation"
+COSIM3D_TITLE = f"{NORMAL_LOAD_TITLE}: co-simulation of the 3D FMUs"
+SCALING_TITLE = "Validation engine: 1 worker vs 2 workers"
+
+
+def _not_run(stages: "_Stages", nls, scal: Optional[Scaling]) -> List[dict]:
+    """``[{"section", "reason"}]`` of the parts of the report that could not run (a failure of the
+    report: :func:`~oscillator.report.sections.verdict`); their stages say "not run: ...".  A part the
+    caller switched off (``scaling=False``, or a ``scheduler``) is not listed."""
+    items = []
+    if nls.skipped:
+        items.append(({"section": NORMAL_LOAD_TITLE, "reason": nls.skipped}, "normal load and separation"))
+    elif nls.cosim_skipped:
+        items.append(({"section": COSIM3D_TITLE, "reason": nls.cosim_skipped}, "normal load and separation"))
+    if scal is not None and not scal.measured:
+        items.append(({"section": SCALING_TITLE, "reason": scal.skipped}, "scaling 1 vs 2 workers"))
+    for item, stage in items:
+        stages.mark_not_run(stage, item["reason"])
+    return [item for item, _ in items]
+
+
 def _check_progress(progress) -> Optional[ProgressCallback]:
     if progress is None or progress is False:
         return None
@@ -286,13 +326,30 @@ def _check_progress(progress) -> Optional[ProgressCallback]:
     return progress
 
 
+def check_out_dir_name(out) -> None:
+    """``out`` (as given and absolute) must be encodable in the file system's encoding and in
+    UTF-8: the report writes its name into ``index.html`` and ``summary.json`` (UTF-8), and a
+    name such as ``b"x\\xff"`` (``'x\\udcff'`` once decoded by Python) would fail there, after
+    the whole computation."""
+    for text in (str(out), os.path.abspath(str(out))):
+        try:
+            os.fsencode(text)
+            text.encode("utf-8")
+        except UnicodeError:
+            raise FrictionInputError(
+                f"`out` must be a folder name that UTF-8 can encode (the report names it in "
+                f"index.html and summary.json), got {text!r}") from None
+
+
 def check_out_dir(out) -> Path:
     """The report folder ``out``, created if missing; a :class:`~contact.FrictionInputError` naming
-    ``out`` if it is an existing file, cannot be created or cannot be written into."""
+    ``out`` if its name cannot be encoded in UTF-8 or the file system's encoding, if it is an
+    existing file, cannot be created or cannot be written into."""
     try:
         out = Path(out)
     except TypeError:
         raise FrictionInputError(f"`out` must be a folder path, got {out!r}") from None
+    check_out_dir_name(out)
     if out.exists() and not out.is_dir():
         raise FrictionInputError(f"`out` must be a folder, got the existing file {str(out)!r}")
     try:
@@ -390,6 +447,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     if fmus not in REPORT_FMUS:
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, REPORT_FMUS))}, got {fmus!r}")
     progress = _check_progress(progress)
+    if fmu_dir is not None:      # before any work: a wrong folder is bad input, not failed jobs
+        fmu_dir = check_fmu_dir(fmu_dir, fmus)
     out = check_out_dir(out)
     try:
         return _reproduce(out, quick, scheduler, n_workers, resume, fmu_dir, scaling, progress, extra_jobs,
@@ -436,6 +495,7 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
     checks = _checks(contact, comp, t2, sweep, mhb)
     checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
     checks.update(nls.checks())
+    checks["not_run"] = _not_run(stages, nls, scal)
     failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
     success, headline = verdict(checks, failures, len(jobs))
     report = build_report(

@@ -123,7 +123,9 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
     """``(success, headline)`` of the report: the one line at the top of ``index.html`` and of
     ``summary.json``'s message.
 
-    Success: no failed job, every job periodic, co-simulation within :data:`COSIM_TI_TOLERANCE`
+    Success: every section ran (``checks["not_run"]`` empty: a section that could not run, such as
+    a missing benchmark model, is named first, "1 section not run: ..."; only a part the caller
+    switched off is left out silently), no failed job, every job periodic, co-simulation within :data:`COSIM_TI_TOLERANCE`
     of time integration, Table 2's linear rows as printed, the contact figures' checks within
     their limits, and multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
     harmonic balance is not.  Single-term harmonic balance beyond its tolerance is the
@@ -144,6 +146,10 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
     (bool, str)
     """
     problems = []
+    not_run = checks.get("not_run") or []    # parts that could not run: never a pass
+    if not_run:
+        problems.append(f"{len(not_run)} section{'s' if len(not_run) > 1 else ''} not run: "
+                        + "; ".join(f"{x['section']} ({x['reason']})" for x in not_run))
     if failures:
         problems.append(f"{len(failures)} of {n_jobs} validation jobs failed")
     if checks["not_periodic"]:
