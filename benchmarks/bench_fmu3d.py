@@ -6,7 +6,7 @@ One step = ``fmi2SetReal`` of the inputs (2D: u_x, u_y; 3D: u_x, u_y, u_z) +
 ``fmi2DoStep``, on an ellipse with 400 samples per cycle beyond the stick
 range (3D: with a normal motion at twice the frequency that opens the
 contact about a quarter of each cycle, the benchmark contact of
-``docs/examples/table1_3d.json``: kt = 20 N/m, kn = 40 N/m, mu = 0.5,
+the example ``table1_3d.json``: kt = 20 N/m, kn = 40 N/m, mu = 0.5,
 n0 = 1 N; 2D: k = 20 N/m, mu n = 0.5 N).  Prints the median over ``--repeat``
 interleaved runs of ``--steps`` steps [us/step] and the 3D/2D ratio.
 

@@ -27,6 +27,8 @@ import time
 
 import numpy as np
 
+from oscillator.model.examples import example_path
+
 
 def _cpu() -> str:
     try:
@@ -62,14 +64,13 @@ def bench_speed(H: int, S: int, repeat: int, loads) -> None:
 
 
 def bench_3d(H: int, S: int, repeat: int, preloads) -> None:
-    """MHB per point on the 3D benchmark model (docs/examples/table1_3d.json) against the 2D
+    """MHB per point on the 3D benchmark model (the example table1_3d.json) against the 2D
     Table 1 model (n = n0) at the same H, S and frequency grid."""
     import oscillator as o
     from oscillator.model.system import ModalSystem
 
     s2 = o.ModalSystem.yang_menq()
-    s3 = ModalSystem.from_file(os.path.join(os.path.dirname(__file__), "..", "docs", "examples",
-                                            "table1_3d.json"))
+    s3 = ModalSystem.from_file(example_path("table1_3d.json"))
     f = o.frequency_grid()
     o.multi_harmonic_balance(s3, s3.contacts[0], f[:40], harmonics=H, samples=S)  # JIT / cache load
     print(f"\n3D benchmark model vs 2D Table 1, H = {H}, S = {S}, {f.size} frequencies")

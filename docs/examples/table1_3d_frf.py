@@ -1,4 +1,4 @@
-"""FRFs of the 3D-contact benchmark (docs/examples/table1_3d.json) for several preloads, by MHB and TI.
+"""FRFs of the 3D-contact benchmark (the example model table1_3d.json) for several preloads, by MHB and TI.
 
 ``frfs()`` returns, per preload ``n0``, the MHB frequency response (amplitude of
 contact 0's ``x`` fundamental, the fraction of the cycle the contact is open,
@@ -8,13 +8,15 @@ point).  The report section "variable normal load and separation" can call it;
 run as a script to print the table::
 
     PYTHONPATH=. python docs/examples/table1_3d_frf.py [--harmonics 9] [--ti-points 5]
+
+The model is the package's own (``oscillator.model.example_path``), so the script runs with an
+installed package too (the script itself is in the source checkout only).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
-import os
 import time
 
 import numpy as np
@@ -22,8 +24,9 @@ import numpy as np
 from oscillator.balance.multi import multi_harmonic_balance
 from oscillator.model.system import ModalSystem
 from oscillator.timeint.contacts import time_integrate_contacts
+from oscillator.model.examples import example_path
 
-MODEL = os.path.join(os.path.dirname(os.path.abspath(__file__)), "table1_3d.json")
+MODEL = str(example_path("table1_3d.json"))
 PRELOADS = (0.5, 1.0, 2.0, 4.0)
 
 

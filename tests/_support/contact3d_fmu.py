@@ -18,7 +18,7 @@ import pytest
 import contact
 from _support.fmu import ROOT, Slave
 
-#: the benchmark contact of docs/examples/table1_3d.json (kt = 20 N/m, kn = 40 N/m, mu = 0.5, n0 = 1 N)
+#: the benchmark contact of the example table1_3d.json (kt = 20 N/m, kn = 40 N/m, mu = 0.5, n0 = 1 N)
 ISO3 = {"kt_xx": 20.0, "kt_xy": 0.0, "kt_yy": 20.0, "kn": 40.0, "mu": 0.5, "n0": 1.0}
 ANISO3 = dict(ISO3, kt_xx=20.0, kt_xy=5.0, kt_yy=10.0)
 REALS = ("f_x", "f_y", "f_z", "normal_load", "dissipated_energy", "w_x", "w_y")

@@ -9,6 +9,7 @@ progress bar draws only on a terminal and never with ``--json``.
 from __future__ import annotations
 
 import argparse
+import sys
 import io
 import json
 
@@ -86,25 +87,68 @@ class _Stream(io.StringIO):
         return self.tty
 
 
-def test_progress_silent_without_a_terminal():
+class _Clock:
+    """A fake clock [s] (no timed assertion: the test sets the time)."""
+
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self):
+        return self.t
+
+
+def test_progress_writes_plain_lines_without_a_terminal():
+    """Issue 19: a report run was silent for 204 s with stderr not a terminal.  Now: a line at
+    the start, one per 10 % or 10 s, one at the end; no carriage return, no bar."""
+    s, clock = _Stream(tty=False), _Clock()
+    bar = cc.Progress("sweep", stream=s, clock=clock)
+    assert bar.enabled and not bar.live
+    bar(0, 0)                                   # started, total not known yet
+    for i in range(1, 201):                     # 200 quick steps: 10 % lines, not 200 lines
+        clock.t = 0.01 * i
+        bar(i, 200, {"row": i})                 # run_sweep's row is ignored
+    lines = s.getvalue().splitlines()
+    assert lines[0] == "sweep: started" and lines[-1] == "sweep: 200/200 done, 2.0 s"
+    assert lines[1] == "sweep: 1/200 (0 %), 0.0 s" and "sweep: 20/200 (10 %), 0.2 s" in lines
+    assert len(lines) == 12 and "\r" not in s.getvalue() and "#" not in s.getvalue()
+    bar(200, 200)                               # the end is written once
+    bar.close()
+    assert s.getvalue().count("done") == 1
+
+
+def test_progress_plain_lines_every_interval_for_slow_work():
+    s, clock = _Stream(tty=False), _Clock()
+    bar = cc.Progress("slow", stream=s, clock=clock, interval=10.0)
+    for i in range(1, 6):                       # 1 % steps, 4 s apart: a line per 10 s
+        clock.t = 4.0 * i
+        bar(i, 100)
+    assert s.getvalue().splitlines() == ["slow: 1/100 (1 %), 4.0 s", "slow: 4/100 (4 %), 16.0 s"]
+    for k in range(5):                          # a status without a total: once per interval too
+        clock.t = 30.0 + 4.0 * k
+        bar.status(f"period {k}")
+    assert s.getvalue().splitlines()[2:] == ["slow: period 0, 30.0 s", "slow: period 3, 42.0 s"]
+    bar.note("compiling")                       # a note is written at once
+    assert s.getvalue().endswith("slow: compiling\n")
+
+
+def test_progress_with_json_still_reports_on_stderr():
+    """``--json`` keeps stdout to its one object; progress on stderr goes on.  Only a bar drawn
+    on stdout itself is silent with ``json``."""
     s = _Stream(tty=False)
-    bar = cc.Progress("work", stream=s)
-    for i in range(4):
-        bar(i + 1, 4)
-    bar.status("x")
-    bar.close()
-    assert s.getvalue() == "" and not bar.enabled
-
-
-def test_progress_silent_with_json_on_a_terminal():
-    s = _Stream(tty=True)
-    bar = cc.Progress("work", json=True, stream=s)
+    bar = cc.Progress.for_args(argparse.Namespace(json=True), "work", stream=s)
     bar(1, 2)
-    bar.close()
-    assert s.getvalue() == ""
-    args = argparse.Namespace(json=True)
-    assert not cc.Progress.for_args(args, "x", stream=s).enabled
-    assert cc.Progress.for_args(argparse.Namespace(json=False), "x", stream=s).enabled
+    bar(2, 2)
+    assert s.getvalue().startswith("work: 1/2 (50 %), ")
+    assert s.getvalue().splitlines()[-1].startswith("work: 2/2 done, ")
+    assert not cc.Progress("x", json=True, stream=sys.stdout).enabled
+    assert cc.Progress("x", json=False, stream=sys.stdout).enabled
+    quiet = _Stream(tty=True)
+    off = cc.Progress("x", stream=quiet, enabled=False)
+    off(1, 2)
+    off.status("y")
+    off.note("z")
+    off.close()
+    assert quiet.getvalue() == ""
 
 
 def test_progress_draws_on_a_terminal():
@@ -141,9 +185,9 @@ def test_progress_clamps_and_survives_zero_total():
     assert "[####]" in s.getvalue() and "[....]" in s.getvalue()
 
 
-def test_progress_enabled_override():
+def test_progress_live_override():
     s = _Stream(tty=False)
-    bar = cc.Progress("f", stream=s, enabled=True)
+    bar = cc.Progress("f", stream=s, live=True)
     bar(1, 1)
     assert s.getvalue().startswith("\rf [") and " 1/1 " in s.getvalue() and s.getvalue().endswith("\n")
 

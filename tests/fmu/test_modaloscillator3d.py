@@ -25,6 +25,8 @@ pytest.importorskip("pythonfmu")
 fmpy = pytest.importorskip("fmpy")
 from fmpy.fmi1 import FMICallException  # noqa: E402
 
+from oscillator.model.examples import EXAMPLES_DIR
+
 TOL = 1e-12
 
 
@@ -87,14 +89,14 @@ def test_matches_the_2d_oscillator(osc, hold):
 
 
 def test_defaults_are_the_benchmark_model(osc):
-    """Mode shapes of docs/examples/table1_3d_modes.csv: (1, 1, 0.4) and (1, -1, -0.3)."""
+    """Mode shapes of the example table1_3d_modes.csv: (1, 1, 0.4) and (1, -1, -0.3)."""
     s = Slave(Path(osc["3d"]), "osc")
     try:
         assert s.fmu.getReal(s.refs("phi_1x", "phi_1y", "phi_1z", "phi_2x", "phi_2y", "phi_2z")) == \
             [1.0, 1.0, 0.4, 1.0, -1.0, -0.3]
     finally:
         s.close()
-    text = (ROOT / "docs" / "examples" / "table1_3d_modes.csv").read_text().splitlines()
+    text = (EXAMPLES_DIR / "table1_3d_modes.csv").read_text().splitlines()
     rows = [r.split(",") for r in text if r and not r.startswith("#")][1:]
     assert [[float(v) for v in r[-3:]] for r in rows] == [[1.0, 1.0, 0.4], [1.0, -1.0, -0.3]]
 

@@ -1,6 +1,6 @@
 """YangMenq2DOF3D.ssp (the 3D benchmark model, pythonfmu FMUs) run by libcosim (libcosimpy).
 
-The SSP binds the benchmark model (``docs/examples/table1_3d.json``) with a
+The SSP binds the benchmark model (the example ``table1_3d.json``) with a
 preload of 0.5 N (the FMU's default: 1 N) at 1.25 Hz (default 1.3 Hz): its
 contact FMU is a variant starting with the bound values.  libcosim's
 fixed-step algorithm is the Jacobi scheme of ``oscillator.cosim.couplings``

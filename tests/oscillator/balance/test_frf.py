@@ -26,9 +26,11 @@ import sys
 import numpy as np
 import pytest
 
+from oscillator.model.examples import EXAMPLES_DIR
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 REFERENCE = os.path.join(HERE, "frf_reference.json")
-EXAMPLES = os.path.join(HERE, "..", "..", "..", "docs", "examples")
+EXAMPLES = str(EXAMPLES_DIR)   # the package data (oscillator.model.example_path)
 RTOL = 1e-10
 
 

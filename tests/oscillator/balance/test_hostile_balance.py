@@ -165,7 +165,7 @@ def test_zero_forcing_is_rest(kind):
 
 
 def _table1_3d(force: float, n0: float) -> ModalSystem:
-    """Table 1 with the 3D contact of ``docs/examples/table1_3d.json`` (kn = 40, normal shapes 0.4, -0.3)."""
+    """Table 1 with the 3D contact of the example ``table1_3d.json`` (kn = 40, normal shapes 0.4, -0.3)."""
     return ModalSystem(mass=[1.0, 1.0], freq_hz=[0.9, 1.1], damping_ratio=[0.02, 0.02],
                        mode_shape=[[1.0, 1.0], [1.0, -1.0]], force_amplitude=[force, force],
                        contacts=[ModalContact(np.array([[1.0, 1.0, 0.4], [1.0, -1.0, -0.3]]), K, MU, 0.0,

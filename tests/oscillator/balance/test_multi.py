@@ -11,6 +11,7 @@ from oscillator.balance.multi import MHBProblem, mhb_point, multi_harmonic_balan
 from oscillator.balance.single import frequency_grid, harmonic_balance, hb_point
 from oscillator.model import ModalContact, ModalSystem
 from oscillator.timeint import time_integrate, time_integrate_contacts
+from oscillator.model.examples import example_path
 
 EXACT = ExactProvider()
 KANI = [[20.0, 5.0], [5.0, 10.0]]
@@ -189,7 +190,7 @@ def test_sweep_with_continuation_and_result_fields(sys1):
 
 def test_model_from_file_sweep(sys1, tmp_path):
     """ModalSystem.from_file + contacts=None: the file's two contacts."""
-    s = ModalSystem.from_file("docs/examples/two_contacts.json")
+    s = ModalSystem.from_file(example_path("two_contacts.json"))
     f = frequency_grid(1.2, 1.3, 0.01)
     r = multi_harmonic_balance(s, None, f, harmonics=3, samples=64)
     assert r.success and len(r.contacts) == 2 and r.normal_load == [2.0, 1.0]

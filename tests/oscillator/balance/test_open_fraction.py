@@ -13,8 +13,9 @@ from oscillator.balance.multi import mhb_point, multi_harmonic_balance
 from oscillator.model.contacts import ModalContact
 from oscillator.model.system import ModalSystem
 from oscillator.timeint.contacts import time_integrate_contacts
+from oscillator.model.examples import example_path
 
-SYS = ModalSystem.from_file("docs/examples/table1_3d.json")
+SYS = ModalSystem.from_file(example_path("table1_3d.json"))
 BASE = SYS.contacts[0]
 S = 256
 

@@ -20,6 +20,7 @@ from _support.native import native_dist, native_fmus  # noqa: F401 (session fixt
 from oscillator.cli import main
 from oscillator.cosim.master import cosimulate3d
 from oscillator.model.system import load_modal_model
+from oscillator.model.examples import EXAMPLES_DIR
 
 ARGS = ["cosim", "--normal-load", "5", "--freq", "1.3", "--tol", "1e-4", "--json"]
 
@@ -95,11 +96,11 @@ def test_a_file_that_is_not_an_fmu_exits_2(tmp_path, monkeypatch, capsys, fmus):
 
 
 # --------------------------------------------------------------------------- cosim --model
-# References: a 2D model equal to Table 1 (docs/examples/table1.json) must give the default Table 1
+# References: a 2D model equal to Table 1 (the example table1.json) must give the default Table 1
 # run bit for bit (the same FMU parameters); a 3D model runs oscillator.cosimulate3d, whose result
 # the command must pass through unchanged, and --compare is time_integrate_contacts on the same model
 # (agreement 2e-5 to 1e-4 at these settings, tests/oscillator/cosim/test_master3d.py: tolerance 1e-3).
-EXAMPLES = Path(__file__).resolve().parents[3] / "docs" / "examples"
+EXAMPLES = EXAMPLES_DIR   # the package data (oscillator.model.example_path)
 MODEL3D = EXAMPLES / "table1_3d.json"
 
 

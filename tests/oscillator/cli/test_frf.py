@@ -8,6 +8,11 @@ import pytest
 from oscillator.cli import main
 
 
+#: the labels of frf's progress lines (contact.cli_common.Progress) on stderr
+PROGRESS_LABELS = ("harmonic balance", "time integration", "multi-harmonic balance (H = 5)",
+                   "multi-harmonic balance (H = 3)")
+
+
 def run(capsys, *argv):
     rc = main(list(argv))
     out = capsys.readouterr()
@@ -25,7 +30,8 @@ def test_frf_json(capsys):
     pk = c["peaks"][0]
     assert {"freq_hz", "amp_x", "aspect_ratio"} <= set(pk)
     assert 1.2 < pk["freq_hz"] < 1.5
-    assert err == ""  # no progress bar with --json
+    # --json: stdout holds the one object; stderr only progress lines (no live bar off a terminal)
+    assert "\r" not in err and all(": " in ln and ln.split(": ")[0] in PROGRESS_LABELS for ln in err.splitlines())
 
 
 def test_frf_validate_and_plot(capsys, tmp_path):

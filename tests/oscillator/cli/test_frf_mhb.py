@@ -1,13 +1,18 @@
 """Tests of ``frictionfmu frf --harmonics H --samples S --model FILE``."""
 
 import json
-from pathlib import Path
 
 import pytest
 
 from oscillator.cli import main
+from oscillator.model.examples import EXAMPLES_DIR
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "docs" / "examples"
+EXAMPLES = EXAMPLES_DIR   # the package data (oscillator.model.example_path)
+
+
+#: the labels of frf's progress lines (contact.cli_common.Progress) on stderr
+PROGRESS_LABELS = ("harmonic balance", "time integration", "multi-harmonic balance (H = 5)",
+                   "multi-harmonic balance (H = 3)")
 
 
 def run(capsys, *argv):
@@ -25,7 +30,8 @@ def test_frf_harmonics_json_has_the_single_term_fields_plus_harmonics(capsys):
     rc, out, err = run(capsys, *common, "--harmonics", "5", "--samples", "128")
     assert rc == 0, err
     d = json.loads(out)
-    assert err == ""
+    # --json: stdout holds the one object; stderr only progress lines (no live bar off a terminal)
+    assert "\r" not in err and all(": " in ln and ln.split(": ")[0] in PROGRESS_LABELS for ln in err.splitlines())
     assert set(st) <= set(d) and d["harmonics"] == 5 and d["samples"] == 128
     for c_st, c in zip(st["curves"], d["curves"]):
         assert set(c_st) <= set(c) and c["harmonics"] == 5

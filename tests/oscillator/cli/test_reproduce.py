@@ -14,22 +14,40 @@ class TTY(io.StringIO):
         return True
 
 
-def test_reproduce_draws_one_bar_per_stage(monkeypatch):
-    """``frictionfmu reproduce`` on a terminal: a bar per stage, each line ended; none with --json."""
-    for json_flag, expect in ((False, True), (True, False)):
-        buf = TTY()
-        monkeypatch.setattr("sys.stderr", buf)
-        bars = _StageBars(SimpleNamespace(json=json_flag))
-        for stage, n in (("contact figures", 4), ("FMUs", 1)):
-            for i in range(n + 1):
-                bars(i, n, stage)
-        bars(1, 3, "validation sweep")          # a stage that stops early (it failed)
-        bars.close()
-        out = buf.getvalue()
-        if expect:
-            assert out.count("\n") == 3 and "contact figures" in out and "4/4" in out and "1/3" in out
-        else:
-            assert out == ""
+def _bars(json_flag, stream):
+    bars = _StageBars(SimpleNamespace(json=json_flag, out="rep", quick=True), stream=stream)
+    for stage, n in (("contact figures", 4), ("FMUs", 1)):
+        bars(0, 0, stage)                       # the stage starts (reproduce's first call)
+        for i in range(n + 1):
+            bars(i, n, stage)
+    bars(0, 0, "validation sweep")
+    bars(1, 3, "validation sweep")              # a stage that stops early (it failed)
+    bars.close()
+    return stream.getvalue()
+
+
+def test_reproduce_draws_one_bar_per_stage():
+    """``frictionfmu reproduce`` on a terminal: a first line, then a live bar per stage, each
+    line ended (with --json too: the bars are on stderr)."""
+    for json_flag in (False, True):
+        out = _bars(json_flag, TTY())
+        assert out.startswith("reproduce: writing the report into rep (quick); a first run compiles")
+        assert out.count("\n") == 4 and "contact figures" in out and "4/4" in out and "1/3" in out
+        assert "\r" in out and "[####" in out
+
+
+def test_reproduce_progress_without_a_terminal():
+    """Issue 19: 204 s without a line when stderr is not a terminal.  Now plain lines, per stage
+    its name, done/total and elapsed time, a line at its start (before its first step, which may
+    compile Numba kernels for minutes) and at its end, with --json too."""
+    for json_flag in (False, True):
+        lines = _bars(json_flag, io.StringIO()).splitlines()
+        assert lines[0].startswith("reproduce: writing the report into rep")
+        assert lines[1] == "contact figures: started" and lines[2].startswith("contact figures: 0/4 (0 %), ")
+        assert [ln for ln in lines if "done" in ln] == [
+            ln for ln in lines if ln.startswith(("contact figures: 4/4 done, ", "FMUs: 1/1 done, "))]
+        assert "validation sweep: started" in lines and lines[-1].startswith("validation sweep: 1/3 (33 %), ")
+        assert not any("\r" in ln or "#" in ln for ln in lines)
 
 
 # ------------------------------------------------------------------ --out (issue 13)

@@ -1,7 +1,7 @@
 """``oscillator.cosim.cosimulate3d``: the 3D benchmark model co-simulated with the 3D FMU pair.
 
 Reference: ``oscillator.time_integrate_contacts`` on the same model
-(``docs/examples/table1_3d.json``), an independent integrator (central
+(the example ``table1_3d.json``), an independent integrator (central
 differences on the modal equations, the contact updated by the library's
 ``Contact3D`` kernels).  Both are converged in the step at these settings
 (measured: co-simulation 400 -> 1600 steps per period changes amp_x by 2e-5,
@@ -16,16 +16,16 @@ from __future__ import annotations
 import pytest
 
 from _support.contact3d_fmu import fmu3d, fmus3d  # noqa: F401 (session fixtures)
-from _support.fmu import ROOT
 from contact import FrictionInputError
 from oscillator import ModalSystem, time_integrate_contacts
 from oscillator.cosim.master import cosimulate3d
 from oscillator.model.system import load_modal_model
+from oscillator.model.examples import example_path
 
 pytest.importorskip("pythonfmu")
 pytest.importorskip("fmpy")
 
-MODEL = ROOT / "docs" / "examples" / "table1_3d.json"
+MODEL = example_path("table1_3d.json")
 
 
 def test_matches_time_integration_with_the_contact_opening(fmus3d):

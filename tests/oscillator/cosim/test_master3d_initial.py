@@ -14,15 +14,16 @@ import math
 import numpy as np
 import pytest
 
-from _support.fmu import ROOT, fmus  # noqa: F401 (session fixture)
+from _support.fmu import fmus  # noqa: F401 (session fixture)
 from contact import FrictionInputError
 from oscillator.balance.multi import mhb_point
 from oscillator.cosim.master import cosimulate3d, initial_contact3d
 from oscillator.model.system import load_modal_model
+from oscillator.model.examples import example_path
 
 pytest.importorskip("fmpy")
 
-SYS = load_modal_model(ROOT / "docs" / "examples" / "table1_3d.json")
+SYS = load_modal_model(example_path("table1_3d.json"))
 CT = SYS.contacts[0].with_preload(0.5)
 
 

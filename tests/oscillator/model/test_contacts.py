@@ -11,6 +11,7 @@ from contact import Contact2D, FrictionInputError
 from oscillator.model import (STUCK, ContactSpec, ModalContact, ModalSystem, is_stuck,
                               kernel_stiffness, normal_load_harmonics, resolve_contact,
                               resolve_contacts, stiffness_eig)
+from oscillator.model.examples import example_path
 
 SYS = ModalSystem.yang_menq()
 
@@ -43,7 +44,7 @@ def test_contact_spec_and_modal_contact_agree_on_stuck():
 
 
 def test_resolve_contacts_forms():
-    two = ModalSystem.from_file("docs/examples/two_contacts.json")
+    two = ModalSystem.from_file(example_path("two_contacts.json"))
     assert resolve_contacts(two, None) == list(two.contacts)
     [c] = resolve_contacts(SYS, Contact2D(k=20.0, mu=0.5, normal_load=2.0))
     assert c.label == 2.0 and c.isotropic

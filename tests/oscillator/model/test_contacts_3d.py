@@ -8,6 +8,7 @@ import pytest
 from contact import FrictionInputError
 from oscillator.model.contacts import ModalContact
 from oscillator.model.system import ModalSystem
+from oscillator.model.examples import example_path
 
 SHAPE3 = [[1.0, 1.0, 0.4], [1.0, -1.0, -0.3]]
 
@@ -107,7 +108,7 @@ def test_bare_csv_rejects_phi_z(tmp_path):
 
 
 def test_benchmark_model_file():
-    s = ModalSystem.from_file("docs/examples/table1_3d.json")
+    s = ModalSystem.from_file(example_path("table1_3d.json"))
     c = s.contacts[0]
     assert c.is_3d and c.kn == 40.0 and c.n0 == 1.0
     np.testing.assert_array_equal(c.mode_shape, SHAPE3)

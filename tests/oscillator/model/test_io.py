@@ -2,15 +2,15 @@
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from contact import FrictionInputError
 from oscillator.model import ModalContact, ModalSystem, load_modal_model
+from oscillator.model.examples import EXAMPLES_DIR
 
-EXAMPLES = Path(__file__).resolve().parents[3] / "docs" / "examples"
+EXAMPLES = EXAMPLES_DIR   # the package data (oscillator.model.example_path)
 
 TABLE1 = {
     "freq_hz": [0.9, 1.1], "damping_ratio": [0.02, 0.02], "mass": [1.0, 1.0],

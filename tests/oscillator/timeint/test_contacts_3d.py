@@ -4,7 +4,7 @@ The reference is the direct integration (central differences, the exact 3D
 law on every step's straight segment, run to periodic by the Poincare
 criterion of oscillator.timeint.periodicity); the MHB is an independent
 solution of the same model (harmonic truncation, AFT sampling).  Operating
-points of the benchmark model docs/examples/table1_3d.json below, at and away
+points of the benchmark model the example table1_3d.json below, at and away
 from the resonances, with the contact open 0 % to about 50 % of the cycle.
 """
 
@@ -15,8 +15,9 @@ from oscillator.balance.multi import mhb_point
 from oscillator.model.contacts import ModalContact
 from oscillator.model.system import ModalSystem
 from oscillator.timeint.contacts import time_integrate_contacts
+from oscillator.model.examples import example_path
 
-SYS = ModalSystem.from_file("docs/examples/table1_3d.json")
+SYS = ModalSystem.from_file(example_path("table1_3d.json"))
 BASE = SYS.contacts[0]
 
 # (n0 [N], f [Hz], open fraction (TI) [1] expected roughly)

@@ -20,9 +20,10 @@ from contact import FrictionInputError
 from oscillator import ModalSystem
 from oscillator.timeint import time_integrate, time_integrate_contacts
 from oscillator.timeint.single import MAX_TIMEINT_BYTES, check_timeint_memory
+from oscillator.model.examples import example_path
 
 SYSTEM = ModalSystem.yang_menq()
-SYS3D = ModalSystem.from_file("docs/examples/table1_3d.json")  # Table 1 with a 3D contact (kn, n0)
+SYS3D = ModalSystem.from_file(example_path("table1_3d.json"))  # Table 1 with a 3D contact (kn, n0)
 
 CALLS = {
     "time_integrate": lambda f, **kw: time_integrate(SYSTEM, 5.0, f, **kw),
