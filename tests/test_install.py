@@ -142,3 +142,21 @@ def test_sweep_with_a_failing_job_exits_1(venv):
     assert d["success"] is False and d["n_failed"] == 1 and d["message"].startswith("1 of 2 jobs failed")
     assert "steps_per_period" in d["message"] and "\n" not in d["message"]
     assert out.is_file()
+
+
+def test_the_packaged_example_models_outside_the_source_tree(venv):
+    """Issue 19: the report's section "Variable normal load and separation" was not run from an
+    installed package (its model was looked up in the checkout's docs/examples/) while the report
+    said "All checks passed".  The model files are package data: the installed package holds them,
+    the report's benchmark model resolves inside it, and `frictionfmu examples` writes them."""
+    for name in ("table1_3d.json", "table1_3d_modes.csv", "table1.json", "two_contacts.json"):
+        assert (venv["site"] / "oscillator" / "model" / "example_files" / name).is_file(), name
+    r = _run([str(venv["python"]), "-c", "from oscillator.report.normal_load import MODEL; "
+              "from oscillator.model import ModalSystem; s = ModalSystem.from_file(MODEL); "
+              "print(MODEL); print(s.contacts[0].is_3d)"], venv["cwd"], venv["env"])
+    assert r.returncode == 0, r.stderr[-3000:]
+    model, is3d = r.stdout.split()
+    assert Path(model).resolve().is_relative_to(venv["site"].resolve()) and is3d == "True"
+    r = _cli(venv, "examples", "--out", "examples", "--json")
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert (venv["cwd"] / "examples" / "table1_3d.json").is_file()

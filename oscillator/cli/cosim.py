@@ -168,8 +168,8 @@ def register(subparsers) -> None:
                    "Python at run time, same results) instead of the pythonfmu ones; --contact-fmu and "
                    "--oscillator-fmu still win")
     p.add_argument("--model", metavar="FILE", default=None,
-                   help="two-mode model with one contact (JSON; docs/mhb.md), e.g. docs/examples/table1_3d.json "
-                   "(default: Table 1)")
+                   help="two-mode model with one contact (JSON; docs/mhb.md), e.g. examples/table1_3d.json "
+                   "after `frictionfmu examples --out examples/` (default: Table 1)")
     p.add_argument("--contact-fmu", default=None, metavar="FMU", help="default: dist/FrictionContact2D.fmu (a 3D --model: FrictionContact3D.fmu) or the user cache's")
     p.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default: dist/ModalOscillator2DOF.fmu (a 3D --model: ModalOscillator3D.fmu) or the user cache's")
     add_json_flag(p)

@@ -534,7 +534,7 @@ def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscil
     """Co-simulate ``ModalOscillator3D.fmu`` and ``FrictionContact3D.fmu`` at one frequency until periodic.
 
     The two-mode ``system`` with one 3D contact (``kn``, ``n0``: e.g.
-    ``oscillator.load_modal_model("docs/examples/table1_3d.json")``), from
+    ``oscillator.load_modal_model(oscillator.model.example_path("table1_3d.json"))``), from
     rest or an MHB point, with the coupling schemes of :func:`cosimulate` in three directions
     (:mod:`oscillator.cosim.couplings`); the periodicity test of
     :func:`cosimulate` with ``n0`` as the force scale.  The same model as

@@ -490,7 +490,7 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         files.append(mhb.file)
     cosim3d, no_cosim3d = report_cosim3d(fmu_set, NORMAL_LOAD_MODEL)   # the 3D pair beside the 2D one
     nls = stages.run("normal load and separation", lambda p: normal_load_study(
-        out, quick=quick, progress=p, cosim=cosim3d, cosim_skipped=no_cosim3d))
+        out, quick=quick, model=NORMAL_LOAD_MODEL, progress=p, cosim=cosim3d, cosim_skipped=no_cosim3d))
     files += nls.files
     checks = _checks(contact, comp, t2, sweep, mhb)
     checks["contact_beyond_tolerance"] = contact.beyond_tolerance()

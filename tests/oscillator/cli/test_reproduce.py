@@ -101,3 +101,51 @@ def test_out_read_only_folder(tmp_path, capsys, monkeypatch):
     assert d["error"] == f"`out` must be a writable folder, got {str(ro)!r}: Read-only file system"
     assert list(ro.iterdir()) == []
 
+
+
+# ------------------------------------------------------------------ issue 19: checked before any work
+def test_out_name_utf8_cannot_encode(tmp_path, capsys, monkeypatch):
+    """``--out $'x\\xff'`` computed 80 s, then died in UnicodeEncodeError (no JSON, no index.html):
+    exit 2 naming ``out`` at once, nothing created."""
+    monkeypatch.chdir(tmp_path)
+    code, d = _main_json(["reproduce", "--quick", "--out", "x\udcff", "--json"], capsys)
+    assert code == 2 and d["error"].startswith("`out` must be a folder name that UTF-8 can encode")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_fmu_dir_missing(tmp_path, capsys):
+    """``--fmu-dir /nonexistent`` ran 83 s and failed 105 of 585 jobs (exit 1): exit 2 at once."""
+    code, d = _main_json(["reproduce", "--quick", "--out", str(tmp_path / "r"), "--fmu-dir",
+                          str(tmp_path / "nonexistent"), "--json"], capsys)
+    assert code == 2 and d["error"].startswith("`fmu_dir` must be an existing folder")
+    assert not (tmp_path / "r").exists()
+
+
+def test_a_section_not_run_exits_1(capsys, monkeypatch):
+    """A report whose section could not run (``success`` false, the stage "not run"): exit 1, the
+    headline on the first line and "not run" in the run-time table."""
+    from oscillator.report.reproduce import ReproduceResult
+
+    head = "FAILED: 1 section not run: Variable normal load and separation (benchmark model x not found)."
+    res = ReproduceResult(out="r", index="r/index.html", files=[], checks={}, failures=[], success=False,
+                          stages=[{"name": "normal load and separation", "seconds": 0.0,
+                                   "status": "not run: benchmark model x not found"}],
+                          message=head + " Report in r (1.0 s).")
+    monkeypatch.setattr("oscillator.cli.reproduce.reproduce", lambda *a, **k: res)
+    from oscillator.cli import main
+
+    assert main(["reproduce", "--out", "r"]) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith(head) and "not run: benchmark model x not found" in out[-1]
+    assert "0.00 s  not run" in out[-1]
+
+
+def test_help_says_what_quick_and_fmu_dir_do(capsys):
+    """``--quick`` promised "35-80 s ... under 1.5 min" (204 s measured on a first run), and
+    ``--fmu-dir`` "build them from this checkout into OUT/fmu" (they come from the user cache)."""
+    from oscillator.cli import main
+
+    assert main(["reproduce", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    assert "1.5 min" not in text and "35-80" not in text and "from this checkout" not in text
+    assert "first run takes several minutes" in text and "user cache" in text

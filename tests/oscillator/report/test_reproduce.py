@@ -255,17 +255,29 @@ def test_resume_does_not_recompute(report, tmp_path, fmus):  # noqa: F811
     assert d2["checks"]["cosim_ti_max_rel_dev"] == d["checks"]["cosim_ti_max_rel_dev"]
 
 
-def test_failed_jobs_are_reported(tmp_path, capfd):
-    """No FMUs: every co-simulation job fails, is listed in the report, and the rest is there.
+def test_failed_jobs_and_a_section_not_run_are_reported(tmp_path, capfd, monkeypatch):
+    """FMUs that cannot be opened (they vanished after the check): every co-simulation job fails,
+    is listed in the report, and the rest is there.  The benchmark model of "Variable normal load
+    and separation" missing (issue 19: an installed package looked for it in the source tree, and
+    the report said "All checks passed"): the section is not run, and that is a failure named
+    first in the headline, with the stage "not run" in the run-time table.
 
-    The library draws nothing: progress goes to the callback, ``(done, total, stage)`` per stage."""
-    from oscillator.report.reproduce import reproduce
+    The library draws nothing: progress goes to the callback, ``(done, total, stage)`` per stage,
+    starting with ``(0, 0, stage)``."""
+    import importlib
+
+    from oscillator.report.fmus import FMUSet
     from oscillator.sweep import SweepJob
 
+    rep = importlib.import_module("oscillator.report.reproduce")
+    gone = tmp_path / "no-fmus"
+    monkeypatch.setattr(rep, "stage_fmus", lambda out, fmu_dir, p, fmus: FMUSet(
+        str(gone / "FrictionContact2D.fmu"), str(gone / "ModalOscillator2DOF.fmu"), f"given directory {gone}"))
+    monkeypatch.setattr(rep, "NORMAL_LOAD_MODEL", tmp_path / "missing" / "table1_3d.json")
     calls = []
-    r = reproduce(tmp_path / "r", quick=True, scheduler="serial", fmu_dir=tmp_path / "no-fmus",
-                  scaling=False, extra_jobs=[SweepJob("timeint", 1.0, 1.2, k=1e6, steps_per_period=8)],
-                  progress=lambda i, n, stage: calls.append((i, n, stage)))
+    r = rep.reproduce(tmp_path / "r", quick=True, scheduler="serial", scaling=False,
+                      extra_jobs=[SweepJob("timeint", 1.0, 1.2, k=1e6, steps_per_period=8)],
+                      progress=lambda i, n, stage: calls.append((i, n, stage)))
     assert not r.success
     kinds = {f["job"].split("|")[0] for f in r.failures}
     assert kinds == {"cosim", "timeint"}
@@ -274,23 +286,99 @@ def test_failed_jobs_are_reported(tmp_path, capfd):
     html = (tmp_path / "r" / "index.html").read_text()
     assert "Failed jobs" in html and "not found" in html
     # the headline says it first, in one line (and the expected n = 2 disagreement after it)
-    assert r.message.startswith(f"FAILED: {len(r.failures)} of ") and "\n" not in r.message
-    assert '<p class="headline status-bad" id="headline">FAILED: ' in html
+    assert r.message.startswith("FAILED: 1 section not run: Variable normal load and separation "
+                                "(benchmark model ") and "\n" not in r.message
+    assert f"; {len(r.failures)} of " in r.message
+    assert '<p class="headline status-bad" id="headline">FAILED: 1 section not run: ' in html
+    assert r.checks["not_run"] == [{"section": "Variable normal load and separation",
+                                    "reason": f"benchmark model {tmp_path / 'missing' / 'table1_3d.json'} not found"}]
+    stage = {s["name"]: s["status"] for s in r.stages}["normal load and separation"]
+    assert stage.startswith("not run: benchmark model ")
+    assert f'<td class="status-bad">{stage}' in html.replace("&#x27;", "'")
     # the other jobs' results are in the report
     rows = _csv(tmp_path / "r" / "validation.csv")
     assert any(r["status"] == "ok" for r in rows)
     assert math.isfinite(r.checks["hb_ti_max_rel_dev"]["1"])
-    # progress: every stage but index.html reported, in order, ending at done == total
+    # progress: every stage but index.html reported, in order, from (0, 0) to done == total
     names = [s["name"] for s in r.stages]
     assert names == ["contact figures", "harmonic balance", "FMUs", "validation sweep",
                      "figure 8 and tables", "multi-harmonic check", "normal load and separation",
                      "index.html"]
     assert list(dict.fromkeys(c[2] for c in calls)) == names[:-1]
     for stage in names[:-1]:
-        last = [c for c in calls if c[2] == stage][-1]
-        assert last[0] == last[1], (stage, last)
+        mine = [c for c in calls if c[2] == stage]
+        assert mine[0] == (0, 0, stage)
+        assert mine[-1][0] == mine[-1][1], (stage, mine[-1])
     err = capfd.readouterr().err
     assert "\r" not in err and "###" not in err
+
+
+def test_a_section_not_run_fails_the_verdict():
+    """Issue 19, unit level: ``checks["not_run"]`` non-empty is a failure, named first; the 3D
+    co-simulation missing and the scaling not measured count as parts not run; a stage whose part
+    did not run says "not run" (rendered as bad, as is "skipped")."""
+    from types import SimpleNamespace
+
+    from oscillator.report import html as H
+    from oscillator.report.reproduce import _not_run, _Stages
+    from oscillator.report.sections import verdict
+
+    base = {"not_periodic": [], "cosim_ti_beyond_tolerance": {}, "table2_linear_rows_match_paper": True,
+            "mhb_ti_beyond_tolerance": {}, "hb_ti_beyond_tolerance": {}}
+    ok, head = verdict(dict(base, not_run=[]), [], 10)
+    assert ok and head.startswith("All checks passed")
+    ok, head = verdict(dict(base, not_run=[{"section": "S", "reason": "no model"}]), [], 10)
+    assert not ok and head == "FAILED: 1 section not run: S (no model)."
+    two = [{"section": "S", "reason": "a"}, {"section": "T", "reason": "b"}]
+    assert verdict(dict(base, not_run=two), [], 10)[1] == "FAILED: 2 sections not run: S (a); T (b)."
+
+    st = _Stages(None)
+    st.run("normal load and separation", lambda p: None)
+    st.run("scaling 1 vs 2 workers", lambda p: None)
+    nls = SimpleNamespace(skipped="", cosim_skipped="the 3D FMU pair is not in X")
+    scal = SimpleNamespace(measured=False, skipped="fewer than 2 successful co-simulation jobs")
+    items = _not_run(st, nls, scal)
+    assert [x["section"] for x in items] == ["Variable normal load and separation: co-simulation of the 3D FMUs",
+                                             "Validation engine: 1 worker vs 2 workers"]
+    assert [s["status"] for s in st.items] == ["not run: the 3D FMU pair is not in X",
+                                               "not run: fewer than 2 successful co-simulation jobs"]
+    assert _not_run(_Stages(None), SimpleNamespace(skipped="", cosim_skipped=""), None) == []   # switched off
+    assert H._status_class("not run: x") == H._status_class("skipped") == "status-bad"
+    assert H._status_class("ok") == "status-ok"
+
+
+def test_fmu_dir_and_out_are_checked_before_any_work(tmp_path, fmus):  # noqa: F811
+    """Issue 19: ``--fmu-dir /nonexistent`` ran 83 s and failed 105 of 585 jobs; ``--out
+    $'x\\xff'`` computed 80 s, then died in UnicodeEncodeError.  Both are bad input, named, before
+    anything is computed or written."""
+    import shutil
+
+    from contact import FrictionInputError
+    from oscillator.report.fmus import check_fmu_dir
+    from oscillator.report.reproduce import reproduce
+
+    out = tmp_path / "r"
+    with pytest.raises(FrictionInputError, match=r"`fmu_dir` must be an existing folder, got .*no such folder"):
+        reproduce(out, fmu_dir=tmp_path / "nonexistent")
+    (tmp_path / "f").write_text("")
+    with pytest.raises(FrictionInputError, match=r"`fmu_dir` must be a folder, got the file"):
+        reproduce(out, fmu_dir=tmp_path / "f")
+    half = tmp_path / "half"
+    half.mkdir()
+    src = fmus["contact"].parent
+    for name in ("FrictionContact2D.fmu", "ModalOscillator2DOF.fmu"):
+        shutil.copy(src / name, half / name)
+    with pytest.raises(FrictionInputError, match=r"`fmu_dir` must hold the FMUs .* without "
+                                                 r"FrictionContact3D.fmu, ModalOscillator3D.fmu"):
+        reproduce(out, fmu_dir=half)
+    for name in ("FrictionContact3D.fmu", "ModalOscillator3D.fmu"):
+        (half / name).write_bytes(b"not a zip")
+    with pytest.raises(FrictionInputError, match=r"`fmu_dir`: .*FrictionContact3D.fmu' is not a readable FMU"):
+        reproduce(out, fmu_dir=half)
+    assert check_fmu_dir(src) == src                  # the session's build holds all four
+    with pytest.raises(FrictionInputError, match=r"`out` must be a folder name that UTF-8 can encode"):
+        reproduce(tmp_path / "x\udcff", fmu_dir=src)
+    assert not out.exists() and not (tmp_path / "x\udcff").exists()
 
 
 def test_stages_time_and_report_progress():
@@ -301,7 +389,7 @@ def test_stages_time_and_report_progress():
     calls = []
     st = _Stages(lambda i, n, stage: calls.append((i, n, stage)))
     assert st.run("stage one", lambda progress: [progress(i, 3) for i in (1, 2, 3)] and 7) == 7
-    assert calls == [(1, 3, "stage one"), (2, 3, "stage one"), (3, 3, "stage one")]
+    assert calls == [(0, 0, "stage one"), (1, 3, "stage one"), (2, 3, "stage one"), (3, 3, "stage one")]
     assert st.items[0]["name"] == "stage one" and st.items[0]["status"] == "ok"
     quiet = _Stages(None)
     quiet.run("stage two", lambda progress: progress(1, 1))
