@@ -29,10 +29,11 @@ from ..model.contacts import resolve_contact
 from ..model.system import ModalSystem
 from ..timeint.single import TimeIntResult, time_integrate
 from .csvfile import write_csv
-from .rows import index_rows, load_label, ok_rows
+from .rows import index_rows, load_label, ok_rows, percent_columns
 
 __all__ = ["Comparison", "compare_hb_ti", "compare_frf_ti", "HB_TI_TOLERANCE", "COSIM_TI_TOLERANCE",
-           "ComparisonTables", "comparison_tables", "MHBCheck", "mhb_check", "MHB_CHECK_COLUMNS"]
+           "ComparisonTables", "comparison_tables", "MHBCheck", "mhb_check", "MHB_CHECK_COLUMNS",
+           "SUMMARY_TABLE_COLUMNS", "COSIM_TABLE_COLUMNS", "MHB_CHECK_TABLE_COLUMNS"]
 
 #: Tolerance of the oscillator issue on |HB/TI - 1| (x amplitude), per load.
 #: Single-term harmonic balance exceeds it at n = 2 near 1.04 Hz (4.5 %,
@@ -167,6 +168,14 @@ COMPARISON_COLUMNS = ["normal_load [N]", "freq_hz [Hz]", "hb_amp_x [m]", "ti_amp
 SUMMARY_COLUMNS = ["normal_load [N]", "TI points", "max |HB/TI-1|", "at [Hz]", f"<= {HB_TI_TOLERANCE:.0%}",
                    "cosim points", "max |cosim/TI-1|", "at [Hz]", f"<= {COSIM_TI_TOLERANCE:.1%}"]
 MHB_CHECK_COLUMNS = ["normal_load [N]", "harmonics", "TI points", "max |MHB/TI-1|", "at [Hz]", "success"]
+#: The report's tables of the same data: every deviation in percent (the CSV files: fractions).
+SUMMARY_TABLE_COLUMNS = ["normal_load [N]", "TI points", "max |HB/TI-1| [%]", "at [Hz]",
+                         f"<= {HB_TI_TOLERANCE:.0%}", "cosim points", "max |cosim/TI-1| [%]", "at [Hz]",
+                         f"<= {COSIM_TI_TOLERANCE:.1%}"]
+COSIM_TABLE_COLUMNS = ["normal_load [N]", "freq_hz [Hz]", "HB [m]", "TI [m]", "cosim [m]", "HB/TI-1 [%]",
+                       "cosim/TI-1 [%]", "tag"]
+MHB_CHECK_TABLE_COLUMNS = ["normal_load [N]", "harmonics", "TI points", "max |MHB/TI-1| [%]", "at [Hz]",
+                           "success"]
 
 
 @dataclass
@@ -196,6 +205,14 @@ class ComparisonTables:
     def cosim_rows(self) -> List[list]:
         """The rows with a co-simulation point."""
         return [r for r in self.rows if r[4] is not None]
+
+    def summary_table(self) -> List[list]:
+        """:attr:`summary` as the report's table shows it (:data:`SUMMARY_TABLE_COLUMNS`: percent)."""
+        return percent_columns(self.summary, (2, 6))
+
+    def cosim_table(self) -> List[list]:
+        """:attr:`cosim_rows` as the report's table shows it (:data:`COSIM_TABLE_COLUMNS`: percent)."""
+        return percent_columns(self.cosim_rows, (5, 6))
 
 
 def comparison_tables(out: Path, rows: List[dict], loads: Sequence = FIG8_LOADS) -> ComparisonTables:
@@ -248,6 +265,10 @@ class MHBCheck:
     rows: List[list]
     file: str
     harmonics: int
+
+    def table(self) -> List[list]:
+        """:attr:`rows` as the report's table shows them (:data:`MHB_CHECK_TABLE_COLUMNS`: percent)."""
+        return percent_columns(self.rows, (3,))
 
 
 def mhb_check(out: Path, rows: List[dict], loads: Sequence[str], harmonics: int = 5,

@@ -140,13 +140,14 @@ def _pair_folder(d: Path, fmus: str) -> Path:
     return d / "native" if fmus != "pythonfmu" and _has_pair(d / "native") else d
 
 
-def check_fmu_dir(fmu_dir, fmus: str = "auto") -> Path:
+def check_fmu_dir(fmu_dir, fmus: str = "auto", pair3d: bool = True) -> Path:
     """``fmu_dir`` as a :class:`~pathlib.Path` once it is known to hold the report's FMUs.
 
     The folder must exist and hold ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu`` (in
-    its ``native/`` folder or in itself; ``fmus="pythonfmu"``: in itself) and the 3D pair
-    ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu`` beside them (or, for a ``native/`` pair,
-    in the folder above), each an FMU whose model description can be read.  Checked before any
+    its ``native/`` folder or in itself; ``fmus="pythonfmu"``: in itself) and, with ``pair3d``, the
+    3D pair ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu`` beside them (or, for a ``native/``
+    pair, in the folder above; the report's section "Variable normal load and separation"
+    co-simulates them), each an FMU whose model description can be read.  Checked before any
     work, so that a wrong folder is bad input (``frictionfmu reproduce`` exits 2), not 100
     failed co-simulation jobs after a minute of computing.
 
@@ -165,13 +166,14 @@ def check_fmu_dir(fmu_dir, fmus: str = "auto") -> Path:
         raise FrictionInputError(f"`fmu_dir` must be a folder, got the file {str(d)!r}")
     pair = _pair_folder(d, fmus)
     needed = [pair / CONTACT_FMU, pair / OSCILLATOR_FMU]
-    needed += [Path(_beside(pair, n)) if _beside(pair, n) else pair / n for n in PAIR3D]
+    if pair3d:
+        needed += [Path(_beside(pair, n)) if _beside(pair, n) else pair / n for n in PAIR3D]
     missing = [p.name for p in needed if not p.is_file()]
     if missing:
+        names = ", ".join([CONTACT_FMU, OSCILLATOR_FMU] + (list(PAIR3D) if pair3d else []))
         raise FrictionInputError(
-            f"`fmu_dir` must hold the FMUs of the report ({CONTACT_FMU}, {OSCILLATOR_FMU}, "
-            f"{', '.join(PAIR3D)}; `frictionfmu build-fmu --out DIR` writes them), got {str(d)!r} "
-            f"without {', '.join(missing)}")
+            f"`fmu_dir` must hold the FMUs of the report ({names}; `frictionfmu build-fmu --out DIR` "
+            f"writes them), got {str(d)!r} without {', '.join(missing)}")
     from fmpy import read_model_description  # lazy: fmpy only when FMUs are given
 
     for p in needed:
@@ -204,7 +206,7 @@ def stage_fmus(out: Path, fmu_dir=None, progress: Optional[Callable[[int, int], 
     progress = progress or (lambda i, n: None)
     progress(0, 2)
     if fmu_dir is not None:
-        d = check_fmu_dir(fmu_dir, fmus)
+        d = check_fmu_dir(fmu_dir, fmus, pair3d=False)   # the 3D pair is optional here
         if _pair_folder(d, fmus) != d:
             res = _fmu_set(d / "native", f"given directory {d} (its native/ folder)")
         else:

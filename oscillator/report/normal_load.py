@@ -50,6 +50,7 @@ from .compare import Comparison, compare_frf_ti
 from .csvfile import save_png, write_csv
 from .normal_load_cosim import COSIM3D_TOLERANCE, COSIM_COLUMNS, cosim_checks, cosim_ok, cosim_row, cosim_table
 from .normal_load_optimum import PreloadOptimum, frf_peak, optimal_preload
+from .rows import percent
 from .sections import Figure, Section, Table
 
 __all__ = ["MODEL", "PRELOADS", "NORMAL_LOAD_TOLERANCE", "COSIM3D_TOLERANCE", "Cosim3D", "StudySettings",
@@ -257,7 +258,8 @@ class NormalLoadStudy:
         rows = self.cosim_rows
         if rows:
             txt += (f" Co-simulation of the 3D FMUs vs time integration at {len(rows)} points: largest "
-                    f"|cosim/TI - 1| {max(abs(r[4]) for r in rows):.2e} (tolerance {COSIM3D_TOLERANCE:g}), "
+                    f"|cosim/TI - 1| {100 * max(abs(r[4]) for r in rows):.3f} % (tolerance "
+                    f"{100 * COSIM3D_TOLERANCE:.1f} %), "
                     f"open up to {100 * max(r[6] for r in rows):.1f} % of the cycle.")
         return txt
 
@@ -489,12 +491,14 @@ def normal_load_section(st: NormalLoadStudy) -> Section:
     rows = []
     for k, r, c, op in zip(st.labels(), st.frfs, st.comparisons, st.ti_open):
         amp, fpk = frf_peak(r)
-        rows.append([k, fpk, amp, float(np.nanmax(r.open_fractions(0))), float(np.max(op)), int(c.freq_hz.size),
-                     c.max_abs_rel_dev, c.freq_at_max, bool(c.max_abs_rel_dev <= NORMAL_LOAD_TOLERANCE)])
-    tables = [Table("Per preload: peak, largest open fraction, MHB vs time integration",
-                    ["n0 [N]", "peak [Hz]", "peak |X1| [m]", "open max (MHB)", "open max (TI)", "TI points",
-                     "max |MHB/TI-1|", "at [Hz]", f"<= {100 * NORMAL_LOAD_TOLERANCE:.1f} %"], rows,
-                    "normal_load_ti.csv")]
+        rows.append([k, fpk, amp, percent(np.nanmax(r.open_fractions(0))), percent(np.max(op)),
+                     int(c.freq_hz.size), percent(c.max_abs_rel_dev), c.freq_at_max,
+                     bool(c.max_abs_rel_dev <= NORMAL_LOAD_TOLERANCE)])
+    tables = [Table("Per preload: peak, largest open fraction, MHB vs time integration (percent; "
+                    "normal_load_ti.csv holds fractions)",
+                    ["n0 [N]", "peak [Hz]", "peak |X1| [m]", "open max (MHB) [%]", "open max (TI) [%]",
+                     "TI points", "max |MHB/TI-1| [%]", "at [Hz]", f"<= {100 * NORMAL_LOAD_TOLERANCE:.1f} %"],
+                    rows, "normal_load_ti.csv")]
     o = st.optimum
     if o is not None:
         tables.append(Table(
@@ -517,9 +521,9 @@ def _cosim_text(st: NormalLoadStudy) -> str:
     if st.cosim_skipped:
         return f"Co-simulation: not run ({st.cosim_skipped})."
     txt = (f"Co-simulation (crosses): {st.cosim_note}, at {len(st.cosim_rows)} points, against the time "
-           f"integration at the same frequency (tolerance {COSIM3D_TOLERANCE:g} on |cosim/TI - 1| of the x "
-           "amplitude, as for the 2D co-simulation; Gauss-Seidel, second order in the step, agrees with "
-           "time integration to about 2e-5 at 1 Hz, n0 = 1 N, and to 1e-4 at most points here), while the first-order Jacobi scheme of fixed-step masters such as "
+           f"integration at the same frequency (tolerance {100 * COSIM3D_TOLERANCE:.1f} % on |cosim/TI - 1| of "
+           "the x amplitude, as for the 2D co-simulation; Gauss-Seidel, second order in the step, agrees with "
+           "time integration to about 0.002 % at 1 Hz, n0 = 1 N, and to 0.01 % at most points here), while the first-order Jacobi scheme of fixed-step masters such as "
            "libcosim is 4.7 % off in the y amplitude there at 400 steps per period). The open fraction of "
            "the co-simulation is the fraction of its communication points with n = 0.")
     if st.cosim_errors:

@@ -30,6 +30,7 @@ from ..model.contacts import ModalContact
 from ..model.system import ModalSystem
 from .compare import COSIM_TI_TOLERANCE
 from .fmus import FMUSet
+from .rows import percent_columns
 from .sections import Table
 
 __all__ = ["COSIM3D_TOLERANCE", "COSIM_COLUMNS", "FMUCosim3D", "report_cosim3d", "cosim_row",
@@ -134,8 +135,10 @@ def cosim_checks(rows: List[list], errors: List[str], note: str, skipped: str) -
 
 
 def cosim_table(rows: List[list]) -> Table:
-    """The section's table of the co-simulation points."""
+    """The section's table of the co-simulation points (deviation and open fractions in percent, as
+    every table of the report; ``normal_load_cosim.csv`` holds fractions)."""
     return Table(f"Co-simulation against time integration (x amplitude; tolerance on |cosim/TI-1|: "
-                 f"{COSIM3D_TOLERANCE:g}) and the open fraction by MHB and co-simulation",
-                 ["n0 [N]", "freq_hz [Hz]", "TI |X1| [m]", "cosim |X1| [m]", "cosim/TI-1", "open (MHB)",
-                  "open (cosim)", "periods", "periodic"], rows, "normal_load_cosim.csv")
+                 f"{100 * COSIM3D_TOLERANCE:.1f} %) and the open fraction by MHB and co-simulation (percent)",
+                 ["n0 [N]", "freq_hz [Hz]", "TI |X1| [m]", "cosim |X1| [m]", "cosim/TI-1 [%]", "open (MHB) [%]",
+                  "open (cosim) [%]", "periods", "periodic"], percent_columns(rows, (4, 5, 6)),
+                 "normal_load_cosim.csv")

@@ -4,12 +4,24 @@ from __future__ import annotations
 
 from typing import Any, Dict, Iterable, List, Tuple
 
-__all__ = ["load_label", "index_rows", "ok_rows"]
+__all__ = ["load_label", "index_rows", "ok_rows", "percent", "percent_columns"]
 
 
 def load_label(n: Any) -> str:
     """The report's label of a normal load: ``"stuck"`` or the number as ``{:g}`` (``"0.5"``)."""
     return "stuck" if n == "stuck" else f"{float(n):g}"
+
+
+def percent(v: Any) -> Any:
+    """A fraction [1] as percent [%] for the report's tables (``None`` stays ``None``, NaN NaN):
+    every deviation and fraction of ``index.html`` is in percent, as its summary is."""
+    return None if v is None or isinstance(v, bool) else 100.0 * float(v)
+
+
+def percent_columns(rows: Iterable[list], columns: Iterable[int]) -> List[list]:
+    """``rows`` with the cells of ``columns`` (indices) converted by :func:`percent`."""
+    cols = set(columns)
+    return [[percent(c) if j in cols else c for j, c in enumerate(r)] for r in rows]
 
 
 def index_rows(rows: Iterable[dict]) -> Dict[Tuple[str, Any, float], dict]:

@@ -22,8 +22,8 @@ from typing import Any, Dict, List, Optional, Sequence
 from ..balance.single import FIG8_LOADS
 from ..model.system import ModalSystem
 from ..sweep.runner import default_workers
-from .compare import (COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, MHB_CHECK_COLUMNS, ComparisonTables,
-                      MHBCheck)
+from .compare import (COSIM_TABLE_COLUMNS, COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, MHB_CHECK_TABLE_COLUMNS,
+                      SUMMARY_TABLE_COLUMNS, ComparisonTables, MHBCheck)
 from .rows import load_label
 from .scaling import Scaling
 from .table2 import Table2
@@ -279,21 +279,21 @@ def table2_section(t2: Table2) -> Section:
 
 
 def comparison_section(comp: ComparisonTables, mhb: Optional[MHBCheck], fmu_build: str = "pythonfmu") -> Section:
-    tables = [Table("Largest deviations per normal load", list(comp.summary_head), comp.summary,
+    tables = [Table("Largest deviations per normal load", list(SUMMARY_TABLE_COLUMNS), comp.summary_table(),
                     "comparison_summary.csv")]
     if mhb:
         tables.append(Table("Multi-harmonic balance (H = 5) where single-term harmonic balance is beyond "
                             "its tolerance, against the same time-integration points",
-                            list(MHB_CHECK_COLUMNS), mhb.rows, mhb.file))
+                            list(MHB_CHECK_TABLE_COLUMNS), mhb.table(), mhb.file))
     tables.append(Table(f"The co-simulation points (x amplitude [m]; {fmu_build} FMUs); every "
                         "time-integration point is in comparison.csv",
-                        ["normal_load [N]", "freq_hz [Hz]", "HB", "TI", "cosim", "HB/TI-1", "cosim/TI-1",
-                         "tag"], comp.cosim_rows, "comparison.csv"))
+                        list(COSIM_TABLE_COLUMNS), comp.cosim_table(), "comparison.csv"))
     return Section(
         "comparison", "Harmonic balance vs time integration vs FMU co-simulation",
         [f"Tolerances: {HB_TI_TOLERANCE:.0%} for harmonic balance vs time integration (the oscillator "
          f"issue), {COSIM_TI_TOLERANCE:.1%} for co-simulation at 400 steps per period vs time "
-         "integration (the FMU issue)."],
+         "integration (the FMU issue). Deviations in the tables are in percent, as in the summary; "
+         "the CSV files hold them as fractions."],
         tables=tables)
 
 

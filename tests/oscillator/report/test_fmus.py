@@ -71,7 +71,13 @@ def test_reproduce_checks_the_argument():
 
 def test_caption_states_the_build():
     class Comp:
-        summary_head, summary, cosim_rows = ["normal_load [N]"], [], []
+        summary, cosim_rows = [], []
+
+        def summary_table(self):
+            return []
+
+        def cosim_table(self):
+            return []
 
     for build in ("native", "pythonfmu"):
         sec = comparison_section(Comp(), None, build)
