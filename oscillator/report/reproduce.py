@@ -405,7 +405,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     out : path
         Report directory (created; :func:`check_out_dir`).
     quick : bool
-        Coarser validation grids (about a minute and a half on 2 cores).
+        Coarser validation grids (a first run takes several minutes on 2 cores while the Numba
+        kernels compile and the FMUs are built; later runs are faster).
     scheduler : str, optional
         ``None``: a ``LocalCluster`` of ``n_workers`` processes; an address
         ``tcp://HOST:PORT``; ``"serial"``.
@@ -415,7 +416,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
         Reuse the finished jobs of ``out/jobs.jsonl``.
     fmu_dir : path, optional
         Directory holding ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``
-        (the pair in its ``native/`` folder is preferred).
+        (the pair in its ``native/`` folder is preferred) and the 3D pair, checked before any
+        work (:func:`oscillator.report.fmus.check_fmu_dir`).
     scaling : bool, optional
         Measure the validation engine on 1 and 2 workers (default: yes with
         the local cluster, no with ``scheduler``).
@@ -440,8 +442,10 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     Raises
     ------
     contact.FrictionInputError
-        Invalid arguments; ``out`` an existing file, or a folder that cannot be created or
-        written into (also when a write fails during the run: read-only, full disk).
+        Invalid arguments; ``out`` an existing file, a name UTF-8 cannot encode, or a folder that
+        cannot be created or written into (also when a write fails during the run: read-only,
+        full disk); ``fmu_dir`` missing or without the report's FMUs.  All but the writes during
+        the run are checked before any work.
     """
     check_cluster_args(scheduler, n_workers)
     if fmus not in REPORT_FMUS:

@@ -43,3 +43,15 @@ def test_pyproject_ships_them():
     root = EXAMPLES_DIR.parents[2]
     data = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
     assert {"example_files/*.json", "example_files/*.csv"} <= set(data["oscillator.model"])
+
+
+def test_the_docs_script_reads_the_packaged_model():
+    """``docs/examples/table1_3d_frf.py`` (a script of the checkout) loads the packaged benchmark
+    and still runs (a tiny case: 2 frequencies, H = 3, no time integration)."""
+    import runpy
+
+    root = EXAMPLES_DIR.parents[2]
+    mod = runpy.run_path(str(root / "docs" / "examples" / "table1_3d_frf.py"))
+    assert mod["MODEL"] == str(example_path("table1_3d.json"))
+    res = mod["frfs"](preloads=(1.0,), freqs_hz=[1.0, 1.02], harmonics=3, samples=64, ti_points=0)
+    assert set(res) == {1.0} and res[1.0]["peak_amp_x"] > 0 and res[1.0]["ti"] == []

@@ -1,7 +1,7 @@
 """``frictionfmu reproduce --quick``: the report exists, holds the expected values and renders.
 
 The run is the real command (a subprocess, as a user types it; its Dask
-LocalCluster spawns worker processes), once per session (~1.5 min on 2 cores).
+LocalCluster spawns worker processes), once per session (minutes on 2 cores).
 
 Reference values:
 * linear-limit peaks: the undamped natural frequencies of the free and the
@@ -117,9 +117,16 @@ def _one_verdict(structure: dict) -> dict:
     return {**structure, "html": [[sec, tag, sub(text)] for sec, tag, text in structure["html"]]}
 
 
-def test_quiet_with_json(report):
-    _, _, stderr = report
-    assert "\r" not in stderr and "###" not in stderr           # no progress bar
+def test_progress_lines_with_json(report):
+    """Issue 19: the first run printed nothing for 204 s.  With --json and stderr not a terminal:
+    no live bar, but plain progress lines, a first one at once and per stage its start and end."""
+    _, d, stderr = report
+    assert "\r" not in stderr and "###" not in stderr           # no live bar off a terminal
+    lines = stderr.splitlines()
+    assert lines[0].startswith("reproduce: writing the report into ")
+    for s in d["stages"][:-1]:                                  # index.html reports no progress
+        assert f"{s['name']}: started" in lines, s["name"]
+        assert any(ln.startswith(f"{s['name']}: ") and " done, " in ln for ln in lines), s["name"]
 
 
 def test_linear_rows_of_table2(report):
