@@ -1,8 +1,8 @@
 """Report section "Variable normal load and separation": the 3D-contact benchmark (issue 14).
 
-The benchmark model ``table1_3d.json`` (package data: :func:`oscillator.model.example_path`; Table 1 with normal components
-``phi_z = (0.4, -0.3)`` of the mode shapes at a 3D contact, ``kn = 40`` N/m; ``docs/mhb.md``,
-"Structures with 3D contacts") has a normal load ``n(t) = max(0, n0 + kn u_z(t))`` that follows
+The benchmark model ``table1_3d.json`` (package data: :func:`oscillator.model.example_path`;
+Table 1 with normal components ``phi_z = (0.4, -0.3)`` of the mode shapes at a 3D contact,
+``kn = 40`` N/m; ``docs/mhb.md``, "Structures with 3D contacts") has a normal load ``n(t) = max(0, n0 + kn u_z(t))`` that follows
 the motion, and the contact opens during part of the cycle near the resonances for small
 preloads ``n0``.  :func:`normal_load_study` computes, into the report directory,
 
@@ -523,7 +523,8 @@ def _cosim_text(st: NormalLoadStudy) -> str:
     txt = (f"Co-simulation (crosses): {st.cosim_note}, at {len(st.cosim_rows)} points, against the time "
            f"integration at the same frequency (tolerance {100 * COSIM3D_TOLERANCE:.1f} % on |cosim/TI - 1| of "
            "the x amplitude, as for the 2D co-simulation; Gauss-Seidel, second order in the step, agrees with "
-           "time integration to about 0.002 % at 1 Hz, n0 = 1 N, and to 0.01 % at most points here), while the first-order Jacobi scheme of fixed-step masters such as "
+           "time integration to about 0.002 % at 1 Hz, n0 = 1 N, and to 0.01 % at most points here), while "
+           "the first-order Jacobi scheme of fixed-step masters such as "
            "libcosim is 4.7 % off in the y amplitude there at 400 steps per period). The open fraction of "
            "the co-simulation is the fraction of its communication points with n = 0.")
     if st.cosim_errors:

@@ -92,8 +92,7 @@ from .sections import build_report, verdict
 from .table2 import Table2, build_table2
 
 __all__ = ["ReproduceResult", "reproduce", "validation_jobs", "check_out_dir", "check_out_dir_name",
-           "HB_TI_TOLERANCE",
-           "COSIM_TI_TOLERANCE"]
+           "HB_TI_TOLERANCE", "COSIM_TI_TOLERANCE"]
 
 #: ``progress(done, total, stage)``: the stage ``stage`` has done ``done`` of ``total`` steps.
 ProgressCallback = Callable[[int, int, str], Any]
@@ -163,14 +162,17 @@ class ReproduceResult:
     stages : list of dict
         ``{"name", "seconds", "status"}`` of each stage.
     checks : dict
-        Measured agreement figures (see ``index.html``).
+        Measured agreement figures (see ``index.html``), as fractions [1] (the page's tables give
+        them in percent); ``not_run``: ``[{"section", "reason"}]`` of the sections that could not
+        run.
     failures : list of dict
         ``{"job", "error"}`` of the failed jobs.
     success : bool
         Every section ran (``checks["not_run"]`` empty: a section that could not run is a failure,
-        its stage's status "not run: ..."), no failed job and no check beyond its tolerance (single-term harmonic balance beyond its
-        tolerance where multi-harmonic balance agrees is the expected single-harmonic truncation:
-        named in ``message``, not a failure; :func:`oscillator.report.sections.verdict`).
+        its stage's status "not run: ..."), no failed job and no check beyond its tolerance
+        (single-term harmonic balance beyond its tolerance where multi-harmonic balance agrees is
+        the expected single-harmonic truncation: named in ``message``, not a failure;
+        :func:`oscillator.report.sections.verdict`).
     message : str
         One line: the verdict as the headline of ``index.html`` states it (what failed, and the
         expected disagreements by name), then the folder and the run time.

@@ -125,8 +125,8 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
 
     Success: every section ran (``checks["not_run"]`` empty: a section that could not run, such as
     a missing benchmark model, is named first, "1 section not run: ..."; only a part the caller
-    switched off is left out silently), no failed job, every job periodic, co-simulation within :data:`COSIM_TI_TOLERANCE`
-    of time integration, Table 2's linear rows as printed, the contact figures' checks within
+    switched off is left out silently), no failed job, every job periodic, co-simulation within
+    :data:`COSIM_TI_TOLERANCE` of time integration, Table 2's linear rows as printed, the contact figures' checks within
     their limits, and multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
     harmonic balance is not.  Single-term harmonic balance beyond its tolerance is the
     single-harmonic truncation, an expected disagreement when multi-harmonic balance agrees: the
