@@ -147,7 +147,8 @@ def check_fmu_dir(fmu_dir, fmus: str = "auto", pair3d: bool = True) -> Path:
     its ``native/`` folder or in itself; ``fmus="pythonfmu"``: in itself) and, with ``pair3d``, the
     3D pair ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu`` beside them (or, for a ``native/``
     pair, in the folder above; the report's section "Variable normal load and separation"
-    co-simulates them), each an FMU whose model description can be read.  Checked before any
+    co-simulates them), each an FMU whose model description can be read; with ``fmus="native"``
+    the 2D pair must be native.  Checked before any
     work, so that a wrong folder is bad input (``frictionfmu reproduce`` exits 2), not 100
     failed co-simulation jobs after a minute of computing.
 
@@ -176,12 +177,16 @@ def check_fmu_dir(fmu_dir, fmus: str = "auto", pair3d: bool = True) -> Path:
             f"writes them), got {str(d)!r} without {', '.join(missing)}")
     from fmpy import read_model_description  # lazy: fmpy only when FMUs are given
 
+    mds = []
     for p in needed:
         try:
-            read_model_description(str(p))
+            mds.append(read_model_description(str(p)))
         except Exception as exc:  # fmpy raises several types for a damaged archive
             raise FrictionInputError(f"`fmu_dir`: {str(p)!r} is not a readable FMU: "
                                      f"{type(exc).__name__}: {exc}") from None
+    if fmus == "native" and fmu_build_of(*mds[:2]) != "native":
+        raise FrictionInputError(f"`fmus` 'native': the FMUs of `fmu_dir` {str(d)!r} are not native "
+                                 "(`frictionfmu build-fmu --native` writes them into its native/ folder)")
     return d
 
 

@@ -383,6 +383,8 @@ def test_fmu_dir_and_out_are_checked_before_any_work(tmp_path, fmus):  # noqa: F
     with pytest.raises(FrictionInputError, match=r"`fmu_dir`: .*FrictionContact3D.fmu' is not a readable FMU"):
         reproduce(out, fmu_dir=half)
     assert check_fmu_dir(src) == src                  # the session's build holds all four
+    with pytest.raises(FrictionInputError, match=r"`fmus` 'native': the FMUs of `fmu_dir` .* are not native"):
+        reproduce(out, fmu_dir=src, fmus="native")     # a pythonfmu build
     with pytest.raises(FrictionInputError, match=r"`out` must be a folder name that UTF-8 can encode"):
         reproduce(tmp_path / "x\udcff", fmu_dir=src)
     assert not out.exists() and not (tmp_path / "x\udcff").exists()
