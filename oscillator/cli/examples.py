@@ -22,17 +22,14 @@ from contact import FrictionInputError
 from contact.cli_common import add_json_flag, atomic_write
 
 from ..model.examples import example_names, example_path
+from ..report.csvfile import check_folder_name
 
 __all__ = ["register", "write_examples"]
 
 
 def _check_out(out) -> Path:
     text = os.fspath(out)
-    try:
-        os.fsencode(text)
-        text.encode("utf-8")
-    except UnicodeError:
-        raise FrictionInputError(f"`--out` must be a folder name that UTF-8 can encode, got {text!r}") from None
+    check_folder_name(text, "--out")
     if not text:
         raise FrictionInputError("`--out` must be a folder name, got ''")
     d = Path(text)

@@ -12,14 +12,36 @@ from __future__ import annotations
 
 import csv
 import json
+import os
 from pathlib import Path
 from typing import Any, Iterable, Sequence
 
 import numpy as np
 
+from contact import FrictionInputError
 from contact.cli_common import atomic_write
 
-__all__ = ["atomic_write", "write_csv", "write_json", "write_text", "save_png"]
+__all__ = ["atomic_write", "check_folder_name", "write_csv", "write_json", "write_text", "save_png"]
+
+
+def check_folder_name(path: Any, name: str, why: str = "") -> None:
+    """The folder name ``path`` (as given and absolute) must be encodable in the file system's
+    encoding and in UTF-8: a name such as ``b"x\\xff"`` (``'x\\udcff'`` once Python decoded it)
+    opens as a folder but fails where it is written into a UTF-8 file (``index.html``,
+    ``summary.json``, a JSON answer), after the work.
+
+    Raises
+    ------
+    contact.FrictionInputError
+        "`name` must be a folder name that UTF-8 can encode (why), got ..."
+    """
+    for text in (os.fspath(path), os.path.abspath(os.fspath(path))):
+        try:
+            os.fsencode(text)
+            text.encode("utf-8")
+        except UnicodeError:
+            raise FrictionInputError(f"`{name}` must be a folder name that UTF-8 can encode"
+                                     f"{f' ({why})' if why else ''}, got {text!r}") from None
 
 
 def _cell(v: Any, bools_as_int: bool) -> Any:

@@ -80,7 +80,7 @@ from ..sweep.runner import check_cluster_args, run_sweep
 from . import html
 from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, comparison_tables, mhb_check
 from .contact_figures import ContactFigures, contact_figures
-from .csvfile import atomic_write, save_png, write_csv, write_json
+from .csvfile import atomic_write, check_folder_name, save_png, write_csv, write_json
 from .figures import plot_figure8
 from .fmus import REPORT_FMUS, check_fmu_dir, stage_fmus
 from .normal_load import MODEL as NORMAL_LOAD_MODEL
@@ -329,18 +329,10 @@ def _check_progress(progress) -> Optional[ProgressCallback]:
 
 
 def check_out_dir_name(out) -> None:
-    """``out`` (as given and absolute) must be encodable in the file system's encoding and in
-    UTF-8: the report writes its name into ``index.html`` and ``summary.json`` (UTF-8), and a
-    name such as ``b"x\\xff"`` (``'x\\udcff'`` once decoded by Python) would fail there, after
-    the whole computation."""
-    for text in (str(out), os.path.abspath(str(out))):
-        try:
-            os.fsencode(text)
-            text.encode("utf-8")
-        except UnicodeError:
-            raise FrictionInputError(
-                f"`out` must be a folder name that UTF-8 can encode (the report names it in "
-                f"index.html and summary.json), got {text!r}") from None
+    """``out`` must be a name UTF-8 and the file system's encoding can encode (the report writes
+    it into ``index.html`` and ``summary.json``; :func:`oscillator.report.csvfile.check_folder_name`),
+    else a :class:`~contact.FrictionInputError` naming ``out``."""
+    check_folder_name(out, "out", "the report names it in index.html and summary.json")
 
 
 def check_out_dir(out) -> Path:
