@@ -416,9 +416,10 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
         Measure the validation engine on 1 and 2 workers (default: yes with
         the local cluster, no with ``scheduler``).
     progress : callable, optional
-        ``progress(done, total, stage)`` as each stage advances (``stage``: its name, as in
-        ``stages``).  Nothing is drawn by default; ``True`` (kept for compatibility) draws
-        :class:`contact.cli_common.Progress` bars on a terminal.
+        ``progress(done, total, stage)`` as each stage advances, ``(0, 0, stage)`` first
+        (``stage``: its name, as in ``stages``).  Nothing is drawn by default; ``True`` (kept for
+        compatibility) draws :class:`contact.cli_common.Progress` on stderr (a live bar on a
+        terminal, plain lines otherwise).
     extra_jobs : sequence of SweepJob
         Jobs added to the validation sweep (reported like the others).
     command : str, optional
