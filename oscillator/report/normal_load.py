@@ -1,8 +1,8 @@
 """Report section "Variable normal load and separation": the 3D-contact benchmark (issue 14).
 
-The benchmark model ``docs/examples/table1_3d.json`` (Table 1 with normal components
-``phi_z = (0.4, -0.3)`` of the mode shapes at a 3D contact, ``kn = 40`` N/m; ``docs/mhb.md``,
-"Structures with 3D contacts") has a normal load ``n(t) = max(0, n0 + kn u_z(t))`` that follows
+The benchmark model ``table1_3d.json`` (package data: :func:`oscillator.model.example_path`;
+Table 1 with normal components ``phi_z = (0.4, -0.3)`` of the mode shapes at a 3D contact,
+``kn = 40`` N/m; ``docs/mhb.md``, "Structures with 3D contacts") has a normal load ``n(t) = max(0, n0 + kn u_z(t))`` that follows
 the motion, and the contact opens during part of the cycle near the resonances for small
 preloads ``n0``.  :func:`normal_load_study` computes, into the report directory,
 
@@ -43,20 +43,22 @@ from contact import FrictionInputError
 from ..balance.multi import mhb_point, multi_harmonic_balance
 from ..balance.results import MHBResult
 from ..model.contacts import ModalContact
+from ..model.examples import example_path
 from ..model.system import ModalSystem
 from ..timeint.contacts import time_integrate_contacts
 from .compare import Comparison, compare_frf_ti
 from .csvfile import save_png, write_csv
 from .normal_load_cosim import COSIM3D_TOLERANCE, COSIM_COLUMNS, cosim_checks, cosim_ok, cosim_row, cosim_table
 from .normal_load_optimum import PreloadOptimum, frf_peak, optimal_preload
+from .rows import percent
 from .sections import Figure, Section, Table
 
 __all__ = ["MODEL", "PRELOADS", "NORMAL_LOAD_TOLERANCE", "COSIM3D_TOLERANCE", "Cosim3D", "StudySettings",
            "study_settings", "PreloadOptimum", "frf_peak", "optimal_preload", "NormalLoadStudy",
            "normal_load_study", "plot_normal_load"]
 
-#: The benchmark model (in the source checkout; the section is skipped where it is missing).
-MODEL = Path(__file__).resolve().parents[2] / "docs" / "examples" / "table1_3d.json"
+#: The benchmark model (package data, there in an installed package as in a checkout).
+MODEL = example_path("table1_3d.json")
 #: Preloads ``n0`` [N] of the frequency responses.
 PRELOADS = (0.5, 1.0, 2.0, 4.0)
 #: Tolerance of issue 14 on ``|MHB/TI - 1|`` of the x amplitude (H >= 7), openings included.
@@ -256,7 +258,8 @@ class NormalLoadStudy:
         rows = self.cosim_rows
         if rows:
             txt += (f" Co-simulation of the 3D FMUs vs time integration at {len(rows)} points: largest "
-                    f"|cosim/TI - 1| {max(abs(r[4]) for r in rows):.2e} (tolerance {COSIM3D_TOLERANCE:g}), "
+                    f"|cosim/TI - 1| {100 * max(abs(r[4]) for r in rows):.3f} % (tolerance "
+                    f"{100 * COSIM3D_TOLERANCE:.1f} %), "
                     f"open up to {100 * max(r[6] for r in rows):.1f} % of the cycle.")
         return txt
 
@@ -334,7 +337,7 @@ def normal_load_study(out, *, quick: bool = False, model=MODEL, preloads: Sequen
     if not ns or not all(n > 0 and math.isfinite(n) for n in ns):
         raise FrictionInputError(f"`preloads` must be finite numbers > 0, got {list(preloads)!r}")
     if not Path(model).is_file():
-        return NormalLoadStudy(s, skipped=f"benchmark model {model} not found (it is in the source checkout)")
+        return NormalLoadStudy(s, skipped=f"benchmark model {model} not found")
     system = ModalSystem.from_file(model)
     base = next((c for c in system.contacts if c.is_3d), None)
     if base is None:
@@ -472,7 +475,7 @@ def normal_load_section(st: NormalLoadStudy) -> Section:
         return Section("normal-load", title, [f"Not run: {st.skipped}."])
     s = st.settings
     text = [
-        "The Table 1 oscillator with a 3D contact (docs/examples/table1_3d.json: normal components "
+        "The Table 1 oscillator with a 3D contact (the example model table1_3d.json: normal components "
         "(0.4, -0.3) of the mode shapes at the contact, normal stiffness kn = 40 N/m, k = 20 N/m, "
         "mu = 0.5): the normal load n(t) = max(0, n0 + kn u_z(t)) follows the motion, the slip limit "
         "is mu n(t) and the contact opens (zero force) while n = 0. The preload n0 is the parameter.",
@@ -488,12 +491,14 @@ def normal_load_section(st: NormalLoadStudy) -> Section:
     rows = []
     for k, r, c, op in zip(st.labels(), st.frfs, st.comparisons, st.ti_open):
         amp, fpk = frf_peak(r)
-        rows.append([k, fpk, amp, float(np.nanmax(r.open_fractions(0))), float(np.max(op)), int(c.freq_hz.size),
-                     c.max_abs_rel_dev, c.freq_at_max, bool(c.max_abs_rel_dev <= NORMAL_LOAD_TOLERANCE)])
-    tables = [Table("Per preload: peak, largest open fraction, MHB vs time integration",
-                    ["n0 [N]", "peak [Hz]", "peak |X1| [m]", "open max (MHB)", "open max (TI)", "TI points",
-                     "max |MHB/TI-1|", "at [Hz]", f"<= {100 * NORMAL_LOAD_TOLERANCE:.1f} %"], rows,
-                    "normal_load_ti.csv")]
+        rows.append([k, fpk, amp, percent(np.nanmax(r.open_fractions(0))), percent(np.max(op)),
+                     int(c.freq_hz.size), percent(c.max_abs_rel_dev), c.freq_at_max,
+                     bool(c.max_abs_rel_dev <= NORMAL_LOAD_TOLERANCE)])
+    tables = [Table("Per preload: peak, largest open fraction, MHB vs time integration (percent; "
+                    "normal_load_ti.csv holds fractions)",
+                    ["n0 [N]", "peak [Hz]", "peak |X1| [m]", "open max (MHB) [%]", "open max (TI) [%]",
+                     "TI points", "max |MHB/TI-1| [%]", "at [Hz]", f"<= {100 * NORMAL_LOAD_TOLERANCE:.1f} %"],
+                    rows, "normal_load_ti.csv")]
     o = st.optimum
     if o is not None:
         tables.append(Table(
@@ -516,9 +521,10 @@ def _cosim_text(st: NormalLoadStudy) -> str:
     if st.cosim_skipped:
         return f"Co-simulation: not run ({st.cosim_skipped})."
     txt = (f"Co-simulation (crosses): {st.cosim_note}, at {len(st.cosim_rows)} points, against the time "
-           f"integration at the same frequency (tolerance {COSIM3D_TOLERANCE:g} on |cosim/TI - 1| of the x "
-           "amplitude, as for the 2D co-simulation; Gauss-Seidel, second order in the step, agrees with "
-           "time integration to about 2e-5 at 1 Hz, n0 = 1 N, and to 1e-4 at most points here), while the first-order Jacobi scheme of fixed-step masters such as "
+           f"integration at the same frequency (tolerance {100 * COSIM3D_TOLERANCE:.1f} % on |cosim/TI - 1| of "
+           "the x amplitude, as for the 2D co-simulation; Gauss-Seidel, second order in the step, agrees with "
+           "time integration to about 0.002 % at 1 Hz, n0 = 1 N, and to 0.01 % at most points here), while "
+           "the first-order Jacobi scheme of fixed-step masters such as "
            "libcosim is 4.7 % off in the y amplitude there at 400 steps per period). The open fraction of "
            "the co-simulation is the fraction of its communication points with n = 0.")
     if st.cosim_errors:

@@ -38,16 +38,25 @@ is listed in the report with its error; the others' results are kept.
 
 FMUs (:mod:`oscillator.report.fmus`): the native pair (``docs/native.md``)
 whenever it is built or can be built, else the pythonfmu pair: ``fmu_dir``
-(its ``native/`` folder first) if given; otherwise fresh FMUs built from this
-source checkout into ``out/fmu/`` (``build_fmu.py``) and ``out/fmu/native/``
-(``fmu_src/native/build.py``, this platform only; skipped where the
-``ziglang`` toolchain is missing), else
-:func:`oscillator.cosim.default_fmu_paths`.  ``summary.json`` (``fmu_build``),
-the parameters and the co-simulation table of ``index.html`` state the build
-that ran.
+(its ``native/`` folder first) if given, checked before any work (a folder holding
+``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``, in it or in its ``native/``
+folder, and the 3D pair ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; else a
+:class:`~contact.FrictionInputError` naming ``fmu_dir``); otherwise the FMUs of
+:func:`fmu_src.dist.find_fmus` (``$FRICTIONFMU_DIST``, ``./dist`` if built from the current
+sources, else the user cache, built there once), copied into ``out/fmu/`` (native:
+``out/fmu/native/``).  ``summary.json`` (``fmu_build``), the parameters and the co-simulation
+table of ``index.html`` state the build that ran.
 
-Progress: ``progress(done, total, stage)`` is called as each stage advances (the library
-draws nothing itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress`).
+Progress: ``progress(done, total, stage)`` is called as each stage advances, first with
+``(0, 0, stage)`` when it starts (``total = 0``: not known yet), so that a stage whose first step
+is long (the Numba compilation of a first run) is seen to start (the library draws nothing
+itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress` bars).
+
+A section that could not run (``checks["not_run"]``: the benchmark model or the 3D FMU pair
+missing, fewer than two co-simulation jobs to measure the scaling with) makes the report fail:
+the headline names it ("1 section not run: ..."), ``success`` is false, ``frictionfmu
+reproduce`` exits 1 and the run-time table says "not run".  Only a part switched off by an
+argument (``scaling=False``, ``scheduler``) is left out silently.
 """
 
 from __future__ import annotations
@@ -71,9 +80,9 @@ from ..sweep.runner import check_cluster_args, run_sweep
 from . import html
 from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, comparison_tables, mhb_check
 from .contact_figures import ContactFigures, contact_figures
-from .csvfile import atomic_write, save_png, write_csv, write_json
+from .csvfile import atomic_write, check_folder_name, save_png, write_csv, write_json
 from .figures import plot_figure8
-from .fmus import REPORT_FMUS, stage_fmus
+from .fmus import REPORT_FMUS, check_fmu_dir, stage_fmus
 from .normal_load import MODEL as NORMAL_LOAD_MODEL
 from .normal_load import normal_load_study
 from .normal_load_cosim import report_cosim3d
@@ -82,8 +91,8 @@ from .scaling import Scaling, load_average, measure_scaling
 from .sections import build_report, verdict
 from .table2 import Table2, build_table2
 
-__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "check_out_dir", "HB_TI_TOLERANCE",
-           "COSIM_TI_TOLERANCE"]
+__all__ = ["ReproduceResult", "reproduce", "validation_jobs", "check_out_dir", "check_out_dir_name",
+           "HB_TI_TOLERANCE", "COSIM_TI_TOLERANCE"]
 
 #: ``progress(done, total, stage)``: the stage ``stage`` has done ``done`` of ``total`` steps.
 ProgressCallback = Callable[[int, int, str], Any]
@@ -153,13 +162,17 @@ class ReproduceResult:
     stages : list of dict
         ``{"name", "seconds", "status"}`` of each stage.
     checks : dict
-        Measured agreement figures (see ``index.html``).
+        Measured agreement figures (see ``index.html``), as fractions [1] (the page's tables give
+        them in percent); ``not_run``: ``[{"section", "reason"}]`` of the sections that could not
+        run.
     failures : list of dict
         ``{"job", "error"}`` of the failed jobs.
     success : bool
-        No failed job and no check beyond its tolerance (single-term harmonic balance beyond its
-        tolerance where multi-harmonic balance agrees is the expected single-harmonic truncation:
-        named in ``message``, not a failure; :func:`oscillator.report.sections.verdict`).
+        Every section ran (``checks["not_run"]`` empty: a section that could not run is a failure,
+        its stage's status "not run: ..."), no failed job and no check beyond its tolerance
+        (single-term harmonic balance beyond its tolerance where multi-harmonic balance agrees is
+        the expected single-harmonic truncation: named in ``message``, not a failure;
+        :func:`oscillator.report.sections.verdict`).
     message : str
         One line: the verdict as the headline of ``index.html`` states it (what failed, and the
         expected disagreements by name), then the folder and the run time.
@@ -207,6 +220,7 @@ class _Stages:
 
         t0 = time.perf_counter()
         status = "ok"
+        progress(0, 0)    # the stage starts, its total not known yet
         try:
             return fn(progress)
         except BaseException as exc:
@@ -214,6 +228,12 @@ class _Stages:
             raise
         finally:
             self.items.append({"name": name, "seconds": time.perf_counter() - t0, "status": status})
+
+    def mark_not_run(self, name: str, reason: str) -> None:
+        """The stage ``name`` ran but its part of the report could not: status ``"not run: reason"``."""
+        for item in self.items:
+            if item["name"] == name:
+                item["status"] = f"not run: {reason}"
 
 
 # ------------------------------------------------------------------ stages
@@ -275,6 +295,28 @@ def _checks(contact: ContactFigures, comp, t2: Table2, sweep, mhb) -> dict:
     return checks
 
 
+#: Titles of the parts of the report that can fail to run, as the headline names them.
+NORMAL_LOAD_TITLE = "Variable normal load and separation"
+COSIM3D_TITLE = f"{NORMAL_LOAD_TITLE}: co-simulation of the 3D FMUs"
+SCALING_TITLE = "Validation engine: 1 worker vs 2 workers"
+
+
+def _not_run(stages: "_Stages", nls, scal: Optional[Scaling]) -> List[dict]:
+    """``[{"section", "reason"}]`` of the parts of the report that could not run (a failure of the
+    report: :func:`~oscillator.report.sections.verdict`); their stages say "not run: ...".  A part the
+    caller switched off (``scaling=False``, or a ``scheduler``) is not listed."""
+    items = []
+    if nls.skipped:
+        items.append(({"section": NORMAL_LOAD_TITLE, "reason": nls.skipped}, "normal load and separation"))
+    elif nls.cosim_skipped:
+        items.append(({"section": COSIM3D_TITLE, "reason": nls.cosim_skipped}, "normal load and separation"))
+    if scal is not None and not scal.measured:
+        items.append(({"section": SCALING_TITLE, "reason": scal.skipped}, "scaling 1 vs 2 workers"))
+    for item, stage in items:
+        stages.mark_not_run(stage, item["reason"])
+    return [item for item, _ in items]
+
+
 def _check_progress(progress) -> Optional[ProgressCallback]:
     if progress is None or progress is False:
         return None
@@ -286,13 +328,22 @@ def _check_progress(progress) -> Optional[ProgressCallback]:
     return progress
 
 
+def check_out_dir_name(out) -> None:
+    """``out`` must be a name UTF-8 and the file system's encoding can encode (the report writes
+    it into ``index.html`` and ``summary.json``; :func:`oscillator.report.csvfile.check_folder_name`),
+    else a :class:`~contact.FrictionInputError` naming ``out``."""
+    check_folder_name(out, "out", "the report names it in index.html and summary.json")
+
+
 def check_out_dir(out) -> Path:
     """The report folder ``out``, created if missing; a :class:`~contact.FrictionInputError` naming
-    ``out`` if it is an existing file, cannot be created or cannot be written into."""
+    ``out`` if its name cannot be encoded in UTF-8 or the file system's encoding, if it is an
+    existing file, cannot be created or cannot be written into."""
     try:
         out = Path(out)
     except TypeError:
         raise FrictionInputError(f"`out` must be a folder path, got {out!r}") from None
+    check_out_dir_name(out)
     if out.exists() and not out.is_dir():
         raise FrictionInputError(f"`out` must be a folder, got the existing file {str(out)!r}")
     try:
@@ -348,7 +399,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     out : path
         Report directory (created; :func:`check_out_dir`).
     quick : bool
-        Coarser validation grids (about a minute and a half on 2 cores).
+        Coarser validation grids (a first run takes several minutes on 2 cores while the Numba
+        kernels compile and the FMUs are built; later runs are faster).
     scheduler : str, optional
         ``None``: a ``LocalCluster`` of ``n_workers`` processes; an address
         ``tcp://HOST:PORT``; ``"serial"``.
@@ -358,14 +410,16 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
         Reuse the finished jobs of ``out/jobs.jsonl``.
     fmu_dir : path, optional
         Directory holding ``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu``
-        (the pair in its ``native/`` folder is preferred).
+        (the pair in its ``native/`` folder is preferred) and the 3D pair, checked before any
+        work (:func:`oscillator.report.fmus.check_fmu_dir`).
     scaling : bool, optional
         Measure the validation engine on 1 and 2 workers (default: yes with
         the local cluster, no with ``scheduler``).
     progress : callable, optional
-        ``progress(done, total, stage)`` as each stage advances (``stage``: its name, as in
-        ``stages``).  Nothing is drawn by default; ``True`` (kept for compatibility) draws
-        :class:`contact.cli_common.Progress` bars on a terminal.
+        ``progress(done, total, stage)`` as each stage advances, ``(0, 0, stage)`` first
+        (``stage``: its name, as in ``stages``).  Nothing is drawn by default; ``True`` (kept for
+        compatibility) draws :class:`contact.cli_common.Progress` on stderr (a live bar on a
+        terminal, plain lines otherwise).
     extra_jobs : sequence of SweepJob
         Jobs added to the validation sweep (reported like the others).
     command : str, optional
@@ -383,13 +437,17 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     Raises
     ------
     contact.FrictionInputError
-        Invalid arguments; ``out`` an existing file, or a folder that cannot be created or
-        written into (also when a write fails during the run: read-only, full disk).
+        Invalid arguments; ``out`` an existing file, a name UTF-8 cannot encode, or a folder that
+        cannot be created or written into (also when a write fails during the run: read-only,
+        full disk); ``fmu_dir`` missing or without the report's FMUs.  All but the writes during
+        the run are checked before any work.
     """
     check_cluster_args(scheduler, n_workers)
     if fmus not in REPORT_FMUS:
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, REPORT_FMUS))}, got {fmus!r}")
     progress = _check_progress(progress)
+    if fmu_dir is not None:      # before any work: a wrong folder is bad input, not failed jobs
+        fmu_dir = check_fmu_dir(fmu_dir, fmus)
     out = check_out_dir(out)
     try:
         return _reproduce(out, quick, scheduler, n_workers, resume, fmu_dir, scaling, progress, extra_jobs,
@@ -431,11 +489,12 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         files.append(mhb.file)
     cosim3d, no_cosim3d = report_cosim3d(fmu_set, NORMAL_LOAD_MODEL)   # the 3D pair beside the 2D one
     nls = stages.run("normal load and separation", lambda p: normal_load_study(
-        out, quick=quick, progress=p, cosim=cosim3d, cosim_skipped=no_cosim3d))
+        out, quick=quick, model=NORMAL_LOAD_MODEL, progress=p, cosim=cosim3d, cosim_skipped=no_cosim3d))
     files += nls.files
     checks = _checks(contact, comp, t2, sweep, mhb)
     checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
     checks.update(nls.checks())
+    checks["not_run"] = _not_run(stages, nls, scal)
     failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
     success, headline = verdict(checks, failures, len(jobs))
     report = build_report(

@@ -22,8 +22,8 @@ from typing import Any, Dict, List, Optional, Sequence
 from ..balance.single import FIG8_LOADS
 from ..model.system import ModalSystem
 from ..sweep.runner import default_workers
-from .compare import (COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, MHB_CHECK_COLUMNS, ComparisonTables,
-                      MHBCheck)
+from .compare import (COSIM_TABLE_COLUMNS, COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, MHB_CHECK_TABLE_COLUMNS,
+                      SUMMARY_TABLE_COLUMNS, ComparisonTables, MHBCheck)
 from .rows import load_label
 from .scaling import Scaling
 from .table2 import Table2
@@ -123,8 +123,10 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
     """``(success, headline)`` of the report: the one line at the top of ``index.html`` and of
     ``summary.json``'s message.
 
-    Success: no failed job, every job periodic, co-simulation within :data:`COSIM_TI_TOLERANCE`
-    of time integration, Table 2's linear rows as printed, the contact figures' checks within
+    Success: every section ran (``checks["not_run"]`` empty: a section that could not run, such as
+    a missing benchmark model, is named first, "1 section not run: ..."; only a part the caller
+    switched off is left out silently), no failed job, every job periodic, co-simulation within
+    :data:`COSIM_TI_TOLERANCE` of time integration, Table 2's linear rows as printed, the contact figures' checks within
     their limits, and multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
     harmonic balance is not.  Single-term harmonic balance beyond its tolerance is the
     single-harmonic truncation, an expected disagreement when multi-harmonic balance agrees: the
@@ -144,6 +146,10 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
     (bool, str)
     """
     problems = []
+    not_run = checks.get("not_run") or []    # parts that could not run: never a pass
+    if not_run:
+        problems.append(f"{len(not_run)} section{'s' if len(not_run) > 1 else ''} not run: "
+                        + "; ".join(f"{x['section']} ({x['reason']})" for x in not_run))
     if failures:
         problems.append(f"{len(failures)} of {n_jobs} validation jobs failed")
     if checks["not_periodic"]:
@@ -273,21 +279,21 @@ def table2_section(t2: Table2) -> Section:
 
 
 def comparison_section(comp: ComparisonTables, mhb: Optional[MHBCheck], fmu_build: str = "pythonfmu") -> Section:
-    tables = [Table("Largest deviations per normal load", list(comp.summary_head), comp.summary,
+    tables = [Table("Largest deviations per normal load", list(SUMMARY_TABLE_COLUMNS), comp.summary_table(),
                     "comparison_summary.csv")]
     if mhb:
         tables.append(Table("Multi-harmonic balance (H = 5) where single-term harmonic balance is beyond "
                             "its tolerance, against the same time-integration points",
-                            list(MHB_CHECK_COLUMNS), mhb.rows, mhb.file))
+                            list(MHB_CHECK_TABLE_COLUMNS), mhb.table(), mhb.file))
     tables.append(Table(f"The co-simulation points (x amplitude [m]; {fmu_build} FMUs); every "
                         "time-integration point is in comparison.csv",
-                        ["normal_load [N]", "freq_hz [Hz]", "HB", "TI", "cosim", "HB/TI-1", "cosim/TI-1",
-                         "tag"], comp.cosim_rows, "comparison.csv"))
+                        list(COSIM_TABLE_COLUMNS), comp.cosim_table(), "comparison.csv"))
     return Section(
         "comparison", "Harmonic balance vs time integration vs FMU co-simulation",
         [f"Tolerances: {HB_TI_TOLERANCE:.0%} for harmonic balance vs time integration (the oscillator "
          f"issue), {COSIM_TI_TOLERANCE:.1%} for co-simulation at 400 steps per period vs time "
-         "integration (the FMU issue)."],
+         "integration (the FMU issue). Deviations in the tables are in percent, as in the summary; "
+         "the CSV files hold them as fractions."],
         tables=tables)
 
 
