@@ -80,7 +80,7 @@ def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: f
         (:func:`fmu_src.ssp.experiment`).
     preload : float
         The 3D contact's preload ``n0`` [N] bound in ``YangMenq2DOF3D.ssp`` (the 3D benchmark
-        model, ``docs/examples/table1_3d.json``: 1 N).
+        model, the example model ``table1_3d.json``: 1 N).
     native : bool
         Also build the native FMUs and ``YangMenq2DOF.ssp`` into ``out_dir/native``
         (``native_*`` keys).  There is no native 3D SSP: the 3D oscillator is pythonfmu only.
@@ -348,7 +348,7 @@ def add_arguments(p, *, default_out: str = "dist") -> None:
                         "1/(400 frequency) and stop time 120/frequency must lie in [1e-300, 1e300] s)")
     p.add_argument("--preload", type=float, default=1.0,
                    help="the 3D contact's preload n0 bound in YangMenq2DOF3D.ssp [N] (default 1: the 3D "
-                        "benchmark model, docs/examples/table1_3d.json)")
+                        "benchmark model, the example table1_3d.json)")
     p.add_argument("--native", action="store_true",
                    help="also build the native FMUs and YangMenq2DOF.ssp (no Python at run time) into "
                         "OUT/native (needs the ziglang package; docs/native.md); there is no native "

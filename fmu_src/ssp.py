@@ -1,5 +1,5 @@
 """The SSP 1.0 files of the co-simulation: ``YangMenq2DOF.ssp`` (SSD + both FMUs) and
-``YangMenq2DOF3D.ssp`` (:func:`build_ssp3d`: the 3D benchmark model, ``docs/examples/table1_3d.json``).
+``YangMenq2DOF3D.ssp`` (:func:`build_ssp3d`: the 3D benchmark model, the example model ``table1_3d.json`` (``frictionfmu examples``)).
 
 The system connects the oscillator's displacements to the contact's inputs
 and the contact's forces back; the paper's parameters (Table 1) and the
@@ -57,7 +57,7 @@ PAPER_OSCILLATOR = {"m_1": 1.0, "m_2": 1.0, "f_1": 0.9, "f_2": 1.1, "zeta_1": 0.
 
 
 SYSTEM3D_NAME = "YangMenq2DOF3D"
-#: the 3D benchmark model (docs/examples/table1_3d.json, table1_3d_modes.csv) bound in its SSP file
+#: the 3D benchmark model (the example model table1_3d.json with table1_3d_modes.csv, ``frictionfmu examples``) bound in its SSP file
 BENCHMARK_CONTACT3D = {"kt_xx": 20.0, "kt_xy": 0.0, "kt_yy": 20.0, "kn": 40.0, "mu": 0.5}
 BENCHMARK_OSCILLATOR3D = dict(PAPER_OSCILLATOR, phi_1z=0.4, phi_2z=-0.3)
 
@@ -73,7 +73,7 @@ _LAYOUTS = {
          ("contact", "f_x", "oscillator", "f_x"), ("contact", "f_y", "oscillator", "f_y"))),
     SYSTEM3D_NAME: (
         "2DOF modal oscillator of Yang & Menq (1998, Table 1) with normal mode-shape components and a "
-        "3D friction contact (normal stiffness, separation): docs/examples/table1_3d.json",
+        "3D friction contact (normal stiffness, separation): the example model table1_3d.json (frictionfmu examples)",
         {"oscillator": [(f"f_{d}", "input", "N") for d in "xyz"] + [(d, "output", "m") for d in "xyz"]
                        + [(f"v_{d}", "output", "m/s") for d in "xyz"],
          "contact": [(f"u_{d}", "input", "m") for d in "xyz"] + [(f"f_{d}", "output", "N") for d in "xyz"]
@@ -255,7 +255,7 @@ def build_ssp(out_dir, contact_fmu, oscillator_fmu, *, normal_load: float = 5.0,
 
 def build_ssp3d(out_dir, contact3d_fmu, oscillator3d_fmu, *, n0: float = 1.0, frequency: float = 1.3,
                 steps_per_period: int = 400, periods: int = 120, variant: Optional[Callable] = None) -> Path:
-    """Write ``YangMenq2DOF3D.ssp``: the 3D benchmark model (``docs/examples/table1_3d.json``).
+    """Write ``YangMenq2DOF3D.ssp``: the 3D benchmark model (the example model ``table1_3d.json`` (``frictionfmu examples``)).
 
     ``ModalOscillator3D`` (``x, y, z`` to the contact's ``u_x, u_y, u_z``) and
     ``FrictionContact3D`` (``f_x, f_y, f_z`` back), with the benchmark's

@@ -53,7 +53,7 @@ def register(subparsers) -> None:
         "the native FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu and "
         "YangMenq2DOF.ssp into OUT/native; no native YangMenq2DOF3D.ssp, as the 3D oscillator is "
         "pythonfmu only). YangMenq2DOF.ssp binds the paper's Table 1 with the given normal load and "
-        "frequency, YangMenq2DOF3D.ssp the 3D benchmark model (docs/examples/table1_3d.json) with "
+        "frequency, YangMenq2DOF3D.ssp the 3D benchmark model (the example model table1_3d.json of `frictionfmu examples`) with "
         "the given preload and frequency; the FMUs inside carry the same values as start values. "
         "Progress (the file being built, done/total, elapsed) is shown on stderr.")
     dist.add_arguments(p, default_out="dist")
