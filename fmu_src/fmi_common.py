@@ -86,7 +86,7 @@ else:               # imported from fmu_src/ (tools, tests): the installed pytho
     from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 
 __all__ = ["SlaveBase", "StateFormatError", "encode_state", "decode_state", "finite",
-           "variable_names", "with_starts", "HEADER"]
+           "variable_names", "with_starts", "time_tolerance", "time_mismatch", "HEADER"]
 
 MAGIC = b"FFMU"
 HEADER = struct.Struct("<4s8sHH")
@@ -171,6 +171,35 @@ def finite(*values: float) -> bool:
         return all(math.isfinite(v) for v in values)
     except TypeError:
         return False
+
+
+# ------------------------------------------------------- communication points
+#: relative tolerance of a communication point against the FMU's own time (time_tolerance)
+TIME_RTOL = 1e-9
+
+
+def time_tolerance(time: float, h: float) -> float:
+    """How far [s] ``fmi2DoStep``'s ``currentCommunicationPoint`` may be from the FMU time ``time``.
+
+    ``1e-9 * max(|time|, h)`` for a step of size ``h`` > 0 [s]: rounding of a master
+    that computes ``t = t0 + n h`` or sums the steps differs by a few ulp only, a
+    communication point more than a billionth of the step or of the time away is
+    another time.  The native build (``native/glue.c``, ``TIME_RTOL``) uses the same rule.
+    """
+    return TIME_RTOL * max(abs(time), h)
+
+
+def time_mismatch(time: float, t: float, h: float) -> Optional[str]:
+    """Why ``fmi2DoStep(t, h)`` (``h`` finite and > 0) does not fit the FMU time ``time``, or None."""
+    if not math.isfinite(t):
+        return f"`currentCommunicationPoint` must be finite, got {t!r}"
+    if not math.isfinite(t + h):
+        return (f"the end of the step `currentCommunicationPoint + communicationStepSize` must be "
+                f"finite, got {t!r} + {h!r}")
+    if abs(t - time) > time_tolerance(time, h):
+        return (f"`currentCommunicationPoint` must be the FMU time {time!r} (within "
+                f"{time_tolerance(time, h)!r}), got {t!r}")
+    return None
 
 
 # ------------------------------------------------ pythonfmu 0.7's reference counting
@@ -521,15 +550,22 @@ class SlaveBase(Fmi2Slave, metaclass=_SlaveMeta):
             raise
 
     def do_step(self, current_time, step_size):
-        """``fmi2DoStep``: True if committed; False (``fmi2Discard``, state unchanged, logged) if not."""
+        """``fmi2DoStep``: True if committed; False (``fmi2Discard``, state unchanged, logged) if not.
+
+        The step size must be finite and > 0, the communication point finite and
+        within :func:`time_tolerance` of the FMU's own time ``self._time``, and the
+        end of the step ``t + h`` finite.  The FMU's time becomes ``t + h`` (the
+        master's ``t``, so that no rounding accumulates) when the step is committed.
+        """
         try:
             h = float(step_size)
+            t = float(current_time)
             if not (math.isfinite(h) and h > 0.0):
                 reason = f"`communicationStepSize` must be > 0 and finite, got {h!r}"
-            elif not self._initialized:
-                reason = "the FMU is not initialized"
             else:
-                reason = self._step(float(current_time), h)
+                reason = time_mismatch(self._time, t, h)
+            if reason is None:
+                reason = "the FMU is not initialized" if not self._initialized else self._step(t, h)
             if reason is None:
                 return True
             self.log(f"doStep rejected: {reason}; the state is unchanged", Fmi2Status.error)

@@ -201,19 +201,13 @@ class ModalOscillator2DOF(SlaveBase):
         else:
             s = (0.0, 0.0)
         z, out = self._prop.advance(self._z, t, h, (fx, fy), s)
-        if not math.isfinite(out[0] + out[1] + out[2] + out[3] + t):
-            return self._reason(t)
+        if not math.isfinite(out[0] + out[1] + out[2] + out[3]):
+            return self._nonfinite_input() or "the motion would become non-finite"
         self._z = z
         self._prev = (fx, fy, h)
         self._time = t + h
         self._out = tuple(out)
         return None
-
-    def _reason(self, t):
-        """Why a step of valid size is refused (the message of the log)."""
-        if not math.isfinite(t):
-            return f"`currentCommunicationPoint` must be finite, got {t!r}"
-        return self._nonfinite_input() or "the motion would become non-finite"
 
     # ----------------------------------------------------------- FMU state
     def _get_fmu_state(self):

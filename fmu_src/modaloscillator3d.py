@@ -193,9 +193,7 @@ class ModalOscillator3D(SlaveBase):
             s = (0.0, 0.0)
         z, q = self._prop.advance(self._z, t, h, _modal(self._phi, (f[0], f[1], f[2] + v["f_static_z"])), s)
         out = _motion(self._phi, q)
-        if not math.isfinite(sum(out) + t):
-            if not math.isfinite(t):
-                return f"`currentCommunicationPoint` must be finite, got {t!r}"
+        if not math.isfinite(sum(out)):
             return self._nonfinite_input() or "the motion would become non-finite"
         self._z = z
         self._prev = (*f, h)

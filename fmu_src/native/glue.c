@@ -7,7 +7,7 @@
  *
  * Status codes: fmi2Error for a call in the wrong state, an unknown value
  * reference, a variable of another type or causality, invalid parameters,
- * inputs or step sizes, and rejected state bytes: always with a logged
+ * inputs, step sizes or communication points, and rejected state bytes: always with a logged
  * message, always with the instance unchanged and usable.  fmi2Fatal only
  * when memory cannot be allocated (the instance is then unusable).
  */
@@ -24,6 +24,10 @@
 #define M_GET (S_INIT_MODE | S_STEP_COMPLETE | S_STEP_FAILED | S_TERMINATED | S_ERROR)
 #define M_SET (S_INSTANTIATED | S_INIT_MODE | S_STEP_COMPLETE)
 #define M_STATUS (S_STEP_COMPLETE | S_STEP_FAILED | S_TERMINATED)
+
+/* fmi2DoStep accepts a communication point t_c with |t_c - time| <= TIME_RTOL * max(|time|, h)
+ * (the rule of fmu_src/fmi_common.py's time_tolerance; docs/fmu.md) */
+#define TIME_RTOL 1e-9
 
 #define STATE_MAGIC 0x46464d55u  /* "FFMU" */
 #define HEADER_SIZE 16
@@ -624,7 +628,8 @@ FMI2_Export fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2V
 FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
                                   fmi2Real communicationStepSize, fmi2Boolean noSetFMUStatePriorToCurrentPoint) {
     Instance *inst = (Instance *)c;
-    char b[40];
+    char b[40], b2[40], b3[40];
+    double tol;
     (void)noSetFMUStatePriorToCurrentPoint;
     if (bad_state(inst, "fmi2DoStep", S_STEP_COMPLETE)) return fmi2Error;
     if (!(isfinite(communicationStepSize) && communicationStepSize > 0.0)) {
@@ -635,6 +640,19 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
     if (!isfinite(currentCommunicationPoint)) {
         glue_log(inst, fmi2Error, "fmi2DoStep rejected: `currentCommunicationPoint` must be finite, got %s; "
                  "the state is unchanged", glue_num(currentCommunicationPoint, b, sizeof b));
+        return fmi2Error;
+    }
+    if (!isfinite(currentCommunicationPoint + communicationStepSize)) {
+        glue_log(inst, fmi2Error, "fmi2DoStep rejected: the end of the step `currentCommunicationPoint + "
+                 "communicationStepSize` must be finite, got %s + %s; the state is unchanged",
+                 glue_num(currentCommunicationPoint, b, sizeof b), glue_num(communicationStepSize, b2, sizeof b2));
+        return fmi2Error;
+    }
+    tol = TIME_RTOL * fmax(fabs(inst->time), communicationStepSize);
+    if (fabs(currentCommunicationPoint - inst->time) > tol) {
+        glue_log(inst, fmi2Error, "fmi2DoStep rejected: `currentCommunicationPoint` must be the FMU time %s "
+                 "(within %s), got %s; the state is unchanged", glue_num(inst->time, b, sizeof b),
+                 glue_num(tol, b2, sizeof b2), glue_num(currentCommunicationPoint, b3, sizeof b3));
         return fmi2Error;
     }
     return MODEL.do_step(inst, currentCommunicationPoint, communicationStepSize);

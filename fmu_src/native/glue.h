@@ -61,6 +61,8 @@ typedef struct {
     void (*outputs)(Instance *inst);
     /* fmi2OK, or fmi2Error with a logged message and nothing changed */
     fmi2Status (*exit_init)(Instance *inst);
+    /* a step [t, t + h]: h > 0, t and t + h finite, t the FMU time (checked by glue.c); on
+     * fmi2OK the model has set inst->time = t + h */
     fmi2Status (*do_step)(Instance *inst, double t, double h);
     /* the state vector (state_len values) */
     void (*get_state)(const Instance *inst, double *vals);
@@ -76,7 +78,9 @@ struct Instance {
     fmi2CallbackFunctions cb;
     int logging;          /* debug logging on */
     int state;            /* S_* */
-    double time;          /* last communication point reached */
+    double time;          /* the FMU time: the start time of fmi2SetupExperiment (0 before),
+                           * then the end t + h of each committed step, or the time of a loaded
+                           * FMU state; fmi2DoStep refuses a communication point away from it */
     double *v;            /* values of all variables, indexed by value reference */
     void *model;          /* model data (ModelInfo.model_size bytes) */
     const ModelInfo *info;

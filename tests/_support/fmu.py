@@ -103,6 +103,100 @@ class Slave:
         release_callbacks(self._callbacks)
 
 
+def state_bytes(fmu) -> bytes:
+    """The serialized FMU state of the fmpy slave ``fmu`` (get, serialize, free the copy)."""
+    s = fmu.getFMUstate()
+    data = bytes(fmu.serializeFMUstate(s))
+    fmu.freeFMUstate(s)
+    return data
+
+
+def check_communication_points(path, refused: int) -> None:
+    """``fmi2DoStep``'s checks of the communication point (docs/fmu.md, "Communication points").
+
+    On fresh instances of the FMU at ``path`` (any of ours; default parameters, no inputs set):
+    a step at a point away from the FMU time (the sequence of issue 19, item 4: 123, 0.1, -50 at
+    time 0, and 1e-9, ten times the tolerance), a non-finite point and a step whose end
+    ``t + h`` overflows (``DBL_MAX``) are refused with status ``refused`` (native:
+    ``fmi2Error``, 3; pythonfmu 0.7: ``fmi2Discard``, 2), an error logged naming the rule, and
+    the state bytes unchanged; the instance stays usable (steps at its time are accepted and
+    the time follows them, ``fmi2SetFMUstate`` and ``fmi2Reset`` + ``fmi2SetupExperiment`` set
+    it), and the state bytes still round-trip.
+    """
+    import math
+    import sys
+
+    from fmpy.fmi1 import FMICallException
+
+    big = sys.float_info.max
+    log: list = []
+    s = Slave(Path(path), "timecheck", log)
+    f = s.fmu
+
+    def start(t0):
+        f.setupExperiment(startTime=t0)
+        f.enterInitializationMode()
+        f.exitInitializationMode()
+
+    def refuse(t, h, words):
+        before = state_bytes(f)
+        del log[:]
+        with pytest.raises(FMICallException) as exc:
+            f.doStep(t, h)
+        assert exc.value.status == refused, (t, h, exc.value)
+        assert any(st == 3 and words in msg and "unchanged" in msg for st, msg in log), (t, h, log)
+        assert state_bytes(f) == before, (t, h)
+
+    def round_trip():
+        data = state_bytes(f)
+        copy = f.deSerializeFMUstate(data)
+        f.setFMUstate(copy)
+        f.freeFMUstate(copy)
+        assert state_bytes(f) == data
+
+    try:
+        start(0.0)
+        for t in (123.0, 0.1, -50.0, 1e-9):
+            refuse(t, 0.1, "`currentCommunicationPoint` must be the FMU time")
+        for t in (math.nan, math.inf, -math.inf):
+            refuse(t, 0.1, "`currentCommunicationPoint` must be finite")
+        f.doStep(0.0, 0.1)                      # usable
+        f.doStep(0.1, 0.1)
+        f.doStep(0.2 + 1e-12, 0.1)              # within 1e-9 * 0.2 of the time 0.1 + 0.1
+        t1 = 0.2 + 1e-12 + 0.1                  # the FMU's time: the master's point + h
+        copy = f.getFMUstate()
+        f.doStep(t1, 0.1)
+        refuse(t1, 0.1, "must be the FMU time")
+        f.setFMUstate(copy)                     # back at t1
+        f.freeFMUstate(copy)
+        refuse(t1 + 0.1, 0.1, "must be the FMU time")
+        f.doStep(t1, 0.1)
+        round_trip()
+        # DoStep(t, DBL_MAX) twice: the second step's end t + h overflows
+        before = state_bytes(f)
+        try:
+            f.doStep(t1 + 0.1, big)
+        except FMICallException:                # the oscillator's motion overflows: refused
+            assert state_bytes(f) == before
+        else:                                   # the contact's time is now DBL_MAX
+            refuse(t1 + 0.1 + big, big, "the end of the step")
+        round_trip()
+        # a start time of 1e300: its first step to DBL_MAX overflows, a small one is accepted
+        f.reset()
+        start(1e300)
+        refuse(1e300, big, "the end of the step")
+        refuse(0.0, 0.1, "must be the FMU time")
+        f.doStep(1e300, 0.1)
+        round_trip()
+        f.reset()                               # back to time 0 until fmi2SetupExperiment
+        start(2.0)
+        refuse(0.0, 0.1, "must be the FMU time")
+        f.doStep(2.0, 0.1)
+        f.doStep(2.1, 0.1)
+    finally:
+        s.close()
+
+
 def open_contact(path, params=None, u0=(0.0, 0.0), log=None, init=True) -> Slave:
     """FrictionContact2D set up with ``params`` at input ``u0`` (initialized unless ``init=False``)."""
     s = Slave(Path(path), "contact", log)

@@ -31,7 +31,8 @@ from hypothesis import strategies as st
 
 import contact
 from fmu_src.cycles import run_cycles
-from _support.fmu import K_ANISO, K_ISO, fmus, open_contact  # noqa: F401
+from _support.fmu import (K_ANISO, K_ISO, check_communication_points, fmus, open_contact,  # noqa: F401
+                          state_bytes)
 from _support.native import native_fmus  # noqa: F401
 
 fmpy = pytest.importorskip("fmpy")
@@ -54,13 +55,6 @@ def _encode(vals, version=2, tag=b"FC2D") -> bytes:
     body = b"FFMU" + tag.ljust(8, b"\0") + struct.pack("<HH", version, len(vals)) + struct.pack(
         f"<{len(vals)}d", *vals)
     return body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
-
-
-def _state_bytes(fmu) -> bytes:
-    s = fmu.getFMUstate()
-    data = bytes(fmu.serializeFMUstate(s))
-    fmu.freeFMUstate(s)
-    return data
 
 
 def _values(data: bytes) -> list:
@@ -140,7 +134,7 @@ def _mutate(vals, mut):
 def hostile_contact(build):
     log = []
     s = _slipping_contact(build["contact"], log)
-    base = _state_bytes(s.fmu)
+    base = state_bytes(s.fmu)
     yield s, base, log
     s.close()
 
@@ -156,7 +150,7 @@ def test_state_bytes_with_random_physics(hostile_contact, mut):
     data = _encode(vals)
     del log[:]
     if not _load(f, data):
-        assert _state_bytes(f) == base, "a rejected load changed the state"
+        assert state_bytes(f) == base, "a rejected load changed the state"
         assert any("rejected" in m for _, m in log), log
         return
     why = _consistent(vals)
@@ -166,10 +160,10 @@ def test_state_bytes_with_random_physics(hostile_contact, mut):
         # represented (say u_x = 1.7e308: the energy overflows), which doStep then refuses
         out = f.getReal(s.refs(*_OUT))
         if not all(math.isfinite(x) for x in out):
-            loaded = _state_bytes(f)
+            loaded = state_bytes(f)
             with pytest.raises(FMICallException):
                 f.doStep(vals[15], 0.1)
-            assert _state_bytes(f) == loaded
+            assert state_bytes(f) == loaded
 
 
 #: the reproducers of issue 13: (what, {state index: value})
@@ -191,13 +185,13 @@ def test_inconsistent_state_bytes_are_rejected(build, what, change):
     log = []
     s = _slipping_contact(build["contact"], log)
     try:
-        base = _state_bytes(s.fmu)
+        base = state_bytes(s.fmu)
         vals = _values(base)
         for i, x in change.items():
             vals[i] = x
         del log[:]
         assert not _load(s.fmu, _encode(vals)), what
-        assert _state_bytes(s.fmu) == base
+        assert state_bytes(s.fmu) == base
         assert any("rejected" in m and ("inconsistent" in m or "invalid parameter" in m or "non-finite" in m)
                    for _, m in log), log
         assert _load(s.fmu, base)           # the instance is still usable
@@ -325,6 +319,17 @@ def test_load_input_out_of_range_is_rejected(build):
         assert any("`normal_load`" in m and "rejected" in m for _, m in log), log
     finally:
         s.close()
+
+
+# ------------------------------------------------------------ communication points
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")   # the DBL_MAX step
+@pytest.mark.parametrize("key", ["contact", "oscillator"])
+def test_communication_point_must_be_the_fmu_time(build, key, request):
+    """Issue 19, item 4: ``DoStep(123, 0.1)``, ``(0.1, 0.1)``, ``(-50, 0.1)`` on a fresh FMU, a
+    step ending beyond ``DBL_MAX``: refused (native ``fmi2Error``; pythonfmu 0.7 cannot return it:
+    ``fmi2Discard``), state unchanged, usable after (``check_communication_points``)."""
+    native = request.node.callspec.params["build"] == "native"
+    check_communication_points(build[key], refused=3 if native else 2)
 
 
 # ------------------------------------------------------------------------ memory

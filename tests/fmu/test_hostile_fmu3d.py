@@ -31,7 +31,8 @@ from hypothesis import strategies as st
 
 import contact
 from contact.law import check_slip_limit
-from _support.contact3d_fmu import ANISO3, ISO3, drive3d, fmu3d, max_dev, open3d, paths3d  # noqa: F401
+from _support.contact3d_fmu import ANISO3, ISO3, drive3d, fmu3d, fmus3d, max_dev, open3d, paths3d  # noqa: F401
+from _support.fmu import check_communication_points, state_bytes
 from _support.native import native_fmus  # noqa: F401
 
 fmpy = pytest.importorskip("fmpy")
@@ -54,13 +55,6 @@ def _encode(vals, version=1, tag=b"FC3D") -> bytes:
     body = b"FFMU" + tag.ljust(8, b"\0") + struct.pack("<HH", version, len(vals)) + struct.pack(
         f"<{len(vals)}d", *vals)
     return body + struct.pack("<I", zlib.crc32(body) & 0xFFFFFFFF)
-
-
-def _state_bytes(fmu) -> bytes:
-    s = fmu.getFMUstate()
-    data = bytes(fmu.serializeFMUstate(s))
-    fmu.freeFMUstate(s)
-    return data
 
 
 def _values(data: bytes) -> list:
@@ -146,7 +140,7 @@ def _mutate(vals, mut):
 def hostile_contact(build):
     log = []
     s = _slipping_contact(build, log)
-    base = _state_bytes(s.fmu)
+    base = state_bytes(s.fmu)
     yield s, base, log
     s.close()
 
@@ -162,7 +156,7 @@ def test_state_bytes_with_random_physics(hostile_contact, mut):
     data = _encode(vals)
     del log[:]
     if not _load(f, data):
-        assert _state_bytes(f) == base, "a rejected load changed the state"
+        assert state_bytes(f) == base, "a rejected load changed the state"
         assert any("rejected" in m for _, m in log), log
         return
     why = _consistent(vals)
@@ -172,10 +166,10 @@ def test_state_bytes_with_random_physics(hostile_contact, mut):
         # represented (say u_z = 1e300: the load is out of range), which doStep then refuses
         out = f.getReal(s.refs(*_OUT))
         if not all(math.isfinite(x) for x in out):
-            loaded = _state_bytes(f)
+            loaded = state_bytes(f)
             with pytest.raises(FMICallException):
                 f.doStep(vals[17], 0.1)
-            assert _state_bytes(f) == loaded
+            assert state_bytes(f) == loaded
 
 
 #: the reproducers of issue 13, for 3D: (what, {state index: value}); the base state is closed
@@ -202,14 +196,14 @@ def test_inconsistent_state_bytes_are_rejected(build, what, change):
     log = []
     s = _slipping_contact(build, log)
     try:
-        base = _state_bytes(s.fmu)
+        base = state_bytes(s.fmu)
         vals = _values(base)
         for i, x in change.items():
             vals[i] = x
         assert _consistent(vals) is not None, what      # the oracle agrees it is inconsistent
         del log[:]
         assert not _load(s.fmu, _encode(vals)), what
-        assert _state_bytes(s.fmu) == base
+        assert state_bytes(s.fmu) == base
         assert any("rejected" in m and ("inconsistent" in m or "invalid parameter" in m or "non-finite" in m)
                    for _, m in log), log
         assert _load(s.fmu, base)           # the instance is still usable
@@ -354,3 +348,16 @@ def test_normal_load_out_of_range_is_rejected(build):
         assert res[2][0][:2] == pytest.approx((-ref.f[-1, :2]).tolist(), rel=1e-12)
     finally:
         s.close()
+
+
+# ------------------------------------------------------------ communication points
+def test_communication_point_must_be_the_fmu_time(build, request):
+    """Issue 19, item 4, as ``test_hostile_fmu.py``: the 3D contact, both builds."""
+    native = request.node.callspec.params["build"] == "native"
+    check_communication_points(build, refused=3 if native else 2)
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")   # the DBL_MAX step
+def test_oscillator3d_communication_point_must_be_the_fmu_time(fmus3d):
+    """The 3D oscillator (pythonfmu only): it integrated from whatever time it was given."""
+    check_communication_points(fmus3d["oscillator"], refused=2)
