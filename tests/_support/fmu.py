@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import struct
 import sys
 from pathlib import Path
 from typing import Optional
@@ -229,12 +230,14 @@ def open_oscillator(path, params=None, log=None, init=True) -> Slave:
     return s
 
 
-def drive(s: Slave, u, h=None, loads=None, rng=None):
+def drive(s: Slave, u, h=None, loads=None, rng=None, t0=None):
     """Feed samples ``u[1:]``, return the outputs at every sample (feedthrough, then doStep).
 
     Returns ``(out, slipping)``: ``out`` of shape ``(len(u), 5)`` holds ``f_x, f_y,
     dissipated_energy, w_x, w_y``; ``slipping`` of shape ``(len(u),)``.  The step size is
     ``h``, or random in ``[1e-4, 1)`` drawn from ``rng``; ``loads`` feeds ``normal_load``.
+    The first step starts at ``t0`` [s], by default the FMU's own time (``fmi2DoStep`` refuses
+    any other), read from its state (value 15 of FrictionContact2D's state format).
     """
     f = s.fmu
     vu = s.refs("u_x", "u_y")
@@ -242,7 +245,7 @@ def drive(s: Slave, u, h=None, loads=None, rng=None):
     vs = s.refs("slipping")
     out = [f.getReal(vo)]
     slip = [f.getBoolean(vs)[0]]
-    t = 0.0
+    t = struct.unpack_from("<d", state_bytes(f), 16 + 8 * 15)[0] if t0 is None else t0
     for i in range(1, len(u)):
         f.setReal(vu, [float(u[i, 0]), float(u[i, 1])])
         if loads is not None:

@@ -49,13 +49,13 @@ def test_contact_rollback_gives_identical_outputs(fmus):
         for i in range(30, 40):
             f.setReal(vu, list(u[i]))
             first.append(f.getReal(vo))
-            f.doStep(i * 0.1, 0.1)
+            f.doStep((i - 1) * 0.1, 0.1)          # 29 steps of 0.1 before
         f.setFMUstate(state)
         again = []
         for i in range(30, 40):
             f.setReal(vu, list(u[i]))
             again.append(f.getReal(vo))
-            f.doStep(i * 0.1, 0.1)
+            f.doStep((i - 1) * 0.1, 0.1)
         f.freeFMUstate(state)
     finally:
         s.close()
@@ -270,12 +270,13 @@ def test_contact_continues_states_of_the_old_build(fmus, case):
         if c["init_mode"]:
             f.exitInitializationMode()
         out = []
+        t0 = struct.unpack_from("<d", data, 16 + 8 * 15)[0]          # the state's time
         for i, u in enumerate(c["inputs"]):
             f.setReal(vu, u)
             if c["loads"] is not None:
                 f.setReal(s.refs("normal_load"), [c["loads"][i]])
             out.append(f.getReal(vo) + [float(f.getBoolean(vs)[0])])
-            f.doStep(i * c["step"], c["step"])
+            f.doStep(t0 + i * c["step"], c["step"])
     finally:
         s.close()
     out, ref = np.array(out), np.array(c["outputs"])

@@ -286,9 +286,10 @@ def test_contact_bad_step_is_refused_and_state_kept(fmus, bad):
             assert all(np.isnan(f.getReal(vf)))          # no force for a non-finite input
         del log[:]
         with pytest.raises(FMICallException) as exc:
-            f.doStep(1.5, h)
+            f.doStep(1.4, h)                              # the FMU time: 14 steps of 0.1
         assert "status 2" in str(exc.value) or "status 3" in str(exc.value)
-        assert any("doStep rejected" in m for st, m in log if st >= 3), log
+        words = "communicationStepSize" if bad.startswith("h") else "input `u_x` must be finite"
+        assert any("doStep rejected" in m and words in m for st, m in log if st >= 3), log
         f.setReal(vu, list(map(float, u[14])))           # back to the last committed input
         out, _ = drive(s, u[14:], h=0.1)                  # continue from the last good commit
     finally:

@@ -151,10 +151,11 @@ def test_bad_step_is_refused_and_state_kept(fmu3d, bad):
         s.fmu.setReal(s.refs("u_x", "u_y", "u_z"), [float(u[20, 0]), float(u[20, 1]), x])
         del log[:]
         with pytest.raises(FMICallException):
-            s.fmu.doStep(1.0, h)
-        assert any("doStep rejected" in m for lv, m in log if lv >= 3), log
+            s.fmu.doStep(0.19, h)                       # the FMU time: 19 steps of 0.01
+        words = "communicationStepSize" if bad.startswith("h") else "input `u_z` must be finite"
+        assert any("doStep rejected" in m and words in m for lv, m in log if lv >= 3), log
         s.fmu.setReal(s.refs("u_x", "u_y", "u_z"), [float(v) for v in u[19]])
-        out = drive3d(s, u[19:])
+        out = drive3d(s, u[19:], t0=0.19)
     finally:
         s.close()
     ref = reference3d(ISO3, u)

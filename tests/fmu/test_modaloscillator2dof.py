@@ -183,7 +183,8 @@ def test_oscillator_bad_step_is_refused_and_state_kept(fmus, bad):
         del log[:]
         with pytest.raises(FMICallException):
             f.doStep(0.1, 0.0 if bad == "h0" else 0.01)
-        assert any("doStep rejected" in m for st, m in log if st >= 3), log
+        words = "communicationStepSize" if bad == "h0" else "input `f_x` must be finite"
+        assert any("doStep rejected" in m and words in m for st, m in log if st >= 3), log
         assert f.getReal(vout) == before
         # same continuation as from the saved state
         f.setReal(vin, [1.0, 0.0])

@@ -103,7 +103,8 @@ def test_bad_step_is_an_error_and_leaves_the_state(nat, bad):
         with pytest.raises(FMICallException) as exc:
             s.fmu.doStep(0.3, 0.01 if bad == "nan" else 0.0)
         assert "status 3" in str(exc.value)
-        assert any("fmi2DoStep rejected" in m and "state is unchanged" in m for _, m in log), log
+        words = "input `u_x` must be finite" if bad == "nan" else "communicationStepSize"
+        assert any("fmi2DoStep rejected" in m and words in m and "state is unchanged" in m for _, m in log), log
         s.fmu.setReal(s.refs("u_x", "u_y", "u_z"), [float(x) for x in u[30]])
         out = drive3d(s, u[30:], t0=0.3)
     finally:

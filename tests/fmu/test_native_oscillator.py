@@ -144,6 +144,25 @@ def test_nonfinite_input_is_an_error_and_leaves_the_state(nat, name):
     ref.close()
 
 
+@pytest.mark.parametrize("t", [123.0, 0.1, -50.0, 0.04 + 1e-9, math.nan, math.inf])
+def test_step_away_from_the_fmu_time_is_an_error_and_changes_nothing(nat, t):
+    """Issue 19, item 4: the oscillator integrated from whatever time it was given (its
+    excitation is ``Q cos(2 pi f t + alpha)``).  Now ``fmi2Error``, ``fmi2LastSuccessfulTime``
+    stays, and the run goes on bit for bit as one without the call."""
+    fs = 0.3 * np.sin(np.linspace(0.0, 4.0, 30))
+    ref = _initialized(nat["oscillator"], **PARAMS)
+    s = _initialized(nat["oscillator"], **PARAMS)
+    _drive(ref, fs[:10])
+    _drive(s, fs[:10])
+    assert _status(s.fmu.doStep, t, 0.004) == 3
+    words = "must be finite" if not math.isfinite(t) else "must be the FMU time 0.04"
+    assert "`currentCommunicationPoint` " + words in s.log[-1][1] and "unchanged" in s.log[-1][1], s.log
+    assert s.fmu.getRealStatus(2) == ref.fmu.getRealStatus(2)     # fmi2LastSuccessfulTime
+    assert np.array_equal(_drive(s, fs[10:], 0.04), _drive(ref, fs[10:], 0.04))
+    s.close()
+    ref.close()
+
+
 @pytest.mark.parametrize("src, dst", [("oscillator", "pythonfmu_oscillator"),
                                       ("pythonfmu_oscillator", "oscillator"), ("oscillator", "oscillator")])
 def test_state_bytes_cross_builds(nat, src, dst):
