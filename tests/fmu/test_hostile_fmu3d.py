@@ -213,15 +213,17 @@ def test_inconsistent_state_bytes_are_rejected(build, what, change):
 
 # ------------------------------------------------------- huge inputs, parameters
 def _steps(s, us):
-    """Set each input, read the outputs, doStep; ``(outputs, committed)`` per sample."""
+    """Set each input, read the outputs, doStep (steps of 0.1 s); ``(outputs, committed)`` per sample."""
     f = s.fmu
     res = []
+    t = _values(state_bytes(f))[17]         # the FMU's time: a refused step does not advance it
     for i, u in enumerate(us):
         f.setReal(s.refs("u_x", "u_y", "u_z"), [float(x) for x in u])
         out = f.getReal(s.refs(*_OUT))
         try:
-            f.doStep(0.1 * i, 0.1)
+            f.doStep(t, 0.1)
             ok = True
+            t += 0.1
         except FMICallException:
             ok = False
         res.append((out, ok))

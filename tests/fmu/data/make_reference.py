@@ -41,7 +41,8 @@ def _serialize(fmu) -> str:
     return data.hex()
 
 
-def _contact_run(s, inputs, h, loads=None):
+def _contact_run(s, inputs, h, loads=None, t0=0.0):
+    """Set each input, read the outputs, step from ``t0`` (the FMU's time: doStep refuses others)."""
     f = s.fmu
     vu, vo, vs = s.refs("u_x", "u_y"), s.refs(*CONTACT_OUT), s.refs("slipping")
     out = []
@@ -50,7 +51,7 @@ def _contact_run(s, inputs, h, loads=None):
         if loads is not None:
             f.setReal(s.refs("normal_load"), [float(loads[i])])
         out.append(f.getReal(vo) + [float(f.getBoolean(vs)[0])])
-        f.doStep(i * h, h)
+        f.doStep(t0 + i * h, h)
     return out
 
 
@@ -68,7 +69,7 @@ def contact_case(path, params, u, split, h=0.1, loads=None, init_mode=False):
             state = _serialize(s.fmu)
             rest = u[split:]
             rest_loads = None if loads is None else loads[split:]
-        out = _contact_run(s, rest, h, rest_loads)
+        out = _contact_run(s, rest, h, rest_loads, t0=0.0 if init_mode else (split - 1) * h)
     finally:
         s.close()
     return {"state": state, "init_mode": init_mode, "params": params, "u0": u[0].tolist(),
