@@ -196,7 +196,7 @@ def time_mismatch(time: float, t: float, h: float) -> Optional[str]:
     if not math.isfinite(t + h):
         return (f"the end of the step `currentCommunicationPoint + communicationStepSize` must be "
                 f"finite, got {t!r} + {h!r}")
-    if abs(t - time) > time_tolerance(time, h):
+    if not abs(t - time) <= time_tolerance(time, h):
         return (f"`currentCommunicationPoint` must be the FMU time {time!r} (within "
                 f"{time_tolerance(time, h)!r}), got {t!r}")
     return None
@@ -540,7 +540,14 @@ class SlaveBase(Fmi2Slave, metaclass=_SlaveMeta):
 
     # ---------------------------------------------------------- life cycle
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        self._time = float(start_time)
+        """``fmi2SetupExperiment``: the FMU time starts at ``start_time`` (finite, else logged and
+        raised: pythonfmu 0.7 reports ``fmi2Fatal``; the native build ``fmi2Error``)."""
+        t0 = float(start_time)
+        if not math.isfinite(t0):
+            msg = f"fmi2SetupExperiment: `startTime` must be finite, got {t0!r}"
+            self.log(msg, Fmi2Status.error)
+            raise ValueError(msg)
+        self._time = t0
 
     def exit_initialization_mode(self):
         try:

@@ -649,7 +649,7 @@ FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunication
         return fmi2Error;
     }
     tol = TIME_RTOL * fmax(fabs(inst->time), communicationStepSize);
-    if (fabs(currentCommunicationPoint - inst->time) > tol) {
+    if (!(fabs(currentCommunicationPoint - inst->time) <= tol)) {
         glue_log(inst, fmi2Error, "fmi2DoStep rejected: `currentCommunicationPoint` must be the FMU time %s "
                  "(within %s), got %s; the state is unchanged", glue_num(inst->time, b, sizeof b),
                  glue_num(tol, b2, sizeof b2), glue_num(currentCommunicationPoint, b3, sizeof b3));

@@ -122,7 +122,8 @@ def check_communication_points(path, refused: int) -> None:
     ``fmi2Error``, 3; pythonfmu 0.7: ``fmi2Discard``, 2), an error logged naming the rule, and
     the state bytes unchanged; the instance stays usable (steps at its time are accepted and
     the time follows them, ``fmi2SetFMUstate`` and ``fmi2Reset`` + ``fmi2SetupExperiment`` set
-    it), and the state bytes still round-trip.
+    it), and the state bytes still round-trip.  ``fmi2SetupExperiment`` refuses a non-finite
+    start time.
     """
     import math
     import sys
@@ -194,6 +195,16 @@ def check_communication_points(path, refused: int) -> None:
         refuse(0.0, 0.1, "must be the FMU time")
         f.doStep(2.0, 0.1)
         f.doStep(2.1, 0.1)
+    finally:
+        s.close()
+    # a non-finite start time is refused (pythonfmu 0.7: an exception, fmi2Fatal; native: fmi2Error)
+    s = Slave(Path(path), "timecheck", log)
+    try:
+        del log[:]
+        with pytest.raises(FMICallException) as exc:
+            s.fmu.setupExperiment(startTime=math.nan)
+        assert exc.value.status == (3 if refused == 3 else 4)
+        assert any("`startTime` must be finite" in msg for _, msg in log), log
     finally:
         s.close()
 
