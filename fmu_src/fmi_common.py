@@ -40,30 +40,14 @@ checksum, so truncated, padded or corrupted bytes raise
 pythonfmu 0.7's reference counting
 ----------------------------------
 pythonfmu 0.7 (``PySlaveInstance.cpp``) gets two references wrong, and the
-slaves compensate each exactly, so that an instance is freed by
-``fmi2FreeInstance`` and nothing is kept for the life of the process:
-
-* every ``fmi2Instantiate`` runs ``findClass``, which re-executes the slave
-  module's source with the module's namespace as globals and a fresh dict as
-  locals, and then calls ``Py_DECREF`` on the module's ``__dict__`` (a
-  borrowed reference); it also leaks the ``__mro__`` list and the ``repr``
-  strings of every class bound in that dict.  The metaclass of
-  :class:`SlaveBase` recognizes the re-execution at the slave's ``class``
-  statement: it adds the reference back to the module's dict, leaves one
-  class in the dict (``_PythonfmuKey``; pythonfmu takes the slave "class" by
-  its name from the module, and the module's ``__getattr__`` answers with a
-  new :class:`_PythonfmuEntry` for this instance), and creates no class
-  (the statement binds None in the throw-away dict).  What pythonfmu still
-  leaks is its own, made as small as it can be: per instantiation the list
-  it makes of that class's ``__mro__`` and the bytes of two fixed reprs
-  (:data:`_KEY_MRO`), about 0.25 kB;
-* every Python exception that reaches it (reported as ``fmi2Fatal``) runs
-  ``cleanPyObject``, which releases the slave "class" (``pClass_``), the
-  instance and its log queue without forgetting them, so that
-  ``fmi2FreeInstance`` releases them once more.  Each method pythonfmu
-  calls is wrapped (:func:`_hosted_class`, :class:`_PythonfmuEntry`): an
-  exception leaving it first adds one reference to each of the three.
-
+slaves compensate each exactly (docs/fmu.md, "pythonfmu 0.7's reference
+counts"), so that an instance is freed by ``fmi2FreeInstance``: its
+``findClass`` re-executes the slave module at every ``fmi2Instantiate`` and
+releases a reference to the module's dict that it never owned
+(:class:`_SlaveMeta`, :func:`_rerun`; what it still leaks per instantiation
+is its list and bytes of :data:`_KEY_MRO`, about 0.25 kB), and every Python
+exception (``fmi2Fatal``) releases the slave "class", the instance and its
+log queue once too many (:func:`_hosted_class`, :class:`_PythonfmuEntry`).
 Instances that Python code creates itself (tools, tests, the build) are
 plain slave instances and compensate nothing.
 """
@@ -86,7 +70,7 @@ else:               # imported from fmu_src/ (tools, tests): the installed pytho
     from pythonfmu.enums import Fmi2Causality, Fmi2Initial, Fmi2Status, Fmi2Variability
 
 __all__ = ["SlaveBase", "StateFormatError", "encode_state", "decode_state", "finite",
-           "variable_names", "with_starts", "time_tolerance", "time_mismatch", "HEADER"]
+           "variable_names", "with_starts", "step_refusal", "HEADER"]
 
 MAGIC = b"FFMU"
 HEADER = struct.Struct("<4s8sHH")
@@ -174,31 +158,22 @@ def finite(*values: float) -> bool:
 
 
 # ------------------------------------------------------- communication points
-#: relative tolerance of a communication point against the FMU's own time (time_tolerance)
+#: doStep's t may be ``TIME_RTOL * max(|time|, h)`` from the FMU time (native/glue.c too; docs/fmu.md)
 TIME_RTOL = 1e-9
 
 
-def time_tolerance(time: float, h: float) -> float:
-    """How far [s] ``fmi2DoStep``'s ``currentCommunicationPoint`` may be from the FMU time ``time``.
-
-    ``1e-9 * max(|time|, h)`` for a step of size ``h`` > 0 [s]: rounding of a master
-    that computes ``t = t0 + n h`` or sums the steps differs by a few ulp only, a
-    communication point more than a billionth of the step or of the time away is
-    another time.  The native build (``native/glue.c``, ``TIME_RTOL``) uses the same rule.
-    """
-    return TIME_RTOL * max(abs(time), h)
-
-
-def time_mismatch(time: float, t: float, h: float) -> Optional[str]:
-    """Why ``fmi2DoStep(t, h)`` (``h`` finite and > 0) does not fit the FMU time ``time``, or None."""
+def step_refusal(time: float, t: float, h: float) -> Optional[str]:
+    """Why ``fmi2DoStep(t, h)`` at the FMU time ``time`` [s] breaks the FMI rules, or None."""
+    tol = TIME_RTOL * max(abs(time), h)
+    if not (math.isfinite(h) and h > 0.0):
+        return f"`communicationStepSize` must be > 0 and finite, got {h!r}"
     if not math.isfinite(t):
         return f"`currentCommunicationPoint` must be finite, got {t!r}"
     if not math.isfinite(t + h):
         return (f"the end of the step `currentCommunicationPoint + communicationStepSize` must be "
                 f"finite, got {t!r} + {h!r}")
-    if not abs(t - time) <= time_tolerance(time, h):
-        return (f"`currentCommunicationPoint` must be the FMU time {time!r} (within "
-                f"{time_tolerance(time, h)!r}), got {t!r}")
+    if not abs(t - time) <= tol:
+        return f"`currentCommunicationPoint` must be the FMU time {time!r} (within {tol!r}), got {t!r}"
     return None
 
 
@@ -540,12 +515,10 @@ class SlaveBase(Fmi2Slave, metaclass=_SlaveMeta):
 
     # ---------------------------------------------------------- life cycle
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
-        """``fmi2SetupExperiment``: the FMU time starts at ``start_time`` (finite, else logged and
-        raised: pythonfmu 0.7 reports ``fmi2Fatal``; the native build ``fmi2Error``)."""
+        """``fmi2SetupExperiment``: the FMU time starts at ``start_time`` (non-finite: ``fmi2Fatal``)."""
         t0 = float(start_time)
         if not math.isfinite(t0):
-            msg = f"fmi2SetupExperiment: `startTime` must be finite, got {t0!r}"
-            self.log(msg, Fmi2Status.error)
+            self.log(msg := f"fmi2SetupExperiment: `startTime` must be finite, got {t0!r}", Fmi2Status.error)
             raise ValueError(msg)
         self._time = t0
 
@@ -557,20 +530,10 @@ class SlaveBase(Fmi2Slave, metaclass=_SlaveMeta):
             raise
 
     def do_step(self, current_time, step_size):
-        """``fmi2DoStep``: True if committed; False (``fmi2Discard``, state unchanged, logged) if not.
-
-        The step size must be finite and > 0, the communication point finite and
-        within :func:`time_tolerance` of the FMU's own time ``self._time``, and the
-        end of the step ``t + h`` finite.  The FMU's time becomes ``t + h`` (the
-        master's ``t``, so that no rounding accumulates) when the step is committed.
-        """
+        """``fmi2DoStep``: True if committed; False (``fmi2Discard``, logged) if refused (:func:`step_refusal`)."""
         try:
-            h = float(step_size)
-            t = float(current_time)
-            if not (math.isfinite(h) and h > 0.0):
-                reason = f"`communicationStepSize` must be > 0 and finite, got {h!r}"
-            else:
-                reason = time_mismatch(self._time, t, h)
+            t, h = float(current_time), float(step_size)
+            reason = step_refusal(self._time, t, h)
             if reason is None:
                 reason = "the FMU is not initialized" if not self._initialized else self._step(t, h)
             if reason is None:
@@ -591,7 +554,7 @@ class SlaveBase(Fmi2Slave, metaclass=_SlaveMeta):
         raise NotImplementedError
 
     def _step(self, t: float, h: float) -> Optional[str]:
-        """Commit a step ``[t, t + h]`` (``h`` valid, initialized); None, or why it is refused."""
+        """Commit a step ``[t, t + h]`` (valid: :func:`step_refusal`) and the time ``t + h``; None, or why not."""
         raise NotImplementedError
 
     def _get_fmu_state(self) -> tuple:

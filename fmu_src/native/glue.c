@@ -26,7 +26,7 @@
 #define M_STATUS (S_STEP_COMPLETE | S_STEP_FAILED | S_TERMINATED)
 
 /* fmi2DoStep accepts a communication point t_c with |t_c - time| <= TIME_RTOL * max(|time|, h)
- * (the rule of fmu_src/fmi_common.py's time_tolerance; docs/fmu.md) */
+ * (the rule of fmu_src/fmi_common.py's TIME_RTOL, step_refusal; docs/fmu.md) */
 #define TIME_RTOL 1e-9
 
 #define STATE_MAGIC 0x46464d55u  /* "FFMU" */

@@ -196,6 +196,13 @@ def test_c_files_compute_no_physics():
         assert not calls.findall(text), (name, calls.findall(text))
 
 
+def test_communication_point_tolerance_is_the_pythonfmu_builds():
+    """One rule in two builds: glue.c's ``TIME_RTOL`` is ``fmi_common.TIME_RTOL`` (docs/fmu.md)."""
+    c = re.search(r"#define TIME_RTOL (\S+)", (NATIVE / "glue.c").read_text())
+    py = re.search(r"^TIME_RTOL = (\S+)$", (ROOT / "fmu_src" / "fmi_common.py").read_text(), re.M)
+    assert c and py and float(c.group(1)) == float(py.group(1))
+
+
 @pytest.mark.parametrize("key", ["contact", "oscillator", "contact_load_input"])
 def test_fmpy_validation_is_clean(nat, key):
     from fmpy.validation import validate_fmu
