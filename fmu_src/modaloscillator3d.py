@@ -2,7 +2,7 @@
 
 The structure of ``ModalOscillator2DOF`` with a normal direction at the
 contact: the mode shapes have ``z`` components (``phi_1z``, ``phi_2z``;
-defaults 0.4, -0.3: ``docs/examples/table1_3d.json``), the force on the
+defaults 0.4, -0.3: the example model ``table1_3d.json``), the force on the
 structure has ``f_z`` and the motion ``z``, ``v_z``; connect it to
 ``FrictionContact3D`` (``x, y, z -> u_x, u_y, u_z``, ``f_x, f_y, f_z`` back).
 
