@@ -9,11 +9,12 @@ Subcommands (added by :func:`register`)
 ``boundary A``
     Critical minor axis ``b_crit(A)`` above which the contact slips all the
     time (Section 3, Figure 5).
-``trajectory A B --plot FILE``
+``trajectory A B [--plot FILE] [--json]``
     Steady-state force path in the unit circle (Figures 3-4).
-``trajectory3d A B --normal-amplitude C --normal-phase PSI --plot FILE``
+``trajectory3d A B --normal-amplitude C --normal-phase PSI [--plot FILE] [--json]``
     The 3D contact over a cycle of elliptical tangential and harmonic normal motion: force
     path and normal load with stick, slip and open phases (:mod:`contact.plots3d`).
+    Both need ``--plot``, ``--json`` or both (``--json`` alone: ``"file": null``).
 ``diagram --plot FILE``
     Stick-slip diagram in the (a, b) plane (Figure 5).
 ``surfaces --plot FILE``
@@ -96,8 +97,19 @@ def _plots():
     return plots
 
 
+def _check_output(args) -> None:
+    """``trajectory``, ``trajectory3d``: a figure, the JSON, or both; refused before any work."""
+    if args.plot is None and not args.json:
+        raise FrictionInputError("`--plot FILE` is required without `--json` (give --plot, --json or both)")
+
+
+def _figure(args, make) -> "str | None":
+    """``save_figure(make(), args.plot)``, or ``None`` (the JSON's ``"file": null``) without ``--plot``."""
+    return None if args.plot is None else save_figure(make(), args.plot)
+
+
 def _cmd_trajectory(args) -> dict:
-    plots = _plots()
+    _check_output(args)
     ss = ellipse.steady_state(args.a, args.b)
     payload = {
         "a": float(ss.a), "b": float(ss.b), "swapped": bool(ss.swapped),
@@ -107,12 +119,12 @@ def _cmd_trajectory(args) -> dict:
         "energy": float(ss.energy),
         "success": bool(ss.success), "message": str(ss.message),
     }
-    payload["file"] = save_figure(plots.plot_trajectory(ss), args.plot)
+    payload["file"] = _figure(args, lambda: _plots().plot_trajectory(ss))
     return payload
 
 
 def _cmd_trajectory3d(args) -> dict:
-    _plots()  # the Agg backend before pyplot
+    _check_output(args)
     cyc = plots3d.cycle3d(args.a, args.b, args.normal_amplitude, args.normal_phase, samples=args.samples)
     n = cyc.f[:, 2]
     payload = {
@@ -124,7 +136,12 @@ def _cmd_trajectory3d(args) -> dict:
         "normal_load_min": float(n.min()), "normal_load_max": float(n.max()),
         "cycles": cyc.cycles, "success": cyc.success, "message": cyc.message,
     }
-    payload["file"] = save_figure(plots3d.plot_cycle3d(cyc), args.plot)
+
+    def draw():
+        _plots()  # the Agg backend before pyplot
+        return plots3d.plot_cycle3d(cyc)
+
+    payload["file"] = _figure(args, draw)
     return payload
 
 
@@ -136,7 +153,8 @@ def _fmt_trajectory3d(p: dict) -> str:
             f"  normal load n/n0 in [{p['normal_load_min']:.6g}, {p['normal_load_max']:.6g}], "
             f"energy per cycle W = {p['energy']:.8g}, {p['message']}"]
     rows += [f"  theta = {t:8.3f} deg  {k}" for t, k in zip(p["transitions_deg"], p["transition_kinds"])]
-    rows.append(f"plot written to {p['file']}")
+    if p["file"] is not None:
+        rows.append(f"plot written to {p['file']}")
     return "\n".join(rows)
 
 
@@ -150,6 +168,10 @@ def _diagram_grid(amax: float, n: int) -> np.ndarray:
     a = 1.0 + (amax - 1.0) * s * s
     return np.unique(a[a > 1.0])
 
+
+#: ``--help`` of ``--plot`` where the figure is optional (``trajectory``, ``trajectory3d``).
+PLOT_OR_JSON = ("draw the figure into FILE (a figure extension); required without --json, optional "
+                "with it (then the JSON has \"file\": null)")
 
 #: Largest ``--n`` of ``diagram`` (one full_slip_boundary, <= 25 ms, per value) and of
 #: ``surfaces`` (n^2 table points; n^2/2 exact points at about 0.5 ms each, hence the smaller cap).
@@ -224,10 +246,13 @@ def register(sub) -> None:
     add_json_flag(p)
     p.set_defaults(handler=_cmd_boundary)
 
-    p = sub.add_parser("trajectory", help="steady-state force path in the unit circle (Figs 3-4)")
+    p = sub.add_parser("trajectory", help="steady-state force path in the unit circle (Figs 3-4)",
+                       description="Steady state of the elliptical motion u = (A cos th, B sin th): "
+                       "regime, transitions, energy per cycle, and the force path in the unit circle "
+                       "(Figures 3-4) with --plot. Give --plot, --json or both.")
     p.add_argument("a", type=parse_real, metavar="A", help="major semi-axis [1]")
     p.add_argument("b", type=parse_real, metavar="B", help="minor semi-axis [1]")
-    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
+    p.add_argument("--plot", type=plot_path, default=None, metavar="FILE.png", help=PLOT_OR_JSON)
     add_json_flag(p)
     p.set_defaults(handler=_cmd_trajectory)
 
@@ -241,7 +266,7 @@ def register(sub) -> None:
         "the cycle), energy in units of (mu n0)^2/kt. C = 0 is trajectory A B. Plots the force "
         "path and the normal load over the cycle with the stick, slip and open phases; "
         "transitions are located to one sample (360/SAMPLES deg). Exit 1 if the state did not "
-        "become periodic.")
+        "become periodic. Give --plot, --json or both.")
     p.add_argument("a", type=parse_real, metavar="A", help="tangential semi-axis along x, kt*u_x/(mu*n0) [1]")
     p.add_argument("b", type=parse_real, metavar="B", help="tangential semi-axis along y, kt*u_y/(mu*n0) [1]")
     p.add_argument("--normal-amplitude", type=parse_real, default=0.0, metavar="C",
@@ -250,7 +275,7 @@ def register(sub) -> None:
                    help="phase of u_z ahead of u_x [deg] (default 0)")
     p.add_argument("--samples", type=int, default=3600,
                    help="samples per cycle (default 3600, 16 to 1000000)")
-    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
+    p.add_argument("--plot", type=plot_path, default=None, metavar="FILE.png", help=PLOT_OR_JSON)
     add_json_flag(p)
     p.set_defaults(handler=_cmd_trajectory3d, format_text=_fmt_trajectory3d)
 

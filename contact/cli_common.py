@@ -33,9 +33,11 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import difflib
 import json
 import math
 import os
+import re
 import secrets
 import sys
 import time
@@ -72,11 +74,83 @@ class UsageError(Exception):
     """An argparse error, raised instead of exiting so that ``--json`` can report it."""
 
 
+#: Token of a negative number (a value, not an option), as argparse recognises it.
+_NEGATIVE_NUMBER = re.compile(r"^-\d+$|^-\d*\.\d+$")
+
+
 class CLIParser(argparse.ArgumentParser):
-    """``ArgumentParser`` whose errors raise :class:`UsageError` (message includes the usage)."""
+    """``ArgumentParser`` whose errors raise :class:`UsageError` (message includes the usage).
+
+    An option nobody knows is reported by the parser of the subcommand it was given to, with
+    that subcommand's usage and the closest of its options (``cosim --normal-lod 5``:
+    "unrecognized arguments: --normal-lod 5 (did you mean --normal-load?)"), also when the
+    subcommand then misses a required argument; a mistyped subcommand gets the closest one.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._argv: list = []          # the arguments this parser was last given
+        self.subcommands: Any = None   # the subparsers action (:func:`make_parser`)
 
     def error(self, message: str):  # noqa: D401 - argparse API
+        choice = re.match(r"argument COMMAND: invalid choice: '(.*?)'", message)
+        if choice and self.subcommands is not None:
+            message += _did_you_mean([(choice.group(1), difflib.get_close_matches(
+                choice.group(1), list(self.subcommands.choices), n=1))])
+        if self.subcommands is None and not message.startswith("unrecognized arguments"):
+            unknown = self.unknown_options(self._argv)   # reported with the error that stopped the parse
+            if unknown:
+                message = f"{self.unrecognized(unknown)}; {message}"
         raise UsageError(f"{self.format_usage()}{self.prog}: error: {message}")
+
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse API
+        self._argv = [str(a) for a in (sys.argv[1:] if args is None else args)]
+        return super().parse_known_args(args, namespace)
+
+    def parse_args(self, args=None, namespace=None):  # noqa: D102 - argparse API
+        ns, extras = self.parse_known_args(args, namespace)
+        if extras:
+            sub = None
+            if self.subcommands is not None:
+                sub = self.subcommands.choices.get(getattr(ns, self.subcommands.dest, None))
+            target = sub if isinstance(sub, CLIParser) else self
+            target.error(target.unrecognized(extras))
+        return ns
+
+    def unknown_options(self, tokens: Sequence[str]) -> list:
+        """The tokens before ``--`` that look like options this parser does not know (not a
+        negative number, not an option or the unique prefix of one, ``--name=value`` by its name)."""
+        known = list(self._option_string_actions)
+        unknown = []
+        for tok in tokens:
+            if tok == "--":
+                break
+            if len(tok) < 2 or tok[0] not in self.prefix_chars or " " in tok or _NEGATIVE_NUMBER.match(tok):
+                continue
+            name = tok.split("=", 1)[0]
+            if name in known or (name.startswith("--") and any(o.startswith(name) for o in known)):
+                continue
+            if not name.startswith("--") and any(tok.startswith(o) for o in known if len(o) == 2):
+                continue           # a short option with its value attached, "-n3"
+            unknown.append(tok)
+        return unknown
+
+    def unrecognized(self, extras: Sequence[str]) -> str:
+        """argparse's "unrecognized arguments: ..." plus the closest option of this parser."""
+        options = [o for o in self._option_string_actions if o.startswith("--")]
+        pairs = [(tok.split("=", 1)[0], difflib.get_close_matches(tok.split("=", 1)[0], options, n=1))
+                 for tok in self.unknown_options(extras)]
+        return f"unrecognized arguments: {' '.join(extras)}" + _did_you_mean(pairs)
+
+
+def _did_you_mean(pairs: Sequence[tuple]) -> str:
+    """`` (did you mean X?)`` for ``(given, [closest])`` pairs with a match ("" for none)."""
+    hits = [(given, m[0]) for given, m in pairs if m]
+    if not hits:
+        return ""
+    if len(hits) == 1:
+        return f" (did you mean {hits[0][1]}?)"
+    return " (did you mean " + ", ".join(f"{m} for {g}" for g, m in hits) + "?)"
 
 
 def add_json_flag(parser: argparse.ArgumentParser) -> None:
@@ -169,6 +243,7 @@ def make_parser(prog: str, description: str, registrars: Iterable[Registrar] = (
     parser.add_argument("--version", action="version", version=f"%(prog)s {ver}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=CLIParser)
     sub.required = True
+    parser.subcommands = sub
     for register in registrars:
         register(sub)
     return parser

@@ -172,7 +172,6 @@ def test_bad_input_exit_2(capsys, tmp_path, monkeypatch, argv, name):
     ("df", 2, 1, "--method", "fast"),
     ("nonsense",),
     (),
-    ("trajectory", 2, 1),           # --plot is required
 ])
 def test_usage_errors_exit_2(capsys, argv):
     rc, out, err = run(capsys, *argv)
@@ -215,6 +214,18 @@ def test_trajectory_plot_and_json(capsys, tmp_path, a, b):
     assert p["energy"] == float(ss.energy)
     assert p["file"] == str(png)
     assert_png(png)
+
+
+@pytest.mark.parametrize("cmd", ["trajectory", "trajectory3d"])
+def test_trajectory_json_without_plot(capsys, tmp_path, monkeypatch, cmd):
+    """Issue 19: `trajectory`/`trajectory3d --json` without `--plot` refused to run; now the JSON
+    with "file": null and no file written. Without both it is exit 2 naming --plot, before any work."""
+    monkeypatch.chdir(tmp_path)
+    rc, p, _ = run_json(capsys, cmd, 2.0, 0.5)
+    assert rc == 0 and p["file"] is None and p["regime"] == contact.steady_state(2.0, 0.5).regime
+    rc, out, err = run(capsys, cmd, 2.0, 0.5)
+    assert rc == 2 and out == "" and err.startswith("frictionfmu: error: `--plot FILE` is required")
+    assert not any(tmp_path.iterdir())
 
 
 def test_diagram_plot_and_json(capsys, tmp_path):

@@ -186,6 +186,28 @@ def test_run_main_usage_error_exit_2(capsys, argv):
     assert set(json.loads(out)) == {"error"}
 
 
+@pytest.mark.parametrize("argv, usage, hint", [
+    (["ok", "2", "--jsn"], "usage: prog ok", "unrecognized arguments: --jsn (did you mean --json?)"),
+    (["ok", "--jsn"], "usage: prog ok",        # also when a required argument is missing
+     "unrecognized arguments: --jsn (did you mean --json?); the following arguments are required: x"),
+    (["ok", "2", "--jsn=1", "--zzz"], "usage: prog ok", "unrecognized arguments: --jsn=1 --zzz "
+     "(did you mean --json?)"),
+    (["ok", "-2", "--json"], None, None),      # a negative number is a value, not an option
+    (["okk", "2"], "usage: prog [-h]", "invalid choice: 'okk'"),
+])
+def test_mistyped_option_names_the_subcommand_and_the_closest_option(capsys, argv, usage, hint):
+    """Issue 19: `cosim --normal-lod 5` showed the top-level usage and no suggestion."""
+    rc = cc.run_main(_parser(), argv + ["--json"] if "--json" not in argv else argv)
+    out, err = capsys.readouterr()
+    if usage is None:
+        assert rc == 0 and json.loads(out)["x"] == -2.0
+        return
+    assert rc == 2 and err.startswith(usage) and hint in err
+    assert out.count("\n") == 1 and hint in json.loads(out)["error"]
+    if argv[0] == "okk":
+        assert "(did you mean ok?)" in err
+
+
 def test_run_main_input_error_exit_2(capsys):
     assert cc.run_main(_parser(), ["bad", "--json"]) == 2
     out, err = capsys.readouterr()

@@ -293,7 +293,7 @@ OPTIONS = st.one_of(
 def test_any_argument_list(capsys, cwd, cmd, extra, data):
     """Any argument list (positionals hostile or not, options in any order, repeated, unknown):
     exit 0, 1 or 2; with --json exactly one JSON object; no traceback; at most the one --plot
-    file written, and only on success."""
+    file written, and only on success (`trajectory --json` without --plot: none)."""
     pos = data.draw(st.lists(SMALL, min_size=max(POSITIONAL[cmd] + extra, 0),
                              max_size=max(POSITIONAL[cmd] + extra, 0)))
     opts = data.draw(st.lists(OPTIONS, max_size=2))
@@ -308,7 +308,7 @@ def test_any_argument_list(capsys, cwd, cmd, extra, data):
         p = one_json(out)
         assert ("error" in p) == (rc == 2)
     written = sorted(x.name for x in cwd.iterdir())
-    if rc in (0, 1) and cmd == "trajectory" and not helped:
+    if rc in (0, 1) and cmd == "trajectory" and not helped and "--plot" in argv:  # else --json only
         assert len(written) == 1 and written[0] == argv[len(argv) - 1 - argv[::-1].index("--plot") + 1]
         os.unlink(cwd / written[0])
     else:
