@@ -49,8 +49,8 @@ import numpy as np
 
 from . import ellipse, plots, plots3d
 from ._validation import FrictionInputError, check_scalar
-from .cli_common import (add_json_flag, make_parser, parse_real, plot_path, run_main, save_figure,
-                         to_jsonable)
+from .cli_common import (add_json_flag, make_parser, parse_int, parse_real, plot_path, run_main,
+                         save_figure, to_jsonable)
 
 __all__ = ["main", "build_parser", "register", "add_json_flag", "to_jsonable"]
 
@@ -273,7 +273,7 @@ def register(sub) -> None:
                    help="normal amplitude kn*|u_z|/n0 [1] (default 0: constant load)")
     p.add_argument("--normal-phase", type=parse_real, default=0.0, metavar="PSI",
                    help="phase of u_z ahead of u_x [deg] (default 0)")
-    p.add_argument("--samples", type=int, default=3600,
+    p.add_argument("--samples", type=parse_int, default=3600,
                    help="samples per cycle (default 3600, 16 to 1000000)")
     p.add_argument("--plot", type=plot_path, default=None, metavar="FILE.png", help=PLOT_OR_JSON)
     add_json_flag(p)
@@ -282,7 +282,7 @@ def register(sub) -> None:
     p = sub.add_parser("diagram", help="stick-slip diagram in the (a, b) plane (Figure 5)")
     p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
     p.add_argument("--amax", type=parse_real, default=4.0, help="largest a (default 4)")
-    p.add_argument("--n", type=int, default=60,
+    p.add_argument("--n", type=parse_int, default=60,
                    help=f"number of a values in (1, amax] (default 60, at most {N_MAX['diagram']})")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_diagram, format_text=_fmt_diagram)
@@ -290,7 +290,7 @@ def register(sub) -> None:
     p = sub.add_parser("surfaces", help="the four describing functions over 0<=b<=a<=4 (Figure 6)")
     p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
     p.add_argument("--amax", type=parse_real, default=4.0, help="largest a (default 4)")
-    p.add_argument("--n", type=int, default=None,
+    p.add_argument("--n", type=parse_int, default=None,
                    help="grid points per direction (default 81 with the table, 40 exact; at most "
                    f"{N_MAX['surfaces']}, {N_MAX['surfaces-exact']} exact)")
     p.add_argument("--method", choices=("auto", "table", "exact"), default="auto",

@@ -11,7 +11,8 @@ packages add, is written against this module:
   the JSON payload; :func:`add_json_flag` adds the standard ``--json`` flag,
   and ``set_defaults(format_text=g)`` with ``g(payload) -> str`` overrides the
   default human-readable rendering (:func:`format_text`).
-* Argument types: :func:`parse_real` (any float literal), :func:`plot_path`
+* Argument types: :func:`parse_real` (any float literal), :func:`parse_int` (a count of at
+  most 18 digits), :func:`plot_path`
   (a figure file name with a known extension); :func:`save_figure` writes a
   matplotlib figure.
 * :class:`Progress`: the one terminal progress bar.
@@ -59,6 +60,7 @@ __all__ = [
     "dumps",
     "format_text",
     "make_parser",
+    "parse_int",
     "parse_real",
     "plot_path",
     "run_main",
@@ -170,6 +172,30 @@ def parse_real(text: str) -> float:
         return float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"invalid number: {text!r}") from None
+
+
+#: Most digits :func:`parse_int` takes (every count of the CLI is far below 10**18; a longer one
+#: would only overflow where the count meets a float).
+INT_DIGITS = 18
+
+
+def parse_int(text: str) -> int:
+    """argparse type of a count (``--samples``, ``--max-periods``, ...): an integer literal of at
+    most :data:`INT_DIGITS` digits.
+
+    The range of each count is the library's to check (with a message naming it); this only
+    keeps numbers such as a 400-digit ``--max-periods`` (an ``OverflowError`` where the count met
+    a float) out.  Raises ``argparse.ArgumentTypeError("invalid integer: ...")``.
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"invalid integer: {text[:40]!r}") from None
+    if abs(value) >= 10 ** INT_DIGITS:
+        digits = len(str(abs(value)))
+        raise argparse.ArgumentTypeError(
+            f"invalid integer: {text.strip()[:12]}... ({digits} digits; at most {INT_DIGITS})")
+    return value
 
 
 #: File name extensions ``--plot`` accepts (formats of matplotlib's Agg canvas); the

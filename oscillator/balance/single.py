@@ -63,6 +63,7 @@ __all__ = [
     "optimal_normal_load",
     "frequency_grid",
     "MAX_GRID_POINTS",
+    "MAX_SCAN_LOADS",
 ]
 
 #: Normal loads of Figure 8 of the paper [N] (plus the stuck limit).
@@ -71,6 +72,11 @@ FIG8_LOADS: tuple = (0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 15.0, 20.0, STUCK)
 
 #: Most frequencies a :func:`frequency_grid` may have (1e7: 80 MB of floats, and every one is solved).
 MAX_GRID_POINTS = 10_000_000
+
+
+#: Most loads of :func:`optimal_normal_load`'s coarse scan (each a full harmonic-balance sweep of
+#: the band: 1000 sweeps of Figure 8's 361 frequencies at 0.03-0.05 s each, docs/limits.md).
+MAX_SCAN_LOADS = 1000
 
 
 def frequency_grid(fmin: float = 0.8, fmax: float = 1.7, step: float = 0.0025) -> np.ndarray:
@@ -429,14 +435,18 @@ def optimal_normal_load(system: Optional[ModalSystem] = None, *, fmin: float = 0
         The band and its grid [Hz] (Figure 8 by default).
     bounds : (float, float)
         Search interval for ``n`` [N], ``0 < lo < hi``.
+    n_scan : int
+        Loads of the coarse scan, 3 to :data:`MAX_SCAN_LOADS` (1000).
     """
     system = ModalSystem.yang_menq() if system is None else system
     lo, hi = (check_scalar("bounds[0]", bounds[0], minimum=0.0, strict=True),
               check_scalar("bounds[1]", bounds[1], minimum=0.0, strict=True))
     if not hi > lo:
         raise FrictionInputError(f"`bounds` must satisfy lo < hi, got {tuple(bounds)!r}")
-    if isinstance(n_scan, bool) or not isinstance(n_scan, (int, np.integer)) or n_scan < 3:
-        raise FrictionInputError(f"`n_scan` must be an integer >= 3, got {n_scan!r}")
+    if (isinstance(n_scan, bool) or not isinstance(n_scan, (int, np.integer))
+            or not 3 <= n_scan <= MAX_SCAN_LOADS):
+        raise FrictionInputError(f"`n_scan` must be an integer in [3, {MAX_SCAN_LOADS}] (each load is a "
+                                 f"harmonic-balance sweep of the band), got {n_scan!r}")
     grid = frequency_grid(fmin, fmax, step)
     prov = default_provider(provider)
     scan = []

@@ -16,7 +16,7 @@ with one contact (``docs/mhb.md``).  A 3D contact (``kn``, ``n0``) runs the 3D p
 from __future__ import annotations
 
 from contact import FrictionInputError
-from contact.cli_common import Progress, add_json_flag, parse_real
+from contact.cli_common import Progress, add_json_flag, parse_int, parse_real
 
 import dataclasses
 from pathlib import Path
@@ -154,9 +154,9 @@ def register(subparsers) -> None:
                    help="normal load [N] (>= 0; required without --model); a 3D contact: its preload n0 "
                    "(default: the model's)")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
-    p.add_argument("--steps-per-period", type=int, default=400, help="communication steps per period (default 400)")
+    p.add_argument("--steps-per-period", type=parse_int, default=400, help="communication steps per period (default 400)")
     p.add_argument("--tol", type=parse_real, default=1e-6, help="periodicity tolerance (default 1e-6)")
-    p.add_argument("--max-periods", type=int, default=5000, help="default 5000")
+    p.add_argument("--max-periods", type=parse_int, default=5000, help="default 5000")
     p.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
                    help="gauss-seidel (default) or jacobi (as libcosim's fixed-step master)")
     p.add_argument("--iterate", action="store_true",

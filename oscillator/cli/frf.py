@@ -25,11 +25,11 @@ import time
 import numpy as np
 
 from contact import FrictionInputError
-from contact.cli_common import Progress, add_json_flag, parse_real, plot_path, save_figure
+from contact.cli_common import Progress, add_json_flag, parse_int, parse_real, plot_path, save_figure
 
 from ..balance.describing import default_provider
 from ..balance.multi import multi_harmonic_balance
-from ..balance.single import frequency_grid, harmonic_balance, optimal_normal_load
+from ..balance.single import MAX_SCAN_LOADS, frequency_grid, harmonic_balance, optimal_normal_load
 from ..model.contacts import resolve_contacts
 from ..model.system import ModalSystem
 from ..report.compare import compare_frf_ti, compare_hb_ti
@@ -239,10 +239,10 @@ def _register_frf(subparsers) -> None:
                    help="frequency step of the time-integration points [Hz] (default 0.02)")
     p.add_argument("--plot", type=plot_path, metavar="FILE.png", default=None,
                    help="draw Figure 8 (checked before any computation: a figure extension)")
-    p.add_argument("--harmonics", type=int, default=None, metavar="H",
+    p.add_argument("--harmonics", type=parse_int, default=None, metavar="H",
                    help="multi-harmonic balance with harmonics 0..H (alternating frequency-time "
                    "evaluation of the exact contact law) instead of the single-term path")
-    p.add_argument("--samples", type=int, default=256, metavar="S",
+    p.add_argument("--samples", type=parse_int, default=256, metavar="S",
                    help="AFT samples per period with --harmonics (default 256, >= 4H + 4)")
     p.add_argument("--model", metavar="FILE", default=None,
                    help="modal model with its contacts (JSON, or a CSV mode table; docs/mhb.md) "
@@ -261,9 +261,9 @@ def register(subparsers) -> None:
     p.add_argument("--normal-load", type=parse_normal_load, required=True, metavar="N",
                    help="normal load [N] (a number or 'stuck')")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
-    p.add_argument("--steps-per-period", type=int, default=1024, help="default 1024")
+    p.add_argument("--steps-per-period", type=parse_int, default=1024, help="default 1024")
     p.add_argument("--tol", type=parse_real, default=1e-9, help="periodicity tolerance (default 1e-9)")
-    p.add_argument("--max-periods", type=int, default=20000, help="default 20000")
+    p.add_argument("--max-periods", type=parse_int, default=20000, help="default 20000")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_timeint)
 
@@ -277,8 +277,9 @@ def register(subparsers) -> None:
     p.add_argument("--bounds", type=parse_real, nargs=2, default=[0.2, 30.0], metavar=("LO", "HI"),
                    help="search interval [N] (default 0.2 30)")
     p.add_argument("--xtol", type=parse_real, default=1e-3, help="tolerance on n [N] (default 1e-3)")
-    p.add_argument("--n-scan", type=int, default=13,
-                   help="loads of the coarse log-spaced scan before Brent (default 13)")
+    p.add_argument("--n-scan", type=parse_int, default=13,
+                   help="loads of the coarse log-spaced scan before Brent (default 13, at most "
+                   f"{MAX_SCAN_LOADS}: each is a sweep of the band)")
     p.add_argument("--provider", choices=("auto", "table", "exact", "path"), default="auto")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_optimum, format_text=_fmt_optimum)

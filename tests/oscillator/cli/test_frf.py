@@ -241,3 +241,36 @@ def test_frf_hostile_sizes_issue13(capsys, argv, words):
     assert rc == 2 and all(w in p["error"] for w in words), p
     assert "`z`" not in p["error"] and len(p["error"]) < 300
     assert "Warning" not in err and "Traceback" not in err
+
+
+# ------------------------------------------------------------------ issue 19: hostile arguments
+BIG = "9" * 400
+
+
+@pytest.mark.parametrize("argv, option", [
+    (("timeint", "--normal-load", "5", "--freq", "1.3", "--max-periods", BIG), "--max-periods"),
+    (("timeint", "--normal-load", "5", "--freq", "1.3", "--steps-per-period", BIG), "--steps-per-period"),
+    (("frf", "--harmonics", "3", "--samples", BIG), "--samples"),
+    (("frf", "--harmonics", "-" + BIG), "--harmonics"),
+    (("optimum", "--n-scan", BIG), "--n-scan"),
+])
+def test_a_400_digit_count_is_exit_2(capsys, cwd, argv, option):
+    """Issue 19: `timeint --max-periods` (or `--steps-per-period`) with 400 digits was an
+    OverflowError traceback (the memory message divided the count by 1e9); every count is now an
+    integer of at most 18 digits, refused when the arguments are parsed."""
+    rc, out, err = run(capsys, *argv, "--json")
+    p = one_json(out)
+    assert rc == 2 and p["error"] == f"argument {option}: invalid integer: {argv[-1][:12]}... (400 digits; at most 18)"
+    assert "Traceback" not in err and len(err) < 1000
+
+
+def test_optimum_scan_is_bounded(capsys, cwd):
+    """Issue 19: `optimum --n-scan 100000000` ran without bound (1e8 harmonic-balance sweeps); the
+    scan is bounded like every other grid (MAX_SCAN_LOADS), refused before any sweep."""
+    from oscillator.balance.single import MAX_SCAN_LOADS
+
+    rc, out, err = run(capsys, "optimum", "--n-scan", "100000000", "--json")
+    p = one_json(out)
+    assert rc == 2 and p["error"].startswith(f"`n_scan` must be an integer in [3, {MAX_SCAN_LOADS}]")
+    assert "got 100000000" in p["error"] and "Traceback" not in err
+    assert f"at most {MAX_SCAN_LOADS}" in " ".join(run(capsys, "optimum", "--help")[1].split())
