@@ -3,8 +3,13 @@
 Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  The FMUs are
 ``--contact-fmu`` / ``--oscillator-fmu``, else those of :func:`oscillator.cosim.default_fmu_paths`
 (``$FRICTIONFMU_DIST``, ``./dist`` built from the current sources, else built once into the user
-cache); with ``--native`` the native build (docs/native.md).  The JSON says which build ran
-(``fmu_build``).
+cache); with ``--native`` the native build (docs/native.md).  The JSON says which build ran:
+``fmu_build`` is ``"native"`` when both FMUs are native (no Python at run time), else
+``"pythonfmu"``; ``fmu_builds`` gives each FMU's, ``{"contact": ..., "oscillator": ...}`` (``--native``
+with a 3D model runs the native contact with the pythonfmu ModalOscillator3D).  Every input is
+checked before an FMU runs: the contact against the contact FMU's parameter limits, the frequency
+against the oscillator FMU's step (:func:`oscillator.cosimulate`), the FMUs against the model (a 2D
+contact needs the 2D pair, a 3D one the 3D pair).
 
 The structure is Table 1 (``ModalSystem.yang_menq()``), or ``--model FILE``: a two-mode model
 with one contact (``docs/mhb.md``).  A 3D contact (``kn``, ``n0``) runs the 3D pair
@@ -105,7 +110,7 @@ def _cmd_cosim3d(args, system, ct) -> dict:
              periodicity_residual=r.periodicity_residual, residual_estimate=r.residual_estimate,
              success=r.success, message=r.message, steps=r.steps, step_size=r.step_size,
              steps_per_period=r.steps_per_period, coupling=r.coupling, fmu_build=r.fmu_build,
-             elapsed_s=r.elapsed)
+             fmu_builds=dict(r.fmu_builds), elapsed_s=r.elapsed)
     return _summary(d, r, contact_fmu, oscillator_fmu, ti)
 
 
@@ -123,8 +128,16 @@ def _summary(d: dict, r, contact_fmu, oscillator_fmu, ti) -> dict:
     return d
 
 
+def _build_text(p: dict) -> str:
+    """", native FMUs" (both native), ", native contact FMU, pythonfmu oscillator FMU" (mixed) or ""."""
+    builds = p.get("fmu_builds") or {}
+    if len(set(builds.values())) > 1:
+        return "".join(f", {builds[k]} {k} FMU" for k in ("contact", "oscillator"))
+    return ", native FMUs" if p.get("fmu_build") == "native" else ""
+
+
 def _fmt(p: dict) -> str:
-    build = ", native FMUs" if p.get("fmu_build") == "native" else ""
+    build = _build_text(p)
     if p.get("contact") == "3d":
         rows = [f"co-simulation of the 3D pair ({p['coupling']}{build}) at {p['freq_hz']:g} Hz, "
                 f"n0 = {p['n0']:g} N: {p['message']}",

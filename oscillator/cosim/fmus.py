@@ -25,13 +25,20 @@ from typing import Any, Optional
 
 import numpy as np
 
+from contact._law3d_step_kernels import AUX_LEN as AUX_3D
+from contact._law3d_step_kernels import SETUP_ERRORS as SETUP_ERRORS_3D
+from contact._law3d_step_kernels import contact3d_setup
+from contact._law_step_kernels import AUX_LEN as AUX_2D
+from contact._law_step_kernels import SETUP_ERRORS as SETUP_ERRORS_2D
+from contact._law_step_kernels import contact_setup
 from contact._validation import FrictionInputError
 
 from ..model.contacts import ContactSpec
 from ..model.system import ModalSystem
 
-__all__ = ["CONTACT_FMU", "OSCILLATOR_FMU", "FMU_BUILDS", "FMUPair", "FMUSlave", "check_fmu_build",
-           "default_fmu_paths", "fmu_build_of", "initialize_pair", "logging_callbacks", "release_callbacks"]
+__all__ = ["CONTACT_FMU", "OSCILLATOR_FMU", "FMU_BUILDS", "FMUPair", "FMUSlave", "check_contact_parameters",
+           "check_fmu_build", "default_fmu_paths", "fmu_build_of", "fmu_builds_of", "initialize_pair",
+           "logging_callbacks", "release_callbacks"]
 
 CONTACT_FMU = "FrictionContact2D.fmu"
 OSCILLATOR_FMU = "ModalOscillator2DOF.fmu"
@@ -39,9 +46,12 @@ OSCILLATOR_FMU = "ModalOscillator2DOF.fmu"
 FMU_BUILDS = ("pythonfmu", "native")
 
 #: Variables a contact FMU must have (the master reads and writes them).
-CONTACT_VARIABLES = ("u_x", "u_y", "f_x", "f_y", "dissipated_energy", "mu", "normal_load")
+CONTACT_VARIABLES = ("u_x", "u_y", "f_x", "f_y", "dissipated_energy", "k_xx", "k_xy", "k_yy", "mu",
+                     "normal_load")
 #: Variables an oscillator FMU must have.
 OSCILLATOR_VARIABLES = ("f_x", "f_y", "x", "y", "v_x", "v_y", "frequency", "input_hold")
+#: A variable that only the 3D FMU of each kind has (``FrictionContact3D``, ``ModalOscillator3D``).
+VARIABLE_3D = {"contact": "u_z", "oscillator": "f_z"}
 
 
 def check_fmu_build(fmus: Any, name: str = "fmus") -> str:
@@ -94,6 +104,61 @@ def fmu_build_of(*fmus) -> str:
         mds.append(f)
     native = all(md.coSimulation is not None and not md.coSimulation.needsExecutionTool for md in mds)
     return "native" if native and mds else "pythonfmu"
+
+
+def fmu_builds_of(contact, oscillator) -> dict:
+    """The build of each FMU of a pair: ``{"contact": ..., "oscillator": ...}``, each
+    ``"native"`` or ``"pythonfmu"`` (:func:`fmu_build_of`; model descriptions or paths).
+
+    A pair may mix the builds (``cosim --native`` with a 3D model: the native contact and the
+    pythonfmu ModalOscillator3D); ``fmu_build_of(contact, oscillator)`` is ``"native"`` only when
+    both are.
+    """
+    return {"contact": fmu_build_of(contact), "oscillator": fmu_build_of(oscillator)}
+
+
+def check_contact_parameters(k, mu: float, load: float, kn: Optional[float] = None) -> None:
+    """Raise unless the contact FMU takes these parameters: the rules its
+    ``fmi2ExitInitializationMode`` applies, checked before any FMU runs.
+
+    ``kn`` ``None``: FrictionContact2D (``k_xx, k_xy, k_yy, mu, normal_load``; the kernel
+    ``contact._law_step_kernels.contact_setup``), else FrictionContact3D with the preload ``load``
+    (``kt_xx, kt_xy, kt_yy, kn, mu, n0``; ``contact._law3d_step_kernels.contact3d_setup``): the
+    kernels both builds of the FMUs run, so the ranges are exactly those of ``docs/fmu.md``
+    (``k`` and ``kn`` in [1e-300, 1e300] N/m, the slip limit ``mu * load`` 0 or in [1e-300, 1e300]
+    N, ``k`` over it in [1e-300, 1e300] 1/m).
+
+    Raises
+    ------
+    FrictionInputError
+        The FMU's message, "`kn` must be in [1e-300, 1e300] N/m, got kt_xx=20.0, ...", after
+        "the FrictionContact3D FMU does not take this contact: ".
+    """
+    k = np.asarray(k, dtype=float)
+    if kn is None:
+        names = ("k_xx", "k_xy", "k_yy", "mu", "normal_load")
+        par, errors, what = [k[0, 0], k[0, 1], k[1, 1], mu, load], SETUP_ERRORS_2D, "FrictionContact2D"
+        code = contact_setup(np.array(par, dtype=float), np.zeros(AUX_2D))
+    else:
+        names = ("kt_xx", "kt_xy", "kt_yy", "kn", "mu", "n0")
+        par, errors, what = [k[0, 0], k[0, 1], k[1, 1], kn, mu, load], SETUP_ERRORS_3D, "FrictionContact3D"
+        code = contact3d_setup(np.array(par, dtype=float), np.zeros(AUX_3D))
+    if code:
+        var, rule = errors[code]
+        got = ", ".join(f"{n}={float(v)!r}" for n, v in zip(names, par))
+        raise FrictionInputError(f"the {what} FMU does not take this contact (its parameter limits, "
+                                 f"docs/fmu.md): `{var}` {rule}, got {got}")
+
+
+def check_not_3d(slave: "FMUSlave", kind: str, path) -> None:
+    """Raise if ``slave`` is the 3D FMU of its ``kind`` ("contact", "oscillator") where the 2D pair
+    runs (a 2D contact: Table 1, or a ``--model`` contact without ``kn``)."""
+    if VARIABLE_3D[kind] in slave.vr:
+        name = "FrictionContact3D" if kind == "contact" else "ModalOscillator3D"
+        raise FrictionInputError(
+            f"`{kind}_fmu` {str(path)!r} is a {name} FMU (it has {VARIABLE_3D[kind]!r}), but the contact is 2D: "
+            f"the 2D pair (FrictionContact2D.fmu, ModalOscillator2DOF.fmu) runs Table 1 and a model "
+            f"contact without kn, n0; the 3D pair needs a model with a 3D contact (kn, n0)")
 
 
 _EXTRACTED: dict = {}
@@ -274,6 +339,8 @@ class FMUPair:
         The build that runs: ``"native"`` if both model descriptions say
         ``needsExecutionTool="false"``, else ``"pythonfmu"`` (read from the
         FMUs, so it is right for paths given too).
+    fmu_builds : dict
+        The build of each, ``{"contact": ..., "oscillator": ...}`` (:func:`fmu_builds_of`).
     """
 
     def __init__(self, contact_fmu=None, oscillator_fmu=None, *, fmus: str = "pythonfmu") -> None:
@@ -292,14 +359,26 @@ class FMUPair:
         except BaseException:
             self.oscillator.close(terminate=False)
             raise
+        try:
+            self._check_variables()
+        except FrictionInputError:
+            self.contact.close(terminate=False)
+            self.oscillator.close(terminate=False)
+            raise
+        self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
+        self.fmu_builds = fmu_builds_of(self.contact.md, self.oscillator.md)
+        self._used = False
+
+    def _check_variables(self) -> None:
+        """Raise unless the two FMUs are a FrictionContact2D and a ModalOscillator2DOF."""
+        check_not_3d(self.contact, "contact", self.contact_path)
+        check_not_3d(self.oscillator, "oscillator", self.oscillator_path)
         for name in CONTACT_VARIABLES:
             if name not in self.contact.vr:
                 raise FrictionInputError(f"`contact_fmu` has no variable {name!r}: not a FrictionContact2D FMU")
         for name in OSCILLATOR_VARIABLES:
             if name not in self.oscillator.vr:
                 raise FrictionInputError(f"`oscillator_fmu` has no variable {name!r}: not a ModalOscillator2DOF FMU")
-        self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
-        self._used = False
 
     def reset(self) -> None:
         """``fmi2Reset`` both FMUs, unless this is their first run."""

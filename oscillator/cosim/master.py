@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Union
 
@@ -53,14 +53,15 @@ from contact.law import Contact2D, ContactState
 from contact.law3d import Contact3D, ContactState3D
 
 from ..model.contacts import ContactSpec, resolve_contact, resolve_contacts
+from ..model.discretize import ModalPropagator
 from ..model.system import ModalSystem
 from ..timeint.periodicity import (fundamental_fields, periodicity_fields, poincare_update,
                                    scaled_change)
 from ..timeint.contacts import contacts_initial_state
-from ..timeint.single import TimeIntResult, initial_state
+from ..timeint.single import TimeIntResult, check_timeint_memory, initial_state
 from .couplings import Coupling, Exchange, coupling_for
-from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_fmu_build, contact_parameters, default_fmu_paths,
-                   fmu_build_of, initialize_pair, oscillator_parameters)
+from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_contact_parameters, check_fmu_build, contact_parameters,
+                   default_fmu_paths, fmu_build_of, fmu_builds_of, initialize_pair, oscillator_parameters)
 
 __all__ = ["Cosim3DResult", "CosimResult", "cosimulate", "cosimulate3d", "initial_contact3d",
            "initial_contact_force", "initial_modal"]
@@ -82,8 +83,11 @@ class CosimResult(TimeIntResult):
     max_iterations_used : int
         Largest number of sweeps of one step (1 without iteration).
     fmu_build : str
-        ``"native"`` or ``"pythonfmu"``: the build of the FMUs that ran
-        (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
+        ``"native"`` or ``"pythonfmu"``: the build of the FMUs that ran, ``"native"`` only if
+        both are (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
+    fmu_builds : dict
+        The build of each FMU, ``{"contact": ..., "oscillator": ...}`` (a pair given by paths may
+        mix them).
 
     ``q`` are the modal displacements recovered from the contact motion
     (``q = Phi^-T (x, y)``), ``f`` the force on the ground (``-`` the contact
@@ -99,13 +103,14 @@ class CosimResult(TimeIntResult):
     iterations: int = 0
     max_iterations_used: int = 1
     fmu_build: str = "pythonfmu"
+    fmu_builds: dict = field(default_factory=lambda: {"contact": "pythonfmu", "oscillator": "pythonfmu"})
 
     def to_dict(self) -> dict:
         d = super().to_dict()
         d.update(step_size=self.step_size, steps_per_period=self.steps_per_period,
                  coupling=self.coupling, iterations=self.iterations,
                  max_iterations_used=self.max_iterations_used, elapsed_s=self.elapsed,
-                 fmu_build=self.fmu_build)
+                 fmu_build=self.fmu_build, fmu_builds=dict(self.fmu_builds))
         return d
 
 
@@ -166,6 +171,30 @@ def _run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_iter
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
     itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
     return f0, nper, min_p, max_p, max_it, tol, itol, coupling_for(coupling, iterate)
+
+
+def _step_size(system: ModalSystem, f0: float, nper: int, max_p: int, d: int) -> float:
+    """The communication step ``h = 1 / (f0 nper)`` [s], checked before any FMU runs: the run's
+    memory (:func:`oscillator.timeint.single.check_timeint_memory`: ``19 + 15 d`` numbers per step,
+    the period's record, ``3 d + 1``, and the FMU outputs kept as Python lists), ``h`` and the end
+    time ``max_p / f0`` finite and > 0, and the oscillator FMU's exact step over ``h``
+    representable (its maps, :class:`oscillator.model.discretize.ModalPropagator`, the code both
+    oscillator FMUs run, finite: for Table 1 at 400 steps per period they are not below about
+    ``freq_hz = 3e-47`` Hz, ``h = 8.5e43`` s)."""
+    check_timeint_memory(nper, max_p, 19 + 15 * d)
+    h = 1.0 / (f0 * nper)
+    if not (math.isfinite(h) and h > 0.0 and math.isfinite(max_p / f0)):
+        raise FrictionInputError(f"`freq_hz` must give a finite communication step 1 / (freq_hz steps_per_period) > 0 "
+                                 f"and end time max_periods / freq_hz, got freq_hz = {f0!r} with {nper} steps per "
+                                 f"period and at most {max_p} periods")
+    with np.errstate(all="ignore"):
+        maps = ModalPropagator.from_system(system, f0).maps(h)
+        finite = all(np.all(np.isfinite(m)) for m in (maps.Phi, maps.Gamma_e, maps.Gamma_0, maps.Gamma_1))
+    if not finite:
+        raise FrictionInputError(f"`freq_hz` is too small for the oscillator FMU: its exact step over h = 1 / "
+                                 f"(freq_hz steps_per_period) = {h:.3g} s is not representable (got freq_hz = {f0!r}; "
+                                 "raise freq_hz or steps_per_period)")
+    return h
 
 
 def _check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
@@ -263,7 +292,7 @@ def _run(x: Exchange, coupling: Coupling, rec: _Periods, nper: int, h: float, mi
 
 def _result(system: ModalSystem, spec: ContactSpec, f0: float, nper: int, h: float,
             x: Exchange, rec: _Periods, tol: float, steps: int, elapsed: float,
-            coupling: Coupling, fmu_build: str) -> CosimResult:
+            coupling: Coupling, pair) -> CosimResult:
     """Post-processing of the last period (:mod:`oscillator.timeint.periodicity`)."""
     omega = 2.0 * math.pi * f0
     xs, es, F = rec.xs, rec.es, rec.F
@@ -285,7 +314,7 @@ def _result(system: ModalSystem, spec: ContactSpec, f0: float, nper: int, h: flo
         t=tt, q=q, x=xs[:, 0].copy(), y=xs[:, 1].copy(), f=rec.fs.copy(), slip=slip,
         state=_state(x), steps=steps, elapsed=elapsed, step_size=h, steps_per_period=nper,
         coupling=coupling.name, iterations=x.sweeps, max_iterations_used=x.max_used,
-        fmu_build=fmu_build)
+        fmu_build=pair.fmu_build, fmu_builds=dict(pair.fmu_builds))
 
 
 def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem] = None,
@@ -354,17 +383,27 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
     Returns
     -------
     CosimResult
-        ``fmu_build`` says which build ran.
+        ``fmu_build`` says which build ran (``fmu_builds``: of each FMU).
+
+    Raises
+    ------
+    FrictionInputError
+        Before any FMU runs: a load or contact the contact FMU refuses
+        (:func:`oscillator.cosim.fmus.check_contact_parameters`: ``mu n`` 0 or in
+        [1e-300, 1e300] N, ...), a frequency whose step the oscillator FMU cannot take
+        (``h = 1 / (freq_hz steps_per_period)`` so large that its exact step overflows, or not
+        finite), sizes beyond the memory limit, or FMUs of the 3D pair.
     """
     own = not isinstance(fmus, FMUPair)
     if own and not (fmus is None or (isinstance(fmus, str) and fmus in FMU_BUILDS)):
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, FMU_BUILDS))} or an "
                                  f"FMUPair, got {fmus!r}")
     system, spec = _check_system(system, normal_load)
+    check_contact_parameters(spec.k, spec.mu, spec.normal_load)     # what the contact FMU takes
     f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
         freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
         iterate)
-    h = 1.0 / (f0 * nper)
+    h = _step_size(system, f0, nper, max_p, 2)
     omega = 2.0 * math.pi * f0
     q0, qd0 = initial_modal(system, initial, omega)
     f_start = initial_contact_force(system, spec, initial, omega, h)   # on the ground
@@ -381,7 +420,7 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         elapsed = time.perf_counter() - t_start
         if own:
             pair.close()
-    return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair.fmu_build)
+    return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair)
 
 
 # ------------------------------------------------------------------ the 3D pair
@@ -408,6 +447,9 @@ class Cosim3DResult:
         As :class:`oscillator.TimeIntResult`.
     steps, step_size, steps_per_period, coupling, fmu_build, elapsed
         As :class:`CosimResult`.
+    fmu_builds : dict
+        The build of each FMU (``cosim --native``: ``{"contact": "native", "oscillator":
+        "pythonfmu"}``, there being no native ModalOscillator3D).
     """
 
     freq_hz: float
@@ -435,6 +477,7 @@ class Cosim3DResult:
     coupling: str
     fmu_build: str
     elapsed: float
+    fmu_builds: dict = field(default_factory=lambda: {"contact": "pythonfmu", "oscillator": "pythonfmu"})
 
 
 class _Pair3D:
@@ -447,13 +490,17 @@ class _Pair3D:
         except BaseException:
             self.oscillator.close(terminate=False)
             raise
-        for slave, names, what in ((self.contact, ("u_z", "f_z", "kn", "n0"), "FrictionContact3D"),
-                                   (self.oscillator, ("f_z", "z", "phi_1z"), "ModalOscillator3D")):
+        for slave, names, what, path, kind in (
+                (self.contact, ("u_z", "f_z", "kn", "n0"), "FrictionContact3D", contact_fmu, "contact"),
+                (self.oscillator, ("f_z", "z", "phi_1z"), "ModalOscillator3D", oscillator_fmu, "oscillator")):
             missing = [n for n in names if n not in slave.vr]
             if missing:
                 self.close()
-                raise FrictionInputError(f"the {what} FMU has no variable {missing[0]!r}: not a {what} FMU")
+                raise FrictionInputError(
+                    f"the contact is 3D (kn, n0): `{kind}_fmu` must be a {what} FMU, but {str(path)!r} has no "
+                    f"variable {missing[0]!r} (the 3D pair is FrictionContact3D.fmu and ModalOscillator3D.fmu)")
         self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
+        self.fmu_builds = fmu_builds_of(self.contact.md, self.oscillator.md)
 
     def close(self) -> None:
         self.contact.close()
@@ -560,12 +607,20 @@ def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscil
     Returns
     -------
     Cosim3DResult
+
+    Raises
+    ------
+    FrictionInputError
+        As :func:`cosimulate`, before any FMU runs: the contact's ``kt``, ``kn``, ``mu``, ``n0``
+        outside FrictionContact3D's limits (``kn`` and ``mu n0`` in [1e-300, 1e300], ...), a
+        frequency the oscillator cannot step, sizes beyond the memory limit.
     """
     ct = _contact3d(system, contact)
+    check_contact_parameters(ct.k, ct.mu, ct.n0, kn=ct.kn)           # what FrictionContact3D takes
     f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
         freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
         iterate)
-    h = 1.0 / (f0 * nper)
+    h = _step_size(system, f0, nper, max_p, 3)
     scale = ct.n0 if ct.n0 > 0.0 else 1.0
     start = initial_contact3d(system, ct, initial, 2.0 * math.pi * f0, h)
     if contact_fmu is None or oscillator_fmu is None:
@@ -593,4 +648,4 @@ def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscil
         cycles=rec.p, periodicity_residual=rec.res, residual_estimate=rec.est, success=rec.periodic,
         message=periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, tol, rec.hist)["message"],
         steps=steps, step_size=h, steps_per_period=nper, coupling=scheme.name, fmu_build=pair.fmu_build,
-        elapsed=elapsed)
+        elapsed=elapsed, fmu_builds=dict(pair.fmu_builds))

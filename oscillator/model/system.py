@@ -94,9 +94,11 @@ def _check_modal_scale(mass: np.ndarray, freq_hz: np.ndarray, damping_ratio: np.
                                  f"{limit}, got {float(value)!r}")
 
 
-def _check_stuck_scale(shape_name: str, k_name: str, shp: np.ndarray, k: np.ndarray) -> None:
+def _check_stuck_scale(shape_name: str, k_name: str, shp: np.ndarray, k: np.ndarray,
+                       what: str = "the stuck contact stiffness phi_r^T k phi_r") -> None:
     """Raise if the stuck contact stiffness ``|phi_r|^2 |k|`` of a mode exceeds :data:`MAX_MODAL`,
-    naming the mode shape or the stiffness (whichever is further from 1)."""
+    naming the mode shape or the stiffness (whichever is further from 1); ``what`` names the
+    quantity (a 3D contact's normal column: ``kn phi_rz^2``)."""
     with np.errstate(divide="ignore"):
         lp = 2.0 * np.log10(np.max(np.abs(shp), axis=1))
     lk = np.log10(np.max(np.abs(k)))
@@ -105,7 +107,7 @@ def _check_stuck_scale(shape_name: str, k_name: str, shp: np.ndarray, k: np.ndar
     if np.any(total > lim):
         i = int(np.argmax(total > lim))
         name = shape_name if lp[i] >= lk else k_name
-        raise FrictionInputError(f"`{name}` is too large: the stuck contact stiffness phi_r^T k phi_r "
+        raise FrictionInputError(f"`{name}` is too large: {what} "
                                  f"of mode {i} (about 10^{total[i]:.0f} N/m) must stay <= {MAX_MODAL:g}")
 
 
@@ -204,6 +206,9 @@ class ModalSystem:
             set_(self, "contacts", tuple(check_contacts(self, self.contacts)))
         for i, c in enumerate(self.contacts):
             _check_stuck_scale(f"contacts[{i}].mode_shape", f"contacts[{i}].k", c.mode_shape[:, :2], c.k)
+            if c.is_3d:            # the normal spring of a closed contact, kn phi_rz^2
+                _check_stuck_scale(f"contacts[{i}].mode_shape", f"contacts[{i}].kn", c.mode_shape[:, 2:3],
+                                   np.array([[c.kn]]), "the normal contact stiffness kn phi_rz^2")
         _check_stuck_scale("mode_shape", "contact_stiffness", shp, k)
 
     # ------------------------------------------------------------ factories

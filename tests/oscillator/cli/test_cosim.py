@@ -36,10 +36,12 @@ def test_native_flag(native_dist, monkeypatch, capsys):  # noqa: F811
     monkeypatch.setenv("FRICTIONFMU_DIST", str(native_dist))
     rc, nat = _run(capsys, ARGS + ["--native"])
     assert rc == 0 and nat["fmu_build"] == "native"
+    assert nat["fmu_builds"] == {"contact": "native", "oscillator": "native"}
     assert nat["contact_fmu"] == str(native_dist / "native" / "FrictionContact2D.fmu")
     assert nat["oscillator_fmu"] == str(native_dist / "native" / "ModalOscillator2DOF.fmu")
     rc, py = _run(capsys, ARGS)
     assert rc == 0 and py["fmu_build"] == "pythonfmu"
+    assert py["fmu_builds"] == {"contact": "pythonfmu", "oscillator": "pythonfmu"}
     assert py["contact_fmu"] == str(native_dist / "FrictionContact2D.fmu")
     assert set(nat) == set(py)
     for key in ("amp_x", "amp_y", "aspect_ratio", "energy_per_cycle"):
@@ -53,6 +55,7 @@ def test_explicit_paths_win(native_dist, native_fmus, monkeypatch, capsys):  # n
     monkeypatch.setenv("FRICTIONFMU_DIST", str(native_dist))
     rc, d = _run(capsys, ARGS + ["--native", "--contact-fmu", str(native_dist / "FrictionContact2D.fmu")])
     assert rc == 0 and d["fmu_build"] == "pythonfmu"               # a pythonfmu contact in the pair
+    assert d["fmu_builds"] == {"contact": "pythonfmu", "oscillator": "native"}
     assert d["oscillator_fmu"] == str(native_dist / "native" / "ModalOscillator2DOF.fmu")
 
 
@@ -152,6 +155,11 @@ def test_model_3d_native_contact(fmus3d, native_fmus, tmp_path, monkeypatch, cap
     assert nat["oscillator_fmu"] == py["oscillator_fmu"] == str(dist / "ModalOscillator3D.fmu")
     for key in ("amp_x", "amp_y", "amp_z", "open_fraction"):
         assert nat[key] == pytest.approx(py[key], rel=1e-12, abs=0.0), key
+    # issue 19: it said "fmu_build": "pythonfmu" although the contact is native; each FMU's build now
+    assert nat["fmu_build"] == "pythonfmu" and nat["fmu_builds"] == {"contact": "native", "oscillator": "pythonfmu"}
+    assert py["fmu_builds"] == {"contact": "pythonfmu", "oscillator": "pythonfmu"}
+    main(args[:-1] + ["--native"])
+    assert "native contact FMU, pythonfmu oscillator FMU" in capsys.readouterr().out.splitlines()[0]
     (dist / "native" / "FrictionContact3D.fmu").unlink()
     rc, d = _run(capsys, args + ["--native"])
     assert rc == 2 and "no native FrictionContact3D.fmu" in d["error"]
@@ -166,3 +174,70 @@ def test_model_3d_native_contact(fmus3d, native_fmus, tmp_path, monkeypatch, cap
 def test_model_bad_input_exits_2(argv, match, capsys):
     rc, d = _run(capsys, ["cosim", "--freq", "1.1", "--json"] + argv)
     assert rc == 2 and match in d["error"], d
+
+
+# --------------------------------------------------------------------------- issue 19: hostile input
+def _model(tmp_path, **contact) -> str:
+    """docs/examples/table1_3d.json with its contact's fields replaced (its CSV copied beside it)."""
+    d = json.loads(MODEL3D.read_text())
+    d["contacts"][0].update(contact)
+    shutil.copy2(EXAMPLES / d["modes"], tmp_path / d["modes"])
+    (tmp_path / "m.json").write_text(json.dumps(d))
+    return str(tmp_path / "m.json")
+
+
+@pytest.fixture
+def no_fmu_runs(monkeypatch):
+    """Any FMU opened by the co-simulation fails the test: the input must be refused before."""
+    from oscillator.cosim import master
+
+    def opened(*a, **k):
+        raise AssertionError("an FMU was opened")
+
+    monkeypatch.setattr(master.FMUPair, "__init__", opened)
+    monkeypatch.setattr(master._Pair3D, "__init__", opened)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--normal-load", "1e-320", "--freq", "1.3"],
+     ["FrictionContact2D FMU does not take this contact", "`normal_load`", "[1e-300, 1e300] N", "1e-320"]),
+    (["--normal-load", "5", "--freq", "1e-320"], ["`freq_hz` must give a finite communication step", "1e-320"]),
+    (["--normal-load", "5", "--freq", "1e-100"], ["`freq_hz` is too small for the oscillator FMU", "2.5e+97 s"]),
+    (["--normal-load", "5", "--freq", "1.3", "--max-periods", "100000000000"], ["`max_periods` must be <= "]),
+    (["--model", "n0=5e-324", "--freq", "1"],
+     ["FrictionContact3D FMU does not take this contact", "`n0` the slip limit mu*n0", "n0=5e-324"]),
+    (["--model", "kn=5e-324", "--freq", "1"],
+     ["FrictionContact3D FMU does not take this contact", "`kn` must be in [1e-300, 1e300] N/m", "kn=5e-324"]),
+])
+def test_inputs_the_fmus_refuse_exit_2_before_any_fmu_runs(tmp_path, capsys, no_fmu_runs, argv, words):
+    """Issue 19: each was an FMICallException traceback from inside the run (fmi2ExitInitializationMode
+    fatal, fmi2DoStep discard). `frf` accepts the n0/kn models; `cosim` refuses them with the FMU's
+    limits (docs/fmu.md), before any FMU is opened."""
+    if argv[0] == "--model":
+        name, value = argv[1].split("=")
+        argv = ["--model", _model(tmp_path, **{name: float(value)})] + argv[2:]
+    rc, d = _run(capsys, ["cosim", "--json"] + argv)
+    assert rc == 2 and all(w in d["error"] for w in words), d
+
+
+def test_the_3d_contact_fmu_without_a_3d_model_exits_2(fmus, fmus3d, capsys):  # noqa: F811
+    """Issue 19: `cosim --contact-fmu FrictionContact3D.fmu` on Table 1 was `KeyError: 'k_xx'`; a 2D
+    FMU given for a 3D model names the mismatch too."""
+    rc, d = _run(capsys, ARGS + ["--contact-fmu", str(fmus3d["contact"])])
+    assert rc == 2 and "is a FrictionContact3D FMU" in d["error"] and "the contact is 2D" in d["error"], d
+    rc, d = _run(capsys, ARGS + ["--oscillator-fmu", str(fmus3d["oscillator"]), "--contact-fmu", str(fmus["contact"])])
+    assert rc == 2 and "is a ModalOscillator3D FMU" in d["error"], d
+    rc, d = _run(capsys, ["cosim", "--model", str(MODEL3D), "--freq", "1", "--json", "--contact-fmu",
+                          str(fmus["contact"]), "--oscillator-fmu", str(fmus3d["oscillator"])])
+    assert rc == 2 and "the contact is 3D" in d["error"] and "must be a FrictionContact3D FMU" in d["error"], d
+
+
+def test_a_mistyped_option_shows_the_cosim_usage(capsys):
+    """Issue 19: `cosim --normal-lod 5` showed the top-level usage and no suggestion."""
+    rc = main(["cosim", "--normal-lod", "5", "--freq", "1.3", "--json"])
+    cap = capsys.readouterr()
+    assert rc == 2 and cap.err.startswith("usage: frictionfmu cosim ")
+    assert json.loads(cap.out) == {"error": "unrecognized arguments: --normal-lod 5 (did you mean --normal-load?)"}
+    assert main(["cosim", "--normal-lod", "5"]) == 2            # --freq missing too: still the suggestion
+    err = capsys.readouterr().err
+    assert err.startswith("usage: frictionfmu cosim ") and "did you mean --normal-load?" in err

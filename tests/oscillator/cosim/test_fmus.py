@@ -114,3 +114,66 @@ def test_a_pair_that_never_ran_is_freed_without_fmi2_terminate(native_fmus, caps
     with FMUPair(native_fmus["contact"], native_fmus["oscillator"]) as p:
         assert p.fmu_build == "native"
     assert "illegal call sequence" not in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------ issue 19: checked before an FMU runs
+from _support.contact3d_fmu import fmu3d, open3d  # noqa: E402,F401 (session fixture)
+from _support.fmu import open_contact  # noqa: E402
+from oscillator.cosim.fmus import check_contact_parameters, fmu_builds_of  # noqa: E402
+
+# (k, mu, load, kn): kn None is FrictionContact2D; each within or just outside docs/fmu.md's limits
+CONTACTS = [
+    (20.0, 0.5, 5.0, None), (20.0, 0.5, 1e-320, None), (20.0, 0.5, 0.0, None), (20.0, 0.0, 5.0, None),
+    (1e-301, 0.5, 5.0, None), (20.0, 1e300, 1e300, None), (1e300, 0.5, 1e-290, None),
+    (20.0, 0.5, 1.0, 40.0), (20.0, 0.5, 5e-324, 40.0), (20.0, 0.5, 1.0, 5e-324), (20.0, 0.5, 0.0, 40.0),
+    (20.0, 0.5, 1.0, 1e301), (1e300, 0.5, 1e-290, 40.0), (20.0, 1e300, 1e300, 40.0),
+]
+
+
+def _fmu_takes(path, k, mu, load, kn) -> bool:
+    """Does the FMU itself pass fmi2ExitInitializationMode with these parameters?"""
+    if kn is None:
+        params = {"k_xx": k, "k_xy": 0.0, "k_yy": k, "mu": mu, "normal_load": load}
+        s = open_contact(path, params, init=False)
+    else:
+        params = {"kt_xx": k, "kt_xy": 0.0, "kt_yy": k, "kn": kn, "mu": mu, "n0": load}
+        s = open3d(path, params, init=False)
+    try:
+        s.fmu.exitInitializationMode()
+        return True
+    except Exception:
+        return False
+    finally:
+        s.close()
+
+
+@pytest.mark.parametrize("k, mu, load, kn", CONTACTS)
+def test_contact_parameters_are_checked_as_the_fmu_checks_them(fmus, fmu3d, k, mu, load, kn):  # noqa: F811
+    """Issue 19: `cosim --normal-load 1e-320` and a model with n0 or kn of 5e-324 reached the FMU,
+    whose fmi2ExitInitializationMode failed (an FMICallException traceback). The driver now checks the
+    contact before any FMU runs with the FMU's own setup kernel: it refuses exactly what the FMU
+    refuses (reference: the pythonfmu FMU's fmi2ExitInitializationMode on the same parameters)."""
+    takes = _fmu_takes(fmus["contact"] if kn is None else fmu3d, k, mu, load, kn)
+    kk = [[k, 0.0], [0.0, k]]
+    if takes:
+        check_contact_parameters(kk, mu, load, kn=kn)
+    else:
+        name = "FrictionContact2D" if kn is None else "FrictionContact3D"
+        with pytest.raises(FrictionInputError, match=f"the {name} FMU does not take this contact"):
+            check_contact_parameters(kk, mu, load, kn=kn)
+
+
+def test_each_fmu_build_is_reported(fmus, native_fmus):  # noqa: F811
+    """Issue 19: a mixed pair was reported as one build ("pythonfmu"); `fmu_builds` gives each."""
+    assert fmu_builds_of(native_fmus["contact"], fmus["oscillator"]) == {"contact": "native",
+                                                                         "oscillator": "pythonfmu"}
+    with FMUPair(native_fmus["contact"], fmus["oscillator"]) as p:
+        assert p.fmu_build == "pythonfmu" and p.fmu_builds == {"contact": "native", "oscillator": "pythonfmu"}
+    with FMUPair(native_fmus["contact"], native_fmus["oscillator"]) as p:
+        assert p.fmu_build == "native" and p.fmu_builds == {"contact": "native", "oscillator": "native"}
+
+
+def test_a_3d_fmu_in_the_2d_pair_is_refused(fmus, fmu3d):  # noqa: F811
+    """Issue 19: `cosim --contact-fmu FrictionContact3D.fmu` on Table 1 was `KeyError: 'k_xx'`."""
+    with pytest.raises(FrictionInputError, match="`contact_fmu` .* is a FrictionContact3D FMU .* the contact is 2D"):
+        FMUPair(fmu3d, fmus["oscillator"])

@@ -12,6 +12,7 @@ the solver reports that it did not converge on a model that loaded).
 import contextlib
 import io
 import json
+import math
 import os
 import re
 import sys
@@ -459,3 +460,29 @@ def test_frf_model_exits_2_for_bad_files_with_one_json_object(tmp_path, case):
         _check_message(d["error"])
     else:  # it loaded: 0, or 1 only for a solver that reports it did not converge (the CLI contract)
         assert d["curves"] and d["success"] is (rc == 0), (rc, out, err)
+
+
+# ------------------------------------------------------------- issue 19
+@pytest.mark.parametrize("z", [1e200, -1e200, 1e160])
+def test_a_huge_normal_mode_shape_is_one_clear_error_without_warnings(tmp_path, z):
+    """Issue 19: a 3D contact with mode_shape z = 1e200 printed a RuntimeWarning (overflow in the MHB's
+    stuck dynamic stiffness kn phi_z^2, never checked: only the tangential phi^T k phi was) beside the
+    error. The normal stiffness kn phi_rz^2 is bounded like the tangential one (MAX_MODAL = 1e300):
+    one error naming the mode shape, no warning, from the loader and from `frf` and `cosim`."""
+    import warnings
+
+    d = _with(TABLE1, c_mode_shape=[[1.0, 1.0, z], [1.0, -1.0, -0.3]], c_kn=40.0, c_n0=1.0)
+    del d["contacts"][0]["normal_load"]
+    p = _model(tmp_path, d)
+    exp = round(math.log10(40.0) + 2 * math.log10(abs(z)))
+    match = (r"`contacts\[0\]\.mode_shape` is too large: the normal contact stiffness kn phi_rz\^2 of mode 0 "
+             rf"\(about 10\^{exp} N/m\) must stay <= 1e\+300")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        _raises(p, match)
+        for argv in (("frf", "--model", str(p), *FRF), ("cosim", "--model", str(p), "--freq", "1", "--json")):
+            rc, out, err = _cli(*argv)
+            assert rc == 2 and re.search(match, json.loads(out)["error"]) and "Warning" not in err, (out, err)
+    assert not caught, [str(w.message) for w in caught]
+    d["contacts"][0]["mode_shape"][0][2] = 1e149           # kn phi_z^2 = 4e299: within the bound
+    assert load_modal_model(_model(tmp_path / "ok", d)).contacts[0].mode_shape[0, 2] == 1e149
