@@ -48,20 +48,20 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact._validation import FrictionInputError
 from contact.law import Contact2D, ContactState
 from contact.law3d import Contact3D, ContactState3D
 
-from ..model.contacts import ContactSpec, resolve_contact, resolve_contacts
-from ..model.discretize import ModalPropagator
+from ..model.contacts import ContactSpec
 from ..model.system import ModalSystem
 from ..timeint.periodicity import (fundamental_fields, periodicity_fields, poincare_update,
                                    scaled_change)
 from ..timeint.contacts import contacts_initial_state
-from ..timeint.single import TimeIntResult, check_timeint_memory, initial_state
-from .couplings import Coupling, Exchange, coupling_for
-from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_contact_parameters, check_fmu_build, contact_parameters,
-                   default_fmu_paths, fmu_build_of, fmu_builds_of, initialize_pair, oscillator_parameters)
+from ..timeint.single import TimeIntResult, initial_state
+from .checks import check_system, contact3d_of, run_arguments, step_size
+from .couplings import Coupling, Exchange
+from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_fmu_build, contact_parameters, default_fmu_paths,
+                   fmu_build_of, fmu_builds_of, initialize_pair, oscillator_parameters)
 
 __all__ = ["Cosim3DResult", "CosimResult", "cosimulate", "cosimulate3d", "initial_contact3d",
            "initial_contact_force", "initial_modal"]
@@ -157,56 +157,6 @@ def initial_contact_force(system: ModalSystem, spec: ContactSpec, initial: Any, 
     c = Contact2D(spec.k, spec.mu, spec.normal_load)
     prev = ContactState(st[2 * n + 2:2 * n + 4].copy(), st[2 * n:2 * n + 2].copy(), 0.0)
     return c.simulate_path(u0[None, :], prev).f[0].copy()
-
-
-def _run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol,
-                   coupling, iterate) -> tuple:
-    """The validated run arguments of :func:`cosimulate` / :func:`cosimulate3d` and the scheme:
-    ``(f0, nper, min_p, max_p, max_it, tol, itol, scheme)``."""
-    f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
-    nper = check_int("steps_per_period", steps_per_period, 8)
-    min_p = check_int("min_periods", min_periods, 2)
-    max_p = check_int("max_periods", max_periods, min_p)
-    max_it = check_int("max_iterations", max_iterations, 1)
-    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
-    itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
-    return f0, nper, min_p, max_p, max_it, tol, itol, coupling_for(coupling, iterate)
-
-
-def _step_size(system: ModalSystem, f0: float, nper: int, max_p: int, d: int) -> float:
-    """The communication step ``h = 1 / (f0 nper)`` [s], checked before any FMU runs: the run's
-    memory (:func:`oscillator.timeint.single.check_timeint_memory`: ``19 + 15 d`` numbers per step,
-    the period's record, ``3 d + 1``, and the FMU outputs kept as Python lists), ``h`` and the end
-    time ``max_p / f0`` finite and > 0, and the oscillator FMU's exact step over ``h``
-    representable (its maps, :class:`oscillator.model.discretize.ModalPropagator`, the code both
-    oscillator FMUs run, finite: for Table 1 at 400 steps per period they are not below about
-    ``freq_hz = 3e-47`` Hz, ``h = 8.5e43`` s)."""
-    check_timeint_memory(nper, max_p, 19 + 15 * d)
-    h = 1.0 / (f0 * nper)
-    if not (math.isfinite(h) and h > 0.0 and math.isfinite(max_p / f0)):
-        raise FrictionInputError(f"`freq_hz` must give a finite communication step 1 / (freq_hz steps_per_period) > 0 "
-                                 f"and end time max_periods / freq_hz, got freq_hz = {f0!r} with {nper} steps per "
-                                 f"period and at most {max_p} periods")
-    with np.errstate(all="ignore"):
-        maps = ModalPropagator.from_system(system, f0).maps(h)
-        finite = all(np.all(np.isfinite(m)) for m in (maps.Phi, maps.Gamma_e, maps.Gamma_0, maps.Gamma_1))
-    if not finite:
-        raise FrictionInputError(f"`freq_hz` is too small for the oscillator FMU: its exact step over h = 1 / "
-                                 f"(freq_hz steps_per_period) = {h:.3g} s is not representable (got freq_hz = {f0!r}; "
-                                 "raise freq_hz or steps_per_period)")
-    return h
-
-
-def _check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
-    """``(system, spec)``: the default Table 1 system, 2 modes, a finite load."""
-    system = ModalSystem.yang_menq() if system is None else system
-    if not isinstance(system, ModalSystem):
-        raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
-    if system.n_modes != 2:
-        raise FrictionInputError(f"`system` must have 2 modes for the 2DOF FMU, got {system.n_modes}")
-    if isinstance(normal_load, str) or (isinstance(normal_load, (int, float)) and math.isinf(normal_load)):
-        raise FrictionInputError(f"`normal_load` must be a finite number >= 0 for co-simulation, got {normal_load!r}")
-    return system, resolve_contact(system, normal_load)
 
 
 class _Periods:
@@ -398,12 +348,11 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
     if own and not (fmus is None or (isinstance(fmus, str) and fmus in FMU_BUILDS)):
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, FMU_BUILDS))} or an "
                                  f"FMUPair, got {fmus!r}")
-    system, spec = _check_system(system, normal_load)
-    check_contact_parameters(spec.k, spec.mu, spec.normal_load)     # what the contact FMU takes
-    f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
+    system, spec = check_system(system, normal_load)          # also what the contact FMU takes
+    f0, nper, min_p, max_p, max_it, tol, itol, scheme = run_arguments(
         freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
         iterate)
-    h = _step_size(system, f0, nper, max_p, 2)
+    h = step_size(system, f0, nper, max_p, 2)
     omega = 2.0 * math.pi * f0
     q0, qd0 = initial_modal(system, initial, omega)
     f_start = initial_contact_force(system, spec, initial, omega, h)   # on the ground
@@ -507,19 +456,6 @@ class _Pair3D:
         self.oscillator.close()
 
 
-def _contact3d(system: ModalSystem, contact: Any):
-    """The one 3D contact of a two-mode ``system`` (``contact``: as ``resolve_contacts``)."""
-    if not isinstance(system, ModalSystem):
-        raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
-    if system.n_modes != 2:
-        raise FrictionInputError(f"`system` must have 2 modes for the 2DOF FMU, got {system.n_modes}")
-    cts = resolve_contacts(system, contact)
-    if len(cts) != 1 or not cts[0].is_3d:
-        raise FrictionInputError(f"`contact` must be one 3D contact (with `kn`, `n0`), got {len(cts)} "
-                                 f"contact(s){'' if len(cts) != 1 else ' without kn'}")
-    return cts[0]
-
-
 def initial_contact3d(system: ModalSystem, ct, initial: Any, omega: float, h: float) -> tuple:
     """``(q0, qd0, f0)`` at ``t = 0`` [m], [m/s], [N] from ``initial`` (see :func:`cosimulate3d`).
 
@@ -615,12 +551,11 @@ def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscil
         outside FrictionContact3D's limits (``kn`` and ``mu n0`` in [1e-300, 1e300], ...), a
         frequency the oscillator cannot step, sizes beyond the memory limit.
     """
-    ct = _contact3d(system, contact)
-    check_contact_parameters(ct.k, ct.mu, ct.n0, kn=ct.kn)           # what FrictionContact3D takes
-    f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
+    ct = contact3d_of(system, contact)                        # also what FrictionContact3D takes
+    f0, nper, min_p, max_p, max_it, tol, itol, scheme = run_arguments(
         freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
         iterate)
-    h = _step_size(system, f0, nper, max_p, 3)
+    h = step_size(system, f0, nper, max_p, 3)
     scale = ct.n0 if ct.n0 > 0.0 else 1.0
     start = initial_contact3d(system, ct, initial, 2.0 * math.pi * f0, h)
     if contact_fmu is None or oscillator_fmu is None:

@@ -36,7 +36,7 @@ __all__ = ["ModalSystem", "load_modal_model", "model_from_dict", "MAX_MODAL"]
 #: Bound on the derived modal quantities of a :class:`ModalSystem`: the modal
 #: stiffness ``m_r (2 pi f_r)^2`` [N/m] (in ``[1 / MAX_MODAL, MAX_MODAL]``), the modal
 #: damping ``2 zeta_r (2 pi f_r) m_r`` [N s/m], ``1 / m_r`` [1/kg], the excitation
-#: ``Q_r`` [N] and the stuck contact stiffness ``phi_r^T k phi_r`` [N/m] (each
+#: ``Q_r`` [N] and the stuck contact stiffness ``phi_r^T k phi_r`` (3D: also ``kn phi_rz^2``) [N/m] (each
 #: ``<= MAX_MODAL``), so that the dynamic stiffness and the receptances stay finite;
 #: a violation is reported against the field the user gave.
 MAX_MODAL = 1e300
