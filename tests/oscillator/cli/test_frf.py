@@ -264,11 +264,16 @@ def test_a_400_digit_count_is_exit_2(capsys, cwd, argv, option):
     assert "Traceback" not in err and len(err) < 1000
 
 
-def test_optimum_scan_is_bounded(capsys, cwd):
+def test_optimum_scan_is_bounded(capsys, cwd, monkeypatch):
     """Issue 19: `optimum --n-scan 100000000` ran without bound (1e8 harmonic-balance sweeps); the
     scan is bounded like every other grid (MAX_SCAN_LOADS), refused before any sweep."""
+    from oscillator.balance import single
     from oscillator.balance.single import MAX_SCAN_LOADS
 
+    def no_sweep(*a, **k):
+        raise AssertionError("a harmonic-balance sweep ran")
+
+    monkeypatch.setattr(single, "harmonic_balance", no_sweep)
     rc, out, err = run(capsys, "optimum", "--n-scan", "100000000", "--json")
     p = one_json(out)
     assert rc == 2 and p["error"].startswith(f"`n_scan` must be an integer in [3, {MAX_SCAN_LOADS}]")
