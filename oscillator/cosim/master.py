@@ -42,25 +42,26 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Optional, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact._validation import FrictionInputError
 from contact.law import Contact2D, ContactState
 from contact.law3d import Contact3D, ContactState3D
 
-from ..model.contacts import ContactSpec, resolve_contact, resolve_contacts
+from ..model.contacts import ContactSpec
 from ..model.system import ModalSystem
 from ..timeint.periodicity import (fundamental_fields, periodicity_fields, poincare_update,
                                    scaled_change)
 from ..timeint.contacts import contacts_initial_state
 from ..timeint.single import TimeIntResult, initial_state
-from .couplings import Coupling, Exchange, coupling_for
+from .checks import check_system, contact3d_of, run_arguments, step_size
+from .couplings import Coupling, Exchange
 from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_fmu_build, contact_parameters, default_fmu_paths,
-                   fmu_build_of, initialize_pair, oscillator_parameters)
+                   fmu_build_of, fmu_builds_of, initialize_pair, oscillator_parameters)
 
 __all__ = ["Cosim3DResult", "CosimResult", "cosimulate", "cosimulate3d", "initial_contact3d",
            "initial_contact_force", "initial_modal"]
@@ -82,8 +83,11 @@ class CosimResult(TimeIntResult):
     max_iterations_used : int
         Largest number of sweeps of one step (1 without iteration).
     fmu_build : str
-        ``"native"`` or ``"pythonfmu"``: the build of the FMUs that ran
-        (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
+        ``"native"`` or ``"pythonfmu"``: the build of the FMUs that ran, ``"native"`` only if
+        both are (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
+    fmu_builds : dict
+        The build of each FMU, ``{"contact": ..., "oscillator": ...}`` (a pair given by paths may
+        mix them).
 
     ``q`` are the modal displacements recovered from the contact motion
     (``q = Phi^-T (x, y)``), ``f`` the force on the ground (``-`` the contact
@@ -99,13 +103,14 @@ class CosimResult(TimeIntResult):
     iterations: int = 0
     max_iterations_used: int = 1
     fmu_build: str = "pythonfmu"
+    fmu_builds: dict = field(default_factory=lambda: {"contact": "pythonfmu", "oscillator": "pythonfmu"})
 
     def to_dict(self) -> dict:
         d = super().to_dict()
         d.update(step_size=self.step_size, steps_per_period=self.steps_per_period,
                  coupling=self.coupling, iterations=self.iterations,
                  max_iterations_used=self.max_iterations_used, elapsed_s=self.elapsed,
-                 fmu_build=self.fmu_build)
+                 fmu_build=self.fmu_build, fmu_builds=dict(self.fmu_builds))
         return d
 
 
@@ -152,32 +157,6 @@ def initial_contact_force(system: ModalSystem, spec: ContactSpec, initial: Any, 
     c = Contact2D(spec.k, spec.mu, spec.normal_load)
     prev = ContactState(st[2 * n + 2:2 * n + 4].copy(), st[2 * n:2 * n + 2].copy(), 0.0)
     return c.simulate_path(u0[None, :], prev).f[0].copy()
-
-
-def _run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol,
-                   coupling, iterate) -> tuple:
-    """The validated run arguments of :func:`cosimulate` / :func:`cosimulate3d` and the scheme:
-    ``(f0, nper, min_p, max_p, max_it, tol, itol, scheme)``."""
-    f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
-    nper = check_int("steps_per_period", steps_per_period, 8)
-    min_p = check_int("min_periods", min_periods, 2)
-    max_p = check_int("max_periods", max_periods, min_p)
-    max_it = check_int("max_iterations", max_iterations, 1)
-    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
-    itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
-    return f0, nper, min_p, max_p, max_it, tol, itol, coupling_for(coupling, iterate)
-
-
-def _check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
-    """``(system, spec)``: the default Table 1 system, 2 modes, a finite load."""
-    system = ModalSystem.yang_menq() if system is None else system
-    if not isinstance(system, ModalSystem):
-        raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
-    if system.n_modes != 2:
-        raise FrictionInputError(f"`system` must have 2 modes for the 2DOF FMU, got {system.n_modes}")
-    if isinstance(normal_load, str) or (isinstance(normal_load, (int, float)) and math.isinf(normal_load)):
-        raise FrictionInputError(f"`normal_load` must be a finite number >= 0 for co-simulation, got {normal_load!r}")
-    return system, resolve_contact(system, normal_load)
 
 
 class _Periods:
@@ -263,7 +242,7 @@ def _run(x: Exchange, coupling: Coupling, rec: _Periods, nper: int, h: float, mi
 
 def _result(system: ModalSystem, spec: ContactSpec, f0: float, nper: int, h: float,
             x: Exchange, rec: _Periods, tol: float, steps: int, elapsed: float,
-            coupling: Coupling, fmu_build: str) -> CosimResult:
+            coupling: Coupling, pair) -> CosimResult:
     """Post-processing of the last period (:mod:`oscillator.timeint.periodicity`)."""
     omega = 2.0 * math.pi * f0
     xs, es, F = rec.xs, rec.es, rec.F
@@ -285,7 +264,7 @@ def _result(system: ModalSystem, spec: ContactSpec, f0: float, nper: int, h: flo
         t=tt, q=q, x=xs[:, 0].copy(), y=xs[:, 1].copy(), f=rec.fs.copy(), slip=slip,
         state=_state(x), steps=steps, elapsed=elapsed, step_size=h, steps_per_period=nper,
         coupling=coupling.name, iterations=x.sweeps, max_iterations_used=x.max_used,
-        fmu_build=fmu_build)
+        fmu_build=pair.fmu_build, fmu_builds=dict(pair.fmu_builds))
 
 
 def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem] = None,
@@ -354,17 +333,26 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
     Returns
     -------
     CosimResult
-        ``fmu_build`` says which build ran.
+        ``fmu_build`` says which build ran (``fmu_builds``: of each FMU).
+
+    Raises
+    ------
+    FrictionInputError
+        Before any FMU runs: a load or contact the contact FMU refuses
+        (:func:`oscillator.cosim.fmus.check_contact_parameters`: ``mu n`` 0 or in
+        [1e-300, 1e300] N, ...), a frequency whose step the oscillator FMU cannot take
+        (``h = 1 / (freq_hz steps_per_period)`` so large that its exact step overflows, or not
+        finite), sizes beyond the memory limit, or FMUs of the 3D pair.
     """
     own = not isinstance(fmus, FMUPair)
     if own and not (fmus is None or (isinstance(fmus, str) and fmus in FMU_BUILDS)):
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, FMU_BUILDS))} or an "
                                  f"FMUPair, got {fmus!r}")
-    system, spec = _check_system(system, normal_load)
-    f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
+    system, spec = check_system(system, normal_load)          # also what the contact FMU takes
+    f0, nper, min_p, max_p, max_it, tol, itol, scheme = run_arguments(
         freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
         iterate)
-    h = 1.0 / (f0 * nper)
+    h = step_size(system, f0, nper, max_p, 2)
     omega = 2.0 * math.pi * f0
     q0, qd0 = initial_modal(system, initial, omega)
     f_start = initial_contact_force(system, spec, initial, omega, h)   # on the ground
@@ -381,7 +369,7 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         elapsed = time.perf_counter() - t_start
         if own:
             pair.close()
-    return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair.fmu_build)
+    return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair)
 
 
 # ------------------------------------------------------------------ the 3D pair
@@ -408,6 +396,9 @@ class Cosim3DResult:
         As :class:`oscillator.TimeIntResult`.
     steps, step_size, steps_per_period, coupling, fmu_build, elapsed
         As :class:`CosimResult`.
+    fmu_builds : dict
+        The build of each FMU (``cosim --native``: ``{"contact": "native", "oscillator":
+        "pythonfmu"}``, there being no native ModalOscillator3D).
     """
 
     freq_hz: float
@@ -435,6 +426,7 @@ class Cosim3DResult:
     coupling: str
     fmu_build: str
     elapsed: float
+    fmu_builds: dict = field(default_factory=lambda: {"contact": "pythonfmu", "oscillator": "pythonfmu"})
 
 
 class _Pair3D:
@@ -447,30 +439,21 @@ class _Pair3D:
         except BaseException:
             self.oscillator.close(terminate=False)
             raise
-        for slave, names, what in ((self.contact, ("u_z", "f_z", "kn", "n0"), "FrictionContact3D"),
-                                   (self.oscillator, ("f_z", "z", "phi_1z"), "ModalOscillator3D")):
+        for slave, names, what, path, kind in (
+                (self.contact, ("u_z", "f_z", "kn", "n0"), "FrictionContact3D", contact_fmu, "contact"),
+                (self.oscillator, ("f_z", "z", "phi_1z"), "ModalOscillator3D", oscillator_fmu, "oscillator")):
             missing = [n for n in names if n not in slave.vr]
             if missing:
                 self.close()
-                raise FrictionInputError(f"the {what} FMU has no variable {missing[0]!r}: not a {what} FMU")
+                raise FrictionInputError(
+                    f"the contact is 3D (kn, n0): `{kind}_fmu` must be a {what} FMU, but {str(path)!r} has no "
+                    f"variable {missing[0]!r} (the 3D pair is FrictionContact3D.fmu and ModalOscillator3D.fmu)")
         self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
+        self.fmu_builds = fmu_builds_of(self.contact.md, self.oscillator.md)
 
     def close(self) -> None:
         self.contact.close()
         self.oscillator.close()
-
-
-def _contact3d(system: ModalSystem, contact: Any):
-    """The one 3D contact of a two-mode ``system`` (``contact``: as ``resolve_contacts``)."""
-    if not isinstance(system, ModalSystem):
-        raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")
-    if system.n_modes != 2:
-        raise FrictionInputError(f"`system` must have 2 modes for the 2DOF FMU, got {system.n_modes}")
-    cts = resolve_contacts(system, contact)
-    if len(cts) != 1 or not cts[0].is_3d:
-        raise FrictionInputError(f"`contact` must be one 3D contact (with `kn`, `n0`), got {len(cts)} "
-                                 f"contact(s){'' if len(cts) != 1 else ' without kn'}")
-    return cts[0]
 
 
 def initial_contact3d(system: ModalSystem, ct, initial: Any, omega: float, h: float) -> tuple:
@@ -560,12 +543,19 @@ def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscil
     Returns
     -------
     Cosim3DResult
+
+    Raises
+    ------
+    FrictionInputError
+        As :func:`cosimulate`, before any FMU runs: the contact's ``kt``, ``kn``, ``mu``, ``n0``
+        outside FrictionContact3D's limits (``kn`` and ``mu n0`` in [1e-300, 1e300], ...), a
+        frequency the oscillator cannot step, sizes beyond the memory limit.
     """
-    ct = _contact3d(system, contact)
-    f0, nper, min_p, max_p, max_it, tol, itol, scheme = _run_arguments(
+    ct = contact3d_of(system, contact)                        # also what FrictionContact3D takes
+    f0, nper, min_p, max_p, max_it, tol, itol, scheme = run_arguments(
         freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
         iterate)
-    h = 1.0 / (f0 * nper)
+    h = step_size(system, f0, nper, max_p, 3)
     scale = ct.n0 if ct.n0 > 0.0 else 1.0
     start = initial_contact3d(system, ct, initial, 2.0 * math.pi * f0, h)
     if contact_fmu is None or oscillator_fmu is None:
@@ -593,4 +583,4 @@ def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscil
         cycles=rec.p, periodicity_residual=rec.res, residual_estimate=rec.est, success=rec.periodic,
         message=periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, tol, rec.hist)["message"],
         steps=steps, step_size=h, steps_per_period=nper, coupling=scheme.name, fmu_build=pair.fmu_build,
-        elapsed=elapsed)
+        elapsed=elapsed, fmu_builds=dict(pair.fmu_builds))
