@@ -179,7 +179,7 @@ def test_model_bad_input_exits_2(argv, match, capsys):
 
 # --------------------------------------------------------------------------- issue 19: hostile input
 def _model(tmp_path, **contact) -> str:
-    """docs/examples/table1_3d.json with its contact's fields replaced (its CSV copied beside it)."""
+    """The packaged example table1_3d.json with its contact's fields replaced (its CSV copied beside it)."""
     d = json.loads(MODEL3D.read_text())
     d["contacts"][0].update(contact)
     shutil.copy2(EXAMPLES / d["modes"], tmp_path / d["modes"])
