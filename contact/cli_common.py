@@ -578,6 +578,16 @@ def _error(prog: str, message: str, want_json: bool, usage: str | None = None) -
     return 2
 
 
+def _quiet_stdout() -> None:
+    """Point stdout at the null device, so that the interpreter's final flush of a closed pipe
+    raises no second ``BrokenPipeError`` (the recipe of Python's ``signal`` documentation)."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):   # stdout is not a file (a test's capture)
+        pass
+
+
 def run_main(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` (default ``sys.argv[1:]``), run the handler, print; return the exit code.
 
@@ -607,11 +617,15 @@ def run_main(parser: argparse.ArgumentParser, argv: Sequence[str] | None = None)
     except RuntimeError as exc:  # a solver that did not converge: exit 1, never a traceback
         payload = {"success": False, "message": f"{type(exc).__name__}: {exc}"}
         args.format_text = None  # the subcommand's own rendering expects its full payload
-    if want_json:
-        sys.stdout.write(dumps(payload) + "\n")
-    else:
-        fmt = getattr(args, "format_text", None) or format_text
-        print(fmt(payload))
+    try:
+        if want_json:
+            sys.stdout.write(dumps(payload) + "\n")
+        else:
+            fmt = getattr(args, "format_text", None) or format_text
+            print(fmt(payload))
+        sys.stdout.flush()
+    except BrokenPipeError:  # the reader left (``frictionfmu ... | head -1``): no traceback
+        _quiet_stdout()
     if payload.get("success", True) is False:
         sys.stderr.write(f"{prog}: warning: {payload.get('message', 'computation did not converge')}\n")
         return 1

@@ -19,7 +19,7 @@ the report is written atomically.
 
 from __future__ import annotations
 
-from contact.cli_common import Progress, add_json_flag
+from contact.cli_common import Progress, add_json_flag, parse_int
 
 from ..report.fmus import REPORT_FMUS
 from ..report.reproduce import reproduce
@@ -109,7 +109,7 @@ def register(subparsers) -> None:
                    "kernels compile and the FMUs are built into the user cache), later runs are faster")
     p.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster), or 'serial'")
-    p.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the cores)")
+    p.add_argument("--workers", type=parse_int, default=None, help="LocalCluster workers (default: the cores)")
     p.add_argument("--resume", action="store_true", help="reuse the finished jobs of OUT/jobs.jsonl")
     p.add_argument("--fmu-dir", default=None, metavar="DIR",
                    help="folder with FrictionContact2D.fmu, ModalOscillator2DOF.fmu and the 3D pair "

@@ -30,7 +30,7 @@ import numpy as np
 
 from contact import FrictionInputError
 from contact._validation import check_scalar
-from contact.cli_common import Progress, add_json_flag, parse_real
+from contact.cli_common import Progress, add_json_flag, parse_int, parse_real
 
 from ..model.io import check_csv_row, csv_header, excerpt
 from ..sweep.jobs import MAX_JOBS, SweepJob, check_job_count
@@ -173,6 +173,7 @@ def _cmd_sweep(args) -> dict:
             raise FrictionInputError(f"`--{name.replace('_', '-')}` not found: {str(given)!r}")
     scheduler = "serial" if args.serial else args.scheduler
     with Progress.for_args(args, "sweep") as bar:
+        bar(0, len(jobs))                            # a first line before the cluster starts
         res = run_sweep(jobs, scheduler=scheduler, n_workers=args.workers, journal=journal,
                         resume=args.resume, overwrite=args.overwrite, contact_fmu=args.contact_fmu,
                         oscillator_fmu=args.oscillator_fmu, fmus="native" if args.native else "pythonfmu",
@@ -216,7 +217,7 @@ def register(subparsers) -> None:
                    help="contact stiffnesses [N/m]: 20 or 20,5,10 for (k_xx,k_xy,k_yy) (default 20)")
     s.add_argument("--kind", nargs="+", choices=("timeint", "cosim"), default=["timeint"],
                    help="timeint (default) and/or cosim")
-    s.add_argument("--steps-per-period", type=int, default=None,
+    s.add_argument("--steps-per-period", type=parse_int, default=None,
                    help="default 1024 (timeint) / 400 (cosim)")
     s.add_argument("--start", choices=("hb", "rest"), default="hb",
                    help="initial state: the harmonic-balance solution (default) or rest")
@@ -232,7 +233,7 @@ def register(subparsers) -> None:
                        "journal is refused)")
     s.add_argument("--scheduler", default=None, metavar="ADDR",
                    help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster)")
-    s.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: the cores)")
+    s.add_argument("--workers", type=parse_int, default=None, help="LocalCluster workers (default: the cores)")
     s.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
     s.add_argument("--native", action="store_true",
                    help="co-simulate with the native FMUs (dist/native/, `frictionfmu build-fmu --native`) "

@@ -47,13 +47,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Union
 
-from contact._validation import FrictionInputError
+from contact._validation import FrictionInputError, check_int
 
 from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up
 from .journal import Journal, check_output_path, load_journal, validate_row
 
-__all__ = ["CONNECT_TIMEOUT", "SweepResult", "check_cluster_args", "default_workers", "failure_summary",
+__all__ = ["CONNECT_TIMEOUT", "MAX_LOCAL_WORKERS", "SweepResult", "check_cluster_args", "default_workers", "failure_summary",
            "run_sweep"]
 
 #: How long to try to reach an existing scheduler (``scheduler="tcp://..."``).
@@ -141,11 +141,18 @@ def _worker_env() -> dict:
             "NUMBA_NUM_THREADS": "1"}
 
 
+#: Most worker processes of a local cluster: each is a Python process of its own (about 100 MB).
+MAX_LOCAL_WORKERS = 256
+
+
 def check_cluster_args(scheduler: Optional[str], n_workers: Optional[int]) -> None:
-    """Validate ``scheduler`` and ``n_workers`` of :func:`run_sweep` (before any work starts)."""
-    if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers
-                                  or n_workers < 1):
-        raise FrictionInputError(f"`n_workers` must be an integer >= 1, got {n_workers!r}")
+    """Validate ``scheduler`` and ``n_workers`` of :func:`run_sweep` (before any work starts);
+    ``n_workers`` is an integer in [1, :data:`MAX_LOCAL_WORKERS`]."""
+    if n_workers is not None and check_int("n_workers", n_workers, 1) > MAX_LOCAL_WORKERS:
+        digits = int(n_workers.bit_length() * 0.30103) + 1     # str() of a huge int is refused
+        got = n_workers if n_workers < 10 ** 18 else f"an integer of about {digits} digits"
+        raise FrictionInputError(f"`n_workers` must be <= {MAX_LOCAL_WORKERS} (a local cluster's worker "
+                                 f"processes), got {got}")
     if scheduler is not None and scheduler != "serial" and (not isinstance(scheduler, str)
                                                             or "://" not in scheduler):
         raise FrictionInputError(

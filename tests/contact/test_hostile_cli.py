@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
+import sys
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -313,3 +315,16 @@ def test_any_argument_list(capsys, cwd, cmd, extra, data):
         os.unlink(cwd / written[0])
     else:
         assert written == []
+
+
+@pytest.mark.parametrize("extra", [["--json"], []])
+def test_reader_that_leaves_gets_no_traceback(extra):
+    """``frictionfmu boundary 2 | head -c 0``: stdout is a pipe whose reader has gone (EPIPE when the
+    answer is written). It ended in a ``BrokenPipeError`` traceback; now nothing on stderr, exit 0."""
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
+    p = subprocess.Popen([sys.executable, "-m", "oscillator.cli", "boundary", "2", *extra],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+    p.stdout.close()                                  # the reader leaves before the answer comes
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=300) == 0 and err == "", err

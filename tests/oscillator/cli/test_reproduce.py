@@ -6,6 +6,8 @@ from __future__ import annotations
 import io
 from types import SimpleNamespace
 
+import pytest
+
 from oscillator.cli.reproduce import _StageBars
 
 
@@ -118,6 +120,19 @@ def test_fmu_dir_missing(tmp_path, capsys):
     code, d = _main_json(["reproduce", "--quick", "--out", str(tmp_path / "r"), "--fmu-dir",
                           str(tmp_path / "nonexistent"), "--json"], capsys)
     assert code == 2 and d["error"].startswith("`fmu_dir` must be an existing folder")
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("workers, match", [
+    ("1" + "0" * 400, "invalid integer"),                  # a 400-digit count: refused by the parser
+    ("100000", "`n_workers` must be <= 256"),               # 1e5 worker processes: refused, not started
+])
+def test_workers_bounded_before_any_work(workers, match, tmp_path, capsys):
+    """``--workers`` with 400 digits started the whole run; any count above the local-cluster bound
+    (``oscillator.sweep.MAX_LOCAL_WORKERS``) is exit 2 at once, nothing created."""
+    code, d = _main_json(["reproduce", "--quick", "--out", str(tmp_path / "r"), "--workers", workers,
+                          "--json"], capsys)
+    assert code == 2 and match in d["error"], d
     assert not (tmp_path / "r").exists()
 
 

@@ -200,3 +200,17 @@ def test_overlapping_sweeps_on_one_journal(tmp_path, capsys):
     assert codes[::2] == [2, 2, 2]
     assert all(f"frictionfmu: error: journal in use: {str(jr)!r}" in e and "Traceback" not in e for e in codes[1::2])
     assert set(read_journal(jr)) == {j.key for j in jobs} and len(jr.read_text().splitlines()) == 3
+
+
+@pytest.mark.parametrize("option, value, match", [
+    ("--steps-per-period", "1" + "0" * 400, "invalid integer"),   # was a failed job (OverflowError row)
+    ("--workers", "1" + "0" * 400, "invalid integer"),
+    ("--workers", "100000", "`n_workers` must be <= 256"),         # oscillator.sweep.MAX_LOCAL_WORKERS
+])
+def test_counts_bounded_before_any_job(option, value, match, tmp_path, capsys):
+    """Counts of 400 digits and local clusters of 1e5 processes are exit 2 before any job runs."""
+    argv = ["sweep", "--normal-load", "2", "--freq", "1.3", "--kind", "timeint", "--json", option, value,
+            "--out", str(tmp_path / "s.csv")]
+    rc, d = _run(capsys, argv)
+    assert rc == 2 and match in d["error"], d
+    assert not (tmp_path / "s.csv").exists() and not (tmp_path / "s.csv.jsonl").exists()
