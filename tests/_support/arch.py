@@ -28,7 +28,7 @@ LAYERS = [
     (1, "contact.kernels", ["contact._*kernels", "contact.closed_forms"]),
     (2, "contact.elements", ["contact.law", "contact.law3d", "contact.table"]),
     (3, "contact.ellipse", ["contact.ellipse"]),
-    (4, "contact.tools", ["contact.plots", "contact.plots3d", "contact.cli_common"]),
+    (4, "contact.tools", ["contact.plots", "contact.plots3d", "contact.cli_common", "contact.progress"]),
     (5, "contact.cli", ["contact.cli"]),
     (6, "contact", ["contact"]),
     (10, "oscillator.model", ["oscillator.model", "oscillator.model.*"]),
