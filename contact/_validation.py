@@ -14,6 +14,8 @@ __all__ = [
     "check_scalar",
     "check_vec2",
     "check_int",
+    "count_text",
+    "gigabytes_text",
     "check_stiffness",
     "check_path",
 ]
@@ -85,6 +87,23 @@ def check_int(name: str, v: Any, minimum: int) -> int:
     if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < minimum:
         raise FrictionInputError(f"`{name}` must be an integer >= {minimum}, got {v!r}")
     return int(v)
+
+
+def count_text(v: int) -> str:
+    """``v`` for an error message: ``repr`` below 10^18, else "an integer of about N digits"
+    (a 400-digit count has no float, and ``str`` refuses ints of more than 4300 digits)."""
+    v = int(v)
+    if abs(v) < 10 ** 18:
+        return repr(v)
+    return f"an integer of about {int(abs(v).bit_length() * 0.30103) + 1} digits"
+
+
+def gigabytes_text(nbytes: int) -> str:
+    """A memory size [bytes] as "2.4e+05 GB" for an error message, also beyond the floats."""
+    nbytes = int(nbytes)
+    if nbytes < 10 ** 300:
+        return f"{nbytes / 1e9:.3g} GB"
+    return f"about 10^{int(nbytes.bit_length() * 0.30103) - 9} GB"
 
 
 def check_stiffness(k: Any, name: str = "k") -> np.ndarray:

@@ -27,7 +27,7 @@ from typing import Any, List, Optional, Protocol, Sequence, Tuple
 import numpy as np
 from scipy.optimize import brentq
 
-from contact._validation import FrictionInputError
+from contact._validation import FrictionInputError, count_text, gigabytes_text
 
 from .continuation import Branch, BranchPoint, NewtonResult, newton, tangent, trace_branch
 from .results import HBPoint, Peak
@@ -187,8 +187,8 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
         most = (limit - need(H, 0)) // per
         name, value = "samples", S
         why = f"memory limit {gib}: {per // 8} numbers per sample at H = {H}"
-    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {value!r}, which would need "
-                             f"{total / 1e9:.3g} GB")
+    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {count_text(value)}, which would "
+                             f"need {gigabytes_text(total)}")
 
 
 def static_response(Phi, Q, mass, wr) -> np.ndarray:

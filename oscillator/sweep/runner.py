@@ -47,7 +47,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Union
 
-from contact._validation import FrictionInputError, check_int
+from contact._validation import FrictionInputError, check_int, count_text
 
 from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up
@@ -149,10 +149,8 @@ def check_cluster_args(scheduler: Optional[str], n_workers: Optional[int]) -> No
     """Validate ``scheduler`` and ``n_workers`` of :func:`run_sweep` (before any work starts);
     ``n_workers`` is an integer in [1, :data:`MAX_LOCAL_WORKERS`]."""
     if n_workers is not None and check_int("n_workers", n_workers, 1) > MAX_LOCAL_WORKERS:
-        digits = int(n_workers.bit_length() * 0.30103) + 1     # str() of a huge int is refused
-        got = n_workers if n_workers < 10 ** 18 else f"an integer of about {digits} digits"
         raise FrictionInputError(f"`n_workers` must be <= {MAX_LOCAL_WORKERS} (a local cluster's worker "
-                                 f"processes), got {got}")
+                                 f"processes), got {count_text(n_workers)}")
     if scheduler is not None and scheduler != "serial" and (not isinstance(scheduler, str)
                                                             or "://" not in scheduler):
         raise FrictionInputError(

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact._validation import FrictionInputError, check_int, check_scalar, count_text, gigabytes_text
 
 from ..model.contacts import ContactSpec, resolve_contact, stiffness_eig
 from ..model.system import ModalSystem
@@ -205,8 +205,8 @@ def check_timeint_memory(steps_per_period: int, max_periods: int, floats_per_ste
         most = max((limit - per_step * steps_per_period) // 8, 0)
         why = f"memory limit {gib}: one residual per period is kept"
         name, value = "max_periods", max_periods
-    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {value!r}, which would need "
-                             f"{need / 1e9:.3g} GB")
+    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {count_text(value)}, which would "
+                             f"need {gigabytes_text(need)}")
 
 
 def min_steps_text(wmax: float, freq_hz: float) -> str:

@@ -33,6 +33,7 @@ from hypothesis import strategies as st
 
 from contact import FrictionInputError
 from oscillator.balance.describing import PathProvider
+from oscillator.balance.frf import check_mhb_memory
 from oscillator.balance.continuation import BranchError, tangent, trace_branch
 from oscillator.balance.frf import SCALE_BAND, amplitude_scale
 from oscillator.balance.multi import multi_harmonic_balance
@@ -345,3 +346,11 @@ def test_path_describing_function_just_above_one():
         assert v[6] < 500
         d = describing_function(a, b, method="exact")
         np.testing.assert_allclose(v[:4], [d.fs_u, d.fc_u, d.fs_v, d.fc_v], atol=1e-6)
+
+
+@pytest.mark.parametrize("args, name", [((3, 10 ** 400, 1, 2), "samples"), ((10 ** 400, 20, 1, 2), "harmonics")])
+def test_mhb_memory_counts_beyond_the_floats(args, name):
+    """A 400-digit count made ``check_mhb_memory``'s message an ``OverflowError`` (``total / 1e9``)."""
+    with pytest.raises(FrictionInputError, match=rf"^`{name}` must be <= \d+ .*got an integer of about 401 "
+                       r"digits, which would need about 10\^\d+ GB$"):
+        check_mhb_memory(*args)

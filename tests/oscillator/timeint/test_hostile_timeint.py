@@ -125,3 +125,13 @@ def test_nothing_is_allocated_for_a_refused_size(call):
     finally:
         tracemalloc.stop()
     assert peak < 10e6
+
+
+@pytest.mark.parametrize("kw, name", [(dict(max_periods=10 ** 400), "max_periods"),
+                                      (dict(steps_per_period=10 ** 400), "steps_per_period")])
+def test_counts_beyond_the_floats_are_refused_by_name(kw, name):
+    """``time_integrate(max_periods=10**400)`` raised ``OverflowError`` while the memory bound wrote its
+    message (``need / 1e9``): the error names the count, its bound and the digits."""
+    with pytest.raises(FrictionInputError, match=rf"^`{name}` must be <= \d+ .*got an integer of about "
+                       r"401 digits, which would need about 10\^39\d GB$"):
+        time_integrate(ModalSystem.yang_menq(), 5.0, 1.3, **kw)
