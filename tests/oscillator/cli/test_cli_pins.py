@@ -70,7 +70,7 @@ def test_json_keys_and_text(name, capsys, tmp_path, request):
     out = capsys.readouterr().out
     assert rc == pin["rc"]
     assert _keys(json.loads(out)) == pin["keys"]
-    rc = main(argv)
+    rc = main(argv + (["--overwrite"] if name == "sweep" else []))   # its journal has rows now
     out = capsys.readouterr().out.replace(str(tmp_path), "<TMP>").replace(fmu, "<FMU>")
     assert rc == pin["rc"]
     assert [NUM.sub("#", ln) for ln in out.splitlines()] == pin["text"]

@@ -191,7 +191,8 @@ def test_cli_sweep_reports_failures(monkeypatch, capsys, tmp_path):
     assert d["failures"][0]["error"].startswith(FAILING_ERROR)
     assert d["message"].startswith(f"1 of 2 jobs failed: 1 x {FAILING_ERROR}") and "\n" not in d["message"]
     assert main(argv + ["--resume"]) == 1
-    err = capsys.readouterr().err.strip().splitlines()
+    err = [ln for ln in capsys.readouterr().err.strip().splitlines()
+           if not ln.startswith("sweep: ")]                 # the progress lines (not a terminal)
     assert len(err) == 1 and "1 of 2 jobs failed: 1 x FrictionInputError" in err[0]
 
 
@@ -248,7 +249,9 @@ def test_unreachable_scheduler(monkeypatch):
 
 @pytest.mark.skipif(not hasattr(__import__("os"), "openpty"), reason="needs a pseudo-terminal")
 @pytest.mark.parametrize("json_flag", [False, True])
-def test_progress_bar_only_on_a_terminal_without_json(tmp_path, json_flag):
+def test_progress_bar_on_a_terminal_json_on_stdout(tmp_path, json_flag):
+    """A terminal on stderr: the live bar is drawn there, with or without ``--json`` (issue 19: long
+    work is never silent); stdout keeps exactly the one JSON object."""
     import os
     import subprocess
     import sys
@@ -268,10 +271,9 @@ def test_progress_bar_only_on_a_terminal_without_json(tmp_path, json_flag):
         data += chunk
     os.close(m)
     assert p.returncode == 0
+    assert b"sweep [" in data and b"2/2" in data
     if json_flag:
-        assert b"sweep [" not in data and json.loads(p.stdout)["n_jobs"] == 2
-    else:
-        assert b"sweep [" in data and b"2/2" in data
+        assert json.loads(p.stdout)["n_jobs"] == 2 and p.stdout.count(b"\n") == 1
 
 
 def test_worker_killed_mid_sweep_loses_nothing(serial, fmus, tmp_path, monkeypatch):  # noqa: F811
