@@ -44,10 +44,17 @@ import numpy as np
 
 from ._jit import inline_kernel, kernel
 from ._law_kernels import return_map
+from ._law_safe_kernels import safe_norm
 
 STICK = 0
 SLIP = 1
 OPEN = 2
+
+#: Slip limits ``R`` [N] whose square is formed directly (a normal float): the fast stick test
+#: ``|f + k du|^2 <= R_b^2 (1 + 4e-14)`` is taken only for ``R_b`` in this band; outside it the
+#: segment goes through :func:`closed_iso`, which works in units of the segment's force scale.
+R_BAND_LO = 1e-140
+R_BAND_HI = 1e140
 
 #: ``G`` is a series in ``z`` below this value of ``z = tan^2(phi/2)`` (53 deg).
 Z_SERIES = 0.25
@@ -192,11 +199,11 @@ def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
     end, ``r1 = R_1 / S``; ``opens``: the end is an opening (``re = 0``).
     Returns dimensional ``(fx, fy, slip, energy)`` (the last two with ``want``).
     """
-    L = math.sqrt(Vx * Vx + Vy * Vy)
+    L = safe_norm(Vx, Vy)  # |V| may be far below 1 (1e-200): no square of it alone
     if L == 0.0:
         # pure normal motion: f scales back radially with R (slip along f)
         slip = (Rs - re) * (S / k) if want else 0.0
-        en = 0.5 * (Rs - re) * (Rs + re) * (S * S / k) if want else 0.0
+        en = (0.5 * (Rs - re) * (Rs + re) * S) * (S / k) if want else 0.0  # S^2 may overflow
         return re * S * ex, re * S * ey, slip, en
     dx = Vx / L
     dy = Vy / L
@@ -218,7 +225,7 @@ def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
     if want:
         slip, en = slip_integrals(x0, y0, L, r1, Rs, re, ds, tau, bT, em)
         slip *= S / k
-        en *= S * S / k
+        en = (en * S) * (S / k)  # S^2 alone may overflow (S = k |du| = 1e157)
     if opens:
         return 0.0, 0.0, slip, en
     nx, ny = _moebius(x0, y0, dx, dy, em)
@@ -248,10 +255,10 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
     ra2 = ra * ra
     if g2 > ra2:
         # above the limit by round-off: radial return (exact for isotropic k)
-        gn = math.sqrt(g2)
+        gn = safe_norm(gx, gy)
         if want:
             slip = (gn - ra) * (S / k)
-            en = ra * (gn - ra) * (S * S / k)
+            en = (ra * (gn - ra) * S) * (S / k)
         gx *= ra / gn
         gy *= ra / gn
         g2 = ra2
@@ -282,12 +289,12 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
         return (gx + Vx * se) * S, (gy + Vy * se) * S, slip, en, False
     gsx = gx + Vx * sst
     gsy = gy + Vy * sst
-    gn = math.sqrt(gsx * gsx + gsy * gsy)
+    gn = safe_norm(gsx, gsy)
     if gn > 0.0:
         ex = gsx / gn
         ey = gsy / gn
     else:
-        L = math.sqrt(Vx * Vx + Vy * Vy)
+        L = safe_norm(Vx, Vy)
         ex = Vx / L
         ey = Vy / L
     re = 0.0 if opens else ra + r1 * se
@@ -308,13 +315,14 @@ def segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want):
         Rb = mu * Nb
         tx = fx + k * dux
         ty = fy + k * duy
-        if tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14):
-            # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout
+        if R_BAND_LO < Rb < R_BAND_HI and tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14):
+            # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout (outside
+            # the band Rb^2 under- or overflows: closed_iso decides, in scaled units)
             return tx, ty, 0.0, 0.0, STICK
         Ra = mu * Na
         nfx, nfy, sl, en, sliding = closed_iso(fx, fy, dux, duy, k, Ra, Rb - Ra, 1.0, False, want)
         return nfx, nfy, sl, en, SLIP if sliding else STICK
-    dl = math.sqrt(dux * dux + duy * duy) if want else 0.0
+    dl = safe_norm(dux, duy) if want else 0.0
     if Na > 0.0:
         so = Na / (Na - Nb)  # opens at so
         _, _, sl, en, _ = closed_iso(fx, fy, dux, duy, k, mu * Na, mu * (Nb - Na), so, True, want)
@@ -324,12 +332,15 @@ def segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want):
         sc = Na / (Na - Nb)
         rem = 1.0 - sc
         R1 = mu * (Nb - Na)
-        v = k * math.sqrt(dux * dux + duy * duy)
+        # |du| without squaring du alone: kt = 1e170, |du| = 4e-170 squares to 0, which made
+        # v = 0 and reported a force 4 mu n as stick (issue 19)
+        d = safe_norm(dux, duy)
+        v = k * d
         if v <= R1:
             return k * dux * rem, k * duy * rem, sc * dl, 0.0, STICK
-        lam = (v - R1) / k * rem  # slip along du (phi = 0 throughout)
-        Rv = mu * Nb * k / v
-        return Rv * dux, Rv * duy, sc * dl + lam, 0.5 * lam * mu * Nb, SLIP
+        lam = (d - R1 / k) * rem  # slip along du (phi = 0 throughout); v itself may overflow
+        Rb = mu * Nb
+        return Rb * (dux / d), Rb * (duy / d), sc * dl + lam, 0.5 * lam * Rb, SLIP
     return 0.0, 0.0, dl, 0.0, OPEN
 
 
@@ -348,12 +359,12 @@ def segment3d_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, ixx, ixy, iyy
             wx = dux + ixx * fx + ixy * fy   # w jumps to u_b: dw = du + k^-1 f
             wy = duy + ixy * fx + iyy * fy
             en = 0.5 * (fx * (ixx * fx + ixy * fy) + fy * (ixy * fx + iyy * fy))
-            return 0.0, 0.0, math.sqrt(wx * wx + wy * wy), en, OPEN
-        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy), 0.0, OPEN
+            return 0.0, 0.0, safe_norm(wx, wy), en, OPEN
+        return 0.0, 0.0, safe_norm(dux, duy), 0.0, OPEN
     slip = 0.0
     if not Na > 0.0:
         sc = Na / (Na - Nb)
-        slip = sc * math.sqrt(dux * dux + duy * duy)
+        slip = sc * safe_norm(dux, duy)
         fx = 0.0
         fy = 0.0
         dux *= 1.0 - sc

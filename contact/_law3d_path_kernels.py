@@ -39,8 +39,9 @@ import math
 import numpy as np
 
 from ._jit import inline_kernel, kernel, prefetch_row
-from ._law3d_kernels import (OPEN, SLIP, STICK, log1p_over, segment3d_aniso, segment3d_iso,
-                             slip_integrals)
+from ._law3d_kernels import (OPEN, R_BAND_HI, R_BAND_LO, SLIP, STICK, log1p_over, segment3d_aniso,
+                             segment3d_iso, slip_integrals)
+from ._law_safe_kernels import safe_norm
 from ._stiffness_kernels import stiffness_eig
 
 _E = np.empty(0)
@@ -121,7 +122,7 @@ def _on_slip(ex, ey, Vx, Vy, pv, L2, x, em):
 def _slips_on(pv, L2, x):
     """``f = R_a e`` slips at once: ``lambda(0) > 0`` and the trial fails the stick test."""
     xp = 1.0 + x
-    return pv > x and 2.0 * pv + L2 > x * (2.0 + x) + xp * xp * 4e-14 and 0.0 < L2 < 1e200
+    return pv > x and 2.0 * pv + L2 > x * (2.0 + x) + xp * xp * 4e-14 and 1e-280 < L2 < 1e200
 
 
 @inline_kernel
@@ -143,27 +144,38 @@ def _slip_on_step(ex, ey, Vx, Vy, pv, L2, x, Ra, k, want):
 
 
 @inline_kernel
-def _general(fx, fy, dux, duy, k, mu, Na, Nb, want, ex, ey, acc):
+def load_band(mu):
+    """``(nlo, nhi)``: the normal loads [N] the runs take, those whose squares and slip limits
+    ``mu N`` (in ``[R_BAND_LO, R_BAND_HI]``) are normal floats, so that the stick test
+    ``|f + k du|^2 <= N_b^2 mu^2 (1 + 4e-14)`` is exact to round-off; an empty band for ``mu``
+    outside ``[1e-150, 1e150]``.  Every other sample takes the general update."""
+    if not (1e-150 <= mu <= 1e150):
+        return math.inf, -math.inf
+    return max(1e-150, R_BAND_LO / mu), min(1e150, R_BAND_HI / mu)
+
+
+@inline_kernel
+def _general(fx, fy, dux, duy, k, mu, Na, Nb, want, ex, ey, acc, nlo, nhi):
     """One sample through :func:`segment3d_iso`, or open at both ends (a NaN in ``u_z`` lands
     there too): ``(fx, fy, slip, energy, phase, on, ex, ey, acc)``, ``acc`` plus the sample's
-    inputs (see the module docstring)."""
+    inputs (see the module docstring); ``on`` only for a load in the band ``(nlo, nhi)``."""
     if not (Nb > 0.0 or Na > 0.0):
-        sl = math.sqrt(dux * dux + duy * duy) if want else 0.0
+        sl = safe_norm(dux, duy) if want else 0.0
         return 0.0, 0.0, sl, 0.0, OPEN, False, ex, ey, acc + ((dux + duy) + Nb)
     acc += (dux + duy) + (Nb + fx + fy)
     fx, fy, sl, de, ph = segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want)
-    if ph == SLIP:
+    if ph == SLIP and nlo < Nb < nhi:
         Rb = mu * Nb
         return fx, fy, sl, de, ph, True, fx / Rb, fy / Rb, acc
     return fx, fy, sl, de, ph, False, ex, ey, acc
 
 
 @inline_kernel
-def _on_limit(fx, fy, Na, Ra):
-    """``(on, ex, ey)``: the force ``f`` is on the slip limit ``R_a = mu N_a`` (closed), and its
-    direction."""
+def _on_limit(fx, fy, Na, Ra, nlo, nhi):
+    """``(on, ex, ey)``: the force ``f`` is on the slip limit ``R_a = mu N_a`` (closed, ``N_a`` in
+    the band ``(nlo, nhi)``), and its direction."""
     f2 = fx * fx + fy * fy
-    if Na > 0.0 and f2 > 0.0 and f2 >= Ra * Ra * (1.0 - 1e-14):
+    if nlo < Na < nhi and f2 > 0.0 and f2 >= Ra * Ra * (1.0 - 1e-14):
         fn = math.sqrt(f2)
         return True, fx / fn, fy / fn
     return False, 0.0, 0.0
@@ -183,7 +195,8 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
     ux, uy, uz, fx, fy, e = state[0], state[1], state[2], state[3], state[4], state[5]
     Na = n0 + kn * uz
     Ra = mu * Na
-    on, ex, ey = _on_limit(fx, fy, Na, Ra)
+    nlo, nhi = load_band(mu)
+    on, ex, ey = _on_limit(fx, fy, Na, Ra, nlo, nhi)
     m2 = (mu * mu) * (1.0 + 4e-14)
     acc = 0.0
     i = np.uint64(0)
@@ -194,7 +207,7 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
                 ny = u[i, 1]
                 nz = u[i, 2] if three else 0.0
                 Nb = n0 + kn * nz
-                if not Nb > 0.0:
+                if not (Nb > nlo and Nb < nhi):  # an opening, or a load outside the band
                     break
                 Rb = mu * Nb
                 iRa = 1.0 / Ra
@@ -233,9 +246,9 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
                 Nb = n0 + kn * nz
                 tx = fx + k * (nx - ux)
                 ty = fy + k * (ny - uy)
-                if not (Nb > 0.0 and tx * tx + ty * ty <= (Nb * Nb) * m2):
-                    break
-                acc += Nb  # an infinite load sticks too and reaches acc
+                if not (Nb > nlo and Nb < nhi and tx * tx + ty * ty <= (Nb * Nb) * m2):
+                    break  # (a non-finite load too: the general update adds it to acc)
+                acc += Nb
                 fx, fy, ux, uy, uz, Na = tx, ty, nx, ny, nz, Nb
                 f_out[i, 0] = fx
                 f_out[i, 1] = fy
@@ -273,7 +286,7 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
         nz = u[i, 2] if three else 0.0
         Nb = n0 + kn * nz
         fx, fy, sl, de, ph, on, ex, ey, acc = _general(fx, fy, nx - ux, ny - uy, k, mu, Na, Nb, want,
-                                                       ex, ey, acc)
+                                                       ex, ey, acc, nlo, nhi)
         e += de
         ux, uy, uz, Na, Ra = nx, ny, nz, Nb, mu * Nb
         f_out[i, 0] = fx

@@ -34,6 +34,21 @@ def _norm2(x, y):
 
 
 @inline_kernel
+def safe_norm(x, y):
+    """``|(x, y)|`` to round-off at any scale: ``sqrt(x^2 + y^2)`` where that square is a normal
+    float (one comparison more), else scaled by the larger component.
+
+    A square that under- or overflows gives a wrong length: ``|du| = 4e-170`` squares to 0, and a
+    subnormal square keeps only a few digits (the cause of a force 4 ``mu n`` reported as stick by
+    the 3D contact's closing branch, issue 19).
+    """
+    d2 = x * x + y * y
+    if 1e-290 < d2 < 1e290:
+        return math.sqrt(d2)
+    return _norm2(x, y)
+
+
+@inline_kernel
 def return_map_huge(fx, fy, dux, duy, c, s, k1, k2, F):
     """:func:`contact._law_kernels.return_map` for a trial force ``t = f + K du`` with ``|t| > 1e154 F`` (its exact limit).
 

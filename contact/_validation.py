@@ -16,6 +16,9 @@ __all__ = [
     "check_int",
     "check_stiffness",
     "check_path",
+    "check_slip_limit",
+    "SCALE_MIN",
+    "SCALE_MAX",
 ]
 
 
@@ -166,6 +169,46 @@ def check_path(name: str, u: Any, *, allow_batch: bool = True, finite: bool = Tr
     if finite and not np.all(np.isfinite(arr)):
         raise_nonfinite(name, arr)
     return arr
+
+
+#: Bounds of the dimensionless scale: ``mu * normal_load`` is 0 or in
+#: ``[1e-300, 1e300]`` and every eigenvalue of ``k`` over it is in
+#: ``[1e-300, 1e300]``, so that ``k u / (mu n)``, its inverse and ``1/(mu n)``
+#: are normal floats (the kernels work in these units).
+SCALE_MIN, SCALE_MAX = 1e-300, 1e300
+
+
+def check_slip_limit(k: np.ndarray, F, what: str = "`mu` * `normal_load`", mu=1.0, load=1.0,
+                     kname: str = "k") -> None:
+    """Raise :class:`FrictionInputError` unless every slip limit ``F`` fits the stiffness ``k``.
+
+    ``F`` (scalar or array) must be finite and ``0`` (``mu`` or ``load`` 0)
+    or in ``[SCALE_MIN, SCALE_MAX]``, and so must the eigenvalues of ``k`` (2, 2) and the
+    eigenvalues divided by each ``F > 0`` (see :data:`SCALE_MIN`).  ``what`` names the slip
+    limit and ``kname`` the stiffness in the messages.  (``Contact2D``, ``simulate_batch`` and
+    ``Contact3D``; the FMU step kernels check the same rules.)
+    """
+    Fa = np.asarray(F, dtype=float).reshape(-1)
+    # a product of positive factors that underflowed to 0 is not a zero slip limit
+    under = (Fa == 0.0) & (np.asarray(mu, dtype=float).reshape(-1) > 0.0) & (np.asarray(load, dtype=float).reshape(-1) > 0.0)
+    if under.any():
+        raise FrictionInputError(f"{what} must be 0 (mu or the load 0) or >= {SCALE_MIN:g} N, got an underflow to 0")
+    ev = np.linalg.eigvalsh(k)
+    if not (ev.min() >= SCALE_MIN and ev.max() <= SCALE_MAX):
+        raise FrictionInputError(f"`{kname}` must have eigenvalues in [{SCALE_MIN:g}, {SCALE_MAX:g}] N/m, got {ev.tolist()!r}")
+    pos = Fa[Fa > 0.0]
+    bad = ~np.isfinite(Fa) | ((Fa > 0.0) & ((Fa < SCALE_MIN) | (Fa > SCALE_MAX)))
+    if bad.any():
+        x = float(Fa[bad][0])
+        raise FrictionInputError(f"{what} must be finite and 0 or in [{SCALE_MIN:g}, {SCALE_MAX:g}] N, got {x!r}")
+    if pos.size:
+        lo, hi = float(pos.min()), float(pos.max())
+        r1, r2 = float(ev.min()) / hi, float(ev.max()) / lo
+        if not (r1 >= SCALE_MIN and r2 <= SCALE_MAX):
+            raise FrictionInputError(
+                f"`{kname}` / ({what.replace('`', '')}) must be in [{SCALE_MIN:g}, {SCALE_MAX:g}] 1/m (the dimensionless "
+                f"displacement k u / (mu n) is formed from it), got eigenvalues of {kname} {ev.tolist()!r} and "
+                f"slip limits in [{lo!r}, {hi!r}]")
 
 
 def raise_nonfinite(name: str, arr: np.ndarray) -> None:

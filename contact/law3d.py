@@ -35,7 +35,8 @@ import numpy as np
 
 from . import _law3d_kernels as _k3
 from . import _law3d_path_kernels as _kp
-from ._validation import FrictionInputError, check_scalar, check_stiffness, raise_nonfinite
+from ._validation import (SCALE_MAX, SCALE_MIN, FrictionInputError, check_scalar, check_slip_limit,
+                          check_stiffness, raise_nonfinite)
 
 __all__ = ["Contact3D", "ContactState3D", "PathResult3D", "PHASES"]
 
@@ -172,8 +173,12 @@ class Contact3D:
     def __init__(self, kt, kn: float, mu: float, n0: float, *, substeps: int = 1) -> None:
         self.kt = check_stiffness(kt, "kt")
         self.kn = check_scalar("kn", kn, minimum=0.0, strict=True)
+        if not SCALE_MIN <= self.kn <= SCALE_MAX:
+            raise FrictionInputError(f"`kn` must be in [{SCALE_MIN:g}, {SCALE_MAX:g}] N/m, got {self.kn!r}")
         self.mu = check_scalar("mu", mu)
         self.n0 = check_scalar("n0", n0)
+        # the rules of Contact2D for the preload's slip limit (docs/limits.md, "Contact3D")
+        check_slip_limit(self.kt, self.mu * self.n0, "`mu` * `n0`", mu=self.mu, load=self.n0, kname="kt")
         if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)) or substeps < 1:
             raise FrictionInputError(f"`substeps` must be an integer >= 1, got {substeps!r}")
         self.substeps = int(substeps)
@@ -232,18 +237,49 @@ class Contact3D:
         return w
 
     # ------------------------------------------------------------ simulation
+    def _check_result(self, u: np.ndarray, acc: float, st: np.ndarray) -> None:
+        """Raise for a non-finite ``u``, normal load or slip limit, or an overflowed force or energy.
+
+        The kernels validate ``u`` this way (their sum ``acc`` and final state ``st`` are finite iff
+        ``u``, the loads and the results are); this pass over ``u`` runs only on an error.
+        """
+        if np.isfinite(acc) and np.all(np.isfinite(st)):
+            return
+        if not np.all(np.isfinite(u)):
+            raise_nonfinite("u", u)
+        if u.shape[1] == 3:
+            with np.errstate(over="ignore", invalid="ignore"):
+                n = self.n0 + self.kn * u[:, 2]
+                bad = ~np.isfinite(n) | ~np.isfinite(self.mu * n)
+            if bad.any():
+                i = int(np.argmax(bad))
+                raise FrictionInputError(
+                    f"`u` must give a normal load n0 + kn*u_z with a finite slip limit mu*n, got u_z = "
+                    f"{float(u[i, 2])!r} at index {i} (n = {float(n[i])!r} N)")
+        if not np.all(np.isfinite(st[3:5])):
+            raise FrictionInputError(
+                "`u` is too large for the stiffness: the force overflowed "
+                f"(max |u| = {float(np.abs(u).max())!r})")
+        raise FrictionInputError(
+            "the dissipated energy overflows (> 1.8e308 J): the slip limit mu*n times the path "
+            f"length of `u` is too large (max |u| = {float(np.abs(u).max())!r})")
+
     def _run(self, u, st, f, slip, energy, phase) -> None:
         if self.mu == 0.0:
             if not np.all(np.isfinite(u)):
                 raise_nonfinite("u", u)
             _frictionless(u, self.n0, self.kn, st, f, slip, energy, phase)
+            if not np.all(np.isfinite(f[:, 2])):
+                i = int(np.argmax(~np.isfinite(f[:, 2])))
+                raise FrictionInputError(f"`u` must give a finite normal load n0 + kn*u_z, got u_z = "
+                                         f"{float(u[i, 2])!r} at index {i}")
             return
         if self.isotropic:
             acc = _kp.path3d_iso(u, self.kt[0, 0], self.mu, self.n0, self.kn, st, f, slip, energy, phase)
         else:
             acc = _kp.path3d_aniso(u, self.kt, self.mu, self.n0, self.kn, self.substeps, st, f, slip,
                                    energy, phase)
-        _check_result(u, acc, st)
+        self._check_result(u, acc, st)
 
     def simulate(self, u, f0=None, *, out: np.ndarray | None = None) -> np.ndarray:
         """Force path for a displacement path.
@@ -277,7 +313,7 @@ class Contact3D:
         f = np.empty((n, 3)) if out is None else out
         if self.isotropic and self.mu > 0.0:
             acc = _kp.path3d_iso_force(u, self.kt[0, 0], self.mu, self.n0, self.kn, st, f)
-            _check_result(u, acc, st)
+            self._check_result(u, acc, st)
         else:
             self._run(u, st, f, _EMPTY, _EMPTY, _EMPTY8)
         return f
@@ -322,16 +358,6 @@ class Contact3D:
         return PathResult3D(f, w, phase, code, code == _k3.SLIP, code != _k3.OPEN, slip, energy, new_state)
 
 
-def _check_result(u: np.ndarray, acc: float, st: np.ndarray) -> None:
-    """Raise for a non-finite ``u`` or an overflowed force (kernels validate ``u`` this way)."""
-    if np.isfinite(acc) and np.all(np.isfinite(st)):
-        return
-    if not np.all(np.isfinite(u)):
-        raise_nonfinite("u", u)
-    if not np.all(np.isfinite(st)):
-        raise FrictionInputError(
-            "`u` is too large for the stiffness: the force overflowed "
-            f"(max |u| = {float(np.abs(u).max())!r})")
 
 
 def _frictionless(u, n0, kn, st, f, slip, energy, phase) -> None:
