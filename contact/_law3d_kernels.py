@@ -233,10 +233,12 @@ def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
 
 
 @kernel
-def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
+def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want, Rb):
     """Closed contact on ``[0, se]``, isotropic ``k``: ``R(s) = Ra + R1 s``, ``Ra > 0``.
 
-    ``opens``: ``R(se) = 0`` (the contact opens at ``se``); else ``se = 1``.
+    ``opens``: ``R(se) = 0`` (the contact opens at ``se``); else ``se = 1`` and ``Rb = mu N_b``
+    [N] is the limit there, formed by the caller: ``Ra + R1`` may lose digits to cancellation
+    (``N_b`` 1e-7 of ``N_a``), so the end force is scaled to ``Rb`` itself.
     Returns ``(fx, fy, slip, energy, slipping)`` at ``se``.
     """
     vx = k * dux
@@ -286,7 +288,16 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
     if not sst < se:
         if opens:
             return 0.0, 0.0, slip, en, False
-        return (gx + Vx * se) * S, (gy + Vy * se) * S, slip, en, False
+        hx = gx + Vx * se
+        hy = gy + Vy * se
+        hn = safe_norm(hx, hy)
+        rb = Rb * iS
+        if hn > rb:
+            # no crossing to round-off of the segment's scale S, but outside the end limit by it
+            # (a limit falling to 1e-7 of its start): keep |f| <= mu n_b
+            hx *= rb / hn
+            hy *= rb / hn
+        return hx * S, hy * S, slip, en, False
     gsx = gx + Vx * sst
     gsy = gy + Vy * sst
     gn = safe_norm(gsx, gsy)
@@ -297,7 +308,7 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
         L = safe_norm(Vx, Vy)
         ex = Vx / L
         ey = Vy / L
-    re = 0.0 if opens else ra + r1 * se
+    re = 0.0 if opens else Rb * iS
     nfx, nfy, sl, de = _slip_phase(ex, ey, Vx, Vy, k, S, ra + r1 * sst, re, r1, se - sst, opens, want)
     return nfx, nfy, slip + sl, en + de, not opens
 
@@ -320,12 +331,12 @@ def segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want):
             # the band Rb^2 under- or overflows: closed_iso decides, in scaled units)
             return tx, ty, 0.0, 0.0, STICK
         Ra = mu * Na
-        nfx, nfy, sl, en, sliding = closed_iso(fx, fy, dux, duy, k, Ra, Rb - Ra, 1.0, False, want)
+        nfx, nfy, sl, en, sliding = closed_iso(fx, fy, dux, duy, k, Ra, Rb - Ra, 1.0, False, want, Rb)
         return nfx, nfy, sl, en, SLIP if sliding else STICK
     dl = safe_norm(dux, duy) if want else 0.0
     if Na > 0.0:
         so = Na / (Na - Nb)  # opens at so
-        _, _, sl, en, _ = closed_iso(fx, fy, dux, duy, k, mu * Na, mu * (Nb - Na), so, True, want)
+        _, _, sl, en, _ = closed_iso(fx, fy, dux, duy, k, mu * Na, mu * (Nb - Na), so, True, want, 0.0)
         return 0.0, 0.0, sl + (1.0 - so) * dl, en, OPEN
     if Nb > 0.0:
         # closes at sc and restarts from f = 0 with R = R1 (s - sc)

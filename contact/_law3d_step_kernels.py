@@ -232,11 +232,29 @@ def _scale(M):
     return S, iS
 
 
+_DBL_MIN = 2.2250738585072014e-308
+
+
+@kernel
+def _scaled_loads(mu, Na, Nb, iS):
+    """``(mu', Na', Nb')`` with ``mu' N' = mu N / S``: the loads times ``iS``, unless that makes a
+    nonzero load subnormal or 0 (a load far below the force scale, e.g. ``mu = 1e91``,
+    ``n = 5e-229``: it read as open, a state the FMU then refused); then ``mu`` times ``iS``."""
+    a = Na * iS
+    b = Nb * iS
+    if (Na != 0.0 and abs(a) < _DBL_MIN) or (Nb != 0.0 and abs(b) < _DBL_MIN):
+        m = mu * iS
+        if m >= _DBL_MIN:
+            return m, Na, Nb
+    return mu, a, b
+
+
 @kernel
 def _segment(aux, fx, fy, dux, duy, Na, Nb, S, iS):
     """One sample of ``path3d_iso`` / ``path3d_aniso`` / ``_frictionless``: ``(fx, fy, energy, phase)``.
 
-    Forces (and stiffnesses, loads) in units of ``S`` [N] (:func:`_scale`; ``iS = 1/S``), the
+    Forces (and stiffnesses, loads or, for a load that would underflow, ``mu``) in units of ``S`` [N]
+    (:func:`_scale`, :func:`_scaled_loads`; ``iS = 1/S``), the
     results back in N.  Without FMA contraction (``path3d_iso`` has it): the native build
     compiles for a generic CPU without FMA, so both builds give the same bits.
     """
@@ -249,12 +267,12 @@ def _segment(aux, fx, fy, dux, duy, Na, Nb, S, iS):
         if S == 1.0:
             fx, fy, _, en, ph = segment3d_iso(fx, fy, dux, duy, aux[A_K], mu, Na, Nb, True)
             return fx, fy, en, ph
-        fx, fy, _, en, ph = segment3d_iso(fx * iS, fy * iS, dux, duy, aux[A_K] * iS, mu, Na * iS, Nb * iS, True)
+        mu, Na, Nb = _scaled_loads(mu, Na, Nb, iS)
+        fx, fy, _, en, ph = segment3d_iso(fx * iS, fy * iS, dux, duy, aux[A_K] * iS, mu, Na, Nb, True)
         return fx * S, fy * S, en * S, ph
     fx *= iS
     fy *= iS
-    Na *= iS
-    Nb *= iS
+    mu, Na, Nb = _scaled_loads(mu, Na, Nb, iS)
     sub = int(aux[A_SUB])
     inv = 1.0 / sub
     dx = dux * inv

@@ -364,7 +364,8 @@ def _frictionless(u, n0, kn, st, f, slip, energy, phase) -> None:
     """``mu = 0``: no tangential force; the slip point follows ``u_t`` (numpy)."""
     du = np.diff(np.vstack([st[None, 0:2], u[:, :2]]), axis=0)
     d = np.hypot(du[:, 0], du[:, 1])
-    N = n0 + kn * (u[:, 2] if u.shape[1] == 3 else np.zeros(len(u)))
+    with np.errstate(over="ignore", invalid="ignore"):  # a non-finite load is refused by the caller
+        N = n0 + kn * (u[:, 2] if u.shape[1] == 3 else np.zeros(len(u)))
     f[:, :2] = 0.0
     f[:, 2] = np.maximum(N, 0.0)
     if slip.shape[0]:
