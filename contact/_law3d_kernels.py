@@ -44,7 +44,7 @@ import numpy as np
 
 from ._jit import inline_kernel, kernel
 from ._law_kernels import return_map
-from ._law_safe_kernels import safe_norm
+from ._law_safe_kernels import return_map_huge, safe_norm
 
 STICK = 0
 SLIP = 1
@@ -191,22 +191,31 @@ def _moebius(x0, y0, dx, dy, em):
 
 
 @kernel
-def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
+def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want, Re):
     """Slip from the stick-to-slip point to the end ``ds`` later of the closed part.
 
     Forces divided by the scale ``S`` [N]: ``e`` the unit direction of ``f``
     at the crossing, ``V = k du / S``, ``Rs``, ``re`` the limit there and at the
-    end, ``r1 = R_1 / S``; ``opens``: the end is an opening (``re = 0``).
-    Returns dimensional ``(fx, fy, slip, energy)`` (the last two with ``want``).
+    end, ``r1 = R_1 / S``; ``opens``: the end is an opening (``re = 0``); ``Re`` the end limit
+    [N] (``re S`` to round-off; the end force is ``Re`` times a unit vector, so ``|f| <= mu n``
+    holds also where ``re`` under- or overflows).  Returns dimensional ``(fx, fy, slip, energy)`` (the last two with ``want``).
     """
     L = safe_norm(Vx, Vy)  # |V| may be far below 1 (1e-200): no square of it alone
     if L == 0.0:
         # pure normal motion: f scales back radially with R (slip along f)
         slip = (Rs - re) * (S / k) if want else 0.0
         en = (0.5 * (Rs - re) * (Rs + re) * S) * (S / k) if want else 0.0  # S^2 may overflow
-        return re * S * ex, re * S * ey, slip, en
+        return Re * ex, Re * ey, slip, en
     dx = Vx / L
     dy = Vy / L
+    if not Rs > 0.0:
+        # the limit at the crossing underflowed against S (a load rising from 1e-300 of the
+        # force scale, f = 0 there): the closing case, phi = 0 throughout (tau = inf)
+        slip = max(0.0, (L - r1) * ds) * (S / k) if want else 0.0
+        en = (0.5 * max(0.0, (L - r1) * ds) * re * S) * (S / k) if want else 0.0
+        if opens:
+            return 0.0, 0.0, slip, en
+        return Re * dx, Re * dy, slip, en
     x0 = dx * ex + dy * ey
     y0 = dx * ey - dy * ex
     xr = r1 * ds / Rs
@@ -229,7 +238,7 @@ def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
     if opens:
         return 0.0, 0.0, slip, en
     nx, ny = _moebius(x0, y0, dx, dy, em)
-    return re * S * nx, re * S * ny, slip, en
+    return Re * nx, Re * ny, slip, en
 
 
 @kernel
@@ -309,7 +318,8 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want, Rb):
         ex = Vx / L
         ey = Vy / L
     re = 0.0 if opens else Rb * iS
-    nfx, nfy, sl, de = _slip_phase(ex, ey, Vx, Vy, k, S, ra + r1 * sst, re, r1, se - sst, opens, want)
+    nfx, nfy, sl, de = _slip_phase(ex, ey, Vx, Vy, k, S, ra + r1 * sst, re, r1, se - sst, opens, want,
+                                   0.0 if opens else Rb)
     return nfx, nfy, slip + sl, en + de, not opens
 
 
@@ -326,9 +336,11 @@ def segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want):
         Rb = mu * Nb
         tx = fx + k * dux
         ty = fy + k * duy
-        if R_BAND_LO < Rb < R_BAND_HI and tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14):
+        if (R_BAND_LO < Rb < R_BAND_HI and tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14)) or (
+                abs(tx) + abs(ty) <= Rb):
             # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout (outside
-            # the band Rb^2 under- or overflows: closed_iso decides, in scaled units)
+            # the band Rb^2 under- or overflows: the test without squares, |t| <= |t_x| + |t_y|,
+            # else closed_iso decides, in scaled units)
             return tx, ty, 0.0, 0.0, STICK
         Ra = mu * Na
         nfx, nfy, sl, en, sliding = closed_iso(fx, fy, dux, duy, k, Ra, Rb - Ra, 1.0, False, want, Rb)
@@ -381,13 +393,37 @@ def segment3d_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, ixx, ixy, iyy
         dux *= 1.0 - sc
         duy *= 1.0 - sc
     F = mu * Nb
-    iF = 1.0 / F  # dimensionless forces f / R_b, as segment_aniso
     kx = kxx * dux + kxy * duy
     ky = kxy * dux + kyy * duy
-    tx = fx * iF + kx * iF
-    ty = fy * iF + ky * iF
-    if tx * tx + ty * ty <= 1.0:
-        return fx + kx, fy + ky, slip, 0.0, STICK
+    if F < 1e-300:
+        # 1/F overflows (mu n underflowed, e.g. mu = 1e-250 at a load of 1e-9 N): a limit below
+        # the float range of every force here; radial return in N, slip dw = du - k^-1 df
+        tx = fx + kx
+        ty = fy + ky
+        tn = safe_norm(tx, ty)
+        if tn <= F:
+            return tx, ty, slip, 0.0, STICK
+        nfx = F * (tx / tn)
+        nfy = F * (ty / tn)
+        gx = nfx - fx
+        gy = nfy - fy
+        sl = safe_norm(dux - (ixx * gx + ixy * gy), duy - (ixy * gx + iyy * gy))
+        return nfx, nfy, slip + sl, F * sl, SLIP
+    iF = 1.0 / F  # dimensionless forces f / R_b, as segment_aniso
+    # the trial in N first, then scaled: the stick test judges the force it returns (f and k du
+    # of 1e24 N that cancel to 5e8 N passed as 0 in f/F + (k du)/F against F = 3e-279 N)
+    Tx = fx + kx
+    Ty = fy + ky
+    tx = Tx * iF
+    ty = Ty * iF
+    t2 = tx * tx + ty * ty
+    if t2 <= 1.0:
+        return Tx, Ty, slip, 0.0, STICK
+    if not t2 < 1e300:
+        # beyond ~1e150 elastic ranges (t^2 overflows): the return map's exact limit, as the 2D
+        # contact's overflow-safe kernel (a NaN stays NaN: non-finite input is reported)
+        nx, ny, g = return_map_huge(fx, fy, dux, duy, c, s, k1, k2, F)
+        return F * nx, F * ny, slip + g, F * g, SLIP
     nx, ny, g = return_map(tx, ty, c, s, k1, k2, 1.0)
     if not g > 0.0:
         # trial on the limit to round-off (standing still after a slip)
