@@ -261,8 +261,7 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
                     phase_out[i] = STICK
                 i += one
         elif not want:  # open at both ends, force only (a NaN in u_z lands here too: in acc)
-            fx = 0.0
-            fy = 0.0
+            fx, fy = 0.0, 0.0
             while i < n:
                 nx = u[i, 0]
                 ny = u[i, 1]
