@@ -110,6 +110,14 @@ def _g_series(z, beta, T, E, omE, Xh, omXh):
     return sb, sh
 
 
+@inline_kernel
+def _g_exp(b, T, bT):
+    """``int_0^T exp(b t) dt`` (``bT = b T``; ``T = inf`` with ``b < 0``: ``-1/b``)."""
+    if b == 0.0:
+        return T
+    return math.expm1(bT) / b
+
+
 @kernel
 def _g_pair(z0, beta, T, bT, E, omE, Xh, omXh):
     """``(G(beta), G(beta/2))`` from ``z0 = tan^2(phi_*/2)``; ``bT = beta T``, rest as :func:`_g_series`.
@@ -120,6 +128,10 @@ def _g_pair(z0, beta, T, bT, E, omE, Xh, omXh):
     """
     if z0 == 0.0:
         return 0.0, 0.0
+    if math.isinf(z0):
+        # f against du (phi = pi, an equilibrium of the slip ODE): z / (1 + z) = 1 throughout,
+        # G(b) = expm1(b T) / b (the panels below would run to 92 / |beta|: unbounded time)
+        return _g_exp(beta, T, bT), _g_exp(0.5 * beta, T, 0.5 * bT)
     if z0 <= Z_SERIES:
         return _g_series(z0, beta, T, E, omE, Xh, omXh)
     ts = 0.5 * math.log(z0 / Z_SERIES)  # where z = Z_SERIES (inf for z0 = inf)

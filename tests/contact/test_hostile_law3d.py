@@ -34,13 +34,18 @@ from contact.law3d import Contact3D
 ROUND = 1e-12
 
 
+#: absolute round-off of a slip limit below the normal floats (< 2.2e-308 N, e.g. mu = 4e-119 at a
+#: load of 5e-201 N): subnormals are spaced 4.9e-324 apart, so 1e-12 relative is not representable
+SUBNORMAL = 1e-321
+
+
 def _within_limit(f, mu, tol=ROUND):
-    """Every row of ``f`` (N, 3): finite, ``n >= 0`` and ``|f_t| <= mu n (1 + tol)``."""
+    """Every row of ``f`` (N, 3): finite, ``n >= 0`` and ``|f_t| <= mu n (1 + tol)`` (+ SUBNORMAL)."""
     assert np.all(np.isfinite(f)), f
     assert np.all(f[:, 2] >= 0.0), f
     ft = np.hypot(f[:, 0], f[:, 1])
     lim = mu * f[:, 2]
-    assert np.all(ft <= lim * (1.0 + tol)), (ft / np.where(lim > 0, lim, 1.0)).max()
+    assert np.all(ft <= lim * (1.0 + tol) + SUBNORMAL), (ft / np.where(lim > 0, lim, 1.0)).max()
 
 
 # -------------------------------------------------------------------- 5.1 reproducers
@@ -117,6 +122,20 @@ def test_fmu_closing_under_huge_stiffness(contact3d_fmu):
         np.testing.assert_array_equal(outputs3d(s)[0], reals)
     finally:
         s.close()
+
+
+def test_energy_integral_against_du_is_bounded_in_time():
+    """A slip interval with ``f`` exactly against ``du`` (``z = tan^2(phi/2) = inf``) ran
+    Gauss-Legendre panels to ``92 / |beta|`` (1.8e12 panels for ``beta = -1e-10``: found hanging by
+    the invariant below).  There ``z/(1+z) = 1`` and ``G(b) = int_0^T exp(b t) dt = expm1(b T)/b``."""
+    from contact._law3d_kernels import _g_pair
+
+    assert _g_pair(math.inf, -1e-10, math.inf, -math.inf, 0.0, 1.0, 0.0, 1.0) == pytest.approx((1e10, 2e10), rel=1e-15)
+    E, Xh = math.exp(-3.0), math.exp(-3.0)
+    ref = (math.expm1(-6.0) / -2.0, math.expm1(-3.0) / -1.0)
+    assert _g_pair(math.inf, -2.0, 3.0, -6.0, E, 1.0 - E, Xh, 1.0 - Xh) == pytest.approx(ref, rel=1e-15)
+    # continuous with the panels at a large finite z
+    assert _g_pair(1e300, -2.0, 3.0, -6.0, E, 1.0 - E, Xh, 1.0 - Xh) == pytest.approx(ref, rel=1e-14)
 
 
 # -------------------------------------------------------------------- 5.2 overflow of the energy
@@ -246,7 +265,7 @@ def test_step_kernel_friction_limit_at_every_scale(case):
             continue
         n = out[3]
         assert math.isfinite(n) and n >= 0.0
-        assert math.hypot(out[0], out[1]) <= mu * n * (1.0 + ROUND)
+        assert math.hypot(out[0], out[1]) <= mu * n * (1.0 + ROUND) + SUBNORMAL
         assert sk.contact3d_state_check(aux, st1) == 0
         st0 = st1
 
