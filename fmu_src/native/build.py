@@ -84,7 +84,7 @@ _SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "frictioncontact3d.c", "m
             "fmi2/fmi2Functions.h", "fmi2/fmi2FunctionTypes.h", "fmi2/fmi2TypesPlatform.h"]
 _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
                    "contact/_law3d_kernels.py", "contact/_law3d_step_kernels.py", "contact/_stiffness_kernels.py",
-                   "oscillator/model/_discretize_kernels.py"]
+                   "contact/_law_safe_kernels.py", "oscillator/model/_discretize_kernels.py"]
 #: model -> (kernel tag, C model file, pythonfmu slave)
 _MODELS = {CONTACT_MODEL: ("fc2d", "frictioncontact2d.c", "frictioncontact2d.py"),
            OSCILLATOR_MODEL: ("mo2d", "modaloscillator2dof.c", "modaloscillator2dof.py"),
