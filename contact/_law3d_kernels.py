@@ -44,10 +44,17 @@ import numpy as np
 
 from ._jit import inline_kernel, kernel
 from ._law_kernels import return_map
+from ._law_safe_kernels import return_map_huge, safe_norm
 
 STICK = 0
 SLIP = 1
 OPEN = 2
+
+#: Slip limits ``R`` [N] whose square is formed directly (a normal float): the fast stick test
+#: ``|f + k du|^2 <= R_b^2 (1 + 4e-14)`` is taken only for ``R_b`` in this band; outside it the
+#: segment goes through :func:`closed_iso`, which works in units of the segment's force scale.
+R_BAND_LO = 1e-140
+R_BAND_HI = 1e140
 
 #: ``G`` is a series in ``z`` below this value of ``z = tan^2(phi/2)`` (53 deg).
 Z_SERIES = 0.25
@@ -103,6 +110,14 @@ def _g_series(z, beta, T, E, omE, Xh, omXh):
     return sb, sh
 
 
+@inline_kernel
+def _g_exp(b, T, bT):
+    """``int_0^T exp(b t) dt`` (``bT = b T``; ``T = inf`` with ``b < 0``: ``-1/b``)."""
+    if b == 0.0:
+        return T
+    return math.expm1(bT) / b
+
+
 @kernel
 def _g_pair(z0, beta, T, bT, E, omE, Xh, omXh):
     """``(G(beta), G(beta/2))`` from ``z0 = tan^2(phi_*/2)``; ``bT = beta T``, rest as :func:`_g_series`.
@@ -113,6 +128,10 @@ def _g_pair(z0, beta, T, bT, E, omE, Xh, omXh):
     """
     if z0 == 0.0:
         return 0.0, 0.0
+    if math.isinf(z0):
+        # f against du (phi = pi, an equilibrium of the slip ODE): z / (1 + z) = 1 throughout,
+        # G(b) = expm1(b T) / b (the panels below would run to 92 / |beta|: unbounded time)
+        return _g_exp(beta, T, bT), _g_exp(0.5 * beta, T, 0.5 * bT)
     if z0 <= Z_SERIES:
         return _g_series(z0, beta, T, E, omE, Xh, omXh)
     ts = 0.5 * math.log(z0 / Z_SERIES)  # where z = Z_SERIES (inf for z0 = inf)
@@ -184,22 +203,31 @@ def _moebius(x0, y0, dx, dy, em):
 
 
 @kernel
-def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
+def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want, Re):
     """Slip from the stick-to-slip point to the end ``ds`` later of the closed part.
 
     Forces divided by the scale ``S`` [N]: ``e`` the unit direction of ``f``
     at the crossing, ``V = k du / S``, ``Rs``, ``re`` the limit there and at the
-    end, ``r1 = R_1 / S``; ``opens``: the end is an opening (``re = 0``).
-    Returns dimensional ``(fx, fy, slip, energy)`` (the last two with ``want``).
+    end, ``r1 = R_1 / S``; ``opens``: the end is an opening (``re = 0``); ``Re`` the end limit
+    [N] (``re S`` to round-off; the end force is ``Re`` times a unit vector, so ``|f| <= mu n``
+    holds also where ``re`` under- or overflows).  Returns dimensional ``(fx, fy, slip, energy)`` (the last two with ``want``).
     """
-    L = math.sqrt(Vx * Vx + Vy * Vy)
+    L = safe_norm(Vx, Vy)  # |V| may be far below 1 (1e-200): no square of it alone
     if L == 0.0:
         # pure normal motion: f scales back radially with R (slip along f)
         slip = (Rs - re) * (S / k) if want else 0.0
-        en = 0.5 * (Rs - re) * (Rs + re) * (S * S / k) if want else 0.0
-        return re * S * ex, re * S * ey, slip, en
+        en = (0.5 * (Rs - re) * (Rs + re) * S) * (S / k) if want else 0.0  # S^2 may overflow
+        return Re * ex, Re * ey, slip, en
     dx = Vx / L
     dy = Vy / L
+    if not Rs > 0.0:
+        # the limit at the crossing underflowed against S (a load rising from 1e-300 of the
+        # force scale, f = 0 there): the closing case, phi = 0 throughout (tau = inf)
+        slip = max(0.0, (L - r1) * ds) * (S / k) if want else 0.0
+        en = (0.5 * max(0.0, (L - r1) * ds) * re * S) * (S / k) if want else 0.0
+        if opens:
+            return 0.0, 0.0, slip, en
+        return Re * dx, Re * dy, slip, en
     x0 = dx * ex + dy * ey
     y0 = dx * ey - dy * ex
     xr = r1 * ds / Rs
@@ -218,18 +246,20 @@ def _slip_phase(ex, ey, Vx, Vy, k, S, Rs, re, r1, ds, opens, want):
     if want:
         slip, en = slip_integrals(x0, y0, L, r1, Rs, re, ds, tau, bT, em)
         slip *= S / k
-        en *= S * S / k
+        en = (en * S) * (S / k)  # S^2 alone may overflow (S = k |du| = 1e157)
     if opens:
         return 0.0, 0.0, slip, en
     nx, ny = _moebius(x0, y0, dx, dy, em)
-    return re * S * nx, re * S * ny, slip, en
+    return Re * nx, Re * ny, slip, en
 
 
 @kernel
-def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
+def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want, Rb):
     """Closed contact on ``[0, se]``, isotropic ``k``: ``R(s) = Ra + R1 s``, ``Ra > 0``.
 
-    ``opens``: ``R(se) = 0`` (the contact opens at ``se``); else ``se = 1``.
+    ``opens``: ``R(se) = 0`` (the contact opens at ``se``); else ``se = 1`` and ``Rb = mu N_b``
+    [N] is the limit there, formed by the caller: ``Ra + R1`` may lose digits to cancellation
+    (``N_b`` 1e-7 of ``N_a``), so the end force is scaled to ``Rb`` itself.
     Returns ``(fx, fy, slip, energy, slipping)`` at ``se``.
     """
     vx = k * dux
@@ -248,10 +278,10 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
     ra2 = ra * ra
     if g2 > ra2:
         # above the limit by round-off: radial return (exact for isotropic k)
-        gn = math.sqrt(g2)
+        gn = safe_norm(gx, gy)
         if want:
             slip = (gn - ra) * (S / k)
-            en = ra * (gn - ra) * (S * S / k)
+            en = (ra * (gn - ra) * S) * (S / k)
         gx *= ra / gn
         gy *= ra / gn
         g2 = ra2
@@ -279,19 +309,29 @@ def closed_iso(fx, fy, dux, duy, k, Ra, R1, se, opens, want):
     if not sst < se:
         if opens:
             return 0.0, 0.0, slip, en, False
-        return (gx + Vx * se) * S, (gy + Vy * se) * S, slip, en, False
+        hx = gx + Vx * se
+        hy = gy + Vy * se
+        hn = safe_norm(hx, hy)
+        rb = Rb * iS
+        if hn > rb:
+            # no crossing to round-off of the segment's scale S, but outside the end limit by it
+            # (a limit falling to 1e-7 of its start): keep |f| <= mu n_b
+            hx *= rb / hn
+            hy *= rb / hn
+        return hx * S, hy * S, slip, en, False
     gsx = gx + Vx * sst
     gsy = gy + Vy * sst
-    gn = math.sqrt(gsx * gsx + gsy * gsy)
+    gn = safe_norm(gsx, gsy)
     if gn > 0.0:
         ex = gsx / gn
         ey = gsy / gn
     else:
-        L = math.sqrt(Vx * Vx + Vy * Vy)
+        L = safe_norm(Vx, Vy)
         ex = Vx / L
         ey = Vy / L
-    re = 0.0 if opens else ra + r1 * se
-    nfx, nfy, sl, de = _slip_phase(ex, ey, Vx, Vy, k, S, ra + r1 * sst, re, r1, se - sst, opens, want)
+    re = 0.0 if opens else Rb * iS
+    nfx, nfy, sl, de = _slip_phase(ex, ey, Vx, Vy, k, S, ra + r1 * sst, re, r1, se - sst, opens, want,
+                                   0.0 if opens else Rb)
     return nfx, nfy, slip + sl, en + de, not opens
 
 
@@ -308,28 +348,34 @@ def segment3d_iso(fx, fy, dux, duy, k, mu, Na, Nb, want):
         Rb = mu * Nb
         tx = fx + k * dux
         ty = fy + k * duy
-        if tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14):
-            # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout
+        if (R_BAND_LO < Rb < R_BAND_HI and tx * tx + ty * ty <= Rb * Rb * (1.0 + 4e-14)) or (
+                abs(tx) + abs(ty) <= Rb):
+            # |f(s)| - R(s) is convex in s: inside at both ends = stick throughout (outside
+            # the band Rb^2 under- or overflows: the test without squares, |t| <= |t_x| + |t_y|,
+            # else closed_iso decides, in scaled units)
             return tx, ty, 0.0, 0.0, STICK
         Ra = mu * Na
-        nfx, nfy, sl, en, sliding = closed_iso(fx, fy, dux, duy, k, Ra, Rb - Ra, 1.0, False, want)
+        nfx, nfy, sl, en, sliding = closed_iso(fx, fy, dux, duy, k, Ra, Rb - Ra, 1.0, False, want, Rb)
         return nfx, nfy, sl, en, SLIP if sliding else STICK
-    dl = math.sqrt(dux * dux + duy * duy) if want else 0.0
+    dl = safe_norm(dux, duy) if want else 0.0
     if Na > 0.0:
         so = Na / (Na - Nb)  # opens at so
-        _, _, sl, en, _ = closed_iso(fx, fy, dux, duy, k, mu * Na, mu * (Nb - Na), so, True, want)
+        _, _, sl, en, _ = closed_iso(fx, fy, dux, duy, k, mu * Na, mu * (Nb - Na), so, True, want, 0.0)
         return 0.0, 0.0, sl + (1.0 - so) * dl, en, OPEN
     if Nb > 0.0:
         # closes at sc and restarts from f = 0 with R = R1 (s - sc)
         sc = Na / (Na - Nb)
         rem = 1.0 - sc
         R1 = mu * (Nb - Na)
-        v = k * math.sqrt(dux * dux + duy * duy)
+        # |du| without squaring du alone: kt = 1e170, |du| = 4e-170 squares to 0, which made
+        # v = 0 and reported a force 4 mu n as stick (issue 19)
+        d = safe_norm(dux, duy)
+        v = k * d
         if v <= R1:
             return k * dux * rem, k * duy * rem, sc * dl, 0.0, STICK
-        lam = (v - R1) / k * rem  # slip along du (phi = 0 throughout)
-        Rv = mu * Nb * k / v
-        return Rv * dux, Rv * duy, sc * dl + lam, 0.5 * lam * mu * Nb, SLIP
+        lam = (d - R1 / k) * rem  # slip along du (phi = 0 throughout); v itself may overflow
+        Rb = mu * Nb
+        return Rb * (dux / d), Rb * (duy / d), sc * dl + lam, 0.5 * lam * Rb, SLIP
     return 0.0, 0.0, dl, 0.0, OPEN
 
 
@@ -348,24 +394,48 @@ def segment3d_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, ixx, ixy, iyy
             wx = dux + ixx * fx + ixy * fy   # w jumps to u_b: dw = du + k^-1 f
             wy = duy + ixy * fx + iyy * fy
             en = 0.5 * (fx * (ixx * fx + ixy * fy) + fy * (ixy * fx + iyy * fy))
-            return 0.0, 0.0, math.sqrt(wx * wx + wy * wy), en, OPEN
-        return 0.0, 0.0, math.sqrt(dux * dux + duy * duy), 0.0, OPEN
+            return 0.0, 0.0, safe_norm(wx, wy), en, OPEN
+        return 0.0, 0.0, safe_norm(dux, duy), 0.0, OPEN
     slip = 0.0
     if not Na > 0.0:
         sc = Na / (Na - Nb)
-        slip = sc * math.sqrt(dux * dux + duy * duy)
+        slip = sc * safe_norm(dux, duy)
         fx = 0.0
         fy = 0.0
         dux *= 1.0 - sc
         duy *= 1.0 - sc
     F = mu * Nb
-    iF = 1.0 / F  # dimensionless forces f / R_b, as segment_aniso
     kx = kxx * dux + kxy * duy
     ky = kxy * dux + kyy * duy
-    tx = fx * iF + kx * iF
-    ty = fy * iF + ky * iF
-    if tx * tx + ty * ty <= 1.0:
-        return fx + kx, fy + ky, slip, 0.0, STICK
+    if F < 1e-300:
+        # 1/F overflows (mu n underflowed, e.g. mu = 1e-250 at a load of 1e-9 N): a limit below
+        # the float range of every force here; radial return in N, slip dw = du - k^-1 df
+        tx = fx + kx
+        ty = fy + ky
+        tn = safe_norm(tx, ty)
+        if tn <= F:
+            return tx, ty, slip, 0.0, STICK
+        nfx = F * (tx / tn)
+        nfy = F * (ty / tn)
+        gx = nfx - fx
+        gy = nfy - fy
+        sl = safe_norm(dux - (ixx * gx + ixy * gy), duy - (ixy * gx + iyy * gy))
+        return nfx, nfy, slip + sl, F * sl, SLIP
+    iF = 1.0 / F  # dimensionless forces f / R_b, as segment_aniso
+    # the trial in N first, then scaled: the stick test judges the force it returns (f and k du
+    # of 1e24 N that cancel to 5e8 N passed as 0 in f/F + (k du)/F against F = 3e-279 N)
+    Tx = fx + kx
+    Ty = fy + ky
+    tx = Tx * iF
+    ty = Ty * iF
+    t2 = tx * tx + ty * ty
+    if t2 <= 1.0:
+        return Tx, Ty, slip, 0.0, STICK
+    if not t2 < 1e300:
+        # beyond ~1e150 elastic ranges (t^2 overflows): the return map's exact limit, as the 2D
+        # contact's overflow-safe kernel (a NaN stays NaN: non-finite input is reported)
+        nx, ny, g = return_map_huge(fx, fy, dux, duy, c, s, k1, k2, F)
+        return F * nx, F * ny, slip + g, F * g, SLIP
     nx, ny, g = return_map(tx, ty, c, s, k1, k2, 1.0)
     if not g > 0.0:
         # trial on the limit to round-off (standing still after a slip)
