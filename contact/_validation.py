@@ -93,10 +93,10 @@ def check_int(name: str, v: Any, minimum: int) -> int:
 
 
 def count_text(v: int) -> str:
-    """``v`` for an error message: ``repr`` below 10^18, else "an integer of about N digits"
+    """``v`` for an error message: ``repr`` below 10^30, else "an integer of about N digits"
     (a 400-digit count has no float, and ``str`` refuses ints of more than 4300 digits)."""
     v = int(v)
-    if abs(v) < 10 ** 18:
+    if abs(v) < 10 ** 30:
         return repr(v)
     return f"an integer of about {int(abs(v).bit_length() * 0.30103) + 1} digits"
 

@@ -173,7 +173,6 @@ def _cmd_sweep(args) -> dict:
             raise FrictionInputError(f"`--{name.replace('_', '-')}` not found: {str(given)!r}")
     scheduler = "serial" if args.serial else args.scheduler
     with Progress.for_args(args, "sweep") as bar:
-        bar(0, len(jobs))                            # a first line before the cluster starts
         res = run_sweep(jobs, scheduler=scheduler, n_workers=args.workers, journal=journal,
                         resume=args.resume, overwrite=args.overwrite, contact_fmu=args.contact_fmu,
                         oscillator_fmu=args.oscillator_fmu, fmus="native" if args.native else "pythonfmu",
