@@ -30,7 +30,8 @@ import tempfile as _tempfile
 _HERE = _os.path.dirname(_os.path.abspath(__file__))
 
 
-def _cache_root():
+def cache_root():
+    """The folder of the FMUs' package copies: ``$FRICTIONFMU_CACHE_DIR``, else the user cache."""
     root = _os.environ.get("FRICTIONFMU_CACHE_DIR")
     if not root:
         base = _os.environ.get("XDG_CACHE_HOME") or _os.path.join(_os.path.expanduser("~"), ".cache")
@@ -113,7 +114,7 @@ def _stable_copy(src):
     manifest = _read(_os.path.join(src, "MANIFEST"))
     if manifest is None:
         return None
-    root = _cache_root()
+    root = cache_root()
     target = _os.path.join(root, _PKG)
     try:
         make_private_folder(root)

@@ -37,7 +37,8 @@ from typing import Callable, Optional
 import fmu_src._bootstrap as bootstrap  # the same owner and mode rule as the FMUs' own cache copy
 from fmu_src import builder, ssp
 
-__all__ = ["CACHE_ENV", "DIST_ENV", "build_all", "build_cached", "cache_dir", "cached_build", "current_guids",
+__all__ = ["CACHE_ENV", "DIST_ENV", "build_all", "build_cached", "cache_dir", "cached_build", "check_caches",
+           "current_guids",
            "find_fmus", "host_platform",
            "add_arguments", "run", "main"]
 
@@ -138,6 +139,23 @@ def cache_dir() -> Path:
     if sys.platform == "darwin":
         return Path.home() / "Library" / "Caches" / "frictionfmu"
     return Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "frictionfmu"
+
+
+def check_caches() -> None:
+    """Refuse, before any long work, a user cache that exists but another user could write.
+
+    The FMU build cache (:func:`cache_dir`) and the pythonfmu FMUs' package copies
+    (``fmu_src._bootstrap.cache_root``) must be folders owned by this user with mode 0700
+    where they exist (missing ones are created so when first used).
+
+    Raises
+    ------
+    PermissionError
+        Naming the folder, its owner and mode, and the fix.
+    """
+    for root, what in ((cache_dir(), "FMU cache folder"), (Path(bootstrap.cache_root()), "FMU package cache")):
+        if root.exists():
+            bootstrap.check_private_folder(str(root), what)
 
 
 def _read_marker(folder: Path) -> Optional[dict]:

@@ -71,6 +71,7 @@ import numpy as np
 
 from contact import FrictionInputError
 from contact.cli_common import Progress, to_jsonable
+from fmu_src.dist import check_caches
 
 from ..balance.single import FIG8_LOADS, frequency_grid, frequency_sweep, hb_point
 from ..model.system import ModalSystem
@@ -441,6 +442,9 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
         cannot be created or written into (also when a write fails during the run: read-only,
         full disk); ``fmu_dir`` missing or without the report's FMUs.  All but the writes during
         the run are checked before any work.
+    PermissionError
+        Without ``fmu_dir``: a user cache of FMUs that another user could write
+        (:func:`fmu_src.dist.check_caches`), before any work.
     """
     check_cluster_args(scheduler, n_workers)
     if fmus not in REPORT_FMUS:
@@ -448,6 +452,8 @@ def reproduce(out, *, quick: bool = False, scheduler: Optional[str] = None,
     progress = _check_progress(progress)
     if fmu_dir is not None:      # before any work: a wrong folder is bad input, not failed jobs
         fmu_dir = check_fmu_dir(fmu_dir, fmus)
+    else:                        # the FMUs come from the user cache: refused now, not after 15 s
+        check_caches()
     out = check_out_dir(out)
     try:
         return _reproduce(out, quick, scheduler, n_workers, resume, fmu_dir, scaling, progress, extra_jobs,

@@ -164,3 +164,16 @@ def test_help_says_what_quick_and_fmu_dir_do(capsys):
     text = " ".join(capsys.readouterr().out.split())
     assert "1.5 min" not in text and "35-80" not in text and "from this checkout" not in text
     assert "first run takes several minutes" in text and "user cache" in text
+
+
+def test_a_cache_others_could_write_is_refused_before_any_work(tmp_path, capsys, monkeypatch):
+    """A user cache of FMUs with mode 0755 (another user could have planted code there if it was
+    ever group- or world-writable; issue 19, 5.8) stopped the report only at its FMU stage, after
+    15 s of figures: exit 2 at once, naming the folder and the fix, nothing written."""
+    cache = tmp_path / "cache"
+    cache.mkdir(mode=0o755)
+    cache.chmod(0o755)
+    monkeypatch.setenv("FRICTIONFMU_FMU_CACHE", str(cache))
+    code, d = _main_json(["reproduce", "--quick", "--out", str(tmp_path / "r"), "--json"], capsys)
+    assert code == 2 and f"refusing the FMU cache folder {cache}" in d["error"] and "chmod 700" in d["error"]
+    assert not (tmp_path / "r").exists()
