@@ -18,7 +18,7 @@ Modules (each imports only the ones above it in this list, the model layer
 * :mod:`~oscillator.balance.multi`: multi-harmonic balance (:func:`mhb_point`,
   :func:`multi_harmonic_balance`; ``docs/mhb.md``).
 
-Numba kernels: ``_continuation_kernels``, ``_describing_kernels``,
+Numba kernels: ``_describing_kernels``,
 ``_hb_kernels``, ``_aft_kernels``, ``_mhb_kernels`` (and the differentiated
 contact law, :mod:`contact._law_jac_kernels`).
 """

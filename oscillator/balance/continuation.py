@@ -31,7 +31,7 @@ from typing import Callable, List, Optional
 
 import numpy as np
 
-from ._continuation_kernels import newton_step, null_tangent
+from scipy.linalg.lapack import dgetrf, dgetrs
 
 __all__ = ["NewtonResult", "newton", "BranchError", "tangent", "BranchPoint", "Branch", "StepControl",
            "trace_branch"]
@@ -94,11 +94,11 @@ def newton(ev: Callable, x0, *, constraint: Optional[np.ndarray] = None, target:
     fix = constraint is None
     cvec = np.zeros(n + 1) if fix else np.ascontiguousarray(constraint, dtype=float)
     c = cvec
-    dx = np.empty(n + 1)
     while r > tol * scale and it < maxit:
         it += 1
         cres = 0.0 if fix else float(c @ x) - target
-        if not newton_step(J, R, cvec, cres, fix, dx):
+        dx = _newton_step(J, R, cvec, cres, fix)
+        if dx is None:
             return NewtonResult(x, R, J, r, it, False,
                                 "singular Jacobian (fold at fixed lam?)" if fix else "singular bordered Jacobian")
         if not np.all(np.isfinite(dx)):
@@ -121,6 +121,80 @@ def newton(ev: Callable, x0, *, constraint: Optional[np.ndarray] = None, target:
     return NewtonResult(x, R, J, r, it, ok, msg)
 
 
+def _solve(A: np.ndarray, b: np.ndarray) -> Optional[np.ndarray]:
+    """``x`` with ``A x = b`` by one LAPACK LU (``dgetrf``/``dgetrs``, partial pivoting) of the
+    square C-ordered ``A`` (overwritten), or None if ``A`` is singular (a zero pivot) or its
+    factors are not finite.
+
+    LAPACK works in Fortran order: ``A.T`` is that without a copy, so ``A^T`` is factored and
+    the transposed system solved (``trans=1``).
+    """
+    lu, piv, info = dgetrf(A.T, overwrite_a=True)
+    if info != 0 or not np.all(np.isfinite(lu.diagonal())):
+        return None
+    return dgetrs(lu, piv, b, trans=1)[0]
+
+
+def _bordered(J: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The bordered matrix ``[J; c^T]``, shape (n + 1, n + 1), C order."""
+    n = J.shape[0]
+    A = np.empty((n + 1, n + 1))
+    A[:n] = J
+    A[n] = c
+    return A
+
+
+def _newton_step(J: np.ndarray, R: np.ndarray, c: np.ndarray, cres: float, fix: bool) -> Optional[np.ndarray]:
+    """Newton step ``dx`` (n + 1,) for ``R(x) = 0`` plus one equation, or None if singular.
+
+    ``fix``: keep ``x[n]`` (``dx[n] = 0``, the system ``J[:, :n] dx = -R``); otherwise the
+    bordered system ``[J; c^T] dx = -[R; cres]`` (one LAPACK LU of size n + 1).
+    """
+    n = R.shape[0]
+    if fix:
+        y = _solve(np.array(J[:, :n]), -R)
+        if y is None:
+            return None
+        dx = np.zeros(n + 1)
+        dx[:n] = y
+        return dx
+    b = np.empty(n + 1)
+    b[:n] = -R
+    b[n] = -cres
+    return _solve(_bordered(J, c), b)
+
+
+def _bordered_tangent(J: np.ndarray, sigma: np.ndarray, prev: np.ndarray) -> Optional[np.ndarray]:
+    """Unit null vector ``t`` of ``J diag(sigma)`` with ``t . prev > 0``, or None if singular.
+
+    In unscaled coordinates ``z = sigma t``: the bordered system ``[J; (prev / sigma)^T] z =
+    e_{n+1}`` (``J z = 0``, ``prev . t = 1`` before normalising), one LAPACK LU of size n + 1.
+    """
+    n = J.shape[0]
+    b = np.zeros(n + 1)
+    b[n] = 1.0
+    z = _solve(_bordered(J, prev / sigma), b)
+    if z is None:
+        return None
+    t = z / sigma
+    s = math.sqrt(float(t @ t))
+    if not (s > 0.0 and math.isfinite(s)):
+        return None
+    return t / s
+
+
+#: Largest accepted ``max |J diag(sigma) t| / max_i sum_j |J_ij sigma_j|`` of a tangent
+#: bordered by ``e_lam`` (:func:`tangent` without ``prev``), else the SVD.
+NULL_TOL = 1e-9
+
+
+def _null_residual(J: np.ndarray, sigma: np.ndarray, t: np.ndarray) -> float:
+    """``max |J diag(sigma) t|`` relative to the largest row sum of ``|J diag(sigma)|``."""
+    Js = np.abs(J) @ np.abs(sigma)
+    den = float(np.max(Js)) if Js.size else 0.0
+    return float(np.max(np.abs(J @ (sigma * t)))) / den if den > 0.0 else math.inf
+
+
 class BranchError(RuntimeError):
     """The branch cannot be continued (no tangent at a point): ends the trace with a message."""
 
@@ -129,13 +203,21 @@ def tangent(J: np.ndarray, sigma: np.ndarray, prev: Optional[np.ndarray] = None)
     """Unit tangent of the branch in scaled coordinates ``x / sigma``.
 
     Null vector of ``J diag(sigma)`` (returned in scaled coordinates), oriented
-    so that ``t . prev > 0`` (or ``t_lam > 0`` without ``prev``).  Raises
-    :class:`BranchError` if ``J diag(sigma)`` is not finite or its SVD fails.
+    so that ``t . prev > 0`` (or ``t_lam > 0`` without ``prev``).  One LAPACK LU of
+    the bordered matrix (``prev`` or, without it, ``e_lam`` as the border; the latter
+    is kept only if ``J diag(sigma) t`` vanishes to ``NULL_TOL``, which fails near a
+    fold in ``lam``); the SVD where that fails.  Raises :class:`BranchError` if
+    ``J diag(sigma)`` is not finite or its SVD fails.
     """
     if prev is not None:
-        t = np.empty(J.shape[1])
-        if null_tangent(np.ascontiguousarray(J), np.ascontiguousarray(sigma, dtype=float),
-                                 np.ascontiguousarray(prev, dtype=float), t):
+        t = _bordered_tangent(J, sigma, prev)
+        if t is not None:
+            return t
+    else:
+        e = np.zeros(J.shape[1])
+        e[-1] = 1.0
+        t = _bordered_tangent(J, sigma, e)
+        if t is not None and _null_residual(J, sigma, t) <= NULL_TOL:
             return t
     # SVD: last right singular vector
     Js = J * sigma[None, :]

@@ -93,3 +93,81 @@ def test_branch_stops_cleanly_on_failure():
                       y_scale=lambda x: 0.05 * max(np.hypot(x[0], x[1]), 0.1))
     assert not br.success and br.message
     assert max(p.x[2] for p in br.points) <= 1.0
+
+
+# --- the LAPACK solves (issue 20): same Newton steps and tangents as a reference ----------
+
+def _linear(J, b):
+    """``ev`` of the affine ``R(x) = J x - b``: one Newton step from any ``x0`` is exact."""
+    return lambda x: (J @ x - b, J)
+
+
+def _near_fold(rng, n, smallest):
+    """``J`` (n, n + 1) whose ``J_y`` (first n columns) has the singular value ``smallest``
+    (a fold in ``lam``: the null vector of ``J`` is almost ``(v, 0)``), and its null vector."""
+    U, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    V, _ = np.linalg.qr(rng.normal(size=(n, n)))
+    s = np.concatenate([rng.uniform(1.0, 3.0, n - 1), [smallest]])
+    Jy = (U * s) @ V.T
+    col = U @ rng.normal(size=n) + U[:, -1]              # dR/dlam, not in the range of J_y at s = 0
+    J = np.column_stack([Jy, col])
+    _, _, vt = np.linalg.svd(J)
+    return J, vt[-1]
+
+
+@pytest.mark.parametrize("n", [1, 5, 40])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_newton_step_equals_numpy_solve(n, seed):
+    """One Newton step of an affine problem = ``numpy.linalg.solve`` of the same (bordered)
+    system (reference: LAPACK gesv through numpy; tolerance: a few ulps times the condition
+    number, about 1e2 here)."""
+    rng = np.random.default_rng(seed)
+    J = rng.normal(size=(n, n + 1)) + 3.0 * np.eye(n, n + 1)
+    b, x0, c = rng.normal(size=n), rng.normal(size=n + 1), rng.normal(size=n + 1)
+    c[-1] += 3.0
+    fixed = newton(_linear(J, b), x0, tol=1e-300, maxit=1)
+    ref = np.linalg.solve(J[:, :n], b - J[:, n] * x0[n])
+    np.testing.assert_allclose(fixed.x[:n], ref, rtol=1e-11, atol=1e-12)
+    assert fixed.x[n] == x0[n]
+    target = 0.7
+    bord = newton(_linear(J, b), x0, constraint=c, target=target, tol=1e-300, maxit=1)
+    ref = np.linalg.solve(np.vstack([J, c]), np.concatenate([b, [target]]))
+    np.testing.assert_allclose(bord.x, ref, rtol=1e-11, atol=1e-12)
+
+
+@pytest.mark.parametrize("smallest", [1e-3, 1e-8, 0.0])
+def test_bordered_solves_at_a_fold(smallest):
+    """At (and near) a fold ``J_y`` is (nearly) singular but the bordered matrix is regular:
+    the pseudo-arclength Newton step and the tangent (with and without ``prev``) equal
+    ``numpy.linalg.solve`` and the SVD null vector (reference) to 1e-10."""
+    rng = np.random.default_rng(3)
+    n = 30
+    J, v = _near_fold(rng, n, smallest)
+    assert abs(v[-1]) < 10 * smallest + 1e-14
+    sigma = rng.uniform(0.5, 2.0, n + 1)
+    ts = v / sigma                                       # null vector of J diag(sigma), scaled
+    ts /= np.linalg.norm(ts)
+    prev = ts + 0.05 * rng.normal(size=n + 1)
+    t = tangent(J, sigma, prev)
+    np.testing.assert_allclose(t, ts * np.sign(ts @ prev), rtol=0, atol=1e-10)
+    t0 = tangent(J, sigma)                               # border e_lam is singular here: SVD
+    np.testing.assert_allclose(abs(t0 @ ts), 1.0, rtol=0, atol=1e-10)
+    b, x0 = rng.normal(size=n), rng.normal(size=n + 1)
+    c = v + 0.1 * rng.normal(size=n + 1)
+    r = newton(_linear(J, b), x0, constraint=c, target=0.3, tol=1e-300, maxit=1)
+    ref = np.linalg.solve(np.vstack([J, c]), np.concatenate([b, [0.3]]))
+    np.testing.assert_allclose(r.x, ref, rtol=1e-10, atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_tangent_without_prev_equals_svd(seed):
+    """Away from a fold the tangent bordered by ``e_lam`` is the SVD null vector with
+    ``t_lam > 0`` (reference: ``numpy.linalg.svd``; tolerance 1e-12 for these well-conditioned
+    matrices)."""
+    rng = np.random.default_rng(seed)
+    n = 25
+    J = rng.normal(size=(n, n + 1)) + 4.0 * np.eye(n, n + 1)
+    sigma = rng.uniform(0.5, 2.0, n + 1)
+    _, _, vt = np.linalg.svd(J * sigma)
+    ref = vt[-1] * np.sign(vt[-1][-1])
+    np.testing.assert_allclose(tangent(J, sigma), ref, rtol=0, atol=1e-12)

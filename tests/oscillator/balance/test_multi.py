@@ -218,3 +218,25 @@ def test_bad_input(sys1):
         multi_harmonic_balance(sys1, -1.0, f)
     with pytest.raises(FrictionInputError, match="steps_per_period"):
         time_integrate_contacts(sys1, 2.0, 1.0, steps_per_period=8)
+
+
+#: amp_x on the grid 1.0, 1.05, ..., 1.6 Hz and the two peaks (Hz, m) of the three-contact
+#: sweep of ``test_three_contact_sweep_unchanged_by_lapack``, computed at commit 7621ff7 with the
+#: hand-written Gaussian elimination that LAPACK replaced (issue 20); 56 points, no fold.
+THREE_CONTACT_AMP = [0.043250902656527285, 0.04757834358794131, 0.05846867450060651, 0.09638714051066023,
+                     0.09722960248901026, 0.09005219265406707, 0.08093894980261651, 0.0728635002074662,
+                     0.07032585025368032, 0.07164768103485294, 0.07217956779189083, 0.07152323407768937,
+                     0.06914322379476569]
+THREE_CONTACT_PEAKS = [(1.1774479978840344, 0.09875837543368148), (1.497203497342453, 0.07218284296397881)]
+
+
+def test_three_contact_sweep_unchanged_by_lapack(sys1):
+    """The LAPACK Newton and tangent solves trace the same branch as the former elimination:
+    same points, amplitudes and peaks to 1e-9 relative (both converge to the Newton tolerance
+    1e-10 on the dimensionless residual; they agreed to 1e-15 when pinned)."""
+    cs = [_contact(sys1, 2.0), _second(sys1),
+          ModalContact(np.array([[-0.3, 0.4], [0.6, 0.1]]), 10.0, 0.3, 0.5, name="root")]
+    r = multi_harmonic_balance(sys1, cs, frequency_grid(1.0, 1.6, 0.05), harmonics=3, samples=64)
+    assert r.success and len(r.points) == 56 and not r.folds_hz
+    np.testing.assert_allclose([p.amp_x for p in r.points if p.on_grid], THREE_CONTACT_AMP, rtol=1e-9)
+    np.testing.assert_allclose([(p.freq_hz, p.amp_x) for p in r.peaks], THREE_CONTACT_PEAKS, rtol=1e-9)

@@ -1,0 +1,140 @@
+"""Multi-harmonic balance at scale: ms per converged point on random modal models (issue 20).
+
+Random modal models (seeded): ``N`` modes (1-10 Hz band starting at 1 Hz, unit masses,
+1 % damping, modal forces on every mode), ``C`` 2D contacts with random mode shapes, the
+paper's ``k = 20 N/m`` and ``mu = 0.5``, each normal load set so that the contact is in
+stick-slip near the first resonance (``mu n`` a third of the force the stuck-free linear
+response would need).  ``multi_harmonic_balance`` (H = 5, S = 256 by default) on a short
+sweep across the first resonance, after a warm-up on a small model (JIT / cache load).
+
+Per case it prints: unknowns (``2 C (2H + 1)``), ms per converged point, points, Newton
+iterations per point, residual evaluations per point (counted at ``MHBProblem.__call__``),
+the share of the time inside those evaluations (AFT + Jacobian assembly), and the time of one
+LAPACK LU (``scipy.linalg.lu_factor``) of a dense matrix of the bordered size for comparison.
+No assertions: the figures are printed, ``docs/mhb.md`` ("Speed at scale") quotes them.
+
+Run::
+
+    nice python benchmarks/bench_mhb_scale.py                        # 20/16, 50/16, 50/64, 100/100
+    nice python benchmarks/bench_mhb_scale.py --cases 100x100 --freqs 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+import scipy.linalg
+
+import smoke
+
+
+def model(modes: int, contacts: int, seed: int = 0):
+    """A random modal model with ``contacts`` 2D contacts loaded in stick-slip near mode 1."""
+    import oscillator as o
+    from oscillator.model import ModalContact
+
+    rng = np.random.default_rng(seed)
+    fr = np.sort(np.concatenate([[1.0], rng.uniform(1.5, 10.0, modes - 1)]))
+    m = np.ones(modes)
+    zeta = np.full(modes, 0.01)
+    q = rng.uniform(0.5, 1.0, modes)
+    shapes = [rng.normal(size=(modes, 2)) / np.sqrt(modes) for _ in range(contacts)]
+    w = 2 * np.pi * fr[0]
+    wr = 2 * np.pi * fr
+    X = q / (m * (wr ** 2 - w ** 2 + 2j * zeta * wr * w))        # linear response at f_1, no contact
+    k, mu = 20.0, 0.5
+    cs = []
+    for i, ph in enumerate(shapes):
+        u = np.abs(ph.T @ X).max()
+        cs.append(ModalContact(ph, k, mu, max(k * u / mu / 3.0, 1e-3), name=f"c{i}"))
+    s = o.ModalSystem(m, fr, zeta, shapes[0], q, contacts=tuple(cs))
+    return s
+
+
+class _Count:
+    """Counts and times the residual evaluations ``MHBProblem.__call__``."""
+
+    def __init__(self) -> None:
+        from oscillator.balance import multi
+
+        self.cls = multi.MHBProblem
+        self.orig = self.cls.__call__
+        self.n = 0
+        self.t = 0.0
+        count = self
+
+        def call(prob, x):
+            t = time.perf_counter()
+            try:
+                return count.orig(prob, x)
+            finally:
+                count.n += 1
+                count.t += time.perf_counter() - t
+
+        self.cls.__call__ = call
+
+    def reset(self) -> None:
+        self.n, self.t = 0, 0.0
+
+
+def lu_time(n: int, repeat: int) -> float:
+    """Best time [ms] of one ``scipy.linalg.lu_factor`` of a random dense (n, n) matrix."""
+    a = np.random.default_rng(1).normal(size=(n, n)) + n * np.eye(n)
+    best = float("inf")
+    for _ in range(repeat):
+        t = time.perf_counter()
+        scipy.linalg.lu_factor(a, check_finite=False)
+        best = min(best, time.perf_counter() - t)
+    return 1e3 * best
+
+
+def run_case(modes: int, contacts: int, H: int, S: int, nf: int, counter: _Count) -> None:
+    import oscillator as o
+
+    s = model(modes, contacts)
+    f = np.linspace(0.97, 1.03, nf) * float(s.freq_hz[0])
+    n = 2 * contacts * (2 * H + 1)
+    counter.reset()
+    t = time.perf_counter()
+    r = o.multi_harmonic_balance(s, None, f, harmonics=H, samples=S, refine_peaks=False)
+    el = time.perf_counter() - t
+    P = len(r.points)
+    its = float(np.mean([p.iterations for p in r.points])) if P else float("nan")
+    print(f"  {modes:>5} {contacts:>8} {n:>8} {1e3 * el / max(P, 1):12.1f} {P:>6} {its:9.2f} "
+          f"{counter.n / max(P, 1):9.1f} {100 * counter.t / el:8.1f} {lu_time(n + 1, 3):10.2f}"
+          f"  {'ok' if r.success else 'FAIL: ' + r.message}", flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cases", nargs="+", default=["20x16", "50x16", "50x64", "100x100"],
+                    help="modes x contacts (default 20x16 50x16 50x64 100x100)")
+    ap.add_argument("--harmonics", type=int, default=5)
+    ap.add_argument("--samples", type=int, default=256)
+    ap.add_argument("--freqs", type=int, default=8, help="frequencies of the sweep (default 8)")
+    ap.add_argument("--big-freqs", type=int, default=3,
+                    help="frequencies for cases of more than 5000 mode-contacts (default 3)")
+    smoke.tiny(ap, cases=["3x2"], harmonics=2, samples=32, freqs=3)
+    a = ap.parse_args()
+    import oscillator as o
+
+    counter = _Count()
+    print(f"MHB at scale: H = {a.harmonics}, S = {a.samples}, 2D contacts, sweep 0.97-1.03 f_1; "
+          f"{os.cpu_count()} logical CPUs, load average {os.getloadavg()[0]:.2f}; oscillator from "
+          f"{os.path.dirname(o.__file__)}")
+    t = time.perf_counter()
+    run_case(3, 2, a.harmonics, a.samples, 3, counter)                       # warm-up (JIT / cache load)
+    print(f"  (warm-up above, {time.perf_counter() - t:.1f} s)")
+    print(f"  {'modes':>5} {'contacts':>8} {'unknowns':>8} {'ms/point':>12} {'points':>6} {'its/pt':>9} "
+          f"{'evals/pt':>9} {'eval %':>8} {'LU [ms]':>10}")
+    for case in a.cases:
+        modes, contacts = (int(v) for v in case.lower().split("x"))
+        nf = a.big_freqs if modes * contacts > 5000 else a.freqs
+        run_case(modes, contacts, a.harmonics, a.samples, nf, counter)
+
+
+if __name__ == "__main__":
+    main()
