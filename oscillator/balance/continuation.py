@@ -92,12 +92,11 @@ def newton(ev: Callable, x0, *, constraint: Optional[np.ndarray] = None, target:
     if not math.isfinite(r):
         return NewtonResult(x, R, J, r, 0, False, "non-finite residual at the initial guess")
     fix = constraint is None
-    cvec = np.zeros(n + 1) if fix else np.ascontiguousarray(constraint, dtype=float)
-    c = cvec
+    c = None if fix else np.ascontiguousarray(constraint, dtype=float)
     while r > tol * scale and it < maxit:
         it += 1
         cres = 0.0 if fix else float(c @ x) - target
-        dx = _newton_step(J, R, cvec, cres, fix)
+        dx = _newton_step(J, R, c, cres, fix)
         if dx is None:
             return NewtonResult(x, R, J, r, it, False,
                                 "singular Jacobian (fold at fixed lam?)" if fix else "singular bordered Jacobian")
@@ -144,24 +143,26 @@ def _bordered(J: np.ndarray, c: np.ndarray) -> np.ndarray:
     return A
 
 
-def _newton_step(J: np.ndarray, R: np.ndarray, c: np.ndarray, cres: float, fix: bool) -> Optional[np.ndarray]:
+def _newton_step(J: np.ndarray, R: np.ndarray, c: Optional[np.ndarray], cres: float,
+                 fix: bool) -> Optional[np.ndarray]:
     """Newton step ``dx`` (n + 1,) for ``R(x) = 0`` plus one equation, or None if singular.
 
-    ``fix``: keep ``x[n]`` (``dx[n] = 0``, the system ``J[:, :n] dx = -R``); otherwise the
-    bordered system ``[J; c^T] dx = -[R; cres]`` (one LAPACK LU of size n + 1).
+    The bordered system ``[J; c^T] dx = -[R; cres]`` (one LAPACK LU of size n + 1).  ``fix``:
+    keep ``x[n]`` (``dx[n] = 0``): the same with ``c = e_{n+1}``, ``cres = 0``, which is
+    ``J[:, :n] dx[:n] = -R`` (singular with ``J[:, :n]``).
     """
     n = R.shape[0]
     if fix:
-        y = _solve(np.array(J[:, :n]), -R)
-        if y is None:
-            return None
-        dx = np.zeros(n + 1)
-        dx[:n] = y
-        return dx
+        c = np.zeros(n + 1)
+        c[n] = 1.0
+        cres = 0.0
     b = np.empty(n + 1)
     b[:n] = -R
     b[n] = -cres
-    return _solve(_bordered(J, c), b)
+    dx = _solve(_bordered(J, c), b)
+    if fix and dx is not None:
+        dx[n] = 0.0
+    return dx
 
 
 def _bordered_tangent(J: np.ndarray, sigma: np.ndarray, prev: np.ndarray) -> Optional[np.ndarray]:
