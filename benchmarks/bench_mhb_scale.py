@@ -13,6 +13,9 @@ the share of the time inside those evaluations (AFT + Jacobian assembly), and th
 LAPACK LU (``scipy.linalg.lu_factor``) of a dense matrix of the bordered size for comparison.
 No assertions: the figures are printed, ``docs/mhb.md`` ("Speed at scale") quotes them.
 
+BLAS threads: ``$FRICTIONFMU_BENCH_THREADS`` (default 1; an ``OPENBLAS_NUM_THREADS`` set by the
+caller wins).
+
 Run::
 
     nice python benchmarks/bench_mhb_scale.py                        # 20/16, 50/16, 50/64, 100/100
@@ -25,10 +28,17 @@ import argparse
 import os
 import time
 
-import numpy as np
-import scipy.linalg
+#: BLAS/LAPACK threads (before numpy is imported): ``$FRICTIONFMU_BENCH_THREADS``, default 1
+#: (one core, as the other MHB figures; several threads on a shared loaded machine made a
+#: 353-unknown LU 100x slower); an ``OPENBLAS_NUM_THREADS`` etc. of the caller wins.
+THREADS = os.environ.get("FRICTIONFMU_BENCH_THREADS", "1")
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, THREADS)
 
-import smoke
+import numpy as np  # noqa: E402
+import scipy.linalg  # noqa: E402
+
+import smoke  # noqa: E402
 
 
 def model(modes: int, contacts: int, seed: int = 0):
@@ -123,7 +133,8 @@ def main() -> None:
 
     counter = _Count()
     print(f"MHB at scale: H = {a.harmonics}, S = {a.samples}, 2D contacts, sweep 0.97-1.03 f_1; "
-          f"{os.cpu_count()} logical CPUs, load average {os.getloadavg()[0]:.2f}; oscillator from "
+          f"{os.cpu_count()} logical CPUs, OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, "
+          f"load average {os.getloadavg()[0]:.2f}; oscillator from "
           f"{os.path.dirname(o.__file__)}")
     t = time.perf_counter()
     run_case(3, 2, a.harmonics, a.samples, 3, counter)                       # warm-up (JIT / cache load)
