@@ -134,11 +134,15 @@ def _solve(A: np.ndarray, b: np.ndarray) -> Optional[np.ndarray]:
     return dgetrs(lu, piv, b, trans=1)[0]
 
 
-def _bordered(J: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """The bordered matrix ``[J; c^T]``, shape (n + 1, n + 1), C order."""
+def _bordered(J: np.ndarray, c: np.ndarray, sigma: Optional[np.ndarray] = None) -> np.ndarray:
+    """The bordered matrix ``[J; c^T]`` (``sigma``: ``[J diag(sigma); c^T]``), shape
+    (n + 1, n + 1), C order."""
     n = J.shape[0]
     A = np.empty((n + 1, n + 1))
-    A[:n] = J
+    if sigma is None:
+        A[:n] = J
+    else:
+        np.multiply(J, sigma, out=A[:n])
     A[n] = c
     return A
 
@@ -168,16 +172,17 @@ def _newton_step(J: np.ndarray, R: np.ndarray, c: Optional[np.ndarray], cres: fl
 def _bordered_tangent(J: np.ndarray, sigma: np.ndarray, prev: np.ndarray) -> Optional[np.ndarray]:
     """Unit null vector ``t`` of ``J diag(sigma)`` with ``t . prev > 0``, or None if singular.
 
-    In unscaled coordinates ``z = sigma t``: the bordered system ``[J; (prev / sigma)^T] z =
-    e_{n+1}`` (``J z = 0``, ``prev . t = 1`` before normalising), one LAPACK LU of size n + 1.
+    The bordered system ``[J diag(sigma); prev^T] t = e_{n+1}`` (``J diag(sigma) t = 0``,
+    ``prev . t = 1`` before normalising; in unscaled coordinates ``z = sigma t`` it is
+    ``[J; (prev / sigma)^T] z = e_{n+1}``, scaled here so that no ``sigma`` is divided by), one
+    LAPACK LU of size n + 1.
     """
     n = J.shape[0]
     b = np.zeros(n + 1)
     b[n] = 1.0
-    z = _solve(_bordered(J, prev / sigma), b)
-    if z is None:
+    t = _solve(_bordered(J, prev, sigma), b)
+    if t is None:
         return None
-    t = z / sigma
     s = math.sqrt(float(t @ t))
     if not (s > 0.0 and math.isfinite(s)):
         return None

@@ -171,3 +171,22 @@ def test_tangent_without_prev_equals_svd(seed):
     _, _, vt = np.linalg.svd(J * sigma)
     ref = vt[-1] * np.sign(vt[-1][-1])
     np.testing.assert_allclose(tangent(J, sigma), ref, rtol=0, atol=1e-12)
+
+
+def test_tangent_with_tiny_scales(recwarn):
+    """``sigma`` at the floor of the y-scale (1e-300, a zero response): the tangent is solved
+    in scaled coordinates, so nothing overflows (no warning), and it is ``z / sigma``
+    normalised, ``z`` the null vector of ``J`` (reference: ``numpy.linalg.svd`` of the
+    well-scaled ``J``; 1e-12)."""
+    rng = np.random.default_rng(5)
+    n = 6
+    J = rng.normal(size=(n, n + 1)) + 3.0 * np.eye(n, n + 1)
+    sigma = np.full(n + 1, 1e-300)
+    sigma[-1] = 0.01
+    z = np.linalg.svd(J)[2][-1]
+    ref = z * (1e-300 / sigma)
+    ref /= np.linalg.norm(ref)
+    prev = 1e10 * (ref + 0.1)              # a previous tangent rescaled by sigma_old / sigma
+    ref *= np.sign(ref @ prev)
+    np.testing.assert_allclose(tangent(J, sigma, prev), ref, rtol=0, atol=1e-12)
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)]
