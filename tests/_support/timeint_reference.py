@@ -155,8 +155,12 @@ def load_reference(path: Path) -> dict:
 #: period (a difference of nearly equal O(1) numbers), so its own round-off is absolute, about
 #: eps times the cycle count; since the oscillator FMU's matrix exponential moved from scipy to
 #: the shared Pade kernel (agreeing to ~1e-14 relative, tests/oscillator/model/
-#: test_discretize_kernels.py) it moves by ~5e-15 at a residual of 7.5e-7.
-RESIDUAL_ATOL = 1e-13
+#: test_discretize_kernels.py) it moves by ~5e-15 at a residual of 7.5e-7.  The ``mhb_start``
+#: case starts from a multi-harmonic balance solution, whose round-off follows the linear solver:
+#: since the continuation solves by LAPACK (issue 20) instead of the hand-written elimination,
+#: that start moves by ~1e-13 relative (its harmonics ``X``: 7.9e-15 at 0.07) and the residual
+#: (5.9e-10 there) by 1.8e-13, the same order: hence 1e-12, still 3e-3 of that residual.
+RESIDUAL_ATOL = 1e-12
 
 
 def assert_matches(got: dict, ref: dict, rtol: float = RTOL) -> None:
