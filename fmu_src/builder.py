@@ -49,6 +49,8 @@ from pathlib import Path
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
+from contact.cli_common import atomic_write
+
 ROOT = Path(__file__).resolve().parents[1]
 FMU_SRC = ROOT / "fmu_src"
 
@@ -397,24 +399,18 @@ def _patched_linux_library(data: bytes) -> bytes:
 def write_zip(zip_path: Path, entries) -> None:
     """Write the zip ``zip_path`` atomically from ``entries`` (``(ZipInfo, bytes)`` pairs, deflated).
 
-    The data goes to ``<zip_path>.tmp<pid>`` beside it, renamed over ``zip_path`` when complete;
-    on any failure (a full disk, an interrupt) the temporary file is removed and an
-    :class:`OSError` names ``zip_path``.
+    Through :func:`contact.cli_common.atomic_write` (a temporary file beside it, renamed over
+    ``zip_path`` when complete and removed on any failure: a full disk, an interrupt); an
+    :class:`OSError` without a file name is raised again naming ``zip_path``.
     """
     zip_path = Path(zip_path)
-    tmp = zip_path.with_suffix(zip_path.suffix + f".tmp{os.getpid()}")
     try:
-        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as zf:
+        with atomic_write(zip_path, "wb") as fh, zipfile.ZipFile(fh, "w", zipfile.ZIP_DEFLATED) as zf:
             for info, data in entries:
                 info.compress_type = zipfile.ZIP_DEFLATED
                 zf.writestr(info, data)
-        os.replace(tmp, zip_path)
-    except BaseException as exc:
-        try:
-            tmp.unlink()
-        except OSError:
-            pass
-        if isinstance(exc, OSError) and exc.filename is None:
+    except OSError as exc:
+        if exc.filename is None:
             raise OSError(exc.errno, exc.strerror or str(exc), str(zip_path)) from exc
         raise
 

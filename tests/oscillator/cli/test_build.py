@@ -95,11 +95,12 @@ def test_frequency_range_is_the_ssp_experiments():
 
 
 def test_full_disk_removes_the_temporary_and_names_the_file(tmp_path, capsys, monkeypatch):
-    """A write that fails with ENOSPC: exit 2, the message names the file, no ``.tmp<pid>`` is left."""
+    """A write that fails with ENOSPC: exit 2, the message names the file, no temporary is left."""
     real = zipfile.ZipFile.writestr
 
     def full(self, info, data, *a, **k):
-        if str(self.filename).endswith(".ssp.tmp" + str(__import__("os").getpid())):
+        arc = info.filename if isinstance(info, zipfile.ZipInfo) else str(info)
+        if arc == "SystemStructure.ssd":                 # the first SSP file being written
             raise OSError(errno.ENOSPC, "No space left on device")
         return real(self, info, data, *a, **k)
 
@@ -109,7 +110,7 @@ def test_full_disk_removes_the_temporary_and_names_the_file(tmp_path, capsys, mo
     d = json.loads(capsys.readouterr().out)
     assert rc == 2 and "No space left on device" in d["error"]
     assert str(out / "YangMenq2DOF.ssp") in d["error"]
-    assert not [p.name for p in out.iterdir() if ".tmp" in p.name]
+    assert not [p.name for p in out.iterdir() if ".tmp" in p.name or p.name.endswith(".part")]
     assert not (out / "YangMenq2DOF.ssp").exists()
 
 
