@@ -36,6 +36,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import difflib
+import errno
 import json
 import math
 import os
@@ -53,6 +54,8 @@ from .progress import Progress
 __all__ = [
     "CLIParser",
     "atomic_write",
+    "LOCK_OFFSET",
+    "try_lock",
     "Progress",
     "UsageError",
     "PLOT_FORMATS",
@@ -347,6 +350,32 @@ def atomic_write(path: Union[str, Path], mode: str = "w", **open_kw: Any) -> Ite
         with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def try_lock(fd: int) -> bool:
+    """Take an exclusive, non-blocking lock on the open file ``fd``: ``False`` if another open
+    file holds it.  POSIX: ``flock`` (released by the kernel when the file is closed or the
+    process dies: a crash leaves no stale lock); Windows: ``msvcrt.locking`` of one byte far
+    beyond any file's end (:data:`LOCK_OFFSET`: data written below it is never locked).  A file
+    system without locks (``ENOLCK``, ``EOPNOTSUPP``) is used unlocked."""
+    try:
+        if os.name == "nt":  # pragma: no cover - Windows
+            import msvcrt
+            os.lseek(fd, LOCK_OFFSET, os.SEEK_SET)
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+        else:
+            import fcntl
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError as exc:
+        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES, errno.EDEADLK):
+            return False
+        if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EINVAL):
+            raise
+    return True
+
+
+#: Where :func:`try_lock`'s Windows lock byte sits [bytes from the start of the file].
+LOCK_OFFSET = 2**62
 
 
 def save_figure(fig, path: str, *, option: str = "--plot", dpi: int = 120) -> str:

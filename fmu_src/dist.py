@@ -34,6 +34,7 @@ import time
 from pathlib import Path
 from typing import Callable, Optional
 
+from contact.cli_common import try_lock
 import fmu_src._bootstrap as bootstrap  # the same owner and mode rule as the FMUs' own cache copy
 from fmu_src import builder, ssp
 
@@ -179,7 +180,7 @@ def _read_marker(folder: Path) -> Optional[dict]:
 
 
 class _Lock:
-    """An exclusive lock on ``path`` (``fcntl.flock``/``msvcrt.locking``), polled up to ``timeout`` [s].
+    """An exclusive lock on ``path`` (:func:`contact.cli_common.try_lock`), polled up to ``timeout`` [s].
 
     Released by the OS if the holder dies, so a killed build never blocks the next one.
     """
@@ -188,21 +189,7 @@ class _Lock:
         self.path, self.timeout, self.fh = path, timeout, None
 
     def _try(self) -> bool:
-        try:
-            import fcntl
-        except ImportError:  # pragma: no cover - Windows
-            import msvcrt
-
-            try:
-                msvcrt.locking(self.fh.fileno(), msvcrt.LK_NBLCK, 1)
-                return True
-            except OSError:
-                return False
-        try:
-            fcntl.flock(self.fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            return True
-        except OSError:
-            return False
+        return try_lock(self.fh.fileno())
 
     def __enter__(self) -> "_Lock":
         self.fh = open(self.path, "a+")

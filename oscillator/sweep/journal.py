@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import errno
 import json
 import math
 import os
@@ -36,7 +35,7 @@ from pathlib import Path
 from typing import Any, Dict, Iterable, Iterator, NamedTuple, Optional, Union
 
 from contact._validation import FrictionInputError
-from contact.cli_common import atomic_write
+from contact.cli_common import atomic_write, try_lock
 
 from ..cosim.fmus import FMU_BUILDS
 from ..model.contacts import STUCK
@@ -288,37 +287,11 @@ def validate_row(row: Any, job: SweepJob, fmu_build: Optional[str] = None) -> Op
 
 
 # ------------------------------------------------------------------ writing
-def _lock_exclusive(fd: int) -> bool:
-    """Take an exclusive, non-blocking lock on the open file ``fd``: ``False`` if another open
-    file holds it.  POSIX: ``flock`` (released by the kernel when the file is closed or the
-    process dies: a crash leaves no stale lock); Windows: ``msvcrt.locking`` of one byte far
-    beyond any journal's end (rows are appended below it, readers never reach it).  A file
-    system without locks (``ENOLCK``, ``EOPNOTSUPP``) is used unlocked."""
-    try:
-        if os.name == "nt":  # pragma: no cover - Windows
-            import msvcrt
-            os.lseek(fd, _LOCK_OFFSET, os.SEEK_SET)
-            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
-        else:
-            import fcntl
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError as exc:
-        if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES, errno.EDEADLK):
-            return False
-        if exc.errno not in (errno.ENOLCK, errno.EOPNOTSUPP, errno.ENOTSUP, errno.EINVAL):
-            raise
-    return True
-
-
-#: Where the Windows lock byte sits [bytes from the start] (far beyond JOURNAL_MAX_BYTES).
-_LOCK_OFFSET = 2**62
-
-
 class Journal:
     """The JSON-lines journal :func:`oscillator.sweep.run_sweep` appends rows to, locked while open.
 
     ``path=None``: no journal (writes are ignored).  The file is opened without truncating
-    it and locked (exclusive, non-blocking, :func:`_lock_exclusive`) before anything is read
+    it and locked (exclusive, non-blocking, :func:`contact.cli_common.try_lock`) before anything is read
     or written: a second run on the same journal, with or without ``resume``, is refused
     while this one holds it, and the lock goes with the open file (:meth:`close`, or the
     process's end, also after a crash).  ``append=True`` keeps the rows (``resume``); a
@@ -347,7 +320,7 @@ class Journal:
             raise FrictionInputError(f"`journal` {str(path)!r} cannot be written: "
                                      f"{exc.strerror or exc}") from None
         try:
-            if not _lock_exclusive(fd):
+            if not try_lock(fd):
                 raise FrictionInputError(f"journal in use: {str(path)!r} (another sweep is writing it; "
                                          "wait for it to end or choose another `--journal`)")
             size = os.fstat(fd).st_size
