@@ -156,14 +156,17 @@ class HBProblem:
     def _scale(self, static: np.ndarray, spec: ContactSpec, qmax: float):
         """``(us, c)``: unknowns ``u = us z`` held as ``u / c`` (:func:`.frf.amplitude_scale`).
 
-        With friction and ``k |z| / (mu n)`` below ``2**-SCALE_FLOOR`` the
-        contact is stuck: the problem becomes the stuck limit (exact).
+        With friction and ``k |z| / (mu n)`` below ``2**-SCALE_FLOOR``, or a scale ``c`` so
+        small that ``k / c`` overflows, the contact is stuck: the problem becomes the stuck
+        limit (exact).
         """
         what = "`modal_force` (a model's `force_amplitude`)"
         if self.mode == 2:
             us = self.k / spec.slip_limit
             c = amplitude_scale(us, static, what + " with `mu * normal_load`")
-            if c != 0.0:
+            # the stuck term of the residual carries k / c: at the floor of c (k |z| / (mu n)
+            # about 2**-1020, deep in stick, exactly the stuck limit) it overflowed for k > 1.8
+            if c != 0.0 and math.isfinite(self.k / c):
                 return us, c
             self.mode = 1
         c = amplitude_scale(1.0, static, what)

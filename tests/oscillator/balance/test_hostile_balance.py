@@ -262,6 +262,7 @@ _COARSE = frequency_grid(0.85, 1.2, 0.05)
 @example(ef=300, en=-2, mhb=False)    # ratio 1e302: the error
 @example(ef=-300, en=300, mhb=True)   # ratio 1e-600: solved as the stuck limit
 @example(ef=150, en=150, mhb=False)   # friction active at 1e150
+@example(ef=-7, en=300, mhb=False)    # c at its floor 2**-1020: k / c overflowed (found by CI's Hypothesis)
 def test_any_force_and_friction_scale(ef, en, mhb):
     """Success with finite amplitudes matching the linear limit where it applies, or
     FrictionInputError naming the parameters (``k |z| / (mu n)`` beyond the floats)."""
