@@ -65,26 +65,29 @@ def model(modes: int, contacts: int, seed: int = 0):
 
 
 class _Count:
-    """Counts and times the residual evaluations ``MHBProblem.__call__``."""
+    """Counts and times the residual evaluations (``__call__`` of both MHB problem classes)."""
 
     def __init__(self) -> None:
-        from oscillator.balance import multi
+        from oscillator.balance import mhb_problem
 
-        self.cls = multi.MHBProblem
-        self.orig = self.cls.__call__
         self.n = 0
         self.t = 0.0
+        for cls in (mhb_problem.MHBProblem, mhb_problem.ModalMHBProblem):
+            self._wrap(cls)
+
+    def _wrap(self, cls) -> None:
+        orig = cls.__dict__["__call__"]
         count = self
 
         def call(prob, x):
             t = time.perf_counter()
             try:
-                return count.orig(prob, x)
+                return orig(prob, x)
             finally:
                 count.n += 1
                 count.t += time.perf_counter() - t
 
-        self.cls.__call__ = call
+        cls.__call__ = call
 
     def reset(self) -> None:
         self.n, self.t = 0, 0.0
@@ -101,21 +104,28 @@ def lu_time(n: int, repeat: int) -> float:
     return 1e3 * best
 
 
-def run_case(modes: int, contacts: int, H: int, S: int, nf: int, counter: _Count) -> None:
+def run_case(s, label: str, H: int, S: int, nf: int, counter: _Count, space: str = "auto",
+             refine: bool = False, lu_full: bool = True):
+    """One sweep of ``s`` (contacts ``s.contacts``) over 0.97-1.03 ``f_1``: prints a table row, returns
+    the result."""
     import oscillator as o
+    from oscillator.balance.mhb_problem import make_problem
 
-    s = model(modes, contacts)
     f = np.linspace(0.97, 1.03, nf) * float(s.freq_hz[0])
-    n = 2 * contacts * (2 * H + 1)
+    prob = make_problem(s, list(s.contacts), H, 4 * H + 4, space)
+    n_full = prob.P * prob.M          # contact-space unknowns
     counter.reset()
     t = time.perf_counter()
-    r = o.multi_harmonic_balance(s, None, f, harmonics=H, samples=S, refine_peaks=False)
+    r = o.multi_harmonic_balance(s, None, f, harmonics=H, samples=S, refine_peaks=refine, space=space)
     el = time.perf_counter() - t
     P = len(r.points)
     its = float(np.mean([p.iterations for p in r.points])) if P else float("nan")
-    print(f"  {modes:>5} {contacts:>8} {n:>8} {1e3 * el / max(P, 1):12.1f} {P:>6} {its:9.2f} "
-          f"{counter.n / max(P, 1):9.1f} {100 * counter.t / el:8.1f} {lu_time(n + 1, 3):10.2f}"
+    lu_n = lu_time(prob.n + 1, 3)
+    lu_f = lu_time(n_full + 1, 3 if n_full < 5000 else 1) if lu_full else float("nan")
+    print(f"  {label:>10} {prob.space:>7} {n_full:>8} {prob.n:>7} {1e3 * el / max(P, 1):10.1f} {P:>6} {its:7.2f} "
+          f"{counter.n / max(P, 1):8.1f} {100 * counter.t / el:7.1f} {lu_n:9.2f} {lu_f:10.1f}"
           f"  {'ok' if r.success else 'FAIL: ' + r.message}", flush=True)
+    return r
 
 
 def main() -> None:
@@ -127,7 +137,9 @@ def main() -> None:
     ap.add_argument("--freqs", type=int, default=8, help="frequencies of the sweep (default 8)")
     ap.add_argument("--big-freqs", type=int, default=3,
                     help="frequencies for cases of more than 5000 mode-contacts (default 3)")
-    smoke.tiny(ap, cases=["3x2"], harmonics=2, samples=32, freqs=3)
+    ap.add_argument("--space", choices=["auto", "contact", "modal", "both"], default="auto",
+                    help="MHB formulation (default auto; both: each case in contact and modal space)")
+    smoke.tiny(ap, cases=["3x2"], harmonics=2, samples=32, freqs=3, space="both")
     a = ap.parse_args()
     import oscillator as o
 
@@ -137,14 +149,24 @@ def main() -> None:
           f"load average {os.getloadavg()[0]:.2f}; oscillator from "
           f"{os.path.dirname(o.__file__)}")
     t = time.perf_counter()
-    run_case(3, 2, a.harmonics, a.samples, 3, counter)                       # warm-up (JIT / cache load)
+    for sp in ("contact", "modal"):                                          # warm-up (JIT / cache load)
+        run_case(model(3, 2), "3x2", a.harmonics, a.samples, 3, counter, sp)
     print(f"  (warm-up above, {time.perf_counter() - t:.1f} s)")
-    print(f"  {'modes':>5} {'contacts':>8} {'unknowns':>8} {'ms/point':>12} {'points':>6} {'its/pt':>9} "
-          f"{'evals/pt':>9} {'eval %':>8} {'LU [ms]':>10}")
+    print("  unknowns: contact space (d C M); solved: the formulation's (modal: N M); LU: one LAPACK LU of\n"
+          "  the solved size + 1 and of the contact-space size + 1")
+    print(f"  {'case':>10} {'space':>7} {'unknowns':>8} {'solved':>7} {'ms/point':>10} {'points':>6} {'its/pt':>7} "
+          f"{'evals/pt':>8} {'eval %':>7} {'LU [ms]':>9} {'LU full':>10}")
+    spaces = ["contact", "modal"] if a.space == "both" else [a.space]
     for case in a.cases:
         modes, contacts = (int(v) for v in case.lower().split("x"))
         nf = a.big_freqs if modes * contacts > 5000 else a.freqs
-        run_case(modes, contacts, a.harmonics, a.samples, nf, counter)
+        amps = []
+        for sp in spaces:
+            r = run_case(model(modes, contacts), case, a.harmonics, a.samples, nf, counter, sp)
+            amps.append(np.array([p.amp_x for p in r.points if p.on_grid]))
+        if len(amps) == 2 and amps[0].shape == amps[1].shape:
+            print(f"  {'':>10} grid amplitudes, modal vs contact: max relative difference "
+                  f"{float(np.max(np.abs(amps[1] / amps[0] - 1))):.1e}", flush=True)
 
 
 if __name__ == "__main__":

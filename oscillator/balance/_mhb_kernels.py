@@ -143,3 +143,129 @@ def mhb_assemble(x, us, H, G, dG, ul, dul, fhat, dF, R, Jm):
                         Jm[ir, col] += gr * dr - gi * di
                         Jm[ii, col] += gr * di + gi * dr
     return 0
+
+
+# --------------------------------------------------------------------------
+# modal space: unknowns the modal harmonics q (N, M), for models with fewer
+# modes than contact coordinates (docs/mhb.md, "Speed at scale")
+# --------------------------------------------------------------------------
+
+
+@kernel
+def mhb_modal_linear(omega, H, mass, wr, zeta, lam, dlam):
+    """Modal receptances ``lam[r, h] = 1 / D_h,r`` and ``dlam = d lam / d omega``.
+
+    ``D_h,r = m_r (w_r^2 - h^2 omega^2 + 2 i zeta_r w_r h omega)``, complex
+    (N, H + 1) out (the condensed ``G_h = Phi^T diag(lam[:, h]) Phi`` of
+    :func:`mhb_linear`, unassembled).
+    """
+    N = mass.shape[0]
+    for r in range(N):
+        for h in range(H + 1):
+            den = mass[r] * complex(wr[r] * wr[r] - h * h * omega * omega, 2.0 * zeta[r] * wr[r] * h * omega)
+            Hr = 1.0 / den
+            lam[r, h] = Hr
+            dlam[r, h] = -Hr * Hr * mass[r] * complex(-2.0 * h * h * omega, 2.0 * zeta[r] * wr[r] * h)
+    return 0
+
+
+@kernel
+def mhb_modal_residual(x, s, H, lam, dlam, qre, qim, PF, R, Jf):
+    """Residual of the multi-harmonic balance in modal space and its ``omega`` column.
+
+    Unknowns ``x[r*M + m] = s[r] q[r, m]`` (mode ``r``, real coefficient
+    ``m`` as in :func:`aft_eval`); ``PF = Phi F`` (N, M) the modal contact
+    forces.  Harmonic ``h`` of mode ``r``: ``s_r (q_h - lam_1 Q delta_h1 +
+    lam_h (Phi F)_h)`` (complex; real for ``h = 0``), the modal form of
+    :func:`mhb_assemble`'s condensed residual (``Phi^T`` of it).  ``R`` (n,),
+    ``Jf`` (n,) its ``omega`` derivative at fixed ``x``, out.
+    """
+    N = s.shape[0]
+    M = 2 * H + 1
+    for r in range(N):
+        sr = s[r]
+        i0 = r * M
+        R[i0] = x[i0] + sr * lam[r, 0].real * PF[r, 0]
+        Jf[i0] = sr * dlam[r, 0].real * PF[r, 0]
+        for h in range(1, H + 1):
+            ir = i0 + 2 * h - 1
+            g = lam[r, h]
+            dg = dlam[r, h]
+            fr = PF[r, 2 * h - 1]
+            fi = PF[r, 2 * h]
+            re = x[ir] + sr * (g.real * fr - g.imag * fi)
+            im = x[ir + 1] + sr * (g.real * fi + g.imag * fr)
+            dre = sr * (dg.real * fr - dg.imag * fi)
+            dim = sr * (dg.real * fi + dg.imag * fr)
+            if h == 1:
+                q = complex(qre[r], qim[r])
+                re -= sr * (g * q).real
+                im -= sr * (g * q).imag
+                dre -= sr * (dg * q).real
+                dim -= sr * (dg * q).imag
+            R[ir] = re
+            R[ir + 1] = im
+            Jf[ir] = dre
+            Jf[ir + 1] = dim
+    return 0
+
+
+@kernel
+def mhb_modal_project(Phi, dF, c0, c1, T):
+    """One side of the modal contact stiffness: ``T = (Phi_c (x) I_M) dF_c`` for contacts ``c0..c1-1``.
+
+    ``T[r*M + m, q, (c - c0) d + b] = sum_a Phi[r, d c + a] dF[c, a M + m, b M + q]``:
+    ``(NM, M, (c1 - c0) d)`` out, so that ``T @ Phi[:, d c0:d c1].T`` (one
+    matrix product) is these contacts' share of ``Phi dF Phi^T`` in the layout
+    ``[r M + m, q, s]``.  ``dF`` (C, dM, dM) from :func:`aft_eval`.
+    """
+    N = Phi.shape[0]
+    M = T.shape[1]
+    d = dF.shape[1] // M
+    for r in range(N):
+        for c in range(c0, c1):
+            w = (c - c0) * d
+            for m in range(M):
+                row = r * M + m
+                for b in range(d):
+                    for q in range(M):
+                        acc = 0.0
+                        for a in range(d):
+                            acc += Phi[r, d * c + a] * dF[c, a * M + m, b * M + q]
+                        T[row, q, w + b] = acc
+    return 0
+
+
+@kernel
+def mhb_modal_jacobian(K, s, H, lam, J):
+    """Jacobian of :func:`mhb_modal_residual` in the scaled unknowns (but its last column).
+
+    ``K[r*M + m, q, t] = (Phi dF Phi^T)[(r, m), (t, q)]`` from
+    :func:`mhb_modal_project`; ``J[r M + m, t M + q] = delta + s_r / s_t
+    (lam_h K)`` with ``lam_h`` applied to the (Re, Im) row pair of harmonic
+    ``h`` of mode ``r``.  ``J`` (n, n + 1) out, its column ``n`` untouched.
+    """
+    N = s.shape[0]
+    M = 2 * H + 1
+    for r in range(N):
+        sr = s[r]
+        i0 = r * M
+        g0 = lam[r, 0].real
+        for t in range(N):
+            st = sr / s[t]
+            for q in range(M):
+                J[i0, t * M + q] = st * g0 * K[i0, q, t]
+        for h in range(1, H + 1):
+            ir = i0 + 2 * h - 1
+            gr = lam[r, h].real
+            gi = lam[r, h].imag
+            for t in range(N):
+                st = sr / s[t]
+                for q in range(M):
+                    kr = K[ir, q, t]
+                    ki = K[ir + 1, q, t]
+                    J[ir, t * M + q] = st * (gr * kr - gi * ki)
+                    J[ir + 1, t * M + q] = st * (gr * ki + gi * kr)
+        for m in range(M):
+            J[i0 + m, i0 + m] += 1.0
+    return 0

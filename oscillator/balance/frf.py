@@ -14,8 +14,8 @@ follows it over a frequency grid the same way for both:
    ``|X|^2`` (the fundamental of contact 0's ``x``) are refined between
    branch points (:func:`find_peaks`, :func:`refine_peak`).
 
-The problem says which unknowns are ``Re X`` and ``Im X`` (:attr:`FRFProblem.amp_index`);
-that is all the two balances differ in here.
+The problem says how ``Re X`` and ``Im X`` follow from its unknowns (:attr:`FRFProblem.amp_rows`,
+a linear map); that is all the balances differ in here.
 """
 
 from __future__ import annotations
@@ -51,8 +51,9 @@ class FRFProblem(Protocol):
     and ``J = dR/dx`` (n, n + 1).
     """
 
-    #: indices of ``Re X``, ``Im X`` (the fundamental of contact 0's ``x``) in ``x``
-    amp_index: Tuple[int, int]
+    #: (2, n + 1): ``amp_rows @ x`` is (``Re X``, ``Im X``), the fundamental of contact 0's ``x``
+    #: (scaled as the problem likes)
+    amp_rows: np.ndarray
     #: the problem is linear (no friction contact): one Newton step is exact
     linear_only: bool
 
@@ -133,19 +134,25 @@ def check_freq_range(system, fmax: float, harmonic: int = 1, name: str = "freqs_
 
 #: Memory [bytes] a multi-harmonic balance may ask for (see :func:`check_mhb_memory`).
 MAX_BALANCE_BYTES = 2 ** 30
+#: numbers [8 bytes] of one group of contacts projected onto the modes in modal space (32 MB)
+MODAL_GROUP_NUMBERS = 4 * 2 ** 20
 
 
 def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
-                     limit: int = MAX_BALANCE_BYTES) -> int:
+                     limit: int = MAX_BALANCE_BYTES, *, modes: Optional[int] = None) -> int:
     """Bound the memory of a multi-harmonic balance, before anything is allocated.
 
     As :func:`oscillator.timeint.single.check_timeint_memory` for the time
     integration.  With ``M = 2 H + 1`` real coefficients, ``S`` samples,
-    ``C`` contacts of ``d`` coordinates and ``n = d C M`` unknowns the AFT
-    and Newton's method keep about ``2 S M + (d + 14) C S`` numbers (the
-    transforms, slip limits and force samples) and ``C (d M)^2 + 4 n^2 +
-    4 (H + 1) (d C)^2`` (the Jacobians, the condensed receptances), 8 bytes
-    each.
+    ``C`` contacts of ``d`` coordinates, the AFT keeps about ``2 S M + (d +
+    14) C S`` numbers (the transforms, slip limits and force samples) and
+    ``C (d M)^2`` (its Jacobian blocks), 8 bytes each.  In contact space
+    (``modes`` None) with ``n = d C M`` unknowns Newton's method adds ``4 n^2
+    + 4 (H + 1) (d C)^2`` (the Jacobians, the condensed receptances); in modal
+    space with ``n = N M`` unknowns (``N = modes``) ``5 n^2 + min(G, n M d C)
+    + 4 (H + 1) N`` (the Jacobians and the modal contact stiffness, one group
+    of projected contacts, ``G =`` :data:`MODAL_GROUP_NUMBERS`, the
+    receptances).  ``docs/mhb.md`` ("Memory") compares this with measured peaks.
 
     Returns
     -------
@@ -162,11 +169,16 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
         which would need 2.4e+05 GB".
     """
     H, S, C, d = int(harmonics), int(samples), int(n_contacts), int(dims)
+    N = None if modes is None else int(modes)
 
     def need(h, s):
         m = 2 * h + 1
-        n = d * C * m
-        return 8 * (2 * s * m + (d + 14) * C * s + C * (d * m) ** 2 + 4 * n * n + 4 * (h + 1) * (d * C) ** 2)
+        aft = 2 * s * m + (d + 14) * C * s + C * (d * m) ** 2
+        if N is None:
+            n = d * C * m
+            return 8 * (aft + 4 * n * n + 4 * (h + 1) * (d * C) ** 2)
+        n = N * m
+        return 8 * (aft + 5 * n * n + min(MODAL_GROUP_NUMBERS, n * m * d * C) + 4 * (h + 1) * N)
 
     total = need(H, S)
     if total <= limit:
@@ -181,7 +193,8 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
             mid = (lo + hi) // 2
             lo, hi = (mid, hi) if need(mid, 4 * mid + 4) <= limit else (lo, mid)
         name, value, most = "harmonics", H, lo
-        why = f"memory limit {gib}: the Jacobians of {d * C} contact coordinates grow as H^2"
+        what = f"{d * C} contact coordinates" if N is None else f"{N} modes"
+        why = f"memory limit {gib}: the Jacobians of {what} grow as H^2"
     else:
         per = need(H, 1) - need(H, 0)
         most = (limit - need(H, 0)) // per
@@ -337,13 +350,14 @@ def trace_frf(prob: FRFProblem, f: np.ndarray, tol: float, refine_peaks: bool = 
     return FRFTrace(pts, peaks, folds, ok, msg)
 
 
-def _amp2(x: np.ndarray, ix: Tuple[int, int]) -> float:
-    return x[ix[0]] * x[ix[0]] + x[ix[1]] * x[ix[1]]
+def _amp2(x: np.ndarray, rows: np.ndarray) -> float:
+    a = rows @ x
+    return float(a @ a)
 
 
 def find_peaks(prob: FRFProblem, br: Branch, tol: float, refine: bool) -> List[Peak]:
     """Local maxima of ``|X|^2`` along the branch (not at its ends), refined by :func:`refine_peak`."""
-    ix = prob.amp_index
+    ix = prob.amp_rows
     P = br.points
     A = np.array([_amp2(p.x, ix) for p in P])
     out: List[Peak] = []
@@ -372,7 +386,7 @@ def refine_peak(prob: FRFProblem, p0: BranchPoint, p1: BranchPoint, tol: float) 
     the Jacobian there.  Works at a fold as well as on a graph over frequency.
     Returns the solution ``x`` at the peak, or None.
     """
-    ir, ii = prob.amp_index
+    rows = prob.amp_rows
     s = p0.sigma
     c = p0.t / s
     x0 = p0.x
@@ -390,7 +404,7 @@ def refine_peak(prob: FRFProblem, p0: BranchPoint, p1: BranchPoint, tol: float) 
         t = tangent(r.J, s, p0.t)
         dx = t * s
         cache[sig] = r.x
-        return 2.0 * (r.x[ir] * dx[ir] + r.x[ii] * dx[ii])
+        return 2.0 * float((rows @ r.x) @ (rows @ dx))
 
     try:
         g0 = solve(0.0)

@@ -114,7 +114,8 @@ class HBProblem:
     k / (mu n)`` with friction, the paper's ``u_bar``; 1 for the linear limits).
     """
 
-    amp_index = (0, 2)  # Re X, Im X in x
+    #: ``amp_rows @ x`` = (Re X, Im X): x[0], x[2] (frf.FRFProblem)
+    amp_rows = np.array([[1.0, 0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0, 0.0]])
 
     def __init__(self, system: ModalSystem, spec: ContactSpec, provider: Optional[DFProvider]):
         self.system = system

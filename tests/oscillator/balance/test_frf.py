@@ -18,10 +18,12 @@ different number of branch points, which is compared exactly).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
 import sys
+import types
 
 import numpy as np
 import pytest
@@ -127,7 +129,13 @@ def current():
     from oscillator.balance import describing, multi, single
     from oscillator import model
 
-    return compute(single, multi, describing, model)
+    # the pins are of the contact-space formulation (d77521b had no other); the modal-space
+    # formulation is checked against it on the same models in test_mhb_problem.py (grid points
+    # to 1e-9; its continuation takes other off-grid steps)
+    contact_space = types.SimpleNamespace(
+        mhb_point=functools.partial(multi.mhb_point, space="contact"),
+        multi_harmonic_balance=functools.partial(multi.multi_harmonic_balance, space="contact"))
+    return compute(single, contact_space, describing, model)
 
 
 KEYS = ["hb_point_n2_f1.05", "hb_point_n5_f1.3", "hb_point_stuck_f1.4", "hb_point_free_f1.0",

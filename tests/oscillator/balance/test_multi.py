@@ -230,13 +230,18 @@ THREE_CONTACT_AMP = [0.043250902656527285, 0.04757834358794131, 0.05846867450060
 THREE_CONTACT_PEAKS = [(1.1774479978840344, 0.09875837543368148), (1.497203497342453, 0.07218284296397881)]
 
 
-def test_three_contact_sweep_unchanged_by_lapack(sys1):
+@pytest.mark.parametrize("space", ["contact", "modal"])
+def test_three_contact_sweep_unchanged_by_lapack(sys1, space):
     """The LAPACK Newton and tangent solves trace the same branch as the former elimination:
     same points, amplitudes and peaks to 1e-9 relative (both converge to the Newton tolerance
-    1e-10 on the dimensionless residual; they agreed to 1e-15 when pinned)."""
+    1e-10 on the dimensionless residual; they agreed to 1e-15 when pinned).  The modal-space
+    formulation (2 modes < 6 contact coordinates: the default here) reaches the same grid
+    amplitudes and peaks to 1e-9; its continuation steps between grid points differ."""
     cs = [_contact(sys1, 2.0), _second(sys1),
           ModalContact(np.array([[-0.3, 0.4], [0.6, 0.1]]), 10.0, 0.3, 0.5, name="root")]
-    r = multi_harmonic_balance(sys1, cs, frequency_grid(1.0, 1.6, 0.05), harmonics=3, samples=64)
-    assert r.success and len(r.points) == 56 and not r.folds_hz
+    r = multi_harmonic_balance(sys1, cs, frequency_grid(1.0, 1.6, 0.05), harmonics=3, samples=64,
+                               space=space)
+    assert r.success and not r.folds_hz
+    assert len(r.points) == 56 or space == "modal"
     np.testing.assert_allclose([p.amp_x for p in r.points if p.on_grid], THREE_CONTACT_AMP, rtol=1e-9)
     np.testing.assert_allclose([(p.freq_hz, p.amp_x) for p in r.peaks], THREE_CONTACT_PEAKS, rtol=1e-9)

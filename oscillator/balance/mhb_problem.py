@@ -1,0 +1,402 @@
+"""The condensed multi-harmonic balance problems: in contact space and in modal space.
+
+The residual and Jacobian that the FRF driver (:mod:`oscillator.balance.frf`)
+follows, for the model of :mod:`oscillator.balance.multi`.  Two equivalent
+formulations of the same harmonic balance (``docs/mhb.md``):
+
+* :class:`MHBProblem`, **contact space**: the unknowns are the harmonics of the
+  ``P = dC`` contact coordinates, ``n = P M`` (``M = 2 H + 1``), the modes
+  condensed exactly,
+
+  .. math::
+
+      \\mathbf U_h - \\mathbf U_{lin,h} + \\mathbf G_h \\mathbf F_h(\\mathbf U) = 0,\\qquad
+      \\mathbf G_h = \\boldsymbol\\Phi^T \\boldsymbol\\Lambda_h \\boldsymbol\\Phi,\\quad
+      \\boldsymbol\\Lambda_h = \\mathrm{diag}\\big(1/(m_r(\\omega_r^2 - h^2\\omega^2
+      + 2 i \\zeta_r \\omega_r h \\omega))\\big);
+
+* :class:`ModalMHBProblem`, **modal space**: the unknowns are the harmonics of
+  the ``N`` modal coordinates, ``n = N M``,
+
+  .. math::
+
+      \\mathbf q_h - \\boldsymbol\\Lambda_1 \\mathbf Q \\delta_{h1}
+      + \\boldsymbol\\Lambda_h \\boldsymbol\\Phi \\mathbf F_h(\\boldsymbol\\Phi^T \\mathbf q) = 0 ,
+
+  whose Jacobian ``I + Lambda Phi dF/dU Phi^T`` is the capacitance matrix of
+  the Woodbury identity for the contact-space Jacobian ``I + Phi^T Lambda Phi
+  dF/dU`` (the same Newton steps, projected).  ``Phi dF/dU Phi^T`` is built
+  from the AFT's per-contact blocks (:func:`mhb_modal_project`) and one matrix
+  product per group of contacts, never as a dense product of dense matrices.
+
+:func:`make_problem` chooses: modal space when the modes are fewer than the
+contact coordinates (``N < P``), else contact space; both give the same
+solution to the Newton tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import List
+
+import numpy as np
+
+from contact._law_jac_kernels import FREE, STUCK
+from contact._validation import FrictionInputError
+
+from ..model.contacts import ModalContact
+from ..model.ellipse import decompose_ellipse
+from ..model.system import ModalSystem
+from ._mhb_kernels import (mhb_assemble, mhb_linear, mhb_modal_jacobian, mhb_modal_linear, mhb_modal_project,
+                           mhb_modal_residual)
+from .aft import AFT, ISO3, unpack_harmonics
+from .frf import MODAL_GROUP_NUMBERS, SCALE_FLOOR, amplitude_scale, cycle_energy, static_response
+from .results import HBPoint, MHBPoint
+
+__all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "SPACES"]
+
+#: the formulations of :func:`make_problem`
+SPACES = ("auto", "contact", "modal")
+
+
+class MHBProblem:
+    """Residual/Jacobian of the condensed MHB; ``x = (us * U (P*M), f_hz)``.
+
+    The :class:`oscillator.balance.frf.FRFProblem` of the multi-harmonic
+    balance: ``x[p*M + m] = us[p] U[p, m]`` for contact coordinate ``p`` and
+    real coefficient ``m`` (:mod:`oscillator.balance.aft` layout), then the
+    frequency [Hz].
+    """
+
+    #: the formulation (``docs/mhb.md``)
+    space = "contact"
+
+    def __init__(self, system: ModalSystem, contacts: List[ModalContact], H: int, S: int,
+                 aft_tol: float = 1e-12):
+        self.system = system
+        self.contacts = contacts
+        self.H = H
+        self.S = S
+        self.M = 2 * H + 1
+        self.C = len(contacts)
+        self.aft = AFT(contacts, H, S, aft_tol)
+        self.d = d = self.aft.d
+        self.P = d * self.C
+        self.n = self.P * self.M
+        self.us = self.aft.us
+        # (N, dC); with 3D contacts a 2D contact's z column is zero
+        self.Phi = np.ascontiguousarray(np.column_stack(
+            [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in contacts]))
+        self.mass = np.ascontiguousarray(system.mass)
+        self.wr = np.ascontiguousarray(system.omega)
+        self.zeta = np.ascontiguousarray(system.damping_ratio)
+        Q = system.modal_force
+        self.qre = np.ascontiguousarray(Q.real)
+        self.qim = np.ascontiguousarray(Q.imag)
+        self._alloc()
+        self._om = None
+        self.nev = 0
+        self.linear_only = bool(np.all((self.aft.kind == FREE) | (self.aft.kind == STUCK)))
+        # x holds us * U / c (c a power of two, 1 at ordinary amplitudes): frf.amplitude_scale
+        what = "`modal_force` (a model's `force_amplitude`) with the contacts' `mu * normal_load`"
+        self.c = amplitude_scale(self.us, static_response(self.Phi, Q, self.mass, self.wr), what)
+        if self.d == 3:
+            self.c = _scale_3d(self.c)
+        if self.c == 0.0 and not self.linear_only and self.d == 2:
+            # k |u| / (mu n) below 2**-1020 everywhere: the stuck response is the solution
+            self.__init__(system, [ct.with_normal_load("stuck") for ct in contacts], H, S, aft_tol)
+            self.contacts = contacts  # labels and loads as given
+            return
+        if self.c == 0.0:
+            raise FrictionInputError(
+                f"{what} must give a linear response above 2**-{SCALE_FLOOR} (9e-308) [m], or "
+                "[k |u| / (mu n)] with friction, got less (scale the model's units)")
+        self.ux = self.us / self.c
+        self._finish()
+
+    def _alloc(self) -> None:
+        P, H = self.P, self.H
+        self.G = np.empty((H + 1, P, P), dtype=complex)
+        self.dG = np.empty((H + 1, P, P), dtype=complex)
+        self.ul = np.empty(P, dtype=complex)
+        self.dul = np.empty(P, dtype=complex)
+
+    def _finish(self) -> None:
+        #: ``amp_rows @ x`` = (Re, Im) of the fundamental of contact 0's x, scaled (frf.FRFProblem)
+        self.amp_rows = np.zeros((2, self.n + 1))
+        self.amp_rows[0, 1] = self.amp_rows[1, 2] = 1.0
+
+    def linear(self, f_hz: float):
+        om = 2.0 * math.pi * f_hz
+        if om != self._om:
+            mhb_linear(om, self.H, self.mass, self.wr, self.zeta, self.Phi, self.qre, self.qim,
+                         self.G, self.dG, self.ul, self.dul)
+            self._om = om
+
+    def U_of(self, x: np.ndarray) -> np.ndarray:
+        return (x[:self.n].reshape(self.P, self.M) / self.ux[:, None]).reshape(self.C, self.d, self.M)
+
+    def __call__(self, x: np.ndarray):
+        self.nev += 1
+        self.linear(float(x[-1]))
+        fhat, dF = self.aft(self.U_of(x))
+        R = np.empty(self.n)
+        J = np.empty((self.n, self.n + 1))
+        mhb_assemble(x, self.ux, self.H, self.G, self.dG, self.ul, self.dul,
+                       fhat.reshape(self.P, self.M), dF, R, J)
+        J[:, self.n] *= 2.0 * math.pi  # d/df_hz
+        return R, J
+
+    # ------------------------------------------------------------- helpers
+    def y_scale(self, x: np.ndarray) -> float:
+        """Scale of the unknowns for the continuation: 5% of their norm."""
+        return 0.05 * max(float(np.linalg.norm(x[:self.n])), 1e-300)
+
+    def guesses(self, f0: float, initial=None) -> List[np.ndarray]:
+        """``initial`` (see :func:`mhb_point`), the linear responses with every friction
+        contact stuck and free, and (with friction) the stuck shape scaled to 3."""
+        guesses = []
+        if initial is not None:
+            guesses.append(_initial_x(self, initial, f0))
+        g = self.guess(f0, "stuck")
+        guesses += [g, self.guess(f0, "free")]
+        amax = float(np.max(np.abs(g[:-1]))) if g.size > 1 else 0.0
+        if amax > 0 and not self.linear_only:
+            h = g.copy()
+            h[:-1] *= 3.0 / (amax * self.c)
+            guesses.append(h)
+        return guesses
+
+    def x_of(self, Uh: np.ndarray, f_hz: float) -> np.ndarray:
+        """complex harmonics (H+1, P) [m] -> x."""
+        U = np.zeros((self.P, self.M))
+        hmax = min(Uh.shape[0] - 1, self.H)
+        U[:, 0] = Uh[0].real
+        for h in range(1, hmax + 1):
+            U[:, 2 * h - 1] = Uh[h].real
+            U[:, 2 * h] = Uh[h].imag
+        return np.append((U * self.ux[:, None]).ravel(), f_hz)
+
+    def guess(self, f_hz: float, which: str) -> np.ndarray:
+        """Linear response (fundamental) with every friction contact stuck or free."""
+        Uh = np.zeros((self.H + 1, self.P), dtype=complex)
+        Uh[1] = self.Phi.T @ self.linear_q(f_hz, which)
+        return self.x_of(Uh, f_hz)
+
+    def linear_q(self, f_hz: float, which: str) -> np.ndarray:
+        """Modal amplitudes (N,) [m] of the linear response with every friction contact stuck or free."""
+        s = self.system
+        d = self.d
+        Kc = np.zeros((self.P, self.P))
+        for c, ct in enumerate(self.contacts):
+            if self.aft.kind[c] == STUCK or (which == "stuck" and self.aft.kind[c] != FREE):
+                Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
+            if self.aft.kind[c] == ISO3:
+                Kc[d * c + 2, d * c + 2] = ct.kn  # closed normal spring
+        Dm = s.dynamic_stiffness(f_hz) + self.Phi @ Kc @ self.Phi.T
+        return np.linalg.solve(Dm, s.modal_force)
+
+    def points(self, xs, residual, iterations, success, on_grid) -> List[MHBPoint]:
+        xs = np.atleast_2d(np.asarray(xs, dtype=float))
+        Pn = xs.shape[0]
+        res = np.broadcast_to(np.asarray(residual, float), (Pn,))
+        its = np.broadcast_to(np.asarray(iterations, int), (Pn,))
+        ok = np.broadcast_to(np.asarray(success, bool), (Pn,))
+        og = np.broadcast_to(np.asarray(on_grid, bool), (Pn,))
+        s = self.system
+        out = []
+        for i in range(Pn):
+            x = xs[i]
+            f_hz = float(x[-1])
+            U = self.U_of(x)
+            fhat, _ = self.aft(U, want_jac=False)
+            regimes = self.aft.regimes()
+            opened = self.aft.open_fraction()
+            cycles = int(np.max(self.aft.info[:, 0])) if self.C else 0
+            Uh = unpack_harmonics(U.reshape(self.P, self.M), self.H)      # (H+1, P)
+            Fh = unpack_harmonics(fhat.reshape(self.P, self.M), self.H)   # (H+1, P)
+            for c in np.flatnonzero(self.aft.kind == ISO3):
+                Fh[0, self.d * c + 2] += self.contacts[c].n0  # report n (the AFT gives n - n0)
+            w = 2.0 * math.pi * f_hz
+            hs = np.arange(self.H + 1)[:, None]
+            D = s.mass * (s.omega ** 2 - (hs * w) ** 2 + 2j * s.damping_ratio * s.omega * hs * w)
+            rhs = -unpack_harmonics(fhat.reshape(self.P, self.M), self.H) @ self.Phi.T
+            rhs[1] += s.modal_force
+            qh = rhs / D
+            energy = float(cycle_energy(Uh.ravel(), Fh.ravel(), np.repeat(hs[:, 0], Uh.shape[1])))
+            X, Y = complex(Uh[1, 0]), complex(Uh[1, 1])
+            el = decompose_ellipse(np.array([X, Y]))
+            a, b = float(el.a), float(el.b)
+            kd = self.aft.kind[0]
+            if kd == FREE:
+                abar = bbar = math.inf
+            elif kd == STUCK:
+                abar = bbar = 0.0
+            else:
+                abar, bbar = a * self.us[0], b * self.us[0]
+            ux = self.aft.T @ U[0, 0]
+            uy = self.aft.T @ U[0, 1]
+            out.append(MHBPoint(
+                freq_hz=f_hz, X=X, Y=Y, amp_x=abs(X), amp_y=abs(Y),
+                phase_x_deg=math.degrees(math.atan2(X.imag, X.real)),
+                phase_y_deg=math.degrees(math.atan2(Y.imag, Y.real)), a=a, b=b,
+                a_bar=float(abar), b_bar=float(bbar), aspect_ratio=float(el.aspect_ratio),
+                regime=regimes[0], residual=float(res[i]), iterations=int(its[i]),
+                success=bool(ok[i]), modal_amplitudes=qh[1].copy(), contact_force=Fh[1, :2].copy(),
+                energy_per_cycle=energy, on_grid=bool(og[i]), harmonics=Uh, force_harmonics=Fh,
+                modal_harmonics=qh, amp_x_p2p=0.5 * float(ux.max() - ux.min()),
+                amp_y_p2p=0.5 * float(uy.max() - uy.min()), contact_regimes=regimes,
+                aft_cycles=cycles, open_fraction=[float(opened[c]) if self.aft.kind[c] == ISO3 else None
+                                                  for c in range(self.C)]))
+        return out
+
+    def point(self, x, residual, iterations, success, on_grid) -> MHBPoint:
+        return self.points(x[None, :], residual, iterations, success, on_grid)[0]
+
+
+#: a 3D contact's dimensionless amplitude ``k |u| / (mu n0)`` must be >= 2**-SCALE_3D
+SCALE_3D = 33
+
+
+def _scale_3d(c: float) -> float:
+    """The scale of a problem with 3D contacts: never below 1.
+
+    The AFT resolves the normal force ``n0 + kn u_z`` to ``eps n0`` only, so a
+    response far below the preload's slip distance ``mu n0 / k`` is rounding
+    noise (it came out as 1e-17 m at forcing 1e-150, "converged"): below
+    ``2**-SCALE_3D`` (1e-10, noise 1e-6 relative) that is an error.
+    """
+    if c < 2.0 ** -SCALE_3D:  # c is 1 or the power of two nearest the amplitude
+        raise FrictionInputError(
+            "`modal_force` (a model's `force_amplitude`) with the 3D contacts' `mu * n0` must give a "
+            f"linear response k |u| / (mu n0) >= 2**-{SCALE_3D} (1e-10): the normal force n0 + kn u_z "
+            "is resolved to 1e-16 n0 only (raise the forcing or lower the preload n0)")
+    return max(c, 1.0)
+
+
+def _initial_x(prob: MHBProblem, initial, f0: float) -> np.ndarray:
+    if isinstance(initial, MHBPoint) and isinstance(prob, ModalMHBProblem):
+        qh = initial.modal_harmonics
+        if qh is not None and qh.ndim == 2 and qh.shape[1] == prob.N:
+            return prob.x_of_modal(qh, f0)
+    if isinstance(initial, MHBPoint):
+        return prob.x_of(initial.harmonics, f0)
+    if isinstance(initial, HBPoint):
+        Uh = np.zeros((2, prob.P), dtype=complex)
+        Uh[1, :2] = [initial.X, initial.Y]
+        return prob.x_of(Uh, f0)
+    arr = np.asarray(initial, dtype=complex)
+    if arr.ndim == 1 and arr.shape[0] == prob.P:
+        Uh = np.zeros((2, prob.P), dtype=complex)
+        Uh[1] = arr
+        return prob.x_of(Uh, f0)
+    if arr.ndim == 2 and arr.shape[1] == prob.P:
+        return prob.x_of(arr, f0)
+    raise FrictionInputError(
+        f"`initial` must be an HBPoint, the fundamental ({prob.P},) or harmonics (H + 1, {prob.P}) "
+        f"of the contact displacements, got shape {arr.shape}")
+
+
+
+
+class ModalMHBProblem(MHBProblem):
+    """The multi-harmonic balance in modal space; ``x = (s * q (N*M), f_hz)``.
+
+    Same model, AFT and result points as :class:`MHBProblem`; the unknowns are
+    the modal harmonics, ``x[r*M + m] = s[r] q[r, m]``, with ``s[r]`` the
+    power of two nearest ``max_p |Phi[r, p]| us[p] / c`` (the dimensionless
+    contact displacement per unit ``q_r``, as the contact-space scaling
+    ``us / c``; modes that move no contact take the largest ``s``).  The
+    residual of mode ``r`` is scaled by ``s[r]`` too.  Cheaper than contact
+    space when ``N < P``: the Newton matrix is ``(N M + 1)`` square instead of
+    ``(P M + 1)``, and no ``(H + 1, P, P)`` receptances are kept.
+    """
+
+    space = "modal"
+
+    def _alloc(self) -> None:
+        N, H, M = self.Phi.shape[0], self.H, self.M
+        self.N = N
+        self.lam = np.empty((N, H + 1), dtype=complex)
+        self.dlam = np.empty((N, H + 1), dtype=complex)
+        self.group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * self.d)))
+
+    def _finish(self) -> None:
+        N, M = self.N, self.M
+        w = np.max(np.abs(self.Phi) * self.ux[None, :], axis=1) if self.P else np.zeros(N)
+        top = float(np.max(w)) if w.size and np.max(w) > 0 else 1.0
+        w = np.where(w > 0, w, top)
+        self.s = np.ldexp(1.0, np.round(np.log2(w)).astype(int))
+        self.n = N * M
+        #: rows mapping x onto the (Re, Im) fundamental of contact 0's x, as in contact space
+        self.amp_rows = np.zeros((2, self.n + 1))
+        if self.P:
+            self.amp_rows[0, 1:self.n:M] = self.Phi[:, 0] * self.ux[0] / self.s
+            self.amp_rows[1, 2:self.n:M] = self.Phi[:, 0] * self.ux[0] / self.s
+
+    def linear(self, f_hz: float):
+        om = 2.0 * math.pi * f_hz
+        if om != self._om:
+            mhb_modal_linear(om, self.H, self.mass, self.wr, self.zeta, self.lam, self.dlam)
+            self._om = om
+
+    def q_of(self, x: np.ndarray) -> np.ndarray:
+        """Modal harmonics (N, M) [m] of ``x``."""
+        return x[:self.n].reshape(self.N, self.M) / self.s[:, None]
+
+    def U_of(self, x: np.ndarray) -> np.ndarray:
+        return (self.Phi.T @ self.q_of(x)).reshape(self.C, self.d, self.M)
+
+    def __call__(self, x: np.ndarray):
+        self.nev += 1
+        self.linear(float(x[-1]))
+        fhat, dF = self.aft(self.U_of(x))
+        N, M, n, d = self.N, self.M, self.n, self.d
+        PF = self.Phi @ fhat.reshape(self.P, M)
+        R = np.empty(n)
+        J = np.empty((n, n + 1))
+        mhb_modal_residual(x, self.s, self.H, self.lam, self.dlam, self.qre, self.qim, PF, R, J[:, n])
+        K = np.zeros((n * M, N))  # [r M + m, q, t] flattened
+        T = np.empty((n, M, self.group * d))
+        for c0 in range(0, self.C, self.group):
+            c1 = min(self.C, c0 + self.group)
+            Tg = T[:, :, :(c1 - c0) * d]
+            mhb_modal_project(self.Phi, dF, c0, c1, Tg)
+            K += Tg.reshape(n * M, (c1 - c0) * d) @ self.Phi[:, d * c0:d * c1].T
+        mhb_modal_jacobian(K.reshape(n, M, N), self.s, self.H, self.lam, J)
+        J[:, n] *= 2.0 * math.pi  # d/df_hz
+        return R, J
+
+    def x_of_modal(self, qh: np.ndarray, f_hz: float) -> np.ndarray:
+        """complex modal harmonics (H'+1, N) [m] -> x."""
+        Q = np.zeros((self.N, self.M))
+        hmax = min(qh.shape[0] - 1, self.H)
+        Q[:, 0] = qh[0].real
+        for h in range(1, hmax + 1):
+            Q[:, 2 * h - 1] = qh[h].real
+            Q[:, 2 * h] = qh[h].imag
+        return np.append((Q * self.s[:, None]).ravel(), f_hz)
+
+    def x_of(self, Uh: np.ndarray, f_hz: float) -> np.ndarray:
+        """complex contact harmonics (H'+1, P) [m] -> x: the least-norm modal harmonics that move
+        the contacts so (exact when ``Uh`` is a response of the model)."""
+        qh = np.linalg.lstsq(self.Phi.T, np.asarray(Uh, dtype=complex).T, rcond=None)[0].T
+        return self.x_of_modal(qh, f_hz)
+
+    def guess(self, f_hz: float, which: str) -> np.ndarray:
+        qh = np.zeros((2, self.N), dtype=complex)
+        qh[1] = self.linear_q(f_hz, which)
+        return self.x_of_modal(qh, f_hz)
+
+
+def make_problem(system: ModalSystem, contacts: List[ModalContact], H: int, S: int, space: str = "auto",
+                 aft_tol: float = 1e-12) -> MHBProblem:
+    """The problem in the formulation ``space`` (:data:`SPACES`): ``"auto"`` takes modal space when
+    the modes are fewer than the contact coordinates (``N < dC``, ``d`` = 3 with any 3D contact)."""
+    if space not in SPACES:
+        raise FrictionInputError(f"`space` must be one of {SPACES}, got {space!r}")
+    if space == "auto":
+        d = 3 if any(c.is_3d for c in contacts) else 2
+        space = "modal" if system.n_modes < d * len(contacts) else "contact"
+    cls = ModalMHBProblem if space == "modal" else MHBProblem
+    return cls(system, contacts, H, S, aft_tol)
