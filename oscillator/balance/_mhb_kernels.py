@@ -211,28 +211,32 @@ def mhb_modal_residual(x, s, H, lam, dlam, qre, qim, PF, R, Jf):
 
 
 @kernel
-def mhb_modal_project(Phi, dF, c0, c1, T):
-    """One side of the modal contact stiffness: ``T = (Phi_c (x) I_M) dF_c`` for contacts ``c0..c1-1``.
+def mhb_modal_project(PhiT, dF, c0, c1, V):
+    """One side of the modal contact stiffness: ``V = dF_c (Phi_c (x) I_M)^T`` for contacts ``c0..c1-1``.
 
-    ``T[r*M + m, q, (c - c0) d + b] = sum_a Phi[r, d c + a] dF[c, a M + m, b M + q]``:
-    ``(NM, M, (c1 - c0) d)`` out, so that ``T @ Phi[:, d c0:d c1].T`` (one
-    matrix product) is these contacts' share of ``Phi dF Phi^T`` in the layout
-    ``[r M + m, q, s]``.  ``dF`` (C, dM, dM) from :func:`aft_eval`.
+    ``V[(c - c0) d + a, m, q, t] = sum_b dF[c, a M + m, b M + q] PhiT[d c + b, t]``,
+    ``(d (c1 - c0), M, M, N)`` out, so that ``Phi[:, d c0:d c1] @ V`` (one matrix
+    product, ``V`` as ``(d (c1 - c0), M M N)``) is these contacts' share of
+    ``Phi dF Phi^T`` in the layout ``[r, m, q, t]`` (row ``(r, m)``, column
+    ``(t, q)``).  ``PhiT`` (P, N) the mode shapes transposed, ``dF`` (C, dM, dM)
+    from :func:`aft_eval`.  The innermost loop runs over the modes (contiguous).
     """
-    N = Phi.shape[0]
-    M = T.shape[1]
+    N = PhiT.shape[1]
+    M = V.shape[1]
     d = dF.shape[1] // M
-    for r in range(N):
-        for c in range(c0, c1):
-            w = (c - c0) * d
+    for c in range(c0, c1):
+        for a in range(d):
+            row = (c - c0) * d + a
             for m in range(M):
-                row = r * M + m
-                for b in range(d):
-                    for q in range(M):
-                        acc = 0.0
-                        for a in range(d):
-                            acc += Phi[r, d * c + a] * dF[c, a * M + m, b * M + q]
-                        T[row, q, w + b] = acc
+                for q in range(M):
+                    for t in range(N):
+                        V[row, m, q, t] = 0.0
+                    for b in range(d):
+                        coef = dF[c, a * M + m, b * M + q]
+                        if coef == 0.0:
+                            continue
+                        for t in range(N):
+                            V[row, m, q, t] += coef * PhiT[d * c + b, t]
     return 0
 
 
@@ -240,8 +244,8 @@ def mhb_modal_project(Phi, dF, c0, c1, T):
 def mhb_modal_jacobian(K, s, H, lam, J):
     """Jacobian of :func:`mhb_modal_residual` in the scaled unknowns (but its last column).
 
-    ``K[r*M + m, q, t] = (Phi dF Phi^T)[(r, m), (t, q)]`` from
-    :func:`mhb_modal_project`; ``J[r M + m, t M + q] = delta + s_r / s_t
+    ``K[r*M + m, q, t] = (Phi dF Phi^T)[(r, m), (t, q)]`` (from
+    :func:`mhb_modal_project`); ``J[r M + m, t M + q] = delta + s_r / s_t
     (lam_h K)`` with ``lam_h`` applied to the (Re, Im) row pair of harmonic
     ``h`` of mode ``r``.  ``J`` (n, n + 1) out, its column ``n`` untouched.
     """

@@ -149,7 +149,7 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
     ``C (d M)^2`` (its Jacobian blocks), 8 bytes each.  In contact space
     (``modes`` None) with ``n = d C M`` unknowns Newton's method adds ``4 n^2
     + 4 (H + 1) (d C)^2`` (the Jacobians, the condensed receptances); in modal
-    space with ``n = N M`` unknowns (``N = modes``) ``5 n^2 + min(G, n M d C)
+    space with ``n = N M`` unknowns (``N = modes``) ``6 n^2 + min(G, n M d C)
     + 4 (H + 1) N`` (the Jacobians and the modal contact stiffness, one group
     of projected contacts, ``G =`` :data:`MODAL_GROUP_NUMBERS`, the
     receptances).  ``docs/mhb.md`` ("Memory") compares this with measured peaks.
@@ -178,7 +178,7 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
             n = d * C * m
             return 8 * (aft + 4 * n * n + 4 * (h + 1) * (d * C) ** 2)
         n = N * m
-        return 8 * (aft + 5 * n * n + min(MODAL_GROUP_NUMBERS, n * m * d * C) + 4 * (h + 1) * N)
+        return 8 * (aft + 6 * n * n + min(MODAL_GROUP_NUMBERS, n * m * d * C) + 4 * (h + 1) * N)
 
     total = need(H, S)
     if total <= limit:

@@ -320,6 +320,7 @@ class ModalMHBProblem(MHBProblem):
         self.lam = np.empty((N, H + 1), dtype=complex)
         self.dlam = np.empty((N, H + 1), dtype=complex)
         self.group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * self.d)))
+        self.PhiT = np.ascontiguousarray(self.Phi.T)
 
     def _finish(self) -> None:
         N, M = self.N, self.M
@@ -356,16 +357,32 @@ class ModalMHBProblem(MHBProblem):
         R = np.empty(n)
         J = np.empty((n, n + 1))
         mhb_modal_residual(x, self.s, self.H, self.lam, self.dlam, self.qre, self.qim, PF, R, J[:, n])
-        K = np.zeros((n * M, N))  # [r M + m, q, t] flattened
-        T = np.empty((n, M, self.group * d))
-        for c0 in range(0, self.C, self.group):
-            c1 = min(self.C, c0 + self.group)
-            Tg = T[:, :, :(c1 - c0) * d]
-            mhb_modal_project(self.Phi, dF, c0, c1, Tg)
-            K += Tg.reshape(n * M, (c1 - c0) * d) @ self.Phi[:, d * c0:d * c1].T
+        K = self._stiffness(dF)
         mhb_modal_jacobian(K.reshape(n, M, N), self.s, self.H, self.lam, J)
         J[:, n] *= 2.0 * math.pi  # d/df_hz
         return R, J
+
+    def _stiffness(self, dF: np.ndarray) -> np.ndarray:
+        """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]``: per group of contacts one
+        :func:`mhb_modal_project` and one matrix product (BLAS)."""
+        N, M, d, g = self.N, self.M, self.d, self.group
+        K = np.empty((N, M * M * N))
+        V = np.empty((g * d, M, M, N))
+        tmp = None
+        for c0 in range(0, self.C, g):
+            c1 = min(self.C, c0 + g)
+            Vg = V[:(c1 - c0) * d]
+            mhb_modal_project(self.PhiT, dF, c0, c1, Vg)
+            A = self.Phi[:, d * c0:d * c1]
+            if c0 == 0:
+                np.dot(A, Vg.reshape((c1 - c0) * d, M * M * N), out=K)
+            else:
+                tmp = np.empty_like(K) if tmp is None else tmp
+                np.dot(A, Vg.reshape((c1 - c0) * d, M * M * N), out=tmp)
+                K += tmp
+        if self.C == 0:
+            K[:] = 0.0
+        return K
 
     def x_of_modal(self, qh: np.ndarray, f_hz: float) -> np.ndarray:
         """complex modal harmonics (H'+1, N) [m] -> x."""

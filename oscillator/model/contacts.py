@@ -371,7 +371,8 @@ def _check_3d(c: ModalContact, pre: str) -> None:
         missing = "kn" if c.kn is None else "n0"
         raise FrictionInputError(f"`{pre}.{missing}` is missing (a 3D contact needs both `kn` and `n0`)")
     nl = c.normal_load
-    if not (np.ndim(nl) == 0 and not isinstance(nl, (str, bool)) and float(nl) == 0.0):
+    if not (nl is None or (np.ndim(nl) == 0 and isinstance(nl, (int, float, np.integer, np.floating))
+                           and not isinstance(nl, bool) and float(nl) == 0.0)):
         raise FrictionInputError(f"`{pre}.normal_load` must not be given for a 3D contact (the normal "
                                  f"load follows from `n0` and `kn`), got {nl!r:.40}")
     if isinstance(c.kn, (bool, str)) or isinstance(c.n0, (bool, str)):

@@ -34,10 +34,19 @@ def test_2d_shape_means_zero_normal_column():
     (dict(kn=1.0, n0=-0.1), "n0"), (dict(kn=1.0, n0=float("inf")), "n0"), (dict(kn=1.0), "n0"),
     (dict(n0=1.0), "kn"), (dict(kn=1.0, n0=1.0, normal_load=2.0), "normal_load"),
     (dict(kn="1", n0=1.0), "kn"),
+    # issue 20: an object or a complex normal load raised TypeError from float()
+    (dict(kn=1.0, n0=1.0, normal_load=object()), "normal_load"),
+    (dict(kn=1.0, n0=1.0, normal_load=1j), "normal_load"),
 ])
 def test_3d_validation_names_field(kw, field):
     with pytest.raises(FrictionInputError, match=rf"`contacts\[c\]\.{field}`"):
         ModalContact(SHAPE3, 20.0, 0.5, name="c", **kw)
+
+
+def test_normal_load_none_means_not_given():
+    """Issue 20: ``normal_load=None`` for a 3D contact raised TypeError; it means "not given"."""
+    c = ModalContact(SHAPE3, 20.0, 0.5, None, kn=40.0, n0=1.5)
+    assert c.n0 == 1.5 and complex(c.normal_load[0]) == 1.5
 
 
 def test_normal_column_needs_a_3d_contact():
