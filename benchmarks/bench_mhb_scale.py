@@ -5,7 +5,10 @@ Random modal models (seeded): ``N`` modes (1-10 Hz band starting at 1 Hz, unit m
 paper's ``k = 20 N/m`` and ``mu = 0.5``, each normal load set so that the contact is in
 stick-slip near the first resonance (``mu n`` a third of the force the stuck-free linear
 response would need).  ``multi_harmonic_balance`` (H = 5, S = 256 by default) on a short
-sweep across the first resonance, after a warm-up on a small model (JIT / cache load).
+sweep through the first resonance peak (0.97-1.00 of the first natural frequency with the
+contacts stuck; the peak is at about 0.988), after a warm-up on a small model (JIT / cache load).
+``--fe C``: the FE benchmark structure (:func:`oscillator.model.friction_beam`, ``C`` 3D contacts)
+on 0.97-1.01 of its stuck first bending frequency.
 
 Per case it prints: unknowns (``2 C (2H + 1)``), ms per converged point, points, Newton
 iterations per point, residual evaluations per point (counted at ``MHBProblem.__call__``),
@@ -64,6 +67,20 @@ def model(modes: int, contacts: int, seed: int = 0):
     return s
 
 
+def stuck_frequency(s) -> float:
+    """First natural frequency [Hz] of ``s`` with its contacts stuck (tangential ``k``; 3D: ``kn``)."""
+    Phi = np.column_stack([c.mode_shape for c in s.contacts])
+    d = Phi.shape[1] // len(s.contacts)
+    Kc = np.zeros((Phi.shape[1], Phi.shape[1]))
+    for i, c in enumerate(s.contacts):
+        Kc[d * i:d * i + 2, d * i:d * i + 2] = c.k
+        if d == 3:
+            Kc[d * i + 2, d * i + 2] = c.kn
+    K = np.diag(s.mass * s.omega ** 2) + Phi @ Kc @ Phi.T
+    w2 = scipy.linalg.eigh(K, np.diag(s.mass), eigvals_only=True)[0]
+    return float(np.sqrt(w2) / (2 * np.pi))
+
+
 class _Count:
     """Counts and times the residual evaluations (``__call__`` of both MHB problem classes)."""
 
@@ -105,13 +122,13 @@ def lu_time(n: int, repeat: int) -> float:
 
 
 def run_case(s, label: str, H: int, S: int, nf: int, counter: _Count, space: str = "auto",
-             refine: bool = False, lu_full: bool = True):
-    """One sweep of ``s`` (contacts ``s.contacts``) over 0.97-1.03 ``f_1``: prints a table row, returns
-    the result."""
+             refine: bool = False, lu_full: bool = True, band=(0.97, 1.0)):
+    """One sweep of ``s`` (contacts ``s.contacts``) over ``band`` times its stuck first frequency:
+    prints a table row, returns the result."""
     import oscillator as o
     from oscillator.balance.mhb_problem import make_problem
 
-    f = np.linspace(0.97, 1.03, nf) * float(s.freq_hz[0])
+    f = np.linspace(band[0], band[1], nf) * stuck_frequency(s)
     prob = make_problem(s, list(s.contacts), H, 4 * H + 4, space)
     n_full = prob.P * prob.M          # contact-space unknowns
     counter.reset()
@@ -139,6 +156,8 @@ def main() -> None:
                     help="frequencies for cases of more than 5000 mode-contacts (default 3)")
     ap.add_argument("--space", choices=["auto", "contact", "modal", "both"], default="auto",
                     help="MHB formulation (default auto; both: each case in contact and modal space)")
+    ap.add_argument("--refine", action="store_true",
+                    help="refine the peaks (multi_harmonic_balance's default; off here: the table is per point)")
     smoke.tiny(ap, cases=["3x2"], harmonics=2, samples=32, freqs=3, space="both")
     a = ap.parse_args()
     import oscillator as o
@@ -162,7 +181,7 @@ def main() -> None:
         nf = a.big_freqs if modes * contacts > 5000 else a.freqs
         amps = []
         for sp in spaces:
-            r = run_case(model(modes, contacts), case, a.harmonics, a.samples, nf, counter, sp)
+            r = run_case(model(modes, contacts), case, a.harmonics, a.samples, nf, counter, sp, a.refine)
             amps.append(np.array([p.amp_x for p in r.points if p.on_grid]))
         if len(amps) == 2 and amps[0].shape == amps[1].shape:
             print(f"  {'':>10} grid amplitudes, modal vs contact: max relative difference "

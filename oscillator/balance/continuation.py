@@ -244,10 +244,9 @@ def tangent(J: np.ndarray, sigma: np.ndarray, prev: Optional[np.ndarray] = None)
 
 @dataclass
 class BranchPoint:
-    """One converged point of a branch."""
+    """One converged point of a branch (its Jacobian is not kept: n^2 numbers per point)."""
 
     x: np.ndarray
-    J: np.ndarray
     t: np.ndarray          # unit tangent in scaled coordinates
     sigma: np.ndarray      # scales used for t
     residual: float
@@ -370,7 +369,7 @@ class _Tracer:
         self.br.message = message
 
     def append(self, x, r: NewtonResult, t, s, on_grid: bool, index: int) -> BranchPoint:
-        p = BranchPoint(x, r.J, t, s, r.residual, r.iterations, on_grid, index)
+        p = BranchPoint(x, t, s, r.residual, r.iterations, on_grid, index)
         self.br.points.append(p)
         return p
 
@@ -493,7 +492,7 @@ class _Tracer:
         fold if ``dlam/ds`` changed sign, and the new point."""
         grid, eps, G = self.grid, self.eps, self.G
         on = np.flatnonzero(np.abs(grid - r.x[-1]) <= eps)
-        new = BranchPoint(r.x, r.J, t2, s2, r.residual, r.iterations, on.size > 0,
+        new = BranchPoint(r.x, t2, s2, r.residual, r.iterations, on.size > 0,
                           int(on[0]) if on.size else -1)
         l0, l1 = cur.x[-1], r.x[-1]
         if l1 > l0:

@@ -144,10 +144,10 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
 
     As :func:`oscillator.timeint.single.check_timeint_memory` for the time
     integration.  With ``M = 2 H + 1`` real coefficients, ``S`` samples,
-    ``C`` contacts of ``d`` coordinates, the AFT keeps about ``2 S M + (d +
-    14) C S`` numbers (the transforms, slip limits and force samples) and
-    ``C (d M)^2`` (its Jacobian blocks), 8 bytes each.  In contact space
-    (``modes`` None) with ``n = d C M`` unknowns Newton's method adds ``4 n^2
+    ``C`` contacts of ``d`` coordinates, the AFT keeps about ``2 S M + (12 d
+    + 14) C S`` numbers (the transforms, displacement, slip-limit and force
+    samples) and ``C (d M)^2`` (its Jacobian blocks), 8 bytes each.  In contact space
+    (``modes`` None) with ``n = d C M`` unknowns Newton's method adds ``5 n^2
     + 4 (H + 1) (d C)^2`` (the Jacobians, the condensed receptances); in modal
     space with ``n = N M`` unknowns (``N = modes``) ``6 n^2 + min(G, n M d C)
     + 4 (H + 1) N`` (the Jacobians and the modal contact stiffness, one group
@@ -164,19 +164,19 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
     FrictionInputError
         Naming ``harmonics`` (when the Jacobians alone exceed the limit at the
         least ``samples = 4 H + 4``) or ``samples``, its largest allowed value
-        and the memory the call would need: "`samples` must be <= 4473889
-        (memory limit 1 GiB: 30 numbers per sample at H = 3), got 1000000000000,
-        which would need 2.4e+05 GB".
+        and the memory the call would need: "`samples` must be <= 2581086
+        (memory limit 1 GiB: 52 numbers per sample at H = 3), got 1000000000000,
+        which would need 4.16e+05 GB".
     """
     H, S, C, d = int(harmonics), int(samples), int(n_contacts), int(dims)
     N = None if modes is None else int(modes)
 
     def need(h, s):
         m = 2 * h + 1
-        aft = 2 * s * m + (d + 14) * C * s + C * (d * m) ** 2
+        aft = 2 * s * m + (12 * d + 14) * C * s + C * (d * m) ** 2
         if N is None:
             n = d * C * m
-            return 8 * (aft + 4 * n * n + 4 * (h + 1) * (d * C) ** 2)
+            return 8 * (aft + 5 * n * n + 4 * (h + 1) * (d * C) ** 2)
         n = N * m
         return 8 * (aft + 6 * n * n + min(MODAL_GROUP_NUMBERS, n * m * d * C) + 4 * (h + 1) * N)
 
@@ -396,14 +396,19 @@ def refine_peak(prob: FRFProblem, p0: BranchPoint, p1: BranchPoint, tol: float) 
     cache = {}
 
     def solve(sig):
-        w = sig / s_end
-        guess = (1.0 - w) * x0 + w * p1.x
+        if cache:  # predictor: along the tangent from the nearest solution so far
+            near = min(cache, key=lambda v: abs(v - sig))
+            xn, dxn = cache[near]
+            guess = xn + dxn * ((sig - near) / float(c @ dxn))
+        else:
+            w = sig / s_end
+            guess = (1.0 - w) * x0 + w * p1.x
         r = newton(prob, guess, constraint=c, target=float(c @ x0 + sig), tol=tol, maxit=20)
         if not r.success:
             raise RuntimeError(r.message)
         t = tangent(r.J, s, p0.t)
         dx = t * s
-        cache[sig] = r.x
+        cache[sig] = (r.x, dx)
         return 2.0 * float((rows @ r.x) @ (rows @ dx))
 
     try:
@@ -416,4 +421,4 @@ def refine_peak(prob: FRFProblem, p0: BranchPoint, p1: BranchPoint, tol: float) 
         return None
     if sig not in cache:
         solve(sig)
-    return cache[sig]
+    return cache[sig][0]
