@@ -49,7 +49,7 @@ from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar, check_stiffness
+from contact._validation import FrictionInputError, check_int, check_scalar
 
 from ..balance.single import hb_point
 from ..cosim.fmus import FMUPair, check_fmu_build, default_fmu_paths, fmu_build_of
@@ -57,11 +57,15 @@ from ..cosim.master import cosimulate
 from ..model.contacts import resolve_contact
 from ..model.system import ModalSystem
 from ..timeint.single import time_integrate
+from .mhb import MHB_COLUMNS, MHBJob, check_job_stiffness, mhb_identity, mhb_results
 
-__all__ = ["COLUMNS", "KINDS", "MAX_JOBS", "STARTS", "SweepJob", "check_job_count", "empty_row",
+__all__ = ["COLUMNS", "KINDS", "MAX_JOBS", "STARTS", "POINT_KINDS", "SweepJob", "check_job_count", "empty_row",
            "job_system", "make_grid", "pack_fmus", "release_worker_fmus", "run_job", "warm_up"]
 
-KINDS = ("timeint", "cosim")
+#: The job kinds: points of :class:`SweepJob` (``timeint``, ``cosim``) and FRFs of
+#: :class:`~oscillator.sweep.mhb.MHBJob` (``mhb``).
+KINDS = ("timeint", "cosim", "mhb")
+POINT_KINDS = ("timeint", "cosim")
 STARTS = ("hb", "rest")
 
 #: The most jobs one sweep may have (a grid, a ``--grid`` file, :func:`run_sweep`): 1e5 jobs are
@@ -76,7 +80,7 @@ COLUMNS = (
     "energy_per_cycle", "cycles", "steps", "periodicity_residual", "success", "message",
     "hb_amp_x", "hb_amp_y", "hb_aspect_ratio", "hb_regime", "hb_success", "rel_dev_hb",
     "elapsed_s", "worker", "finished_at", "fmu_build",
-)
+) + MHB_COLUMNS
 
 
 def _fmt_float(v: float) -> str:
@@ -121,8 +125,9 @@ class SweepJob:
     tag: str = ""
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.kind, str) and self.kind in KINDS):
-            raise FrictionInputError(f"`kind` must be one of {KINDS}, got {self.kind!r}")
+        if not (isinstance(self.kind, str) and self.kind in POINT_KINDS):
+            raise FrictionInputError(f"`kind` must be one of {POINT_KINDS} (a point; an FRF of kind 'mhb' is "
+                                     f"an MHBJob), got {self.kind!r}")
         if not (isinstance(self.start, str) and self.start in STARTS):
             raise FrictionInputError(f"`start` must be one of {STARTS}, got {self.start!r}")
         if not isinstance(self.tag, str):
@@ -139,7 +144,7 @@ class SweepJob:
         if self.mu is not None:
             object.__setattr__(self, "mu", check_scalar("mu", self.mu, minimum=0.0))
         if self.k is not None:
-            object.__setattr__(self, "k", _check_job_stiffness(self.k))
+            object.__setattr__(self, "k", check_job_stiffness(self.k))
         if self.steps_per_period is not None:
             object.__setattr__(self, "steps_per_period",
                                check_int("steps_per_period", self.steps_per_period, 8))
@@ -176,26 +181,6 @@ class SweepJob:
     @classmethod
     def from_dict(cls, d: dict) -> "SweepJob":
         return cls(**{f.name: d[f.name] for f in dataclasses.fields(cls) if f.name in d})
-
-
-def _check_job_stiffness(k) -> Union[float, tuple]:
-    """``k`` of a job: an isotropic stiffness > 0 [N/m] or ``(k_xx, k_xy, k_yy)`` of a symmetric
-    positive definite matrix (:func:`contact._validation.check_stiffness`), as given."""
-    bad = f"`k` must be a number or (k_xx, k_xy, k_yy), got {k!r:.80}"
-    if isinstance(k, (str, bytes)):
-        raise FrictionInputError(bad)
-    try:
-        arr = np.asarray(k, dtype=object)
-    except ValueError:   # pragma: no cover - object arrays take ragged input
-        raise FrictionInputError(bad) from None
-    if arr.ndim == 0:
-        return check_scalar("k", k, minimum=0.0, strict=True)
-    if arr.shape != (3,):
-        raise FrictionInputError(bad)
-    entries = tuple(check_scalar("k", v, minimum=None) for v in arr)
-    kxx, kxy, kyy = entries
-    check_stiffness(np.array([[kxx, kxy], [kxy, kyy]]), "k")
-    return entries
 
 
 def check_job_count(n: int, what: str = "`jobs`") -> int:
@@ -401,9 +386,13 @@ def job_system(job: SweepJob) -> ModalSystem:
     return dataclasses.replace(system, **changes) if changes else system
 
 
-def empty_row(job: SweepJob) -> dict:
+def empty_row(job: Union[SweepJob, MHBJob]) -> dict:
     """The row of ``job`` before it runs: its identity, every result column ``None``."""
     row = {c: None for c in COLUMNS}
+    if isinstance(job, MHBJob):
+        row.update(mhb_identity(job))
+        row["worker"] = f"{socket.gethostname()}:{os.getpid()}"
+        return row
     row.update(key=job.key, kind=job.kind, tag=job.tag, normal_load=job.normal_load,
                freq_hz=job.freq_hz, mu=job.mu, steps_per_period=job.spp, start=job.start)
     if job.stiffness is not None:
@@ -412,12 +401,15 @@ def empty_row(job: SweepJob) -> dict:
     return row
 
 
-def run_job(job: Union[SweepJob, dict], fmu_blobs: Optional[dict] = None, fmus: str = "pythonfmu") -> dict:
+def run_job(job: Union[SweepJob, MHBJob, dict], fmu_blobs: Optional[dict] = None, fmus: str = "pythonfmu",
+            models: Optional[dict] = None) -> dict:
     """Run one job and return its row (never raises for a failing computation).
 
     Parameters
     ----------
-    job : SweepJob or dict
+    job : SweepJob, MHBJob or dict
+        A dict of ``kind="mhb"`` (:meth:`MHBJob.to_dict`) names its model by SHA-256: the
+        model text is then in ``models``.
     fmu_blobs : dict, optional
         FMU bytes shipped by :func:`run_sweep` (``cosim`` jobs, :func:`pack_fmus`);
         ``None`` uses :func:`oscillator.cosim.default_fmu_paths` of this
@@ -431,39 +423,64 @@ def run_job(job: Union[SweepJob, dict], fmu_blobs: Optional[dict] = None, fmus: 
         A row with the keys of :data:`COLUMNS`; ``status`` is ``"ok"`` or
         ``"error"`` (then ``error`` holds ``"ExceptionType: message"``);
         ``fmu_build`` of a ``cosim`` row: the build that ran.
+    models : dict, optional
+        SHA-256 -> canonical model text (:attr:`~oscillator.sweep.mhb.ModelSource.text`), for
+        ``mhb`` jobs given as dicts (what :func:`run_sweep` ships to the workers).
     """
     t0 = time.perf_counter()
-    if isinstance(job, dict):
+    if isinstance(job, dict) and job.get("kind") == "mhb":
+        try:
+            job = MHBJob.from_dict(job, models)
+        except FrictionInputError as exc:        # a model that did not arrive intact
+            row = {c: job.get(c) if c in ("key", "kind", "tag", "normal_load", "mu") else None for c in COLUMNS}
+            row.update(status="error", error=f"FrictionInputError: {exc}", elapsed_s=time.perf_counter() - t0,
+                       worker=f"{socket.gethostname()}:{os.getpid()}",
+                       finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+            return row
+    elif isinstance(job, dict):
         job = SweepJob.from_dict(job)
     row = empty_row(job)
+    if isinstance(job, MHBJob):
+        return _finish(row, t0, lambda: row.update(mhb_results(job)))
+    return _finish(row, t0, lambda: _run_point(job, row, fmu_blobs, fmus))
+
+
+def _run_point(job: SweepJob, row: dict, fmu_blobs: Optional[dict], fmus: str) -> None:
+    """Compute the point ``job`` into ``row`` (the harmonic-balance columns first: they stay if the
+    run then fails)."""
+    system = job_system(job)
+    spec = resolve_contact(system, job.normal_load)
+    k = spec.k
+    row.update(mu=float(spec.mu), k_xx=float(k[0, 0]), k_xy=float(k[0, 1]), k_yy=float(k[1, 1]))
+    initial = None
+    if spec.isotropic:  # what harmonic balance accepts
+        hb = hb_point(system, job.normal_load, job.freq_hz)
+        row.update(hb_amp_x=float(hb.amp_x), hb_amp_y=float(hb.amp_y),
+                   hb_aspect_ratio=float(hb.aspect_ratio), hb_regime=str(hb.regime),
+                   hb_success=bool(hb.success))
+        if job.start == "hb" and hb.success:
+            initial = hb
+    if job.kind == "timeint":
+        r = time_integrate(system, job.normal_load, job.freq_hz, steps_per_period=job.spp,
+                           initial=initial)
+    else:
+        pair = _worker_fmus(fmu_blobs, check_fmu_build(fmus))
+        row["fmu_build"] = pair.fmu_build
+        r = cosimulate(job.normal_load, job.freq_hz, system=system, fmus=pair,
+                       steps_per_period=job.spp, initial=initial)
+    d = r.to_dict()
+    for c in ("amp_x", "amp_y", "phase_x_deg", "phase_y_deg", "aspect_ratio", "a", "b",
+              "energy_per_cycle", "cycles", "steps", "periodicity_residual", "success", "message"):
+        v = d.get(c)
+        row[c] = v.item() if hasattr(v, "item") else v
+    if row["hb_amp_x"] is not None and r.amp_x:
+        row["rel_dev_hb"] = row["hb_amp_x"] / r.amp_x - 1.0
+
+
+def _finish(row: dict, t0: float, compute) -> dict:
+    """``row`` after ``compute()`` filled it (or with the error it raised), its time and clock."""
     try:
-        system = job_system(job)
-        spec = resolve_contact(system, job.normal_load)
-        k = spec.k
-        row.update(mu=float(spec.mu), k_xx=float(k[0, 0]), k_xy=float(k[0, 1]), k_yy=float(k[1, 1]))
-        initial = None
-        if spec.isotropic:  # what harmonic balance accepts
-            hb = hb_point(system, job.normal_load, job.freq_hz)
-            row.update(hb_amp_x=float(hb.amp_x), hb_amp_y=float(hb.amp_y),
-                       hb_aspect_ratio=float(hb.aspect_ratio), hb_regime=str(hb.regime),
-                       hb_success=bool(hb.success))
-            if job.start == "hb" and hb.success:
-                initial = hb
-        if job.kind == "timeint":
-            r = time_integrate(system, job.normal_load, job.freq_hz, steps_per_period=job.spp,
-                               initial=initial)
-        else:
-            pair = _worker_fmus(fmu_blobs, check_fmu_build(fmus))
-            row["fmu_build"] = pair.fmu_build
-            r = cosimulate(job.normal_load, job.freq_hz, system=system, fmus=pair,
-                           steps_per_period=job.spp, initial=initial)
-        d = r.to_dict()
-        for c in ("amp_x", "amp_y", "phase_x_deg", "phase_y_deg", "aspect_ratio", "a", "b",
-                  "energy_per_cycle", "cycles", "steps", "periodicity_residual", "success", "message"):
-            v = d.get(c)
-            row[c] = v.item() if hasattr(v, "item") else v
-        if row["hb_amp_x"] is not None and r.amp_x:
-            row["rel_dev_hb"] = row["hb_amp_x"] / r.amp_x - 1.0
+        compute()
         row["status"] = "ok"
     except Exception as exc:  # reported in the row, never lost
         row["status"] = "error"

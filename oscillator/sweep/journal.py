@@ -40,6 +40,7 @@ from contact.cli_common import atomic_write, try_lock
 from ..cosim.fmus import FMU_BUILDS
 from ..model.contacts import STUCK
 from .jobs import COLUMNS, SweepJob, job_system
+from .mhb import MAX_FRF_POINTS, MAX_PEAKS, MHB_COLUMNS, MHB_LIST_COLUMNS, MHBJob, mhb_identity
 
 __all__ = ["JOURNAL_MAX_BYTES", "JOURNAL_MAX_LINE", "Journal", "JournalContents",
            "check_output_path", "load_journal", "read_journal", "validate_row", "write_table"]
@@ -255,7 +256,11 @@ def validate_row(row: Any, job: SweepJob, fmu_build: Optional[str] = None) -> Op
         ``tag`` of ``job`` (a free label, not part of the identity); ``None`` for a row to
         compute again.
     """
-    if not isinstance(row, dict) or any(c not in row for c in COLUMNS if c != "fmu_build"):
+    if isinstance(job, MHBJob):
+        return _validate_mhb_row(row, job)
+    if not isinstance(row, dict) or any(c not in row for c in COLUMNS if c not in _OPTIONAL):
+        return None
+    if any(row.get(c) is not None for c in MHB_COLUMNS):
         return None
     if (row["key"] != job.key or row["kind"] != job.kind or row["start"] != job.start
             or row["status"] != "ok" or row["error"] is not None):
@@ -276,13 +281,86 @@ def validate_row(row: Any, job: SweepJob, fmu_build: Optional[str] = None) -> Op
             return None
     elif build is not None:
         return None
-    clean = {c: row[c] for c in COLUMNS if c != "fmu_build"}
+    clean = {c: row.get(c) for c in COLUMNS}
     for c, (typ, required, minimum) in _RESULTS.items():
         ok, clean[c] = _value(row[c], typ, required, minimum)
         if not ok:
             return None
     clean.update(normal_load=job.normal_load, freq_hz=job.freq_hz, mu=want[1], k_xx=want[2],
                  k_xy=want[3], k_yy=want[4], tag=job.tag, fmu_build=build)
+    return {c: clean[c] for c in COLUMNS}
+
+
+#: Columns a row may lack: ``fmu_build`` (rows before it existed were pythonfmu) and the ``mhb``
+#: columns in a point's row (rows before the ``mhb`` kind); both are ``None`` then.
+_OPTIONAL = ("fmu_build",) + MHB_COLUMNS
+
+#: Result columns of a successful ``mhb`` row: (type, required, minimum); lists of floats are
+#: ``(list, max length, minimum of each entry)``.
+_MHB_RESULTS = {
+    "peak_freq_hz": (float, True, 0.0), "peak_amp_x": (float, True, 0.0), "peak_amp_y": (float, True, 0.0),
+    "n_peaks": (int, True, 0), "residual": (float, False, 0.0), "n_contacts": (int, True, 1),
+    "success": (bool, True, None), "message": (str, True, None),
+    "elapsed_s": (float, True, 0.0), "worker": (str, False, None), "finished_at": (str, False, None),
+}
+_MHB_LISTS = {"peaks_freq_hz": (MAX_PEAKS, 0.0), "peaks_amp_x": (MAX_PEAKS, 0.0),
+              "frf_freq_hz": (MAX_FRF_POINTS, 0.0), "frf_amp_x": (MAX_FRF_POINTS, 0.0),
+              "frf_amp_y": (MAX_FRF_POINTS, 0.0)}
+#: The result columns of an ``mhb`` row that must be ``None`` (a point's results).
+_POINT_ONLY = tuple(c for c in _RESULTS if c not in _MHB_RESULTS) + (
+    "freq_hz", "steps_per_period", "start", "fmu_build")
+
+
+def _floats(v: Any, most: int, minimum: float) -> Optional[list]:
+    """``v`` as a list of at most ``most`` finite floats ``>= minimum``, or ``None``."""
+    if not isinstance(v, list) or len(v) > most:
+        return None
+    out = []
+    for x in v:
+        ok, x = _value(x, float, True, minimum)
+        if not ok:
+            return None
+        out.append(x)
+    return out
+
+
+def _same_value(v: Any, want: Any) -> bool:
+    """``v`` (from a journal) is the identity value ``want``: ``None``, a text, an int, a float."""
+    if want is None or isinstance(want, str):
+        return v == want if isinstance(v, (str, type(None))) else False
+    if isinstance(want, int):
+        return type(v) is int and v == want
+    return _same_number(v, want)
+
+
+def _validate_mhb_row(row: Any, job: MHBJob) -> Optional[dict]:
+    """:func:`validate_row` of an ``mhb`` row: its identity (key, model SHA-256, load set, ``mu``,
+    ``k``, H, S, the frequency range and count), typed results, consistent lists (as many FRF
+    amplitudes as frequencies, frequencies inside the grid, as many peak amplitudes as peaks)."""
+    if not isinstance(row, dict) or any(c not in row for c in COLUMNS if c != "fmu_build"):
+        return None
+    if row["status"] != "ok" or row["error"] is not None or any(row[c] is not None for c in _POINT_ONLY):
+        return None
+    ident = mhb_identity(job)
+    if not all(_same_value(row[c], want) for c, want in ident.items() if c not in ("tag", "n_contacts")):
+        return None
+    if job.k is None and any(row[c] is not None for c in ("k_xx", "k_xy", "k_yy")):
+        return None
+    clean = {c: row[c] for c in COLUMNS if c != "fmu_build"}
+    for c, (typ, required, minimum) in _MHB_RESULTS.items():
+        ok, clean[c] = _value(row[c], typ, required, minimum)
+        if not ok:
+            return None
+    for c, (most, minimum) in _MHB_LISTS.items():
+        clean[c] = _floats(row[c], most, minimum)
+        if clean[c] is None:
+            return None
+    f, lo, hi = clean["frf_freq_hz"], job.freqs_hz[0], job.freqs_hz[-1]
+    if not (len(f) == len(clean["frf_amp_x"]) == len(clean["frf_amp_y"])
+            and len(clean["peaks_freq_hz"]) == len(clean["peaks_amp_x"]) == clean["n_peaks"]
+            and all(lo <= x <= hi for x in f + clean["peaks_freq_hz"] + [clean["peak_freq_hz"]])):
+        return None
+    clean.update(ident, tag=job.tag, n_contacts=clean["n_contacts"], fmu_build=None)
     return {c: clean[c] for c in COLUMNS}
 
 
@@ -412,6 +490,8 @@ def _csv_cell(v: Any) -> Any:
     is a plain number; numbers as they are (``-1.5`` stays a number)."""
     if v is None:
         return ""
+    if isinstance(v, list):            # an FRF or the peaks (mhb rows): JSON text, starts with '['
+        return json.dumps(v)
     if isinstance(v, str) and v.startswith(_FORMULA_START) and not _PLAIN_NUMBER.fullmatch(v):
         return "'" + v
     return v
@@ -429,6 +509,10 @@ def _parquet_table(rows: list):
     types = {c: _ARROW[t] for c, (t, _, _) in _RESULTS.items()}
     types.update({c: "float64" for c in ("normal_load", "freq_hz", "mu", "k_xx", "k_xy", "k_yy")},
                  steps_per_period="int64")
+    types.update({c: _ARROW[t] for c, (t, _, _) in _MHB_RESULTS.items()})
+    types.update({c: "float64" for c in ("load_scale", "freq_min_hz", "freq_max_hz")},
+                 harmonics="int64", samples="int64", n_freqs="int64")
+    types.update({c: pa.list_(pa.float64()) for c in MHB_LIST_COLUMNS})
     schema = pa.schema([(c, types.get(c, "string")) for c in COLUMNS])
     return pa.table(cols, schema=schema)
 

@@ -51,6 +51,7 @@ from contact._validation import FrictionInputError, check_int, count_text
 
 from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up
+from .mhb import MHBJob
 from .journal import Journal, check_output_path, load_journal, validate_row
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_LOCAL_WORKERS", "SweepResult", "check_cluster_args", "default_workers", "failure_summary",
@@ -289,11 +290,11 @@ def _run_jobs(todo, blobs, scheduler, n_workers, accept) -> tuple:
 
 
 def _check_jobs(jobs: List[SweepJob]) -> List[str]:
-    """The keys of ``jobs``, checked: at most MAX_JOBS distinct :class:`SweepJob`."""
+    """The keys of ``jobs``, checked: at most MAX_JOBS distinct :class:`SweepJob` or :class:`MHBJob`."""
     check_job_count(len(jobs))
     for j in jobs:
-        if not isinstance(j, SweepJob):
-            raise FrictionInputError(f"`jobs` must hold SweepJob objects, got {type(j).__name__}")
+        if not isinstance(j, (SweepJob, MHBJob)):
+            raise FrictionInputError(f"`jobs` must hold SweepJob or MHBJob objects, got {type(j).__name__}")
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         seen: set = set()
@@ -337,6 +338,10 @@ def failure_summary(failures: Sequence[dict], total: int) -> str:
     return f"{len(failures)} of {total} jobs failed: " + "; ".join(parts)
 
 
+#: Dask priority of a job by kind (the longest first).
+_PRIORITY = {"mhb": 3, "cosim": 2, "timeint": 1}
+
+
 def _run_dask(todo, blobs, scheduler, n_workers, accept):
     try:
         from distributed import Client, LocalCluster, as_completed
@@ -366,13 +371,15 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
         if not todo:
             return nw, name, startup, 0.0
         fb = client.scatter(blobs, broadcast=True) if blobs is not None else None
+        texts = {j.model.sha256: j.model.text for j in todo if isinstance(j, MHBJob)}
+        mf = client.scatter(texts, broadcast=True) if texts else None      # each model once, not per job
         futs = {}
-        # the expensive jobs first (co-simulation, then time integration): the short ones fill
-        # the gaps at the end, so that the workers finish together
-        for j in sorted(todo, key=lambda j: j.kind != "cosim"):
+        # the expensive jobs first (FRFs, co-simulation, then time integration): the short ones
+        # fill the gaps at the end, so that the workers finish together
+        for j in sorted(todo, key=lambda j: -_PRIORITY[j.kind]):
             tag = hashlib.sha1(j.key.encode()).hexdigest()[:16]
-            fut = client.submit(run_job, j.to_dict(), fb, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
-                                pure=False, retries=0, priority=2 if j.kind == "cosim" else 1)
+            fut = client.submit(run_job, j.to_dict(), fb, models=mf, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
+                                pure=False, retries=0, priority=_PRIORITY[j.kind])
             futs[fut] = j
         for fut in as_completed(list(futs)):
             j = futs[fut]
