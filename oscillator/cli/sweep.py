@@ -35,6 +35,7 @@ from contact.cli_common import Progress, add_json_flag, parse_int, parse_real
 from ..model.io import check_csv_row, csv_header, excerpt
 from ..sweep.jobs import MAX_JOBS, SweepJob, check_job_count
 from ..sweep.journal import check_output_path, write_table
+from ..sweep.mhb import MHBJob, make_mhb_grid
 from ..sweep.runner import run_sweep
 from .common import parse_normal_load, parse_stiffness
 
@@ -139,19 +140,54 @@ def _frequencies(args) -> List[float]:
     return [round(fmin + i * step, 12) for i in range(m)]
 
 
-def _jobs(args) -> List[SweepJob]:
-    """The jobs of ``--grid``, or the product of the grid options (no co-simulation of 'stuck')."""
+#: Options of the ``mhb`` kind only (dest, flag).
+_MHB_ONLY = (("model", "--model"), ("load_scale", "--load-scale"), ("harmonics", "--harmonics"),
+             ("samples", "--samples"))
+
+
+def _check_kind_options(args) -> None:
+    """The ``mhb`` options need ``--kind mhb``; ``--grid`` makes point jobs only."""
+    if "mhb" not in args.kind:
+        for dest, flag in _MHB_ONLY:
+            if getattr(args, dest) is not None:
+                raise FrictionInputError(f"`{flag}` applies to `--kind mhb` only, got --kind {' '.join(args.kind)}")
+    if args.grid is not None and "mhb" in args.kind:
+        raise FrictionInputError("`--grid` gives points (timeint, cosim): give an mhb study with "
+                                 "--normal-load or --load-scale and --freq or --fmin/--fmax")
+    if args.load_scale is not None and args.normal_load is not None:
+        raise FrictionInputError("`--load-scale` and `--normal-load` must not both be given (one load "
+                                 "set per job: a normal load for every contact, or the model's loads scaled)")
+    if args.load_scale is not None and set(args.kind) != {"mhb"}:
+        raise FrictionInputError("`--load-scale` makes mhb jobs only: give --kind mhb alone")
+
+
+def _mhb_jobs(args, freqs) -> List[MHBJob]:
+    """One FRF job per load set (``--normal-load`` or ``--load-scale``), ``mu`` and ``k``."""
+    check_job_count(math.prod(map(len, (args.mu or [None], args.k or [None],
+                                        args.normal_load or args.load_scale or [None]))), "the grid")
+    return make_mhb_grid(args.model, freqs, normal_loads=args.normal_load or [None],
+                         load_scales=args.load_scale or [None], mus=args.mu or [None], ks=args.k or [None],
+                         harmonics=5 if args.harmonics is None else args.harmonics,
+                         samples=256 if args.samples is None else args.samples)
+
+
+def _jobs(args) -> list:
+    """The jobs of ``--grid``, or the product of the grid options (no co-simulation of 'stuck');
+    ``--kind mhb``: one FRF over all the frequencies per load set, ``mu`` and ``k``."""
+    _check_kind_options(args)
+    points = [k for k in args.kind if k != "mhb"]
     if args.grid is not None:
         jobs = _grid_from_csv(args.grid, args)
     else:
-        if args.normal_load is None:
+        if args.normal_load is None and (points or args.model is None) and args.load_scale is None:
             raise FrictionInputError("`--normal-load` (or `--grid FILE.csv`) is required")
         freqs = _frequencies(args)
-        axes = (args.kind, args.mu or [None], args.k or [None], args.normal_load, freqs)
-        check_job_count(math.prod(map(len, axes)), "the grid")          # before building it
-        jobs = [SweepJob(kind, n, f, mu=mu, k=k, steps_per_period=args.steps_per_period, start=args.start)
-                for kind, mu, k, n, f in itertools.product(*axes)
-                if not (kind == "cosim" and n == "stuck")]
+        jobs = _mhb_jobs(args, freqs) if "mhb" in args.kind else []
+        axes = (points, args.mu or [None], args.k or [None], args.normal_load or [], freqs)
+        check_job_count(len(jobs) + math.prod(map(len, axes)), "the grid")          # before building it
+        jobs += [SweepJob(kind, n, f, mu=mu, k=k, steps_per_period=args.steps_per_period, start=args.start)
+                 for kind, mu, k, n, f in itertools.product(*axes)
+                 if not (kind == "cosim" and n == "stuck")]
     if not jobs:
         raise FrictionInputError("the grid is empty")
     return jobs
@@ -185,12 +221,18 @@ def _cmd_sweep(args) -> dict:
     d = res.summary()
     d["out"] = str(out)
     d["rows"] = [{k: r.get(k) for k in ("key", "status", "amp_x", "amp_y", "aspect_ratio", "hb_amp_x",
-                                         "elapsed_s", "error", "fmu_build")} for r in res.rows]
+                                         "elapsed_s", "error", "fmu_build", "success", "peak_freq_hz",
+                                         "peak_amp_x", "n_peaks")} for r in res.rows]
     return d
 
 
 def _fmt_sweep(p: dict) -> str:
     rows = [p["message"], f"table: {p['out']} (journal {p['journal']})"]
+    for r in p["rows"]:
+        if r["key"].startswith("mhb|") and r["status"] == "ok":
+            load = r["key"].split("|")[2]
+            rows.append(f"  mhb {load}: largest x amplitude {r['peak_amp_x']:.6g} m at {r['peak_freq_hz']:.6g} Hz, "
+                        f"{r['n_peaks']} peak(s){'' if r['success'] else ', NOT converged'}")
     for f in p["failures"]:
         rows.append(f"  FAILED {f['key']}: {f['error']}")
     return "\n".join(rows)
@@ -202,11 +244,13 @@ def register(subparsers) -> None:
         "sweep", help="time integration / co-simulation over a grid of points, on Dask",
         description="Steady-state responses of the Table 1 oscillator over the product of the given "
         "normal loads, frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by "
-        "time integration and/or FMU co-simulation, as independent Dask jobs. Rows are journaled as "
+        "time integration and/or FMU co-simulation, as independent Dask jobs; --kind mhb: one frequency "
+        "response by multi-harmonic balance per load set (of --model or Table 1) as a job. Rows are journaled as "
         "they arrive (OUT.jsonl, locked while a sweep writes it); --resume computes only the missing ones, "
         "--overwrite replaces a journal that holds rows.")
     s.add_argument("--normal-load", type=parse_normal_load, nargs="+", metavar="N",
-                   help="normal loads [N] or 'stuck'")
+                   help="normal loads [N] or 'stuck' (mhb with --model: every contact at each load, a 3D "
+                   "contact at each preload n0; without: the model's own loads)")
     s.add_argument("--freq", type=parse_real, nargs="+", metavar="F", help="frequencies [Hz]")
     s.add_argument("--fmin", type=parse_real, default=None, help="or a grid: first frequency [Hz]")
     s.add_argument("--fmax", type=parse_real, default=None, help="last frequency [Hz]")
@@ -214,8 +258,19 @@ def register(subparsers) -> None:
     s.add_argument("--mu", type=parse_real, nargs="+", default=None, help="friction coefficients (default 0.5)")
     s.add_argument("--k", type=parse_stiffness, nargs="+", default=None, metavar="K",
                    help="contact stiffnesses [N/m]: 20 or 20,5,10 for (k_xx,k_xy,k_yy) (default 20)")
-    s.add_argument("--kind", nargs="+", choices=("timeint", "cosim"), default=["timeint"],
-                   help="timeint (default) and/or cosim")
+    s.add_argument("--kind", nargs="+", choices=("timeint", "cosim", "mhb"), default=["timeint"],
+                   help="timeint (default), cosim (points) and/or mhb (one multi-harmonic-balance FRF over "
+                   "all the frequencies per load set)")
+    s.add_argument("--model", metavar="FILE", default=None,
+                   help="mhb: modal model with its contacts (JSON, or a CSV mode table; docs/mhb.md) instead of "
+                   "Table 1; its content's SHA-256 is in the job key")
+    s.add_argument("--load-scale", type=parse_real, nargs="+", default=None, metavar="S",
+                   help="mhb: factors on the model's normal loads and 3D preloads n0 (one FRF each), instead "
+                   "of --normal-load (every contact at that load or preload)")
+    s.add_argument("--harmonics", type=parse_int, default=None, metavar="H",
+                   help="mhb: harmonics 0..H (default 5)")
+    s.add_argument("--samples", type=parse_int, default=None, metavar="S",
+                   help="mhb: AFT samples per period (default 256, >= 4H + 4)")
     s.add_argument("--steps-per-period", type=parse_int, default=None,
                    help="default 1024 (timeint) / 400 (cosim)")
     s.add_argument("--start", choices=("hb", "rest"), default="hb",
