@@ -27,8 +27,9 @@ DFProvider, TableProvider, ExactProvider, PathProvider, default_provider
     Describing-function providers for the harmonic balance.
 cosimulate, CosimResult, FMUPair
     Co-simulation of the two FMUs built by ``build_fmu.py`` (fmpy master).
-SweepJob, SweepResult, run_sweep, make_grid, write_table
-    Time-integration and co-simulation points as independent Dask jobs.
+SweepJob, MHBJob, SweepResult, run_sweep, make_grid, make_mhb_grid, write_table
+    Time-integration and co-simulation points, and MHB frequency responses of a model, as
+    independent Dask jobs.
 reproduce, ReproduceResult
     The report of the whole paper (``frictionfmu reproduce``).
 
@@ -57,6 +58,7 @@ from .report.compare import Comparison, compare_hb_ti
 from .report.reproduce import ReproduceResult, reproduce
 from .sweep.jobs import SweepJob, make_grid
 from .sweep.journal import write_table
+from .sweep.mhb import MHBJob, make_mhb_grid
 from .sweep.runner import SweepResult, run_sweep
 from .timeint.contacts import ContactsTimeIntResult, time_integrate_contacts
 from .timeint.single import TimeIntResult, time_integrate
@@ -85,6 +87,7 @@ __all__ = [
     "PathProvider",
     "ReproduceResult",
     "SweepJob",
+    "MHBJob",
     "SweepResult",
     "Peak",
     "TableProvider",
@@ -103,6 +106,7 @@ __all__ = [
     "hb_point",
     "load_modal_model",
     "make_grid",
+    "make_mhb_grid",
     "mhb_point",
     "multi_harmonic_balance",
     "newton",

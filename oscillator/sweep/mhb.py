@@ -340,10 +340,12 @@ def _contact_with(c: ModalContact, n, scale, mu, k) -> ModalContact:
     if c.is_3d:
         n0 = c.n0 if n is None and scale is None else n if scale is None else c.n0 * scale
         return ModalContact(c.mode_shape, k, mu, 0.0, c.name, c.substeps, c.kn, n0)
-    if n is None:
-        nl = c.normal_load if scale is None or c.stuck else c.normal_load * scale
-    else:
+    if n is not None:
         nl = n
+    elif c.stuck:                          # stays stuck, whatever the scale
+        nl = STUCK
+    else:
+        nl = c.normal_load if scale is None else c.normal_load * scale
     return ModalContact(c.mode_shape, k, mu, nl, c.name, c.substeps)
 
 
