@@ -214,3 +214,71 @@ def test_counts_bounded_before_any_job(option, value, match, tmp_path, capsys):
     rc, d = _run(capsys, argv)
     assert rc == 2 and match in d["error"], d
     assert not (tmp_path / "s.csv").exists() and not (tmp_path / "s.csv.jsonl").exists()
+
+
+# ------------------------------------------------------------------ --kind mhb
+MHB = ["sweep", "--kind", "mhb", "--fmin", "1.0", "--fmax", "1.2", "--step", "0.05", "--harmonics", "3",
+       "--samples", "64", "--serial"]
+
+
+@pytest.fixture(scope="module")
+def model3d(tmp_path_factory):
+    from oscillator.model.examples import example_path
+    d = tmp_path_factory.mktemp("model")
+    for name in ("table1_3d.json", "table1_3d_modes.csv"):
+        (d / name).write_bytes(example_path(name).read_bytes())
+    return d / "table1_3d.json"
+
+
+def test_mhb_study_of_a_model_file(model3d, tmp_path, capsys):
+    """A preload study: one FRF job per --load-scale, rows as a direct multi_harmonic_balance call
+    (the reference) gives them; the text names each FRF's largest response; --resume reuses all."""
+    import numpy as np
+
+    from oscillator import ModalSystem, multi_harmonic_balance
+    argv = MHB + ["--model", str(model3d), "--load-scale", "1", "2", "--out", str(tmp_path / "s.parquet")]
+    rc, d = _run(capsys, argv + ["--json"])
+    assert rc == 0 and d["n_jobs"] == 2 and d["success"], d["message"]
+    s = ModalSystem.from_file(model3d)
+    ref = multi_harmonic_balance(s, [s.contacts[0].with_preload(2.0)], np.arange(5) * 0.05 + 1.0,
+                                 harmonics=3, samples=64)
+    top = max([p.amp_x for p in ref.points if p.on_grid] + [p.amp_x for p in ref.peaks])
+    assert d["rows"][1]["peak_amp_x"] == top and d["rows"][1]["n_peaks"] == len(ref.peaks)
+    assert main(argv + ["--resume"]) == 0
+    cap = capsys.readouterr()
+    assert "2 jobs: 0 computed, 2 from the journal" in cap.out and "mhb load=scale=2.0: largest x amplitude" in cap.out
+
+
+@pytest.mark.parametrize("extra, match", [
+    (["--normal-load", "1", "--harmonics", "0"], "`harmonics` must be an integer >= 1, got 0"),
+    (["--normal-load", "1", "--samples", "8"], "`samples` must be an integer >= 4 harmonics + 4 (16 at H = 3), got 8"),
+    (["MODEL", "--load-scale", "-1"], "`load_scale` must be >= 0, got -1.0"),
+    (["MODEL", "--load-scale", "nan"], "`load_scale` must be finite, got nan"),
+    (["MODEL", "--normal-load", "stuck"], "`normal_load` 'stuck' is not a preload of a 3D contact"),
+    (["MODEL", "--normal-load", "1", "--load-scale", "2"], "`--load-scale` and `--normal-load` must not both"),
+    (["--load-scale", "2"], "`load_scale` needs a model with contacts (model 'table1' has none"),
+    (["--normal-load", "1", "--mu", "-0.1"], "`mu` must be >= 0, got -0.1"),
+    (["--normal-load", "1", "--k", "20,30,20"], "`k` must be symmetric positive definite"),
+    (["--normal-load", "1", "--freq", "1.2", "1.1"], "`freqs_hz` must be strictly increasing, got 1.1 after 1.2"),
+    (["--normal-load", "1", "--fmin", "0.1", "--fmax", "1000", "--step", "0.01"],
+     "`freqs_hz` must hold 1 to 2000 frequencies (MAX_MHB_FREQS), got 99991"),
+    ([], "`--normal-load` (or `--grid FILE.csv`) is required"),
+    (["--model", "TMP/missing.json", "--normal-load", "1"], "`model` file"),
+    (["--kind", "timeint", "MODEL", "--normal-load", "1"], "`--model` applies to `--kind mhb` only"),
+    (["--kind", "timeint", "--normal-load", "1", "--harmonics", "3"], "`--harmonics` applies to `--kind mhb` only"),
+])
+def test_bad_mhb_input_exits_2_naming_it(model3d, tmp_path, capsys, extra, match):
+    out = tmp_path / "s.csv"
+    argv = [{"MODEL": "--model=" + str(model3d)}.get(a, a.replace("TMP", str(tmp_path))) for a in extra]
+    rc = main(MHB + argv + ["--out", str(out), "--json"])
+    cap = capsys.readouterr()
+    assert rc == 2 and match in json.loads(cap.out)["error"], cap.out
+    assert "Traceback" not in cap.err and not out.exists() and not (tmp_path / "s.csv.jsonl").exists()
+
+
+def test_failed_mhb_job_exits_1(capsys, tmp_path):
+    """A job that fails when it runs (a frequency whose modal dynamic stiffness is not a float at
+    H = 3) is a failed row: exit 1 with the one-line reason; the other job's row is kept."""
+    rc, d = _run(capsys, MHB[:3] + ["--freq", "1.2", "1e150", "--harmonics", "3", "--samples", "64",
+                                    "--normal-load", "1", "--serial", "--out", str(tmp_path / "s.csv"), "--json"])
+    assert rc == 1 and d["n_failed"] == 1 and "`freqs_hz`" in d["message"], d
