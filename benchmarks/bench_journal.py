@@ -6,9 +6,11 @@ frequencies, plus one line in ten that is broken: invalid UTF-8, deep nesting, a
 ``"amp_x": "<b>garbage</b>"``), then times :func:`oscillator.sweep.load_journal` and
 :func:`oscillator.sweep.validate_row` of every row against its job, best of ``--repeat``.
 Also prints the file size per row, which with :data:`oscillator.sweep.journal.JOURNAL_MAX_BYTES`
-gives the largest journal a resume reads.  A script, not a test.
+gives the largest journal a resume reads.  ``--mhb-freqs F``: the rows are frequency responses
+(``kind="mhb"``, Table 1 at H = 3, S = 64, F frequencies, one real row copied with ``N`` different
+normal loads) instead.  A script, not a test.
 
-    PYTHONPATH=. python benchmarks/bench_journal.py [--rows 100000] [--repeat 3] [--json]
+    PYTHONPATH=. python benchmarks/bench_journal.py [--rows 100000] [--repeat 3] [--mhb-freqs 0] [--json]
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from oscillator.sweep import SweepJob, load_journal, run_job, validate_row  # noqa: E402
+from oscillator.sweep import MHBJob, SweepJob, load_journal, pack_model, run_job, validate_row  # noqa: E402
 from oscillator.sweep.journal import JOURNAL_MAX_BYTES  # noqa: E402
 
 import smoke  # noqa: E402
@@ -33,19 +35,28 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--rows", type=int, default=100_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--mhb-freqs", type=int, default=0,
+                    help="rows of kind mhb with this many FRF frequencies (default 0: time-integration rows)")
     ap.add_argument("--json", action="store_true")
     smoke.tiny(ap, rows=50, repeat=1)
     args = ap.parse_args()
 
-    base = run_job(SweepJob("timeint", 1.0, 1.2, steps_per_period=64))
+    if args.mhb_freqs > 0:
+        freqs, src = tuple(1.0 + 0.4 * i / args.mhb_freqs for i in range(args.mhb_freqs)), pack_model(None)
+        base = run_job(MHBJob(src, freqs, normal_load=1.0, harmonics=3, samples=64))
+        jobs = [MHBJob(src, freqs, normal_load=1.0 + i * 1e-6, harmonics=3, samples=64) for i in range(args.rows)]
+        vary = "normal_load"
+    else:
+        base = run_job(SweepJob("timeint", 1.0, 1.2, steps_per_period=64))
+        jobs = [SweepJob("timeint", 1.0, 1.0 + i * 1e-6, steps_per_period=64) for i in range(args.rows)]
+        vary = "freq_hz"
     assert base["status"] == "ok", base["error"]
-    jobs = [SweepJob("timeint", 1.0, 1.0 + i * 1e-6, steps_per_period=64) for i in range(args.rows)]
     broken = [b"\xff\xfe{", b"[" * 20_000, None]
     with tempfile.TemporaryDirectory() as d:
         path = Path(d) / "j.jsonl"
         with open(path, "wb") as fh:
             for i, j in enumerate(jobs):
-                row = dict(base, key=j.key, freq_hz=j.freq_hz)
+                row = dict(base, key=j.key, **{vary: getattr(j, vary)})
                 fh.write(json.dumps(row).encode() + b"\n")
                 if i % 10 == 0:
                     bad = broken[(i // 10) % 3]

@@ -38,6 +38,7 @@ CASES = {
     "bench_fmu3d_kernel.py": ([], r"contact3d_eval: iso [0-9.]+, aniso [0-9.]+ ns/step", False),
     "bench_fmu_memory.py": ([], r"kernel \[ns\] HEAD: median +[0-9.]+", False),
     "bench_journal.py": ([], r"us_per_row: [0-9.]+", False),
+    "bench_journal.py --mhb-freqs": (["--mhb-freqs", "20"], r"valid: 49\n[\s\S]*us_per_row: [0-9.]+", False),
     "bench_limits.py": ([], r"slowest of all: [0-9.]+ ms", False),
     "bench_mhb.py": ([], r"2\.0 +[0-9.]+ +\d+ +[0-9.]+", False),
     "bench_mhb.py --contact3d": (["--contact3d"], r"\n +1 +[0-9.]+ +\d+ +[0-9.]+ +\d+ +[0-9.]+", False),
