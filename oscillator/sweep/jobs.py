@@ -12,6 +12,10 @@ would).  Every job returns a *row*, a flat dict of plain numbers and strings
 with the keys :data:`COLUMNS`; a job that raises is returned as a row with
 ``status = "error"`` and the error text.
 
+A frequency response of a model by multi-harmonic balance is a job too (``kind="mhb"``,
+:class:`oscillator.sweep.mhb.MHBJob`, one load set over a frequency grid); :func:`run_job`
+runs either and :data:`COLUMNS` holds the columns of both (those of the other kind ``None``).
+
 Every job is validated when it is made (:class:`SweepJob`: finite numbers,
 ``mu >= 0``, a symmetric positive definite stiffness, a known kind), so a bad
 point is rejected before anything runs; a sweep has at most :data:`MAX_JOBS`

@@ -51,7 +51,7 @@ from ..model.system import ModalSystem
 
 __all__ = ["MAX_FRF_POINTS", "MAX_MHB_FREQS", "MHBJob", "MHB_COLUMNS", "MHB_LIST_COLUMNS", "ModelSource",
            "check_job_stiffness", "make_mhb_grid", "mhb_identity", "mhb_results", "model_from_text",
-           "pack_model"]
+           "pack_model", "warm_up_mhb"]
 
 #: Most frequencies of one FRF job (each a converged point: 0.002-40 s for the models of issue 20).
 MAX_MHB_FREQS = 2000
@@ -423,3 +423,16 @@ def mhb_results(job: MHBJob) -> dict:
             "peaks_freq_hz": [float(p.freq_hz) for p in r.peaks], "peaks_amp_x": [float(p.amp_x) for p in r.peaks],
             "frf_freq_hz": f, "frf_amp_x": ax, "frf_amp_y": ay, "residual": max(res) if res else None,
             "n_contacts": len(r.contacts), "success": bool(r.success), "message": str(r.message)}
+
+
+def warm_up_mhb(job: dict, models: Dict[str, Any]) -> int:
+    """Compile (or load from the cache) the balance kernels of ``job``'s contacts in this process
+    before the jobs are timed: its load set at its first frequency, H = 1, S = 8, no peak search.
+    ``job`` is :meth:`MHBJob.to_dict` (``models`` as :meth:`MHBJob.from_dict`); returns the pid."""
+    j = MHBJob.from_dict(job, models)
+    try:
+        multi_harmonic_balance(j.model.system, j.contacts(), np.array(j.freqs_hz[:1]), harmonics=1, samples=8,
+                               refine_peaks=False)
+    except FrictionInputError:      # the job itself will say why
+        pass
+    return os.getpid()

@@ -1,6 +1,7 @@
-"""Running a validation sweep: the jobs on a Dask cluster (or serially), one row per job.
+"""Running a sweep: the jobs on a Dask cluster (or serially), one row per job.
 
-:func:`run_sweep` runs a list of :class:`oscillator.sweep.SweepJob` on
+:func:`run_sweep` runs a list of :class:`oscillator.sweep.SweepJob` and
+:class:`oscillator.sweep.MHBJob` on
 ``dask.distributed``: a ``LocalCluster`` sized to the machine (one
 single-threaded worker process per core) by default, or an existing cluster
 (``scheduler="tcp://HOST:PORT"``).  ``scheduler="serial"`` runs the same job
@@ -21,6 +22,14 @@ the other (for debugging and as the reference of the tests).
   invalid row is computed again (both counted in the result).
 * At most :data:`oscillator.sweep.jobs.MAX_JOBS` jobs; the jobs, the journal
   and the cluster arguments are checked before anything runs.
+* FRF jobs (``kind="mhb"``, :class:`oscillator.sweep.mhb.MHBJob`): each distinct
+  model's canonical text is shipped once to every worker (``Client.scatter``), not
+  with each job; a worker checks it against the SHA-256 that is part of the job key
+  and builds the model with the validating constructors
+  (:func:`oscillator.sweep.mhb.pack_model`), so a remote worker needs ``frictionfmu``
+  installed, not the client's model files.  These jobs are submitted first (the
+  longest), and the balance kernels are compiled (or loaded) on every worker before
+  the jobs are timed.
 * FMU jobs: the FMU files are read once by the client and shipped to the
   workers as bytes with their SHA-256 (``Client.scatter``); each worker
   process writes its own copy into a private temporary directory, checks it,
@@ -51,7 +60,7 @@ from contact._validation import FrictionInputError, check_int, count_text
 
 from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up
-from .mhb import MHBJob
+from .mhb import MHBJob, warm_up_mhb
 from .journal import Journal, check_output_path, load_journal, validate_row
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_LOCAL_WORKERS", "SweepResult", "check_cluster_args", "default_workers", "failure_summary",
@@ -167,7 +176,8 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
 
     Parameters
     ----------
-    jobs : sequence of SweepJob
+    jobs : sequence of SweepJob or MHBJob
+        Points (``timeint``, ``cosim``) and frequency responses (``mhb``), in any mix.
     scheduler : str, optional
         ``None`` (default): a new ``dask.distributed.LocalCluster`` with
         ``n_workers`` single-threaded worker processes; ``"tcp://HOST:PORT"``:
@@ -207,6 +217,13 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     SweepResult
         ``success`` is ``False`` if any job failed; ``message`` then says in one line how
         many and why.
+
+    Notes
+    -----
+    Dask starts the worker processes of a local cluster by spawning a new interpreter, which
+    imports the calling script again: a script that calls :func:`run_sweep` must do so under
+    ``if __name__ == "__main__":``, or every worker would start the sweep itself.
+    ``mhb`` jobs: see the module docstring (each model shipped once; run first).
 
     Raises
     ------
@@ -366,6 +383,9 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
         nw = len(client.scheduler_info().get("workers", {}))
         if todo:
             client.run(warm_up)
+            first = next((j for j in todo if isinstance(j, MHBJob)), None)
+            if first is not None:      # the balance kernels too, so that job times are the jobs'
+                client.run(warm_up_mhb, first.to_dict(), {first.model.sha256: first.model.text})
         startup = time.perf_counter() - t0
         t1 = time.perf_counter()
         if not todo:
