@@ -223,7 +223,6 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     Dask starts the worker processes of a local cluster by spawning a new interpreter, which
     imports the calling script again: a script that calls :func:`run_sweep` must do so under
     ``if __name__ == "__main__":``, or every worker would start the sweep itself.
-    ``mhb`` jobs: see the module docstring (each model shipped once; run first).
 
     Raises
     ------
