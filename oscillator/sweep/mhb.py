@@ -26,8 +26,8 @@ point when that is higher, e.g. at a band edge), the refined peaks (``peaks_freq
 ``peaks_amp_x``), the FRF itself at the grid frequencies (``frf_freq_hz``, ``frf_amp_x``,
 ``frf_amp_y``: contact 0's fundamental amplitudes [m], several points at one frequency on a
 folded branch), the largest residual, ``success`` and ``message``.  At most
-:data:`MAX_MHB_FREQS` frequencies a job and :data:`MAX_FRF_POINTS` FRF points a row (about
-70 bytes of journal per point).
+:data:`MAX_MHB_FREQS` frequencies a job and :data:`MAX_FRF_POINTS` FRF points a row (about 50 bytes of journal per grid point: a
+2000-frequency row is 97 kB, ``benchmarks/bench_journal.py --mhb-freqs 2000``).
 """
 
 from __future__ import annotations
