@@ -220,6 +220,11 @@ def _cmd_sweep(args) -> dict:
                                  "run again with --resume)") from None
     d = res.summary()
     d["out"] = str(out)
+    unconverged = [r for r in res.rows if r["kind"] == "mhb" and r["status"] == "ok" and not r["success"]]
+    if unconverged and d["success"]:           # an FRF that did not converge: exit 1, as `frf` does
+        d["success"] = False
+        d["message"] += (f"; {len(unconverged)} frequency response(s) not converged, first "
+                         f"{unconverged[0]['key']}: {' '.join(str(unconverged[0]['message']).split())[:200]}")
     d["rows"] = [{k: r.get(k) for k in ("key", "status", "amp_x", "amp_y", "aspect_ratio", "hb_amp_x",
                                          "elapsed_s", "error", "fmu_build", "success", "peak_freq_hz",
                                          "peak_amp_x", "n_peaks")} for r in res.rows]
@@ -231,8 +236,9 @@ def _fmt_sweep(p: dict) -> str:
     for r in p["rows"]:
         if r["key"].startswith("mhb|") and r["status"] == "ok":
             load = r["key"].split("|")[2]
-            rows.append(f"  mhb {load}: largest x amplitude {r['peak_amp_x']:.6g} m at {r['peak_freq_hz']:.6g} Hz, "
-                        f"{r['n_peaks']} peak(s){'' if r['success'] else ', NOT converged'}")
+            top = ("no converged point" if r["peak_amp_x"] is None else
+                   f"largest x amplitude {r['peak_amp_x']:.6g} m at {r['peak_freq_hz']:.6g} Hz")
+            rows.append(f"  mhb {load}: {top}, {r['n_peaks']} peak(s){'' if r['success'] else ', NOT converged'}")
     for f in p["failures"]:
         rows.append(f"  FAILED {f['key']}: {f['error']}")
     return "\n".join(rows)

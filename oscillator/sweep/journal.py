@@ -295,10 +295,10 @@ def validate_row(row: Any, job: SweepJob, fmu_build: Optional[str] = None) -> Op
 #: columns in a point's row (rows before the ``mhb`` kind); both are ``None`` then.
 _OPTIONAL = ("fmu_build",) + MHB_COLUMNS
 
-#: Result columns of a successful ``mhb`` row: (type, required, minimum); lists of floats are
-#: ``(list, max length, minimum of each entry)``.
+#: Result columns of a successful ``mhb`` row: (type, required, minimum) (the largest response is
+#: ``None`` only for an FRF without a converged grid point); lists of floats: (max length, minimum).
 _MHB_RESULTS = {
-    "peak_freq_hz": (float, True, 0.0), "peak_amp_x": (float, True, 0.0), "peak_amp_y": (float, True, 0.0),
+    "peak_freq_hz": (float, False, 0.0), "peak_amp_x": (float, False, 0.0), "peak_amp_y": (float, False, 0.0),
     "n_peaks": (int, True, 0), "residual": (float, False, 0.0), "n_contacts": (int, True, 1),
     "success": (bool, True, None), "message": (str, True, None),
     "elapsed_s": (float, True, 0.0), "worker": (str, False, None), "finished_at": (str, False, None),
@@ -358,7 +358,8 @@ def _validate_mhb_row(row: Any, job: MHBJob) -> Optional[dict]:
     f, lo, hi = clean["frf_freq_hz"], job.freqs_hz[0], job.freqs_hz[-1]
     if not (len(f) == len(clean["frf_amp_x"]) == len(clean["frf_amp_y"])
             and len(clean["peaks_freq_hz"]) == len(clean["peaks_amp_x"]) == clean["n_peaks"]
-            and all(lo <= x <= hi for x in f + clean["peaks_freq_hz"] + [clean["peak_freq_hz"]])):
+            and (clean["peak_freq_hz"] is None) == (clean["peak_amp_x"] is None) == (not f)
+            and all(lo <= x <= hi for x in f + clean["peaks_freq_hz"] + [clean["peak_freq_hz"] or lo])):
         return None
     clean.update(ident, tag=job.tag, n_contacts=clean["n_contacts"], fmu_build=None)
     return {c: clean[c] for c in COLUMNS}

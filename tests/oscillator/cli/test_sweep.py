@@ -282,3 +282,18 @@ def test_failed_mhb_job_exits_1(capsys, tmp_path):
     rc, d = _run(capsys, MHB[:3] + ["--freq", "1.2", "1e150", "--harmonics", "3", "--samples", "64",
                                     "--normal-load", "1", "--serial", "--out", str(tmp_path / "s.csv"), "--json"])
     assert rc == 1 and d["n_failed"] == 1 and "`freqs_hz`" in d["message"], d
+
+
+def test_unconverged_frf_exits_1(capsys, tmp_path, monkeypatch):
+    """A frequency response that did not converge (``success`` false in its row, here forced on the
+    real result) makes the sweep exit 1 and says which, in the one-line message."""
+    from oscillator.sweep import jobs as jobs_mod
+    real = jobs_mod.mhb_results
+    monkeypatch.setattr(jobs_mod, "mhb_results", lambda job: dict(real(job), success=False,
+                                                                   message="stopped at 1.1 Hz\nstep too small"))
+    argv = MHB + ["--normal-load", "1", "2", "--out", str(tmp_path / "s.csv")]
+    rc, d = _run(capsys, argv + ["--json"])
+    assert rc == 1 and d["n_failed"] == 0 and not d["success"] and "\n" not in d["message"]
+    assert "2 frequency response(s) not converged, first mhb|" in d["message"]
+    assert d["message"].endswith("stopped at 1.1 Hz step too small")
+    assert main(argv + ["--resume"]) == 1 and "NOT converged" in capsys.readouterr().out

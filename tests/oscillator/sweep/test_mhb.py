@@ -127,7 +127,7 @@ def test_tampered_mhb_rows_are_computed_again(serial, jobs):
            dict(row, frf_freq_hz=[9.0] * len(row["frf_freq_hz"])), dict(row, peak_amp_x=math.nan),
            dict(row, frf_amp_y="[1, 2]"), dict(row, model_sha256="0" * 64), dict(row, harmonics=3.0),
            dict(row, load_scale=0.25), dict(row, n_freqs=4), dict(row, amp_x=1.0), dict(row, k_xx=20.0),
-           dict(row, frf_amp_x=[1e-3] * (5 * MAX_MHB_FREQS)), dict(row, n_peaks=7)]
+           dict(row, frf_amp_x=[1e-3] * (5 * MAX_MHB_FREQS)), dict(row, n_peaks=7), dict(row, peak_amp_x=None)]
     assert [validate_row(b, jobs[1]) for b in bad] == [None] * len(bad)
     assert validate_row(dict(row, tag="mine"), jobs[1])["tag"] == ""          # the job's tag, not the row's
     assert validate_row(row, jobs[0]) is None and validate_row(serial[0].rows[0], jobs[1]) is None
