@@ -20,10 +20,10 @@ below: :mod:`oscillator.cosim`, :mod:`oscillator.timeint`,
 
 from .jobs import COLUMNS, KINDS, MAX_JOBS, STARTS, SweepJob, make_grid, run_job
 from .mhb import MHBJob, ModelSource, make_mhb_grid, pack_model
-from .journal import load_journal, read_journal, validate_row, write_table
+from .journal import load_journal, read_journal, table_columns, validate_row, write_table
 from .runner import CONNECT_TIMEOUT, MAX_LOCAL_WORKERS, SweepResult, check_cluster_args, default_workers, run_sweep
 
 __all__ = ["COLUMNS", "MAX_LOCAL_WORKERS", "SweepJob", "SweepResult", "check_cluster_args", "make_grid", "read_journal",
            "run_job", "run_sweep", "write_table", "default_workers", "KINDS", "STARTS",
            "CONNECT_TIMEOUT", "MAX_JOBS", "load_journal", "validate_row", "MHBJob", "ModelSource", "make_mhb_grid",
-           "pack_model"]
+           "pack_model", "table_columns"]

@@ -43,7 +43,7 @@ from .jobs import COLUMNS, SweepJob, job_system
 from .mhb import MAX_FRF_POINTS, MAX_PEAKS, MHB_COLUMNS, MHB_LIST_COLUMNS, MHBJob, mhb_identity
 
 __all__ = ["JOURNAL_MAX_BYTES", "JOURNAL_MAX_LINE", "Journal", "JournalContents",
-           "check_output_path", "load_journal", "read_journal", "validate_row", "write_table"]
+           "check_output_path", "load_journal", "read_journal", "table_columns", "validate_row", "write_table"]
 
 #: Largest journal :func:`load_journal` reads [bytes] (a row is about 1.5 kB: some 170,000 rows).
 JOURNAL_MAX_BYTES = 256 * 2**20
@@ -448,7 +448,10 @@ class Journal:
 
 
 def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
-    """Write rows as ``.csv`` or ``.parquet`` (columns :data:`COLUMNS`), atomically (:func:`atomic_write`).
+    """Write rows as ``.csv`` or ``.parquet``, atomically (:func:`atomic_write`).
+
+    The columns are those of :data:`COLUMNS` the rows' kinds have (:func:`table_columns`): a
+    table of points has no ``mhb`` columns, a table of FRFs none of the points' results.
 
     Raises
     ------
@@ -465,10 +468,11 @@ def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
     try:
         if suffix == ".csv":
             with atomic_write(p, "w", newline="", encoding="utf-8") as fh:
-                w = csv.DictWriter(fh, fieldnames=list(COLUMNS), extrasaction="ignore")
+                cols = table_columns(rows)
+                w = csv.DictWriter(fh, fieldnames=cols, extrasaction="ignore")
                 w.writeheader()
                 for r in rows:
-                    w.writerow({c: _csv_cell(r.get(c)) for c in COLUMNS})
+                    w.writerow({c: _csv_cell(r.get(c)) for c in cols})
         else:
             table = _parquet_table(rows)
             import pyarrow.parquet as pq  # lazy: pyarrow only for Parquet output
@@ -477,6 +481,15 @@ def write_table(rows: Iterable[dict], path: Union[str, Path]) -> Path:
     except OSError as exc:
         raise FrictionInputError(f"`out` {str(p)!r} cannot be written: {exc.strerror or exc}") from None
     return p
+
+
+def table_columns(rows: list) -> list:
+    """The columns of :data:`COLUMNS` a table of ``rows`` has: the ``mhb`` columns only if a row
+    is of kind ``mhb``, the points' result columns only if a row is a point (or there is none)."""
+    has_mhb = any(r.get("kind") == "mhb" for r in rows)
+    has_points = not rows or any(r.get("kind") != "mhb" for r in rows)
+    return [c for c in COLUMNS if not (c in MHB_COLUMNS and not has_mhb)
+            and not (c in _POINT_ONLY and not has_points)]
 
 
 #: First characters that make a spreadsheet read a text cell as a formula (OWASP, "CSV Injection").
@@ -503,7 +516,7 @@ def _parquet_table(rows: list):
         import pyarrow as pa  # lazy: pyarrow only for Parquet output
     except ImportError:  # pragma: no cover - pyarrow is a dependency
         raise FrictionInputError("writing Parquet needs pyarrow (`pip install pyarrow`)") from None
-    cols = {c: [r.get(c) for r in rows] for c in COLUMNS}
+    cols = {c: [r.get(c) for r in rows] for c in table_columns(rows)}
     # normal_load mixes numbers and "stuck": the stuck limit is the infinite normal load
     # (oscillator.model.contacts spells it so too), so that the column stays numeric
     cols["normal_load"] = [None if v is None else math.inf if v == STUCK else v for v in cols["normal_load"]]
@@ -514,7 +527,7 @@ def _parquet_table(rows: list):
     types.update({c: "float64" for c in ("load_scale", "freq_min_hz", "freq_max_hz")},
                  harmonics="int64", samples="int64", n_freqs="int64")
     types.update({c: pa.list_(pa.float64()) for c in MHB_LIST_COLUMNS})
-    schema = pa.schema([(c, types.get(c, "string")) for c in COLUMNS])
+    schema = pa.schema([(c, types.get(c, "string")) for c in cols])
     return pa.table(cols, schema=schema)
 
 

@@ -24,6 +24,7 @@ from contact import FrictionInputError
 from oscillator.sweep import (COLUMNS, SweepJob, load_journal, make_grid, read_journal, run_sweep,
                               validate_row, write_table)
 from oscillator.sweep import journal as journal_mod
+from oscillator.sweep.mhb import MHB_COLUMNS
 
 #: Cheap jobs (milliseconds each once compiled): stuck, free and slipping contact, and a failure.
 JOBS = (make_grid(["stuck", 0.0, 1.0], [1.2], steps_per_period=64)
@@ -59,7 +60,8 @@ def test_write_table_csv_and_parquet(fresh, tmp_path):
     p = write_table(rows, tmp_path / "t.csv")
     with open(p, newline="") as fh:
         back = list(csv.DictReader(fh))
-    assert len(back) == len(rows) and list(back[0]) == list(COLUMNS)
+    # a table of points: the columns it had before the mhb kind (none of its columns)
+    assert len(back) == len(rows) and list(back[0]) == [c for c in COLUMNS if c not in MHB_COLUMNS]
     assert float(back[1]["amp_x"]) == rows[1]["amp_x"]      # repr round trip
     import pyarrow.parquet as pq
     t = pq.read_table(write_table(rows, tmp_path / "t.parquet"))

@@ -23,7 +23,7 @@ from oscillator import ModalSystem, multi_harmonic_balance
 from oscillator.model import ModalContact
 from oscillator.model.examples import example_path
 from oscillator.sweep import COLUMNS, MHBJob, load_journal, make_mhb_grid, run_job, run_sweep, validate_row
-from oscillator.sweep.mhb import MAX_MHB_FREQS, pack_model
+from oscillator.sweep.mhb import MAX_MHB_FREQS, MHB_COLUMNS, pack_model
 
 FREQS = (1.0, 1.05, 1.1, 1.15, 1.2)
 HS = dict(harmonics=3, samples=64)
@@ -216,6 +216,12 @@ def test_make_mhb_grid_and_the_table(models, serial, tmp_path):
     with open(p, newline="") as fh:
         got = list(csv.DictReader(fh))
     assert json.loads(got[0]["frf_amp_x"]) == rows[0]["frf_amp_x"] and got[0]["harmonics"] == "3"
+    assert "amp_x" not in got[0] and "steps_per_period" not in got[0] and "success" in got[0]
+    # a table of points keeps exactly its columns (no mhb ones); a mixed one has both
+    from oscillator.sweep import SweepJob, table_columns
+    point = run_job(SweepJob("timeint", 1.0, 1.2, steps_per_period=64))
+    assert table_columns([point]) == [c for c in COLUMNS if c not in MHB_COLUMNS]
+    assert table_columns([point] + rows) == list(COLUMNS)
     import pyarrow.parquet as pq
     t = pq.read_table(write_table(rows, tmp_path / "t.parquet"))
     assert t.column("frf_amp_x").to_pylist() == [r["frf_amp_x"] for r in rows]
