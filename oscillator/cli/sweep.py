@@ -157,8 +157,10 @@ def _check_kind_options(args) -> None:
     if args.load_scale is not None and args.normal_load is not None:
         raise FrictionInputError("`--load-scale` and `--normal-load` must not both be given (one load "
                                  "set per job: a normal load for every contact, or the model's loads scaled)")
-    if args.load_scale is not None and set(args.kind) != {"mhb"}:
-        raise FrictionInputError("`--load-scale` makes mhb jobs only: give --kind mhb alone")
+    for dest, flag in _MHB_ONLY[:2]:            # they change the model: the points would run another
+        if getattr(args, dest) is not None and set(args.kind) != {"mhb"}:
+            raise FrictionInputError(f"`{flag}` applies to `--kind mhb` only (the points run Table 1): give "
+                                     f"--kind mhb alone, got --kind {' '.join(args.kind)}")
 
 
 def _mhb_jobs(args, freqs) -> List[MHBJob]:

@@ -266,6 +266,8 @@ def test_mhb_study_of_a_model_file(model3d, tmp_path, capsys):
     (["--model", "TMP/missing.json", "--normal-load", "1"], "`model` file"),
     (["--kind", "timeint", "MODEL", "--normal-load", "1"], "`--model` applies to `--kind mhb` only"),
     (["--kind", "timeint", "--normal-load", "1", "--harmonics", "3"], "`--harmonics` applies to `--kind mhb` only"),
+    (["--kind", "timeint", "mhb", "MODEL", "--normal-load", "1"], "`--model` applies to `--kind mhb` only (the points"),
+    (["--kind", "mhb", "cosim", "--load-scale", "1"], "`--load-scale` applies to `--kind mhb` only"),
 ])
 def test_bad_mhb_input_exits_2_naming_it(model3d, tmp_path, capsys, extra, match):
     out = tmp_path / "s.csv"
@@ -297,3 +299,15 @@ def test_unconverged_frf_exits_1(capsys, tmp_path, monkeypatch):
     assert "2 frequency response(s) not converged, first mhb|" in d["message"]
     assert d["message"].endswith("stopped at 1.1 Hz step too small")
     assert main(argv + ["--resume"]) == 1 and "NOT converged" in capsys.readouterr().out
+
+
+def test_points_and_frfs_in_one_sweep(capsys, tmp_path):
+    """--kind timeint mhb on Table 1: a point per (load, frequency) and one FRF per load."""
+    rc, d = _run(capsys, MHB[:2] + ["timeint", "mhb", "--normal-load", "1", "--freq", "1.2", "1.3",
+                                    "--harmonics", "3", "--samples", "64", "--steps-per-period", "64",
+                                    "--serial", "--out", str(tmp_path / "s.csv"), "--json"])
+    assert rc == 0 and [r["key"].split("|")[0] for r in d["rows"]] == ["mhb", "timeint", "timeint"]
+    import csv
+    with open(tmp_path / "s.csv", newline="") as fh:
+        head = next(csv.reader(fh))
+    assert "amp_x" in head and "frf_amp_x" in head
