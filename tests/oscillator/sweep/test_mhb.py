@@ -16,6 +16,8 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from _support.sweep import VOLATILE
 from contact import FrictionInputError
@@ -236,3 +238,24 @@ def test_local_cluster_runs_mhb_jobs(serial, jobs, tmp_path):
     for a, b in zip(serial[0].rows[1:], d.rows):
         assert all(a[c] == b[c] for c in COLUMNS if c not in VOLATILE), a["key"]
         assert a["worker"] != b["worker"]
+
+
+_JSON = st.recursive(st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=20),
+                     lambda kids: st.lists(kids, max_size=4) | st.dictionaries(st.text(max_size=5), kids, max_size=3),
+                     max_leaves=8)
+
+
+@settings(deadline=None, max_examples=200, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(st.tuples(st.sampled_from(COLUMNS), _JSON), min_size=1, max_size=4))
+def test_any_edited_mhb_row_is_clean_or_refused(serial, jobs, edits):
+    """A journal row edited anyhow (any columns set to any JSON values) is either refused or returned
+    clean: every column, the job's identity, lists of finite floats; validation never raises."""
+    row = dict(serial[0].rows[1])
+    for c, v in edits:
+        row[c] = v
+    got = validate_row(row, jobs[1])
+    if got is not None:
+        assert list(got) == list(COLUMNS) and got["key"] == jobs[1].key
+        assert all(isinstance(x, float) and math.isfinite(x) for c in ("frf_freq_hz", "frf_amp_x")
+                   for x in got[c])
+        assert len(got["frf_freq_hz"]) == len(got["frf_amp_x"]) == len(got["frf_amp_y"])
