@@ -4,7 +4,11 @@ Added to the console script by :func:`register` (see :mod:`oscillator.cli`).  Th
 product of the given normal loads, frequencies, friction coefficients, stiffnesses and kinds, or
 the rows of a ``--grid`` CSV; :func:`oscillator.run_sweep` runs them on Dask and the table is
 written by :func:`oscillator.write_table`.  ``--native`` runs the co-simulation jobs with the native
-FMUs (``dist/native/``); each row records the build that ran (``fmu_build``).
+FMUs (``dist/native/``); each row records the build that ran (``fmu_build``).  ``--kind mhb``
+makes one frequency response by multi-harmonic balance over all the frequencies per load set
+(:class:`oscillator.sweep.MHBJob`: ``--model FILE`` or Table 1, ``--normal-load`` or
+``--load-scale``, ``--mu``, ``--k``, ``--harmonics``, ``--samples``); a sweep in which such an FRF
+did not converge exits 1 as well.
 
 Every input is checked before a job runs (exit 2): each point (:class:`oscillator.sweep.SweepJob`),
 at most :data:`oscillator.sweep.MAX_JOBS` jobs, a ``--grid`` file of at most

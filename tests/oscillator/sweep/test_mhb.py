@@ -259,3 +259,14 @@ def test_any_edited_mhb_row_is_clean_or_refused(serial, jobs, edits):
         assert all(isinstance(x, float) and math.isfinite(x) for c in ("frf_freq_hz", "frf_amp_x")
                    for x in got[c])
         assert len(got["frf_freq_hz"]) == len(got["frf_amp_x"]) == len(got["frf_amp_y"])
+
+
+def test_point_rows_written_before_the_mhb_kind_are_still_reused():
+    """A time-integration row of an older journal has no mhb columns: it is reused as it was; a
+    point row that holds an mhb result is not a point row."""
+    from oscillator.sweep import SweepJob
+    job = SweepJob("timeint", 1.0, 1.2, steps_per_period=64)
+    row = run_job(job)
+    old = {c: v for c, v in row.items() if c not in MHB_COLUMNS}
+    assert validate_row(old, job) == row
+    assert validate_row(dict(row, frf_amp_x=[0.1]), job) is None
