@@ -1,6 +1,7 @@
-"""Running a validation sweep: the jobs on a Dask cluster (or serially), one row per job.
+"""Running a sweep: the jobs on a Dask cluster (or serially), one row per job.
 
-:func:`run_sweep` runs a list of :class:`oscillator.sweep.SweepJob` on
+:func:`run_sweep` runs a list of :class:`oscillator.sweep.SweepJob` and
+:class:`oscillator.sweep.MHBJob` on
 ``dask.distributed``: a ``LocalCluster`` sized to the machine (one
 single-threaded worker process per core) by default, or an existing cluster
 (``scheduler="tcp://HOST:PORT"``).  ``scheduler="serial"`` runs the same job
@@ -21,6 +22,14 @@ the other (for debugging and as the reference of the tests).
   invalid row is computed again (both counted in the result).
 * At most :data:`oscillator.sweep.jobs.MAX_JOBS` jobs; the jobs, the journal
   and the cluster arguments are checked before anything runs.
+* FRF jobs (``kind="mhb"``, :class:`oscillator.sweep.mhb.MHBJob`): each distinct
+  model's canonical text is shipped once to every worker (``Client.scatter``), not
+  with each job; a worker checks it against the SHA-256 that is part of the job key
+  and builds the model with the validating constructors
+  (:func:`oscillator.sweep.mhb.pack_model`), so a remote worker needs ``frictionfmu``
+  installed, not the client's model files.  These jobs are submitted first (the
+  longest), and the balance kernels are compiled (or loaded) on every worker before
+  the jobs are timed.
 * FMU jobs: the FMU files are read once by the client and shipped to the
   workers as bytes with their SHA-256 (``Client.scatter``); each worker
   process writes its own copy into a private temporary directory, checks it,
@@ -51,6 +60,7 @@ from contact._validation import FrictionInputError, check_int, count_text
 
 from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up
+from .mhb import MHBJob, warm_up_mhb
 from .journal import Journal, check_output_path, load_journal, validate_row
 
 __all__ = ["CONNECT_TIMEOUT", "MAX_LOCAL_WORKERS", "SweepResult", "check_cluster_args", "default_workers", "failure_summary",
@@ -166,7 +176,8 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
 
     Parameters
     ----------
-    jobs : sequence of SweepJob
+    jobs : sequence of SweepJob or MHBJob
+        Points (``timeint``, ``cosim``) and frequency responses (``mhb``), in any mix.
     scheduler : str, optional
         ``None`` (default): a new ``dask.distributed.LocalCluster`` with
         ``n_workers`` single-threaded worker processes; ``"tcp://HOST:PORT"``:
@@ -206,6 +217,12 @@ def run_sweep(jobs: Sequence[SweepJob], *, scheduler: Optional[str] = None,
     SweepResult
         ``success`` is ``False`` if any job failed; ``message`` then says in one line how
         many and why.
+
+    Notes
+    -----
+    Dask starts the worker processes of a local cluster by spawning a new interpreter, which
+    imports the calling script again: a script that calls :func:`run_sweep` must do so under
+    ``if __name__ == "__main__":``, or every worker would start the sweep itself.
 
     Raises
     ------
@@ -289,11 +306,11 @@ def _run_jobs(todo, blobs, scheduler, n_workers, accept) -> tuple:
 
 
 def _check_jobs(jobs: List[SweepJob]) -> List[str]:
-    """The keys of ``jobs``, checked: at most MAX_JOBS distinct :class:`SweepJob`."""
+    """The keys of ``jobs``, checked: at most MAX_JOBS distinct :class:`SweepJob` or :class:`MHBJob`."""
     check_job_count(len(jobs))
     for j in jobs:
-        if not isinstance(j, SweepJob):
-            raise FrictionInputError(f"`jobs` must hold SweepJob objects, got {type(j).__name__}")
+        if not isinstance(j, (SweepJob, MHBJob)):
+            raise FrictionInputError(f"`jobs` must hold SweepJob or MHBJob objects, got {type(j).__name__}")
     keys = [j.key for j in jobs]
     if len(set(keys)) != len(keys):
         seen: set = set()
@@ -337,6 +354,10 @@ def failure_summary(failures: Sequence[dict], total: int) -> str:
     return f"{len(failures)} of {total} jobs failed: " + "; ".join(parts)
 
 
+#: Dask priority of a job by kind (the longest first).
+_PRIORITY = {"mhb": 3, "cosim": 2, "timeint": 1}
+
+
 def _run_dask(todo, blobs, scheduler, n_workers, accept):
     try:
         from distributed import Client, LocalCluster, as_completed
@@ -361,18 +382,23 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
         nw = len(client.scheduler_info().get("workers", {}))
         if todo:
             client.run(warm_up)
+            first = next((j for j in todo if isinstance(j, MHBJob)), None)
+            if first is not None:      # the balance kernels too, so that job times are the jobs'
+                client.run(warm_up_mhb, first.to_dict(), {first.model.sha256: first.model.text})
         startup = time.perf_counter() - t0
         t1 = time.perf_counter()
         if not todo:
             return nw, name, startup, 0.0
         fb = client.scatter(blobs, broadcast=True) if blobs is not None else None
+        texts = {j.model.sha256: j.model.text for j in todo if isinstance(j, MHBJob)}
+        mf = client.scatter(texts, broadcast=True) if texts else None      # each model once, not per job
         futs = {}
-        # the expensive jobs first (co-simulation, then time integration): the short ones fill
-        # the gaps at the end, so that the workers finish together
-        for j in sorted(todo, key=lambda j: j.kind != "cosim"):
+        # the expensive jobs first (FRFs, co-simulation, then time integration): the short ones
+        # fill the gaps at the end, so that the workers finish together
+        for j in sorted(todo, key=lambda j: -_PRIORITY[j.kind]):
             tag = hashlib.sha1(j.key.encode()).hexdigest()[:16]
-            fut = client.submit(run_job, j.to_dict(), fb, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
-                                pure=False, retries=0, priority=2 if j.kind == "cosim" else 1)
+            fut = client.submit(run_job, j.to_dict(), fb, models=mf, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
+                                pure=False, retries=0, priority=_PRIORITY[j.kind])
             futs[fut] = j
         for fut in as_completed(list(futs)):
             j = futs[fut]
