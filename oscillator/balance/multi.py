@@ -58,11 +58,23 @@ from .frf import check_freq_range, check_freqs, check_mhb_memory, solve_start, t
 from .mhb_problem import SPACES, MHBProblem, ModalMHBProblem, make_problem
 from .results import MHBPoint, MHBResult
 
-__all__ = ["MHBProblem", "ModalMHBProblem", "multi_harmonic_balance", "mhb_point"]
+__all__ = ["MHBProblem", "ModalMHBProblem", "multi_harmonic_balance", "mhb_point", "mhb_memory"]
 
 
-def _setup(system, contacts, harmonics, samples, tol, space, aft_tol=1e-12):
-    cts = resolve_contacts(system, contacts)
+def mhb_memory(system: ModalSystem, contacts: Any, harmonics: int = 5, samples: int = 256,
+               space: str = "auto") -> int:
+    """Validate the size of a multi-harmonic balance before it runs: its memory [bytes].
+
+    Parameters as :func:`multi_harmonic_balance`.  Raises
+    :class:`~contact.FrictionInputError` naming ``harmonics``, ``samples`` or
+    ``space`` when the balance would need more than
+    :data:`oscillator.balance.frf.MAX_BALANCE_BYTES` (the model of
+    :func:`oscillator.balance.frf.check_mhb_memory` for the formulation taken).
+    """
+    return _sizes(system, resolve_contacts(system, contacts), harmonics, samples, space)[3]
+
+
+def _sizes(system, cts, harmonics, samples, space):
     H = check_int("harmonics", harmonics, 1)
     S = check_int("samples", samples, 4 * H + 4)
     if not (isinstance(space, str) and space in SPACES):
@@ -70,7 +82,13 @@ def _setup(system, contacts, harmonics, samples, tol, space, aft_tol=1e-12):
     d = 3 if any(c.is_3d for c in cts) else 2
     if space == "auto":
         space = "modal" if system.n_modes < d * len(cts) else "contact"
-    check_mhb_memory(H, S, len(cts), d, modes=system.n_modes if space == "modal" else None)
+    need = check_mhb_memory(H, S, len(cts), d, modes=system.n_modes if space == "modal" else None)
+    return H, S, space, need
+
+
+def _setup(system, contacts, harmonics, samples, tol, space, aft_tol=1e-12):
+    cts = resolve_contacts(system, contacts)
+    H, S, space, _ = _sizes(system, cts, harmonics, samples, space)
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
     return make_problem(system, cts, H, S, space, aft_tol), tol
 

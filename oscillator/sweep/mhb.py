@@ -45,7 +45,7 @@ import numpy as np
 
 from contact._validation import FrictionInputError, check_int, check_scalar, check_stiffness
 
-from ..balance.multi import multi_harmonic_balance
+from ..balance.multi import mhb_memory, multi_harmonic_balance
 from ..model.contacts import STUCK, ModalContact
 from ..model.system import ModalSystem
 
@@ -254,7 +254,8 @@ class MHBJob:
             set_(self, "mu", check_scalar("mu", self.mu, minimum=0.0))
         if self.k is not None:
             set_(self, "k", check_job_stiffness(self.k))
-        self.contacts()                       # the contact set itself: every rule of ModalContact
+        # the contact set itself (every rule of ModalContact), and the balance's size (exit 2, not 1)
+        mhb_memory(self.model.system, self.contacts(), self.harmonics, self.samples)
 
     def _check_loads(self) -> None:
         nl, scale, src = self.normal_load, self.load_scale, self.model

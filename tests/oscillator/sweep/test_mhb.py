@@ -181,6 +181,9 @@ def test_model_travels_as_checked_text(jobs):
     (dict(harmonics=0), "`harmonics` must be an integer >= 1, got 0"),
     (dict(harmonics=3.0), "`harmonics` must be an integer >= 1, got 3.0"),
     (dict(samples=15), "`samples` must be an integer >= 4 harmonics + 4 (16 at H = 3), got 15"),
+    # the balance's memory bound, when the job is made (it was a failed row, exit 1)
+    (dict(samples=10 ** 12), "`samples` must be <= 2581086 (memory limit 1 GiB"),
+    (dict(harmonics=5000, samples=20004), "`harmonics` must be <= 1093 (memory limit 1 GiB"),
     (dict(normal_load=-1.0), "`normal_load` must be >= 0, got -1.0"),
     (dict(normal_load="loose"), "`normal_load` must be a number >= 0 or 'stuck', got 'loose'"),
     (dict(normal_load=None), "`normal_load` must be given for a model without contacts (model 'table1')"),
