@@ -156,14 +156,20 @@ def main() -> None:
                     help="frequencies for cases of more than 5000 mode-contacts (default 3)")
     ap.add_argument("--space", choices=["auto", "contact", "modal", "both"], default="auto",
                     help="MHB formulation (default auto; both: each case in contact and modal space)")
+    ap.add_argument("--fe", type=int, nargs="*", default=[100],
+                    help="contact nodes of FE benchmark structures (friction_beam; default 100; none: --fe)")
+    ap.add_argument("--fe-modes", type=int, default=20, help="modes of the FE structures (default 20)")
+    ap.add_argument("--fe-harmonics", type=int, default=7, help="H of the FE structures (default 7)")
     ap.add_argument("--refine", action="store_true",
                     help="refine the peaks (multi_harmonic_balance's default; off here: the table is per point)")
-    smoke.tiny(ap, cases=["3x2"], harmonics=2, samples=32, freqs=3, space="both")
+    smoke.tiny(ap, cases=["3x2"], harmonics=2, samples=32, freqs=3, space="both", fe=[4], fe_modes=4,
+               fe_harmonics=2)
     a = ap.parse_args()
     import oscillator as o
 
     counter = _Count()
-    print(f"MHB at scale: H = {a.harmonics}, S = {a.samples}, 2D contacts, sweep 0.97-1.03 f_1; "
+    print(f"MHB at scale: H = {a.harmonics}, S = {a.samples}, 2D contacts, {a.freqs} frequencies over 0.97-1.00 "
+          f"of the stuck first frequency (FE: H = {a.fe_harmonics}, 3D contacts, 0.97-1.01); "
           f"{os.cpu_count()} logical CPUs, OPENBLAS_NUM_THREADS={os.environ['OPENBLAS_NUM_THREADS']}, "
           f"load average {os.getloadavg()[0]:.2f}; oscillator from "
           f"{os.path.dirname(o.__file__)}")
@@ -183,9 +189,21 @@ def main() -> None:
         for sp in spaces:
             r = run_case(model(modes, contacts), case, a.harmonics, a.samples, nf, counter, sp, a.refine)
             amps.append(np.array([p.amp_x for p in r.points if p.on_grid]))
-        if len(amps) == 2 and amps[0].shape == amps[1].shape:
-            print(f"  {'':>10} grid amplitudes, modal vs contact: max relative difference "
-                  f"{float(np.max(np.abs(amps[1] / amps[0] - 1))):.1e}", flush=True)
+        _compare(amps)
+    for C in a.fe:
+        amps = []
+        for sp in spaces:
+            s = o.model.friction_beam(C, n_modes=a.fe_modes)
+            r = run_case(s, f"FE {a.fe_modes}x{C}", a.fe_harmonics, a.samples, a.freqs, counter, sp, a.refine,
+                         band=(0.97, 1.01))
+            amps.append(np.array([p.amp_x for p in r.points if p.on_grid]))
+        _compare(amps)
+
+
+def _compare(amps) -> None:
+    if len(amps) == 2 and amps[0].shape == amps[1].shape:
+        print(f"  {'':>10} grid amplitudes, modal vs contact: max relative difference "
+              f"{float(np.max(np.abs(amps[1] / amps[0] - 1))):.1e}", flush=True)
 
 
 if __name__ == "__main__":

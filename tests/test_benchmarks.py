@@ -43,7 +43,10 @@ CASES = {
     "bench_mhb.py": ([], r"2\.0 +[0-9.]+ +\d+ +[0-9.]+", False),
     "bench_mhb.py --contact3d": (["--contact3d"], r"\n +1 +[0-9.]+ +\d+ +[0-9.]+ +\d+ +[0-9.]+", False),
     "bench_mhb.py --table": (["--table"], r"\| 2 \| [0-9.]+% \(", False),
-    "bench_mhb_scale.py": ([], r"\n +3 +2 +\d+ +[0-9.]+ +\d+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok", False),
+    "bench_mhb_scale.py": ([], r"\n +3x2 +modal +20 +15 +[0-9.]+ +\d+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok"
+                              r"[\s\S]*modal vs contact: max relative difference [0-9.e+-]+"
+                              r"[\s\S]*FE 4x4 +modal +\d+ +\d+ +[0-9.]+ .* ok", False),
+    "bench_mhb_memory.py": ([], r"\n +3 +2 +2 +2 +modal +15 +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok", False),
     "bench_native.py": ([], r"libcosim, native pair +[0-9.]+ us", True),
     "bench_oscillator.py": ([], r"stick-slip \(n = 5.0, 1.3 Hz\): kernel +[0-9.]+ M steps/s", False),
     "bench_report.py": ([], r"surfaces --plot figure6.png --n 11 +[0-9.]+ s", False),
