@@ -23,6 +23,9 @@ time_integrate_contacts, ContactsTimeIntResult
     Direct time integration of the same general model (its arbiter).
 ModalContact, load_modal_model
     A contact of a modal model; modal data files (``ModalSystem.from_file``).
+friction_beam, friction_beam_model, FrictionBeam
+    The FE benchmark structure: a cantilever with a clamped interface of 3D friction
+    contact nodes, reduced to modes (``docs/examples/friction_beam.md``).
 DFProvider, TableProvider, ExactProvider, PathProvider, default_provider
     Describing-function providers for the harmonic balance.
 cosimulate, CosimResult, FMUPair
@@ -52,6 +55,7 @@ from .cosim.fmus import FMUPair
 from .cosim.master import Cosim3DResult, CosimResult, cosimulate, cosimulate3d
 from .model.contacts import STUCK, ContactSpec, ModalContact, resolve_contact, resolve_contacts
 from .model.ellipse import Ellipse, compose_ellipse, decompose_ellipse
+from .model.fe_structure import FrictionBeam, friction_beam, friction_beam_model
 from .model.system import ModalSystem, load_modal_model
 from .report.compare import Comparison, compare_hb_ti
 from .report.reproduce import ReproduceResult, reproduce
@@ -74,6 +78,7 @@ __all__ = [
     "Ellipse",
     "ExactProvider",
     "FRFResult",
+    "FrictionBeam",
     "FunctionProvider",
     "HBPoint",
     "MHBPoint",
@@ -99,6 +104,8 @@ __all__ = [
     "default_provider",
     "frequency_grid",
     "frequency_sweep",
+    "friction_beam",
+    "friction_beam_model",
     "harmonic_balance",
     "hb_point",
     "load_modal_model",

@@ -16,6 +16,9 @@ Modules (each imports only the ones above it in this list, and ``contact``):
 * :mod:`~oscillator.model.discretize`: exact discretization of the linear modal
   equations (the oscillator FMU's propagator; its function ``discretize`` is
   not re-exported here, so that the name stays the module's).
+* :mod:`~oscillator.model.fe_structure`: the FE benchmark structure, a cantilever beam with a
+  clamped friction interface of 3D contact nodes, reduced to modes (:func:`friction_beam`,
+  :func:`friction_beam_model`, :class:`FrictionBeam`; ``docs/examples/friction_beam.md``).
 """
 
 from .contacts import (STUCK, ContactSpec, ModalContact, NormalLoad, check_contacts, is_stuck,
@@ -24,6 +27,7 @@ from .contacts import (STUCK, ContactSpec, ModalContact, NormalLoad, check_conta
 from .discretize import DiscreteModal, ModalPropagator, modal_state_space
 from .examples import example_names, example_path
 from .ellipse import Ellipse, compose_ellipse, decompose_ellipse
+from .fe_structure import FrictionBeam, friction_beam, friction_beam_model
 from .io import model_fields, read_model
 from .system import ModalSystem, load_modal_model, model_from_dict
 
@@ -32,6 +36,7 @@ __all__ = [
     "ContactSpec",
     "DiscreteModal",
     "Ellipse",
+    "FrictionBeam",
     "ModalContact",
     "ModalPropagator",
     "ModalSystem",
@@ -41,6 +46,8 @@ __all__ = [
     "decompose_ellipse",
     "example_names",
     "example_path",
+    "friction_beam",
+    "friction_beam_model",
     "is_stuck",
     "kernel_stiffness",
     "load_modal_model",
