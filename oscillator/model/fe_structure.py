@@ -15,16 +15,18 @@ the clamp's end inwards) or slides.  Built from first principles, in SI units:
   The clamp span has one element per contact section, the free span ``n_free_elements``.
 * **Interface.** ``n_along = C / n_across`` sections at ``x_i = i L_c / n_along``
   (``i = 1..n_along``), ``n_across`` points each at ``y_j`` evenly spread over the width
-  (edges included; the centre line if ``n_across = 1``) on the lower face ``z = -h / 2``.  A
-  point follows its section rigidly, ``u_p = u + theta x r`` with ``r = (0, y_j, -h/2)``.  Local
-  contact directions ``(t_1, t_2, n) = (x, -y, -z)`` (right-handed; ``n > 0`` presses into the
+  (edges included; the centre line if ``n_across = 1``) on the lower face ``z = -h / 2``,
+  numbered from the clamp's edge ``x = L_c`` inwards (contact 0, whose ``t_1`` amplitude is the
+  ``amp_x`` of the MHB results, is at the edge, where the slip starts).  A point follows its
+  section rigidly, ``u_p = u + theta x r`` with ``r = (0, y_j, -h/2)``.  Local contact directions
+  ``(t_1, t_2, n) = (y, x, -z)`` (right-handed; ``t_1`` lateral, ``n > 0`` presses into the
   ground).  Each node stands for an equal share ``A = L_c b / C`` of the interface:
   tangential stiffness ``k = k_t A``, normal stiffness ``k_n A`` (interface stiffnesses per unit
   area [N/m^3]), friction coefficient ``mu``; its preload ``n0`` is the total preload times the
   node's weight in the pressure distribution (``"uniform"``, or ``"bolt"``: a bolt at the centre
   of the clamp, pressure ``1 - 0.75 (r / r_max)^2`` of the distance ``r`` to it).
 * **Reduction.** The ``n_modes`` lowest modes of the beam *without* contact springs
-  (``scipy.linalg.eigh``), each scaled to a largest translation of 1 (dimensionless mode shapes,
+  (shift-invert Lanczos, :func:`lowest_modes`), each scaled to a largest translation of 1 (dimensionless mode shapes,
   modal masses ``phi^T M phi`` [kg], modal coordinates [m]); a damping ratio per mode; the contact
   mode shapes ``Phi_c = T_c phi`` (N, 3) in each contact's local directions; the modal force of a
   harmonic force ``F`` [N] (global components) at the tip node.
@@ -48,14 +50,16 @@ from typing import Any, Sequence, Tuple
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
 
 from contact._validation import FrictionInputError, as_float_array, check_int, check_scalar
 
 from .contacts import ModalContact
 from .system import ModalSystem
 
-__all__ = ["FrictionBeam", "friction_beam", "friction_beam_model", "PRESSURES", "LIMITS",
-           "CANTILEVER_BETA_L"]
+__all__ = ["FrictionBeam", "friction_beam", "friction_beam_model", "frame_element", "lowest_modes",
+           "torsion_constant", "PRESSURES", "LIMITS", "CANTILEVER_BETA_L"]
 
 #: Pressure distributions of the preload over the interface.
 PRESSURES = ("uniform", "bolt")
@@ -205,8 +209,7 @@ class FrictionBeam:
             lam = scipy.linalg.eigh(Kr, np.diag(self.system.mass), eigvals_only=True)
         else:
             T = self.contact_operator
-            lam = scipy.linalg.eigh(self.stiffness + T.T @ (kd[:, None] * T), self.mass, eigvals_only=True,
-                                    subset_by_index=[0, min(n, self.mass.shape[0]) - 1])
+            lam = lowest_modes(self.stiffness + T.T @ (kd[:, None] * T), self.mass, min(n, self.mass.shape[0]))[0]
         return np.sqrt(np.maximum(lam[:n], 0.0)) / (2.0 * math.pi)
 
     def response(self, modal_harmonics) -> np.ndarray:
@@ -268,23 +271,45 @@ def _assemble(x: np.ndarray, props: tuple) -> Tuple[np.ndarray, np.ndarray]:
 
 
 def _interface(nal: int, ys: np.ndarray, x: np.ndarray, h: float, ndof: int) -> Tuple[np.ndarray, np.ndarray]:
-    """``T`` (3C, ndof) and the contact points (C, 3): sections 1..nal, points ``ys`` across the
-    width on the lower face, rigidly attached to their section."""
+    """``T`` (3C, ndof) and the contact points (C, 3): sections ``nal..1`` (from the clamp's edge
+    ``x = L_c`` inwards), points ``ys`` across the width on the lower face, rigidly attached to their
+    section; local directions ``(t_1, t_2, n) = (y, x, -z)``."""
     C = nal * ys.size
     T = np.zeros((3 * C, ndof))
     pos = np.zeros((C, 3))
     rz = -0.5 * h
     c = 0
-    for i in range(1, nal + 1):
+    for i in range(nal, 0, -1):
         o = _DOF * (i - 1)        # node i's DOFs among the free ones
         for yj in ys:
             # u_p = u + theta x r, r = (0, y, rz): (u_x + th_y rz - th_z y, u_y - th_x rz, u_z + th_x y)
-            T[3 * c, [o, o + 4, o + 5]] = (1.0, rz, -yj)          # t1 = x
-            T[3 * c + 1, [o + 1, o + 3]] = (-1.0, rz)             # t2 = -y
+            T[3 * c, [o + 1, o + 3]] = (1.0, -rz)                 # t1 = y
+            T[3 * c + 1, [o, o + 4, o + 5]] = (1.0, rz, -yj)      # t2 = x
             T[3 * c + 2, [o + 2, o + 3]] = (-1.0, -yj)            # n = -z (presses into the ground)
             pos[c] = (x[i], yj, rz)
             c += 1
     return T, pos
+
+
+def lowest_modes(K: np.ndarray, M: np.ndarray, n: int) -> Tuple[np.ndarray, np.ndarray]:
+    """The ``n`` lowest eigenpairs ``(lambda, V)`` of ``K v = lambda M v`` (``K`` positive definite),
+    ascending, ``V`` M-orthonormal.
+
+    Shift-invert Lanczos about 0 (``scipy.sparse.linalg.eigsh``, ``sigma=0``, a fixed start vector):
+    the short clamp elements make ``K`` and ``M`` badly conditioned (largest to smallest eigenvalue
+    about 1e9 at 300 contacts), and LAPACK's generalized dense solvers then lose the lowest
+    frequencies (measured: 0.6 % off on the first at 300 contacts, 5e-5 at 100), while the
+    shift-invert iteration works with ``K^-1 M``, whose largest eigenvalues are the wanted ones.
+    Small models (``n`` close to the size) use the dense solver.
+    """
+    size = K.shape[0]
+    if n >= size - 1 or size <= 60:
+        lam, V = scipy.linalg.eigh(K, M)
+        return lam[:n], V[:, :n]
+    lam, V = scipy.sparse.linalg.eigsh(scipy.sparse.csc_matrix(K), k=n, M=scipy.sparse.csc_matrix(M), sigma=0.0,
+                                       which="LM", v0=np.ones(size))
+    order = np.argsort(lam)
+    return lam[order], V[:, order]
 
 
 def _reduce(K: np.ndarray, M: np.ndarray, N: int, arm: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -292,7 +317,7 @@ def _reduce(K: np.ndarray, M: np.ndarray, N: int, arm: float) -> Tuple[np.ndarra
     translation + rotation x ``arm``, is 1, its largest entry positive), modal masses [kg],
     natural frequencies [Hz]."""
     ndof = K.shape[0]
-    lam, V = scipy.linalg.eigh(K, M, subset_by_index=[0, N - 1])
+    lam, V = lowest_modes(K, M, N)
     trans = np.concatenate([np.arange(k, ndof, _DOF) for k in range(3)])
     rot = np.concatenate([np.arange(k, ndof, _DOF) for k in range(3, 6)])
     for r in range(N):
@@ -306,7 +331,7 @@ def _reduce(K: np.ndarray, M: np.ndarray, N: int, arm: float) -> Tuple[np.ndarra
     return V, mr, fr
 
 
-def friction_beam_model(n_contacts: int = 100, *, n_across: int = 5, n_modes: int = 20,
+def friction_beam_model(n_contacts: int = 100, *, n_across: int = 2, n_modes: int = 20,
                         preload: float = 200.0, mu: float = 0.5, force: Sequence[float] = (0.0, 1.0, 0.0),
                         length: float = 0.3, width: float = 0.01, height: float = 0.03,
                         clamp_length: float = 0.06, youngs_modulus: float = 210e9, poisson: float = 0.3,
@@ -320,7 +345,7 @@ def friction_beam_model(n_contacts: int = 100, *, n_across: int = 5, n_modes: in
     n_contacts : int
         Contact nodes ``C`` (default 100), a multiple of ``n_across``.
     n_across : int
-        Contact points across the width per section (default 5).
+        Contact points across the width per section (default 2: the two edges).
     n_modes : int
         Retained modes ``N`` of the beam without contact springs (default 20).
     preload : float
