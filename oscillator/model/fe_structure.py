@@ -212,6 +212,17 @@ class FrictionBeam:
             lam = lowest_modes(self.stiffness + T.T @ (kd[:, None] * T), self.mass, min(n, self.mass.shape[0]))[0]
         return np.sqrt(np.maximum(lam[:n], 0.0)) / (2.0 * math.pi)
 
+    def linear_response(self, freq_hz, limit: str = "stuck") -> np.ndarray:
+        """Tip displacement along the excitation [m] (complex, ``Re(Y e^{i omega t})``) of the
+        reduced model in a linear limit of the interface (``limit`` as in
+        :meth:`natural_frequencies`): ``psi^T (diag(m_r (omega_r^2 - omega^2 + 2 i zeta_r omega_r
+        omega)) + sum_c Phi_c^T k_c Phi_c)^{-1} Q``, shape of ``freq_hz``."""
+        kd = self._springs(limit)
+        Phi = self.contact_operator @ self.modes
+        d = self.system.dynamic_stiffness(freq_hz) + Phi.T @ (kd[:, None] * Phi)
+        q = np.linalg.solve(d, np.broadcast_to(self.system.modal_force, d.shape[:-1])[..., None])[..., 0]
+        return q @ self.response_shape
+
     def response(self, modal_harmonics) -> np.ndarray:
         """Tip displacement harmonics along the excitation [m] from modal harmonics ``(..., N)``
         (e.g. :attr:`oscillator.MHBPoint.modal_harmonics`)."""

@@ -22,6 +22,9 @@ paper
 fmus
     The FMUs of the co-simulation points (:func:`~oscillator.report.fmus.stage_fmus`): the native
     pair when it is built or can be built, else pythonfmu, and which build ran.
+normal_load, friction_interface
+    The 3D-contact benchmark (variable normal load and separation); the FE structure with a
+    distributed friction interface (:func:`~oscillator.report.friction_interface.friction_interface_study`).
 scaling, rows, csvfile
     The 1-vs-2-worker measurement and what its speed-up means; reading the sweep's rows; writing
     the report's files, each atomically (:func:`~oscillator.report.csvfile.atomic_write`).

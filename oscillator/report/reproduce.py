@@ -19,6 +19,11 @@
   :class:`~oscillator.report.fmus.FMUSet`'s ``contact3d``/``oscillator3d``;
   :mod:`oscillator.report.normal_load_cosim`), the open fraction, the preload minimising the peak
   (``normal_load*.csv``, ``normal_load.png``; :mod:`oscillator.report.normal_load`);
+* "A structure with a distributed friction interface": the FE benchmark structure (a cantilever
+  clamped through 3D friction contact nodes, :func:`oscillator.friction_beam_model`), its linear
+  limits against the FE model, its FRFs for several preloads by MHB checked against time
+  integration (``friction_interface*.csv``, ``friction_interface.png``;
+  :mod:`oscillator.report.friction_interface`; quick mode: a coarse version);
 * the scaling measurement of the validation engine on 1 and 2 workers
   (``scaling.csv``) and the cost per co-simulation point;
 * ``index.html``: one self-contained page (figures embedded) with all of it,
@@ -84,6 +89,7 @@ from .contact_figures import ContactFigures, contact_figures
 from .csvfile import atomic_write, check_folder_name, save_png, write_csv, write_json
 from .figures import plot_figure8
 from .fmus import REPORT_FMUS, check_fmu_dir, stage_fmus
+from .friction_interface import friction_interface_study
 from .normal_load import MODEL as NORMAL_LOAD_MODEL
 from .normal_load import normal_load_study
 from .normal_load_cosim import report_cosim3d
@@ -497,9 +503,12 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
     nls = stages.run("normal load and separation", lambda p: normal_load_study(
         out, quick=quick, model=NORMAL_LOAD_MODEL, progress=p, cosim=cosim3d, cosim_skipped=no_cosim3d))
     files += nls.files
+    fis = stages.run("friction interface", lambda p: friction_interface_study(out, quick=quick, progress=p))
+    files += fis.files
     checks = _checks(contact, comp, t2, sweep, mhb)
     checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
     checks.update(nls.checks())
+    checks.update(fis.checks())
     checks["not_run"] = _not_run(stages, nls, scal)
     failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
     success, headline = verdict(checks, failures, len(jobs))
@@ -509,7 +518,7 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         quick=quick, grids=_grids(quick), fmu_source=fmu_set.source, fmu_build=fmu_set.build, sweep=sweep,
         contact_sections=contact.sections, table2=t2, comparison=comp, mhb=mhb, scaling=scal,
         checks=checks, failures=failures, stages=stages.items, headline=headline, success=success,
-        extra_sections=[nls.section()], extra_summary=[nls.summary_line()])
+        extra_sections=[nls.section(), fis.section()], extra_summary=[nls.summary_line(), fis.summary_line()])
     t0 = time.perf_counter()
     index = html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})

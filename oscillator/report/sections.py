@@ -127,8 +127,9 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
     a missing benchmark model, is named first, "1 section not run: ..."; only a part the caller
     switched off is left out silently), no failed job, every job periodic, co-simulation within
     :data:`COSIM_TI_TOLERANCE` of time integration, Table 2's linear rows as printed, the contact figures' checks within
-    their limits, and multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
-    harmonic balance is not.  Single-term harmonic balance beyond its tolerance is the
+    their limits, multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
+    harmonic balance is not, and the 3D-contact and FE-structure studies passed (``normal_load_ok``,
+    ``friction_interface_ok``).  Single-term harmonic balance beyond its tolerance is the
     single-harmonic truncation, an expected disagreement when multi-harmonic balance agrees: the
     headline names it, with both deviations, in either case.
 
@@ -167,6 +168,10 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
                         + _loads(checks["mhb_ti_beyond_tolerance"]))
     if checks.get("normal_load_ok") is False:  # oscillator.report.normal_load
         problems.append("the 3D-contact study (MHB vs TI beyond 0.5 % or no consistent optimum)")
+    if checks.get("friction_interface_ok") is False:  # oscillator.report.friction_interface
+        problems.append("the FE structure with a friction interface (MHB vs TI beyond tolerance at P = "
+                        + ", ".join(f"{k} N" for k in checks.get("friction_interface_beyond_tolerance", {}))
+                        + ", a time integration not periodic, an MHB point not converged or no node slipping)")
     head = (f"FAILED: {'; '.join(problems)}" if problems else
             f"All checks passed ({n_jobs} validation jobs, none failed)")
     hb = checks["hb_ti_beyond_tolerance"]
@@ -358,7 +363,8 @@ def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, co
         The verdict (:func:`verdict`), shown under the title.
     extra_sections, extra_summary
         Sections after the comparison (the normal-load study,
-        :mod:`oscillator.report.normal_load`) and their summary lines.
+        :mod:`oscillator.report.normal_load`; the FE structure,
+        :mod:`oscillator.report.friction_interface`) and their summary lines.
     """
     sections = list(contact_sections)
     sections += [figure8_section(), table2_section(table2), comparison_section(comparison, mhb, fmu_build)]
