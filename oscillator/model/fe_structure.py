@@ -26,8 +26,9 @@ the clamp's end inwards) or slides.  Built from first principles, in SI units:
   node's weight in the pressure distribution (``"uniform"``, or ``"bolt"``: a bolt at the centre
   of the clamp, pressure ``1 - 0.75 (r / r_max)^2`` of the distance ``r`` to it).
 * **Reduction.** The ``n_modes`` lowest modes of the beam *without* contact springs
-  (shift-invert Lanczos, :func:`lowest_modes`), each scaled to a largest translation of 1 (dimensionless mode shapes,
-  modal masses ``phi^T M phi`` [kg], modal coordinates [m]); a damping ratio per mode; the contact
+  (shift-invert Lanczos, :func:`lowest_modes`), each scaled so that the largest displacement of a
+  section's corners is 1 (dimensionless mode shapes, modal masses ``phi^T M phi`` [kg], modal
+  coordinates [m]); a damping ratio per mode; the contact
   mode shapes ``Phi_c = T_c phi`` (N, 3) in each contact's local directions; the modal force of a
   harmonic force ``F`` [N] (global components) at the tip node.
 
@@ -145,7 +146,7 @@ class FrictionBeam:
     preloads : ndarray, shape (C,)
         ``n0`` per node [N] (their sum is the total preload).
     modes : ndarray, shape (n_dof, N)
-        The retained FE modes (largest translation 1) [1].
+        The retained FE modes (largest corner displacement of a section 1) [1], [1/m].
     force_vector : ndarray, shape (n_dof,)
         The FE load vector of the excitation ``F`` [N] at the tip node.
     response_shape : ndarray, shape (N,)
