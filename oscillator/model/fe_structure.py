@@ -60,7 +60,7 @@ from .contacts import ModalContact
 from .system import ModalSystem
 
 __all__ = ["FrictionBeam", "friction_beam", "friction_beam_model", "frame_element", "lowest_modes",
-           "torsion_constant", "PRESSURES", "LIMITS", "CANTILEVER_BETA_L"]
+           "torsion_constant", "PRESSURES", "LIMITS", "CANTILEVER_BETA_L", "MAX_FE_DOFS"]
 
 #: Pressure distributions of the preload over the interface.
 PRESSURES = ("uniform", "bolt")
@@ -70,6 +70,8 @@ LIMITS = ("free", "slipping", "stuck")
 CANTILEVER_BETA_L = (1.8751040687, 4.6940911330, 7.8547574382, 10.9955407349, 14.1371683910)
 
 _DOF = 6    # per node: u_x, u_y, u_z, theta_x, theta_y, theta_z
+#: Largest FE model (DOFs) :func:`friction_beam_model` builds (dense matrices, 128 MB each at the limit).
+MAX_FE_DOFS = 4000
 
 
 # ------------------------------------------------------------------ elements
@@ -386,7 +388,8 @@ def friction_beam_model(n_contacts: int = 100, *, n_across: int = 2, n_modes: in
     Raises
     ------
     contact.FrictionInputError
-        An argument out of its range (the message names it, the rule and the value).
+        An argument out of its range (the message names it, the rule and the value), or a model
+        of more than :data:`MAX_FE_DOFS` FE DOFs.
     """
     C = check_int("n_contacts", n_contacts, 1)
     nac = check_int("n_across", n_across, 1)
@@ -409,6 +412,10 @@ def friction_beam_model(n_contacts: int = 100, *, n_across: int = 2, n_modes: in
     F = _force(force)
     n_nodes = nal + nfree + 1
     ndof = _DOF * (n_nodes - 1)
+    if ndof > MAX_FE_DOFS:   # dense FE matrices: 8 ndof^2 bytes each
+        raise FrictionInputError(f"`n_contacts` / `n_across` + `n_free_elements` must be <= {MAX_FE_DOFS // _DOF} "
+                                 f"(elements; the dense FE model is limited to {MAX_FE_DOFS} DOFs), got "
+                                 f"{nal} + {nfree}")
     if N > ndof:
         raise FrictionInputError(f"`n_modes` must be <= {ndof} (the FE model's DOFs), got {N}")
     zeta = _damping(damping_ratio, N)

@@ -25,6 +25,7 @@ Reference values and tolerances:
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -167,9 +168,10 @@ def test_friction_beam_is_the_models_system():
     (dict(youngs_modulus=0.0), "`youngs_modulus` must be > 0"),
     (dict(poisson=0.7), "`poisson` must be <= 0.5"),
     (dict(kt_area=float("nan")), "`kt_area`"),
+    (dict(n_contacts=2000, n_across=1), "`n_contacts` / `n_across` + `n_free_elements` must be <= 666"),
 ])
 def test_bad_input_is_named(kw, match):
-    with pytest.raises(FrictionInputError, match=match.replace("(", r"\(").replace(")", r"\)")):
+    with pytest.raises(FrictionInputError, match=re.escape(match)):
         friction_beam_model(**kw)
 
 
