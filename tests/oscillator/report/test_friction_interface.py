@@ -7,7 +7,8 @@ coarse model of these tests (10 nodes on the centre line, 16 modes, P = 100 N, S
 +0.31 % at the peak (98.93 Hz, 8 of 10 nodes in stick-slip), -0.06 % and 9e-6 off it.  The model
 with 4 nodes (2 sections of 2) and 6 modes is too coarse for H = 7: the slip front jumps from one
 section to the next, the contact forces carry strong harmonics above 7, and MHB is 1.6 % above
-time integration at its peak (H = 31 brings it to 0.03 %; measured): the section must fail there.
+time integration at its peak (at 114 Hz: 2.3 % with H = 7, 0.035 % with H = 31; measured): the
+section must fail there.
 """
 
 from __future__ import annotations
