@@ -412,7 +412,7 @@ def plot_friction_interface(st: InterfaceStudy):
     hi = max(float(np.max(r.frf.freq_hz)) for r in st.responses)
     f = np.linspace(lo, hi, 400)
     ax1.semilogy(f, np.abs(st.beam.linear_response(f, "stuck")), "k--", lw=1.0, label="stuck (linear)")
-    ax1.semilogy(f, np.abs(st.beam.linear_response(f, "slipping")), "k:", lw=1.0, label="slipping (linear)")
+    ax1.semilogy(f, np.abs(st.beam.linear_response(f, "slipping")), "k:", lw=1.0, label="slipping = free (linear)")
     for i, r in enumerate(st.responses):
         col = cmap(i % 10)
         ax1.semilogy(r.frf.freq_hz, r.tip, color=col, lw=1.3, label=f"P = {r.preload:g} N")
@@ -480,6 +480,7 @@ def friction_interface_section(st: InterfaceStudy) -> Section:
                     rows, "friction_interface_ti.csv")]
     return Section("friction-interface", TITLE, text,
                    [Figure("friction_interface.png", "Tip amplitude by MHB (lines) and time integration (o) "
-                           "per preload, with the stuck and slipping linear limits; the number of nodes that "
-                           "slip during the cycle (data: friction_interface_frf.csv, "
-                           "friction_interface_ti.csv).")], tables)
+                           "per preload, with the stuck and slipping linear limits (the free beam's response "
+                           "is the slipping one's near this mode: the normal springs do not move the lateral "
+                           "bending); the number of nodes that slip during the cycle (data: "
+                           "friction_interface_frf.csv, friction_interface_ti.csv).")], tables)
