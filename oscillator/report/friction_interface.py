@@ -275,9 +275,12 @@ def _ti_tip(ti: ContactsTimeIntResult, beam: FrictionBeam) -> float:
 
 
 def _peak(beam: FrictionBeam, r: MHBResult, tip: np.ndarray, s: InterfaceSettings) -> MHBPoint:
-    """The MHB solution at the vertex of the parabola through the branch points around the largest
-    tip amplitude (the largest point itself if it is at an end of the branch)."""
+    """The MHB solution at the vertex of the parabola through the three branch points nearest the
+    largest tip amplitude (that point itself if the vertex is outside them, or not higher)."""
     ok = [i for i, p in enumerate(r.points) if p.success]
+    if not ok:      # nothing converged: solve in the middle of the band (its failure is reported)
+        f = float(np.median([p.freq_hz for p in r.points]))
+        return mhb_point(beam.system, None, f, harmonics=s.harmonics, samples=s.samples)
     i = max(ok, key=lambda j: tip[j])
     f0 = r.points[i].freq_hz
     nb = sorted(ok, key=lambda j: abs(r.points[j].freq_hz - f0))[:3]
@@ -287,7 +290,10 @@ def _peak(beam: FrictionBeam, r: MHBResult, tip: np.ndarray, s: InterfaceSetting
         c = np.polyfit(fs - f0, tip[nb], 2)
         if c[0] < 0 and fs.min() <= f0 - c[1] / (2 * c[0]) <= fs.max():
             fpk = f0 - c[1] / (2 * c[0])
-    return mhb_point(beam.system, None, float(fpk), harmonics=s.harmonics, samples=s.samples, initial=r.points[i])
+    if fpk == f0:
+        return r.points[i]
+    p = mhb_point(beam.system, None, float(fpk), harmonics=s.harmonics, samples=s.samples, initial=r.points[i])
+    return p if p.success and abs(beam.response(p.modal_harmonics[1])) >= tip[i] else r.points[i]
 
 
 def _at(r: MHBResult, tip: np.ndarray, f: float) -> Tuple[Optional[MHBPoint], float]:
