@@ -110,6 +110,16 @@ def test_stuck_limit_truncation_error(beam):
     assert f1[1] == pytest.approx(f1[0], rel=1e-4) and f1[2] > 1.15 * f1[0]
 
 
+@pytest.mark.parametrize("n", [50, 300])
+def test_benchmark_sizes(n):
+    """The issue's range of contact nodes: the stuck-limit truncation stays at 0.2 % with 20 modes
+    (measured 0.210 % at 50, 0.196 % at 300), the preload sums to its total."""
+    fb = friction_beam_model(n)
+    assert len(fb.system.contacts) == n and fb.preloads.sum() == pytest.approx(200.0, rel=1e-12)
+    err = fb.natural_frequencies("stuck", count=3) / fb.natural_frequencies("stuck", reduced=False, count=3) - 1
+    assert np.all((err > 0) & (err < 3e-3)), err
+
+
 def test_reduced_model_matches_the_modal_system(beam):
     """The stuck limit of the reduced model is what the solvers see: the modal stiffness plus each
     contact's ``Phi_c^T diag(k, k, kn) Phi_c``, built from the ``ModalContact`` objects."""
