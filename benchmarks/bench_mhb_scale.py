@@ -147,7 +147,7 @@ def run_case(s, label: str, H: int, S: int, nf: int, counter: _Count, space: str
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--cases", nargs="+", default=["20x16", "50x16", "50x64", "100x100"],
+    ap.add_argument("--cases", nargs="*", default=["20x16", "50x16", "50x64", "100x100"],
                     help="modes x contacts (default 20x16 50x16 50x64 100x100)")
     ap.add_argument("--harmonics", type=int, default=5)
     ap.add_argument("--samples", type=int, default=256)
