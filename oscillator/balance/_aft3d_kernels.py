@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from contact._jit import kernel
+from contact._jit import kernel, parallel_kernel, prange
 from contact._law3d_jac_kernels import seg3d_iso_d
 from contact._law3d_kernels import OPEN, SLIP
 
@@ -35,8 +35,9 @@ def _cycle3(ux, uy, N, T, W, k, mu, kn, sx, sy, chain, project, implicit, Dc, Ph
 
     ``Phi`` (2, 2) out: ``d s_end / d s``.  ``chain``: ``Dc`` (2, 3M) in/out,
     ``d f / d p`` carried through the samples (``p`` the displacement
-    coefficients).  ``project``: add ``W[j, m] f_j`` to ``fhat[0:2]``, ``W Dc``
-    to ``dF[0:2M]``, ``W Phi_j`` to ``G2`` (``implicit``) and store ``fout[:, 0:2]``.
+    coefficients).  ``project``: add ``W[j, m] f_j`` to ``fhat[0:2]`` and store
+    ``fout[:, 0:2]``; with ``chain`` also ``W Dc`` to ``dF[0:2M]`` and ``W Phi_j``
+    to ``G2`` (``implicit``).
     Returns ``(sx_end, sy_end, n_slip, n_open)``.
     """
     S = ux.shape[0]
@@ -84,6 +85,8 @@ def _cycle3(ux, uy, N, T, W, k, mu, kn, sx, sy, chain, project, implicit, Dc, Ph
                 w = W[j, m]
                 fhat[0, m] += w * fx
                 fhat[1, m] += w * fy
+                if not chain:
+                    continue
                 for q in range(3 * M):
                     dF[m, q] += w * Dc[0, q]
                     dF[M + m, q] += w * Dc[1, q]
@@ -100,24 +103,25 @@ def _cycle3(ux, uy, N, T, W, k, mu, kn, sx, sy, chain, project, implicit, Dc, Ph
 
 
 @kernel
-def _steady3(ux, uy, N, T, W, k, mu, kn, U0x, U0y, tol, max_cycles, D, info):
+def _steady3(ux, uy, N, T, W, k, mu, kn, U0x, U0y, tol, max_cycles, want_jac, D, info):
     """Periodic tangential state (the convention of ``_aft_kernels._steady``).
 
     ``D`` (2, 3M) out: ``ds/dp`` along the plain transient from the mean-free
-    start.  ``info`` (5,) out: ``[cycles, converged, slipping, residual, newton]``.
+    start (only with ``want_jac``; the force path is the same either way).  ``info`` (5,) out: ``[cycles, converged, slipping, residual, newton]``.
     Returns ``(sx, sy)``.
     """
     S = ux.shape[0]
     M = T.shape[1]
     sx = k * (ux[S - 1] - U0x)
     sy = k * (uy[S - 1] - U0y)
-    for a in range(2):
-        for q in range(3 * M):
-            D[a, q] = 0.0
-    for q in range(M):
-        w = k * (T[S - 1, q] - (1.0 if q == 0 else 0.0))
-        D[0, q] = w
-        D[1, M + q] = w
+    if want_jac:
+        for a in range(2):
+            for q in range(3 * M):
+                D[a, q] = 0.0
+        for q in range(M):
+            w = k * (T[S - 1, q] - (1.0 if q == 0 else 0.0))
+            D[0, q] = w
+            D[1, M + q] = w
     Fmax = 0.0
     for j in range(S):
         Fmax = max(Fmax, mu * N[j])
@@ -132,7 +136,7 @@ def _steady3(ux, uy, N, T, W, k, mu, kn, U0x, U0y, tol, max_cycles, D, info):
     slipping = 0.0
     res = math.inf
     nnewton = 0
-    plain = True
+    plain = want_jac
     px, py = sx, sy
     last_res = math.inf
     last_newton = False
@@ -192,8 +196,9 @@ def _steady3(ux, uy, N, T, W, k, mu, kn, U0x, U0y, tol, max_cycles, D, info):
 
 
 @kernel
-def _normal3(uz, T, W, kn, n0, fhat, dF, fout):
-    """``n_j = max(n0 + kn u_z, 0)``: ``fhat[2] = W^T n - n0 e_0``, ``dF[2M:, 2M:]``, ``fout[:, 2] = n``."""
+def _normal3(uz, T, W, kn, n0, want_jac, fhat, dF, fout):
+    """``n_j = max(n0 + kn u_z, 0)``: ``fhat[2] = W^T n - n0 e_0``, ``fout[:, 2] = n`` and, with
+    ``want_jac``, ``dF[2M:, 2M:]`` (added to)."""
     S = uz.shape[0]
     M = T.shape[1]
     for j in range(S):
@@ -203,7 +208,7 @@ def _normal3(uz, T, W, kn, n0, fhat, dF, fout):
         for m in range(M):
             w = W[j, m]
             fhat[2, m] += w * n
-            if Nj > 0.0:
+            if want_jac and Nj > 0.0:
                 wk = w * kn
                 for q in range(M):
                     dF[2 * M + m, 2 * M + q] += wk * T[j, q]
@@ -211,15 +216,78 @@ def _normal3(uz, T, W, kn, n0, fhat, dF, fout):
 
 
 @kernel
-def aft3d_eval(U, T, W, k, mu, kn, n0, tol, max_cycles, fhat, dF, fout, info):
-    """AFT of 3D contacts (isotropic ``k``).
+def _aft3d_contact(c, U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info,
+                   ux, uy, uz, N, D, Dc, G2, Phi, J, inf5):
+    """The AFT of 3D contact ``c`` (see :func:`aft3d_eval`): writes only row ``c`` of the outputs.
+
+    The remaining arguments are scratch, fully written before they are read
+    (so contacts sharing them cannot interact).
+    """
+    S = T.shape[0]
+    M = T.shape[1]
+    for j in range(S):
+        x = 0.0
+        y = 0.0
+        z = 0.0
+        for m in range(M):
+            x += T[j, m] * U[c, 0, m]
+            y += T[j, m] * U[c, 1, m]
+            z += T[j, m] * U[c, 2, m]
+        ux[j] = x
+        uy[j] = y
+        uz[j] = z
+        N[j] = n0[c] + kn[c] * z
+    fhat[c, :, :] = 0.0
+    if want_jac:
+        dF[c, :, :] = 0.0
+        G2[:, :] = 0.0
+    for i in range(8):
+        info[c, i] = 0.0
+    _normal3(uz, T, W, kn[c], n0[c], want_jac, fhat[c], dF[c], fout[c])
+    if mu[c] == 0.0:
+        fout[c, :, 0:2] = 0.0
+        info[c, 1] = 1.0
+        return
+    sx, sy = _steady3(ux, uy, N, T, W, k[c], mu[c], kn[c], U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac,
+                      D, inf5)
+    implicit = inf5[2] > 0.5 and want_jac
+    if want_jac:
+        if implicit:
+            Dc[:, :] = 0.0
+        else:
+            Dc[:, :] = D
+    ex, ey, nsl, nop = _cycle3(ux, uy, N, T, W, k[c], mu[c], kn[c], sx, sy, want_jac, True, implicit, Dc,
+                               Phi, J, fhat[c], dF[c], G2, fout[c])
+    if implicit:
+        a00 = 1.0 - Phi[0, 0]
+        a01 = -Phi[0, 1]
+        a10 = -Phi[1, 0]
+        a11 = 1.0 - Phi[1, 1]
+        det = a00 * a11 - a01 * a10
+        if det != 0.0:
+            for q in range(3 * M):
+                X0 = (a11 * Dc[0, q] - a01 * Dc[1, q]) / det
+                X1 = (-a10 * Dc[0, q] + a00 * Dc[1, q]) / det
+                for i in range(2 * M):
+                    dF[c, i, q] += G2[i, 0] * X0 + G2[i, 1] * X1
+    for i in range(5):
+        info[c, i] = inf5[i]
+    info[c, 5] = nsl
+    info[c, 6] = nop
+    info[c, 7] = math.hypot(ex - sx, ey - sy)
+
+
+@kernel
+def aft3d_eval(U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info):
+    """AFT of 3D contacts (isotropic ``k``), one thread (see :func:`aft3d_eval_parallel`).
 
     ``U`` (C, 3, M) coefficients of ``(u_x, u_y, u_z)`` [m] (layout of
     ``_aft_kernels.aft_eval``); ``k, mu, kn, n0`` (C,).  Out: ``fhat`` (C, 3, M)
-    (``f_x, f_y, n - n0``) [N], ``dF`` (C, 3M, 3M) [N/m], ``fout`` (C, S, 3)
-    (``f_x, f_y, n``), ``info`` (C, 8) as ``aft_eval`` (``n_sep``: open segments).
+    (``f_x, f_y, n - n0``) [N], ``dF`` (C, 3M, 3M) [N/m] (only with
+    ``want_jac``; otherwise not written and the Jacobian work skipped, the other
+    outputs bit for bit the same), ``fout`` (C, S, 3) (``f_x, f_y, n``),
+    ``info`` (C, 8) as ``aft_eval`` (``n_sep``: open segments).
     """
-    C = U.shape[0]
     S = T.shape[0]
     M = T.shape[1]
     ux = np.empty(S)
@@ -232,52 +300,28 @@ def aft3d_eval(U, T, W, k, mu, kn, n0, tol, max_cycles, fhat, dF, fout, info):
     Phi = np.empty((2, 2))
     J = np.empty((2, 6))
     inf5 = np.empty(5)
-    for c in range(C):
-        for j in range(S):
-            x = 0.0
-            y = 0.0
-            z = 0.0
-            for m in range(M):
-                x += T[j, m] * U[c, 0, m]
-                y += T[j, m] * U[c, 1, m]
-                z += T[j, m] * U[c, 2, m]
-            ux[j] = x
-            uy[j] = y
-            uz[j] = z
-            N[j] = n0[c] + kn[c] * z
-        fhat[c, :, :] = 0.0
-        dF[c, :, :] = 0.0
-        G2[:, :] = 0.0
-        for i in range(8):
-            info[c, i] = 0.0
-        _normal3(uz, T, W, kn[c], n0[c], fhat[c], dF[c], fout[c])
-        if mu[c] == 0.0:
-            fout[c, :, 0:2] = 0.0
-            info[c, 1] = 1.0
-            continue
-        sx, sy = _steady3(ux, uy, N, T, W, k[c], mu[c], kn[c], U[c, 0, 0], U[c, 1, 0], tol, max_cycles,
-                          D, inf5)
-        implicit = inf5[2] > 0.5
-        if implicit:
-            Dc[:, :] = 0.0
-        else:
-            Dc[:, :] = D
-        ex, ey, nsl, nop = _cycle3(ux, uy, N, T, W, k[c], mu[c], kn[c], sx, sy, True, True, implicit, Dc,
-                                   Phi, J, fhat[c], dF[c], G2, fout[c])
-        if implicit:
-            a00 = 1.0 - Phi[0, 0]
-            a01 = -Phi[0, 1]
-            a10 = -Phi[1, 0]
-            a11 = 1.0 - Phi[1, 1]
-            det = a00 * a11 - a01 * a10
-            if det != 0.0:
-                for q in range(3 * M):
-                    X0 = (a11 * Dc[0, q] - a01 * Dc[1, q]) / det
-                    X1 = (-a10 * Dc[0, q] + a00 * Dc[1, q]) / det
-                    for i in range(2 * M):
-                        dF[c, i, q] += G2[i, 0] * X0 + G2[i, 1] * X1
-        for i in range(5):
-            info[c, i] = inf5[i]
-        info[c, 5] = nsl
-        info[c, 6] = nop
-        info[c, 7] = math.hypot(ex - sx, ey - sy)
+    for c in range(U.shape[0]):
+        _aft3d_contact(c, U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info,
+                       ux, uy, uz, N, D, Dc, G2, Phi, J, inf5)
+
+
+@parallel_kernel
+def aft3d_eval_parallel(U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info):
+    """:func:`aft3d_eval` with the contacts shared among Numba's threads (``prange``), same arguments
+    and bit for bit the same results (each contact its own scratch and output rows, no sums
+    across contacts)."""
+    S = T.shape[0]
+    M = T.shape[1]
+    for c in prange(U.shape[0]):
+        ux = np.empty(S)
+        uy = np.empty(S)
+        uz = np.empty(S)
+        N = np.empty(S)
+        D = np.empty((2, 3 * M))
+        Dc = np.empty((2, 3 * M))
+        G2 = np.empty((2 * M, 2))
+        Phi = np.empty((2, 2))
+        J = np.empty((2, 6))
+        inf5 = np.empty(5)
+        _aft3d_contact(c, U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info,
+                       ux, uy, uz, N, D, Dc, G2, Phi, J, inf5)

@@ -13,7 +13,9 @@ updates of :mod:`contact._law_jac_kernels`) to its periodic steady state
 (:func:`_steady`, cycling with :func:`_cycle` and Newton's method on the
 period map), and returns the Fourier coefficients of the force and their
 exact Jacobian with respect to the displacement coefficients
-(:func:`_final_pass`).  The convention for the steady state is documented in
+(:func:`_final_pass`; skipped without ``want_jac``).  One contact is
+:func:`_aft_contact`; :func:`aft_eval_parallel` runs the same per-contact
+loop over Numba's threads (``prange``), with bit for bit the same results.  The convention for the steady state is documented in
 ``docs/mhb.md``.
 """
 
@@ -23,7 +25,7 @@ import math
 
 import numpy as np
 
-from contact._jit import kernel
+from contact._jit import kernel, parallel_kernel, prange
 from contact._law_jac_kernels import FREE, STUCK, seg_sample
 
 
@@ -83,7 +85,7 @@ def _cycle(kind, kp, substeps, ux, uy, Fs, Fm, Lam, sx, sy, D, T, want_d, Phi, D
 
 
 @kernel
-def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycles, D, info):
+def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycles, want_jac, D, info):
     """Periodic steady state of the contact for the periodic input ``u``.
 
     Start (the documented convention): the mean-free state, ``s0 = K (u[S-1] - u_mean)``
@@ -97,7 +99,8 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
     cycle.
 
     ``D`` (2, 2M) out: ``ds/dp`` of the returned start state along the plain
-    transient (used when the final cycle sticks).  ``info`` (5,) out:
+    transient (used when the final cycle sticks); only with ``want_jac``
+    (otherwise not written; the force path is the same either way).  ``info`` (5,) out:
     ``[cycles, converged, slipping, residual, newton_steps]``.
     Returns ``(sx, sy)``: the force before sample 0 in the periodic state.
     """
@@ -111,15 +114,13 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
     dy = uy[S - 1] - U0y
     sx = kxx * dx + kxy * dy
     sy = kxy * dx + kyy * dy
-    for q in range(2 * M):
-        D[0, q] = 0.0
-        D[1, q] = 0.0
-    for q in range(M):
-        w = T[S - 1, q] - (1.0 if q == 0 else 0.0)
-        D[0, q] = kxx * w
-        D[1, q] = kxy * w
-        D[0, M + q] = kxy * w
-        D[1, M + q] = kyy * w
+    if want_jac:
+        for q in range(M):
+            w = T[S - 1, q] - (1.0 if q == 0 else 0.0)
+            D[0, q] = kxx * w
+            D[1, q] = kxy * w
+            D[0, M + q] = kxy * w
+            D[1, M + q] = kyy * w
     Fmax = 0.0
     for j in range(S):
         if Fs[j] > Fmax:
@@ -133,7 +134,7 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
     slipping = 0.0
     res = math.inf
     nnewton = 0
-    plain = True  # D follows the plain transient
+    plain = want_jac  # D follows the plain transient (and is wanted)
     px = sx
     py = sy
     last_res = math.inf
@@ -203,18 +204,21 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
 
 
 @kernel
-def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, implicit, fhat, dF, fout, stats):
+def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, implicit, want_jac, fhat, dF, fout,
+                stats):
     """The periodic cycle from ``s`` with the Fourier projection and its Jacobian.
 
     ``fhat`` (2, M) out: ``fhat[a, m] = sum_j W[j, m] f_j[a]``.
-    ``dF`` (2M, 2M) out: ``d fhat / d p`` (rows ``a*M + m``, columns
-    ``b*M + m'`` for the coefficient ``m'`` of coordinate ``b``).
+    ``dF`` (2M, 2M) out (only with ``want_jac``; otherwise not written):
+    ``d fhat / d p`` (rows ``a*M + m``, columns ``b*M + m'`` for the
+    coefficient ``m'`` of coordinate ``b``).
 
     ``implicit`` (the cycle slips): the start state is the fixed point of the
     period map, ``ds/dp = (I - Phi)^{-1} dP/dp`` (implicit function theorem),
     which is added to the explicit chain through the samples; otherwise
     ``ds/dp = D0``.  ``fout`` (S, 2) out; ``stats`` (3,) out:
-    ``[n_slip, n_sep, end-start mismatch]``.
+    ``[n_slip, n_sep, end-start mismatch]``.  The force path (``fhat``,
+    ``fout``, ``stats``) does not depend on ``want_jac``.
     """
     S = ux.shape[0]
     M = T.shape[1]
@@ -223,12 +227,13 @@ def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, impli
     J = np.empty((2, 4))
     Jt = np.empty((2, 4))
     G2 = np.zeros((M2, 2))
-    for a in range(2):
-        for q in range(M2):
-            Dc[a, q] = 0.0 if implicit else D0[a, q]
-    for i in range(M2):
-        for q in range(M2):
-            dF[i, q] = 0.0
+    if want_jac:
+        for a in range(2):
+            for q in range(M2):
+                Dc[a, q] = 0.0 if implicit else D0[a, q]
+        for i in range(M2):
+            for q in range(M2):
+                dF[i, q] = 0.0
     for a in range(2):
         for m in range(M):
             fhat[a, m] = 0.0
@@ -250,6 +255,12 @@ def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, impli
             nsep += 1
         fout[j, 0] = fx
         fout[j, 1] = fy
+        for m in range(M):
+            w = W[j, m]
+            fhat[0, m] += w * fx
+            fhat[1, m] += w * fy
+        if not want_jac:
+            continue
         for q in range(M):
             dt = T[j, q] - T[jm, q]
             dx0 = Dc[0, q]
@@ -267,8 +278,6 @@ def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, impli
         p00, p01, p10, p11 = n00, n01, n10, n11
         for m in range(M):
             w = W[j, m]
-            fhat[0, m] += w * fx
-            fhat[1, m] += w * fy
             r0 = dF[m]
             r1 = dF[M + m]
             for q in range(M2):
@@ -282,7 +291,7 @@ def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, impli
     stats[0] = nsl
     stats[1] = nsep
     stats[2] = math.hypot(fx - sx, fy - sy)
-    if implicit:
+    if implicit and want_jac:
         a00 = 1.0 - p00
         a01 = -p01
         a10 = -p10
@@ -303,8 +312,80 @@ def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, impli
 
 
 @kernel
+def _linear_contact(kd, kp, Uc, T, want_jac, fhat, dF, fout):
+    """A free (``f = 0``) or stuck (bonded, ``f = K u``) contact, ``Uc`` (2, M): linear and exact."""
+    S = T.shape[0]
+    M = T.shape[1]
+    kxx = kp[1] if kd == STUCK else 0.0
+    kxy = kp[2] if kd == STUCK else 0.0
+    kyy = kp[3] if kd == STUCK else 0.0
+    for m in range(M):
+        fhat[0, m] = kxx * Uc[0, m] + kxy * Uc[1, m]
+        fhat[1, m] = kxy * Uc[0, m] + kyy * Uc[1, m]
+    if want_jac:
+        for i in range(2 * M):
+            for q in range(2 * M):
+                dF[i, q] = 0.0
+        for m in range(M):
+            dF[m, m] = kxx
+            dF[m, M + m] = kxy
+            dF[M + m, m] = kxy
+            dF[M + m, M + m] = kyy
+    for j in range(S):
+        x = 0.0
+        y = 0.0
+        for m in range(M):
+            x += T[j, m] * Uc[0, m]
+            y += T[j, m] * Uc[1, m]
+        fout[j, 0] = kxx * x + kxy * y
+        fout[j, 1] = kxy * x + kyy * y
+
+
+@kernel
+def _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout, info,
+                 ux, uy, D, inf5, st):
+    """The AFT of contact ``c`` (see :func:`aft_eval`): writes only row ``c`` of the outputs.
+
+    ``ux, uy`` (S,), ``D`` (2, 2M), ``inf5`` (5,), ``st`` (3,): scratch, fully
+    written before they are read (so contacts sharing them cannot interact).
+    """
+    S = T.shape[0]
+    M = T.shape[1]
+    kd = kind[c]
+    kp = kpar[c]
+    for i in range(8):
+        info[c, i] = 0.0
+    if kd == FREE or kd == STUCK:
+        _linear_contact(kd, kp, U[c], T, want_jac, fhat[c], dF[c], fout[c])
+        info[c, 1] = 1.0
+        return
+    for j in range(S):
+        x = 0.0
+        y = 0.0
+        for m in range(M):
+            x += T[j, m] * U[c, 0, m]
+            y += T[j, m] * U[c, 1, m]
+        ux[j] = x
+        uy[j] = y
+    sub = substeps[c]
+    Fc = Fs[c]
+    Lc = Lam[c]
+    Fmc = Fm[c]
+    sx, sy = _steady(kd, kp, sub, ux, uy, Fc, Fmc, Lc, T, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac, D,
+                     inf5)
+    implicit = inf5[2] > 0.5
+    _final_pass(kd, kp, sub, ux, uy, Fc, Fmc, Lc, T, W, sx, sy, D, implicit, want_jac, fhat[c], dF[c], fout[c],
+                st)
+    for i in range(5):
+        info[c, i] = inf5[i]
+    info[c, 5] = st[0]
+    info[c, 6] = st[1]
+    info[c, 7] = st[2]
+
+
+@kernel
 def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout, info):
-    """Alternating frequency-time evaluation of every contact.
+    """Alternating frequency-time evaluation of every contact (one thread; see :func:`aft_eval_parallel`).
 
     Parameters
     ----------
@@ -334,6 +415,9 @@ def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_j
     tol, max_cycles
         Periodicity tolerance (relative to ``max F``) and cycle limit.
     want_jac : bool
+        Compute ``dF``; without it ``dF`` is not written (it keeps its
+        contents) and the Jacobian work is skipped; the other outputs are
+        bit for bit the same.
     fhat : (C, 2, M) out
         Force coefficients (same layout as ``U``) [N].
     dF : (C, 2M, 2M) out
@@ -343,7 +427,6 @@ def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_j
     info : (C, 8) out
         ``[cycles, converged, slipping, residual, newton, n_slip, n_sep, mismatch]``.
     """
-    C = U.shape[0]
     S = T.shape[0]
     M = T.shape[1]
     ux = np.empty(S)
@@ -351,53 +434,29 @@ def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_j
     D = np.empty((2, 2 * M))
     inf5 = np.empty(5)
     st = np.empty(3)
-    for c in range(C):
-        kd = kind[c]
-        kp = kpar[c]
-        for i in range(8):
-            info[c, i] = 0.0
-        if kd == FREE or kd == STUCK:
-            kxx = kp[1] if kd == STUCK else 0.0
-            kxy = kp[2] if kd == STUCK else 0.0
-            kyy = kp[3] if kd == STUCK else 0.0
-            for m in range(M):
-                fhat[c, 0, m] = kxx * U[c, 0, m] + kxy * U[c, 1, m]
-                fhat[c, 1, m] = kxy * U[c, 0, m] + kyy * U[c, 1, m]
-            for i in range(2 * M):
-                for q in range(2 * M):
-                    dF[c, i, q] = 0.0
-            for m in range(M):
-                dF[c, m, m] = kxx
-                dF[c, m, M + m] = kxy
-                dF[c, M + m, m] = kxy
-                dF[c, M + m, M + m] = kyy
-            for j in range(S):
-                x = 0.0
-                y = 0.0
-                for m in range(M):
-                    x += T[j, m] * U[c, 0, m]
-                    y += T[j, m] * U[c, 1, m]
-                fout[c, j, 0] = kxx * x + kxy * y
-                fout[c, j, 1] = kxy * x + kyy * y
-            info[c, 1] = 1.0
-            continue
-        for j in range(S):
-            x = 0.0
-            y = 0.0
-            for m in range(M):
-                x += T[j, m] * U[c, 0, m]
-                y += T[j, m] * U[c, 1, m]
-            ux[j] = x
-            uy[j] = y
-        sub = substeps[c]
-        Fc = Fs[c]
-        Lc = Lam[c]
-        Fmc = Fm[c]
-        sx, sy = _steady(kd, kp, sub, ux, uy, Fc, Fmc, Lc, T, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, D, inf5)
-        implicit = inf5[2] > 0.5
-        _final_pass(kd, kp, sub, ux, uy, Fc, Fmc, Lc, T, W, sx, sy, D, implicit, fhat[c], dF[c], fout[c], st)
-        for i in range(5):
-            info[c, i] = inf5[i]
-        info[c, 5] = st[0]
-        info[c, 6] = st[1]
-        info[c, 7] = st[2]
+    for c in range(U.shape[0]):
+        _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
+                     info, ux, uy, D, inf5, st)
+
+
+@parallel_kernel
+def aft_eval_parallel(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
+                      info):
+    """:func:`aft_eval` with the contacts shared among Numba's threads (``prange``), same arguments.
+
+    Every contact is computed by the same :func:`_aft_contact` as in
+    :func:`aft_eval`, with its own scratch, and writes only its own rows of
+    the outputs; nothing is summed across contacts, so the results are bit
+    for bit those of :func:`aft_eval`.  Threads: ``numba.get_num_threads()``
+    of the calling thread.
+    """
+    S = T.shape[0]
+    M = T.shape[1]
+    for c in prange(U.shape[0]):
+        ux = np.empty(S)
+        uy = np.empty(S)
+        D = np.empty((2, 2 * M))
+        inf5 = np.empty(5)
+        st = np.empty(3)
+        _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
+                     info, ux, uy, D, inf5, st)

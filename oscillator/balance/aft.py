@@ -46,21 +46,47 @@ Real layout of the harmonics (``M = 2H + 1`` per coordinate):
 from __future__ import annotations
 
 import math
+import threading
 from typing import List
 
+import numba
 import numpy as np
 
 from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK, slip_limits
 from contact._validation import FrictionInputError, check_int
 
 from ..model.contacts import ModalContact, kernel_stiffness
-from ._aft3d_kernels import aft3d_eval
-from ._aft_kernels import aft_eval
+from ._aft3d_kernels import aft3d_eval, aft3d_eval_parallel
+from ._aft_kernels import aft_eval, aft_eval_parallel
 
-__all__ = ["AFT", "ISO3", "aft_forces", "pack_harmonics", "unpack_harmonics"]
+__all__ = ["AFT", "ISO3", "PARALLEL_MIN_CONTACTS", "aft_forces", "pack_harmonics", "unpack_harmonics"]
 
 #: The kind of a 3D contact (``kn``, ``n0``; isotropic ``k``, exact law) in :attr:`AFT.kind`.
 ISO3 = 4
+
+#: Contacts (of one kind group, 2D or 3D) from which an evaluation shares its contacts among
+#: Numba's threads; below it one thread (a thread launch costs more than it saves).  Read at
+#: every call (a test may lower it).  Measured in ``benchmarks/bench_aft_threads.py``.
+PARALLEL_MIN_CONTACTS = 8
+
+#: One parallel AFT region at a time in a process: another Python thread (a Dask worker running
+#: several tasks) that finds it taken runs its evaluation in its own thread instead.  Numba's
+#: ``workqueue`` layer aborts the process on concurrent parallel regions, ``omp`` gives every
+#: calling thread a team of its own (more threads than ``NUMBA_NUM_THREADS``).
+_PARALLEL_LOCK = threading.Lock()
+
+
+def _run(serial, parallel, n: int, *args) -> None:
+    """``parallel(*args)`` for ``n >= PARALLEL_MIN_CONTACTS`` contacts with more than one Numba
+    thread in the calling thread and no other parallel AFT running, else ``serial(*args)``;
+    the two give bit for bit the same outputs."""
+    if n >= PARALLEL_MIN_CONTACTS and numba.get_num_threads() > 1 and _PARALLEL_LOCK.acquire(blocking=False):
+        try:
+            parallel(*args)
+        finally:
+            _PARALLEL_LOCK.release()
+    else:
+        serial(*args)
 
 
 class AFT:
@@ -175,29 +201,41 @@ class AFT:
                    np.empty((i3.size, 8)))
 
     def __call__(self, U: np.ndarray, want_jac: bool = True):
-        """``U`` (C, d, M) [m] -> ``fhat`` (C, d, M) [N], ``dF`` (C, dM, dM) (internal buffers)."""
+        """``U`` (C, d, M) [m] -> ``fhat`` (C, d, M) [N], ``dF`` (C, dM, dM) (internal buffers).
+
+        ``want_jac=False`` skips the Jacobian: ``dF`` is then not written (it keeps the
+        Jacobian of the last evaluation that computed one); ``fhat``, ``info`` and the force
+        samples are bit for bit those of ``want_jac=True``.  Many contacts run in Numba's
+        threads (:data:`PARALLEL_MIN_CONTACTS`, ``docs/mhb.md``, "Threads in the AFT"), with
+        the same results as one thread.
+        """
+        want_jac = bool(want_jac)
         if self.d == 2:
-            aft_eval(np.ascontiguousarray(U), self.T, self.W, self.Fs, self.Fm, self.Lam, self.kind, self.kpar,
-                     self.sub, self.tol, self.max_cycles, want_jac, self.fhat, self.dF, self.fout, self.info)
+            _run(aft_eval, aft_eval_parallel, self.C, np.ascontiguousarray(U), self.T, self.W, self.Fs, self.Fm,
+                 self.Lam, self.kind, self.kpar, self.sub, self.tol, self.max_cycles, want_jac, self.fhat, self.dF,
+                 self.fout, self.info)
             return self.fhat, self.dF
         M = self.M
         self.fhat[:] = 0.0
-        self.dF[:] = 0.0
         self.fout[:] = 0.0
+        if want_jac:
+            self.dF[:] = 0.0
         if self.i2.size:
             fh, dF, fo, inf = self.b2
-            aft_eval(np.ascontiguousarray(U[self.i2, :2]), self.T, self.W, *self.p2, self.tol, self.max_cycles,
-                     want_jac, fh, dF, fo, inf)
+            _run(aft_eval, aft_eval_parallel, self.i2.size, np.ascontiguousarray(U[self.i2, :2]), self.T, self.W,
+                 *self.p2, self.tol, self.max_cycles, want_jac, fh, dF, fo, inf)
             self.fhat[self.i2, :2] = fh
-            self.dF[self.i2, :2 * M, :2 * M] = dF
+            if want_jac:
+                self.dF[self.i2, :2 * M, :2 * M] = dF
             self.fout[self.i2, :, :2] = fo
             self.info[self.i2] = inf
         if self.i3.size:
             fh, dF, fo, inf = self.b3
-            aft3d_eval(np.ascontiguousarray(U[self.i3]), self.T, self.W, *self.p3, self.tol, self.max_cycles,
-                       fh, dF, fo, inf)
+            _run(aft3d_eval, aft3d_eval_parallel, self.i3.size, np.ascontiguousarray(U[self.i3]), self.T, self.W,
+                 *self.p3, self.tol, self.max_cycles, want_jac, fh, dF, fo, inf)
             self.fhat[self.i3] = fh
-            self.dF[self.i3] = dF
+            if want_jac:
+                self.dF[self.i3] = dF
             self.fout[self.i3] = fo
             self.info[self.i3] = inf
         return self.fhat, self.dF
