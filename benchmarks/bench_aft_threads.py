@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 import time
 
 import numba
@@ -114,7 +115,7 @@ def main() -> None:
                             ev = args.evals or max(1, int(0.1 / max(time_eval(aft, U, jac, 1, 1) * 1e-3, 1e-6)))
                             t[mode, jac] = time_eval(aft, U, jac, ev, args.repeat)
                     rows.append((kind, H, C, t))
-                    print(f"{kind} H={H} C={C:4d} done", flush=True, file=__import__("sys").stderr)
+                    print(f"{kind} H={H} C={C:4d} done", flush=True, file=sys.stderr)
     finally:
         A._run = keep
         numba.set_num_threads(threads)

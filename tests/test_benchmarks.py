@@ -30,6 +30,7 @@ BENCH = ROOT / "benchmarks"
 
 #: script -> (extra arguments, pattern of a figure line in its stdout, needs the native build)
 CASES = {
+    "bench_aft_threads.py": ([], r"\n2d +2 +3( +[0-9.]+){10}\n", False),
     "bench_contact.py": ([], r"iso\s+stick\s+[0-9.]+\s+[0-9.]+", False),
     "bench_contact3d.py": ([], r"target \(issue 14\).*worst [0-9.]+x", False),
     "bench_cosim.py": ([], r"\| ratio \| [0-9.]+ \|", False),

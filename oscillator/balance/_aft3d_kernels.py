@@ -278,6 +278,13 @@ def _aft3d_contact(c, U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, d
 
 
 @kernel
+def _scratch3(S, M):
+    """The scratch arrays of :func:`_aft3d_contact` for ``S`` samples and ``M`` coefficients."""
+    return (np.empty(S), np.empty(S), np.empty(S), np.empty(S), np.empty((2, 3 * M)), np.empty((2, 3 * M)),
+            np.empty((2 * M, 2)), np.empty((2, 2)), np.empty((2, 6)), np.empty(5))
+
+
+@kernel
 def aft3d_eval(U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info):
     """AFT of 3D contacts (isotropic ``k``), one thread (see :func:`aft3d_eval_parallel`).
 
@@ -290,16 +297,7 @@ def aft3d_eval(U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout
     """
     S = T.shape[0]
     M = T.shape[1]
-    ux = np.empty(S)
-    uy = np.empty(S)
-    uz = np.empty(S)
-    N = np.empty(S)
-    D = np.empty((2, 3 * M))
-    Dc = np.empty((2, 3 * M))
-    G2 = np.empty((2 * M, 2))
-    Phi = np.empty((2, 2))
-    J = np.empty((2, 6))
-    inf5 = np.empty(5)
+    ux, uy, uz, N, D, Dc, G2, Phi, J, inf5 = _scratch3(S, M)
     for c in range(U.shape[0]):
         _aft3d_contact(c, U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info,
                        ux, uy, uz, N, D, Dc, G2, Phi, J, inf5)
@@ -313,15 +311,6 @@ def aft3d_eval_parallel(U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat,
     S = T.shape[0]
     M = T.shape[1]
     for c in prange(U.shape[0]):
-        ux = np.empty(S)
-        uy = np.empty(S)
-        uz = np.empty(S)
-        N = np.empty(S)
-        D = np.empty((2, 3 * M))
-        Dc = np.empty((2, 3 * M))
-        G2 = np.empty((2 * M, 2))
-        Phi = np.empty((2, 2))
-        J = np.empty((2, 6))
-        inf5 = np.empty(5)
+        ux, uy, uz, N, D, Dc, G2, Phi, J, inf5 = _scratch3(S, M)
         _aft3d_contact(c, U, T, W, k, mu, kn, n0, tol, max_cycles, want_jac, fhat, dF, fout, info,
                        ux, uy, uz, N, D, Dc, G2, Phi, J, inf5)

@@ -384,6 +384,12 @@ def _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles,
 
 
 @kernel
+def _scratch(S, M):
+    """The scratch arrays of :func:`_aft_contact` for ``S`` samples and ``M`` coefficients."""
+    return np.empty(S), np.empty(S), np.empty((2, 2 * M)), np.empty(5), np.empty(3)
+
+
+@kernel
 def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout, info):
     """Alternating frequency-time evaluation of every contact (one thread; see :func:`aft_eval_parallel`).
 
@@ -429,11 +435,7 @@ def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_j
     """
     S = T.shape[0]
     M = T.shape[1]
-    ux = np.empty(S)
-    uy = np.empty(S)
-    D = np.empty((2, 2 * M))
-    inf5 = np.empty(5)
-    st = np.empty(3)
+    ux, uy, D, inf5, st = _scratch(S, M)
     for c in range(U.shape[0]):
         _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
                      info, ux, uy, D, inf5, st)
@@ -453,10 +455,6 @@ def aft_eval_parallel(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycle
     S = T.shape[0]
     M = T.shape[1]
     for c in prange(U.shape[0]):
-        ux = np.empty(S)
-        uy = np.empty(S)
-        D = np.empty((2, 2 * M))
-        inf5 = np.empty(5)
-        st = np.empty(3)
+        ux, uy, D, inf5, st = _scratch(S, M)
         _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
                      info, ux, uy, D, inf5, st)
