@@ -37,6 +37,10 @@ a segment the contact restarts from ``f = 0`` at the (linearly
 interpolated) crossing, so that the events are located to second order.
 The normal load is given, not an unknown.
 
+Threads: from :data:`PARALLEL_MIN_CONTACTS` contacts on, the contacts are shared among
+Numba's threads (``NUMBA_NUM_THREADS``, ``numba.set_num_threads`` in the calling thread), with
+bit for bit the results of one thread (``docs/mhb.md``, "Threads in the AFT").
+
 Real layout of the harmonics (``M = 2H + 1`` per coordinate):
 ``[U_0, Re U_1, Im U_1, ..., Re U_H, Im U_H]`` with
 ``u(theta) = U_0 + Re sum_h U_h e^{i h theta}``; :func:`pack_harmonics` and
@@ -79,7 +83,8 @@ _PARALLEL_LOCK = threading.Lock()
 def _run(serial, parallel, n: int, *args) -> None:
     """``parallel(*args)`` for ``n >= PARALLEL_MIN_CONTACTS`` contacts with more than one Numba
     thread in the calling thread and no other parallel AFT running, else ``serial(*args)``;
-    the two give bit for bit the same outputs."""
+    the two give bit for bit the same outputs.  The contact count is tested first:
+    ``numba.get_num_threads()`` starts Numba's thread pool, which a small model never needs."""
     if n >= PARALLEL_MIN_CONTACTS and numba.get_num_threads() > 1 and _PARALLEL_LOCK.acquire(blocking=False):
         try:
             parallel(*args)

@@ -148,7 +148,8 @@ def test_from_other_threads(monkeypatch, spy, threads):
 def test_concurrent_calls_with_the_workqueue_layer():
     """Numba's workqueue threading layer aborts the process on concurrent parallel regions
     (measured: SIGABRT, "Concurrent access has been detected"); three Python threads
-    evaluating many-contact AFTs at once run to the end with the same results."""
+    evaluating many-contact AFTs at once run to the end with the same results.  Before that,
+    a one-contact AFT has not started Numba's thread pool (no threading layer yet)."""
     code = textwrap.dedent(f"""
         import threading, numpy as np, numba
         from oscillator.balance import aft as A
@@ -156,6 +157,12 @@ def test_concurrent_calls_with_the_workqueue_layer():
         A.PARALLEL_MIN_CONTACTS = 2
         cs = [ModalContact(np.zeros((1, 2)), 20.0, 0.5, 0.5 + 0.1 * i) for i in range(8)]
         U = np.random.default_rng(1).normal(size=(8, 2, {2 * H + 1}))
+        A.AFT(cs[:1], {H}, {S})(U[:1])
+        try:                                   # one contact: Numba's thread pool is not started
+            numba.threading_layer()
+            raise SystemExit("a thread pool for one contact")
+        except ValueError:
+            pass
         ref = A.AFT(cs, {H}, {S})(U)[0].copy()
         assert numba.threading_layer() == "workqueue"
         bad = []
