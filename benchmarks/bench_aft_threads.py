@@ -1,7 +1,7 @@
 """AFT evaluation time vs number of contacts: one thread vs Numba's threads, with and without the Jacobian.
 
 ``oscillator.balance.aft.AFT`` evaluates its contacts independently; from
-``PARALLEL_MIN_CONTACTS`` contacts on it shares them among Numba's threads (``prange``,
+``PARALLEL_MIN_SAMPLES`` (contacts x samples) on it shares them among Numba's threads (``prange``,
 ``docs/mhb.md``, "Threads in the AFT").  Per case (2D or 3D contacts, ``H``, ``S``, ``C``
 contacts) this prints the time of one evaluation ``AFT(U, want_jac)`` [ms] with
 
@@ -9,11 +9,13 @@ contacts) this prints the time of one evaluation ``AFT(U, want_jac)`` [ms] with
 * ``par1``, ``par2``: the parallel kernel with 1 and 2 Numba threads (``numba.set_num_threads``);
 * ``auto``: what ``AFT.__call__`` chooses (the threshold) with 2 threads;
 
-each with the Jacobian (``jac``) and without (``nojac``, the forces only), the best of
-``--repeat`` runs of ``--evals`` evaluations.  The contacts are in stick-slip (2D: isotropic
+each with the Jacobian and without (``-nj``, the forces only), the best of ``--repeat`` runs of
+``--evals`` evaluations, the modes interleaved in every repetition.  ``x2thr``: serial / par2 (with
+the Jacobian); ``jac/nojac``: serial with / without the Jacobian.  The contacts are in stick-slip (2D: isotropic
 ``k = 20``, ``mu n`` a third of the stuck force amplitude; 3D: ``kn = 40``, a preload that lets a
 quarter of them open during part of the cycle), with random harmonics (seeded).  Before the
-table it checks that all the kernels give bit for bit the same forces.  No assertions on time.
+table it checks that all the kernels give bit for bit the same forces (and, with the Jacobian, the
+same ``dF`` and ``info``).  No assertions on time.
 
 Threads: at most ``min(2, NUMBA_NUM_THREADS)``.  Machine load: the load average is printed.
 
@@ -65,15 +67,22 @@ def _forced(mode: str):
     return run
 
 
-def time_eval(aft, U, want_jac: bool, evals: int, repeat: int) -> float:
-    """Best time of one evaluation [ms]."""
-    best = np.inf
+def time_modes(aft, U, runs: dict, evals: int, repeat: int) -> dict:
+    """Best time of one evaluation [ms] per ``(mode, want_jac)`` of ``runs`` (mode -> (run, threads)),
+    the modes interleaved in every repetition (so that they see the same machine load)."""
+    from oscillator.balance import aft as A
+
+    best = {}
     for _ in range(repeat):
-        t = time.perf_counter()
-        for _ in range(evals):
-            aft(U, want_jac)
-        best = min(best, (time.perf_counter() - t) / evals)
-    return best * 1e3
+        for mode, (run, nt) in runs.items():
+            A._run = run
+            numba.set_num_threads(nt)
+            for jac in (True, False):
+                t = time.perf_counter()
+                for _ in range(evals):
+                    aft(U, jac)
+                best[mode, jac] = min(best.get((mode, jac), np.inf), (time.perf_counter() - t) / evals * 1e3)
+    return best
 
 
 def main() -> None:
@@ -82,8 +91,8 @@ def main() -> None:
     ap.add_argument("--harmonics", type=int, nargs="+", default=[5, 7])
     ap.add_argument("--samples", type=int, default=256)
     ap.add_argument("--kinds", nargs="+", choices=["2d", "3d"], default=["2d", "3d"])
-    ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--evals", type=int, default=0, help="evaluations per run (default: about 0.1 s)")
+    ap.add_argument("--repeat", type=int, default=10)
+    ap.add_argument("--evals", type=int, default=0, help="evaluations per run (default: about 30 ms)")
     smoke.tiny(ap, contacts=[1, 3], harmonics=[2], samples=32, repeat=1, evals=1)
     args = ap.parse_args()
 
@@ -91,7 +100,7 @@ def main() -> None:
 
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
     print(f"load average {os.getloadavg()[0]:.2f} (2 cores); Numba threads up to {threads}; "
-          f"PARALLEL_MIN_CONTACTS = {A.PARALLEL_MIN_CONTACTS}; S = {args.samples}")
+          f"PARALLEL_MIN_SAMPLES = {A.PARALLEL_MIN_SAMPLES} (contacts x S); S = {args.samples}")
     keep = A._run
     rows = []
     try:
@@ -101,19 +110,24 @@ def main() -> None:
                 for C in args.contacts:
                     cs, U = contacts_and_motion(C, d, H)
                     aft = A.AFT(cs, H, args.samples)
+                    runs = {"serial": (_forced("serial"), 1), "par1": (_forced("par"), 1),
+                            "par2": (_forced("par"), threads), "auto": (keep, threads)}
                     ref = None
-                    t = {}
-                    for mode, nt in (("serial", 1), ("par1", 1), ("par2", threads), ("auto", threads)):
-                        A._run = keep if mode == "auto" else _forced(mode[:3])
+                    for mode, (run, nt) in runs.items():
+                        A._run = run
                         numba.set_num_threads(nt)
                         for jac in (True, False):
-                            fhat = aft(U, jac)[0].copy()           # also compiles / loads the cache
-                            if ref is None:
-                                ref = fhat
-                            if not np.array_equal(fhat, ref):
+                            fhat, dF = aft(U, jac)                  # also compiles / loads the cache
+                            out = {"fhat": fhat.copy(), "info": aft.info.copy()}
+                            if jac:
+                                out["dF"] = dF.copy()
+                            ref = ref or out
+                            if not all(np.array_equal(out[k], ref[k]) for k in out):
                                 raise SystemExit(f"{kind} H={H} C={C}: {mode} jac={jac} differs from serial")
-                            ev = args.evals or max(1, int(0.1 / max(time_eval(aft, U, jac, 1, 1) * 1e-3, 1e-6)))
-                            t[mode, jac] = time_eval(aft, U, jac, ev, args.repeat)
+                    t0 = time.perf_counter()
+                    aft(U)
+                    ev = args.evals or max(1, int(0.03 / max(time.perf_counter() - t0, 1e-6)))
+                    t = time_modes(aft, U, runs, ev, args.repeat)
                     rows.append((kind, H, C, t))
                     print(f"{kind} H={H} C={C:4d} done", flush=True, file=sys.stderr)
     finally:

@@ -107,7 +107,8 @@ def _steady3(ux, uy, N, T, W, k, mu, kn, U0x, U0y, tol, max_cycles, want_jac, D,
     """Periodic tangential state (the convention of ``_aft_kernels._steady``).
 
     ``D`` (2, 3M) out: ``ds/dp`` along the plain transient from the mean-free
-    start (only with ``want_jac``; the force path is the same either way).  ``info`` (5,) out: ``[cycles, converged, slipping, residual, newton]``.
+    start (only with ``want_jac``; the force path is the same either way).
+    ``info`` (5,) out: ``[cycles, converged, slipping, residual, newton]``.
     Returns ``(sx, sy)``.
     """
     S = ux.shape[0]

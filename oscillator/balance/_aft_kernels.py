@@ -15,7 +15,8 @@ period map), and returns the Fourier coefficients of the force and their
 exact Jacobian with respect to the displacement coefficients
 (:func:`_final_pass`; skipped without ``want_jac``).  One contact is
 :func:`_aft_contact`; :func:`aft_eval_parallel` runs the same per-contact
-loop over Numba's threads (``prange``), with bit for bit the same results.  The convention for the steady state is documented in
+loop over Numba's threads (``prange``), with bit for bit the same results.  The
+convention for the steady state is documented in
 ``docs/mhb.md``.
 """
 

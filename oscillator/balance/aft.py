@@ -37,7 +37,7 @@ a segment the contact restarts from ``f = 0`` at the (linearly
 interpolated) crossing, so that the events are located to second order.
 The normal load is given, not an unknown.
 
-Threads: from :data:`PARALLEL_MIN_CONTACTS` contacts on, the contacts are shared among
+Threads: from :data:`PARALLEL_MIN_SAMPLES` (contacts x samples) on, the contacts are shared among
 Numba's threads (``NUMBA_NUM_THREADS``, ``numba.set_num_threads`` in the calling thread), with
 bit for bit the results of one thread (``docs/mhb.md``, "Threads in the AFT").
 
@@ -63,15 +63,16 @@ from ..model.contacts import ModalContact, kernel_stiffness
 from ._aft3d_kernels import aft3d_eval, aft3d_eval_parallel
 from ._aft_kernels import aft_eval, aft_eval_parallel
 
-__all__ = ["AFT", "ISO3", "PARALLEL_MIN_CONTACTS", "aft_forces", "pack_harmonics", "unpack_harmonics"]
+__all__ = ["AFT", "ISO3", "PARALLEL_MIN_SAMPLES", "aft_forces", "pack_harmonics", "unpack_harmonics"]
 
 #: The kind of a 3D contact (``kn``, ``n0``; isotropic ``k``, exact law) in :attr:`AFT.kind`.
 ISO3 = 4
 
-#: Contacts (of one kind group, 2D or 3D) from which an evaluation shares its contacts among
-#: Numba's threads; below it one thread (a thread launch costs more than it saves).  Read at
-#: every call (a test may lower it).  Measured in ``benchmarks/bench_aft_threads.py``.
-PARALLEL_MIN_CONTACTS = 8
+#: Work (contacts x samples per period, of one kind group: 2D or 3D contacts) from which an
+#: evaluation shares its contacts among Numba's threads: 8 contacts at S = 256, 32 at S = 64.
+#: Below it one thread (the launch and the wait for a second thread cost more than they save).
+#: Read at every call (a test may lower it).  Measured in ``benchmarks/bench_aft_threads.py``.
+PARALLEL_MIN_SAMPLES = 2048
 
 #: One parallel AFT region at a time in a process: another Python thread (a Dask worker running
 #: several tasks) that finds it taken runs its evaluation in its own thread instead.  Numba's
@@ -80,12 +81,12 @@ PARALLEL_MIN_CONTACTS = 8
 _PARALLEL_LOCK = threading.Lock()
 
 
-def _run(serial, parallel, n: int, *args) -> None:
-    """``parallel(*args)`` for ``n >= PARALLEL_MIN_CONTACTS`` contacts with more than one Numba
-    thread in the calling thread and no other parallel AFT running, else ``serial(*args)``;
-    the two give bit for bit the same outputs.  The contact count is tested first:
+def _run(serial, parallel, work: int, *args) -> None:
+    """``parallel(*args)`` for ``work >= PARALLEL_MIN_SAMPLES`` (contacts x samples) with more
+    than one Numba thread in the calling thread and no other parallel AFT running, else
+    ``serial(*args)``; the two give bit for bit the same outputs.  The work is tested first:
     ``numba.get_num_threads()`` starts Numba's thread pool, which a small model never needs."""
-    if n >= PARALLEL_MIN_CONTACTS and numba.get_num_threads() > 1 and _PARALLEL_LOCK.acquire(blocking=False):
+    if work >= PARALLEL_MIN_SAMPLES and numba.get_num_threads() > 1 and _PARALLEL_LOCK.acquire(blocking=False):
         try:
             parallel(*args)
         finally:
@@ -211,14 +212,14 @@ class AFT:
         ``want_jac=False`` skips the Jacobian: ``dF`` is then not written (it keeps the
         Jacobian of the last evaluation that computed one); ``fhat``, ``info`` and the force
         samples are bit for bit those of ``want_jac=True``.  Many contacts run in Numba's
-        threads (:data:`PARALLEL_MIN_CONTACTS`, ``docs/mhb.md``, "Threads in the AFT"), with
+        threads (:data:`PARALLEL_MIN_SAMPLES`, ``docs/mhb.md``, "Threads in the AFT"), with
         the same results as one thread.
         """
         want_jac = bool(want_jac)
+        tail = (self.tol, self.max_cycles, want_jac)
         if self.d == 2:
-            _run(aft_eval, aft_eval_parallel, self.C, np.ascontiguousarray(U), self.T, self.W, self.Fs, self.Fm,
-                 self.Lam, self.kind, self.kpar, self.sub, self.tol, self.max_cycles, want_jac, self.fhat, self.dF,
-                 self.fout, self.info)
+            _run(aft_eval, aft_eval_parallel, self.C * self.S, np.ascontiguousarray(U), self.T, self.W, self.Fs,
+                 self.Fm, self.Lam, self.kind, self.kpar, self.sub, *tail, self.fhat, self.dF, self.fout, self.info)
             return self.fhat, self.dF
         M = self.M
         self.fhat[:] = 0.0
@@ -227,8 +228,8 @@ class AFT:
             self.dF[:] = 0.0
         if self.i2.size:
             fh, dF, fo, inf = self.b2
-            _run(aft_eval, aft_eval_parallel, self.i2.size, np.ascontiguousarray(U[self.i2, :2]), self.T, self.W,
-                 *self.p2, self.tol, self.max_cycles, want_jac, fh, dF, fo, inf)
+            _run(aft_eval, aft_eval_parallel, self.i2.size * self.S, np.ascontiguousarray(U[self.i2, :2]), self.T,
+                 self.W, *self.p2, *tail, fh, dF, fo, inf)
             self.fhat[self.i2, :2] = fh
             if want_jac:
                 self.dF[self.i2, :2 * M, :2 * M] = dF
@@ -236,8 +237,8 @@ class AFT:
             self.info[self.i2] = inf
         if self.i3.size:
             fh, dF, fo, inf = self.b3
-            _run(aft3d_eval, aft3d_eval_parallel, self.i3.size, np.ascontiguousarray(U[self.i3]), self.T, self.W,
-                 *self.p3, self.tol, self.max_cycles, want_jac, fh, dF, fo, inf)
+            _run(aft3d_eval, aft3d_eval_parallel, self.i3.size * self.S, np.ascontiguousarray(U[self.i3]), self.T,
+                 self.W, *self.p3, *tail, fh, dF, fo, inf)
             self.fhat[self.i3] = fh
             if want_jac:
                 self.dF[self.i3] = dF

@@ -3,8 +3,8 @@
 Reference: the one-thread evaluation (``aft_eval`` / ``aft3d_eval``) and the evaluation with
 the Jacobian; every comparison is exact (``array_equal``): each contact is computed by the
 same kernel code with its own scratch and writes only its own rows, and the force path does
-not depend on ``want_jac``.  ``PARALLEL_MIN_CONTACTS`` is lowered so that a few contacts
-take the parallel path.
+not depend on ``want_jac``.  ``PARALLEL_MIN_SAMPLES`` (contacts x samples) is lowered so
+that a few contacts take the parallel path.
 """
 
 from __future__ import annotations
@@ -78,11 +78,11 @@ def test_parallel_equals_serial_bit_for_bit(case, monkeypatch, spy, threads):
     """Every output of the threaded evaluation (forces, Jacobians, samples, info) equals the
     one-thread evaluation exactly, over a mix of stick-slip, slip, anisotropic, separating,
     free, stuck and open 3D contacts."""
-    monkeypatch.setattr(A, "PARALLEL_MIN_CONTACTS", 10 ** 9)
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", 10 ** 9)
     aft, serial = _evaluate(CASES[case])
     assert spy == []
     assert {"stick-slip", "separating", "free", "stuck"} <= set(aft.regimes())
-    monkeypatch.setattr(A, "PARALLEL_MIN_CONTACTS", 2)
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", 2 * S)
     _, par = _evaluate(CASES[case])
     assert sorted(set(spy)) == (["aft3d_eval_parallel", "aft_eval_parallel"] if case == "mixed"
                                 else ["aft_eval_parallel"])
@@ -95,7 +95,7 @@ def test_parallel_equals_serial_bit_for_bit(case, monkeypatch, spy, threads):
 def test_without_jacobian_same_forces_and_no_jacobian_work(case, parallel, monkeypatch, threads):
     """``want_jac=False``: forces, samples and info bit for bit those with the Jacobian, and
     ``dF`` is not written (before issue 20 the kernels built it anyway)."""
-    monkeypatch.setattr(A, "PARALLEL_MIN_CONTACTS", 2 if parallel else 10 ** 9)
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", 2 * S if parallel else 10 ** 9)
     aft, ref = _evaluate(CASES[case])
     aft.dF[:] = 7.0
     fhat, dF = aft(_motion(CASES[case]), want_jac=False)
@@ -106,9 +106,9 @@ def test_without_jacobian_same_forces_and_no_jacobian_work(case, parallel, monke
 
 @needs_threads
 def test_thread_count_and_threshold_are_respected(monkeypatch, spy, threads):
-    """One Numba thread (``numba.set_num_threads(1)``) or fewer contacts than the threshold:
-    the one-thread kernel; otherwise the parallel one."""
-    monkeypatch.setattr(A, "PARALLEL_MIN_CONTACTS", len(C2))
+    """One Numba thread (``numba.set_num_threads(1)``) or less work (contacts x samples) than
+    the threshold: the one-thread kernel; otherwise the parallel one."""
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", len(C2) * S)
     numba.set_num_threads(1)
     _evaluate(C2)
     assert spy == []
@@ -123,7 +123,7 @@ def test_thread_count_and_threshold_are_respected(monkeypatch, spy, threads):
 def test_from_other_threads(monkeypatch, spy, threads):
     """From a non-main thread the evaluation is the same; while another thread holds the
     parallel region, a caller runs its contacts in its own thread (no second region)."""
-    monkeypatch.setattr(A, "PARALLEL_MIN_CONTACTS", 2)
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", 2 * S)
     _, ref = _evaluate(C2)
     out = {}
 
@@ -154,7 +154,7 @@ def test_concurrent_calls_with_the_workqueue_layer():
         import threading, numpy as np, numba
         from oscillator.balance import aft as A
         from oscillator.model import ModalContact
-        A.PARALLEL_MIN_CONTACTS = 2
+        A.PARALLEL_MIN_SAMPLES = {2 * S}
         cs = [ModalContact(np.zeros((1, 2)), 20.0, 0.5, 0.5 + 0.1 * i) for i in range(8)]
         U = np.random.default_rng(1).normal(size=(8, 2, {2 * H + 1}))
         A.AFT(cs[:1], {H}, {S})(U[:1])
