@@ -69,9 +69,10 @@ __all__ = ["AFT", "ISO3", "PARALLEL_MIN_SAMPLES", "aft_forces", "pack_harmonics"
 ISO3 = 4
 
 #: Work (contacts x samples per period, of one kind group: 2D or 3D contacts) from which an
-#: evaluation shares its contacts among Numba's threads: 8 contacts at S = 256, 32 at S = 64.
-#: Below it one thread (the launch and the wait for a second thread cost more than they save).
-#: Read at every call (a test may lower it).  Measured in ``benchmarks/bench_aft_threads.py``.
+#: evaluation of 2 contacts or more shares them among Numba's threads: 8 contacts at S = 256,
+#: 32 at S = 64.  Below it one thread (the launch and the wait for a second thread cost more
+#: than they save).  Read at every call (a test may lower it).  Measured in
+#: ``benchmarks/bench_aft_threads.py``.
 PARALLEL_MIN_SAMPLES = 2048
 
 #: One parallel AFT region at a time in a process: another Python thread (a Dask worker running
@@ -81,12 +82,13 @@ PARALLEL_MIN_SAMPLES = 2048
 _PARALLEL_LOCK = threading.Lock()
 
 
-def _run(serial, parallel, work: int, *args) -> None:
-    """``parallel(*args)`` for ``work >= PARALLEL_MIN_SAMPLES`` (contacts x samples) with more
-    than one Numba thread in the calling thread and no other parallel AFT running, else
+def _run(serial, parallel, contacts: int, samples: int, *args) -> None:
+    """``parallel(*args)`` for 2 contacts or more and ``contacts * samples >= PARALLEL_MIN_SAMPLES``
+    with more than one Numba thread in the calling thread and no other parallel AFT running, else
     ``serial(*args)``; the two give bit for bit the same outputs.  The work is tested first:
     ``numba.get_num_threads()`` starts Numba's thread pool, which a small model never needs."""
-    if work >= PARALLEL_MIN_SAMPLES and numba.get_num_threads() > 1 and _PARALLEL_LOCK.acquire(blocking=False):
+    if contacts > 1 and contacts * samples >= PARALLEL_MIN_SAMPLES and numba.get_num_threads() > 1 \
+            and _PARALLEL_LOCK.acquire(blocking=False):
         try:
             parallel(*args)
         finally:
@@ -218,7 +220,7 @@ class AFT:
         want_jac = bool(want_jac)
         tail = (self.tol, self.max_cycles, want_jac)
         if self.d == 2:
-            _run(aft_eval, aft_eval_parallel, self.C * self.S, np.ascontiguousarray(U), self.T, self.W, self.Fs,
+            _run(aft_eval, aft_eval_parallel, self.C, self.S, np.ascontiguousarray(U), self.T, self.W, self.Fs,
                  self.Fm, self.Lam, self.kind, self.kpar, self.sub, *tail, self.fhat, self.dF, self.fout, self.info)
             return self.fhat, self.dF
         M = self.M
@@ -228,7 +230,7 @@ class AFT:
             self.dF[:] = 0.0
         if self.i2.size:
             fh, dF, fo, inf = self.b2
-            _run(aft_eval, aft_eval_parallel, self.i2.size * self.S, np.ascontiguousarray(U[self.i2, :2]), self.T,
+            _run(aft_eval, aft_eval_parallel, self.i2.size, self.S, np.ascontiguousarray(U[self.i2, :2]), self.T,
                  self.W, *self.p2, *tail, fh, dF, fo, inf)
             self.fhat[self.i2, :2] = fh
             if want_jac:
@@ -237,7 +239,7 @@ class AFT:
             self.info[self.i2] = inf
         if self.i3.size:
             fh, dF, fo, inf = self.b3
-            _run(aft3d_eval, aft3d_eval_parallel, self.i3.size * self.S, np.ascontiguousarray(U[self.i3]), self.T,
+            _run(aft3d_eval, aft3d_eval_parallel, self.i3.size, self.S, np.ascontiguousarray(U[self.i3]), self.T,
                  self.W, *self.p3, *tail, fh, dF, fo, inf)
             self.fhat[self.i3] = fh
             if want_jac:

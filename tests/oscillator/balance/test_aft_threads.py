@@ -106,8 +106,8 @@ def test_without_jacobian_same_forces_and_no_jacobian_work(case, parallel, monke
 
 @needs_threads
 def test_thread_count_and_threshold_are_respected(monkeypatch, spy, threads):
-    """One Numba thread (``numba.set_num_threads(1)``) or less work (contacts x samples) than
-    the threshold: the one-thread kernel; otherwise the parallel one."""
+    """One Numba thread (``numba.set_num_threads(1)``), less work (contacts x samples) than
+    the threshold or a single contact: the one-thread kernel; otherwise the parallel one."""
     monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", len(C2) * S)
     numba.set_num_threads(1)
     _evaluate(C2)
@@ -116,6 +116,9 @@ def test_thread_count_and_threshold_are_respected(monkeypatch, spy, threads):
     _evaluate(C2[:-1])
     assert spy == []
     _evaluate(C2)
+    assert spy == ["aft_eval_parallel"]
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", S)       # one contact is never split
+    _evaluate(C2[:1])
     assert spy == ["aft_eval_parallel"]
 
 
