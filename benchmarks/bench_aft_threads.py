@@ -62,7 +62,7 @@ def contacts_and_motion(C: int, d: int, H: int, seed: int = 0):
 
 
 def _forced(mode: str):
-    def run(serial, parallel, n, *args):
+    def run(serial, parallel, contacts, samples, *args):  # as aft._run
         (parallel if mode == "par" else serial)(*args)
     return run
 

@@ -38,7 +38,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from scipy.integrate import solve_ivp
@@ -294,15 +294,25 @@ def test_runs_equal_the_segment_update(u, data):
 
 @settings(**HYP)
 @given(u=paths3(), angle=_finite(0.0, 2 * math.pi), shift=_finite(-1.0, 1.0))
+# found by CI (2026-12-24): u_z at -0.1 makes n0 + kn u_z rounding noise (2e-16 N), the slip limit
+# 1e-16 N, and the rotated force differed by 8e-11 of it (1.7e-27 N).  The example is that path as
+# printed (9 digits; the exact floats were not recovered), u_z one ulp above -0.1 so it slips
+@example(u=np.array([[3e-3, 0.0, np.nextafter(-0.1, 0.0)], [3e-3, 7.06027609e-09, np.nextafter(-0.1, 0.0)]]),
+         angle=0.25, shift=0.0)
 def test_rotation_and_translation(u, angle, shift):
-    """Isotropic kt: rotating / translating the tangential plane rotates the force."""
+    """Isotropic kt: rotating / translating the tangential plane rotates the force.
+
+    Tolerance 1e-11 of the largest slip limit, with a floor: the normal force ``n0 + kn u_z``
+    is known to ``eps (n0 + kn |u_z|)`` only (rounding), so a limit near that noise, and the
+    tangential force on it, are defined to ``mu`` times it (4 eps of it here)."""
     Q = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
     c = Contact3D(KT, KN, MU, N0)
     a = c.simulate_path(u)
     v = u.copy()
     v[:, :2] = u[:, :2] @ Q.T + shift
     b = c.simulate_path(v)
-    np.testing.assert_allclose(b.f[:, :2], a.f[:, :2] @ Q.T, rtol=0, atol=1e-11 * rmax(u))
+    noise = 4 * np.finfo(float).eps * MU * (N0 + KN * float(np.max(np.abs(u[:, 2]))))
+    np.testing.assert_allclose(b.f[:, :2], a.f[:, :2] @ Q.T, rtol=0, atol=1e-11 * rmax(u) + noise)
     np.testing.assert_allclose(b.energy, a.energy, rtol=1e-9, atol=1e-11 * rmax(u) ** 2 / KT)
 
 
