@@ -174,8 +174,14 @@ def main() -> None:
           f"load average {os.getloadavg()[0]:.2f}; oscillator from "
           f"{os.path.dirname(o.__file__)}")
     t = time.perf_counter()
-    for sp in ("contact", "modal"):                                          # warm-up (JIT / cache load)
+    # warm-up (JIT / cache load): both formulations, 2D and 3D contacts, the AFT on one thread and
+    # (8 contacts x S = 256: aft.PARALLEL_MIN_SAMPLES) on Numba's threads
+    for sp in ("contact", "modal"):
         run_case(model(3, 2), "3x2", a.harmonics, a.samples, 3, counter, sp)
+        run_case(model(3, 8), "3x8", a.harmonics, a.samples, 3, counter, sp)
+        for C in (2, 8):
+            run_case(o.model.friction_beam(C, n_modes=4), f"FE 4x{C}", a.fe_harmonics, a.samples, 3, counter, sp,
+                     band=(0.97, 1.01))
     print(f"  (warm-up above, {time.perf_counter() - t:.1f} s)")
     print("  unknowns: contact space (d C M); solved: the formulation's (modal: N M); LU: one LAPACK LU of\n"
           "  the solved size + 1 and of the contact-space size + 1")

@@ -89,8 +89,9 @@ class InterfaceSettings:
 
 
 #: The full-size model of the report (not quick): 100 3D contact nodes (50 sections of 2), 20 modes.
-#: The whole section took 561 s on the shared 2-core machine with the MHB solver of before issue 20's
-#: speed-up (2.5-8 s per branch point; measured); lower the size here for a faster full report.
+#: The whole section takes 41 s on the 2-core machine (MHB in modal space, 45-48 ms per branch point;
+#: most of it time integration; 561 s with the contact-space solver of before); lower the size here
+#: for a faster full report.
 FULL = InterfaceSettings(n_contacts=100, n_across=2, n_modes=20, preloads=(100.0, 200.0, 400.0), grid_points=11)
 #: The coarse model of quick mode: 10 contact nodes along the centre line, 16 modes (stuck-limit
 #: truncation error 0.32 % on the first mode, 0.43 % at most on the first three).
