@@ -19,6 +19,9 @@ multi_harmonic_balance, mhb_point, MHBResult, MHBPoint, aft_forces
     Multi-harmonic balance with alternating frequency-time evaluation of the
     exact contact law: several contacts, anisotropic stiffness, time-varying
     normal load (``docs/mhb.md``).
+nonlinear_mode, NonlinearMode
+    Nonlinear modes (backbones: frequency and modal damping ratio vs modal
+    amplitude) by EPMC with the exact contact laws (``docs/nlmode.md``).
 time_integrate_contacts, ContactsTimeIntResult
     Direct time integration of the same general model (its arbiter).
 ModalContact, load_modal_model
@@ -49,6 +52,7 @@ from .balance.continuation import Branch, NewtonResult, newton, trace_branch
 from .balance.describing import (DFProvider, ExactProvider, FunctionProvider, PathProvider,
                                  TableProvider, default_provider)
 from .balance.multi import mhb_point, multi_harmonic_balance
+from .balance.nlmode import NonlinearMode, NonlinearModePoint, nonlinear_mode
 from .balance.results import FRFResult, HBPoint, MHBPoint, MHBResult, Peak
 from .balance.single import (FIG8_LOADS, OptimumResult, frequency_grid, frequency_sweep,
                              harmonic_balance, hb_point, optimal_normal_load)
@@ -88,6 +92,8 @@ __all__ = [
     "ModalContact",
     "ModalSystem",
     "NewtonResult",
+    "NonlinearMode",
+    "NonlinearModePoint",
     "OptimumResult",
     "PathProvider",
     "ReproduceResult",
@@ -117,6 +123,7 @@ __all__ = [
     "mhb_point",
     "multi_harmonic_balance",
     "newton",
+    "nonlinear_mode",
     "optimal_normal_load",
     "resolve_contact",
     "reproduce",

@@ -17,6 +17,8 @@ Modules (each imports only the ones above it in this list, the model layer
   :func:`optimal_normal_load`).
 * :mod:`~oscillator.balance.multi`: multi-harmonic balance (:func:`mhb_point`,
   :func:`multi_harmonic_balance`; ``docs/mhb.md``).
+* :mod:`~oscillator.balance.nlmode`: nonlinear modes by EPMC (:func:`nonlinear_mode`;
+  ``docs/nlmode.md``).
 
 Numba kernels: ``_describing_kernels``,
 ``_hb_kernels``, ``_aft_kernels``, ``_mhb_kernels`` (and the differentiated
@@ -29,6 +31,7 @@ from .describing import (REGIMES, DFProvider, ExactProvider, FunctionProvider, P
                          TableProvider, default_provider, regime_of)
 from .frf import FRFProblem, FRFTrace, trace_frf
 from .multi import MHBProblem, mhb_point, multi_harmonic_balance
+from .nlmode import EPMCProblem, NonlinearMode, NonlinearModePoint, nonlinear_mode
 from .results import FRFResult, HBPoint, MHBPoint, MHBResult, Peak
 from .single import (FIG8_LOADS, HBProblem, OptimumResult, frequency_grid, frequency_sweep,
                      harmonic_balance, hb_point, optimal_normal_load)
@@ -40,6 +43,7 @@ __all__ = [
     "Branch",
     "BranchPoint",
     "DFProvider",
+    "EPMCProblem",
     "ExactProvider",
     "FRFProblem",
     "FRFResult",
@@ -51,6 +55,8 @@ __all__ = [
     "MHBProblem",
     "MHBResult",
     "NewtonResult",
+    "NonlinearMode",
+    "NonlinearModePoint",
     "OptimumResult",
     "PathProvider",
     "Peak",
@@ -65,6 +71,7 @@ __all__ = [
     "mhb_point",
     "multi_harmonic_balance",
     "newton",
+    "nonlinear_mode",
     "optimal_normal_load",
     "regime_of",
     "tangent",

@@ -1,0 +1,430 @@
+"""Nonlinear modes of friction-damped structures: the extended periodic motion concept (EPMC).
+
+Krack (2015): the autonomous system (no excitation) with an artificial
+negative mass-proportional damping ``-xi M q'`` that makes the damped motion
+periodic,
+
+.. math::
+
+    m_r (\\ddot q_r + (2 \\zeta_r \\omega_r - \\xi) \\dot q_r + \\omega_r^2 q_r)
+    + \\sum_c \\boldsymbol\\phi_{cr}^T \\mathbf f_c(\\boldsymbol\\Phi^T \\mathbf q) = 0 ,
+
+solved by multi-harmonic balance in modal space (harmonics ``h = 0..H`` of the
+unknown ``omega``, the exact 2D/3D contact laws by AFT with their analytic
+Jacobian, :class:`oscillator.balance.aft.AFT`, every contact of the model):
+
+.. math::
+
+    \\mathbf D_h(\\omega, \\xi) \\mathbf q_h + \\boldsymbol\\Phi \\mathbf F_h(\\boldsymbol\\Phi^T\\mathbf q) = 0,\\qquad
+    D_{h,r} = m_r(\\omega_r^2 - h^2\\omega^2) + i h \\omega m_r (2\\zeta_r\\omega_r - \\xi) .
+
+Unknowns: the modal harmonics ``q`` (``N (2H + 1)``) but the fundamental of
+the followed mode ``K``, whose cosine is the modal amplitude ``a`` (the
+continuation parameter, followed in ``log a``) and whose sine is zero (the
+phase normalisation), plus ``omega`` and ``xi`` in their two slots.  The modal
+damping ratio is ``D = xi / (2 omega)``; ``xi`` injects per cycle the energy the
+viscous damping and the contacts dissipate.
+
+Scaling (as :class:`oscillator.balance.mhb_problem.ModalMHBProblem`): ``x[r M + m]
+= s_r q[r, m]`` with ``s_r`` the power of two nearest the dimensionless contact
+displacement per unit ``q_r``; the residual of mode ``r`` is ``s_r R_r / k_r``,
+``k_r`` the stuck modal stiffness, so that it is a dimensionless contact
+displacement as in the forced balance (the receptance form ``q - Lambda F`` of the
+forced problem has a pole at the linear mode; the dynamic-stiffness form has none).
+``omega`` and ``xi`` are kept as ``omega / omega_s`` and ``xi / omega_s``
+(``omega_s`` the stuck linear frequency of mode ``K``).
+
+Start: the stuck linear mode (every friction contact stuck, 3D contacts at the
+static preloaded state with their normal spring closed) at an amplitude deep in
+stick, below the requested range; pseudo-arclength continuation
+(:func:`oscillator.balance.continuation.trace_branch`) in ``log a`` through the
+requested amplitudes.  ``docs/nlmode.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, List, Optional
+
+import numpy as np
+
+from contact._law_jac_kernels import FREE, STUCK
+from contact._validation import FrictionInputError, check_int, check_scalar
+
+from ..model.contacts import ModalContact, resolve_contacts
+from ..model.system import ModalSystem
+from ._mhb_kernels import mhb_modal_project
+from .aft import AFT, ISO3, unpack_harmonics
+from .continuation import trace_branch
+from .frf import MODAL_GROUP_NUMBERS, check_mhb_memory, cycle_energy
+
+__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "nonlinear_mode"]
+
+
+@dataclass
+class NonlinearModePoint:
+    """One point of a nonlinear mode (a backbone point).
+
+    Attributes
+    ----------
+    modal_amplitude : float
+        Amplitude of the fundamental harmonic of the followed modal coordinate ``q_K`` [m]
+        (``u = Phi^T q``); its phase is zero (``q_K = a cos(omega t) + ...``).
+    freq_hz : float
+        Frequency of the periodic motion [Hz].
+    damping_ratio : float
+        Modal damping ratio ``D = xi / (2 omega)`` (viscous plus friction).
+    xi : float
+        The artificial negative damping coefficient [1/s].
+    energy_per_cycle : float
+        Energy dissipated per cycle [J], viscous damping plus contacts (= the energy
+        ``-xi M q'`` injects, ``pi omega xi sum_h h^2 m_r |q_rh|^2``).
+    friction_energy_per_cycle : float
+        The contacts' share of it [J].
+    modal_harmonics : ndarray, complex, shape (H + 1, N)
+        ``q(t) = Re sum_h q_h e^{i h omega t}`` [m].
+    harmonics, force_harmonics : ndarray, complex, shape (H + 1, dC)
+        Contact displacements [m] and forces [N] (3D: the normal force ``n``, not ``n - n0``).
+    harmonic_content : ndarray, shape (H + 1,)
+        ``|q_K,h| / |q_K,1|``: the relative amplitude of each harmonic of ``q_K``.
+    contact_regimes : list of str
+        Per contact ``"stuck"``, ``"stick-slip"``, ``"slip"``, ``"separating"`` (3D
+        contact open during part of the cycle), ``"free"``.
+    open_fraction : list of float or None
+        Per contact the fraction of the period it is open (3D), None for 2D contacts.
+    residual : float
+        Newton residual (dimensionless, as the forced balance).
+    iterations : int
+    success : bool
+    """
+
+    modal_amplitude: float
+    freq_hz: float
+    damping_ratio: float
+    xi: float
+    energy_per_cycle: float
+    friction_energy_per_cycle: float
+    modal_harmonics: np.ndarray
+    harmonics: np.ndarray
+    force_harmonics: np.ndarray
+    harmonic_content: np.ndarray
+    contact_regimes: List[str]
+    open_fraction: List[Optional[float]]
+    residual: float
+    iterations: int
+    success: bool
+
+    def to_dict(self) -> dict:
+        """JSON-ready fields (complex harmonics as ``[re, im]`` pairs)."""
+        return {
+            "modal_amplitude": self.modal_amplitude, "freq_hz": self.freq_hz,
+            "damping_ratio": self.damping_ratio, "xi": self.xi,
+            "energy_per_cycle": self.energy_per_cycle,
+            "friction_energy_per_cycle": self.friction_energy_per_cycle,
+            "harmonic_content": [float(v) for v in self.harmonic_content],
+            "contact_regimes": list(self.contact_regimes),
+            "open_fraction": list(self.open_fraction),
+            "residual": self.residual, "iterations": self.iterations, "success": self.success,
+        }
+
+
+@dataclass
+class NonlinearMode:
+    """A nonlinear mode: its points at the requested modal amplitudes.
+
+    Attributes
+    ----------
+    mode : int
+        The followed mode ``K`` (0-based index of the model's modes).
+    points : list of NonlinearModePoint
+        At the requested amplitudes, increasing (those reached).
+    linear_freq_hz, linear_damping_ratio : float
+        The stuck linear mode (the start).
+    success : bool
+        Every requested amplitude was reached and converged.
+    message : str
+    harmonics, samples : int
+    elapsed_s : float
+    """
+
+    mode: int
+    points: List[NonlinearModePoint]
+    linear_freq_hz: float
+    linear_damping_ratio: float
+    success: bool
+    message: str
+    harmonics: int
+    samples: int
+    elapsed_s: float = 0.0
+    contacts: list = field(default_factory=list, repr=False)
+
+    @property
+    def modal_amplitude(self) -> np.ndarray:
+        return np.array([p.modal_amplitude for p in self.points])
+
+    @property
+    def freq_hz(self) -> np.ndarray:
+        return np.array([p.freq_hz for p in self.points])
+
+    @property
+    def damping_ratio(self) -> np.ndarray:
+        return np.array([p.damping_ratio for p in self.points])
+
+    @property
+    def energy_per_cycle(self) -> np.ndarray:
+        return np.array([p.energy_per_cycle for p in self.points])
+
+
+class EPMCProblem:
+    """Residual/Jacobian of the EPMC harmonic balance; ``x = (y (N M), log a)``.
+
+    ``y[r M + m] = s_r q[r, m]`` except ``y[K M + 1] = omega / omega_s`` and
+    ``y[K M + 2] = xi / omega_s`` (module docstring).
+    """
+
+    def __init__(self, system: ModalSystem, contacts: List[ModalContact], mode: int, H: int, S: int,
+                 aft_tol: float = 1e-12):
+        self.system = system
+        self.contacts = contacts
+        self.K = mode
+        self.H = H
+        self.S = S
+        self.M = M = 2 * H + 1
+        self.C = len(contacts)
+        self.aft = AFT(contacts, H, S, aft_tol)
+        self.d = d = self.aft.d
+        self.P = d * self.C
+        self.Phi = np.ascontiguousarray(np.column_stack(
+            [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in contacts]))
+        self.PhiT = np.ascontiguousarray(self.Phi.T)
+        self.N = N = self.Phi.shape[0]
+        self.n = N * M
+        self.mass = np.asarray(system.mass, dtype=float)
+        self.wr = np.asarray(system.omega, dtype=float)
+        self.zeta = np.asarray(system.damping_ratio, dtype=float)
+        self.group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
+        # scales: dimensionless contact displacement per unit q_r (ModalMHBProblem's s)
+        w = np.max(np.abs(self.Phi) * self.aft.us[None, :], axis=1) if self.P else np.zeros(N)
+        top = float(np.max(w)) if w.size and np.max(w) > 0 else 1.0
+        w = np.where(w > 0, w, top)
+        self.s = np.ldexp(1.0, np.round(np.log2(w)).astype(int))
+        # the stuck linear system
+        Kc = np.zeros((self.P, self.P))
+        for c, ct in enumerate(contacts):
+            if self.aft.kind[c] != FREE:
+                Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
+            if self.aft.kind[c] == ISO3:
+                Kc[d * c + 2, d * c + 2] = ct.kn
+        self.Ks = np.diag(self.mass * self.wr ** 2) + self.Phi @ Kc @ self.Phi.T
+        self.kref = np.diag(self.Ks).copy()
+        self.rs = self.s / self.kref  # residual row scales
+        mi = 1.0 / np.sqrt(self.mass)
+        lam, V = np.linalg.eigh(self.Ks * mi[:, None] * mi[None, :])
+        V = V * mi[:, None]  # mass-normalised eigenvectors
+        j = int(np.argmax(np.abs(V[mode]) * math.sqrt(self.mass[mode])))
+        if abs(V[mode, j]) < 1e-12 * np.max(np.abs(V[:, j])):
+            raise FrictionInputError(f"`mode` {mode} has no stuck linear mode with a q_{mode} component")
+        self.phi0 = V[:, j] / V[mode, j]
+        self.om_s = math.sqrt(max(float(lam[j]), 0.0))
+        if not self.om_s > 0:
+            raise FrictionInputError(f"`mode` {mode}: the stuck linear frequency must be > 0, got {self.om_s}")
+        c_modal = 2.0 * self.zeta * self.wr * self.mass
+        self.xi_s = float(np.sum(c_modal * self.phi0 ** 2) / np.sum(self.mass * self.phi0 ** 2))
+        self.iw = mode * M + 1  # slot of omega / om_s
+        self.ix = mode * M + 2  # slot of xi / om_s
+        self.nev = 0
+
+    # ------------------------------------------------------------ unpacking
+    def unpack(self, x: np.ndarray):
+        """``x`` -> (q (N, M) [m], omega [rad/s], xi [1/s], a [m])."""
+        a = math.exp(float(x[-1]))
+        q = x[:self.n].reshape(self.N, self.M) / self.s[:, None]
+        q[self.K, 1] = a
+        q[self.K, 2] = 0.0
+        return q, float(x[self.iw]) * self.om_s, float(x[self.ix]) * self.om_s, a
+
+    def linear_x(self, a: float) -> np.ndarray:
+        """The stuck linear mode at modal amplitude ``a`` as an ``x``."""
+        y = np.zeros((self.N, self.M))
+        y[:, 1] = self.phi0 * a * self.s
+        y = y.ravel()
+        y[self.iw] = 1.0
+        y[self.ix] = self.xi_s / self.om_s
+        return np.append(y, math.log(a))
+
+    def y_scale(self, x: np.ndarray) -> float:
+        return 0.05 * max(float(np.linalg.norm(x[:self.n])), 1e-300)
+
+    # ------------------------------------------------------------ residual
+    def __call__(self, x: np.ndarray):
+        self.nev += 1
+        q, om, xi, a = self.unpack(x)
+        N, M, H, n, d = self.N, self.M, self.H, self.n, self.d
+        U = (self.PhiT @ q).reshape(self.C, d, M)
+        fhat, dF = self.aft(U)
+        PF = self.Phi @ fhat.reshape(self.P, M)
+        m, wr, rs = self.mass, self.wr, self.rs
+        cr = 2.0 * self.zeta * wr * m - xi * m        # (N,) net damping coefficient
+        R = np.empty((N, M))
+        R[:, 0] = m * wr ** 2 * q[:, 0] + PF[:, 0]
+        hs = np.arange(1, H + 1)
+        Dr = m[:, None] * (wr[:, None] ** 2 - (hs[None, :] * om) ** 2)        # (N, H)
+        Di = hs[None, :] * om * cr[:, None]                                    # (N, H)
+        qr, qi = q[:, 1::2], q[:, 2::2]
+        R[:, 1::2] = Dr * qr - Di * qi + PF[:, 1::2]
+        R[:, 2::2] = Dr * qi + Di * qr + PF[:, 2::2]
+        R *= rs[:, None]
+        # Jacobian w.r.t. s_t q[t, q]: rs_r (D delta + Phi dF Phi^T) / s_t
+        Kt = self._stiffness(dF).reshape(N, M, M, N)                           # [r, m, q, t]
+        J = np.empty((n, n + 1))
+        Jq = (Kt.transpose(0, 1, 3, 2) * (rs[:, None, None, None] / self.s[None, None, :, None]))
+        Jq = Jq.reshape(n, n)
+        for r in range(N):
+            i0 = r * M
+            f = rs[r] / self.s[r]
+            Jq[i0, i0] += f * m[r] * wr[r] ** 2
+            for h in range(1, H + 1):
+                ir = i0 + 2 * h - 1
+                dr, di = Dr[r, h - 1] * f, Di[r, h - 1] * f
+                Jq[ir, ir] += dr
+                Jq[ir, ir + 1] -= di
+                Jq[ir + 1, ir] += di
+                Jq[ir + 1, ir + 1] += dr
+        J[:, :n] = Jq
+        iw, ix = self.iw, self.ix
+        # log a: the column of q_K1 times d q_K1 / d log a = a
+        J[:, n] = Jq[:, iw] * self.s[self.K] * a
+        # omega and xi (slots of q_K1's cosine and sine), times om_s
+        dDr = -2.0 * m[:, None] * hs[None, :] ** 2 * om                      # dDr/dom
+        dDi = hs[None, :] * cr[:, None]                                      # dDi/dom
+        cw = np.zeros((N, M))
+        cw[:, 1::2] = dDr * qr - dDi * qi
+        cw[:, 2::2] = dDr * qi + dDi * qr
+        cx = np.zeros((N, M))
+        eDi = -hs[None, :] * om * m[:, None]                                 # dDi/dxi
+        cx[:, 1::2] = -eDi * qi
+        cx[:, 2::2] = eDi * qr
+        J[:, iw] = (cw * rs[:, None]).ravel() * self.om_s
+        J[:, ix] = (cx * rs[:, None]).ravel() * self.om_s
+        return R.ravel(), J
+
+    def _stiffness(self, dF: np.ndarray) -> np.ndarray:
+        """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]`` (as the forced modal balance)."""
+        N, M, d, g = self.N, self.M, self.d, self.group
+        K = np.zeros((N, M * M * N))
+        V = np.empty((g * d, M, M, N))
+        for c0 in range(0, self.C, g):
+            c1 = min(self.C, c0 + g)
+            Vg = V[:(c1 - c0) * d]
+            mhb_modal_project(self.PhiT, dF, c0, c1, Vg)
+            K += self.Phi[:, d * c0:d * c1] @ Vg.reshape((c1 - c0) * d, M * M * N)
+        return K
+
+    # ------------------------------------------------------------ results
+    def point(self, x: np.ndarray, residual: float, iterations: int, success: bool) -> NonlinearModePoint:
+        q, om, xi, a = self.unpack(x)
+        H, M, P = self.H, self.M, self.P
+        U = (self.PhiT @ q).reshape(self.C, self.d, M)
+        fhat, _ = self.aft(U, want_jac=False)
+        regimes = self.aft.regimes()
+        opened = self.aft.open_fraction()
+        qh = unpack_harmonics(q, H)                                   # (H+1, N)
+        Uh = unpack_harmonics(U.reshape(P, M), H)                     # (H+1, P)
+        Fh = unpack_harmonics(fhat.reshape(P, M), H)
+        hs = np.arange(H + 1)
+        e_fric = float(cycle_energy(Uh.ravel(), Fh.ravel(), np.repeat(hs, P))) if P else 0.0
+        e_tot = float(math.pi * om * xi * np.sum((hs[:, None] ** 2) * self.mass[None, :] * np.abs(qh) ** 2))
+        for c in np.flatnonzero(self.aft.kind == ISO3):
+            Fh[0, self.d * c + 2] += self.contacts[c].n0
+        content = np.abs(qh[:, self.K]) / a
+        return NonlinearModePoint(
+            modal_amplitude=a, freq_hz=om / (2.0 * math.pi), damping_ratio=xi / (2.0 * om), xi=xi,
+            energy_per_cycle=e_tot, friction_energy_per_cycle=e_fric, modal_harmonics=qh,
+            harmonics=Uh, force_harmonics=Fh, harmonic_content=content, contact_regimes=regimes,
+            open_fraction=[float(opened[c]) if self.aft.kind[c] == ISO3 else None for c in range(self.C)],
+            residual=float(residual), iterations=int(iterations), success=bool(success))
+
+    def stick_amplitude(self) -> float:
+        """A modal amplitude deep in stick: 1e-3 of the smallest slip amplitude ``mu n / (k |u|)``
+        per unit ``q_K`` of the stuck mode over the friction contacts (1 if none slips)."""
+        u = self.PhiT @ self.phi0                                     # contact displacement per unit a
+        best = math.inf
+        for c in range(self.C):
+            if self.aft.kind[c] in (FREE, STUCK):
+                continue
+            uc = float(np.linalg.norm(u[self.d * c:self.d * c + self.d]) * self.aft.us[self.d * c])
+            if uc > 0:
+                best = min(best, 1.0 / uc)
+        return 1e-3 * best if math.isfinite(best) else 1.0
+
+
+def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any = None, harmonics: int = 7,
+                   samples: int = 256, tol: float = 1e-10, points: int = 0) -> NonlinearMode:
+    """Nonlinear mode (backbone) of a friction-damped mode by EPMC (Krack 2015).
+
+    Parameters
+    ----------
+    system : ModalSystem
+    mode : int
+        The followed mode ``K`` (0-based index into the model's modes).
+    amplitudes : array_like
+        Modal amplitudes [m] of the fundamental of ``q_K`` at which points are wanted,
+        increasing, > 0 (two values and ``points > 2``: a log-spaced grid between them).
+    contacts : optional
+        As :func:`oscillator.multi_harmonic_balance` (default: the model's own contacts).
+    harmonics : int
+        Highest harmonic ``H >= 1`` (default 7).
+    samples : int
+        AFT samples per period ``S >= 4 H + 4`` (default 256; the force coefficients
+        carry an ``O(S^-2)`` sampling error).
+    tol : float
+        Newton tolerance on the dimensionless residual.
+    points : int
+        With two ``amplitudes``: the number of log-spaced grid values including both ends
+        (0: just the given amplitudes).
+
+    Returns
+    -------
+    NonlinearMode
+    """
+    t0 = time.perf_counter()
+    cts = resolve_contacts(system, contacts)
+    H = check_int("harmonics", harmonics, 1)
+    S = check_int("samples", samples, 4 * H + 4)
+    tol = check_scalar("tol", tol, minimum=0.0, strict=True)
+    K = check_int("mode", mode, 0)
+    if K >= system.n_modes:
+        raise FrictionInputError(f"`mode` must be < the number of modes {system.n_modes}, got {K}")
+    amps = np.atleast_1d(np.asarray(amplitudes, dtype=float))
+    if amps.ndim != 1 or amps.size < 1 or not np.all(np.isfinite(amps)) or not np.all(amps > 0):
+        raise FrictionInputError(f"`amplitudes` must be finite modal amplitudes > 0 [m], got {amps.tolist()!r}")
+    if amps.size > 1 and not np.all(np.diff(amps) > 0):
+        raise FrictionInputError(f"`amplitudes` must be increasing, got {amps.tolist()!r}")
+    npts = check_int("points", points, 0)
+    if npts > 100000:
+        raise FrictionInputError(f"`points` must be <= 100000, got {npts}")
+    if npts > 2:
+        if amps.size != 2:
+            raise FrictionInputError(f"`points` needs two `amplitudes` (the ends), got {amps.size}")
+        amps = np.geomspace(amps[0], amps[1], npts)
+    d = 3 if any(c.is_3d for c in cts) else 2
+    check_mhb_memory(H, S, len(cts), d, modes=system.n_modes)
+    prob = EPMCProblem(system, cts, K, H, S)
+    a_st = min(prob.stick_amplitude(), 0.5 * float(amps[0]))
+    grid = np.log(np.concatenate([[a_st], amps]))
+    br = trace_branch(prob, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
+    pts = []
+    seen = set()
+    for bp in br.points:
+        if bp.on_grid and bp.grid_index >= 1 and bp.grid_index not in seen:
+            seen.add(bp.grid_index)
+            pts.append(prob.point(bp.x, bp.residual, bp.iterations, True))
+    pts.sort(key=lambda p: p.modal_amplitude)
+    ok = br.success and len(pts) == amps.size
+    msg = br.message if br.success or not ok else br.message
+    if not ok and br.success:
+        msg = f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
+    return NonlinearMode(K, pts, prob.om_s / (2.0 * math.pi), prob.xi_s / (2.0 * prob.om_s), bool(ok), msg,
+                         H, S, time.perf_counter() - t0, cts)
