@@ -420,10 +420,12 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     for bp in br.points:
         if bp.on_grid and bp.grid_index >= 1 and bp.grid_index not in seen:
             seen.add(bp.grid_index)
-            pts.append(prob.point(bp.x, bp.residual, bp.iterations, True))
+            pt = prob.point(bp.x, bp.residual, bp.iterations, True)
+            pt.modal_amplitude = float(amps[bp.grid_index - 1])  # exp(log a) to the last bit
+            pts.append(pt)
     pts.sort(key=lambda p: p.modal_amplitude)
     ok = br.success and len(pts) == amps.size
-    msg = br.message if br.success or not ok else br.message
+    msg = br.message
     if not ok and br.success:
         msg = f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
     return NonlinearMode(K, pts, prob.om_s / (2.0 * math.pi), prob.xi_s / (2.0 * prob.om_s), bool(ok), msg,

@@ -12,6 +12,8 @@
     The report of the whole paper.
 ``sweep`` (:mod:`.sweep`)
     The validation engine on a grid of points.
+``nlmode`` (:mod:`.nlmode`)
+    The nonlinear mode (backbone) of one mode by EPMC.
 
 Output and exit codes are those of :func:`contact.cli_common.run_main`; argument types of the
 oscillator's options are in :mod:`.common`.

@@ -7,13 +7,13 @@ from typing import Optional, Sequence
 
 from contact import cli as contact_cli
 
-from . import build, cosim, examples, frf, reproduce, sweep
+from . import build, cosim, examples, frf, nlmode, reproduce, sweep
 
 __all__ = ["main", "build_parser", "REGISTRARS"]
 
 #: ``register(subparsers)`` of the oscillator's subcommands, in the order of ``--help``.
 REGISTRARS = (frf.register, cosim.register, reproduce.register, sweep.register, build.register,
-              examples.register)
+              examples.register, nlmode.register)
 
 
 def build_parser() -> argparse.ArgumentParser:
