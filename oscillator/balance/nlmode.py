@@ -50,17 +50,100 @@ from typing import Any, List, Optional
 
 import numpy as np
 
-from contact._law_jac_kernels import FREE, STUCK
+from contact._law_jac_kernels import FREE, ISO, STUCK
 from contact._validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, resolve_contacts
 from ..model.system import ModalSystem
 from ._mhb_kernels import mhb_modal_project
 from .aft import AFT, ISO3, unpack_harmonics
+from ._hb_kernels import hb_axes, hb_force
 from .continuation import trace_branch
+from .describing import REGIMES, DFProvider, default_provider
 from .frf import MODAL_GROUP_NUMBERS, check_mhb_memory, cycle_energy
 
-__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "nonlinear_mode"]
+__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode"]
+
+#: the contact-force evaluations of :func:`nonlinear_mode`
+METHODS = ("aft", "df")
+
+
+class DFForces:
+    """The single-term contact forces by the describing functions, with the interface of
+    :class:`oscillator.balance.aft.AFT` at ``H = 1`` (``method="df"`` of :func:`nonlinear_mode`).
+
+    Each 2D contact (isotropic ``k``, constant normal load) gives the fundamental
+    ``F = mu n F_bar(k U / (mu n))`` of eq. (16) by the provider's describing functions
+    (:func:`oscillator.balance._hb_kernels.hb_force`, the single-term balance's), and no
+    mean force (the stuck describing-function convention).  Layout as the AFT's:
+    ``fhat`` (C, 2, 3), ``dF`` (C, 6, 6) over ``[U_0, Re U_1, Im U_1]`` per coordinate.
+    """
+
+    #: the AFT index of the hb_force unknowns (Re X, Re Y, Im X, Im Y)
+    _IDX = (1, 4, 2, 5)
+
+    def __init__(self, contacts: List[ModalContact], provider: Optional[DFProvider] = None):
+        C = len(contacts)
+        self.contacts = contacts
+        self.provider = default_provider(provider)
+        self.C, self.d, self.H, self.M, self.S = C, 2, 1, 3, 0
+        self.kind = np.empty(C, dtype=np.int64)
+        self.us = np.ones(2 * C)
+        self.slip = np.zeros(C)
+        self.k = np.zeros(C)
+        for c, ct in enumerate(contacts):
+            if ct.is_3d or not ct.isotropic or not ct.constant_load:
+                raise FrictionInputError(
+                    f"`method` 'df' needs 2D contacts with an isotropic k and a constant normal load, "
+                    f"`contacts[{c}]` is not (use method='aft')")
+            self.k[c] = float(ct.k[0, 0])
+            if ct.stuck:
+                self.kind[c] = STUCK
+            elif ct.mean_load * ct.mu <= 0.0:
+                self.kind[c] = FREE
+            else:
+                self.kind[c] = ISO
+                self.slip[c] = ct.mu * ct.mean_load
+                self.us[2 * c:2 * c + 2] = self.k[c] / self.slip[c]
+        self.fhat = np.zeros((C, 2, 3))
+        self.dF = np.zeros((C, 6, 6))
+        self.codes = np.zeros(C, dtype=np.int64)
+        self._F = np.zeros(2, dtype=complex)
+        self._dF = np.zeros((4, 4))
+
+    def __call__(self, U: np.ndarray, want_jac: bool = True):
+        """``U`` (C, 2, 3) [m] -> ``fhat`` (C, 2, 3) [N], ``dF`` (C, 6, 6) (internal buffers)."""
+        idx = self._IDX
+        self.fhat[:] = 0.0
+        self.dF[:] = 0.0
+        for c in range(self.C):
+            if self.kind[c] == FREE:
+                continue
+            if self.kind[c] == STUCK:
+                self.fhat[c, :, 1:] = self.k[c] * U[c, :, 1:]
+                for i in idx:
+                    self.dF[c, i, i] = self.k[c]
+                continue
+            us = self.us[2 * c]
+            xb = us * np.array([U[c, 0, 1], U[c, 1, 1], U[c, 0, 2], U[c, 1, 2]])
+            a, b = hb_axes(xb)
+            vals, da, db = self.provider.scalar(a, b)
+            hb_force(xb, vals, da, db, self._F, self._dF)
+            self.codes[c] = int(self.provider.regime_codes(np.array([a]), np.array([b]))[0])
+            F = self.slip[c] * self._F
+            self.fhat[c, 0, 1], self.fhat[c, 0, 2] = F[0].real, F[0].imag
+            self.fhat[c, 1, 1], self.fhat[c, 1, 2] = F[1].real, F[1].imag
+            for i in range(4):
+                for j in range(4):
+                    self.dF[c, idx[i], idx[j]] = self.k[c] * self._dF[i, j]
+        return self.fhat, self.dF
+
+    def regimes(self) -> List[str]:
+        return ["free" if self.kind[c] == FREE else "stuck" if self.kind[c] == STUCK else REGIMES[self.codes[c]]
+                for c in range(self.C)]
+
+    def open_fraction(self) -> np.ndarray:
+        return np.zeros(self.C)
 
 
 @dataclass
@@ -185,7 +268,7 @@ class EPMCProblem:
     """
 
     def __init__(self, system: ModalSystem, contacts: List[ModalContact], mode: int, H: int, S: int,
-                 aft_tol: float = 1e-12):
+                 aft_tol: float = 1e-12, method: str = "aft", provider: Optional[DFProvider] = None):
         self.system = system
         self.contacts = contacts
         self.K = mode
@@ -193,7 +276,7 @@ class EPMCProblem:
         self.S = S
         self.M = M = 2 * H + 1
         self.C = len(contacts)
-        self.aft = AFT(contacts, H, S, aft_tol)
+        self.aft = AFT(contacts, H, S, aft_tol) if method == "aft" else DFForces(contacts, provider)
         self.d = d = self.aft.d
         self.P = d * self.C
         self.Phi = np.ascontiguousarray(np.column_stack(
@@ -361,7 +444,8 @@ class EPMCProblem:
 
 
 def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any = None, harmonics: int = 7,
-                   samples: int = 256, tol: float = 1e-10, points: int = 0) -> NonlinearMode:
+                   samples: int = 256, tol: float = 1e-10, points: int = 0, method: str = "aft",
+                   provider: Any = None) -> NonlinearMode:
     """Nonlinear mode (backbone) of a friction-damped mode by EPMC (Krack 2015).
 
     Parameters
@@ -384,6 +468,12 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     points : int
         With two ``amplitudes``: the number of log-spaced grid values including both ends
         (0: just the given amplitudes).
+    method : {"aft", "df"}
+        The contact forces: the exact laws by AFT (default), or the describing functions
+        (single-term, ``harmonics=1``, 2D contacts with isotropic ``k`` and constant load).
+    provider : str or DFProvider
+        The describing functions of ``method="df"`` (default: the table; ``"exact"``, see
+        :func:`oscillator.balance.describing.default_provider`).
 
     Returns
     -------
@@ -409,9 +499,13 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
         if amps.size != 2:
             raise FrictionInputError(f"`points` needs two `amplitudes` (the ends), got {amps.size}")
         amps = np.geomspace(amps[0], amps[1], npts)
+    if not (isinstance(method, str) and method in METHODS):
+        raise FrictionInputError(f"`method` must be one of {METHODS}, got {method!r}")
+    if method == "df" and H != 1:
+        raise FrictionInputError(f"`harmonics` must be 1 with method 'df' (single-term), got {H}")
     d = 3 if any(c.is_3d for c in cts) else 2
     check_mhb_memory(H, S, len(cts), d, modes=system.n_modes)
-    prob = EPMCProblem(system, cts, K, H, S)
+    prob = EPMCProblem(system, cts, K, H, S, method=method, provider=provider)
     a_st = min(prob.stick_amplitude(), 0.5 * float(amps[0]))
     grid = np.log(np.concatenate([[a_st], amps]))
     br = trace_branch(prob, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
