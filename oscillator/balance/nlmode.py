@@ -224,7 +224,9 @@ class NonlinearMode:
     points : list of NonlinearModePoint
         At the requested amplitudes, increasing (those reached).
     linear_freq_hz, linear_damping_ratio : float
-        The stuck linear mode (the start).
+        The stuck linear mode (the start): its undamped frequency and the Rayleigh quotient of
+        the modal damping (with non-proportional damping, contacts that couple the modes, the
+        backbone's stuck limit differs by O(zeta^2)).
     success : bool
         Every requested amplitude was reached and converged.
     message : str

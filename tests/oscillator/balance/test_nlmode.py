@@ -1,0 +1,218 @@
+"""Tests of oscillator.balance.nlmode: nonlinear modes (EPMC backbones)."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from _support.finite_differences import fd_jacobian
+
+from contact import FrictionInputError
+from contact.closed_forms import closed_form_1d
+from oscillator import multi_harmonic_balance, nonlinear_mode
+from oscillator.balance.nlmode import EPMCProblem
+from oscillator.model import ModalSystem
+from oscillator.model.contacts import resolve_contacts
+from oscillator.model.examples import example_path
+from oscillator.timeint import time_integrate_contacts
+
+
+@pytest.fixture(scope="module")
+def table1():
+    return ModalSystem.from_file(example_path("table1.json"))
+
+
+@pytest.fixture(scope="module")
+def table1_3d():
+    return ModalSystem.from_file(example_path("table1_3d.json"))
+
+
+@pytest.fixture(scope="module")
+def backbone0(table1):
+    """Mode 0 of Table 1, H = 7, from deep stick to full slip (shared by the checks)."""
+    return nonlinear_mode(table1, 0, [1e-3, 20.0], points=100, harmonics=7)
+
+
+def _closed_form(a):
+    """EPMC at H = 1 of mode 0 of Table 1 in closed form (eqs. 28-29 of Yang & Menq 1998).
+
+    Mode 0 moves the contact along (1, 1): a straight line (b = 0) of amplitude
+    ``|phi| a``, ``|phi|^2 = 2``; ``a_bar = k |phi| a / (mu n)``; the fundamental of the
+    friction force is ``mu n (fs cos - fc sin)``, so ``k_eq = k fs / a_bar`` and
+    ``c_eq omega = k fc / a_bar`` along the line, ``|phi|^2`` of them in the modal equation.
+    """
+    k, mu, n, m, w0, z0 = 20.0, 0.5, 2.0, 1.0, 2 * math.pi * 0.9, 0.02
+    ab = k * math.sqrt(2.0) * np.asarray(a) / (mu * n)
+    fs, fc = closed_form_1d(np.maximum(ab, 1.0))
+    fs = np.where(ab <= 1.0, ab, fs)
+    fc = np.where(ab <= 1.0, 0.0, fc)
+    om = np.sqrt(w0 ** 2 + 2.0 * k * fs / ab / m)
+    D = (2 * z0 * w0 + 2.0 * k * fc / ab / om / m) / (2 * om)
+    return om, D
+
+
+AMPS = [0.02, 0.08, 0.5, 5.0]  # a_bar = 0.57 (stuck), 2.3, 14, 141
+
+
+# ------------------------------------------------------------ the residual
+@pytest.mark.parametrize("case", ["table1 H=3", "3D H=2", "two contacts H=2"])
+def test_jacobian_vs_finite_differences(table1, table1_3d, case):
+    system = {"table1 H=3": table1, "3D H=2": table1_3d,
+              "two contacts H=2": ModalSystem.from_file(example_path("two_contacts.json"))}[case]
+    H = int(case[-1])
+    prob = EPMCProblem(system, resolve_contacts(system, None), 0, H, 64)
+    x = prob.linear_x(0.2)
+    rng = np.random.default_rng(1)
+    x[:-1] += 0.02 * rng.standard_normal(x.size - 1) * np.maximum(np.abs(x[:-1]), 0.1)
+    R, J = prob(x)
+    Jn = fd_jacobian(lambda z: prob(z)[0], x, 1e-7)
+    # central differences: truncation O(h^2) plus rounding 1e-16 / h on entries of order 10
+    assert np.max(np.abs(J - Jn)) <= 1e-6 * max(1.0, np.max(np.abs(J)))
+
+
+def test_stuck_limit_is_the_stuck_linear_mode(table1, backbone0):
+    # stuck: omega^2 = omega_0^2 + |phi|^2 k / m exactly, D = zeta_0 omega_0 / omega
+    f_st = table1.natural_frequencies(stuck=True)[0]
+    p = backbone0.points[0]
+    assert p.contact_regimes == ["stuck"]
+    assert p.freq_hz == pytest.approx(f_st, rel=1e-12)
+    assert backbone0.linear_freq_hz == pytest.approx(f_st, rel=1e-12)
+    assert p.damping_ratio == pytest.approx(0.02 * 0.9 / f_st, rel=1e-10)
+    assert p.friction_energy_per_cycle == pytest.approx(0.0, abs=1e-12 * p.energy_per_cycle)
+
+
+def test_points_at_the_requested_amplitudes(backbone0):
+    a = backbone0.modal_amplitude
+    assert backbone0.success and a.size == 100
+    assert a[0] == 1e-3 and a[-1] == 20.0
+    assert np.allclose(a, np.geomspace(1e-3, 20.0, 100), rtol=1e-14)
+    for p in backbone0.points:
+        assert p.success and p.residual <= 1e-10 * max(1.0, p.modal_amplitude * 30)
+        q1 = p.modal_harmonics[1, 0]
+        assert q1.real == pytest.approx(p.modal_amplitude, rel=1e-14) and q1.imag == 0.0
+        assert p.harmonic_content[1] == pytest.approx(1.0)
+    # energy: the injected energy = viscous + friction dissipation (the balance of xi)
+    for p in backbone0.points[::9]:
+        m = 1.0
+        visc = math.pi * 2 * math.pi * p.freq_hz * 2 * 0.02 * (2 * math.pi * np.array([0.9, 1.1])) @ (
+            np.sum(np.arange(8)[:, None] ** 2 * m * np.abs(p.modal_harmonics) ** 2, axis=0))
+        assert p.energy_per_cycle == pytest.approx(visc + p.friction_energy_per_cycle, rel=1e-8)
+
+
+# ------------------------------------------- H = 1 against the closed form
+def test_h1_describing_functions_match_closed_form(table1):
+    # the describing-function path with the exact functions: only Newton's tolerance remains
+    r = nonlinear_mode(table1, 0, AMPS, harmonics=1, method="df", provider="exact")
+    assert r.success
+    om, D = _closed_form(r.modal_amplitude)
+    assert np.max(np.abs(2 * math.pi * r.freq_hz / om - 1)) <= 1e-8
+    assert np.max(np.abs(r.damping_ratio / D - 1)) <= 1e-8
+    assert [p.contact_regimes[0] for p in r.points] == ["stuck"] + ["stick-slip"] * 3
+
+
+def test_h1_aft_matches_closed_form_to_the_sampling_error(table1):
+    # AFT: the sampled path is a polygon, an O(S^-2) error of the force coefficients;
+    # measured max relative errors (frequency, damping ratio) over 0.02..20:
+    # S = 64: 3.8e-5, 4.3e-4; S = 256: 3.9e-6, 4.0e-5; S = 1024: 2.6e-7, 3.0e-6
+    r = nonlinear_mode(table1, 0, AMPS, harmonics=1, samples=256)
+    om, D = _closed_form(r.modal_amplitude)
+    assert np.max(np.abs(2 * math.pi * r.freq_hz / om - 1)) <= 1e-5
+    assert np.max(np.abs(r.damping_ratio / D - 1)) <= 1e-4
+    assert np.max(np.abs(2 * math.pi * r.freq_hz / om - 1)) > 1e-9  # it is the AFT's, not exact
+
+
+# ----------------------------------------- backbone vs forced response peaks
+@pytest.mark.parametrize("force", [0.3, 1.0, 3.0, 10.0])
+def test_forced_peaks_lie_on_the_backbone(table1, backbone0, force):
+    # mode 0 alone forced: its contact motion is along (1, 1), mode 1 (along (1, -1)) is not
+    # coupled, so the peak of |X| is the peak of |q_0|
+    s = dataclasses.replace(table1, force_amplitude=np.array([force, 0.0]))
+    r = multi_harmonic_balance(s, None, np.linspace(0.8, 1.6, 81), harmonics=5)
+    pk = max(r.peaks, key=lambda p: p.amp_x)
+    a = pk.amp_x
+    la = np.log(backbone0.modal_amplitude)
+    fb = np.interp(math.log(a), la, backbone0.freq_hz)
+    Db = np.interp(math.log(a), la, backbone0.damping_ratio)
+    E = math.exp(np.interp(math.log(a), la, np.log(backbone0.energy_per_cycle)))
+    # the issue's 0.5 %; measured 0.17 %, 0.22 %, 0.09 %, 0.04 %
+    assert abs(pk.freq_hz / fb - 1) <= 5e-3
+    # energy balance at resonance: the excitation's work pi F a is the dissipation E(a);
+    # the peak of |X| is off the phase resonance by a relative O(D) (measured 0.53 D at F = 0.3)
+    assert abs(E / (math.pi * a * force) - 1) <= Db
+
+
+# ----------------------------------------------- backbone vs free decay (TI)
+def _half_ranges(t, y):
+    """(time of each maximum, half the range to the next minimum) by parabolic interpolation."""
+    dt = t[1] - t[0]
+
+    def ext(z):
+        j = np.flatnonzero((z[1:-1] > z[:-2]) & (z[1:-1] >= z[2:])) + 1
+        y0, y1, y2 = z[j - 1], z[j], z[j + 1]
+        d = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
+        return t[j] + d * dt, y1 - 0.25 * (y0 - y2) * d
+
+    tx, vx = ext(y)
+    tn, vn = ext(-y)
+    out = []
+    for tk, v in zip(tx, vx):
+        later = np.flatnonzero(tn > tk)
+        if later.size:
+            out.append((tk, 0.5 * (v + vn[later[0]])))
+    return np.array(out)
+
+
+def test_free_decay_from_the_backbone_matches_it(table1, backbone0):
+    # start on the backbone at a = 5 (H = 7), the artificial damping removed: the free decay
+    # of cycles 5 to 8 (the integrator's second period of 4 cycles), frequency and damping
+    # (log decrement of the half range) per cycle against the backbone at that amplitude
+    H = backbone0.harmonics
+    i0 = int(np.argmin(np.abs(backbone0.modal_amplitude - 5.0)))
+    pt = backbone0.points[i0]
+    th = np.linspace(0, 2 * np.pi, 2048, endpoint=False)
+    E = np.exp(1j * np.outer(np.arange(H + 1), th))
+    half = np.array([np.ptp(np.real(p.modal_harmonics[:, 0] @ E)) / 2 for p in backbone0.points])
+    free = dataclasses.replace(table1, force_amplitude=np.zeros(2))
+    r = time_integrate_contacts(free, None, pt.freq_hz / 4, steps_per_period=4096, min_periods=2,
+                                max_periods=2, tol=1e-300, initial=pt)
+    R = _half_ranges(r.t, r.q[:, 0])
+    assert len(R) >= 3
+    for k in range(len(R) - 1):
+        am = math.sqrt(R[k, 1] * R[k + 1, 1])
+        dl = math.log(R[k, 1] / R[k + 1, 1])
+        f_ti, D_ti = 1.0 / (R[k + 1, 0] - R[k, 0]), dl / math.sqrt(4 * math.pi ** 2 + dl ** 2)
+        fb = np.interp(math.log(am), np.log(half), backbone0.freq_hz)
+        Db = np.interp(math.log(am), np.log(half), backbone0.damping_ratio)
+        # the issue's 1 %; measured: frequency 0.05-0.07 %, damping 0.36-0.52 % (D = 3.6-4 %)
+        assert abs(f_ti / fb - 1) <= 0.01
+        assert abs(D_ti / Db - 1) <= 0.01
+
+
+# ----------------------------------------------------------- 3D and input
+def test_3d_backbone_opens(table1_3d):
+    r = nonlinear_mode(table1_3d, 1, [1e-3, 10.0], points=6, harmonics=5)
+    assert r.success
+    assert r.points[0].contact_regimes == ["stuck"] and r.points[0].open_fraction == [0.0]
+    assert r.points[-1].contact_regimes == ["separating"] and r.points[-1].open_fraction[0] > 0.3
+    # the normal components couple the modes: the modal damping is no longer proportional and
+    # the damped linear mode's frequency is off the undamped one by O(zeta^2) (measured 7e-6)
+    assert r.points[0].freq_hz == pytest.approx(r.linear_freq_hz, rel=1e-4)
+    assert r.points[-1].force_harmonics[0, 2].real > 0  # the mean normal force n, not n - n0
+
+
+@pytest.mark.parametrize("kw, match", [
+    (dict(mode=2), "`mode` must be < the number of modes 2"),
+    (dict(mode=-1), "mode"),
+    (dict(amplitudes=[1.0, 0.5]), "`amplitudes` must be increasing"),
+    (dict(amplitudes=[0.0, 1.0]), "`amplitudes` must be finite modal amplitudes > 0"),
+    (dict(amplitudes=[0.1, np.nan]), "`amplitudes` must be finite"),
+    (dict(method="x"), "`method` must be one of"),
+    (dict(method="df", harmonics=3), "`harmonics` must be 1 with method 'df'"),
+    (dict(points=5, amplitudes=[0.1, 0.2, 0.3]), "`points` needs two `amplitudes`"),
+    (dict(harmonics=0), "harmonics"),
+])
+def test_invalid_input(table1, kw, match):
+    args = dict(mode=0, amplitudes=[0.01, 1.0])
+    args.update(kw)
+    with pytest.raises(FrictionInputError, match=match):
+        nonlinear_mode(table1, args.pop("mode"), args.pop("amplitudes"), **args)
