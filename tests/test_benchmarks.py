@@ -48,6 +48,7 @@ CASES = {
                               r"[\s\S]*modal vs contact: max relative difference [0-9.e+-]+"
                               r"[\s\S]*FE 4x4 +modal +\d+ +\d+ +[0-9.]+ .* ok", False),
     "bench_mhb_memory.py": ([], r"\n +3 +2 +2 +2 +modal +15 +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok", False),
+    "bench_nlmode.py": ([], r"\n +1 +[0-9.]+ +\d+ +True", False),
     "bench_native.py": ([], r"libcosim, native pair +[0-9.]+ us", True),
     "bench_oscillator.py": ([], r"stick-slip \(n = 5.0, 1.3 Hz\): kernel +[0-9.]+ M steps/s", False),
     "bench_report.py": ([], r"surfaces --plot figure6.png --n 11 +[0-9.]+ s", False),
