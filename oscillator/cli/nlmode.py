@@ -1,7 +1,7 @@
 """``frictionfmu nlmode``: the nonlinear mode (backbone) of one mode of a model by EPMC.
 
 ``frictionfmu nlmode --model FILE --mode K --amplitude A0 A1 [--points P] [--harmonics H]
-[--samples S] [--plot FILE.png] [--json]``: :func:`oscillator.nonlinear_mode` on the
+[--samples S] [--tol T] [--plot FILE.png] [--json]``: :func:`oscillator.nonlinear_mode` on the
 model's own contacts, at ``P`` log-spaced modal amplitudes from ``A0`` to ``A1`` (both
 included; ``P = 2``: just the two).  ``modal_amplitude`` is the amplitude of the
 fundamental of the modal coordinate ``q_K`` [m] (``u = Phi^T q``, the model files'
@@ -56,7 +56,7 @@ def _cmd_nlmode(args) -> dict:
     if not system.contacts:
         raise FrictionInputError("`--model` must define its contacts (a JSON model with \"contacts\")")
     r = nonlinear_mode(system, args.mode, [a0, a1], harmonics=args.harmonics, samples=args.samples,
-                       points=args.points if args.points > 2 else 0)
+                       points=args.points if args.points > 2 else 0, tol=args.tol)
     payload = {"success": r.success, "message": r.message, "mode": r.mode, "harmonics": r.harmonics,
                "samples": r.samples, "linear_freq_hz": r.linear_freq_hz,
                "linear_damping_ratio": r.linear_damping_ratio, "elapsed_s": r.elapsed_s,
@@ -95,6 +95,8 @@ def register(subparsers) -> None:
     p.add_argument("--harmonics", type=parse_int, default=7, metavar="H", help="harmonics 0..H (default 7)")
     p.add_argument("--samples", type=parse_int, default=256, metavar="S",
                    help="AFT samples per period (default 256, >= 4H + 4)")
+    p.add_argument("--tol", type=parse_real, default=1e-10,
+                   help="Newton tolerance on the dimensionless residual (default 1e-10)")
     p.add_argument("--plot", type=plot_path, metavar="FILE.png", default=None,
                    help="draw frequency and damping ratio vs amplitude")
     add_json_flag(p)

@@ -141,6 +141,26 @@ def test_forced_peaks_lie_on_the_backbone(table1, backbone0, force):
     assert abs(E / (math.pi * a * force) - 1) <= Db
 
 
+@pytest.mark.parametrize("force", [1.0, 3.0, 10.0])
+def test_forced_peaks_lie_on_the_backbone_3d(table1_3d, force):
+    # table1_3d mode 1 forced: the normal components couple mode 0 in, so the amplitude is
+    # q_1's fundamental at the grid point of its largest value (grid 0.0005 Hz, 0.04 %)
+    bb = nonlinear_mode(table1_3d, 1, [1e-2, 10.0], points=40, harmonics=5)
+    s = dataclasses.replace(table1_3d, force_amplitude=np.array([0.0, force]))
+    r = multi_harmonic_balance(s, None, np.linspace(1.1, 1.25, 301), harmonics=5, refine_peaks=False)
+    qa = np.array([abs(p.modal_harmonics[1, 1]) for p in r.points])
+    i = int(np.argmax(qa))
+    a, f = qa[i], r.points[i].freq_hz
+    la = np.log(bb.modal_amplitude)
+    fb = np.interp(math.log(a), la, bb.freq_hz)
+    Db = np.interp(math.log(a), la, bb.damping_ratio)
+    E = math.exp(np.interp(math.log(a), la, np.log(bb.energy_per_cycle)))
+    # measured: 0.09 %, 0.04 %, 0.07 % (F = 0.3, D = 10 %, where the peak sits on the steep
+    # stick-slip transition, is 7 % off: not light damping); energy 4.1 %, 0.9 %, 0.4 %
+    assert abs(f / fb - 1) <= 5e-3
+    assert abs(E / (math.pi * a * force) - 1) <= Db
+
+
 # ----------------------------------------------- backbone vs free decay (TI)
 def _half_ranges(t, y):
     """(time of each maximum, half the range to the next minimum) by parabolic interpolation."""
@@ -162,28 +182,32 @@ def _half_ranges(t, y):
     return np.array(out)
 
 
-def test_free_decay_from_the_backbone_matches_it(table1, backbone0):
-    # start on the backbone at a = 5 (H = 7), the artificial damping removed: the free decay
-    # of cycles 5 to 8 (the integrator's second period of 4 cycles), frequency and damping
-    # (log decrement of the half range) per cycle against the backbone at that amplitude
-    H = backbone0.harmonics
-    i0 = int(np.argmin(np.abs(backbone0.modal_amplitude - 5.0)))
-    pt = backbone0.points[i0]
+@pytest.mark.parametrize("mode, a0", [(0, 5.0), (0, 15.0), (1, 5.0)])
+def test_free_decay_from_the_backbone_matches_it(table1, mode, a0):
+    # start on the backbone at a0 (H = 7), the artificial damping removed: the free decay of
+    # cycles 5 to 8 (the integrator's second period of 4 cycles), frequency and damping (log
+    # decrement of the half range) per cycle against the backbone at that amplitude.  Where
+    # D is light (2.4-4 %); from a0 = 2 the decay reaches D = 10-15 % by cycle 5 and an
+    # amplitude-dependent D is no longer defined per cycle (errors of 6-30 %).
+    bb = nonlinear_mode(table1, mode, [a0 / 30, a0], points=60, harmonics=7)
+    H = bb.harmonics
+    pt = bb.points[-1]
     th = np.linspace(0, 2 * np.pi, 2048, endpoint=False)
     E = np.exp(1j * np.outer(np.arange(H + 1), th))
-    half = np.array([np.ptp(np.real(p.modal_harmonics[:, 0] @ E)) / 2 for p in backbone0.points])
+    half = np.array([np.ptp(np.real(p.modal_harmonics[:, mode] @ E)) / 2 for p in bb.points])
     free = dataclasses.replace(table1, force_amplitude=np.zeros(2))
     r = time_integrate_contacts(free, None, pt.freq_hz / 4, steps_per_period=4096, min_periods=2,
                                 max_periods=2, tol=1e-300, initial=pt)
-    R = _half_ranges(r.t, r.q[:, 0])
+    R = _half_ranges(r.t, r.q[:, mode])
     assert len(R) >= 3
     for k in range(len(R) - 1):
         am = math.sqrt(R[k, 1] * R[k + 1, 1])
         dl = math.log(R[k, 1] / R[k + 1, 1])
         f_ti, D_ti = 1.0 / (R[k + 1, 0] - R[k, 0]), dl / math.sqrt(4 * math.pi ** 2 + dl ** 2)
-        fb = np.interp(math.log(am), np.log(half), backbone0.freq_hz)
-        Db = np.interp(math.log(am), np.log(half), backbone0.damping_ratio)
-        # the issue's 1 %; measured: frequency 0.05-0.07 %, damping 0.36-0.52 % (D = 3.6-4 %)
+        assert am < half[-1]  # inside the backbone's range
+        fb = np.interp(math.log(am), np.log(half), bb.freq_hz)
+        Db = np.interp(math.log(am), np.log(half), bb.damping_ratio)
+        # the issue's 1 %; measured: frequency 0.02-0.07 %, damping 0.04-0.52 %
         assert abs(f_ti / fb - 1) <= 0.01
         assert abs(D_ti / Db - 1) <= 0.01
 
@@ -198,6 +222,12 @@ def test_3d_backbone_opens(table1_3d):
     # the damped linear mode's frequency is off the undamped one by O(zeta^2) (measured 7e-6)
     assert r.points[0].freq_hz == pytest.approx(r.linear_freq_hz, rel=1e-4)
     assert r.points[-1].force_harmonics[0, 2].real > 0  # the mean normal force n, not n - n0
+
+
+def test_failure_keeps_the_points_reached(table1):
+    r = nonlinear_mode(table1, 0, [1e-3, 10.0], points=5, tol=1e-17)  # below the residual's rounding
+    assert not r.success and "ds_min" in r.message
+    assert 1 <= len(r.points) < 5 and r.points[0].modal_amplitude == 1e-3
 
 
 @pytest.mark.parametrize("kw, match", [

@@ -50,3 +50,12 @@ def test_nlmode_text(capsys):
 def test_nlmode_bad_input_exits_2(capsys, argv, msg):
     rc, out, err = run(capsys, "nlmode", "--model", EXAMPLES_DIR / "table1.json", *argv, "--json")
     assert rc == 2 and msg in err and "Traceback" not in err
+
+
+def test_nlmode_not_converged_exits_1(capsys):
+    # a Newton tolerance below the rounding of the residual (5e-17): the continuation stops
+    rc, out, err = run(capsys, "nlmode", "--model", EXAMPLES_DIR / "table1.json", "--mode", "0",
+                       "--amplitude", "0.001", "10", "--points", "5", "--tol", "1e-17", "--json")
+    d = json.loads(out)
+    assert rc == 1 and d["success"] is False and "ds_min" in d["message"]
+    assert 1 <= len(d["points"]) < 5
