@@ -245,6 +245,13 @@ class NonlinearMode:
     elapsed_s: float = 0.0
     contacts: list = field(default_factory=list, repr=False)
 
+    def to_dict(self) -> dict:
+        """JSON-ready fields (the ``--json`` of ``frictionfmu nlmode``)."""
+        return {"success": self.success, "message": self.message, "mode": self.mode,
+                "harmonics": self.harmonics, "samples": self.samples,
+                "linear_freq_hz": self.linear_freq_hz, "linear_damping_ratio": self.linear_damping_ratio,
+                "elapsed_s": self.elapsed_s, "points": [p.to_dict() for p in self.points]}
+
     @property
     def modal_amplitude(self) -> np.ndarray:
         return np.array([p.modal_amplitude for p in self.points])

@@ -57,10 +57,7 @@ def _cmd_nlmode(args) -> dict:
         raise FrictionInputError("`--model` must define its contacts (a JSON model with \"contacts\")")
     r = nonlinear_mode(system, args.mode, [a0, a1], harmonics=args.harmonics, samples=args.samples,
                        points=args.points if args.points > 2 else 0, tol=args.tol)
-    payload = {"success": r.success, "message": r.message, "mode": r.mode, "harmonics": r.harmonics,
-               "samples": r.samples, "linear_freq_hz": r.linear_freq_hz,
-               "linear_damping_ratio": r.linear_damping_ratio, "elapsed_s": r.elapsed_s,
-               "points": [p.to_dict() for p in r.points]}
+    payload = r.to_dict()
     if args.plot:
         payload["file"] = save_figure(plot_backbone(r), args.plot)
     return payload

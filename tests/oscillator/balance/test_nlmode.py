@@ -6,6 +6,8 @@ import math
 import numpy as np
 import pytest
 from _support.finite_differences import fd_jacobian
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from contact import FrictionInputError
 from contact.closed_forms import closed_form_1d
@@ -210,6 +212,23 @@ def test_free_decay_from_the_backbone_matches_it(table1, mode, a0):
         # the 1 %; measured: frequency 0.02-0.07 %, damping 0.04-0.52 %
         assert abs(f_ti / fb - 1) <= 0.01
         assert abs(D_ti / Db - 1) <= 0.01
+
+
+@settings(deadline=None, max_examples=8)
+@given(st.integers(-6, 6), st.floats(0.1, 10.0))
+def test_coulomb_homogeneity(table1, p2, c):
+    # a linear structure with Coulomb contacts is homogeneous: mu n and the amplitude scaled
+    # together leave frequency and damping ratio unchanged (exactly for c a power of two: the
+    # scales are powers of two; to the Newton tolerance otherwise)
+    c = c * 2.0 ** p2
+    amps = np.array([0.01, 0.1, 1.0])
+    ref = nonlinear_mode(table1, 0, amps, harmonics=3, samples=64)
+    cts = [ct.with_normal_load(2.0 * c) for ct in table1.contacts]
+    r = nonlinear_mode(table1, 0, amps * c, contacts=cts, harmonics=3, samples=64)
+    assert r.success and ref.success
+    assert r.freq_hz == pytest.approx(ref.freq_hz, rel=1e-9)
+    assert r.damping_ratio == pytest.approx(ref.damping_ratio, rel=1e-8)
+    assert r.energy_per_cycle == pytest.approx(ref.energy_per_cycle * c ** 2, rel=1e-8)
 
 
 # ----------------------------------------------------------- 3D and input
