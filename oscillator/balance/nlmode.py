@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, List, Optional
+from typing import Any, Callable, List, Optional
 
 import numpy as np
 
@@ -454,7 +454,7 @@ class EPMCProblem:
 
 def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any = None, harmonics: int = 7,
                    samples: int = 256, tol: float = 1e-10, points: int = 0, method: str = "aft",
-                   provider: Any = None) -> NonlinearMode:
+                   provider: Any = None, progress: Optional[Callable[[int, int], Any]] = None) -> NonlinearMode:
     """Nonlinear mode (backbone) of a friction-damped mode by EPMC (Krack 2015).
 
     Parameters
@@ -483,6 +483,9 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     provider : str or DFProvider
         The describing functions of ``method="df"`` (default: the table; ``"exact"``, see
         :func:`oscillator.balance.describing.default_provider`).
+    progress : callable, optional
+        ``progress(done, total)``: the requested amplitudes passed so far (by the largest
+        amplitude of the evaluations), called when that number changes.
 
     Returns
     -------
@@ -517,7 +520,8 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     prob = EPMCProblem(system, cts, K, H, S, method=method, provider=provider)
     a_st = min(prob.stick_amplitude(), 0.5 * float(amps[0]))
     grid = np.log(np.concatenate([[a_st], amps]))
-    br = trace_branch(prob, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
+    ev = prob if progress is None else _with_progress(prob, grid[1:], progress)
+    br = trace_branch(ev, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
     pts = []
     seen = set()
     for bp in br.points:
@@ -531,5 +535,23 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     msg = br.message
     if not ok and br.success:
         msg = f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
+    if progress is not None:
+        progress(len(pts), int(amps.size))
     return NonlinearMode(K, pts, prob.om_s / (2.0 * math.pi), prob.xi_s / (2.0 * prob.om_s), bool(ok), msg,
                          H, S, time.perf_counter() - t0, cts)
+
+
+def _with_progress(prob: EPMCProblem, lams: np.ndarray, progress: Callable[[int, int], Any]) -> Callable:
+    """``prob`` as ``ev(x)`` that reports ``progress(done, total)`` when the number of the
+    requested ``log a`` values at or below the largest one evaluated grows."""
+    state = {"done": -1}
+    total = int(lams.size)
+
+    def ev(x):
+        done = int(np.searchsorted(lams, float(x[-1]), side="right"))
+        if done > state["done"]:
+            state["done"] = done
+            progress(min(done, total), total)
+        return prob(x)
+
+    return ev

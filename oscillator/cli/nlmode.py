@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from contact import FrictionInputError
-from contact.cli_common import add_json_flag, parse_int, parse_real, plot_path, save_figure
+from contact.cli_common import Progress, add_json_flag, parse_int, parse_real, plot_path, save_figure
 
 from ..balance.nlmode import nonlinear_mode
 from ..model.system import ModalSystem
@@ -55,8 +55,9 @@ def _cmd_nlmode(args) -> dict:
     system = ModalSystem.from_file(args.model)
     if not system.contacts:
         raise FrictionInputError("`--model` must define its contacts (a JSON model with \"contacts\")")
-    r = nonlinear_mode(system, args.mode, [a0, a1], harmonics=args.harmonics, samples=args.samples,
-                       points=args.points if args.points > 2 else 0, tol=args.tol)
+    with Progress.for_args(args, f"nonlinear mode {args.mode} (amplitudes)") as prog:
+        r = nonlinear_mode(system, args.mode, [a0, a1], harmonics=args.harmonics, samples=args.samples,
+                           points=args.points if args.points > 2 else 0, tol=args.tol, progress=prog)
     payload = r.to_dict()
     if args.plot:
         payload["file"] = save_figure(plot_backbone(r), args.plot)

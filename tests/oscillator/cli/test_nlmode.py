@@ -21,6 +21,8 @@ def test_nlmode_json_points_at_the_requested_amplitudes(capsys, tmp_path):
                        "--plot", png, "--json")
     assert rc == 0, err
     d = json.loads(out)
+    # --json: stdout the one object, stderr the progress lines (plain off a terminal), ending done
+    assert err.splitlines()[-1].startswith("nonlinear mode 0 (amplitudes): 9/9 done")
     assert d["success"] is True and d["harmonics"] == 3 and len(d["points"]) == 9
     p = d["points"]
     assert p[0]["modal_amplitude"] == 0.001 and p[-1]["modal_amplitude"] == 10.0
