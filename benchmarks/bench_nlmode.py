@@ -13,11 +13,14 @@ Run::
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
-import smoke
-from oscillator import ModalSystem, nonlinear_mode
-from oscillator.model.examples import example_path
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as bench_mhb_memory: BLAS threads contend (docs/mhb.md)
+
+import smoke  # noqa: E402
+from oscillator import ModalSystem, nonlinear_mode  # noqa: E402
+from oscillator.model.examples import example_path  # noqa: E402
 
 
 def main() -> None:
