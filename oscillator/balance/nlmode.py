@@ -515,6 +515,11 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
         raise FrictionInputError(f"`method` must be one of {METHODS}, got {method!r}")
     if method == "df" and H != 1:
         raise FrictionInputError(f"`harmonics` must be 1 with method 'df' (single-term), got {H}")
+    for c, ct in enumerate(cts):
+        if not ct.is_3d and not ct.stuck and not ct.constant_load:
+            raise FrictionInputError(
+                f"`contacts[{c}].normal_load` must be constant for a nonlinear mode (an autonomous motion: "
+                f"harmonics of the load would follow its frequency), got {ct.label!r}")
     d = 3 if any(c.is_3d for c in cts) else 2
     check_mhb_memory(H, S, len(cts), d, modes=system.n_modes)
     prob = EPMCProblem(system, cts, K, H, S, method=method, provider=provider)

@@ -243,6 +243,12 @@ def test_3d_backbone_opens(table1_3d):
     assert r.points[-1].force_harmonics[0, 2].real > 0  # the mean normal force n, not n - n0
 
 
+def test_time_varying_normal_load_is_refused():
+    system = ModalSystem.from_file(example_path("varying_load.json"))
+    with pytest.raises(FrictionInputError, match=r"`contacts\[0\]\.normal_load` must be constant"):
+        nonlinear_mode(system, 0, [0.01, 1.0])
+
+
 def test_failure_keeps_the_points_reached(table1):
     r = nonlinear_mode(table1, 0, [1e-3, 10.0], points=5, tol=1e-17)  # below the residual's rounding
     assert not r.success and "ds_min" in r.message
