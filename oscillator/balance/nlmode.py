@@ -35,8 +35,8 @@ forced problem has a pole at the linear mode; the dynamic-stiffness form has non
 (``omega_s`` the stuck linear frequency of mode ``K``).
 
 Start: the stuck linear mode (every friction contact stuck, 3D contacts at the
-static preloaded state with their normal spring closed) at an amplitude deep in
-stick, below the requested range; pseudo-arclength continuation
+static preloaded state with their normal spring closed) that continues the free
+mode ``K`` (:func:`stuck_mode`), at an amplitude deep in stick, below the requested range; pseudo-arclength continuation
 (:func:`oscillator.balance.continuation.trace_branch`) in ``log a`` through the
 requested amplitudes.  ``docs/nlmode.md``.
 """
@@ -62,7 +62,8 @@ from .continuation import trace_branch
 from .describing import REGIMES, DFProvider, default_provider
 from .frf import MODAL_GROUP_NUMBERS, check_mhb_memory, cycle_energy
 
-__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode"]
+__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode",
+           "stuck_mode"]
 
 #: the contact-force evaluations of :func:`nonlinear_mode`
 METHODS = ("aft", "df")
@@ -309,13 +310,11 @@ class EPMCProblem:
                 Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
             if self.aft.kind[c] == ISO3:
                 Kc[d * c + 2, d * c + 2] = ct.kn
-        self.Ks = np.diag(self.mass * self.wr ** 2) + self.Phi @ Kc @ self.Phi.T
-        self.kref = np.diag(self.Ks).copy()
+        kfree = self.mass * self.wr ** 2
+        kc = self.Phi @ Kc @ self.Phi.T
+        self.kref = kfree + np.diag(kc)  # the stuck modal stiffnesses
         self.rs = self.s / self.kref  # residual row scales
-        mi = 1.0 / np.sqrt(self.mass)
-        lam, V = np.linalg.eigh(self.Ks * mi[:, None] * mi[None, :])
-        V = V * mi[:, None]  # mass-normalised eigenvectors
-        j = int(np.argmax(np.abs(V[mode]) * math.sqrt(self.mass[mode])))
+        lam, V, j = stuck_mode(kfree, kc, self.mass, mode)
         if abs(V[mode, j]) < 1e-12 * np.max(np.abs(V[:, j])):
             raise FrictionInputError(f"`mode` {mode} has no stuck linear mode with a q_{mode} component")
         self.phi0 = V[:, j] / V[mode, j]
@@ -450,6 +449,45 @@ class EPMCProblem:
             if uc > 0:
                 best = min(best, 1.0 / uc)
         return 1e-3 * best if math.isfinite(best) else 1.0
+
+
+def stuck_mode(k_free: np.ndarray, k_contact: np.ndarray, mass: np.ndarray, mode: int, steps: int = 16):
+    """The stuck linear mode that continues the free mode ``mode``.
+
+    The contacts' stiffness ``k_contact`` (N, N; ``Phi Kc Phi^T``) is switched on in ``steps``
+    steps from 0 to 1 and the eigenvector is followed from the unit vector of ``mode`` by its
+    mass-weighted overlap: the nonlinear mode runs this path backwards (the contacts' secant
+    stiffness falls from ``k`` to 0 as they slip), so the stuck mode found here is the one whose
+    backbone ends at the free mode ``mode``, also where the contacts mix the modes strongly
+    (the stuck mode with the largest ``q_mode`` component can end at another free mode).
+
+    Parameters
+    ----------
+    k_free : ndarray, shape (N,)
+        Modal stiffnesses ``m_r omega_r^2`` [N/m].
+    k_contact : ndarray, shape (N, N)
+        The stuck contacts' modal stiffness [N/m].
+    mass : ndarray, shape (N,)
+        Modal masses [kg].
+    mode : int
+
+    Returns
+    -------
+    (lam, V, j)
+        Eigenvalues ``omega^2`` [rad^2/s^2] (ascending) and mass-normalised eigenvectors
+        (columns) of the stuck system, and the index of the followed one.
+    """
+    mi = 1.0 / np.sqrt(mass)
+    v = np.zeros(mass.size)
+    v[mode] = 1.0
+    lam = V = None
+    j = mode
+    for t in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        A = (np.diag(k_free) + t * k_contact) * mi[:, None] * mi[None, :]
+        lam, V = np.linalg.eigh(A)
+        j = int(np.argmax(np.abs(V.T @ v)))
+        v = V[:, j]
+    return lam, V * mi[:, None], j
 
 
 def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any = None, harmonics: int = 7,

@@ -243,6 +243,21 @@ def test_3d_backbone_opens(table1_3d):
     assert r.points[-1].force_harmonics[0, 2].real > 0  # the mean normal force n, not n - n0
 
 
+def test_mixing_contacts_the_backbone_ends_at_its_free_mode():
+    # two_contacts.json: the anisotropic root contact mixes the two modes about 45 degrees when
+    # stuck; the stuck mode with the larger q_0 component is the upper one, whose backbone ends
+    # at the free mode 1 (q_0 -> 0: the q_0 amplitude folded back and the branch left the band).
+    # The stuck mode continued from the free one (oscillator.balance.nlmode.stuck_mode) ends
+    # at its free mode: 0.9 and 1.1 Hz at a = 100 (measured 0.9000, 1.1000; D -> zeta_0)
+    system = ModalSystem.from_file(example_path("two_contacts.json"))
+    r = [nonlinear_mode(system, K, [1e-3, 100.0], points=4, harmonics=3, samples=64) for K in (0, 1)]
+    assert all(x.success for x in r)
+    assert r[0].linear_freq_hz < r[1].linear_freq_hz
+    assert r[0].points[-1].freq_hz == pytest.approx(0.9, rel=2e-3)
+    assert r[1].points[-1].freq_hz == pytest.approx(1.1, rel=2e-3)
+    assert r[0].points[-1].damping_ratio == pytest.approx(0.02, rel=0.05)
+
+
 def test_time_varying_normal_load_is_refused():
     system = ModalSystem.from_file(example_path("varying_load.json"))
     with pytest.raises(FrictionInputError, match=r"`contacts\[0\]\.normal_load` must be constant"):
