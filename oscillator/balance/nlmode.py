@@ -36,7 +36,8 @@ forced problem has a pole at the linear mode; the dynamic-stiffness form has non
 
 Start: the stuck linear mode (every friction contact stuck, 3D contacts at the
 static preloaded state with their normal spring closed) that continues the free
-mode ``K`` (:func:`stuck_mode`), at an amplitude deep in stick, below the requested range; pseudo-arclength continuation
+mode ``K`` (:func:`stuck_mode`), at an amplitude deep in stick, below the
+requested range; pseudo-arclength continuation
 (:func:`oscillator.balance.continuation.trace_branch`) in ``log a`` through the
 requested amplitudes.  ``docs/nlmode.md``.
 """
