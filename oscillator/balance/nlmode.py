@@ -155,19 +155,12 @@ class NonlinearModePoint:
     Attributes
     ----------
     modal_amplitude : float
-        Amplitude of the fundamental harmonic of the followed modal coordinate ``q_K`` [m]
-        (``u = Phi^T q``); its phase is zero (``q_K = a cos(omega t) + ...``).
-    freq_hz : float
-        Frequency of the periodic motion [Hz].
-    damping_ratio : float
-        Modal damping ratio ``D = xi / (2 omega)`` (viscous plus friction).
-    xi : float
-        The artificial negative damping coefficient [1/s].
-    energy_per_cycle : float
-        Energy dissipated per cycle [J], viscous damping plus contacts (= the energy
-        ``-xi M q'`` injects, ``pi omega xi sum_h h^2 m_r |q_rh|^2``).
-    friction_energy_per_cycle : float
-        The contacts' share of it [J].
+        Fundamental of the followed modal coordinate ``q_K`` [m] (``u = Phi^T q``), phase 0.
+    freq_hz, damping_ratio, xi : float
+        Frequency [Hz], modal damping ratio ``D = xi / (2 omega)``, artificial damping [1/s].
+    energy_per_cycle, friction_energy_per_cycle : float
+        Energy dissipated per cycle [J] (viscous plus contacts: what ``-xi M q'`` injects,
+        ``pi omega xi sum_h h^2 m_r |q_rh|^2``), and the contacts' share of it [J].
     modal_harmonics : ndarray, complex, shape (H + 1, N)
         ``q(t) = Re sum_h q_h e^{i h omega t}`` [m].
     harmonics, force_harmonics : ndarray, complex, shape (H + 1, dC)
@@ -179,10 +172,8 @@ class NonlinearModePoint:
         contact open during part of the cycle), ``"free"``.
     open_fraction : list of float or None
         Per contact the fraction of the period it is open (3D), None for 2D contacts.
-    residual : float
-        Newton residual (dimensionless, as the forced balance).
-    iterations : int
-    success : bool
+    residual, iterations, success
+        Newton's (the residual dimensionless, as the forced balance).
     """
 
     modal_amplitude: float
@@ -566,8 +557,7 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     grid = np.log(np.concatenate([[a_st], amps]))
     ev = prob if progress is None else _with_progress(prob, grid[1:], progress)
     br = trace_branch(ev, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
-    pts = []
-    seen = set()
+    pts, seen = [], set()
     for bp in br.points:
         if bp.on_grid and bp.grid_index >= 1 and bp.grid_index not in seen:
             seen.add(bp.grid_index)
@@ -576,9 +566,7 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
             pts.append(pt)
     pts.sort(key=lambda p: p.modal_amplitude)
     ok = br.success and len(pts) == amps.size
-    msg = br.message
-    if not ok and br.success:
-        msg = f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
+    msg = br.message if ok or not br.success else f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
     if progress is not None:
         progress(len(pts), int(amps.size))
     return NonlinearMode(K, pts, prob.om_s / (2.0 * math.pi), prob.xi_s / (2.0 * prob.om_s), bool(ok), msg,
@@ -589,13 +577,12 @@ def _with_progress(prob: EPMCProblem, lams: np.ndarray, progress: Callable[[int,
     """``prob`` as ``ev(x)`` that reports ``progress(done, total)`` when the number of the
     requested ``log a`` values at or below the largest one evaluated grows."""
     state = {"done": -1}
-    total = int(lams.size)
 
     def ev(x):
         done = int(np.searchsorted(lams, float(x[-1]), side="right"))
         if done > state["done"]:
             state["done"] = done
-            progress(min(done, total), total)
+            progress(done, int(lams.size))
         return prob(x)
 
     return ev
