@@ -52,6 +52,7 @@ from ._mhb_kernels import (mhb_assemble, mhb_linear, mhb_modal_jacobian, mhb_mod
 from .aft import AFT, ISO3, unpack_harmonics
 from .frf import MODAL_GROUP_NUMBERS, SCALE_FLOOR, amplitude_scale, cycle_energy, static_response
 from .results import HBPoint, MHBPoint
+from .stability import floquet_exponents, is_stable
 
 __all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "SPACES"]
 
@@ -70,6 +71,8 @@ class MHBProblem:
 
     #: the formulation (``docs/mhb.md``)
     space = "contact"
+    #: compute the Floquet exponents of every result point (:mod:`oscillator.balance.stability`)
+    stability = False
 
     def __init__(self, system: ModalSystem, contacts: List[ModalContact], H: int, S: int,
                  aft_tol: float = 1e-12):
@@ -209,8 +212,9 @@ class MHBProblem:
             x = xs[i]
             f_hz = float(x[-1])
             U = self.U_of(x)
-            fhat, _ = self.aft(U, want_jac=False)
+            fhat, dF = self.aft(U, want_jac=self.stability)
             regimes = self.aft.regimes()
+            lam = self.floquet(dF, regimes, f_hz) if self.stability else None
             opened = self.aft.open_fraction()
             cycles = int(np.max(self.aft.info[:, 0])) if self.C else 0
             Uh = unpack_harmonics(U.reshape(self.P, self.M), self.H)      # (H+1, P)
@@ -247,8 +251,30 @@ class MHBProblem:
                 modal_harmonics=qh, amp_x_p2p=0.5 * float(ux.max() - ux.min()),
                 amp_y_p2p=0.5 * float(uy.max() - uy.min()), contact_regimes=regimes,
                 aft_cycles=cycles, open_fraction=[float(opened[c]) if self.aft.kind[c] == ISO3 else None
-                                                  for c in range(self.C)]))
+                                                  for c in range(self.C)],
+                floquet_exponents=lam, stable=None if lam is None else is_stable(lam, w)))
         return out
+
+    def floquet(self, dF: np.ndarray, regimes: List[str], f_hz: float) -> np.ndarray:
+        """The ``2N`` Floquet exponents [1/s] of the point whose AFT Jacobian is ``dF`` (Hill's method
+        in modal space, :func:`oscillator.balance.stability.floquet_exponents`).
+
+        A contact stuck over the whole cycle is linear: its mean resists a perturbation with ``k``
+        (the AFT's mean-free convention gives the steady state ``F_0 = 0`` whatever ``U_0`` for a
+        friction contact that happens to stick; the tangential mean block is set to ``k``).  A
+        slipping contact forgets a shift of its mean within the cycle and keeps the AFT's
+        ``dF_0/dU_0``."""
+        d, M = self.d, self.M
+        dF = np.array(dF, copy=True)
+        for c, ct in enumerate(self.contacts):
+            if regimes[c] == "stuck":
+                dF[c, 0:2 * M:M, 0:2 * M:M] = ct.k
+        N = self.Phi.shape[0]
+        group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
+        K = modal_stiffness(self.Phi, np.ascontiguousarray(self.Phi.T), dF, d, group)
+        K = K.reshape(N, M, M, N).transpose(0, 1, 3, 2).reshape(N * M, N * M)
+        s = self.system
+        return floquet_exponents(s.mass, s.omega, s.damping_ratio, 2.0 * math.pi * f_hz, self.H, K)
 
     def point(self, x, residual, iterations, success, on_grid) -> MHBPoint:
         return self.points(x[None, :], residual, iterations, success, on_grid)[0]
@@ -363,26 +389,7 @@ class ModalMHBProblem(MHBProblem):
         return R, J
 
     def _stiffness(self, dF: np.ndarray) -> np.ndarray:
-        """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]``: per group of contacts one
-        :func:`mhb_modal_project` and one matrix product (BLAS)."""
-        N, M, d, g = self.N, self.M, self.d, self.group
-        K = np.empty((N, M * M * N))
-        V = np.empty((g * d, M, M, N))
-        tmp = None
-        for c0 in range(0, self.C, g):
-            c1 = min(self.C, c0 + g)
-            Vg = V[:(c1 - c0) * d]
-            mhb_modal_project(self.PhiT, dF, c0, c1, Vg)
-            A = self.Phi[:, d * c0:d * c1]
-            if c0 == 0:
-                np.dot(A, Vg.reshape((c1 - c0) * d, M * M * N), out=K)
-            else:
-                tmp = np.empty_like(K) if tmp is None else tmp
-                np.dot(A, Vg.reshape((c1 - c0) * d, M * M * N), out=tmp)
-                K += tmp
-        if self.C == 0:
-            K[:] = 0.0
-        return K
+        return modal_stiffness(self.Phi, self.PhiT, dF, self.d, self.group)
 
     def x_of_modal(self, qh: np.ndarray, f_hz: float) -> np.ndarray:
         """complex modal harmonics (H'+1, N) [m] -> x."""
@@ -404,6 +411,34 @@ class ModalMHBProblem(MHBProblem):
         qh = np.zeros((2, self.N), dtype=complex)
         qh[1] = self.linear_q(f_hz, which)
         return self.x_of_modal(qh, f_hz)
+
+
+def modal_stiffness(Phi: np.ndarray, PhiT: np.ndarray, dF: np.ndarray, d: int, group: int) -> np.ndarray:
+    """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]`` (row ``(r, m)``, column ``(t, q)``):
+    per group of ``group`` contacts one :func:`mhb_modal_project` and one matrix product (BLAS).
+
+    ``Phi`` (N, dC) the mode shapes, ``PhiT`` its contiguous transpose, ``dF`` (C, dM, dM) the
+    AFT's per-contact Jacobian blocks."""
+    N, C = Phi.shape[0], dF.shape[0]
+    M = dF.shape[1] // d
+    g = max(1, min(group, C))
+    K = np.empty((N, M * M * N))
+    V = np.empty((g * d, M, M, N))
+    tmp = None
+    for c0 in range(0, C, g):
+        c1 = min(C, c0 + g)
+        Vg = V[:(c1 - c0) * d]
+        mhb_modal_project(PhiT, dF, c0, c1, Vg)
+        A = Phi[:, d * c0:d * c1]
+        if c0 == 0:
+            np.dot(A, Vg.reshape((c1 - c0) * d, M * M * N), out=K)
+        else:
+            tmp = np.empty_like(K) if tmp is None else tmp
+            np.dot(A, Vg.reshape((c1 - c0) * d, M * M * N), out=tmp)
+            K += tmp
+    if C == 0:
+        K[:] = 0.0
+    return K
 
 
 def make_problem(system: ModalSystem, contacts: List[ModalContact], H: int, S: int, space: str = "auto",

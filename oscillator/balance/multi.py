@@ -50,6 +50,8 @@ from __future__ import annotations
 import time
 from typing import Any, List
 
+import numpy as np
+
 from contact._validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, resolve_contacts
@@ -57,6 +59,7 @@ from ..model.system import ModalSystem
 from .frf import check_freq_range, check_freqs, check_mhb_memory, solve_start, trace_frf
 from .mhb_problem import SPACES, MHBProblem, ModalMHBProblem, make_problem
 from .results import MHBPoint, MHBResult
+from .stability import label_losses
 
 __all__ = ["MHBProblem", "ModalMHBProblem", "multi_harmonic_balance", "mhb_point", "mhb_memory"]
 
@@ -86,22 +89,27 @@ def _sizes(system, cts, harmonics, samples, space):
     return H, S, space, need
 
 
-def _setup(system, contacts, harmonics, samples, tol, space, aft_tol=1e-12):
+def _setup(system, contacts, harmonics, samples, tol, space, aft_tol=1e-12, stability=False):
     cts = resolve_contacts(system, contacts)
     H, S, space, _ = _sizes(system, cts, harmonics, samples, space)
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
-    return make_problem(system, cts, H, S, space, aft_tol), tol
+    if not isinstance(stability, (bool, np.bool_)):
+        raise FrictionInputError(f"`stability` must be True or False, got {stability!r}")
+    prob = make_problem(system, cts, H, S, space, aft_tol)
+    prob.stability = bool(stability)
+    return prob, tol
 
 
 def mhb_point(system: ModalSystem, contacts: Any, freq_hz: float, *, harmonics: int = 5,
-              samples: int = 256, initial=None, tol: float = 1e-10, space: str = "auto") -> MHBPoint:
+              samples: int = 256, initial=None, tol: float = 1e-10, space: str = "auto",
+              stability: bool = False) -> MHBPoint:
     """Multi-harmonic balance at a single frequency (Newton from linear guesses).
 
     Parameters as :func:`multi_harmonic_balance`; ``initial`` may be an
     :class:`HBPoint`/:class:`MHBPoint`, or complex contact-displacement
     harmonics ``(H + 1, 2C)`` or fundamentals ``(2C,)`` [m].
     """
-    prob, tol = _setup(system, contacts, harmonics, samples, tol, space)
+    prob, tol = _setup(system, contacts, harmonics, samples, tol, space, stability=stability)
     f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
     check_freq_range(system, f0, prob.H, "freq_hz")
     r = solve_start(prob, prob.guesses(f0, initial), tol)
@@ -116,7 +124,7 @@ def _label(contacts: List[ModalContact]) -> Any:
 
 def multi_harmonic_balance(system: ModalSystem, contacts: Any, freqs_hz, *, harmonics: int = 5,
                            samples: int = 256, tol: float = 1e-10, refine_peaks: bool = True,
-                           initial=None, space: str = "auto") -> MHBResult:
+                           initial=None, space: str = "auto", stability: bool = False) -> MHBResult:
     """Frequency response by multi-harmonic balance (AFT of the exact contact law).
 
     Parameters
@@ -150,6 +158,10 @@ def multi_harmonic_balance(system: ModalSystem, contacts: Any, freqs_hz, *, harm
         modes are fewer than the contact coordinates (``N < d C``, ``d = 3``
         with any 3D contact), where it is faster (``docs/mhb.md``, "Speed at
         scale").
+    stability : bool
+        Compute the Hill stability of every branch point (``MHBPoint.stable``,
+        ``floquet_exponents``, ``stability_loss``; ``docs/mhb.md``, "Stability").
+        Default False: no extra cost.
 
     Returns
     -------
@@ -158,12 +170,14 @@ def multi_harmonic_balance(system: ModalSystem, contacts: Any, freqs_hz, *, harm
         harmonic content of every point.
     """
     t0 = time.perf_counter()
-    prob, tol = _setup(system, contacts, harmonics, samples, tol, space)
+    prob, tol = _setup(system, contacts, harmonics, samples, tol, space, stability=stability)
     f = check_freqs(freqs_hz)
     check_freq_range(system, float(f[-1]), prob.H)
     if prob.linear_only:
         tol = min(tol, 1e-14)
     tr = trace_frf(prob, f, tol, refine_peaks, initial)
+    if prob.stability:
+        label_losses(tr.points)
     return MHBResult(_label(prob.contacts), tr.points, tr.peaks, tr.folds_hz, tr.success, tr.message,
                      "aft", time.perf_counter() - t0, harmonics=prob.H, samples=prob.S,
                      contacts=prob.contacts)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, List
+from typing import Any, List, Optional
 
 import numpy as np
 
@@ -251,6 +251,13 @@ class MHBPoint(HBPoint):
         Per contact, the fraction of the cycle during which a 3D contact is open
         (``n = max(0, n0 + kn u_z) = 0``): the fraction of the ``S`` AFT samples
         with ``n = 0`` (resolution ``1/S``) [1]; ``None`` for a 2D contact.
+    stable : bool or None
+        Hill stability of the point (``stability=True``; ``None`` when not computed).
+    floquet_exponents : ndarray, complex, shape (2N,) or None
+        The physically meaningful Floquet exponents [1/s] (``docs/mhb.md``, "Stability").
+    stability_loss : str or None
+        Where ``stable`` changes along the branch (on the first point of the new state):
+        ``"fold"``, ``"period-doubling"`` or ``"neimark-sacker"``.
     """
 
     harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
@@ -261,6 +268,16 @@ class MHBPoint(HBPoint):
     contact_regimes: list = field(default_factory=list)
     aft_cycles: int = 0
     open_fraction: list = field(default_factory=list)
+    stable: Optional[bool] = None
+    floquet_exponents: Optional[np.ndarray] = field(default=None, repr=False)
+    stability_loss: Optional[str] = None
+
+    @property
+    def floquet_multipliers(self) -> Optional[np.ndarray]:
+        """``exp(lambda T)`` of :attr:`floquet_exponents`, ``T = 1 / freq_hz`` (``None`` when not computed)."""
+        if self.floquet_exponents is None:
+            return None
+        return np.exp(self.floquet_exponents / self.freq_hz)
 
     def harmonic_amplitudes(self, coordinate: int = 0) -> np.ndarray:
         """``|U_h|`` [m], ``h = 0..H``, of contact coordinate ``coordinate`` (0: x of contact 0)."""
@@ -307,4 +324,7 @@ class MHBResult(FRFResult):
         d["energy_per_cycle"] = [p.energy_per_cycle for p in pts]
         d["contact_regimes"] = [p.contact_regimes for p in pts]
         d["open_fraction"] = [p.open_fraction for p in pts]
+        if any(p.stable is not None for p in pts):
+            d["stable"] = [p.stable for p in pts]
+            d["stability_loss"] = [p.stability_loss for p in pts]
         return d

@@ -1,0 +1,144 @@
+"""Stability of multi-harmonic balance points by Hill's method (``docs/mhb.md``, "Stability").
+
+A periodic solution ``q*(t)`` of the modal equations
+
+.. math::
+
+    m_r (\\ddot q_r + 2 \\zeta_r \\omega_r \\dot q_r + \\omega_r^2 q_r)
+    + \\boldsymbol\\phi_r^T \\mathbf f(\\boldsymbol\\Phi^T \\mathbf q) = \\mathrm{Re}(Q_r e^{i \\omega t})
+
+is perturbed by ``e^{lambda t} p(t)``, ``p`` periodic with harmonics ``0..H`` (real layout
+``[p_0, Re p_1, Im p_1, ...]`` per mode, as :mod:`oscillator.balance.aft`).  Linearised, with
+``nabla`` the derivative of the harmonic basis (block ``[[0, -h w], [h w, 0]]`` on harmonic ``h``),
+
+.. math::
+
+    (\\Delta_2 \\lambda^2 + \\Delta_1 \\lambda + \\Delta_0) \\mathbf p = 0,\\quad
+    \\Delta_2 = m,\\quad \\Delta_1 = m (2 \\nabla + 2 \\zeta \\omega_r),\\quad
+    \\Delta_0 = m (\\nabla^2 + 2 \\zeta \\omega_r \\nabla + \\omega_r^2) + \\boldsymbol\\Phi
+    \\frac{\\partial \\mathbf F}{\\partial \\mathbf U} \\boldsymbol\\Phi^T ,
+
+``Delta_0`` the harmonic-balance Jacobian in modal space (the AFT's ``dF/dU``; the friction law
+is rate-independent, so ``dF/dU`` is the whole contact part).  The quadratic eigenproblem of size
+``N (2H + 1)`` is linearised to a standard one of size ``2 N (2H + 1)`` (``Delta_2`` is diagonal
+and positive) and solved by ``scipy.linalg.eig``.
+
+Each Floquet exponent appears ``2H + 1`` times, shifted by ``i k w``.  The physically meaningful
+``2N`` are chosen by the **symmetric-eigenvector criterion**: written on ``e^{i k w t}``,
+``k = -H..H``, the eigenvector of the meaningful copy has its harmonic content centred on
+``k = 0``; the ``2N`` eigenvalues with the smallest ``|sum_k k w_k| / sum_k w_k`` (``w_k`` the
+mass-weighted squared coefficients of harmonic ``k``) are kept.  The point is stable when every
+kept exponent has a negative real part.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import scipy.linalg
+
+__all__ = ["hill_matrices", "floquet_exponents", "is_stable", "loss_kind", "label_losses", "STABLE_TOL"]
+
+#: a point is stable when ``max Re(lambda) < STABLE_TOL * omega`` (rounding of the eigenvalues)
+STABLE_TOL = 1e-9
+
+
+def _nabla(H: int, omega: float) -> np.ndarray:
+    """Derivative of the real harmonic basis, (M, M)."""
+    M = 2 * H + 1
+    D = np.zeros((M, M))
+    for h in range(1, H + 1):
+        D[2 * h - 1, 2 * h] = -h * omega
+        D[2 * h, 2 * h - 1] = h * omega
+    return D
+
+
+def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
+    """``Delta_2, Delta_1, Delta_0`` of the quadratic Hill problem, each (N M, N M).
+
+    Parameters
+    ----------
+    mass, omega_r, zeta : ndarray, shape (N,)
+        Modal masses [kg], natural angular frequencies [rad/s], damping ratios.
+    omega : float
+        Excitation angular frequency [rad/s].
+    H : int
+        Highest harmonic.
+    K : ndarray, shape (N M, N M)
+        ``Phi dF/dU Phi^T`` [N/m], row ``r M + m``, column ``t M + q``.
+    """
+    N = len(mass)
+    M = 2 * H + 1
+    D = _nabla(H, omega)
+    I = np.eye(M)
+    n = N * M
+    D2 = np.zeros((n, n))
+    D1 = np.zeros((n, n))
+    D0 = np.array(K, dtype=float, copy=True)
+    for r in range(N):
+        s = slice(r * M, (r + 1) * M)
+        m, w, z = float(mass[r]), float(omega_r[r]), float(zeta[r])
+        D2[s, s] = m * I
+        D1[s, s] = m * (2.0 * D + 2.0 * z * w * I)
+        D0[s, s] += m * (D @ D + 2.0 * z * w * D + w * w * I)
+    return D2, D1, D0
+
+
+def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) -> np.ndarray:
+    """The ``2N`` physically meaningful Floquet exponents [1/s] (symmetric-eigenvector criterion),
+    sorted by imaginary part (parameters as :func:`hill_matrices`)."""
+    D2, D1, D0 = hill_matrices(mass, omega_r, zeta, omega, H, K)
+    n = D0.shape[0]
+    N = len(mass)
+    M = 2 * H + 1
+    minv = 1.0 / np.diag(D2)
+    A = np.zeros((2 * n, 2 * n))
+    A[:n, n:] = np.eye(n)
+    A[n:, :n] = -minv[:, None] * D0
+    A[n:, n:] = -minv[:, None] * D1
+    lam, V = scipy.linalg.eig(A, overwrite_a=True, check_finite=False)
+    P = V[:n].reshape(N, M, 2 * n)                     # displacement part, [mode, coefficient, eigenvector]
+    wts = np.asarray(mass, float)[:, None]
+    c0 = np.sum(wts * np.abs(P[:, 0]) ** 2, axis=0)
+    cen = np.zeros(2 * n)
+    tot = c0.copy()
+    for h in range(1, H + 1):
+        a, b = P[:, 2 * h - 1], P[:, 2 * h]
+        wp = np.sum(wts * np.abs(a + 1j * b) ** 2, axis=0) / 4.0   # coefficient of e^{+i h w t}
+        wm = np.sum(wts * np.abs(a - 1j * b) ** 2, axis=0) / 4.0   # of e^{-i h w t}
+        cen += h * (wp - wm)
+        tot += wp + wm
+    cen = np.abs(cen) / np.maximum(tot, 1e-300)
+    keep = np.argsort(cen, kind="stable")[:2 * N]
+    out = lam[keep]
+    return out[np.argsort(out.imag, kind="stable")]
+
+
+def is_stable(exponents: np.ndarray, omega: float) -> bool:
+    """True when every exponent has ``Re(lambda) < STABLE_TOL * omega``."""
+    return bool(np.max(exponents.real) < STABLE_TOL * omega) if exponents.size else True
+
+
+def loss_kind(exponents: np.ndarray, omega: float) -> str:
+    """How the exponent with the largest real part leaves the left half-plane: its Floquet
+    multiplier ``mu = exp(lambda T)`` real and positive (``"fold"``), real and negative
+    (``"period-doubling"``), or complex (``"neimark-sacker"``)."""
+    lam = exponents[int(np.argmax(exponents.real))]
+    mu = np.exp(lam * 2.0 * math.pi / omega)
+    if abs(mu.imag) <= 1e-3 * abs(mu):
+        return "fold" if mu.real > 0 else "period-doubling"
+    return "neimark-sacker"
+
+
+def label_losses(points: Sequence) -> None:
+    """Set ``stability_loss`` where ``stable`` changes along the branch (``points`` in branch
+    order, with ``stable`` and ``floquet_exponents`` set): on the first point of the new state,
+    with the kind (:func:`loss_kind`) of the unstable one of the two points."""
+    prev = None
+    for p in points:
+        if p.stable is not None and prev is not None and prev.stable is not None and p.stable != prev.stable:
+            q = p if p.stable is False else prev
+            p.stability_loss = loss_kind(q.floquet_exponents, 2.0 * math.pi * q.freq_hz)
+        prev = p

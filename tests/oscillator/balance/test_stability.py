@@ -1,0 +1,94 @@
+"""Hill stability of multi-harmonic balance points (``oscillator/balance/stability.py``, docs/mhb.md "Stability")."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import oscillator as o
+from contact import FrictionInputError
+from oscillator.model.contacts import ModalContact
+
+#: one mode (1 Hz, 1 %) with a 3D contact that opens: softening, two folds near 1.233 and 1.247 Hz
+#: (H = 7, S = 512; found by a sweep of the forcing: docs/mhb.md "Stability")
+SOFT = o.ModalSystem(mass=[1.0], freq_hz=[1.0], damping_ratio=[0.01], mode_shape=[[1.0, 0.0]], force_amplitude=[1.0])
+SOFT_CONTACT = ModalContact(np.array([[1.0, 0.0, 1.0]]), 20.0, 0.5, 0.0, "c", 1, 40.0, 1.0)
+
+
+@pytest.fixture(scope="module")
+def soft_frf():
+    return o.multi_harmonic_balance(SOFT, [SOFT_CONTACT], np.linspace(1.2, 1.3, 21), harmonics=7, samples=512,
+                                    stability=True)
+
+
+def test_linear_exponents_closed_form():
+    """Free Table 1 (contact space) and a stuck one-mode contact (modal space): the Floquet exponents are
+    the damped eigenvalues ``-zeta w +- i sqrt(w_s^2 - zeta^2 w^2)`` in closed form (``w_s^2 = w^2 +
+    k phi^2 / m`` stuck); the tolerance is the rounding of a 28 x 28 eigenproblem."""
+    s = o.ModalSystem.yang_menq()
+    p = o.mhb_point(s, 0.0, 1.0, harmonics=3, stability=True)
+    w, z = s.omega, s.damping_ratio
+    ref = np.concatenate([-z * w + 1j * w * np.sqrt(1 - z ** 2), -z * w - 1j * w * np.sqrt(1 - z ** 2)])
+    assert p.stable is True and p.regime == "free"
+    np.testing.assert_allclose(np.sort_complex(p.floquet_exponents), np.sort_complex(ref), rtol=0, atol=1e-9 * w.max())
+    one = o.ModalSystem(mass=[2.0], freq_hz=[1.0], damping_ratio=[0.05], mode_shape=[[0.7, 0.2]],
+                        force_amplitude=[1.0])
+    q = o.mhb_point(one, "stuck", 1.3, harmonics=3, stability=True)
+    w0, z0 = one.omega[0], 0.05
+    ws2 = w0 ** 2 + 20.0 * (0.7 ** 2 + 0.2 ** 2) / 2.0
+    lam = -z0 * w0 + 1j * np.sqrt(ws2 - (z0 * w0) ** 2)
+    np.testing.assert_allclose(np.sort_complex(q.floquet_exponents), np.sort_complex([lam, lam.conjugate()]),
+                               rtol=0, atol=1e-9 * w0)
+    np.testing.assert_allclose(np.abs(q.floquet_multipliers), np.exp(-z0 * w0 / 1.3), rtol=1e-12)
+    # a friction contact that sticks over the cycle (the AFT's mean-free F_0 = 0): the same exponents
+    big = o.mhb_point(one, 1e4, 1.3, harmonics=3, stability=True)
+    assert big.regime == "stuck"
+    np.testing.assert_allclose(big.floquet_exponents, q.floquet_exponents, rtol=0, atol=1e-9 * w0)
+
+
+def test_default_costs_nothing_and_validates():
+    s = o.ModalSystem.yang_menq()
+    r = o.multi_harmonic_balance(s, 2.0, [1.0, 1.01], harmonics=3)
+    assert all(p.stable is None and p.floquet_exponents is None for p in r.points)
+    assert "stable" not in r.to_dict()
+    with pytest.raises(FrictionInputError, match="`stability`"):
+        o.mhb_point(s, 2.0, 1.0, harmonics=3, stability="yes")
+
+
+def test_stability_changes_at_the_folds(soft_frf):
+    """The branch turns twice; stability is lost and regained at the turning points (within one
+    continuation step), labelled ``"fold"`` (a real multiplier crossing +1)."""
+    r = soft_frf
+    assert r.success and len(r.folds_hz) == 2
+    f = r.freq_hz
+    turns = [i for i in range(1, f.size - 1) if (f[i] - f[i - 1]) * (f[i + 1] - f[i]) < 0]
+    stable = [p.stable for p in r.points]
+    changes = [i for i in range(1, len(stable)) if stable[i] != stable[i - 1]]
+    assert len(turns) == 2 and len(changes) == 2
+    for t, c in zip(turns, changes):
+        assert c - 1 <= t <= c
+        assert r.points[c].stability_loss == "fold"
+    assert stable[0] and stable[-1] and not stable[changes[0]]
+    d = r.to_dict(grid_only=False)
+    assert d["stable"] == stable and d["stability_loss"].count("fold") == 2
+
+
+def test_time_integration_leaves_unstable_and_returns_to_stable(soft_frf):
+    """At 1.24 Hz the three solutions: from each, perturbed by 1e-4 of its harmonics, 120 periods of
+    time integration.  The unstable one leaves (amplitude off by > 1 %); the stable ones stay within the
+    MHB-TI discretisation difference (2e-4 observed at 512 steps per period: bound 1e-3) and the
+    perturbation decays (TI from the unperturbed point agrees to 1e-6; decay e^{-6} of 1e-4)."""
+    pts = soft_frf.at(1.24)
+    assert [p.stable for p in sorted(pts, key=lambda p: p.amp_x)] == [True, False, True]
+    for p in pts:
+        kick = dataclasses.replace(p, modal_harmonics=p.modal_harmonics * (1 + 1e-4))
+        ti = o.time_integrate_contacts(SOFT, [SOFT_CONTACT], 1.24, steps_per_period=512, min_periods=120,
+                                       max_periods=120, initial=kick)
+        change = abs(ti.amp_x / p.amp_x - 1)
+        if p.stable:
+            ref = o.time_integrate_contacts(SOFT, [SOFT_CONTACT], 1.24, steps_per_period=512, min_periods=120,
+                                            max_periods=120, initial=p)
+            assert change < 1e-3
+            assert abs(ti.amp_x / ref.amp_x - 1) < 1e-6
+        else:
+            assert change > 0.01
