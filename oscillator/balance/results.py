@@ -305,6 +305,14 @@ class MHBResult(FRFResult):
         """``|U_h|`` per point, shape (P, H + 1) [m]."""
         return np.array([p.harmonic_amplitudes(coordinate) for p in self.points])
 
+    @property
+    def stable(self) -> Optional[np.ndarray]:
+        """Hill stability per point, shape (P,) of bool (``None`` when computed without
+        ``stability=True``)."""
+        if not self.points or any(p.stable is None for p in self.points):
+            return None
+        return np.array([p.stable for p in self.points], dtype=bool)
+
     def open_fractions(self, contact: int = 0) -> np.ndarray:
         """Fraction of the cycle contact ``contact`` is open, per point, shape (P,) [1]
         (:attr:`MHBPoint.open_fraction`; NaN for a 2D contact)."""
@@ -313,7 +321,9 @@ class MHBResult(FRFResult):
 
     def to_dict(self, grid_only: bool = True) -> dict:
         """The single-term ``frf --json`` fields plus ``"harmonics"``, the harmonic content and
-        ``"open_fraction"`` (per point, per contact: float for a 3D contact, ``None`` for a 2D one)."""
+        ``"open_fraction"`` (per point, per contact: float for a 3D contact, ``None`` for a 2D one);
+        with stability, ``"stable"`` per point and ``"stability_changes"`` (every branch point where
+        it changes: ``freq_hz``, ``amp_x``, the new ``stable``, ``kind``)."""
         d = super().to_dict(grid_only)
         pts = [p for p in self.points if p.on_grid or not grid_only]
         d["harmonics"] = self.harmonics
@@ -324,7 +334,8 @@ class MHBResult(FRFResult):
         d["energy_per_cycle"] = [p.energy_per_cycle for p in pts]
         d["contact_regimes"] = [p.contact_regimes for p in pts]
         d["open_fraction"] = [p.open_fraction for p in pts]
-        if any(p.stable is not None for p in pts):
+        if any(p.stable is not None for p in self.points):
             d["stable"] = [p.stable for p in pts]
-            d["stability_loss"] = [p.stability_loss for p in pts]
+            d["stability_changes"] = [{"freq_hz": p.freq_hz, "amp_x": p.amp_x, "stable": p.stable,
+                                       "kind": p.stability_loss} for p in self.points if p.stability_loss]
         return d

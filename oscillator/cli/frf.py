@@ -11,7 +11,8 @@ handler returns the JSON payload (protocol in :mod:`contact.cli_common`).
     ``--harmonics H`` switches to the multi-harmonic balance
     (:func:`oscillator.multi_harmonic_balance`, ``--samples S``; the JSON has
     the same fields plus ``"harmonics"``); ``--model FILE`` loads a modal
-    model with its contacts (``docs/mhb.md``).
+    model with its contacts (``docs/mhb.md``); ``--stability`` adds the Hill stability of
+    every point (``"stable"``, ``"stability_changes"``; unstable segments dashed in ``--plot``).
 ``timeint``
     Direct time integration at one load and frequency until periodic.
 ``optimum``
@@ -94,6 +95,9 @@ def _cmd_frf(args) -> dict:
     if args.model is not None and any(c.is_3d for c in system.contacts):
         args.harmonics = HARMONICS_3D
         return _cmd_frf_mhb(args)
+    if args.stability:
+        raise FrictionInputError("`--stability` needs the multi-harmonic balance: give `--harmonics H` "
+                                 "(Hill's method on the AFT Jacobian)")
     if args.model is not None and system.contacts:
         cs = system.contacts
         if len(cs) != 1 or not cs[0].isotropic or not cs[0].constant_load:
@@ -133,7 +137,7 @@ def _cmd_frf_mhb(args) -> dict:
         cts = resolve_contacts(system, n)
         sets.append(cts)
         results.append(multi_harmonic_balance(system, cts, f, harmonics=args.harmonics,
-                                              samples=args.samples))
+                                              samples=args.samples, stability=args.stability))
         prog(i + 1, len(loads))
     payload = {"curves": [r.to_dict() for r in results], "provider": "aft",
                "elapsed_s": time.perf_counter() - t0, "n_frequencies": int(f.size),
@@ -176,6 +180,11 @@ def _fmt_frf(p: dict) -> str:
         for k, pk in enumerate(c["peaks"]):
             rows.append(f"{name if k == 0 else '':>12} {pk['freq_hz']:9.4f} {pk['amp_x']:10.5f} "
                         f"{pk['aspect_ratio']:6.3f}")
+        if "stable" in c:
+            ch = ", ".join(f"{'regained' if x['stable'] else 'lost'} at {x['freq_hz']:.4f} Hz ({x['kind']})"
+                           for x in c["stability_changes"])
+            rows.append(f"{'':>12} unstable at {c['stable'].count(False)} of {len(c['stable'])} grid points"
+                        + (f"; {ch}" if ch else ""))
     if "validation" in p:
         rows.append(("multi-" if "harmonics" in p else "") +
                     "harmonic balance vs time integration (x fundamental):")
@@ -247,6 +256,9 @@ def _register_frf(subparsers) -> None:
     p.add_argument("--model", metavar="FILE", default=None,
                    help="modal model with its contacts (JSON, or a CSV mode table; docs/mhb.md) "
                    "instead of Table 1")
+    p.add_argument("--stability", action="store_true",
+                   help="with the multi-harmonic balance: Hill stability of every point (\"stable\" in "
+                   "--json, unstable segments dashed in --plot)")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_frf, format_text=_fmt_frf)
 

@@ -131,7 +131,14 @@ def _draw(ax, curves, cols, ti, cosim, peaks: bool, legend: bool) -> None:
             ax.plot(r.freq_hz, r.amp_x, lw=1.1, color=col, ls=(0, (3.0, 3.0)), zorder=Z_STUCK,
                     label=curve_label(n) if legend else None)
         else:
-            ax.plot(r.freq_hz, r.amp_x, lw=widths[i], color=col, zorder=Z_LINE - 0.01 * i,
+            st = getattr(r, "stable", None)
+            f, a = r.freq_hz, r.amp_x
+            if st is not None and not st.all():
+                unst = ~st[:-1] & ~st[1:]  # a segment between two unstable points: dashed
+                f, a = _runs(r.freq_hz, r.amp_x, ~unst)
+                fu, au = _runs(r.freq_hz, r.amp_x, unst)
+                ax.plot(fu, au, lw=widths[i], color=col, ls=(0, (4.0, 2.0)), zorder=Z_LINE - 0.01 * i)
+            ax.plot(f, a, lw=widths[i], color=col, zorder=Z_LINE - 0.01 * i,
                     label=curve_label(n) if legend else None)
         p = ti[i] if ti else None
         if p is not None:
@@ -143,6 +150,23 @@ def _draw(ax, curves, cols, ti, cosim, peaks: bool, legend: bool) -> None:
             for pk in r.peaks:
                 ax.plot([pk.freq_hz], [pk.amp_x], "k.", ms=3, zorder=Z_PEAK)
     ax.grid(alpha=0.3)
+
+
+def _runs(f, a, seg):
+    """The segments ``i -> i + 1`` with ``seg[i]`` as one polyline, runs separated by NaN."""
+    xs, ys = [], []
+    i, n = 0, len(seg)
+    while i < n:
+        if not seg[i]:
+            i += 1
+            continue
+        j = i
+        while j < n and seg[j]:
+            j += 1
+        xs += list(f[i:j + 1]) + [np.nan]
+        ys += list(a[i:j + 1]) + [np.nan]
+        i = j
+    return np.array(xs, dtype=float), np.array(ys, dtype=float)
 
 
 def _zoom_ylim(curves, ti, cosim, band) -> Optional[Tuple[float, float]]:
@@ -189,7 +213,8 @@ def plot_figure8(curves: Sequence, *, ti: Optional[Sequence[Optional[Points]]] =
     curves : sequence of FRFResult or MHBResult
         One per normal load (``freq_hz``, ``amp_x`` [m], ``normal_load``, ``peaks``), drawn as
         lines in branch order, each in its own colour; the fully stuck one black, thin and
-        dashed, over the others.
+        dashed, over the others.  A curve with Hill stability (``MHBResult.stable``) has its
+        unstable segments (between two unstable points) dashed.
     ti, cosim : sequence, optional
         Per curve ``(freq_hz, amp_x)`` or ``None``: time-integration points (circles) and
         co-simulation points (crosses) in the colour of their curve, above the lines.  With
@@ -226,6 +251,8 @@ def plot_figure8(curves: Sequence, *, ti: Optional[Sequence[Optional[Points]]] =
         ax.plot([], [], "ko", mfc="none", ms=5, label="time integration")
     if cosim:
         ax.plot([], [], "kx", ms=8, mew=1.6, label="FMU co-simulation")
+    if any(getattr(r, "stable", None) is not None and not r.stable.all() for r in curves):
+        ax.plot([], [], color="k", ls=(0, (4.0, 2.0)), label="unstable (Hill)")
     ax.set_xlabel("excitation frequency [Hz]")
     ax.set_ylabel("x amplitude (fundamental) [m]")
     ax.set_title(title)

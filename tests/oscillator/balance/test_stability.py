@@ -1,6 +1,7 @@
 """Hill stability of multi-harmonic balance points (``oscillator/balance/stability.py``, docs/mhb.md "Stability")."""
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -70,7 +71,8 @@ def test_stability_changes_at_the_folds(soft_frf):
         assert r.points[c].stability_loss == "fold"
     assert stable[0] and stable[-1] and not stable[changes[0]]
     d = r.to_dict(grid_only=False)
-    assert d["stable"] == stable and d["stability_loss"].count("fold") == 2
+    assert d["stable"] == stable and [c["kind"] for c in d["stability_changes"]] == ["fold", "fold"]
+    assert list(r.stable) == stable
 
 
 def test_time_integration_leaves_unstable_and_returns_to_stable(soft_frf):
@@ -92,3 +94,23 @@ def test_time_integration_leaves_unstable_and_returns_to_stable(soft_frf):
             assert abs(ti.amp_x / ref.amp_x - 1) < 1e-6
         else:
             assert change > 0.01
+
+
+def test_cli_stability_json_and_dashed_plot(soft_frf, tmp_path, capsys):
+    from oscillator.cli import main
+    from oscillator.report.figures import plot_figure8
+    model = tmp_path / "soft.json"
+    model.write_text(json.dumps({
+        "freq_hz": [1.0], "damping_ratio": [0.01], "force_amplitude": [1.0],
+        "contacts": [{"mode_shape": [[1.0, 0.0, 1.0]], "k": 20.0, "mu": 0.5, "kn": 40.0, "n0": 1.0}]}))
+    argv = ["frf", "--model", str(model), "--fmin", "1.2", "--fmax", "1.3", "--step", "0.005", "--samples", "512"]
+    assert main(argv + ["--stability", "--json"]) == 0
+    c = json.loads(capsys.readouterr().out)["curves"][0]
+    assert len(c["stable"]) == len(c["freq_hz"]) and False in c["stable"]
+    assert [x["kind"] for x in c["stability_changes"]] == ["fold", "fold"]
+    assert main(argv + ["--json"]) == 0
+    assert "stable" not in json.loads(capsys.readouterr().out)["curves"][0]
+    assert main(["frf", "--normal-load", "2", "--stability", "--json"]) == 2
+    assert "`--stability` needs the multi-harmonic balance" in capsys.readouterr().err
+    ax = plot_figure8([soft_frf], zoom=None).axes[0]
+    assert any(ln.get_linestyle() == "--" and np.isfinite(ln.get_xdata()).sum() > 2 for ln in ax.lines)
