@@ -21,14 +21,16 @@ is perturbed by ``e^{lambda t} p(t)``, ``p`` periodic with harmonics ``0..H`` (r
 ``Delta_0`` the harmonic-balance Jacobian in modal space (the AFT's ``dF/dU``; the friction law
 is rate-independent, so ``dF/dU`` is the whole contact part).  The quadratic eigenproblem of size
 ``N (2H + 1)`` is linearised to a standard one of size ``2 N (2H + 1)`` (``Delta_2`` is diagonal
-and positive) and solved by ``scipy.linalg.eig``.
+and positive) and solved by LAPACK's ``dgeev`` (eigenvalues only).
 
-Each Floquet exponent appears ``2H + 1`` times, shifted by ``i k w``.  The physically meaningful
-``2N`` are chosen by the **symmetric-eigenvector criterion**: written on ``e^{i k w t}``,
-``k = -H..H``, the eigenvector of the meaningful copy has its harmonic content centred on
-``k = 0``; the ``2N`` eigenvalues with the smallest ``|sum_k k w_k| / sum_k w_k`` (``w_k`` the
-mass-weighted squared coefficients of harmonic ``k``) are kept.  The point is stable when every
-kept exponent has a negative real part.
+Each Floquet exponent appears ``2H + 1`` times, shifted by ``i k w`` (the same Floquet multiplier
+``exp(lambda T)``).  The physically meaningful ``2N`` are chosen by the **imaginary-part filter**:
+the ``2N`` eigenvalues closest to the real axis, ``|Im lambda| <= w / 2``, one copy per exponent
+(the copies far from the strip are the ones the truncation to ``H`` spoils).  A tie at
+``|Im lambda| = w / 2`` (multiplier near -1) is between copies with the same real part, so the
+stability does not depend on it.  Eigenvalues only (no eigenvectors: the symmetric-eigenvector
+criterion would need them, at 1.3-1.6x the cost).  The point is stable when every kept exponent
+has a real part below ``STABLE_TOL * w``.
 """
 
 from __future__ import annotations
@@ -37,7 +39,9 @@ import math
 from typing import Sequence
 
 import numpy as np
-import scipy.linalg
+from scipy.linalg import lapack
+
+from contact._validation import FrictionInputError
 
 __all__ = ["hill_matrices", "floquet_exponents", "is_stable", "loss_kind", "label_losses", "STABLE_TOL"]
 
@@ -87,31 +91,35 @@ def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
 
 
 def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) -> np.ndarray:
-    """The ``2N`` physically meaningful Floquet exponents [1/s] (symmetric-eigenvector criterion),
-    sorted by imaginary part (parameters as :func:`hill_matrices`)."""
-    D2, D1, D0 = hill_matrices(mass, omega_r, zeta, omega, H, K)
-    n = D0.shape[0]
-    N = len(mass)
+    """The ``2N`` Floquet exponents [1/s] in the strip ``|Im lambda| <= omega / 2`` (the filter of
+    the module docstring), sorted by imaginary part (parameters as :func:`hill_matrices`).
+
+    The companion matrix ``[[0, I], [-Delta_2^-1 Delta_0, -Delta_2^-1 Delta_1]]`` is assembled
+    directly (Fortran order, its mode blocks vectorised) and its eigenvalues computed by LAPACK's
+    ``dgeev`` without eigenvectors."""
+    mass = np.asarray(mass, dtype=float)
+    wr = np.asarray(omega_r, dtype=float)
+    c = 2.0 * np.asarray(zeta, dtype=float) * wr          # 2 zeta_r w_r
+    N = mass.size
     M = 2 * H + 1
-    minv = 1.0 / np.diag(D2)
-    A = np.zeros((2 * n, 2 * n))
+    n = N * M
+    D = _nabla(H, omega)
+    I = np.eye(M)
+    A = np.zeros((2 * n, 2 * n), order="F")
     A[:n, n:] = np.eye(n)
-    A[n:, :n] = -minv[:, None] * D0
-    A[n:, n:] = -minv[:, None] * D1
-    lam, V = scipy.linalg.eig(A, overwrite_a=True, check_finite=False)
-    P = V[:n].reshape(N, M, 2 * n)                     # displacement part, [mode, coefficient, eigenvector]
-    wts = np.asarray(mass, float)[:, None]
-    c0 = np.sum(wts * np.abs(P[:, 0]) ** 2, axis=0)
-    cen = np.zeros(2 * n)
-    tot = c0.copy()
-    for h in range(1, H + 1):
-        a, b = P[:, 2 * h - 1], P[:, 2 * h]
-        wp = np.sum(wts * np.abs(a + 1j * b) ** 2, axis=0) / 4.0   # coefficient of e^{+i h w t}
-        wm = np.sum(wts * np.abs(a - 1j * b) ** 2, axis=0) / 4.0   # of e^{-i h w t}
-        cen += h * (wp - wm)
-        tot += wp + wm
-    cen = np.abs(cen) / np.maximum(tot, 1e-300)
-    keep = np.argsort(cen, kind="stable")[:2 * N]
+    A[n:, :n] = K
+    A[n:, :n] /= -mass.repeat(M)[:, None]
+    B0 = (D @ D)[None] + c[:, None, None] * D[None] + (wr * wr)[:, None, None] * I[None]   # (N, M, M)
+    B1 = 2.0 * D[None] + c[:, None, None] * I[None]
+    for r in range(N):
+        s0 = n + r * M
+        A[s0:s0 + M, r * M:(r + 1) * M] -= B0[r]
+        A[s0:s0 + M, n + r * M:n + (r + 1) * M] = -B1[r]
+    wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
+    if info != 0:
+        raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
+    lam = wre + 1j * wim
+    keep = np.argsort(np.abs(wim), kind="stable")[:2 * N]
     out = lam[keep]
     return out[np.argsort(out.imag, kind="stable")]
 

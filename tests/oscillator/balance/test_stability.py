@@ -31,6 +31,8 @@ def test_linear_exponents_closed_form():
     w, z = s.omega, s.damping_ratio
     ref = np.concatenate([-z * w + 1j * w * np.sqrt(1 - z ** 2), -z * w - 1j * w * np.sqrt(1 - z ** 2)])
     assert p.stable is True and p.regime == "free"
+    # the representatives in |Im| <= w / 2 of the exponents, shifted by i k w (w = 2 pi 1 Hz)
+    ref = ref - 2j * np.pi * np.round(ref.imag / (2 * np.pi))
     np.testing.assert_allclose(np.sort_complex(p.floquet_exponents), np.sort_complex(ref), rtol=0, atol=1e-9 * w.max())
     one = o.ModalSystem(mass=[2.0], freq_hz=[1.0], damping_ratio=[0.05], mode_shape=[[0.7, 0.2]],
                         force_amplitude=[1.0])
@@ -38,6 +40,7 @@ def test_linear_exponents_closed_form():
     w0, z0 = one.omega[0], 0.05
     ws2 = w0 ** 2 + 20.0 * (0.7 ** 2 + 0.2 ** 2) / 2.0
     lam = -z0 * w0 + 1j * np.sqrt(ws2 - (z0 * w0) ** 2)
+    lam -= 2j * np.pi * 1.3 * np.round(lam.imag / (2 * np.pi * 1.3))
     np.testing.assert_allclose(np.sort_complex(q.floquet_exponents), np.sort_complex([lam, lam.conjugate()]),
                                rtol=0, atol=1e-9 * w0)
     np.testing.assert_allclose(np.abs(q.floquet_multipliers), np.exp(-z0 * w0 / 1.3), rtol=1e-12)
