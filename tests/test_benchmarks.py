@@ -51,6 +51,7 @@ CASES = {
     "bench_native.py": ([], r"libcosim, native pair +[0-9.]+ us", True),
     "bench_oscillator.py": ([], r"stick-slip \(n = 5.0, 1.3 Hz\): kernel +[0-9.]+ M steps/s", False),
     "bench_report.py": ([], r"surfaces --plot figure6.png --n 11 +[0-9.]+ s", False),
+    "bench_stability.py": ([], r"\| 3 \| 2 \| \d+ \| [0-9.]+ \| [0-9.]+ \| -?\d+ % \| 0 \|", False),
     "bench_sweep.py": ([], r"\n +1 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ True", False),
     "bench_table.py": ([], r"values only +[0-9.]+ M/s", False),
 }

@@ -271,7 +271,9 @@ class MHBProblem:
                 dF[c, 0:2 * M:M, 0:2 * M:M] = ct.k
         N = self.Phi.shape[0]
         group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
-        K = modal_stiffness(self.Phi, np.ascontiguousarray(self.Phi.T), dF, d, group)
+        if getattr(self, "_PhiT_h", None) is None:
+            self._PhiT_h = np.ascontiguousarray(self.Phi.T)
+        K = modal_stiffness(self.Phi, self._PhiT_h, dF, d, group)
         K = K.reshape(N, M, M, N).transpose(0, 1, 3, 2).reshape(N * M, N * M)
         s = self.system
         return floquet_exponents(s.mass, s.omega, s.damping_ratio, 2.0 * math.pi * f_hz, self.H, K)

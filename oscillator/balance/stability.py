@@ -35,6 +35,7 @@ has a real part below ``STABLE_TOL * w``.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Sequence
 
@@ -57,6 +58,24 @@ def _nabla(H: int, omega: float) -> np.ndarray:
         D[2 * h - 1, 2 * h] = -h * omega
         D[2 * h, 2 * h - 1] = h * omega
     return D
+
+
+@functools.lru_cache(maxsize=32)
+def _layout(N: int, H: int):
+    """The coefficients' order with the even harmonics first (``q``), their count, ``I_M`` and
+    ``nabla / omega`` (cached per ``(N, H)``; read only)."""
+    M = 2 * H + 1
+    par = np.zeros(M, dtype=bool)                          # the coefficients of odd harmonics
+    for h in range(1, H + 1, 2):
+        par[2 * h - 1:2 * h + 1] = True
+    odd = np.tile(par, N)
+    q = np.concatenate([np.flatnonzero(~odd), np.flatnonzero(odd)])
+    return q, N * M - int(odd.sum()), np.eye(M), _nabla(H, 1.0)
+
+
+@functools.lru_cache(maxsize=32)
+def _eye(m: int) -> np.ndarray:
+    return np.eye(m)
 
 
 def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
@@ -94,34 +113,57 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
     """The ``2N`` Floquet exponents [1/s] in the strip ``|Im lambda| <= omega / 2`` (the filter of
     the module docstring), sorted by imaginary part (parameters as :func:`hill_matrices`).
 
-    The companion matrix ``[[0, I], [-Delta_2^-1 Delta_0, -Delta_2^-1 Delta_1]]`` is assembled
-    directly (Fortran order, its mode blocks vectorised) and its eigenvalues computed by LAPACK's
-    ``dgeev`` without eigenvectors."""
+    The companion matrix ``[[0, I], [X, Y]]``, ``X = -Delta_2^-1 Delta_0``, ``Y = -Delta_2^-1
+    Delta_1``, is assembled directly and its eigenvalues computed by LAPACK's ``dgeev`` without
+    eigenvectors.  When ``K`` does not couple even and odd harmonics (below :data:`PARITY_TOL`:
+    a half-wave symmetric response, as Table 1's), neither do ``X`` and ``Y`` (``nabla`` keeps
+    each harmonic), and the even and the odd harmonics' blocks are solved apart: the same
+    spectrum, at half the cost."""
     mass = np.asarray(mass, dtype=float)
     wr = np.asarray(omega_r, dtype=float)
     c = 2.0 * np.asarray(zeta, dtype=float) * wr          # 2 zeta_r w_r
     N = mass.size
     M = 2 * H + 1
     n = N * M
-    D = _nabla(H, omega)
-    I = np.eye(M)
-    A = np.zeros((2 * n, 2 * n), order="F")
-    A[:n, n:] = np.eye(n)
-    A[n:, :n] = K
-    A[n:, :n] /= -mass.repeat(M)[:, None]
+    q, ne, I, D1u = _layout(N, H)
+    D = omega * D1u
+    X = -np.asarray(K, dtype=float)
+    Y = np.zeros((n, n))
     B0 = (D @ D)[None] + c[:, None, None] * D[None] + (wr * wr)[:, None, None] * I[None]   # (N, M, M)
     B1 = 2.0 * D[None] + c[:, None, None] * I[None]
     for r in range(N):
-        s0 = n + r * M
-        A[s0:s0 + M, r * M:(r + 1) * M] -= B0[r]
-        A[s0:s0 + M, n + r * M:n + (r + 1) * M] = -B1[r]
-    wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
-    if info != 0:
-        raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
+        sl = slice(r * M, (r + 1) * M)
+        X[sl, sl] -= mass[r] * B0[r]
+        Y[sl, sl] = -B1[r]
+    X /= mass.repeat(M)[:, None]
+    Xp = X[np.ix_(q, q)]
+    top = float(np.max(np.abs(Xp))) if n else 0.0
+    split = ne < n and top > 0 and max(float(np.max(np.abs(Xp[:ne, ne:]))),
+                                       float(np.max(np.abs(Xp[ne:, :ne])))) <= PARITY_TOL * top
+    Yp = Y[np.ix_(q, q)]
+    re, im = [], []
+    for i0, i1 in ([(0, ne), (ne, n)] if split else [(0, n)]):
+        m = i1 - i0
+        A = np.empty((2 * m, 2 * m), order="F")
+        A[:m, :m] = 0.0
+        A[:m, m:] = _eye(m)
+        A[m:, :m] = Xp[i0:i1, i0:i1]
+        A[m:, m:] = Yp[i0:i1, i0:i1]
+        wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
+        if info != 0:
+            raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
+        re.append(wre)
+        im.append(wim)
+    wre, wim = np.concatenate(re), np.concatenate(im)
     lam = wre + 1j * wim
     keep = np.argsort(np.abs(wim), kind="stable")[:2 * N]
     out = lam[keep]
     return out[np.argsort(out.imag, kind="stable")]
+
+
+#: couplings between even and odd harmonics below this fraction of ``max |X|`` are rounding
+#: (a half-wave symmetric response, ``u(t + T/2) = -u(t)``)
+PARITY_TOL = 1e-12
 
 
 def is_stable(exponents: np.ndarray, omega: float) -> bool:
