@@ -265,10 +265,11 @@ class MHBProblem:
         slipping contact forgets a shift of its mean within the cycle and keeps the AFT's
         ``dF_0/dU_0``."""
         d, M = self.d, self.M
-        dF = np.array(dF, copy=True)
-        for c, ct in enumerate(self.contacts):
-            if regimes[c] == "stuck":
-                dF[c, 0:2 * M:M, 0:2 * M:M] = ct.k
+        stuck = [c for c in range(self.C) if regimes[c] == "stuck"]
+        if stuck:
+            dF = np.array(dF, copy=True)
+        for c in stuck:
+            dF[c, 0:2 * M:M, 0:2 * M:M] = self.contacts[c].k
         N = self.Phi.shape[0]
         group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
         if getattr(self, "_PhiT_h", None) is None:

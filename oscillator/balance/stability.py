@@ -94,19 +94,30 @@ def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
     """
     N = len(mass)
     M = 2 * H + 1
-    D = _nabla(H, omega)
-    I = np.eye(M)
     n = N * M
+    B0, B1 = _mode_blocks(mass, omega_r, zeta, omega, H)
     D2 = np.zeros((n, n))
     D1 = np.zeros((n, n))
     D0 = np.array(K, dtype=float, copy=True)
     for r in range(N):
         s = slice(r * M, (r + 1) * M)
-        m, w, z = float(mass[r]), float(omega_r[r]), float(zeta[r])
-        D2[s, s] = m * I
-        D1[s, s] = m * (2.0 * D + 2.0 * z * w * I)
-        D0[s, s] += m * (D @ D + 2.0 * z * w * D + w * w * I)
+        D2[s, s] = mass[r] * np.eye(M)
+        D1[s, s] = mass[r] * B1[r]
+        D0[s, s] += mass[r] * B0[r]
     return D2, D1, D0
+
+
+def _mode_blocks(mass, omega_r, zeta, omega: float, H: int):
+    """Per mode, ``Delta_0`` (without ``K``) and ``Delta_1`` divided by ``m_r``: ``nabla^2 + 2
+    zeta_r w_r nabla + w_r^2`` and ``2 nabla + 2 zeta_r w_r``, each (N, M, M)."""
+    wr = np.asarray(omega_r, dtype=float)
+    c = 2.0 * np.asarray(zeta, dtype=float) * wr          # 2 zeta_r w_r
+    N = wr.size
+    _, _, I, D1u = _layout(N, H)
+    D = omega * D1u
+    B0 = (D @ D)[None] + c[:, None, None] * D[None] + (wr * wr)[:, None, None] * I[None]
+    B1 = 2.0 * D[None] + c[:, None, None] * I[None]
+    return B0, B1
 
 
 def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) -> np.ndarray:
@@ -120,17 +131,13 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
     each harmonic), and the even and the odd harmonics' blocks are solved apart: the same
     spectrum, at half the cost."""
     mass = np.asarray(mass, dtype=float)
-    wr = np.asarray(omega_r, dtype=float)
-    c = 2.0 * np.asarray(zeta, dtype=float) * wr          # 2 zeta_r w_r
     N = mass.size
     M = 2 * H + 1
     n = N * M
-    q, ne, I, D1u = _layout(N, H)
-    D = omega * D1u
+    q, ne, _, _ = _layout(N, H)
+    B0, B1 = _mode_blocks(mass, omega_r, zeta, omega, H)
     X = -np.asarray(K, dtype=float)
     Y = np.zeros((n, n))
-    B0 = (D @ D)[None] + c[:, None, None] * D[None] + (wr * wr)[:, None, None] * I[None]   # (N, M, M)
-    B1 = 2.0 * D[None] + c[:, None, None] * I[None]
     for r in range(N):
         sl = slice(r * M, (r + 1) * M)
         X[sl, sl] -= mass[r] * B0[r]

@@ -117,3 +117,14 @@ def test_cli_stability_json_and_dashed_plot(soft_frf, tmp_path, capsys):
     assert "`--stability` needs the multi-harmonic balance" in capsys.readouterr().err
     ax = plot_figure8([soft_frf], zoom=None).axes[0]
     assert any(ln.get_linestyle() == "--" and np.isfinite(ln.get_xdata()).sum() > 2 for ln in ax.lines)
+
+
+def test_parity_blocks_give_the_full_spectrum(monkeypatch):
+    """Table 1 (half-wave symmetric: no even harmonics) takes the even/odd block path; forcing the
+    full companion matrix gives the same exponents (rounding of the eigensolver)."""
+    from oscillator.balance import stability
+    s = o.ModalSystem.yang_menq()
+    p = o.mhb_point(s, 2.0, 1.05, harmonics=5, stability=True)
+    monkeypatch.setattr(stability, "PARITY_TOL", -1.0)   # never split
+    q = o.mhb_point(s, 2.0, 1.05, harmonics=5, stability=True)
+    np.testing.assert_allclose(p.floquet_exponents, q.floquet_exponents, rtol=0, atol=1e-10 * 2 * np.pi)
