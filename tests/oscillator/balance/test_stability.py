@@ -128,3 +128,15 @@ def test_parity_blocks_give_the_full_spectrum(monkeypatch):
     monkeypatch.setattr(stability, "PARITY_TOL", -1.0)   # never split
     q = o.mhb_point(s, 2.0, 1.05, harmonics=5, stability=True)
     np.testing.assert_allclose(p.floquet_exponents, q.floquet_exponents, rtol=0, atol=1e-10 * 2 * np.pi)
+
+
+def test_same_exponents_in_both_spaces(soft_frf):
+    """The unstable middle solution at 1.24 Hz (modal space, ``auto``: N = 1 < 3) solved again in
+    contact space from it: the same exponents (both map to the modal Hill problem; the solutions
+    agree to the Newton tolerance, the exponents to 1e-7 1/s of rounding through the AFT)."""
+    mid = sorted(soft_frf.at(1.24), key=lambda p: p.amp_x)[1]
+    assert mid.stable is False
+    q = o.mhb_point(SOFT, [SOFT_CONTACT], 1.24, initial=mid, space="contact", harmonics=7, samples=512,
+                    stability=True)
+    assert abs(q.amp_x / mid.amp_x - 1) < 1e-9 and q.stable is False
+    np.testing.assert_allclose(q.floquet_exponents, mid.floquet_exponents, rtol=0, atol=1e-7)
