@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, List
+from typing import Any, List, Optional
 
 import numpy as np
 
@@ -251,6 +251,13 @@ class MHBPoint(HBPoint):
         Per contact, the fraction of the cycle during which a 3D contact is open
         (``n = max(0, n0 + kn u_z) = 0``): the fraction of the ``S`` AFT samples
         with ``n = 0`` (resolution ``1/S``) [1]; ``None`` for a 2D contact.
+    stable : bool or None
+        Hill stability of the point (``stability=True``; ``None`` when not computed).
+    floquet_exponents : ndarray, complex, shape (2N,) or None
+        The physically meaningful Floquet exponents [1/s] (``docs/mhb.md``, "Stability").
+    stability_loss : str or None
+        Where ``stable`` changes along the branch (on the first point of the new state):
+        ``"fold"``, ``"period-doubling"`` or ``"neimark-sacker"``.
     """
 
     harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
@@ -261,6 +268,16 @@ class MHBPoint(HBPoint):
     contact_regimes: list = field(default_factory=list)
     aft_cycles: int = 0
     open_fraction: list = field(default_factory=list)
+    stable: Optional[bool] = None
+    floquet_exponents: Optional[np.ndarray] = field(default=None, repr=False)
+    stability_loss: Optional[str] = None
+
+    @property
+    def floquet_multipliers(self) -> Optional[np.ndarray]:
+        """``exp(lambda T)`` of :attr:`floquet_exponents`, ``T = 1 / freq_hz`` (``None`` when not computed)."""
+        if self.floquet_exponents is None:
+            return None
+        return np.exp(self.floquet_exponents / self.freq_hz)
 
     def harmonic_amplitudes(self, coordinate: int = 0) -> np.ndarray:
         """``|U_h|`` [m], ``h = 0..H``, of contact coordinate ``coordinate`` (0: x of contact 0)."""
@@ -288,6 +305,14 @@ class MHBResult(FRFResult):
         """``|U_h|`` per point, shape (P, H + 1) [m]."""
         return np.array([p.harmonic_amplitudes(coordinate) for p in self.points])
 
+    @property
+    def stable(self) -> Optional[np.ndarray]:
+        """Hill stability per point, shape (P,) of bool (``None`` when computed without
+        ``stability=True``)."""
+        if not self.points or any(p.stable is None for p in self.points):
+            return None
+        return np.array([p.stable for p in self.points], dtype=bool)
+
     def open_fractions(self, contact: int = 0) -> np.ndarray:
         """Fraction of the cycle contact ``contact`` is open, per point, shape (P,) [1]
         (:attr:`MHBPoint.open_fraction`; NaN for a 2D contact)."""
@@ -296,7 +321,9 @@ class MHBResult(FRFResult):
 
     def to_dict(self, grid_only: bool = True) -> dict:
         """The single-term ``frf --json`` fields plus ``"harmonics"``, the harmonic content and
-        ``"open_fraction"`` (per point, per contact: float for a 3D contact, ``None`` for a 2D one)."""
+        ``"open_fraction"`` (per point, per contact: float for a 3D contact, ``None`` for a 2D one);
+        with stability, ``"stable"`` per point and ``"stability_changes"`` (every branch point where
+        it changes: ``freq_hz``, ``amp_x``, the new ``stable``, ``kind``)."""
         d = super().to_dict(grid_only)
         pts = [p for p in self.points if p.on_grid or not grid_only]
         d["harmonics"] = self.harmonics
@@ -307,4 +334,8 @@ class MHBResult(FRFResult):
         d["energy_per_cycle"] = [p.energy_per_cycle for p in pts]
         d["contact_regimes"] = [p.contact_regimes for p in pts]
         d["open_fraction"] = [p.open_fraction for p in pts]
+        if any(p.stable is not None for p in self.points):
+            d["stable"] = [p.stable for p in pts]
+            d["stability_changes"] = [{"freq_hz": p.freq_hz, "amp_x": p.amp_x, "stable": p.stable,
+                                       "kind": p.stability_loss} for p in self.points if p.stability_loss]
         return d

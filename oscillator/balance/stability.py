@@ -1,0 +1,201 @@
+"""Stability of multi-harmonic balance points by Hill's method (``docs/mhb.md``, "Stability").
+
+A periodic solution ``q*(t)`` of the modal equations
+
+.. math::
+
+    m_r (\\ddot q_r + 2 \\zeta_r \\omega_r \\dot q_r + \\omega_r^2 q_r)
+    + \\boldsymbol\\phi_r^T \\mathbf f(\\boldsymbol\\Phi^T \\mathbf q) = \\mathrm{Re}(Q_r e^{i \\omega t})
+
+is perturbed by ``e^{lambda t} p(t)``, ``p`` periodic with harmonics ``0..H`` (real layout
+``[p_0, Re p_1, Im p_1, ...]`` per mode, as :mod:`oscillator.balance.aft`).  Linearised, with
+``nabla`` the derivative of the harmonic basis (block ``[[0, -h w], [h w, 0]]`` on harmonic ``h``),
+
+.. math::
+
+    (\\Delta_2 \\lambda^2 + \\Delta_1 \\lambda + \\Delta_0) \\mathbf p = 0,\\quad
+    \\Delta_2 = m,\\quad \\Delta_1 = m (2 \\nabla + 2 \\zeta \\omega_r),\\quad
+    \\Delta_0 = m (\\nabla^2 + 2 \\zeta \\omega_r \\nabla + \\omega_r^2) + \\boldsymbol\\Phi
+    \\frac{\\partial \\mathbf F}{\\partial \\mathbf U} \\boldsymbol\\Phi^T ,
+
+``Delta_0`` the harmonic-balance Jacobian in modal space (the AFT's ``dF/dU``; the friction law
+is rate-independent, so ``dF/dU`` is the whole contact part).  The quadratic eigenproblem of size
+``N (2H + 1)`` is linearised to a standard one of size ``2 N (2H + 1)`` (``Delta_2`` is diagonal
+and positive) and solved by LAPACK's ``dgeev`` (eigenvalues only).
+
+Each Floquet exponent appears ``2H + 1`` times, shifted by ``i k w`` (the same Floquet multiplier
+``exp(lambda T)``).  The physically meaningful ``2N`` are chosen by the **imaginary-part filter**:
+the ``2N`` eigenvalues closest to the real axis, ``|Im lambda| <= w / 2``, one copy per exponent
+(the copies far from the strip are the ones the truncation to ``H`` spoils).  A tie at
+``|Im lambda| = w / 2`` (multiplier near -1) is between copies with the same real part, so the
+stability does not depend on it.  Eigenvalues only (no eigenvectors: the symmetric-eigenvector
+criterion would need them, at 1.3-1.6x the cost).  The point is stable when every kept exponent
+has a real part below ``STABLE_TOL * w``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Sequence
+
+import numpy as np
+from scipy.linalg import lapack
+
+from contact._validation import FrictionInputError
+
+__all__ = ["hill_matrices", "floquet_exponents", "is_stable", "loss_kind", "label_losses", "STABLE_TOL"]
+
+#: a point is stable when ``max Re(lambda) < STABLE_TOL * omega`` (rounding of the eigenvalues)
+STABLE_TOL = 1e-9
+
+
+def _nabla(H: int, omega: float) -> np.ndarray:
+    """Derivative of the real harmonic basis, (M, M)."""
+    M = 2 * H + 1
+    D = np.zeros((M, M))
+    for h in range(1, H + 1):
+        D[2 * h - 1, 2 * h] = -h * omega
+        D[2 * h, 2 * h - 1] = h * omega
+    return D
+
+
+@functools.lru_cache(maxsize=32)
+def _layout(N: int, H: int):
+    """The coefficients' order with the even harmonics first (``q``), their count, ``I_M`` and
+    ``nabla / omega`` (cached per ``(N, H)``; read only)."""
+    M = 2 * H + 1
+    par = np.zeros(M, dtype=bool)                          # the coefficients of odd harmonics
+    for h in range(1, H + 1, 2):
+        par[2 * h - 1:2 * h + 1] = True
+    odd = np.tile(par, N)
+    q = np.concatenate([np.flatnonzero(~odd), np.flatnonzero(odd)])
+    return q, N * M - int(odd.sum()), np.eye(M), _nabla(H, 1.0)
+
+
+@functools.lru_cache(maxsize=32)
+def _eye(m: int) -> np.ndarray:
+    return np.eye(m)
+
+
+def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
+    """``Delta_2, Delta_1, Delta_0`` of the quadratic Hill problem, each (N M, N M).
+
+    Parameters
+    ----------
+    mass, omega_r, zeta : ndarray, shape (N,)
+        Modal masses [kg], natural angular frequencies [rad/s], damping ratios.
+    omega : float
+        Excitation angular frequency [rad/s].
+    H : int
+        Highest harmonic.
+    K : ndarray, shape (N M, N M)
+        ``Phi dF/dU Phi^T`` [N/m], row ``r M + m``, column ``t M + q``.
+    """
+    N = len(mass)
+    M = 2 * H + 1
+    n = N * M
+    B0, B1 = _mode_blocks(mass, omega_r, zeta, omega, H)
+    D2 = np.zeros((n, n))
+    D1 = np.zeros((n, n))
+    D0 = np.array(K, dtype=float, copy=True)
+    for r in range(N):
+        s = slice(r * M, (r + 1) * M)
+        D2[s, s] = mass[r] * np.eye(M)
+        D1[s, s] = mass[r] * B1[r]
+        D0[s, s] += mass[r] * B0[r]
+    return D2, D1, D0
+
+
+def _mode_blocks(mass, omega_r, zeta, omega: float, H: int):
+    """Per mode, ``Delta_0`` (without ``K``) and ``Delta_1`` divided by ``m_r``: ``nabla^2 + 2
+    zeta_r w_r nabla + w_r^2`` and ``2 nabla + 2 zeta_r w_r``, each (N, M, M)."""
+    wr = np.asarray(omega_r, dtype=float)
+    c = 2.0 * np.asarray(zeta, dtype=float) * wr          # 2 zeta_r w_r
+    N = wr.size
+    _, _, I, D1u = _layout(N, H)
+    D = omega * D1u
+    B0 = (D @ D)[None] + c[:, None, None] * D[None] + (wr * wr)[:, None, None] * I[None]
+    B1 = 2.0 * D[None] + c[:, None, None] * I[None]
+    return B0, B1
+
+
+def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) -> np.ndarray:
+    """The ``2N`` Floquet exponents [1/s] in the strip ``|Im lambda| <= omega / 2`` (the filter of
+    the module docstring), sorted by imaginary part (parameters as :func:`hill_matrices`).
+
+    The companion matrix ``[[0, I], [X, Y]]``, ``X = -Delta_2^-1 Delta_0``, ``Y = -Delta_2^-1
+    Delta_1``, is assembled directly and its eigenvalues computed by LAPACK's ``dgeev`` without
+    eigenvectors.  When ``K`` does not couple even and odd harmonics (below :data:`PARITY_TOL`:
+    a half-wave symmetric response, as Table 1's), neither do ``X`` and ``Y`` (``nabla`` keeps
+    each harmonic), and the even and the odd harmonics' blocks are solved apart: the same
+    spectrum, at half the cost."""
+    mass = np.asarray(mass, dtype=float)
+    N = mass.size
+    M = 2 * H + 1
+    n = N * M
+    q, ne, _, _ = _layout(N, H)
+    B0, B1 = _mode_blocks(mass, omega_r, zeta, omega, H)
+    X = -np.asarray(K, dtype=float)
+    Y = np.zeros((n, n))
+    for r in range(N):
+        sl = slice(r * M, (r + 1) * M)
+        X[sl, sl] -= mass[r] * B0[r]
+        Y[sl, sl] = -B1[r]
+    X /= mass.repeat(M)[:, None]
+    Xp = X[np.ix_(q, q)]
+    top = float(np.max(np.abs(Xp))) if n else 0.0
+    split = ne < n and top > 0 and max(float(np.max(np.abs(Xp[:ne, ne:]))),
+                                       float(np.max(np.abs(Xp[ne:, :ne])))) <= PARITY_TOL * top
+    Yp = Y[np.ix_(q, q)]
+    re, im = [], []
+    for i0, i1 in ([(0, ne), (ne, n)] if split else [(0, n)]):
+        m = i1 - i0
+        A = np.empty((2 * m, 2 * m), order="F")
+        A[:m, :m] = 0.0
+        A[:m, m:] = _eye(m)
+        A[m:, :m] = Xp[i0:i1, i0:i1]
+        A[m:, m:] = Yp[i0:i1, i0:i1]
+        wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
+        if info != 0:
+            raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
+        re.append(wre)
+        im.append(wim)
+    wre, wim = np.concatenate(re), np.concatenate(im)
+    lam = wre + 1j * wim
+    keep = np.argsort(np.abs(wim), kind="stable")[:2 * N]
+    out = lam[keep]
+    return out[np.argsort(out.imag, kind="stable")]
+
+
+#: couplings between even and odd harmonics below this fraction of ``max |X|`` are rounding
+#: (a half-wave symmetric response, ``u(t + T/2) = -u(t)``)
+PARITY_TOL = 1e-12
+
+
+def is_stable(exponents: np.ndarray, omega: float) -> bool:
+    """True when every exponent has ``Re(lambda) < STABLE_TOL * omega``."""
+    return bool(np.max(exponents.real) < STABLE_TOL * omega) if exponents.size else True
+
+
+def loss_kind(exponents: np.ndarray, omega: float) -> str:
+    """How the exponent with the largest real part leaves the left half-plane: its Floquet
+    multiplier ``mu = exp(lambda T)`` real and positive (``"fold"``), real and negative
+    (``"period-doubling"``), or complex (``"neimark-sacker"``)."""
+    lam = exponents[int(np.argmax(exponents.real))]
+    mu = np.exp(lam * 2.0 * math.pi / omega)
+    if abs(mu.imag) <= 1e-3 * abs(mu):
+        return "fold" if mu.real > 0 else "period-doubling"
+    return "neimark-sacker"
+
+
+def label_losses(points: Sequence) -> None:
+    """Set ``stability_loss`` where ``stable`` changes along the branch (``points`` in branch
+    order, with ``stable`` and ``floquet_exponents`` set): on the first point of the new state,
+    with the kind (:func:`loss_kind`) of the unstable one of the two points."""
+    prev = None
+    for p in points:
+        if p.stable is not None and prev is not None and prev.stable is not None and p.stable != prev.stable:
+            q = p if p.stable is False else prev
+            p.stability_loss = loss_kind(q.floquet_exponents, 2.0 * math.pi * q.freq_hz)
+        prev = p
