@@ -54,7 +54,8 @@ from .frf import MODAL_GROUP_NUMBERS, SCALE_FLOOR, amplitude_scale, cycle_energy
 from .results import HBPoint, MHBPoint
 from .stability import floquet_exponents, is_stable
 
-__all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "SPACES"]
+__all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "SPACES", "contact_shapes", "modal_scales",
+           "linear_contact_stiffness", "modal_stiffness"]
 
 #: the formulations of :func:`make_problem`
 SPACES = ("auto", "contact", "modal")
@@ -88,8 +89,7 @@ class MHBProblem:
         self.n = self.P * self.M
         self.us = self.aft.us
         # (N, dC); with 3D contacts a 2D contact's z column is zero
-        self.Phi = np.ascontiguousarray(np.column_stack(
-            [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in contacts]))
+        self.Phi = contact_shapes(contacts, d)
         self.mass = np.ascontiguousarray(system.mass)
         self.wr = np.ascontiguousarray(system.omega)
         self.zeta = np.ascontiguousarray(system.damping_ratio)
@@ -189,13 +189,7 @@ class MHBProblem:
     def linear_q(self, f_hz: float, which: str) -> np.ndarray:
         """Modal amplitudes (N,) [m] of the linear response with every friction contact stuck or free."""
         s = self.system
-        d = self.d
-        Kc = np.zeros((self.P, self.P))
-        for c, ct in enumerate(self.contacts):
-            if self.aft.kind[c] == STUCK or (which == "stuck" and self.aft.kind[c] != FREE):
-                Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
-            if self.aft.kind[c] == ISO3:
-                Kc[d * c + 2, d * c + 2] = ct.kn  # closed normal spring
+        Kc = linear_contact_stiffness(self.contacts, self.aft.kind, self.d, which)
         Dm = s.dynamic_stiffness(f_hz) + self.Phi @ Kc @ self.Phi.T
         return np.linalg.solve(Dm, s.modal_force)
 
@@ -353,10 +347,7 @@ class ModalMHBProblem(MHBProblem):
 
     def _finish(self) -> None:
         N, M = self.N, self.M
-        w = np.max(np.abs(self.Phi) * self.ux[None, :], axis=1) if self.P else np.zeros(N)
-        top = float(np.max(w)) if w.size and np.max(w) > 0 else 1.0
-        w = np.where(w > 0, w, top)
-        self.s = np.ldexp(1.0, np.round(np.log2(w)).astype(int))
+        self.s = modal_scales(self.Phi, self.ux)
         self.n = N * M
         #: rows mapping x onto the (Re, Im) fundamental of contact 0's x, as in contact space
         self.amp_rows = np.zeros((2, self.n + 1))
@@ -414,6 +405,34 @@ class ModalMHBProblem(MHBProblem):
         qh = np.zeros((2, self.N), dtype=complex)
         qh[1] = self.linear_q(f_hz, which)
         return self.x_of_modal(qh, f_hz)
+
+
+def contact_shapes(contacts: List[ModalContact], d: int) -> np.ndarray:
+    """The contacts' mode shapes side by side, (N, d C); with ``d = 3`` a 2D contact's z column is zero."""
+    return np.ascontiguousarray(np.column_stack(
+        [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in contacts]))
+
+
+def modal_scales(Phi: np.ndarray, ux: np.ndarray) -> np.ndarray:
+    """Scales (N,) of the modal unknowns: the power of two nearest ``max_p |Phi[r, p]| ux[p]`` (the
+    dimensionless contact displacement per unit ``q_r``); modes that move no contact take the largest."""
+    N = Phi.shape[0]
+    w = np.max(np.abs(Phi) * ux[None, :], axis=1) if Phi.shape[1] else np.zeros(N)
+    top = float(np.max(w)) if w.size and np.max(w) > 0 else 1.0
+    w = np.where(w > 0, w, top)
+    return np.ldexp(1.0, np.round(np.log2(w)).astype(int))
+
+
+def linear_contact_stiffness(contacts: List[ModalContact], kind: np.ndarray, d: int, which: str) -> np.ndarray:
+    """Contact stiffness (dC, dC) [N/m] of a linear limit: ``which = "stuck"`` (every friction contact
+    stuck) or ``"free"`` (only those stuck by definition); a 3D contact's normal spring ``kn`` closed."""
+    Kc = np.zeros((d * len(contacts), d * len(contacts)))
+    for c, ct in enumerate(contacts):
+        if kind[c] == STUCK or (which == "stuck" and kind[c] != FREE):
+            Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
+        if kind[c] == ISO3:
+            Kc[d * c + 2, d * c + 2] = ct.kn
+    return Kc
 
 
 def modal_stiffness(Phi: np.ndarray, PhiT: np.ndarray, dF: np.ndarray, d: int, group: int) -> np.ndarray:

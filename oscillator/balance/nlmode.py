@@ -56,7 +56,7 @@ from contact._validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, resolve_contacts
 from ..model.system import ModalSystem
-from ._mhb_kernels import mhb_modal_project
+from .mhb_problem import contact_shapes, linear_contact_stiffness, modal_scales, modal_stiffness
 from .aft import AFT, ISO3, unpack_harmonics
 from ._hb_kernels import hb_axes, hb_force
 from .continuation import trace_branch
@@ -281,8 +281,7 @@ class EPMCProblem:
         self.aft = AFT(contacts, H, S, aft_tol) if method == "aft" else DFForces(contacts, provider)
         self.d = d = self.aft.d
         self.P = d * self.C
-        self.Phi = np.ascontiguousarray(np.column_stack(
-            [np.column_stack([c.mode_shape, np.zeros((c.n_modes, d - c.mode_shape.shape[1]))]) for c in contacts]))
+        self.Phi = contact_shapes(contacts, d)
         self.PhiT = np.ascontiguousarray(self.Phi.T)
         self.N = N = self.Phi.shape[0]
         self.n = N * M
@@ -290,18 +289,10 @@ class EPMCProblem:
         self.wr = np.asarray(system.omega, dtype=float)
         self.zeta = np.asarray(system.damping_ratio, dtype=float)
         self.group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
-        # scales: dimensionless contact displacement per unit q_r (ModalMHBProblem's s)
-        w = np.max(np.abs(self.Phi) * self.aft.us[None, :], axis=1) if self.P else np.zeros(N)
-        top = float(np.max(w)) if w.size and np.max(w) > 0 else 1.0
-        w = np.where(w > 0, w, top)
-        self.s = np.ldexp(1.0, np.round(np.log2(w)).astype(int))
+        # scales: dimensionless contact displacement per unit q_r (as ModalMHBProblem's)
+        self.s = modal_scales(self.Phi, self.aft.us)
         # the stuck linear system
-        Kc = np.zeros((self.P, self.P))
-        for c, ct in enumerate(contacts):
-            if self.aft.kind[c] != FREE:
-                Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
-            if self.aft.kind[c] == ISO3:
-                Kc[d * c + 2, d * c + 2] = ct.kn
+        Kc = linear_contact_stiffness(contacts, self.aft.kind, d, "stuck")
         kfree = self.mass * self.wr ** 2
         kc = self.Phi @ Kc @ self.Phi.T
         self.kref = kfree + np.diag(kc)  # the stuck modal stiffnesses
@@ -395,15 +386,7 @@ class EPMCProblem:
 
     def _stiffness(self, dF: np.ndarray) -> np.ndarray:
         """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]`` (as the forced modal balance)."""
-        N, M, d, g = self.N, self.M, self.d, self.group
-        K = np.zeros((N, M * M * N))
-        V = np.empty((g * d, M, M, N))
-        for c0 in range(0, self.C, g):
-            c1 = min(self.C, c0 + g)
-            Vg = V[:(c1 - c0) * d]
-            mhb_modal_project(self.PhiT, dF, c0, c1, Vg)
-            K += self.Phi[:, d * c0:d * c1] @ Vg.reshape((c1 - c0) * d, M * M * N)
-        return K
+        return modal_stiffness(self.Phi, self.PhiT, dF, self.d, self.group)
 
     # ------------------------------------------------------------ results
     def point(self, x: np.ndarray, residual: float, iterations: int, success: bool) -> NonlinearModePoint:
