@@ -9,11 +9,22 @@ import pytest
 import oscillator as o
 from contact import FrictionInputError
 from oscillator.model.contacts import ModalContact
+from oscillator.model.examples import example_path
 
 #: one mode (1 Hz, 1 %) with a 3D contact that opens: softening, two folds near 1.233 and 1.247 Hz
 #: (H = 7, S = 512; found by a sweep of the forcing: docs/mhb.md "Stability")
-SOFT = o.ModalSystem(mass=[1.0], freq_hz=[1.0], damping_ratio=[0.01], mode_shape=[[1.0, 0.0]], force_amplitude=[1.0])
-SOFT_CONTACT = ModalContact(np.array([[1.0, 0.0, 1.0]]), 20.0, 0.5, 0.0, "c", 1, 40.0, 1.0)
+#: the packaged example with an unstable branch (docs/examples/unstable_branch.md): one mode, one 3D
+#: contact that opens (kn = 40, n0 = 1); the same model as the inline one of docs/mhb.md "Stability"
+SOFT = o.ModalSystem.from_file(example_path("opening_contact.json"))
+SOFT_CONTACT = SOFT.contacts[0]
+
+
+def test_example_is_the_documented_model():
+    inline = ModalContact(np.array([[1.0, 0.0, 1.0]]), 20.0, 0.5, 0.0, "c", 1, 40.0, 1.0)
+    assert (SOFT.n_modes, float(SOFT.freq_hz[0]), float(SOFT.damping_ratio[0])) == (1, 1.0, 0.01)
+    np.testing.assert_array_equal(SOFT_CONTACT.mode_shape, inline.mode_shape)
+    assert (SOFT_CONTACT.kn, SOFT_CONTACT.n0, SOFT_CONTACT.mu) == (40.0, 1.0, 0.5)
+    np.testing.assert_array_equal(SOFT_CONTACT.k, inline.k)
 
 
 @pytest.fixture(scope="module")
