@@ -14,9 +14,11 @@
   on the straight lines ``(1, 1)`` and ``(1, -1)`` and the isotropic contact does not couple them
   there, so the forced response is one nonlinear mode and its peak must lie on that backbone:
   **the check**, ``|f_peak / f_backbone(a_peak) - 1| <=`` :data:`PEAK_TOLERANCE` (0.5 %, issue
-  21) with ``f_backbone`` interpolated in ``log a`` on the single-term backbone; (ii) the peaks of
+  21) with ``f_backbone`` the single-term backbone solved at the peak's modal amplitude (measured:
+  -0.22 % at n = 2 N, where ``D`` = 14 %, down to -0.03 % at 20 N: the peak of ``|X|`` lies below
+  the phase resonance by ``O(D^2)``); (ii) the peaks of
   Figure 8 itself (both modes forced by 1 N in phase), drawn and listed but not checked: the other
-  mode's off-resonant response is 14-48 % of the peak's modal amplitude there, which moves the
+  mode's off-resonant response is 14-85 % of the peak's modal amplitude there, which moves the
   contact on an ellipse and couples the modes through the contact (measured 0.05-4 % off the
   backbones);
 * the backbone of both modes of the 3D benchmark (``table1_3d.json``, 3D contact with preload,
@@ -204,28 +206,36 @@ class NonlinearModesStudy:
 
 # ------------------------------------------------------------------ the study
 def _interp(m: NonlinearMode, a: float, what: str) -> float:
-    """The backbone's ``what`` at modal amplitude ``a`` (linear in ``log a``; NaN outside)."""
+    """The backbone's ``what`` at modal amplitude ``a`` (a point of it: the study solves the backbone
+    at every peak's amplitude; else linear in ``log a``; NaN outside)."""
     amp = m.modal_amplitude
     if amp.size < 2 or not amp[0] <= a <= amp[-1]:
         return math.nan
     return float(np.interp(math.log(a), np.log(amp), getattr(m, what)))
 
 
-def _peaks(system: ModalSystem, res: Sequence[FRFResult], forcing: str, only_mode: Optional[int],
-           st: NonlinearModesStudy) -> List[ModePeak]:
+def _forced_peaks(system: ModalSystem, res: Sequence[FRFResult], forcing: str, only_mode: Optional[int],
+                  loads: tuple) -> List[tuple]:
+    """``(normal load, mode, forcing, peak frequency, |q| at the peak)`` of the responses' peaks at
+    ``loads`` (the modal amplitudes by :func:`hb_point` at the refined peak frequency)."""
     out = []
     for r in res:
         n = r.normal_load
-        if not isinstance(n, (int, float)) or float(n) not in st.loads:
+        if isinstance(n, str) or float(n) not in loads:
             continue
         for pk in r.peaks:
             q = np.abs(hb_point(system, float(n), pk.freq_hz).modal_amplitudes)
-            K = int(np.argmax(q)) if only_mode is None else only_mode
-            df, h5 = st.backbones_df[(float(n), K)], st.backbones[(float(n), K)]
-            out.append(ModePeak(float(n), K, forcing, float(pk.freq_hz), float(q[K]), float(np.delete(q, K).max()),
-                                _interp(df, q[K], "freq_hz"), _interp(df, q[K], "damping_ratio"),
-                                _interp(h5, q[K], "freq_hz")))
+            out.append((float(n), int(np.argmax(q)) if only_mode is None else only_mode, forcing,
+                        float(pk.freq_hz), q))
     return out
+
+
+def _amplitudes(pts: int, extra: Sequence[float]) -> np.ndarray:
+    """The log grid of :data:`AMPLITUDES` with ``pts`` points, and the ``extra`` amplitudes (the
+    peaks': the backbone is solved there, not interpolated)."""
+    a = np.concatenate([np.geomspace(*AMPLITUDES, pts), [x for x in extra if AMPLITUDES[0] < x < AMPLITUDES[1]]])
+    a = np.unique(a)
+    return a[np.concatenate([[True], np.diff(np.log(a)) > 1e-9])]
 
 
 def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[float]] = None, model=MODEL,
@@ -259,7 +269,8 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
         st.seconds = time.perf_counter() - t0
         return st
     pts = 30 if quick else 60
-    total = 2 * len(ls) + 4
+    system = ModalSystem.yang_menq()
+    total = 2 * len(ls) + system.n_modes + 2
     done = [0]
 
     def tick():
@@ -267,24 +278,29 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
         if progress is not None:
             progress(min(done[0], total - 1), total)
 
-    system = ModalSystem.yang_menq()
-    for n in ls:
-        for K in range(system.n_modes):
-            st.backbones[(n, K)] = nonlinear_mode(system, K, AMPLITUDES, points=pts, contacts=n,
-                                                  harmonics=HARMONICS, samples=SAMPLES)
-            st.backbones_df[(n, K)] = nonlinear_mode(system, K, AMPLITUDES, points=2 * pts, contacts=n,
-                                                     harmonics=1, method="df")
-            tick()
     grid = frequency_grid()
+    found = []
     for K in range(system.n_modes):
         force = np.zeros(system.n_modes)
         force[K] = 1.0
         alone = dataclasses.replace(system, force_amplitude=force)
-        st.peaks += _peaks(alone, frequency_sweep(alone, ls, grid), "mode alone", K, st)
+        found += _forced_peaks(alone, frequency_sweep(alone, ls, grid), "mode alone", K, ls)
         tick()
     fig8 = figure8 if figure8 is not None else frequency_sweep(system, ls, grid)
-    st.peaks += _peaks(system, fig8, "figure 8", None, st)
+    found += _forced_peaks(system, fig8, "figure 8", None, ls)
     tick()
+    for n in ls:
+        for K in range(system.n_modes):
+            amps = _amplitudes(pts, [q[K] for n_, K_, _, _, q in found if (n_, K_) == (n, K)])
+            st.backbones[(n, K)] = nonlinear_mode(system, K, amps, contacts=n, harmonics=HARMONICS,
+                                                  samples=SAMPLES)
+            st.backbones_df[(n, K)] = nonlinear_mode(system, K, amps, contacts=n, harmonics=1, method="df")
+            tick()
+    for n, K, forcing, f, q in found:
+        df, h5 = st.backbones_df[(n, K)], st.backbones[(n, K)]
+        st.peaks.append(ModePeak(n, K, forcing, f, float(q[K]), float(np.delete(q, K).max()),
+                                 _interp(df, q[K], "freq_hz"), _interp(df, q[K], "damping_ratio"),
+                                 _interp(h5, q[K], "freq_hz")))
     s3 = ModalSystem.from_file(model)
     st.backbones_3d = [nonlinear_mode(s3, K, AMPLITUDES_3D, points=pts, harmonics=HARMONICS, samples=SAMPLES)
                        for K in range(s3.n_modes)]
@@ -395,9 +411,9 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
         "the contact on the straight lines (1, 1) and (1, -1), which the isotropic contact does not "
         "couple, so a mode forced alone responds in that nonlinear mode and its peak must lie on the "
         "backbone: the check, |f_peak / f_backbone - 1| <= "
-        f"{100 * PEAK_TOLERANCE:.1f} % (issue 21), f_backbone interpolated in log amplitude on the "
-        "single-term backbone (the same describing functions; the H = 5 backbone differs from it by "
-        "0.1 % at most at these peaks, nonlinear_modes_peaks.csv). It holds at every load, even where D "
+        f"{100 * PEAK_TOLERANCE:.1f} % (issue 21), f_backbone the single-term backbone (the same "
+        "describing functions) solved at the peak's modal amplitude; the H = 5 backbone differs from it by "
+        "0.15 % at most at these peaks (nonlinear_modes_peaks.csv). It holds at every load, even where D "
         "reaches 10-14 % (n = 2 N): the peak of |X| of a mode forced alone sits off the phase resonance "
         "by O(D^2) only. The peaks of Figure 8 are not checked: there the other mode's off-resonant "
         "response is a large fraction of the peak's modal amplitude (column 'other mode'), the contact "

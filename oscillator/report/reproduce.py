@@ -24,6 +24,11 @@
   limits against the FE model, its FRFs for several preloads by MHB checked against time
   integration (``friction_interface*.csv``, ``friction_interface.png``;
   :mod:`oscillator.report.friction_interface`; quick mode: a coarse version);
+* "Nonlinear modes": EPMC backbones (frequency and modal damping ratio vs modal amplitude,
+  :func:`oscillator.nonlinear_mode`) of both Table 1 modes for several normal loads with the forced
+  peaks (each mode forced alone: checked on the backbone; Figure 8's: drawn), and of the 3D
+  benchmark with its open fraction (``nonlinear_modes*.csv``, ``nonlinear_modes.png``;
+  :mod:`oscillator.report.nonlinear_modes`);
 * the scaling measurement of the validation engine on 1 and 2 workers
   (``scaling.csv``) and the cost per co-simulation point;
 * ``index.html``: one self-contained page (figures embedded) with all of it,
@@ -57,8 +62,8 @@ Progress: ``progress(done, total, stage)`` is called as each stage advances, fir
 is long (the Numba compilation of a first run) is seen to start (the library draws nothing
 itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress` bars).
 
-A section that could not run (``checks["not_run"]``: the benchmark model or the 3D FMU pair
-missing, fewer than two co-simulation jobs to measure the scaling with) makes the report fail:
+A section that could not run (``checks["not_run"]``: the benchmark model (of "Variable normal
+load and separation" or of "Nonlinear modes") or the 3D FMU pair missing, fewer than two co-simulation jobs to measure the scaling with) makes the report fail:
 the headline names it ("1 section not run: ..."), ``success`` is false, ``frictionfmu
 reproduce`` exits 1 and the run-time table says "not run".  Only a part switched off by an
 argument (``scaling=False``, ``scheduler``) is left out silently.
@@ -93,6 +98,8 @@ from .friction_interface import friction_interface_study
 from .normal_load import MODEL as NORMAL_LOAD_MODEL
 from .normal_load import normal_load_study
 from .normal_load_cosim import report_cosim3d
+from .nonlinear_modes import TITLE as NONLINEAR_MODES_TITLE
+from .nonlinear_modes import nonlinear_modes_study
 from .rows import index_rows, load_label, ok_rows
 from .scaling import Scaling, load_average, measure_scaling
 from .sections import build_report, verdict
@@ -306,9 +313,11 @@ def _checks(contact: ContactFigures, comp, t2: Table2, sweep, mhb) -> dict:
 NORMAL_LOAD_TITLE = "Variable normal load and separation"
 COSIM3D_TITLE = f"{NORMAL_LOAD_TITLE}: co-simulation of the 3D FMUs"
 SCALING_TITLE = "Validation engine: 1 worker vs 2 workers"
+#: The 3D benchmark of "Nonlinear modes": the same file, a name of its own (a test takes either away).
+NONLINEAR_MODES_MODEL = NORMAL_LOAD_MODEL
 
 
-def _not_run(stages: "_Stages", nls, scal: Optional[Scaling]) -> List[dict]:
+def _not_run(stages: "_Stages", nls, scal: Optional[Scaling], nms=None) -> List[dict]:
     """``[{"section", "reason"}]`` of the parts of the report that could not run (a failure of the
     report: :func:`~oscillator.report.sections.verdict`); their stages say "not run: ...".  A part the
     caller switched off (``scaling=False``, or a ``scheduler``) is not listed."""
@@ -317,6 +326,8 @@ def _not_run(stages: "_Stages", nls, scal: Optional[Scaling]) -> List[dict]:
         items.append(({"section": NORMAL_LOAD_TITLE, "reason": nls.skipped}, "normal load and separation"))
     elif nls.cosim_skipped:
         items.append(({"section": COSIM3D_TITLE, "reason": nls.cosim_skipped}, "normal load and separation"))
+    if nms is not None and nms.skipped:
+        items.append(({"section": NONLINEAR_MODES_TITLE, "reason": nms.skipped}, "nonlinear modes"))
     if scal is not None and not scal.measured:
         items.append(({"section": SCALING_TITLE, "reason": scal.skipped}, "scaling 1 vs 2 workers"))
     for item, stage in items:
@@ -505,11 +516,15 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
     files += nls.files
     fis = stages.run("friction interface", lambda p: friction_interface_study(out, quick=quick, progress=p))
     files += fis.files
+    nms = stages.run("nonlinear modes", lambda p: nonlinear_modes_study(
+        out, quick=quick, model=NONLINEAR_MODES_MODEL, figure8=hb_res, progress=p))
+    files += nms.files
     checks = _checks(contact, comp, t2, sweep, mhb)
     checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
     checks.update(nls.checks())
     checks.update(fis.checks())
-    checks["not_run"] = _not_run(stages, nls, scal)
+    checks.update(nms.checks())
+    checks["not_run"] = _not_run(stages, nls, scal, nms)
     failures = [{"job": r["key"], "error": r["error"]} for r in sweep.failures]
     success, headline = verdict(checks, failures, len(jobs))
     report = build_report(
@@ -518,7 +533,8 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         quick=quick, grids=_grids(quick), fmu_source=fmu_set.source, fmu_build=fmu_set.build, sweep=sweep,
         contact_sections=contact.sections, table2=t2, comparison=comp, mhb=mhb, scaling=scal,
         checks=checks, failures=failures, stages=stages.items, headline=headline, success=success,
-        extra_sections=[nls.section(), fis.section()], extra_summary=[nls.summary_line(), fis.summary_line()])
+        extra_sections=[nls.section(), fis.section(), nms.section()],
+        extra_summary=[nls.summary_line(), fis.summary_line(), nms.summary_line()])
     t0 = time.perf_counter()
     index = html.write_index_html(out, report)
     stages.items.append({"name": "index.html", "seconds": time.perf_counter() - t0, "status": "ok"})

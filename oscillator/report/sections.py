@@ -128,9 +128,9 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
     switched off is left out silently), no failed job, every job periodic, co-simulation within
     :data:`COSIM_TI_TOLERANCE` of time integration, Table 2's linear rows as printed, the contact figures' checks within
     their limits, multi-harmonic balance within :data:`HB_TI_TOLERANCE` wherever single-term
-    harmonic balance is not, and the 3D-contact and FE-structure studies passed (``normal_load_ok``,
-    ``friction_interface_ok``).  Single-term harmonic balance beyond its tolerance is the
-    single-harmonic truncation, an expected disagreement when multi-harmonic balance agrees: the
+    harmonic balance is not, and the 3D-contact, FE-structure and nonlinear-mode studies passed
+    (``normal_load_ok``, ``friction_interface_ok``, ``nonlinear_modes_ok``).  Single-term harmonic
+    balance beyond its tolerance is the single-harmonic truncation, an expected disagreement when multi-harmonic balance agrees: the
     headline names it, with both deviations, in either case.
 
     Parameters
@@ -172,6 +172,11 @@ def verdict(checks: dict, failures: Sequence[dict], n_jobs: int) -> tuple:
         problems.append("the FE structure with a friction interface (MHB vs TI beyond tolerance at P = "
                         + ", ".join(f"{k} N" for k in checks.get("friction_interface_beyond_tolerance", {}))
                         + ", a time integration not periodic, an MHB point not converged or no node slipping)")
+    if checks.get("nonlinear_modes_ok") is False:  # oscillator.report.nonlinear_modes
+        bad = checks.get("nonlinear_modes_beyond_tolerance", {})
+        problems.append("the nonlinear modes (a backbone not converged"
+                        + (f", or a forced peak off its backbone by more than 0.5 % at {', '.join(sorted(bad))}"
+                           if bad else "") + ")")
     head = (f"FAILED: {'; '.join(problems)}" if problems else
             f"All checks passed ({n_jobs} validation jobs, none failed)")
     hb = checks["hb_ti_beyond_tolerance"]

@@ -310,7 +310,7 @@ def test_failed_jobs_and_a_section_not_run_are_reported(tmp_path, capfd, monkeyp
     names = [s["name"] for s in r.stages]
     assert names == ["contact figures", "harmonic balance", "FMUs", "validation sweep",
                      "figure 8 and tables", "multi-harmonic check", "normal load and separation",
-                     "friction interface", "index.html"]
+                     "friction interface", "nonlinear modes", "index.html"]
     assert list(dict.fromkeys(c[2] for c in calls)) == names[:-1]
     for stage in names[:-1]:
         mine = [c for c in calls if c[2] == stage]
