@@ -25,6 +25,9 @@ fmus
 normal_load, friction_interface
     The 3D-contact benchmark (variable normal load and separation); the FE structure with a
     distributed friction interface (:func:`~oscillator.report.friction_interface.friction_interface_study`).
+nonlinear_modes
+    EPMC backbones of Table 1 with the forced peaks on them, and of the 3D benchmark with its open
+    fraction (:func:`~oscillator.report.nonlinear_modes.nonlinear_modes_study`).
 scaling, rows, csvfile
     The 1-vs-2-worker measurement and what its speed-up means; reading the sweep's rows; writing
     the report's files, each atomically (:func:`~oscillator.report.csvfile.atomic_write`).
