@@ -15,8 +15,8 @@
   there, so the forced response is one nonlinear mode and its peak must lie on that backbone:
   **the check**, ``|f_peak / f_backbone(a_peak) - 1| <=`` :data:`PEAK_TOLERANCE` (0.5 %, issue
   21) with ``f_backbone`` the single-term backbone solved at the peak's modal amplitude (measured:
-  -0.22 % at n = 2 N, where ``D`` = 14 %, down to -0.03 % at 20 N: the peak of ``|X|`` lies below
-  the phase resonance by ``O(D^2)``); (ii) the peaks of
+  -0.21 % at n = 2 N, where ``D`` = 14 %, down to -0.03 % at 20 N: the peak of ``|X|`` lies
+  slightly below the backbone, the more so the larger ``D``); (ii) the peaks of
   Figure 8 itself (both modes forced by 1 N in phase), drawn and listed but not checked: the other
   mode's off-resonant response is 14-85 % of the peak's modal amplitude there, which moves the
   contact on an ellipse and couples the modes through the contact (measured 0.05-4 % off the
@@ -341,6 +341,10 @@ def _write_files(out: Path, st: NonlinearModesStudy) -> List[str]:
 
 
 # ------------------------------------------------------------------ figure and section
+def _pct(v: float) -> str:
+    return f"{100 * v:.2f} %" if math.isfinite(v) else "n/a"
+
+
 def plot_nonlinear_modes(st: NonlinearModesStudy):
     """Four panels: Table 1's backbones (frequency, damping ratio vs modal amplitude; mode 1 solid,
     mode 2 dashed, a colour per load) with the forced peaks (filled: each mode forced alone, open
@@ -396,6 +400,11 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
     """The section "Nonlinear modes" of the report."""
     if st.skipped:
         return Section("nonlinear-modes", TITLE, [f"Not run: {st.skipped}."])
+    checked = [p for p in st.peaks if p.checked]
+    worst = max(checked, key=lambda p: abs(p.rel_dev)) if checked else None
+    h5 = max((abs(p.backbone_h5_freq_hz / p.backbone_freq_hz - 1) for p in checked), default=math.nan)
+    f8 = [abs(v) for v in st.figure8_peak_rel_dev.values()]
+    lo8, hi8 = (min(f8), max(f8)) if f8 else (math.nan, math.nan)
     text = [
         "The backbone of a friction-damped mode: its natural frequency and modal damping ratio against "
         "the modal amplitude (the fundamental of q_K), by the extended periodic motion concept (EPMC, "
@@ -413,12 +422,14 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
         "backbone: the check, |f_peak / f_backbone - 1| <= "
         f"{100 * PEAK_TOLERANCE:.1f} % (issue 21), f_backbone the single-term backbone (the same "
         "describing functions) solved at the peak's modal amplitude; the H = 5 backbone differs from it by "
-        "0.15 % at most at these peaks (nonlinear_modes_peaks.csv). It holds at every load, even where D "
-        "reaches 10-14 % (n = 2 N): the peak of |X| of a mode forced alone sits off the phase resonance "
-        "by O(D^2) only. The peaks of Figure 8 are not checked: there the other mode's off-resonant "
-        "response is a large fraction of the peak's modal amplitude (column 'other mode'), the contact "
-        "moves on an ellipse and couples the modes, and a peak is no longer one mode's; they lie "
-        "a few percent off the backbones."]
+        f"{_pct(h5)} at most at these peaks (nonlinear_modes_peaks.csv). Measured: the largest deviation "
+        f"{_pct(worst.rel_dev) if worst else 'none'}"
+        + (f" ({worst.label}, where D = {_pct(worst.backbone_damping)})" if worst else "")
+        + f", {len(st.beyond_tolerance)} of {len(checked)} peaks beyond the tolerance; the peak of |X| of a "
+        "mode forced alone lies slightly below the backbone, the more so the larger D. The peaks of Figure 8 are not "
+        "checked: there the other mode's off-resonant response is a large fraction of the peak's modal "
+        "amplitude (column 'other mode'), the contact moves on an ellipse and couples the modes, and a "
+        f"peak is no longer one mode's; they lie {_pct(lo8)} to {_pct(hi8)} off the backbones."]
     rows = [[f"{p.normal_load:g}", p.mode + 1, p.forcing, p.freq_hz, p.amplitude, p.other_amplitude,
              p.backbone_freq_hz, percent(p.backbone_damping), percent(p.rel_dev),
              (bool(abs(p.rel_dev) <= PEAK_TOLERANCE) if p.checked else None)] for p in st.peaks]

@@ -3,8 +3,8 @@
 The check is issue 21's: the peak of a forced response lies on the backbone within 0.5 % of
 frequency at its modal amplitude.  Each Table 1 mode is forced alone (its contact motion is the
 straight line (1, 1) or (1, -1), which the isotropic contact does not couple): measured in quick
-mode (n = 2, 5, 10 N) 0.22 % below the single-term backbone at n = 2 N, mode 1 (D = 14 %), 0.10 %
-at 5 N, 0.05 % at 10 N (the peak of |X| lies below the phase resonance by O(D^2)).  The peaks of
+mode (n = 2, 5, 10 N) 0.21 % below the single-term backbone at n = 2 N, mode 1 (D = 14 %), 0.10 %
+at 5 N, 0.05 % at 10 N (the peak of |X| lies slightly below the backbone, the more so the larger D).  The peaks of
 Figure 8 (both modes forced) are 0.9-4 % off, since the other mode responds there with 26-85 % of
 the peak's modal amplitude: drawn, not checked.
 """
