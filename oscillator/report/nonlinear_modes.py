@@ -88,6 +88,8 @@ class ModePeak:
         The single-term backbone at ``amplitude`` (interpolated in ``log a``).
     backbone_h5_freq_hz : float
         The ``H = 5`` AFT backbone there.
+    refined : bool
+        The peak was located between the grid frequencies (else it is a grid point).
     """
 
     normal_load: float
@@ -99,6 +101,7 @@ class ModePeak:
     backbone_freq_hz: float
     backbone_damping: float
     backbone_h5_freq_hz: float
+    refined: bool = True
 
     @property
     def rel_dev(self) -> float:
@@ -216,7 +219,7 @@ def _interp(m: NonlinearMode, a: float, what: str) -> float:
 
 def _forced_peaks(system: ModalSystem, res: Sequence[FRFResult], forcing: str, only_mode: Optional[int],
                   loads: tuple) -> List[tuple]:
-    """``(normal load, mode, forcing, peak frequency, |q| at the peak)`` of the responses' peaks at
+    """``(normal load, mode, forcing, peak frequency, |q| at the peak, refined)`` of the responses' peaks at
     ``loads`` (the modal amplitudes by :func:`hb_point` at the refined peak frequency)."""
     out = []
     for r in res:
@@ -226,7 +229,7 @@ def _forced_peaks(system: ModalSystem, res: Sequence[FRFResult], forcing: str, o
         for pk in r.peaks:
             q = np.abs(hb_point(system, float(n), pk.freq_hz).modal_amplitudes)
             out.append((float(n), int(np.argmax(q)) if only_mode is None else only_mode, forcing,
-                        float(pk.freq_hz), q))
+                        float(pk.freq_hz), q, bool(pk.refined)))
     return out
 
 
@@ -291,16 +294,16 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
     tick()
     for n in ls:
         for K in range(system.n_modes):
-            amps = _amplitudes(pts, [q[K] for n_, K_, _, _, q in found if (n_, K_) == (n, K)])
+            amps = _amplitudes(pts, [q[K] for n_, K_, _, _, q, _ in found if (n_, K_) == (n, K)])
             st.backbones[(n, K)] = nonlinear_mode(system, K, amps, contacts=n, harmonics=HARMONICS,
                                                   samples=SAMPLES)
             st.backbones_df[(n, K)] = nonlinear_mode(system, K, amps, contacts=n, harmonics=1, method="df")
             tick()
-    for n, K, forcing, f, q in found:
+    for n, K, forcing, f, q, refined in found:
         df, h5 = st.backbones_df[(n, K)], st.backbones[(n, K)]
         st.peaks.append(ModePeak(n, K, forcing, f, float(q[K]), float(np.delete(q, K).max()),
                                  _interp(df, q[K], "freq_hz"), _interp(df, q[K], "damping_ratio"),
-                                 _interp(h5, q[K], "freq_hz")))
+                                 _interp(h5, q[K], "freq_hz"), refined))
     s3 = ModalSystem.from_file(model)
     st.backbones_3d = [nonlinear_mode(s3, K, AMPLITUDES_3D, points=pts, harmonics=HARMONICS, samples=SAMPLES)
                        for K in range(s3.n_modes)]
@@ -316,7 +319,7 @@ BACKBONE_COLUMNS = ["model", "normal_load [N]", "mode", "method", "modal_amplitu
                     "damping_ratio [-]", "energy_per_cycle [J]", "regime", "open_fraction [-]", "success"]
 PEAK_COLUMNS = ["normal_load [N]", "mode", "forcing", "peak_freq_hz [Hz]", "modal_amplitude [m]",
                 "other_mode_amplitude [m]", "backbone_freq_hz [Hz]", "backbone_damping_ratio [-]",
-                "peak/backbone-1 [-]", "backbone_h5_freq_hz [Hz]", "checked"]
+                "peak/backbone-1 [-]", "backbone_h5_freq_hz [Hz]", "refined", "checked"]
 
 
 def _backbone_rows(name: str, n, m: NonlinearMode, method: str) -> List[list]:
@@ -334,7 +337,7 @@ def _write_files(out: Path, st: NonlinearModesStudy) -> List[str]:
     for m in st.backbones_3d:
         rows += _backbone_rows("table1_3d", "", m, f"AFT H={m.harmonics}")
     peaks = [[p.normal_load, p.mode + 1, p.forcing, p.freq_hz, p.amplitude, p.other_amplitude, p.backbone_freq_hz,
-              p.backbone_damping, p.rel_dev, p.backbone_h5_freq_hz, p.checked] for p in st.peaks]
+              p.backbone_damping, p.rel_dev, p.backbone_h5_freq_hz, p.refined, p.checked] for p in st.peaks]
     return [write_csv(out / "nonlinear_modes_backbones.csv", BACKBONE_COLUMNS, rows),
             write_csv(out / "nonlinear_modes_peaks.csv", PEAK_COLUMNS, peaks),
             save_png(plot_nonlinear_modes(st), out / "nonlinear_modes.png", dpi=110)]

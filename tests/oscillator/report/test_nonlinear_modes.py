@@ -49,6 +49,8 @@ def test_forced_peaks_lie_on_the_backbones(study):
         assert p.backbone_damping > 0.025 and p.freq_hz < 0.995 * m.linear_freq_hz
     # mode forced alone: the other mode is not excited (no coupling on the straight lines)
     assert all(p.other_amplitude < 1e-6 * p.amplitude for p in st.peaks if p.checked)
+    # located between the grid frequencies (0.0025 Hz apart), not a grid point
+    assert all(p.refined for p in st.peaks if p.checked)
     # Figure 8's peaks (both modes forced) are drawn, off by more than the tolerance somewhere
     fig8 = st.figure8_peak_rel_dev
     assert fig8 and max(abs(v) for v in fig8.values()) > PEAK_TOLERANCE
