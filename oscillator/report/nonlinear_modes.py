@@ -271,7 +271,7 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
         st.skipped = f"benchmark model {model} not found"
         st.seconds = time.perf_counter() - t0
         return st
-    pts = 30 if quick else 60
+    pts = 50 if quick else 100
     system = ModalSystem.yang_menq()
     total = 2 * len(ls) + system.n_modes + 2
     done = [0]
