@@ -22,10 +22,14 @@
   contact on an ellipse and couples the modes through the contact (measured 0.05-4 % off the
   backbones);
 * the backbone of both modes of the 3D benchmark (``table1_3d.json``, 3D contact with preload,
-  ``H = 5``) with the fraction of the period the contact is open.
+  ``H = 5``) with the fraction of the period the contact is open, and the peaks of each mode forced
+  alone (:data:`FORCES_3D`) by multi-harmonic balance (``H = 5``) on it, checked with the same
+  tolerance against the ``H = 5`` backbone at the peak's amplitude (measured: mode 1 +0.29 % /
+  +0.31 % at F = 1 / 3 N, mode 2 +0.04 % / +0.06 %; the other mode takes part through the normal
+  direction there, 13-17 % of ``|q_K|``).
 
-The check fails when a backbone does not reach every amplitude or a single-mode peak lies beyond
-the tolerance.  If the 3D model file is missing the section is not run (a failure of the report,
+The check fails when a backbone does not reach every amplitude or a single-mode peak (Table 1 or
+3D) lies beyond the tolerance.  If the 3D model file is missing the section is not run (a failure of the report,
 :func:`oscillator.report.reproduce._not_run`).  Files: ``nonlinear_modes.png``,
 ``nonlinear_modes_backbones.csv``, ``nonlinear_modes_peaks.csv``.
 """
@@ -43,6 +47,7 @@ import numpy as np
 
 from contact import FrictionInputError
 
+from ..balance.multi import mhb_point, multi_harmonic_balance
 from ..balance.nlmode import NonlinearMode, nonlinear_mode
 from ..balance.results import FRFResult
 from ..balance.single import frequency_grid, frequency_sweep, hb_point
@@ -61,9 +66,11 @@ PEAK_TOLERANCE = 0.005
 #: Normal loads [N] of the Table 1 backbones (full report) and of quick mode.
 LOADS = (0.5, 2.0, 5.0, 10.0, 20.0)
 QUICK_LOADS = (2.0, 5.0, 10.0)
-#: Modal amplitudes [m] of the backbones (log grid, both ends): Table 1, the 3D benchmark.
+#: Modal amplitudes [m] of the backbones (log grid, both ends).
 AMPLITUDES = (1e-3, 10.0)
-AMPLITUDES_3D = (1e-3, 10.0)
+#: Modal forces [N] of the 3D benchmark's peaks (each mode forced alone), and their frequency step [Hz].
+FORCES_3D = (1.0, 3.0)
+STEP_3D = 0.005
 HARMONICS = 5
 SAMPLES = 128
 
@@ -90,6 +97,12 @@ class ModePeak:
         The ``H = 5`` AFT backbone there.
     refined : bool
         The peak was located between the grid frequencies (else it is a grid point).
+    model : str
+        ``"table1"`` (single-term forced response, 2D contact at ``normal_load``) or ``"table1_3d"``
+        (multi-harmonic balance ``H = 5``, the 3D contact at its preload ``normal_load``; the
+        backbone columns are then the ``H = 5`` backbone's).
+    force : float
+        The modal force on ``q_mode`` [N].
     """
 
     normal_load: float
@@ -102,6 +115,8 @@ class ModePeak:
     backbone_damping: float
     backbone_h5_freq_hz: float
     refined: bool = True
+    model: str = "table1"
+    force: float = 1.0
 
     @property
     def rel_dev(self) -> float:
@@ -114,7 +129,9 @@ class ModePeak:
 
     @property
     def label(self) -> str:
-        return f"n = {self.normal_load:g} N, mode {self.mode + 1}"
+        if self.model == "table1":
+            return f"n = {self.normal_load:g} N, mode {self.mode + 1}"
+        return f"3D benchmark, F = {self.force:g} N, mode {self.mode + 1}"
 
 
 @dataclass
@@ -197,8 +214,8 @@ class NonlinearModesStudy:
         f8 = (f"{100 * min(abs(v) for v in fig8.values()):.2f}-{100 * max(abs(v) for v in fig8.values()):.2f} %"
               if fig8 else "none")
         return (f"{TITLE} (EPMC backbones of Table 1 at n = {', '.join(f'{n:g}' for n in self.loads)} N and of "
-                f"the 3D benchmark): the forced peaks of each mode forced alone lie on the single-term backbone "
-                f"within {100 * abs(chk[worst]) if worst else math.nan:.3f} % (largest, {worst}; tolerance "
+                f"the 3D benchmark): the forced peaks of each mode forced alone lie on its backbone (Table 1: the "
+                f"single-term one; 3D: H = {HARMONICS}) within {100 * abs(chk[worst]) if worst else math.nan:.3f} % (largest, {worst}; tolerance "
                 f"{100 * PEAK_TOLERANCE:.1f} %): {'passed' if self.ok else 'FAILED'}; the peaks of Figure 8 "
                 f"(both modes forced, not checked) lie {f8} off; the 3D contact is open up to "
                 f"{100 * self.max_open_fraction_3d:.0f} % of the period on its backbones.")
@@ -305,8 +322,7 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
                                  _interp(df, q[K], "freq_hz"), _interp(df, q[K], "damping_ratio"),
                                  _interp(h5, q[K], "freq_hz"), refined))
     s3 = ModalSystem.from_file(model)
-    st.backbones_3d = [nonlinear_mode(s3, K, AMPLITUDES_3D, points=pts, harmonics=HARMONICS, samples=SAMPLES)
-                       for K in range(s3.n_modes)]
+    st.backbones_3d = [_backbone_3d(s3, K, pts, st) for K in range(s3.n_modes)]
     tick()
     st.files = _write_files(Path(out), st)
     st.seconds = time.perf_counter() - t0
@@ -315,9 +331,37 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
     return st
 
 
+def _backbone_3d(s3: ModalSystem, K: int, pts: int, st: NonlinearModesStudy) -> NonlinearMode:
+    """Mode ``K`` of the 3D benchmark: its backbone, and the peaks of ``q_K`` forced alone by each of
+    :data:`FORCES_3D` (multi-harmonic balance over the backbone's band) on it (``st.peaks``)."""
+    kw = dict(harmonics=HARMONICS, samples=SAMPLES)
+    bb = nonlinear_mode(s3, K, _amplitudes(pts, []), **kw)
+    if not bb.points:
+        return bb
+    lo, hi = 0.97 * float(np.min(bb.freq_hz)), 1.03 * bb.linear_freq_hz
+    grid = np.round(np.arange(lo, hi, STEP_3D), 6)
+    found = []
+    for F in FORCES_3D:
+        force = np.zeros(s3.n_modes)
+        force[K] = F
+        alone = dataclasses.replace(s3, force_amplitude=force)
+        for pk in multi_harmonic_balance(alone, None, grid, **kw).peaks:
+            p = mhb_point(alone, None, pk.freq_hz, **kw)
+            q = np.abs(p.modal_harmonics[1]) if p.success else np.full(s3.n_modes, math.nan)
+            found.append((F, float(pk.freq_hz), q, bool(pk.refined)))
+    bb = nonlinear_mode(s3, K, _amplitudes(pts, [q[K] for _, _, q, _ in found if math.isfinite(q[K])]), **kw)
+    n0 = float(s3.contacts[0].n0) if s3.contacts and s3.contacts[0].is_3d else math.nan
+    for F, f, q, refined in found:
+        fb = _interp(bb, q[K], "freq_hz") if math.isfinite(q[K]) else math.nan
+        st.peaks.append(ModePeak(n0, K, "mode alone", f, float(q[K]), float(np.delete(q, K).max()), fb,
+                                 _interp(bb, q[K], "damping_ratio") if math.isfinite(q[K]) else math.nan, fb,
+                                 refined, "table1_3d", F))
+    return bb
+
+
 BACKBONE_COLUMNS = ["model", "normal_load [N]", "mode", "method", "modal_amplitude [m]", "freq_hz [Hz]",
                     "damping_ratio [-]", "energy_per_cycle [J]", "regime", "open_fraction [-]", "success"]
-PEAK_COLUMNS = ["normal_load [N]", "mode", "forcing", "peak_freq_hz [Hz]", "modal_amplitude [m]",
+PEAK_COLUMNS = ["model", "normal_load [N]", "mode", "forcing", "force [N]", "peak_freq_hz [Hz]", "modal_amplitude [m]",
                 "other_mode_amplitude [m]", "backbone_freq_hz [Hz]", "backbone_damping_ratio [-]",
                 "peak/backbone-1 [-]", "backbone_h5_freq_hz [Hz]", "refined", "checked"]
 
@@ -336,7 +380,7 @@ def _write_files(out: Path, st: NonlinearModesStudy) -> List[str]:
         rows += _backbone_rows("table1", n, m, "DF H=1")
     for m in st.backbones_3d:
         rows += _backbone_rows("table1_3d", "", m, f"AFT H={m.harmonics}")
-    peaks = [[p.normal_load, p.mode + 1, p.forcing, p.freq_hz, p.amplitude, p.other_amplitude, p.backbone_freq_hz,
+    peaks = [[p.model, p.normal_load, p.mode + 1, p.forcing, p.force, p.freq_hz, p.amplitude, p.other_amplitude, p.backbone_freq_hz,
               p.backbone_damping, p.rel_dev, p.backbone_h5_freq_hz, p.refined, p.checked] for p in st.peaks]
     return [write_csv(out / "nonlinear_modes_backbones.csv", BACKBONE_COLUMNS, rows),
             write_csv(out / "nonlinear_modes_peaks.csv", PEAK_COLUMNS, peaks),
@@ -369,6 +413,10 @@ def plot_nonlinear_modes(st: NonlinearModesStudy):
         ax[0].semilogx(m.modal_amplitude, m.freq_hz, ls, color=col[n], lw=1.3, label=lab)
         ax[1].semilogx(m.modal_amplitude, 100 * m.damping_ratio, ls, color=col[n], lw=1.3, label=lab)
     for p in st.peaks:
+        if p.model != "table1":   # the 3D benchmark's: on its panels
+            ax[2].plot(p.amplitude, p.freq_hz, ls="none", ms=6, marker="o", mfc="k", mec="k")
+            ax[3].plot(p.amplitude, 100 * p.backbone_damping, ls="none", ms=6, marker="o", mfc="k", mec="k")
+            continue
         kw = (dict(marker="o", mfc=col[p.normal_load]) if p.checked else dict(marker="s", mfc="none"))
         ax[0].plot(p.amplitude, p.freq_hz, ls="none", ms=6, mec=col[p.normal_load], **kw)
         ax[1].plot(p.amplitude, 100 * p.backbone_damping, ls="none", ms=6, mec=col[p.normal_load], **kw)
@@ -386,6 +434,7 @@ def plot_nonlinear_modes(st: NonlinearModesStudy):
         ax[3].semilogx(m.modal_amplitude, 100 * m.damping_ratio, "k" + ls, lw=1.3, label=f"mode {m.mode + 1}: D")
         of = [p.open_fraction[0] or 0.0 for p in m.points]
         twin.semilogx(m.modal_amplitude, 100 * np.array(of), "C3" + ls, lw=1.3, label=f"mode {m.mode + 1}: open")
+    ax[2].plot([], [], "ko", label=f"MHB peak, mode forced alone (F = {', '.join(f'{F:g}' for F in FORCES_3D)} N)")
     ax[2].set_title(f"3D benchmark (table1_3d.json): backbones (EPMC, H = {HARMONICS})", fontsize=10)
     ax[2].set_ylabel("frequency [Hz]")
     ax[3].set_title("3D benchmark: damping ratio (black), open fraction (red)", fontsize=10)
@@ -403,9 +452,11 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
     """The section "Nonlinear modes" of the report."""
     if st.skipped:
         return Section("nonlinear-modes", TITLE, [f"Not run: {st.skipped}."])
-    checked = [p for p in st.peaks if p.checked]
+    checked = [p for p in st.peaks if p.checked and p.model == "table1"]
     worst = max(checked, key=lambda p: abs(p.rel_dev)) if checked else None
     h5 = max((abs(p.backbone_h5_freq_hz / p.backbone_freq_hz - 1) for p in checked), default=math.nan)
+    p3 = [p for p in st.peaks if p.model != "table1"]
+    d3 = {K: [abs(p.rel_dev) for p in p3 if p.mode == K] for K in sorted({p.mode for p in p3})}
     f8 = [abs(v) for v in st.figure8_peak_rel_dev.values()]
     lo8, hi8 = (min(f8), max(f8)) if f8 else (math.nan, math.nan)
     text = [
@@ -428,12 +479,23 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
         f"{_pct(h5)} at most at these peaks (nonlinear_modes_peaks.csv). Measured: the largest deviation "
         f"{_pct(worst.rel_dev) if worst else 'none'}"
         + (f" ({worst.label}, where D = {_pct(worst.backbone_damping)})" if worst else "")
-        + f", {len(st.beyond_tolerance)} of {len(checked)} peaks beyond the tolerance; the peak of |X| of a "
+        + f", {len([p for p in checked if not abs(p.rel_dev) <= PEAK_TOLERANCE])} of {len(checked)} peaks "
+        "beyond the tolerance; the peak of |X| of a "
         "mode forced alone lies slightly below the backbone, the more so the larger D. The peaks of Figure 8 are not "
         "checked: there the other mode's off-resonant response is a large fraction of the peak's modal "
         "amplitude (column 'other mode'), the contact moves on an ellipse and couples the modes, and a "
-        f"peak is no longer one mode's; they lie {_pct(lo8)} to {_pct(hi8)} off the backbones."]
-    rows = [[f"{p.normal_load:g}", p.mode + 1, p.forcing, p.freq_hz, p.amplitude, p.other_amplitude,
+        f"peak is no longer one mode's; they lie {_pct(lo8)} to {_pct(hi8)} off the backbones.",
+        "The 3D benchmark (filled circles on its panels): each mode forced alone by a modal force F = "
+        f"{', '.join(f'{F:g}' for F in FORCES_3D)} N, the frequency response by multi-harmonic balance "
+        f"(H = {HARMONICS}, AFT of the 3D law, {STEP_3D:g} Hz grid, peaks refined), its peak against the "
+        f"H = {HARMONICS} backbone solved at the peak's |q_K|, with the same tolerance (the peak of |X|, the "
+        "contact's x displacement, as for Table 1; docs/nlmode.md finds the peak of |q_K| on a finer grid "
+        "closer to the backbone). Here the other mode "
+        "takes part through the normal direction of the contact (column 'other mode'), which the backbone "
+        "of one mode also carries. Measured: "
+        + "; ".join(f"mode {K + 1} within {_pct(max(v))}" for K, v in d3.items() if v) + "."]
+    rows = [["Table 1" if p.model == "table1" else "3D", f"{p.normal_load:g}", p.mode + 1, p.forcing,
+             f"{p.force:g}", p.freq_hz, p.amplitude, p.other_amplitude,
              p.backbone_freq_hz, percent(p.backbone_damping), percent(p.rel_dev),
              (bool(abs(p.rel_dev) <= PEAK_TOLERANCE) if p.checked else None)] for p in st.peaks]
     bb = []
@@ -442,9 +504,9 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
         first = next((p.modal_amplitude for p, o in zip(m.points, of) if o > 0), None)
         bb.append([m.mode + 1, m.linear_freq_hz, m.freq_hz[-1], percent(float(np.max(m.damping_ratio))),
                    first, percent(float(max(of))), bool(m.success)])
-    tables = [Table("Forced peaks against the backbones (the single-term backbone at the peak's modal "
-                    "amplitude; percent, nonlinear_modes_peaks.csv holds fractions)",
-                    ["n [N]", "mode", "forcing", "peak [Hz]", "|q_K| [m]", "other mode |q| [m]",
+    tables = [Table("Forced peaks against the backbones at the peak's modal amplitude (Table 1: the "
+                    "single-term backbone; 3D: the H = 5 one; percent, nonlinear_modes_peaks.csv holds fractions)",
+                    ["model", "n or n0 [N]", "mode", "forcing", "F [N]", "peak [Hz]", "|q_K| [m]", "other mode |q| [m]",
                      "backbone [Hz]", "backbone D [%]", "peak/backbone - 1 [%]", "within 0.5 %"],
                     rows, "nonlinear_modes_peaks.csv"),
               Table("3D benchmark: the backbones (stuck linear frequency, frequency at the largest amplitude, "
@@ -455,6 +517,7 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
     return Section("nonlinear-modes", TITLE, text,
                    [Figure("nonlinear_modes.png", "Backbones of Table 1 (both modes, several normal loads) "
                            "with the forced peaks at their modal amplitude (filled: mode forced alone, "
-                           "checked; open squares: Figure 8), and of the 3D benchmark with the fraction of "
+                           "checked; open squares: Figure 8), and of the 3D benchmark with its multi-harmonic "
+                           "forced peaks (each mode forced alone, checked) and the fraction of "
                            "the period its contact is open (data: nonlinear_modes_backbones.csv, "
                            "nonlinear_modes_peaks.csv).")], tables)

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from contact import FrictionInputError
-from oscillator.report.nonlinear_modes import (PEAK_TOLERANCE, QUICK_LOADS, TITLE, NonlinearModesStudy,
+from oscillator.report.nonlinear_modes import (FORCES_3D, PEAK_TOLERANCE, QUICK_LOADS, TITLE, NonlinearModesStudy,
                                                nonlinear_modes_study)
 from oscillator.report.reproduce import _not_run, _Stages
 from oscillator.report.sections import verdict
@@ -40,15 +40,16 @@ def test_forced_peaks_lie_on_the_backbones(study):
     _, st, _ = study
     assert st.loads == QUICK_LOADS and st.converged
     chk = st.peak_rel_dev
-    assert set(chk) == {f"n = {n:g} N, mode {k}" for n in QUICK_LOADS for k in (1, 2)}
+    assert set(chk) == ({f"n = {n:g} N, mode {k}" for n in QUICK_LOADS for k in (1, 2)}
+                        | {f"3D benchmark, F = {F:g} N, mode {k}" for F in FORCES_3D for k in (1, 2)})
     assert all(abs(v) <= PEAK_TOLERANCE for v in chk.values()), chk
     # a real test: the peaks are in the friction range (damping well above the viscous 2 %, the
     # frequency well below the stuck one), where the backbone bends
-    for p in (p for p in st.peaks if p.checked):
+    for p in (p for p in st.peaks if p.checked and p.model == "table1"):
         m = st.backbones[(p.normal_load, p.mode)]
         assert p.backbone_damping > 0.025 and p.freq_hz < 0.995 * m.linear_freq_hz
     # mode forced alone: the other mode is not excited (no coupling on the straight lines)
-    assert all(p.other_amplitude < 1e-6 * p.amplitude for p in st.peaks if p.checked)
+    assert all(p.other_amplitude < 1e-6 * p.amplitude for p in st.peaks if p.checked and p.model == "table1")
     # located between the grid frequencies (0.0025 Hz apart), not a grid point
     assert all(p.refined for p in st.peaks if p.checked)
     # Figure 8's peaks (both modes forced) are drawn, off by more than the tolerance somewhere
@@ -58,7 +59,13 @@ def test_forced_peaks_lie_on_the_backbones(study):
 
 
 def test_3d_backbone_opens(study):
+    """The 3D benchmark's backbones open; its MHB peaks (each mode forced alone) lie on them within
+    0.5 % (measured +0.29 / +0.31 % mode 1, +0.04 / +0.06 % mode 2 at F = 1 / 3 N), although the
+    other mode takes part through the normal direction (13-17 % of |q_K|)."""
     _, st, _ = study
+    p3 = [p for p in st.peaks if p.model == "table1_3d"]
+    assert len(p3) == 2 * len(FORCES_3D) and all(p.checked and p.refined for p in p3)
+    assert all(abs(p.rel_dev) <= PEAK_TOLERANCE and 0.05 < p.other_amplitude / p.amplitude < 0.5 for p in p3)
     assert [m.mode for m in st.backbones_3d] == [0, 1] and all(m.success for m in st.backbones_3d)
     for m in st.backbones_3d:
         of = np.array([p.open_fraction[0] for p in m.points])
