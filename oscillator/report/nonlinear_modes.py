@@ -215,7 +215,8 @@ class NonlinearModesStudy:
               if fig8 else "none")
         return (f"{TITLE} (EPMC backbones of Table 1 at n = {', '.join(f'{n:g}' for n in self.loads)} N and of "
                 f"the 3D benchmark): the forced peaks of each mode forced alone lie on its backbone (Table 1: the "
-                f"single-term one; 3D: H = {HARMONICS}) within {100 * abs(chk[worst]) if worst else math.nan:.3f} % (largest, {worst}; tolerance "
+                f"single-term one; 3D: H = {HARMONICS}) within "
+                f"{100 * abs(chk[worst]) if worst else math.nan:.3f} % (largest, {worst}; tolerance "
                 f"{100 * PEAK_TOLERANCE:.1f} %): {'passed' if self.ok else 'FAILED'}; the peaks of Figure 8 "
                 f"(both modes forced, not checked) lie {f8} off; the 3D contact is open up to "
                 f"{100 * self.max_open_fraction_3d:.0f} % of the period on its backbones.")
@@ -380,8 +381,8 @@ def _write_files(out: Path, st: NonlinearModesStudy) -> List[str]:
         rows += _backbone_rows("table1", n, m, "DF H=1")
     for m in st.backbones_3d:
         rows += _backbone_rows("table1_3d", "", m, f"AFT H={m.harmonics}")
-    peaks = [[p.model, p.normal_load, p.mode + 1, p.forcing, p.force, p.freq_hz, p.amplitude, p.other_amplitude, p.backbone_freq_hz,
-              p.backbone_damping, p.rel_dev, p.backbone_h5_freq_hz, p.refined, p.checked] for p in st.peaks]
+    peaks = [[p.model, p.normal_load, p.mode + 1, p.forcing, p.force, p.freq_hz, p.amplitude, p.other_amplitude,
+              p.backbone_freq_hz, p.backbone_damping, p.rel_dev, p.backbone_h5_freq_hz, p.refined, p.checked] for p in st.peaks]
     return [write_csv(out / "nonlinear_modes_backbones.csv", BACKBONE_COLUMNS, rows),
             write_csv(out / "nonlinear_modes_peaks.csv", PEAK_COLUMNS, peaks),
             save_png(plot_nonlinear_modes(st), out / "nonlinear_modes.png", dpi=110)]

@@ -63,9 +63,10 @@ is long (the Numba compilation of a first run) is seen to start (the library dra
 itself; ``frictionfmu reproduce`` passes :class:`contact.cli_common.Progress` bars).
 
 A section that could not run (``checks["not_run"]``: the benchmark model (of "Variable normal
-load and separation" or of "Nonlinear modes") or the 3D FMU pair missing, fewer than two co-simulation jobs to measure the scaling with) makes the report fail:
-the headline names it ("1 section not run: ..."), ``success`` is false, ``frictionfmu
-reproduce`` exits 1 and the run-time table says "not run".  Only a part switched off by an
+load and separation" or of "Nonlinear modes") or the 3D FMU pair missing, fewer than two
+co-simulation jobs to measure the scaling with) makes the report fail: the headline names it
+("1 section not run: ..."), ``success`` is false, ``frictionfmu reproduce`` exits 1 and the
+run-time table says "not run".  Only a part switched off by an
 argument (``scaling=False``, ``scheduler``) is left out silently.
 """
 
