@@ -35,8 +35,9 @@ forced problem has a pole at the linear mode; the dynamic-stiffness form has non
 (``omega_s`` the stuck linear frequency of mode ``K``).
 
 Start: the stuck linear mode (every friction contact stuck, 3D contacts at the
-static preloaded state with their normal spring closed) at an amplitude deep in
-stick, below the requested range; pseudo-arclength continuation
+static preloaded state with their normal spring closed) that continues the free
+mode ``K`` (:func:`stuck_mode`), at an amplitude deep in stick, below the
+requested range; pseudo-arclength continuation
 (:func:`oscillator.balance.continuation.trace_branch`) in ``log a`` through the
 requested amplitudes.  ``docs/nlmode.md``.
 """
@@ -62,7 +63,8 @@ from .continuation import trace_branch
 from .describing import REGIMES, DFProvider, default_provider
 from .frf import MODAL_GROUP_NUMBERS, check_mhb_memory, cycle_energy
 
-__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode"]
+__all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode",
+           "stuck_mode"]
 
 #: the contact-force evaluations of :func:`nonlinear_mode`
 METHODS = ("aft", "df")
@@ -153,19 +155,12 @@ class NonlinearModePoint:
     Attributes
     ----------
     modal_amplitude : float
-        Amplitude of the fundamental harmonic of the followed modal coordinate ``q_K`` [m]
-        (``u = Phi^T q``); its phase is zero (``q_K = a cos(omega t) + ...``).
-    freq_hz : float
-        Frequency of the periodic motion [Hz].
-    damping_ratio : float
-        Modal damping ratio ``D = xi / (2 omega)`` (viscous plus friction).
-    xi : float
-        The artificial negative damping coefficient [1/s].
-    energy_per_cycle : float
-        Energy dissipated per cycle [J], viscous damping plus contacts (= the energy
-        ``-xi M q'`` injects, ``pi omega xi sum_h h^2 m_r |q_rh|^2``).
-    friction_energy_per_cycle : float
-        The contacts' share of it [J].
+        Fundamental of the followed modal coordinate ``q_K`` [m] (``u = Phi^T q``), phase 0.
+    freq_hz, damping_ratio, xi : float
+        Frequency [Hz], modal damping ratio ``D = xi / (2 omega)``, artificial damping [1/s].
+    energy_per_cycle, friction_energy_per_cycle : float
+        Energy dissipated per cycle [J] (viscous plus contacts: what ``-xi M q'`` injects,
+        ``pi omega xi sum_h h^2 m_r |q_rh|^2``), and the contacts' share of it [J].
     modal_harmonics : ndarray, complex, shape (H + 1, N)
         ``q(t) = Re sum_h q_h e^{i h omega t}`` [m].
     harmonics, force_harmonics : ndarray, complex, shape (H + 1, dC)
@@ -177,10 +172,8 @@ class NonlinearModePoint:
         contact open during part of the cycle), ``"free"``.
     open_fraction : list of float or None
         Per contact the fraction of the period it is open (3D), None for 2D contacts.
-    residual : float
-        Newton residual (dimensionless, as the forced balance).
-    iterations : int
-    success : bool
+    residual, iterations, success
+        Newton's (the residual dimensionless, as the forced balance).
     """
 
     modal_amplitude: float
@@ -309,13 +302,11 @@ class EPMCProblem:
                 Kc[d * c:d * c + 2, d * c:d * c + 2] = ct.k
             if self.aft.kind[c] == ISO3:
                 Kc[d * c + 2, d * c + 2] = ct.kn
-        self.Ks = np.diag(self.mass * self.wr ** 2) + self.Phi @ Kc @ self.Phi.T
-        self.kref = np.diag(self.Ks).copy()
+        kfree = self.mass * self.wr ** 2
+        kc = self.Phi @ Kc @ self.Phi.T
+        self.kref = kfree + np.diag(kc)  # the stuck modal stiffnesses
         self.rs = self.s / self.kref  # residual row scales
-        mi = 1.0 / np.sqrt(self.mass)
-        lam, V = np.linalg.eigh(self.Ks * mi[:, None] * mi[None, :])
-        V = V * mi[:, None]  # mass-normalised eigenvectors
-        j = int(np.argmax(np.abs(V[mode]) * math.sqrt(self.mass[mode])))
+        lam, V, j = stuck_mode(kfree, kc, self.mass, mode)
         if abs(V[mode, j]) < 1e-12 * np.max(np.abs(V[:, j])):
             raise FrictionInputError(f"`mode` {mode} has no stuck linear mode with a q_{mode} component")
         self.phi0 = V[:, j] / V[mode, j]
@@ -452,6 +443,45 @@ class EPMCProblem:
         return 1e-3 * best if math.isfinite(best) else 1.0
 
 
+def stuck_mode(k_free: np.ndarray, k_contact: np.ndarray, mass: np.ndarray, mode: int, steps: int = 16):
+    """The stuck linear mode that continues the free mode ``mode``.
+
+    The contacts' stiffness ``k_contact`` (N, N; ``Phi Kc Phi^T``) is switched on in ``steps``
+    steps from 0 to 1 and the eigenvector is followed from the unit vector of ``mode`` by its
+    mass-weighted overlap: the nonlinear mode runs this path backwards (the contacts' secant
+    stiffness falls from ``k`` to 0 as they slip), so the stuck mode found here is the one whose
+    backbone ends at the free mode ``mode``, also where the contacts mix the modes strongly
+    (the stuck mode with the largest ``q_mode`` component can end at another free mode).
+
+    Parameters
+    ----------
+    k_free : ndarray, shape (N,)
+        Modal stiffnesses ``m_r omega_r^2`` [N/m].
+    k_contact : ndarray, shape (N, N)
+        The stuck contacts' modal stiffness [N/m].
+    mass : ndarray, shape (N,)
+        Modal masses [kg].
+    mode : int
+
+    Returns
+    -------
+    (lam, V, j)
+        Eigenvalues ``omega^2`` [rad^2/s^2] (ascending) and mass-normalised eigenvectors
+        (columns) of the stuck system, and the index of the followed one.
+    """
+    mi = 1.0 / np.sqrt(mass)
+    v = np.zeros(mass.size)
+    v[mode] = 1.0
+    lam = V = None
+    j = mode
+    for t in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        A = (np.diag(k_free) + t * k_contact) * mi[:, None] * mi[None, :]
+        lam, V = np.linalg.eigh(A)
+        j = int(np.argmax(np.abs(V.T @ v)))
+        v = V[:, j]
+    return lam, V * mi[:, None], j
+
+
 def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any = None, harmonics: int = 7,
                    samples: int = 256, tol: float = 1e-10, points: int = 0, method: str = "aft",
                    provider: Any = None, progress: Optional[Callable[[int, int], Any]] = None) -> NonlinearMode:
@@ -527,8 +557,7 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     grid = np.log(np.concatenate([[a_st], amps]))
     ev = prob if progress is None else _with_progress(prob, grid[1:], progress)
     br = trace_branch(ev, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
-    pts = []
-    seen = set()
+    pts, seen = [], set()
     for bp in br.points:
         if bp.on_grid and bp.grid_index >= 1 and bp.grid_index not in seen:
             seen.add(bp.grid_index)
@@ -537,9 +566,7 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
             pts.append(pt)
     pts.sort(key=lambda p: p.modal_amplitude)
     ok = br.success and len(pts) == amps.size
-    msg = br.message
-    if not ok and br.success:
-        msg = f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
+    msg = br.message if ok or not br.success else f"{len(pts)} of {amps.size} amplitudes reached ({br.message})"
     if progress is not None:
         progress(len(pts), int(amps.size))
     return NonlinearMode(K, pts, prob.om_s / (2.0 * math.pi), prob.xi_s / (2.0 * prob.om_s), bool(ok), msg,
@@ -550,13 +577,12 @@ def _with_progress(prob: EPMCProblem, lams: np.ndarray, progress: Callable[[int,
     """``prob`` as ``ev(x)`` that reports ``progress(done, total)`` when the number of the
     requested ``log a`` values at or below the largest one evaluated grows."""
     state = {"done": -1}
-    total = int(lams.size)
 
     def ev(x):
         done = int(np.searchsorted(lams, float(x[-1]), side="right"))
         if done > state["done"]:
             state["done"] = done
-            progress(min(done, total), total)
+            progress(done, int(lams.size))
         return prob(x)
 
     return ev
