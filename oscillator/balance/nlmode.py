@@ -537,15 +537,16 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
     check_mhb_memory(H, S, len(cts), d, modes=system.n_modes)
     prob = EPMCProblem(system, cts, K, H, S, method=method, provider=provider)
     a_st = min(prob.stick_amplitude(), 0.5 * float(amps[0]))
-    grid = np.log(np.concatenate([[a_st], amps]))
-    ev = prob if progress is None else _with_progress(prob, grid[1:], progress)
+    grid, wanted = _continuation_grid(math.log(a_st), np.log(amps))
+    ev = prob if progress is None else _with_progress(prob, np.log(amps), progress)
     br = trace_branch(ev, prob.linear_x(a_st), grid, y_scale=prob.y_scale, tol=tol, ds_max=2.0)
     pts, seen = [], set()
     for bp in br.points:
-        if bp.on_grid and bp.grid_index >= 1 and bp.grid_index not in seen:
-            seen.add(bp.grid_index)
+        j = wanted.get(bp.grid_index) if bp.on_grid else None
+        if j is not None and j not in seen:
+            seen.add(j)
             pt = prob.point(bp.x, bp.residual, bp.iterations, True)
-            pt.modal_amplitude = float(amps[bp.grid_index - 1])  # exp(log a) to the last bit
+            pt.modal_amplitude = float(amps[j])  # exp(log a) to the last bit
             pts.append(pt)
     pts.sort(key=lambda p: p.modal_amplitude)
     ok = br.success and len(pts) == amps.size
@@ -554,6 +555,23 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
         progress(len(pts), int(amps.size))
     return NonlinearMode(K, pts, prob.om_s / (2.0 * math.pi), prob.xi_s / (2.0 * prob.om_s), bool(ok), msg,
                          H, S, time.perf_counter() - t0, cts)
+
+
+#: largest step of the continuation grid in log modal amplitude (a factor 2): with a single far
+#: amplitude the branch was traced in steps too long for the slip onset ("step size below ds_min")
+GRID_STEP = math.log(2.0)
+
+
+def _continuation_grid(start: float, lams: np.ndarray):
+    """The continuation's grid in ``log a``: ``start``, the requested ``lams`` and, between them,
+    values at most :data:`GRID_STEP` apart (not reported); and {grid index: index into ``lams``}."""
+    fill = np.arange(start, float(lams[-1]), GRID_STEP)[1:]
+    fill = fill[np.min(np.abs(fill[:, None] - lams[None, :]), axis=1) > 0.1 * GRID_STEP] if fill.size else fill
+    grid = np.concatenate([[start], fill, lams])
+    order = np.argsort(grid, kind="stable")
+    grid = grid[order]
+    wanted = {int(np.flatnonzero(order == 1 + fill.size + j)[0]): j for j in range(lams.size)}
+    return grid, wanted
 
 
 def _with_progress(prob: EPMCProblem, lams: np.ndarray, progress: Callable[[int, int], Any]) -> Callable:

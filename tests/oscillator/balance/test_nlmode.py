@@ -101,6 +101,18 @@ def test_points_at_the_requested_amplitudes(backbone0):
         assert p.energy_per_cycle == pytest.approx(visc + p.friction_energy_per_cycle, rel=1e-8)
 
 
+def test_a_single_far_amplitude(table1):
+    """One amplitude beyond the stick limit (about 0.035): the continuation stopped at the slip
+    onset ("step size below ds_min") with steps too long from the stuck start; hidden grid values
+    a factor 2 apart now carry it there.  The same point as with an amplitude grid (both converge
+    to the Newton tolerance 1e-10: 1e-9 relative)."""
+    one = nonlinear_mode(table1, 0, [0.07], contacts=2.0, harmonics=5)
+    two = nonlinear_mode(table1, 0, [0.01, 0.07], contacts=2.0, harmonics=5)
+    assert one.success and two.success and one.modal_amplitude.tolist() == [0.07]
+    assert one.freq_hz[0] == pytest.approx(two.freq_hz[1], rel=1e-9)
+    assert one.damping_ratio[0] == pytest.approx(two.damping_ratio[1], rel=1e-9)
+
+
 # ------------------------------------------- H = 1 against the closed form
 def test_h1_describing_functions_match_closed_form(table1):
     # the describing-function path with the exact functions: only Newton's tolerance remains
