@@ -61,7 +61,7 @@ from .mhb_problem import SPACES, MHBProblem, ModalMHBProblem, make_problem
 from .results import MHBPoint, MHBResult
 from .stability import label_losses
 
-__all__ = ["MHBProblem", "ModalMHBProblem", "multi_harmonic_balance", "mhb_point", "mhb_memory"]
+__all__ = ["MHBProblem", "ModalMHBProblem", "multi_harmonic_balance", "mhb_point", "mhb_memory", "hb_stability"]
 
 
 def mhb_memory(system: ModalSystem, contacts: Any, harmonics: int = 5, samples: int = 256,
@@ -181,3 +181,39 @@ def multi_harmonic_balance(system: ModalSystem, contacts: Any, freqs_hz, *, harm
     return MHBResult(_label(prob.contacts), tr.points, tr.peaks, tr.folds_hz, tr.success, tr.message,
                      "aft", time.perf_counter() - t0, harmonics=prob.H, samples=prob.S,
                      contacts=prob.contacts)
+
+
+def hb_stability(system: ModalSystem, result, *, samples: int = 256, rtol: float = 1e-3):
+    """Hill stability of the points of a single-term frequency response (one contact).
+
+    Each point of ``result`` (an :class:`~oscillator.balance.results.FRFResult` of
+    :func:`oscillator.balance.single.harmonic_balance`) is solved again as the single-term
+    balance by AFT (:func:`mhb_point` with ``harmonics=1``, started from the point: the same
+    solution to the describing functions' accuracy, 0-2 Newton iterations) with
+    ``stability=True`` (:mod:`oscillator.balance.stability`).
+
+    Parameters
+    ----------
+    system : ModalSystem
+    result : FRFResult
+    samples : int
+        AFT samples per period (default 256).
+    rtol : float
+        The AFT point is taken as the same solution when its ``amp_x`` is within ``rtol`` of the
+        point's (default 1e-3); else the point's stability is not determined.
+
+    Returns
+    -------
+    stable, known : ndarray of bool, shape (P,)
+        Per point: stable (True where not determined) and whether it was determined.
+    """
+    pts = list(result.points)
+    stable = np.ones(len(pts), dtype=bool)
+    known = np.zeros(len(pts), dtype=bool)
+    for i, p in enumerate(pts):
+        q = mhb_point(system, result.normal_load, p.freq_hz, harmonics=1, samples=samples, initial=p,
+                      stability=True)
+        if q.success and q.stable is not None and abs(q.amp_x - p.amp_x) <= rtol * max(abs(p.amp_x), 1e-300):
+            stable[i] = bool(q.stable)
+            known[i] = True
+    return stable, known

@@ -76,7 +76,7 @@ import os
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -84,6 +84,7 @@ from contact import FrictionInputError
 from contact.cli_common import Progress, to_jsonable
 from fmu_src.dist import check_caches
 
+from ..balance.multi import hb_stability
 from ..balance.single import FIG8_LOADS, frequency_grid, frequency_sweep, hb_point
 from ..model.system import ModalSystem
 from ..sweep.jobs import SweepJob
@@ -280,14 +281,35 @@ def _table2(out: Path, rows: List[dict], hb_res) -> Table2:
     return t2
 
 
-def _figure8(out: Path, hb_res, rows: List[dict]) -> str:
+class _WithStability:
+    """An FRF result with the per-point ``stable`` of :func:`hb_stability` (what ``plot_figure8``
+    dashes)."""
+
+    def __init__(self, result, stable: np.ndarray):
+        self._result, self.stable = result, stable
+
+    def __getattr__(self, name):
+        return getattr(self._result, name)
+
+
+def _figure8(out: Path, hb_res, rows: List[dict]) -> Tuple[str, dict]:
+    """``figure8.png``, with the Hill stability of every harmonic-balance point (unstable segments
+    dashed), and the stability counts per load (``unstable``, ``undetermined``, ``points``)."""
     def points(kind, n):
         sel = ok_rows(rows, kind, n)
         return [r["freq_hz"] for r in sel], [r["amp_x"] for r in sel]
 
-    fig = plot_figure8(hb_res, ti=[points("timeint", r.normal_load) for r in hb_res],
+    system = ModalSystem.yang_menq()
+    curves, stab = [], {"unstable": {}, "undetermined": {}, "points": 0}
+    for r in hb_res:
+        st, known = hb_stability(system, r)
+        curves.append(_WithStability(r, st))
+        stab["unstable"][load_label(r.normal_load)] = int(np.sum(~st))
+        stab["undetermined"][load_label(r.normal_load)] = int(np.sum(~known))
+        stab["points"] += int(st.size)
+    fig = plot_figure8(curves, ti=[points("timeint", r.normal_load) for r in hb_res],
                        cosim=[points("cosim", r.normal_load) for r in hb_res], xlim=(0.8, 1.7))
-    return save_png(fig, out / "figure8.png", dpi=120)
+    return save_png(fig, out / "figure8.png", dpi=120), stab
 
 
 def _beyond(devs: Dict[str, Any], tol: float) -> Dict[str, Any]:
@@ -500,11 +522,11 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         p(1, 3)
         t2 = _table2(out, sweep.rows, hb_res)
         p(2, 3)
-        fig8 = _figure8(out, hb_res, sweep.rows)
+        fig8, fig8_stab = _figure8(out, hb_res, sweep.rows)
         p(3, 3)
-        return comp, t2, fig8
+        return comp, t2, fig8, fig8_stab
 
-    comp, t2, fig8 = stages.run("figure 8 and tables", tables)
+    comp, t2, fig8, fig8_stab = stages.run("figure 8 and tables", tables)
     files += comp.files + [t2.file, fig8]
     over = sorted(_beyond(comp.hb_ti_max_rel_dev, HB_TI_TOLERANCE))
     mhb = None
@@ -521,6 +543,8 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         out, quick=quick, model=NONLINEAR_MODES_MODEL, figure8=hb_res, progress=p))
     files += nms.files
     checks = _checks(contact, comp, t2, sweep, mhb)
+    checks["figure8_unstable_points"] = fig8_stab["unstable"]
+    checks["figure8_stability_undetermined"] = fig8_stab["undetermined"]
     checks["contact_beyond_tolerance"] = contact.beyond_tolerance()
     checks.update(nls.checks())
     checks.update(fis.checks())
@@ -534,6 +558,7 @@ def _reproduce(out: Path, quick, scheduler, n_workers, resume, fmu_dir, scaling,
         quick=quick, grids=_grids(quick), fmu_source=fmu_set.source, fmu_build=fmu_set.build, sweep=sweep,
         contact_sections=contact.sections, table2=t2, comparison=comp, mhb=mhb, scaling=scal,
         checks=checks, failures=failures, stages=stages.items, headline=headline, success=success,
+        figure8_stability=fig8_stab,
         extra_sections=[nls.section(), fis.section(), nms.section()],
         extra_summary=[nls.summary_line(), fis.summary_line(), nms.summary_line()])
     t0 = time.perf_counter()

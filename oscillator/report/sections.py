@@ -261,16 +261,25 @@ def _summary(sweep, checks: dict, table2: Table2, mhb: Optional[MHBCheck], scali
 
 
 # ---------------------------------------------------------------- the oscillator's sections
-def figure8_section() -> Section:
-    return Section(
-        "figure8", "Figure 8: frequency response by harmonic balance, checked",
-        ["The x-amplitude (fundamental harmonic) of the Table 1 oscillator for each normal load, "
-         "by single-term harmonic balance with the describing functions (lines, pseudo-arclength "
-         "continuation on 361 frequencies), by direct time integration of the same model with the "
-         "exact contact law (circles: the arbiter), and by co-simulation of the two FMUs "
-         "(crosses: ModalOscillator2DOF.fmu and FrictionContact2D.fmu coupled by the fmpy "
-         "master of oscillator.cosim, 400 steps per period)."],
-        [Figure("figure8.png", "Figure 8 (data: figure8_hb.csv, validation.csv).")])
+def figure8_section(stability: Optional[dict] = None) -> Section:
+    paras = ["The x-amplitude (fundamental harmonic) of the Table 1 oscillator for each normal load, "
+             "by single-term harmonic balance with the describing functions (lines, pseudo-arclength "
+             "continuation on 361 frequencies), by direct time integration of the same model with the "
+             "exact contact law (circles: the arbiter), and by co-simulation of the two FMUs "
+             "(crosses: ModalOscillator2DOF.fmu and FrictionContact2D.fmu coupled by the fmpy "
+             "master of oscillator.cosim, 400 steps per period)."]
+    if stability is not None:
+        unstable = sum(stability["unstable"].values())
+        unknown = sum(stability["undetermined"].values())
+        paras.append(
+            f"Stability of every harmonic-balance point by Hill's method (the single-term balance "
+            f"solved again by AFT from the point, S = 256, its Floquet exponents; docs/mhb.md, "
+            f"\"Stability\"): {stability['points']} points, "
+            + (f"{unstable} unstable (drawn dashed)" if unstable else "all stable (no segment dashed)")
+            + (f", {unknown} not determined (the AFT solution left the point by more than 1e-3)"
+               if unknown else "") + ".")
+    return Section("figure8", "Figure 8: frequency response by harmonic balance, checked", paras,
+                   [Figure("figure8.png", "Figure 8 (data: figure8_hb.csv, validation.csv).")])
 
 
 def table2_section(t2: Table2) -> Section:
@@ -336,7 +345,8 @@ def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, co
                  mhb: Optional[MHBCheck], scaling: Optional[Scaling], checks: dict,
                  failures: Sequence[dict], stages: Sequence[dict], fmu_build: str = "pythonfmu",
                  headline: str = "", success: Optional[bool] = None,
-                 extra_sections: Sequence[Section] = (), extra_summary: Sequence[str] = ()) -> Report:
+                 extra_sections: Sequence[Section] = (), extra_summary: Sequence[str] = (),
+                 figure8_stability: Optional[dict] = None) -> Report:
     """The report page of :func:`oscillator.reproduce`.
 
     Parameters
@@ -370,9 +380,12 @@ def build_report(*, command: str, quick: bool, grids, fmu_source: str, sweep, co
         Sections after the comparison (the normal-load study,
         :mod:`oscillator.report.normal_load`; the FE structure,
         :mod:`oscillator.report.friction_interface`) and their summary lines.
+    figure8_stability : dict, optional
+        ``{"unstable", "undetermined": {load: count}, "points"}``: the Hill stability of Figure 8's
+        points (a paragraph of its section).
     """
     sections = list(contact_sections)
-    sections += [figure8_section(), table2_section(table2), comparison_section(comparison, mhb, fmu_build)]
+    sections += [figure8_section(figure8_stability), table2_section(table2), comparison_section(comparison, mhb, fmu_build)]
     sections += list(extra_sections)  # e.g. the normal-load study (oscillator.report.normal_load)
     if scaling is not None and scaling.measured:
         sections.append(scaling_section(scaling))

@@ -151,3 +151,28 @@ def test_same_exponents_in_both_spaces(soft_frf):
                     stability=True)
     assert abs(q.amp_x / mid.amp_x - 1) < 1e-9 and q.stable is False
     np.testing.assert_allclose(q.floquet_exponents, mid.floquet_exponents, rtol=0, atol=1e-7)
+
+
+def test_hb_stability_of_a_single_term_curve():
+    """``hb_stability`` (the report's Figure 8): every point of a Table 1 single-term FRF re-solved
+    by AFT (H = 1) is the same solution (to 1e-3) and stable (friction on Table 1: no folds).  On a
+    curve of another force law (a softening describing function with folds) the AFT solutions are
+    not those points: they are reported as not determined, not as stable."""
+    from oscillator.balance.describing import FunctionProvider
+    from oscillator.balance.multi import hb_stability
+    from oscillator.balance.single import frequency_grid, harmonic_balance
+
+    s = o.ModalSystem.yang_menq()
+    r = harmonic_balance(s, 2.0, frequency_grid(0.9, 1.5, 0.02))
+    st, known = hb_stability(s, r)
+    assert st.shape == known.shape == (len(r.points),) and st.all() and known.all()
+
+    def soft(a, b):
+        g = 1.0 + 0.1 * (a - 1.0)
+        c = 0.002 * (a - 1.0)
+        return (g, c, b / a * g, b / a * c)
+
+    folds = harmonic_balance(s, 2.0, frequency_grid(0.8, 1.7, 0.05), provider=FunctionProvider(soft))
+    assert folds.folds_hz
+    st, known = hb_stability(s, folds)
+    assert not known.all() and st[~known].all()

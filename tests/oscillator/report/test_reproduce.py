@@ -99,6 +99,17 @@ def test_headline_names_the_expected_disagreement(report):
     assert page.index('id="headline"') < page.index('<nav class="toc"')
 
 
+def test_figure8_stability(report):
+    """Issue 21: Figure 8's points carry Hill stability (``hb_stability``); Table 1 with friction
+    has no folds, so every point is stable and determined (and nothing is drawn dashed)."""
+    out, d, _ = report
+    unstable, unknown = d["checks"]["figure8_unstable_points"], d["checks"]["figure8_stability_undetermined"]
+    assert set(unstable) == set(unknown) and len(unstable) >= 5
+    assert all(v == 0 for v in unstable.values()) and all(v == 0 for v in unknown.values())
+    page = (out / "index.html").read_text(encoding="utf-8")
+    assert "all stable (no segment dashed)" in page
+
+
 def test_report_structure_is_pinned(report):
     """Files, CSV columns, summary.json keys, check and stage names, and the outline of index.html
     (headings, paragraphs, captions, column headers, parameter names; numbers masked) are those of
