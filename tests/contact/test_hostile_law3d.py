@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from _support.contact3d_fmu import fmu3d, open3d, outputs3d, restore, serialize  # noqa: F401
@@ -39,13 +39,20 @@ ROUND = 1e-12
 SUBNORMAL = 1e-321
 
 
-def _within_limit(f, mu, tol=ROUND):
-    """Every row of ``f`` (N, 3): finite, ``n >= 0`` and ``|f_t| <= mu n (1 + tol)`` (+ SUBNORMAL)."""
+#: the spacing of the subnormal floats [m]: a displacement (the path, the contact's anchor) is
+#: represented to it at best, so a tangential force ``kt (u - w)`` only to ``kt`` times it
+DISPLACEMENT_ULP = 5e-324
+
+
+def _within_limit(f, mu, tol=ROUND, kt=0.0):
+    """Every row of ``f`` (N, 3): finite, ``n >= 0`` and ``|f_t| <= mu n (1 + tol)``, plus
+    SUBNORMAL and ``4 kt`` displacement ulps (``kt`` the largest tangential stiffness)."""
     assert np.all(np.isfinite(f)), f
     assert np.all(f[:, 2] >= 0.0), f
     ft = np.hypot(f[:, 0], f[:, 1])
     lim = mu * f[:, 2]
-    assert np.all(ft <= lim * (1.0 + tol) + SUBNORMAL), (ft / np.where(lim > 0, lim, 1.0)).max()
+    floor = SUBNORMAL + 4.0 * kt * DISPLACEMENT_ULP
+    assert np.all(ft <= lim * (1.0 + tol) + floor), (ft / np.where(lim > 0, lim, 1.0)).max()
 
 
 # -------------------------------------------------------------------- 5.1 reproducers
@@ -221,9 +228,15 @@ def _cases(draw):
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_cases())
+# found by CI (2026-12-24): kt = 1e167 and a path of subnormal tangential displacements (5e-314,
+# 1e-313 m): |f_t| exceeded mu n = 1e-146 N by 1.05e-11 of it, i.e. kt times a few subnormal
+# spacings (the anchor w is quantised at 5e-324 m).  The example is the case as printed (the
+# exact floats were not recovered; these give -9.2e-12)
+@example((1e167, 1.0, 1.0, 0.0, np.array([[5e-314, 0.0, 0.0], [0.0, 1e-313, 1e-146]])))
 def test_friction_limit_at_every_scale(case):
-    """For parameters over many decades, every output has ``n >= 0`` and ``|f_t| <= mu n (1 + 1e-12)``,
-    the energy is finite, >= 0 and non-decreasing, or the call raises FrictionInputError."""
+    """For parameters over many decades, every output has ``n >= 0`` and ``|f_t| <= mu n (1 + 1e-12)``
+    (plus ``4 kt`` subnormal spacings: the displacements' own resolution), the energy is finite,
+    >= 0 and non-decreasing, or the call raises FrictionInputError."""
     ktm, kn, mu, n0, u = case
     with np.errstate(all="ignore"):
         if not np.all(np.isfinite(u)):
@@ -237,8 +250,9 @@ def test_friction_limit_at_every_scale(case):
             r = c.simulate_path(u)
         except FrictionInputError:
             return
-    _within_limit(f, mu)
-    _within_limit(r.f, mu)
+    kt = float(np.max(np.abs(ktm)))
+    _within_limit(f, mu, kt=kt)
+    _within_limit(r.f, mu, kt=kt)
     assert np.all(np.isfinite(r.energy)) and r.energy[0] >= 0.0 and np.all(np.diff(r.energy) >= 0.0)
     assert np.all(np.isfinite(r.slip)) and np.all(r.slip >= 0.0)
 
