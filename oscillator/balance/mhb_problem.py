@@ -49,12 +49,12 @@ from ..model.ellipse import decompose_ellipse
 from ..model.system import ModalSystem
 from ._mhb_kernels import (mhb_assemble, mhb_linear, mhb_modal_jacobian, mhb_modal_linear, mhb_modal_project,
                            mhb_modal_residual)
-from .aft import AFT, ISO3, unpack_harmonics
+from .aft import AFT, ISO3, pack_harmonics, unpack_harmonics
 from .frf import MODAL_GROUP_NUMBERS, SCALE_FLOOR, amplitude_scale, cycle_energy, static_response
 from .results import HBPoint, MHBPoint
 from .stability import floquet_exponents, is_stable
 
-__all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "SPACES", "contact_shapes", "modal_scales",
+__all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "resolve_space", "SPACES", "contact_shapes", "modal_scales",
            "linear_contact_stiffness", "modal_stiffness"]
 
 #: the formulations of :func:`make_problem`
@@ -90,6 +90,7 @@ class MHBProblem:
         self.us = self.aft.us
         # (N, dC); with 3D contacts a 2D contact's z column is zero
         self.Phi = contact_shapes(contacts, d)
+        self.PhiT = np.ascontiguousarray(self.Phi.T)
         self.mass = np.ascontiguousarray(system.mass)
         self.wr = np.ascontiguousarray(system.omega)
         self.zeta = np.ascontiguousarray(system.damping_ratio)
@@ -172,13 +173,7 @@ class MHBProblem:
 
     def x_of(self, Uh: np.ndarray, f_hz: float) -> np.ndarray:
         """complex harmonics (H+1, P) [m] -> x."""
-        U = np.zeros((self.P, self.M))
-        hmax = min(Uh.shape[0] - 1, self.H)
-        U[:, 0] = Uh[0].real
-        for h in range(1, hmax + 1):
-            U[:, 2 * h - 1] = Uh[h].real
-            U[:, 2 * h] = Uh[h].imag
-        return np.append((U * self.ux[:, None]).ravel(), f_hz)
+        return np.append((real_harmonics(Uh, self.H) * self.ux[:, None]).ravel(), f_hz)
 
     def guess(self, f_hz: float, which: str) -> np.ndarray:
         """Linear response (fundamental) with every friction contact stuck or free."""
@@ -265,10 +260,7 @@ class MHBProblem:
         for c in stuck:
             dF[c, 0:2 * M:M, 0:2 * M:M] = self.contacts[c].k
         N = self.Phi.shape[0]
-        group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
-        if getattr(self, "_PhiT_h", None) is None:
-            self._PhiT_h = np.ascontiguousarray(self.Phi.T)
-        K = modal_stiffness(self.Phi, self._PhiT_h, dF, d, group)
+        K = modal_stiffness(self.Phi, self.PhiT, dF, d)
         K = K.reshape(N, M, M, N).transpose(0, 1, 3, 2).reshape(N * M, N * M)
         s = self.system
         return floquet_exponents(s.mass, s.omega, s.damping_ratio, 2.0 * math.pi * f_hz, self.H, K)
@@ -342,8 +334,6 @@ class ModalMHBProblem(MHBProblem):
         self.N = N
         self.lam = np.empty((N, H + 1), dtype=complex)
         self.dlam = np.empty((N, H + 1), dtype=complex)
-        self.group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * self.d)))
-        self.PhiT = np.ascontiguousarray(self.Phi.T)
 
     def _finish(self) -> None:
         N, M = self.N, self.M
@@ -383,17 +373,11 @@ class ModalMHBProblem(MHBProblem):
         return R, J
 
     def _stiffness(self, dF: np.ndarray) -> np.ndarray:
-        return modal_stiffness(self.Phi, self.PhiT, dF, self.d, self.group)
+        return modal_stiffness(self.Phi, self.PhiT, dF, self.d)
 
     def x_of_modal(self, qh: np.ndarray, f_hz: float) -> np.ndarray:
         """complex modal harmonics (H'+1, N) [m] -> x."""
-        Q = np.zeros((self.N, self.M))
-        hmax = min(qh.shape[0] - 1, self.H)
-        Q[:, 0] = qh[0].real
-        for h in range(1, hmax + 1):
-            Q[:, 2 * h - 1] = qh[h].real
-            Q[:, 2 * h] = qh[h].imag
-        return np.append((Q * self.s[:, None]).ravel(), f_hz)
+        return np.append((real_harmonics(qh, self.H) * self.s[:, None]).ravel(), f_hz)
 
     def x_of(self, Uh: np.ndarray, f_hz: float) -> np.ndarray:
         """complex contact harmonics (H'+1, P) [m] -> x: the least-norm modal harmonics that move
@@ -405,6 +389,15 @@ class ModalMHBProblem(MHBProblem):
         qh = np.zeros((2, self.N), dtype=complex)
         qh[1] = self.linear_q(f_hz, which)
         return self.x_of_modal(qh, f_hz)
+
+
+def real_harmonics(Zh: np.ndarray, H: int) -> np.ndarray:
+    """complex harmonics (H'+1, K) -> real coefficients (K, 2H+1) (:func:`~oscillator.balance.aft.pack_harmonics`
+    layout): harmonics above ``H`` dropped, missing ones zero."""
+    Z = np.zeros((H + 1, Zh.shape[1]), dtype=complex)
+    k = min(Zh.shape[0], H + 1)
+    Z[:k] = Zh[:k]
+    return pack_harmonics(Z.T[:, :, None], H)[:, 0, :]
 
 
 def contact_shapes(contacts: List[ModalContact], d: int) -> np.ndarray:
@@ -435,15 +428,17 @@ def linear_contact_stiffness(contacts: List[ModalContact], kind: np.ndarray, d: 
     return Kc
 
 
-def modal_stiffness(Phi: np.ndarray, PhiT: np.ndarray, dF: np.ndarray, d: int, group: int) -> np.ndarray:
+def modal_stiffness(Phi: np.ndarray, PhiT: np.ndarray, dF: np.ndarray, d: int) -> np.ndarray:
     """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]`` (row ``(r, m)``, column ``(t, q)``):
-    per group of ``group`` contacts one :func:`mhb_modal_project` and one matrix product (BLAS).
+    per group of contacts one :func:`mhb_modal_project` and one matrix product (BLAS), a group
+    as many contacts as fit :data:`~oscillator.balance.frf.MODAL_GROUP_NUMBERS` projected numbers
+    (``N M^2 d`` per contact).
 
     ``Phi`` (N, dC) the mode shapes, ``PhiT`` its contiguous transpose, ``dF`` (C, dM, dM) the
     AFT's per-contact Jacobian blocks."""
     N, C = Phi.shape[0], dF.shape[0]
     M = dF.shape[1] // d
-    g = max(1, min(group, C))
+    g = max(1, min(C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
     K = np.empty((N, M * M * N))
     V = np.empty((g * d, M, M, N))
     tmp = None
@@ -463,14 +458,19 @@ def modal_stiffness(Phi: np.ndarray, PhiT: np.ndarray, dF: np.ndarray, d: int, g
     return K
 
 
-def make_problem(system: ModalSystem, contacts: List[ModalContact], H: int, S: int, space: str = "auto",
-                 aft_tol: float = 1e-12) -> MHBProblem:
-    """The problem in the formulation ``space`` (:data:`SPACES`): ``"auto"`` takes modal space when
-    the modes are fewer than the contact coordinates (``N < dC``, ``d`` = 3 with any 3D contact)."""
-    if space not in SPACES:
+def resolve_space(system: ModalSystem, contacts: List[ModalContact], space: str = "auto") -> str:
+    """The formulation ``space`` (:data:`SPACES`) stands for: ``"auto"`` is modal space when the
+    modes are fewer than the contact coordinates (``N < dC``, ``d`` = 3 with any 3D contact)."""
+    if not (isinstance(space, str) and space in SPACES):
         raise FrictionInputError(f"`space` must be one of {SPACES}, got {space!r}")
     if space == "auto":
         d = 3 if any(c.is_3d for c in contacts) else 2
         space = "modal" if system.n_modes < d * len(contacts) else "contact"
-    cls = ModalMHBProblem if space == "modal" else MHBProblem
+    return space
+
+
+def make_problem(system: ModalSystem, contacts: List[ModalContact], H: int, S: int, space: str = "auto",
+                 aft_tol: float = 1e-12) -> MHBProblem:
+    """The problem in the formulation ``space`` (:func:`resolve_space`)."""
+    cls = ModalMHBProblem if resolve_space(system, contacts, space) == "modal" else MHBProblem
     return cls(system, contacts, H, S, aft_tol)

@@ -57,7 +57,7 @@ from contact._validation import FrictionInputError, check_int, check_scalar
 from ..model.contacts import ModalContact, resolve_contacts
 from ..model.system import ModalSystem
 from .frf import check_freq_range, check_freqs, check_mhb_memory, solve_start, trace_frf
-from .mhb_problem import SPACES, MHBProblem, ModalMHBProblem, make_problem
+from .mhb_problem import MHBProblem, ModalMHBProblem, make_problem, resolve_space
 from .results import MHBPoint, MHBResult
 from .stability import label_losses
 
@@ -80,11 +80,8 @@ def mhb_memory(system: ModalSystem, contacts: Any, harmonics: int = 5, samples: 
 def _sizes(system, cts, harmonics, samples, space):
     H = check_int("harmonics", harmonics, 1)
     S = check_int("samples", samples, 4 * H + 4)
-    if not (isinstance(space, str) and space in SPACES):
-        raise FrictionInputError(f"`space` must be one of {SPACES}, got {space!r}")
+    space = resolve_space(system, cts, space)
     d = 3 if any(c.is_3d for c in cts) else 2
-    if space == "auto":
-        space = "modal" if system.n_modes < d * len(cts) else "contact"
     need = check_mhb_memory(H, S, len(cts), d, modes=system.n_modes if space == "modal" else None)
     return H, S, space, need
 

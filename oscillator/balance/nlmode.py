@@ -61,7 +61,7 @@ from .aft import AFT, ISO3, unpack_harmonics
 from ._hb_kernels import hb_axes, hb_force
 from .continuation import trace_branch
 from .describing import REGIMES, DFProvider, default_provider
-from .frf import MODAL_GROUP_NUMBERS, check_mhb_memory, cycle_energy
+from .frf import check_mhb_memory, cycle_energy
 
 __all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode",
            "stuck_mode"]
@@ -288,7 +288,6 @@ class EPMCProblem:
         self.mass = np.asarray(system.mass, dtype=float)
         self.wr = np.asarray(system.omega, dtype=float)
         self.zeta = np.asarray(system.damping_ratio, dtype=float)
-        self.group = max(1, min(self.C, MODAL_GROUP_NUMBERS // max(1, N * M * M * d)))
         # scales: dimensionless contact displacement per unit q_r (as ModalMHBProblem's)
         self.s = modal_scales(self.Phi, self.aft.us)
         # the stuck linear system
@@ -386,7 +385,7 @@ class EPMCProblem:
 
     def _stiffness(self, dF: np.ndarray) -> np.ndarray:
         """``Phi dF Phi^T`` (N, M M N), layout ``[r, m, q, t]`` (as the forced modal balance)."""
-        return modal_stiffness(self.Phi, self.PhiT, dF, self.d, self.group)
+        return modal_stiffness(self.Phi, self.PhiT, dF, self.d)
 
     # ------------------------------------------------------------ results
     def point(self, x: np.ndarray, residual: float, iterations: int, success: bool) -> NonlinearModePoint:
