@@ -16,7 +16,7 @@ FrictionInputError
     The ``ValueError`` subclass raised for invalid input.
 """
 
-from ._validation import FrictionInputError
+from .validation import FrictionInputError
 from .ellipse import (DescribingFunction, SteadyState, describing_function,
                       full_slip_boundary, rigid_coulomb_df, steady_state)
 from .law import Contact2D, ContactState, PathResult, simulate_batch

@@ -48,7 +48,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from . import ellipse, plots, plots3d
-from ._validation import FrictionInputError, check_scalar
+from .validation import FrictionInputError, check_scalar
 from .cli_common import (add_json_flag, make_parser, parse_int, parse_real, plot_path, run_main,
                          save_figure, to_jsonable)
 

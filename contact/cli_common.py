@@ -48,7 +48,7 @@ from typing import IO, Any, Callable, Iterable, Iterator, Sequence, Union
 
 import numpy as np
 
-from ._validation import FrictionInputError
+from .validation import FrictionInputError
 from .progress import Progress
 
 __all__ = [

@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from ._jit import kernel
-from ._validation import check_nonneg_array
+from .validation import check_nonneg_array
 
 __all__ = [
     "closed_form",

@@ -53,7 +53,7 @@ from . import _ellipse_far_kernels as _far
 from . import _ellipse_kernels as _cart
 from . import _ellipse_orbit_kernels as _orb
 from . import _ellipse_rel_kernels as _rel
-from ._validation import FrictionInputError, check_scalar
+from .validation import FrictionInputError, check_scalar
 from .closed_forms import closed_form, rigid_coulomb_df
 from .table import df_table_fields, full_slip_boundary_table
 

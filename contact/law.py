@@ -24,11 +24,11 @@ from typing import NamedTuple
 import numpy as np
 
 from . import _law_kernels, _law_safe_kernels
-from ._validation import (SCALE_MAX, SCALE_MIN, FrictionInputError, as_float_array, check_path, check_scalar,
+from .validation import (SCALE_MAX, SCALE_MIN, FrictionInputError, as_float_array, check_path, check_scalar,
                           check_slip_limit, check_stiffness, check_vec2, raise_nonfinite)
 
 __all__ = ["Contact2D", "ContactState", "PathResult", "simulate_batch"]
-# check_slip_limit, SCALE_MIN, SCALE_MAX: contact._validation (shared with Contact3D)
+# check_slip_limit, SCALE_MIN, SCALE_MAX: contact.validation (shared with Contact3D)
 
 _EMPTY = np.empty(0)
 _EMPTY8 = np.empty(0, dtype=np.uint8)

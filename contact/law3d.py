@@ -35,7 +35,7 @@ import numpy as np
 
 from . import _law3d_kernels as _k3
 from . import _law3d_path_kernels as _kp
-from ._validation import (SCALE_MAX, SCALE_MIN, FrictionInputError, check_scalar, check_slip_limit,
+from .validation import (SCALE_MAX, SCALE_MIN, FrictionInputError, check_scalar, check_slip_limit,
                           check_stiffness, raise_nonfinite)
 
 __all__ = ["Contact3D", "ContactState3D", "PathResult3D", "PHASES"]

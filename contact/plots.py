@@ -22,7 +22,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from . import ellipse
-from ._validation import FrictionInputError, check_scalar
+from .validation import FrictionInputError, check_scalar
 from .closed_forms import closed_form_1d, closed_form_circle
 
 __all__ = ["plot_trajectory", "plot_stick_slip_diagram", "plot_surfaces", "surface_grid"]

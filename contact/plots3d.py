@@ -35,7 +35,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._validation import FrictionInputError, check_int, check_scalar
+from .validation import FrictionInputError, check_int, check_scalar
 from .law3d import PHASES, Contact3D
 
 __all__ = ["Cycle3D", "cycle3d", "plot_cycle3d", "SAMPLES_MAX"]

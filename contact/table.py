@@ -97,7 +97,7 @@ import numpy as np
 
 from . import _table_kernels as _tk
 from ._table_kernels import TableArrays
-from ._validation import FrictionInputError, check_nonneg_array
+from .validation import FrictionInputError, check_nonneg_array
 
 __all__ = [
     "DFTable",

@@ -64,7 +64,7 @@ import numpy as np  # noqa: E402
 from contact._law_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, SETUP_ERRORS,  # noqa: E402
                                        ST_LEN, contact_eval, contact_initial, contact_setup,
                                        contact_state_check)
-from contact._validation import FrictionInputError  # noqa: E402
+from contact.validation import FrictionInputError  # noqa: E402
 from fmi_common import SlaveBase, StateFormatError, finite, with_starts  # noqa: E402
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])

@@ -53,7 +53,7 @@ import numpy as np  # noqa: E402
 from contact._law3d_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, PAR_LEN,  # noqa: E402
                                          SETUP_ERRORS, ST_LEN, contact3d_eval, contact3d_initial,
                                          contact3d_setup, contact3d_state_check)
-from contact._validation import FrictionInputError  # noqa: E402
+from contact.validation import FrictionInputError  # noqa: E402
 from fmi_common import SlaveBase, StateFormatError, finite, with_starts  # noqa: E402
 
 # name, type, causality, variability, initial, start, unit, min, max, description

@@ -34,7 +34,7 @@ _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
 # build_fmu.py points these imports into the private package and ships exactly the library
 # modules they need (the closure of their imports of contact/oscillator modules)
-from contact._validation import FrictionInputError, check_scalar  # noqa: E402
+from contact.validation import FrictionInputError, check_scalar  # noqa: E402
 from fmi_common import SlaveBase, StateFormatError, finite, variable_names, with_starts  # noqa: E402
 from oscillator.model.discretize import ModalPropagator  # noqa: E402
 

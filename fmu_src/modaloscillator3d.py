@@ -25,7 +25,7 @@ _PKG = _CONFIG["package"]
 
 _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
-from contact._validation import FrictionInputError, check_scalar  # noqa: E402
+from contact.validation import FrictionInputError, check_scalar  # noqa: E402
 from fmi_common import SlaveBase, StateFormatError, finite, variable_names, with_starts  # noqa: E402
 from oscillator.model.discretize import ModalPropagator  # noqa: E402
 

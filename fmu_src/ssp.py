@@ -34,7 +34,7 @@ from typing import Callable, Optional
 from xml.dom import minidom
 from xml.etree import ElementTree as ET
 
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact.validation import FrictionInputError, check_int, check_scalar
 from fmu_src.builder import UNITS, build_fmu, xml_number, zip_dir
 
 __all__ = ["PAPER_CONTACT", "PAPER_OSCILLATOR", "PARAMETER_SET", "SYSTEM_NAME", "bindings", "build_ssp",

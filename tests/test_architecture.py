@@ -51,7 +51,7 @@ def test_no_transitional_shims(tree):
 
 def test_no_private_names_across_modules(tree):
     """No `_name` is imported from another module; private modules only within their package
-    (except contact._jit, contact._validation and the *_kernels modules)."""
+    (except contact._jit and the *_kernels modules)."""
     _fail_if(arch.private_imports(tree), "private imports")
 
 

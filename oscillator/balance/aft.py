@@ -57,7 +57,7 @@ import numba
 import numpy as np
 
 from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK, slip_limits
-from contact._validation import FrictionInputError, check_int
+from contact.validation import FrictionInputError, check_int
 
 from ..model.contacts import ModalContact, kernel_stiffness
 from ._aft3d_kernels import aft3d_eval, aft3d_eval_parallel

@@ -38,7 +38,7 @@ from typing import Callable
 import numpy as np
 
 from contact._table_kernels import eval_derivs
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 from contact.ellipse import describing_function, full_slip_boundary
 from contact.table import df_table, full_slip_boundary_table, load_table
 

@@ -27,7 +27,7 @@ from typing import Any, List, Optional, Protocol, Sequence, Tuple
 import numpy as np
 from scipy.optimize import brentq
 
-from contact._validation import FrictionInputError, count_text, gigabytes_text
+from contact.validation import FrictionInputError, count_text, gigabytes_text
 
 from .continuation import Branch, BranchPoint, NewtonResult, newton, tangent, trace_branch
 from .results import HBPoint, Peak

@@ -42,7 +42,7 @@ from typing import List
 import numpy as np
 
 from contact._law_jac_kernels import FREE, STUCK
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 
 from ..model.contacts import ModalContact
 from ..model.ellipse import decompose_ellipse

@@ -52,7 +52,7 @@ from typing import Any, Callable, List, Optional
 import numpy as np
 
 from contact._law_jac_kernels import FREE, ISO, STUCK
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact.validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, resolve_contacts
 from ..model.system import ModalSystem

@@ -42,7 +42,7 @@ from typing import Any, Callable, List, Optional, Sequence
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from contact._validation import FrictionInputError, check_scalar
+from contact.validation import FrictionInputError, check_scalar
 
 from ..model.contacts import STUCK, ContactSpec, resolve_contact
 from ..model.ellipse import decompose_ellipse

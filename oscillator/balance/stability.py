@@ -42,7 +42,7 @@ from typing import Sequence
 import numpy as np
 from scipy.linalg import lapack
 
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 
 __all__ = ["hill_matrices", "floquet_exponents", "is_stable", "loss_kind", "label_losses", "STABLE_TOL"]
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import time
 
-from contact._validation import check_scalar
+from contact.validation import check_scalar
 from contact.cli_common import Progress, add_json_flag, parse_real
 
 __all__ = ["register"]

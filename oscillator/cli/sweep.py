@@ -33,7 +33,7 @@ from typing import List
 import numpy as np
 
 from contact import FrictionInputError
-from contact._validation import check_scalar
+from contact.validation import check_scalar
 from contact.cli_common import Progress, add_json_flag, parse_int, parse_real
 
 from ..model.io import check_csv_row, csv_header, excerpt

@@ -13,7 +13,7 @@ from typing import Any, Optional
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact.validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import resolve_contact, resolve_contacts
 from ..model.discretize import ModalPropagator

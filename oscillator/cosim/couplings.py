@@ -30,7 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Callable, Dict
 
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 
 __all__ = ["COUPLINGS", "Coupling", "Exchange", "coupling_for", "step_gauss_seidel",
            "step_iterative", "step_jacobi"]

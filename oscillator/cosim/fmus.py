@@ -31,7 +31,7 @@ from contact._law3d_step_kernels import contact3d_setup
 from contact._law_step_kernels import AUX_LEN as AUX_2D
 from contact._law_step_kernels import SETUP_ERRORS as SETUP_ERRORS_2D
 from contact._law_step_kernels import contact_setup
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 
 from ..model.contacts import ContactSpec
 from ..model.system import ModalSystem

@@ -48,7 +48,7 @@ from typing import Any, Optional, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 from contact.law import Contact2D, ContactState
 from contact.law3d import Contact3D, ContactState3D
 

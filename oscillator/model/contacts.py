@@ -35,7 +35,7 @@ from typing import Any, List, Sequence, Union
 
 import numpy as np
 
-from contact._validation import (FrictionInputError, as_float_array, check_int, check_scalar, check_stiffness,
+from contact.validation import (FrictionInputError, as_float_array, check_int, check_scalar, check_stiffness,
                                  raise_nonfinite)
 from contact._stiffness_kernels import stiffness_eig as _eig_kernel
 from contact.law import Contact2D

@@ -41,7 +41,7 @@ import math
 from typing import Any, NamedTuple
 
 import numpy as np
-from contact._validation import FrictionInputError, check_scalar
+from contact.validation import FrictionInputError, check_scalar
 
 from ._discretize_kernels import expm as pade_expm
 

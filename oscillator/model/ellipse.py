@@ -24,7 +24,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 
 __all__ = ["Ellipse", "decompose_ellipse", "compose_ellipse"]
 

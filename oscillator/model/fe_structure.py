@@ -54,7 +54,7 @@ import scipy.linalg
 import scipy.sparse
 import scipy.sparse.linalg
 
-from contact._validation import FrictionInputError, as_float_array, check_int, check_scalar
+from contact.validation import FrictionInputError, as_float_array, check_int, check_scalar
 
 from .contacts import ModalContact
 from .system import ModalSystem

@@ -71,7 +71,7 @@ from typing import Any, Iterable, List, Sequence
 
 import numpy as np
 
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 
 from .contacts import ModalContact
 

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from contact._validation import FrictionInputError, as_float_array, check_scalar, check_stiffness, raise_nonfinite
+from contact.validation import FrictionInputError, as_float_array, check_scalar, check_stiffness, raise_nonfinite
 
 from .contacts import ContactSpec, NormalLoad, check_contacts, resolve_contact
 from .io import model_fields, read_model

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from contact import FrictionInputError
-from contact._validation import check_int, check_scalar
+from contact.validation import check_int, check_scalar
 
 from ..balance.multi import multi_harmonic_balance
 from ..balance.results import MHBResult

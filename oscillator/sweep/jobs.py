@@ -53,7 +53,7 @@ from typing import Any, Dict, List, Optional, Sequence, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact.validation import FrictionInputError, check_int, check_scalar
 
 from ..balance.single import hb_point
 from ..cosim.fmus import FMUPair, check_fmu_build, default_fmu_paths, fmu_build_of

@@ -34,7 +34,7 @@ import stat
 from pathlib import Path
 from typing import Any, Dict, Iterable, Iterator, NamedTuple, Optional, Union
 
-from contact._validation import FrictionInputError
+from contact.validation import FrictionInputError
 from contact.cli_common import atomic_write, try_lock
 
 from ..cosim.fmus import FMU_BUILDS

@@ -43,7 +43,7 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar, check_stiffness
+from contact.validation import FrictionInputError, check_int, check_scalar, check_stiffness
 
 from ..balance.multi import mhb_memory, multi_harmonic_balance
 from ..model.contacts import STUCK, ModalContact
@@ -72,7 +72,7 @@ MHB_LIST_COLUMNS = ("peaks_freq_hz", "peaks_amp_x", "frf_freq_hz", "frf_amp_x", 
 
 def check_job_stiffness(k: Any) -> Union[float, tuple]:
     """``k`` of a job: an isotropic stiffness > 0 [N/m] or ``(k_xx, k_xy, k_yy)`` of a symmetric
-    positive definite matrix (:func:`contact._validation.check_stiffness`), as given."""
+    positive definite matrix (:func:`contact.validation.check_stiffness`), as given."""
     bad = f"`k` must be a number or (k_xx, k_xy, k_yy), got {k!r:.80}"
     if isinstance(k, (str, bytes)):
         raise FrictionInputError(bad)

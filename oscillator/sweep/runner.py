@@ -56,7 +56,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Union
 
-from contact._validation import FrictionInputError, check_int, count_text
+from contact.validation import FrictionInputError, check_int, count_text
 
 from ..cosim.fmus import check_fmu_build
 from .jobs import SweepJob, check_job_count, empty_row, pack_fmus, release_worker_fmus, run_job, warm_up

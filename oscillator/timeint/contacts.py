@@ -28,7 +28,7 @@ from typing import Any, List
 import numpy as np
 
 from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK
-from contact._validation import FrictionInputError, check_int, check_scalar
+from contact.validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, kernel_stiffness, resolve_contacts
 from ..model.system import ModalSystem

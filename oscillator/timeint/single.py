@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from contact._validation import FrictionInputError, check_int, check_scalar, count_text, gigabytes_text
+from contact.validation import FrictionInputError, check_int, check_scalar, count_text, gigabytes_text
 
 from ..model.contacts import ContactSpec, resolve_contact, stiffness_eig
 from ..model.system import ModalSystem

@@ -24,7 +24,7 @@ PACKAGES = ("contact", "oscillator", "fmu_src")
 #: ``rank(dst) < rank(src)`` or both are in the same group.  Package ``__init__`` modules sit at
 #: the top of their package.
 LAYERS = [
-    (0, "contact.base", ["contact._jit", "contact._validation"]),
+    (0, "contact.base", ["contact._jit", "contact.validation"]),
     (1, "contact.kernels", ["contact._*kernels", "contact.closed_forms"]),
     (2, "contact.elements", ["contact.law", "contact.law3d", "contact.table"]),
     (3, "contact.ellipse", ["contact.ellipse"]),
@@ -46,7 +46,7 @@ LAYERS = [
 ]
 
 #: Private modules that other packages may import (the project-internal kernel/validation API).
-SHARED_PRIVATE_MODULES = ("contact._jit", "contact._validation", "*._*kernels")
+SHARED_PRIVATE_MODULES = ("contact._jit", "*._*kernels")
 
 MAX_FILE_LINES = 600
 MAX_FUNCTION_LINES = 120

@@ -1,4 +1,4 @@
-"""Tests of the input-validation helpers in :mod:`contact._validation`.
+"""Tests of the input-validation helpers in :mod:`contact.validation`.
 
 DEVELOPING.md: errors are :class:`FrictionInputError` (a ``ValueError``) whose
 message names the parameter, the rule and the value.
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from contact import FrictionInputError
-from contact._validation import check_int, check_path, check_scalar, check_stiffness
+from contact.validation import check_int, check_path, check_scalar, check_stiffness
 
 
 def test_error_is_value_error():
@@ -153,7 +153,7 @@ def test_stiffness_near_the_float_maximum_does_not_overflow():
     """Averaging the halves of ``k`` must not overflow (found by the model-file fuzzer)."""
     import numpy as np
 
-    from contact._validation import check_stiffness
+    from contact.validation import check_stiffness
 
     big = 1.7e308
     assert np.array_equal(check_stiffness([[big, 0.0], [0.0, big]]), np.array([[big, 0.0], [0.0, big]]))

@@ -311,7 +311,7 @@ def test_slave_runs_the_native_builds_kernels():
     library = {(m, a) for m, a in imported if m and m.split(".")[0] in ("contact", "oscillator")}
     kernels = {a for m, a in library if m == "contact._law_step_kernels"}
     assert {"contact_setup", "contact_initial", "contact_eval", "contact_state_check"} <= kernels
-    assert {m for m, _ in library} == {"contact._law_step_kernels", "contact._validation"}
-    assert {a for m, a in library if m == "contact._validation"} == {"FrictionInputError"}
+    assert {m for m, _ in library} == {"contact._law_step_kernels", "contact.validation"}
+    assert {a for m, a in library if m == "contact.validation"} == {"FrictionInputError"}
     native = (root / "fmu_src" / "native" / "kernels.py").read_text(encoding="utf-8")
     assert "import contact._law_step_kernels as L" in native

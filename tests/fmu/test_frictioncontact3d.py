@@ -234,6 +234,6 @@ def test_slave_runs_the_native_builds_kernels():
     library = {(m, a) for m, a in imported if m and m.split(".")[0] in ("contact", "oscillator")}
     kernels = {a for m, a in library if m == "contact._law3d_step_kernels"}
     assert {"contact3d_setup", "contact3d_initial", "contact3d_eval", "contact3d_state_check"} <= kernels
-    assert {m for m, _ in library} == {"contact._law3d_step_kernels", "contact._validation"}
+    assert {m for m, _ in library} == {"contact._law3d_step_kernels", "contact.validation"}
     native = (ROOT / "fmu_src" / "native" / "kernels.py").read_text(encoding="utf-8")
     assert "import contact._law3d_step_kernels as L3" in native

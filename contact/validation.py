@@ -1,4 +1,9 @@
-"""Input validation shared by the public wrappers (never inside Numba)."""
+"""Input validation shared by the public wrappers (never inside Numba).
+
+This module is public: :class:`FrictionInputError` and the ``check_*`` validators are the one
+place where the project's input rules live, and code built on frictionfmu may use them to
+validate its own inputs with the same messages ("`mu` must be >= 0, got -0.1").
+"""
 
 from __future__ import annotations
 
