@@ -52,7 +52,7 @@ from ._mhb_kernels import (mhb_assemble, mhb_linear, mhb_modal_jacobian, mhb_mod
 from .aft import AFT, ISO3, pack_harmonics, unpack_harmonics
 from .frf import MODAL_GROUP_NUMBERS, SCALE_FLOOR, amplitude_scale, cycle_energy, static_response
 from .results import HBPoint, MHBPoint
-from .stability import floquet_exponents, is_stable
+from .stability import floquet_exponents, is_stable, linear_exponents
 
 __all__ = ["MHBProblem", "ModalMHBProblem", "make_problem", "resolve_space", "SPACES", "contact_shapes", "modal_scales",
            "linear_contact_stiffness", "modal_stiffness"]
@@ -252,18 +252,26 @@ class MHBProblem:
         (the AFT's mean-free convention gives the steady state ``F_0 = 0`` whatever ``U_0`` for a
         friction contact that happens to stick; the tangential mean block is set to ``k``).  A
         slipping contact forgets a shift of its mean within the cycle and keeps the AFT's
-        ``dF_0/dU_0``."""
+        ``dF_0/dU_0``.  When every contact is stuck or free the point is linear and time invariant:
+        the exponents are the ``2N`` eigenvalues of the linear system
+        (:func:`~oscillator.balance.stability.linear_exponents`), not those of its Hill matrix."""
         d, M = self.d, self.M
+        s = self.system
+        w = 2.0 * math.pi * f_hz
+        N = self.Phi.shape[0]
+        if all(r in ("stuck", "free") for r in regimes):
+            # linear and time invariant: the first harmonic's block of dF is the contacts' stiffness
+            Pc = self.Phi.reshape(N, self.C, d)
+            K1 = np.einsum("nci,cij,mcj->nm", Pc, dF[:, 1::M, 1::M], Pc, optimize=False)
+            return linear_exponents(s.mass, s.omega, s.damping_ratio, w, K1)
         stuck = [c for c in range(self.C) if regimes[c] == "stuck"]
         if stuck:
             dF = np.array(dF, copy=True)
         for c in stuck:
             dF[c, 0:2 * M:M, 0:2 * M:M] = self.contacts[c].k
-        N = self.Phi.shape[0]
         K = modal_stiffness(self.Phi, self.PhiT, dF, d)
         K = K.reshape(N, M, M, N).transpose(0, 1, 3, 2).reshape(N * M, N * M)
-        s = self.system
-        return floquet_exponents(s.mass, s.omega, s.damping_ratio, 2.0 * math.pi * f_hz, self.H, K)
+        return floquet_exponents(s.mass, s.omega, s.damping_ratio, w, self.H, K)
 
     def point(self, x, residual, iterations, success, on_grid) -> MHBPoint:
         return self.points(x[None, :], residual, iterations, success, on_grid)[0]

@@ -26,11 +26,16 @@ and positive) and solved by LAPACK's ``dgeev`` (eigenvalues only).
 Each Floquet exponent appears ``2H + 1`` times, shifted by ``i k w`` (the same Floquet multiplier
 ``exp(lambda T)``).  The physically meaningful ``2N`` are chosen by the **imaginary-part filter**:
 the ``2N`` eigenvalues closest to the real axis, ``|Im lambda| <= w / 2``, one copy per exponent
-(the copies far from the strip are the ones the truncation to ``H`` spoils).  A tie at
-``|Im lambda| = w / 2`` (multiplier near -1) is between copies with the same real part, so the
-stability does not depend on it.  Eigenvalues only (no eigenvectors: the symmetric-eigenvector
-criterion would need them, at 1.3-1.6x the cost).  The point is stable when every kept exponent
-has a real part below ``STABLE_TOL * w``.
+(the copies far from the strip are the ones the truncation to ``H`` spoils).  On the strip's edge
+(``|Im lambda| = w / 2`` to :data:`EDGE_TOL`: a negative real multiplier) the two copies
+``alpha +- i w / 2`` of one exponent are a conjugate pair of the real matrix and count once; two
+negative multipliers (a period doubling) thus give two exponents, not one pair twice.  Eigenvalues
+only (no eigenvectors: the symmetric-eigenvector criterion would need them, at 1.3-1.6x the cost).
+The point is stable when every kept exponent has a real part below ``STABLE_TOL * w``.
+
+A point at which every contact is stuck or free is linear and time invariant: its exponents are
+the ``2N`` eigenvalues of the linear system (:func:`linear_exponents`), which the Hill matrix
+repeats on every harmonic.
 """
 
 from __future__ import annotations
@@ -44,7 +49,10 @@ from scipy.linalg import lapack
 
 from contact.validation import FrictionInputError
 
-__all__ = ["hill_matrices", "floquet_exponents", "is_stable", "loss_kind", "label_losses", "STABLE_TOL"]
+from ._stability_kernels import hill_companion, hill_parity_coupling
+
+__all__ = ["hill_matrices", "floquet_exponents", "linear_exponents", "is_stable", "loss_kind", "label_losses",
+           "STABLE_TOL"]
 
 #: a point is stable when ``max Re(lambda) < STABLE_TOL * omega`` (rounding of the eigenvalues)
 STABLE_TOL = 1e-9
@@ -71,11 +79,6 @@ def _layout(N: int, H: int):
     odd = np.tile(par, N)
     q = np.concatenate([np.flatnonzero(~odd), np.flatnonzero(odd)])
     return q, N * M - int(odd.sum()), np.eye(M), _nabla(H, 1.0)
-
-
-@functools.lru_cache(maxsize=32)
-def _eye(m: int) -> np.ndarray:
-    return np.eye(m)
 
 
 def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
@@ -125,47 +128,101 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
     the module docstring), sorted by imaginary part (parameters as :func:`hill_matrices`).
 
     The companion matrix ``[[0, I], [X, Y]]``, ``X = -Delta_2^-1 Delta_0``, ``Y = -Delta_2^-1
-    Delta_1``, is assembled directly and its eigenvalues computed by LAPACK's ``dgeev`` without
-    eigenvectors.  When ``K`` does not couple even and odd harmonics (below :data:`PARITY_TOL`:
-    a half-wave symmetric response, as Table 1's), neither do ``X`` and ``Y`` (``nabla`` keeps
-    each harmonic), and the even and the odd harmonics' blocks are solved apart: the same
-    spectrum, at half the cost."""
-    mass = np.asarray(mass, dtype=float)
+    Delta_1``, is assembled directly (``_stability_kernels.hill_companion``) and its eigenvalues
+    computed by LAPACK's ``dgeev`` without eigenvectors.
+
+    When ``K`` does not couple even and odd harmonics (below :data:`PARITY_TOL`: a half-wave
+    symmetric response, as Table 1's), neither do ``X`` and ``Y`` (``nabla`` keeps each harmonic),
+    and the spectrum is the union of the even and the odd harmonics' blocks.  A shift of an
+    exponent by ``i omega`` moves its perturbation from one block to the other, so the ``2N``
+    exponents in the strip lie in one block or the other, each once.  The odd block (the
+    harmonics of the response itself) is solved first; when it holds ``2N`` exponents in the strip,
+    they are the result, and the even block is solved only when it holds fewer."""
+    mass = np.ascontiguousarray(mass, dtype=float)
     N = mass.size
     M = 2 * H + 1
     n = N * M
+    wr = np.ascontiguousarray(omega_r, dtype=float)
+    c = 2.0 * np.ascontiguousarray(zeta, dtype=float) * wr
+    K = np.ascontiguousarray(K, dtype=float)
     q, ne, _, _ = _layout(N, H)
-    B0, B1 = _mode_blocks(mass, omega_r, zeta, omega, H)
-    X = -np.asarray(K, dtype=float)
-    Y = np.zeros((n, n))
-    for r in range(N):
-        sl = slice(r * M, (r + 1) * M)
-        X[sl, sl] -= mass[r] * B0[r]
-        Y[sl, sl] = -B1[r]
-    X /= mass.repeat(M)[:, None]
-    Xp = X[np.ix_(q, q)]
-    top = float(np.max(np.abs(Xp))) if n else 0.0
-    split = ne < n and top > 0 and max(float(np.max(np.abs(Xp[:ne, ne:]))),
-                                       float(np.max(np.abs(Xp[ne:, :ne])))) <= PARITY_TOL * top
-    Yp = Y[np.ix_(q, q)]
-    re, im = [], []
-    for i0, i1 in ([(0, ne), (ne, n)] if split else [(0, n)]):
-        m = i1 - i0
-        A = np.empty((2 * m, 2 * m), order="F")
-        A[:m, :m] = 0.0
-        A[:m, m:] = _eye(m)
-        A[m:, :m] = Xp[i0:i1, i0:i1]
-        A[m:, m:] = Yp[i0:i1, i0:i1]
-        wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
-        if info != 0:
-            raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
-        re.append(wre)
-        im.append(wim)
-    wre, wim = np.concatenate(re), np.concatenate(im)
-    lam = wre + 1j * wim
-    keep = np.argsort(np.abs(wim), kind="stable")[:2 * N]
-    out = lam[keep]
+    half = 0.5 * omega
+    if ne < n:
+        top = np.empty(2)
+        hill_parity_coupling(K, mass, wr, c, float(omega), H, top)
+        if top[0] > 0 and top[1] <= PARITY_TOL * top[0]:
+            lam = np.concatenate([_eigenvalues(K, mass, wr, c, omega, H, q[:ne]),
+                                  _eigenvalues(K, mass, wr, c, omega, H, q[ne:])])
+            out = _strip(lam, half, 2 * N)
+            return out[np.argsort(out.imag, kind="stable")]
+    out = _strip(_eigenvalues(K, mass, wr, c, omega, H, q), half, 2 * N)
     return out[np.argsort(out.imag, kind="stable")]
+
+
+def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> np.ndarray:
+    """The eigenvalues of the companion matrix of the coefficients ``idx``."""
+    m = idx.size
+    A = np.empty((2 * m, 2 * m), order="F")
+    hill_companion(K, mass, wr, c, float(omega), H, idx, A)
+    wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
+    if info != 0:
+        raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
+    return wre + 1j * wim
+
+
+#: half-width (relative to ``omega / 2``) of the band at the strip's edge where an exponent's two
+#: copies ``alpha +- i omega / 2`` are one conjugate pair (a negative real Floquet multiplier)
+EDGE_TOL = 1e-6
+
+
+def _strip(lam: np.ndarray, half: float, count: int) -> np.ndarray:
+    """The ``count`` eigenvalues closest to the real axis with ``|Im| <= half``, one per exponent.
+
+    Inside the strip every eigenvalue is one exponent.  At its edge (``|Im|`` within
+    :data:`EDGE_TOL` of ``half``) the copies ``alpha + i half`` and ``alpha - i half`` of one
+    exponent (a negative real multiplier) are a conjugate pair of the real matrix: the pair
+    counts once (as ``alpha + i half``).  A complex pair of multipliers just off ``-1`` has two
+    such pairs at the edge, and counts twice.  Fewer than ``count`` when the strip holds fewer."""
+    a = np.abs(lam.imag)
+    inner = lam[a < half * (1.0 - EDGE_TOL)]
+    inner = inner[np.argsort(np.abs(inner.imag), kind="stable")]
+    edge = lam[(a >= half * (1.0 - EDGE_TOL)) & (a <= half * (1.0 + EDGE_TOL)) & (lam.imag > 0)]
+    edge = edge.real + 1j * half
+    return np.concatenate([inner, np.sort(edge.real) + 1j * half])[:count]
+
+
+def linear_exponents(mass, omega_r, zeta, omega: float, K: np.ndarray) -> np.ndarray:
+    """The ``2N`` Floquet exponents [1/s] of a time-invariant linearisation (every contact stuck
+    over the cycle, or free), sorted by imaginary part.
+
+    The perturbation equations are then those of the linear system ``m (q'' + 2 zeta w_r q' +
+    w_r^2 q) + K q = 0``: its ``2N`` eigenvalues (LAPACK ``dgeev`` of the ``2N`` companion
+    matrix), each moved into the strip ``|Im lambda| <= omega / 2`` by a multiple of ``i omega``.
+    The Hill matrix of such a point is block diagonal in the harmonics, with exactly these
+    eigenvalues shifted by ``i h omega``, so this is its spectrum without the copies.
+
+    Parameters
+    ----------
+    mass, omega_r, zeta : ndarray, shape (N,)
+        As :func:`hill_matrices`.
+    omega : float
+        Excitation angular frequency [rad/s].
+    K : ndarray, shape (N, N)
+        ``Phi k Phi^T`` [N/m], the contacts' (stuck or free) stiffness in modal coordinates.
+    """
+    mass = np.asarray(mass, dtype=float)
+    wr = np.asarray(omega_r, dtype=float)
+    N = mass.size
+    A = np.zeros((2 * N, 2 * N), order="F")
+    A[:N, N:] = np.eye(N)
+    A[N:, :N] = -np.asarray(K, dtype=float) / mass[:, None]
+    A[N:, :N][np.diag_indices(N)] -= wr * wr
+    A[N:, N:][np.diag_indices(N)] = -2.0 * np.asarray(zeta, dtype=float) * wr
+    wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
+    if info != 0:
+        raise FrictionInputError(f"the linear eigenproblem did not converge (LAPACK dgeev info {info})")
+    lam = wre + 1j * (wim - omega * np.round(wim / omega))
+    return lam[np.argsort(lam.imag, kind="stable")]
 
 
 #: couplings between even and odd harmonics below this fraction of ``max |X|`` are rounding

@@ -176,3 +176,61 @@ def test_hb_stability_of_a_single_term_curve():
     assert folds.folds_hz
     st, known = hb_stability(s, folds)
     assert not known.all() and st[~known].all()
+
+
+def test_linear_points_take_the_linear_eigenproblem():
+    """A point with every contact stuck (a bonded and a friction contact that sticks) is linear and time
+    invariant: its exponents (``linear_exponents``, the 4 x 4 eigenproblem) are those of the Hill matrix
+    of the same stiffness, ``K = kron(Phi k Phi^T, I_M)`` (block diagonal in the harmonics), picked by the
+    strip filter; the tolerance is the rounding of a 44 x 44 eigenproblem."""
+    from oscillator.balance import stability
+    two = o.ModalSystem(mass=[2.0, 1.0], freq_hz=[1.0, 2.7], damping_ratio=[0.05, 0.02],
+                        mode_shape=[[0.7, 0.2], [0.3, -0.5]], force_amplitude=[1.0, 0.5])
+    H, f = 5, 1.3
+    Kc = 20.0 * two.mode_shape @ two.mode_shape.T          # k = 20 N/m isotropic (the contact's default)
+    hill = stability.floquet_exponents(two.mass, two.omega, two.damping_ratio, 2 * np.pi * f, H,
+                                       np.kron(Kc, np.eye(2 * H + 1)))
+    for load in ("stuck", 1e4):
+        p = o.mhb_point(two, load, f, harmonics=H, stability=True)
+        assert p.contact_regimes == ["stuck"] and p.stable is True
+        np.testing.assert_allclose(np.sort_complex(p.floquet_exponents), np.sort_complex(hill), rtol=0,
+                                   atol=1e-9 * two.omega.max())
+
+
+def _mathieu_monodromy(w0, zeta, eps, omega):
+    """Monodromy of ``q'' + 2 zeta w0 q' + (w0^2 + eps cos(omega t)) q = 0`` over ``T = 2 pi / omega`` by
+    scipy's DOP853 (rtol 1e-12): an independent reference."""
+    from scipy.integrate import solve_ivp
+    T = 2 * np.pi / omega
+
+    def rhs(t, y):
+        return [y[1], -2 * zeta * w0 * y[1] - (w0 ** 2 + eps * np.cos(omega * t)) * y[0]]
+    cols = [solve_ivp(rhs, (0, T), e, method="DOP853", rtol=1e-12, atol=1e-14).y[:, -1] for e in ([1, 0], [0, 1])]
+    return np.array(cols).T
+
+
+@pytest.mark.parametrize("eps", [0.6, 1.2])
+def test_period_doubling_edge_of_the_strip(eps):
+    """A damped Mathieu equation in its first instability tongue (``omega = 2 w0``): two negative real
+    Floquet multipliers, so both exponents lie on the strip's edge ``Im = omega / 2``, each as a conjugate
+    pair of the Hill matrix.  Each pair counts once (the old rule, the two eigenvalues nearest the real
+    axis, can take one pair twice).  Against the multipliers of the monodromy matrix by time integration
+    (``exp(lambda T)``; H = 12 resolves them to 1e-9)."""
+    from oscillator.balance import stability
+    w0, zeta, H = 1.0, 0.01, 12
+    omega = 2.0 * w0
+    M = 2 * H + 1
+    S = 4 * M
+    th = 2 * np.pi * np.arange(S) / S
+    B = np.zeros((S, M))                                    # the real harmonic basis at the samples
+    B[:, 0] = 1.0
+    for h in range(1, H + 1):
+        B[:, 2 * h - 1], B[:, 2 * h] = np.cos(h * th), -np.sin(h * th)
+    K = np.linalg.pinv(B) @ (eps * np.cos(th)[:, None] * B)   # multiplication by eps cos(omega t)
+    lam = stability.floquet_exponents([1.0], [w0], [zeta], omega, H, K)
+    mu_ref = np.linalg.eigvals(_mathieu_monodromy(w0, zeta, eps, omega))
+    assert np.all(np.abs(mu_ref.imag) < 1e-9) and np.all(mu_ref.real < 0)        # the case: both on the edge
+    assert abs(abs(mu_ref[0]) - abs(mu_ref[1])) > 0.1                            # and distinct
+    np.testing.assert_allclose(np.sort(np.exp(lam * 2 * np.pi / omega).real), np.sort(mu_ref.real), rtol=1e-8)
+    assert stability.is_stable(lam, omega) == bool(np.all(np.abs(mu_ref) < 1))
+    assert stability.loss_kind(lam, omega) == "period-doubling"
