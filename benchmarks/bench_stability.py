@@ -5,6 +5,10 @@ continuation and refined peaks, S = 256) with ``stability=False`` and ``stabilit
 interleaved after a warm-up, best of ``--repeat``: ms per branch point and the overhead
 (issue 21: at most 30 %).  ``docs/mhb.md``, "Stability".
 
+Times are this process's CPU time (``time.process_time``): the sweep runs in one thread (one
+contact: the AFT stays serial; run with ``OPENBLAS_NUM_THREADS=1``), so on an idle machine it is
+the wall time, and on a shared one it is not inflated by the other jobs' turns on the cores.
+
 Run::
 
     OPENBLAS_NUM_THREADS=1 python benchmarks/bench_stability.py
@@ -39,9 +43,9 @@ def main() -> None:
             best = {}
             for _ in range(a.repeat):
                 for st in (False, True):
-                    t = time.perf_counter()
+                    t = time.process_time()
                     r = o.multi_harmonic_balance(s, n, f, harmonics=H, samples=a.samples, stability=st)
-                    best[st] = min(best.get(st, float("inf")), time.perf_counter() - t)
+                    best[st] = min(best.get(st, float("inf")), time.process_time() - t)
             P = len(r.points)
             print(f"| {H} | {n:g} | {P} | {1e3 * best[False] / P:.3f} | {1e3 * best[True] / P:.3f} | "
                   f"{100 * (best[True] / best[False] - 1):.0f} % | {int((~r.stable).sum())} |", flush=True)
