@@ -86,3 +86,45 @@ def hill_companion(K: np.ndarray, mass: np.ndarray, wr: np.ndarray, c: np.ndarra
             d0, d1 = _mode_terms(i, j, M, omega, wr, c)
             A[m + p, s] = -(K[i, j] / mi + d0)
             A[m + p, m + s] = -d1
+
+
+@kernel
+def hill_strip(wre: np.ndarray, wim: np.ndarray, half: float, edge_tol: float, out: np.ndarray) -> int:
+    """The ``out.size`` eigenvalues ``wre + i wim`` closest to the real axis with ``|Im| <= half``,
+    one per exponent, written into ``out`` (complex) sorted by imaginary part; returns how many
+    were found (fewer than ``out.size`` when the strip holds fewer).
+
+    Inside the strip (``|Im| < half (1 - edge_tol)``) each eigenvalue is one exponent, taken by
+    increasing ``|Im|``.  On its edge (``|Im|`` within ``edge_tol half`` of ``half``) the two copies
+    ``alpha +- i half`` of one exponent are a conjugate pair: only the member with ``Im > 0`` is
+    counted, as ``alpha + i half``, after every eigenvalue inside, by increasing ``alpha``."""
+    n = wre.size
+    count = out.size
+    a = np.abs(wim)
+    order = np.argsort(a, kind="mergesort")
+    lo = half * (1.0 - edge_tol)
+    hi = half * (1.0 + edge_tol)
+    k = 0
+    for j in order:
+        if k == count or a[j] >= lo:
+            break
+        out[k] = wre[j] + 1j * wim[j]
+        k += 1
+    if k < count:
+        edge = np.empty(n)
+        m = 0
+        for j in range(n):
+            if a[j] >= lo and a[j] <= hi and wim[j] > 0:
+                edge[m] = wre[j]
+                m += 1
+        edge = np.sort(edge[:m])
+        for j in range(m):
+            if k == count:
+                break
+            out[k] = edge[j] + 1j * half
+            k += 1
+    sel = out[:k]
+    idx = np.argsort(sel.imag, kind="mergesort")
+    tmp = sel[idx]
+    out[:k] = tmp
+    return k

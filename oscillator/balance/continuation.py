@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Callable, List, Optional
+from typing import Any, Callable, List, Optional
 
 import numpy as np
 
@@ -253,6 +253,7 @@ class BranchPoint:
     iterations: int
     on_grid: bool
     grid_index: int        # index into the requested grid (-1 if auxiliary)
+    extra: Any = None      # what ``trace_branch``'s ``on_point`` returned for this point
 
 
 @dataclass
@@ -285,7 +286,8 @@ def trace_branch(ev: Callable, x0: np.ndarray, grid: np.ndarray, *,
                  y_scale: Callable[[np.ndarray], float], tol: float = 1e-10,
                  maxit: int = 12, ds0: float = 1.0, ds_min: float = 1e-6, ds_max: float = 4.0,
                  max_turn: float = 0.5, ds_corner: float = 1e-3, max_steps: int = 100000,
-                 stop_lam: Optional[float] = None) -> Branch:
+                 stop_lam: Optional[float] = None,
+                 on_point: Optional[Callable[[np.ndarray], Any]] = None) -> Branch:
     """Trace ``R(y, lam) = 0`` from a solution at ``grid[0]`` past ``grid[-1]``.
 
     Parameters
@@ -309,13 +311,16 @@ def trace_branch(ev: Callable, x0: np.ndarray, grid: np.ndarray, *,
     stop_lam : float, optional
         Stop when ``lam`` passes this (default ``grid[-1]``); also stops when the
         branch leaves ``[grid[0] - spacing, ...]`` backwards.
+    on_point : callable, optional
+        ``on_point(x)`` for every point of the branch, called right after the Newton solve that
+        found it (so ``ev``'s last evaluation was at ``x``); its result is ``BranchPoint.extra``.
 
     Returns
     -------
     Branch
     """
     ctl = StepControl(tol, maxit, ds0, ds_min, ds_max, max_turn, ds_corner, max_steps)
-    tracer = _Tracer(ev, grid, y_scale, ctl, stop_lam)
+    tracer = _Tracer(ev, grid, y_scale, ctl, stop_lam, on_point)
     try:
         return tracer.run(x0)
     except BranchError as exc:
@@ -333,8 +338,9 @@ class _Tracer:
     """The predictor-corrector loop of :func:`trace_branch` (module docstring), one step kind a method."""
 
     def __init__(self, ev: Callable, grid, y_scale: Callable, ctl: StepControl,
-                 stop_lam: Optional[float]) -> None:
+                 stop_lam: Optional[float], on_point: Optional[Callable] = None) -> None:
         self.ev = ev
+        self.on_point = on_point
         self.grid = grid = np.asarray(grid, dtype=float)
         self.G = grid.size
         self.y_scale = y_scale
@@ -368,8 +374,13 @@ class _Tracer:
         self.br.success = False
         self.br.message = message
 
+    def point(self, x, r: NewtonResult, t, s, on_grid: bool, index: int) -> BranchPoint:
+        """A new point, made right after the Newton solve ``r`` that found ``x`` (``on_point``)."""
+        extra = self.on_point(x) if self.on_point is not None else None
+        return BranchPoint(x, t, s, r.residual, r.iterations, on_grid, index, extra)
+
     def append(self, x, r: NewtonResult, t, s, on_grid: bool, index: int) -> BranchPoint:
-        p = BranchPoint(x, t, s, r.residual, r.iterations, on_grid, index)
+        p = self.point(x, r, t, s, on_grid, index)
         self.br.points.append(p)
         return p
 
@@ -492,8 +503,7 @@ class _Tracer:
         fold if ``dlam/ds`` changed sign, and the new point."""
         grid, eps, G = self.grid, self.eps, self.G
         on = np.flatnonzero(np.abs(grid - r.x[-1]) <= eps)
-        new = BranchPoint(r.x, t2, s2, r.residual, r.iterations, on.size > 0,
-                          int(on[0]) if on.size else -1)
+        new = self.point(r.x, r, t2, s2, on.size > 0, int(on[0]) if on.size else -1)
         l0, l1 = cur.x[-1], r.x[-1]
         if l1 > l0:
             crossed = [i for i in range(G) if l0 + eps < grid[i] < l1 - eps]

@@ -66,7 +66,9 @@ class FRFProblem(Protocol):
         """Scale of ``y`` at ``x`` for the continuation (:func:`trace_branch`)."""
 
     def points(self, xs, residual, iterations, success, on_grid) -> List[HBPoint]:
-        """Result points of the solutions ``xs`` (P, n + 1)."""
+        """Result points of the solutions ``xs`` (P, n + 1).  A problem with an ``on_point(x)``
+        method (called at every branch point right after its Newton solve, the result kept in
+        ``BranchPoint.extra``) also takes ``exponents=``, the list of those results."""
 
     def point(self, x, residual, iterations, success, on_grid) -> HBPoint:
         """The result point of one solution."""
@@ -333,9 +335,11 @@ def trace_frf(prob: FRFProblem, f: np.ndarray, tol: float, refine_peaks: bool = 
     if f.size == 1:
         pts = [prob.point(r0.x, r0.residual, r0.iterations, True, True)]
         return FRFTrace(pts, [], [], True, "single frequency")
-    br = trace_branch(prob, r0.x, f, y_scale=prob.y_scale, tol=tol)
-    pts = prob.points(np.array([p.x for p in br.points]), [p.residual for p in br.points],
-                      [p.iterations for p in br.points], True, [p.on_grid for p in br.points])
+    on_point = getattr(prob, "on_point", None)
+    br = trace_branch(prob, r0.x, f, y_scale=prob.y_scale, tol=tol, on_point=on_point)
+    args = (np.array([p.x for p in br.points]), [p.residual for p in br.points],
+            [p.iterations for p in br.points], True, [p.on_grid for p in br.points])
+    pts = prob.points(*args, exponents=[p.extra for p in br.points]) if on_point else prob.points(*args)
     reached = {p.grid_index for p in br.points if p.on_grid}
     missing = [i for i in range(f.size) if i not in reached]
     folds = []

@@ -37,7 +37,7 @@ solution to the Newton tolerance.
 from __future__ import annotations
 
 import math
-from typing import List
+from typing import List, Optional
 
 import numpy as np
 
@@ -144,6 +144,7 @@ class MHBProblem:
         self.nev += 1
         self.linear(float(x[-1]))
         fhat, dF = self.aft(self.U_of(x))
+        self._last = (x, dF)
         R = np.empty(self.n)
         J = np.empty((self.n, self.n + 1))
         mhb_assemble(x, self.ux, self.H, self.G, self.dG, self.ul, self.dul,
@@ -188,7 +189,19 @@ class MHBProblem:
         Dm = s.dynamic_stiffness(f_hz) + self.Phi @ Kc @ self.Phi.T
         return np.linalg.solve(Dm, s.modal_force)
 
-    def points(self, xs, residual, iterations, success, on_grid) -> List[MHBPoint]:
+    def on_point(self, x: np.ndarray) -> Optional[np.ndarray]:
+        """The Floquet exponents of a branch point (``stability`` only), from the AFT Jacobian of
+        the evaluation just made at ``x`` (``trace_branch``'s ``on_point``): :meth:`points` then
+        evaluates the AFT there without its Jacobian.  None when the last evaluation was
+        elsewhere."""
+        last = getattr(self, "_last", None)
+        if not self.stability or last is None or last[0] is not x:
+            return None
+        return self.floquet(last[1], self.aft.regimes(), float(x[-1]))
+
+    def points(self, xs, residual, iterations, success, on_grid, exponents=None) -> List[MHBPoint]:
+        """Result points of the solutions ``xs`` (P, n + 1); ``exponents`` (P,) what
+        :meth:`on_point` gave for each (None entries are computed here)."""
         xs = np.atleast_2d(np.asarray(xs, dtype=float))
         Pn = xs.shape[0]
         res = np.broadcast_to(np.asarray(residual, float), (Pn,))
@@ -201,9 +214,11 @@ class MHBProblem:
             x = xs[i]
             f_hz = float(x[-1])
             U = self.U_of(x)
-            fhat, dF = self.aft(U, want_jac=self.stability)
+            lam = None if exponents is None else exponents[i]
+            fhat, dF = self.aft(U, want_jac=self.stability and lam is None)
             regimes = self.aft.regimes()
-            lam = self.floquet(dF, regimes, f_hz) if self.stability else None
+            if self.stability and lam is None:
+                lam = self.floquet(dF, regimes, f_hz)
             opened = self.aft.open_fraction()
             cycles = int(np.max(self.aft.info[:, 0])) if self.C else 0
             Uh = unpack_harmonics(U.reshape(self.P, self.M), self.H)      # (H+1, P)
@@ -370,6 +385,7 @@ class ModalMHBProblem(MHBProblem):
         self.nev += 1
         self.linear(float(x[-1]))
         fhat, dF = self.aft(self.U_of(x))
+        self._last = (x, dF)
         N, M, n, d = self.N, self.M, self.n, self.d
         PF = self.Phi @ fhat.reshape(self.P, M)
         R = np.empty(n)

@@ -49,7 +49,7 @@ from scipy.linalg import lapack
 
 from contact.validation import FrictionInputError
 
-from ._stability_kernels import hill_companion, hill_parity_coupling
+from ._stability_kernels import hill_companion, hill_parity_coupling, hill_strip
 
 __all__ = ["hill_matrices", "floquet_exponents", "linear_exponents", "is_stable", "loss_kind", "label_losses",
            "STABLE_TOL"]
@@ -133,11 +133,8 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
 
     When ``K`` does not couple even and odd harmonics (below :data:`PARITY_TOL`: a half-wave
     symmetric response, as Table 1's), neither do ``X`` and ``Y`` (``nabla`` keeps each harmonic),
-    and the spectrum is the union of the even and the odd harmonics' blocks.  A shift of an
-    exponent by ``i omega`` moves its perturbation from one block to the other, so the ``2N``
-    exponents in the strip lie in one block or the other, each once.  The odd block (the
-    harmonics of the response itself) is solved first; when it holds ``2N`` exponents in the strip,
-    they are the result, and the even block is solved only when it holds fewer."""
+    and the even and the odd harmonics' blocks are solved apart: the same spectrum, at half the
+    cost."""
     mass = np.ascontiguousarray(mass, dtype=float)
     N = mass.size
     M = 2 * H + 1
@@ -151,23 +148,21 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
         top = np.empty(2)
         hill_parity_coupling(K, mass, wr, c, float(omega), H, top)
         if top[0] > 0 and top[1] <= PARITY_TOL * top[0]:
-            lam = np.concatenate([_eigenvalues(K, mass, wr, c, omega, H, q[:ne]),
-                                  _eigenvalues(K, mass, wr, c, omega, H, q[ne:])])
-            out = _strip(lam, half, 2 * N)
-            return out[np.argsort(out.imag, kind="stable")]
-    out = _strip(_eigenvalues(K, mass, wr, c, omega, H, q), half, 2 * N)
-    return out[np.argsort(out.imag, kind="stable")]
+            re0, im0 = _eigenvalues(K, mass, wr, c, omega, H, q[:ne])
+            re1, im1 = _eigenvalues(K, mass, wr, c, omega, H, q[ne:])
+            return _strip(np.concatenate([re0, re1]), np.concatenate([im0, im1]), half, 2 * N)
+    return _strip(*_eigenvalues(K, mass, wr, c, omega, H, q), half, 2 * N)
 
 
-def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> np.ndarray:
-    """The eigenvalues of the companion matrix of the coefficients ``idx``."""
+def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> tuple:
+    """The eigenvalues (real and imaginary parts) of the companion matrix of the coefficients ``idx``."""
     m = idx.size
     A = np.empty((2 * m, 2 * m), order="F")
     hill_companion(K, mass, wr, c, float(omega), H, idx, A)
     wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
     if info != 0:
         raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
-    return wre + 1j * wim
+    return wre, wim
 
 
 #: half-width (relative to ``omega / 2``) of the band at the strip's edge where an exponent's two
@@ -175,20 +170,13 @@ def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> np.nd
 EDGE_TOL = 1e-6
 
 
-def _strip(lam: np.ndarray, half: float, count: int) -> np.ndarray:
-    """The ``count`` eigenvalues closest to the real axis with ``|Im| <= half``, one per exponent.
-
-    Inside the strip every eigenvalue is one exponent.  At its edge (``|Im|`` within
-    :data:`EDGE_TOL` of ``half``) the copies ``alpha + i half`` and ``alpha - i half`` of one
-    exponent (a negative real multiplier) are a conjugate pair of the real matrix: the pair
-    counts once (as ``alpha + i half``).  A complex pair of multipliers just off ``-1`` has two
-    such pairs at the edge, and counts twice.  Fewer than ``count`` when the strip holds fewer."""
-    a = np.abs(lam.imag)
-    inner = lam[a < half * (1.0 - EDGE_TOL)]
-    inner = inner[np.argsort(np.abs(inner.imag), kind="stable")]
-    edge = lam[(a >= half * (1.0 - EDGE_TOL)) & (a <= half * (1.0 + EDGE_TOL)) & (lam.imag > 0)]
-    edge = edge.real + 1j * half
-    return np.concatenate([inner, np.sort(edge.real) + 1j * half])[:count]
+def _strip(wre: np.ndarray, wim: np.ndarray, half: float, count: int) -> np.ndarray:
+    """The ``count`` eigenvalues ``wre + i wim`` closest to the real axis with ``|Im| <= half``, one per exponent,
+    sorted by imaginary part (``_stability_kernels.hill_strip``: an exponent on the strip's edge is
+    a conjugate pair and counts once).  Fewer than ``count`` when the strip holds fewer."""
+    out = np.empty(count, dtype=complex)
+    k = hill_strip(wre, wim, float(half), EDGE_TOL, out)
+    return out[:k]
 
 
 def linear_exponents(mass, omega_r, zeta, omega: float, K: np.ndarray) -> np.ndarray:
