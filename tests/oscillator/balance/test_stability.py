@@ -234,3 +234,15 @@ def test_period_doubling_edge_of_the_strip(eps):
     np.testing.assert_allclose(np.sort(np.exp(lam * 2 * np.pi / omega).real), np.sort(mu_ref.real), rtol=1e-8)
     assert stability.is_stable(lam, omega) == bool(np.all(np.abs(mu_ref) < 1))
     assert stability.loss_kind(lam, omega) == "period-doubling"
+
+
+def test_branch_exponents_from_the_newton_evaluation():
+    """Along a branch the exponents come from the AFT Jacobian of the Newton evaluation that found each
+    point (``trace_branch``'s ``on_point``); a single point solved again from it computes them afresh.
+    The same exponents, to the Newton tolerance's effect on the Jacobian (1e-9 w)."""
+    s = o.ModalSystem.yang_menq()
+    r = o.multi_harmonic_balance(s, 2.0, [1.2, 1.21, 1.22], harmonics=5, stability=True)
+    for p in r.points:
+        q = o.mhb_point(s, 2.0, p.freq_hz, harmonics=5, initial=p, stability=True)
+        np.testing.assert_allclose(q.floquet_exponents, p.floquet_exponents, rtol=0,
+                                   atol=1e-9 * 2 * np.pi * p.freq_hz)
