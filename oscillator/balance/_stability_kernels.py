@@ -89,17 +89,22 @@ def hill_companion(K: np.ndarray, mass: np.ndarray, wr: np.ndarray, c: np.ndarra
 
 
 @kernel
-def hill_strip(wre: np.ndarray, wim: np.ndarray, half: float, edge_tol: float, out: np.ndarray) -> int:
-    """The ``out.size`` eigenvalues ``wre + i wim`` closest to the real axis with ``|Im| <= half``,
-    one per exponent, written into ``out`` (complex) sorted by imaginary part; returns how many
-    were found (fewer than ``out.size`` when the strip holds fewer).
+def hill_strip(wre: np.ndarray, wim: np.ndarray, omega: float, edge_tol: float, out: np.ndarray) -> int:
+    """The ``out.size`` Floquet exponents among the Hill eigenvalues ``wre + i wim``, written into
+    ``out`` (complex) sorted by imaginary part; returns how many (fewer when there are fewer
+    eigenvalues).  ``half = omega / 2``; the eigenvalues are taken by increasing ``|Im|``:
 
-    Inside the strip (``|Im| < half (1 - edge_tol)``) each eigenvalue is one exponent, taken by
-    increasing ``|Im|``.  On its edge (``|Im|`` within ``edge_tol half`` of ``half``) the two copies
-    ``alpha +- i half`` of one exponent are a conjugate pair: only the member with ``Im > 0`` is
-    counted, as ``alpha + i half``, after every eigenvalue inside, by increasing ``alpha``."""
+    * inside the strip (``|Im| < half (1 - edge_tol)``) each eigenvalue is one exponent;
+    * on its edge (``|Im|`` within ``edge_tol half`` of ``half``) the two copies ``alpha +- i half``
+      of one exponent are a conjugate pair: only the member with ``Im > 0`` counts, as
+      ``alpha + i half`` (these after every eigenvalue inside, by increasing ``alpha``);
+    * beyond the edge (when the strip and its edge hold too few: a mode above the ``H``-th
+      harmonic) each eigenvalue is one exponent, moved into the strip by a multiple of
+      ``i omega``.
+    """
     n = wre.size
     count = out.size
+    half = 0.5 * omega
     a = np.abs(wim)
     order = np.argsort(a, kind="mergesort")
     lo = half * (1.0 - edge_tol)
@@ -123,6 +128,13 @@ def hill_strip(wre: np.ndarray, wim: np.ndarray, half: float, edge_tol: float, o
                 break
             out[k] = edge[j] + 1j * half
             k += 1
+    if k < count:
+        for j in order:
+            if k == count:
+                break
+            if a[j] > hi:
+                out[k] = wre[j] + 1j * (wim[j] - omega * np.round(wim[j] / omega))
+                k += 1
     sel = out[:k]
     idx = np.argsort(sel.imag, kind="mergesort")
     tmp = sel[idx]

@@ -143,15 +143,14 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
     c = 2.0 * np.ascontiguousarray(zeta, dtype=float) * wr
     K = np.ascontiguousarray(K, dtype=float)
     q, ne, _, _ = _layout(N, H)
-    half = 0.5 * omega
     if ne < n:
         top = np.empty(2)
         hill_parity_coupling(K, mass, wr, c, float(omega), H, top)
         if top[0] > 0 and top[1] <= PARITY_TOL * top[0]:
             re0, im0 = _eigenvalues(K, mass, wr, c, omega, H, q[:ne])
             re1, im1 = _eigenvalues(K, mass, wr, c, omega, H, q[ne:])
-            return _strip(np.concatenate([re0, re1]), np.concatenate([im0, im1]), half, 2 * N)
-    return _strip(*_eigenvalues(K, mass, wr, c, omega, H, q), half, 2 * N)
+            return _strip(np.concatenate([re0, re1]), np.concatenate([im0, im1]), omega, 2 * N)
+    return _strip(*_eigenvalues(K, mass, wr, c, omega, H, q), omega, 2 * N)
 
 
 def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> tuple:
@@ -166,16 +165,18 @@ def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> tuple
 
 
 #: half-width (relative to ``omega / 2``) of the band at the strip's edge where an exponent's two
-#: copies ``alpha +- i omega / 2`` are one conjugate pair (a negative real Floquet multiplier)
-EDGE_TOL = 1e-6
+#: copies ``alpha +- i omega / 2`` are one conjugate pair (a negative real Floquet multiplier); the
+#: truncation to ``H`` harmonics moves them off the edge (1e-6 at H = 2 in a Mathieu tongue)
+EDGE_TOL = 1e-3
 
 
-def _strip(wre: np.ndarray, wim: np.ndarray, half: float, count: int) -> np.ndarray:
-    """The ``count`` eigenvalues ``wre + i wim`` closest to the real axis with ``|Im| <= half``, one per exponent,
-    sorted by imaginary part (``_stability_kernels.hill_strip``: an exponent on the strip's edge is
-    a conjugate pair and counts once).  Fewer than ``count`` when the strip holds fewer."""
+def _strip(wre: np.ndarray, wim: np.ndarray, omega: float, count: int) -> np.ndarray:
+    """The ``count`` exponents among the eigenvalues ``wre + i wim``: those closest to the real axis
+    with ``|Im| <= omega / 2``, one per exponent, sorted by imaginary part
+    (``_stability_kernels.hill_strip``: an exponent on the strip's edge is a conjugate pair and
+    counts once)."""
     out = np.empty(count, dtype=complex)
-    k = hill_strip(wre, wim, float(half), EDGE_TOL, out)
+    k = hill_strip(wre, wim, float(omega), EDGE_TOL, out)
     return out[:k]
 
 

@@ -209,15 +209,16 @@ def _mathieu_monodromy(w0, zeta, eps, omega):
     return np.array(cols).T
 
 
-@pytest.mark.parametrize("eps", [0.6, 1.2])
-def test_period_doubling_edge_of_the_strip(eps):
+@pytest.mark.parametrize("eps, H, rtol", [(0.6, 12, 1e-8), (1.2, 12, 1e-8), (1.2, 2, 1e-4)])
+def test_period_doubling_edge_of_the_strip(eps, H, rtol):
     """A damped Mathieu equation in its first instability tongue (``omega = 2 w0``): two negative real
     Floquet multipliers, so both exponents lie on the strip's edge ``Im = omega / 2``, each as a conjugate
     pair of the Hill matrix.  Each pair counts once (the old rule, the two eigenvalues nearest the real
     axis, can take one pair twice).  Against the multipliers of the monodromy matrix by time integration
-    (``exp(lambda T)``; H = 12 resolves them to 1e-9)."""
+    (``exp(lambda T)``; H = 12 resolves them to 1e-9; at H = 2 the truncation moves the pairs 1.4e-5 of
+    ``omega / 2`` off the edge, outward, and the multipliers by 4e-5 relative)."""
     from oscillator.balance import stability
-    w0, zeta, H = 1.0, 0.01, 12
+    w0, zeta = 1.0, 0.01
     omega = 2.0 * w0
     M = 2 * H + 1
     S = 4 * M
@@ -231,7 +232,7 @@ def test_period_doubling_edge_of_the_strip(eps):
     mu_ref = np.linalg.eigvals(_mathieu_monodromy(w0, zeta, eps, omega))
     assert np.all(np.abs(mu_ref.imag) < 1e-9) and np.all(mu_ref.real < 0)        # the case: both on the edge
     assert abs(abs(mu_ref[0]) - abs(mu_ref[1])) > 0.1                            # and distinct
-    np.testing.assert_allclose(np.sort(np.exp(lam * 2 * np.pi / omega).real), np.sort(mu_ref.real), rtol=1e-8)
+    np.testing.assert_allclose(np.sort(np.exp(lam * 2 * np.pi / omega).real), np.sort(mu_ref.real), rtol=rtol)
     assert stability.is_stable(lam, omega) == bool(np.all(np.abs(mu_ref) < 1))
     assert stability.loss_kind(lam, omega) == "period-doubling"
 
@@ -246,3 +247,18 @@ def test_branch_exponents_from_the_newton_evaluation():
         q = o.mhb_point(s, 2.0, p.freq_hz, harmonics=5, initial=p, stability=True)
         np.testing.assert_allclose(q.floquet_exponents, p.floquet_exponents, rtol=0,
                                    atol=1e-9 * 2 * np.pi * p.freq_hz)
+
+
+def test_a_mode_above_the_harmonics_is_moved_into_the_strip():
+    """A linear mode at 3.3 rad/s seen at omega = 2 rad/s with H = 1: no copy of its exponents lies in the
+    strip (the copies are at +-3.3 +- k 2, k <= 1); the nearest ones are moved by ``i omega`` into it.  The
+    Hill matrix of ``K = 0`` then gives the linear system's exponents (``linear_exponents``, closed form
+    ``-zeta w0 +- i w0 sqrt(1 - zeta^2)`` moved into the strip), to rounding."""
+    from oscillator.balance import stability
+    w0, zeta, omega, H = 3.3, 0.02, 2.0, 1
+    lam = stability.floquet_exponents([1.0], [w0], [zeta], omega, H, np.zeros((2 * H + 1, 2 * H + 1)))
+    ref = stability.linear_exponents([1.0], [w0], [zeta], omega, np.zeros((1, 1)))
+    wd = w0 * np.sqrt(1 - zeta ** 2)
+    np.testing.assert_allclose(np.sort_complex(ref), np.sort_complex(-zeta * w0 + 1j * np.array([wd - 4, 4 - wd])),
+                               rtol=0, atol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(ref), rtol=0, atol=1e-12)
