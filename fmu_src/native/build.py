@@ -4,10 +4,11 @@
 Usage::
 
     python fmu_src/native/build.py [--out dist/native] [--normal-load N] [--frequency F]
-                                   [--normal-load-input] [--targets linux64,win64,...]
+                                   [--preload N0] [--normal-load-input] [--targets linux64,win64,...]
 
 writes ``FrictionContact2D.fmu``, ``ModalOscillator2DOF.fmu``,
-``FrictionContact3D.fmu`` and ``YangMenq2DOF.ssp`` (with ``--normal-load-input`` also
+``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``, ``YangMenq2DOF.ssp`` and
+``YangMenq2DOF3D.ssp`` (with ``--normal-load-input`` also
 ``FrictionContact2D_load_input.fmu``) into the output folder.
 
 How a binary is made (docs/native.md):
@@ -18,24 +19,26 @@ How a binary is made (docs/native.md):
    ``oscillator.model._discretize_kernels``) in ``numba.cfunc`` entry points
    and emits their LLVM IR as position-independent object code for a
    generic CPU of each target with llvmlite;
-2. the variable table is read with ``ast`` from the pythonfmu slave's
-   ``VARIABLES`` list (``fmu_src/frictioncontact2d.py``,
-   ``fmu_src/modaloscillator2dof.py``) into a generated C header;
-3. ``python -m ziglang cc`` compiles the C glue (``glue.c`` and the model
-   file) and links it with the kernel object into a shared library per
-   platform (Linux against glibc 2.17);
+2. the variable table of the pythonfmu build of the same variant (its
+   ``modelDescription.xml``: the slave's ``VARIABLES`` with the variant's
+   start values) and the model's configuration (value references of its
+   parameters, inputs, outputs, rules) go into a generated C header, ``model.h``;
+3. ``python -m ziglang cc`` compiles the C glue (``glue.c`` and the glue of
+   the model's kind: ``contact.c`` with the model's small message file
+   ``frictioncontact2d.c`` / ``frictioncontact3d.c``, or ``oscillator.c``) and
+   links it with the kernel object into a shared library per platform (Linux
+   against glibc 2.17);
 4. ``modelDescription.xml`` is the pythonfmu build's (:mod:`fmu_src.builder`, built
    in the same run), with only the GUID, the generation tool and the
    capability flags changed.
 
 The module also serves the tests and benchmarks: :func:`build_native`,
-:func:`build_native_cached`, :func:`read_variables`.
+:func:`build_native_cached`, :func:`fmu_variables`.
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
 import hashlib
 import importlib.util
 import json
@@ -48,6 +51,7 @@ import tempfile
 import uuid
 import zipfile
 from pathlib import Path
+from xml.etree import ElementTree as ET
 
 import fmu_src._bootstrap as bootstrap  # the FMU caches' owner and mode rule (0700, owned by this user)
 
@@ -58,6 +62,7 @@ FMU_SRC = ROOT / "fmu_src"
 CONTACT_MODEL = "FrictionContact2D"
 CONTACT3D_MODEL = "FrictionContact3D"
 OSCILLATOR_MODEL = "ModalOscillator2DOF"
+OSCILLATOR3D_MODEL = "ModalOscillator3D"
 
 #: FMI platform folder -> (LLVM triple of the kernel object, zig cc target, library suffix)
 PLATFORMS = {
@@ -69,19 +74,28 @@ PLATFORMS = {
 }
 ALL = tuple(PLATFORMS)
 
-#: the oscillator slave's ``_check_params``, rule by rule in its order (a test checks each
-#: against the pythonfmu build): finite, > 0, >= 0, 0 or 1
-OSCILLATOR_RULES = (
-    [(n, "R_FINITE") for n in ("q0_1", "q0_2", "qd0_1", "qd0_2", "phi_1x", "phi_1y", "phi_2x", "phi_2y",
-                               "alpha_1", "alpha_2")]
-    + [(n, "R_POSITIVE") for n in ("m_1", "m_2", "f_1", "f_2")]
-    + [(n, "R_NONNEG") for n in ("zeta_1", "zeta_2", "Q_1", "Q_2", "frequency")]
-    + [("input_hold", "R_BINARY")])
-#: the parameter layout of ``oscillator.model._discretize_kernels`` for two modes
-OSCILLATOR_KERNEL_PARAMETERS = ("m_1", "m_2", "f_1", "f_2", "zeta_1", "zeta_2", "phi_1x", "phi_1y",
-                                "phi_2x", "phi_2y", "Q_1", "Q_2", "alpha_1", "alpha_2", "frequency")
+def _oscillator_rules(shapes, finite=()) -> list:
+    """An oscillator slave's ``_check_params``, rule by rule in its order: finite, > 0, >= 0, 0 or 1."""
+    return ([(n, "R_FINITE") for n in ("q0_1", "q0_2", "qd0_1", "qd0_2", *shapes, "alpha_1", "alpha_2", *finite)]
+            + [(n, "R_POSITIVE") for n in ("m_1", "m_2", "f_1", "f_2")]
+            + [(n, "R_NONNEG") for n in ("zeta_1", "zeta_2", "Q_1", "Q_2", "frequency")]
+            + [("input_hold", "R_BINARY")])
 
-_SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "frictioncontact3d.c", "modaloscillator2dof.c", "kernels.py",
+
+_SHAPES = ("phi_1x", "phi_1y", "phi_2x", "phi_2y")
+_SHAPES3D = ("phi_1x", "phi_1y", "phi_1z", "phi_2x", "phi_2y", "phi_2z")
+#: the rules of ModalOscillator2DOF's ``_check_params`` (a test checks each against the pythonfmu build)
+OSCILLATOR_RULES = _oscillator_rules(_SHAPES)
+#: ... and of ModalOscillator3D's
+OSCILLATOR3D_RULES = _oscillator_rules(_SHAPES3D, ("f_static_z",))
+_MODAL = ("m_1", "m_2", "f_1", "f_2", "zeta_1", "zeta_2")
+_EXCITATION = ("Q_1", "Q_2", "alpha_1", "alpha_2", "frequency")
+#: the parameter layout of ``oscillator.model._discretize_kernels`` for two modes
+OSCILLATOR_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES, *_EXCITATION)
+#: the parameter layout of the mo3d entry points (``kernels._Oscillator3D``)
+OSCILLATOR3D_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES3D, *_EXCITATION, "f_static_z")
+
+_SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "frictioncontact3d.c", "oscillator.c", "kernels.py",
             "build.py",
             "fmi2/fmi2Functions.h", "fmi2/fmi2FunctionTypes.h", "fmi2/fmi2TypesPlatform.h"]
 _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
@@ -89,25 +103,34 @@ _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_s
                    "contact/_law_safe_kernels.py", "oscillator/model/_discretize_kernels.py"]
 #: model -> (kernel tag, C model file, pythonfmu slave)
 _MODELS = {CONTACT_MODEL: ("fc2d", "frictioncontact2d.c", "frictioncontact2d.py"),
-           OSCILLATOR_MODEL: ("mo2d", "modaloscillator2dof.c", "modaloscillator2dof.py"),
-           CONTACT3D_MODEL: ("fc3d", "frictioncontact3d.c", "frictioncontact3d.py")}
+           OSCILLATOR_MODEL: ("mo2d", "oscillator.c", "modaloscillator2dof.py"),
+           CONTACT3D_MODEL: ("fc3d", "frictioncontact3d.c", "frictioncontact3d.py"),
+           OSCILLATOR3D_MODEL: ("mo3d", "oscillator.c", "modaloscillator3d.py")}
+#: oscillator model -> (its parameter rules, its kernel parameters)
+_OSCILLATORS = {OSCILLATOR_MODEL: (OSCILLATOR_RULES, OSCILLATOR_KERNEL_PARAMETERS),
+                OSCILLATOR3D_MODEL: (OSCILLATOR3D_RULES, OSCILLATOR3D_KERNEL_PARAMETERS)}
 
 
 # ---------------------------------------------------------------- variables
-def read_variables(slave: Path, *, normal_load_input: bool = False) -> list:
-    """The ``VARIABLES`` list of a pythonfmu slave module, read with ``ast`` (not imported).
+def fmu_variables(fmu: Path) -> list:
+    """The variable table of an FMU's ``modelDescription.xml``, in value-reference order.
 
-    The list may use ``_NL_INPUT`` (the contact's normal-load-input variant);
-    nothing else is in scope when it is evaluated.
+    ``[(name, type, causality, variability, initial, start), ...]`` (``start``: float, int or
+    None) -- for the native build, the pythonfmu build of the same variant: the slave's
+    ``VARIABLES`` with the variant's start values.
     """
-    tree = ast.parse(Path(slave).read_text(encoding="utf-8"), str(slave))
-    for node in tree.body:
-        if (isinstance(node, ast.Assign) and len(node.targets) == 1
-                and isinstance(node.targets[0], ast.Name) and node.targets[0].id == "VARIABLES"):
-            code = compile(ast.Expression(node.value), str(slave), "eval")
-            value = eval(code, {"__builtins__": {}}, {"_NL_INPUT": bool(normal_load_input)})
-            return [tuple(v) for v in value]
-    raise RuntimeError(f"{slave}: no module-level `VARIABLES = [...]`")
+    with zipfile.ZipFile(fmu) as zf:
+        root = ET.fromstring(zf.read("modelDescription.xml"))
+    out = []
+    for vr, sv in enumerate(root.iterfind("ModelVariables/ScalarVariable")):
+        if int(sv.get("valueReference")) != vr:
+            raise RuntimeError(f"{fmu}: value references must be 0, 1, ... in order, got {sv.get('name')!r}")
+        t = sv[0]
+        start = t.get("start")
+        if start is not None:
+            start = {"Real": float, "Integer": int}.get(t.tag, lambda text: int(text == "true"))(start)
+        out.append((sv.get("name"), t.tag, sv.get("causality"), sv.get("variability"), sv.get("initial"), start))
+    return out
 
 
 def _c_string(s: str) -> str:
@@ -117,7 +140,7 @@ def _c_string(s: str) -> str:
 def _vars_header(model: str, variables: list, guid: str, extra: list) -> str:
     ctype = {"Real": "T_REAL", "Integer": "T_INTEGER", "Boolean": "T_BOOLEAN"}
     caus = {"parameter": "C_PARAMETER", "input": "C_INPUT", "output": "C_OUTPUT"}
-    lines = [f"/* generated by fmu_src/native/build.py from the VARIABLES of the {model} slave */",
+    lines = [f"/* generated by fmu_src/native/build.py from the variables of the {model} pythonfmu build */",
              f"#define MODEL_IDENTIFIER {_c_string(model)}", f"#define MODEL_GUID {_c_string(guid)}",
              f"#define NVARS {len(variables)}"]
     for vr, v in enumerate(variables):
@@ -143,13 +166,27 @@ def _contact_extra(variables: list, errors: dict, nl_input: bool, prefix: str = 
             f"#define {prefix}_SETUP_MESSAGES {{{', '.join(msgs)}}}"]
 
 
-def _oscillator_extra(variables: list) -> list:
+def _vr_list(variables: list, names) -> str:
+    """``{vr, ...}`` of ``names`` (a C initializer)."""
     index = {v[0]: i for i, v in enumerate(variables)}
-    rules = ", ".join(f"{{{index[n]}, {r}}}" for n, r in OSCILLATOR_RULES)
-    kpar = ", ".join(str(index[n]) for n in OSCILLATOR_KERNEL_PARAMETERS)
-    spar = ", ".join(str(i) for i, v in enumerate(variables) if v[2] == "parameter")
-    return [f"#define PARAM_RULES {{{rules}}}", f"#define KERNEL_PAR_VRS {{{kpar}}}",
-            f"#define STATE_PAR_VRS {{{spar}}}"]
+    return "{" + ", ".join(str(index[n]) for n in names) + "}"
+
+
+def _causality(variables: list, causality: str) -> list:
+    return [v[0] for v in variables if v[2] == causality]
+
+
+def _oscillator_extra(variables: list, model: str) -> list:
+    """The configuration of ``oscillator.c`` for ``model`` (its header comment)."""
+    index = {v[0]: i for i, v in enumerate(variables)}
+    rules, kernel_parameters = _OSCILLATORS[model]
+    rules = ", ".join(f"{{{index[n]}, {r}}}" for n, r in rules)
+    return [f"#define PARAM_RULES {{{rules}}}",
+            f"#define KERNEL_PAR_VRS {_vr_list(variables, kernel_parameters)}",
+            f"#define STATE_PAR_VRS {_vr_list(variables, _causality(variables, 'parameter'))}",
+            f"#define F_VRS {_vr_list(variables, _causality(variables, 'input'))}",
+            f"#define OUT_VRS {_vr_list(variables, _causality(variables, 'output'))}",
+            f"#define Z0_VRS {_vr_list(variables, ('q0_1', 'q0_2', 'qd0_1', 'qd0_2'))}"]
 
 
 # ------------------------------------------------------------- digests
@@ -284,17 +321,19 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
     digest = source_digest()
     variant = "load_input" if normal_load_input else "default"
     gen = work / f"gen-{tag}-{variant}"
-    variables = read_variables(FMU_SRC / slave, normal_load_input=normal_load_input)
+    variables = fmu_variables(reference_fmu)
     if start:
-        variables = _builders()[0].with_starts(variables, start)
         variant += ":start=" + json.dumps(start, sort_keys=True)
         gen = gen.with_name(f"{gen.name}-{hashlib.sha256(variant.encode()).hexdigest()[:12]}")
     guid = native_guid(model, variant, digest)
-    extra = (_contact_extra(variables, manifest["errors"][tag], normal_load_input, tag.upper())
-             if tag in ("fc2d", "fc3d") else _oscillator_extra(variables))
+    extra = [f"#define STATE_TAG {_c_string(tag.upper())}"]
+    extra += (_contact_extra(variables, manifest["errors"][tag], normal_load_input, tag.upper())
+              if model in (CONTACT_MODEL, CONTACT3D_MODEL) else _oscillator_extra(variables, model))
     gen.mkdir(parents=True, exist_ok=True)
     (gen / f"{tag}_vars.h").write_text(_vars_header(model, variables, guid, extra))
     shutil.copy2(objdir / f"{tag}_kernels.h", gen / f"{tag}_kernels.h")
+    (gen / "model.h").write_text(f"/* generated by fmu_src/native/build.py: the configuration of {model} */\n"
+                                 f'#include "{tag}_vars.h"\n#include "{tag}_kernels.h"\n')
     with zipfile.ZipFile(reference_fmu) as zf:
         xml = zf.read("modelDescription.xml")
     tool = f"frictionfmu fmu_src/native/build.py ({_versions()}; Numba kernels, C FMI 2.0 glue)"
@@ -309,33 +348,38 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
     return out
 
 
-def native_files(normal_load_input: bool = False, *, contact3d: bool = True) -> dict:
+def native_files(normal_load_input: bool = False, *, three_d: bool = True) -> dict:
     """``{key: (model, file name, normal_load_input)}`` of the FMUs :func:`build_native` writes."""
     files = {"contact": (CONTACT_MODEL, f"{CONTACT_MODEL}.fmu", False),
              "oscillator": (OSCILLATOR_MODEL, f"{OSCILLATOR_MODEL}.fmu", False)}
-    if contact3d:
+    if three_d:
         files["contact3d"] = (CONTACT3D_MODEL, f"{CONTACT3D_MODEL}.fmu", False)
+        files["oscillator3d"] = (OSCILLATOR3D_MODEL, f"{OSCILLATOR3D_MODEL}.fmu", False)
     if normal_load_input:
         files["contact_load_input"] = (CONTACT_MODEL, f"{CONTACT_MODEL}_load_input.fmu", True)
     return files
 
 
-def native_stages(normal_load_input: bool = False, *, contact3d: bool = True) -> int:
-    """How many times :func:`build_native` calls its ``stage``: the kernels, each FMU, the SSP."""
-    return 2 + len(native_files(normal_load_input, contact3d=contact3d))
+def native_stages(normal_load_input: bool = False, *, three_d: bool = True) -> int:
+    """How many times :func:`build_native` calls its ``stage``: the kernels, each FMU, the SSP files."""
+    return 2 + int(three_d) + len(native_files(normal_load_input, three_d=three_d))
 
 
 def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: float = 1.3,
-                 targets=ALL, normal_load_input: bool = False, reference: dict | None = None,
-                 kernels_dir=None, stage=None) -> dict:
-    """Build the native FMUs and the SSP file into ``out_dir``; return ``{name: path}``.
+                 preload: float = 1.0, targets=ALL, normal_load_input: bool = False,
+                 reference: dict | None = None, kernels_dir=None, stage=None) -> dict:
+    """Build the native FMUs and the SSP files into ``out_dir``; return ``{name: path}``.
 
     Parameters
     ----------
     out_dir : path
         Output folder (created).
     normal_load, frequency : float
-        Normal load [N] and excitation frequency [Hz] bound in the SSP file.
+        Normal load [N] and excitation frequency [Hz] bound in ``YangMenq2DOF.ssp`` (the
+        frequency also in ``YangMenq2DOF3D.ssp``).
+    preload : float
+        The 3D contact's preload ``n0`` [N] bound in ``YangMenq2DOF3D.ssp``
+        (:func:`fmu_src.ssp.build_ssp3d`).
     targets : sequence of str
         FMI platform folders to build (default all of :data:`PLATFORMS`).
     normal_load_input : bool
@@ -348,13 +392,13 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
         Keep the kernel objects and headers there (default: a temporary folder).
     stage : callable, optional
         ``stage(label)`` before each of the :func:`native_stages` steps (the kernels, each
-        FMU, the SSP file): the caller's progress report.
+        FMU, each SSP file): the caller's progress report.
 
     Returns
     -------
     dict
-        ``contact``, ``oscillator``, ``contact3d`` (if the reference has it), ``ssp``
-        (and ``contact_load_input``) paths.
+        ``contact``, ``oscillator``, ``ssp`` and, if the reference has the 3D pair,
+        ``contact3d``, ``oscillator3d``, ``ssp3d`` (and ``contact_load_input``) paths.
     """
     targets = tuple(targets)
     unknown = [t for t in targets if t not in PLATFORMS]
@@ -367,7 +411,8 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
         if reference is None:
             reference = pythonfmu_reference(work / "pythonfmu", normal_load=normal_load, frequency=frequency)
         objdir = Path(kernels_dir) if kernels_dir is not None else work / "kernels"
-        jobs = native_files(normal_load_input, contact3d="contact3d" in reference)
+        three_d = "contact3d" in reference and "oscillator3d" in reference
+        jobs = native_files(normal_load_input, three_d=three_d)
         if stage is not None:
             stage(f"kernels ({len(targets)} platform{'' if len(targets) == 1 else 's'})")
         manifest = compile_kernels(objdir, targets)
@@ -377,10 +422,17 @@ def build_native(out_dir="dist/native", *, normal_load: float = 5.0, frequency: 
                 stage(f"native/{name}")
             paths[key] = build_one(model, reference[key], objdir, manifest, work, out / name, targets,
                                    normal_load_input=nl_input)
+        ssp = _builders()[1]
+        variant = ssp_variant(objdir, targets)
         if stage is not None:
-            stage("native/YangMenq2DOF.ssp")
-        paths["ssp"] = _builders()[1].build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
-                                                frequency=frequency, variant=ssp_variant(objdir, targets))
+            stage(f"native/{ssp.SYSTEM_NAME}.ssp")
+        paths["ssp"] = ssp.build_ssp(out, paths["contact"], paths["oscillator"], normal_load=normal_load,
+                                     frequency=frequency, variant=variant)
+        if three_d:
+            if stage is not None:
+                stage(f"native/{ssp.SYSTEM3D_NAME}.ssp")
+            paths["ssp3d"] = ssp.build_ssp3d(out, paths["contact3d"], paths["oscillator3d"], n0=preload,
+                                             frequency=frequency, variant=variant)
     return paths
 
 
@@ -443,12 +495,14 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default=str(ROOT / "dist" / "native"), help="output folder (default: dist/native)")
     p.add_argument("--normal-load", type=float, default=5.0, help="normal load in the SSP file [N] (default 5)")
-    p.add_argument("--frequency", type=float, default=1.3, help="excitation frequency in the SSP file [Hz]")
+    p.add_argument("--frequency", type=float, default=1.3, help="excitation frequency in the SSP files [Hz]")
+    p.add_argument("--preload", type=float, default=1.0,
+                   help="the 3D contact's preload n0 in YangMenq2DOF3D.ssp [N] (default 1)")
     p.add_argument("--normal-load-input", action="store_true",
                    help="also build FrictionContact2D_load_input.fmu (normal_load as an input)")
     p.add_argument("--targets", default=",".join(ALL), help=f"platforms (default: {','.join(ALL)})")
     args = p.parse_args(argv)
-    paths = build_native(args.out, normal_load=args.normal_load, frequency=args.frequency,
+    paths = build_native(args.out, normal_load=args.normal_load, frequency=args.frequency, preload=args.preload,
                          targets=[t for t in args.targets.split(",") if t],
                          normal_load_input=args.normal_load_input)
     for key, path in paths.items():
