@@ -95,17 +95,19 @@ OSCILLATOR_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES, *_EXCITATION)
 #: the parameter layout of the mo3d entry points (``kernels._Oscillator3D``)
 OSCILLATOR3D_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES3D, *_EXCITATION, "f_static_z")
 
-_SOURCES = ["glue.c", "glue.h", "frictioncontact2d.c", "frictioncontact3d.c", "oscillator.c", "kernels.py",
+_SOURCES = ["glue.c", "glue.h", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c", "kernels.py",
             "build.py",
             "fmi2/fmi2Functions.h", "fmi2/fmi2FunctionTypes.h", "fmi2/fmi2TypesPlatform.h"]
 _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
                    "contact/_law3d_kernels.py", "contact/_law3d_step_kernels.py", "contact/_stiffness_kernels.py",
                    "contact/_law_safe_kernels.py", "oscillator/model/_discretize_kernels.py"]
-#: model -> (kernel tag, C model file, pythonfmu slave)
-_MODELS = {CONTACT_MODEL: ("fc2d", "frictioncontact2d.c", "frictioncontact2d.py"),
+#: model -> (kernel tag, C glue of its kind, pythonfmu slave); a contact's own configuration is
+#: ``_CONTACT_CONFIG``, an oscillator's is generated (``_oscillator_extra``)
+_MODELS = {CONTACT_MODEL: ("fc2d", "contact.c", "frictioncontact2d.py"),
            OSCILLATOR_MODEL: ("mo2d", "oscillator.c", "modaloscillator2dof.py"),
-           CONTACT3D_MODEL: ("fc3d", "frictioncontact3d.c", "frictioncontact3d.py"),
+           CONTACT3D_MODEL: ("fc3d", "contact.c", "frictioncontact3d.py"),
            OSCILLATOR3D_MODEL: ("mo3d", "oscillator.c", "modaloscillator3d.py")}
+_CONTACT_CONFIG = {CONTACT_MODEL: "frictioncontact2d.h", CONTACT3D_MODEL: "frictioncontact3d.h"}
 #: oscillator model -> (its parameter rules, its kernel parameters)
 _OSCILLATORS = {OSCILLATOR_MODEL: (OSCILLATOR_RULES, OSCILLATOR_KERNEL_PARAMETERS),
                 OSCILLATOR3D_MODEL: (OSCILLATOR3D_RULES, OSCILLATOR3D_KERNEL_PARAMETERS)}
@@ -153,7 +155,8 @@ def _vars_header(model: str, variables: list, guid: str, extra: list) -> str:
     return "\n".join(lines + extra + [""])
 
 
-def _contact_extra(variables: list, errors: dict, nl_input: bool, prefix: str = "FC2D") -> list:
+def _contact_extra(model: str, errors: dict, nl_input: bool) -> list:
+    """The generated part of ``contact.c``'s configuration for ``model``."""
     setup = errors["setup"]
     n = max(int(k) for k in setup) + 1
     names = ["NULL"] * n
@@ -161,9 +164,8 @@ def _contact_extra(variables: list, errors: dict, nl_input: bool, prefix: str = 
     for k, (var, msg) in setup.items():
         names[int(k)] = _c_string(var)
         msgs[int(k)] = _c_string(msg)
-    return [f"#define NL_INPUT {int(nl_input)}",
-            f"#define {prefix}_SETUP_VARIABLES {{{', '.join(names)}}}",
-            f"#define {prefix}_SETUP_MESSAGES {{{', '.join(msgs)}}}"]
+    return [f"#define NL_INPUT {int(nl_input)}", f"#define CONTACT_CONFIG {_c_string(_CONTACT_CONFIG[model])}",
+            f"#define SETUP_VARIABLES {{{', '.join(names)}}}", f"#define SETUP_MESSAGES {{{', '.join(msgs)}}}"]
 
 
 def _vr_list(variables: list, names) -> str:
@@ -327,8 +329,8 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
         gen = gen.with_name(f"{gen.name}-{hashlib.sha256(variant.encode()).hexdigest()[:12]}")
     guid = native_guid(model, variant, digest)
     extra = [f"#define STATE_TAG {_c_string(tag.upper())}"]
-    extra += (_contact_extra(variables, manifest["errors"][tag], normal_load_input, tag.upper())
-              if model in (CONTACT_MODEL, CONTACT3D_MODEL) else _oscillator_extra(variables, model))
+    extra += (_contact_extra(model, manifest["errors"][tag], normal_load_input) if model in _CONTACT_CONFIG
+              else _oscillator_extra(variables, model))
     gen.mkdir(parents=True, exist_ok=True)
     (gen / f"{tag}_vars.h").write_text(_vars_header(model, variables, guid, extra))
     shutil.copy2(objdir / f"{tag}_kernels.h", gen / f"{tag}_kernels.h")
