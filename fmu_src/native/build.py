@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import argparse
 import hashlib
-import importlib.util
 import json
 import os
 import re
@@ -319,7 +318,7 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
     ``start`` (parameter -> value): the variant with these defaults (the SSP file's copies;
     ``reference_fmu`` must be built with the same ``start``), part of the GUID.
     """
-    tag, model_c, slave = _MODELS[model]
+    tag, model_c, _ = _MODELS[model]
     digest = source_digest()
     variant = "load_input" if normal_load_input else "default"
     gen = work / f"gen-{tag}-{variant}"

@@ -665,55 +665,42 @@ FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c) {
     return fmi2Error;
 }
 
-static fmi2Status status_query(Instance *inst, const char *fn, const fmi2StatusKind s, const void *value) {
-    if (bad_state(inst, fn, M_STATUS) || null_arg(inst, fn, value, "value")) return fmi2Error;
-    (void)s;
-    return fmi2OK;
+/* the checks of an fmi2Get*Status call: 0 if `s` is `kind`, the one status kind the call
+ * provides (-1: none), else 1 with a logged message */
+static int status_query(Instance *inst, const char *fn, const fmi2StatusKind s, const void *value, int kind) {
+    if (bad_state(inst, fn, M_STATUS) || null_arg(inst, fn, value, "value")) return 1;
+    if ((int)s != kind) {
+        glue_log(inst, fmi2Error, "%s: status kind %d is not available", fn, (int)s);
+        return 1;
+    }
+    return 0;
 }
 
 FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetStatus", s, value)) return fmi2Error;
-    if (s != fmi2DoStepStatus) {
-        glue_log(inst, fmi2Error, "fmi2GetStatus: status kind %d is not available", (int)s);
-        return fmi2Error;
-    }
+    if (status_query((Instance *)c, "fmi2GetStatus", s, value, fmi2DoStepStatus)) return fmi2Error;
     *value = fmi2OK;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetRealStatus", s, value)) return fmi2Error;
-    if (s != fmi2LastSuccessfulTime) {
-        glue_log(inst, fmi2Error, "fmi2GetRealStatus: status kind %d is not available", (int)s);
-        return fmi2Error;
-    }
+    if (status_query(inst, "fmi2GetRealStatus", s, value, fmi2LastSuccessfulTime)) return fmi2Error;
     *value = inst->time;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetIntegerStatus", s, value)) return fmi2Error;
-    glue_log(inst, fmi2Error, "fmi2GetIntegerStatus: status kind %d is not available", (int)s);
+    status_query((Instance *)c, "fmi2GetIntegerStatus", s, value, -1);
     return fmi2Error;
 }
 
 FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetBooleanStatus", s, value)) return fmi2Error;
-    if (s != fmi2Terminated) {
-        glue_log(inst, fmi2Error, "fmi2GetBooleanStatus: status kind %d is not available", (int)s);
-        return fmi2Error;
-    }
+    if (status_query((Instance *)c, "fmi2GetBooleanStatus", s, value, fmi2Terminated)) return fmi2Error;
     *value = fmi2False;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetStringStatus", s, value)) return fmi2Error;
-    glue_log(inst, fmi2Error, "fmi2GetStringStatus: status kind %d is not available", (int)s);
+    status_query((Instance *)c, "fmi2GetStringStatus", s, value, -1);
     return fmi2Error;
 }

@@ -70,15 +70,15 @@ ENTRIES = {
     # (K_WORK_LEN)
     "mo2d": [("maps", "int mo2d_maps(const double *par, double h, double *big, double *work)",
               "D.modal_maps(2, par, h, big, work)"),
-             ("step", "int mo2d_step(const double *par, const double *big, const double *z, double t, "
-              "const double *f, const double *prev, int hold, double *out, double *work)",
+             ("step", ("int mo2d_step(const double *par, const double *big, const double *z, double t, "
+                       "const double *f, const double *prev, int hold, double *out, double *work)"),
               "D.modal_hold_step(2, par, big, z, t, f[0], f[1], prev, hold, out)"),
              ("motion", "int mo2d_motion(const double *par, const double *z, double *out, double *work)",
               "D.modal_motion(2, par, z, out)")],
     "mo3d": [("maps", "int mo3d_maps(const double *par, double h, double *big, double *work)",
               "mo3d_maps_k(par, h, big, work)"),
-             ("step", "int mo3d_step(const double *par, const double *big, const double *z, double t, "
-              "const double *f, const double *prev, int hold, double *out, double *work)",
+             ("step", ("int mo3d_step(const double *par, const double *big, const double *z, double t, "
+                       "const double *f, const double *prev, int hold, double *out, double *work)"),
               "mo3d_step_k(par, big, z, t, f, prev, hold, out, work)"),
              ("motion", "int mo3d_motion(const double *par, const double *z, double *out, double *work)",
               "mo3d_motion_k(par, z, out, work)")],
@@ -89,7 +89,8 @@ _PROTOTYPE = re.compile(r"int (\w+)\((.*)\)")
 
 def _cfunc(prototype: str, call: str, namespace: dict):
     """The ``numba.cfunc`` of one entry point (:data:`ENTRIES`)."""
-    from numba import cfunc, types as nt
+    from numba import cfunc
+    from numba import types as nt
 
     c_types = {"double *": nt.CPointer(nt.float64), "double": nt.float64, "int": nt.int32}
     name, arglist = _PROTOTYPE.fullmatch(prototype).groups()
@@ -122,7 +123,8 @@ class _Oscillator3D:
     TAIL = 12               # Q_1 .. frequency (5), then f_static_z
 
     def __init__(self, D):
-        from numba import njit, types as nt
+        from numba import njit
+        from numba import types as nt
         from numba.extending import intrinsic
 
         jit = njit(error_model="numpy")

@@ -2,7 +2,8 @@
 
 * modelDescription.xml equals the pythonfmu build's except the GUID, the
   generation tool and the capability flags (needsExecutionTool false, ...);
-* the C variable table is the slave's ``VARIABLES`` (read with ``ast``);
+* the C variable table is the pythonfmu build's (every variable answers with its
+  type, every parameter with its start value);
 * every platform's binary has the right format and architecture and exports
   the FMI 2.0 co-simulation functions (checked with lief: only linux64 can run
   here); the Linux binaries need only libc and libm;
@@ -17,7 +18,6 @@ import importlib.util
 import re
 import shutil
 import subprocess
-import sys
 import zipfile
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -26,24 +26,14 @@ import pytest
 
 pytest.importorskip("ziglang")
 
+from _support.native import harness
+
 ROOT = Path(__file__).resolve().parents[2]
 NATIVE = ROOT / "fmu_src" / "native"
-
-
-def _harness():
-    name = "frictionfmu_native_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, NATIVE / "harness.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-H = _harness()
+H = harness()
 B = H.load_build()
-FMUS = [("contact", "pythonfmu_contact"), ("oscillator", "pythonfmu_oscillator"),
-        ("contact_load_input", "pythonfmu_contact_load_input")]
+KEYS = ["contact", "oscillator", "contact_load_input", "contact3d", "oscillator3d"]
+FMUS = [(key, f"pythonfmu_{key}") for key in KEYS]
 CS_FUNCTIONS = sorted("""fmi2GetTypesPlatform fmi2GetVersion fmi2SetDebugLogging fmi2Instantiate fmi2FreeInstance
 fmi2SetupExperiment fmi2EnterInitializationMode fmi2ExitInitializationMode fmi2Terminate fmi2Reset fmi2GetReal
 fmi2GetInteger fmi2GetBoolean fmi2GetString fmi2SetReal fmi2SetInteger fmi2SetBoolean fmi2SetString
@@ -95,21 +85,26 @@ def test_model_description_differs_only_in_guid_tool_and_flags(nat, key, ref):
     assert strip.sub(b"", _md(nat[key])) == strip.sub(b"", _md(nat[ref]))
 
 
-@pytest.mark.parametrize("slave, key, nl", [("frictioncontact2d.py", "contact", False),
-                                            ("frictioncontact2d.py", "contact_load_input", True),
-                                            ("modaloscillator2dof.py", "oscillator", False)])
-def test_variable_table_is_the_slaves(nat, slave, key, nl):
-    variables = B.read_variables(ROOT / "fmu_src" / slave, normal_load_input=nl)
+@pytest.mark.parametrize("key", KEYS)
+def test_variable_table_is_the_pythonfmu_builds(nat, key):
+    """The generated C table (``build.fmu_variables`` of the pythonfmu build) is the one in the
+    native binary: each variable of the model description answers fmi2Get<its type> (glue.c refuses
+    another type), each parameter with its start value, in value-reference order."""
+    variables = B.fmu_variables(nat[f"pythonfmu_{key}"])
     svs = ET.fromstring(_md(nat[key])).find("ModelVariables")
     assert [v[0] for v in variables] == [sv.get("name") for sv in svs]
-    for vr, (v, sv) in enumerate(zip(variables, svs)):
-        assert int(sv.get("valueReference")) == vr and sv.get("causality") == v[2]
-        assert sv.get("variability") == v[3] and sv.get("initial") == v[4]
-        t = sv[0]
-        assert t.tag == v[1] and t.get("unit") == v[6]
-        assert (t.get("start") is None) == (v[5] is None)
-        if v[5] is not None:
-            assert float(t.get("start")) == float(v[5])
+    s = H.Slave(nat[key])
+    try:
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        get = {"Real": s.fmu.getReal, "Integer": s.fmu.getInteger, "Boolean": s.fmu.getBoolean}
+        for vr, (name, kind, causality, _, _, start) in enumerate(variables):
+            assert s.vr[name] == vr
+            value = get[kind]([vr])[0]
+            if causality == "parameter":
+                assert value == start, (name, value, start)
+    finally:
+        s.close()
 
 
 def _lief(path):
@@ -138,11 +133,11 @@ EXPECT = {"linux64": ("ELF", "X86_64", ".so"), "aarch64-linux": ("ELF", "AARCH64
 
 
 @pytest.mark.parametrize("platform", list(EXPECT))
-@pytest.mark.parametrize("key", ["contact", "oscillator"])
+@pytest.mark.parametrize("key", ["contact", "oscillator", "contact3d", "oscillator3d"])
 def test_binaries_of_every_platform(nat, tmp_path, platform, key):
     pytest.importorskip("lief")
     fmt, arch, suffix = EXPECT[platform]
-    model = B.CONTACT_MODEL if key == "contact" else B.OSCILLATOR_MODEL
+    model = B.native_files()[key][0]
     with zipfile.ZipFile(nat[key]) as zf:
         names = zf.namelist()
         assert sorted(n for n in names if n.startswith("binaries/")) == sorted(
@@ -183,7 +178,7 @@ def test_kernel_objects_reference_only_c_math(nat):
     kern = importlib.util.spec_from_file_location("frictionfmu_native_kernels", NATIVE / "kernels.py")
     mod = importlib.util.module_from_spec(kern)
     kern.loader.exec_module(mod)
-    assert len(manifest["externals"]) == 3 * len(B.PLATFORMS)       # fc2d, fc3d, mo2d
+    assert len(manifest["externals"]) == 4 * len(B.PLATFORMS)       # fc2d, fc3d, mo2d, mo3d
     for key, ext in manifest["externals"].items():
         assert set(ext) <= mod.ALLOWED_EXTERNALS, (key, ext)
 
@@ -191,7 +186,7 @@ def test_kernel_objects_reference_only_c_math(nat):
 def test_c_files_compute_no_physics():
     """The glue and model files call no math function: the formulas are the kernels'."""
     calls = re.compile(r"\b(exp|log|log1p|sqrt|pow|hypot|atan2|a?sin|a?cos|a?tan|expm1|fma)\s*\(")
-    for name in ("glue.c", "frictioncontact2d.c", "frictioncontact3d.c", "modaloscillator2dof.c"):
+    for name in ("glue.c", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c"):
         text = re.sub(r"/\*.*?\*/", "", (NATIVE / name).read_text(), flags=re.S)
         assert not calls.findall(text), (name, calls.findall(text))
 
@@ -203,14 +198,14 @@ def test_communication_point_tolerance_is_the_pythonfmu_builds():
     assert c and py and float(c.group(1)) == float(py.group(1))
 
 
-@pytest.mark.parametrize("key", ["contact", "oscillator", "contact_load_input"])
+@pytest.mark.parametrize("key", KEYS)
 def test_fmpy_validation_is_clean(nat, key):
     from fmpy.validation import validate_fmu
 
     assert validate_fmu(str(nat[key])) == []
 
 
-@pytest.mark.parametrize("key", ["contact", "oscillator", "contact_load_input"])
+@pytest.mark.parametrize("key", KEYS)
 def test_fmutool_check(nat, key):
     exe = shutil.which("fmutool")
     if exe is None:
@@ -222,21 +217,26 @@ def test_fmutool_check(nat, key):
     assert "ERROR" not in out, out
 
 
-def test_ssp_is_build_fmus_with_the_native_fmus(nat, tmp_path):
-    """The native SSP is fmu_src.ssp's system with the native FMUs in it (same SSD as the
+@pytest.mark.parametrize("key, pair", [("ssp", ("contact", "oscillator")),
+                                       ("ssp3d", ("contact3d", "oscillator3d"))])
+def test_ssp_is_build_fmus_with_the_native_fmus(nat, tmp_path, key, pair):
+    """The native SSP files are fmu_src.ssp's systems with the native FMUs in them (same SSD as the
     pythonfmu SSP built from the reference FMUs, apart from the time stamp)."""
     from fmu_src import ssp as fmu_ssp
 
-    with zipfile.ZipFile(nat["ssp"]) as zf:
+    contact = B.native_files()[pair[0]][1]
+    with zipfile.ZipFile(nat[key]) as zf:
         names = sorted(zf.namelist())
         ssd = zf.read("SystemStructure.ssd")
-        inner = zf.read("resources/FrictionContact2D.fmu")
-    python_ssp = fmu_ssp.build_ssp(tmp_path, nat["pythonfmu_contact"], nat["pythonfmu_oscillator"])
+        inner = zf.read(f"resources/{contact}")
+    build = fmu_ssp.build_ssp if key == "ssp" else fmu_ssp.build_ssp3d
+    python_ssp = build(tmp_path, nat[f"pythonfmu_{pair[0]}"], nat[f"pythonfmu_{pair[1]}"])
     with zipfile.ZipFile(python_ssp) as zf:
         assert sorted(zf.namelist()) == names
         strip = re.compile(rb'generationDateAndTime="[^"]*"')
         assert strip.sub(b"", zf.read("SystemStructure.ssd")) == strip.sub(b"", ssd)
-    assert inner == nat["contact"].read_bytes()
+    if key == "ssp":                  # the 3D contact is bound to a preload other than its default
+        assert inner == nat[pair[0]].read_bytes()
 
 
 def test_native_build_cache_is_created_private(tmp_path, monkeypatch):
