@@ -84,8 +84,8 @@ def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: f
         The 3D contact's preload ``n0`` [N] bound in ``YangMenq2DOF3D.ssp`` (the 3D benchmark
         model, the example model ``table1_3d.json``: 1 N).
     native : bool
-        Also build the native FMUs and ``YangMenq2DOF.ssp`` into ``out_dir/native``
-        (``native_*`` keys).  There is no native 3D SSP: the 3D oscillator is pythonfmu only.
+        Also build the native FMUs, ``YangMenq2DOF.ssp`` and ``YangMenq2DOF3D.ssp`` into
+        ``out_dir/native`` (``native_*`` keys).
     targets : sequence of str, optional
         Platforms of the native build (default all).
     progress : callable, optional
@@ -116,7 +116,7 @@ def build_all(out_dir="dist", *, normal_load_input: bool = False, normal_load: f
     if native:
         kw = {} if targets is None else {"targets": tuple(targets)}
         paths.update({f"native_{k}": v for k, v in nb.build_native(
-            out / "native", normal_load=normal_load, frequency=frequency,
+            out / "native", normal_load=normal_load, frequency=frequency, preload=preload,
             normal_load_input=normal_load_input, reference=paths, stage=stage, **kw).items()})
     if progress is not None:
         progress(total, total, "done")
@@ -307,11 +307,8 @@ def find_fmus(directory=None, *, native: bool = False, build: bool = True, three
     cache (:func:`cached_build`, built now if missing, unless ``build`` is false; a cache or build
     folder another user owns or could write raises ``PermissionError``).  ``native``: the
     ``native/`` subfolder of each, or the cache's native build for this platform.  ``three_d``:
-    the 3D pair (``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; pythonfmu only, as there
-    is no native 3D oscillator).
+    the 3D pair (``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; with ``native``, the native ones).
     """
-    if three_d and native:
-        raise ValueError("there is no native ModalOscillator3D: pass the native FrictionContact3D.fmu explicitly")
     models = _pair_models(three_d)
     names = (f"{models[0]}.fmu", f"{models[1]}.fmu")
     sub = "native" if native else ""
@@ -355,9 +352,8 @@ def add_arguments(p, *, default_out: str = "dist") -> None:
                    help="the 3D contact's preload n0 bound in YangMenq2DOF3D.ssp [N] (default 1: the 3D "
                         "benchmark model, the example table1_3d.json)")
     p.add_argument("--native", action="store_true",
-                   help="also build the native FMUs and YangMenq2DOF.ssp (no Python at run time) into "
-                        "OUT/native (needs the ziglang package; docs/native.md); there is no native "
-                        "YangMenq2DOF3D.ssp, as the 3D oscillator is pythonfmu only")
+                   help="also build the native FMUs and both SSP files (no Python at run time) into "
+                        "OUT/native (needs the ziglang package; docs/native.md)")
 
 
 def run(args, progress: Optional[Callable] = None) -> dict:

@@ -173,21 +173,28 @@ def run_contact(path, u, h, params=None, normal_load=None, slave=None) -> np.nda
     return np.array(out, dtype=float)
 
 
+def oscillator_io(s: Slave) -> tuple:
+    """``(inputs, outputs)`` of an oscillator FMU: ``(f_x, f_y[, f_z])``, ``(x, y[, z], v_x, v_y[, v_z])``."""
+    return tuple(tuple(v.name for v in s.md.modelVariables if v.causality == c) for c in ("input", "output"))
+
+
 def run_oscillator(path, f, h, params=None, hold: int = 1, slave=None) -> np.ndarray:
-    """Outputs (x, y, v_x, v_y) at the end of initialization and after each step ``h[i]`` with input ``f[i]``."""
+    """Outputs (x, y[, z], v_x, v_y[, v_z]) at the end of initialization and after each step ``h[i]``
+    with input ``f[i]`` (``(f_x, f_y[, f_z])``: ModalOscillator2DOF or ModalOscillator3D)."""
     s = slave or Slave(path, "oscillator")
+    inputs, outputs = oscillator_io(s)
     try:
         s.fmu.setupExperiment(startTime=0.0)
         s.fmu.enterInitializationMode()
         s.set(**dict(params or {}, input_hold=hold))
         s.fmu.exitInitializationMode()
-        out = [s.get(*OSC_OUT)]
+        out = [s.get(*outputs)]
         t = 0.0
         for i in range(len(h)):
-            s.set(f_x=f[i][0], f_y=f[i][1])
+            s.set(**dict(zip(inputs, f[i])))
             s.fmu.doStep(t, h[i])
             t += h[i]
-            out.append(s.get(*OSC_OUT))
+            out.append(s.get(*outputs))
     finally:
         if slave is None:
             s.close()

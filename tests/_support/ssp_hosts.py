@@ -1,4 +1,5 @@
-"""Run ``YangMenq2DOF.ssp`` in the hosts users have (tests/fmu/test_ssp.py, test_native_ssp.py).
+"""Run ``YangMenq2DOF.ssp`` in the hosts users have (tests/fmu/test_ssp.py, test_native_ssp.py;
+:func:`libcosim_samples` also ``YangMenq2DOF3D.ssp``, test_ssp3d.py).
 
 Each runner returns a :class:`HostRun`: the oscillator's ``x`` over the last
 period at the communication points ``t_j = j h`` (the samples our driver's
@@ -128,7 +129,10 @@ def run_fmpy(ssp) -> HostRun:
     return HostRun(x, float(np.hypot(res["contact.f_x"], res["contact.f_y"]).max()))
 
 
-def run_libcosim(ssp) -> HostRun:
+def libcosim_samples(ssp, series, h: float, steps: int, samples: int) -> dict:
+    """``steps`` fixed steps of ``h`` [s] of ``ssp`` in libcosim (libcosimpy, time in integer
+    nanoseconds: ``h`` must be one); ``{variable: (times [ns], steps, values)}`` of the ``series``
+    ``((component, variable), ...)``, ``samples`` samples from step 0 (tests/fmu/test_ssp3d.py too)."""
     pytest.importorskip("libcosimpy")
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
@@ -136,22 +140,25 @@ def run_libcosim(ssp) -> HostRun:
     from libcosimpy.CosimObserver import CosimObserver
 
     log_output_level(CosimLogLevel.ERROR)
-    h_ns = round(1e9 * H)
-    assert h_ns == 1e9 * H
+    h_ns = round(1e9 * h)
+    assert h_ns == 1e9 * h
     ex = CosimExecution.from_ssp_file(str(ssp), step_size=h_ns)
     idx = {n: ex.slave_index_from_instance_name(n) for n in ("oscillator", "contact")}
     refs = {n: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for n, i in idx.items()}
     obs = CosimObserver.create_time_series()
     ex.add_observer(obs)
-    series = (("oscillator", "x"), ("contact", "f_x"), ("contact", "f_y"))
     for comp, name in series:
         obs.start_time_series(idx[comp], refs[comp][name], CosimVariableType.REAL)
-    assert ex.step(PERIODS * NPER)
+    assert ex.step(steps)
+    return {name: obs.time_series_real_samples(idx[comp], refs[comp][name], from_step=0, sample_count=samples)
+            for comp, name in series}
+
+
+def run_libcosim(ssp) -> HostRun:
     # (time [ns], step, value) of the steps 0 .. PERIODS NPER - 1 (one more asked: from step 0
     # libcosimpy returns one sample fewer than asked)
-    data = {name: obs.time_series_real_samples(idx[comp], refs[comp][name], from_step=0,
-                                               sample_count=PERIODS * NPER + 1)
-            for comp, name in series}
+    data = libcosim_samples(ssp, (("oscillator", "x"), ("contact", "f_x"), ("contact", "f_y")), H,
+                            PERIODS * NPER, PERIODS * NPER + 1)
     steps, t = np.array(data["x"][1]), np.array(data["x"][0]) * 1e-9
     assert np.array_equal(steps[:PERIODS * NPER], np.arange(PERIODS * NPER))
     assert np.allclose(t[:PERIODS * NPER], steps[:PERIODS * NPER] * H, rtol=0, atol=1e-12)

@@ -10,12 +10,9 @@ checks and the state byte format shared with the pythonfmu build.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import struct
-import sys
 import zlib
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,20 +23,9 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 import contact  # noqa: E402
 from contact import ContactState  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[2]
+from _support.native import harness  # noqa: E402
 
-
-def _harness():
-    name = "frictionfmu_native_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "fmu_src" / "native" / "harness.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-H = _harness()
+H = harness()
 K_ISO = {"k_xx": 20.0, "k_xy": 0.0, "k_yy": 20.0}
 K_ANISO = {"k_xx": 20.0, "k_xy": 5.0, "k_yy": 10.0}
 TOL = 1e-12

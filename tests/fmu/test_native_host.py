@@ -11,11 +11,9 @@ instantiate/initialize/step/serialize/free cycles of each FMU.
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -25,21 +23,11 @@ pytest.importorskip("ziglang")
 
 import oscillator  # noqa: E402
 
+from _support.native import harness  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
 LOAD, FREQ, NPER, PERIODS = 5.0, 1.3, 400, 5
-
-
-def _harness():
-    name = "frictionfmu_native_harness"
-    if name not in sys.modules:
-        spec = importlib.util.spec_from_file_location(name, ROOT / "fmu_src" / "native" / "harness.py")
-        mod = importlib.util.module_from_spec(spec)
-        sys.modules[name] = mod
-        spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-H = _harness()
+H = harness()
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,11 @@
-"""YangMenq2DOF3D.ssp (the 3D benchmark model, pythonfmu FMUs) run by libcosim (libcosimpy).
+"""YangMenq2DOF3D.ssp (the 3D benchmark model) run by libcosim (libcosimpy), pythonfmu and native.
 
 The SSP binds the benchmark model (the example ``table1_3d.json``) with a
 preload of 0.5 N (the FMU's default: 1 N) at 1.25 Hz (default 1.3 Hz): its
-contact FMU is a variant starting with the bound values.  libcosim's
+FMUs are variants starting with the bound values (the native ones from
+``fmu_src.native.build.ssp_variant``).  Each test runs for both builds; the
+Jacobi driver with the native pair equals the one with the pythonfmu pair to
+1e-9 of max |x| (the same kernels, compiled without FMA: round-off).  libcosim's
 fixed-step algorithm is the Jacobi scheme of ``oscillator.cosim.couplings``
 (every FMU steps with the outputs of the previous communication point, the
 contact's force read at its committed input); the reference is that scheme
@@ -22,8 +25,10 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import pytest
 
+from _support import ssp_hosts
 from _support.contact3d_fmu import fmu3d, fmus3d  # noqa: F401 (session fixtures)
 from _support.fmu import Slave
+from _support.native import harness
 
 pytest.importorskip("pythonfmu")
 libcosimpy = pytest.importorskip("libcosimpy")
@@ -37,11 +42,34 @@ MU = 0.5
 
 
 @pytest.fixture(scope="module")
-def ssp3d(fmus3d, tmp_path_factory):
+def native3d():
+    """The native 3D pair (the cached native build, fmu_src/native/harness.py) and the variant
+    builder of its SSP file; skipped without the native toolchain or build for this platform."""
+    pytest.importorskip("ziglang")
+    from fmu_src.dist import host_platform  # lazy: fmus3d / the harness put the checkout on sys.path
+
+    if host_platform() is None:
+        pytest.skip("no native build for this platform")
+    nat = harness().native_build()
+    variant = harness().load_build().ssp_variant(nat["kernels"], targets=(host_platform(),))
+    return {"contact": nat["contact3d"], "oscillator": nat["oscillator3d"], "variant": variant}
+
+
+@pytest.fixture(scope="module", params=["pythonfmu", "native"])
+def pair3d(request):
+    """The 3D pair of one build (``variant``: how its SSP gets FMUs with the bound defaults)."""
+    if request.param == "native":
+        return request.getfixturevalue("native3d")
+    return dict(request.getfixturevalue("fmus3d"), variant=None)
+
+
+@pytest.fixture(scope="module")
+def ssp3d(pair3d, tmp_path_factory):
     from fmu_src import ssp  # lazy: fmus3d put the checkout on sys.path
 
-    return ssp.build_ssp3d(tmp_path_factory.mktemp("ssp3d"), fmus3d["contact"], fmus3d["oscillator"],
-                           n0=N0, frequency=FREQ, steps_per_period=NPER, periods=PERIODS)
+    return ssp.build_ssp3d(tmp_path_factory.mktemp("ssp3d"), pair3d["contact"], pair3d["oscillator"],
+                           n0=N0, frequency=FREQ, steps_per_period=NPER, periods=PERIODS,
+                           variant=pair3d["variant"])
 
 
 def _jacobi(fmus3d):
@@ -80,27 +108,10 @@ def _jacobi(fmus3d):
 
 
 def _libcosim(ssp_path):
-    from libcosimpy.CosimEnums import CosimVariableType
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-
-    log_output_level(CosimLogLevel.ERROR)
-    h_ns = round(1e9 * H)
-    assert h_ns == 1e9 * H
-    ex = CosimExecution.from_ssp_file(str(ssp_path), step_size=h_ns)
-    idx = {n: ex.slave_index_from_instance_name(n) for n in ("oscillator", "contact")}
-    refs = {n: {v.name.decode(): v.reference for v in ex.slave_variables(i)} for n, i in idx.items()}
-    obs = CosimObserver.create_time_series()
-    ex.add_observer(obs)
     series = [("oscillator", d) for d in "xyz"] + [("contact", n) for n in ("f_x", "f_y", "normal_load")]
-    for comp, name in series:
-        obs.start_time_series(idx[comp], refs[comp][name], CosimVariableType.REAL)
-    assert ex.step(PERIODS * NPER)
     out = {}
-    for comp, name in series:
-        _, steps, values = obs.time_series_real_samples(idx[comp], refs[comp][name], from_step=0,
-                                                        sample_count=PERIODS * NPER)
+    for name, (_, steps, values) in ssp_hosts.libcosim_samples(ssp_path, series, H, PERIODS * NPER,
+                                                                PERIODS * NPER).items():
         assert list(steps) == list(range(len(steps))) and len(steps) >= PERIODS * NPER - 1  # s: after s steps
         out[name] = np.array(values)
     m = min(len(v) for v in out.values())
@@ -108,8 +119,6 @@ def _libcosim(ssp_path):
 
 
 def test_ssp3d_is_valid_with_omsimulators_annotation(ssp3d):
-    from _support import ssp_hosts
-
     ssp_hosts.check_ssd(ssp3d, 1.0 / (FREQ * NPER))
 
 
@@ -130,8 +139,8 @@ def test_ssp3d_structure(ssp3d):
     assert bound["oscillator"]["frequency"] == FREQ and bound["oscillator"]["f_static_z"] == N0
 
 
-def test_libcosim_runs_the_3d_benchmark(fmus3d, ssp3d):
-    x, f, n = _jacobi(fmus3d)
+def test_libcosim_runs_the_3d_benchmark(pair3d, ssp3d):
+    x, f, n = _jacobi(pair3d)
     run = _libcosim(ssp3d)
     got = np.column_stack([run[d] for d in "xyz"])
     # libcosim's sample s is the state after s steps (sample 0: the start); ours k after k + 1
@@ -143,3 +152,13 @@ def test_libcosim_runs_the_3d_benchmark(fmus3d, ssp3d):
     ft = np.hypot(f[:, 0], f[:, 1])
     assert np.all(ft <= MU * n * (1 + 1e-12) + 1e-300)
     assert np.all(f[:, 2] == -n)
+
+
+def test_native_pair_runs_as_the_pythonfmu_pair(fmus3d, native3d):
+    """The Jacobi driver with the native 3D pair against the pythonfmu pair: 1e-9 of max |x|, |f|
+    (the same kernels; the native ones compiled for a generic CPU without FMA: round-off)."""
+    x, f, n = _jacobi(fmus3d)
+    xn, fn, nn = _jacobi(native3d)
+    assert np.abs(xn - x).max() <= 1e-9 * np.abs(x).max()
+    assert np.abs(fn - f).max() <= 1e-9 * np.abs(f).max()
+    assert np.abs(nn - n).max() <= 1e-9 * n.max()
