@@ -389,23 +389,27 @@ static StateCopy *as_copy(Instance *inst, const char *fn, fmi2FMUstate s) {
     return copy;
 }
 
+/* the copy `given` to overwrite (checked), or a new one if it is NULL; NULL (logged) if neither */
+static StateCopy *state_copy(Instance *inst, const char *fn, fmi2FMUstate given) {
+    StateCopy *copy;
+    if (given != NULL) return as_copy(inst, fn, given);
+    copy = (StateCopy *)calloc(1, sizeof(StateCopy));
+    if (copy == NULL) {
+        glue_log(inst, fmi2Error, "%s: out of memory", fn);
+        return NULL;
+    }
+    copy->magic = STATE_MAGIC;
+    copy->n = MODEL.state_len;
+    return copy;
+}
+
 FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     StateCopy *copy;
     if (bad_state(inst, "fmi2GetFMUstate", ANY_STATE) || null_arg(inst, "fmi2GetFMUstate", FMUstate, "FMUstate"))
         return fmi2Error;
-    if (*FMUstate != NULL) {
-        copy = as_copy(inst, "fmi2GetFMUstate", *FMUstate);
-        if (copy == NULL) return fmi2Error;
-    } else {
-        copy = (StateCopy *)calloc(1, sizeof(StateCopy));
-        if (copy == NULL) {
-            glue_log(inst, fmi2Error, "fmi2GetFMUstate: out of memory");
-            return fmi2Error;
-        }
-        copy->magic = STATE_MAGIC;
-        copy->n = MODEL.state_len;
-    }
+    copy = state_copy(inst, "fmi2GetFMUstate", *FMUstate);
+    if (copy == NULL) return fmi2Error;
     MODEL.get_state(inst, copy->vals);
     copy->fmi_state = inst->state;
     *FMUstate = copy;
@@ -576,18 +580,8 @@ FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte s
         glue_log(inst, fmi2Error, "fmi2DeSerializeFMUstate rejected the bytes: %s", msg);
         return fmi2Error;
     }
-    if (*FMUstate != NULL) {
-        copy = as_copy(inst, "fmi2DeSerializeFMUstate", *FMUstate);
-        if (copy == NULL) return fmi2Error;
-    } else {
-        copy = (StateCopy *)calloc(1, sizeof(StateCopy));
-        if (copy == NULL) {
-            glue_log(inst, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
-            return fmi2Error;
-        }
-        copy->magic = STATE_MAGIC;
-        copy->n = MODEL.state_len;
-    }
+    copy = state_copy(inst, "fmi2DeSerializeFMUstate", *FMUstate);
+    if (copy == NULL) return fmi2Error;
     memcpy(copy->vals, vals, sizeof(double) * (size_t)MODEL.state_len);
     copy->fmi_state = 0;
     *FMUstate = copy;

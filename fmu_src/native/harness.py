@@ -6,7 +6,8 @@
   (``$FRICTIONFMU_NATIVE_CACHE``, default ``~/.cache/frictionfmu/native-build``),
   so reruns take no build time.
 * :class:`Slave`: an fmpy ``FMU2Slave`` with value references by name and
-  the log captured; :func:`run_contact`, :func:`run_oscillator`: a path
+  the log captured (:func:`initialized`: one set up and initialized;
+  :func:`status`: the status code of a call); :func:`run_contact`, :func:`run_oscillator`: a path
   through one FMU, outputs at every communication point.
 * :func:`compile_host`, :func:`extracted`: the C host of ``host/host.c`` and
   FMUs unpacked for it.
@@ -136,6 +137,27 @@ class Slave:
             pass
         self.fmu.freeInstance()
         release_callbacks(self._keep)
+
+
+def status(call, *args) -> int:
+    """The status of ``call(*args)`` (an fmpy FMU call): 0, or that of the ``FMICallException`` it raised."""
+    from fmpy.fmi1 import FMICallException  # lazy: fmpy
+
+    try:
+        call(*args)
+    except FMICallException as exc:
+        return exc.status
+    return 0
+
+
+def initialized(path, **params) -> Slave:
+    """A :class:`Slave` of ``path`` set up at time 0 with ``params`` and initialized."""
+    s = Slave(path)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.set(**params)
+    s.fmu.exitInitializationMode()
+    return s
 
 
 CONTACT_OUT = ("f_x", "f_y", "dissipated_energy", "w_x", "w_y")

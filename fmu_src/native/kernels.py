@@ -123,11 +123,10 @@ class _Oscillator3D:
     TAIL = 12               # Q_1 .. frequency (5), then f_static_z
 
     def __init__(self, D):
-        from numba import njit
         from numba import types as nt
         from numba.extending import intrinsic
 
-        jit = njit(error_model="numpy")
+        from contact._jit import kernel as jit  # lazy: ROOT is put on sys.path by main()
         phi, tail, nw = self.PHI, self.TAIL, D.work_size(2)
         modal_motion, modal_maps, modal_hold_step = D.modal_motion, D.modal_maps, D.modal_hold_step
         self.work_len = nw + 15

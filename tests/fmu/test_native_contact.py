@@ -18,7 +18,6 @@ import numpy as np
 import pytest
 
 pytest.importorskip("ziglang")
-from fmpy.fmi1 import FMICallException  # noqa: E402
 
 import contact  # noqa: E402
 from contact import ContactState  # noqa: E402
@@ -120,21 +119,6 @@ def test_fmpy_simulate_fmu_gives_the_pythonfmu_results(nat):
 
 
 # ----------------------------------------------------------------- status codes
-def _status(call, *args):
-    try:
-        call(*args)
-    except FMICallException as exc:
-        return exc.status
-    return 0
-
-
-def _initialized(path, **params):
-    s = H.Slave(path)
-    s.fmu.setupExperiment(startTime=0.0)
-    s.fmu.enterInitializationMode()
-    s.set(**params)
-    s.fmu.exitInitializationMode()
-    return s
 
 
 @pytest.mark.parametrize("name, value, words", [
@@ -148,7 +132,7 @@ def test_invalid_parameter_is_an_error_naming_it(nat, name, value, words):
     s.set(**{name: value})
     if name == "f0_y":
         s.set(f0_x=1e308)
-    assert _status(s.fmu.exitInitializationMode) == 3                      # fmi2Error, not fatal
+    assert H.status(s.fmu.exitInitializationMode) == 3                      # fmi2Error, not fatal
     msg = s.log[-1][1]
     assert s.log[-1][0] == 3 and f"`{name}`" in msg and words in msg, msg
     # usable: fix it and go on
@@ -165,8 +149,8 @@ def test_invalid_parameter_is_an_error_naming_it(nat, name, value, words):
 @pytest.mark.parametrize("name", ["u_x", "u_y"])
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
 def test_nonfinite_input_is_an_error_and_leaves_the_state(nat, name, bad):
-    ref = _initialized(nat["contact"])
-    s = _initialized(nat["contact"])
+    ref = H.initialized(nat["contact"])
+    s = H.initialized(nat["contact"])
     for t, x in enumerate((0.1, 0.3, 0.2)):
         ref.set(u_x=x, u_y=0.5 * x)
         ref.fmu.doStep(0.01 * t, 0.01)
@@ -174,7 +158,7 @@ def test_nonfinite_input_is_an_error_and_leaves_the_state(nat, name, bad):
         s.fmu.doStep(0.01 * t, 0.01)
     s.set(**{name: bad})
     assert all(math.isnan(v) for v in s.get("f_x", "f_y"))      # outputs show it before the step
-    assert _status(s.fmu.doStep, 0.03, 0.01) == 3
+    assert H.status(s.fmu.doStep, 0.03, 0.01) == 3
     assert f"input `{name}` must be finite" in s.log[-1][1] and "unchanged" in s.log[-1][1]
     assert s.fmu.getRealStatus(2) == pytest.approx(0.03)    # fmi2LastSuccessfulTime: the step start
     for t, x in enumerate((0.5, -0.2)):
@@ -189,9 +173,9 @@ def test_nonfinite_input_is_an_error_and_leaves_the_state(nat, name, bad):
 
 @pytest.mark.parametrize("h", [0.0, -0.01, math.nan, math.inf])
 def test_bad_step_size(nat, h):
-    s = _initialized(nat["contact"])
+    s = H.initialized(nat["contact"])
     s.set(u_x=0.1)
-    assert _status(s.fmu.doStep, 0.0, h) == 3
+    assert H.status(s.fmu.doStep, 0.0, h) == 3
     assert "`communicationStepSize` must be > 0 and finite" in s.log[-1][1]
     s.fmu.doStep(0.0, 0.01)
     s.set(u_x=0.1)
@@ -200,9 +184,9 @@ def test_bad_step_size(nat, h):
 
 
 def test_normal_load_input_negative(nat):
-    s = _initialized(nat["contact_load_input"])
+    s = H.initialized(nat["contact_load_input"])
     s.set(u_x=0.01, normal_load=-1.0)
-    assert _status(s.fmu.doStep, 0.0, 0.01) == 3
+    assert H.status(s.fmu.doStep, 0.0, 0.01) == 3
     assert "`normal_load` must be finite and >= 0" in s.log[-1][1]
     s.set(normal_load=5.0)
     s.fmu.doStep(0.0, 0.01)
@@ -213,28 +197,28 @@ def test_normal_load_input_negative(nat):
 def test_call_sequence(nat):
     s = H.Slave(nat["contact"])
     f = s.fmu
-    assert _status(f.doStep, 0.0, 0.01) == 3                      # not initialized
-    assert _status(f.getReal, s.refs("f_x")) == 3                 # not in Instantiated
-    assert _status(f.exitInitializationMode) == 3                 # before enterInitializationMode
+    assert H.status(f.doStep, 0.0, 0.01) == 3                      # not initialized
+    assert H.status(f.getReal, s.refs("f_x")) == 3                 # not in Instantiated
+    assert H.status(f.exitInitializationMode) == 3                 # before enterInitializationMode
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
-    assert _status(f.enterInitializationMode) == 3
-    assert _status(f.setupExperiment, None, 0.0) == 3
+    assert H.status(f.enterInitializationMode) == 3
+    assert H.status(f.setupExperiment, None, 0.0) == 3
     f.exitInitializationMode()
-    assert _status(f.exitInitializationMode) == 3
-    assert _status(f.setReal, s.refs("mu"), [0.3]) == 3            # fixed parameter after init
+    assert H.status(f.exitInitializationMode) == 3
+    assert H.status(f.setReal, s.refs("mu"), [0.3]) == 3            # fixed parameter after init
     assert "fixed parameter" in s.log[-1][1] and "`mu`" in s.log[-1][1]
-    assert _status(f.setReal, s.refs("f_x"), [1.0]) == 3           # an output
-    assert _status(f.setReal, [99], [1.0]) == 3                    # unknown value reference
-    assert _status(f.getInteger, s.refs("f_x")) == 3               # wrong type
-    assert _status(f.getDirectionalDerivative, s.refs("f_x"), s.refs("u_x"), [1.0]) == 3
+    assert H.status(f.setReal, s.refs("f_x"), [1.0]) == 3           # an output
+    assert H.status(f.setReal, [99], [1.0]) == 3                    # unknown value reference
+    assert H.status(f.getInteger, s.refs("f_x")) == 3               # wrong type
+    assert H.status(f.getDirectionalDerivative, s.refs("f_x"), s.refs("u_x"), [1.0]) == 3
     assert all(st == 3 for st, _ in s.log)                          # every failure logged as an error
     n_err = len(s.log)
     s.set(u_x=0.1)
     f.doStep(0.0, 0.01)                                              # still usable
     assert s.get("f_x", "mu") == [-2.0, 0.5]
     f.terminate()
-    assert _status(f.doStep, 0.01, 0.01) == 3
+    assert H.status(f.doStep, 0.01, 0.01) == 3
     f.reset()                                                        # back to instantiated, defaults
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
@@ -265,7 +249,7 @@ def _drive(s, xs, t0=0.0):
 @pytest.mark.parametrize("k", [K_ISO, K_ANISO], ids=["iso", "aniso"])
 def test_state_bytes_cross_builds(nat, src, dst, k):
     xs = 0.4 * np.sin(np.linspace(0.0, 7.0, 60))
-    a = _initialized(nat[src], f0_x=1.0, **k)
+    a = H.initialized(nat[src], f0_x=1.0, **k)
     _drive(a, xs[:30])
     a.set(u_x=0.05, u_y=0.02)                 # current inputs are part of the state
     state = a.fmu.getFMUstate()
@@ -312,7 +296,7 @@ def test_state_taken_in_initialization_mode(nat):
 
 
 def test_rollback_repeats_the_step(nat):
-    s = _initialized(nat["contact"], **K_ANISO)
+    s = H.initialized(nat["contact"], **K_ANISO)
     _drive(s, 0.3 * np.sin(np.linspace(0, 3, 20)))
     st = s.fmu.getFMUstate()
     first = _drive(s, [0.4, 0.1, -0.3], 0.2)
@@ -324,7 +308,7 @@ def test_rollback_repeats_the_step(nat):
 
 def test_version_1_state_is_read_as_relaxed_start(nat):
     vals = [0.1, 0.0, 2.0, 0.0, 0.0, 0.0, 2.5, 0.1, 0.0, 5.0, 20.0, 0.0, 20.0, 0.5, 1.0, 0.3]
-    s = _initialized(nat["contact"])
+    s = H.initialized(nat["contact"])
     st = s.fmu.deSerializeFMUstate(_encode(b"FC2D", 1, vals))
     s.fmu.setFMUstate(st)
     s.fmu.freeFMUstate(st)
@@ -351,14 +335,14 @@ def _good_bytes(s):
     (lambda d: _encode(b"FC2D", 2, (math.nan,) + struct.unpack("<18d", d[16:-4])[1:]), "non-finite"),
 ])
 def test_corrupt_state_bytes_are_rejected(nat, corrupt, words):
-    s = _initialized(nat["contact"])
+    s = H.initialized(nat["contact"])
     _drive(s, [0.1, 0.2, 0.3])
     before = H.contact_outputs(s)
     data = corrupt(_good_bytes(s))
     from fmpy.fmi2 import fmi2FMUstate
 
     st = fmi2FMUstate()
-    assert _status(s.fmu.deSerializeFMUstate, data, st) == 3
+    assert H.status(s.fmu.deSerializeFMUstate, data, st) == 3
     assert s.log[-1][0] == 3 and "rejected the bytes" in s.log[-1][1] and words in s.log[-1][1], s.log[-1]
     assert H.contact_outputs(s) == before                          # nothing loaded
     s.set(u_x=0.25)
@@ -367,11 +351,11 @@ def test_corrupt_state_bytes_are_rejected(nat, corrupt, words):
 
 
 def test_many_rejected_deserializations_in_a_row(nat):
-    s = _initialized(nat["contact"])
+    s = H.initialized(nat["contact"])
     from fmpy.fmi2 import fmi2FMUstate
 
     for _ in range(200):
-        assert _status(s.fmu.deSerializeFMUstate, b"garbage", fmi2FMUstate()) == 3
+        assert H.status(s.fmu.deSerializeFMUstate, b"garbage", fmi2FMUstate()) == 3
     s.set(u_x=0.01)
     s.fmu.doStep(0.0, 0.01)
     assert s.get("f_x") == [pytest.approx(-0.2, rel=1e-15)]

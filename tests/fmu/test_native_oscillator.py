@@ -22,7 +22,6 @@ import numpy as np
 import pytest
 
 pytest.importorskip("ziglang")
-from fmpy.fmi1 import FMICallException  # noqa: E402
 
 from _support.native import harness  # noqa: E402
 
@@ -81,13 +80,6 @@ def test_long_steps(nat, model):
     assert H.max_rel(python, native) <= TOL
 
 
-def _status(call, *args):
-    try:
-        call(*args)
-    except FMICallException as exc:
-        return exc.status
-    return 0
-
 
 def _rules():
     b = H.load_build()
@@ -105,7 +97,7 @@ def test_parameter_rules_match_the_pythonfmu_slave(nat, key, name, rule):
         s.fmu.setupExperiment(startTime=0.0)
         s.fmu.enterInitializationMode()
         s.set(**{name: bad})
-        status = _status(s.fmu.exitInitializationMode)
+        status = H.status(s.fmu.exitInitializationMode)
         assert status == (expect or status) and status >= 3, (build, status)
         assert any(f"`{name}`" in m for _, m in s.log), s.log
         s.close()
@@ -117,14 +109,6 @@ def test_parameter_rules_match_the_pythonfmu_slave(nat, key, name, rule):
     s.fmu.exitInitializationMode()
     s.close()
 
-
-def _initialized(path, **params):
-    s = H.Slave(path)
-    s.fmu.setupExperiment(startTime=0.0)
-    s.fmu.enterInitializationMode()
-    s.set(**params)
-    s.fmu.exitInitializationMode()
-    return s
 
 
 def _drive(s, fs, t0=0.0, h=0.004):
@@ -141,14 +125,14 @@ def _drive(s, fs, t0=0.0, h=0.004):
 def test_nonfinite_input_is_an_error_and_leaves_the_state(nat, key, name):
     params = MODELS[key][0]
     fs = 0.3 * np.sin(np.linspace(0.0, 4.0, 30))
-    ref = _initialized(nat[key], **params)
-    s = _initialized(nat[key], **params)
+    ref = H.initialized(nat[key], **params)
+    s = H.initialized(nat[key], **params)
     _drive(ref, fs[:10])
     _drive(s, fs[:10])
     s.set(**{name: math.nan})
-    assert _status(s.fmu.doStep, 0.04, 0.004) == 3
+    assert H.status(s.fmu.doStep, 0.04, 0.004) == 3
     assert f"input `{name}` must be finite" in s.log[-1][1]
-    assert _status(s.fmu.doStep, 0.04, -1.0) == 3
+    assert H.status(s.fmu.doStep, 0.04, -1.0) == 3
     assert np.array_equal(_drive(s, fs[10:], 0.04), _drive(ref, fs[10:], 0.04))
     s.close()
     ref.close()
@@ -160,11 +144,11 @@ def test_step_away_from_the_fmu_time_is_an_error_and_changes_nothing(nat, model,
     excitation is ``Q cos(2 pi f t + alpha)``).  Now ``fmi2Error``, ``fmi2LastSuccessfulTime``
     stays, and the run goes on bit for bit as one without the call."""
     fs = 0.3 * np.sin(np.linspace(0.0, 4.0, 30))
-    ref = _initialized(nat[model], **MODELS[model][0])
-    s = _initialized(nat[model], **MODELS[model][0])
+    ref = H.initialized(nat[model], **MODELS[model][0])
+    s = H.initialized(nat[model], **MODELS[model][0])
     _drive(ref, fs[:10])
     _drive(s, fs[:10])
-    assert _status(s.fmu.doStep, t, 0.004) == 3
+    assert H.status(s.fmu.doStep, t, 0.004) == 3
     words = "must be finite" if not math.isfinite(t) else "must be the FMU time 0.04"
     assert "`currentCommunicationPoint` " + words in s.log[-1][1] and "unchanged" in s.log[-1][1], s.log
     assert s.fmu.getRealStatus(2) == ref.fmu.getRealStatus(2)     # fmi2LastSuccessfulTime
@@ -177,13 +161,13 @@ def test_step_away_from_the_fmu_time_is_an_error_and_changes_nothing(nat, model,
 def test_state_bytes_cross_builds(nat, model, src, dst):
     src, dst = src + model, dst + model
     fs = 0.3 * np.sin(np.linspace(0.0, 6.0, 80))
-    a = _initialized(nat[src], **MODELS[model][0])
+    a = H.initialized(nat[src], **MODELS[model][0])
     _drive(a, fs[:40])
     a.set(f_x=0.7, f_y=0.1)
     st = a.fmu.getFMUstate()
     data = a.fmu.serializeFMUstate(st)
     a.fmu.freeFMUstate(st)
-    b = _initialized(nat[dst])
+    b = H.initialized(nat[dst])
     st = b.fmu.deSerializeFMUstate(data)
     b.fmu.setFMUstate(st)
     b.fmu.freeFMUstate(st)
@@ -220,7 +204,7 @@ def test_corrupt_state_is_rejected(nat, model, change, words):
     """The state: z (4), time, the previous input (d) and step, has_previous, initialized, the
     inputs (d), the parameters (m_1 first, input_hold last)."""
     tag, d = MODELS[model][2], len(MODELS[model][1])
-    s = _initialized(nat[model])
+    s = H.initialized(nat[model])
     _drive(s, [0.1, 0.2])
     st = s.fmu.getFMUstate()
     data = s.fmu.serializeFMUstate(st)
@@ -231,7 +215,7 @@ def test_corrupt_state_is_rejected(nat, model, change, words):
 
     out = H.oscillator_io(s)[1]
     before = s.get(*out)
-    assert _status(s.fmu.deSerializeFMUstate, _encode(tag, 1, change(vals, d)), fmi2FMUstate()) == 3
+    assert H.status(s.fmu.deSerializeFMUstate, _encode(tag, 1, change(vals, d)), fmi2FMUstate()) == 3
     assert words.format(n=n) in s.log[-1][1], s.log[-1]
     assert s.get(*out) == before
     _drive(s, [0.3], 0.008)
