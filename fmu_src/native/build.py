@@ -24,8 +24,8 @@ How a binary is made (docs/native.md):
    start values) and the model's configuration (value references of its
    parameters, inputs, outputs, rules) go into a generated C header, ``model.h``;
 3. ``python -m ziglang cc`` compiles the C glue (``glue.c`` and the glue of
-   the model's kind: ``contact.c`` with the model's small message file
-   ``frictioncontact2d.c`` / ``frictioncontact3d.c``, or ``oscillator.c``) and
+   the model's kind: ``contact.c`` with the model's configuration header
+   ``frictioncontact2d.h`` / ``frictioncontact3d.h``, or ``oscillator.c``) and
    links it with the kernel object into a shared library per platform (Linux
    against glibc 2.17);
 4. ``modelDescription.xml`` is the pythonfmu build's (:mod:`fmu_src.builder`, built

@@ -254,7 +254,8 @@ static int check_state(int version, const double *vals, int n, double *s, char *
     int i, code;
     if (version < 1 || version > STATE_VERSION) {
         size_t k = (size_t)snprintf(msg, len, "FMU state format version %d is not supported (supported: [", version);
-        for (i = 1; i <= STATE_VERSION && k < len; i++) k += (size_t)snprintf(msg + k, len - k, i > 1 ? ", %d" : "%d", i);
+        for (i = 1; i <= STATE_VERSION && k < len; i++)
+            k += (size_t)snprintf(msg + k, len - k, i > 1 ? ", %d" : "%d", i);
         if (k < len) snprintf(msg + k, len - k, "])");
         return 1;
     }

@@ -1,4 +1,4 @@
-"""Native FrictionContact3D.fmu (fmu_src/native/frictioncontact3d.c + the Numba step kernels).
+"""Native FrictionContact3D.fmu (fmu_src/native/contact.c with frictioncontact3d.h + the Numba step kernels).
 
 Reference values: ``contact.Contact3D.simulate_path`` on the sampled path
 (1e-12 of each output's largest magnitude, as for the pythonfmu build in
