@@ -289,12 +289,19 @@ static fmi2Status set_values(Instance *inst, const char *fn, const fmi2ValueRefe
     return fmi2OK;
 }
 
+/* the checks of an fmi2Get<type> call, then the outputs brought up to date if asked for: 0 when
+ * `value` may be filled from inst->v, else 1 (logged) */
+static int get_values(Instance *inst, const char *fn, const fmi2ValueReference vr[], size_t nvr, const void *value,
+                      VarType type) {
+    if (bad_state(inst, fn, M_GET) || check_vrs(inst, fn, vr, nvr, value, type)) return 1;
+    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    return 0;
+}
+
 FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    if (bad_state(inst, "fmi2GetReal", M_GET) || check_vrs(inst, "fmi2GetReal", vr, nvr, value, T_REAL))
-        return fmi2Error;
-    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    if (get_values(inst, "fmi2GetReal", vr, nvr, value, T_REAL)) return fmi2Error;
     for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]];
     return fmi2OK;
 }
@@ -303,9 +310,7 @@ FMI2_Export fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference 
                                       fmi2Integer value[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    if (bad_state(inst, "fmi2GetInteger", M_GET) || check_vrs(inst, "fmi2GetInteger", vr, nvr, value, T_INTEGER))
-        return fmi2Error;
-    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    if (get_values(inst, "fmi2GetInteger", vr, nvr, value, T_INTEGER)) return fmi2Error;
     for (i = 0; i < nvr; i++) value[i] = (fmi2Integer)inst->v[vr[i]];
     return fmi2OK;
 }
@@ -314,9 +319,7 @@ FMI2_Export fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference 
                                       fmi2Boolean value[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    if (bad_state(inst, "fmi2GetBoolean", M_GET) || check_vrs(inst, "fmi2GetBoolean", vr, nvr, value, T_BOOLEAN))
-        return fmi2Error;
-    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    if (get_values(inst, "fmi2GetBoolean", vr, nvr, value, T_BOOLEAN)) return fmi2Error;
     for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]] != 0.0 ? fmi2True : fmi2False;
     return fmi2OK;
 }
