@@ -289,12 +289,19 @@ static fmi2Status set_values(Instance *inst, const char *fn, const fmi2ValueRefe
     return fmi2OK;
 }
 
+/* the checks of an fmi2Get<type> call, then the outputs brought up to date if asked for: 0 when
+ * `value` may be filled from inst->v, else 1 (logged) */
+static int get_values(Instance *inst, const char *fn, const fmi2ValueReference vr[], size_t nvr, const void *value,
+                      VarType type) {
+    if (bad_state(inst, fn, M_GET) || check_vrs(inst, fn, vr, nvr, value, type)) return 1;
+    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    return 0;
+}
+
 FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    if (bad_state(inst, "fmi2GetReal", M_GET) || check_vrs(inst, "fmi2GetReal", vr, nvr, value, T_REAL))
-        return fmi2Error;
-    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    if (get_values(inst, "fmi2GetReal", vr, nvr, value, T_REAL)) return fmi2Error;
     for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]];
     return fmi2OK;
 }
@@ -303,9 +310,7 @@ FMI2_Export fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference 
                                       fmi2Integer value[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    if (bad_state(inst, "fmi2GetInteger", M_GET) || check_vrs(inst, "fmi2GetInteger", vr, nvr, value, T_INTEGER))
-        return fmi2Error;
-    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    if (get_values(inst, "fmi2GetInteger", vr, nvr, value, T_INTEGER)) return fmi2Error;
     for (i = 0; i < nvr; i++) value[i] = (fmi2Integer)inst->v[vr[i]];
     return fmi2OK;
 }
@@ -314,9 +319,7 @@ FMI2_Export fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference 
                                       fmi2Boolean value[]) {
     Instance *inst = (Instance *)c;
     size_t i;
-    if (bad_state(inst, "fmi2GetBoolean", M_GET) || check_vrs(inst, "fmi2GetBoolean", vr, nvr, value, T_BOOLEAN))
-        return fmi2Error;
-    if (needs_outputs(vr, nvr)) MODEL.outputs(inst);
+    if (get_values(inst, "fmi2GetBoolean", vr, nvr, value, T_BOOLEAN)) return fmi2Error;
     for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]] != 0.0 ? fmi2True : fmi2False;
     return fmi2OK;
 }
@@ -389,23 +392,27 @@ static StateCopy *as_copy(Instance *inst, const char *fn, fmi2FMUstate s) {
     return copy;
 }
 
+/* the copy `given` to overwrite (checked), or a new one if it is NULL; NULL (logged) if neither */
+static StateCopy *state_copy(Instance *inst, const char *fn, fmi2FMUstate given) {
+    StateCopy *copy;
+    if (given != NULL) return as_copy(inst, fn, given);
+    copy = (StateCopy *)calloc(1, sizeof(StateCopy));
+    if (copy == NULL) {
+        glue_log(inst, fmi2Error, "%s: out of memory", fn);
+        return NULL;
+    }
+    copy->magic = STATE_MAGIC;
+    copy->n = MODEL.state_len;
+    return copy;
+}
+
 FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     StateCopy *copy;
     if (bad_state(inst, "fmi2GetFMUstate", ANY_STATE) || null_arg(inst, "fmi2GetFMUstate", FMUstate, "FMUstate"))
         return fmi2Error;
-    if (*FMUstate != NULL) {
-        copy = as_copy(inst, "fmi2GetFMUstate", *FMUstate);
-        if (copy == NULL) return fmi2Error;
-    } else {
-        copy = (StateCopy *)calloc(1, sizeof(StateCopy));
-        if (copy == NULL) {
-            glue_log(inst, fmi2Error, "fmi2GetFMUstate: out of memory");
-            return fmi2Error;
-        }
-        copy->magic = STATE_MAGIC;
-        copy->n = MODEL.state_len;
-    }
+    copy = state_copy(inst, "fmi2GetFMUstate", *FMUstate);
+    if (copy == NULL) return fmi2Error;
     MODEL.get_state(inst, copy->vals);
     copy->fmi_state = inst->state;
     *FMUstate = copy;
@@ -576,18 +583,8 @@ FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte s
         glue_log(inst, fmi2Error, "fmi2DeSerializeFMUstate rejected the bytes: %s", msg);
         return fmi2Error;
     }
-    if (*FMUstate != NULL) {
-        copy = as_copy(inst, "fmi2DeSerializeFMUstate", *FMUstate);
-        if (copy == NULL) return fmi2Error;
-    } else {
-        copy = (StateCopy *)calloc(1, sizeof(StateCopy));
-        if (copy == NULL) {
-            glue_log(inst, fmi2Error, "fmi2DeSerializeFMUstate: out of memory");
-            return fmi2Error;
-        }
-        copy->magic = STATE_MAGIC;
-        copy->n = MODEL.state_len;
-    }
+    copy = state_copy(inst, "fmi2DeSerializeFMUstate", *FMUstate);
+    if (copy == NULL) return fmi2Error;
     memcpy(copy->vals, vals, sizeof(double) * (size_t)MODEL.state_len);
     copy->fmi_state = 0;
     *FMUstate = copy;
@@ -665,55 +662,42 @@ FMI2_Export fmi2Status fmi2CancelStep(fmi2Component c) {
     return fmi2Error;
 }
 
-static fmi2Status status_query(Instance *inst, const char *fn, const fmi2StatusKind s, const void *value) {
-    if (bad_state(inst, fn, M_STATUS) || null_arg(inst, fn, value, "value")) return fmi2Error;
-    (void)s;
-    return fmi2OK;
+/* the checks of an fmi2Get*Status call: 0 if `s` is `kind`, the one status kind the call
+ * provides (-1: none), else 1 with a logged message */
+static int status_query(Instance *inst, const char *fn, const fmi2StatusKind s, const void *value, int kind) {
+    if (bad_state(inst, fn, M_STATUS) || null_arg(inst, fn, value, "value")) return 1;
+    if ((int)s != kind) {
+        glue_log(inst, fmi2Error, "%s: status kind %d is not available", fn, (int)s);
+        return 1;
+    }
+    return 0;
 }
 
 FMI2_Export fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetStatus", s, value)) return fmi2Error;
-    if (s != fmi2DoStepStatus) {
-        glue_log(inst, fmi2Error, "fmi2GetStatus: status kind %d is not available", (int)s);
-        return fmi2Error;
-    }
+    if (status_query((Instance *)c, "fmi2GetStatus", s, value, fmi2DoStepStatus)) return fmi2Error;
     *value = fmi2OK;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
     Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetRealStatus", s, value)) return fmi2Error;
-    if (s != fmi2LastSuccessfulTime) {
-        glue_log(inst, fmi2Error, "fmi2GetRealStatus: status kind %d is not available", (int)s);
-        return fmi2Error;
-    }
+    if (status_query(inst, "fmi2GetRealStatus", s, value, fmi2LastSuccessfulTime)) return fmi2Error;
     *value = inst->time;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetIntegerStatus", s, value)) return fmi2Error;
-    glue_log(inst, fmi2Error, "fmi2GetIntegerStatus: status kind %d is not available", (int)s);
+    status_query((Instance *)c, "fmi2GetIntegerStatus", s, value, -1);
     return fmi2Error;
 }
 
 FMI2_Export fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetBooleanStatus", s, value)) return fmi2Error;
-    if (s != fmi2Terminated) {
-        glue_log(inst, fmi2Error, "fmi2GetBooleanStatus: status kind %d is not available", (int)s);
-        return fmi2Error;
-    }
+    if (status_query((Instance *)c, "fmi2GetBooleanStatus", s, value, fmi2Terminated)) return fmi2Error;
     *value = fmi2False;
     return fmi2OK;
 }
 
 FMI2_Export fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
-    Instance *inst = (Instance *)c;
-    if (status_query(inst, "fmi2GetStringStatus", s, value)) return fmi2Error;
-    glue_log(inst, fmi2Error, "fmi2GetStringStatus: status kind %d is not available", (int)s);
+    status_query((Instance *)c, "fmi2GetStringStatus", s, value, -1);
     return fmi2Error;
 }

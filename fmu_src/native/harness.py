@@ -6,7 +6,8 @@
   (``$FRICTIONFMU_NATIVE_CACHE``, default ``~/.cache/frictionfmu/native-build``),
   so reruns take no build time.
 * :class:`Slave`: an fmpy ``FMU2Slave`` with value references by name and
-  the log captured; :func:`run_contact`, :func:`run_oscillator`: a path
+  the log captured (:func:`initialized`: one set up and initialized;
+  :func:`status`: the status code of a call); :func:`run_contact`, :func:`run_oscillator`: a path
   through one FMU, outputs at every communication point.
 * :func:`compile_host`, :func:`extracted`: the C host of ``host/host.c`` and
   FMUs unpacked for it.
@@ -138,6 +139,27 @@ class Slave:
         release_callbacks(self._keep)
 
 
+def status(call, *args) -> int:
+    """The status of ``call(*args)`` (an fmpy FMU call): 0, or that of the ``FMICallException`` it raised."""
+    from fmpy.fmi1 import FMICallException  # lazy: fmpy
+
+    try:
+        call(*args)
+    except FMICallException as exc:
+        return exc.status
+    return 0
+
+
+def initialized(path, **params) -> Slave:
+    """A :class:`Slave` of ``path`` set up at time 0 with ``params`` and initialized."""
+    s = Slave(path)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.set(**params)
+    s.fmu.exitInitializationMode()
+    return s
+
+
 CONTACT_OUT = ("f_x", "f_y", "dissipated_energy", "w_x", "w_y")
 OSC_OUT = ("x", "y", "v_x", "v_y")
 
@@ -173,21 +195,28 @@ def run_contact(path, u, h, params=None, normal_load=None, slave=None) -> np.nda
     return np.array(out, dtype=float)
 
 
+def oscillator_io(s: Slave) -> tuple:
+    """``(inputs, outputs)`` of an oscillator FMU: ``(f_x, f_y[, f_z])``, ``(x, y[, z], v_x, v_y[, v_z])``."""
+    return tuple(tuple(v.name for v in s.md.modelVariables if v.causality == c) for c in ("input", "output"))
+
+
 def run_oscillator(path, f, h, params=None, hold: int = 1, slave=None) -> np.ndarray:
-    """Outputs (x, y, v_x, v_y) at the end of initialization and after each step ``h[i]`` with input ``f[i]``."""
+    """Outputs (x, y[, z], v_x, v_y[, v_z]) at the end of initialization and after each step ``h[i]``
+    with input ``f[i]`` (``(f_x, f_y[, f_z])``: ModalOscillator2DOF or ModalOscillator3D)."""
     s = slave or Slave(path, "oscillator")
+    inputs, outputs = oscillator_io(s)
     try:
         s.fmu.setupExperiment(startTime=0.0)
         s.fmu.enterInitializationMode()
         s.set(**dict(params or {}, input_hold=hold))
         s.fmu.exitInitializationMode()
-        out = [s.get(*OSC_OUT)]
+        out = [s.get(*outputs)]
         t = 0.0
         for i in range(len(h)):
-            s.set(f_x=f[i][0], f_y=f[i][1])
+            s.set(**dict(zip(inputs, f[i])))
             s.fmu.doStep(t, h[i])
             t += h[i]
-            out.append(s.get(*OSC_OUT))
+            out.append(s.get(*outputs))
     finally:
         if slave is None:
             s.close()
