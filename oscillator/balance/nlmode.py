@@ -51,101 +51,24 @@ from typing import Any, Callable, List, Optional
 
 import numpy as np
 
-from contact._law_jac_kernels import FREE, ISO, STUCK
+from contact._law_jac_kernels import FREE, STUCK
 from contact.validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, resolve_contacts
 from ..model.system import ModalSystem
 from .mhb_problem import contact_shapes, linear_contact_stiffness, modal_scales, modal_stiffness
 from .aft import AFT, ISO3, unpack_harmonics
-from ._hb_kernels import hb_axes, hb_force
 from .continuation import trace_branch
-from .describing import REGIMES, DFProvider, default_provider
+from .describing import DFProvider
+from .df_forces import DFForces
 from .frf import check_mhb_memory, cycle_energy
+from .orbit_energy import orbit_energy
 
 __all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode",
            "stuck_mode"]
 
 #: the contact-force evaluations of :func:`nonlinear_mode`
 METHODS = ("aft", "df")
-
-
-class DFForces:
-    """The single-term contact forces by the describing functions, with the interface of
-    :class:`oscillator.balance.aft.AFT` at ``H = 1`` (``method="df"`` of :func:`nonlinear_mode`).
-
-    Each 2D contact (isotropic ``k``, constant normal load) gives the fundamental
-    ``F = mu n F_bar(k U / (mu n))`` of eq. (16) by the provider's describing functions
-    (:func:`oscillator.balance._hb_kernels.hb_force`, the single-term balance's), and no
-    mean force (the stuck describing-function convention).  Layout as the AFT's:
-    ``fhat`` (C, 2, 3), ``dF`` (C, 6, 6) over ``[U_0, Re U_1, Im U_1]`` per coordinate.
-    """
-
-    #: the AFT index of the hb_force unknowns (Re X, Re Y, Im X, Im Y)
-    _IDX = (1, 4, 2, 5)
-
-    def __init__(self, contacts: List[ModalContact], provider: Optional[DFProvider] = None):
-        C = len(contacts)
-        self.contacts = contacts
-        self.provider = default_provider(provider)
-        self.C, self.d, self.H, self.M, self.S = C, 2, 1, 3, 0
-        self.kind = np.empty(C, dtype=np.int64)
-        self.us = np.ones(2 * C)
-        self.slip = np.zeros(C)
-        self.k = np.zeros(C)
-        for c, ct in enumerate(contacts):
-            if ct.is_3d or not ct.isotropic or not ct.constant_load:
-                raise FrictionInputError(
-                    f"`method` 'df' needs 2D contacts with an isotropic k and a constant normal load, "
-                    f"`contacts[{c}]` is not (use method='aft')")
-            self.k[c] = float(ct.k[0, 0])
-            if ct.stuck:
-                self.kind[c] = STUCK
-            elif ct.mean_load * ct.mu <= 0.0:
-                self.kind[c] = FREE
-            else:
-                self.kind[c] = ISO
-                self.slip[c] = ct.mu * ct.mean_load
-                self.us[2 * c:2 * c + 2] = self.k[c] / self.slip[c]
-        self.fhat = np.zeros((C, 2, 3))
-        self.dF = np.zeros((C, 6, 6))
-        self.codes = np.zeros(C, dtype=np.int64)
-        self._F = np.zeros(2, dtype=complex)
-        self._dF = np.zeros((4, 4))
-
-    def __call__(self, U: np.ndarray, want_jac: bool = True):
-        """``U`` (C, 2, 3) [m] -> ``fhat`` (C, 2, 3) [N], ``dF`` (C, 6, 6) (internal buffers)."""
-        idx = self._IDX
-        self.fhat[:] = 0.0
-        self.dF[:] = 0.0
-        for c in range(self.C):
-            if self.kind[c] == FREE:
-                continue
-            if self.kind[c] == STUCK:
-                self.fhat[c, :, 1:] = self.k[c] * U[c, :, 1:]
-                for i in idx:
-                    self.dF[c, i, i] = self.k[c]
-                continue
-            us = self.us[2 * c]
-            xb = us * np.array([U[c, 0, 1], U[c, 1, 1], U[c, 0, 2], U[c, 1, 2]])
-            a, b = hb_axes(xb)
-            vals, da, db = self.provider.scalar(a, b)
-            hb_force(xb, vals, da, db, self._F, self._dF)
-            self.codes[c] = int(self.provider.regime_codes(np.array([a]), np.array([b]))[0])
-            F = self.slip[c] * self._F
-            self.fhat[c, 0, 1], self.fhat[c, 0, 2] = F[0].real, F[0].imag
-            self.fhat[c, 1, 1], self.fhat[c, 1, 2] = F[1].real, F[1].imag
-            for i in range(4):
-                for j in range(4):
-                    self.dF[c, idx[i], idx[j]] = self.k[c] * self._dF[i, j]
-        return self.fhat, self.dF
-
-    def regimes(self) -> List[str]:
-        return ["free" if self.kind[c] == FREE else "stuck" if self.kind[c] == STUCK else REGIMES[self.codes[c]]
-                for c in range(self.C)]
-
-    def open_fraction(self) -> np.ndarray:
-        return np.zeros(self.C)
 
 
 @dataclass
@@ -174,6 +97,17 @@ class NonlinearModePoint:
         Per contact the fraction of the period it is open (3D), None for 2D contacts.
     residual, iterations, success
         Newton's (the residual dimensionless, as the forced balance).
+    mechanical_energy : float
+        Cycle mean of the mechanical energy of the motion [J]: kinetic and modal strain energy,
+        the contacts' tangential springs ``f^T k^-1 f / 2`` and the 3D normal springs
+        ``int_0^u_z (n - n0) du_z`` (:meth:`EPMCProblem.mechanical_energy`).
+    decay_damping_ratio : float
+        The damping ratio of the free decay through this point,
+        ``D_E = energy_per_cycle / (2 pi dE/d(ln a))`` with ``E`` the mechanical energy and the
+        derivative along the backbone: the slow-flow energy balance ``dE/dt = -P`` of a free
+        motion on the nonlinear mode gives ``-d(ln a)/dt = omega D_E``.  It is ``D`` when ``E``
+        grows as ``a^2`` with twice the mean kinetic energy, a linear mode; a contact that
+        opens or modes moving along with ``q_K`` make them differ (``docs/nlmode.md``).
     """
 
     modal_amplitude: float
@@ -191,6 +125,8 @@ class NonlinearModePoint:
     residual: float
     iterations: int
     success: bool
+    mechanical_energy: float = math.nan
+    decay_damping_ratio: float = math.nan
 
     def to_dict(self) -> dict:
         """JSON-ready fields (complex harmonics as ``[re, im]`` pairs)."""
@@ -203,6 +139,7 @@ class NonlinearModePoint:
             "contact_regimes": list(self.contact_regimes),
             "open_fraction": list(self.open_fraction),
             "residual": self.residual, "iterations": self.iterations, "success": self.success,
+            "mechanical_energy": self.mechanical_energy, "decay_damping_ratio": self.decay_damping_ratio,
         }
 
 
@@ -260,6 +197,10 @@ class NonlinearMode:
     @property
     def energy_per_cycle(self) -> np.ndarray:
         return np.array([p.energy_per_cycle for p in self.points])
+
+    @property
+    def decay_damping_ratio(self) -> np.ndarray:
+        return np.array([p.decay_damping_ratio for p in self.points])
 
 
 class EPMCProblem:
@@ -388,11 +329,18 @@ class EPMCProblem:
         return modal_stiffness(self.Phi, self.PhiT, dF, self.d)
 
     # ------------------------------------------------------------ results
-    def point(self, x: np.ndarray, residual: float, iterations: int, success: bool) -> NonlinearModePoint:
+    def point(self, x: np.ndarray, residual: float, iterations: int, success: bool,
+              direction: Optional[np.ndarray] = None) -> NonlinearModePoint:
+        """The backbone point at ``x``; ``direction`` its tangent ``dx/d(ln a)`` (None: solved
+        from the Jacobian at ``x``) for :attr:`NonlinearModePoint.decay_damping_ratio`."""
         q, om, xi, a = self.unpack(x)
         H, M, P = self.H, self.M, self.P
         U = (self.PhiT @ q).reshape(self.C, self.d, M)
-        fhat, _ = self.aft(U, want_jac=False)
+        if direction is None:
+            J = self(x)[1]
+            direction = np.append(np.linalg.solve(J[:, :self.n], -J[:, self.n]), 1.0)
+        slope = self.energy_slope(x, direction)
+        energy, fhat = self._energy(x)  # the AFT at x: the regimes and open fraction below
         regimes = self.aft.regimes()
         opened = self.aft.open_fraction()
         qh = unpack_harmonics(q, H)                                   # (H+1, N)
@@ -409,7 +357,36 @@ class EPMCProblem:
             energy_per_cycle=e_tot, friction_energy_per_cycle=e_fric, modal_harmonics=qh,
             harmonics=Uh, force_harmonics=Fh, harmonic_content=content, contact_regimes=regimes,
             open_fraction=[float(opened[c]) if self.aft.kind[c] == ISO3 else None for c in range(self.C)],
-            residual=float(residual), iterations=int(iterations), success=bool(success))
+            residual=float(residual), iterations=int(iterations), success=bool(success),
+            mechanical_energy=energy, decay_damping_ratio=e_tot / (2.0 * math.pi * slope))
+
+    def mechanical_energy(self, x: np.ndarray) -> float:
+        """Cycle mean of the mechanical energy [J] of the orbit ``x``.
+
+        Kinetic ``m_r q_r'^2 / 2`` and modal strain ``m_r omega_r^2 q_r^2 / 2`` energy, per contact
+        the tangential spring's ``f^T k^-1 f / 2`` (the Jenkins element's stored energy) and, 3D,
+        the normal spring's ``int_0^u_z (max(0, n0 + kn s) - n0) ds`` (the structure feels
+        ``n - n0``), at the AFT's ``S`` samples with its force samples (the describing
+        functions: 64 samples of their fundamental).
+        """
+        return self._energy(x)[0]
+
+    def _energy(self, x: np.ndarray):
+        """(:meth:`mechanical_energy`, the contact force harmonics ``fhat`` (C, d, M) at ``x``)."""
+        q, om, _, _ = self.unpack(x)
+        aft = self.aft
+        fhat, _ = aft((self.PhiT @ q).reshape(self.C, self.d, self.M), want_jac=False)
+        fs = aft.fout if isinstance(aft, AFT) else None
+        return orbit_energy(q, om, self.mass, self.wr, self.PhiT, self.contacts, aft.kind, fhat, fs), fhat.copy()
+
+    def energy_slope(self, x: np.ndarray, direction: np.ndarray, eps: float = 1e-4) -> float:
+        """``dE/d(ln a)`` [J] along the backbone at ``x``: central differences of
+        :meth:`mechanical_energy` over ``x +- eps direction`` (error ``O(eps^2)``), ``direction``
+        the tangent ``dx/d(ln a)`` (last entry 1; nan at a fold of ``a``)."""
+        if not np.all(np.isfinite(direction)):
+            return math.nan
+        return (self.mechanical_energy(x + eps * direction) - self.mechanical_energy(x - eps * direction)) / (
+            2.0 * eps)
 
     def stick_amplitude(self) -> float:
         """A modal amplitude deep in stick: 1e-3 of the smallest slip amplitude ``mu n / (k |u|)``
@@ -544,7 +521,9 @@ def nonlinear_mode(system: ModalSystem, mode: int, amplitudes, *, contacts: Any 
         j = wanted.get(bp.grid_index) if bp.on_grid else None
         if j is not None and j not in seen:
             seen.add(j)
-            pt = prob.point(bp.x, bp.residual, bp.iterations, True)
+            z = bp.sigma * bp.t  # the tangent in x
+            pt = prob.point(bp.x, bp.residual, bp.iterations, True,
+                            z / z[-1] if z[-1] != 0 else np.full(z.size, math.nan))
             pt.modal_amplitude = float(amps[j])  # exp(log a) to the last bit
             pts.append(pt)
     pts.sort(key=lambda p: p.modal_amplitude)
