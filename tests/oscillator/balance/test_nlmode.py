@@ -17,6 +17,7 @@ from oscillator.model import ModalSystem
 from oscillator.model.contacts import resolve_contacts
 from oscillator.model.examples import example_path
 from oscillator.timeint import time_integrate_contacts
+from oscillator.timeint.contacts import contacts_initial_state
 
 
 @pytest.fixture(scope="module")
@@ -81,6 +82,25 @@ def test_stuck_limit_is_the_stuck_linear_mode(table1, backbone0):
     assert backbone0.linear_freq_hz == pytest.approx(f_st, rel=1e-12)
     assert p.damping_ratio == pytest.approx(0.02 * 0.9 / f_st, rel=1e-10)
     assert p.friction_energy_per_cycle == pytest.approx(0.0, abs=1e-12 * p.energy_per_cycle)
+
+
+def test_decay_damping_ratio(table1, backbone0):
+    # stuck (a linear mode): E = m omega^2 a^2 / 2 (rounding and eps^2 = 1e-8 of the central
+    # difference), D_E = D; in slip D_E > D (E grows slower than a^2 with the slider's
+    # stored energy capped; measured +0.01 % at a = 20, +34 % at 0.09) and dE/d(ln a) from
+    # the continuation's tangent is that of the energies of the points (central differences
+    # of ln E on the grid, step 0.1 in ln a: measured within 1e-4 above a = 1)
+    om = 2 * math.pi * backbone0.freq_hz
+    E = np.array([p.mechanical_energy for p in backbone0.points])
+    a, D, DE = backbone0.modal_amplitude, backbone0.damping_ratio, backbone0.decay_damping_ratio
+    st = [p.contact_regimes == ["stuck"] for p in backbone0.points]
+    assert np.allclose(E[st], 0.5 * om[st] ** 2 * a[st] ** 2, rtol=1e-9)
+    assert np.allclose(DE[st], D[st], rtol=1e-6)
+    assert np.all(DE[~np.array(st)] > D[~np.array(st)])
+    la = np.log(a)
+    fd = backbone0.energy_per_cycle / (2 * math.pi * E * np.gradient(np.log(E), la))  # ln E: ~linear
+    big = a > 1.0
+    assert np.max(np.abs(fd[big][1:-1] / DE[big][1:-1] - 1)) <= 5e-4
 
 
 def test_points_at_the_requested_amplitudes(backbone0):
@@ -177,7 +197,8 @@ def test_forced_peaks_lie_on_the_backbone_3d(table1_3d, force):
 
 # ----------------------------------------------- backbone vs free decay (TI)
 def _half_ranges(t, y):
-    """(time of each maximum, half the range to the next minimum) by parabolic interpolation."""
+    """(time of each maximum, half the range to the next minimum) by parabolic interpolation:
+    the range removes the offset a slipped (then stuck) contact leaves and the mean of a 3D one."""
     dt = t[1] - t[0]
 
     def ext(z):
@@ -188,42 +209,85 @@ def _half_ranges(t, y):
 
     tx, vx = ext(y)
     tn, vn = ext(-y)
-    out = []
-    for tk, v in zip(tx, vx):
-        later = np.flatnonzero(tn > tk)
-        if later.size:
-            out.append((tk, 0.5 * (v + vn[later[0]])))
+    out = [(tk, 0.5 * (v + vn[np.flatnonzero(tn > tk)[0]])) for tk, v in zip(tx, vx) if np.any(tn > tk)]
     return np.array(out)
 
 
-@pytest.mark.parametrize("mode, a0", [(0, 5.0), (0, 15.0), (1, 5.0)])
-def test_free_decay_from_the_backbone_matches_it(table1, mode, a0):
-    # start on the backbone at a0 (H = 7), the artificial damping removed: the free decay of
-    # cycles 5 to 8 (the integrator's second period of 4 cycles), frequency and damping (log
-    # decrement of the half range) per cycle against the backbone at that amplitude.  Where
-    # D is light (2.4-4 %); from a0 = 2 the decay reaches D = 10-15 % by cycle 5 and an
-    # amplitude-dependent D is no longer defined per cycle (errors of 6-30 %).
-    bb = nonlinear_mode(table1, mode, [a0 / 30, a0], points=60, harmonics=7)
-    H = bb.harmonics
+def _slow_flow_cycle(la, om, D, l0):
+    """One cycle of the backbone's slow flow from ``ln a = l0``: ``d(ln a)/dt = -omega D``,
+    ``d(phase)/dt = omega sqrt(1 - D^2)`` (both exact for a linear mode), the backbone
+    interpolated linearly in ``ln a``; returns (period [s], decrement of ``ln a``)."""
+    lv = np.linspace(l0, l0 - 3.0, 30001)
+    w, Dl = np.interp(lv, la, om), np.interp(lv, la, D)
+    step = lv[0] - lv[1]
+
+    def cum(g):
+        return np.concatenate([[0.0], np.cumsum(0.5 * (g[1:] + g[:-1]) * step)])
+
+    tt, ph = cum(1.0 / (w * Dl)), cum(np.sqrt(1.0 - Dl ** 2) / Dl)
+    return float(np.interp(2 * math.pi, ph, tt)), float(l0 - np.interp(2 * math.pi, ph, lv))
+
+
+def _free_decay_errors(system, mode, a0, cycles):
+    """Free decay (``time_integrate_contacts``, no forcing) from the H = 7 backbone point at
+    ``a0``, the second window of ``cycles`` cycles (2048 steps per cycle): per cycle (maximum
+    to maximum of ``q_K``) the relative errors of the period and of the decrement of ``ln a``
+    against the backbone's slow flow with ``decay_damping_ratio`` and with ``damping_ratio``,
+    ``a`` from the half range of ``q_K`` through the backbone's half range."""
+    bb = nonlinear_mode(system, mode, [1e-3, a0], points=120, harmonics=7)
+    assert bb.success
     pt = bb.points[-1]
-    th = np.linspace(0, 2 * np.pi, 2048, endpoint=False)
-    E = np.exp(1j * np.outer(np.arange(H + 1), th))
+    E = np.exp(1j * np.outer(np.arange(8), np.linspace(0, 2 * np.pi, 4096, endpoint=False)))
     half = np.array([np.ptp(np.real(p.modal_harmonics[:, mode] @ E)) / 2 for p in bb.points])
-    free = dataclasses.replace(table1, force_amplitude=np.zeros(2))
-    r = time_integrate_contacts(free, None, pt.freq_hz / 4, steps_per_period=4096, min_periods=2,
-                                max_periods=2, tol=1e-300, initial=pt)
+    la, om = np.log(bb.modal_amplitude), 2 * math.pi * bb.freq_hz
+    free = dataclasses.replace(system, force_amplitude=np.zeros(system.n_modes))
+    f0, nper = pt.freq_hz / cycles, 2048 * cycles
+    # the backbone point at its own frequency (``initial=pt`` would place q(-h) at f0)
+    init = contacts_initial_state(free, resolve_contacts(free, None), pt, 2 * math.pi * pt.freq_hz,
+                                  1.0 / (f0 * nper))
+    r = time_integrate_contacts(free, None, f0, steps_per_period=nper, min_periods=2, max_periods=2,
+                                tol=1e-300, initial=init)
     R = _half_ranges(r.t, r.q[:, mode])
-    assert len(R) >= 3
-    for k in range(len(R) - 1):
-        am = math.sqrt(R[k, 1] * R[k + 1, 1])
-        dl = math.log(R[k, 1] / R[k + 1, 1])
-        f_ti, D_ti = 1.0 / (R[k + 1, 0] - R[k, 0]), dl / math.sqrt(4 * math.pi ** 2 + dl ** 2)
-        assert am < half[-1]  # inside the backbone's range
-        fb = np.interp(math.log(am), np.log(half), bb.freq_hz)
-        Db = np.interp(math.log(am), np.log(half), bb.damping_ratio)
-        # the issue's 1 %; measured: frequency 0.02-0.07 %, damping 0.04-0.52 %
-        assert abs(f_ti / fb - 1) <= 0.01
-        assert abs(D_ti / Db - 1) <= 0.01
+    lk = np.interp(np.log(R[:, 1]), np.log(half), la)
+    assert R.shape[0] >= 2 and lk[0] < la[-1]  # inside the backbone's range
+    out = []
+    for k in range(R.shape[0] - 1):
+        T, dl = R[k + 1, 0] - R[k, 0], lk[k] - lk[k + 1]
+        row = [math.exp(lk[k]), dl]
+        for D in (bb.decay_damping_ratio, bb.damping_ratio):
+            Tp, dp = _slow_flow_cycle(la, om, D, lk[k])
+            row += [T / Tp - 1, dl / dp - 1]
+        out.append(row)
+    return np.array(out)  # a, decrement, (period, decrement) errors with D_E, then with D
+
+
+@pytest.mark.parametrize("model, mode, a0, cycles", [
+    ("table1.json", 0, 15.0, 3), ("table1.json", 0, 5.0, 3), ("table1.json", 0, 2.5, 3),
+    ("table1.json", 0, 1.6, 3), ("table1.json", 1, 5.0, 4),
+    ("table1_3d.json", 1, 5.0, 4), ("table1_3d.json", 1, 2.0, 3), ("table1_3d.json", 0, 5.0, 3)])
+def test_free_decay_from_the_backbone_matches_it(model, mode, a0, cycles):
+    """The issue's check (1 %, H = 7), per cycle of the free decay against the backbone's slow
+    flow with its decay damping ratio ``D_E`` (the energy balance; ``docs/nlmode.md``).
+
+    The extraction itself: on a stuck (linear) decay it agrees to < 1e-5 (measured; the starts
+    below 0.5 on Table 1 mode 0 reach stick in the first window).  Measured errors of period /
+    decrement: Table 1 mode 0 from 15, 5, 2.5 (D_E = 2.3 - 5.6 %): 0.005 - 0.03 % / 0.01 -
+    0.14 %; from 1.6 (the cycle 0.38 -> 0.19, D_E = 11 %, the amplitude halves): 0.65 % /
+    0.70 %; mode 1 from 5: 0.01 % / 0.03 - 0.04 %; table1_3d mode 1 from 5 and 2: 0.05 -
+    0.08 % / 0.01 - 0.05 %, mode 0 from 5: 0.08 % / 0.14 %.  Beyond a decrement of about 0.7
+    per cycle (the amplitude more than halves) or across the stick limit the slow flow of a
+    periodic backbone no longer describes one cycle: Table 1 mode 0, the cycles 0.17 -> 0.05
+    (D = 19 %) 5 % / 4 % and 0.071 -> 0.034 (into stick) 4 % / 11 % off (docs/nlmode.md).
+    """
+    e = _free_decay_errors(ModalSystem.from_file(example_path(model)), mode, a0, cycles)
+    assert np.all(e[:, 1] <= 0.7)  # inside the stated bound
+    assert np.max(np.abs(e[:, 2:4])) <= 0.01
+    if model == "table1_3d.json" or a0 <= 2.5:
+        # EPMC's D = xi / (2 omega) is not the decay's there: on the 3D orbit twice the mean
+        # kinetic energy is 2 % above E (mode 0 moves along at the frequency of mode 1), in the
+        # stick-slip transition E(a) is far from a^2 growth; measured 2.5 - 3.5 % (3D),
+        # 1.9 % and 9 % (Table 1 from 2.5 and 1.6)
+        assert np.min(np.abs(e[:, 5])) > 0.015
 
 
 @settings(deadline=None, max_examples=8)
