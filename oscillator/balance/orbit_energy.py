@@ -7,6 +7,7 @@ Used by :mod:`oscillator.balance.nlmode` for the decay damping ratio of a backbo
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import List, Optional
 
 import numpy as np
@@ -47,18 +48,11 @@ def orbit_energy(q: np.ndarray, omega: float, mass: np.ndarray, omega_r: np.ndar
         The contact forces at ``S`` equally spaced samples of the period [N] (the AFT's ``fout``;
         3D: ``f_x, f_y, n``): the energy is averaged over these samples.
     """
-    N, M = q.shape
-    H = (M - 1) // 2
+    M = q.shape[1]
     C = len(contacts)
     d = PhiT.shape[0] // C if C else 2
     S = force_samples.shape[1] if force_samples is not None else 64
-    hs = np.arange(1, H + 1)
-    th = np.outer(2.0 * math.pi * np.arange(S) / S, hs)
-    T = np.empty((S, M))
-    Td = np.empty((S, M))  # d/dtheta of T's columns
-    T[:, 0], Td[:, 0] = 1.0, 0.0
-    T[:, 1::2], T[:, 2::2] = np.cos(th), -np.sin(th)
-    Td[:, 1::2], Td[:, 2::2] = -hs * np.sin(th), -hs * np.cos(th)
+    T, Td = _tables(S, (M - 1) // 2)
     qt = q @ T.T                                                      # (N, S)
     vt = omega * (q @ Td.T)
     e = 0.5 * np.sum(mass[:, None] * (vt ** 2 + (omega_r ** 2)[:, None] * qt ** 2), axis=0)
@@ -68,9 +62,25 @@ def orbit_energy(q: np.ndarray, omega: float, mass: np.ndarray, omega_r: np.ndar
         if kind[c] == FREE:
             continue
         ftan = ft[c, :, :2]
-        e += 0.5 * np.einsum("si,ij,sj->s", ftan, np.linalg.inv(ct.k), ftan)
+        e += 0.5 * np.sum((ftan @ np.linalg.inv(ct.k)) * ftan, axis=1)
         if kind[c] == ISO3:
             uz, n0, kn = ut[d * c + 2], ct.n0, ct.kn
             uo = -n0 / kn
             e += np.where(uz >= uo, 0.5 * kn * uz ** 2, 0.5 * kn * uo ** 2 - n0 * (uz - uo))
     return float(np.mean(e))
+
+
+@lru_cache(maxsize=16)
+def _tables(S: int, H: int):
+    """``T`` (S, 2H + 1): ``[1, cos h th, -sin h th, ...]`` at ``th = 2 pi j / S`` (the AFT's
+    synthesis), and ``Td``, its derivative in ``th`` (read-only, cached)."""
+    hs = np.arange(1, H + 1)
+    th = np.outer(2.0 * math.pi * np.arange(S) / S, hs)
+    T = np.empty((S, 2 * H + 1))
+    Td = np.empty((S, 2 * H + 1))
+    T[:, 0], Td[:, 0] = 1.0, 0.0
+    T[:, 1::2], T[:, 2::2] = np.cos(th), -np.sin(th)
+    Td[:, 1::2], Td[:, 2::2] = -hs * np.sin(th), -hs * np.cos(th)
+    T.flags.writeable = False
+    Td.flags.writeable = False
+    return T, Td

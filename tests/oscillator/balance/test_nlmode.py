@@ -283,10 +283,10 @@ def test_free_decay_from_the_backbone_matches_it(model, mode, a0, cycles):
     assert np.all(e[:, 1] <= 0.7)  # inside the stated bound
     assert np.max(np.abs(e[:, 2:4])) <= 0.01
     if model == "table1_3d.json" or a0 <= 2.5:
-        # EPMC's D = xi / (2 omega) is not the decay's there: on the 3D orbit twice the mean
-        # kinetic energy is 2 % above E (mode 0 moves along at the frequency of mode 1), in the
-        # stick-slip transition E(a) is far from a^2 growth; measured 2.5 - 3.5 % (3D),
-        # 1.9 % and 9 % (Table 1 from 2.5 and 1.6)
+        # EPMC's D = xi / (2 omega) is not the decay's there: D_E / D = 4 <T> / (dE/d ln a),
+        # 1 for a linear mode; on the 3D orbit 2 <T> / E = 1.02 (the contact's), in the
+        # stick-slip transition E(a) is far from a^2; measured 2.5 - 3.5 % (3D), 1.9 % and
+        # 9 % (Table 1 from 2.5 and 1.6)
         assert np.min(np.abs(e[:, 5])) > 0.015
 
 
