@@ -25,6 +25,14 @@ phase normalisation), plus ``omega`` and ``xi`` in their two slots.  The modal
 damping ratio is ``D = xi / (2 omega)``; ``xi`` injects per cycle the energy the
 viscous damping and the contacts dissipate.
 
+``D`` is the decay rate of the free motion for a linear mode (``-xi M q'`` is the
+``-2 sigma M p'`` of ``q = e^{-sigma t} p``), not with contacts: the free decay
+follows the slow-flow energy balance, ``-d(ln a)/dt = omega D_E`` with
+``D_E = E_diss / (2 pi dE/d(ln a))`` and ``E`` the orbit's mechanical energy
+(:func:`oscillator.balance.orbit_energy.orbit_energy`), reported per point as
+``decay_damping_ratio`` (measured against time integration: ``docs/nlmode.md``,
+"Damping of the free decay").
+
 Scaling (as :class:`oscillator.balance.mhb_problem.ModalMHBProblem`): ``x[r M + m]
 = s_r q[r, m]`` with ``s_r`` the power of two nearest the dimensionless contact
 displacement per unit ``q_r``; the residual of mode ``r`` is ``s_r R_r / k_r``,
