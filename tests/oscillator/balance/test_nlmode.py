@@ -101,6 +101,12 @@ def test_decay_damping_ratio(table1, backbone0):
     fd = backbone0.energy_per_cycle / (2 * math.pi * E * np.gradient(np.log(E), la))  # ln E: ~linear
     big = a > 1.0
     assert np.max(np.abs(fd[big][1:-1] / DE[big][1:-1] - 1)) <= 5e-4
+    # the tangent solved from the Jacobian (no continuation): the stuck linear mode is a solution
+    prob = EPMCProblem(table1, resolve_contacts(table1, None), 0, 3, 64)
+    x = prob.linear_x(1e-3)
+    p = prob.point(x, 0.0, 0, True)
+    assert p.decay_damping_ratio == pytest.approx(p.damping_ratio, rel=1e-6)
+    assert p.mechanical_energy == pytest.approx(0.5 * (2 * math.pi * p.freq_hz * 1e-3) ** 2, rel=1e-9)
 
 
 def test_points_at_the_requested_amplitudes(backbone0):
