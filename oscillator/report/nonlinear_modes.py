@@ -433,12 +433,15 @@ def plot_nonlinear_modes(st: NonlinearModesStudy):
     for m, ls in zip(st.backbones_3d, ("-", "--")):
         ax[2].semilogx(m.modal_amplitude, m.freq_hz, "k" + ls, lw=1.3, label=f"mode {m.mode + 1}")
         ax[3].semilogx(m.modal_amplitude, 100 * m.damping_ratio, "k" + ls, lw=1.3, label=f"mode {m.mode + 1}: D")
+        ax[3].semilogx(m.modal_amplitude, 100 * m.decay_damping_ratio, color="0.6", ls=ls, lw=1.0,
+                       label=f"mode {m.mode + 1}: D_E (free decay)")
         of = [p.open_fraction[0] or 0.0 for p in m.points]
         twin.semilogx(m.modal_amplitude, 100 * np.array(of), "C3" + ls, lw=1.3, label=f"mode {m.mode + 1}: open")
     ax[2].plot([], [], "ko", label=f"MHB peak, mode forced alone (F = {', '.join(f'{F:g}' for F in FORCES_3D)} N)")
     ax[2].set_title(f"3D benchmark (table1_3d.json): backbones (EPMC, H = {HARMONICS})", fontsize=10)
     ax[2].set_ylabel("frequency [Hz]")
-    ax[3].set_title("3D benchmark: damping ratio (black), open fraction (red)", fontsize=10)
+    ax[3].set_title("3D benchmark: damping ratio D (black), free decay's D_E (gray), open fraction (red)",
+                    fontsize=9)
     ax[3].set_ylabel("modal damping ratio [%]")
     twin.set_ylabel("open fraction of the period [%]", color="C3")
     twin.legend(fontsize=7, loc="center right")
@@ -520,5 +523,6 @@ def nonlinear_modes_section(st: NonlinearModesStudy) -> Section:
                            "with the forced peaks at their modal amplitude (filled: mode forced alone, "
                            "checked; open squares: Figure 8), and of the 3D benchmark with its multi-harmonic "
                            "forced peaks (each mode forced alone, checked) and the fraction of "
-                           "the period its contact is open (data: nonlinear_modes_backbones.csv, "
+                           "the period its contact is open; gray: the damping ratio a free decay shows, "
+                           "D_E = E_diss / (2 pi dE/d ln a) (docs/nlmode.md) (data: nonlinear_modes_backbones.csv, "
                            "nonlinear_modes_peaks.csv).")], tables)
