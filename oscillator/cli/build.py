@@ -10,7 +10,9 @@ from __future__ import annotations
 import time
 
 from contact.validation import check_scalar
-from contact.cli_common import Progress, add_json_flag, parse_real
+from contact.cli_common import Progress, parse_real
+
+from .common import subcommand
 
 __all__ = ["register"]
 
@@ -42,23 +44,21 @@ def _fmt(p: dict) -> str:
                      + [f"{p['message']} in {p['elapsed_s']:.1f} s"])
 
 
-def register(subparsers) -> None:
-    """Add ``build-fmu`` to the ``frictionfmu`` CLI."""
+@subcommand("build-fmu", handler=_cmd_build, format_text=_fmt,
+            help="build the FMUs and the SSP file (pythonfmu; --native: no Python at run time)",
+            description="Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu, "
+            "ModalOscillator3D.fmu, YangMenq2DOF.ssp and YangMenq2DOF3D.ssp into OUT (and, with --native, "
+            "the native FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu and "
+            "YangMenq2DOF.ssp into OUT/native; no native YangMenq2DOF3D.ssp, as the 3D oscillator is "
+            "pythonfmu only). YangMenq2DOF.ssp binds the paper's Table 1 with the given normal load and "
+            "frequency, YangMenq2DOF3D.ssp the 3D benchmark model (the example model table1_3d.json of `frictionfmu examples`) with "
+            "the given preload and frequency; the FMUs inside carry the same values as start values. "
+            "Progress (the file being built, done/total, elapsed) is shown on stderr.")
+def register(p) -> None:
+    """The options of ``build-fmu``: :func:`fmu_src.dist.add_arguments`'s."""
     from fmu_src import dist  # lazy: keeps `frictionfmu --help` from importing the build code
 
-    p = subparsers.add_parser(
-        "build-fmu", help="build the FMUs and the SSP file (pythonfmu; --native: no Python at run time)",
-        description="Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu, "
-        "ModalOscillator3D.fmu, YangMenq2DOF.ssp and YangMenq2DOF3D.ssp into OUT (and, with --native, "
-        "the native FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu and "
-        "YangMenq2DOF.ssp into OUT/native; no native YangMenq2DOF3D.ssp, as the 3D oscillator is "
-        "pythonfmu only). YangMenq2DOF.ssp binds the paper's Table 1 with the given normal load and "
-        "frequency, YangMenq2DOF3D.ssp the 3D benchmark model (the example model table1_3d.json of `frictionfmu examples`) with "
-        "the given preload and frequency; the FMUs inside carry the same values as start values. "
-        "Progress (the file being built, done/total, elapsed) is shown on stderr.")
     dist.add_arguments(p, default_out="dist")
     for action in p._actions:                    # numbers as the other subcommands parse them
         if action.dest in ("normal_load", "frequency", "preload"):
             action.type = parse_real
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_build, format_text=_fmt, func=_cmd_build)

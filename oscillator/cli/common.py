@@ -1,16 +1,40 @@
-"""Argument types of the oscillator subcommands, on top of :mod:`contact.cli_common`.
+"""The oscillator subcommands' shared pieces, on top of :mod:`contact.cli_common`.
 
-:func:`parse_normal_load` (a number or ``stuck``) and :func:`parse_stiffness` (``20`` or
-``20,5,10``) are argparse types; :func:`load_value` turns a parsed load into the value the
-library takes.
+:func:`subcommand` is the one registration of a subcommand (its parser, ``--json``, the handler
+and the text format of :func:`contact.cli_common.run_main`); :func:`parse_normal_load` (a number
+or ``stuck``) and :func:`parse_stiffness` (``20`` or ``20,5,10``) are argparse types;
+:func:`load_value` turns a parsed load into the value the library takes.
 """
 
 from __future__ import annotations
 
 import argparse
-from typing import Tuple, Union
+from typing import Callable, Optional, Tuple, Union
 
-__all__ = ["parse_normal_load", "parse_stiffness", "load_value", "DEFAULT_LOADS"]
+from contact.cli_common import add_json_flag
+
+__all__ = ["subcommand", "parse_normal_load", "parse_stiffness", "load_value", "DEFAULT_LOADS"]
+
+
+def subcommand(name: str, *, help: str, description: Optional[str] = None, handler: Callable,
+               format_text: Optional[Callable] = None) -> Callable:
+    """Decorator turning ``options(parser)`` (a subcommand's own options) into its registrar
+    ``register(subparsers)``: the parser ``name`` with ``help`` and ``description``, the options,
+    the standard ``--json`` flag, ``handler(args) -> dict`` and, if given,
+    ``format_text(payload) -> str`` (:mod:`contact.cli_common`'s handler protocol)."""
+    def decorate(options: Callable[[argparse.ArgumentParser], None]) -> Callable:
+        def register(subparsers) -> None:
+            p = subparsers.add_parser(name, help=help, description=description)
+            options(p)
+            add_json_flag(p)
+            p.set_defaults(handler=handler)
+            if format_text is not None:
+                p.set_defaults(format_text=format_text)
+
+        register.__doc__ = f"Add ``{name}`` to the ``frictionfmu`` CLI."
+        register.__name__ = register.__qualname__ = f"register_{name.replace('-', '_')}"
+        return register
+    return decorate
 
 #: The normal loads of Figure 8 (the default of ``frf --normal-load``).
 DEFAULT_LOADS = ("0", "0.5", "1", "2", "5", "10", "15", "20", "stuck")

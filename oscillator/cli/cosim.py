@@ -13,7 +13,7 @@ contact needs the 2D pair, a 3D one the 3D pair).
 
 The structure is Table 1 (``ModalSystem.yang_menq()``), or ``--model FILE``: a two-mode model
 with one contact (``docs/mhb.md``).  A 3D contact (``kn``, ``n0``) runs the 3D pair
-(``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``: :func:`oscillator.cosimulate3d`), with
+(``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; the same :func:`oscillator.cosimulate`), with
 ``--normal-load`` as its preload ``n0`` (default: the model's); ``--compare`` then runs
 :func:`oscillator.time_integrate_contacts` on the same model.
 """
@@ -21,16 +21,16 @@ with one contact (``docs/mhb.md``).  A 3D contact (``kn``, ``n0``) runs the 3D p
 from __future__ import annotations
 
 from contact import FrictionInputError
-from contact.cli_common import Progress, add_json_flag, parse_int, parse_real
+from contact.cli_common import Progress, parse_int, parse_real
 
 import dataclasses
-from pathlib import Path
 
 from ..cosim.fmus import default_fmu_paths
-from ..cosim.master import cosimulate, cosimulate3d
+from ..cosim.master import cosimulate
 from ..model.system import ModalSystem
 from ..timeint.contacts import time_integrate_contacts
 from ..timeint.single import time_integrate
+from .common import subcommand
 
 __all__ = ["register"]
 
@@ -57,61 +57,49 @@ def _cosim_system(args):
 
 
 def _fmu_pair(args, three_d: bool):
-    """The FMU paths: given, else found (or built once) by :func:`default_fmu_paths`."""
+    """The FMU paths: given, else found (or built once) by :func:`default_fmu_paths` (3D with
+    ``--native``: the native FrictionContact3D.fmu beside the native 2D contact)."""
     if args.contact_fmu and args.oscillator_fmu:
         return args.contact_fmu, args.oscillator_fmu
-    if three_d:
-        dc, do = default_fmu_paths(three_d=True)  # the 3D oscillator is pythonfmu only
-        if args.native and not args.contact_fmu:
-            dc = Path(default_fmu_paths(native=True)[0]).parent / "FrictionContact3D.fmu"
-            if not dc.is_file():
-                raise FrictionInputError(f"no native FrictionContact3D.fmu beside the native 2D contact ({dc})")
-    else:
-        dc, do = default_fmu_paths(native=args.native)     # found, or built once into the user cache
+    # a 3D contact given with --native: the oscillator as without (the 3D pair's native lookup is the contact's)
+    native = args.native and not (three_d and args.contact_fmu)
+    dc, do = default_fmu_paths(native=native, three_d=three_d)   # found, or built once into the user cache
     return args.contact_fmu or dc, args.oscillator_fmu or do
+
+
+#: The keys of ``cosim --json`` with a 3D contact, in this order (then those of :func:`_summary`).
+KEYS_3D = ("contact", "freq_hz", "n0", "amp_x", "amp_y", "amp_z", "open_fraction", "max_normal_load",
+           "energy_per_cycle", "cycles", "periodicity_residual", "residual_estimate", "success", "message",
+           "steps", "step_size", "steps_per_period", "coupling", "fmu_build", "fmu_builds", "elapsed_s")
 
 
 def _cmd_cosim(args) -> dict:
     if args.iterate and args.coupling != "gauss-seidel":
         raise FrictionInputError("`--iterate` applies to `--coupling gauss-seidel` only")
     system, ct = _cosim_system(args)
-    if ct is not None and ct.is_3d:
-        return _cmd_cosim3d(args, system, ct)
-    load = args.normal_load if ct is None else ct.label  # a number or "stuck"
-    contact_fmu, oscillator_fmu = _fmu_pair(args, False)
-    fmus = "native" if args.native else "pythonfmu"
-    if ct is not None:  # the model's one 2D contact as the system's own (what the 2DOF FMU takes)
+    three_d = ct is not None and ct.is_3d
+    if three_d and args.iterate:
+        raise FrictionInputError("`--iterate` applies to the 2D pair only")
+    if three_d:
+        contact = [ct]
+    else:
+        contact = args.normal_load if ct is None else ct.label  # a number or "stuck"
+    contact_fmu, oscillator_fmu = _fmu_pair(args, three_d)
+    if ct is not None and not three_d:  # the model's one 2D contact as the system's own (what the 2DOF FMU takes)
         system = dataclasses.replace(system, mode_shape=ct.mode_shape, contact_stiffness=ct.k, mu=ct.mu,
                                      contacts=())
     with Progress.for_args(args, "cosim") as bar:
-        r = cosimulate(load, args.freq, system=system, contact_fmu=contact_fmu,
-                       oscillator_fmu=oscillator_fmu, fmus=fmus, steps_per_period=args.steps_per_period,
-                       tol=args.tol, max_periods=args.max_periods, coupling=args.coupling,
-                       iterate=args.iterate,
+        r = cosimulate(contact, args.freq, system=system, contact_fmu=contact_fmu,
+                       oscillator_fmu=oscillator_fmu, fmus="native" if args.native else "pythonfmu",
+                       steps_per_period=args.steps_per_period, tol=args.tol, max_periods=args.max_periods,
+                       coupling=args.coupling, iterate=args.iterate,
                        progress=lambda p, res: bar.status(f"period {p}, residual {res:.2e}"))
-    ti = time_integrate(system, load, args.freq) if args.compare else None
+    if three_d:
+        ti = time_integrate_contacts(system, [ct], args.freq) if args.compare else None
+        full = r.to_dict()
+        return _summary({k: full[k] for k in KEYS_3D}, r, contact_fmu, oscillator_fmu, ti)
+    ti = time_integrate(system, contact, args.freq) if args.compare else None
     return _summary(r.to_dict(), r, contact_fmu, oscillator_fmu, ti)
-
-
-def _cmd_cosim3d(args, system, ct) -> dict:
-    """``cosim --model`` with a 3D contact: :func:`oscillator.cosimulate3d`."""
-    if args.iterate:
-        raise FrictionInputError("`--iterate` applies to the 2D pair only")
-    contact_fmu, oscillator_fmu = _fmu_pair(args, True)
-    with Progress.for_args(args, "cosim") as bar:
-        r = cosimulate3d(args.freq, system=system, contact=[ct], contact_fmu=contact_fmu,
-                         oscillator_fmu=oscillator_fmu, steps_per_period=args.steps_per_period,
-                         tol=args.tol, max_periods=args.max_periods, coupling=args.coupling,
-                         progress=lambda p, res: bar.status(f"period {p}, residual {res:.2e}"))
-    ti = time_integrate_contacts(system, [ct], args.freq) if args.compare else None
-    d = dict(contact="3d", freq_hz=r.freq_hz, n0=r.n0, amp_x=r.amp_x, amp_y=r.amp_y, amp_z=r.amp_z,
-             open_fraction=r.open_fraction, max_normal_load=r.max_normal_load,
-             energy_per_cycle=r.energy_per_cycle, cycles=r.cycles,
-             periodicity_residual=r.periodicity_residual, residual_estimate=r.residual_estimate,
-             success=r.success, message=r.message, steps=r.steps, step_size=r.step_size,
-             steps_per_period=r.steps_per_period, coupling=r.coupling, fmu_build=r.fmu_build,
-             fmu_builds=dict(r.fmu_builds), elapsed_s=r.elapsed)
-    return _summary(d, r, contact_fmu, oscillator_fmu, ti)
 
 
 def _summary(d: dict, r, contact_fmu, oscillator_fmu, ti) -> dict:
@@ -155,14 +143,14 @@ def _fmt(p: dict) -> str:
     return "\n".join(rows)
 
 
-def register(subparsers) -> None:
-    """Add ``cosim`` to the ``frictionfmu`` CLI."""
-    p = subparsers.add_parser(
-        "cosim", help="co-simulate the oscillator and contact FMUs at one frequency (fmpy)",
-        description="Fixed-step co-simulation of ModalOscillator2DOF.fmu and FrictionContact2D.fmu "
-        "(found in dist/ or built once into the user cache) with the paper's Table 1, or of a two-mode "
-        "--model with one contact (a 3D contact: ModalOscillator3D.fmu and FrictionContact3D.fmu), "
-        "run until periodic.")
+@subcommand("cosim", handler=_cmd_cosim, format_text=_fmt,
+            help="co-simulate the oscillator and contact FMUs at one frequency (fmpy)",
+            description="Fixed-step co-simulation of ModalOscillator2DOF.fmu and FrictionContact2D.fmu "
+            "(found in dist/ or built once into the user cache) with the paper's Table 1, or of a two-mode "
+            "--model with one contact (a 3D contact: ModalOscillator3D.fmu and FrictionContact3D.fmu), "
+            "run until periodic.")
+def register(p) -> None:
+    """The options of ``cosim``."""
     p.add_argument("--normal-load", type=parse_real, default=None, metavar="N",
                    help="normal load [N] (>= 0; required without --model); a 3D contact: its preload n0 "
                    "(default: the model's)")
@@ -185,5 +173,3 @@ def register(subparsers) -> None:
                    "after `frictionfmu examples --out examples/` (default: Table 1)")
     p.add_argument("--contact-fmu", default=None, metavar="FMU", help="default: dist/FrictionContact2D.fmu (a 3D --model: FrictionContact3D.fmu) or the user cache's")
     p.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default: dist/ModalOscillator2DOF.fmu (a 3D --model: ModalOscillator3D.fmu) or the user cache's")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_cosim, format_text=_fmt, func=_cmd_cosim)

@@ -19,10 +19,11 @@ import os
 from pathlib import Path
 
 from contact import FrictionInputError
-from contact.cli_common import add_json_flag, atomic_write
+from contact.cli_common import atomic_write
 
 from ..model.examples import example_names, example_path
 from ..report.csvfile import check_folder_name
+from .common import subcommand
 
 __all__ = ["register", "write_examples"]
 
@@ -91,15 +92,13 @@ def _fmt(p: dict) -> str:
                       f"e.g. frictionfmu frf --model {model} --normal-load 0.5 1 2 4 --validate"])
 
 
-def register(subparsers) -> None:
-    """Add ``examples`` to the ``frictionfmu`` CLI."""
-    p = subparsers.add_parser(
-        "examples", help="write the example model files (table1_3d.json, ...) into a folder",
-        description="Write the example model files of the docs (JSON models and CSV mode tables; format: "
-        "docs/mhb.md) into a folder, e.g. `frictionfmu examples --out examples/`, then "
-        "`frictionfmu frf --model examples/table1_3d.json ...`. They come with the installed package.")
+@subcommand("examples", handler=_cmd_examples, format_text=_fmt,
+            help="write the example model files (table1_3d.json, ...) into a folder",
+            description="Write the example model files of the docs (JSON models and CSV mode tables; format: "
+            "docs/mhb.md) into a folder, e.g. `frictionfmu examples --out examples/`, then "
+            "`frictionfmu frf --model examples/table1_3d.json ...`. They come with the installed package.")
+def register(p) -> None:
+    """The options of ``examples``."""
     p.add_argument("--out", default="examples", metavar="DIR",
                    help="folder to write into, created if missing (default examples/)")
     p.add_argument("--force", action="store_true", help="overwrite example files already in DIR")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_examples, format_text=_fmt)

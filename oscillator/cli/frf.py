@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from contact import FrictionInputError
-from contact.cli_common import Progress, add_json_flag, parse_int, parse_real, plot_path, save_figure
+from contact.cli_common import Progress, parse_int, parse_real, plot_path, save_figure
 
 from ..balance.describing import default_provider
 from ..balance.multi import multi_harmonic_balance
@@ -37,7 +37,7 @@ from ..report.compare import compare_frf_ti, compare_hb_ti
 from ..report.figures import plot_figure8
 from ..timeint.contacts import time_integrate_contacts
 from ..timeint.single import time_integrate
-from .common import DEFAULT_LOADS, load_value, parse_normal_load
+from .common import DEFAULT_LOADS, load_value, parse_normal_load, subcommand
 
 __all__ = ["register"]
 
@@ -229,11 +229,12 @@ def _fmt_optimum(p: dict) -> str:
 
 
 # --------------------------------------------------------------- register
-def _register_frf(subparsers) -> None:
-    p = subparsers.add_parser(
-        "frf", help="frequency responses by harmonic balance (Figure 8, Table 2)",
-        description="Single-term harmonic balance of the 2DOF oscillator of Table 1 for each "
-        "normal load, continued in frequency; peaks refined between samples.")
+@subcommand("frf", handler=_cmd_frf, format_text=_fmt_frf,
+            help="frequency responses by harmonic balance (Figure 8, Table 2)",
+            description="Single-term harmonic balance of the 2DOF oscillator of Table 1 for each "
+            "normal load, continued in frequency; peaks refined between samples.")
+def _register_frf(p) -> None:
+    """The options of ``frf``."""
     p.add_argument("--normal-load", nargs="+", type=parse_normal_load, default=None,
                    metavar="N", help="normal loads [N] (numbers or 'stuck'; default: Figure 8, or the "
                    "model file's loads with --model; with --model every contact gets each load)")
@@ -259,30 +260,27 @@ def _register_frf(subparsers) -> None:
     p.add_argument("--stability", action="store_true",
                    help="with the multi-harmonic balance: Hill stability of every point (\"stable\" in "
                    "--json, unstable segments dashed in --plot)")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_frf, format_text=_fmt_frf)
 
 
-def register(subparsers) -> None:
-    """Add ``frf``, ``timeint`` and ``optimum`` to the ``frictionfmu`` CLI."""
-    _register_frf(subparsers)
-    p = subparsers.add_parser(
-        "timeint", help="direct time integration until periodic",
-        description="Central-difference integration of the modal equations with the exact "
-        "contact update, run until the response is periodic.")
+@subcommand("timeint", handler=_cmd_timeint, help="direct time integration until periodic",
+            description="Central-difference integration of the modal equations with the exact "
+            "contact update, run until the response is periodic.")
+def _register_timeint(p) -> None:
+    """The options of ``timeint``."""
     p.add_argument("--normal-load", type=parse_normal_load, required=True, metavar="N",
                    help="normal load [N] (a number or 'stuck')")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
     p.add_argument("--steps-per-period", type=parse_int, default=1024, help="default 1024")
     p.add_argument("--tol", type=parse_real, default=1e-9, help="periodicity tolerance (default 1e-9)")
     p.add_argument("--max-periods", type=parse_int, default=20000, help="default 20000")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_timeint)
 
-    p = subparsers.add_parser(
-        "optimum", help="normal load minimising the peak x amplitude",
-        description="Normal load that minimises the largest x amplitude over the band "
-        "(Brent's method on harmonic-balance sweeps).")
+
+@subcommand("optimum", handler=_cmd_optimum, format_text=_fmt_optimum,
+            help="normal load minimising the peak x amplitude",
+            description="Normal load that minimises the largest x amplitude over the band "
+            "(Brent's method on harmonic-balance sweeps).")
+def _register_optimum(p) -> None:
+    """The options of ``optimum``."""
     p.add_argument("--fmin", type=parse_real, default=0.8)
     p.add_argument("--fmax", type=parse_real, default=1.7)
     p.add_argument("--step", type=parse_real, default=0.0025)
@@ -293,5 +291,9 @@ def register(subparsers) -> None:
                    help="loads of the coarse log-spaced scan before Brent (default 13, at most "
                    f"{MAX_SCAN_LOADS}: each is a sweep of the band)")
     p.add_argument("--provider", choices=("auto", "table", "exact", "path"), default="auto")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_optimum, format_text=_fmt_optimum)
+
+
+def register(subparsers) -> None:
+    """Add ``frf``, ``timeint`` and ``optimum`` to the ``frictionfmu`` CLI."""
+    for add in (_register_frf, _register_timeint, _register_optimum):
+        add(subparsers)

@@ -14,10 +14,11 @@ from __future__ import annotations
 import math
 
 from contact import FrictionInputError
-from contact.cli_common import Progress, add_json_flag, parse_int, parse_real, plot_path, save_figure
+from contact.cli_common import Progress, parse_int, parse_real, plot_path, save_figure
 
 from ..balance.nlmode import nonlinear_mode
 from ..model.system import ModalSystem
+from .common import subcommand
 
 __all__ = ["register", "plot_backbone"]
 
@@ -77,13 +78,13 @@ def _fmt_nlmode(p: dict) -> str:
     return "\n".join(rows)
 
 
-def register(subparsers) -> None:
-    """Add ``nlmode`` to the ``frictionfmu`` CLI."""
-    p = subparsers.add_parser(
-        "nlmode", help="nonlinear mode (backbone: frequency and damping vs amplitude) by EPMC",
-        description="Extended periodic motion concept (Krack 2015) with the exact contact laws by "
-        "AFT: frequency and modal damping ratio of one mode vs its modal amplitude, continued from "
-        "the stuck linear mode.")
+@subcommand("nlmode", handler=_cmd_nlmode, format_text=_fmt_nlmode,
+            help="nonlinear mode (backbone: frequency and damping vs amplitude) by EPMC",
+            description="Extended periodic motion concept (Krack 2015) with the exact contact laws by "
+            "AFT: frequency and modal damping ratio of one mode vs its modal amplitude, continued from "
+            "the stuck linear mode.")
+def register(p) -> None:
+    """The options of ``nlmode``."""
     p.add_argument("--model", metavar="FILE", required=True, help="modal model with its contacts (JSON)")
     p.add_argument("--mode", type=parse_int, required=True, metavar="K", help="mode index (0-based)")
     p.add_argument("--amplitude", type=parse_real, nargs=2, required=True, metavar=("A0", "A1"),
@@ -97,5 +98,3 @@ def register(subparsers) -> None:
                    help="Newton tolerance on the dimensionless residual (default 1e-10)")
     p.add_argument("--plot", type=plot_path, metavar="FILE.png", default=None,
                    help="draw frequency and damping ratio vs amplitude")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_nlmode, format_text=_fmt_nlmode)

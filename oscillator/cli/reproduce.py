@@ -19,10 +19,11 @@ the report is written atomically.
 
 from __future__ import annotations
 
-from contact.cli_common import Progress, add_json_flag, parse_int
+from contact.cli_common import Progress, parse_int
 
 from ..report.fmus import REPORT_FMUS
 from ..report.reproduce import reproduce
+from .common import subcommand
 
 __all__ = ["register"]
 
@@ -95,13 +96,13 @@ def _fmt_reproduce(p: dict) -> str:
     return "\n".join(rows)
 
 
-def register(subparsers) -> None:
-    """Add ``reproduce`` to the ``frictionfmu`` CLI."""
-    p = subparsers.add_parser(
-        "reproduce", help="reproduce the paper: figures, tables, validation sweeps, index.html",
-        description="Write a report of Yang & Menq (1998): Figures 3-6 and 8, Table 2, harmonic balance "
-        "checked against time integration and FMU co-simulation (run on Dask), as PNG/CSV files and a "
-        "self-contained index.html.")
+@subcommand("reproduce", handler=_cmd_reproduce, format_text=_fmt_reproduce,
+            help="reproduce the paper: figures, tables, validation sweeps, index.html",
+            description="Write a report of Yang & Menq (1998): Figures 3-6 and 8, Table 2, harmonic balance "
+            "checked against time integration and FMU co-simulation (run on Dask), as PNG/CSV files and a "
+            "self-contained index.html.")
+def register(p) -> None:
+    """The options of ``reproduce``."""
     p.add_argument("--out", default="report",
                    help="report folder, created if missing; not an existing file (default report/)")
     p.add_argument("--quick", action="store_true",
@@ -120,5 +121,3 @@ def register(subparsers) -> None:
                    help="FMU build of the co-simulation points: auto (default: native when built or "
                    "buildable, else pythonfmu), native or pythonfmu")
     p.add_argument("--no-scaling", action="store_true", help="skip the 1-vs-2-worker measurement")
-    add_json_flag(p)
-    p.set_defaults(handler=_cmd_reproduce, format_text=_fmt_reproduce)

@@ -34,14 +34,14 @@ import numpy as np
 
 from contact import FrictionInputError
 from contact.validation import check_scalar
-from contact.cli_common import Progress, add_json_flag, parse_int, parse_real
+from contact.cli_common import Progress, parse_int, parse_real
 
 from ..model.io import check_csv_row, csv_header, excerpt
 from ..sweep.jobs import MAX_JOBS, SweepJob, check_job_count
 from ..sweep.journal import check_output_path, write_table
 from ..sweep.mhb import MHBJob, make_mhb_grid
 from ..sweep.runner import run_sweep
-from .common import parse_normal_load, parse_stiffness
+from .common import parse_normal_load, parse_stiffness, subcommand
 
 __all__ = ["register"]
 
@@ -250,16 +250,16 @@ def _fmt_sweep(p: dict) -> str:
     return "\n".join(rows)
 
 
-def register(subparsers) -> None:
-    """Add ``sweep`` to the ``frictionfmu`` CLI."""
-    s = subparsers.add_parser(
-        "sweep", help="time integration / co-simulation over a grid of points, on Dask",
-        description="Steady-state responses of the Table 1 oscillator over the product of the given "
-        "normal loads, frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by "
-        "time integration and/or FMU co-simulation, as independent Dask jobs; --kind mhb: one frequency "
-        "response by multi-harmonic balance per load set (of --model or Table 1) as a job. Rows are journaled as "
-        "they arrive (OUT.jsonl, locked while a sweep writes it); --resume computes only the missing ones, "
-        "--overwrite replaces a journal that holds rows.")
+@subcommand("sweep", handler=_cmd_sweep, format_text=_fmt_sweep,
+            help="time integration / co-simulation over a grid of points, on Dask",
+            description="Steady-state responses of the Table 1 oscillator over the product of the given "
+            "normal loads, frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by "
+            "time integration and/or FMU co-simulation, as independent Dask jobs; --kind mhb: one frequency "
+            "response by multi-harmonic balance per load set (of --model or Table 1) as a job. Rows are journaled as "
+            "they arrive (OUT.jsonl, locked while a sweep writes it); --resume computes only the missing ones, "
+            "--overwrite replaces a journal that holds rows.")
+def register(s) -> None:
+    """The options of ``sweep``."""
     s.add_argument("--normal-load", type=parse_normal_load, nargs="+", metavar="N",
                    help="normal loads [N] or 'stuck' (mhb with --model: every contact at each load, a 3D "
                    "contact at each preload n0; without: the model's own loads)")
@@ -306,5 +306,3 @@ def register(subparsers) -> None:
                    "instead of the pythonfmu ones; --contact-fmu and --oscillator-fmu still win")
     s.add_argument("--contact-fmu", default=None, metavar="FMU", help="default dist/FrictionContact2D.fmu")
     s.add_argument("--oscillator-fmu", default=None, metavar="FMU", help="default dist/ModalOscillator2DOF.fmu")
-    add_json_flag(s)
-    s.set_defaults(handler=_cmd_sweep, format_text=_fmt_sweep)

@@ -9,26 +9,40 @@ oscillator FMU must be able to take (:func:`step_size`).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, replace
 from typing import Any, Optional
 
 import numpy as np
 
 from contact.validation import FrictionInputError, check_int, check_scalar
 
-from ..model.contacts import resolve_contact, resolve_contacts
+from ..model.contacts import ModalContact, resolve_contact, resolve_contacts
 from ..model.discretize import ModalPropagator
 from ..model.system import ModalSystem
 from ..timeint.single import check_timeint_memory
-from .couplings import coupling_for
+from .couplings import Coupling, coupling_for
 from .fmus import check_contact_parameters
 
-__all__ = ["check_system", "contact3d_of", "run_arguments", "step_size"]
+__all__ = ["CosimModel", "RunSettings", "check_system", "contact3d_of", "cosim_model", "run_arguments", "step_size"]
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """The validated run arguments of :func:`oscillator.cosim.cosimulate` (:func:`run_arguments`)."""
+
+    freq_hz: float
+    steps_per_period: int
+    min_periods: int
+    max_periods: int
+    max_iterations: int
+    tol: float
+    iteration_tol: float
+    coupling: Coupling
 
 
 def run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol,
-                  coupling, iterate) -> tuple:
-    """The validated run arguments of :func:`cosimulate` / :func:`cosimulate3d` and the scheme:
-    ``(f0, nper, min_p, max_p, max_it, tol, itol, scheme)``."""
+                  coupling, iterate) -> RunSettings:
+    """The validated run arguments of :func:`cosimulate` and the coupling scheme."""
     f0 = check_scalar("freq_hz", freq_hz, minimum=0.0, strict=True)
     nper = check_int("steps_per_period", steps_per_period, 8)
     min_p = check_int("min_periods", min_periods, 2)
@@ -36,7 +50,7 @@ def run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_itera
     max_it = check_int("max_iterations", max_iterations, 1)
     tol = check_scalar("tol", tol, minimum=0.0, strict=True)
     itol = check_scalar("iteration_tol", iteration_tol, minimum=0.0, strict=True)
-    return f0, nper, min_p, max_p, max_it, tol, itol, coupling_for(coupling, iterate)
+    return RunSettings(f0, nper, min_p, max_p, max_it, tol, itol, coupling_for(coupling, iterate))
 
 
 def step_size(system: ModalSystem, f0: float, nper: int, max_p: int, d: int) -> float:
@@ -63,6 +77,81 @@ def step_size(system: ModalSystem, f0: float, nper: int, max_p: int, d: int) -> 
     return h
 
 
+@dataclass(frozen=True)
+class CosimModel:
+    """What the FMU pair runs: the two-mode system, its one contact as the contact FMU takes it, and
+    the start (:func:`cosim_model`; the FMU parameters: :data:`oscillator.cosim.fmus.PARAMETERS`).
+
+    Attributes
+    ----------
+    system : ModalSystem
+    contact : ContactSpec or ModalContact
+        The 2D contact (the system's ``k``, ``mu`` at a normal load) or the 3D one.
+    d : int
+        Directions at the contact, 2 or 3 (the FMU pair: :data:`oscillator.cosim.fmus.PAIRS`).
+    mode_shape : ndarray (2, d)
+        The contact's mode shapes (``u = Phi^T q``).
+    k : ndarray (2, 2); kn, mu, load : float
+        Tangential [N/m] and normal [N/m] stiffness (``kn``: 3D, else ``None``), friction
+        coefficient, normal load ``n`` (2D) or preload ``n0`` (3D) [N].
+    label : float or str
+        The normal load as the result reports it (2D: a number or ``"stuck"``; 3D: ``n0``).
+    slip_limit : float
+        ``mu n`` (3D: ``mu n0``) [N].
+    force_scale : float
+        The force scale of the periodicity test and the iteration tolerance [N]: the slip limit
+        (0: the force is not in the test), 3D ``n0`` (1 if ``n0 = 0``).
+    freq_hz : float; q0, qd0 : ndarray (2,); f_start : ndarray (2,)
+        The run's frequency [Hz], the modal start [m], [m/s] and the contact's start force on the
+        ground [N] (:meth:`started`).
+    """
+
+    system: ModalSystem
+    contact: Any
+    d: int
+    mode_shape: np.ndarray
+    k: np.ndarray
+    kn: Optional[float]
+    mu: float
+    load: float
+    label: Any
+    slip_limit: float
+    force_scale: float
+    freq_hz: float = 0.0
+    q0: Any = None
+    qd0: Any = None
+    f_start: Any = None
+
+    def started(self, freq_hz: float, start: tuple) -> "CosimModel":
+        """This model at ``freq_hz`` from ``start = (q0, qd0, f_start)``."""
+        q0, qd0, f_start = start
+        return replace(self, freq_hz=freq_hz, q0=q0, qd0=qd0, f_start=f_start)
+
+
+def _wants_3d(system: Any, normal_load: Any) -> bool:
+    """A 3D run: ``normal_load`` is a ModalContact (or a sequence of them), or ``None`` with a
+    system whose contacts are 3D."""
+    if isinstance(normal_load, ModalContact):
+        return True
+    if isinstance(normal_load, (list, tuple)) and any(isinstance(c, ModalContact) for c in normal_load):
+        return True
+    return (normal_load is None and isinstance(system, ModalSystem)
+            and any(c.is_3d for c in system.contacts))
+
+
+def cosim_model(system: Optional[ModalSystem], normal_load: Any) -> CosimModel:
+    """The run's model: a 3D contact (``normal_load`` a ModalContact or a list of one, or ``None``
+    and the system's contact is 3D: :func:`contact3d_of`), else the 2D contact at the normal load
+    ``normal_load`` (:func:`check_system`), checked against the contact FMU's limits."""
+    if _wants_3d(system, normal_load):
+        ct = contact3d_of(system, normal_load)
+        return CosimModel(system, ct, 3, np.asarray(ct.mode_shape, dtype=float), np.asarray(ct.k, dtype=float),
+                          ct.kn, ct.mu, ct.n0, float(ct.n0), ct.mu * ct.n0, ct.n0 if ct.n0 > 0.0 else 1.0)
+    system, spec = check_system(system, normal_load)
+    return CosimModel(system, spec, 2, np.asarray(system.mode_shape, dtype=float), spec.k, None, spec.mu,
+                      spec.normal_load, spec.label, spec.slip_limit, spec.slip_limit)
+
+
 def check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
     """``(system, spec)`` of :func:`cosimulate`: the default Table 1 system, 2 modes, a finite load
     that FrictionContact2D takes with the system's contact
@@ -79,10 +168,9 @@ def check_system(system: Optional[ModalSystem], normal_load: Any) -> tuple:
     return system, spec
 
 
-
 def contact3d_of(system: ModalSystem, contact: Any):
     """The one 3D contact of a two-mode ``system`` (``contact``: as ``resolve_contacts``) for
-    :func:`cosimulate3d`, which FrictionContact3D must take (``kt``, ``kn``, ``mu``, ``n0``:
+    :func:`cosimulate` (3D), which FrictionContact3D must take (``kt``, ``kn``, ``mu``, ``n0``:
     :func:`oscillator.cosim.fmus.check_contact_parameters`)."""
     if not isinstance(system, ModalSystem):
         raise FrictionInputError(f"`system` must be a ModalSystem, got {type(system).__name__}")

@@ -71,7 +71,7 @@ class Exchange:
     def __init__(self, pair, motion, fb, max_iterations: int = 1, force_tol: float = 0.0) -> None:
         osc, con = pair.oscillator, pair.contact
         self.of, self.cf = osc.fmu, con.fmu
-        d = self.d = 3 if "f_z" in osc.vr else 2
+        d = self.d = pair.d
         dirs = "xyz"[:d]
         self.vr_fin = osc.refs(*(f"f_{c}" for c in dirs))
         self.vr_motion = osc.refs(*dirs, *(f"v_{c}" for c in dirs))

@@ -1,6 +1,9 @@
 """The two FMUs of the co-simulation: paths, extraction, instantiation, parameters.
 
-``FrictionContact2D.fmu`` and ``ModalOscillator2DOF.fmu`` are built by
+The pair of each contact dimension is a row of :data:`PAIRS`: ``FrictionContact2D.fmu`` and
+``ModalOscillator2DOF.fmu`` (2D), ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu`` (3D), and
+the variables the master uses; :data:`PARAMETERS` is the one table of the model's parameters
+onto the FMUs' variables (:func:`fmu_parameters`).  The FMUs are built by
 ``frictionfmu build-fmu`` or ``python build_fmu.py``, or on first use into the user cache
 (:func:`default_fmu_paths`; variables and their meaning: ``docs/fmu.md``) in two
 builds with the same variables and state format (:data:`FMU_BUILDS`): the
@@ -8,8 +11,8 @@ pythonfmu build (``dist/``, the default) and, with ``--native``, the native
 build (``dist/native/``: the same Numba kernels compiled into a C FMI library,
 no Python at run time; ``docs/native.md``).
 :class:`FMUSlave` is one instantiated FMU (fmpy ``FMU2Slave``) with its value
-references by name; :class:`FMUPair` holds both, instantiated once and reset
-between runs; :func:`initialize_pair` sets a run's parameters and takes both
+references by name; :class:`FMUPair` holds both FMUs of a pair (2D or 3D), instantiated once
+and reset between runs; :func:`initialize_pair` sets a run's parameters and takes both
 through initialization.  fmpy is imported only when an FMU is opened.
 """
 
@@ -20,6 +23,7 @@ import itertools
 import os
 import shutil
 import weakref
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Optional
 
@@ -33,25 +37,121 @@ from contact._law_step_kernels import SETUP_ERRORS as SETUP_ERRORS_2D
 from contact._law_step_kernels import contact_setup
 from contact.validation import FrictionInputError
 
-from ..model.contacts import ContactSpec
-from ..model.system import ModalSystem
 
-__all__ = ["CONTACT_FMU", "OSCILLATOR_FMU", "FMU_BUILDS", "FMUPair", "FMUSlave", "check_contact_parameters",
-           "check_fmu_build", "default_fmu_paths", "fmu_build_of", "fmu_builds_of", "initialize_pair",
-           "logging_callbacks", "release_callbacks"]
+__all__ = ["CONTACT_FMU", "OSCILLATOR_FMU", "FMU_BUILDS", "PAIRS", "PARAMETERS", "FMUPair", "FMUSlave",
+           "PairKind", "check_contact_parameters", "check_fmu_build", "check_pair_variables", "default_fmu_paths",
+           "fmu_build_of", "fmu_builds_of", "fmu_parameters", "initialize_pair", "logging_callbacks",
+           "release_callbacks"]
 
 CONTACT_FMU = "FrictionContact2D.fmu"
 OSCILLATOR_FMU = "ModalOscillator2DOF.fmu"
 #: The two builds of the FMUs: ``"pythonfmu"`` (``dist/``) and ``"native"`` (``dist/native/``).
 FMU_BUILDS = ("pythonfmu", "native")
 
-#: Variables a contact FMU must have (the master reads and writes them).
-CONTACT_VARIABLES = ("u_x", "u_y", "f_x", "f_y", "dissipated_energy", "k_xx", "k_xy", "k_yy", "mu",
-                     "normal_load")
-#: Variables an oscillator FMU must have.
-OSCILLATOR_VARIABLES = ("f_x", "f_y", "x", "y", "v_x", "v_y", "frequency", "input_hold")
+
+@dataclass(frozen=True)
+class PairKind:
+    """One row of :data:`PAIRS`: the FMU pair of a contact dimension.
+
+    Attributes
+    ----------
+    d : int
+        Directions at the contact (2: ``x, y``; 3: ``x, y, z``, the normal one last).
+    models : dict
+        The model name of each FMU, ``{"contact": ..., "oscillator": ...}`` (the file is
+        ``<model>.fmu``).
+    variables : dict
+        The variables each FMU must have (the master reads and writes them), by FMU.
+    """
+
+    d: int
+    models: dict
+    variables: dict
+
+    def file(self, kind: str) -> str:
+        """``<model>.fmu`` of the FMU ``kind`` (``"contact"``, ``"oscillator"``)."""
+        return f"{self.models[kind]}.fmu"
+
+    def pair_text(self) -> str:
+        """``"FrictionContact2D.fmu, ModalOscillator2DOF.fmu"``."""
+        return f"{self.file('contact')}, {self.file('oscillator')}"
+
+
+#: The FMU pair of each contact dimension (``d``).  A native ModalOscillator3D, once built, is
+#: found by the same row (:func:`default_fmu_paths`: its ``native/`` folder first).
+PAIRS = {
+    2: PairKind(2, {"contact": "FrictionContact2D", "oscillator": "ModalOscillator2DOF"},
+                {"contact": ("u_x", "u_y", "f_x", "f_y", "dissipated_energy", "k_xx", "k_xy", "k_yy", "mu",
+                             "normal_load"),
+                 "oscillator": ("f_x", "f_y", "x", "y", "v_x", "v_y", "frequency", "input_hold")}),
+    3: PairKind(3, {"contact": "FrictionContact3D", "oscillator": "ModalOscillator3D"},
+                {"contact": ("u_x", "u_y", "u_z", "f_x", "f_y", "f_z", "dissipated_energy", "kt_xx", "kt_xy",
+                             "kt_yy", "kn", "mu", "n0", "f0_x", "f0_y"),
+                 "oscillator": ("f_x", "f_y", "f_z", "x", "y", "z", "v_x", "v_y", "v_z", "phi_1z", "phi_2z",
+                                "f_static_z", "frequency", "input_hold")}),
+}
+#: Variables a contact FMU of the 2D pair must have (``PAIRS[2]``).
+CONTACT_VARIABLES = PAIRS[2].variables["contact"]
+#: Variables an oscillator FMU of the 2D pair must have.
+OSCILLATOR_VARIABLES = PAIRS[2].variables["oscillator"]
 #: A variable that only the 3D FMU of each kind has (``FrictionContact3D``, ``ModalOscillator3D``).
 VARIABLE_3D = {"contact": "u_z", "oscillator": "f_z"}
+
+#: The FMU parameters a run sets, from the model: ``(FMU, variable, dimensions, value)``.  In a
+#: variable's name ``{r}`` is the mode (1, 2) and ``{c}`` the direction (``x, y``, 3D: ``z`` too;
+#: ``{t}``: the tangential ``x, y`` only); ``value(m, r, c)`` reads the run's model ``m``
+#: (:class:`oscillator.cosim.checks.CosimModel`: ``system``, ``mode_shape`` (2, d), ``k``, ``kn``,
+#: ``mu``, ``load``, and the start ``q0``, ``qd0``, ``f_start``, the frequency ``freq_hz``) at
+#: mode ``r`` and direction ``c`` (0-based).  The start force ``f0_*`` (force on the body) is set
+#: only when it is not zero (older 2D builds have no ``f0_*``: :func:`fmu_parameters`).
+PARAMETERS = (
+    ("oscillator", "m_{r}", (2, 3), lambda m, r, c: m.system.mass[r]),
+    ("oscillator", "f_{r}", (2, 3), lambda m, r, c: m.system.freq_hz[r]),
+    ("oscillator", "zeta_{r}", (2, 3), lambda m, r, c: m.system.damping_ratio[r]),
+    ("oscillator", "phi_{r}{c}", (2, 3), lambda m, r, c: m.mode_shape[r, c]),
+    ("oscillator", "Q_{r}", (2, 3), lambda m, r, c: m.system.force_amplitude[r]),
+    ("oscillator", "alpha_{r}", (2, 3), lambda m, r, c: m.system.force_phase_deg[r]),
+    ("oscillator", "frequency", (2, 3), lambda m, r, c: m.freq_hz),
+    ("oscillator", "q0_{r}", (2, 3), lambda m, r, c: m.q0[r]),
+    ("oscillator", "qd0_{r}", (2, 3), lambda m, r, c: m.qd0[r]),
+    ("oscillator", "f_static_z", (3,), lambda m, r, c: m.load),  # the preload balanced at u = 0
+    ("contact", "k_xx", (2,), lambda m, r, c: m.k[0, 0]),
+    ("contact", "k_xy", (2,), lambda m, r, c: m.k[0, 1]),
+    ("contact", "k_yy", (2,), lambda m, r, c: m.k[1, 1]),
+    ("contact", "kt_xx", (3,), lambda m, r, c: m.k[0, 0]),
+    ("contact", "kt_xy", (3,), lambda m, r, c: m.k[0, 1]),
+    ("contact", "kt_yy", (3,), lambda m, r, c: m.k[1, 1]),
+    ("contact", "kn", (3,), lambda m, r, c: m.kn),
+    ("contact", "mu", (2, 3), lambda m, r, c: m.mu),
+    ("contact", "normal_load", (2,), lambda m, r, c: m.load),
+    ("contact", "n0", (3,), lambda m, r, c: m.load),
+    ("contact", "f0_{t}", (2, 3), lambda m, r, c: -m.f_start[c]),
+)
+
+
+def fmu_parameters(kind: str, model: Any, variables=None) -> dict:
+    """The real parameters of the FMU ``kind`` (``"contact"``, ``"oscillator"``) for the run's
+    ``model`` (:data:`PARAMETERS`), ``{variable: value}`` in the table's order.
+
+    ``variables``: the FMU's variables; without ``f0_x``, ``f0_y`` a start force that is not zero
+    is refused (an older build).
+    """
+    d = model.d
+    out = {}
+    for fmu, name, dims, value in PARAMETERS:
+        if fmu != kind or d not in dims:
+            continue
+        if "{t}" in name and model.f_start[0] == 0.0 and model.f_start[1] == 0.0:
+            continue                        # at rest: the FMU's own start (relaxed)
+        for r in range(2) if "{r}" in name else (0,):
+            cs = range(d) if "{c}" in name else range(2) if "{t}" in name else (0,)
+            for c in cs:
+                out[name.format(r=r + 1, c="xyz"[c], t="xyz"[c])] = value(model, r, c)
+    if kind == "contact" and variables is not None and not all(v in variables for v in out):
+        raise FrictionInputError(
+            "`contact_fmu` has no parameters f0_x, f0_y (an older build): it cannot start "
+            "with the contact force of `initial`; rebuild it with `frictionfmu build-fmu`")
+    return out
 
 
 def check_fmu_build(fmus: Any, name: str = "fmus") -> str:
@@ -77,12 +177,21 @@ def default_fmu_paths(directory=None, *, native: bool = False, build: bool = Tru
     ``native=True``: the ``native/`` folder of each (where ``frictionfmu build-fmu --native`` writes
     the native FMUs), or the cache's native build for this platform.  ``build=False`` never builds.
     ``three_d=True``: the 3D pair ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu``
-    (pythonfmu; :func:`oscillator.cosim.master.cosimulate3d`).
+    (:data:`PAIRS`); with ``native=True`` where there is no native ModalOscillator3D, the native
+    FrictionContact3D.fmu beside the native 2D contact with the pythonfmu ModalOscillator3D.fmu.
     """
     from fmu_src.dist import find_fmus  # lazy: the build code is needed only when no path is given
 
     try:
-        contact, oscillator, _ = find_fmus(directory, native=native, build=build, three_d=three_d)
+        try:
+            contact, oscillator, _ = find_fmus(directory, native=native, build=build, three_d=three_d)
+        except ValueError:                  # no native ModalOscillator3D: the native contact beside the 2D one
+            native2d = find_fmus(directory, native=True, build=build)[0]
+            oscillator = find_fmus(directory, build=build, three_d=True)[1]
+            contact = Path(native2d).parent / PAIRS[3].file("contact")
+            if not contact.is_file():
+                raise FrictionInputError(f"no native {PAIRS[3].file('contact')} beside the native 2D contact "
+                                         f"({contact})") from None
     except RuntimeError as exc:             # the build failed (e.g. no toolchain for native)
         raise FrictionInputError(f"no {'native ' if native else ''}FMUs found and building them "
                                  f"failed: {str(exc).strip().splitlines()[-1][:300]}") from exc
@@ -150,15 +259,22 @@ def check_contact_parameters(k, mu: float, load: float, kn: Optional[float] = No
                                  f"docs/fmu.md): `{var}` {rule}, got {got}")
 
 
-def check_not_3d(slave: "FMUSlave", kind: str, path) -> None:
-    """Raise if ``slave`` is the 3D FMU of its ``kind`` ("contact", "oscillator") where the 2D pair
-    runs (a 2D contact: Table 1, or a ``--model`` contact without ``kn``)."""
-    if VARIABLE_3D[kind] in slave.vr:
-        name = "FrictionContact3D" if kind == "contact" else "ModalOscillator3D"
+def check_pair_variables(slave: "FMUSlave", kind: str, path, d: int) -> None:
+    """Raise unless ``slave`` is the FMU ``kind`` ("contact", "oscillator") of the pair of
+    dimension ``d`` (:data:`PAIRS`): a 3D FMU where the 2D pair runs (a 2D contact: Table 1, or a
+    ``--model`` contact without ``kn``), or an FMU without a variable the master uses."""
+    pair = PAIRS[d]
+    if d == 2 and VARIABLE_3D[kind] in slave.vr:
         raise FrictionInputError(
-            f"`{kind}_fmu` {str(path)!r} is a {name} FMU (it has {VARIABLE_3D[kind]!r}), but the contact is 2D: "
-            f"the 2D pair (FrictionContact2D.fmu, ModalOscillator2DOF.fmu) runs Table 1 and a model "
-            f"contact without kn, n0; the 3D pair needs a model with a 3D contact (kn, n0)")
+            f"`{kind}_fmu` {str(path)!r} is a {PAIRS[3].models[kind]} FMU (it has {VARIABLE_3D[kind]!r}), but the "
+            f"contact is 2D: the 2D pair ({pair.pair_text()}) runs Table 1 and a model contact without kn, n0; "
+            f"the 3D pair needs a model with a 3D contact (kn, n0)")
+    missing = [n for n in pair.variables[kind] if n not in slave.vr]
+    if missing:
+        what = "3D (kn, n0)" if d == 3 else "2D"
+        raise FrictionInputError(
+            f"the contact is {what}: `{kind}_fmu` must be a {pair.models[kind]} FMU, but {str(path)!r} has no "
+            f"variable {missing[0]!r} (the {d}D pair is {pair.pair_text()})")
 
 
 _EXTRACTED: dict = {}
@@ -323,7 +439,8 @@ class FMUSlave:
 
 
 class FMUPair:
-    """The two FMUs, instantiated once and reused for several runs (``fmi2Reset``).
+    """The two FMUs of the 2D or the 3D pair, instantiated once and reused for several runs
+    (``fmi2Reset``).
 
     Parameters
     ----------
@@ -332,21 +449,34 @@ class FMUPair:
         nobody built is built once into the user cache).
     fmus : {"pythonfmu", "native"}, optional
         Which build the default paths point to (default ``"pythonfmu"``).
+    three_d : bool, optional
+        The 3D pair (``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``; :data:`PAIRS`) instead
+        of the 2D one (default).
 
     Attributes
     ----------
+    d : int
+        Directions at the contact: 2 or 3 (:data:`PAIRS`).
     fmu_build : str
         The build that runs: ``"native"`` if both model descriptions say
         ``needsExecutionTool="false"``, else ``"pythonfmu"`` (read from the
         FMUs, so it is right for paths given too).
     fmu_builds : dict
         The build of each, ``{"contact": ..., "oscillator": ...}`` (:func:`fmu_builds_of`).
+
+    Raises
+    ------
+    FrictionInputError
+        An FMU not found, not an FMU, or not the FMU of its kind of the pair
+        (:func:`check_pair_variables`).
     """
 
-    def __init__(self, contact_fmu=None, oscillator_fmu=None, *, fmus: str = "pythonfmu") -> None:
+    def __init__(self, contact_fmu=None, oscillator_fmu=None, *, fmus: str = "pythonfmu",
+                 three_d: bool = False) -> None:
         native = check_fmu_build(fmus) == "native"
+        self.d = 3 if three_d else 2
         if contact_fmu is None or oscillator_fmu is None:
-            dc, do = default_fmu_paths(native=native)
+            dc, do = default_fmu_paths(native=native, three_d=three_d)
         self.contact_path = Path(contact_fmu) if contact_fmu is not None else dc
         self.oscillator_path = Path(oscillator_fmu) if oscillator_fmu is not None else do
         for name, p in (("contact_fmu", self.contact_path), ("oscillator_fmu", self.oscillator_path)):
@@ -360,7 +490,9 @@ class FMUPair:
             self.oscillator.close(terminate=False)
             raise
         try:
-            self._check_variables()
+            for kind, slave, path in (("contact", self.contact, self.contact_path),
+                                      ("oscillator", self.oscillator, self.oscillator_path)):
+                check_pair_variables(slave, kind, path, self.d)
         except FrictionInputError:
             self.contact.close(terminate=False)
             self.oscillator.close(terminate=False)
@@ -368,17 +500,6 @@ class FMUPair:
         self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
         self.fmu_builds = fmu_builds_of(self.contact.md, self.oscillator.md)
         self._used = False
-
-    def _check_variables(self) -> None:
-        """Raise unless the two FMUs are a FrictionContact2D and a ModalOscillator2DOF."""
-        check_not_3d(self.contact, "contact", self.contact_path)
-        check_not_3d(self.oscillator, "oscillator", self.oscillator_path)
-        for name in CONTACT_VARIABLES:
-            if name not in self.contact.vr:
-                raise FrictionInputError(f"`contact_fmu` has no variable {name!r}: not a FrictionContact2D FMU")
-        for name in OSCILLATOR_VARIABLES:
-            if name not in self.oscillator.vr:
-                raise FrictionInputError(f"`oscillator_fmu` has no variable {name!r}: not a ModalOscillator2DOF FMU")
 
     def reset(self) -> None:
         """``fmi2Reset`` both FMUs, unless this is their first run."""
@@ -399,43 +520,19 @@ class FMUPair:
         self.close()
 
 
-def oscillator_parameters(system: ModalSystem, freq_hz: float, q0: np.ndarray,
-                          qd0: np.ndarray) -> dict:
-    """The oscillator FMU's real parameters for ``system`` (2 modes) at ``freq_hz`` [Hz],
-    starting at modal displacements ``q0`` [m] and velocities ``qd0`` [m/s]."""
-    phi = np.asarray(system.mode_shape, dtype=float)
-    return {"m_1": system.mass[0], "m_2": system.mass[1],
-            "f_1": system.freq_hz[0], "f_2": system.freq_hz[1],
-            "zeta_1": system.damping_ratio[0], "zeta_2": system.damping_ratio[1],
-            "phi_1x": phi[0, 0], "phi_1y": phi[0, 1], "phi_2x": phi[1, 0], "phi_2y": phi[1, 1],
-            "Q_1": system.force_amplitude[0], "Q_2": system.force_amplitude[1],
-            "alpha_1": system.force_phase_deg[0], "alpha_2": system.force_phase_deg[1],
-            "frequency": freq_hz, "q0_1": q0[0], "q0_2": q0[1], "qd0_1": qd0[0], "qd0_2": qd0[1]}
+def initialize_pair(pair: FMUPair, model: Any, input_hold: int):
+    """Reset both FMUs, set the run's parameters (:func:`fmu_parameters` of ``model``), initialize;
+    return ``(motion, force)`` at ``t = 0``.
 
-
-def contact_parameters(pair: FMUPair, spec: ContactSpec, f_start: np.ndarray) -> dict:
-    """The contact FMU's parameters: ``k``, ``mu``, ``n`` and, if not zero, the start force
-    (``f0_x, f0_y``: force on the body, ``-f_start``; ``f_start`` on the ground [N])."""
-    k = spec.k
-    cparams = {"k_xx": k[0, 0], "k_xy": k[0, 1], "k_yy": k[1, 1], "mu": spec.mu,
-               "normal_load": spec.normal_load}
-    if f_start[0] != 0.0 or f_start[1] != 0.0:
-        if "f0_x" not in pair.contact.vr or "f0_y" not in pair.contact.vr:
-            raise FrictionInputError(
-                "`contact_fmu` has no parameters f0_x, f0_y (an older build): it cannot start "
-                "with the contact force of `initial`; rebuild it with `frictionfmu build-fmu`")
-        cparams.update(f0_x=-f_start[0], f0_y=-f_start[1])
-    return cparams
-
-
-def initialize_pair(pair: FMUPair, oparams: dict, cparams: dict, input_hold: int):
-    """Reset both FMUs, set the parameters, initialize; return ``(motion, force)`` at ``t = 0``.
-
-    The oscillator leaves initialization first; its displacement ``(x, y)``
+    The oscillator leaves initialization first; its displacement ``(x, y)`` (3D: ``z`` too)
     is the contact's input when the contact leaves initialization.  Returns
-    the oscillator's outputs ``[x, y, v_x, v_y]`` and the contact's
-    ``[f_x, f_y, dissipated_energy]`` (force on the body) as lists.
+    the oscillator's outputs ``[x, y, v_x, v_y]`` (3D: ``[x, y, z, v_x, v_y, v_z]``) and the
+    contact's ``[f_x, f_y, dissipated_energy]`` (3D: ``[f_x, f_y, f_z, ...]``; force on the body)
+    as lists.
     """
+    dirs = "xyz"[:pair.d]
+    oparams = fmu_parameters("oscillator", model)
+    cparams = fmu_parameters("contact", model, pair.contact.vr)
     pair.reset()
     osc, con = pair.oscillator, pair.contact
     of, cf = osc.fmu, con.fmu
@@ -447,7 +544,7 @@ def initialize_pair(pair: FMUPair, oparams: dict, cparams: dict, input_hold: int
     of.setInteger(osc.refs("input_hold"), [input_hold])
     cf.setReal(con.refs(*cparams), [float(v) for v in cparams.values()])
     of.exitInitializationMode()
-    motion = of.getReal(osc.refs("x", "y", "v_x", "v_y"))
-    cf.setReal(con.refs("u_x", "u_y"), motion[:2])
+    motion = of.getReal(osc.refs(*dirs, *(f"v_{c}" for c in dirs)))
+    cf.setReal(con.refs(*(f"u_{c}" for c in dirs)), motion[:pair.d])
     cf.exitInitializationMode()
-    return motion, cf.getReal(con.refs("f_x", "f_y", "dissipated_energy"))
+    return motion, cf.getReal(con.refs(*(f"f_{c}" for c in dirs), "dissipated_energy"))

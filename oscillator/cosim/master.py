@@ -3,7 +3,11 @@
 A fixed-step master over :class:`fmpy.fmi2.FMU2Slave` that couples
 ``ModalOscillator2DOF.fmu`` (no direct feedthrough) and
 ``FrictionContact2D.fmu`` (direct feedthrough), both built by
-``build_fmu.py`` (:mod:`oscillator.cosim.fmus`).  Each communication step
+``build_fmu.py`` (:mod:`oscillator.cosim.fmus`), or, for a 3D contact (``kn``, ``n0``), the 3D
+pair ``ModalOscillator3D.fmu`` and ``FrictionContact3D.fmu`` in three directions: one driver,
+:func:`cosimulate` (:func:`cosimulate3d` is its documented alias for the 3D pair), one result,
+:class:`CosimResult` (the 3D fields ``z``, ``Z``, ``amp_z``, ``n0``, ``open_fraction``,
+``max_normal_load`` are ``None`` in 2D).  Each communication step
 ``t_k -> t_k + h`` is by default a Gauss-Seidel sweep
 (:mod:`oscillator.cosim.couplings` lists the schemes):
 
@@ -26,14 +30,15 @@ trapezoidal coupling; both variants are second order in ``h``.
 Started on a harmonic-balance point (``initial=hb``), the oscillator starts
 on ``q(t) = Re(q_hat exp(i omega t))`` at ``t = 0`` and the contact with the
 force :func:`oscillator.time_integrate` starts with at the same step ``h``
-(the contact FMU's ``f0_x``, ``f0_y``; see :func:`cosimulate`), not relaxed:
+(the contact FMU's ``f0_x``, ``f0_y``; see :func:`cosimulate`; 3D: from a multi-harmonic
+balance point, :func:`initial_contact3d`), not relaxed:
 a relaxed contact leaves an offset of the slip position that friction
 removes only slowly (0.1 % per period at ``n = 20`` N, 1.5 Hz).
 
 The run goes period by period until the response is periodic, with the
 same criterion as :func:`oscillator.time_integrate` (Poincare residual and
-its geometric extrapolation below ``tol``, :mod:`oscillator.timeint.periodicity`),
-and returns a
+its geometric extrapolation below ``tol``, :mod:`oscillator.timeint.periodicity`; the force
+scale is the slip limit ``mu n``, 3D the preload ``n0``), and returns a
 :class:`CosimResult`: the fields of :class:`oscillator.TimeIntResult` plus
 the step data.
 """
@@ -43,7 +48,6 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any, Optional, Union
 
 import numpy as np
@@ -54,14 +58,13 @@ from contact.law3d import Contact3D, ContactState3D
 
 from ..model.contacts import ContactSpec
 from ..model.system import ModalSystem
+from ..timeint.contacts import contacts_initial_state
 from ..timeint.periodicity import (fundamental_fields, periodicity_fields, poincare_update,
                                    scaled_change)
-from ..timeint.contacts import contacts_initial_state
 from ..timeint.single import TimeIntResult, initial_state
-from .checks import check_system, contact3d_of, run_arguments, step_size
-from .couplings import Coupling, Exchange
-from .fmus import (FMU_BUILDS, FMUPair, FMUSlave, check_fmu_build, contact_parameters, default_fmu_paths,
-                   fmu_build_of, fmu_builds_of, initialize_pair, oscillator_parameters)
+from .checks import CosimModel, RunSettings, contact3d_of, cosim_model, run_arguments, step_size
+from .couplings import Exchange
+from .fmus import FMU_BUILDS, FMUPair, check_fmu_build, initialize_pair
 
 __all__ = ["Cosim3DResult", "CosimResult", "cosimulate", "cosimulate3d", "initial_contact3d",
            "initial_contact_force", "initial_modal"]
@@ -69,7 +72,7 @@ __all__ = ["Cosim3DResult", "CosimResult", "cosimulate", "cosimulate3d", "initia
 
 @dataclass
 class CosimResult(TimeIntResult):
-    """Result of :func:`cosimulate`: :class:`oscillator.TimeIntResult` plus the step data.
+    """Result of :func:`cosimulate` (2D or 3D pair): :class:`oscillator.TimeIntResult` plus the step data.
 
     Additional attributes
     ---------------------
@@ -87,14 +90,26 @@ class CosimResult(TimeIntResult):
         both are (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
     fmu_builds : dict
         The build of each FMU, ``{"contact": ..., "oscillator": ...}`` (a pair given by paths may
-        mix them).
+        mix them; the 3D pair with ``fmus="native"`` and no native ModalOscillator3D:
+        ``{"contact": "native", "oscillator": "pythonfmu"}``).
+    z : ndarray (M,) or None
+        3D: the normal motion ``u_z`` [m] (``> 0`` presses); ``None`` in 2D.
+    Z : complex or None; amp_z : float or None
+        3D: fundamental harmonic of ``z`` [m] and ``|Z|``.
+    n0 : float or None
+        3D: the contact's preload [N] (also ``normal_load``).
+    open_fraction : float or None
+        3D: fraction of the period's nodes at which the contact is open (``n = 0``).
+    max_normal_load : float or None
+        3D: largest normal load over the period [N].
 
     ``q`` are the modal displacements recovered from the contact motion
-    (``q = Phi^-T (x, y)``), ``f`` the force on the ground (``-`` the contact
-    FMU's outputs), ``slip`` the cumulative slip length ``W / (mu n)``;
-    ``work_in`` and ``energy_damping`` use the trapezoidal rule on the
-    contact point velocities.  ``state`` holds ``(x, y, v_x, v_y, f_x, f_y)``
-    at the end (force on the ground).
+    (``q = Phi^-T (x, y)``; 3D: the least-squares ``q`` of ``Phi^T q = (x, y, z)``), ``f`` the
+    force on the ground (``-`` the contact FMU's outputs; 3D: ``(f_x, f_y, n)``, shape (M, 3)),
+    ``slip`` the cumulative slip length ``W / (mu n)`` (3D: ``W / (mu n0)``, the friction work in
+    units of the preload's slip limit); ``work_in`` and ``energy_damping`` use the trapezoidal rule
+    on the modal velocities.  ``state`` holds ``(x, y, v_x, v_y, f_x, f_y)`` at the end (force on
+    the ground; 3D: ``(x, y, z, v_x, v_y, v_z, f_x, f_y, n)``).
     """
 
     step_size: float = 0.0
@@ -104,14 +119,29 @@ class CosimResult(TimeIntResult):
     max_iterations_used: int = 1
     fmu_build: str = "pythonfmu"
     fmu_builds: dict = field(default_factory=lambda: {"contact": "pythonfmu", "oscillator": "pythonfmu"})
+    z: Optional[np.ndarray] = field(default=None, repr=False)
+    Z: Optional[complex] = None
+    amp_z: Optional[float] = None
+    n0: Optional[float] = None
+    open_fraction: Optional[float] = None
+    max_normal_load: Optional[float] = None
 
     def to_dict(self) -> dict:
+        """JSON-ready summary (no trajectory); 3D also ``contact = "3d"``, ``n0``, ``amp_z``,
+        ``open_fraction``, ``max_normal_load``."""
         d = super().to_dict()
         d.update(step_size=self.step_size, steps_per_period=self.steps_per_period,
                  coupling=self.coupling, iterations=self.iterations,
                  max_iterations_used=self.max_iterations_used, elapsed_s=self.elapsed,
                  fmu_build=self.fmu_build, fmu_builds=dict(self.fmu_builds))
+        if self.z is not None:
+            d.update(contact="3d", n0=self.n0, amp_z=self.amp_z, open_fraction=self.open_fraction,
+                     max_normal_load=self.max_normal_load)
         return d
+
+
+#: The former name of the 3D result, now :class:`CosimResult` (``z`` fields set).
+Cosim3DResult = CosimResult
 
 
 def _is_rest(initial: Any) -> bool:
@@ -211,16 +241,16 @@ def _state(x: Exchange) -> np.ndarray:
     return np.array(list(x.motion) + [-x.fb[i] for i in range(x.d)])
 
 
-def _run(x: Exchange, coupling: Coupling, rec: _Periods, nper: int, h: float, min_periods: int,
-         tol: float, max_periods: int, progress) -> int:
+def _run(x: Exchange, run: RunSettings, rec: _Periods, h: float, progress) -> int:
     """Run period by period until periodic or ``max_periods``; return the steps taken.
 
     The outputs at the nodes are kept as the lists fmpy returns and copied
     into the period's record once per period (cheaper than per step).
     """
+    nper, min_periods, tol, max_periods = run.steps_per_period, run.min_periods, run.tol, run.max_periods
     motions = [None] * nper
     outputs = [None] * nper
-    step_fn = coupling.step
+    step_fn = run.coupling.step
     t = 0.0
     step = 0
     while rec.p < max_periods:
@@ -240,31 +270,66 @@ def _run(x: Exchange, coupling: Coupling, rec: _Periods, nper: int, h: float, mi
     return step
 
 
-def _result(system: ModalSystem, spec: ContactSpec, f0: float, nper: int, h: float,
-            x: Exchange, rec: _Periods, tol: float, steps: int, elapsed: float,
-            coupling: Coupling, pair) -> CosimResult:
+def _modal_inverse(mode_shape: np.ndarray) -> np.ndarray:
+    """``Phi^-T`` (2, d): the modal displacements of the contact motion, ``q = Phi^-T u`` (3D: the
+    least-squares inverse of ``u = Phi^T q``, exact for the oscillator's own motion)."""
+    return np.linalg.inv(mode_shape.T) if mode_shape.shape[1] == 2 else np.linalg.pinv(mode_shape.T)
+
+
+def _three_d_fields(rec: _Periods, omega: float, h: float) -> dict:
+    """The 3D fields of :class:`CosimResult`: ``z``, its fundamental ``Z``, the contact's opening."""
+    z = rec.xs[:, 2].copy()
+    Z = fundamental_fields(z, z, omega, h)["X"]
+    n = rec.fs[:, 2]
+    return dict(z=z, Z=Z, amp_z=abs(Z), open_fraction=float(np.mean(n == 0.0)), max_normal_load=float(n.max()))
+
+
+def _result(model: CosimModel, run: RunSettings, h: float, x: Exchange, rec: _Periods, steps: int,
+            elapsed: float, pair: FMUPair) -> CosimResult:
     """Post-processing of the last period (:mod:`oscillator.timeint.periodicity`)."""
+    system, d, f0, nper = model.system, model.d, run.freq_hz, run.steps_per_period
     omega = 2.0 * math.pi * f0
-    xs, es, F = rec.xs, rec.es, rec.F
-    es_end = x.fb[2]
-    phiT_inv = np.linalg.inv(np.asarray(system.mode_shape, dtype=float).T)   # (x, y) -> q
-    q = xs[:, :2] @ phiT_inv.T
-    qd = xs[:, 2:] @ phiT_inv.T
+    xs, es, F = rec.xs, rec.es, model.slip_limit
+    es_end = x.fb[d]
+    phiT_inv = _modal_inverse(model.mode_shape)   # (x, y) -> q
+    q = xs[:, :d] @ phiT_inv.T
+    qd = xs[:, d:] @ phiT_inv.T
     tt = np.arange(nper) * h
     # excitation work and modal damping energy over the last period (periodic trapezoid)
     ex = np.real(system.modal_force[None, :] * np.exp(1j * omega * tt)[:, None])
     c = 2.0 * system.damping_ratio * system.omega * system.mass
     slip = np.zeros(nper) if F == 0.0 else np.maximum(es - es[0], 0.0) / F
     slip = np.append(slip[1:], max(es_end - es[0], 0.0) / F if F > 0.0 else 0.0)
+    extra = _three_d_fields(rec, omega, h) if d == 3 else {}
     return CosimResult(
-        freq_hz=f0, normal_load=spec.label, **fundamental_fields(xs[:, 0], xs[:, 1], omega, h),
+        freq_hz=f0, normal_load=model.label, **fundamental_fields(xs[:, 0], xs[:, 1], omega, h),
         energy_per_cycle=float(es_end - es[0]), work_in=float(h * np.sum(ex * qd)),
         energy_damping=float(h * np.sum(c[None, :] * qd * qd)),
-        **periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, tol, rec.hist),
+        **periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, run.tol, rec.hist),
         t=tt, q=q, x=xs[:, 0].copy(), y=xs[:, 1].copy(), f=rec.fs.copy(), slip=slip,
         state=_state(x), steps=steps, elapsed=elapsed, step_size=h, steps_per_period=nper,
-        coupling=coupling.name, iterations=x.sweeps, max_iterations_used=x.max_used,
-        fmu_build=pair.fmu_build, fmu_builds=dict(pair.fmu_builds))
+        coupling=run.coupling.name, iterations=x.sweeps, max_iterations_used=x.max_used,
+        fmu_build=pair.fmu_build, fmu_builds=dict(pair.fmu_builds),
+        n0=float(model.load) if d == 3 else None, **extra)
+
+
+def _start(model: CosimModel, initial: Any, omega: float, h: float) -> tuple:
+    """``(q0, qd0, f_start)`` at ``t = 0``: :func:`initial_modal` and :func:`initial_contact_force`
+    (2D), :func:`initial_contact3d` (3D)."""
+    if model.d == 3:
+        return initial_contact3d(model.system, model.contact, initial, omega, h)
+    q0, qd0 = initial_modal(model.system, initial, omega)
+    return q0, qd0, initial_contact_force(model.system, model.contact, initial, omega, h)
+
+
+def _pair_of(fmus: Any, d: int, contact_fmu, oscillator_fmu) -> tuple:
+    """``(pair, own)``: the ``fmus`` pair given (checked against the contact's dimension ``d``), or
+    one opened now from the paths or the build ``fmus`` (``own``: to be closed after the run)."""
+    if isinstance(fmus, FMUPair):
+        if fmus.d != d:
+            raise FrictionInputError(f"`fmus` is the {fmus.d}D pair, but the contact is {d}D")
+        return fmus, False
+    return FMUPair(contact_fmu, oscillator_fmu, fmus=check_fmu_build(fmus), three_d=d == 3), True
 
 
 def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem] = None,
@@ -277,22 +342,28 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
 
     Parameters
     ----------
-    normal_load : float
-        Normal load ``n`` [N] (``>= 0``; the fully stuck limit is not an FMU).
+    normal_load : float, ModalContact, list of one ModalContact, or None
+        Normal load ``n`` [N] (``>= 0``; the fully stuck limit is not an FMU) of the system's own
+        2D contact (``k``, ``mu``), which runs the 2D pair; or one 3D contact (``kn``, ``n0``; as
+        :func:`oscillator.time_integrate_contacts`'s ``contacts``; ``None``: the system's, if it
+        is 3D), which runs the 3D pair ``FrictionContact3D.fmu``, ``ModalOscillator3D.fmu``.
     freq_hz : float
         Excitation frequency [Hz] (``> 0``).
     system : ModalSystem, optional
         Two-mode structure and its default contact (``k``, ``mu``); default
-        Table 1 (``ModalSystem.yang_menq()``).  Its data are set as FMU parameters.
+        Table 1 (``ModalSystem.yang_menq()``).  Its data are set as FMU parameters
+        (:data:`oscillator.cosim.fmus.PARAMETERS`).
     contact_fmu, oscillator_fmu : path, optional
         The FMUs (default :func:`oscillator.cosim.default_fmu_paths` of the
-        build ``fmus``; a path given wins).
+        build ``fmus`` and the contact's dimension; a path given wins).
     fmus : {"pythonfmu", "native"} or FMUPair, optional
         Which build to run: ``"pythonfmu"`` (default, ``dist/``) or
         ``"native"`` (``dist/native/``, built by ``python build_fmu.py
         --native``: the same kernels without Python at run time, the same
-        results to round-off); or already instantiated FMUs to reuse (reset
-        before the run).  ``None`` is ``"pythonfmu"``.
+        results to round-off; 3D: the native contact with the pythonfmu
+        ModalOscillator3D where there is no native one); or already instantiated FMUs to
+        reuse (reset before the run; the pair of the contact's dimension).  ``None`` is
+        ``"pythonfmu"``.
     steps_per_period : int, optional
         Communication steps per excitation period (default 400), ``h = 1 / (f N)``.
     tol : float, optional
@@ -327,137 +398,76 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         ``k u(-h)`` (stuck around ``w = 0``), scaled onto the slip disk
         ``mu n`` if it lies outside; the start force is the contact's exact
         response to the segment ``u(-h) -> u(0)`` (:func:`initial_contact_force`).
+        3D: ``None``, ``"rest"`` or a multi-harmonic balance point, started on its motion at
+        ``t = 0`` with the force :func:`oscillator.time_integrate_contacts` starts with
+        (:func:`initial_contact3d`).
     progress : callable, optional
         ``progress(period, residual)`` after each period.
 
     Returns
     -------
     CosimResult
-        ``fmu_build`` says which build ran (``fmu_builds``: of each FMU).
+        ``fmu_build`` says which build ran (``fmu_builds``: of each FMU); 3D: with ``z``, ``Z``,
+        ``amp_z``, ``n0``, ``open_fraction``, ``max_normal_load``.
 
     Raises
     ------
     FrictionInputError
         Before any FMU runs: a load or contact the contact FMU refuses
         (:func:`oscillator.cosim.fmus.check_contact_parameters`: ``mu n`` 0 or in
-        [1e-300, 1e300] N, ...), a frequency whose step the oscillator FMU cannot take
+        [1e-300, 1e300] N, ...; 3D: ``kt``, ``kn``, ``mu``, ``n0`` outside FrictionContact3D's
+        limits), a frequency whose step the oscillator FMU cannot take
         (``h = 1 / (freq_hz steps_per_period)`` so large that its exact step overflows, or not
-        finite), sizes beyond the memory limit, or FMUs of the 3D pair.
+        finite), sizes beyond the memory limit, or FMUs that are not the pair of the contact's
+        dimension.
     """
-    own = not isinstance(fmus, FMUPair)
-    if own and not (fmus is None or (isinstance(fmus, str) and fmus in FMU_BUILDS)):
+    if not (isinstance(fmus, FMUPair) or fmus is None or (isinstance(fmus, str) and fmus in FMU_BUILDS)):
         raise FrictionInputError(f"`fmus` must be one of {', '.join(map(repr, FMU_BUILDS))} or an "
                                  f"FMUPair, got {fmus!r}")
-    system, spec = check_system(system, normal_load)          # also what the contact FMU takes
-    f0, nper, min_p, max_p, max_it, tol, itol, scheme = run_arguments(
-        freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
-        iterate)
-    h = step_size(system, f0, nper, max_p, 2)
-    omega = 2.0 * math.pi * f0
-    q0, qd0 = initial_modal(system, initial, omega)
-    f_start = initial_contact_force(system, spec, initial, omega, h)   # on the ground
-    F = spec.slip_limit
-    pair = FMUPair(contact_fmu, oscillator_fmu, fmus=check_fmu_build(fmus)) if own else fmus
+    model = cosim_model(system, normal_load)          # also what the contact FMU takes
+    run = run_arguments(freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol,
+                        coupling, iterate)
+    h = step_size(model.system, run.freq_hz, run.steps_per_period, run.max_periods, model.d)
+    model = model.started(run.freq_hz, _start(model, initial, 2.0 * math.pi * run.freq_hz, h))
+    scale = model.force_scale
+    pair, own = _pair_of(fmus, model.d, contact_fmu, oscillator_fmu)
     t_start = time.perf_counter()
     try:
-        motion, fb = initialize_pair(pair, oscillator_parameters(system, f0, q0, qd0),
-                                     contact_parameters(pair, spec, f_start), scheme.input_hold)
-        x = Exchange(pair, motion, fb, max_it, itol * (F if F > 0.0 else 1.0))
-        rec = _Periods(nper, max_p, F)
-        steps = _run(x, scheme, rec, nper, h, min_p, tol, max_p, progress)
+        motion, fb = initialize_pair(pair, model, run.coupling.input_hold)
+        x = Exchange(pair, motion, fb, run.max_iterations, run.iteration_tol * (scale if scale > 0.0 else 1.0))
+        rec = _Periods(run.steps_per_period, run.max_periods, scale, d=model.d)
+        steps = _run(x, run, rec, h, progress)
     finally:
         elapsed = time.perf_counter() - t_start
         if own:
             pair.close()
-    return _result(system, spec, f0, nper, h, x, rec, tol, steps, elapsed, scheme, pair)
+    return _result(model, run, h, x, rec, steps, elapsed, pair)
 
 
-# ------------------------------------------------------------------ the 3D pair
-@dataclass
-class Cosim3DResult:
-    """Result of :func:`cosimulate3d` (the last, periodic period).
+def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact: Any = None, **kwargs) -> CosimResult:
+    """:func:`cosimulate` of the 3D pair: ``cosimulate(contact, freq_hz, system=system, **kwargs)``
+    with ``contact`` required to be one 3D contact.
 
-    Attributes
-    ----------
-    freq_hz, n0 : float
-        Excitation frequency [Hz] and the contact's preload [N].
-    X, Y, Z : complex
-        Fundamental harmonic of the contact motion [m], ``x ~ Re(X exp(i omega t))``.
-    amp_x, amp_y, amp_z : float
-        ``|X|``, ``|Y|``, ``|Z|`` [m].
-    open_fraction : float
-        Fraction of the period's nodes at which the contact is open (``n = 0``).
-    max_normal_load, energy_per_cycle : float
-        Largest normal load [N]; friction work over the period [J].
-    t : ndarray (M,); x : ndarray (M, 3); f : ndarray (M, 3)
-        Nodes [s], contact motion ``(x, y, z)`` [m] and the force on the ground
-        ``(f_x, f_y, n)`` [N].
-    cycles, periodicity_residual, residual_estimate, success, message
-        As :class:`oscillator.TimeIntResult`.
-    steps, step_size, steps_per_period, coupling, fmu_build, elapsed
-        As :class:`CosimResult`.
-    fmu_builds : dict
-        The build of each FMU (``cosim --native``: ``{"contact": "native", "oscillator":
-        "pythonfmu"}``, there being no native ModalOscillator3D).
+    The two-mode ``system`` with one 3D contact (``kn``, ``n0``: e.g.
+    ``oscillator.load_modal_model(oscillator.model.example_path("table1_3d.json"))``; ``contact``:
+    as ``time_integrate_contacts``'s ``contacts``, default the system's), run by
+    ``ModalOscillator3D.fmu`` and ``FrictionContact3D.fmu`` (:func:`cosimulate`'s other arguments:
+    ``contact_fmu``, ``oscillator_fmu``, ``fmus``, ``steps_per_period``, ``tol``,
+    ``min_periods``, ``max_periods``, ``coupling``, ``iterate``, ``max_iterations``,
+    ``iteration_tol``, ``initial`` (None, "rest" or an MHB point), ``progress``).  The same model as
+    :func:`oscillator.time_integrate_contacts` (which it is tested against).
+
+    Raises
+    ------
+    FrictionInputError
+        ``contact`` not one 3D contact, and as :func:`cosimulate`.
     """
-
-    freq_hz: float
-    n0: float
-    X: complex
-    Y: complex
-    Z: complex
-    amp_x: float
-    amp_y: float
-    amp_z: float
-    open_fraction: float
-    max_normal_load: float
-    energy_per_cycle: float
-    t: np.ndarray
-    x: np.ndarray
-    f: np.ndarray
-    cycles: int
-    periodicity_residual: float
-    residual_estimate: float
-    success: bool
-    message: str
-    steps: int
-    step_size: float
-    steps_per_period: int
-    coupling: str
-    fmu_build: str
-    elapsed: float
-    fmu_builds: dict = field(default_factory=lambda: {"contact": "pythonfmu", "oscillator": "pythonfmu"})
-
-
-class _Pair3D:
-    """The 3D pair as :class:`Exchange` takes it (``oscillator``, ``contact``: FMUSlave)."""
-
-    def __init__(self, contact_fmu, oscillator_fmu) -> None:
-        self.oscillator = FMUSlave(Path(oscillator_fmu), "oscillator")
-        try:
-            self.contact = FMUSlave(Path(contact_fmu), "contact")
-        except BaseException:
-            self.oscillator.close(terminate=False)
-            raise
-        for slave, names, what, path, kind in (
-                (self.contact, ("u_z", "f_z", "kn", "n0"), "FrictionContact3D", contact_fmu, "contact"),
-                (self.oscillator, ("f_z", "z", "phi_1z"), "ModalOscillator3D", oscillator_fmu, "oscillator")):
-            missing = [n for n in names if n not in slave.vr]
-            if missing:
-                self.close()
-                raise FrictionInputError(
-                    f"the contact is 3D (kn, n0): `{kind}_fmu` must be a {what} FMU, but {str(path)!r} has no "
-                    f"variable {missing[0]!r} (the 3D pair is FrictionContact3D.fmu and ModalOscillator3D.fmu)")
-        self.fmu_build = fmu_build_of(self.contact.md, self.oscillator.md)
-        self.fmu_builds = fmu_builds_of(self.contact.md, self.oscillator.md)
-
-    def close(self) -> None:
-        self.contact.close()
-        self.oscillator.close()
+    ct = contact3d_of(system, contact)
+    return cosimulate([ct], freq_hz, system=system, **kwargs)
 
 
 def initial_contact3d(system: ModalSystem, ct, initial: Any, omega: float, h: float) -> tuple:
-    """``(q0, qd0, f0)`` at ``t = 0`` [m], [m/s], [N] from ``initial`` (see :func:`cosimulate3d`).
+    """``(q0, qd0, f0)`` at ``t = 0`` [m], [m/s], [N] from ``initial`` (see :func:`cosimulate`, 3D).
 
     At rest: zeros.  From an MHB point (``modal_harmonics``, ``force_harmonics``): its modal
     harmonics and their derivative at ``t = 0``, and the tangential force on the ground with which
@@ -480,107 +490,3 @@ def initial_contact3d(system: ModalSystem, ct, initial: Any, omega: float, h: fl
     return st[:n].copy(), qd0, f.copy()
 
 
-def _initialize3d(pair: _Pair3D, system: ModalSystem, ct, f0: float, input_hold: int, start: tuple):
-    """Parameters of ``system`` and ``ct`` into the pair, initialized at ``start`` (``q0, qd0`` and
-    the contact's tangential force on the ground, :func:`initial_contact3d`); ``(motion, force)``."""
-    phi = np.asarray(ct.mode_shape, dtype=float)
-    q0, qd0, f_start = start
-    opar = {"q0_1": q0[0], "q0_2": q0[1], "qd0_1": qd0[0], "qd0_2": qd0[1], "m_1": system.mass[0], "m_2": system.mass[1], "f_1": system.freq_hz[0], "f_2": system.freq_hz[1],
-            "zeta_1": system.damping_ratio[0], "zeta_2": system.damping_ratio[1],
-            "Q_1": system.force_amplitude[0], "Q_2": system.force_amplitude[1],
-            "alpha_1": system.force_phase_deg[0], "alpha_2": system.force_phase_deg[1], "frequency": f0,
-            "f_static_z": ct.n0}           # the preload balanced at u = 0, as time_integrate_contacts
-    opar.update({f"phi_{r + 1}{c}": phi[r, i] for r in range(2) for i, c in enumerate("xyz")})
-    k = np.asarray(ct.k, dtype=float)
-    cpar = {"kt_xx": k[0, 0], "kt_xy": k[0, 1], "kt_yy": k[1, 1], "kn": ct.kn, "mu": ct.mu, "n0": ct.n0,
-            "f0_x": -f_start[0], "f0_y": -f_start[1]}        # f0: on the body
-    osc, con = pair.oscillator, pair.contact
-    of, cf = osc.fmu, con.fmu
-    for fmu in (of, cf):
-        fmu.setupExperiment(startTime=0.0)
-        fmu.enterInitializationMode()
-    of.setReal(osc.refs(*opar), [float(v) for v in opar.values()])
-    of.setInteger(osc.refs("input_hold"), [input_hold])
-    cf.setReal(con.refs(*cpar), [float(v) for v in cpar.values()])
-    of.exitInitializationMode()
-    motion = of.getReal(osc.refs("x", "y", "z", "v_x", "v_y", "v_z"))
-    cf.setReal(con.refs("u_x", "u_y", "u_z"), motion[:3])
-    cf.exitInitializationMode()
-    return motion, cf.getReal(con.refs("f_x", "f_y", "f_z", "dissipated_energy"))
-
-
-def cosimulate3d(freq_hz: float, *, system: ModalSystem, contact_fmu=None, oscillator_fmu=None, contact: Any = None,
-                 steps_per_period: int = 400, tol: float = 1e-6, min_periods: int = 3,
-                 max_periods: int = 5000, coupling: str = "gauss-seidel", iterate: bool = False,
-                 max_iterations: int = 50, iteration_tol: float = 1e-12, initial: Any = None,
-                 progress=None) -> Cosim3DResult:
-    """Co-simulate ``ModalOscillator3D.fmu`` and ``FrictionContact3D.fmu`` at one frequency until periodic.
-
-    The two-mode ``system`` with one 3D contact (``kn``, ``n0``: e.g.
-    ``oscillator.load_modal_model(oscillator.model.example_path("table1_3d.json"))``), from
-    rest or an MHB point, with the coupling schemes of :func:`cosimulate` in three directions
-    (:mod:`oscillator.cosim.couplings`); the periodicity test of
-    :func:`cosimulate` with ``n0`` as the force scale.  The same model as
-    :func:`oscillator.time_integrate_contacts` (which it is tested against).
-
-    Parameters
-    ----------
-    freq_hz : float
-        Excitation frequency [Hz] (> 0).
-    system : ModalSystem
-        Two modes; its contact (or ``contact``, as ``time_integrate_contacts``'s
-        ``contacts``) must be one 3D contact.
-    contact_fmu, oscillator_fmu : path, optional
-        ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu`` (the contact also native);
-        default :func:`oscillator.cosim.default_fmu_paths` with ``three_d=True`` (built once
-        into the user cache if nobody built them).
-    steps_per_period, tol, min_periods, max_periods, coupling, iterate, max_iterations, iteration_tol, progress
-        As :func:`cosimulate`.
-    initial : None, "rest" or an MHB point
-        Start at rest (default) or on the MHB point's motion at ``t = 0`` with the contact force
-        :func:`oscillator.time_integrate_contacts` starts with (:func:`initial_contact3d`).
-
-    Returns
-    -------
-    Cosim3DResult
-
-    Raises
-    ------
-    FrictionInputError
-        As :func:`cosimulate`, before any FMU runs: the contact's ``kt``, ``kn``, ``mu``, ``n0``
-        outside FrictionContact3D's limits (``kn`` and ``mu n0`` in [1e-300, 1e300], ...), a
-        frequency the oscillator cannot step, sizes beyond the memory limit.
-    """
-    ct = contact3d_of(system, contact)                        # also what FrictionContact3D takes
-    f0, nper, min_p, max_p, max_it, tol, itol, scheme = run_arguments(
-        freq_hz, steps_per_period, min_periods, max_periods, max_iterations, tol, iteration_tol, coupling,
-        iterate)
-    h = step_size(system, f0, nper, max_p, 3)
-    scale = ct.n0 if ct.n0 > 0.0 else 1.0
-    start = initial_contact3d(system, ct, initial, 2.0 * math.pi * f0, h)
-    if contact_fmu is None or oscillator_fmu is None:
-        dc, do = default_fmu_paths(three_d=True)
-        contact_fmu = dc if contact_fmu is None else contact_fmu
-        oscillator_fmu = do if oscillator_fmu is None else oscillator_fmu
-    pair = _Pair3D(contact_fmu, oscillator_fmu)
-    t_start = time.perf_counter()
-    try:
-        motion, fb = _initialize3d(pair, system, ct, f0, scheme.input_hold, start)
-        x = Exchange(pair, motion, fb, max_it, itol * scale)
-        rec = _Periods(nper, max_p, scale, d=3)
-        steps = _run(x, scheme, rec, nper, h, min_p, tol, max_p, progress)
-    finally:
-        elapsed = time.perf_counter() - t_start
-        pair.close()
-    xs = rec.xs[:, :3].copy()
-    ff = fundamental_fields(xs[:, 0], xs[:, 1], 2.0 * math.pi * f0, h)
-    Z = fundamental_fields(xs[:, 2], xs[:, 2], 2.0 * math.pi * f0, h)["X"]
-    n = rec.fs[:, 2]
-    return Cosim3DResult(
-        freq_hz=f0, n0=float(ct.n0), X=ff["X"], Y=ff["Y"], Z=Z, amp_x=ff["amp_x"], amp_y=ff["amp_y"],
-        amp_z=abs(Z), open_fraction=float(np.mean(n == 0.0)), max_normal_load=float(n.max()),
-        energy_per_cycle=float(x.fb[3] - rec.es[0]), t=np.arange(nper) * h, x=xs, f=rec.fs.copy(),
-        cycles=rec.p, periodicity_residual=rec.res, residual_estimate=rec.est, success=rec.periodic,
-        message=periodicity_fields(rec.periodic, rec.p, rec.res, rec.est, tol, rec.hist)["message"],
-        steps=steps, step_size=h, steps_per_period=nper, coupling=scheme.name, fmu_build=pair.fmu_build,
-        elapsed=elapsed, fmu_builds=dict(pair.fmu_builds))

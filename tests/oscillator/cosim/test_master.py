@@ -1,56 +1,166 @@
-"""The fmpy co-simulation driver (oscillator.cosim) and ``frictionfmu cosim``.
+"""The fmpy co-simulation driver (oscillator.cosim.cosimulate) with the 2D and the 3D FMU pair.
 
-Reference values: the library's direct time integration
-(``oscillator.time_integrate``, central differences with the exact contact,
-1024 steps per period, amplitude error about 1e-5): at 400 steps per period
-the co-simulation's x amplitude must agree within 0.5 % (measured: below
-0.12 % across 0.8-1.7 Hz for n = 1, 5 and 15 N, see docs/fmu.md).  The
-periodicity tolerance 1e-4 bounds the transient's contribution to about
-1e-4 relative.
+References (each test names its own):
+
+* closed forms of the linear response: with ``n = 0`` (free) the contact carries no force and
+  the steady state is the modal FRF ``q_hat = Q e^{i alpha} / (K - omega^2 M + i omega C)``,
+  which the oscillator FMU's exact propagator reproduces to round-off; with a load no force
+  reaches (stuck) the contact is the spring ``k`` and
+  ``q_hat = (K - omega^2 M + i omega C + Phi k Phi^T)^-1 Q e^{i alpha}``, reached up to the
+  coupling's splitting error (Gauss-Seidel and the iterated trapezoid second order in ``h``,
+  Jacobi first order);
+* the library's time integration, an independent integrator of the same model
+  (``oscillator.time_integrate``: central differences with the exact contact, 1024 steps per
+  period, amplitude error about 1e-5; 3D: ``oscillator.time_integrate_contacts``): at 400
+  steps per period the 2D co-simulation's amplitudes agree within 0.5 % (measured: below
+  0.12 % across 0.8-1.7 Hz for n = 1, 5 and 15 N, see docs/fmu.md); the 3D one (the example
+  ``table1_3d.json``) within 1e-3 (measured 2e-5 in amp_x, 1e-4 in amp_y at 1 Hz; both are
+  converged in the step there: co-simulation 400 -> 1600 steps per period changes amp_x by
+  2e-5, time integration 1024 -> 4096 by 2e-5).  At 1 Hz with n0 = 1 N the contact is open
+  about 46 % of the cycle.  The periodicity tolerance 1e-4 bounds the transient's contribution
+  to about 1e-4 relative.
 """
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
+import math
 
 import numpy as np
 import pytest
 
-from _support import timeint_reference as ref
 from _support.fmu import fmus  # noqa: F401 (session fixture)
-from oscillator import ModalSystem, TimeIntResult, time_integrate
+from contact import FrictionInputError
+from oscillator import ModalSystem, TimeIntResult, time_integrate, time_integrate_contacts
+from oscillator.balance.multi import mhb_point
 from oscillator.cli import main
 from oscillator.cosim import CosimResult, FMUPair, cosimulate, initial_contact_force
+from oscillator.cosim.master import cosimulate3d, initial_contact3d
+from oscillator.model.examples import example_path
+from oscillator.model.system import load_modal_model
+
+pytest.importorskip("fmpy")
 
 SYSTEM = ModalSystem.yang_menq()
-REFERENCE = ref.load_reference(Path(__file__).parent / "data" / "reference_d77521b.json")
+SYS3 = load_modal_model(example_path("table1_3d.json"))
+CT05 = SYS3.contacts[0].with_preload(0.5)
+COUPLINGS = {"gauss-seidel": {}, "jacobi": {"coupling": "jacobi"}, "iterative": {"iterate": True}}
 
 
 @pytest.fixture(scope="module")
-def pair(fmus):
+def pair(fmus):  # noqa: F811
     with FMUPair(fmus["contact"], fmus["oscillator"]) as p:
         yield p
 
 
-@pytest.mark.parametrize("name", sorted(ref.cosim_cases()))
-def test_regression_against_pre_refactor(pair, name):
-    """Every coupling (Gauss-Seidel, Jacobi, iterative; fixed period counts and converged runs,
-    from rest and from an HB point) gives what the pre-refactor master computed (commit
-    d77521b, tests/_support/timeint_reference.py) with the same FMUs: the master does no
-    arithmetic of its own on the trajectory except the post-processing, so to round-off
-    (``ref.RTOL`` = 1e-10 relative); sweep and period counts exactly."""
-    ref.assert_matches(ref.cosim_summary(ref.run_cosim(name, pair)), REFERENCE["cosim_" + name])
+@pytest.fixture(scope="module")
+def pair3d(fmus):  # noqa: F811
+    with FMUPair(fmus["contact3d"], fmus["oscillator3d"], three_d=True) as p:
+        yield p
 
 
-@pytest.mark.parametrize("freq", [0.8, 1.1, 1.3, 1.45, 1.7])
-def test_agrees_with_library_time_integration(pair, freq):
-    ti = time_integrate(SYSTEM, 5.0, freq)
-    r = cosimulate(5.0, freq, fmus=pair, steps_per_period=400, tol=1e-4)
+@pytest.fixture(scope="module")
+def point3d():
+    return mhb_point(SYS3, [CT05], 1.1, harmonics=7, samples=256)
+
+
+def _pairs(request, dim):
+    return request.getfixturevalue("pair" if dim == 2 else "pair3d")
+
+
+# ------------------------------------------------------------------ closed forms (the linear limits)
+def linear_response(freq_hz: float, stuck: bool):
+    """``(q_hat, u_hat)`` of Table 1 free (no contact) or stuck (the contact spring ``k``) [m]."""
+    w = 2.0 * math.pi * freq_hz
+    m, wr, z = SYSTEM.mass, SYSTEM.omega, SYSTEM.damping_ratio
+    a = np.diag(m * wr ** 2 - w ** 2 * m + 2j * w * z * wr * m).astype(complex)
+    phi = np.asarray(SYSTEM.mode_shape, dtype=float)
+    if stuck:
+        a = a + phi @ SYSTEM.contact_stiffness @ phi.T
+    q = np.linalg.solve(a, SYSTEM.modal_force)
+    return q, phi.T @ q
+
+
+# (case, coupling) -> tolerance on |X - X_ref| / |X_ref| at 400 steps per period.  Free: the exact
+# propagator, to round-off and the periodicity tolerance 1e-9.  Stuck (n = 1e4 N: the slip limit
+# 5e3 N is 1e4 times the largest spring force): the coupling's splitting error, measured at 0.9 and
+# 1.3 Hz (see the test), bound about 3x above it.
+LINEAR_TOL = {("free", "gauss-seidel"): 1e-8, ("free", "jacobi"): 1e-8, ("free", "iterative"): 1e-8,
+              ("stuck", "gauss-seidel"): 3e-4, ("stuck", "jacobi"): 3e-2, ("stuck", "iterative"): 3e-4}
+
+
+@pytest.mark.parametrize("coupling", sorted(COUPLINGS))
+@pytest.mark.parametrize("case", ["free", "stuck"])
+@pytest.mark.parametrize("freq", [0.9, 1.3])
+def test_linear_limits_give_the_closed_form(pair, case, coupling, freq):
+    """Started on the closed-form periodic orbit (its modal amplitudes as ``initial``), every
+    coupling stays on it: the fundamental matches the closed form (``LINEAR_TOL``), no friction
+    work (free: no force; stuck: no slip), the excitation work equals the modal damping's
+    (a periodic linear state, O(h^2)), and the step counts are those of the scheme (one sweep per
+    step without iteration; the iterated one converges in at most a few sweeps)."""
+    n = 0.0 if case == "free" else 1e4
+    q, u = linear_response(freq, case == "stuck")
+    r = cosimulate(n, freq, fmus=pair, initial=q, steps_per_period=400, tol=1e-9, max_periods=60,
+                   **COUPLINGS[coupling])
+    tol = LINEAR_TOL[case, coupling]
     assert r.success, r.message
-    assert abs(r.amp_x / ti.amp_x - 1.0) < 5e-3
-    assert abs(r.amp_y / ti.amp_y - 1.0) < 5e-3
-    assert abs(r.energy_per_cycle - ti.energy_per_cycle) <= 1e-2 * max(ti.energy_per_cycle, 1e-3)
+    assert abs(r.X - u[0]) <= tol * abs(u[0]) and abs(r.Y - u[1]) <= tol * abs(u[1])
+    assert r.energy_per_cycle == 0.0 and np.all(r.slip == 0.0)
+    assert r.work_in == pytest.approx(r.energy_damping, rel=max(tol, 1e-6))
+    assert r.steps == r.cycles * 400
+    if coupling == "iterative":
+        assert r.coupling == "gauss-seidel-iterative" and r.steps <= r.iterations <= 4 * r.steps
+    else:
+        assert r.iterations == r.steps and r.max_iterations_used == 1
+
+
+@pytest.mark.parametrize("coupling", sorted(COUPLINGS))
+def test_fixed_period_runs_stop_at_their_count(pair, coupling):
+    """``min_periods = max_periods``: exactly that many periods (stick-slip at n = 5 N, 1.3 Hz, from
+    rest: not yet periodic after 8), the step and sweep counts of the scheme, and the transient
+    the library's time integration computes for the same 8 periods from rest (its 1024 steps per
+    period against 200 here: the co-simulation's O(h^2) step error, 1e-3 at most for
+    Gauss-Seidel and the iterated scheme, 1e-2 for the first-order Jacobi, measured 2.8e-4,
+    4.5e-3 on amp_x)."""
+    r = cosimulate(5.0, 1.3, fmus=pair, steps_per_period=200, min_periods=8, max_periods=8,
+                   **COUPLINGS[coupling])
+    ti = time_integrate(SYSTEM, 5.0, 1.3, min_periods=8, max_periods=8)
+    assert (r.cycles, r.steps, r.success) == (8, 1600, False) and len(r.residual_history) == 8
+    if coupling == "iterative":
+        assert r.iterations > r.steps and r.max_iterations_used >= 2      # rollbacks happened
+    else:
+        assert r.iterations == r.steps and r.max_iterations_used == 1
+    tol = 1e-2 if coupling == "jacobi" else 1e-3
+    assert abs(r.amp_x / ti.amp_x - 1.0) < tol and abs(r.amp_y / ti.amp_y - 1.0) < tol
+
+
+# ------------------------------------------------------------------ against time integration (2D and 3D)
+@pytest.mark.parametrize("dim, freq", [(2, 0.8), (2, 1.1), (2, 1.3), (2, 1.45), (2, 1.7), (3, 1.0)])
+def test_agrees_with_library_time_integration(request, dim, freq):
+    """2D (n = 5 N) and 3D (table1_3d.json, n0 = 1 N, the contact opening): Gauss-Seidel at 400
+    steps per period against the library's time integration (module docstring).  The first-order
+    Jacobi scheme is 4.7 % off in amp_y in 3D at 400 steps per period (measured) and is checked
+    against libcosim in tests/fmu/test_ssp3d.py."""
+    if dim == 2:
+        r = cosimulate(5.0, freq, fmus=_pairs(request, 2), steps_per_period=400, tol=1e-4)
+        ti = time_integrate(SYSTEM, 5.0, freq)
+        rel, erel = 5e-3, 1e-2
+        assert r.z is None and r.n0 is None and r.open_fraction is None and "amp_z" not in r.to_dict()
+    else:
+        r = cosimulate3d(freq, system=SYS3, fmus=_pairs(request, 3), steps_per_period=400, tol=1e-7,
+                         max_periods=400)
+        ti = time_integrate_contacts(SYS3, None, freq, steps_per_period=1024, tol=1e-9)
+        rel, erel = 1e-3, None
+        assert 0.3 < r.open_fraction < 0.6 and r.coupling == "gauss-seidel"
+        # the friction limit: |f_t| <= mu n at every node (mu = 0.5)
+        assert (abs(r.f[:, :2]).max(axis=0) <= 0.5 * r.f[:, 2].max() * (1 + 1e-12)).all()
+        assert r.f.shape == (400, 3) and r.z.shape == r.x.shape == (400,) and r.n0 == 1.0
+        assert r.to_dict()["contact"] == "3d" and r.amp_z == abs(r.Z)
+    assert r.success and ti.success, r.message
+    assert abs(r.amp_x / ti.amp_x - 1.0) < rel
+    assert abs(r.amp_y / ti.amp_y - 1.0) < rel
+    if erel is not None:
+        assert abs(r.energy_per_cycle - ti.energy_per_cycle) <= erel * max(ti.energy_per_cycle, 1e-3)
 
 
 def test_result_mirrors_time_integration_fields(pair):
@@ -85,7 +195,8 @@ def test_jacobi_is_first_order(pair):
     assert abs(e[1]) < 1e-2
 
 
-def test_start_force_is_that_of_time_integration():
+# ------------------------------------------------------------------ the start on a balance point (2D and 3D)
+def _check_start_2d():
     """The contact's start force from an HB point / complex amplitudes (cosim's f0_x, f0_y).
 
     Reference: an independent restatement of ``time_integrate``'s start
@@ -124,55 +235,98 @@ def test_start_force_is_that_of_time_integration():
     assert np.array_equal(initial_contact_force(SYSTEM, spec, None, w, h), [0.0, 0.0])
 
 
-def test_hb_start_converges_like_time_integration(pair):
-    """From an HB point the contact starts with the HB force (f0_x, f0_y), as time_integrate does.
+def _check_start_3d(point):
+    """The 3D start from an MHB point: its own harmonic series at ``t = 0`` (the derivative by
+    central differences, error O(h^2) = 3e-5 relative at 400 steps per period) and a start force
+    inside the slip limit ``mu max(0, n0 + kn u_z)``; zeros at rest."""
+    omega, h = 2 * math.pi * 1.1, 1 / (1.1 * 400)
+    q0, qd0, f0 = initial_contact3d(SYS3, CT05, point, omega, h)
+    qh = point.modal_harmonics
+    hs = np.arange(qh.shape[0])[:, None]
 
-    n = 20 N, 1.5 Hz (stick-slip).  With the contact relaxed at the start
-    (before f0) the slip position kept an offset that decayed by 0.1 % per
-    period: not periodic after 600 periods (residual 3.6e-5).  Reference:
-    ``time_integrate`` from the same point with the same step (400 per period)
-    and tolerance, measured 58 periods (cosim: 57); at its default 1024 steps
-    and tol 1e-9, 95.  The bound 3x leaves room for the two schemes'
-    different transients (Gauss-Seidel coupling, first-order hold, the
-    oscillator's exact propagator) while any slow mode (hundreds of periods)
-    fails it.  Amplitude: within 0.5 % of the 1024-step time integration as in
+    def q(t):
+        return np.real(np.sum(qh * np.exp(1j * hs * omega * t), axis=0))
+
+    assert np.allclose(q0, q(0.0), rtol=0, atol=1e-12)
+    assert np.allclose(qd0, (q(h) - q(-h)) / (2 * h), rtol=1e-4, atol=1e-4 * np.abs(qd0).max())
+    uz = float(q0 @ np.asarray(CT05.mode_shape)[:, 2])
+    assert math.hypot(*f0) <= CT05.mu * max(0.0, CT05.n0 + CT05.kn * uz) * (1 + 1e-12)
+    for rest in (None, "rest"):
+        z = initial_contact3d(SYS3, CT05, rest, omega, h)
+        assert all(np.array_equal(v, np.zeros_like(v)) for v in z)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_start_state_is_that_of_time_integration(request, dim):
+    if dim == 2:
+        _check_start_2d()
+    else:
+        _check_start_3d(request.getfixturevalue("point3d"))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_balance_start_converges_sooner(request, dim):
+    """2D: from an HB point the contact starts with the HB force (f0_x, f0_y), as time_integrate
+    does.  n = 20 N, 1.5 Hz (stick-slip).  With the contact relaxed at the start (before f0) the
+    slip position kept an offset that decayed by 0.1 % per period: not periodic after 600 periods
+    (residual 3.6e-5).  Reference: ``time_integrate`` from the same point with the same step (400
+    per period) and tolerance, measured 58 periods (cosim: 57); at its default 1024 steps and tol
+    1e-9, 95.  The bound 3x leaves room for the two schemes' different transients (Gauss-Seidel
+    coupling, first-order hold, the oscillator's exact propagator) while any slow mode (hundreds
+    of periods) fails it.  Amplitude: within 0.5 % of the 1024-step time integration as in
     ``test_agrees_with_library_time_integration`` (measured 1.1e-4).
+
+    3D: the same co-simulation from rest is the reference (the periodic state does not depend on
+    the start where it is unique: measured equal to 2e-6 at n0 = 0.5 N, 1.1 Hz, contact open 43 %
+    of the cycle, after 17 periods from the MHB point against 50 from rest).
     """
-    from oscillator import hb_point
+    if dim == 2:
+        from oscillator import hb_point
 
-    hb = hb_point(SYSTEM, 20.0, 1.5)
-    ti_same = time_integrate(SYSTEM, 20.0, 1.5, initial=hb, steps_per_period=400, tol=1e-6)
-    ti = time_integrate(SYSTEM, 20.0, 1.5, initial=hb)
-    assert ti_same.success and ti.success
-    r = cosimulate(20.0, 1.5, fmus=pair, initial=hb, steps_per_period=400, tol=1e-6, max_periods=600)
-    assert r.success, r.message
-    assert r.cycles < 3 * ti_same.cycles and r.cycles < 3 * ti.cycles, (r.cycles, ti_same.cycles, ti.cycles)
-    assert abs(r.amp_x / ti.amp_x - 1.0) < 5e-3
-    assert abs(r.amp_y / ti.amp_y - 1.0) < 5e-3
-
-
-def test_bad_arguments(pair):
-    from contact import FrictionInputError
-
-    with pytest.raises(FrictionInputError, match="normal_load"):
-        cosimulate("stuck", 1.3, fmus=pair)
-    with pytest.raises(FrictionInputError, match="freq_hz"):
-        cosimulate(5.0, 0.0, fmus=pair)
-    with pytest.raises(FrictionInputError, match="coupling"):
-        cosimulate(5.0, 1.3, fmus=pair, coupling="magic")
-    with pytest.raises(FrictionInputError, match="not found"):
-        cosimulate(5.0, 1.3, contact_fmu="/nonexistent/FrictionContact2D.fmu")
+        hb = hb_point(SYSTEM, 20.0, 1.5)
+        ti_same = time_integrate(SYSTEM, 20.0, 1.5, initial=hb, steps_per_period=400, tol=1e-6)
+        ti = time_integrate(SYSTEM, 20.0, 1.5, initial=hb)
+        assert ti_same.success and ti.success
+        r = cosimulate(20.0, 1.5, fmus=_pairs(request, 2), initial=hb, steps_per_period=400, tol=1e-6,
+                       max_periods=600)
+        assert r.success, r.message
+        assert r.cycles < 3 * ti_same.cycles and r.cycles < 3 * ti.cycles, (r.cycles, ti_same.cycles, ti.cycles)
+        assert abs(r.amp_x / ti.amp_x - 1.0) < 5e-3
+        assert abs(r.amp_y / ti.amp_y - 1.0) < 5e-3
+    else:
+        kw = dict(system=SYS3, contact=[CT05], fmus=_pairs(request, 3))
+        a = cosimulate3d(1.1, initial=request.getfixturevalue("point3d"), **kw)
+        b = cosimulate3d(1.1, **kw)
+        assert a.success and b.success and a.cycles < b.cycles / 2
+        assert abs(a.amp_x / b.amp_x - 1.0) < 1e-5 and abs(a.amp_y / b.amp_y - 1.0) < 1e-5
+        assert a.open_fraction == pytest.approx(b.open_fraction, abs=1 / 400) and 0.4 < a.open_fraction < 0.47
 
 
-def _cli(monkeypatch, capsys, argv):
+# ------------------------------------------------------------------ refused input (2D and 3D)
+@pytest.mark.parametrize("call, match", [
+    (lambda p: cosimulate("stuck", 1.3, fmus=p), "normal_load"),
+    (lambda p: cosimulate(5.0, 0.0, fmus=p), "freq_hz"),
+    (lambda p: cosimulate(5.0, 1.3, fmus=p, coupling="magic"), "coupling"),
+    (lambda p: cosimulate(5.0, 1.3, contact_fmu="/nonexistent/FrictionContact2D.fmu"), "not found"),
+    (lambda p: cosimulate3d(1.0, system=ModalSystem.yang_menq(), contact=5.0, fmus=p), "one 3D contact"),
+    (lambda p: cosimulate3d(1.1, system=SYS3, contact=[CT05], contact_fmu="x.fmu", oscillator_fmu="y.fmu",
+                            initial=np.zeros(2)), "`initial` must be None, 'rest' or an MHB point"),
+    (lambda p: cosimulate3d(1.1, system=SYS3, fmus=p), "`fmus` is the 2D pair, but the contact is 3D"),
+], ids=["stuck", "freq", "coupling", "not-found", "3d-of-2d-system", "3d-initial", "3d-with-2d-pair"])
+def test_bad_arguments(pair, call, match):
+    with pytest.raises(FrictionInputError, match=match):
+        call(pair)
+
+
+def _cli(capsys, argv):
     rc = main(argv)
     return rc, capsys.readouterr()
 
 
-def test_cli_json(fmus, monkeypatch, capsys):
-    rc, cap = _cli(monkeypatch, capsys, ["cosim", "--normal-load", "5", "--freq", "1.3", "--json",
-                                         "--tol", "1e-4", "--contact-fmu", str(fmus["contact"]),
-                                         "--oscillator-fmu", str(fmus["oscillator"])])
+def test_cli_json(fmus, capsys):  # noqa: F811
+    rc, cap = _cli(capsys, ["cosim", "--normal-load", "5", "--freq", "1.3", "--json",
+                            "--tol", "1e-4", "--contact-fmu", str(fmus["contact"]),
+                            "--oscillator-fmu", str(fmus["oscillator"])])
     assert rc == 0, cap.err
     lines = cap.out.strip().splitlines()
     assert len(lines) == 1
@@ -183,14 +337,14 @@ def test_cli_json(fmus, monkeypatch, capsys):
     assert d["amp_x"] == pytest.approx(time_integrate(SYSTEM, 5.0, 1.3).amp_x, rel=5e-3)
 
 
-def test_cli_errors(fmus, monkeypatch, capsys, tmp_path):
-    rc, cap = _cli(monkeypatch, capsys, ["cosim", "--normal-load", "-1", "--freq", "1.3", "--json",
-                                         "--contact-fmu", str(fmus["contact"]),
-                                         "--oscillator-fmu", str(fmus["oscillator"])])
+def test_cli_errors(fmus, capsys, tmp_path):  # noqa: F811
+    rc, cap = _cli(capsys, ["cosim", "--normal-load", "-1", "--freq", "1.3", "--json",
+                            "--contact-fmu", str(fmus["contact"]),
+                            "--oscillator-fmu", str(fmus["oscillator"])])
     assert rc == 2 and "normal_load" in json.loads(cap.out)["error"]
-    rc, cap = _cli(monkeypatch, capsys, ["cosim", "--normal-load", "5", "--freq", "1.3", "--json",
-                                         "--contact-fmu", str(tmp_path / "missing.fmu"),
-                                         "--oscillator-fmu", str(fmus["oscillator"])])
+    rc, cap = _cli(capsys, ["cosim", "--normal-load", "5", "--freq", "1.3", "--json",
+                            "--contact-fmu", str(tmp_path / "missing.fmu"),
+                            "--oscillator-fmu", str(fmus["oscillator"])])
     assert rc == 2 and "frictionfmu build-fmu" in json.loads(cap.out)["error"]
 
 
@@ -223,8 +377,6 @@ def test_native_equals_pythonfmu(native_dist, monkeypatch, coupling):  # noqa: F
 
 
 def test_fmus_argument_errors():
-    from contact import FrictionInputError
-
     for bad in ("Native", "c", 3, object()):
         with pytest.raises(FrictionInputError, match=r"`fmus` must be one of 'pythonfmu', 'native' or an FMUPair"):
             cosimulate(5.0, 1.3, fmus=bad)
