@@ -72,9 +72,9 @@ class PairKind:
         """``<model>.fmu`` of the FMU ``kind`` (``"contact"``, ``"oscillator"``)."""
         return f"{self.models[kind]}.fmu"
 
-    def pair_text(self) -> str:
-        """``"FrictionContact2D.fmu, ModalOscillator2DOF.fmu"``."""
-        return f"{self.file('contact')}, {self.file('oscillator')}"
+    def pair_text(self, sep: str = ", ") -> str:
+        """``"FrictionContact2D.fmu, ModalOscillator2DOF.fmu"`` (``sep`` between the two)."""
+        return f"{self.file('contact')}{sep}{self.file('oscillator')}"
 
 
 #: The FMU pair of each contact dimension (``d``).  A native ModalOscillator3D, once built, is
@@ -274,7 +274,7 @@ def check_pair_variables(slave: "FMUSlave", kind: str, path, d: int) -> None:
         what = "3D (kn, n0)" if d == 3 else "2D"
         raise FrictionInputError(
             f"the contact is {what}: `{kind}_fmu` must be a {pair.models[kind]} FMU, but {str(path)!r} has no "
-            f"variable {missing[0]!r} (the {d}D pair is {pair.pair_text()})")
+            f"variable {missing[0]!r} (the {d}D pair is {pair.pair_text(' and ')})")
 
 
 _EXTRACTED: dict = {}

@@ -100,7 +100,7 @@ def test_a_file_that_is_not_an_fmu_exits_2(tmp_path, monkeypatch, capsys, fmus):
 
 # --------------------------------------------------------------------------- cosim --model
 # References: a 2D model equal to Table 1 (the example table1.json) must give the default Table 1
-# run bit for bit (the same FMU parameters); a 3D model runs oscillator.cosimulate3d, whose result
+# run bit for bit (the same FMU parameters); a 3D model runs the 3D pair (oscillator.cosimulate3d), whose result
 # the command must pass through unchanged, and --compare is time_integrate_contacts on the same model
 # (agreement 2e-5 to 1e-4 at these settings, tests/oscillator/cosim/test_master3d.py: tolerance 1e-3).
 EXAMPLES = EXAMPLES_DIR   # the package data (oscillator.model.example_path)
@@ -195,8 +195,7 @@ def no_fmu_runs(monkeypatch):
     def opened(*a, **k):
         raise AssertionError("an FMU was opened")
 
-    monkeypatch.setattr(master.FMUPair, "__init__", opened)
-    monkeypatch.setattr(master._Pair3D, "__init__", opened)
+    monkeypatch.setattr(master.FMUPair, "__init__", opened)      # the one pair class, 2D and 3D
 
 
 @pytest.mark.parametrize("argv, words", [

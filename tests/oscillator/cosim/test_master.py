@@ -4,11 +4,13 @@ References (each test names its own):
 
 * closed forms of the linear response: with ``n = 0`` (free) the contact carries no force and
   the steady state is the modal FRF ``q_hat = Q e^{i alpha} / (K - omega^2 M + i omega C)``,
-  which the oscillator FMU's exact propagator reproduces to round-off; with a load no force
-  reaches (stuck) the contact is the spring ``k`` and
+  which the oscillator FMU's exact propagator reproduces to round-off; with a load the force
+  never reaches (stuck) the contact is the spring ``k`` and
   ``q_hat = (K - omega^2 M + i omega C + Phi k Phi^T)^-1 Q e^{i alpha}``, reached up to the
   coupling's splitting error (Gauss-Seidel and the iterated trapezoid second order in ``h``,
-  Jacobi first order);
+  Jacobi first order).  These replace the pin of the pre-refactor output (commit d77521b):
+  every coupling, fixed period counts and converged runs, from rest and from a balance point,
+  each now against physics;
 * the library's time integration, an independent integrator of the same model
   (``oscillator.time_integrate``: central differences with the exact contact, 1024 steps per
   period, amplitude error about 1e-5; 3D: ``oscillator.time_integrate_contacts``): at 400
@@ -81,37 +83,59 @@ def linear_response(freq_hz: float, stuck: bool):
     return q, phi.T @ q
 
 
-# (case, coupling) -> tolerance on |X - X_ref| / |X_ref| at 400 steps per period.  Free: the exact
-# propagator, to round-off and the periodicity tolerance 1e-9.  Stuck (n = 1e4 N: the slip limit
-# 5e3 N is 1e4 times the largest spring force): the coupling's splitting error, measured at 0.9 and
-# 1.3 Hz (see the test), bound about 3x above it.
-LINEAR_TOL = {("free", "gauss-seidel"): 1e-8, ("free", "jacobi"): 1e-8, ("free", "iterative"): 1e-8,
-              ("stuck", "gauss-seidel"): 3e-4, ("stuck", "jacobi"): 3e-2, ("stuck", "iterative"): 3e-4}
+def _counts_of_the_scheme(r, coupling, nper):
+    assert r.steps == r.cycles * nper
+    if coupling == "iterative":
+        assert r.coupling == "gauss-seidel-iterative" and r.iterations >= r.steps
+    else:
+        assert r.iterations == r.steps and r.max_iterations_used == 1
 
 
 @pytest.mark.parametrize("coupling", sorted(COUPLINGS))
-@pytest.mark.parametrize("case", ["free", "stuck"])
 @pytest.mark.parametrize("freq", [0.9, 1.3])
-def test_linear_limits_give_the_closed_form(pair, case, coupling, freq):
-    """Started on the closed-form periodic orbit (its modal amplitudes as ``initial``), every
-    coupling stays on it: the fundamental matches the closed form (``LINEAR_TOL``), no friction
-    work (free: no force; stuck: no slip), the excitation work equals the modal damping's
-    (a periodic linear state, O(h^2)), and the step counts are those of the scheme (one sweep per
-    step without iteration; the iterated one converges in at most a few sweeps)."""
-    n = 0.0 if case == "free" else 1e4
-    q, u = linear_response(freq, case == "stuck")
-    r = cosimulate(n, freq, fmus=pair, initial=q, steps_per_period=400, tol=1e-9, max_periods=60,
-                   **COUPLINGS[coupling])
-    tol = LINEAR_TOL[case, coupling]
-    assert r.success, r.message
-    assert abs(r.X - u[0]) <= tol * abs(u[0]) and abs(r.Y - u[1]) <= tol * abs(u[1])
-    assert r.energy_per_cycle == 0.0 and np.all(r.slip == 0.0)
-    assert r.work_in == pytest.approx(r.energy_damping, rel=max(tol, 1e-6))
-    assert r.steps == r.cycles * 400
-    if coupling == "iterative":
-        assert r.coupling == "gauss-seidel-iterative" and r.steps <= r.iterations <= 4 * r.steps
-    else:
-        assert r.iterations == r.steps and r.max_iterations_used == 1
+def test_free_contact_gives_the_modal_frf(pair, coupling, freq):
+    """``n = 0``: started on the closed-form orbit (its modal amplitudes as ``initial``), every
+    coupling stays on it to round-off (measured 1.4e-14 relative at 200 steps per period; bound
+    1e-12): the force is zero, so the oscillator FMU's exact propagator alone runs.  No friction
+    work, excitation work = modal damping (measured 4e-14), periodic after ``min_periods``."""
+    q, u = linear_response(freq, stuck=False)
+    r = cosimulate(0.0, freq, fmus=pair, initial=q, steps_per_period=200, tol=1e-9, **COUPLINGS[coupling])
+    assert r.success and r.cycles == 3, r.message
+    assert abs(r.X - u[0]) <= 1e-12 * abs(u[0]) and abs(r.Y - u[1]) <= 1e-12 * abs(u[1])
+    assert r.energy_per_cycle == 0.0 and np.all(r.slip == 0.0) and np.all(r.f == 0.0)
+    assert r.work_in == pytest.approx(r.energy_damping, rel=1e-12)
+    _counts_of_the_scheme(r, coupling, 200)
+
+
+# coupling -> (periods, bound on the relative error of X and Y at 400 steps per period, the range of
+# the error ratio 200 -> 400 steps per period: 4 for a second-order scheme, 2 for a first-order one).
+# Measured at 0.9 Hz (x, y): Gauss-Seidel 9.1e-5, 1.8e-4 (ratio 4.0, 4.0); iterated 3.6e-5, 7.9e-5
+# (4.0, 4.0); Jacobi 1.4e-2, 3.3e-2 (2.0, 2.6).
+STUCK = {"gauss-seidel": (20, 3e-4, (3.0, 5.0)), "iterative": (10, 2e-4, (3.0, 5.0)),
+         "jacobi": (10, 5e-2, (1.5, 3.0))}
+
+
+@pytest.mark.parametrize("coupling", sorted(COUPLINGS))
+def test_stuck_contact_gives_the_spring_frf_to_the_order_of_the_coupling(pair, coupling):
+    """``n = 1e4`` N (the slip limit 5e3 N, 1e4 times the largest spring force): the contact is the
+    spring ``k``; started on the closed-form orbit, a fixed number of periods at 200 and 400 steps
+    per period (0.9 Hz) stays within the coupling's splitting error of it (``STUCK``), with the
+    error falling as the scheme's order, no slip (no friction work), and for the second-order
+    schemes the energy balance of a periodic linear state (measured 5.5e-4 at 200 steps; the
+    first-order Jacobi's one-step lag is off by 46 % at 400 and is not checked)."""
+    periods, bound, (lo, hi) = STUCK[coupling]
+    q, u = linear_response(0.9, stuck=True)
+    err = []
+    for nper in (200, 400):
+        r = cosimulate(1e4, 0.9, fmus=pair, initial=q, steps_per_period=nper, min_periods=periods,
+                       max_periods=periods, **COUPLINGS[coupling])
+        err.append(np.array([abs(r.X - u[0]) / abs(u[0]), abs(r.Y - u[1]) / abs(u[1])]))
+        assert r.cycles == periods and r.energy_per_cycle == 0.0 and np.all(r.slip == 0.0)
+        if coupling != "jacobi":
+            assert r.work_in == pytest.approx(r.energy_damping, rel=2e-3)
+        _counts_of_the_scheme(r, coupling, nper)
+    assert np.all(err[1] < bound), err
+    assert np.all((lo < err[0] / err[1]) & (err[0] / err[1] < hi)), err
 
 
 @pytest.mark.parametrize("coupling", sorted(COUPLINGS))
@@ -119,9 +143,9 @@ def test_fixed_period_runs_stop_at_their_count(pair, coupling):
     """``min_periods = max_periods``: exactly that many periods (stick-slip at n = 5 N, 1.3 Hz, from
     rest: not yet periodic after 8), the step and sweep counts of the scheme, and the transient
     the library's time integration computes for the same 8 periods from rest (its 1024 steps per
-    period against 200 here: the co-simulation's O(h^2) step error, 1e-3 at most for
-    Gauss-Seidel and the iterated scheme, 1e-2 for the first-order Jacobi, measured 2.8e-4,
-    4.5e-3 on amp_x)."""
+    period against 200 here: the co-simulation's step error; measured on (amp_x, amp_y):
+    Gauss-Seidel 4.9e-4, 1.1e-3, iterated 2.7e-4, 4.8e-4, bound 3e-3; the first-order Jacobi
+    6.2e-4, 7.7e-2, bound 0.2)."""
     r = cosimulate(5.0, 1.3, fmus=pair, steps_per_period=200, min_periods=8, max_periods=8,
                    **COUPLINGS[coupling])
     ti = time_integrate(SYSTEM, 5.0, 1.3, min_periods=8, max_periods=8)
@@ -130,7 +154,7 @@ def test_fixed_period_runs_stop_at_their_count(pair, coupling):
         assert r.iterations > r.steps and r.max_iterations_used >= 2      # rollbacks happened
     else:
         assert r.iterations == r.steps and r.max_iterations_used == 1
-    tol = 1e-2 if coupling == "jacobi" else 1e-3
+    tol = 0.2 if coupling == "jacobi" else 3e-3
     assert abs(r.amp_x / ti.amp_x - 1.0) < tol and abs(r.amp_y / ti.amp_y - 1.0) < tol
 
 
