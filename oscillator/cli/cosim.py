@@ -144,13 +144,11 @@ def _fmt(p: dict) -> str:
 
 
 @subcommand("cosim", handler=_cmd_cosim, format_text=_fmt,
-            help="co-simulate the oscillator and contact FMUs at one frequency (fmpy)",
-            description="Fixed-step co-simulation of ModalOscillator2DOF.fmu and FrictionContact2D.fmu "
-            "(found in dist/ or built once into the user cache) with the paper's Table 1, or of a two-mode "
-            "--model with one contact (a 3D contact: ModalOscillator3D.fmu and FrictionContact3D.fmu), "
-            "run until periodic.")
+            help="co-simulate the oscillator and contact FMUs at one frequency (fmpy)")
 def register(p) -> None:
-    """The options of ``cosim``."""
+    """Fixed-step co-simulation of ModalOscillator2DOF.fmu and FrictionContact2D.fmu (found in dist/ or
+    built once into the user cache) with the paper's Table 1, or of a two-mode --model with one
+    contact (a 3D contact: ModalOscillator3D.fmu and FrictionContact3D.fmu), run until periodic."""
     p.add_argument("--normal-load", type=parse_real, default=None, metavar="N",
                    help="normal load [N] (>= 0; required without --model); a 3D contact: its preload n0 "
                    "(default: the model's)")

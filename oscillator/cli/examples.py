@@ -93,12 +93,11 @@ def _fmt(p: dict) -> str:
 
 
 @subcommand("examples", handler=_cmd_examples, format_text=_fmt,
-            help="write the example model files (table1_3d.json, ...) into a folder",
-            description="Write the example model files of the docs (JSON models and CSV mode tables; format: "
-            "docs/mhb.md) into a folder, e.g. `frictionfmu examples --out examples/`, then "
-            "`frictionfmu frf --model examples/table1_3d.json ...`. They come with the installed package.")
+            help="write the example model files (table1_3d.json, ...) into a folder")
 def register(p) -> None:
-    """The options of ``examples``."""
+    """Write the example model files of the docs (JSON models and CSV mode tables; format: docs/mhb.md)
+    into a folder, e.g. `frictionfmu examples --out examples/`, then `frictionfmu frf --model
+    examples/table1_3d.json ...`. They come with the installed package."""
     p.add_argument("--out", default="examples", metavar="DIR",
                    help="folder to write into, created if missing (default examples/)")
     p.add_argument("--force", action="store_true", help="overwrite example files already in DIR")

@@ -230,11 +230,10 @@ def _fmt_optimum(p: dict) -> str:
 
 # --------------------------------------------------------------- register
 @subcommand("frf", handler=_cmd_frf, format_text=_fmt_frf,
-            help="frequency responses by harmonic balance (Figure 8, Table 2)",
-            description="Single-term harmonic balance of the 2DOF oscillator of Table 1 for each "
-            "normal load, continued in frequency; peaks refined between samples.")
+            help="frequency responses by harmonic balance (Figure 8, Table 2)")
 def _register_frf(p) -> None:
-    """The options of ``frf``."""
+    """Single-term harmonic balance of the 2DOF oscillator of Table 1 for each normal load, continued
+    in frequency; peaks refined between samples."""
     p.add_argument("--normal-load", nargs="+", type=parse_normal_load, default=None,
                    metavar="N", help="normal loads [N] (numbers or 'stuck'; default: Figure 8, or the "
                    "model file's loads with --model; with --model every contact gets each load)")
@@ -262,11 +261,10 @@ def _register_frf(p) -> None:
                    "--json, unstable segments dashed in --plot)")
 
 
-@subcommand("timeint", handler=_cmd_timeint, help="direct time integration until periodic",
-            description="Central-difference integration of the modal equations with the exact "
-            "contact update, run until the response is periodic.")
+@subcommand("timeint", handler=_cmd_timeint, help="direct time integration until periodic")
 def _register_timeint(p) -> None:
-    """The options of ``timeint``."""
+    """Central-difference integration of the modal equations with the exact contact update, run until
+    the response is periodic."""
     p.add_argument("--normal-load", type=parse_normal_load, required=True, metavar="N",
                    help="normal load [N] (a number or 'stuck')")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
@@ -276,11 +274,10 @@ def _register_timeint(p) -> None:
 
 
 @subcommand("optimum", handler=_cmd_optimum, format_text=_fmt_optimum,
-            help="normal load minimising the peak x amplitude",
-            description="Normal load that minimises the largest x amplitude over the band "
-            "(Brent's method on harmonic-balance sweeps).")
+            help="normal load minimising the peak x amplitude")
 def _register_optimum(p) -> None:
-    """The options of ``optimum``."""
+    """Normal load that minimises the largest x amplitude over the band (Brent's method on
+    harmonic-balance sweeps)."""
     p.add_argument("--fmin", type=parse_real, default=0.8)
     p.add_argument("--fmax", type=parse_real, default=1.7)
     p.add_argument("--step", type=parse_real, default=0.0025)

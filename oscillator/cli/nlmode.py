@@ -79,12 +79,10 @@ def _fmt_nlmode(p: dict) -> str:
 
 
 @subcommand("nlmode", handler=_cmd_nlmode, format_text=_fmt_nlmode,
-            help="nonlinear mode (backbone: frequency and damping vs amplitude) by EPMC",
-            description="Extended periodic motion concept (Krack 2015) with the exact contact laws by "
-            "AFT: frequency and modal damping ratio of one mode vs its modal amplitude, continued from "
-            "the stuck linear mode.")
+            help="nonlinear mode (backbone: frequency and damping vs amplitude) by EPMC")
 def register(p) -> None:
-    """The options of ``nlmode``."""
+    """Extended periodic motion concept (Krack 2015) with the exact contact laws by AFT: frequency and
+    modal damping ratio of one mode vs its modal amplitude, continued from the stuck linear mode."""
     p.add_argument("--model", metavar="FILE", required=True, help="modal model with its contacts (JSON)")
     p.add_argument("--mode", type=parse_int, required=True, metavar="K", help="mode index (0-based)")
     p.add_argument("--amplitude", type=parse_real, nargs=2, required=True, metavar=("A0", "A1"),

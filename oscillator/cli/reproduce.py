@@ -19,11 +19,11 @@ the report is written atomically.
 
 from __future__ import annotations
 
-from contact.cli_common import Progress, parse_int
+from contact.cli_common import Progress
 
 from ..report.fmus import REPORT_FMUS
 from ..report.reproduce import reproduce
-from .common import subcommand
+from .common import add_dask_options, failure_rows, subcommand
 
 __all__ = ["register"]
 
@@ -91,26 +91,21 @@ def _fmt_reproduce(p: dict) -> str:
     rows = [p["message"], f"open {p['index']}", "stages:"]
     for s in p["stages"]:
         rows.append(f"  {s['name']:<26} {s['seconds']:8.2f} s  {s['status']}")
-    for f in p["failures"]:
-        rows.append(f"  FAILED {f['job']}: {f['error']}")
-    return "\n".join(rows)
+    return "\n".join(rows + failure_rows(p["failures"], "job"))
 
 
 @subcommand("reproduce", handler=_cmd_reproduce, format_text=_fmt_reproduce,
-            help="reproduce the paper: figures, tables, validation sweeps, index.html",
-            description="Write a report of Yang & Menq (1998): Figures 3-6 and 8, Table 2, harmonic balance "
-            "checked against time integration and FMU co-simulation (run on Dask), as PNG/CSV files and a "
-            "self-contained index.html.")
+            help="reproduce the paper: figures, tables, validation sweeps, index.html")
 def register(p) -> None:
-    """The options of ``reproduce``."""
+    """Write a report of Yang & Menq (1998): Figures 3-6 and 8, Table 2, harmonic balance checked
+    against time integration and FMU co-simulation (run on Dask), as PNG/CSV files and a
+    self-contained index.html."""
     p.add_argument("--out", default="report",
                    help="report folder, created if missing; not an existing file (default report/)")
     p.add_argument("--quick", action="store_true",
                    help="coarser validation grids; the first run takes several minutes (the Numba "
                    "kernels compile and the FMUs are built into the user cache), later runs are faster")
-    p.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster), or 'serial'")
-    p.add_argument("--workers", type=parse_int, default=None, help="LocalCluster workers (default: the cores)")
+    add_dask_options(p, "existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster), or 'serial'")
     p.add_argument("--resume", action="store_true", help="reuse the finished jobs of OUT/jobs.jsonl")
     p.add_argument("--fmu-dir", default=None, metavar="DIR",
                    help="folder with FrictionContact2D.fmu, ModalOscillator2DOF.fmu and the 3D pair "

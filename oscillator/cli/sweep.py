@@ -41,7 +41,7 @@ from ..sweep.jobs import MAX_JOBS, SweepJob, check_job_count
 from ..sweep.journal import check_output_path, write_table
 from ..sweep.mhb import MHBJob, make_mhb_grid
 from ..sweep.runner import run_sweep
-from .common import parse_normal_load, parse_stiffness, subcommand
+from .common import add_dask_options, failure_rows, parse_normal_load, parse_stiffness, subcommand
 
 __all__ = ["register"]
 
@@ -245,21 +245,18 @@ def _fmt_sweep(p: dict) -> str:
             top = ("no converged point" if r["peak_amp_x"] is None else
                    f"largest x amplitude {r['peak_amp_x']:.6g} m at {r['peak_freq_hz']:.6g} Hz")
             rows.append(f"  mhb {load}: {top}, {r['n_peaks']} peak(s){'' if r['success'] else ', NOT converged'}")
-    for f in p["failures"]:
-        rows.append(f"  FAILED {f['key']}: {f['error']}")
-    return "\n".join(rows)
+    return "\n".join(rows + failure_rows(p["failures"], "key"))
 
 
 @subcommand("sweep", handler=_cmd_sweep, format_text=_fmt_sweep,
-            help="time integration / co-simulation over a grid of points, on Dask",
-            description="Steady-state responses of the Table 1 oscillator over the product of the given "
-            "normal loads, frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by "
-            "time integration and/or FMU co-simulation, as independent Dask jobs; --kind mhb: one frequency "
-            "response by multi-harmonic balance per load set (of --model or Table 1) as a job. Rows are journaled as "
-            "they arrive (OUT.jsonl, locked while a sweep writes it); --resume computes only the missing ones, "
-            "--overwrite replaces a journal that holds rows.")
+            help="time integration / co-simulation over a grid of points, on Dask")
 def register(s) -> None:
-    """The options of ``sweep``."""
+    """Steady-state responses of the Table 1 oscillator over the product of the given normal loads,
+    frequencies, friction coefficients and contact stiffnesses (or a --grid CSV), by time
+    integration and/or FMU co-simulation, as independent Dask jobs; --kind mhb: one frequency
+    response by multi-harmonic balance per load set (of --model or Table 1) as a job. Rows are
+    journaled as they arrive (OUT.jsonl, locked while a sweep writes it); --resume computes only the
+    missing ones, --overwrite replaces a journal that holds rows."""
     s.add_argument("--normal-load", type=parse_normal_load, nargs="+", metavar="N",
                    help="normal loads [N] or 'stuck' (mhb with --model: every contact at each load, a 3D "
                    "contact at each preload n0; without: the model's own loads)")
@@ -297,9 +294,7 @@ def register(s) -> None:
     again.add_argument("--overwrite", action="store_true",
                        help="replace a journal that already holds rows (without it, or --resume, such a "
                        "journal is refused)")
-    s.add_argument("--scheduler", default=None, metavar="ADDR",
-                   help="existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster)")
-    s.add_argument("--workers", type=parse_int, default=None, help="LocalCluster workers (default: the cores)")
+    add_dask_options(s, "existing Dask scheduler tcp://HOST:PORT (default: a LocalCluster)")
     s.add_argument("--serial", action="store_true", help="run in this process (no Dask)")
     s.add_argument("--native", action="store_true",
                    help="co-simulate with the native FMUs (dist/native/, `frictionfmu build-fmu --native`) "

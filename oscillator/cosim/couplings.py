@@ -44,7 +44,7 @@ class Exchange:
     of, cf : fmpy.fmi2.FMU2Slave
         Oscillator and contact.
     d : int
-        Directions at the contact: 2, or 3 for the 3D pair (``ModalOscillator3D`` and
+        Directions at the contact (``pair.d``): 2, or 3 for the 3D pair (``ModalOscillator3D`` and
         ``FrictionContact3D``: ``z``, ``v_z``, ``u_z``, ``f_z`` too).
     vr_fin, vr_motion, vr_u, vr_fout : list
         Value references: the oscillator's force input, its outputs

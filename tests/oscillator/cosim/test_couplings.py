@@ -73,6 +73,8 @@ class _FakeSlave:
 
 
 class _FakePair:
+    d = 2          # the 2D pair (FMUPair.d)
+
     def __init__(self, log):
         self.oscillator = _FakeSlave(_FakeFMU("osc", log, [0.0, 0.0, 1.0, 2.0, 3.0, 4.0]),
                                      ["f_x", "f_y", "x", "y", "v_x", "v_y"])
