@@ -15,7 +15,8 @@ from typing import Callable, Optional, Tuple, Union
 
 from contact.cli_common import add_json_flag, parse_int
 
-__all__ = ["subcommand", "add_dask_options", "failure_rows", "parse_normal_load", "parse_stiffness", "load_value", "DEFAULT_LOADS"]
+__all__ = ["subcommand", "add_dask_options", "failure_rows", "parse_normal_load", "parse_stiffness", "load_value",
+           "DEFAULT_LOADS"]
 
 
 def subcommand(name: str, *, help: str, handler: Callable, format_text: Optional[Callable] = None) -> Callable:

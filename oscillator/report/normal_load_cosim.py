@@ -8,7 +8,7 @@ Gauss-Seidel at 400 steps per period, from the MHB point until periodic (the tim
 start; measured at n0 = 0.5 N: 17-21 periods, 0.4 s per point, against 50-61 periods, 1 s, from
 rest, with the same result to 2e-6).  Gauss-Seidel is second order in the step: it agrees with the
 time integration to about 2e-5 in ``amp_x`` at 1 Hz, ``n0 = 1`` N (tests/oscillator/cosim/
-test_master3d.py) and to 1e-4 at most report points, 1.4e-3 at the most step-sensitive one
+test_master.py) and to 1e-4 at most report points, 1.4e-3 at the most step-sensitive one
 (n0 = 2 N, 1.05 Hz, on the rise to the jump; 1.2e-4 at 1600 steps per period); the first-order
 Jacobi scheme of libcosim is 4.7 % off in ``amp_y`` at 1 Hz.
 
@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any, List, Optional, Tuple
 
 from ..cosim.fmus import fmu_build_of
-from ..cosim.master import Cosim3DResult, cosimulate3d
+from ..cosim.master import CosimResult, cosimulate3d
 from ..model.contacts import ModalContact
 from ..model.system import ModalSystem
 from .compare import COSIM_TI_TOLERANCE
@@ -47,7 +47,8 @@ COSIM_COLUMNS = ["n0 [N]", "freq_hz [Hz]", "ti_amp_x [m]", "cosim_amp_x [m]", "c
 
 @dataclass
 class FMUCosim3D:
-    """The ``cosim`` hook: ``hook(contact, freq_hz, mhb_point)`` -> :class:`Cosim3DResult`.
+    """The ``cosim`` hook: ``hook(contact, freq_hz, mhb_point)`` -> :class:`~oscillator.cosim.CosimResult`
+    (its 3D fields set).
 
     Attributes
     ----------
@@ -74,7 +75,7 @@ class FMUCosim3D:
     max_periods: int = 2000
     _system: Optional[ModalSystem] = field(default=None, init=False, repr=False)
 
-    def __call__(self, contact: ModalContact, freq_hz: float, mhb_point: Any = None) -> Cosim3DResult:
+    def __call__(self, contact: ModalContact, freq_hz: float, mhb_point: Any = None) -> CosimResult:
         if self._system is None:
             self._system = ModalSystem.from_file(self.model)
         return cosimulate3d(float(freq_hz), system=self._system, contact=[contact], contact_fmu=self.contact_fmu,
