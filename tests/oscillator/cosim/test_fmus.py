@@ -177,3 +177,35 @@ def test_a_3d_fmu_in_the_2d_pair_is_refused(fmus, fmu3d):  # noqa: F811
     """Issue 19: `cosim --contact-fmu FrictionContact3D.fmu` on Table 1 was `KeyError: 'k_xx'`."""
     with pytest.raises(FrictionInputError, match="`contact_fmu` .* is a FrictionContact3D FMU .* the contact is 2D"):
         FMUPair(fmu3d, fmus["oscillator"])
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_the_parameter_table_names_variables_of_the_pair(fmus, d):  # noqa: F811
+    """``PARAMETERS`` (the model onto the FMUs' variables) names only parameters the FMUs of the pair
+    of dimension ``d`` have (their model descriptions, causality "parameter"), with the start force
+    ``f0_x, f0_y`` only when it is not zero; ``PAIRS[d]`` lists only variables they have."""
+    from types import SimpleNamespace
+
+    import numpy as np
+    from fmpy import read_model_description
+
+    from oscillator import ModalSystem
+    from oscillator.cosim.fmus import PAIRS, fmu_parameters
+
+    keys = {2: ("contact", "oscillator"), 3: ("contact3d", "oscillator3d")}[d]
+    model = SimpleNamespace(d=d, system=ModalSystem.yang_menq(), mode_shape=np.ones((2, d)), k=np.eye(2),
+                            kn=1.0, mu=0.5, load=1.0, freq_hz=1.0, q0=np.zeros(2), qd0=np.zeros(2),
+                            f_start=np.zeros(2))
+    for kind, key in zip(("contact", "oscillator"), keys):
+        md = read_model_description(str(fmus[key]))
+        params = {v.name for v in md.modelVariables if v.causality == "parameter"}
+        names = {v.name for v in md.modelVariables}
+        assert set(PAIRS[d].variables[kind]) <= names, kind
+        at_rest = set(fmu_parameters(kind, model))
+        assert at_rest <= params and not {"f0_x", "f0_y"} & at_rest, kind
+        started = set(fmu_parameters(kind, SimpleNamespace(**{**vars(model), "f_start": np.array([1.0, 0.0])})))
+        assert started <= params and started - at_rest == ({"f0_x", "f0_y"} if kind == "contact" else set())
+    with FMUPair(fmus[keys[0]], fmus[keys[1]], three_d=d == 3) as p:
+        assert p.d == d
+    with pytest.raises(FrictionInputError, match=f"the contact is {d}D"):
+        FMUPair(fmus[keys[0]], fmus[{2: "oscillator3d", 3: "oscillator"}[d]], three_d=d == 3)
