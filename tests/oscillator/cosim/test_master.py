@@ -180,6 +180,9 @@ def test_agrees_with_library_time_integration(request, dim, freq):
         assert (abs(r.f[:, :2]).max(axis=0) <= 0.5 * r.f[:, 2].max() * (1 + 1e-12)).all()
         assert r.f.shape == (400, 3) and r.z.shape == r.x.shape == (400,) and r.n0 == 1.0
         assert r.to_dict()["contact"] == "3d" and r.amp_z == abs(r.Z)
+        # the periodic state's energy balance, also in 3D (the normal spring does no work over a
+        # period): excitation = modal damping + friction, measured 5.3e-5, O(h^2)
+        assert r.work_in == pytest.approx(r.energy_damping + r.energy_per_cycle, rel=1e-3)
     assert r.success and ti.success, r.message
     assert abs(r.amp_x / ti.amp_x - 1.0) < rel
     assert abs(r.amp_y / ti.amp_y - 1.0) < rel
