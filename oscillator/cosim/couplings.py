@@ -44,7 +44,7 @@ class Exchange:
     of, cf : fmpy.fmi2.FMU2Slave
         Oscillator and contact.
     d : int
-        Directions at the contact: 2, or 3 for the 3D pair (``ModalOscillator3D`` and
+        Directions at the contact (``pair.d``): 2, or 3 for the 3D pair (``ModalOscillator3D`` and
         ``FrictionContact3D``: ``z``, ``v_z``, ``u_z``, ``f_z`` too).
     vr_fin, vr_motion, vr_u, vr_fout : list
         Value references: the oscillator's force input, its outputs
@@ -71,7 +71,7 @@ class Exchange:
     def __init__(self, pair, motion, fb, max_iterations: int = 1, force_tol: float = 0.0) -> None:
         osc, con = pair.oscillator, pair.contact
         self.of, self.cf = osc.fmu, con.fmu
-        d = self.d = 3 if "f_z" in osc.vr else 2
+        d = self.d = pair.d
         dirs = "xyz"[:d]
         self.vr_fin = osc.refs(*(f"f_{c}" for c in dirs))
         self.vr_motion = osc.refs(*dirs, *(f"v_{c}" for c in dirs))
