@@ -77,7 +77,7 @@ SLAVES = {CONTACT_MODEL: "frictioncontact2d.py", OSCILLATOR_MODEL: "modaloscilla
 #: short model name in the private package name
 _SHORT = {CONTACT_MODEL: "fc2d", OSCILLATOR_MODEL: "mo2d", CONTACT3D_MODEL: "fc3d", OSCILLATOR3D_MODEL: "mo3d"}
 #: top-level names the slave module imports from the private package (besides the libraries)
-_INFRASTRUCTURE = ("fmi_common", "pythonfmu")
+_INFRASTRUCTURE = ("fmi_common", "contact_slave", "modal_slave", "pythonfmu")
 
 
 # ----------------------------------------------------------------- helpers
@@ -142,7 +142,9 @@ def _model_files(model: str, root: Path = ROOT) -> dict:
     files = {}
     for f in sorted(_pythonfmu_dir().glob("*.py")):
         files[f"pythonfmu/{f.name}"] = f.read_text(encoding="utf-8")
-    files["fmi_common.py"] = (root / "fmu_src" / "fmi_common.py").read_text(encoding="utf-8")
+    infrastructure = _fmu_src_module("shipping", root).infrastructure(root, _slave_template(model, root))
+    for name, path in infrastructure.items():       # fmi_common and the slave's base, e.g.
+        files[f"{name}.py"] = path.read_text(encoding="utf-8")
     modules = library_modules(model, root)
     files.update(_fmu_src_module("shipping", root).package_inits(modules))
     for name, path in modules.items():

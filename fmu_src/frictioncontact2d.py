@@ -6,13 +6,15 @@ into its binary: ``contact_setup`` (the stiffness as ``Contact2D`` prepares
 it), ``contact_initial`` (the committed start), ``contact_eval`` (one
 straight segment by ``segment_iso`` / ``segment_aniso``, energy, slipping,
 slip position) and ``contact_state_check`` of ``contact._law_step_kernels``,
-so both builds run the same code.  The FMI side (variable table, fast
-get/set, state format) is ``fmi_common.SlaveBase``.  ``build_fmu.py`` turns
-this file into the FMU's slave module: it sets ``_CONFIG``, inlines the
-bootstrap of ``_bootstrap.py`` at the marker below, points the imports of
-``contact``, ``fmi_common`` (and pythonfmu) into the FMU's private package
-(``_CONFIG["package"]``) and ships there exactly the library modules these
-imports need.
+so both builds run the same code.  The slave is a
+``contact_slave.ContactSlave`` (buffers, direct feedthrough, commit, state
+get/set; its FMI side is ``fmi_common.SlaveBase``): this module sets the
+kernels, the variable table and the state format, and words its messages.
+``build_fmu.py`` turns this file into the FMU's slave module: it sets
+``_CONFIG``, inlines the bootstrap of ``_bootstrap.py`` at the marker below,
+points the imports of ``contact``, ``contact_slave``, ``fmi_common`` (and
+pythonfmu) into the FMU's private package (``_CONFIG["package"]``) and
+ships there exactly the modules these imports need.
 
 Semantics
 ---------
@@ -48,8 +50,6 @@ Semantics
   ``mu * normal_load`` at its end (``Contact2D.simulate_path(normal_load=)``).
 """
 
-import math
-
 _CONFIG = dict(package="", normal_load_input=False, tag="FC2D")  # set by build_fmu.py
 _PKG = _CONFIG["package"]
 
@@ -57,15 +57,13 @@ _PKG = _CONFIG["package"]
 
 _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
-# build_fmu.py points these imports into the private package and ships exactly the library
-# modules they need (the closure of their imports of contact/oscillator modules)
-import numpy as np  # noqa: E402
-
+# build_fmu.py points these imports into the private package and ships exactly the modules
+# they need (the closure of their imports of contact/oscillator and fmu_src modules)
 from contact._law_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, SETUP_ERRORS,  # noqa: E402
                                        ST_LEN, contact_eval, contact_initial, contact_setup,
                                        contact_state_check)
-from contact.validation import FrictionInputError  # noqa: E402
-from fmi_common import SlaveBase, StateFormatError, finite, with_starts  # noqa: E402
+from contact_slave import ContactSlave  # noqa: E402
+from fmi_common import with_starts  # noqa: E402
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])
 
@@ -112,8 +110,6 @@ VARIABLES = [
 VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))
 _INPUTS = ("u_x", "u_y", "normal_load") if _NL_INPUT else ("u_x", "u_y")
 _OUTPUTS = ("f_x", "f_y", "slipping", "dissipated_energy", "w_x", "w_y")
-#: parameters that define the contact (a state restore rebuilds it if one differs)
-_CONTACT_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu") + (() if _NL_INPUT else ("normal_load",))
 #: ModelStructure: every output depends on the current inputs (direct feedthrough) ...
 OUTPUT_DEPENDENCIES = {name: _INPUTS for name in _OUTPUTS}
 #: ... and, in initialization mode (FMI 2.0: the knowns are the inputs and the variables with
@@ -126,146 +122,14 @@ INITIAL_DEPENDENCIES = {"f_x": _INIT_KNOWNS, "f_y": _INIT_KNOWNS, "slipping": _I
 #: serialized state: version 2 = 18 values (version 1, 16 values without ``f0_x``,
 #: ``f0_y``, is still read, with ``f0 = 0``: the relaxed start of those builds)
 _STATE_FORMATS = {1: 16, 2: 18}
-_NAN_OUTPUTS = (math.nan, math.nan, False, math.nan, math.nan, math.nan)
-#: what each value of the serialized state is (``_get_fmu_state``), for messages
+#: what each value of the serialized state is (contact_slave: the committed state ``st``, the
+#: kernel inputs, the parameters, initialized, time, f0), for messages
 _STATE_NAMES = ("committed u_x", "committed u_y", "committed f_x", "committed f_y", "dissipated_energy",
                 "slipping", "slip limit", "u_x", "u_y", "normal_load", "k_xx", "k_xy", "k_yy", "mu",
                 "initialized", "time", "f0_x", "f0_y")
 
-_LOADED = []
 
-
-def _load_kernels():
-    """Load (from Numba's cache, or compile) the step kernels before their first use (once per process).
-
-    Numba's first compilation in a process imports ``numba.np.arraymath``,
-    which probes for BLAS by importing ``scipy.linalg``: 0.3-0.4 s, and it
-    loads scipy's own OpenBLAS and libgfortran into the host.  The kernels
-    need no BLAS, so while this FMU is the first to initialize Numba the
-    probe is answered "no BLAS" (``scipy.linalg`` briefly marked absent in
-    ``sys.modules``); Numba then uses its plain loop for ``np.convolve``
-    and ``np.correlate``, and nothing else changes.  A host that has
-    imported ``scipy.linalg`` or initialized Numba already is not touched.
-    """
-    if _LOADED:
-        return
-    import sys
-    _LOADED.append(True)
-    block = "scipy.linalg" not in sys.modules and "numba.np.arraymath" not in sys.modules
-    if block:
-        sys.modules["scipy.linalg"] = None
-    try:
-        aux, st, u, out = np.zeros(AUX_LEN), np.zeros(ST_LEN), np.zeros(3), np.zeros(OUT_LEN)
-        contact_setup(np.array([1.0, 0.0, 1.0, 0.5, 1.0]), aux)
-        contact_initial(aux, u, 0.0, 0.0, out)
-        contact_eval(aux, st, u, out)
-        contact_state_check(aux, st, 1.0, 1.0)
-    finally:
-        if block and sys.modules.get("scipy.linalg", 0) is None:
-            del sys.modules["scipy.linalg"]
-
-
-def _parameters(v):
-    """``par`` of ``contact_setup``: ``k_xx, k_xy, k_yy, mu, normal_load`` from the values ``v``."""
-    return np.array([v["k_xx"], v["k_xy"], v["k_yy"], v["mu"], v["normal_load"]], dtype=float)
-
-
-def _setup_message(code, v):
-    var, rule = SETUP_ERRORS[code]
-    return (f"`{var}` {rule}, got k_xx={v['k_xx']!r}, k_xy={v['k_xy']!r}, k_yy={v['k_yy']!r}, "
-            f"mu={v['mu']!r}, normal_load={v['normal_load']!r}")
-
-
-def _setup(v, aux):
-    """Validate the contact parameters of ``v`` and write ``aux`` (``contact_setup``).
-
-    Raises ``FrictionInputError`` naming the first invalid parameter.
-    """
-    _load_kernels()
-    code = contact_setup(_parameters(v), aux)
-    if code:
-        raise FrictionInputError(_setup_message(code, v))
-
-
-def _initial(v, aux, out):
-    """The state committed at the end of initialization into ``out`` (``contact_initial``).
-
-    The force on the ground ``-(f0_x, f0_y)`` is returned onto the slip limit
-    by the library's kernel on a zero-length segment (the first sample of
-    ``Contact2D.simulate_path`` from a state with that force; its slip counts
-    as dissipated energy).  Raises ``FrictionInputError`` naming ``f0_x`` /
-    ``f0_y`` if they are invalid.
-    """
-    f0x, f0y = v["f0_x"], v["f0_y"]
-    code = contact_initial(aux, np.array([v["u_x"], v["u_y"], v["normal_load"]], dtype=float),
-                           float(f0x), float(f0y), out)
-    if code in (1, 2):
-        name = INITIAL_ERRORS[code][0]
-        raise FrictionInputError(f"`{name}` must be finite, got {v[name]!r}")
-    if code == 12:
-        raise FrictionInputError(f"`u_x`, `u_y` ({v['u_x']!r}, {v['u_y']!r}): the slip position "
-                                 f"u - k^-1 f overflows the float range")
-    if code:
-        raise FrictionInputError(
-            f"`f0_x`, `f0_y`: the initial force ({f0x!r}, {f0y!r}) N is too large to be returned "
-            f"onto the slip limit mu*normal_load = {float(v['mu']) * v['normal_load']!r} N")
-
-
-def _as_outputs(o):
-    """The outputs tuple from a kernel's ``out`` as a list of floats."""
-    return (o[0], o[1], o[2] != 0.0, o[3], o[4], o[5])
-
-
-def _initial_outputs(v):
-    """Outputs in initialization mode: those of the state ``_initial`` would commit.
-
-    Relaxed (``f = 0``, ``w = u``) for ``f0 = 0`` whatever the other parameters; otherwise NaN
-    while a parameter is invalid (``fmi2ExitInitializationMode`` then fails and says why).
-    """
-    _load_kernels()
-    aux, out = np.zeros(AUX_LEN), np.zeros(OUT_LEN)
-    if contact_setup(_parameters(v), aux) != 0 and (v["f0_x"] != 0.0 or v["f0_y"] != 0.0):
-        return _NAN_OUTPUTS       # (relaxed needs no valid parameter: aux stays zero)
-    try:
-        _initial(v, aux, out)
-    except FrictionInputError:
-        return _NAN_OUTPUTS
-    return _as_outputs(out.tolist())
-
-
-def _check_state(vals):
-    """Raise StateFormatError unless ``vals`` is a consistent state (see ``_get_fmu_state``).
-
-    Checked (issue 13; the same rules as the native ``check_state``): every value finite, the
-    current inputs included; the flags 0 or 1; for an initialized state, the parameters as
-    ``fmi2ExitInitializationMode`` checks them (``contact_setup``) and the committed state
-    against them (``contact_state_check``: energy >= 0, slip limit ``mu * normal_load`` to
-    1e-12 and within the kernels' range, force in the slip disk to 1e-9, finite slip position).
-    """
-    if len(vals) != _STATE_FORMATS[2]:
-        raise StateFormatError(f"FMU state must hold {_STATE_FORMATS[2]} values, got {len(vals)}")
-    (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
-    if not finite(*vals):
-        bad = [name for name, x in zip(_STATE_NAMES, vals) if not finite(x)]
-        raise StateFormatError(f"FMU state holds a non-finite value: {', '.join(bad)}")
-    if slipping not in (0.0, 1.0) or init not in (0.0, 1.0):
-        raise StateFormatError("FMU state flags must be 0 or 1")
-    if init == 1.0:
-        v = dict(normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu)
-        aux = np.zeros(AUX_LEN)
-        try:
-            _setup(v, aux)
-        except FrictionInputError as exc:
-            raise StateFormatError(f"FMU state holds an invalid parameter: {exc}") from None
-        code = contact_state_check(aux, np.array(vals[:ST_LEN], dtype=float), n, 0.0 if _NL_INPUT else 1.0)
-        if code:
-            var, rule = SETUP_ERRORS[code]
-            raise StateFormatError(
-                f"FMU state is inconsistent: `{var}` {rule} (force ({fx!r}, {fy!r}) N, slip limit "
-                f"{F!r} N, mu={mu!r}, normal_load={n!r}, energy {e!r} J)")
-
-
-class FrictionContact2D(SlaveBase):
+class FrictionContact2D(ContactSlave):
     """2D stick-slip friction contact (Yang & Menq 1998) as an FMI 2.0 co-simulation slave."""
 
     description = ("2D stick-slip friction contact (Yang & Menq, J. Sound Vib. 1998): elastic "
@@ -276,117 +140,58 @@ class FrictionContact2D(SlaveBase):
     STATE_TAG = _CONFIG["tag"]
     STATE_VERSION = 2
     STATE_FORMATS = _STATE_FORMATS
-    INPUT_ERROR = FrictionInputError
-    _check_state = staticmethod(_check_state)
+    # the step kernels and their buffers (layouts: contact._law_step_kernels)
+    SETUP, INITIAL = staticmethod(contact_setup), staticmethod(contact_initial)
+    EVAL, STATE_CHECK = staticmethod(contact_eval), staticmethod(contact_state_check)
+    AUX_LEN, ST_LEN, OUT_LEN = AUX_LEN, ST_LEN, OUT_LEN
+    SETUP_ERRORS, INITIAL_ERRORS = SETUP_ERRORS, INITIAL_ERRORS
+    SETUP_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu", "normal_load")
+    WARM_PARAMETERS = (1.0, 0.0, 1.0, 0.5, 1.0)
+    #: u: u_x, u_y, normal_load; st: committed u_x, u_y, f_x, f_y, energy, slipping, F
+    KERNEL_INPUTS, COMMITTED_INPUTS = ("u_x", "u_y", "normal_load"), 2
+    STATE_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu")
+    STATE_NAMES = _STATE_NAMES
+    STATE_FLAGS = (5,)          # slipping
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        # the buffers of the kernels (layouts: contact._law_step_kernels)
-        self._aux = np.zeros(AUX_LEN)   # derived contact data (contact_setup)
-        self._st = np.zeros(ST_LEN)     # committed u_x, u_y, f_x, f_y, energy, slipping, F
-        self._u = np.zeros(3)           # inputs of the last evaluation: u_x, u_y, normal_load
-        self._out = np.zeros(OUT_LEN)   # its outputs, then the state a commit takes
-        self._cache = None              # outputs at the current inputs (tuple) or None
-        self._code = 0                  # contact_eval's error code for them (SETUP_ERRORS)
-        self._pending = False           # _u/_out hold an evaluation that doStep commits
+    @classmethod
+    def _initial_setup(cls, v, aux):
+        """Relaxed (``f = 0``, ``w = u``) for ``f0 = 0`` whatever the other parameters; otherwise NaN
+        while a parameter is invalid (``fmi2ExitInitializationMode`` then fails and says why)."""
+        # (relaxed needs no valid parameter: aux stays zero)
+        return cls.SETUP(cls._parameters(v), aux) == 0 or (v["f0_x"] == 0.0 and v["f0_y"] == 0.0)
 
-    def _inputs_changed(self):
-        self._cache = None
-        self._code = 0
-        self._pending = False
+    @classmethod
+    def _initial_error(cls, code, v, out):
+        """The force on the ground ``-(f0_x, f0_y)`` is returned onto the slip limit by the library's
+        kernel on a zero-length segment (the first sample of ``Contact2D.simulate_path`` from a
+        state with that force; its slip counts as dissipated energy)."""
+        if code == 12:
+            return (f"`u_x`, `u_y` ({v['u_x']!r}, {v['u_y']!r}): the slip position "
+                    f"u - k^-1 f overflows the float range")
+        return (f"`f0_x`, `f0_y`: the initial force ({v['f0_x']!r}, {v['f0_y']!r}) N is too large to be "
+                f"returned onto the slip limit mu*normal_load = {float(v['mu']) * v['normal_load']!r} N")
 
-    # ---------------------------------------------------------- life cycle
-    def _initialize(self):
+    @classmethod
+    def _state_check(cls, aux, st, v):
+        """``contact_state_check``: energy >= 0, slip limit ``mu * normal_load`` to 1e-12 and within the
+        kernels' range, force in the slip disk to 1e-9, finite slip position."""
+        return cls.STATE_CHECK(aux, st, v["normal_load"], 0.0 if _NL_INPUT else 1.0)
+
+    @classmethod
+    def _state_context(cls, vals):
+        (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
+        return f"force ({fx!r}, {fy!r}) N, slip limit {F!r} N, mu={mu!r}, normal_load={n!r}, energy {e!r} J"
+
+    def _step_context(self):
         v = self._values
-        _setup(v, self._aux)
-        for name in _INPUTS:
-            if not math.isfinite(v[name]):
-                raise FrictionInputError(f"`{name}` must be finite, got {v[name]!r}")
-        out = np.zeros(OUT_LEN)
-        _initial(v, self._aux, out)
-        self._out[:] = out
-        self._u[:] = (v["u_x"], v["u_y"], v["normal_load"])
-        self._commit()
-        self._initialized = True
-
-    def _commit(self):
-        """The evaluation in ``_u``/``_out`` becomes the committed state."""
-        st = self._st
-        st[0] = self._u[0]
-        st[1] = self._u[1]
-        st[2:] = self._out[6:]
-        self._pending = False
-
-    def _step(self, t, h):
-        out = self._outputs()
-        if out[0] != out[0]:        # NaN: a non-finite or invalid input, or an overflow
-            return self._bad_input() or self._step_error()
-        if self._pending:
-            self._commit()
-        self._time = t + h
-        return None
-
-    def _step_error(self):
-        """Why ``contact_eval`` refused the current inputs (its code, with the values)."""
-        v = self._values
-        if not self._code:
-            return "the outputs would be non-finite"
-        var, rule = SETUP_ERRORS[self._code]
-        return (f"`{var}` {rule} (u_x={v['u_x']!r}, u_y={v['u_y']!r}, committed u=({self._st[0]!r}, "
-                f"{self._st[1]!r}), mu={v['mu']!r}, normal_load={v['normal_load']!r}, energy "
-                f"{self._st[4]!r} J)")
+        return (f"u_x={v['u_x']!r}, u_y={v['u_y']!r}, committed u=({self._st[0]!r}, {self._st[1]!r}), "
+                f"mu={v['mu']!r}, normal_load={v['normal_load']!r}, energy {self._st[4]!r} J")
 
     def _bad_input(self):
         bad = self._nonfinite_input()
         if bad is None and _NL_INPUT and self._values["normal_load"] < 0.0:
             bad = f"input `normal_load` must be >= 0, got {self._values['normal_load']!r}"
         return bad
-
-    # ------------------------------------------------------------- outputs
-    def _outputs(self):
-        out = self._cache
-        if out is not None:
-            return out
-        v = self._values
-        ux, uy = v["u_x"], v["u_y"]
-        if not self._initialized:
-            out = _initial_outputs(v)             # the state exitInitializationMode would commit
-        elif not (math.isfinite(ux) and math.isfinite(uy)) or (_NL_INPUT and self._bad_input() is not None):
-            out = _NAN_OUTPUTS
-        else:
-            # one straight segment from the committed input (contact_eval: the library's
-            # segment_iso / segment_aniso, energy, slipping, w = u - k^-1 f)
-            u = self._u
-            u[0] = ux
-            u[1] = uy
-            u[2] = v["normal_load"]
-            self._code = contact_eval(self._aux, self._st, u, self._out)
-            out = _as_outputs(self._out.tolist())
-            self._pending = self._code == 0
-        self._cache = out
-        return out
-
-    # ----------------------------------------------------------- FMU state
-    def _get_fmu_state(self):
-        v = self._values
-        return (*self._st.tolist(), v["u_x"], v["u_y"], v["normal_load"], v["k_xx"], v["k_xy"],
-                v["k_yy"], v["mu"], 1.0 if self._initialized else 0.0, float(self._time),
-                v["f0_x"], v["f0_y"])
-
-    def _load_state(self, vals):
-        _check_state(vals)
-        (ux, uy, fx, fy, e, slipping, F, inx, iny, n, kxx, kxy, kyy, mu, init, t, f0x, f0y) = vals
-        values = dict(self._values)
-        values.update(u_x=inx, u_y=iny, normal_load=n, k_xx=kxx, k_xy=kxy, k_yy=kyy, mu=mu,
-                      f0_x=f0x, f0_y=f0y)
-        if init != 0.0:
-            _setup(values, self._aux)             # valid: checked by _check_state
-        self._values = values
-        self._initialized = init != 0.0
-        self._st[:] = vals[:ST_LEN]
-        self._cache = None
-        self._pending = False
-        self._time = t
 
     @staticmethod
     def _upgrade_state(version, vals):

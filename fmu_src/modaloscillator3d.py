@@ -12,8 +12,8 @@ coordinates (mode shapes the identity, so its "force" is the modal force and
 its "motion" the modal coordinates): the input ``f`` enters as the modal force
 ``p_r = phi_r . f`` (the first-order hold ramps ``f``, hence ``p``, linearly:
 the same exact step), and the contact point moves as ``u = sum_r phi_r q_r``.
-The step, the holds, the initial conditions and the state follow
-``modaloscillator2dof.py`` (docs/fmu.md).
+The step, the holds, the initial conditions and the state are those of
+``ModalOscillator2DOF``: both are ``modal_slave.ModalSlave`` (docs/fmu.md).
 """
 
 import math
@@ -25,8 +25,8 @@ _PKG = _CONFIG["package"]
 
 _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
-from contact.validation import FrictionInputError, check_scalar  # noqa: E402
-from fmi_common import SlaveBase, StateFormatError, finite, variable_names, with_starts  # noqa: E402
+from fmi_common import variable_names, with_starts  # noqa: E402
+from modal_slave import ModalSlave  # noqa: E402
 from oscillator.model.discretize import ModalPropagator  # noqa: E402
 
 _DIRS = ("x", "y", "z")
@@ -72,40 +72,13 @@ VARIABLES = (
         "inputs), 0 zero-order hold")])
 #: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
 VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))
-_INPUTS = variable_names(VARIABLES, "input")
 _OUTPUTS = variable_names(VARIABLES, "output")
-_PARAMETERS = variable_names(VARIABLES, "parameter")
 #: ModelStructure: no direct feedthrough (outputs depend on the state only) ...
 OUTPUT_DEPENDENCIES = {name: () for name in _OUTPUTS}
 #: ... and the initial outputs on the initial conditions and mode shapes.
 INITIAL_DEPENDENCIES = {
     **{d: (f"phi_1{d}", f"phi_2{d}", "q0_1", "q0_2") for d in _DIRS},
     **{f"v_{d}": (f"phi_1{d}", f"phi_2{d}", "qd0_1", "qd0_2") for d in _DIRS}}
-# state: z (4), time, previous input (3) and step, has_previous, initialized, inputs (3), parameters
-_STATE_LEN = 4 + 1 + 4 + 1 + 1 + 3 + len(_PARAMETERS)
-
-
-def _check_params(v):
-    """Raise FrictionInputError naming the first invalid parameter."""
-    for name in ("q0_1", "q0_2", "qd0_1", "qd0_2", *(f"phi_{k}" for k in _SHAPES), "alpha_1", "alpha_2",
-                 "f_static_z"):
-        check_scalar(name, v[name], minimum=None)
-    for name in ("m_1", "m_2", "f_1", "f_2"):
-        check_scalar(name, v[name], minimum=0.0, strict=True)
-    for name in ("zeta_1", "zeta_2", "Q_1", "Q_2", "frequency"):
-        check_scalar(name, v[name], minimum=0.0)
-    if v["input_hold"] not in (0, 1):
-        raise FrictionInputError(f"`input_hold` must be 0 or 1, got {v['input_hold']!r}")
-
-
-def _propagator_from(v):
-    """The modal-coordinate propagator (mode shapes the identity) and the mode shapes ``((phi_1), (phi_2))``."""
-    _check_params(v)
-    prop = ModalPropagator([v["m_1"], v["m_2"]], [v["f_1"], v["f_2"]], [v["zeta_1"], v["zeta_2"]],
-                           [[1.0, 0.0], [0.0, 1.0]], [v["Q_1"], v["Q_2"]], [v["alpha_1"], v["alpha_2"]],
-                           excitation_hz=v["frequency"])
-    phi = tuple(tuple(float(v[f"phi_{r}{d}"]) for d in _DIRS) for r in (1, 2))
-    return prop, phi
 
 
 def _modal(phi, f):
@@ -114,34 +87,13 @@ def _modal(phi, f):
             phi[1][0] * f[0] + phi[1][1] * f[1] + phi[1][2] * f[2])
 
 
-def _motion(phi, q):
+def _point_motion(phi, q):
     """``(x, y, z, v_x, v_y, v_z)`` from the modal ``(q_1, q_2, qd_1, qd_2)``."""
     return tuple(phi[0][i] * q[0] + phi[1][i] * q[1] for i in range(3)) + tuple(
         phi[0][i] * q[2] + phi[1][i] * q[3] for i in range(3))
 
 
-def _check_values(vals):
-    """Parameter values of the state ``vals``; StateFormatError unless it is consistent."""
-    if len(vals) != _STATE_LEN:
-        raise StateFormatError(f"FMU state must hold {_STATE_LEN} values, got {len(vals)}")
-    if not finite(*vals):
-        raise StateFormatError("FMU state holds a non-finite value")
-    prev, has_prev, init = vals[5:9], vals[9], vals[10]
-    if has_prev not in (0.0, 1.0) or init not in (0.0, 1.0) or not prev[3] > 0.0:
-        raise StateFormatError("FMU state flags must be 0 or 1 and the step > 0")
-    values = dict(zip(_PARAMETERS, vals[14:]))
-    hold = values["input_hold"]
-    if hold != int(hold):
-        raise StateFormatError("FMU state: `input_hold` must be an integer")
-    values["input_hold"] = int(hold)
-    try:
-        _check_params(values)
-    except FrictionInputError as exc:
-        raise StateFormatError(f"FMU state holds an invalid parameter: {exc}") from None
-    return values
-
-
-class ModalOscillator3D(SlaveBase):
+class ModalOscillator3D(ModalSlave):
     """Table 1's modal 2DOF with normal mode-shape components, as an FMI 2.0 co-simulation slave."""
 
     description = ("Two-mode structure of Yang & Menq (J. Sound Vib. 1998, Table 1) with normal "
@@ -151,73 +103,32 @@ class ModalOscillator3D(SlaveBase):
 
     VARIABLES = VARIABLES
     STATE_TAG = _CONFIG["tag"]
-    STATE_VERSION = 1
-    STATE_FORMATS = {1: _STATE_LEN}
-    INPUT_ERROR = FrictionInputError
-    _check_state = staticmethod(_check_values)
+    FREE_PARAMETERS = ("q0_1", "q0_2", "qd0_1", "qd0_2", *(f"phi_{k}" for k in _SHAPES), "alpha_1", "alpha_2",
+                       "f_static_z")
 
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        self._prop = None
-        self._phi = None
-        self._z = [0.0, 0.0, 0.0, 0.0]      # (q_1, q_2, q_dot_1, q_dot_2)
-        self._prev = None          # (f_x, f_y, f_z, h) of the last committed step, or None
-        self._out = (0.0,) * 6
+    @classmethod
+    def _make_model(cls, v):
+        """The modal-coordinate propagator (mode shapes the identity) and the mode shapes ``((phi_1), (phi_2))``."""
+        prop = ModalPropagator([v["m_1"], v["m_2"]], [v["f_1"], v["f_2"]], [v["zeta_1"], v["zeta_2"]],
+                               [[1.0, 0.0], [0.0, 1.0]], [v["Q_1"], v["Q_2"]], [v["alpha_1"], v["alpha_2"]],
+                               excitation_hz=v["frequency"])
+        phi = tuple(tuple(float(v[f"phi_{r}{d}"]) for d in _DIRS) for r in (1, 2))
+        return prop, phi
 
-    def _initialize(self):
-        v = self._values
-        self._prop, self._phi = _propagator_from(v)
-        self._z = [float(v["q0_1"]), float(v["q0_2"]), float(v["qd0_1"]), float(v["qd0_2"])]
-        self._prev = None
-        self._initialized = True
-        self._out = _motion(self._phi, self._z)
+    @staticmethod
+    def _motion(model, z):
+        return _point_motion(model[1], z)
 
-    def _outputs(self):
-        if not self._initialized:
-            v = self._values
-            try:
-                phi = tuple(tuple(float(v[f"phi_{r}{d}"]) for d in _DIRS) for r in (1, 2))
-                return _motion(phi, [float(v[n]) for n in ("q0_1", "q0_2", "qd0_1", "qd0_2")])
-            except (TypeError, ValueError):
-                return (math.nan,) * 6
-        return self._out
+    def _advance(self, z, t, h, f, df):
+        prop, phi = self._model
+        s = _modal(phi, df) if df is not None else (0.0, 0.0)
+        z, q = prop.advance(z, t, h, _modal(phi, (f[0], f[1], f[2] + self._values["f_static_z"])), s)
+        return z, _point_motion(phi, q)
 
-    def _step(self, t, h):
-        v = self._values
-        f = (v["f_x"], v["f_y"], v["f_z"])
-        prev = self._prev
-        if prev is not None and v["input_hold"] == 1:
-            ph = prev[3]
-            s = _modal(self._phi, [(f[i] - prev[i]) / ph for i in range(3)])
-        else:
-            s = (0.0, 0.0)
-        z, q = self._prop.advance(self._z, t, h, _modal(self._phi, (f[0], f[1], f[2] + v["f_static_z"])), s)
-        out = _motion(self._phi, q)
-        if not math.isfinite(sum(out)):
-            return self._nonfinite_input() or "the motion would become non-finite"
-        self._z = z
-        self._prev = (*f, h)
-        self._time = t + h
-        self._out = out
-        return None
-
-    def _get_fmu_state(self):
-        v = self._values
-        prev = self._prev if self._prev is not None else (0.0, 0.0, 0.0, 1.0)
-        return (tuple(float(a) for a in self._z) + (float(self._time),) + tuple(float(a) for a in prev)
-                + (1.0 if self._prev is not None else 0.0, 1.0 if self._initialized else 0.0)
-                + tuple(float(v[n]) for n in _INPUTS) + tuple(float(v[n]) for n in _PARAMETERS))
-
-    def _load_state(self, vals):
-        values = _check_values(vals)
-        z, t, prev, has_prev, init = vals[0:4], vals[4], vals[5:9], vals[9], vals[10]
-        values.update(zip(_INPUTS, vals[11:14]))
-        prop, phi = None, None
-        if init == 1.0:
-            prop, phi = _propagator_from(values)
-        self._z = [float(a) for a in z]
-        self._time = t
-        self._prev = tuple(prev) if has_prev == 1.0 else None
-        self._initialized = init == 1.0
-        self._values = values
-        self._prop, self._phi = prop, phi
+    @staticmethod
+    def _initial_outputs(v):
+        try:
+            phi = tuple(tuple(float(v[f"phi_{r}{d}"]) for d in _DIRS) for r in (1, 2))
+            return _point_motion(phi, [float(v[n]) for n in ("q0_1", "q0_2", "qd0_1", "qd0_2")])
+        except (TypeError, ValueError):
+            return (math.nan,) * 6

@@ -12,9 +12,16 @@ whole library), so a module may not import a name from a package's
 ``__init__``: it must import it from the module that defines it.  Moving a
 module (or splitting one) changes what is shipped with no edit here.
 
+Beside the library modules the FMU ships the ``fmu_src/`` modules that run
+inside it (:func:`infrastructure`: those the slave imports, ``fmi_common``
+and its slave base class, and what they import of ``fmu_src/``), as
+top-level modules of its private package; their imports of the libraries
+are followed too.
+
 The shipped copies have their absolute imports of the libraries (and, in
-the slave, of ``fmi_common`` and ``pythonfmu``) rewritten into the FMU's
-private package by :func:`rewrite_imports`; relative imports need nothing.
+the slave, of ``fmi_common``, the other ``fmu_src/`` modules it imports and
+``pythonfmu``) rewritten into the FMU's private package by
+:func:`rewrite_imports`; relative imports need nothing.
 """
 
 from __future__ import annotations
@@ -25,7 +32,7 @@ from pathlib import Path
 from typing import Dict, Iterator, Tuple
 
 __all__ = ["LIBRARIES", "ShippingError", "library_closure", "package_inits", "rewrite_imports",
-           "module_file", "imported_modules"]
+           "module_file", "imported_modules", "infrastructure"]
 
 #: the project's library packages whose modules an FMU may ship
 LIBRARIES = ("contact", "oscillator")
@@ -113,9 +120,49 @@ def imported_modules(root: Path, path: Path, name: str) -> Dict[str, str]:
     return found
 
 
+#: the module name under which :func:`imported_modules` reads an ``fmu_src/`` module the FMU ships
+#: (a top-level module of the private package: its relative imports stay inside the package)
+_IN_PACKAGE = "_private_package.{}"
+
+
+def _fmu_src_imports(root: Path, path: Path) -> Iterator[str]:
+    """The ``fmu_src/`` modules ``path`` imports: ``import x``, ``from x import`` or ``from .x import``."""
+    for node in _runtime_nodes(ast.parse(Path(path).read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level <= 1 and node.module:
+            names = [node.module]
+        else:
+            continue
+        for name in names:
+            if "." not in name and (Path(root) / "fmu_src" / f"{name}.py").is_file():
+                yield name
+
+
+def infrastructure(root: Path, slave: Path) -> Dict[str, Path]:
+    """``{name: file}`` of the ``fmu_src/`` modules the FMU of ``slave`` ships, sorted by name.
+
+    Every module ``fmu_src/<name>.py`` that the slave imports as a top-level
+    module (``from fmi_common import ...``) and, transitively, those that
+    these import (relatively inside the package: ``from .fmi_common import
+    ...``).
+    """
+    todo = list(_fmu_src_imports(root, slave))
+    seen: Dict[str, Path] = {}
+    while todo:
+        name = todo.pop()
+        if name not in seen:
+            seen[name] = Path(root) / "fmu_src" / f"{name}.py"
+            todo.extend(_fmu_src_imports(root, seen[name]))
+    return dict(sorted(seen.items()))
+
+
 def library_closure(root: Path, slave: Path) -> Dict[str, Path]:
-    """``{module: file}`` of every library module the slave ``slave`` needs, sorted by name."""
+    """``{module: file}`` of every library module the slave ``slave`` needs, sorted by name
+    (its imports and those of the ``fmu_src/`` modules it ships, :func:`infrastructure`)."""
     todo = list(imported_modules(root, slave, "").items())
+    for name, path in infrastructure(root, slave).items():
+        todo.extend(imported_modules(root, path, _IN_PACKAGE.format(name)).items())
     seen: Dict[str, Path] = {}
     while todo:
         name, _ = todo.pop()

@@ -1,0 +1,189 @@
+"""The modal-oscillator slave base of ``ModalOscillator2DOF`` and ``ModalOscillator3D`` (shipped inside the FMUs).
+
+Both oscillators are Table 1's two modes of Yang & Menq (1998) driven by the
+contact force at one point (2 or 3 directions) and the harmonic modal
+excitation, propagated exactly over each step by the library's
+``oscillator.model.discretize.ModalPropagator``.  :class:`ModalSlave` is
+their one code path: the modal parameters and their checks, the input hold
+(``input_hold``: 1 first-order hold, the ramp through the current input with
+the slope of the last two committed inputs, zero slope at the first step;
+0 zero-order hold), the step, and the state.  A slave module sets the
+table and supplies its model: :meth:`ModalSlave._make_model`,
+:meth:`~ModalSlave._motion`, :meth:`~ModalSlave._advance` and
+:meth:`~ModalSlave._initial_outputs`.
+
+FMU state (version 1, ``n`` inputs)
+    ``z`` (4: ``q_1, q_2, q_dot_1, q_dot_2``), time [s], the previous
+    inputs (``n``) and step [s] (``0, ..., 1`` if none), has_previous
+    (0/1), initialized (0/1), the inputs (``n``), the parameters in table
+    order (``input_hold`` as a float).
+
+The build ships this module beside ``fmi_common.py`` in the FMU's private
+package (``fmu_src/shipping.py``: the slaves import it).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Tuple
+
+from contact.validation import FrictionInputError, check_scalar
+
+if __package__:     # inside an FMU's private package
+    from .fmi_common import SlaveBase, StateFormatError, finite
+else:               # imported from fmu_src/ (tools, tests)
+    from fmi_common import SlaveBase, StateFormatError, finite
+
+__all__ = ["ModalSlave"]
+
+#: the modal initial conditions, ``z`` at the start
+_Z0 = ("q0_1", "q0_2", "qd0_1", "qd0_2")
+
+
+class ModalSlave(SlaveBase):
+    """FMI 2.0 slave of the two-mode structure of Table 1, stepped exactly (no direct feedthrough).
+
+    Subclasses set ``VARIABLES`` (inputs: the force at the contact; outputs:
+    its motion; parameters: at least Table 1's modal data ``m_r``, ``f_r``,
+    ``zeta_r``, ``Q_r``, ``alpha_r``, ``frequency``, the initial conditions
+    ``q0_r``, ``qd0_r`` and ``input_hold``) and ``FREE_PARAMETERS``, the
+    parameters that may take any finite value (the others are checked by
+    their rule here).
+    """
+
+    STATE_VERSION = 1
+    INPUT_ERROR = FrictionInputError
+    FREE_PARAMETERS: Tuple[str, ...] = ()
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        n = len(cls.INPUTS)
+        # z (4), time, previous input (n) and step, has_previous, initialized, inputs (n), parameters
+        cls.STATE_FORMATS = {1: 4 + 1 + n + 1 + 1 + 1 + n + len(cls.PARAMETERS)}
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self._model = None                  # what _make_model made of the parameters
+        self._z = [0.0, 0.0, 0.0, 0.0]      # (q_1, q_2, q_dot_1, q_dot_2)
+        self._prev = None                   # (inputs..., h) of the last committed step, or None
+        self._out = (0.0,) * len(self.OUTPUTS)
+
+    # ------------------------------------------------------------ parameters
+    @classmethod
+    def _check_params(cls, v) -> None:
+        """Raise FrictionInputError naming the first invalid parameter."""
+        for name in cls.FREE_PARAMETERS:
+            check_scalar(name, v[name], minimum=None)
+        for name in ("m_1", "m_2", "f_1", "f_2"):
+            check_scalar(name, v[name], minimum=0.0, strict=True)
+        for name in ("zeta_1", "zeta_2", "Q_1", "Q_2", "frequency"):
+            check_scalar(name, v[name], minimum=0.0)
+        if v["input_hold"] not in (0, 1):
+            raise FrictionInputError(f"`input_hold` must be 0 or 1, got {v['input_hold']!r}")
+
+    @classmethod
+    def _model_from(cls, v):
+        """The checked parameters ``v`` made into the slave's model (:meth:`_make_model`)."""
+        cls._check_params(v)
+        return cls._make_model(v)
+
+    @classmethod
+    def _check_state(cls, vals) -> dict:
+        """Parameter values of the state ``vals``; StateFormatError unless it is consistent."""
+        n, size = len(cls.INPUTS), cls.STATE_FORMATS[1]
+        if len(vals) != size:
+            raise StateFormatError(f"FMU state must hold {size} values, got {len(vals)}")
+        if not finite(*vals):
+            raise StateFormatError("FMU state holds a non-finite value")
+        prev, has_prev, init = vals[5:6 + n], vals[6 + n], vals[7 + n]
+        if has_prev not in (0.0, 1.0) or init not in (0.0, 1.0) or not prev[n] > 0.0:
+            raise StateFormatError("FMU state flags must be 0 or 1 and the step > 0")
+        values = dict(zip(cls.PARAMETERS, vals[8 + 2 * n:]))
+        hold = values["input_hold"]
+        if hold != int(hold):
+            raise StateFormatError("FMU state: `input_hold` must be an integer")
+        values["input_hold"] = int(hold)
+        try:
+            cls._check_params(values)
+        except FrictionInputError as exc:
+            raise StateFormatError(f"FMU state holds an invalid parameter: {exc}") from None
+        return values
+
+    # ------------------------------------------------ the slave's own part
+    @classmethod
+    def _make_model(cls, v):
+        """The model of the valid parameters ``v`` (a propagator, with what else the slave needs)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _motion(model, z) -> tuple:
+        """The outputs (floats, ``OUTPUTS`` order) at the modal state ``z``."""
+        raise NotImplementedError
+
+    def _advance(self, z, t: float, h: float, f: tuple, df) -> tuple:
+        """``(z, outputs)`` after the exact step ``[t, t + h]`` from ``z``, the input ``f`` at ``t``
+        ramped with the slope ``df`` [N/s] (None: held constant)."""
+        raise NotImplementedError
+
+    @staticmethod
+    def _initial_outputs(v) -> tuple:
+        """Outputs in initialization mode, from the initial conditions (NaN if they are not numbers)."""
+        raise NotImplementedError
+
+    # ---------------------------------------------------------- life cycle
+    def _initialize(self):
+        v = self._values
+        self._model = self._model_from(v)
+        self._z = [float(v[name]) for name in _Z0]
+        self._prev = None
+        self._initialized = True
+        self._out = self._motion(self._model, self._z)
+
+    def _outputs(self):
+        if not self._initialized:
+            return self._initial_outputs(self._values)
+        return self._out
+
+    def _step(self, t, h):
+        v = self._values
+        f = tuple(v[name] for name in self.INPUTS)
+        prev = self._prev
+        df = None
+        if prev is not None and v["input_hold"] == 1:
+            ph = prev[-1]
+            df = tuple((f[i] - prev[i]) / ph for i in range(len(f)))
+        z, out = self._advance(self._z, t, h, f, df)
+        if not math.isfinite(sum(out)):
+            return self._nonfinite_input() or "the motion would become non-finite"
+        self._z = z
+        self._prev = (*f, h)
+        self._time = t + h
+        self._out = tuple(out)
+        return None
+
+    # ----------------------------------------------------------- FMU state
+    def _get_fmu_state(self):
+        v = self._values
+        prev = self._prev if self._prev is not None else (0.0,) * len(self.INPUTS) + (1.0,)
+        return (tuple(float(a) for a in self._z) + (float(self._time),) + tuple(float(a) for a in prev)
+                + (1.0 if self._prev is not None else 0.0, 1.0 if self._initialized else 0.0)
+                + tuple(float(v[name]) for name in self.INPUTS)
+                + tuple(float(v[name]) for name in self.PARAMETERS))
+
+    def _load_state(self, vals):
+        values = self._check_state(vals)
+        n = len(self.INPUTS)
+        z, t, prev, has_prev, init = vals[0:4], vals[4], vals[5:6 + n], vals[6 + n], vals[7 + n]
+        values.update(zip(self.INPUTS, vals[8 + n:8 + 2 * n]))
+        model = None
+        if init == 1.0:
+            same = self._model is not None and all(self._values.get(k) == values[k] for k in self.PARAMETERS)
+            model = self._model if same else self._model_from(values)
+        self._z = [float(a) for a in z]
+        self._time = t
+        self._prev = tuple(prev) if has_prev == 1.0 else None
+        self._initialized = init == 1.0
+        self._values = values
+        self._model = model
+        if self._initialized:
+            self._out = self._motion(model, self._z)
