@@ -115,19 +115,19 @@ class _PythonfmuEntry:
         if inst is not None:
             inst._pythonfmu_dropped(entry=False)
 
-    def _fmu_state_to_bytes(self, state):
+    def _class_call(self, name, arg):
+        """``cls.<name>(arg)`` of the slave class; an exception first compensates ``cleanPyObject``."""
         try:
-            return self._cls._fmu_state_to_bytes(state)
+            return getattr(self._cls, name)(arg)
         except BaseException:
             self._dropped()
             raise
 
+    def _fmu_state_to_bytes(self, state):
+        return self._class_call("_fmu_state_to_bytes", state)
+
     def _fmu_state_from_bytes(self, data):
-        try:
-            return self._cls._fmu_state_from_bytes(data)
-        except BaseException:
-            self._dropped()
-            raise
+        return self._class_call("_fmu_state_from_bytes", data)
 
 
 def _boundary(impl, name):

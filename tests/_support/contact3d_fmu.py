@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import contact
-from _support.fmu import ROOT, Slave
+from _support.fmu import ROOT, Slave, load_state, open_fmu, state_bytes
 
 #: the benchmark contact of the example table1_3d.json (kt = 20 N/m, kn = 40 N/m, mu = 0.5, n0 = 1 N)
 ISO3 = {"kt_xx": 20.0, "kt_xy": 0.0, "kt_yy": 20.0, "kn": 40.0, "mu": 0.5, "n0": 1.0}
@@ -52,16 +52,7 @@ def fmus3d(tmp_path_factory, fmu3d):
 
 def open3d(path, params=None, u0=(0.0, 0.0, 0.0), log=None, init=True) -> Slave:
     """FrictionContact3D set up with ``params`` at input ``u0`` (initialized unless ``init=False``)."""
-    s = Slave(Path(path), "contact3d", log)
-    f = s.fmu
-    f.setupExperiment(startTime=0.0)
-    f.enterInitializationMode()
-    if params:
-        f.setReal(s.refs(*params), [float(v) for v in params.values()])
-    f.setReal(s.refs("u_x", "u_y", "u_z"), [float(x) for x in u0])
-    if init:
-        f.exitInitializationMode()
-    return s
+    return open_fmu(path, "contact3d", params, dict(zip(("u_x", "u_y", "u_z"), u0)), log, init)
 
 
 def outputs3d(s: Slave):
@@ -161,14 +152,9 @@ def paths3d(kind: str, n: int, rng=None) -> np.ndarray:
 
 def serialize(s: Slave) -> bytes:
     """The FMU's serialized state (``fmi2GetFMUstate`` + ``fmi2SerializeFMUstate``)."""
-    st = s.fmu.getFMUstate()
-    data = s.fmu.serializeFMUstate(st)
-    s.fmu.freeFMUstate(st)
-    return data
+    return state_bytes(s.fmu)
 
 
 def restore(s: Slave, data: bytes) -> None:
     """Load serialized state bytes into the FMU (``fmi2DeSerializeFMUstate`` + ``fmi2SetFMUstate``)."""
-    st = s.fmu.deSerializeFMUstate(data)
-    s.fmu.setFMUstate(st)
-    s.fmu.freeFMUstate(st)
+    load_state(s.fmu, data)

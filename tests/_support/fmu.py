@@ -209,29 +209,17 @@ def check_communication_points(path, refused: int) -> None:
         s.close()
 
 
-def open_contact(path, params=None, u0=(0.0, 0.0), log=None, init=True) -> Slave:
-    """FrictionContact2D set up with ``params`` at input ``u0`` (initialized unless ``init=False``)."""
-    s = Slave(Path(path), "contact", log)
+def open_fmu(path, instance: str, params=None, inputs=None, log=None, init=True) -> Slave:
+    """One of our FMUs set up with the values ``params``, then ``inputs`` (name -> value; the
+    Integer variables, ``input_hold``, as integers), initialized unless ``init=False``."""
+    s = Slave(Path(path), instance, log)
     f = s.fmu
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
-    if params:
-        f.setReal(s.refs(*params), [float(v) for v in params.values()])
-    f.setReal(s.refs("u_x", "u_y"), list(map(float, u0)))
-    if init:
-        f.exitInitializationMode()
-    return s
-
-
-def open_oscillator(path, params=None, log=None, init=True) -> Slave:
-    """ModalOscillator2DOF set up with ``params`` (``input_hold`` as an Integer)."""
-    s = Slave(Path(path), "oscillator", log)
-    f = s.fmu
-    f.setupExperiment(startTime=0.0)
-    f.enterInitializationMode()
-    if params:
-        ints = {k: v for k, v in params.items() if k == "input_hold"}
-        reals = {k: v for k, v in params.items() if k != "input_hold"}
+    types = {v.name: v.type for v in s.md.modelVariables}
+    for values in (params or {}, inputs or {}):
+        reals = {k: v for k, v in values.items() if types[k] == "Real"}
+        ints = {k: v for k, v in values.items() if types[k] == "Integer"}
         if reals:
             f.setReal(s.refs(*reals), [float(v) for v in reals.values()])
         if ints:
@@ -239,6 +227,80 @@ def open_oscillator(path, params=None, log=None, init=True) -> Slave:
     if init:
         f.exitInitializationMode()
     return s
+
+
+def open_contact(path, params=None, u0=(0.0, 0.0), log=None, init=True) -> Slave:
+    """FrictionContact2D set up with ``params`` at input ``u0`` (initialized unless ``init=False``)."""
+    return open_fmu(path, "contact", params, dict(zip(("u_x", "u_y"), u0)), log, init)
+
+
+def open_oscillator(path, params=None, log=None, init=True) -> Slave:
+    """ModalOscillator2DOF set up with ``params`` (``input_hold`` as an Integer)."""
+    return open_fmu(path, "oscillator", params, None, log, init)
+
+
+def refuse_initialization(s: Slave, log: list, param: str, value: float, word: str, nan_outputs=()) -> None:
+    """``param = value`` in initialization mode of ``s`` (opened with ``init=False``, logging
+    into ``log``): ``nan_outputs`` read NaN, ``fmi2ExitInitializationMode`` fails and an error
+    names ``word`` as an invalid parameter.  Closes ``s``."""
+    import math
+
+    from fmpy.fmi1 import FMICallException
+
+    try:
+        s.fmu.setReal(s.refs(param), [value])
+        if nan_outputs:
+            assert all(math.isnan(x) for x in s.fmu.getReal(s.refs(*nan_outputs)))
+        with pytest.raises(FMICallException):
+            s.fmu.exitInitializationMode()
+    finally:
+        s.close()
+    assert any(word in m and "invalid parameter" in m for lv, m in log if lv >= 3), log
+
+
+def refuse_step(s: Slave, log: list, inputs: dict, t: float, h: float, words: str, nan_outputs=()) -> None:
+    """Set ``inputs`` (name -> value) of ``s`` (logging into ``log``): ``nan_outputs`` read NaN,
+    ``fmi2DoStep(t, h)`` is refused (``fmi2Discard`` or ``fmi2Error``) and an error says
+    ``doStep rejected`` with ``words``."""
+    import math
+
+    from fmpy.fmi1 import FMICallException
+
+    f = s.fmu
+    f.setReal(s.refs(*inputs), [float(x) for x in inputs.values()])
+    if nan_outputs:
+        assert all(math.isnan(x) for x in f.getReal(s.refs(*nan_outputs)))
+    del log[:]
+    with pytest.raises(FMICallException) as exc:
+        f.doStep(t, h)
+    assert "status 2" in str(exc.value) or "status 3" in str(exc.value)
+    assert any("doStep rejected" in m and words in m for lv, m in log if lv >= 3), log
+
+
+def shipped_library_imports(slave: str) -> set:
+    """``{(module, name)}`` of the ``from contact/oscillator... import name`` statements of the
+    slave module ``fmu_src/<slave>`` and of the ``fmu_src/`` modules its FMU ships with it
+    (``fmu_src/shipping.py``'s ``infrastructure``: ``fmi_common``, the slave's base): the
+    library code the slave runs."""
+    import ast
+
+    spec = importlib.util.spec_from_file_location("_support_fmu_shipping", ROOT / "fmu_src" / "shipping.py")
+    shipping = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shipping)
+    path = ROOT / "fmu_src" / slave
+    found = set()
+    for p in [path, *shipping.infrastructure(ROOT, path).values()]:
+        for n in ast.walk(ast.parse(p.read_text(encoding="utf-8"))):
+            if isinstance(n, ast.ImportFrom) and n.module and n.module.split(".")[0] in shipping.LIBRARIES:
+                found.update((n.module, a.name) for a in n.names)
+    return found
+
+
+def load_state(fmu, data: bytes) -> None:
+    """Load serialized state bytes into the fmpy slave ``fmu`` (deserialize, set, free the copy)."""
+    s = fmu.deSerializeFMUstate(bytes(data))
+    fmu.setFMUstate(s)
+    fmu.freeFMUstate(s)
 
 
 def drive(s: Slave, u, h=None, loads=None, rng=None, t0=None):

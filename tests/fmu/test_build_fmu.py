@@ -115,6 +115,10 @@ def test_ships_exactly_the_import_closure(fmus, key):
         assert ast.parse(files[rel]).body and len(ast.parse(files[rel]).body) == 1, rel
     assert {m.split(".")[0] for m in modules} <= {"contact", "oscillator"}
     assert "fmi_common.py" in files and "pythonfmu/fmi2slave.py" in files
+    # the fmu_src modules it runs (shipping.infrastructure): the FMI side and the slave's base only
+    base = "modal_slave.py" if model == "ModalOscillator2DOF" else "contact_slave.py"
+    assert {rel for rel in files if "/" not in rel and rel != "__init__.py"} == {
+        "fmi_common.py", "pythonfmu_refs.py", base}
     for rel, text in files.items():          # every shipped library import points into pkg
         assert not re.search(r"^\s*from (contact|oscillator)[. ]", text, re.M), rel
         assert not text.startswith("# TRANSITIONAL SHIM"), f"{rel} is a shim"
@@ -198,7 +202,8 @@ _ISOLATED = textwrap.dedent("""
 
     class Blocker(importlib.abc.MetaPathFinder):
         \"\"\"The installed packages the FMU must not use: importing them fails.\"\"\"
-        BLOCKED = ("contact", "oscillator", "pythonfmu", "fmi_common")
+        BLOCKED = ("contact", "oscillator", "pythonfmu", "fmi_common", "pythonfmu_refs", "contact_slave",
+                   "modal_slave")
 
         def find_spec(self, name, path=None, target=None):
             if name.split(".")[0] in self.BLOCKED:

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import contact
-from _support.fmu import (K_ANISO, K_ISO, ROOT, drive, ellipse, fmus, open_contact,  # noqa: F401
-                          open_oscillator)
+from _support.fmu import (K_ANISO, K_ISO, ROOT, drive, ellipse, fmus, load_state, open_contact,  # noqa: F401
+                          open_oscillator, state_bytes)
 
 fmpy = pytest.importorskip("fmpy")
 from fmpy.fmi1 import FMICallException  # noqa: E402
@@ -28,12 +28,29 @@ from fmpy.fmi1 import FMICallException  # noqa: E402
 DATA = Path(__file__).resolve().parent / "data"
 
 
-def _serialize(fmu, state) -> bytes:
-    return bytes(fmu.serializeFMUstate(state))
+def _mid_path(path, params, u, k):
+    """A fresh contact with ``params`` driven along ``u[:k]``: its state bytes there and its
+    outputs as it continues along ``u[k - 1:]``."""
+    a = open_contact(path, params, u0=u[0])
+    try:
+        drive(a, u[:k], h=0.1)
+        data = state_bytes(a.fmu)
+        rest, _ = drive(a, u[k - 1:], h=0.1)
+    finally:
+        a.close()
+    return data, rest
 
 
-def _deserialize(fmu, data: bytes):
-    return fmu.deSerializeFMUstate(bytes(data))
+def _continued(path, params, data, u, read=()):
+    """A fresh contact with ``params`` that loads ``data`` and continues along ``u``: its outputs
+    and then the values of ``read``."""
+    b = open_contact(path, params)
+    try:
+        load_state(b.fmu, data)
+        rest, _ = drive(b, u, h=0.1)
+        return rest, b.fmu.getReal(b.refs(*read)) if read else []
+    finally:
+        b.close()
 
 
 def test_contact_rollback_gives_identical_outputs(fmus):
@@ -68,26 +85,10 @@ def test_contact_rollback_gives_identical_outputs(fmus):
 def test_contact_serialized_state_continues_in_a_new_instance(fmus):
     """Serialize mid-path (slipping, slip position away from zero), restore elsewhere, continue."""
     u = ellipse(8e-5, 2e-5, 50)
-    kp = dict(K_ANISO, mu=0.5, normal_load=10.0)
-    a = open_contact(fmus["contact"], kp, u0=u[0])
-    try:
-        drive(a, u[:33], h=0.1)
-        st = a.fmu.getFMUstate()
-        data = _serialize(a.fmu, st)
-        a.fmu.freeFMUstate(st)
-        rest_a, _ = drive(a, u[32:], h=0.1)
-    finally:
-        a.close()
+    data, rest_a = _mid_path(fmus["contact"], dict(K_ANISO, mu=0.5, normal_load=10.0), u, 33)
     assert len(data) == 16 + 8 * 18 + 4 and data[:4] == b"FFMU"     # format version 2: 18 values
     assert struct.unpack_from("<HH", data, 12) == (2, 18)
-    b = open_contact(fmus["contact"], dict(K_ANISO, mu=0.1, normal_load=1.0))   # other parameters
-    try:
-        st = _deserialize(b.fmu, data)
-        b.fmu.setFMUstate(st)
-        b.fmu.freeFMUstate(st)
-        rest_b, _ = drive(b, u[32:], h=0.1)
-    finally:
-        b.close()
+    rest_b, _ = _continued(fmus["contact"], dict(K_ANISO, mu=0.1, normal_load=1.0), data, u[32:])  # other parameters
     assert np.array_equal(rest_a, rest_b)
     w = rest_b[0, 3:]
     assert np.hypot(*w) > 1e-6            # the slip position was restored, not reset
@@ -128,19 +129,15 @@ def test_corrupt_state_bytes_are_rejected(fmus, which):
          else open_oscillator(fmus["oscillator"], log=log))
     f = s.fmu
     try:
-        st = f.getFMUstate()
-        data = _serialize(f, st)
-        f.freeFMUstate(st)
+        data = state_bytes(f)
         for name, bad in _bad_variants(data):
             if which == "oscillator" and name in ("inconsistent", "wrong model", "old version, wrong count"):
                 continue
             del log[:]
             with pytest.raises(FMICallException):
-                _deserialize(f, bad)
+                f.deSerializeFMUstate(bad)
             assert any("rejected" in m for _, m in log), (name, log)
-        st = _deserialize(f, data)          # the intact bytes still load
-        f.setFMUstate(st)
-        f.freeFMUstate(st)
+        load_state(f, data)                 # the intact bytes still load
     finally:
         s.close()
 
@@ -152,12 +149,7 @@ def test_contact_state_keeps_the_initial_force(fmus):
     a = open_contact(fmus["contact"], kp, u0=u[0], init=False)
     b = open_contact(fmus["contact"], dict(K_ANISO, mu=0.1, normal_load=1.0), u0=u[0], init=False)
     try:
-        st = a.fmu.getFMUstate()
-        data = _serialize(a.fmu, st)
-        a.fmu.freeFMUstate(st)
-        st = _deserialize(b.fmu, data)
-        b.fmu.setFMUstate(st)
-        b.fmu.freeFMUstate(st)
+        load_state(b.fmu, state_bytes(a.fmu))
         assert b.fmu.getReal(b.refs("f0_x", "f0_y", "mu")) == [4.0, -2.5, 0.5]
         outs = []
         for s in (a, b):
@@ -173,29 +165,14 @@ def test_contact_state_keeps_the_initial_force(fmus):
 def test_contact_reads_version_1_states(fmus):
     """Format version 1 (16 values, builds without f0) still loads, as a relaxed start (f0 = 0)."""
     u = ellipse(8e-5, 2e-5, 40)
-    kp = dict(K_ISO, mu=0.5, normal_load=10.0)
-    a = open_contact(fmus["contact"], kp, u0=u[0])
-    try:
-        drive(a, u[:21], h=0.1)
-        st = a.fmu.getFMUstate()
-        data = _serialize(a.fmu, st)
-        a.fmu.freeFMUstate(st)
-        rest_a, _ = drive(a, u[20:], h=0.1)
-    finally:
-        a.close()
+    data, rest_a = _mid_path(fmus["contact"], dict(K_ISO, mu=0.5, normal_load=10.0), u, 21)
     vals = struct.unpack_from("<18d", data, 16)
     assert vals[16:] == (0.0, 0.0)
     body = data[:12] + struct.pack("<HH", 1, 16) + struct.pack("<16d", *vals[:16])
     v1 = body + struct.pack("<I", zlib.crc32(body))
-    b = open_contact(fmus["contact"], dict(K_ISO, mu=0.1, normal_load=1.0, f0_x=0.3))
-    try:
-        st = _deserialize(b.fmu, v1)
-        b.fmu.setFMUstate(st)
-        b.fmu.freeFMUstate(st)
-        rest_b, _ = drive(b, u[20:], h=0.1)
-        assert b.fmu.getReal(b.refs("f0_x", "f0_y")) == [0.0, 0.0]
-    finally:
-        b.close()
+    rest_b, f0 = _continued(fmus["contact"], dict(K_ISO, mu=0.1, normal_load=1.0, f0_x=0.3), v1, u[20:],
+                            read=("f0_x", "f0_y"))
+    assert f0 == [0.0, 0.0]
     assert np.array_equal(rest_a, rest_b)
 
 
@@ -207,9 +184,7 @@ def test_oscillator_rollback_and_serialization(fmus):
         for i in range(20):
             f.setReal(vin, [np.sin(0.3 * i), np.cos(0.2 * i)])
             f.doStep(i * 0.02, 0.02)
-        st = f.getFMUstate()
-        data = _serialize(f, st)
-        f.freeFMUstate(st)
+        data = state_bytes(f)
         seq = [(np.sin(0.3 * i), np.cos(0.2 * i)) for i in range(20, 40)]
 
         def run():
@@ -221,9 +196,7 @@ def test_oscillator_rollback_and_serialization(fmus):
             return out
 
         a = run()
-        st = _deserialize(f, data)
-        f.setFMUstate(st)
-        f.freeFMUstate(st)
+        load_state(f, data)
         assert run() == a
     finally:
         s.close()
@@ -232,19 +205,6 @@ def test_oscillator_rollback_and_serialization(fmus):
 # ------------------------------------------------ states of the pre-refactor build
 _CASES = json.loads((DATA / "states.json").read_text(encoding="utf-8"))
 _CONTACT_OUT = ("f_x", "f_y", "dissipated_energy", "w_x", "w_y")
-
-
-def _restore(s, data: bytes) -> None:
-    st = _deserialize(s.fmu, data)
-    s.fmu.setFMUstate(st)
-    s.fmu.freeFMUstate(st)
-
-
-def _state_bytes(fmu) -> bytes:
-    st = fmu.getFMUstate()
-    data = _serialize(fmu, st)
-    fmu.freeFMUstate(st)
-    return data
 
 
 @pytest.mark.parametrize("case", sorted(k for k in _CASES if k.startswith("contact_")))
@@ -264,8 +224,8 @@ def test_contact_continues_states_of_the_old_build(fmus, case):
     try:
         if not c["init_mode"]:
             f.exitInitializationMode()
-        _restore(s, data)
-        assert _state_bytes(f) == data
+        load_state(f, data)
+        assert state_bytes(f) == data
         assert f.getReal(s.refs(*c["params"])) == list(c["params"].values())
         if c["init_mode"]:
             f.exitInitializationMode()
@@ -295,8 +255,8 @@ def test_oscillator_continues_states_of_the_old_build(fmus, case):
     f = s.fmu
     vin, vout = s.refs("f_x", "f_y"), s.refs("x", "y", "v_x", "v_y")
     try:
-        _restore(s, data)
-        assert _state_bytes(f) == data
+        load_state(f, data)
+        assert state_bytes(f) == data
         out = []
         for i, fk in enumerate(c["inputs"]):
             f.setReal(vin, fk)

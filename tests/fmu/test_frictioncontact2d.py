@@ -15,7 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import contact
-from _support.fmu import K_ANISO, K_ISO, drive, ellipse, fmus, open_contact  # noqa: F401 (fixture)
+from _support.fmu import (K_ANISO, K_ISO, drive, ellipse, fmus, open_contact,  # noqa: F401 (fixture)
+                          refuse_initialization, refuse_step, shipped_library_imports)
 from _support.fmu import rel as _rel
 
 fmpy = pytest.importorskip("fmpy")
@@ -247,15 +248,9 @@ def test_zero_slip_limit_transmits_nothing(fmus):
     ("f0_x", float("nan"), "`f0_x`"), ("f0_y", float("inf"), "`f0_y`"), ("f0_x", -1e308, "`f0_x`")])
 def test_contact_invalid_parameter_fails_initialization(fmus, param, value, word):
     log = []
-    s = open_contact(fmus["contact"], {param: value}, log=log, init=False)
-    try:
-        if param.startswith("f0"):      # no state to show in initialization mode either
-            assert all(np.isnan(s.fmu.getReal(s.refs("f_x", "f_y", "w_x"))))
-        with pytest.raises(FMICallException):
-            s.fmu.exitInitializationMode()
-    finally:
-        s.close()
-    assert any(word in m and "invalid parameter" in m for st, m in log if st >= 3), log
+    s = open_contact(fmus["contact"], None, log=log, init=False)
+    # for f0: no state to show in initialization mode either
+    refuse_initialization(s, log, param, value, word, ("f_x", "f_y", "w_x") if param.startswith("f0") else ())
 
 
 def test_contact_initial_force_is_fixed_after_initialization(fmus):
@@ -276,20 +271,15 @@ def test_contact_bad_step_is_refused_and_state_kept(fmus, bad):
     log = []
     s = open_contact(fmus["contact"], dict(mu=0.5, normal_load=10.0, k_xx=2e5, k_yy=2e5), u0=u[0], log=log)
     f = s.fmu
-    vu, vf = s.refs("u_x", "u_y"), s.refs("f_x", "f_y")
+    vu = s.refs("u_x", "u_y")
     try:
         drive(s, u[:15], h=0.1)
         h = {"h0": 0.0, "hneg": -0.1, "hnan": float("nan")}.get(bad, 0.1)
         x = {"nan": float("nan"), "inf": float("inf")}.get(bad, float(u[15, 0]))
-        f.setReal(vu, [x, float(u[15, 1])])
-        if bad in ("nan", "inf"):
-            assert all(np.isnan(f.getReal(vf)))          # no force for a non-finite input
-        del log[:]
-        with pytest.raises(FMICallException) as exc:
-            f.doStep(1.4, h)                              # the FMU time: 14 steps of 0.1
-        assert "status 2" in str(exc.value) or "status 3" in str(exc.value)
         words = "communicationStepSize" if bad.startswith("h") else "input `u_x` must be finite"
-        assert any("doStep rejected" in m and words in m for st, m in log if st >= 3), log
+        # the FMU time: 14 steps of 0.1; no force for a non-finite input
+        refuse_step(s, log, {"u_x": x, "u_y": u[15, 1]}, 1.4, h, words,
+                    ("f_x", "f_y") if bad in ("nan", "inf") else ())
         f.setReal(vu, list(map(float, u[14])))           # back to the last committed input
         out, _ = drive(s, u[14:], h=0.1)                  # continue from the last good commit
     finally:
@@ -302,13 +292,10 @@ def test_slave_runs_the_native_builds_kernels():
     """One formula, one place: the slave's physics comes only from the step kernels the native
     build compiles (``contact._law_step_kernels``, ``fmu_src/native/kernels.py``), not from the
     law's own kernels or ``Contact2D`` (docs/native.md)."""
-    import ast
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2]
-    tree = ast.parse((root / "fmu_src" / "frictioncontact2d.py").read_text(encoding="utf-8"))
-    imported = {(n.module, a.name) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
-    library = {(m, a) for m, a in imported if m and m.split(".")[0] in ("contact", "oscillator")}
+    library = shipped_library_imports("frictioncontact2d.py")     # with its base, contact_slave.py
     kernels = {a for m, a in library if m == "contact._law_step_kernels"}
     assert {"contact_setup", "contact_initial", "contact_eval", "contact_state_check"} <= kernels
     assert {m for m, _ in library} == {"contact._law_step_kernels", "contact.validation"}

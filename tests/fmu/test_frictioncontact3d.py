@@ -12,7 +12,6 @@ arrangement of the same Moebius map), measured differences are 1e-16-1e-15.
 
 from __future__ import annotations
 
-import ast
 import math
 import struct
 import zlib
@@ -25,6 +24,7 @@ from hypothesis import strategies as st
 
 from _support.contact3d_fmu import (ANISO3, ISO3, drive3d, fmu3d, max_dev, open3d,  # noqa: F401
                                     outputs3d, paths3d, reference3d, restore, run3d, serialize)
+from _support.fmu import refuse_initialization, refuse_step, shipped_library_imports
 
 fmpy = pytest.importorskip("fmpy")
 pytest.importorskip("pythonfmu")
@@ -118,14 +118,7 @@ def test_frictionless(fmu3d):
 def test_invalid_parameter_fails_initialization(fmu3d, param, value, word):
     log = []
     s = open3d(fmu3d, None, log=log, init=False)
-    try:
-        s.fmu.setReal(s.refs(param), [value])
-        assert all(math.isnan(x) for x in s.fmu.getReal(s.refs("f_x", "normal_load")))
-        with pytest.raises(FMICallException):
-            s.fmu.exitInitializationMode()
-    finally:
-        s.close()
-    assert any(word in m and "invalid parameter" in m for lv, m in log if lv >= 3), log
+    refuse_initialization(s, log, param, value, word, ("f_x", "normal_load"))
 
 
 def test_initial_force_while_open_is_refused(fmu3d):
@@ -148,12 +141,9 @@ def test_bad_step_is_refused_and_state_kept(fmu3d, bad):
         drive3d(s, u[:20])
         h = {"h0": 0.0, "hnan": math.nan}.get(bad, 0.1)
         x = {"nan": math.nan, "inf": math.inf}.get(bad, float(u[20, 2]))
-        s.fmu.setReal(s.refs("u_x", "u_y", "u_z"), [float(u[20, 0]), float(u[20, 1]), x])
-        del log[:]
-        with pytest.raises(FMICallException):
-            s.fmu.doStep(0.19, h)                       # the FMU time: 19 steps of 0.01
         words = "communicationStepSize" if bad.startswith("h") else "input `u_z` must be finite"
-        assert any("doStep rejected" in m and words in m for lv, m in log if lv >= 3), log
+        # the FMU time: 19 steps of 0.01
+        refuse_step(s, log, {"u_x": u[20, 0], "u_y": u[20, 1], "u_z": x}, 0.19, h, words)
         s.fmu.setReal(s.refs("u_x", "u_y", "u_z"), [float(v) for v in u[19]])
         out = drive3d(s, u[19:], t0=0.19)
     finally:
@@ -229,9 +219,7 @@ def test_corrupt_state_bytes_are_rejected(fmu3d, corrupt, words):
 def test_slave_runs_the_native_builds_kernels():
     """One formula, one place: the slave's physics is only the step kernels the native build
     compiles (``contact._law3d_step_kernels``, ``fmu_src/native/kernels.py``)."""
-    tree = ast.parse((ROOT / "fmu_src" / "frictioncontact3d.py").read_text(encoding="utf-8"))
-    imported = {(n.module, a.name) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) for a in n.names}
-    library = {(m, a) for m, a in imported if m and m.split(".")[0] in ("contact", "oscillator")}
+    library = shipped_library_imports("frictioncontact3d.py")     # with its base, contact_slave.py
     kernels = {a for m, a in library if m == "contact._law3d_step_kernels"}
     assert {"contact3d_setup", "contact3d_initial", "contact3d_eval", "contact3d_state_check"} <= kernels
     assert {m for m, _ in library} == {"contact._law3d_step_kernels", "contact.validation"}

@@ -77,6 +77,34 @@ def test_closure_follows_every_kind_of_import(tmp_path):
                                                 "oscillator/model/__init__.py"}
 
 
+def test_infrastructure_follows_the_fmu_src_imports(tmp_path):
+    """The fmu_src modules of a slave: its top-level imports, then theirs (relative inside the
+    private package, absolute outside it); their library imports join the closure."""
+    root = _tree(tmp_path, dict(BASE, **{
+        "fmu_src/fmi_common.py": """
+            if __package__:
+                from .pythonfmu import Fmi2Slave
+                from .refs import Meta
+            else:
+                from pythonfmu import Fmi2Slave
+        """,
+        "fmu_src/refs.py": "import ctypes\n",
+        "fmu_src/base.py": """
+            import numpy as np
+            from contact._validation import check
+            if __package__:
+                from .fmi_common import SlaveBase
+            else:
+                from fmi_common import SlaveBase
+        """,
+        "fmu_src/unused.py": "from contact.ellipse import Ellipse\n",
+        "slave.py": "from base import Base\nfrom fmi_common import with_starts\nfrom contact._jit import kernel\n"}))
+    infra = shipping.infrastructure(root, root / "slave.py")
+    assert infra == {name: root / "fmu_src" / f"{name}.py" for name in ("base", "fmi_common", "refs")}
+    assert list(infra) == ["base", "fmi_common", "refs"]
+    assert list(shipping.library_closure(root, root / "slave.py")) == ["contact._jit", "contact._validation"]
+
+
 def test_a_moved_module_is_followed(tmp_path):
     """The slave imports the same name; its module moved and now imports another one."""
     root = _tree(tmp_path, dict(BASE, **{
