@@ -31,6 +31,7 @@ package (``fmu_src/shipping.py``: the slaves import it).
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 from typing import Callable, Optional, Tuple
 
 import numpy as np
@@ -43,6 +44,8 @@ else:               # imported from fmu_src/ (tools, tests)
     from fmi_common import SlaveBase, StateFormatError, finite
 
 __all__ = ["ContactSlave"]
+
+_isfinite = math.isfinite
 
 #: the ``EVAL`` kernels loaded in this process (:meth:`ContactSlave._load_kernels`)
 _LOADED = set()
@@ -73,6 +76,10 @@ class ContactSlave(SlaveBase):
         besides initialized (0 or 1).
     ``WARM_PARAMETERS``
         A valid ``par`` with which :meth:`_load_kernels` runs each kernel once.
+    ``NONNEGATIVE_INPUT``
+        The index in ``KERNEL_INPUTS`` of an input that must be >= 0 (None: none).
+
+    and the static method :meth:`_as_outputs`, the outputs tuple of a kernel's ``out``.
     """
 
     SETUP: Callable = None
@@ -89,6 +96,7 @@ class ContactSlave(SlaveBase):
     STATE_NAMES: Tuple[str, ...] = ()
     STATE_FLAGS: Tuple[int, ...] = ()
     WARM_PARAMETERS: Tuple[float, ...] = ()
+    NONNEGATIVE_INPUT: Optional[int] = None
     INPUT_ERROR = FrictionInputError
     #: the outputs while no evaluation is possible (NaN, the Booleans False); set per subclass
     NAN_OUTPUTS: tuple = ()
@@ -96,8 +104,9 @@ class ContactSlave(SlaveBase):
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
         types = {spec[0]: spec[1] for spec in cls.VARIABLES}
-        cls._BOOLEANS = tuple(i for i, name in enumerate(cls.OUTPUTS) if types[name] == "Boolean")
-        cls.NAN_OUTPUTS = tuple(False if i in cls._BOOLEANS else math.nan for i in range(len(cls.OUTPUTS)))
+        cls.NAN_OUTPUTS = tuple(False if types[name] == "Boolean" else math.nan for name in cls.OUTPUTS)
+        if cls.KERNEL_INPUTS:
+            cls._kernel_inputs = staticmethod(itemgetter(*cls.KERNEL_INPUTS))   # values -> u (tuple)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -180,13 +189,11 @@ class ContactSlave(SlaveBase):
         if code:
             raise FrictionInputError(cls._initial_error(code, v, out))
 
-    @classmethod
-    def _as_outputs(cls, o) -> tuple:
-        """The outputs tuple from a kernel's ``out`` (list of floats): the Booleans as ``bool``."""
-        out = o[:len(cls.OUTPUTS)]
-        for i in cls._BOOLEANS:
-            out[i] = out[i] != 0.0
-        return tuple(out)
+    @staticmethod
+    def _as_outputs(o) -> tuple:
+        """The outputs tuple (``OUTPUTS`` order, the Booleans as ``bool``) from a kernel's ``out``
+        (list of floats)."""
+        raise NotImplementedError
 
     @classmethod
     def _initial_outputs(cls, v) -> tuple:
@@ -263,8 +270,14 @@ class ContactSlave(SlaveBase):
         raise NotImplementedError
 
     def _bad_input(self) -> Optional[str]:
-        """Why the current inputs cannot be evaluated (default: one is not finite), or None."""
-        return self._nonfinite_input()
+        """Why the current inputs cannot be evaluated (one is not finite, or negative where it must
+        be >= 0), or None."""
+        bad = self._nonfinite_input()
+        i = self.NONNEGATIVE_INPUT
+        if bad is None and i is not None and self._values[self.KERNEL_INPUTS[i]] < 0.0:
+            name = self.KERNEL_INPUTS[i]
+            bad = f"input `{name}` must be >= 0, got {self._values[name]!r}"
+        return bad
 
     # ---------------------------------------------------------- life cycle
     def _initialize(self):
@@ -276,16 +289,19 @@ class ContactSlave(SlaveBase):
         out = np.zeros(self.OUT_LEN)
         self._initial(v, self._aux, out)
         self._out[:] = out
-        self._u[:] = [v[name] for name in self.KERNEL_INPUTS]
+        self._u[:] = self._kernel_inputs(v)
         self._commit()
         self._initialized = True
 
     def _commit(self):
         """The evaluation in ``_u``/``_out`` becomes the committed state."""
         n = self.COMMITTED_INPUTS
-        st = self._st
-        st[:n] = self._u[:n]
-        st[n:] = self._out[len(self.OUTPUTS):]
+        st, u = self._st, self._u
+        st[0] = u[0]
+        st[1] = u[1]
+        if n == 3:
+            st[2] = u[2]
+        st[n:] = self._out[len(self.NAN_OUTPUTS):]
         self._pending = False
 
     def _step(self, t, h):
@@ -311,16 +327,20 @@ class ContactSlave(SlaveBase):
             return out
         v = self._values
         if not self._initialized:
-            out = self._initial_outputs(v)        # the state exitInitializationMode would commit
-        elif self._bad_input() is not None:
-            out = self.NAN_OUTPUTS
+            self._cache = out = self._initial_outputs(v)    # the state exitInitializationMode would commit
+            return out
+        u = self._kernel_inputs(v)
+        i = self.NONNEGATIVE_INPUT
+        if not (_isfinite(u[0]) and _isfinite(u[1]) and _isfinite(u[2])) or (i is not None and u[i] < 0.0):
+            out = self.NAN_OUTPUTS      # _bad_input says why (the parameters among u are finite once initialized)
         else:
             # one straight segment from the committed input (EVAL: the library's segment
             # kernels, energy, flags, slip position)
-            u = self._u
-            for i, name in enumerate(self.KERNEL_INPUTS):
-                u[i] = v[name]
-            self._code = self.EVAL(self._aux, self._st, u, self._out)
+            buf = self._u
+            buf[0] = u[0]
+            buf[1] = u[1]
+            buf[2] = u[2]
+            self._code = self.EVAL(self._aux, self._st, buf, self._out)
             out = self._as_outputs(self._out.tolist())
             self._pending = self._code == 0
         self._cache = out

@@ -152,6 +152,7 @@ class FrictionContact2D(ContactSlave):
     STATE_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu")
     STATE_NAMES = _STATE_NAMES
     STATE_FLAGS = (5,)          # slipping
+    NONNEGATIVE_INPUT = 2 if _NL_INPUT else None        # the normal load as an input
 
     @classmethod
     def _initial_setup(cls, v, aux):
@@ -187,11 +188,9 @@ class FrictionContact2D(ContactSlave):
         return (f"u_x={v['u_x']!r}, u_y={v['u_y']!r}, committed u=({self._st[0]!r}, {self._st[1]!r}), "
                 f"mu={v['mu']!r}, normal_load={v['normal_load']!r}, energy {self._st[4]!r} J")
 
-    def _bad_input(self):
-        bad = self._nonfinite_input()
-        if bad is None and _NL_INPUT and self._values["normal_load"] < 0.0:
-            bad = f"input `normal_load` must be >= 0, got {self._values['normal_load']!r}"
-        return bad
+    @staticmethod
+    def _as_outputs(o):
+        return (o[0], o[1], o[2] != 0.0, o[3], o[4], o[5])
 
     @staticmethod
     def _upgrade_state(version, vals):

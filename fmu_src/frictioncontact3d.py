@@ -181,6 +181,10 @@ class FrictionContact3D(ContactSlave):
         return (f"force ({st[3]!r}, {st[4]!r}) N, committed u_z {st[2]!r} m, phase {st[6]!r}, mu={mu!r}, "
                 f"energy {st[5]!r} J")
 
+    @staticmethod
+    def _as_outputs(o):
+        return (o[0], o[1], o[2], o[3], o[4] != 0.0, o[5] != 0.0, o[6], o[7], o[8])
+
     def _step_context(self):
         v, st = self._values, self._st
         return (f"u=({v['u_x']!r}, {v['u_y']!r}, {v['u_z']!r}), committed u=({st[0]!r}, {st[1]!r}, "

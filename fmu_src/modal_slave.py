@@ -25,6 +25,7 @@ package (``fmu_src/shipping.py``: the slaves import it).
 from __future__ import annotations
 
 import math
+from operator import itemgetter
 from typing import Tuple
 
 from contact.validation import FrictionInputError, check_scalar
@@ -38,6 +39,20 @@ __all__ = ["ModalSlave"]
 
 #: the modal initial conditions, ``z`` at the start
 _Z0 = ("q0_1", "q0_2", "qd0_1", "qd0_2")
+
+
+def _slope2(f, prev, h):
+    """The slope [N/s] from the previous input ``prev[:2]`` to ``f`` over the step ``h`` [s]."""
+    return ((f[0] - prev[0]) / h, (f[1] - prev[1]) / h)
+
+
+def _slope3(f, prev, h):
+    """:func:`_slope2` in three directions."""
+    return ((f[0] - prev[0]) / h, (f[1] - prev[1]) / h, (f[2] - prev[2]) / h)
+
+
+#: the first-order hold's slope by the number of inputs (written out: the step's hot path)
+_SLOPES = {2: _slope2, 3: _slope3}
 
 
 class ModalSlave(SlaveBase):
@@ -60,6 +75,9 @@ class ModalSlave(SlaveBase):
         n = len(cls.INPUTS)
         # z (4), time, previous input (n) and step, has_previous, initialized, inputs (n), parameters
         cls.STATE_FORMATS = {1: 4 + 1 + n + 1 + 1 + 1 + n + len(cls.PARAMETERS)}
+        if n in _SLOPES:
+            cls._input_values = staticmethod(itemgetter(*cls.INPUTS))     # values -> the inputs (tuple)
+            cls._slope = staticmethod(_SLOPES[n])
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -146,12 +164,11 @@ class ModalSlave(SlaveBase):
 
     def _step(self, t, h):
         v = self._values
-        f = tuple(v[name] for name in self.INPUTS)
+        f = self._input_values(v)
         prev = self._prev
         df = None
         if prev is not None and v["input_hold"] == 1:
-            ph = prev[-1]
-            df = tuple((f[i] - prev[i]) / ph for i in range(len(f)))
+            df = self._slope(f, prev, prev[-1])
         z, out = self._advance(self._z, t, h, f, df)
         if not math.isfinite(sum(out)):
             return self._nonfinite_input() or "the motion would become non-finite"
