@@ -143,7 +143,7 @@ def _model_files(model: str, root: Path = ROOT) -> dict:
     for f in sorted(_pythonfmu_dir().glob("*.py")):
         files[f"pythonfmu/{f.name}"] = f.read_text(encoding="utf-8")
     infrastructure = _fmu_src_module("shipping", root).infrastructure(root, _slave_template(model, root))
-    for name, path in infrastructure.items():       # fmi_common and the slave's base, e.g.
+    for name, path in infrastructure.items():       # fmi_common, pythonfmu_refs, the slave base
         files[f"{name}.py"] = path.read_text(encoding="utf-8")
     modules = library_modules(model, root)
     files.update(_fmu_src_module("shipping", root).package_inits(modules))

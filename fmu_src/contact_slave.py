@@ -301,7 +301,7 @@ class ContactSlave(SlaveBase):
         st[1] = u[1]
         if n == 3:
             st[2] = u[2]
-        st[n:] = self._out[len(self.NAN_OUTPUTS):]
+        st[n:] = self._out[len(self.OUTPUTS):]
         self._pending = False
 
     def _step(self, t, h):

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from _support.fmu import ROOT, Slave
+from _support.fmu import ROOT, Slave, load_state, state_bytes
 
 pytest.importorskip("pythonfmu")
 fmpy = pytest.importorskip("fmpy")
@@ -118,12 +118,10 @@ def test_state_round_trip_and_invalid_parameter(osc):
             a.fmu.setReal(a.refs("f_x", "f_y", "f_z"), list(map(float, f[i])))
             a.fmu.doStep(t, 0.01)
             t += 0.01
-        st = a.fmu.getFMUstate()
-        data = a.fmu.serializeFMUstate(st)
-        a.fmu.freeFMUstate(st)
-        st = b.fmu.deSerializeFMUstate(data)
-        b.fmu.setFMUstate(st)
-        b.fmu.freeFMUstate(st)
+        load_state(b.fmu, state_bytes(a.fmu))
+        # the restored motion at once (up to e02c0aa this oscillator, unlike the 2D one, kept
+        # showing its outputs from before fmi2SetFMUstate until the next step)
+        assert np.array_equal(np.array(b.fmu.getReal(b.refs(*outs))), ref[60])
         got = []
         for i in range(60, n):
             b.fmu.setReal(b.refs("f_x", "f_y", "f_z"), list(map(float, f[i])))
