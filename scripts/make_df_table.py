@@ -65,7 +65,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import contact  # noqa: E402
 from contact import _ellipse_kernels  # noqa: E402
-from contact import ellipse as _ellipse  # noqa: E402
+from contact import _ellipse_orbit_kernels  # noqa: E402
 from contact import table as _table  # noqa: E402
 from contact._table_kernels import RC_FLOOR  # noqa: E402
 from contact.closed_forms import rigid_coulomb_kernel  # noqa: E402
@@ -146,7 +146,7 @@ def _slip_residual_fn(a, b, h, buf):
     def R(p):
         fx, fy = math.cos(p), math.sin(p)
         _ellipse_kernels.ell_slip(a, b, 0.0, fx, fy, math.pi, h, False, buf)
-        # angle from -f(0) to f(pi), as in contact.ellipse._full_slip_orbit
+        # angle from -f(0) to f(pi), as in contact._ellipse_orbit_kernels.full_slip_orbit
         return math.atan2(-fx * buf[2] + fy * buf[1], -fx * buf[1] - fy * buf[2])
     return R
 
@@ -158,10 +158,11 @@ def full_slip_orbit(a: float, b: float):
     stable fixed point of the half-cycle map of the slip angle by Brent's
     method on a bracketing scan.  None if no orbit with ``c >= 0`` exists.
     """
-    _, out, _, res = _ellipse._full_slip_orbit(a, b)
+    out = np.empty(11)
+    _, _, res = _ellipse_orbit_kernels.full_slip_orbit(a, b, out)
     if abs(res) < 1e-10 and out[8] > -1e-9:
         return out
-    h = _ellipse._hmax(a)
+    h = _ellipse_orbit_kernels.hmax(a)
     buf = np.empty(10)
     R = _slip_residual_fn(a, b, h, buf)
     ps = np.linspace(-0.5 * math.pi, 0.5 * math.pi, 361)

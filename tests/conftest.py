@@ -5,6 +5,10 @@
 and the FMUs' package copies (``$FRICTIONFMU_CACHE_DIR``) to another folder there,
 so a test run never writes into ``~/.cache`` and the ``fmus`` fixture (``_support.fmu``) and the
 library's own lookups share one build.
+
+The ``slow`` marker (registered in pyproject.toml): a long test whose checks faster tests also
+make.  A bare ``pytest`` skips it; ``pytest --runslow`` (the README's test command, which CI runs)
+runs everything.
 """
 
 from __future__ import annotations
@@ -12,6 +16,20 @@ from __future__ import annotations
 import os
 
 import pytest
+
+
+def pytest_addoption(parser):
+    parser.addoption("--runslow", action="store_true", default=False,
+                     help="also run the tests marked slow (CI and the README's test command do)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--runslow"):
+        return
+    skip = pytest.mark.skip(reason="slow: run with --runslow (CI does)")
+    for item in items:
+        if item.get_closest_marker("slow") is not None:
+            item.add_marker(skip)
 
 
 @pytest.fixture(scope="session", autouse=True)

@@ -1,6 +1,8 @@
 """The layering and size rules of docs/DEVELOPING.md, checked statically (tests/_support/arch.py).
 
-Each test names the rule it enforces; the failure message lists every offending place.
+Each test names the rule it enforces; the failure message lists every offending place.  The
+library is ``contact/``, ``oscillator/`` and ``fmu_src/``; the scripts of ``benchmarks/`` and
+``scripts/`` sit above it in the layer map and follow its rules on file sizes and private names.
 """
 
 from __future__ import annotations
@@ -49,10 +51,34 @@ def test_no_transitional_shims(tree):
     _fail_if(arch.shims(tree), "transitional shims")
 
 
+#: Private names the scripts still use, each waiting for a public way in a file of another
+#: issue-22 helper (named in the report to the integrator); the entry goes when the use does.
+PENDING_PRIVATE = {
+    # oscillator/balance/aft.py: a public serial/parallel switch (the AFT helper adds it)
+    ("benchmarks.bench_aft_threads", "_run"),
+    # contact/ellipse.py: the exact solver at any a (the reference of the large-a asymptotics)
+    ("benchmarks.bench_limits", "_solve"), ("benchmarks.bench_limits", "_df_from"),
+}
+
+
+def _pending(item: str) -> bool:
+    return any(item.startswith(f"{mod}:") and f" private name {name} " in item for mod, name in PENDING_PRIVATE)
+
+
 def test_no_private_names_across_modules(tree):
-    """No `_name` is imported from another module; private modules only within their package
-    (except contact._jit and the *_kernels modules)."""
-    _fail_if(arch.private_imports(tree), "private imports")
+    """No `_name` is imported from another module or read as an attribute of an imported module
+    (`E._solve`); private modules only within their package (except contact._jit and the
+    *_kernels modules)."""
+    used = arch.private_imports(tree) + arch.private_attributes(tree)
+    _fail_if([x for x in used if not _pending(x)], "private names used across modules")
+
+
+def test_pending_private_names_are_still_used(tree):
+    """PENDING_PRIVATE lists only uses that still exist (a fixed one leaves the list)."""
+    used = arch.private_imports(tree) + arch.private_attributes(tree)
+    _fail_if(sorted(p for p in PENDING_PRIVATE
+                    if not any(x.startswith(f"{p[0]}:") and f" private name {p[1]} " in x for x in used)),
+             "pending entries no longer used")
 
 
 def test_function_local_imports_are_justified(tree):
@@ -66,13 +92,13 @@ def test_numba_configured_in_one_place(tree):
 
 
 def test_file_sizes():
-    """No file in contact/ or oscillator/ over 600 lines."""
+    """No file of the library, benchmarks/ or scripts/ over 600 lines."""
     _fail_if([f"{p}: {n} lines" for n, p in arch.file_sizes(ROOT) if n > arch.MAX_FILE_LINES],
              f"files over {arch.MAX_FILE_LINES} lines")
 
 
 def test_function_sizes():
-    """No function (kernels included, fmu_src too) over 120 lines."""
+    """No library function (kernels included, fmu_src too) over 120 lines."""
     _fail_if([f"{f}: {n} lines" for n, f in arch.function_sizes(ROOT) if n > arch.MAX_FUNCTION_LINES],
              f"functions over {arch.MAX_FUNCTION_LINES} lines")
 
@@ -92,3 +118,21 @@ def test_analysis_sees_a_known_cycle(tmp_path):
     assert any("contact._jit" in v for v in arch.layer_violations(t))
     assert arch.unmarked_local_imports(t) == [
         "contact.table:2 function-local import of contact.law without '# lazy: reason'"]
+
+
+def test_analysis_sees_private_names_of_scripts(tmp_path):
+    """The checker itself: a script reading a private name of a library module, imported or as an
+    attribute, is found; its public names and the kernel modules are not."""
+    pkg = tmp_path / "contact"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "ellipse.py").write_text("def _solve():\n    pass\ndef solve():\n    pass\n")
+    (pkg / "_ellipse_kernels.py").write_text("def step():\n    pass\n")
+    (tmp_path / "benchmarks").mkdir()
+    (tmp_path / "benchmarks" / "bench_x.py").write_text(
+        "from contact import ellipse as E\nfrom contact.ellipse import _solve\n"
+        "from contact import _ellipse_kernels\nE._solve()\nE.solve()\n_ellipse_kernels.step()\n")
+    t = arch.scan(tmp_path)
+    assert arch.private_imports(t) == ["benchmarks.bench_x:2 imports private name _solve from contact.ellipse"]
+    assert arch.private_attributes(t) == ["benchmarks.bench_x:4 uses private name _solve of contact.ellipse"]
+    assert arch.layer("benchmarks.bench_x")[1] == "benchmarks" and arch.layer_violations(t) == []

@@ -1,9 +1,12 @@
 """Static architecture analysis of the library packages (used by tests/test_architecture.py).
 
-Reads ``contact/``, ``oscillator/`` and ``fmu_src/`` with :mod:`ast` (nothing is imported) and
-reports the import graph (module level and function-local imports), its cycles, the layer each
-module belongs to, file and function sizes, numba decorators outside ``contact/_jit.py`` and
-private names imported across modules.
+Reads ``contact/``, ``oscillator/`` and ``fmu_src/`` (the library) and the scripts of
+``benchmarks/`` and ``scripts/`` with :mod:`ast` (nothing is imported) and reports the import
+graph (module level and function-local imports), its cycles, the layer each module belongs to,
+file and function sizes, numba decorators outside ``contact/_jit.py`` and private names used
+across modules (imported, or read as an attribute of an imported module).  The scripts sit above
+the library in the layer map and follow its rules on sizes and private names; the rules on the
+library's own structure (cycles, lazy imports, numba, shims) cover the library only.
 
 Run as a script to print the figures quoted in closing notes::
 
@@ -19,6 +22,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 PACKAGES = ("contact", "oscillator", "fmu_src")
+#: Script folders: they use the library as a user does (public names, or the kernel modules)
+SCRIPT_DIRS = ("benchmarks", "scripts")
 
 #: Layers, bottom to top: (rank, group, patterns).  An import ``src -> dst`` is allowed when
 #: ``rank(dst) < rank(src)`` or both are in the same group.  Package ``__init__`` modules sit at
@@ -43,6 +48,9 @@ LAYERS = [
     (14, "oscillator.report", ["oscillator.report", "oscillator.report.*"]),
     (15, "oscillator.cli", ["oscillator.cli", "oscillator.cli.*"]),
     (16, "oscillator", ["oscillator"]),
+    # scripts that use the library (nothing in it imports them)
+    (20, "benchmarks", ["benchmarks.*"]),
+    (20, "scripts", ["scripts.*"]),
 ]
 
 #: Private modules that other packages may import (the project-internal kernel/validation API).
@@ -79,10 +87,10 @@ def module_name(root: Path, path: Path) -> str:
     return ".".join(parts)
 
 
-def scan(root: Path | str) -> Tree:
+def scan(root: Path | str, dirs=PACKAGES + SCRIPT_DIRS) -> Tree:
     root = Path(root)
     tree = Tree(root)
-    for pkg in PACKAGES:
+    for pkg in dirs:
         for path in sorted((root / pkg).rglob("*.py")):
             if "__pycache__" in path.parts:
                 continue
@@ -92,6 +100,10 @@ def scan(root: Path | str) -> Tree:
     for name, text in tree.sources.items():
         tree.imports.extend(_imports(tree, name, text))
     return tree
+
+
+def is_library(name: str) -> bool:
+    return name.split(".")[0] in PACKAGES
 
 
 def _is_package(tree: Tree, name: str) -> bool:
@@ -228,7 +240,7 @@ def unplaced(tree: Tree) -> list:
 
 
 def shims(tree: Tree) -> list:
-    return sorted(m for m, t in tree.sources.items() if SHIM_MARKER in t[:400])
+    return sorted(m for m, t in tree.sources.items() if is_library(m) and SHIM_MARKER in t[:400])
 
 
 def private_imports(tree: Tree) -> list:
@@ -248,9 +260,40 @@ def private_imports(tree: Tree) -> list:
     return bad
 
 
+def _module_aliases(tree: Tree, mod: ast.Module, src: str) -> dict:
+    """Local name -> our module, for every ``import m [as x]`` and ``from p import m [as x]``."""
+    out = {}
+    for node in ast.walk(mod):
+        if isinstance(node, ast.Import):
+            for a in node.names:
+                if a.name in tree.modules:
+                    out[a.asname or a.name.split(".")[0]] = a.name if a.asname else a.name.split(".")[0]
+        elif isinstance(node, ast.ImportFrom):
+            target = _resolve(tree, src, node.module, node.level)
+            for a in node.names:
+                if f"{target}.{a.name}" in tree.modules:
+                    out[a.asname or a.name] = f"{target}.{a.name}"
+    return out
+
+
+def private_attributes(tree: Tree) -> list:
+    """``m._name`` where ``m`` is another of our modules, imported (``from contact import ellipse
+    as E; E._solve``): a private name used across modules as surely as an imported one."""
+    bad = []
+    for src, text in tree.sources.items():
+        mod = ast.parse(text)
+        aliases = _module_aliases(tree, mod, src)
+        for node in ast.walk(mod):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) \
+                    and node.value.id in aliases and aliases[node.value.id] != src \
+                    and node.attr.startswith("_") and not node.attr.startswith("__"):
+                bad.append(f"{src}:{node.lineno} uses private name {node.attr} of {aliases[node.value.id]}")
+    return bad
+
+
 def unmarked_local_imports(tree: Tree) -> list:
     return [f"{i.src}:{i.line} function-local import of {i.dst} without '# lazy: reason'"
-            for i in tree.imports if i.local and not i.lazy_marked]
+            for i in tree.imports if i.local and not i.lazy_marked and is_library(i.src)]
 
 
 def local_import_count(tree: Tree) -> tuple[int, int]:
@@ -271,7 +314,7 @@ def local_import_count(tree: Tree) -> tuple[int, int]:
     return total, own
 
 
-def file_sizes(root: Path | str, dirs=PACKAGES) -> list:
+def file_sizes(root: Path | str, dirs=PACKAGES + SCRIPT_DIRS) -> list:
     root = Path(root)
     out = []
     for d in dirs:
@@ -281,7 +324,7 @@ def file_sizes(root: Path | str, dirs=PACKAGES) -> list:
     return sorted(out, reverse=True)
 
 
-def function_sizes(root: Path | str, dirs=PACKAGES + ("fmu_src",)) -> list:
+def function_sizes(root: Path | str, dirs=PACKAGES) -> list:
     """(lines, 'path:line name') of every function, largest first (nested functions included)."""
     root = Path(root)
     out = []
@@ -299,7 +342,7 @@ def function_sizes(root: Path | str, dirs=PACKAGES + ("fmu_src",)) -> list:
 def numba_outside_jit(tree: Tree) -> list:
     bad = []
     for name, text in tree.sources.items():
-        if name == "contact._jit":
+        if name == "contact._jit" or not is_library(name):
             continue
         for node in ast.walk(ast.parse(text)):
             if isinstance(node, ast.ImportFrom) and node.module == "numba":
@@ -336,7 +379,7 @@ def main(argv=None) -> None:
     root = Path((argv or sys.argv[1:] or ["."])[0]).resolve()
     tree = scan(root)
     print(f"root: {root}")
-    print("10 largest files (contact/, oscillator/):")
+    print("10 largest files (library, benchmarks/, scripts/):")
     for n, p in file_sizes(root)[:10]:
         print(f"  {n:5d}  {p}")
     big = [f for f in function_sizes(root) if f[0] > MAX_FUNCTION_LINES]
@@ -351,6 +394,7 @@ def main(argv=None) -> None:
     print(f"function-local imports: {total} ({own} of our own modules)")
     print(f"layer violations: {len(layer_violations(tree))}, unplaced modules: {len(unplaced(tree))}, "
           f"shims: {len(shims(tree))}, private imports: {len(private_imports(tree))}, "
+          f"private attributes: {len(private_attributes(tree))}, "
           f"numba outside _jit: {len(numba_outside_jit(tree))}, "
           f"contact naming oscillator: {len(ground_mentions_top(tree))}")
 

@@ -1,15 +1,18 @@
-"""The oscillator subcommands of ``frictionfmu`` as they were before the issue-10 refactor.
+"""What users of ``frictionfmu`` rely on: its subcommands, options and ``--json`` keys stay; every
+option is explained in ``--help`` (units, defaults) and in the documentation.
 
-``cli_pins.json`` was written by the pristine checkout: the list of subcommands, every option
-of ``frf, timeint, optimum, cosim, reproduce, sweep`` (flags, dest, default, nargs, choices,
-required, help, metavar), and for one small run of each computing subcommand its exit code, the
-key structure of its ``--json`` object and its text output with every number masked.
+``cli_pins.json`` records, at e02c0aa, the subcommands, every option string with its choices and
+the positional arguments of each subcommand (a script that passes them breaks if one disappears
+or is renamed), and the keys of the ``--json`` object of one small run per computing subcommand
+(scripts read them).  Only what existed must still exist: a new option or key needs no update
+here.  The help texts themselves are not pinned: they are checked by rules.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import re
 from pathlib import Path
 
@@ -19,31 +22,110 @@ from _support.fmu import fmus  # noqa: F401 (session fixture)
 from oscillator.cli import build_parser, main
 
 PINS = json.loads(Path(__file__).with_name("cli_pins.json").read_text(encoding="utf-8"))
+ROOT = Path(__file__).resolve().parents[3]
 NUM = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+#: argument types whose values carry a unit (a load [N], a frequency [Hz], a stiffness [N/m]...)
+PHYSICAL = {"parse_real", "parse_stiffness", "parse_normal_load"}
 
-
-def _keys(d):
-    if isinstance(d, dict):
-        return {k: _keys(v) for k, v in d.items()}
-    if isinstance(d, list) and d and isinstance(d[0], dict):
-        return [_keys(d[0])]
-    return None
+#: Gaps at e02c0aa, in files the tests do not own (issue 22 report): options without a help text,
+#: and long options named nowhere in README.md or docs/*.md.  Fix the option, then drop it here.
+NO_HELP = {("diagram", "--plot"), ("surfaces", "--plot"), ("optimum", "--fmin"), ("optimum", "--fmax"),
+           ("optimum", "--step"), ("optimum", "--provider")}
+#: dimensionless values whose help has no "[1]" (the docstring convention: units in brackets)
+NO_UNIT = {("cosim", "--tol"), ("timeint", "--tol"), ("nlmode", "--tol"), ("diagram", "--amax"),
+           ("surfaces", "--amax"), ("sweep", "--mu"), ("sweep", "--load-scale")}
+UNDOCUMENTED = {("optimum", "--bounds"), ("optimum", "--xtol"), ("reproduce", "--no-scaling"),
+                ("sweep", "--start"), ("sweep", "--journal")}
 
 
 def _subparsers(parser):
     return next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices
 
 
-def test_subcommands():
-    assert list(_subparsers(build_parser())) == PINS["commands"]
+SUB = _subparsers(build_parser())
+
+
+def _options(name):
+    return [a for a in SUB[name]._actions if a.option_strings and not isinstance(a, argparse._HelpAction)]
+
+
+def test_subcommands_stay():
+    assert [c for c in PINS["commands"] if c not in SUB] == []
 
 
 @pytest.mark.parametrize("name", sorted(PINS["options"]))
-def test_options(name):
-    p = _subparsers(build_parser())[name]
-    got = [[a.option_strings, a.dest, repr(a.default), repr(a.nargs), repr(a.choices), a.required,
-            a.help, repr(a.metavar)] for a in p._actions if not isinstance(a, argparse._HelpAction)]
-    assert got == PINS["options"][name]
+def test_options_and_choices_stay(name):
+    """Every option string of e02c0aa still parses, with at least its choices; the positional
+    arguments keep their order."""
+    got = {o: a for a in _options(name) for o in a.option_strings}
+    assert [o for o in PINS["options"][name] if o not in got] == []
+    for o, choices in PINS["options"][name].items():
+        if choices is not None:
+            assert set(choices) <= set(got[o].choices), (name, o)
+    assert [a.dest for a in SUB[name]._actions if not a.option_strings] == PINS["positionals"][name]
+
+
+@pytest.mark.parametrize("name", sorted(SUB))
+def test_help_explains_every_option(name):
+    """Every option has a help text; one that takes a physical value names its unit in brackets
+    ([N], [Hz], [m], [N/m], [1] ...); one with a default says it (the word or the value)."""
+    bad = []
+    for a in _options(name):
+        opt = a.option_strings[-1]
+        h = a.help or ""
+        if (name, opt) in NO_HELP:
+            continue
+        if not h.strip() or h == argparse.SUPPRESS:
+            bad.append(f"{opt}: no help")
+            continue
+        if getattr(a.type, "__name__", "") in PHYSICAL and not re.search(r"\[[^\]]+\]", h) \
+                and (name, opt) not in NO_UNIT:
+            bad.append(f"{opt}: no unit in {h!r}")
+        if a.default not in (None, False, argparse.SUPPRESS) and "default" not in h and str(a.default) not in h:
+            bad.append(f"{opt}: default {a.default!r} not stated in {h!r}")
+    assert bad == []
+
+
+def test_help_gaps_are_still_gaps():
+    """The lists of known gaps only shrink: a gap that is fixed is removed from them."""
+    fixed = [k for k in NO_HELP if k[0] in SUB and all((a.help or "").strip() for a in _options(k[0])
+                                                        if k[1] in a.option_strings)]
+    assert fixed == []
+    unit = [k for k in NO_UNIT if re.search(r"\[[^\]]+\]", next(a.help for a in _options(k[0]) if k[1] in a.option_strings))]
+    assert unit == []
+    docs = _docs()
+    assert [k for k in UNDOCUMENTED if k[1] in docs] == []
+
+
+def _docs():
+    return (ROOT / "README.md").read_text(encoding="utf-8") + "".join(
+        p.read_text(encoding="utf-8") for p in sorted((ROOT / "docs").glob("*.md")))
+
+
+def test_docs_name_every_long_option():
+    """A user finds every long option of the oscillator subcommands in README.md or docs/*.md."""
+    docs = _docs()
+    missing = [(name, o) for name in ("frf", "timeint", "optimum", "cosim", "reproduce", "sweep", "nlmode")
+               for a in _options(name) for o in a.option_strings
+               if o.startswith("--") and o not in ("--json",) and o not in docs and (name, o) not in UNDOCUMENTED]
+    assert missing == []
+
+
+def _has_keys(got, pin, where="") -> list:
+    """The keys of ``pin`` (a nested dict, lists by their first element) missing from ``got``."""
+    if isinstance(pin, dict):
+        if not isinstance(got, dict):
+            return [where or "<top>"]
+        return [m for k, v in pin.items()
+                for m in ([f"{where}/{k}"] if k not in got else _has_keys(got[k], v, f"{where}/{k}"))]
+    if isinstance(pin, list):
+        return _has_keys(got[0], pin[0], where + "/0") if isinstance(got, list) and got else [where]
+    return []
+
+
+def _curves(d):
+    return [p["freq_hz"] for c in d["curves"] for p in c["peaks"][:1]] + \
+        [100 * v["max_abs_rel_dev"] for v in d["validation"]]
 
 
 CASES = {
@@ -59,18 +141,29 @@ CASES = {
     "optimum": ["optimum", "--fmin", "0.9", "--fmax", "1.5", "--step", "0.02", "--bounds", "1", "4",
                 "--n-scan", "3", "--xtol", "0.1", "--provider", "exact"],
 }
+#: numbers of the --json object that the text output shows a person (each printed to >= 3 digits)
+SHOWN = {
+    "frf": _curves, "frf_mhb": _curves,
+    "timeint": lambda d: [d["freq_hz"], d["amp_x"], d["energy_per_cycle"]],
+    "cosim": lambda d: [d["freq_hz"], d["amp_x"], d["amp_y"], d["timeint_amp_x"]],
+    "sweep": lambda d: [d["n_jobs"], d["n_computed"], d["n_failed"]],
+    "optimum": lambda d: [d["normal_load"], d["peak_amp_x"], d["peak_freq_hz"]],
+}
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_json_keys_and_text(name, capsys, tmp_path, request):
+    """One small run of each computing subcommand: the exit code, the --json keys of e02c0aa, and
+    the text output (run again, without --json) shows the same results: the numbers of SHOWN."""
     fmu = str(request.getfixturevalue("fmus")["contact"].parent) if name == "cosim" else "<FMU>"
     argv = [a.replace("<FMU>", fmu).replace("<TMP>", str(tmp_path)) for a in CASES[name]]
-    pin = PINS[name]
-    rc = main(argv + ["--json"])
+    pin = PINS["runs"][name]
+    assert main(argv + ["--json"]) == pin["rc"]
+    d = json.loads(capsys.readouterr().out)
+    assert _has_keys(d, pin["keys"]) == []
+    assert main(argv + (["--overwrite"] if name == "sweep" else [])) == pin["rc"]   # its journal has rows now
     out = capsys.readouterr().out
-    assert rc == pin["rc"]
-    assert _keys(json.loads(out)) == pin["keys"]
-    rc = main(argv + (["--overwrite"] if name == "sweep" else []))   # its journal has rows now
-    out = capsys.readouterr().out.replace(str(tmp_path), "<TMP>").replace(fmu, "<FMU>")
-    assert rc == pin["rc"]
-    assert [NUM.sub("#", ln) for ln in out.splitlines()] == pin["text"]
+    assert out.strip() and not out.lstrip().startswith("{")
+    printed = [float(m.group(0)) for m in NUM.finditer(out)]
+    for v in SHOWN[name](d):
+        assert any(math.isclose(p, v, rel_tol=5e-3, abs_tol=1e-12) for p in printed), (v, out)

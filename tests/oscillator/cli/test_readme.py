@@ -18,7 +18,7 @@ def test_two_commands():
     cmds = _quick_start_commands()
     assert len(cmds) == 2 and all("\n" not in c for c in cmds)
     assert cmds[0].startswith("python3 -m pip install . && frictionfmu reproduce")
-    assert cmds[1].endswith("python3 -m pytest -q")
+    assert cmds[1].endswith("python3 -m pytest -q --runslow")    # CI runs the slow tests too
 
 
 def test_ci_runs_the_readme_test_command():
