@@ -178,7 +178,7 @@ def _figure3(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
             f"the midpoint of the segment in which the state changes).",
         ],
         [Figure(png, "Figure 3. (a) Force trajectory from zero force to "
-                "the steady state; (b) distance from the steady state.")],
+                f"the steady state; (b) distance from the steady state (data: {data}).")],
         [Table(f"Transitions of the transient (first {len(labelled)}, labelled theta_k in the figure)",
                ["k", "theta [rad]", "theta [deg]", "kind"],
                trans_rows, trans_csv),
@@ -242,7 +242,7 @@ def _figure4(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
             "a = b = 2 equals the paper's exact solution, eq. (21).",
         ],
         [Figure(png, "Figure 4. Steady-state friction force "
-                "trajectories: (a) fully stuck; (b) stick-slip; (c) fully slipping.")],
+                f"trajectories: (a) fully stuck; (b) stick-slip; (c) fully slipping (data: {data}).")],
         [Table("Transition angles per case", tcols, trows, trans_csv),
          Table("Checks", _CHECK_COLUMNS,
                _check_rows(checks, ["fig4_slip_radius_max_dev", "fig4_circle_vs_eq21"]))],
@@ -384,7 +384,7 @@ def _figure6(out_dir: pathlib.Path, quick: bool, files: list, checks: dict) -> S
         ],
         [Figure(png, "Figure 6. Dimensionless spring resistance and "
                 "friction damping of elliptical motion on 0 <= b <= a: 3D views and contour maps; "
-                "boundary curves: closed forms.")],
+                f"boundary curves: closed forms (data: {data}).")],
         [Table("Numerical checks (max abs difference over the four functions; "
                "boundary-curve data in the CSV)", _CHECK_COLUMNS, _check_rows(checks, check_names), bnd)],
     )

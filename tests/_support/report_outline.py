@@ -1,40 +1,19 @@
-"""Structure of a ``frictionfmu reproduce`` report directory, every number masked (test pins).
+"""What a ``frictionfmu reproduce`` report directory offers to scripts, and its HTML by section.
 
 :func:`report_structure` reads ``summary.json`` (its keys, the check names, the stage names, the
-files), the header of every CSV and an outline of ``index.html`` (section ids, headings,
-paragraphs, list items, captions, column headers and the parameter names, each number replaced by
-``#``).  ``tests/oscillator/report/report_pins.json`` holds the structure of the report before the
-issue-10 refactor; run as a script to print the differences between two report directories::
+files, the keys of ``scaling`` and ``sweep``) and the header of every CSV: what a user's script
+reads.  ``tests/oscillator/report/report_pins.json`` holds it at e02c0aa; :func:`missing` lists
+what of it is gone (a new key, file or column needs no update).  :func:`sections` splits
+``index.html`` into its sections.  Run as a script to print what a report directory lacks::
 
-    python tests/_support/report_outline.py BEFORE_DIR AFTER_DIR
+    python tests/_support/report_outline.py REPORT_DIR
 """
 import csv
-import html
 import json
 import re
 from pathlib import Path
 
-NUM = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
-
-
-def _mask(text):
-    return NUM.sub("#", " ".join(html.unescape(re.sub(r"<[^>]+>", "", text)).split()))
-
-
-def html_outline(text):
-    text = re.sub(r'<p class="meta">.*?</p>', "", text, flags=re.S)
-    text = re.sub(r"data:image/png;base64,[^\"]+", "DATA", text)
-    out = []
-    sec = None
-    for m in re.finditer(r'<section id="([^"]+)"|<(h1|h2|p|li|caption|th|figcaption)( [^>]*)?>(.*?)</\2>'
-                         r'|<tr><td>([^<]*)</td>', text, re.S):
-        if m.group(1):
-            sec = m.group(1)
-        elif m.group(2):
-            out.append([sec, m.group(2), _mask(m.group(4))])
-        elif sec == "parameters":
-            out.append([sec, "td", _mask(m.group(5))])       # parameter names (not their values)
-    return out
+PINS = Path(__file__).resolve().parents[1] / "oscillator" / "report" / "report_pins.json"
 
 
 def report_structure(out):
@@ -46,27 +25,29 @@ def report_structure(out):
             heads[p.name] = next(csv.reader(fh))
     return {"summary_keys": list(d), "checks_keys": sorted(d["checks"]),
             "stages": [s["name"] for s in d["stages"]], "files": d["files"],
-            "scaling_keys": sorted(d["scaling"]), "sweep_keys": sorted(d["sweep"]),
-            "csv_headers": heads, "html": html_outline((out / "index.html").read_text(encoding="utf-8"))}
+            "scaling_keys": sorted(d["scaling"]), "sweep_keys": sorted(d["sweep"]), "csv_headers": heads}
 
 
-def diff(a: dict, b: dict) -> list:
-    """Human-readable differences between two :func:`report_structure` results."""
+def missing(pin: dict, got: dict) -> list:
+    """What of ``pin`` (a :func:`report_structure`) is not in ``got``: keys, names, files, columns."""
     out = []
-    for k in sorted(set(a) | set(b)):
-        if a.get(k) == b.get(k):
-            continue
-        if k == "html":
-            import difflib
-            la = [" | ".join(map(str, x)) for x in a.get(k, [])]
-            lb = [" | ".join(map(str, x)) for x in b.get(k, [])]
-            out += [ln for ln in difflib.unified_diff(la, lb, lineterm="", n=0)]
+    for k, v in pin.items():
+        if isinstance(v, dict):
+            out += [f"{k}: {name} ({'file' if name not in got[k] else 'columns'} "
+                    f"{sorted(set(cols) - set(got[k].get(name, [])))})"
+                    for name, cols in v.items() if not set(cols) <= set(got[k].get(name, ()))]
         else:
-            out.append(f"{k}: {a.get(k)!r} != {b.get(k)!r}")
+            out += [f"{k}: {x}" for x in v if x not in got[k]]
     return out
+
+
+def sections(page: str) -> dict:
+    """``{section id: its HTML}`` of an ``index.html``, in page order."""
+    parts = re.split(r'(?=<section id=")', page)
+    return {re.match(r'<section id="([^"]+)"', p).group(1): p for p in parts if p.startswith("<section id=")}
 
 
 if __name__ == "__main__":
     import sys
 
-    print("\n".join(diff(report_structure(sys.argv[1]), report_structure(sys.argv[2]))) or "same structure")
+    print("\n".join(missing(json.loads(PINS.read_text()), report_structure(sys.argv[1]))) or "nothing missing")

@@ -18,6 +18,7 @@ Reference values:
 from __future__ import annotations
 
 import csv
+import html as _html
 import json
 import math
 import os
@@ -34,7 +35,7 @@ from oscillator.report.paper import PAPER_TABLE2
 from oscillator.report.scaling import VERDICTS
 from _support._chromium import dump_dom, find_chromium
 from _support.fmu import fmus  # noqa: F401 (session fixture)
-from _support.report_outline import diff, report_structure
+from _support.report_outline import missing, report_structure, sections
 
 #: single-term HB at n = 2 (docs/table2.md: 4.50 % at 1.04 Hz on the 0.0025 Hz grid)
 N2_BOUND = 0.05
@@ -94,7 +95,6 @@ def test_headline_names_the_expected_disagreement(report):
     assert head.startswith("All checks passed (") and "expected disagreement: single-term harmonic balance" in head
     assert "(n = 2 N: " in head and "H = 5: " in head
     page = (out / "index.html").read_text(encoding="utf-8")
-    import html as _html
     assert f'<p class="headline status-ok" id="headline">{_html.escape(head, quote=True)}</p>' in page
     assert page.index('id="headline"') < page.index('<nav class="toc"')
 
@@ -110,22 +110,54 @@ def test_figure8_stability(report):
     assert "all stable (no segment dashed)" in page
 
 
-def test_report_structure_is_pinned(report):
-    """Files, CSV columns, summary.json keys, check and stage names, and the outline of index.html
-    (headings, paragraphs, captions, column headers, parameter names; numbers masked) are those of
-    the report before the issue-10 refactor (``report_pins.json``, from ``reproduce --quick``)."""
+def test_report_keeps_what_scripts_read(report):
+    """summary.json's keys, check and stage names and files, and the CSV columns, of e02c0aa are
+    all still there (``report_pins.json``; scripts read them): new ones need no update."""
     out, _, _ = report
     pins = json.loads((Path(__file__).with_name("report_pins.json")).read_text(encoding="utf-8"))
-    assert diff(_one_verdict(pins), _one_verdict(report_structure(out))) == []
+    assert missing(pins, report_structure(out)) == []
 
 
-def _one_verdict(structure: dict) -> dict:
-    """The structure with the scaling verdict (which depends on the machine's load) as one token."""
-    def sub(text):
-        for v in VERDICTS.values():
-            text = text.replace(v, "<scaling verdict>")
-        return text
-    return {**structure, "html": [[sec, tag, sub(text)] for sec, tag, text in structure["html"]]}
+#: The sections of index.html, in order (the contents list links to each): one may not vanish.
+SECTIONS = ["summary", "parameters", "runtime", "figure3", "figure4", "figure5", "figure6", "figure8", "table2",
+            "comparison", "normal-load", "friction-interface", "nonlinear-modes", "scaling", "failures", "versions"]
+
+
+def test_html_shows_what_summary_json_lists(report):
+    """index.html has every section, every figure and every stage that summary.json lists, and the
+    numbers it states are summary.json's: the deviations per load, the contact figures' checks
+    (value, limit, pass), the sweep's message and the number of failed jobs."""
+    from oscillator.report.contact_figures import TOLERANCES
+    from oscillator.report.html import format_cell
+
+    out, d, _ = report
+    page = (out / "index.html").read_text(encoding="utf-8")
+    secs = sections(page)
+    assert [s for s in secs if s in SECTIONS] == SECTIONS
+    for s in secs:
+        assert f'<li><a href="#{s}">' in page and "<h2>" in secs[s], s
+    for f in (f for f in d["files"] if f.endswith(".png")):
+        assert page.count(f'data-file="{f}"') == 1, f            # embedded once
+    assert 'class="missing"' not in page
+    for f in (f for f in d["files"] if not f.endswith(".png") and f not in ("index.html", "jobs.jsonl")):
+        assert f in page, f                       # each data file named where its figure or table is
+    for s in d["stages"][:-1]:                                   # index.html is written after
+        assert (f"<tr><td>{_html.escape(s['name'])}</td><td class=\"num\">{s['seconds']:.2f}</td>"
+                f"<td class=\"status-ok\">{s['status']}</td></tr>") in secs["runtime"], s
+    summary = _html.unescape(secs["summary"])
+    for key in ("hb_ti_max_rel_dev", "cosim_ti_max_rel_dev", "mhb_ti_max_rel_dev"):
+        assert d["checks"][key]
+        for load, v in d["checks"][key].items():
+            assert f"n = {load}: {100 * v:.3f} %" in summary, (key, load)
+    assert f"{d['sweep']['message']}." in summary and f"Failed jobs: {len(d['failures'])}." in summary
+    contact = [k for k in d["checks"] if k.startswith("contact_fig")]
+    assert {k[len("contact_"):] for k in contact} == set(TOLERANCES)
+    for k in contact:
+        name, v = k[len("contact_"):], d["checks"][k]
+        lim = TOLERANCES[name][0]
+        row = (f'<tr><td>{name}</td><td class="num">{format_cell(v)}</td><td class="num">{format_cell(lim)}</td>'
+               f"<td>{format_cell(v <= lim)}</td>")
+        assert row in page, row
 
 
 def test_progress_lines_with_json(report):
@@ -228,7 +260,6 @@ def test_scaling_measured(report):
     assert sc["comment"].startswith(f"Speed-up {sc['speedup']:.2f} of at most {sc['best_speedup']:.2f}")
     assert any(sc["comment"].endswith(v + ".") for v in VERDICTS.values())
     assert (VERDICTS["loaded"] in sc["comment"]) == sc["loaded"]
-    import html as _html
     page = (out / "index.html").read_text(encoding="utf-8")
     assert page.count(_html.escape(sc["comment"], quote=True)) == 2       # summary and its section
 
