@@ -9,7 +9,8 @@ figures themselves measure nothing at these sizes and are not checked.
 The FMUs come from the session's caches: the pythonfmu build from ``$FRICTIONFMU_FMU_CACHE``
 (``tests/conftest.py``), the native build from the harness's cache (``_support.native``,
 skipped without the ``ziglang`` toolchain).  Heavy ones (``HEAVY``: a Numba compile of a
-second copy of the kernels, zig linking an SSP variant, valgrind) still run, tiny.
+second copy of the kernels, zig linking an SSP variant, valgrind) are marked slow: they run,
+tiny, with ``--runslow`` (CI).
 """
 
 from __future__ import annotations
@@ -28,49 +29,52 @@ from _support.native import native_fmus  # noqa: F401 (session fixture)
 ROOT = Path(__file__).resolve().parents[1]
 BENCH = ROOT / "benchmarks"
 
-#: script -> (extra arguments, pattern of a figure line in its stdout, needs the native build)
+#: "script [arguments]" -> pattern of a figure line in its stdout
 CASES = {
-    "bench_aft_threads.py": ([], r"\n2d +2 +3( +[0-9.]+){10}\n", False),
-    "bench_contact.py": ([], r"iso\s+stick\s+[0-9.]+\s+[0-9.]+", False),
-    "bench_contact3d.py": ([], r"target \(issue 14\).*worst [0-9.]+x", False),
-    "bench_cosim.py": ([], r"\| ratio \| [0-9.]+ \|", False),
-    "bench_ellipse.py": ([], r"full_slip_boundary\(a\) \[ms\]: a=1\.001: [0-9.]+", False),
-    "bench_fmu3d.py": ([], r"native: 3D / 2D = [0-9.]+", True),
-    "bench_fmu3d_kernel.py": ([], r"contact3d_eval: iso [0-9.]+, aniso [0-9.]+ ns/step", False),
-    "bench_fmu_memory.py": ([], r"kernel \[ns\] HEAD: median +[0-9.]+", False),
-    "bench_journal.py": ([], r"us_per_row: [0-9.]+", False),
-    "bench_journal.py --mhb-freqs": (["--mhb-freqs", "20"], r"valid: 49\n[\s\S]*us_per_row: [0-9.]+", False),
-    "bench_limits.py": ([], r"slowest of all: [0-9.]+ ms", False),
-    "bench_mhb.py": ([], r"2\.0 +[0-9.]+ +\d+ +[0-9.]+", False),
-    "bench_mhb.py --contact3d": (["--contact3d"], r"\n +1 +[0-9.]+ +\d+ +[0-9.]+ +\d+ +[0-9.]+", False),
-    "bench_mhb.py --table": (["--table"], r"\| 2 \| [0-9.]+% \(", False),
-    "bench_mhb_scale.py": ([], r"\n +3x2 +modal +20 +15 +[0-9.]+ +\d+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok"
-                              r"[\s\S]*modal vs contact: max relative difference [0-9.e+-]+"
-                              r"[\s\S]*FE 4x4 +modal +\d+ +\d+ +[0-9.]+ .* ok", False),
-    "bench_mhb_memory.py": ([], r"\n +3 +2 +2 +2 +modal +15 +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok", False),
-    "bench_nlmode.py": ([], r"\n +1 +[0-9.]+ +\d+ +True", False),
-    "bench_native.py": ([], r"libcosim, native pair +[0-9.]+ us", True),
-    "bench_oscillator.py": ([], r"stick-slip \(n = 5.0, 1.3 Hz\): kernel +[0-9.]+ M steps/s", False),
-    "bench_report.py": ([], r"surfaces --plot figure6.png --n 11 +[0-9.]+ s", False),
-    "bench_stability.py": ([], r"\| 3 \| 2 \| \d+ \| [0-9.]+ \| [0-9.]+ \| -?\d+ % \| 0 \|", False),
-    "bench_sweep.py": ([], r"\n +1 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ True", False),
-    "bench_table.py": ([], r"values only +[0-9.]+ M/s", False),
+    "bench_aft_threads.py": r"\n2d +2 +3( +[0-9.]+){10}\n",
+    "bench_contact.py": r"iso\s+stick\s+[0-9.]+\s+[0-9.]+",
+    "bench_contact3d.py": r"target \(issue 14\).*worst [0-9.]+x",
+    "bench_cosim.py": r"\| ratio \| [0-9.]+ \|",
+    "bench_ellipse.py": r"full_slip_boundary\(a\) \[ms\]: a=1\.001: [0-9.]+",
+    "bench_fmu3d.py": r"native: 3D / 2D = [0-9.]+",
+    "bench_fmu3d_kernel.py": r"contact3d_eval: iso [0-9.]+, aniso [0-9.]+ ns/step",
+    "bench_fmu_memory.py": r"kernel \[ns\] HEAD: median +[0-9.]+",
+    "bench_journal.py": r"us_per_row: [0-9.]+",
+    "bench_journal.py --mhb-freqs 20": r"valid: 49\n[\s\S]*us_per_row: [0-9.]+",
+    "bench_limits.py": r"slowest of all: [0-9.]+ ms",
+    "bench_mhb.py": r"2\.0 +[0-9.]+ +\d+ +[0-9.]+",
+    "bench_mhb.py --contact3d": r"\n +1 +[0-9.]+ +\d+ +[0-9.]+ +\d+ +[0-9.]+",
+    "bench_mhb.py --table": r"\| 2 \| [0-9.]+% \(",
+    "bench_mhb_scale.py": r"\n +3x2 +modal +20 +15 +[0-9.]+ +\d+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok"
+                          r"[\s\S]*modal vs contact: max relative difference [0-9.e+-]+"
+                          r"[\s\S]*FE 4x4 +modal +\d+ +\d+ +[0-9.]+ .* ok",
+    "bench_mhb_memory.py": r"\n +3 +2 +2 +2 +modal +15 +[0-9.]+ +[0-9.]+ +[0-9.]+ +ok",
+    "bench_nlmode.py": r"\n +1 +[0-9.]+ +\d+ +True",
+    "bench_native.py": r"libcosim, native pair +[0-9.]+ us",
+    "bench_oscillator.py": r"stick-slip \(n = 5.0, 1.3 Hz\): kernel +[0-9.]+ M steps/s",
+    "bench_report.py": r"surfaces --plot figure6.png --n 11 +[0-9.]+ s",
+    "bench_stability.py": r"\| 3 \| 2 \| \d+ \| [0-9.]+ \| [0-9.]+ \| -?\d+ % \| 0 \|",
+    "bench_sweep.py": r"\n +1 +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ True",
+    "bench_table.py": r"values only +[0-9.]+ M/s",
 }
-#: Smoke runs that still cost 10-30 s on a loaded 2-core machine (see the module docstring).
+#: scripts that need the native FMUs (the session's native build, or skipped)
+NATIVE = {"bench_fmu3d.py", "bench_native.py"}
+#: Smoke runs that still cost 10-30 s on a loaded 2-core machine (see the module docstring):
+#: marked slow (CI runs them: they cannot rot)
 HEAVY = {"bench_fmu_memory.py", "bench_native.py", "bench_contact3d.py"}
 
 
 def test_every_script_has_a_smoke_case():
     scripts = {p.name for p in BENCH.glob("bench_*.py")}
     assert scripts == {k.split()[0] for k in CASES}
-    assert HEAVY <= scripts
+    assert HEAVY <= scripts and NATIVE <= scripts
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.slow) if c.split()[0] in HEAVY else c
+                                  for c in sorted(CASES)])
 def test_benchmark_smoke(case, request):
-    script = case.split()[0]
-    extra, pattern, native = CASES[case]
-    if native:
+    script, *extra = case.split()
+    if script in NATIVE:
         request.getfixturevalue("native_fmus")           # built once per session, or skipped
     env = dict(os.environ, FRICTIONFMU_BENCH_SMOKE="1", MPLBACKEND="Agg",
                PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
@@ -78,7 +82,7 @@ def test_benchmark_smoke(case, request):
                        capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-3000:]
     assert "Traceback" not in p.stderr, p.stderr[-3000:]
-    assert re.search(pattern, p.stdout), p.stdout[-3000:]
+    assert re.search(CASES[case], p.stdout), p.stdout[-3000:]
 
 
 def _smoke_module():

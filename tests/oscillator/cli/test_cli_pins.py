@@ -91,8 +91,8 @@ def test_help_gaps_are_still_gaps():
     fixed = [k for k in NO_HELP if k[0] in SUB and all((a.help or "").strip() for a in _options(k[0])
                                                         if k[1] in a.option_strings)]
     assert fixed == []
-    unit = [k for k in NO_UNIT if re.search(r"\[[^\]]+\]", next(a.help for a in _options(k[0]) if k[1] in a.option_strings))]
-    assert unit == []
+    helps = {(name, o): a.help or "" for name in SUB for a in _options(name) for o in a.option_strings}
+    assert [k for k in NO_UNIT if re.search(r"\[[^\]]+\]", helps[k])] == []
     docs = _docs()
     assert [k for k in UNDOCUMENTED if k[1] in docs] == []
 

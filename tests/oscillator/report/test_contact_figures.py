@@ -26,6 +26,7 @@ import contact
 from oscillator.report.contact_figures import N_TRANSITIONS, TOLERANCES, contact_figures
 from oscillator.report.html import write_index_html
 from oscillator.report.paper import FIGURE3_AB, FIGURE4_CASES
+from _support.report_stage import run_stage
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 FILES = {"figure3.png", "figure3.csv", "figure3_transitions.csv", "figure4.png", "figure4.csv",
@@ -45,10 +46,7 @@ TOL_SOLVER = 1e-8
 
 @pytest.fixture(scope="module")
 def stage(tmp_path_factory):
-    out = tmp_path_factory.mktemp("report")
-    calls = []
-    result = contact_figures(out, quick=True, progress=lambda i, n: calls.append((i, n)))
-    return out, result, calls
+    return run_stage(tmp_path_factory, "report", contact_figures, quick=True)
 
 
 def read_csv(path) -> tuple[list[str], list[dict]]:

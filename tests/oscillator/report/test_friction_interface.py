@@ -23,6 +23,7 @@ from contact import FrictionInputError
 from oscillator.report.friction_interface import (FRICTION_INTERFACE_TOLERANCE, HB_TI_TOLERANCE, QUICK, TITLE,
                                                   InterfaceSettings, friction_interface_study)
 from oscillator.report.sections import verdict
+from _support.report_stage import progress_reached_the_end, run_stage
 
 COARSE = InterfaceSettings(n_contacts=10, n_across=1, n_modes=16, preloads=(100.0,), samples=128, grid_points=5)
 TOO_COARSE = InterfaceSettings(n_contacts=4, n_across=2, n_modes=6, preloads=(100.0,), samples=128, grid_points=5)
@@ -30,10 +31,7 @@ TOO_COARSE = InterfaceSettings(n_contacts=4, n_across=2, n_modes=6, preloads=(10
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("fi")
-    calls = []
-    st = friction_interface_study(out, settings=COARSE, progress=lambda i, n: calls.append((i, n)))
-    return out, st, calls
+    return run_stage(tmp_path_factory, "fi", friction_interface_study, settings=COARSE)
 
 
 def test_mhb_agrees_with_time_integration_at_the_peak(study):
@@ -82,7 +80,7 @@ def test_files_section_checks(study):
                                 "friction_interface_beyond_tolerance", "friction_interface_linear_limits_max_rel_err",
                                 "friction_interface_ok"}
     assert "passed" in st.summary_line()
-    assert calls[-1][0] == calls[-1][1] and all(i <= n for i, n in calls)
+    assert progress_reached_the_end(calls)
 
 
 def test_too_coarse_a_model_fails_the_section_and_the_report(tmp_path):

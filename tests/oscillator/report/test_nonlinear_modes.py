@@ -23,6 +23,7 @@ from oscillator.report.nonlinear_modes import (FORCES_3D, PEAK_TOLERANCE, QUICK_
                                                nonlinear_modes_study)
 from oscillator.report.reproduce import _not_run, _Stages
 from oscillator.report.sections import verdict
+from _support.report_stage import progress_reached_the_end, run_stage
 
 BASE = {"not_periodic": [], "cosim_ti_beyond_tolerance": {}, "table2_linear_rows_match_paper": True,
         "mhb_ti_beyond_tolerance": {}, "hb_ti_beyond_tolerance": {}, "not_run": []}
@@ -30,10 +31,7 @@ BASE = {"not_periodic": [], "cosim_ti_beyond_tolerance": {}, "table2_linear_rows
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory):
-    out = tmp_path_factory.mktemp("nm")
-    calls = []
-    st = nonlinear_modes_study(out, quick=True, progress=lambda i, n: calls.append((i, n)))
-    return out, st, calls
+    return run_stage(tmp_path_factory, "nm", nonlinear_modes_study, quick=True)
 
 
 def test_forced_peaks_lie_on_the_backbones(study):
@@ -91,7 +89,7 @@ def test_files_section_progress(study):
     assert sec.title == TITLE and sec.id == "nonlinear-modes" and len(sec.tables) == 2
     assert sec.figures[0].file == "nonlinear_modes.png"
     assert "passed" in st.summary_line()
-    assert calls[-1][0] == calls[-1][1] and all(i <= n for i, n in calls)
+    assert progress_reached_the_end(calls)
     assert not list(out.glob("*.part"))
 
 
