@@ -89,6 +89,7 @@ def test_build_fmu_from_the_installed_package(venv):
     assert not (venv["cwd"] / "dist").exists()
 
 
+@pytest.mark.slow     # a native build (3 platforms) from a cold package; the sources shipped: test above
 def test_build_fmu_native_from_the_installed_package(venv):
     pytest.importorskip("ziglang")
     out = venv["cwd"] / "built_native"

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import re
 from pathlib import Path
 
@@ -138,8 +137,8 @@ CASES = {
               "<FMU>/FrictionContact2D.fmu", "--oscillator-fmu", "<FMU>/ModalOscillator2DOF.fmu"],
     "sweep": ["sweep", "--normal-load", "1", "stuck", "--freq", "1.2", "--kind", "timeint", "--serial",
               "--out", "<TMP>/s.csv"],
-    "optimum": ["optimum", "--fmin", "0.9", "--fmax", "1.5", "--step", "0.02", "--bounds", "1", "4",
-                "--n-scan", "3", "--xtol", "0.1", "--provider", "exact"],
+    "optimum": ["optimum", "--fmin", "0.9", "--fmax", "1.5", "--step", "0.05", "--bounds", "1", "4",
+                "--n-scan", "3", "--xtol", "0.5", "--provider", "table"],
 }
 #: numbers of the --json object that the text output shows a person (each printed to >= 3 digits)
 SHOWN = {
@@ -164,6 +163,14 @@ def test_json_keys_and_text(name, capsys, tmp_path, request):
     assert main(argv + (["--overwrite"] if name == "sweep" else [])) == pin["rc"]   # its journal has rows now
     out = capsys.readouterr().out
     assert out.strip() and not out.lstrip().startswith("{")
-    printed = [float(m.group(0)) for m in NUM.finditer(out)]
+    printed = [_printed(m) for m in NUM.finditer(out)]
     for v in SHOWN[name](d):
-        assert any(math.isclose(p, v, rel_tol=5e-3, abs_tol=1e-12) for p in printed), (v, out)
+        assert any(abs(p - v) <= half_ulp * (1 + 1e-9) for p, half_ulp in printed), (v, out)
+
+
+def _printed(m) -> tuple:
+    """``(value, half a unit of its last printed digit)`` of a number in the text output: the
+    JSON's value rounded as printed lies within that of it."""
+    mant, exp = m.group(1), m.group(2)
+    decimals = len(mant.split(".")[1]) if "." in mant else 0
+    return float(m.group(0)), 0.5 * 10.0 ** (int(exp[1:]) if exp else 0) * 10.0 ** -decimals

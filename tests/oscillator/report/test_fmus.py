@@ -50,9 +50,10 @@ def test_fallback_without_the_toolchain(tmp_path, monkeypatch, fmus):  # noqa: F
         RF.stage_fmus(tmp_path, None, fmus="native")
 
 
+@pytest.mark.slow     # a native build of its own: 1-2.5 min on 2 loaded cores (cache logic: tests/fmu/test_dist.py)
 def test_native_from_the_user_cache(tmp_path, monkeypatch, fmus):  # noqa: F811
     """With the toolchain and no dist/: the native pair for this platform is built once into the
-    user cache and copied into out/fmu/native/ (about 15 s the first time)."""
+    user cache and copied into out/fmu/native/ (143 s measured on 2 loaded cores, cold)."""
     pytest.importorskip("ziglang")
     if RF.host_platform() is None:
         pytest.skip("no native build for this platform")
