@@ -3,8 +3,8 @@
 The wheel is built from this checkout and installed (not editable) into a new virtual
 environment; the dependencies come from the environment running the tests (a ``.pth`` file
 appends its site-packages *after* the new environment's own, so the installed ``frictionfmu``
-wins and the checkout is never on ``sys.path``). Everything runs from an empty folder, with a
-private FMU cache and no ``$FRICTIONFMU_DIST``.
+wins and the checkout is never on ``sys.path``). Everything runs from an empty folder, with
+private FMU caches (builds and package copies) and no ``$FRICTIONFMU_DIST``.
 
 Reference: issue 12's user path: ``frictionfmu build-fmu``; ``frictionfmu cosim --json`` with
 no FMU paths; the README's sweep example with no failed job; a sweep with a failing job exits 1.
@@ -55,7 +55,10 @@ def venv(tmp_path_factory):
     assert r.returncode == 0, r.stderr[-3000:]
     work = base / "empty"
     work.mkdir()
-    env = dict(env, FRICTIONFMU_FMU_CACHE=str(base / "cache"), MPLBACKEND="Agg",
+    # both caches private (tests/conftest.py): the FMU builds and the FMUs' package copies, which
+    # would otherwise go to ~/.cache/frictionfmu
+    env = dict(env, FRICTIONFMU_FMU_CACHE=str(base / "cache"), FRICTIONFMU_CACHE_DIR=str(base / "pkg-cache"),
+               MPLBACKEND="Agg",
                PATH=str(py.parent) + os.pathsep + env.get("PATH", ""))
     env.pop("VIRTUAL_ENV", None)
     return {"python": py, "bin": py.parent, "cwd": work, "env": env, "site": site, "cache": base / "cache"}

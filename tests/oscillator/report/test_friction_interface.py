@@ -23,15 +23,16 @@ from contact import FrictionInputError
 from oscillator.report.friction_interface import (FRICTION_INTERFACE_TOLERANCE, HB_TI_TOLERANCE, QUICK, TITLE,
                                                   InterfaceSettings, friction_interface_study)
 from oscillator.report.sections import verdict
-from _support.report_stage import progress_reached_the_end, run_stage
+from _support.report_stage import coarse_interface_settings, progress_reached_the_end
+from _support.report_stage import interface_study  # noqa: F401 (session fixture)
 
-COARSE = InterfaceSettings(n_contacts=10, n_across=1, n_modes=16, preloads=(100.0,), samples=128, grid_points=5)
+COARSE = coarse_interface_settings()
 TOO_COARSE = InterfaceSettings(n_contacts=4, n_across=2, n_modes=6, preloads=(100.0,), samples=128, grid_points=5)
 
 
 @pytest.fixture(scope="module")
-def study(tmp_path_factory):
-    return run_stage(tmp_path_factory, "fi", friction_interface_study, settings=COARSE)
+def study(interface_study):  # noqa: F811
+    return interface_study
 
 
 def test_mhb_agrees_with_time_integration_at_the_peak(study):

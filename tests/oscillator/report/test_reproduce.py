@@ -18,6 +18,7 @@ Reference values:
 from __future__ import annotations
 
 import csv
+import dataclasses
 import html as _html
 import json
 import math
@@ -36,6 +37,7 @@ from oscillator.report.scaling import VERDICTS
 from _support._chromium import dump_dom, find_chromium
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.report_outline import missing, report_structure, sections
+from _support.report_stage import interface_study, reuse_interface_study  # noqa: F401 (session fixture)
 
 #: single-term HB at n = 2 (docs/table2.md: 4.50 % at 1.04 Hz on the 0.0025 Hz grid)
 N2_BOUND = 0.05
@@ -285,26 +287,29 @@ def test_index_html_renders_in_chromium(report):
     assert "<table" in dom and "Table 2" in dom
 
 
-def test_resume_does_not_recompute(report, tmp_path, fmus):  # noqa: F811
-    """Resume from the finished journal: no job runs again; a removed job is recomputed."""
-    out, d, _ = report
+def test_resume_does_not_recompute(report, tmp_path, fmus, monkeypatch, interface_study):  # noqa: F811
+    """Resume from the finished journal: no job runs again; a removed job is recomputed (two
+    co-simulations; serially, in this process, the friction-interface section reused)."""
+    import importlib
     import shutil
+
+    rep = importlib.import_module("oscillator.report.reproduce")
+    reuse_interface_study(monkeypatch, rep, interface_study)
+    out, d, _ = report
     dst = tmp_path / "rep"
     shutil.copytree(out, dst)
     lines = (dst / "jobs.jsonl").read_text().splitlines()
-    keep = [ln for ln in lines if json.loads(ln)["kind"] == "timeint"]    # drop the co-simulations
-    dropped = len(lines) - len(keep)
+    cosims = [i for i, ln in enumerate(lines) if json.loads(ln)["kind"] == "cosim"]
+    keep = [ln for i, ln in enumerate(lines) if i not in cosims[:2]]       # drop two co-simulations
     (dst / "jobs.jsonl").write_text("\n".join(keep) + "\n")
-    p = _run(["reproduce", "--quick", "--out", str(dst), "--fmu-dir", str(fmus["contact"].parent),
-              "--resume", "--no-scaling", "--json"])
-    assert p.returncode == 0, p.stderr[-3000:]
-    d2 = json.loads(p.stdout)
-    assert d2["sweep"]["n_computed"] == dropped and d2["sweep"]["n_reused"] == len(keep)
-    assert d2["checks"]["hb_ti_max_rel_dev"] == d["checks"]["hb_ti_max_rel_dev"]
-    assert d2["checks"]["cosim_ti_max_rel_dev"] == d["checks"]["cosim_ti_max_rel_dev"]
+    r = rep.reproduce(dst, quick=True, fmu_dir=fmus["contact"].parent, resume=True, scaling=False,
+                      scheduler="serial")
+    assert r.sweep["n_computed"] == 2 and r.sweep["n_reused"] == len(keep)
+    assert r.checks["hb_ti_max_rel_dev"] == d["checks"]["hb_ti_max_rel_dev"]
+    assert r.checks["cosim_ti_max_rel_dev"] == d["checks"]["cosim_ti_max_rel_dev"]
 
 
-def test_failed_jobs_and_a_section_not_run_are_reported(tmp_path, capfd, monkeypatch):
+def test_failed_jobs_and_a_section_not_run_are_reported(tmp_path, capfd, monkeypatch, interface_study):  # noqa: F811
     """FMUs that cannot be opened (they vanished after the check): every co-simulation job fails,
     is listed in the report, and the rest is there.  The benchmark model of "Variable normal load
     and separation" missing (issue 19: an installed package looked for it in the source tree, and
@@ -319,6 +324,12 @@ def test_failed_jobs_and_a_section_not_run_are_reported(tmp_path, capfd, monkeyp
     from oscillator.sweep import SweepJob
 
     rep = importlib.import_module("oscillator.report.reproduce")
+    # the report's jobs at 64 steps per period (a fifth of the cost; the integrator's O(h^2) error,
+    # 0.1 %, is far inside the 2 % of the HB-TI check): what is checked here is the reporting
+    real_jobs = rep.validation_jobs
+    reuse_interface_study(monkeypatch, rep, interface_study)    # the section: test_friction_interface.py
+    monkeypatch.setattr(rep, "validation_jobs", lambda quick, peaks: [
+        dataclasses.replace(j, steps_per_period=64) if j.kind == "timeint" else j for j in real_jobs(quick, peaks)])
     gone = tmp_path / "no-fmus"
     monkeypatch.setattr(rep, "stage_fmus", lambda out, fmu_dir, p, fmus: FMUSet(
         str(gone / "FrictionContact2D.fmu"), str(gone / "ModalOscillator2DOF.fmu"), f"given directory {gone}"))

@@ -19,6 +19,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from _support.cluster import cluster_address  # noqa: F401 (session fixture)
 from _support.sweep import VOLATILE
 from contact import FrictionInputError
 from oscillator import ModalSystem, multi_harmonic_balance
@@ -233,11 +234,11 @@ def test_make_mhb_grid_and_the_table(models, serial, tmp_path):
     assert str(t.schema.field("n_freqs").type) == "int64"
 
 
-def test_local_cluster_runs_mhb_jobs(serial, jobs, tmp_path):
-    """The model text is shipped to a worker process (a 1-worker LocalCluster) and the rows equal
-    the serial ones bit for bit."""
-    d = run_sweep(jobs[1:], n_workers=1, journal=tmp_path / "d.jsonl")
-    assert d.success and d.workers == 1 and d.scheduler == "local"
+def test_local_cluster_runs_mhb_jobs(serial, jobs, tmp_path, cluster_address):  # noqa: F811
+    """The model text is shipped to worker processes (the session's 2-worker cluster) and the rows
+    equal the serial ones bit for bit."""
+    d = run_sweep(jobs[1:], scheduler=cluster_address, journal=tmp_path / "d.jsonl")
+    assert d.success and d.workers == 2 and d.scheduler == cluster_address
     for a, b in zip(serial[0].rows[1:], d.rows):
         assert all(a[c] == b[c] for c in COLUMNS if c not in VOLATILE), a["key"]
         assert a["worker"] != b["worker"]

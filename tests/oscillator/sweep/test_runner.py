@@ -11,6 +11,7 @@ import json
 
 import pytest
 
+from _support.cluster import cluster_address  # noqa: F401 (session fixture)
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.sweep import FAILING_ERROR, failing_job
 from contact import FrictionInputError
@@ -218,26 +219,22 @@ def test_cli_sweep_errors(monkeypatch, capsys, argv, match):
     assert code == 2 and match in d["error"]
 
 
-def test_existing_scheduler_address(serial, fmus):  # noqa: F811
-    """``scheduler="tcp://..."``: an already running cluster (here a LocalCluster started by the test,
+def test_existing_scheduler_address(serial, fmus, cluster_address):  # noqa: F811
+    """``scheduler="tcp://..."``: an already running cluster (the session's LocalCluster,
     reached only through its address, as a remote one would be)."""
-    import logging
+    from distributed import Client
 
-    from distributed import LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as cluster:
-        addr = cluster.scheduler_address
-        assert addr.startswith("tcp://")
-        jobs = _jobs()[-4:]                       # 2 co-simulations, the mu/k job, the failing job
-        r = run_sweep(jobs, scheduler=addr, contact_fmu=fmus["contact"], oscillator_fmu=fmus["oscillator"])
-        assert r.scheduler == addr and r.workers == 2
-        ref = {x["key"]: x for x in serial.rows}
-        for row in r.rows:
-            assert row["status"] == ref[row["key"]]["status"]
-            assert row["amp_x"] == ref[row["key"]]["amp_x"]
-        # the cluster is not shut down by the sweep
-        assert cluster.scheduler_info["workers"]
+    addr = cluster_address
+    assert addr.startswith("tcp://")
+    jobs = _jobs()[-4:]                       # 2 co-simulations, the mu/k job, the failing job
+    r = run_sweep(jobs, scheduler=addr, contact_fmu=fmus["contact"], oscillator_fmu=fmus["oscillator"])
+    assert r.scheduler == addr and r.workers == 2
+    ref = {x["key"]: x for x in serial.rows}
+    for row in r.rows:
+        assert row["status"] == ref[row["key"]]["status"]
+        assert row["amp_x"] == ref[row["key"]]["amp_x"]
+    with Client(addr) as client:              # the cluster is not shut down by the sweep
+        assert len(client.scheduler_info()["workers"]) == 2
 
 
 def test_unreachable_scheduler(monkeypatch):
@@ -307,9 +304,9 @@ def test_worker_killed_mid_sweep_loses_nothing(serial, fmus, tmp_path, monkeypat
 from _support.native import native_fmus  # noqa: E402, F401 (session fixture)
 
 
-def test_native_fmus_on_a_cluster(native_fmus, tmp_path, monkeypatch):  # noqa: F811
-    """``fmus="native"``: the native bytes are the ones scattered to the workers (a 1-worker
-    LocalCluster), each cosim row records the build that ran, and the rows equal those of the
+def test_native_fmus_on_a_cluster(native_fmus, tmp_path, monkeypatch, cluster_address):  # noqa: F811
+    """``fmus="native"``: the native bytes are the ones scattered to the workers (the session's
+    cluster), each cosim row records the build that ran, and the rows equal those of the
     pythonfmu build of the same sources to round-off (the same kernels; 1e-9 relative)."""
     jobs = make_grid([2.0, 20.0], [1.3], kinds=("cosim",), steps_per_period=128)
     dist = tmp_path / "dist"
@@ -317,7 +314,7 @@ def test_native_fmus_on_a_cluster(native_fmus, tmp_path, monkeypatch):  # noqa: 
     for key, dest in (("contact", dist / "native"), ("oscillator", dist / "native")):
         (dest / native_fmus[key].name).write_bytes(native_fmus[key].read_bytes())
     monkeypatch.setenv("FRICTIONFMU_DIST", str(dist))     # the client's default paths: dist/native/
-    nat = run_sweep(jobs, n_workers=1, fmus="native", journal=tmp_path / "j.jsonl")
+    nat = run_sweep(jobs, scheduler=cluster_address, fmus="native", journal=tmp_path / "j.jsonl")
     py = run_sweep(jobs, scheduler="serial", contact_fmu=native_fmus["pythonfmu_contact"],
                    oscillator_fmu=native_fmus["pythonfmu_oscillator"])
     assert nat.success and py.success and nat.fmu_build == "native" and py.fmu_build == "pythonfmu"
