@@ -24,7 +24,6 @@ from oscillator.report.friction_interface import (FRICTION_INTERFACE_TOLERANCE, 
                                                   InterfaceSettings, friction_interface_study)
 from oscillator.report.sections import verdict
 from _support.report_stage import coarse_interface_settings, progress_reached_the_end
-from _support.report_stage import interface_study  # noqa: F401 (session fixture)
 
 COARSE = coarse_interface_settings()
 TOO_COARSE = InterfaceSettings(n_contacts=4, n_across=2, n_modes=6, preloads=(100.0,), samples=128, grid_points=5)

@@ -37,7 +37,7 @@ from oscillator.report.scaling import VERDICTS
 from _support._chromium import dump_dom, find_chromium
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.report_outline import missing, report_structure, sections
-from _support.report_stage import interface_study, reuse_interface_study  # noqa: F401 (session fixture)
+from _support.report_stage import reuse_interface_study
 
 #: single-term HB at n = 2 (docs/table2.md: 4.50 % at 1.04 Hz on the 0.0025 Hz grid)
 N2_BOUND = 0.05

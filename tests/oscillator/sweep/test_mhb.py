@@ -19,7 +19,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from _support.cluster import cluster_address  # noqa: F401 (session fixture)
 from _support.sweep import VOLATILE
 from contact import FrictionInputError
 from oscillator import ModalSystem, multi_harmonic_balance

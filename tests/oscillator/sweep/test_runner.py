@@ -11,7 +11,6 @@ import json
 
 import pytest
 
-from _support.cluster import cluster_address  # noqa: F401 (session fixture)
 from _support.fmu import fmus  # noqa: F401 (session fixture)
 from _support.sweep import FAILING_ERROR, failing_job
 from contact import FrictionInputError
