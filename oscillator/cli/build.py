@@ -49,9 +49,8 @@ def _fmt(p: dict) -> str:
 def register(p) -> None:
     """Build FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu,
     ModalOscillator3D.fmu, YangMenq2DOF.ssp and YangMenq2DOF3D.ssp into OUT (and, with --native, the
-    native FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu and
-    YangMenq2DOF.ssp into OUT/native; no native YangMenq2DOF3D.ssp, as the 3D oscillator is
-    pythonfmu only). YangMenq2DOF.ssp binds the paper's Table 1 with the given normal load and
+    native FrictionContact2D.fmu, ModalOscillator2DOF.fmu, FrictionContact3D.fmu,
+    ModalOscillator3D.fmu, YangMenq2DOF.ssp and YangMenq2DOF3D.ssp into OUT/native). YangMenq2DOF.ssp binds the paper's Table 1 with the given normal load and
     frequency, YangMenq2DOF3D.ssp the 3D benchmark model (the example model table1_3d.json of
     `frictionfmu examples`) with the given preload and frequency; the FMUs inside carry the same
     values as start values. Progress (the file being built, done/total, elapsed) is shown on stderr."""

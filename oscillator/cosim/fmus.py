@@ -177,15 +177,16 @@ def default_fmu_paths(directory=None, *, native: bool = False, build: bool = Tru
     ``native=True``: the ``native/`` folder of each (where ``frictionfmu build-fmu --native`` writes
     the native FMUs), or the cache's native build for this platform.  ``build=False`` never builds.
     ``three_d=True``: the 3D pair ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu``
-    (:data:`PAIRS`); with ``native=True`` where there is no native ModalOscillator3D, the native
-    FrictionContact3D.fmu beside the native 2D contact with the pythonfmu ModalOscillator3D.fmu.
+    (:data:`PAIRS`); with ``native=True`` and a native folder without ModalOscillator3D.fmu (built
+    before it existed), the native FrictionContact3D.fmu beside the native 2D contact with the
+    pythonfmu ModalOscillator3D.fmu.
     """
     from fmu_src.dist import find_fmus  # lazy: the build code is needed only when no path is given
 
     try:
         try:
             contact, oscillator, _ = find_fmus(directory, native=native, build=build, three_d=three_d)
-        except ValueError:                  # no native ModalOscillator3D: the native contact beside the 2D one
+        except ValueError:                  # an older native folder: the native contact beside the 2D one
             native2d = find_fmus(directory, native=True, build=build)[0]
             oscillator = find_fmus(directory, build=build, three_d=True)[1]
             contact = Path(native2d).parent / PAIRS[3].file("contact")

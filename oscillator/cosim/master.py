@@ -90,8 +90,8 @@ class CosimResult(TimeIntResult):
         both are (:attr:`oscillator.cosim.FMUPair.fmu_build`, read from their model descriptions).
     fmu_builds : dict
         The build of each FMU, ``{"contact": ..., "oscillator": ...}`` (a pair given by paths may
-        mix them; the 3D pair with ``fmus="native"`` and no native ModalOscillator3D:
-        ``{"contact": "native", "oscillator": "pythonfmu"}``).
+        mix them; the 3D pair with ``fmus="native"`` from a native folder without a
+        ModalOscillator3D, built before it existed: ``{"contact": "native", "oscillator": "pythonfmu"}``).
     z : ndarray (M,) or None
         3D: the normal motion ``u_z`` [m] (``> 0`` presses); ``None`` in 2D.
     Z : complex or None; amp_z : float or None
@@ -360,8 +360,8 @@ def cosimulate(normal_load: Any, freq_hz: float, *, system: Optional[ModalSystem
         Which build to run: ``"pythonfmu"`` (default, ``dist/``) or
         ``"native"`` (``dist/native/``, built by ``python build_fmu.py
         --native``: the same kernels without Python at run time, the same
-        results to round-off; 3D: the native contact with the pythonfmu
-        ModalOscillator3D where there is no native one); or already instantiated FMUs to
+        results to round-off; 3D: the native pair, or the native contact with the pythonfmu
+        ModalOscillator3D from a native folder built before the native one existed); or already instantiated FMUs to
         reuse (reset before the run; the pair of the contact's dimension).  ``None`` is
         ``"pythonfmu"``.
     steps_per_period : int, optional

@@ -17,8 +17,8 @@ one build.  :attr:`FMUSet.build` is read from the FMUs' model descriptions
 (:func:`oscillator.cosim.fmus.fmu_build_of`), so the report states the build
 that ran.  The 3D pair of the section "Variable normal load and separation"
 (:attr:`FMUSet.contact3d`, :attr:`FMUSet.oscillator3d`) is taken from beside the 2D pair: the
-native ``FrictionContact3D.fmu`` with the native pair, ``ModalOscillator3D.fmu`` (pythonfmu
-only) from the pythonfmu folder above it.  This works the same from a source checkout and from an installed
+native 3D pair with the native 2D pair (each 3D FMU missing from a ``native/`` folder, as in
+one built before the native ModalOscillator3D existed, from the pythonfmu folder above it).  This works the same from a source checkout and from an installed
 package (the wheel carries ``fmu_src``).
 """
 
@@ -58,8 +58,8 @@ class FMUSet:
     build : str
         ``"native"`` or ``"pythonfmu"``.
     contact3d, oscillator3d : str
-        ``FrictionContact3D.fmu`` (of ``build`` where it exists) and ``ModalOscillator3D.fmu``
-        (pythonfmu), ``""`` where missing.
+        ``FrictionContact3D.fmu`` and ``ModalOscillator3D.fmu`` (of ``build`` where they exist, else
+        pythonfmu), ``""`` where missing.
     """
 
     contact: str

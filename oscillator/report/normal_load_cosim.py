@@ -3,7 +3,7 @@
 :class:`FMUCosim3D` is the ``cosim`` hook of :func:`oscillator.report.normal_load.normal_load_study`:
 one :func:`oscillator.cosimulate3d` run of the benchmark model per point with the report's 3D FMU
 pair (:class:`oscillator.report.fmus.FMUSet`: ``FrictionContact3D.fmu`` native when the report
-runs the native build, else pythonfmu; ``ModalOscillator3D.fmu`` is pythonfmu only), coupled by
+runs the native build, else pythonfmu, and ``ModalOscillator3D.fmu`` the same), coupled by
 Gauss-Seidel at 400 steps per period, from the MHB point until periodic (the time integration's
 start; measured at n0 = 0.5 N: 17-21 periods, 0.4 s per point, against 50-61 periods, 1 s, from
 rest, with the same result to 2e-6).  Gauss-Seidel is second order in the step: it agrees with the

@@ -538,7 +538,7 @@ def test_communication_point_must_be_the_fmu_time(build, key, request):
 
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")   # the DBL_MAX step
 def test_oscillator3d_communication_point_must_be_the_fmu_time(fmus3d):
-    """The 3D oscillator (pythonfmu only): it integrated from whatever time it was given."""
+    """The pythonfmu 3D oscillator: it integrated from whatever time it was given."""
     check_communication_points(fmus3d["oscillator"], refused=2)
 
 

@@ -209,7 +209,7 @@ def test_fmutool_check(nat):
 
 
 def _extreme_run(path, params, us):
-    """Outputs and doStep success per sample (the hostile cases of test_hostile_fmu3d.py)."""
+    """Outputs and doStep success per sample (the hostile 3D cases of test_hostile_fmu.py)."""
     s = open3d(path, params)
     res = []
     try:

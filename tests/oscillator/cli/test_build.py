@@ -132,7 +132,8 @@ def test_native_build_reports_each_stage_and_annotates_its_ssp(tmp_path):
     labels = [c[2] for c in calls[:-1]]
     assert labels[6:] == ["kernels (1 platform)", "native/FrictionContact2D.fmu",
                           "native/ModalOscillator2DOF.fmu", "native/FrictionContact3D.fmu",
-                          "native/YangMenq2DOF.ssp"]
+                          "native/ModalOscillator3D.fmu", "native/YangMenq2DOF.ssp",
+                          "native/YangMenq2DOF3D.ssp"]
     assert paths["native_ssp"] == tmp_path / "native" / "YangMenq2DOF.ssp"
-    assert "native_ssp3d" not in paths                       # no native 3D oscillator (docs, --help)
+    assert paths["native_ssp3d"] == tmp_path / "native" / "YangMenq2DOF3D.ssp"
     ssp_hosts.check_ssd(paths["native_ssp"], 1.0 / (1.3 * 400))

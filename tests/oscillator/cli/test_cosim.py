@@ -139,8 +139,9 @@ def test_model_3d_runs_the_3d_pair(fmus3d, capsys):  # noqa: F811
 
 
 def test_model_3d_native_contact(fmus3d, native_fmus, tmp_path, monkeypatch, capsys):  # noqa: F811
-    """--native with a 3D model: the native FrictionContact3D.fmu (beside the native 2D contact) with
-    the pythonfmu ModalOscillator3D.fmu (there is no native one); same kernels, same amplitudes."""
+    """--native with a 3D model and a native folder without ModalOscillator3D.fmu (one built before the
+    native 3D oscillator existed): the native FrictionContact3D.fmu (beside the native 2D contact) with
+    the pythonfmu ModalOscillator3D.fmu; same kernels, same amplitudes."""
     dist = tmp_path / "dist"
     (dist / "native").mkdir(parents=True)
     for src, dest in ((fmus3d["contact"], dist), (fmus3d["oscillator"], dist),

@@ -209,8 +209,9 @@ def test_fmu_hook_one_point_against_time_integration(fmus, tmp_path):  # noqa: F
 
 
 def test_report_stages_the_3d_pair_beside_the_2d_one(fmus, tmp_path):  # noqa: F811
-    """The FMU stage's 3D pair: from the given folder; for a native/ folder its FrictionContact3D and
-    the pythonfmu ModalOscillator3D above it (there is no native one); missing: no hook, and why."""
+    """The FMU stage's 3D pair: from the given folder; for a native/ folder without ModalOscillator3D
+    (built before the native one existed) its FrictionContact3D and the pythonfmu ModalOscillator3D
+    above it; missing: no hook, and why."""
     import shutil
 
     d = fmus["contact"].parent
