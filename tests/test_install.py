@@ -76,7 +76,7 @@ def test_the_installed_package_runs_from_the_wheel(venv):
     assert r.returncode == 0, r.stderr
     for line in r.stdout.split():
         assert Path(line).resolve().is_relative_to(venv["site"].resolve()), line
-    for rel in ("fmu_src/native/glue.c", "fmu_src/native/fmi2/fmi2Functions.h", "fmu_src/native/build.py",
+    for rel in ("fmu_src/native/glue.c", "fmu_src/native/contact.c", "fmu_src/native/build.py",
                 "fmu_src/frictioncontact2d.py", "fmu_src/_bootstrap.py"):
         assert (venv["site"] / rel).is_file(), rel
 

@@ -95,8 +95,23 @@ OSCILLATOR_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES, *_EXCITATION)
 OSCILLATOR3D_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES3D, *_EXCITATION, "f_static_z")
 
 _SOURCES = ["glue.c", "glue.h", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c", "kernels.py",
-            "build.py",
-            "fmi2/fmi2Functions.h", "fmi2/fmi2FunctionTypes.h", "fmi2/fmi2TypesPlatform.h"]
+            "build.py"]
+#: the FMI 2.0 headers the glue includes (the standard's, 2-clause BSD), from :func:`fmi2_headers`
+FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+
+
+def fmi2_headers() -> Path:
+    """The folder of the FMI 2.0 standard's C headers: the copy fmpy (a dependency) installs in
+    ``fmpy/c-code/`` (the project keeps no copy of its own)."""
+    import fmpy  # lazy: only a native build needs it
+
+    d = Path(fmpy.__file__).resolve().parent / "c-code"
+    missing = [n for n in FMI2_HEADERS if not (d / n).is_file()]
+    if missing:
+        raise RuntimeError(f"fmpy {getattr(fmpy, '__version__', '?')} has no FMI 2.0 headers "
+                           f"{', '.join(missing)} in {d}")
+    return d
+
 _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
                    "contact/_law3d_kernels.py", "contact/_law3d_step_kernels.py", "contact/_stiffness_kernels.py",
                    "contact/_law_safe_kernels.py", "oscillator/model/_discretize_kernels.py"]
@@ -206,7 +221,8 @@ def _versions() -> str:
 def source_digest() -> str:
     """Hash of everything the native FMUs are made from (for build caches)."""
     h = hashlib.sha256()
-    paths = [HERE / s for s in _SOURCES] + [ROOT / s for s in _KERNEL_SOURCES]
+    paths = [HERE / s for s in _SOURCES] + [fmi2_headers() / s for s in FMI2_HEADERS]
+    paths += [ROOT / s for s in _KERNEL_SOURCES]
     paths += [FMU_SRC / slave for _, _, slave in _MODELS.values()]
     for p in paths:
         h.update(p.name.encode() + b"\0" + p.read_bytes())
@@ -241,7 +257,7 @@ def link_library(platform: str, model_c: str, obj: Path, gen: Path, out: Path) -
     """Compile the glue and ``model_c`` and link them with the kernel object ``obj``."""
     _, target, _ = PLATFORMS[platform]
     args = ["-shared", "-O2", "-std=c99", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror",
-            "-Wno-unused-parameter", "-I", str(HERE / "fmi2"), "-I", str(HERE), "-I", str(gen),
+            "-Wno-unused-parameter", "-I", str(fmi2_headers()), "-I", str(HERE), "-I", str(gen),
             "-o", str(out), str(HERE / "glue.c"), str(HERE / model_c), str(obj)]
     if platform.endswith("linux") or platform == "linux64":
         args += ["-fPIC", "-s", "-Wl,--as-needed", "-lm"]

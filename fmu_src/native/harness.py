@@ -80,7 +80,7 @@ def compile_host(out_dir, name: str = "host") -> Path:
         raise FileNotFoundError("no C compiler (gcc/cc)")
     exe = Path(out_dir) / name
     subprocess.run([cc, "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter",
-                    "-I", str(HERE / "fmi2"), "-o", str(exe), str(HERE / "host" / "host.c"), "-ldl", "-lm"],
+                    "-I", str(load_build().fmi2_headers()), "-o", str(exe), str(HERE / "host" / "host.c"), "-ldl", "-lm"],
                    check=True)
     return exe
 
