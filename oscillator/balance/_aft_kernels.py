@@ -9,55 +9,164 @@ Conventions: the contact force ``f`` is the force on the ground,
 
 :func:`aft_eval` synthesises the relative displacement of every contact at
 ``S`` samples of one period, runs the contact law (the differentiated segment
-updates of :mod:`contact._law_jac_kernels`) to its periodic steady state
-(:func:`_steady`, cycling with :func:`_cycle` and Newton's method on the
-period map), and returns the Fourier coefficients of the force and their
+updates of :mod:`contact._law_jac_kernels`, or of
+:mod:`contact._law3d_jac_kernels` for a 3D contact) to its periodic steady
+state (:func:`_steady`, cycling with :func:`_cycle` and Newton's method on
+the period map), and returns the Fourier coefficients of the force and their
 exact Jacobian with respect to the displacement coefficients
-(:func:`_final_pass`; skipped without ``want_jac``).  One contact is
-:func:`_aft_contact`; :func:`aft_eval_parallel` runs the same per-contact
-loop over Numba's threads (``prange``), with bit for bit the same results.  The
-convention for the steady state is documented in
-``docs/mhb.md``.
+(:func:`_final_pass`; skipped without ``want_jac``).  The convention for the
+steady state is documented in ``docs/mhb.md``.
+
+One AFT cycle for any contact dimension: :func:`_cycle`, :func:`_steady` and
+:func:`_final_pass` are written once and compiled per variant, chosen by the
+contact's parameters ``p`` when the caller is compiled (:func:`_variant`): a
+2D contact's ``p = (kind, kpar, substeps, Fs, Fm, Lam)`` (6 fields; the pieces
+below), a 3D contact's ``p = (k, mu, kn, N)`` (4 fields;
+:mod:`oscillator.balance._aft3d_kernels`).  Only the segment update, the
+chain of ``d f / d p`` through a segment, the mean-free start and the force
+scale differ.  (A closure over the variant's kernels would be the other way to
+compile per variant, but Numba's on-disk cache misses a closure that captures
+a kernel in every new process: measured, numba 0.61.)  Likewise
+:func:`aft_eval` and :func:`aft_eval_parallel` take the contacts' parameters
+``par`` of either dimension and run the one-contact kernel
+(:func:`_aft_contact`, :func:`_aft3d_contact`) in one thread or over Numba's
+threads (``prange``), with bit for bit the same results.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
+from numba.extending import overload
 
-from contact._jit import kernel, parallel_kernel, prange
+from contact._jit import inline_kernel, kernel, parallel_kernel, prange
+from contact._law3d_jac_kernels import seg3d_iso_d
 from contact._law_jac_kernels import FREE, STUCK, seg_sample
+
+from ._aft3d_kernels import chain3, normal3, slip_max3, start3
+
+
+def _variant(two, three, inline=False):
+    """A function, callable from a kernel, that runs ``two(p, ...)`` for the parameters ``p`` of a
+    2D contact (6 fields) and ``three(p, ...)`` for those of a 3D one (4 fields), chosen when the
+    calling kernel is compiled (no cost at run time).  ``two`` and ``three`` are kernels with the
+    same arguments; their Python functions are compiled for the caller (``inline``: inlined)."""
+    @functools.wraps(two.py_func)
+    def call(*args):
+        raise NotImplementedError("a kernel helper: call it from a kernel")
+
+    @overload(call, inline="always" if inline else "never", jit_options={"error_model": "numpy"})
+    @functools.wraps(two.py_func)
+    def _compile(*args):
+        return (two if len(args[0]) == 6 else three).py_func
+    return call
+
+
+# --------------------------------------------------------------------------
+# the pieces of a 2D contact, p = (kind, kpar, substeps, Fs, Fm, Lam)
+# --------------------------------------------------------------------------
+
+
+@inline_kernel
+def _seg2(p, j, jm, fx, fy, dux, duy, J, Jt):
+    """Segment ``j`` (from sample ``jm``): ``seg_sample`` with the slip limits ``Fs[j], Fm[j]`` and the
+    re-contact fraction ``Lam[j]``; ``J`` (2, 4) out.  Returns ``(fx, fy, code)`` (1 slip, 2 separated)."""
+    kd, kp, sub, Fs, Fm, Lam = p
+    return seg_sample(kd, kp, sub, fx, fy, dux, duy, Fs[j], Fm[j], Lam[j], J, Jt)
+
+
+@inline_kernel
+def _seg3(p, j, jm, fx, fy, dux, duy, J, Jt):
+    """Segment ``j`` of a 3D contact: ``seg3d_iso_d`` with ``N`` linear from ``N[jm]`` to ``N[j]``;
+    ``J`` (2, 6) out.  Returns ``(fx, fy, phase)`` (``SLIP = 1``, ``OPEN = 2``)."""
+    return seg3d_iso_d(fx, fy, dux, duy, p[0], p[1], p[3][jm], p[3][j], J)
+
+
+@inline_kernel
+def _chain2(p, j, jm, T, J, Dc):
+    """``Dc`` (2, 2M) in/out: ``d f / d p`` through segment ``jm -> j`` with its Jacobian ``J`` (2, 4)."""
+    M = T.shape[1]
+    for q in range(M):
+        dt = T[j, q] - T[jm, q]
+        dx0 = Dc[0, q]
+        dy0 = Dc[1, q]
+        dx1 = Dc[0, M + q]
+        dy1 = Dc[1, M + q]
+        Dc[0, q] = J[0, 0] * dx0 + J[0, 1] * dy0 + J[0, 2] * dt
+        Dc[1, q] = J[1, 0] * dx0 + J[1, 1] * dy0 + J[1, 2] * dt
+        Dc[0, M + q] = J[0, 0] * dx1 + J[0, 1] * dy1 + J[0, 3] * dt
+        Dc[1, M + q] = J[1, 0] * dx1 + J[1, 1] * dy1 + J[1, 3] * dt
 
 
 @kernel
-def _cycle(kind, kp, substeps, ux, uy, Fs, Fm, Lam, sx, sy, D, T, want_d, Phi, Dn, J, Jt):
-    """One period from the force ``s`` before sample 0 (= the force at sample S-1).
+def _start2(p, ux, uy, T, U0x, U0y, want_jac, D):
+    """The mean-free start ``s0 = K (u[S-1] - u_mean)`` and, with ``want_jac``, ``D = ds0/dp`` (2, 2M)."""
+    S = ux.shape[0]
+    M = T.shape[1]
+    kp = p[1]
+    kxx = kp[1]
+    kxy = kp[2]
+    kyy = kp[3]
+    dx = ux[S - 1] - U0x
+    dy = uy[S - 1] - U0y
+    sx = kxx * dx + kxy * dy
+    sy = kxy * dx + kyy * dy
+    if want_jac:
+        for q in range(M):
+            w = T[S - 1, q] - (1.0 if q == 0 else 0.0)
+            D[0, q] = kxx * w
+            D[1, q] = kxy * w
+            D[0, M + q] = kxy * w
+            D[1, M + q] = kyy * w
+    return sx, sy
 
-    Segment ``j`` runs from ``u[j-1]`` to ``u[j]`` (``u[-1] = u[S-1]``) with
-    slip limit ``Fs[j]``.  ``Phi`` (2, 2) out: ``d s_end / d s``.  With
-    ``want_d``, ``Dn`` (2, 2M) out is ``d s_end / d p`` for ``d s / d p = D``
-    (``p`` the displacement coefficients, ``du_j / dp = T[j] - T[j-1]``).
+
+@kernel
+def _slip_max2(p):
+    """``max_j Fs[j]``: the force scale of the periodicity residual [N]."""
+    Fs = p[3]
+    Fmax = 0.0
+    for j in range(Fs.shape[0]):
+        if Fs[j] > Fmax:
+            Fmax = Fs[j]
+    return Fmax
+
+
+_seg = _variant(_seg2, _seg3, inline=True)
+_chain = _variant(_chain2, chain3, inline=True)
+_start = _variant(_start2, start3)
+_slip_max = _variant(_slip_max2, slip_max3)
+
+
+# --------------------------------------------------------------------------
+# the AFT cycle of one contact, any dimension
+# --------------------------------------------------------------------------
+
+
+@kernel
+def _cycle(p, ux, uy, T, W, sx, sy, chain, project, implicit, Dc, Phi, J, Jt, fhat, dF, G2, fout):
+    """One period from the tangential force ``s`` before sample 0 (= the force at sample S-1).
+
+    Segment ``j`` runs from ``u[j-1]`` to ``u[j]`` (``u[-1] = u[S-1]``).  ``Phi`` (2, 2) out:
+    ``d s_end / d s``.  ``chain``: ``Dc`` (2, dM) in/out, ``d f / d p`` carried through the
+    samples (``p`` the displacement coefficients, ``du_j / dp = T[j] - T[j-1]``).  ``project``:
+    add ``W[j, m] f_j`` to ``fhat[0:2]`` and store ``fout[:, 0:2]``; with ``chain`` also ``W Dc``
+    to ``dF[0:2M]`` and, ``implicit``, ``W Phi_j`` to ``G2`` (2M, 2) (``Phi_j = d f_j / d s``).
     Returns ``(sx_end, sy_end, n_slip, n_sep)``.
     """
     S = ux.shape[0]
     M = T.shape[1]
-    p00 = 1.0
-    p01 = 0.0
-    p10 = 0.0
-    p11 = 1.0
-    if want_d:
-        for a in range(2):
-            for q in range(2 * M):
-                Dn[a, q] = D[a, q]
+    Q = Dc.shape[1]
+    p00, p01, p10, p11 = 1.0, 0.0, 0.0, 1.0
     nsl = 0
     nsep = 0
     fx = sx
     fy = sy
     for j in range(S):
         jm = j - 1 if j > 0 else S - 1
-        fx, fy, code = seg_sample(kind, kp, substeps, fx, fy, ux[j] - ux[jm], uy[j] - uy[jm], Fs[j],
-                                  Fm[j], Lam[j], J, Jt)
+        fx, fy, code = _seg(p, j, jm, fx, fy, ux[j] - ux[jm], uy[j] - uy[jm], J, Jt)
         if code == 1:
             nsl += 1
         elif code == 2:
@@ -67,17 +176,25 @@ def _cycle(kind, kp, substeps, ux, uy, Fs, Fm, Lam, sx, sy, D, T, want_d, Phi, D
         n10 = J[1, 0] * p00 + J[1, 1] * p10
         n11 = J[1, 0] * p01 + J[1, 1] * p11
         p00, p01, p10, p11 = n00, n01, n10, n11
-        if want_d:
-            for q in range(M):
-                dt = T[j, q] - T[jm, q]
-                dx0 = Dn[0, q]
-                dy0 = Dn[1, q]
-                dx1 = Dn[0, M + q]
-                dy1 = Dn[1, M + q]
-                Dn[0, q] = J[0, 0] * dx0 + J[0, 1] * dy0 + J[0, 2] * dt
-                Dn[1, q] = J[1, 0] * dx0 + J[1, 1] * dy0 + J[1, 2] * dt
-                Dn[0, M + q] = J[0, 0] * dx1 + J[0, 1] * dy1 + J[0, 3] * dt
-                Dn[1, M + q] = J[1, 0] * dx1 + J[1, 1] * dy1 + J[1, 3] * dt
+        if chain:
+            _chain(p, j, jm, T, J, Dc)
+        if project:
+            fout[j, 0] = fx
+            fout[j, 1] = fy
+            for m in range(M):
+                w = W[j, m]
+                fhat[0, m] += w * fx
+                fhat[1, m] += w * fy
+                if not chain:
+                    continue
+                for q in range(Q):
+                    dF[m, q] += w * Dc[0, q]
+                    dF[M + m, q] += w * Dc[1, q]
+                if implicit:
+                    G2[m, 0] += w * p00
+                    G2[m, 1] += w * p01
+                    G2[M + m, 0] += w * p10
+                    G2[M + m, 1] += w * p11
     Phi[0, 0] = p00
     Phi[0, 1] = p01
     Phi[1, 0] = p10
@@ -86,7 +203,7 @@ def _cycle(kind, kp, substeps, ux, uy, Fs, Fm, Lam, sx, sy, D, T, want_d, Phi, D
 
 
 @kernel
-def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycles, want_jac, D, info):
+def _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, info):
     """Periodic steady state of the contact for the periodic input ``u``.
 
     Start (the documented convention): the mean-free state, ``s0 = K (u[S-1] - u_mean)``
@@ -99,82 +216,59 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
     a Newton step that does not halve the residual is replaced by the plain
     cycle.
 
-    ``D`` (2, 2M) out: ``ds/dp`` of the returned start state along the plain
+    ``D`` (2, dM) out: ``ds/dp`` of the returned start state along the plain
     transient (used when the final cycle sticks); only with ``want_jac``
     (otherwise not written; the force path is the same either way).  ``info`` (5,) out:
     ``[cycles, converged, slipping, residual, newton_steps]``.
     Returns ``(sx, sy)``: the force before sample 0 in the periodic state.
     """
-    S = ux.shape[0]
     M = T.shape[1]
-    kxx = kp[1]
-    kxy = kp[2]
-    kyy = kp[3]
-    # mean-free start and its derivative
-    dx = ux[S - 1] - U0x
-    dy = uy[S - 1] - U0y
-    sx = kxx * dx + kxy * dy
-    sy = kxy * dx + kyy * dy
-    if want_jac:
-        for q in range(M):
-            w = T[S - 1, q] - (1.0 if q == 0 else 0.0)
-            D[0, q] = kxx * w
-            D[1, q] = kxy * w
-            D[0, M + q] = kxy * w
-            D[1, M + q] = kyy * w
-    Fmax = 0.0
-    for j in range(S):
-        if Fs[j] > Fmax:
-            Fmax = Fs[j]
+    Q = D.shape[1]
+    sx, sy = _start(p, ux, uy, T, U0x, U0y, want_jac, D)
+    Fmax = _slip_max(p)
     Phi = np.empty((2, 2))
-    Dn = np.empty((2, 2 * M))
-    J = np.empty((2, 4))
-    Jt = np.empty((2, 4))
+    J = np.empty((2, 2 * (Q // M)))
+    Jt = np.empty((2, 2 * (Q // M)))
+    Dn = np.empty((2, Q))
+    E = np.empty((1, 1))
     cyc = 0
     conv = 0.0
     slipping = 0.0
     res = math.inf
     nnewton = 0
     plain = want_jac  # D follows the plain transient (and is wanted)
-    px = sx
-    py = sy
+    px, py = sx, sy
     last_res = math.inf
     last_newton = False
     hold = 0  # cycles without Newton after a rejected Newton step
     while cyc < max_cycles:
-        ex, ey, nsl, nsep = _cycle(kind, kp, substeps, ux, uy, Fs, Fm, Lam, sx, sy, D, T, plain, Phi, Dn, J, Jt)
+        if plain:
+            Dn[:, :] = D
+        ex, ey, nsl, nsep = _cycle(p, ux, uy, T, W, sx, sy, plain, False, False, Dn, Phi, J, Jt, E, E, E, E)
         cyc += 1
         if nsl == 0 and nsep == 0:
             # stick throughout: s is periodic
             conv = 1.0
-            slipping = 0.0
             res = 0.0
             break
         res = math.hypot(ex - sx, ey - sy) / Fmax
         if res <= tol:
             conv = 1.0
             slipping = 1.0
-            sx = ex
-            sy = ey
+            sx, sy = ex, ey
             if plain:
-                for a in range(2):
-                    for q in range(2 * M):
-                        D[a, q] = Dn[a, q]
+                D[:, :] = Dn
             break
         if last_newton and res > 0.5 * last_res:
             # the Newton step did not pay: continue from the plain iterate
-            sx = px
-            sy = py
+            sx, sy = px, py
             last_newton = False
             hold = 3
             continue
         last_newton = False
         if plain:
-            for a in range(2):
-                for q in range(2 * M):
-                    D[a, q] = Dn[a, q]
-        px = ex
-        py = ey
+            D[:, :] = Dn
+        px, py = ex, ey
         last_res = res
         if hold > 0:
             hold -= 1
@@ -185,17 +279,16 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
             a10 = -Phi[1, 0]
             a11 = 1.0 - Phi[1, 1]
             det = a00 * a11 - a01 * a10
-            rx = ex - sx
-            ry = ey - sy
             if abs(det) > 1e-14:
+                rx = ex - sx
+                ry = ey - sy
                 sx = sx + (a11 * rx - a01 * ry) / det
                 sy = sy + (-a10 * rx + a00 * ry) / det
                 nnewton += 1
                 plain = False
                 last_newton = True
                 continue
-        sx = ex
-        sy = ey
+        sx, sy = ex, ey
     info[0] = cyc
     info[1] = conv
     info[2] = slipping
@@ -205,111 +298,50 @@ def _steady(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, U0x, U0y, tol, max_cycle
 
 
 @kernel
-def _final_pass(kind, kp, substeps, ux, uy, Fs, Fm, Lam, T, W, sx, sy, D0, implicit, want_jac, fhat, dF, fout,
-                stats):
-    """The periodic cycle from ``s`` with the Fourier projection and its Jacobian.
+def _final_pass(p, ux, uy, T, W, sx, sy, D, slipping, want_jac, fhat, dF, fout, Dc, G2, Phi, J, Jt):
+    """The periodic cycle from ``s`` with the Fourier projection and its Jacobian (added to).
 
-    ``fhat`` (2, M) out: ``fhat[a, m] = sum_j W[j, m] f_j[a]``.
-    ``dF`` (2M, 2M) out (only with ``want_jac``; otherwise not written):
+    ``fhat`` (d, M): ``fhat[a, m] += sum_j W[j, m] f_j[a]`` (``a = 0, 1``).
+    ``dF`` (dM, dM) (only with ``want_jac``; otherwise not written):
     ``d fhat / d p`` (rows ``a*M + m``, columns ``b*M + m'`` for the
     coefficient ``m'`` of coordinate ``b``).
 
-    ``implicit`` (the cycle slips): the start state is the fixed point of the
-    period map, ``ds/dp = (I - Phi)^{-1} dP/dp`` (implicit function theorem),
-    which is added to the explicit chain through the samples; otherwise
-    ``ds/dp = D0``.  ``fout`` (S, 2) out; ``stats`` (3,) out:
-    ``[n_slip, n_sep, end-start mismatch]``.  The force path (``fhat``,
-    ``fout``, ``stats``) does not depend on ``want_jac``.
+    ``slipping``: the start state is the fixed point of the period map,
+    ``ds/dp = (I - Phi)^{-1} dP/dp`` (implicit function theorem), which is
+    added to the explicit chain through the samples; otherwise ``ds/dp = D``.
+    ``fout`` (S, d) out (columns 0, 1).  ``Dc, G2, Phi, J, Jt``: scratch.
+    Returns ``(n_slip, n_sep, end-start mismatch)``.  The force path (``fhat``,
+    ``fout``, the counts) does not depend on ``want_jac``.
     """
-    S = ux.shape[0]
     M = T.shape[1]
-    M2 = 2 * M
-    Dc = np.empty((2, M2))
-    J = np.empty((2, 4))
-    Jt = np.empty((2, 4))
-    G2 = np.zeros((M2, 2))
+    Q = Dc.shape[1]
+    implicit = slipping and want_jac
     if want_jac:
-        for a in range(2):
-            for q in range(M2):
-                Dc[a, q] = 0.0 if implicit else D0[a, q]
-        for i in range(M2):
-            for q in range(M2):
-                dF[i, q] = 0.0
-    for a in range(2):
-        for m in range(M):
-            fhat[a, m] = 0.0
-    p00 = 1.0
-    p01 = 0.0
-    p10 = 0.0
-    p11 = 1.0
-    fx = sx
-    fy = sy
-    nsl = 0
-    nsep = 0
-    for j in range(S):
-        jm = j - 1 if j > 0 else S - 1
-        fx, fy, code = seg_sample(kind, kp, substeps, fx, fy, ux[j] - ux[jm], uy[j] - uy[jm], Fs[j],
-                                  Fm[j], Lam[j], J, Jt)
-        if code == 1:
-            nsl += 1
-        elif code == 2:
-            nsep += 1
-        fout[j, 0] = fx
-        fout[j, 1] = fy
-        for m in range(M):
-            w = W[j, m]
-            fhat[0, m] += w * fx
-            fhat[1, m] += w * fy
-        if not want_jac:
-            continue
-        for q in range(M):
-            dt = T[j, q] - T[jm, q]
-            dx0 = Dc[0, q]
-            dy0 = Dc[1, q]
-            dx1 = Dc[0, M + q]
-            dy1 = Dc[1, M + q]
-            Dc[0, q] = J[0, 0] * dx0 + J[0, 1] * dy0 + J[0, 2] * dt
-            Dc[1, q] = J[1, 0] * dx0 + J[1, 1] * dy0 + J[1, 2] * dt
-            Dc[0, M + q] = J[0, 0] * dx1 + J[0, 1] * dy1 + J[0, 3] * dt
-            Dc[1, M + q] = J[1, 0] * dx1 + J[1, 1] * dy1 + J[1, 3] * dt
-        n00 = J[0, 0] * p00 + J[0, 1] * p10
-        n01 = J[0, 0] * p01 + J[0, 1] * p11
-        n10 = J[1, 0] * p00 + J[1, 1] * p10
-        n11 = J[1, 0] * p01 + J[1, 1] * p11
-        p00, p01, p10, p11 = n00, n01, n10, n11
-        for m in range(M):
-            w = W[j, m]
-            r0 = dF[m]
-            r1 = dF[M + m]
-            for q in range(M2):
-                r0[q] += w * Dc[0, q]
-                r1[q] += w * Dc[1, q]
-            if implicit:
-                G2[m, 0] += w * p00
-                G2[m, 1] += w * p01
-                G2[M + m, 0] += w * p10
-                G2[M + m, 1] += w * p11
-    stats[0] = nsl
-    stats[1] = nsep
-    stats[2] = math.hypot(fx - sx, fy - sy)
-    if implicit and want_jac:
-        a00 = 1.0 - p00
-        a01 = -p01
-        a10 = -p10
-        a11 = 1.0 - p11
+        if implicit:
+            Dc[:, :] = 0.0
+            G2[:, :] = 0.0
+        else:
+            Dc[:, :] = D
+    ex, ey, nsl, nsep = _cycle(p, ux, uy, T, W, sx, sy, want_jac, True, implicit, Dc, Phi, J, Jt, fhat, dF, G2,
+                               fout)
+    if implicit:
+        a00 = 1.0 - Phi[0, 0]
+        a01 = -Phi[0, 1]
+        a10 = -Phi[1, 0]
+        a11 = 1.0 - Phi[1, 1]
         det = a00 * a11 - a01 * a10
         if det != 0.0:
-            X = np.empty((2, M2))
-            for q in range(M2):
-                bx = Dc[0, q]
-                by = Dc[1, q]
-                X[0, q] = (a11 * bx - a01 * by) / det
-                X[1, q] = (-a10 * bx + a00 * by) / det
-            for i in range(M2):
-                g0 = G2[i, 0]
-                g1 = G2[i, 1]
-                for q in range(M2):
-                    dF[i, q] += g0 * X[0, q] + g1 * X[1, q]
+            for q in range(Q):
+                X0 = (a11 * Dc[0, q] - a01 * Dc[1, q]) / det
+                X1 = (-a10 * Dc[0, q] + a00 * Dc[1, q]) / det
+                for i in range(2 * M):
+                    dF[i, q] += G2[i, 0] * X0 + G2[i, 1] * X1
+    return nsl, nsep, math.hypot(ex - sx, ey - sy)
+
+
+# --------------------------------------------------------------------------
+# one contact, and the loops over the contacts
+# --------------------------------------------------------------------------
 
 
 @kernel
@@ -343,13 +375,14 @@ def _linear_contact(kd, kp, Uc, T, want_jac, fhat, dF, fout):
 
 
 @kernel
-def _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout, info,
-                 ux, uy, D, inf5, st):
-    """The AFT of contact ``c`` (see :func:`aft_eval`): writes only row ``c`` of the outputs.
+def _aft_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, sc):
+    """The AFT of 2D contact ``c`` (see :func:`aft_eval`): writes only row ``c`` of the outputs.
 
-    ``ux, uy`` (S,), ``D`` (2, 2M), ``inf5`` (5,), ``st`` (3,): scratch, fully
-    written before they are read (so contacts sharing them cannot interact).
+    ``sc``: the scratch of :func:`_scratch2`, fully written before it is read (so contacts
+    sharing it cannot interact).
     """
+    Fs, Fm, Lam, kind, kpar, substeps = par
+    ux, uy, D, Dc, G2, Phi, J, Jt, inf5 = sc
     S = T.shape[0]
     M = T.shape[1]
     kd = kind[c]
@@ -368,94 +401,138 @@ def _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles,
             y += T[j, m] * U[c, 1, m]
         ux[j] = x
         uy[j] = y
-    sub = substeps[c]
-    Fc = Fs[c]
-    Lc = Lam[c]
-    Fmc = Fm[c]
-    sx, sy = _steady(kd, kp, sub, ux, uy, Fc, Fmc, Lc, T, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac, D,
-                     inf5)
-    implicit = inf5[2] > 0.5
-    _final_pass(kd, kp, sub, ux, uy, Fc, Fmc, Lc, T, W, sx, sy, D, implicit, want_jac, fhat[c], dF[c], fout[c],
-                st)
+    p = (kd, kp, substeps[c], Fs[c], Fm[c], Lam[c])
+    sx, sy = _steady(p, ux, uy, T, W, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac, D, inf5)
+    fhat[c, :, :] = 0.0
+    if want_jac:
+        dF[c, :, :] = 0.0
+    nsl, nsep, mis = _final_pass(p, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat[c], dF[c], fout[c],
+                                 Dc, G2, Phi, J, Jt)
     for i in range(5):
         info[c, i] = inf5[i]
-    info[c, 5] = st[0]
-    info[c, 6] = st[1]
-    info[c, 7] = st[2]
+    info[c, 5] = nsl
+    info[c, 6] = nsep
+    info[c, 7] = mis
 
 
 @kernel
-def _scratch(S, M):
-    """The scratch arrays of :func:`_aft_contact` for ``S`` samples and ``M`` coefficients."""
-    return np.empty(S), np.empty(S), np.empty((2, 2 * M)), np.empty(5), np.empty(3)
+def _aft3d_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, sc):
+    """The AFT of 3D contact ``c`` (see :func:`aft_eval`): writes only row ``c`` of the outputs.
+
+    ``sc``: the scratch of :func:`_scratch3`, fully written before it is read.
+    """
+    k, mu, kn, n0 = par
+    ux, uy, uz, N, D, Dc, G2, Phi, J, Jt, inf5 = sc
+    S = T.shape[0]
+    M = T.shape[1]
+    for j in range(S):
+        x = 0.0
+        y = 0.0
+        z = 0.0
+        for m in range(M):
+            x += T[j, m] * U[c, 0, m]
+            y += T[j, m] * U[c, 1, m]
+            z += T[j, m] * U[c, 2, m]
+        ux[j] = x
+        uy[j] = y
+        uz[j] = z
+        N[j] = n0[c] + kn[c] * z
+    fhat[c, :, :] = 0.0
+    if want_jac:
+        dF[c, :, :] = 0.0
+    for i in range(8):
+        info[c, i] = 0.0
+    normal3(uz, T, W, kn[c], n0[c], want_jac, fhat[c], dF[c], fout[c])
+    if mu[c] == 0.0:
+        fout[c, :, 0:2] = 0.0
+        info[c, 1] = 1.0
+        return
+    p = (k[c], mu[c], kn[c], N)
+    sx, sy = _steady(p, ux, uy, T, W, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac, D, inf5)
+    nsl, nop, mis = _final_pass(p, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat[c], dF[c], fout[c],
+                                Dc, G2, Phi, J, Jt)
+    for i in range(5):
+        info[c, i] = inf5[i]
+    info[c, 5] = nsl
+    info[c, 6] = nop
+    info[c, 7] = mis
 
 
 @kernel
-def aft_eval(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout, info):
+def _scratch2(par, S, M):
+    """The scratch of :func:`_aft_contact` for ``S`` samples and ``M`` coefficients."""
+    return (np.empty(S), np.empty(S), np.empty((2, 2 * M)), np.empty((2, 2 * M)), np.empty((2 * M, 2)),
+            np.empty((2, 2)), np.empty((2, 4)), np.empty((2, 4)), np.empty(5))
+
+
+@kernel
+def _scratch3(par, S, M):
+    """The scratch of :func:`_aft3d_contact` for ``S`` samples and ``M`` coefficients."""
+    return (np.empty(S), np.empty(S), np.empty(S), np.empty(S), np.empty((2, 3 * M)), np.empty((2, 3 * M)),
+            np.empty((2 * M, 2)), np.empty((2, 2)), np.empty((2, 6)), np.empty((2, 6)), np.empty(5))
+
+
+_contact = _variant(_aft_contact, _aft3d_contact)
+_scratch = _variant(_scratch2, _scratch3)
+
+
+@kernel
+def aft_eval(U, T, W, par, tol, max_cycles, want_jac, fhat, dF, fout, info):
     """Alternating frequency-time evaluation of every contact (one thread; see :func:`aft_eval_parallel`).
 
     Parameters
     ----------
-    U : (C, 2, M)
+    U : (C, d, M)
         Real displacement coefficients of each contact and coordinate,
         ``[U_0, Re U_1, Im U_1, ..., Re U_H, Im U_H]`` with
-        ``u(theta) = U_0 + sum_h Re(U_h e^{i h theta})`` [m].
+        ``u(theta) = U_0 + sum_h Re(U_h e^{i h theta})`` [m]; ``d = 2``, or 3 for
+        3D contacts (``u_x, u_y, u_z``).
     T : (S, M)
         Synthesis matrix ``[1, cos th, -sin th, cos 2th, ...]`` at
         ``th_j = 2 pi j / S``.
     W : (S, M)
         Projection weights (``T / S``, harmonics ``h >= 1`` doubled).
-    Fs : (C, S)
-        Slip limit on the segment ending at sample ``j`` [N] (``<= 0``:
-        separated at sample ``j``).
-    Fm : (C, S)
-        Slip limit at the segment's midpoint [N].
-    Lam : (C, S)
-        Re-contact fraction of that segment (``< 0``: none), see
-        :func:`seg_sample`.
-    kind : (C,) int
-        FREE, STUCK, ISO or ANISO.
-    kpar : (C, 8)
-        ``(k, kxx, kxy, kyy, c, s, k1, k2)``.
-    substeps : (C,) int
-        Return-mapping substeps per sample interval (ANISO).
+    par : tuple
+        2D contacts: ``(Fs, Fm, Lam, kind, kpar, substeps)``: ``Fs`` (C, S) the slip
+        limit on the segment ending at sample ``j`` [N] (``<= 0``: separated at
+        sample ``j``), ``Fm`` (C, S) the slip limit at the segment's midpoint [N],
+        ``Lam`` (C, S) the re-contact fraction of that segment (``< 0``: none, see
+        ``seg_sample``), ``kind`` (C,) int (FREE, STUCK, ISO or ANISO), ``kpar``
+        (C, 8) ``(k, kxx, kxy, kyy, c, s, k1, k2)``, ``substeps`` (C,) int
+        return-mapping substeps per sample interval (ANISO).  3D contacts
+        (isotropic ``k``): ``(k, mu, kn, n0)``, each (C,).
     tol, max_cycles
         Periodicity tolerance (relative to ``max F``) and cycle limit.
     want_jac : bool
         Compute ``dF``; without it ``dF`` is not written (it keeps its
         contents) and the Jacobian work is skipped; the other outputs are
         bit for bit the same.
-    fhat : (C, 2, M) out
-        Force coefficients (same layout as ``U``) [N].
-    dF : (C, 2M, 2M) out
+    fhat : (C, d, M) out
+        Force coefficients (same layout as ``U``; 3D: ``f_x, f_y, n - n0``) [N].
+    dF : (C, dM, dM) out
         ``d fhat / d U`` per contact [N/m].
-    fout : (C, S, 2) out
-        Force samples of the periodic cycle [N].
+    fout : (C, S, d) out
+        Force samples of the periodic cycle [N] (3D: ``f_x, f_y, n``).
     info : (C, 8) out
-        ``[cycles, converged, slipping, residual, newton, n_slip, n_sep, mismatch]``.
+        ``[cycles, converged, slipping, residual, newton, n_slip, n_sep, mismatch]``
+        (3D: ``n_sep`` counts the open segments).
     """
-    S = T.shape[0]
-    M = T.shape[1]
-    ux, uy, D, inf5, st = _scratch(S, M)
+    sc = _scratch(par, T.shape[0], T.shape[1])
     for c in range(U.shape[0]):
-        _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
-                     info, ux, uy, D, inf5, st)
+        _contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, sc)
 
 
 @parallel_kernel
-def aft_eval_parallel(U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
-                      info):
+def aft_eval_parallel(U, T, W, par, tol, max_cycles, want_jac, fhat, dF, fout, info):
     """:func:`aft_eval` with the contacts shared among Numba's threads (``prange``), same arguments.
 
-    Every contact is computed by the same :func:`_aft_contact` as in
-    :func:`aft_eval`, with its own scratch, and writes only its own rows of
-    the outputs; nothing is summed across contacts, so the results are bit
-    for bit those of :func:`aft_eval`.  Threads: ``numba.get_num_threads()``
-    of the calling thread.
+    Every contact is computed by the same one-contact kernel as in :func:`aft_eval`, with its
+    own scratch, and writes only its own rows of the outputs; nothing is summed across
+    contacts, so the results are bit for bit those of :func:`aft_eval`.  Threads:
+    ``numba.get_num_threads()`` of the calling thread.
     """
     S = T.shape[0]
     M = T.shape[1]
     for c in prange(U.shape[0]):
-        ux, uy, D, inf5, st = _scratch(S, M)
-        _aft_contact(c, U, T, W, Fs, Fm, Lam, kind, kpar, substeps, tol, max_cycles, want_jac, fhat, dF, fout,
-                     info, ux, uy, D, inf5, st)
+        sc = _scratch(par, S, M)
+        _contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, sc)

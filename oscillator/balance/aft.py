@@ -39,7 +39,9 @@ The normal load is given, not an unknown.
 
 Threads: from :data:`PARALLEL_MIN_SAMPLES` (contacts x samples) on, the contacts are shared among
 Numba's threads (``NUMBA_NUM_THREADS``, ``numba.set_num_threads`` in the calling thread), with
-bit for bit the results of one thread (``docs/mhb.md``, "Threads in the AFT").
+bit for bit the results of one thread (``docs/mhb.md``, "Threads in the AFT"); ``AFT(...,
+parallel=True / False)`` (or the attribute :attr:`AFT.parallel`) forces the threaded or the
+one-thread kernel.
 
 Real layout of the harmonics (``M = 2H + 1`` per coordinate):
 ``[U_0, Re U_1, Im U_1, ..., Re U_H, Im U_H]`` with
@@ -51,7 +53,7 @@ from __future__ import annotations
 
 import math
 import threading
-from typing import List
+from typing import List, Optional
 
 import numba
 import numpy as np
@@ -60,7 +62,6 @@ from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK, slip_limits
 from contact.validation import FrictionInputError, check_int
 
 from ..model.contacts import ModalContact, kernel_stiffness
-from ._aft3d_kernels import aft3d_eval, aft3d_eval_parallel
 from ._aft_kernels import aft_eval, aft_eval_parallel
 
 __all__ = ["AFT", "ISO3", "PARALLEL_MIN_SAMPLES", "aft_forces", "pack_harmonics", "unpack_harmonics"]
@@ -82,21 +83,6 @@ PARALLEL_MIN_SAMPLES = 2048
 _PARALLEL_LOCK = threading.Lock()
 
 
-def _run(serial, parallel, contacts: int, samples: int, *args) -> None:
-    """``parallel(*args)`` for 2 contacts or more and ``contacts * samples >= PARALLEL_MIN_SAMPLES``
-    with more than one Numba thread in the calling thread and no other parallel AFT running, else
-    ``serial(*args)``; the two give bit for bit the same outputs.  The work is tested first:
-    ``numba.get_num_threads()`` starts Numba's thread pool, which a small model never needs."""
-    if contacts > 1 and contacts * samples >= PARALLEL_MIN_SAMPLES and numba.get_num_threads() > 1 \
-            and _PARALLEL_LOCK.acquire(blocking=False):
-        try:
-            parallel(*args)
-        finally:
-            _PARALLEL_LOCK.release()
-    else:
-        serial(*args)
-
-
 class AFT:
     """AFT of a contact list: kinds, stiffness parameters, slip limits, bases; call to evaluate.
 
@@ -111,6 +97,12 @@ class AFT:
         Periodicity tolerance of the contact cycles, relative to ``max F``.
     max_cycles : int
         Cycle limit of the periodic steady state.
+    parallel : bool or None
+        Numba's threads for the contacts: ``None`` (default) from :data:`PARALLEL_MIN_SAMPLES`
+        contacts x samples on (and 2 contacts, more than one Numba thread), ``True`` always (the
+        threaded kernel also for one contact or one thread), ``False`` never.  The results are bit
+        for bit the same; while another parallel AFT runs in the process, one thread is used
+        (``docs/mhb.md``, "Threads in the AFT").  An attribute: it may be changed between calls.
 
     Attributes
     ----------
@@ -131,7 +123,8 @@ class AFT:
     """
 
     def __init__(self, contacts: List[ModalContact], H: int, S: int, tol: float = 1e-12,
-                 max_cycles: int = 200):
+                 max_cycles: int = 200, parallel: Optional[bool] = None):
+        self.parallel = parallel
         self.contacts = contacts
         self.H = H
         self.S = S
@@ -186,6 +179,8 @@ class AFT:
             self.us[d * c:d * c + 2] = kmax / (float(np.mean(Fs / fmx)) * fmx)
         self.tol = tol
         self.max_cycles = max_cycles
+        #: The 2D contacts' parameters of the kernels (``_aft_kernels.aft_eval``).
+        self.par = (self.Fs, self.Fm, self.Lam, self.kind, self.kpar, self.sub)
         self.fhat = np.empty((C, d, M))
         self.dF = np.empty((C, d * M, d * M))
         self.fout = np.empty((C, S, d))
@@ -193,13 +188,40 @@ class AFT:
         if d == 3:
             self._split(contacts)
 
+    @property
+    def parallel(self) -> Optional[bool]:
+        """The thread choice (see the class parameters): ``None``, ``True`` or ``False``."""
+        return self._parallel
+
+    @parallel.setter
+    def parallel(self, value: Optional[bool]) -> None:
+        if value is not None and not isinstance(value, (bool, np.bool_)):
+            raise FrictionInputError(f"`parallel` must be None, True or False, got {value!r}")
+        self._parallel = None if value is None else bool(value)
+
+    def _run(self, contacts: int, *args) -> None:
+        """``aft_eval_parallel(*args)`` if :attr:`parallel` asks for it (``None``: 2 contacts or more,
+        ``contacts * S >= PARALLEL_MIN_SAMPLES`` and more than one Numba thread in the calling thread)
+        and no other parallel AFT is running, else ``aft_eval(*args)``; the two give bit for bit the
+        same outputs.  The work is tested first: ``numba.get_num_threads()`` starts Numba's thread
+        pool, which a small model never needs."""
+        threaded = self._parallel
+        if threaded is None:
+            threaded = contacts > 1 and contacts * self.S >= PARALLEL_MIN_SAMPLES and numba.get_num_threads() > 1
+        if threaded and _PARALLEL_LOCK.acquire(blocking=False):
+            try:
+                aft_eval_parallel(*args)
+            finally:
+                _PARALLEL_LOCK.release()
+        else:
+            aft_eval(*args)
+
     def _split(self, contacts: List[ModalContact]) -> None:
         """The 2D and the 3D contacts of a problem with 3 coordinates per contact."""
         i3 = np.flatnonzero(self.kind == ISO3)
         i2 = np.flatnonzero(self.kind != ISO3)
         self.i2, self.i3 = i2, i3
-        self.p2 = tuple(np.ascontiguousarray(a[i2]) for a in (self.Fs, self.Fm, self.Lam, self.kind,
-                                                             self.kpar, self.sub))
+        self.p2 = tuple(np.ascontiguousarray(a[i2]) for a in self.par)
         self.p3 = tuple(np.array([getattr(contacts[c], f) if f != "k" else contacts[c].k[0, 0] for c in i3],
                                  dtype=float) for f in ("k", "mu", "kn", "n0"))
         M, S = self.M, self.S
@@ -220,8 +242,8 @@ class AFT:
         want_jac = bool(want_jac)
         tail = (self.tol, self.max_cycles, want_jac)
         if self.d == 2:
-            _run(aft_eval, aft_eval_parallel, self.C, self.S, np.ascontiguousarray(U), self.T, self.W, self.Fs,
-                 self.Fm, self.Lam, self.kind, self.kpar, self.sub, *tail, self.fhat, self.dF, self.fout, self.info)
+            self._run(self.C, np.ascontiguousarray(U), self.T, self.W, self.par, *tail, self.fhat, self.dF,
+                      self.fout, self.info)
             return self.fhat, self.dF
         M = self.M
         self.fhat[:] = 0.0
@@ -230,8 +252,8 @@ class AFT:
             self.dF[:] = 0.0
         if self.i2.size:
             fh, dF, fo, inf = self.b2
-            _run(aft_eval, aft_eval_parallel, self.i2.size, self.S, np.ascontiguousarray(U[self.i2, :2]), self.T,
-                 self.W, *self.p2, *tail, fh, dF, fo, inf)
+            self._run(self.i2.size, np.ascontiguousarray(U[self.i2, :2]), self.T, self.W, self.p2, *tail, fh, dF,
+                      fo, inf)
             self.fhat[self.i2, :2] = fh
             if want_jac:
                 self.dF[self.i2, :2 * M, :2 * M] = dF
@@ -239,8 +261,8 @@ class AFT:
             self.info[self.i2] = inf
         if self.i3.size:
             fh, dF, fo, inf = self.b3
-            _run(aft3d_eval, aft3d_eval_parallel, self.i3.size, self.S, np.ascontiguousarray(U[self.i3]), self.T,
-                 self.W, *self.p3, *tail, fh, dF, fo, inf)
+            self._run(self.i3.size, np.ascontiguousarray(U[self.i3]), self.T, self.W, self.p3, *tail, fh, dF, fo,
+                      inf)
             self.fhat[self.i3] = fh
             if want_jac:
                 self.dF[self.i3] = dF
