@@ -5,9 +5,10 @@
 ``docs/mhb.md``, "Threads in the AFT").  Per case (2D or 3D contacts, ``H``, ``S``, ``C``
 contacts) this prints the time of one evaluation ``AFT(U, want_jac)`` [ms] with
 
-* ``serial``: the one-thread kernel (``aft_eval`` / ``aft3d_eval``);
-* ``par1``, ``par2``: the parallel kernel with 1 and 2 Numba threads (``numba.set_num_threads``);
-* ``auto``: what ``AFT.__call__`` chooses (the threshold) with 2 threads;
+* ``serial``: the one-thread kernel (``AFT(..., parallel=False)``, ``aft_eval``);
+* ``par1``, ``par2``: the parallel kernel (``parallel=True``, ``aft_eval_parallel``) with 1 and 2
+  Numba threads (``numba.set_num_threads``);
+* ``auto``: what ``AFT.__call__`` chooses (``parallel=None``: the threshold) with 2 threads;
 
 each with the Jacobian and without (``-nj``, the forces only), the best of ``--repeat`` runs of
 ``--evals`` evaluations, the modes interleaved in every repetition.  ``x2thr``: serial / par2 (with
@@ -61,21 +62,13 @@ def contacts_and_motion(C: int, d: int, H: int, seed: int = 0):
     return cs, U
 
 
-def _forced(mode: str):
-    def run(serial, parallel, contacts, samples, *args):  # as aft._run
-        (parallel if mode == "par" else serial)(*args)
-    return run
-
-
 def time_modes(aft, U, runs: dict, evals: int, repeat: int) -> dict:
-    """Best time of one evaluation [ms] per ``(mode, want_jac)`` of ``runs`` (mode -> (run, threads)),
-    the modes interleaved in every repetition (so that they see the same machine load)."""
-    from oscillator.balance import aft as A
-
+    """Best time of one evaluation [ms] per ``(mode, want_jac)`` of ``runs`` (mode -> (``AFT.parallel``,
+    threads)), the modes interleaved in every repetition (so that they see the same machine load)."""
     best = {}
     for _ in range(repeat):
-        for mode, (run, nt) in runs.items():
-            A._run = run
+        for mode, (parallel, nt) in runs.items():
+            aft.parallel = parallel
             numba.set_num_threads(nt)
             for jac in (True, False):
                 t = time.perf_counter()
@@ -101,7 +94,6 @@ def main() -> None:
     threads = min(2, numba.config.NUMBA_NUM_THREADS)
     print(f"load average {os.getloadavg()[0]:.2f} (2 cores); Numba threads up to {threads}; "
           f"PARALLEL_MIN_SAMPLES = {A.PARALLEL_MIN_SAMPLES} (contacts x S); S = {args.samples}")
-    keep = A._run
     rows = []
     try:
         for kind in args.kinds:
@@ -110,11 +102,10 @@ def main() -> None:
                 for C in args.contacts:
                     cs, U = contacts_and_motion(C, d, H)
                     aft = A.AFT(cs, H, args.samples)
-                    runs = {"serial": (_forced("serial"), 1), "par1": (_forced("par"), 1),
-                            "par2": (_forced("par"), threads), "auto": (keep, threads)}
+                    runs = {"serial": (False, 1), "par1": (True, 1), "par2": (True, threads), "auto": (None, threads)}
                     ref = None
-                    for mode, (run, nt) in runs.items():
-                        A._run = run
+                    for mode, (parallel, nt) in runs.items():
+                        aft.parallel = parallel
                         numba.set_num_threads(nt)
                         for jac in (True, False):
                             fhat, dF = aft(U, jac)                  # also compiles / loads the cache
@@ -131,7 +122,6 @@ def main() -> None:
                     rows.append((kind, H, C, t))
                     print(f"{kind} H={H} C={C:4d} done", flush=True, file=sys.stderr)
     finally:
-        A._run = keep
         numba.set_num_threads(threads)
     cols = [(m, j) for j in (True, False) for m in ("serial", "par1", "par2", "auto")]
     print("\nms per AFT evaluation (bit for bit equal forces in every column)")

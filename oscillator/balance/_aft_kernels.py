@@ -339,6 +339,22 @@ def _final_pass(p, ux, uy, T, W, sx, sy, D, slipping, want_jac, fhat, dF, fout, 
     return nsl, nsep, math.hypot(ex - sx, ey - sy)
 
 
+@kernel
+def _periodic(p, ux, uy, U0x, U0y, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, D, Dc, G2, Phi, J, Jt,
+              inf5):
+    """The periodic tangential force of one contact for the samples ``ux, uy`` (mean ``U0x, U0y``):
+    :func:`_steady`, then :func:`_final_pass` adding to ``fhat`` (d, M) and ``dF`` (dM, dM), writing
+    ``fout`` (S, d) (columns 0, 1) and ``info`` (8,) (see :func:`aft_eval`).  The rest: scratch."""
+    sx, sy = _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, inf5)
+    nsl, nsep, mis = _final_pass(p, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat, dF, fout, Dc, G2, Phi,
+                                 J, Jt)
+    for i in range(5):
+        info[i] = inf5[i]
+    info[5] = nsl
+    info[6] = nsep
+    info[7] = mis
+
+
 # --------------------------------------------------------------------------
 # one contact, and the loops over the contacts
 # --------------------------------------------------------------------------
@@ -375,6 +391,16 @@ def _linear_contact(kd, kp, Uc, T, want_jac, fhat, dF, fout):
 
 
 @kernel
+def _synthesize(T, Ua, out):
+    """``out[j] = sum_m T[j, m] Ua[m]``: the samples of one coordinate from its coefficients ``Ua`` (M,)."""
+    for j in range(T.shape[0]):
+        x = 0.0
+        for m in range(T.shape[1]):
+            x += T[j, m] * Ua[m]
+        out[j] = x
+
+
+@kernel
 def _aft_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, sc):
     """The AFT of 2D contact ``c`` (see :func:`aft_eval`): writes only row ``c`` of the outputs.
 
@@ -383,8 +409,6 @@ def _aft_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, inf
     """
     Fs, Fm, Lam, kind, kpar, substeps = par
     ux, uy, D, Dc, G2, Phi, J, Jt, inf5 = sc
-    S = T.shape[0]
-    M = T.shape[1]
     kd = kind[c]
     kp = kpar[c]
     for i in range(8):
@@ -393,26 +417,14 @@ def _aft_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, inf
         _linear_contact(kd, kp, U[c], T, want_jac, fhat[c], dF[c], fout[c])
         info[c, 1] = 1.0
         return
-    for j in range(S):
-        x = 0.0
-        y = 0.0
-        for m in range(M):
-            x += T[j, m] * U[c, 0, m]
-            y += T[j, m] * U[c, 1, m]
-        ux[j] = x
-        uy[j] = y
-    p = (kd, kp, substeps[c], Fs[c], Fm[c], Lam[c])
-    sx, sy = _steady(p, ux, uy, T, W, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac, D, inf5)
+    _synthesize(T, U[c, 0], ux)
+    _synthesize(T, U[c, 1], uy)
     fhat[c, :, :] = 0.0
     if want_jac:
         dF[c, :, :] = 0.0
-    nsl, nsep, mis = _final_pass(p, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat[c], dF[c], fout[c],
-                                 Dc, G2, Phi, J, Jt)
-    for i in range(5):
-        info[c, i] = inf5[i]
-    info[c, 5] = nsl
-    info[c, 6] = nsep
-    info[c, 7] = mis
+    p = (kd, kp, substeps[c], Fs[c], Fm[c], Lam[c])
+    _periodic(p, ux, uy, U[c, 0, 0], U[c, 1, 0], T, W, tol, max_cycles, want_jac, fhat[c], dF[c], fout[c], info[c],
+              D, Dc, G2, Phi, J, Jt, inf5)
 
 
 @kernel
@@ -423,20 +435,11 @@ def _aft3d_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, i
     """
     k, mu, kn, n0 = par
     ux, uy, uz, N, D, Dc, G2, Phi, J, Jt, inf5 = sc
-    S = T.shape[0]
-    M = T.shape[1]
-    for j in range(S):
-        x = 0.0
-        y = 0.0
-        z = 0.0
-        for m in range(M):
-            x += T[j, m] * U[c, 0, m]
-            y += T[j, m] * U[c, 1, m]
-            z += T[j, m] * U[c, 2, m]
-        ux[j] = x
-        uy[j] = y
-        uz[j] = z
-        N[j] = n0[c] + kn[c] * z
+    _synthesize(T, U[c, 0], ux)
+    _synthesize(T, U[c, 1], uy)
+    _synthesize(T, U[c, 2], uz)
+    for j in range(N.shape[0]):
+        N[j] = n0[c] + kn[c] * uz[j]
     fhat[c, :, :] = 0.0
     if want_jac:
         dF[c, :, :] = 0.0
@@ -448,14 +451,8 @@ def _aft3d_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, i
         info[c, 1] = 1.0
         return
     p = (k[c], mu[c], kn[c], N)
-    sx, sy = _steady(p, ux, uy, T, W, U[c, 0, 0], U[c, 1, 0], tol, max_cycles, want_jac, D, inf5)
-    nsl, nop, mis = _final_pass(p, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat[c], dF[c], fout[c],
-                                Dc, G2, Phi, J, Jt)
-    for i in range(5):
-        info[c, i] = inf5[i]
-    info[c, 5] = nsl
-    info[c, 6] = nop
-    info[c, 7] = mis
+    _periodic(p, ux, uy, U[c, 0, 0], U[c, 1, 0], T, W, tol, max_cycles, want_jac, fhat[c], dF[c], fout[c], info[c],
+              D, Dc, G2, Phi, J, Jt, inf5)
 
 
 @kernel

@@ -95,12 +95,8 @@ def df_by_path(a, b, m, max_cycles, tol, out):
     uy = 0.0
     dth = 2.0 * math.pi / m
     cyc = 0
-    su = 0.0
-    cu = 0.0
-    sv = 0.0
-    cv = 0.0
-    en = 0.0
-    nsl = 0
+    for i in range(6):
+        out[i] = 0.0
     pxa = 0.0  # end states of the three cycles before the last (for the extrapolation)
     pya = 0.0
     px0 = 0.0
@@ -134,17 +130,17 @@ def df_by_path(a, b, m, max_cycles, tol, out):
             sv += fy * s
             cv += fy * c
         cyc += 1
+        sc = 2.0 / m
+        out[0] = su * sc
+        out[1] = cu * sc
+        out[2] = sv * sc
+        out[3] = cv * sc
+        out[4] = en
+        out[5] = nsl / m
         if abs(fx - fx0) + abs(fy - fy0) < tol:
             break
         pxa, pya, px0, py0, px1, py1 = px0, py0, px1, py1, fx0, fy0
         since += 1
         if since >= 4:
             fx, fy, since = _creep_jump(pxa, pya, px0, py0, px1, py1, fx, fy, since)
-    sc = 2.0 / m
-    out[0] = su * sc
-    out[1] = cu * sc
-    out[2] = sv * sc
-    out[3] = cv * sc
-    out[4] = en
-    out[5] = nsl / m
     out[6] = cyc

@@ -32,15 +32,18 @@ import math
 
 import numpy as np
 
-from contact._jit import kernel
+from contact._jit import inline_kernel, kernel
 
 _CIRC = 1e-10  # (a^2 - b^2) / (a^2 + b^2) below this: treated as a circle
 _LINE = 1e-9   # b / a below this: treated as a straight line
 
 
-@kernel
-def hb_axes(x):
-    """Semi-axes ``(a, b)`` of the ellipse of ``u_bar = (x0 + i x2, x1 + i x3)``."""
+@inline_kernel
+def _ellipse(x):
+    """``(c12, S, dn, D, a, b, cross)`` of ``u_bar = (x0 + i x2, x1 + i x3)``: ``S = |u_bar|^2``,
+    ``dn = |u_x|^2 - |u_y|^2``, ``c12 = Re(u_x conj(u_y))``, ``D = sqrt(dn^2 + 4 c12^2)``, the
+    semi-axes ``a = sqrt((S + D) / 2)``, ``b = min(|cross| / a, a)`` (``(0, 0)`` at ``a = 0``)
+    and ``cross = x0 x3 - x2 x1``."""
     p0 = x[0]
     p1 = x[1]
     q0 = x[2]
@@ -52,11 +55,19 @@ def hb_axes(x):
     dn = c11 - c22
     D = math.sqrt(dn * dn + 4.0 * c12 * c12)
     a = math.sqrt(0.5 * (S + D))
+    cross = p0 * q1 - q0 * p1
     if a == 0.0:
-        return 0.0, 0.0
-    b = abs(p0 * q1 - q0 * p1) / a
+        return c12, S, dn, D, 0.0, 0.0, cross
+    b = abs(cross) / a
     if b > a:
         b = a
+    return c12, S, dn, D, a, b, cross
+
+
+@kernel
+def hb_axes(x):
+    """Semi-axes ``(a, b)`` of the ellipse of ``u_bar = (x0 + i x2, x1 + i x3)``."""
+    _, _, _, _, a, b, _ = _ellipse(x)
     return a, b
 
 
@@ -109,13 +120,7 @@ def hb_force(x, vals, da, db, Fout, dF):
     q1 = x[3]
     U0 = complex(p0, q0)
     U1 = complex(p1, q1)
-    c11 = p0 * p0 + q0 * q0
-    c22 = p1 * p1 + q1 * q1
-    c12 = p0 * p1 + q0 * q1
-    S = c11 + c22
-    dn = c11 - c22
-    D = math.sqrt(dn * dn + 4.0 * c12 * c12)
-    a = math.sqrt(0.5 * (S + D))
+    c12, S, dn, D, a, b, cross = _ellipse(x)
     if a == 0.0:
         Fout[0] = 0.0
         Fout[1] = 0.0
@@ -123,10 +128,6 @@ def hb_force(x, vals, da, db, Fout, dF):
             for j in range(4):
                 dF[i, j] = 1.0 if i == j else 0.0
         return 0.0, 0.0
-    cross = p0 * q1 - q0 * p1
-    b = abs(cross) / a
-    if b > a:
-        b = a
     sg = 1.0 if cross >= 0.0 else -1.0
     circ = D <= _CIRC * S
     line = b <= _LINE * a

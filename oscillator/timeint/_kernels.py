@@ -274,74 +274,6 @@ def timeint_steps(coef_a, coef_b, coef_c, phx, phy, qc, qs, cw, sw, k, F, nsteps
 # --------------------------------------------------------------------------
 
 
-@kernel
-def _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f):
-    """One excitation period with several contacts (:func:`ti_run`); returns ``max |q_r|``.
-
-    At each node ``t`` the force of every contact is its update over the
-    straight segment ``u_c(t - h) -> u_c(t)``: ``contact._law_jac_kernels.seg_sample``
-    (exact for isotropic ``k``, ``substeps`` backward-Euler return mappings
-    otherwise) with the slip limit ``mu_c max(n_c(t), 0)`` at the segment's
-    end, zero force when ``n_c(t) <= 0``, the re-contact located inside the
-    step (``interval_slip_limit``).  ``q, qp`` and the contact state
-    ``fx, fy, uxp, uyp`` (C,) in/out as in :func:`_period` (``uxp, uyp``:
-    ``u_c(t - h)``); records ``traj_q`` ``(nper, N)`` and ``traj_f`` ``(nper, C, 2)``.
-    (One loop: a call per step of a helper taking the arrays costs their
-    reference counting: 1.4-2x the time of the step, measured.)
-    """
-    N = q.shape[0]
-    C = fx.shape[0]
-    Phi, kind, kpar, substeps, mu, nload, _, _ = cts
-    a_, b_, c_, _, qc, qs = scheme
-    h = run.h
-    omega = run.omega
-    J = np.empty((2, 4))
-    Jt = np.empty((2, 4))
-    qmax = 0.0
-    for j in range(run.nper):
-        t = j * h
-        for c in range(C):
-            ux = 0.0
-            uy = 0.0
-            for r in range(N):
-                ux += Phi[r, 2 * c] * q[r]
-                uy += Phi[r, 2 * c + 1] * q[r]
-            kd = kind[c]
-            if kd == FREE:
-                fx[c] = 0.0
-                fy[c] = 0.0
-            elif kd == STUCK:
-                kp = kpar[c]
-                fx[c] = kp[1] * ux + kp[2] * uy
-                fy[c] = kp[2] * ux + kp[3] * uy
-            else:
-                F, Fmid, lam = interval_slip_limit(nload[c], mu[c], omega, t - h, t)
-                a, b, code = seg_sample(kd, kpar[c], substeps[c], fx[c], fy[c], ux - uxp[c],
-                                        uy - uyp[c], F, Fmid, lam, J, Jt)
-                fx[c] = a
-                fy[c] = b
-            uxp[c] = ux
-            uyp[c] = uy
-            traj_f[j, c, 0] = fx[c]
-            traj_f[j, c, 1] = fy[c]
-        cw = math.cos(omega * t)
-        sw = math.sin(omega * t)
-        for r in range(N):
-            qr = q[r]
-            traj_q[j, r] = qr
-            g = qc[r] * cw - qs[r] * sw
-            for c in range(C):
-                g -= Phi[r, 2 * c] * fx[c] + Phi[r, 2 * c + 1] * fy[c]
-            qn[r] = a_[r] * qr - b_[r] * qp[r] + c_[r] * g
-            a = abs(qr)
-            if a > qmax:
-                qmax = a
-        for r in range(N):
-            qp[r] = q[r]
-            q[r] = qn[r]
-    return qmax
-
-
 @inline_kernel
 def _seg3(kd, kp, sub, mu, fx, fy, dux, duy, Na, Nb):
     """One step of a 3D contact (``ISO3``: exact; ``ANISO3``: ``sub`` return mappings)."""
@@ -362,80 +294,106 @@ def _seg3(kd, kp, sub, mu, fx, fy, dux, duy, Na, Nb):
     return fx, fy
 
 
-@kernel
-def _ti_period3(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, uzp, traj_q, traj_f):
-    """:func:`_ti_period` with 3 coordinates per contact (3D contacts present).
 
-    A 3D contact's step is the element's own update over the straight segment
-    ``u_c(t - h) -> u_c(t)`` with the normal load ``N = n0 + kn u_z`` linear
-    along it (:func:`_seg3`); the structure feels ``-(f_x, f_y, n - n0)``
-    (equilibrium under the preload at ``u = 0``).  ``uzp`` (C,) in/out;
-    ``traj_f`` ``(nper, C, 3)``: ``f_x, f_y, n`` (``n = 0`` for a 2D contact).
-    """
-    N = q.shape[0]
-    C = fx.shape[0]
-    Phi, kind, kpar, substeps, mu, nload, kn, n0 = cts
-    a_, b_, c_, _, qc, qs = scheme
-    h = run.h
-    omega = run.omega
-    J = np.empty((2, 4))
-    Jt = np.empty((2, 4))
-    fz = np.zeros(C)
-    qmax = 0.0
-    for j in range(run.nper):
-        t = j * h
-        for c in range(C):
-            ux = 0.0
-            uy = 0.0
-            uz = 0.0
-            for r in range(N):
-                ux += Phi[r, 3 * c] * q[r]
-                uy += Phi[r, 3 * c + 1] * q[r]
-                uz += Phi[r, 3 * c + 2] * q[r]
-            kd = kind[c]
-            n = 0.0
-            if kd == FREE:
-                fx[c] = 0.0
-                fy[c] = 0.0
-            elif kd == STUCK:
-                kp = kpar[c]
-                fx[c] = kp[1] * ux + kp[2] * uy
-                fy[c] = kp[2] * ux + kp[3] * uy
-            elif kd >= ISO3:
-                Na = n0[c] + kn[c] * uzp[c]
-                Nb = n0[c] + kn[c] * uz
-                fx[c], fy[c] = _seg3(kd, kpar[c], substeps[c], mu[c], fx[c], fy[c], ux - uxp[c], uy - uyp[c],
-                                     Na, Nb)
-                n = Nb if Nb > 0.0 else 0.0
-                fz[c] = n - n0[c]
-            else:
-                F, Fmid, lam = interval_slip_limit(nload[c], mu[c], omega, t - h, t)
-                a, b, code = seg_sample(kd, kpar[c], substeps[c], fx[c], fy[c], ux - uxp[c],
-                                        uy - uyp[c], F, Fmid, lam, J, Jt)
-                fx[c] = a
-                fy[c] = b
-            uxp[c] = ux
-            uyp[c] = uy
-            uzp[c] = uz
-            traj_f[j, c, 0] = fx[c]
-            traj_f[j, c, 1] = fy[c]
-            traj_f[j, c, 2] = n
-        cw = math.cos(omega * t)
-        sw = math.sin(omega * t)
-        for r in range(N):
-            qr = q[r]
-            traj_q[j, r] = qr
-            g = qc[r] * cw - qs[r] * sw
+def _make_ti_period(d):
+    """The kernel of one excitation period with several contacts, ``d`` coordinates per contact
+    (2, or 3 when 3D contacts are present; :func:`ti_run`), compiled per ``d``."""
+    three = d == 3
+
+    @kernel
+    def period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, uzp, traj_q, traj_f):
+        """One excitation period with several contacts (:func:`ti_run`); returns ``max |q_r|``.
+
+        At each node ``t`` the force of every contact is its update over the
+        straight segment ``u_c(t - h) -> u_c(t)``: ``contact._law_jac_kernels.seg_sample``
+        (exact for isotropic ``k``, ``substeps`` backward-Euler return mappings
+        otherwise) with the slip limit ``mu_c max(n_c(t), 0)`` at the segment's
+        end, zero force when ``n_c(t) <= 0``, the re-contact located inside the
+        step (``interval_slip_limit``).  With 3 coordinates a 3D contact's step
+        is the element's own update with the normal load ``N = n0 + kn u_z``
+        linear along the segment (:func:`_seg3`); the structure feels
+        ``-(f_x, f_y, n - n0)`` (equilibrium under the preload at ``u = 0``).
+        ``q, qp`` and the contact state ``fx, fy, uxp, uyp`` (C,) (``uzp``: 3
+        coordinates only) in/out as in :func:`_period` (``uxp, uyp``:
+        ``u_c(t - h)``); records ``traj_q`` ``(nper, N)`` and ``traj_f``
+        ``(nper, C, d)`` (3 coordinates: ``f_x, f_y, n``, ``n = 0`` for a 2D contact).
+        (One loop: a call per step of a helper taking the arrays costs their
+        reference counting: 1.4-2x the time of the step, measured.)
+        """
+        N = q.shape[0]
+        C = fx.shape[0]
+        Phi, kind, kpar, substeps, mu, nload, kn, n0 = cts
+        a_, b_, c_, _, qc, qs = scheme
+        h = run.h
+        omega = run.omega
+        J = np.empty((2, 4))
+        Jt = np.empty((2, 4))
+        fz = np.zeros(C)
+        qmax = 0.0
+        for j in range(run.nper):
+            t = j * h
             for c in range(C):
-                g -= Phi[r, 3 * c] * fx[c] + Phi[r, 3 * c + 1] * fy[c] + Phi[r, 3 * c + 2] * fz[c]
-            qn[r] = a_[r] * qr - b_[r] * qp[r] + c_[r] * g
-            a = abs(qr)
-            if a > qmax:
-                qmax = a
-        for r in range(N):
-            qp[r] = q[r]
-            q[r] = qn[r]
-    return qmax
+                ux = 0.0
+                uy = 0.0
+                uz = 0.0
+                for r in range(N):
+                    ux += Phi[r, d * c] * q[r]
+                    uy += Phi[r, d * c + 1] * q[r]
+                    if three:
+                        uz += Phi[r, d * c + 2] * q[r]
+                kd = kind[c]
+                n = 0.0
+                if kd == FREE:
+                    fx[c] = 0.0
+                    fy[c] = 0.0
+                elif kd == STUCK:
+                    kp = kpar[c]
+                    fx[c] = kp[1] * ux + kp[2] * uy
+                    fy[c] = kp[2] * ux + kp[3] * uy
+                elif three and kd >= ISO3:
+                    Na = n0[c] + kn[c] * uzp[c]
+                    Nb = n0[c] + kn[c] * uz
+                    fx[c], fy[c] = _seg3(kd, kpar[c], substeps[c], mu[c], fx[c], fy[c], ux - uxp[c],
+                                         uy - uyp[c], Na, Nb)
+                    n = Nb if Nb > 0.0 else 0.0
+                    fz[c] = n - n0[c]
+                else:
+                    F, Fmid, lam = interval_slip_limit(nload[c], mu[c], omega, t - h, t)
+                    a, b, code = seg_sample(kd, kpar[c], substeps[c], fx[c], fy[c], ux - uxp[c],
+                                            uy - uyp[c], F, Fmid, lam, J, Jt)
+                    fx[c] = a
+                    fy[c] = b
+                uxp[c] = ux
+                uyp[c] = uy
+                traj_f[j, c, 0] = fx[c]
+                traj_f[j, c, 1] = fy[c]
+                if three:
+                    uzp[c] = uz
+                    traj_f[j, c, 2] = n
+            cw = math.cos(omega * t)
+            sw = math.sin(omega * t)
+            for r in range(N):
+                qr = q[r]
+                traj_q[j, r] = qr
+                g = qc[r] * cw - qs[r] * sw
+                for c in range(C):
+                    e = Phi[r, d * c] * fx[c] + Phi[r, d * c + 1] * fy[c]
+                    if three:
+                        e += Phi[r, d * c + 2] * fz[c]
+                    g -= e
+                qn[r] = a_[r] * qr - b_[r] * qp[r] + c_[r] * g
+                a = abs(qr)
+                if a > qmax:
+                    qmax = a
+            for r in range(N):
+                qp[r] = q[r]
+                q[r] = qn[r]
+        return qmax
+    return period
+
+
+_ti_period = _make_ti_period(2)
+_ti_period3 = _make_ti_period(3)
 
 
 @kernel
@@ -467,7 +425,7 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
     state : (2N + 4C,) in/out, with 3D contacts (2N + 5C,)
         ``[q, q_prev, (fx, fy, ux_prev, uy_prev) per contact]`` (then ``uz_prev`` per contact).
     traj_q : (nper, N) out; traj_f : (nper, C, 2) out (last period; 3D: (nper, C, 3),
-        :func:`_ti_period3`).
+        ``_ti_period3``).
     stats : (4,) out: ``[periods, residual, converged, estimate]``.
     hist : (max_periods,) out.
     """
@@ -507,7 +465,7 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
         if three:
             qmax = _ti_period3(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, uzp, traj_q, traj_f)
         else:
-            qmax = _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj_f)
+            qmax = _ti_period(scheme, cts, run, q, qp, qn, fx, fy, uxp, uyp, uzp, traj_q, traj_f)
         p += 1
         _nodal_state_contacts(q, qp, fx, fy, s1)
         res = scaled_change(s1, s0, 0, 2 * N, qmax if qmax > 0.0 else 1.0, 0.0)

@@ -57,46 +57,51 @@ def test_aft_state_is_periodic(k):
     assert info["cycles"] <= 8
 
 
-AFT_CASES = {
-    "iso stick-slip": (20.0, 2.0, [[0, 0], [0.2 + 0.05j, 0.03 - 0.1j], [0, 0], [0.01j, -0.005]]),
-    "iso slip": (20.0, 1.0, [[0, 0], [0.5, 0.3j], [0, 0], [0.02, 0.01j]]),
-    "iso asymmetric": (20.0, 2.0, [[0.02, -0.01], [0.2 + 0.05j, 0.03 - 0.1j], [0.03, 0.02j], [0.01j, 0]]),
-    "aniso": (KANI, 2.0, [[0, 0], [0.2 + 0.05j, 0.03 - 0.1j], [0, 0], [0.01j, -0.005]]),
-    "separation": (20.0, [1.0, 0.8 + 0.9j, 0.2j], [[0, 0], [0.2 + 0.05j, 0.03 - 0.1j], [0.01, 0], [0.01j, 0]]),
+Z2 = np.zeros((1, 2))
+#: The 3D contact of the Jacobian cases and its motion (H = 5): normal motion opens it at n0 = 1.
+C3 = ModalContact([[1.0, 1.0, 0.4], [1.0, -1.0, -0.3]], 20.0, 0.5, kn=40.0, n0=1.0)
+U3 = np.zeros((6, 3), complex)
+U3[0], U3[1], U3[2] = [0.01, -0.02, 0.0], [0.2, 0.1j, 0.05], [0.01, 0.02, 0.01j]
+#: name -> (contact, harmonics U_h, finite-difference step [m], rtol, regime asserted or None).
+JAC_CASES = {
+    "iso stick-slip": (ModalContact(Z2, 20.0, 0.5, 2.0),
+                       [[0, 0], [0.2 + 0.05j, 0.03 - 0.1j], [0, 0], [0.01j, -0.005]], 1e-6, 1e-7, None),
+    "iso slip": (ModalContact(Z2, 20.0, 0.5, 1.0), [[0, 0], [0.5, 0.3j], [0, 0], [0.02, 0.01j]], 1e-6, 1e-7, None),
+    "iso asymmetric": (ModalContact(Z2, 20.0, 0.5, 2.0),
+                       [[0.02, -0.01], [0.2 + 0.05j, 0.03 - 0.1j], [0.03, 0.02j], [0.01j, 0]], 1e-6, 1e-7, None),
+    "aniso": (ModalContact(Z2, KANI, 0.5, 2.0),
+              [[0, 0], [0.2 + 0.05j, 0.03 - 0.1j], [0, 0], [0.01j, -0.005]], 1e-6, 1e-7, None),
+    "separation": (ModalContact(Z2, 20.0, 0.5, [1.0, 0.8 + 0.9j, 0.2j]),
+                   [[0, 0], [0.2 + 0.05j, 0.03 - 0.1j], [0.01, 0], [0.01j, 0]], 1e-6, 1e-7, "separating"),
+    "3d separating": (C3, U3, 1e-7, 0.0, "separating"),
+    "3d stick-slip": (C3.with_preload(8.0), U3, 1e-7, 0.0, "stick-slip"),
 }
 
 
-@pytest.mark.parametrize("name", list(AFT_CASES))
+@pytest.mark.parametrize("name", list(JAC_CASES))
 def test_aft_jacobian_vs_finite_differences(name):
     """dF/dU through the samples and the periodic steady state (implicit function theorem)
-    against central differences of the whole AFT (h = 1e-6: agreement ~1e-8 relative, a
-    finite-difference stencil crossing a sample's stick/slip switch adds O(h) errors)."""
-    k, load, Ul = AFT_CASES[name]
-    c = ModalContact(np.zeros((1, 2)), k, 0.5, load)
+    against central differences of the whole AFT, 2D and 3D contacts (3D: the chained segment
+    Jacobians of contact._law3d_jac_kernels and the normal load's clipping).  2D: h = 1e-6,
+    agreement ~1e-8 relative (a finite-difference stencil crossing a sample's stick/slip switch
+    adds O(h) errors), tolerance 1e-6 of max |dF| plus 1e-7 relative; 3D: h = 1e-7 m,
+    tolerance 1e-6 of max |dF|."""
+    contact, Ul, h, rtol, regime = JAC_CASES[name]
     U = np.array(Ul, dtype=complex)
-    H = U.shape[0] - 1
-    F, _, info, dF = aft_forces(c, U, samples=128, jacobian=True)
+    H, d = U.shape[0] - 1, U.shape[1]
+    F, _, info, dF = aft_forces(contact, U, samples=128, jacobian=True)
     assert info["converged"]
+    if regime is not None:
+        assert info["regime"] == regime
 
     def pack(Uc):
-        return np.concatenate([[Uc[0, a].real] + sum(([Uc[h, a].real, Uc[h, a].imag] for h in range(1, H + 1)), [])
-                               for a in range(2)])
+        return pack_harmonics(Uc[None], H)[0].ravel()
 
-    def unpack(p):
-        M = 2 * H + 1
-        out = np.zeros((H + 1, 2), complex)
-        for a in range(2):
-            out[0, a] = p[a * M]
-            for h in range(1, H + 1):
-                out[h, a] = p[a * M + 2 * h - 1] + 1j * p[a * M + 2 * h]
-        return out
+    def unpack(x):
+        return unpack_harmonics(x.reshape(d, 2 * H + 1), H)
 
-    fd = fd_jacobian(lambda p: pack(aft_forces(c, unpack(p), samples=128)[0]), pack(U), 1e-6)
-    np.testing.assert_allclose(dF, fd, atol=1e-6 * np.abs(dF).max())
-    if name == "separation":
-        assert info["regime"] == "separating"
-
-
+    fd = fd_jacobian(lambda x: pack(aft_forces(contact, unpack(x), samples=128)[0]), pack(U), h)
+    np.testing.assert_allclose(dF, fd, rtol=rtol, atol=1e-6 * np.abs(dF).max())
 
 
 def test_pack_unpack_round_trip():

@@ -1,10 +1,13 @@
-"""AFT and MHB of the 3D contact (exact law, n(t) and opening from the normal motion)."""
+"""AFT and MHB of the 3D contact (exact law, n(t) and opening from the normal motion).
+
+The analytic Jacobian of the 3D AFT is checked with the 2D one in test_aft.py
+(``test_aft_jacobian_vs_finite_differences``, the ``3d`` cases)."""
 
 import numpy as np
 import pytest
 
 from contact import FrictionInputError
-from oscillator.balance.aft import aft_forces, pack_harmonics
+from oscillator.balance.aft import aft_forces
 from oscillator.balance.multi import mhb_point
 from oscillator.model.contacts import ModalContact
 from oscillator.model.system import ModalSystem
@@ -19,34 +22,6 @@ def _uh():
     Uh[1] = [0.2, 0.1j, 0.05]
     Uh[2] = [0.01, 0.02, 0.01j]
     return Uh
-
-
-def _fvec(x, c, S):
-    U = x.reshape(3, 2 * H + 1)
-    Uc = np.zeros((H + 1, 3), complex)
-    Uc[0] = U[:, 0]
-    for h in range(1, H + 1):
-        Uc[h] = U[:, 2 * h - 1] + 1j * U[:, 2 * h]
-    F = aft_forces(c, Uc, samples=S)[0]
-    return pack_harmonics(F[None], H)[0].ravel()
-
-
-@pytest.mark.parametrize("n0, regime", [(1.0, "separating"), (8.0, "stick-slip")])
-def test_aft3d_jacobian_matches_finite_differences(n0, regime):
-    """Analytic dF/dU against central differences of the AFT (h = 1e-7 m): the chained
-    segment Jacobians (contact._law3d_jac_kernels), the implicit function theorem of the
-    periodic state and the normal load's clipping; tolerance 1e-6 of max |dF|."""
-    c = C3.with_preload(n0)
-    F, f, info, dF = aft_forces(c, _uh(), samples=128, jacobian=True)
-    assert info["converged"] and info["regime"] == regime
-    x0 = pack_harmonics(_uh()[None], H)[0].ravel()
-    Jfd = np.empty_like(dF)
-    for q in range(x0.size):
-        xp, xm = x0.copy(), x0.copy()
-        xp[q] += 1e-7
-        xm[q] -= 1e-7
-        Jfd[:, q] = (_fvec(xp, c, 128) - _fvec(xm, c, 128)) / 2e-7
-    assert np.max(np.abs(Jfd - dF)) < 1e-6 * np.max(np.abs(dF))
 
 
 def test_aft3d_forces_bounded_and_normal_load():

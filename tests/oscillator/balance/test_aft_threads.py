@@ -1,6 +1,6 @@
 """The AFT's contacts in Numba's threads, and the evaluation without the Jacobian (issue 20).
 
-Reference: the one-thread evaluation (``aft_eval`` / ``aft3d_eval``) and the evaluation with
+Reference: the one-thread evaluation (``aft_eval``, 2D and 3D contacts) and the evaluation with
 the Jacobian; every comparison is exact (``array_equal``): each contact is computed by the
 same kernel code with its own scratch and writes only its own rows, and the force path does
 not depend on ``want_jac``.  ``PARALLEL_MIN_SAMPLES`` (contacts x samples) is lowered so
@@ -20,6 +20,7 @@ import numba
 import numpy as np
 import pytest
 
+from contact.validation import FrictionInputError
 from oscillator.balance import aft as A
 from oscillator.model import ModalContact
 
@@ -57,11 +58,11 @@ def _evaluate(contacts, want_jac=True):
 
 @pytest.fixture
 def spy(monkeypatch):
-    """Counts the calls of the parallel kernels (``AFT.__call__`` looks them up at every call)."""
+    """Records the calls of the parallel kernel (``AFT.__call__`` looks it up at every call) as
+    ``"2d"`` or ``"3d"`` (the contacts' coordinates)."""
     calls = []
-    for name in ("aft_eval_parallel", "aft3d_eval_parallel"):
-        fn = getattr(A, name)
-        monkeypatch.setattr(A, name, lambda *a, _fn=fn, _n=name: (calls.append(_n), _fn(*a))[1])
+    fn = A.aft_eval_parallel
+    monkeypatch.setattr(A, "aft_eval_parallel", lambda *a: (calls.append(f"{a[0].shape[1]}d"), fn(*a))[1])
     return calls
 
 
@@ -84,8 +85,7 @@ def test_parallel_equals_serial_bit_for_bit(case, monkeypatch, spy, threads):
     assert {"stick-slip", "separating", "free", "stuck"} <= set(aft.regimes())
     monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", 2 * S)
     _, par = _evaluate(CASES[case])
-    assert sorted(set(spy)) == (["aft3d_eval_parallel", "aft_eval_parallel"] if case == "mixed"
-                                else ["aft_eval_parallel"])
+    assert sorted(set(spy)) == (["2d", "3d"] if case == "mixed" else ["2d"])
     for a, b in zip(serial, par):
         np.testing.assert_array_equal(a, b)
 
@@ -116,10 +116,37 @@ def test_thread_count_and_threshold_are_respected(monkeypatch, spy, threads):
     _evaluate(C2[:-1])
     assert spy == []
     _evaluate(C2)
-    assert spy == ["aft_eval_parallel"]
+    assert spy == ["2d"]
     monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", S)       # one contact is never split
     _evaluate(C2[:1])
-    assert spy == ["aft_eval_parallel"]
+    assert spy == ["2d"]
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_parallel_switch(case, monkeypatch, spy, threads):
+    """``AFT(..., parallel=True)`` runs the threaded kernel whatever the threshold, the thread
+    count or the number of contacts, ``parallel=False`` never, ``None`` by the threshold (the
+    attribute may change between calls); all bit for bit the same.  Anything else is refused."""
+    monkeypatch.setattr(A, "PARALLEL_MIN_SAMPLES", 10 ** 9)
+    cs = CASES[case]
+    U = _motion(cs)
+    aft = A.AFT(cs, H, S, parallel=False)
+    ref = [a.copy() for a in aft(U)] + [aft.fout.copy(), aft.info.copy()]
+    assert spy == [] and aft.parallel is False
+    numba.set_num_threads(1)
+    for parallel, calls in ((True, ["2d", "3d"] if case == "mixed" else ["2d"]), (None, [])):
+        spy.clear()
+        aft.parallel = parallel
+        out = [a.copy() for a in aft(U)] + [aft.fout.copy(), aft.info.copy()]
+        assert sorted(spy) == calls
+        for a, b in zip(ref, out):
+            np.testing.assert_array_equal(a, b)
+    one = A.AFT(cs[:1], H, S, parallel=True)
+    one(U[:1])
+    assert spy == ["2d"]
+    for bad in (1, "yes", 0.0):
+        with pytest.raises(FrictionInputError, match="`parallel` must be None, True or False"):
+            A.AFT(cs, H, S, parallel=bad)
 
 
 @needs_threads
@@ -137,11 +164,11 @@ def test_from_other_threads(monkeypatch, spy, threads):
         t = threading.Thread(target=work, args=("busy",))
         t.start()
         t.join()
-    assert spy == ["aft_eval_parallel"]            # only the main thread's reference
+    assert spy == ["2d"]            # only the main thread's reference
     t = threading.Thread(target=work, args=("free",))
     t.start()
     t.join()
-    assert spy == ["aft_eval_parallel"] * 2
+    assert spy == ["2d"] * 2
     for key in ("busy", "free"):
         for a, b in zip(ref, out[key]):
             np.testing.assert_array_equal(a, b)

@@ -1,18 +1,16 @@
 """Tests of oscillator.timeint.single: the direct time integrator (the arbiter)."""
 
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from contact import Contact2D, FrictionInputError
 from contact._law_kernels import segment_iso
-from oscillator import ContactSpec, ModalSystem, STUCK, time_integrate
+from oscillator import ContactSpec, ModalContact, ModalSystem, STUCK, time_integrate, time_integrate_contacts
 from oscillator.timeint import timeint_coefficients
-from _support import timeint_reference as ref
 
-REFERENCE = ref.load_reference(Path(__file__).parent / "data" / "reference_d77521b.json")
+KANI = np.array([[20.0, 3.0], [3.0, 12.0]])
 
 
 @pytest.fixture(scope="module")
@@ -152,9 +150,80 @@ def test_bad_system():
         time_integrate("not a system", 5.0, 1.0)
 
 
-@pytest.mark.parametrize("name", sorted(ref.ti_cases()))
-def test_regression_against_pre_refactor(name):
-    """Amplitudes, ellipse, energies, final state and trajectory samples equal those of the
-    pre-refactor implementation (commit d77521b, tests/_support/timeint_reference.py) to
-    round-off (``ref.RTOL`` = 1e-10 relative, justified there)."""
-    ref.assert_matches(ref.ti_summary(ref.run_ti(name)), REFERENCE["ti_" + name])
+def discrete_stuck_response(system, Phi, K, freq, nper):
+    """Contact displacement amplitudes ``Phi^T Z`` of the exact periodic solution of the
+    central-difference recursion with linear (stuck) contacts: ``q[n] = Re(Z e^{i w t_n})`` in
+    ``q[n+1] = A q[n] - B q[n-1] + C (Re(Q e^{i w t_n}) - Phi K Phi^T q[n])`` gives
+    ``(diag((z - A + B / z) / C) + Phi K Phi^T) Z = Q`` with ``z = e^{i w h}``."""
+    A, B, C, _, h = timeint_coefficients(system, freq, nper)
+    z = np.exp(2j * np.pi * freq * h)
+    Z = np.linalg.solve(np.diag((z - A + B / z) / C) + Phi @ K @ Phi.T, system.modal_force)
+    return Phi.T @ Z
+
+
+def _two_stuck_contacts(s):
+    """Two stuck contacts (anisotropic k at the system's contact, a second one at its own directions)."""
+    c2 = ModalContact(np.array([[0.5, 0.2], [0.3, -0.6]]), 15.0, 0.4, "stuck", name="tip")
+    return [ModalContact(s.mode_shape, KANI, 0.5, "stuck", substeps=4), c2]
+
+
+@pytest.mark.parametrize("case,freq,nper", [("stuck", 1.35, 128), ("aniso stuck", 1.3, 512),
+                                            ("two stuck contacts", 1.1, 512)])
+def test_stuck_is_the_discrete_closed_form(sys1, case, freq, nper):
+    """Stuck contacts make the scheme linear: its periodic state is the closed form of the
+    recursion (:func:`discrete_stuck_response`, exact, not O(h^2) from the continuous
+    response).  Run until periodic to 1e-12: the fundamental of the last period (and every
+    node of it) agrees to 1e-8 relative (measured ~1e-10; the residual criterion leaves ~tol /
+    (1 - rho)), the force is ``k u`` exactly at every node.  One contact
+    (``time_integrate``, isotropic and anisotropic ``k``) and two contacts
+    (``time_integrate_contacts``)."""
+    if case == "two stuck contacts":
+        cts = _two_stuck_contacts(sys1)
+        r = time_integrate_contacts(sys1, cts, freq, steps_per_period=nper, tol=1e-12)
+        Phi = np.column_stack([c.mode_shape for c in cts])
+        K = np.zeros((4, 4))
+        K[:2, :2], K[2:, 2:] = KANI, cts[1].k
+        u, f = r.u, r.f.reshape(nper, 4)
+    else:
+        k = KANI if case == "aniso stuck" else sys1.contact_stiffness
+        r = time_integrate(sys1, STUCK if case == "stuck" else ContactSpec(KANI, 0.5, math.inf), freq,
+                           steps_per_period=nper, tol=1e-12)
+        Phi, K = sys1.mode_shape, k
+        u, f = np.column_stack([r.x, r.y]), r.f
+    assert r.success
+    U = discrete_stuck_response(sys1, Phi, K, freq, nper)
+    assert r.X == pytest.approx(U[0], rel=1e-8)
+    assert r.Y == pytest.approx(U[1], rel=1e-8)
+    w = 2 * np.pi * freq
+    np.testing.assert_allclose(u, np.real(U[None, :] * np.exp(1j * w * r.t)[:, None]), rtol=0,
+                               atol=1e-8 * np.abs(U).max())
+    np.testing.assert_allclose(f, u @ K, rtol=0, atol=1e-12 * np.abs(f).max())
+
+
+@pytest.mark.parametrize("contact,freq,nper", [(0.5, 1.1, 256), (ContactSpec(KANI, 0.5, 5.0), 1.3, 512)])
+def test_fixed_periods_continue_exactly(sys1, contact, freq, nper):
+    """The state is complete: 15 periods, then 15 more from its state, are the 30 periods of one
+    run bit for bit (the state, the last period's trajectory, force, slip and energies), in
+    gross slip and with an anisotropic k (return mapping)."""
+    kw = dict(steps_per_period=nper, min_periods=15, max_periods=15)
+    a = time_integrate(sys1, contact, freq, **kw)
+    b = time_integrate(sys1, contact, freq, initial=a, **kw)
+    c = time_integrate(sys1, contact, freq, steps_per_period=nper, min_periods=30, max_periods=30)
+    for name in ("state", "q", "x", "y", "f"):
+        np.testing.assert_array_equal(getattr(b, name), getattr(c, name), err_msg=name)
+    assert (b.energy_per_cycle, b.work_in, b.energy_damping) == (c.energy_per_cycle, c.work_in, c.energy_damping)
+    assert b.slip[-1] == c.slip[-1] and b.X == c.X
+
+
+def test_start_from_harmonic_balance(sys1):
+    """From the single-term harmonic balance point the integration reaches the periodic state
+    from rest (stick-slip attracts: the state does not depend on the start) to its tolerance,
+    in fewer periods."""
+    from oscillator import hb_point
+
+    kw = dict(steps_per_period=400, tol=1e-8)
+    r_hb = time_integrate(sys1, 20.0, 1.5, initial=hb_point(sys1, 20.0, 1.5), **kw)
+    r0 = time_integrate(sys1, 20.0, 1.5, **kw)
+    assert r_hb.success and r0.success and r_hb.cycles < r0.cycles
+    assert r_hb.X == pytest.approx(r0.X, rel=1e-6)
+    np.testing.assert_allclose(r_hb.state, r0.state, rtol=0, atol=1e-6 * np.abs(r0.state).max())
