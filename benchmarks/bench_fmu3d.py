@@ -21,26 +21,13 @@ which also keeps the pythonfmu build it was made from).
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import statistics
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 import smoke
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def _harness():
-    spec = importlib.util.spec_from_file_location("frictionfmu_native_harness",
-                                                  ROOT / "fmu_src" / "native" / "harness.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 def _run(H, path, three: bool, steps: int) -> float:
@@ -80,7 +67,7 @@ def main(argv=None) -> int:
     p.add_argument("--steps", type=int, default=4000)
     smoke.tiny(p, repeat=1, steps=50)
     args = p.parse_args(argv)
-    H = _harness()
+    H = smoke.native_harness()
     nat = H.native_build()
     cases = [("native 2D", nat["contact"], False), ("native 3D", nat["contact3d"], True),
              ("pythonfmu 2D", nat["pythonfmu_contact"], False), ("pythonfmu 3D", nat["pythonfmu_contact3d"], True)]

@@ -48,17 +48,6 @@ import smoke
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-def _native():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("frictionfmu_native_harness",
-                                                  ROOT / "fmu_src" / "native" / "harness.py")
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = mod
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def memory(args, tmp: Path) -> None:
     from fmu_src import builder
     from fmu_src.cycles import run_cycles
@@ -67,7 +56,7 @@ def memory(args, tmp: Path) -> None:
     py = cached_build() if smoke.enabled() else builder.build_pythonfmu(tmp / "pythonfmu")
     fmus = {"pythonfmu contact": py["contact"], "pythonfmu oscillator": py["oscillator"]}
     try:
-        nat = _native().native_build()
+        nat = smoke.native_harness().native_build()
         fmus.update({"native contact": nat["contact"], "native oscillator": nat["oscillator"]})
     except Exception as exc:  # no ziglang
         print(f"(native FMUs not built: {exc})")
@@ -83,7 +72,7 @@ def valgrind(args, tmp: Path) -> None:
     if not vg or args.valgrind <= 0:
         print("2. valgrind: skipped")
         return
-    h = _native()
+    h = smoke.native_harness()
     nat = h.native_build()
     exe = h.compile_host(tmp)
     print(f"2. valgrind --leak-check=full, C host `cycles` x {args.valgrind}")

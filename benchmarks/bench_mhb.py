@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import platform
 import time
 
 import numpy as np
@@ -31,24 +30,13 @@ import smoke
 from oscillator.model.examples import example_path
 
 
-def _cpu() -> str:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
 def bench_speed(H: int, S: int, repeat: int, loads, step: float) -> None:
     import oscillator as o
 
     s = o.ModalSystem.yang_menq()
     f = o.frequency_grid(0.8, 1.7, step)
     print(f"MHB sweep: Table 1, one contact, H = {H}, S = {S}, {f.size} frequencies, "
-          f"one core ({_cpu()}, {os.cpu_count()} logical CPUs)")
+          f"one core ({smoke.cpu_name()}, {os.cpu_count()} logical CPUs)")
     t = time.perf_counter()
     o.multi_harmonic_balance(s, 2.0, f[:40], harmonics=H, samples=S)  # JIT / cache load
     print(f"  warm-up (40 frequencies)  {time.perf_counter() - t:8.3f} s")

@@ -24,17 +24,6 @@ import numpy as np
 import smoke
 
 
-def _cpu() -> str:
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
-
-
 def bench_sweep(provider: str, repeat: int, step: float) -> None:
     import oscillator as o
 
@@ -65,7 +54,7 @@ def bench_timeint(nsteps: int) -> None:
     from oscillator.timeint._kernels import timeint_steps
 
     s = o.ModalSystem.yang_menq()
-    print(f"Time integration, one core ({_cpu()}):")
+    print(f"Time integration, one core ({smoke.cpu_name()}):")
     for load, freq, label in [(5.0, 1.3, "stick-slip"), (0.5, 1.1, "gross slip"),
                               ("stuck", 1.35, "stuck")]:
         spec = s.contact(load)

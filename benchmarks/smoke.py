@@ -9,14 +9,22 @@ become the defaults, and options given on the command line still win.
 Usage::
 
     FRICTIONFMU_BENCH_SMOKE=1 PYTHONPATH=. python benchmarks/bench_contact.py
+
+Also the two helpers several scripts share: :func:`cpu_name` (the machine, for the printed
+figures) and :func:`native_harness` (the native FMUs' build and load harness).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
+import platform
+import sys
+from pathlib import Path
+from types import ModuleType
 
-__all__ = ["ENV", "enabled", "tiny"]
+__all__ = ["ENV", "cpu_name", "enabled", "native_harness", "tiny"]
 
 #: The environment variable that switches the smoke mode on (any value but "" and "0").
 ENV = "FRICTIONFMU_BENCH_SMOKE"
@@ -36,3 +44,25 @@ def tiny(parser: argparse.ArgumentParser, **defaults) -> argparse.ArgumentParser
             raise ValueError(f"smoke defaults for options the parser does not have: {sorted(unknown)}")
         parser.set_defaults(**defaults)
     return parser
+
+
+def cpu_name() -> str:
+    """The CPU's model name (``/proc/cpuinfo``; else ``platform.processor()``)."""
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def native_harness() -> ModuleType:
+    """``fmu_src/native/harness.py`` loaded as a module (builds and loads the native FMUs)."""
+    path = Path(__file__).resolve().parents[1] / "fmu_src" / "native" / "harness.py"
+    spec = importlib.util.spec_from_file_location("frictionfmu_native_harness", path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = mod
+    spec.loader.exec_module(mod)
+    return mod

@@ -142,7 +142,7 @@ def test_parallel_switch(case, monkeypatch, spy, threads):
         for a, b in zip(ref, out):
             np.testing.assert_array_equal(a, b)
     one = A.AFT(cs[:1], H, S, parallel=True)
-    one(U[:1])
+    one(_motion(cs[:1]))
     assert spy == ["2d"]
     for bad in (1, "yes", 0.0):
         with pytest.raises(FrictionInputError, match="`parallel` must be None, True or False"):
