@@ -172,9 +172,10 @@ def _two_stuck_contacts(s):
 def test_stuck_is_the_discrete_closed_form(sys1, case, freq, nper):
     """Stuck contacts make the scheme linear: its periodic state is the closed form of the
     recursion (:func:`discrete_stuck_response`, exact, not O(h^2) from the continuous
-    response).  Run until periodic to 1e-12: the fundamental of the last period (and every
-    node of it) agrees to 1e-8 relative (measured ~1e-10; the residual criterion leaves ~tol /
-    (1 - rho)), the force is ``k u`` exactly at every node.  One contact
+    response, which is 7e-3 away at 128 steps).  Run until periodic to 1e-12: the fundamental
+    of the last period (and every node of it) agrees to 1e-8 relative (measured 5e-13 .. 2e-11;
+    the residual criterion leaves about tol / (1 - rho)), the force is ``k u`` at every node
+    to 1e-12 of its size (measured <= 1e-14: the stick update accumulates ``k du``).  One contact
     (``time_integrate``, isotropic and anisotropic ``k``) and two contacts
     (``time_integrate_contacts``)."""
     if case == "two stuck contacts":
