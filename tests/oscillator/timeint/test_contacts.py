@@ -64,8 +64,9 @@ def test_contact_law_at_every_node(sys1, name):
 
 def test_start_from_mhb_reaches_the_state_from_rest(sys1):
     """From the multi-harmonic balance point (H = 5, S = 128) the integration reaches the periodic
-    state it reaches from rest (anisotropic k, 4 substeps), to its tolerance (1e-9: the states
-    agree to ~1e-7 of their size), in fewer periods."""
+    state it reaches from rest (anisotropic k, 4 substeps), in fewer periods: to 1e-6 of its size
+    (measured 1.5e-9 at the periodicity tolerance 1e-9; the contact slips, so the state does
+    not depend on the start)."""
     ct = _cases(sys1)["two contacts"][0][0]
     p = mhb_point(sys1, ct, 1.3, harmonics=5, samples=128)
     r_p = time_integrate_contacts(sys1, ct, 1.3, steps_per_period=512, initial=p)

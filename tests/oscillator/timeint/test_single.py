@@ -217,14 +217,15 @@ def test_fixed_periods_continue_exactly(sys1, contact, freq, nper):
 
 
 def test_start_from_harmonic_balance(sys1):
-    """From the single-term harmonic balance point the integration reaches the periodic state
-    from rest (stick-slip attracts: the state does not depend on the start) to its tolerance,
-    in fewer periods."""
+    """From the single-term harmonic balance point the integration reaches the periodic motion
+    it reaches from rest, in fewer periods: the fundamentals agree to 1e-6 (measured 3e-9 at the
+    periodicity tolerance 1e-9).  (The whole state is not compared: a stuck contact keeps the
+    offset of its force from the start, measured 7e-7 of the state's size.)"""
     from oscillator import hb_point
 
-    kw = dict(steps_per_period=400, tol=1e-8)
+    kw = dict(steps_per_period=400, tol=1e-9)
     r_hb = time_integrate(sys1, 20.0, 1.5, initial=hb_point(sys1, 20.0, 1.5), **kw)
     r0 = time_integrate(sys1, 20.0, 1.5, **kw)
     assert r_hb.success and r0.success and r_hb.cycles < r0.cycles
     assert r_hb.X == pytest.approx(r0.X, rel=1e-6)
-    np.testing.assert_allclose(r_hb.state, r0.state, rtol=0, atol=1e-6 * np.abs(r0.state).max())
+    assert r_hb.Y == pytest.approx(r0.Y, rel=1e-6)
