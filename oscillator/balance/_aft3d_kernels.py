@@ -15,22 +15,26 @@ Force coefficients per contact, ``(3, M)``: ``f_x, f_y`` and ``n - n0`` (the
 structure is in equilibrium under the preload at ``u = 0``: a static force
 balances ``n0``); Jacobian ``(3M, 3M)`` with respect to the coefficients of
 ``(u_x, u_y, u_z)``.  A 3D contact's parameters in the AFT cycle are
-``p = (k, mu, kn, N)`` (``N`` (S,) the unclipped normal load at the samples).
+``p = (ISO3, 1, k, mu, kn)`` and ``a0 = a1 = a2 = a3 = N`` (S,), the unclipped normal load at the
+samples.
 """
 
 from __future__ import annotations
 
 from contact._jit import inline_kernel, kernel
 
-__all__ = ["chain3", "normal3", "slip_max3", "start3"]
+__all__ = ["ISO3", "chain3", "normal3", "slip_max3", "start3"]
+
+#: The kind of a 3D contact (``kn``, ``n0``; isotropic ``k``, exact law) among the 2D kinds
+#: ``FREE, STUCK, ISO, ANISO`` of ``contact._law_jac_kernels`` (``oscillator.balance.aft.AFT.kind``).
+ISO3 = 4
 
 
 @kernel
-def start3(p, ux, uy, T, U0x, U0y, want_jac, D):
+def start3(k, ux, uy, T, U0x, U0y, want_jac, D):
     """The mean-free start ``s0 = k (u[S-1] - u_mean)`` and, with ``want_jac``, ``D = ds0/dp`` (2, 3M)."""
     S = ux.shape[0]
     M = T.shape[1]
-    k = p[0]
     sx = k * (ux[S - 1] - U0x)
     sy = k * (uy[S - 1] - U0y)
     if want_jac:
@@ -45,9 +49,8 @@ def start3(p, ux, uy, T, U0x, U0y, want_jac, D):
 
 
 @kernel
-def slip_max3(p):
+def slip_max3(mu, N):
     """``max_j mu N_j``: the force scale of the periodicity residual [N]."""
-    mu, N = p[1], p[3]
     Fmax = 0.0
     for j in range(N.shape[0]):
         Fmax = max(Fmax, mu * N[j])
@@ -55,11 +58,10 @@ def slip_max3(p):
 
 
 @inline_kernel
-def chain3(p, j, jm, T, J, Dc):
+def chain3(kn, j, jm, T, J, Dc):
     """``Dc`` (2, 3M) in/out: ``d f / d p`` through segment ``jm -> j`` with its Jacobian ``J`` (2, 6)
     (``du_x, du_y`` from the synthesis, ``N_a, N_b`` from ``u_z``)."""
     M = T.shape[1]
-    kn = p[2]
     for q in range(M):
         dt = T[j, q] - T[jm, q]
         za = kn * T[jm, q]

@@ -18,19 +18,21 @@ exact Jacobian with respect to the displacement coefficients
 steady state is documented in ``docs/mhb.md``.
 
 One AFT cycle for any contact dimension: :func:`_cycle`, :func:`_steady` and
-:func:`_final_pass` are written once and compiled per variant, chosen by the
-contact's parameters ``p`` when the caller is compiled (:func:`_variant`): a
-2D contact's ``p = (kind, kpar, substeps, Fs, Fm, Lam)`` (6 fields; the pieces
-below), a 3D contact's ``p = (k, mu, kn, N)`` (4 fields;
-:mod:`oscillator.balance._aft3d_kernels`).  Only the segment update, the
+:func:`_final_pass` are written once for the contact's scalars ``p = (kind,
+substeps, k, mu, kn)`` and arrays ``a0 .. a3``: a 2D contact's ``(kind,
+substeps, 0, 0, 0)`` with ``kpar[c], Fs[c], Fm[c], Lam[c]`` (the pieces below),
+a 3D contact's ``(ISO3, 1, k, mu, kn)`` with its normal load ``N`` four times
+(:mod:`oscillator.balance._aft3d_kernels`).  Only the segment update, the
 chain of ``d f / d p`` through a segment, the mean-free start and the force
-scale differ.  (A closure over the variant's kernels would be the other way to
-compile per variant, but Numba's on-disk cache misses a closure that captures
-a kernel in every new process: measured, numba 0.61.)  Likewise
-:func:`aft_eval` and :func:`aft_eval_parallel` take the contacts' parameters
-``par`` of either dimension and run the one-contact kernel
-(:func:`_aft_contact`, :func:`_aft3d_contact`) in one thread or over Numba's
-threads (``prange``), with bit for bit the same results.
+scale differ, by a branch on ``kind`` (predicted: one kind per contact).
+Measured (numba 0.61) against the alternatives: a closure over the variant's
+kernels misses Numba's on-disk cache in every new process, and a variant chosen
+at compile time by ``numba.extending.overload`` made the per-sample loop of a
+2D contact 20-25 % slower.  :func:`aft_eval` and :func:`aft_eval_parallel` take
+the contacts' parameters ``par`` of either dimension (:func:`_variant`, per
+contact) and run the one-contact kernel (:func:`_aft_contact`,
+:func:`_aft3d_contact`) in one thread or over Numba's threads (``prange``), with
+bit for bit the same results.
 """
 
 from __future__ import annotations
@@ -45,19 +47,19 @@ from contact._jit import inline_kernel, kernel, parallel_kernel, prange
 from contact._law3d_jac_kernels import seg3d_iso_d
 from contact._law_jac_kernels import FREE, STUCK, seg_sample
 
-from ._aft3d_kernels import chain3, normal3, slip_max3, start3
+from ._aft3d_kernels import ISO3, chain3, normal3, slip_max3, start3
 
 
-def _variant(two, three, inline=False):
-    """A function, callable from a kernel, that runs ``two(p, ...)`` for the parameters ``p`` of a
-    2D contact (6 fields) and ``three(p, ...)`` for those of a 3D one (4 fields), chosen when the
-    calling kernel is compiled (no cost at run time).  ``two`` and ``three`` are kernels with the
-    same arguments; their Python functions are compiled for the caller (``inline``: inlined)."""
+def _variant(two, three):
+    """A function, callable from a kernel, that runs ``two(par, ...)`` for the parameters ``par`` of
+    2D contacts (6 arrays) and ``three(par, ...)`` for those of 3D ones (4 arrays), chosen when the
+    calling kernel is compiled.  ``two`` and ``three`` are kernels with the same arguments; their
+    Python functions are compiled for the caller."""
     @functools.wraps(two.py_func)
     def call(*args):
         raise NotImplementedError("a kernel helper: call it from a kernel")
 
-    @overload(call, inline="always" if inline else "never", jit_options={"error_model": "numpy"})
+    @overload(call, jit_options={"error_model": "numpy"})
     @functools.wraps(two.py_func)
     def _compile(*args):
         return (two if len(args[0]) == 6 else three).py_func
@@ -65,27 +67,12 @@ def _variant(two, three, inline=False):
 
 
 # --------------------------------------------------------------------------
-# the pieces of a 2D contact, p = (kind, kpar, substeps, Fs, Fm, Lam)
+# the pieces of a 2D contact (its arrays: kp = kpar[c], Fs[c], Fm[c], Lam[c])
 # --------------------------------------------------------------------------
 
 
 @inline_kernel
-def _seg2(p, j, jm, fx, fy, dux, duy, J, Jt):
-    """Segment ``j`` (from sample ``jm``): ``seg_sample`` with the slip limits ``Fs[j], Fm[j]`` and the
-    re-contact fraction ``Lam[j]``; ``J`` (2, 4) out.  Returns ``(fx, fy, code)`` (1 slip, 2 separated)."""
-    kd, kp, sub, Fs, Fm, Lam = p
-    return seg_sample(kd, kp, sub, fx, fy, dux, duy, Fs[j], Fm[j], Lam[j], J, Jt)
-
-
-@inline_kernel
-def _seg3(p, j, jm, fx, fy, dux, duy, J, Jt):
-    """Segment ``j`` of a 3D contact: ``seg3d_iso_d`` with ``N`` linear from ``N[jm]`` to ``N[j]``;
-    ``J`` (2, 6) out.  Returns ``(fx, fy, phase)`` (``SLIP = 1``, ``OPEN = 2``)."""
-    return seg3d_iso_d(fx, fy, dux, duy, p[0], p[1], p[3][jm], p[3][j], J)
-
-
-@inline_kernel
-def _chain2(p, j, jm, T, J, Dc):
+def _chain2(j, jm, T, J, Dc):
     """``Dc`` (2, 2M) in/out: ``d f / d p`` through segment ``jm -> j`` with its Jacobian ``J`` (2, 4)."""
     M = T.shape[1]
     for q in range(M):
@@ -101,11 +88,10 @@ def _chain2(p, j, jm, T, J, Dc):
 
 
 @kernel
-def _start2(p, ux, uy, T, U0x, U0y, want_jac, D):
+def _start2(kp, ux, uy, T, U0x, U0y, want_jac, D):
     """The mean-free start ``s0 = K (u[S-1] - u_mean)`` and, with ``want_jac``, ``D = ds0/dp`` (2, 2M)."""
     S = ux.shape[0]
     M = T.shape[1]
-    kp = p[1]
     kxx = kp[1]
     kxy = kp[2]
     kyy = kp[3]
@@ -124,20 +110,13 @@ def _start2(p, ux, uy, T, U0x, U0y, want_jac, D):
 
 
 @kernel
-def _slip_max2(p):
+def _slip_max2(Fs):
     """``max_j Fs[j]``: the force scale of the periodicity residual [N]."""
-    Fs = p[3]
     Fmax = 0.0
     for j in range(Fs.shape[0]):
         if Fs[j] > Fmax:
             Fmax = Fs[j]
     return Fmax
-
-
-_seg = _variant(_seg2, _seg3, inline=True)
-_chain = _variant(_chain2, chain3, inline=True)
-_start = _variant(_start2, start3)
-_slip_max = _variant(_slip_max2, slip_max3)
 
 
 # --------------------------------------------------------------------------
@@ -146,19 +125,23 @@ _slip_max = _variant(_slip_max2, slip_max3)
 
 
 @kernel
-def _cycle(p, ux, uy, T, W, sx, sy, chain, project, implicit, Dc, Phi, J, Jt, fhat, dF, G2, fout):
+def _cycle(p, a0, a1, a2, a3, ux, uy, T, W, sx, sy, chain, project, implicit, Dc, Phi, J, Jt, fhat, dF, G2,
+           fout):
     """One period from the tangential force ``s`` before sample 0 (= the force at sample S-1).
 
-    Segment ``j`` runs from ``u[j-1]`` to ``u[j]`` (``u[-1] = u[S-1]``).  ``Phi`` (2, 2) out:
-    ``d s_end / d s``.  ``chain``: ``Dc`` (2, dM) in/out, ``d f / d p`` carried through the
-    samples (``p`` the displacement coefficients, ``du_j / dp = T[j] - T[j-1]``).  ``project``:
-    add ``W[j, m] f_j`` to ``fhat[0:2]`` and store ``fout[:, 0:2]``; with ``chain`` also ``W Dc``
-    to ``dF[0:2M]`` and, ``implicit``, ``W Phi_j`` to ``G2`` (2M, 2) (``Phi_j = d f_j / d s``).
-    Returns ``(sx_end, sy_end, n_slip, n_sep)``.
+    Segment ``j`` runs from ``u[j-1]`` to ``u[j]`` (``u[-1] = u[S-1]``): ``seg_sample`` for a 2D
+    contact (slip limits ``Fs[j], Fm[j]``, re-contact fraction ``Lam[j]``; ``J`` (2, 4)),
+    ``seg3d_iso_d`` for a 3D one (``N`` linear from ``N[j-1]`` to ``N[j]``; ``J`` (2, 6)).
+    ``Phi`` (2, 2) out: ``d s_end / d s``.  ``chain``: ``Dc`` (2, dM) in/out, ``d f / d p``
+    carried through the samples (``p`` the displacement coefficients, ``du_j / dp = T[j] - T[j-1]``).
+    ``project``: add ``W[j, m] f_j`` to ``fhat[0:2]`` and store ``fout[:, 0:2]``; with ``chain``
+    also ``W Dc`` to ``dF[0:2M]`` and, ``implicit``, ``W Phi_j`` to ``G2`` (2M, 2)
+    (``Phi_j = d f_j / d s``).  Returns ``(sx_end, sy_end, n_slip, n_sep)``.
     """
     S = ux.shape[0]
     M = T.shape[1]
     Q = Dc.shape[1]
+    three = p[0] == ISO3
     p00, p01, p10, p11 = 1.0, 0.0, 0.0, 1.0
     nsl = 0
     nsep = 0
@@ -166,7 +149,11 @@ def _cycle(p, ux, uy, T, W, sx, sy, chain, project, implicit, Dc, Phi, J, Jt, fh
     fy = sy
     for j in range(S):
         jm = j - 1 if j > 0 else S - 1
-        fx, fy, code = _seg(p, j, jm, fx, fy, ux[j] - ux[jm], uy[j] - uy[jm], J, Jt)
+        if three:
+            fx, fy, code = seg3d_iso_d(fx, fy, ux[j] - ux[jm], uy[j] - uy[jm], p[2], p[3], a0[jm], a0[j], J)
+        else:
+            fx, fy, code = seg_sample(p[0], a0, p[1], fx, fy, ux[j] - ux[jm], uy[j] - uy[jm], a1[j], a2[j], a3[j],
+                                      J, Jt)
         if code == 1:
             nsl += 1
         elif code == 2:
@@ -177,7 +164,10 @@ def _cycle(p, ux, uy, T, W, sx, sy, chain, project, implicit, Dc, Phi, J, Jt, fh
         n11 = J[1, 0] * p01 + J[1, 1] * p11
         p00, p01, p10, p11 = n00, n01, n10, n11
         if chain:
-            _chain(p, j, jm, T, J, Dc)
+            if three:
+                chain3(p[4], j, jm, T, J, Dc)
+            else:
+                _chain2(j, jm, T, J, Dc)
         if project:
             fout[j, 0] = fx
             fout[j, 1] = fy
@@ -203,7 +193,7 @@ def _cycle(p, ux, uy, T, W, sx, sy, chain, project, implicit, Dc, Phi, J, Jt, fh
 
 
 @kernel
-def _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, info):
+def _steady(p, a0, a1, a2, a3, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, info):
     """Periodic steady state of the contact for the periodic input ``u``.
 
     Start (the documented convention): the mean-free state, ``s0 = K (u[S-1] - u_mean)``
@@ -224,8 +214,12 @@ def _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, info):
     """
     M = T.shape[1]
     Q = D.shape[1]
-    sx, sy = _start(p, ux, uy, T, U0x, U0y, want_jac, D)
-    Fmax = _slip_max(p)
+    if p[0] == ISO3:
+        sx, sy = start3(p[2], ux, uy, T, U0x, U0y, want_jac, D)
+        Fmax = slip_max3(p[3], a0)
+    else:
+        sx, sy = _start2(a0, ux, uy, T, U0x, U0y, want_jac, D)
+        Fmax = _slip_max2(a1)
     Phi = np.empty((2, 2))
     J = np.empty((2, 2 * (Q // M)))
     Jt = np.empty((2, 2 * (Q // M)))
@@ -244,7 +238,8 @@ def _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, info):
     while cyc < max_cycles:
         if plain:
             Dn[:, :] = D
-        ex, ey, nsl, nsep = _cycle(p, ux, uy, T, W, sx, sy, plain, False, False, Dn, Phi, J, Jt, E, E, E, E)
+        ex, ey, nsl, nsep = _cycle(p, a0, a1, a2, a3, ux, uy, T, W, sx, sy, plain, False, False, Dn, Phi, J, Jt,
+                                   E, E, E, E)
         cyc += 1
         if nsl == 0 and nsep == 0:
             # stick throughout: s is periodic
@@ -298,7 +293,8 @@ def _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, info):
 
 
 @kernel
-def _final_pass(p, ux, uy, T, W, sx, sy, D, slipping, want_jac, fhat, dF, fout, Dc, G2, Phi, J, Jt):
+def _final_pass(p, a0, a1, a2, a3, ux, uy, T, W, sx, sy, D, slipping, want_jac, fhat, dF, fout, Dc, G2, Phi, J,
+                Jt):
     """The periodic cycle from ``s`` with the Fourier projection and its Jacobian (added to).
 
     ``fhat`` (d, M): ``fhat[a, m] += sum_j W[j, m] f_j[a]`` (``a = 0, 1``).
@@ -322,8 +318,8 @@ def _final_pass(p, ux, uy, T, W, sx, sy, D, slipping, want_jac, fhat, dF, fout, 
             G2[:, :] = 0.0
         else:
             Dc[:, :] = D
-    ex, ey, nsl, nsep = _cycle(p, ux, uy, T, W, sx, sy, want_jac, True, implicit, Dc, Phi, J, Jt, fhat, dF, G2,
-                               fout)
+    ex, ey, nsl, nsep = _cycle(p, a0, a1, a2, a3, ux, uy, T, W, sx, sy, want_jac, True, implicit, Dc, Phi, J, Jt,
+                               fhat, dF, G2, fout)
     if implicit:
         a00 = 1.0 - Phi[0, 0]
         a01 = -Phi[0, 1]
@@ -340,14 +336,14 @@ def _final_pass(p, ux, uy, T, W, sx, sy, D, slipping, want_jac, fhat, dF, fout, 
 
 
 @kernel
-def _periodic(p, ux, uy, U0x, U0y, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, D, Dc, G2, Phi, J, Jt,
-              inf5):
+def _periodic(p, a0, a1, a2, a3, ux, uy, U0x, U0y, T, W, tol, max_cycles, want_jac, fhat, dF, fout, info, D, Dc,
+              G2, Phi, J, Jt, inf5):
     """The periodic tangential force of one contact for the samples ``ux, uy`` (mean ``U0x, U0y``):
     :func:`_steady`, then :func:`_final_pass` adding to ``fhat`` (d, M) and ``dF`` (dM, dM), writing
     ``fout`` (S, d) (columns 0, 1) and ``info`` (8,) (see :func:`aft_eval`).  The rest: scratch."""
-    sx, sy = _steady(p, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, inf5)
-    nsl, nsep, mis = _final_pass(p, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat, dF, fout, Dc, G2, Phi,
-                                 J, Jt)
+    sx, sy = _steady(p, a0, a1, a2, a3, ux, uy, T, W, U0x, U0y, tol, max_cycles, want_jac, D, inf5)
+    nsl, nsep, mis = _final_pass(p, a0, a1, a2, a3, ux, uy, T, W, sx, sy, D, inf5[2] > 0.5, want_jac, fhat, dF,
+                                 fout, Dc, G2, Phi, J, Jt)
     for i in range(5):
         info[i] = inf5[i]
     info[5] = nsl
@@ -422,9 +418,8 @@ def _aft_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, inf
     fhat[c, :, :] = 0.0
     if want_jac:
         dF[c, :, :] = 0.0
-    p = (kd, kp, substeps[c], Fs[c], Fm[c], Lam[c])
-    _periodic(p, ux, uy, U[c, 0, 0], U[c, 1, 0], T, W, tol, max_cycles, want_jac, fhat[c], dF[c], fout[c], info[c],
-              D, Dc, G2, Phi, J, Jt, inf5)
+    _periodic((kd, substeps[c], 0.0, 0.0, 0.0), kp, Fs[c], Fm[c], Lam[c], ux, uy, U[c, 0, 0], U[c, 1, 0], T, W, tol, max_cycles,
+              want_jac, fhat[c], dF[c], fout[c], info[c], D, Dc, G2, Phi, J, Jt, inf5)
 
 
 @kernel
@@ -450,9 +445,8 @@ def _aft3d_contact(par, c, U, T, W, tol, max_cycles, want_jac, fhat, dF, fout, i
         fout[c, :, 0:2] = 0.0
         info[c, 1] = 1.0
         return
-    p = (k[c], mu[c], kn[c], N)
-    _periodic(p, ux, uy, U[c, 0, 0], U[c, 1, 0], T, W, tol, max_cycles, want_jac, fhat[c], dF[c], fout[c], info[c],
-              D, Dc, G2, Phi, J, Jt, inf5)
+    _periodic((ISO3, 1, k[c], mu[c], kn[c]), N, N, N, N, ux, uy, U[c, 0, 0], U[c, 1, 0], T, W, tol, max_cycles, want_jac,
+              fhat[c], dF[c], fout[c], info[c], D, Dc, G2, Phi, J, Jt, inf5)
 
 
 @kernel

@@ -62,12 +62,11 @@ from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK, slip_limits
 from contact.validation import FrictionInputError, check_int
 
 from ..model.contacts import ModalContact, kernel_stiffness
+from ._aft3d_kernels import ISO3
 from ._aft_kernels import aft_eval, aft_eval_parallel
 
 __all__ = ["AFT", "ISO3", "PARALLEL_MIN_SAMPLES", "aft_forces", "pack_harmonics", "unpack_harmonics"]
 
-#: The kind of a 3D contact (``kn``, ``n0``; isotropic ``k``, exact law) in :attr:`AFT.kind`.
-ISO3 = 4
 
 #: Work (contacts x samples per period, of one kind group: 2D or 3D contacts) from which an
 #: evaluation of 2 contacts or more shares them among Numba's threads: 8 contacts at S = 256,
