@@ -71,6 +71,15 @@ def hb_axes(x):
     return a, b
 
 
+@inline_kernel
+def _add_outer(out, o, kc, px, py, z):
+    """``out[o:o + 4] += kc (px px, px py, py px, py py) z``: one mode's term of ``K`` (or ``dK``)."""
+    out[o] += kc * px * px * z
+    out[o + 1] += kc * px * py * z
+    out[o + 2] += kc * py * px * z
+    out[o + 3] += kc * py * py * z
+
+
 @kernel
 def hb_linear(omega, mass, wr, zeta, phx, phy, qre, qim, kc, us, out):
     """Linear terms of the condensed harmonic balance at ``omega`` [rad/s].
@@ -90,14 +99,8 @@ def hb_linear(omega, mass, wr, zeta, phx, phy, qre, qim, kc, us, out):
         px = phx[r]
         py = phy[r]
         Q = complex(qre[r], qim[r])
-        out[0] += kc * px * px * H
-        out[1] += kc * px * py * H
-        out[2] += kc * py * px * H
-        out[3] += kc * py * py * H
-        out[4] += kc * px * px * dH
-        out[5] += kc * px * py * dH
-        out[6] += kc * py * px * dH
-        out[7] += kc * py * py * dH
+        _add_outer(out, 0, kc, px, py, H)
+        _add_outer(out, 4, kc, px, py, dH)
         out[8] += us * px * H * Q
         out[9] += us * py * H * Q
         out[10] += us * px * dH * Q
