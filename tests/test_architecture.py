@@ -54,8 +54,6 @@ def test_no_transitional_shims(tree):
 #: Private names the scripts still use, each waiting for a public way in a file of another
 #: issue-22 helper (named in the report to the integrator); the entry goes when the use does.
 PENDING_PRIVATE = {
-    # oscillator/balance/aft.py: a public serial/parallel switch (the AFT helper adds it)
-    ("benchmarks.bench_aft_threads", "_run"),
     # contact/ellipse.py: the exact solver at any a (the reference of the large-a asymptotics)
     ("benchmarks.bench_limits", "_solve"), ("benchmarks.bench_limits", "_df_from"),
 }
