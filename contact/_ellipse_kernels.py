@@ -37,8 +37,8 @@ def _ell_rhs(a, b, C, S, fx, fy):
 
 
 @inline_kernel
-def _ell_rk4(a, b, th, h, fx, fy, q):
-    """One RK4 step of the slip ODE from ``th`` (q: 5 quadratures, in/out)."""
+def rk4_phases(th, h):
+    """``(cos, sin)`` of ``th``, ``th + h/2``, ``th + h`` (the RK4 stages; the later two by rotation)."""
     C0 = math.cos(th)
     S0 = math.sin(th)
     ch = math.cos(0.5 * h)
@@ -47,6 +47,23 @@ def _ell_rk4(a, b, th, h, fx, fy, q):
     S1 = S0 * ch + C0 * sh
     C2 = C1 * ch - S1 * sh
     S2 = S1 * ch + C1 * sh
+    return C0, S0, C1, S1, C2, S2
+
+
+@inline_kernel
+def rk4_quadratures(q, w, r1, r2, r3, r4):
+    """Add the RK4 weights ``w (r1 + 2 (r2 + r3) + r4)`` of the 5 quadratures to ``q``."""
+    q[0] += w * (r1[0] + 2.0 * (r2[0] + r3[0]) + r4[0])
+    q[1] += w * (r1[1] + 2.0 * (r2[1] + r3[1]) + r4[1])
+    q[2] += w * (r1[2] + 2.0 * (r2[2] + r3[2]) + r4[2])
+    q[3] += w * (r1[3] + 2.0 * (r2[3] + r3[3]) + r4[3])
+    q[4] += w * (r1[4] + 2.0 * (r2[4] + r3[4]) + r4[4])
+
+
+@inline_kernel
+def _ell_rk4(a, b, th, h, fx, fy, q):
+    """One RK4 step of the slip ODE from ``th`` (q: 5 quadratures, in/out)."""
+    C0, S0, C1, S1, C2, S2 = rk4_phases(th, h)
     k1x, k1y, a1, b1, c1, d1, e1 = _ell_rhs(a, b, C0, S0, fx, fy)
     k2x, k2y, a2, b2, c2, d2, e2 = _ell_rhs(a, b, C1, S1, fx + 0.5 * h * k1x, fy + 0.5 * h * k1y)
     k3x, k3y, a3, b3, c3, d3, e3 = _ell_rhs(a, b, C1, S1, fx + 0.5 * h * k2x, fy + 0.5 * h * k2y)
@@ -55,11 +72,8 @@ def _ell_rk4(a, b, th, h, fx, fy, q):
     nx = fx + w * (k1x + 2.0 * (k2x + k3x) + k4x)
     ny = fy + w * (k1y + 2.0 * (k2y + k3y) + k4y)
     r = 1.0 / math.sqrt(nx * nx + ny * ny)
-    q[0] += w * (a1 + 2.0 * (a2 + a3) + a4)
-    q[1] += w * (b1 + 2.0 * (b2 + b3) + b4)
-    q[2] += w * (c1 + 2.0 * (c2 + c3) + c4)
-    q[3] += w * (d1 + 2.0 * (d2 + d3) + d4)
-    q[4] += w * (e1 + 2.0 * (e2 + e3) + e4)
+    rk4_quadratures(q, w, (a1, b1, c1, d1, e1), (a2, b2, c2, d2, e2), (a3, b3, c3, d3, e3),
+                    (a4, b4, c4, d4, e4))
     return nx * r, ny * r
 
 
@@ -147,23 +161,64 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
     over the slip, c_min the minimum of c (Hermite-refined) and event 1.0 if
     the slip-to-stick transition was found.
     """
+    q = np.zeros(5)
+    c, dc = _ell_c(a, b, th0, fx, fy)
+    th, y, cmin, event = slip_loop(_cart_step, _cart_c, _cart_commit, (a, b), th0, (fx, fy), c, dc, th_max,
+                                   hmax, stop, q)
+    out[0] = th
+    out[1] = y[0]
+    out[2] = y[1]
+    for j in range(5):
+        out[3 + j] = q[j]
+    out[8] = cmin
+    out[9] = event
+
+
+@inline_kernel
+def _cart_step(p, th, h, y, q):
+    """:func:`slip_loop`'s step of :func:`ell_slip`: RK4 of the force ``y = (fx, fy)``."""
+    return _ell_rk4(p[0], p[1], th, h, y[0], y[1], q)
+
+
+@inline_kernel
+def _cart_c(p, th, y):
+    """:func:`slip_loop`'s slip rate of :func:`ell_slip`."""
+    return _ell_c(p[0], p[1], th, y[0], y[1])
+
+
+@inline_kernel
+def _cart_commit(y):
+    return y
+
+
+@inline_kernel
+def slip_loop(step, cfun, commit, p, th0, y, c, dc, th_max, hmax, stop, q):
+    """The slip-phase integration of :func:`ell_slip` and ``contact._ellipse_rel_kernels.rel_slip``.
+
+    Fixed RK4 steps of at most ``hmax`` from ``th0`` to ``th_max`` or, if ``stop``, to the
+    slip-to-stick transition where ``c`` (eq. 14) falls to zero: located by Hermite
+    interpolation (also a dip below zero inside a step, grazing slip) and landed on by a
+    partial step plus Newton corrections.  The two kernels differ only in their state ``y`` and
+    functions (compile-time constants): ``step(p, th, h, y, q)`` the candidate after a step of
+    ``h`` (``q`` (5,) quadratures, in/out), ``cfun(p, th, y1)`` ``(c, dc/dth)`` at a candidate,
+    ``commit(y1)`` the state a candidate becomes.  ``c, dc`` at the start are given.  Returns
+    ``(theta_end, y_end, c_min, event)`` (``event`` 1.0 if the transition was found).
+    """
     span = th_max - th0
     n = int(math.ceil(span / hmax))
     if n < 1:
         n = 1
     h = span / n
-    q = np.zeros(5)
     qs = np.zeros(5)
     th = th0
-    c, dc = _ell_c(a, b, th, fx, fy)
     cmin = c
     event = 0.0
     for i in range(n):
         for j in range(5):
             qs[j] = q[j]
-        nfx, nfy = _ell_rk4(a, b, th, h, fx, fy, q)
+        y1 = step(p, th, h, y, q)
         th1 = th0 + (i + 1) * h
-        c1, dc1 = _ell_c(a, b, th1, nfx, nfy)
+        c1, dc1 = cfun(p, th1, y1)
         hit = False
         tend = h
         if stop and c > 0.0:
@@ -180,8 +235,8 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
             for _ in range(3):
                 for j in range(5):
                     q[j] = qs[j]
-                gx, gy = _ell_rk4(a, b, th, tau, fx, fy, q)
-                ce, dce = _ell_c(a, b, th + tau, gx, gy)
+                ye = step(p, th, tau, y, q)
+                ce, dce = cfun(p, th + tau, ye)
                 if dce >= 0.0:
                     break
                 corr = ce / dce
@@ -190,10 +245,8 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
                     break
             for j in range(5):
                 q[j] = qs[j]
-            gx, gy = _ell_rk4(a, b, th, tau, fx, fy, q)
+            y = commit(step(p, th, tau, y, q))
             th = th + tau
-            fx = gx
-            fy = gy
             event = 1.0
             cmin = min(cmin, 0.0)
             break
@@ -202,17 +255,10 @@ def ell_slip(a, b, th0, fx, fy, th_max, hmax, stop, out):
             if pm < cmin:
                 cmin = pm
         th = th1
-        fx = nfx
-        fy = nfy
+        y = commit(y1)
         c = c1
         dc = dc1
-    out[0] = th
-    out[1] = fx
-    out[2] = fy
-    for j in range(5):
-        out[3 + j] = q[j]
-    out[8] = cmin
-    out[9] = event
+    return th, y, cmin, event
 
 
 @kernel
@@ -230,11 +276,42 @@ def ell_stick_exit(a, b, ths, fx, fy):
     dx = fx - a * math.cos(ths)
     dy = fy - b * math.sin(ths)
     A = 0.25 * (a * a - b * b)
-    Br = a * dx
-    Bi = -b * dy
     C0 = 0.5 * (a * a + b * b) + dx * dx + dy * dy - 1.0
+    best = stick_exit_roots(_stick_g, a, b, 0.0, 0.0, dx, dy, A, complex(a * dx, -b * dy), C0, ths)
+    # Validity: the force must stay in the disk during the stick phase.  Near
+    # the full-slip boundary the exit is a near-double root at dl ~ 0+ that
+    # round-off can move to 2 pi - 0, which would select the re-entry root:
+    # then g > 0 at the middle of the candidate stick phase, and the stick
+    # phase has (to round-off) zero length.
+    g, _ = _stick_g(a, b, 0.0, 0.0, dx, dy, ths + 0.5 * best)
+    if best > 1e-6 and g > 1e-12:
+        best = 0.0
+    return ths + best
+
+
+@inline_kernel
+def _stick_g(a, b, am1, bm1, dx, dy, th):
+    """``g = |u_bar + d|^2 - 1`` and ``dg/dth`` in a stick phase (``am1``, ``bm1`` unused: the
+    signature of ``stick_exit_roots``' function)."""
+    ux = a * math.cos(th) + dx
+    uy = b * math.sin(th) + dy
+    g = ux * ux + uy * uy - 1.0
+    dg = 2.0 * (-ux * a * math.sin(th) + uy * b * math.cos(th))
+    return g, dg
+
+
+@inline_kernel
+def stick_exit_roots(stick_g, a, b, am1, bm1, dx, dy, A, B, C0, ths):
+    """The first root after ``ths`` of ``A z^4 + B z^3 + C0 z^2 + conj(B) z + A = 0`` (``z = exp(i th)``,
+    ``A`` real, ``B`` complex), ``z = exp(i ths)`` a double root: the angle [rad] past ``ths``.
+
+    The double root is deflated exactly, the remaining quadratic solved by the stable formula,
+    each root polished by Newton's method on the real equation ``stick_g(a, b, am1, bm1, dx, dy,
+    th) = (g, dg/dth)`` (at most 4 steps, none above 0.1 rad): ``ell_stick_exit`` (Cartesian
+    ``g``) and ``contact._ellipse_rel_kernels.rel_stick_exit`` (``g`` from small terms) differ
+    only in ``stick_g`` and the coefficients' form.  10 when no root was found.
+    """
     z2 = complex(math.cos(ths), math.sin(ths))
-    B = complex(Br, Bi)
     # synthetic division by (z - z2) twice (the remainders, which involve the
     # coefficient conj(B), vanish at the double root and are not needed)
     q3 = complex(A, 0.0)
@@ -262,12 +339,9 @@ def ell_stick_exit(a, b, ths, fx, fy):
     for k in range(roots.shape[0]):
         z = roots[k]
         th = math.atan2(z.imag, z.real)
-        # Newton on g(th) = |u_bar + d|^2 - 1
+        # Newton on g(th)
         for _ in range(4):
-            ux = a * math.cos(th) + dx
-            uy = b * math.sin(th) + dy
-            g = ux * ux + uy * uy - 1.0
-            dg = 2.0 * (-ux * a * math.sin(th) + uy * b * math.cos(th))
+            g, dg = stick_g(a, b, am1, bm1, dx, dy, th)
             if dg == 0.0:
                 break
             st = g / dg
@@ -277,17 +351,7 @@ def ell_stick_exit(a, b, ths, fx, fy):
         dl = (th - ths) % twopi
         if dl < best:
             best = dl
-    # Validity: the force must stay in the disk during the stick phase.  Near
-    # the full-slip boundary the exit is a near-double root at dl ~ 0+ that
-    # round-off can move to 2 pi - 0, which would select the re-entry root:
-    # then g > 0 at the middle of the candidate stick phase, and the stick
-    # phase has (to round-off) zero length.
-    tm = ths + 0.5 * best
-    ux = a * math.cos(tm) + dx
-    uy = b * math.sin(tm) + dy
-    if best > 1e-6 and ux * ux + uy * uy - 1.0 > 1e-12:
-        best = 0.0
-    return ths + best
+    return best
 
 
 @kernel
@@ -307,6 +371,21 @@ def ell_stick_integrals(a, b, ths, the, dx, dy, out):
     out[1] = a * isc + dx * i_s
     out[2] = b * iss + dy * i_s
     out[3] = b * isc + dy * ic
+
+
+@inline_kernel
+def half_cycle_out(out, the, st, sl):
+    """``out[1:9]`` of a half-cycle map (:func:`ell_half_cycle`, ``contact._ellipse_rel_kernels.
+    rel_half_cycle``): the stick exit ``the``, the slip's end and the stick (``st``) plus slip
+    (``sl``, the ``ell_slip`` layout) integrals, the slip-rate integral and the event flag."""
+    out[1] = the
+    out[2] = sl[0]
+    out[3] = st[0] + sl[3]
+    out[4] = st[1] + sl[4]
+    out[5] = st[2] + sl[5]
+    out[6] = st[3] + sl[6]
+    out[7] = sl[7]
+    out[8] = sl[9]
 
 
 @kernel
@@ -343,14 +422,7 @@ def ell_half_cycle(a, b, beta, hmax, out):
     sl = np.empty(10)
     ell_slip(a, b, the, ex, ey, the + 8.0 * math.pi, hmax, True, sl)
     out[0] = math.atan2(sl[2], sl[1])
-    out[1] = the
-    out[2] = sl[0]
-    out[3] = st[0] + sl[3]
-    out[4] = st[1] + sl[4]
-    out[5] = st[2] + sl[5]
-    out[6] = st[3] + sl[6]
-    out[7] = sl[7]
-    out[8] = sl[9]
+    half_cycle_out(out, the, st, sl)
     out[9] = ex
     out[10] = ey
     out[11] = th2

@@ -29,7 +29,8 @@ import math
 
 import numpy as np
 
-from ._ellipse_kernels import ell_stick_integrals, hermite_min, hermite_root
+from ._ellipse_kernels import (ell_stick_integrals, half_cycle_out, rk4_phases, rk4_quadratures, slip_loop,
+                               stick_exit_roots)
 from ._jit import inline_kernel, kernel
 
 
@@ -82,25 +83,33 @@ def _rel_rk4(am1, bm1, th, h, psi, q):
     ``q`` (5,): quadratures of the (small parts of the) integrands of
     :func:`_rel_rhs`, in/out.
     """
-    C0 = math.cos(th)
-    S0 = math.sin(th)
-    ch = math.cos(0.5 * h)
-    sh = math.sin(0.5 * h)
-    C1 = C0 * ch - S0 * sh
-    S1 = S0 * ch + C0 * sh
-    C2 = C1 * ch - S1 * sh
-    S2 = S1 * ch + C1 * sh
+    C0, S0, C1, S1, C2, S2 = rk4_phases(th, h)
     k1, a1, b1, c1, d1, e1 = _rel_rhs(am1, bm1, C0, S0, psi)
     k2, a2, b2, c2, d2, e2 = _rel_rhs(am1, bm1, C1, S1, psi + 0.5 * h * k1)
     k3, a3, b3, c3, d3, e3 = _rel_rhs(am1, bm1, C1, S1, psi + 0.5 * h * k2)
     k4, a4, b4, c4, d4, e4 = _rel_rhs(am1, bm1, C2, S2, psi + h * k3)
     w = h / 6.0
-    q[0] += w * (a1 + 2.0 * (a2 + a3) + a4)
-    q[1] += w * (b1 + 2.0 * (b2 + b3) + b4)
-    q[2] += w * (c1 + 2.0 * (c2 + c3) + c4)
-    q[3] += w * (d1 + 2.0 * (d2 + d3) + d4)
-    q[4] += w * (e1 + 2.0 * (e2 + e3) + e4)
+    rk4_quadratures(q, w, (a1, b1, c1, d1, e1), (a2, b2, c2, d2, e2), (a3, b3, c3, d3, e3),
+                    (a4, b4, c4, d4, e4))
     return w * (k1 + 2.0 * (k2 + k3) + k4)
+
+
+@inline_kernel
+def _lag_step(p, th, h, dps, q):
+    """``slip_loop``'s step of :func:`rel_slip`: ``(dps, inc)``, the lag's increment ``inc`` over
+    ``h`` from ``psi0 + dps`` (``p = (a - 1, b - 1, psi0)``), kept apart from ``dps``."""
+    return dps, _rel_rk4(p[0], p[1], th, h, p[2] + dps, q)
+
+
+@inline_kernel
+def _lag_c(p, th, y1):
+    """``slip_loop``'s slip rate of :func:`rel_slip` at the lag ``psi0 + dps + inc``."""
+    return _rel_c(p[0], p[1], math.cos(th), math.sin(th), p[2] + y1[0] + y1[1])
+
+
+@inline_kernel
+def _lag_commit(y1):
+    return y1[0] + y1[1]
 
 
 @kernel
@@ -121,63 +130,10 @@ def rel_slip(a, b, th0, psi0, th_max, hmax, stop, out):
     """
     am1 = a - 1.0
     bm1 = b - 1.0
-    span = th_max - th0
-    n = int(math.ceil(span / hmax))
-    if n < 1:
-        n = 1
-    h = span / n
     q = np.zeros(5)
-    qs = np.zeros(5)
-    dps = 0.0
-    th = th0
-    c, dc = _rel_c(am1, bm1, math.cos(th), math.sin(th), psi0)
-    cmin = c
-    event = 0.0
-    for i in range(n):
-        for j in range(5):
-            qs[j] = q[j]
-        inc = _rel_rk4(am1, bm1, th, h, psi0 + dps, q)
-        th1 = th0 + (i + 1) * h
-        c1, dc1 = _rel_c(am1, bm1, math.cos(th1), math.sin(th1), psi0 + dps + inc)
-        hit = False
-        tend = h
-        if stop and c > 0.0:
-            if c1 <= 0.0:
-                hit = True
-            elif dc < 0.0 and dc1 > 0.0:
-                tm, pm = hermite_min(c, dc, c1, dc1, h)  # c may dip below zero inside the step
-                if pm <= 0.0:
-                    hit = True
-                    tend = tm
-        if hit:
-            tau = hermite_root(c, dc, c1, dc1, h, tend)
-            for _ in range(3):
-                for j in range(5):
-                    q[j] = qs[j]
-                inc = _rel_rk4(am1, bm1, th, tau, psi0 + dps, q)
-                ce, dce = _rel_c(am1, bm1, math.cos(th + tau), math.sin(th + tau), psi0 + dps + inc)
-                if dce >= 0.0:
-                    break
-                corr = ce / dce
-                tau -= corr
-                if abs(corr) < 1e-15:
-                    break
-            for j in range(5):
-                q[j] = qs[j]
-            inc = _rel_rk4(am1, bm1, th, tau, psi0 + dps, q)
-            th = th + tau
-            dps += inc
-            event = 1.0
-            cmin = min(cmin, 0.0)
-            break
-        if c1 < cmin or (dc < 0.0 and dc1 > 0.0):
-            tm, pm = hermite_min(c, dc, c1, dc1, h)
-            if pm < cmin:
-                cmin = pm
-        th = th1
-        dps += inc
-        c = c1
-        dc = dc1
+    c, dc = _rel_c(am1, bm1, math.cos(th0), math.sin(th0), psi0)
+    th, dps, cmin, event = slip_loop(_lag_step, _lag_c, _lag_commit, (am1, bm1, psi0), th0, 0.0, c, dc,
+                                     th_max, hmax, stop, q)
     phi = th + (psi0 + dps)
     # closed-form integrals of C^2, S C, S^2 over [th0, th]
     D = th - th0
@@ -213,50 +169,14 @@ def rel_stick_exit(a, b, ths, dx, dy):
 
     ``contact._ellipse_kernels.ell_stick_exit`` with the quartic's
     coefficients and the Newton polish on :func:`_stick_g` formed from small
-    terms.  Returns the exit angle in ``(ths, ths + 2 pi)``.
+    terms (the one root finder: ``contact._ellipse_kernels.stick_exit_roots``).
+    Returns the exit angle in ``(ths, ths + 2 pi)``.
     """
     am1 = a - 1.0
     bm1 = b - 1.0
     A = 0.25 * (a - b) * (a + b)
     C0 = 0.5 * (am1 * (a + 1.0) + bm1 * (b + 1.0)) + dx * dx + dy * dy
-    z2 = complex(math.cos(ths), math.sin(ths))
-    B = complex(a * dx, -b * dy)
-    # deflate the double root z2 of A z^4 + B z^3 + C0 z^2 + conj(B) z + A twice
-    q3 = complex(A, 0.0)
-    q2 = B + z2 * q3
-    q1 = C0 + z2 * q2
-    r2 = q3
-    r1 = q2 + z2 * r2
-    r0 = q1 + z2 * r1
-    best = 10.0
-    if abs(r2) < 1e-300:
-        roots = np.empty(1, dtype=np.complex128)
-        roots[0] = -r0 / r1
-    else:
-        disc = r1 * r1 - 4.0 * r2 * r0
-        sq = disc ** 0.5
-        if (r1.real * sq.real + r1.imag * sq.imag) >= 0.0:
-            den = -0.5 * (r1 + sq)
-        else:
-            den = -0.5 * (r1 - sq)
-        roots = np.empty(2, dtype=np.complex128)
-        roots[0] = den / r2
-        roots[1] = r0 / den if abs(den) > 0.0 else den / r2
-    twopi = 2.0 * math.pi
-    for k in range(roots.shape[0]):
-        z = roots[k]
-        th = math.atan2(z.imag, z.real)
-        for _ in range(4):
-            g, dg = _stick_g(a, b, am1, bm1, dx, dy, th)
-            if dg == 0.0:
-                break
-            st = g / dg
-            if abs(st) > 0.1:
-                break
-            th -= st
-        dl = (th - ths) % twopi
-        if dl < best:
-            best = dl
+    best = stick_exit_roots(_stick_g, a, b, am1, bm1, dx, dy, A, complex(a * dx, -b * dy), C0, ths)
     # validity (see ell_stick_exit): the force must stay in the disk during
     # the stick phase; g is compared with its own scale near a = b = 1
     scale = min(1.0, abs(am1) * (a + 1.0) + abs(bm1) * (b + 1.0))
@@ -301,14 +221,7 @@ def rel_half_cycle(a, b, beta, hmax, out):
     sl = np.empty(11)
     rel_slip(a, b, the, psi_e, the + 8.0 * math.pi, hmax, True, sl)
     out[0] = sl[0] + (psi_e + sl[10])
-    out[1] = the
-    out[2] = sl[0]
-    out[3] = st[0] + sl[3]
-    out[4] = st[1] + sl[4]
-    out[5] = st[2] + sl[5]
-    out[6] = st[3] + sl[6]
-    out[7] = sl[7]
-    out[8] = sl[9]
+    half_cycle_out(out, the, st, sl)
     out[9] = math.cos(the + psi_e)
     out[10] = math.sin(the + psi_e)
     out[11] = th2

@@ -6,8 +6,11 @@ with ``numba.cfunc``) advance the contact by one straight input segment in
 ``(u_x, u_y, u_z)`` per communication step.  The law itself is
 ``contact._law3d_kernels.segment3d_iso`` (isotropic ``kt``, exact) and
 ``segment3d_aniso`` (anisotropic ``kt``, backward-Euler return mapping), the
-kernels ``Contact3D`` runs; this module adds what a step needs around them
-and nothing of the law (``docs/contact3d.md``):
+kernels ``Contact3D`` runs, with the normal load interpolated linearly along
+the segment (the 3D meaning of a step; the 2D step takes the load at the
+segment's end: ``contact._step_stiffness_kernels``, which holds the
+bookkeeping both steps share); this module adds what a step needs around
+them and nothing of the law (``docs/contact3d.md``):
 
 * :func:`contact3d_setup`: the validated parameters, the stiffness as
   ``Contact3D``/``check_stiffness`` make it (isotropic to 1e-12 made exactly
@@ -51,9 +54,9 @@ nothing allocates or raises.  Layouts:
 
 ``par`` (:data:`PAR_LEN`): ``kt_xx, kt_xy, kt_yy, kn, mu, n0``.
 
-``aux`` (:data:`AUX_LEN`): ``iso, k, kxx, kxy, kyy, c, s, k1, k2, ixx, ixy,
-iyy, mu, kn, n0, substeps, flo, fhi`` (``flo, fhi``: the range of slip limits
-``F > 0`` the stiffness takes, ``kt`` over ``F`` in ``[1e-300, 1e300]``).
+``aux`` (:data:`AUX_LEN`): the layout both steps share
+(``contact._step_stiffness_kernels.AUX_COMMON``: ``iso, k, kxx, kxy, kyy, c,
+s, k1, k2, ixx, ixy, iyx, iyy, mu, substeps, flo, fhi``), then ``kn, n0``.
 
 ``st`` (:data:`ST_LEN`): committed ``u_x, u_y, u_z, f_x, f_y, energy,
 phase`` (``f`` the tangential force on the ground [N]; phase 0 stick, 1 slip,
@@ -73,40 +76,39 @@ import math
 
 from ._jit import kernel
 from ._law3d_kernels import OPEN, SLIP, STICK, segment3d_aniso, segment3d_iso
-from ._law_kernels import segment_iso
-from ._law_safe_kernels import segment_aniso_safe
+from ._step_stiffness_kernels import (A_C, A_FHI, A_FLO, A_ISO, A_IXX, A_IXY, A_IYY, A_K, A_K1, A_K2, A_KXX,
+                                      A_KXY, A_KYY, A_MU, A_S, A_SUB, AUX_COMMON, SCALE_MAX, SCALE_MIN,
+                                      force_state_ok, limit_code, outputs_code, segment2d, slip_position,
+                                      step_stiffness, stiffness_errors, write_aux)
 from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
-from ._step_stiffness_kernels import SCALE_MAX, SCALE_MIN, step_stiffness
 
 __all__ = ["contact3d_setup", "contact3d_initial", "contact3d_eval", "contact3d_state_check", "PAR_LEN",
            "AUX_LEN", "ST_LEN", "OUT_LEN", "SETUP_ERRORS", "INITIAL_ERRORS"]
 
-# aux layout
-A_ISO, A_K, A_KXX, A_KXY, A_KYY, A_C, A_S, A_K1, A_K2 = 0, 1, 2, 3, 4, 5, 6, 7, 8
-A_IXX, A_IXY, A_IYY, A_MU, A_KN, A_N0, A_SUB, A_FLO, A_FHI = 9, 10, 11, 12, 13, 14, 15, 16, 17
+# aux layout: the shared one, then the normal stiffness and the preload
+A_KN, A_N0 = AUX_COMMON, AUX_COMMON + 1
 PAR_LEN = 6
-AUX_LEN = 18
+AUX_LEN = AUX_COMMON + 2
 ST_LEN = 7
 OUT_LEN = 13
 
 #: error codes, one numbering for :func:`contact3d_setup` (1-12), :func:`contact3d_initial` and
 #: :func:`contact3d_eval` (13-15: a step that cannot be represented) and
 #: :func:`contact3d_state_check` (16-18): (variable named, rule)
+_RULES = stiffness_errors("kt", "n0")
 SETUP_ERRORS = {
-    1: ("kt_xx", "must be finite"),
-    2: ("kt_xy", "must be finite"),
-    3: ("kt_yy", "must be finite"),
-    4: ("kt_xx", "the stiffness [[kt_xx, kt_xy], [kt_xy, kt_yy]] must be positive definite "
-                 "(kt_xx > 0 and kt_xx*kt_yy - kt_xy^2 > 0)"),
-    5: ("kt_xy", "the stiffness [[kt_xx, kt_xy], [kt_xy, kt_yy]] must be positive definite "
-                 "(kt_xx > 0 and kt_xx*kt_yy - kt_xy^2 > 0)"),
+    1: ("kt_xx", _RULES[1]),
+    2: ("kt_xy", _RULES[2]),
+    3: ("kt_yy", _RULES[3]),
+    4: ("kt_xx", _RULES[4]),
+    5: ("kt_xy", _RULES[5]),
     6: ("kn", "must be finite and > 0"),
     7: ("mu", "must be finite and >= 0"),
     8: ("n0", "must be finite and >= 0"),
-    9: ("kt_xx", "the stiffness [[kt_xx, kt_xy], [kt_xy, kt_yy]] must have eigenvalues in [1e-300, 1e300] N/m"),
+    9: ("kt_xx", _RULES[STIFFNESS_RANGE]),
     10: ("kn", "must be in [1e-300, 1e300] N/m"),
-    11: ("n0", "the slip limit mu*n0 must be finite and 0 (mu or n0 0) or in [1e-300, 1e300] N"),
-    12: ("n0", "the stiffness over the slip limit, kt/(mu*n0), must have eigenvalues in [1e-300, 1e300] 1/m"),
+    11: ("n0", _RULES["limit"]),
+    12: ("n0", _RULES["ratio"]),
     13: ("u_z", "the normal load n0 + kn*u_z must be finite, and the slip limit mu*n(u_z) 0 (open) or in "
                 "[1e-300, 1e300] N with kt/(mu*n) in [1e-300, 1e300] 1/m"),
     14: ("dissipated_energy", "would overflow (> 1.8e308 J): the friction work of the segment, or an "
@@ -145,8 +147,8 @@ def contact3d_setup(par, aux):
     kn = par[3]
     mu = par[4]
     n0 = par[5]
-    (code, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo,
-     fhi) = step_stiffness(par[0], par[1], par[2])
+    stiff = step_stiffness(par[0], par[1], par[2])
+    code = stiff[0]
     if code and code != STIFFNESS_RANGE:
         return code
     if not (math.isfinite(kn) and kn > 0.0):
@@ -159,46 +161,12 @@ def contact3d_setup(par, aux):
         return 9
     if not (kn >= SCALE_MIN and kn <= SCALE_MAX):
         return 10
-    code = _limit_code(mu, n0, flo, fhi)
+    code = limit_code(mu, n0, stiff[11], stiff[12])
     if code:
         return 10 + code
-    aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
-    aux[A_K] = kxx
-    aux[A_KXX] = kxx
-    aux[A_KXY] = kxy
-    aux[A_KYY] = kyy
-    aux[A_C] = c
-    aux[A_S] = s
-    aux[A_K1] = k1
-    aux[A_K2] = k2
-    aux[A_IXX] = i00
-    aux[A_IXY] = i01
-    aux[A_IYY] = i11
-    aux[A_MU] = mu
+    write_aux(aux, stiff, mu)
     aux[A_KN] = kn
     aux[A_N0] = n0
-    aux[A_SUB] = 1.0          # Contact3D's default substeps
-    aux[A_FLO] = flo
-    aux[A_FHI] = fhi
-    return 0
-
-
-@kernel
-def _limit_code(mu, n, flo, fhi):
-    """0, 1 (the slip limit ``mu n`` out of range) or 2 (the stiffness over it out of range).
-
-    The rules of ``contact.law.check_slip_limit``: ``F = mu n`` finite; 0 only when ``mu`` or
-    ``n`` is 0 (not an underflow); otherwise in ``[SCALE_MIN, SCALE_MAX]`` and ``[flo, fhi]``.
-    """
-    F = mu * n
-    if not math.isfinite(F):
-        return 1
-    if F == 0.0:
-        return 1 if (mu > 0.0 and n > 0.0) else 0
-    if not (F >= SCALE_MIN and F <= SCALE_MAX):
-        return 1
-    if not (F >= flo and F <= fhi):
-        return 2
     return 0
 
 
@@ -207,7 +175,7 @@ def _load_code(aux, N):
     """0 if the normal load ``N`` (unclipped) is one a step can take, else 13."""
     if not math.isfinite(N):
         return 13
-    if N > 0.0 and _limit_code(aux[A_MU], N, aux[A_FLO], aux[A_FHI]):
+    if N > 0.0 and limit_code(aux[A_MU], N, aux[A_FLO], aux[A_FHI]):
         return 13
     return 0
 
@@ -303,8 +271,9 @@ def _write(aux, ux, uy, Nb, fx, fy, e, ph, out):
     out[5] = 1.0 if ph == SLIP else 0.0
     out[6] = e
     # slip position w = u_t - kt^-1 f (w = u_t while open: f = 0)
-    out[7] = ux - (aux[A_IXX] * fx + aux[A_IXY] * fy)
-    out[8] = uy - (aux[A_IXY] * fx + aux[A_IYY] * fy)
+    wx, wy = slip_position(aux, ux, uy, fx, fy)
+    out[7] = wx
+    out[8] = wy
     out[9] = fx
     out[10] = fy
     out[11] = e
@@ -324,12 +293,7 @@ def _refuse(out, code):
 @kernel
 def _outputs_code(out):
     """0 if the outputs written by :func:`_write` are finite, else 15 (force, slip position) or 14."""
-    if not (math.isfinite(out[0]) and math.isfinite(out[1]) and math.isfinite(out[7])
-            and math.isfinite(out[8])):
-        return 15
-    if not math.isfinite(out[6]):
-        return 14
-    return 0
+    return outputs_code(out[0], out[1], out[6], out[7], out[8], 15, 14)
 
 
 @kernel
@@ -406,15 +370,11 @@ def contact3d_eval(aux, st, u, out):
 @kernel
 def _constant_load(aux, st, ux, uy, dux, duy, N, out):
     """A segment at a constant load ``N`` whose 3D kernels overflowed (an increment beyond about
-    1e150 times the elastic range ``mu N / k``): the 2D law's overflow-safe kernels, the same law
-    at a constant load (``segment_iso``: exact limit; ``segment_aniso_safe``), energy ``F slip``.
+    1e150 times the elastic range ``mu N / k``): the 2D law's overflow-safe step
+    (``contact._step_stiffness_kernels.segment2d``), the same law at a constant load, energy ``F slip``.
     Writes ``out``; returns 0 or the :func:`_outputs_code`."""
     F = aux[A_MU] * N
-    if aux[A_ISO] != 0.0:
-        fx, fy, sl = segment_iso(st[3], st[4], dux, duy, aux[A_K], F)
-    else:
-        fx, fy, sl = segment_aniso_safe(st[3], st[4], dux, duy, aux[A_KXX], aux[A_KXY], aux[A_KYY], aux[A_C],
-                                        aux[A_S], aux[A_K1], aux[A_K2], F)
+    fx, fy, sl = segment2d(aux, st[3], st[4], dux, duy, F)
     _write(aux, ux, uy, N, fx, fy, st[5] + F * sl, SLIP if sl > 0.0 else STICK, out)
     return _outputs_code(out)
 
@@ -441,15 +401,7 @@ def contact3d_state_check(aux, st):
         return 17
     if (ph == OPEN) != (not N > 0.0):
         return 17
-    fx = st[3]
-    fy = st[4]
-    if not (math.isfinite(fx) and math.isfinite(fy)):
-        return 18
     R = aux[A_MU] * N if N > 0.0 else 0.0
-    if math.hypot(fx, fy) > R * (1.0 + 1e-9):
-        return 18
-    wx = st[0] - (aux[A_IXX] * fx + aux[A_IXY] * fy)
-    wy = st[1] - (aux[A_IXY] * fx + aux[A_IYY] * fy)
-    if not (math.isfinite(wx) and math.isfinite(wy)):
+    if not force_state_ok(aux, st[0], st[1], st[3], st[4], math.hypot(st[3], st[4]), R):
         return 18
     return 0

@@ -34,7 +34,7 @@ import math
 import numpy as np
 
 from ._jit import inline_kernel, kernel
-from ._law_kernels import return_map
+from ._law_kernels import crossing, return_map
 
 # contact kinds (``kind`` arrays)
 FREE = 0      # no contact force
@@ -48,6 +48,29 @@ _RTOL = 4e-14  # round-off tolerance of the slip circle (as contact._law_kernels
 # --------------------------------------------------------------------------
 # differentiated segment updates
 # --------------------------------------------------------------------------
+
+
+@inline_kernel
+def _separated(J):
+    """A separated segment (``F <= 0``): zero force, zero Jacobian ``J``; ``(0, 0, 2)``."""
+    for i in range(2):
+        for j in range(4):
+            J[i, j] = 0.0
+    return 0.0, 0.0, 2
+
+
+@inline_kernel
+def _stick_jac(J, r00, r01, r10, r11, kxx, kxy, kyy):
+    """The Jacobian of a segment that sticks after the return ``R`` of the start force:
+    ``d f1 / d f0 = R``, ``d f1 / d du = K`` (``K`` symmetric)."""
+    J[0, 0] = r00
+    J[0, 1] = r01
+    J[1, 0] = r10
+    J[1, 1] = r11
+    J[0, 2] = kxx
+    J[0, 3] = kxy
+    J[1, 2] = kxy
+    J[1, 3] = kyy
 
 
 @kernel
@@ -78,10 +101,7 @@ def seg_iso_d(fx, fy, dux, duy, k, F, J):
         ``code`` 0: stick, 1: slip (or radial return), 2: separated.
     """
     if F <= 0.0:
-        for i in range(2):
-            for j in range(4):
-                J[i, j] = 0.0
-        return 0.0, 0.0, 2
+        return _separated(J)
     iF = 1.0 / F
     gx = fx * iF
     gy = fy * iF
@@ -118,25 +138,12 @@ def seg_iso_d(fx, fy, dux, duy, k, F, J):
             s = 0.0
             sigma = L
         else:
-            if c < 0.0:
-                c = 0.0
-            sD = math.sqrt(p * p + c)
-            if p > 0.0:
-                s = c / (p + sD)
-            else:
-                s = sD - p
+            sD, s = crossing(p, c)
             if s >= L:
                 stick = True
             sigma = L - s
     if stick:
-        J[0, 0] = r00
-        J[0, 1] = r01
-        J[1, 0] = r01
-        J[1, 1] = r11
-        J[0, 2] = k
-        J[0, 3] = 0.0
-        J[1, 2] = 0.0
-        J[1, 3] = k
+        _stick_jac(J, r00, r01, r01, r11, k, 0.0, k)
         return F * tx, F * ty, code
     g1x, g1y = _moebius_d(gx, gy, ex, ey, L, p, sD, sigma, r00, r01, r11, k, J)
     return F * g1x, F * g1y, 1
@@ -241,10 +248,7 @@ def seg_aniso_d(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F, J):
     ``J`` (2, 4) out; returns ``(fx1, fy1, code)`` as :func:`seg_iso_d`.
     """
     if F <= 0.0:
-        for i in range(2):
-            for j in range(4):
-                J[i, j] = 0.0
-        return 0.0, 0.0, 2
+        return _separated(J)
     iF = 1.0 / F
     gx = fx * iF
     gy = fy * iF
@@ -264,14 +268,7 @@ def seg_aniso_d(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F, J):
     tx = gx + kx * iF
     ty = gy + ky * iF
     if (dux == 0.0 and duy == 0.0) or tx * tx + ty * ty <= 1.0:
-        J[0, 0] = r00
-        J[0, 1] = r01
-        J[1, 0] = r10
-        J[1, 1] = r11
-        J[0, 2] = kxx
-        J[0, 3] = kxy
-        J[1, 2] = kxy
-        J[1, 3] = kyy
+        _stick_jac(J, r00, r01, r10, r11, kxx, kxy, kyy)
         return F * gx + kx, F * gy + ky, code
     nx, ny, g = return_map(tx, ty, c, s, k1, k2, 1.0)
     d00, d01, d10, d11 = _rm_jac(nx, ny, g, c, s, k1, k2)
@@ -364,10 +361,7 @@ def seg_sample(kind, kp, substeps, fx, fy, dux, duy, F, Fm, lam, J, Jt):
     ``(fx1, fy1, code)``, code 2 for separated and re-contact intervals.
     """
     if F <= 0.0:
-        for i in range(2):
-            for j in range(4):
-                J[i, j] = 0.0
-        return 0.0, 0.0, 2
+        return _separated(J)
     if Fm <= F:
         Fm = F  # increasing limit: the end value throughout (the library's convention)
     if lam < 0.0:

@@ -155,6 +155,21 @@ def _moebius_on(gx, gy, vx, vy, pv, L2):
 
 
 @inline_kernel
+def crossing(p, c):
+    """``(sD, s)``: the dimensionless length ``s`` from ``g`` along the unit direction ``e`` to
+    the slip circle, ``|g + s e| = 1`` (the positive root, stable form), with ``p = g . e``,
+    ``c = 1 - |g|^2`` (clipped at 0) and ``sD = sqrt(p^2 + c)``."""
+    if c < 0.0:
+        c = 0.0
+    sD = math.sqrt(p * p + c)
+    if p > 0.0:
+        s = c / (p + sD)
+    else:
+        s = sD - p
+    return sD, s
+
+
+@inline_kernel
 def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
     """Slip part of :func:`_seg_iso`: the trial force ``g + v`` is outside.
 
@@ -182,15 +197,7 @@ def _slip_iso(fx, fy, gx, gy, g2, dux, duy, vx, vy, k, F, Fk):
         sD = p
         sigma = L
     else:
-        if c < 0.0:
-            c = 0.0
-        sD = math.sqrt(p * p + c)
-        # dimensionless length s at which |g + s e| = 1 (positive root,
-        # stable form)
-        if p > 0.0:
-            s = c / (p + sD)
-        else:
-            s = sD - p
+        sD, s = crossing(p, c)
         if s >= L:
             # the crossing lies beyond the segment: it sticks throughout (the
             # trial test can miss this by round-off when f starts on the
@@ -214,11 +221,7 @@ def _slip_huge(fx, fy, gx, gy, g2, dux, duy, F, Fk):
     ex = dux / dn
     ey = duy / dn
     p = gx * ex + gy * ey
-    c = 1.0 - g2
-    if c < 0.0:
-        c = 0.0
-    sD = math.sqrt(p * p + c)
-    s = c / (p + sD) if p > 0.0 else sD - p
+    sD, s = crossing(p, 1.0 - g2)
     return F * ex, F * ey, dn - Fk * s, -0.5 * (1.0 - sD)
 
 
@@ -329,6 +332,17 @@ def segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
 
 
 @inline_kernel(fastmath=True)
+def _log_product(prod, logacc, q):
+    """``prod (1 + q)``, the running product of the slip steps' logarithmic terms, flushed into
+    the sum of logarithms ``logacc`` before it can underflow (``prod >= 2^-n``): ``(prod, logacc)``."""
+    prod *= 1.0 + q
+    if prod < 1e-200:
+        logacc += math.log(prod)
+        prod = 1.0
+    return prod, logacc
+
+
+@inline_kernel(fastmath=True)
 def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
     """Force-only loop of :func:`path_iso` (constant slip limit ``Fi``).
 
@@ -384,10 +398,7 @@ def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
                     gx, gy, L, q = _moebius_on(gx, gy, vx, vy, pv, L2)
                     if energy:
                         lin += Fk * L
-                        prod *= 1.0 + q
-                        if prod < 1e-200:
-                            logacc += math.log(prod)
-                            prod = 1.0
+                        prod, logacc = _log_product(prod, logacc, q)
                     f_out[i, 0] = Fi * gx
                     f_out[i, 1] = Fi * gy
                     continue
@@ -404,10 +415,7 @@ def _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, energy):
                 on = dl > 0.0
                 if energy:
                     lin += dl
-                    prod *= 1.0 + q
-                    if prod < 1e-200:
-                        logacc += math.log(prod)
-                        prod = 1.0
+                    prod, logacc = _log_product(prod, logacc, q)
             f_out[i, 0] = Fi * gx
             f_out[i, 1] = Fi * gy
         fx = Fi * gx
@@ -443,32 +451,11 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     fx = state[2]
     fy = state[3]
     e = state[4]
-    nF = F.shape[0]
-    want_slip = slip_out.shape[0] == n
-    want_e = energy_out.shape[0] == n
-    want_s = sliding_out.shape[0] == n
-    Fi = F[0]
-    if nF == 1 and not (want_slip or want_e or want_s):
-        ux, uy, fx, fy, e = _iso_fast(u, k, Fi, ux, uy, fx, fy, e, f_out, True)
+    if F.shape[0] == 1 and not (slip_out.shape[0] == n or energy_out.shape[0] == n or sliding_out.shape[0] == n):
+        ux, uy, fx, fy, e = _iso_fast(u, k, F[0], ux, uy, fx, fy, e, f_out, True)
     else:
-        for i in range(n):
-            if nF > 1:
-                Fi = F[i]
-            nx = u[i, 0]
-            ny = u[i, 1]
-            fx, fy, sl = segment_iso(fx, fy, nx - ux, ny - uy, k, Fi)
-            ux = nx
-            uy = ny
-            e += Fi * sl
-            # written here, not by an inlined helper: one made path_aniso 5x slower
-            f_out[i, 0] = fx
-            f_out[i, 1] = fy
-            if want_slip:
-                slip_out[i] = sl
-            if want_e:
-                energy_out[i] = e
-            if want_s:
-                sliding_out[i] = 1 if sl > 0.0 else 0
+        ux, uy, fx, fy, e = path_loop(segment_iso, k, u, F, ux, uy, fx, fy, e, f_out, slip_out, energy_out,
+                                      sliding_out)
     state[0] = ux
     state[1] = uy
     state[2] = fx
@@ -493,44 +480,65 @@ def path_iso_force(u, k, F, state, f_out):
     state[3] = fy
 
 
-@kernel
-def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding_out):
-    """Force along a sampled path, general SPD stiffness ``kmat`` (2, 2).
+@inline_kernel
+def segment_substeps(segment, fx, fy, dux, duy, p, F):
+    """``p[7]`` equal substeps ``segment(fx, fy, du / p[7], k..., F)`` of the anisotropic kernels.
 
-    Same arguments as :func:`path_iso`; each segment is split into
-    ``substeps`` equal parts (the return-mapping error is first order in the
-    slip increment, so it falls as ``1/substeps``).
+    ``p = (kxx, kxy, kyy, c, s, k1, k2, substeps, 1/substeps)`` (:func:`aniso_params`): the
+    segment kernel (``segment_aniso`` or ``_law_safe_kernels.segment_aniso_safe``) over
+    ``du / substeps``, ``substeps`` times; returns ``(fx, fy, slip)``, the slips summed.
     """
+    kxx, kxy, kyy, c, s, k1, k2, substeps, inv = p
+    dx = dux * inv
+    dy = duy * inv
+    sl = 0.0
+    for _ in range(substeps):
+        fx, fy, d = segment(fx, fy, dx, dy, kxx, kxy, kyy, c, s, k1, k2, F)
+        sl += d
+    return fx, fy, sl
+
+
+@inline_kernel
+def _aniso_substeps(fx, fy, dux, duy, p, F):
+    """:func:`segment_substeps` of :func:`segment_aniso` (the segment of :func:`path_aniso`)."""
+    return segment_substeps(segment_aniso, fx, fy, dux, duy, p, F)
+
+
+@inline_kernel
+def aniso_params(kmat, substeps):
+    """The parameter tuple of :func:`segment_substeps` for the stiffness ``kmat`` (2, 2)."""
     kxx = kmat[0, 0]
     kxy = kmat[0, 1]
     kyy = kmat[1, 1]
     c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)
+    return kxx, kxy, kyy, c, s, k1, k2, substeps, 1.0 / substeps
+
+
+@inline_kernel
+def path_loop(segment, p, u, F, ux, uy, fx, fy, e, f_out, slip_out, energy_out, sliding_out):
+    """The one loop of the 2D path kernels: ``segment(fx, fy, dux, duy, p, F_i)`` per sample.
+
+    ``segment`` is a kernel (a compile-time constant: each path kernel compiles its own loop)
+    returning ``(fx, fy, slip)``; ``p`` its stiffness parameters (``k`` of :func:`segment_iso`,
+    the tuple of :func:`aniso_params` for :func:`segment_substeps`).  Arguments and outputs as
+    :func:`path_iso` (``F`` constant or per sample); returns the final ``(ux, uy, fx, fy, e)``.
+    """
     n = u.shape[0]
-    ux = state[0]
-    uy = state[1]
-    fx = state[2]
-    fy = state[3]
-    e = state[4]
     nF = F.shape[0]
     want_slip = slip_out.shape[0] == n
     want_e = energy_out.shape[0] == n
     want_s = sliding_out.shape[0] == n
     Fi = F[0]
-    inv = 1.0 / substeps
     for i in range(n):
         if nF > 1:
             Fi = F[i]
         nx = u[i, 0]
         ny = u[i, 1]
-        dux = (nx - ux) * inv
-        duy = (ny - uy) * inv
-        sl = 0.0
-        for _ in range(substeps):
-            fx, fy, d = segment_aniso(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, Fi)
-            sl += d
+        fx, fy, sl = segment(fx, fy, nx - ux, ny - uy, p, Fi)
         ux = nx
         uy = ny
         e += Fi * sl
+        # written here, not by an inlined helper: one made path_aniso 5x slower
         f_out[i, 0] = fx
         f_out[i, 1] = fy
         if want_slip:
@@ -539,11 +547,31 @@ def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding
             energy_out[i] = e
         if want_s:
             sliding_out[i] = 1 if sl > 0.0 else 0
+    return ux, uy, fx, fy, e
+
+
+@inline_kernel
+def run_path(segment, p, u, F, state, f_out, slip_out, energy_out, sliding_out):
+    """:func:`path_loop` from and back into ``state`` (5,) ``[u_x, u_y, f_x, f_y, energy]``."""
+    ux, uy, fx, fy, e = path_loop(segment, p, u, F, state[0], state[1], state[2], state[3], state[4], f_out,
+                                  slip_out, energy_out, sliding_out)
     state[0] = ux
     state[1] = uy
     state[2] = fx
     state[3] = fy
     state[4] = e
+
+
+@kernel
+def path_aniso(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding_out):
+    """Force along a sampled path, general SPD stiffness ``kmat`` (2, 2).
+
+    Same arguments as :func:`path_iso`; each segment is split into
+    ``substeps`` equal parts (the return-mapping error is first order in the
+    slip increment, so it falls as ``1/substeps``).
+    """
+    run_path(_aniso_substeps, aniso_params(kmat, substeps), u, F, state, f_out, slip_out, energy_out,
+             sliding_out)
 
 
 @parallel_kernel

@@ -18,12 +18,11 @@ from __future__ import annotations
 import math
 
 from ._jit import inline_kernel, kernel
-from ._law_kernels import segment_aniso
-from ._stiffness_kernels import stiffness_eig
+from ._law_kernels import aniso_params, run_path, segment_aniso, segment_substeps
 
 
 @inline_kernel
-def _norm2(x, y):
+def scaled_norm(x, y):
     """``hypot(x, y)`` without a library call (scaled by the larger component); 0 for 0."""
     m = max(abs(x), abs(y))
     if m == 0.0:
@@ -45,7 +44,7 @@ def safe_norm(x, y):
     d2 = x * x + y * y
     if 1e-290 < d2 < 1e290:
         return math.sqrt(d2)
-    return _norm2(x, y)
+    return scaled_norm(x, y)
 
 
 @inline_kernel
@@ -64,10 +63,10 @@ def return_map_huge(fx, fy, dux, duy, c, s, k1, k2, F):
     d2 = -s * dux + c * duy
     z1 = d1 + f1 / k1  # Q^T K^-1 t
     z2 = d2 + f2 / k2
-    zn = _norm2(z1, z2)
+    zn = scaled_norm(z1, z2)
     y1 = z1 / zn  # Q^T n
     y2 = z2 / zn
-    slip = _norm2(d1 + (f1 - F * y1) / k1, d2 + (f2 - F * y2) / k2)
+    slip = scaled_norm(d1 + (f1 - F * y1) / k1, d2 + (f2 - F * y2) / k2)
     return c * y1 - s * y2, s * y1 + c * y2, slip
 
 
@@ -88,49 +87,15 @@ def segment_aniso_safe(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F):
     return F * nx, F * ny, g
 
 
+@inline_kernel
+def _safe_substeps(fx, fy, dux, duy, p, F):
+    """``contact._law_kernels.segment_substeps`` of :func:`segment_aniso_safe`."""
+    return segment_substeps(segment_aniso_safe, fx, fy, dux, duy, p, F)
+
+
 @kernel
 def path_aniso_safe(u, kmat, F, substeps, state, f_out, slip_out, energy_out, sliding_out):
-    """``contact._law_kernels.path_aniso`` with :func:`segment_aniso_safe` (same arguments)."""
-    kxx = kmat[0, 0]
-    kxy = kmat[0, 1]
-    kyy = kmat[1, 1]
-    c, s, k1, k2 = stiffness_eig(kxx, kxy, kyy)  # as path_aniso
-    n = u.shape[0]
-    ux = state[0]
-    uy = state[1]
-    fx = state[2]
-    fy = state[3]
-    e = state[4]
-    nF = F.shape[0]
-    want_slip = slip_out.shape[0] == n
-    want_e = energy_out.shape[0] == n
-    want_s = sliding_out.shape[0] == n
-    Fi = F[0]
-    inv = 1.0 / substeps
-    for i in range(n):
-        if nF > 1:
-            Fi = F[i]
-        nx = u[i, 0]
-        ny = u[i, 1]
-        dux = (nx - ux) * inv
-        duy = (ny - uy) * inv
-        sl = 0.0
-        for _ in range(substeps):
-            fx, fy, d = segment_aniso_safe(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, Fi)
-            sl += d
-        ux = nx
-        uy = ny
-        e += Fi * sl
-        f_out[i, 0] = fx
-        f_out[i, 1] = fy
-        if want_slip:
-            slip_out[i] = sl
-        if want_e:
-            energy_out[i] = e
-        if want_s:
-            sliding_out[i] = 1 if sl > 0.0 else 0
-    state[0] = ux
-    state[1] = uy
-    state[2] = fx
-    state[3] = fy
-    state[4] = e
+    """``contact._law_kernels.path_aniso`` with :func:`segment_aniso_safe` (same arguments, the same
+    loop: ``contact._law_kernels.run_path``)."""
+    run_path(_safe_substeps, aniso_params(kmat, substeps), u, F, state, f_out, slip_out, energy_out,
+             sliding_out)

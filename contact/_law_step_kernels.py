@@ -5,8 +5,11 @@ FMU (``fmu_src/native/``, the same kernels compiled with ``numba.cfunc`` and
 linked with a C FMI wrapper) advance the contact by one straight input
 segment per communication step.  The law itself is
 ``contact._law_kernels.segment_iso`` (isotropic ``k``, exact) and
-``segment_aniso`` (anisotropic ``k``, backward-Euler return mapping); this
-module adds what a step needs around it and nothing of the law:
+``segment_aniso`` (anisotropic ``k``, backward-Euler return mapping), at the
+slip limit of the load at the segment's end (the 2D meaning of a step; the
+3D step interpolates the load: ``contact._step_stiffness_kernels``, which
+holds the bookkeeping both steps share); this module adds what a step needs
+around it and nothing of the law:
 
 * :func:`contact_setup`: the validated stiffness as ``Contact2D`` and
   ``check_stiffness`` make it (symmetric, isotropic to 1e-12 made exactly
@@ -45,12 +48,9 @@ them allocates or raises.  Layouts (indices are module constants):
 ``par`` (5): ``k_xx, k_xy, k_yy, mu, normal_load`` (the parameters;
 ``normal_load`` is the value at initialization).
 
-``aux`` (:data:`AUX_LEN`): written by :func:`contact_setup`: ``iso`` (1.0
-isotropic), ``k`` (isotropic stiffness), ``kxx, kxy, kyy`` (the stiffness
-used), ``c, s, k1, k2`` (eigen-decomposition), ``ki00, ki01, ki10, ki11``
-(``k^-1``), ``mu``, ``substeps`` (1, as ``Contact2D``'s default), ``flo``,
-``fhi`` (the range of slip limits ``F > 0`` this stiffness takes: ``F`` and
-the eigenvalues of ``k`` over ``F`` in ``[SCALE_MIN, SCALE_MAX]``).
+``aux`` (:data:`AUX_LEN`): written by :func:`contact_setup`: the layout both
+steps share (``contact._step_stiffness_kernels.AUX_COMMON``: stiffness, its
+eigen-decomposition and inverse, ``mu``, substeps, the range of slip limits).
 
 ``st`` (:data:`ST_LEN`): committed state ``u_x, u_y, f_x, f_y, energy,
 slipping, F`` (``f`` the force on the ground [N], ``F`` the slip limit of
@@ -69,19 +69,20 @@ from __future__ import annotations
 
 import math
 
-from ._jit import inline_kernel, kernel
-from ._law_kernels import segment_iso
-from ._law_safe_kernels import segment_aniso_safe
+from ._jit import kernel
+from ._law_safe_kernels import scaled_norm
+from ._step_stiffness_kernels import (A_FHI, A_FLO, A_ISO, A_IXX, A_IXY, A_IYX, A_IYY, A_K, A_MU, AUX_COMMON,
+                                      SCALE_MAX, SCALE_MIN, force_state_ok, limit_code, outputs_code,
+                                      segment2d, slip_position, step_stiffness, stiffness_errors, write_aux)
 from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
-from ._step_stiffness_kernels import SCALE_MAX, SCALE_MIN, step_stiffness
 
 __all__ = ["contact_setup", "contact_initial", "contact_eval", "contact_state_check", "AUX_LEN",
-           "ST_LEN", "OUT_LEN", "SETUP_ERRORS", "INITIAL_ERRORS", "SCALE_MIN", "SCALE_MAX"]
+           "ST_LEN", "OUT_LEN", "SETUP_ERRORS", "INITIAL_ERRORS", "SCALE_MIN", "SCALE_MAX", "A_ISO", "A_K",
+           "A_KI00", "A_KI01", "A_KI10", "A_KI11", "A_MU", "A_FLO", "A_FHI"]
 
-# aux layout
-A_ISO, A_K, A_KXX, A_KXY, A_KYY, A_C, A_S, A_K1, A_K2 = 0, 1, 2, 3, 4, 5, 6, 7, 8
-A_KI00, A_KI01, A_KI10, A_KI11, A_MU, A_SUB, A_FLO, A_FHI = 9, 10, 11, 12, 13, 14, 15, 16
-AUX_LEN = 17
+# aux layout: the shared one (``k^-1 = [[ki00, ki01], [ki10, ki11]]``, symmetric)
+A_KI00, A_KI01, A_KI10, A_KI11 = A_IXX, A_IXY, A_IYX, A_IYY
+AUX_LEN = AUX_COMMON
 ST_LEN = 7
 OUT_LEN = 11
 
@@ -91,21 +92,18 @@ LIMIT_RTOL = 1e-12
 #: error codes, one numbering for :func:`contact_setup` (1-10), :func:`contact_eval` (9-12: a
 #: time-varying load breaks the slip-limit rules of 9, 10 too) and :func:`contact_state_check`
 #: (13-15): (variable named, rule)
+_RULES = stiffness_errors("k", "normal_load")
 SETUP_ERRORS = {
-    1: ("k_xx", "must be finite"),
-    2: ("k_xy", "must be finite"),
-    3: ("k_yy", "must be finite"),
-    4: ("k_xx", "the stiffness [[k_xx, k_xy], [k_xy, k_yy]] must be positive definite "
-                "(k_xx > 0 and k_xx*k_yy - k_xy^2 > 0)"),
-    5: ("k_xy", "the stiffness [[k_xx, k_xy], [k_xy, k_yy]] must be positive definite "
-                "(k_xx > 0 and k_xx*k_yy - k_xy^2 > 0)"),
+    1: ("k_xx", _RULES[1]),
+    2: ("k_xy", _RULES[2]),
+    3: ("k_yy", _RULES[3]),
+    4: ("k_xx", _RULES[4]),
+    5: ("k_xy", _RULES[5]),
     6: ("mu", "must be finite and >= 0"),
     7: ("normal_load", "must be finite and >= 0"),
-    8: ("k_xx", "the stiffness [[k_xx, k_xy], [k_xy, k_yy]] must have eigenvalues in [1e-300, 1e300] N/m"),
-    9: ("normal_load", "the slip limit mu*normal_load must be finite and 0 (mu or normal_load 0) or in "
-                       "[1e-300, 1e300] N"),
-    10: ("normal_load", "the stiffness over the slip limit, k/(mu*normal_load), must have eigenvalues in "
-                        "[1e-300, 1e300] 1/m"),
+    8: ("k_xx", _RULES[STIFFNESS_RANGE]),
+    9: ("normal_load", _RULES["limit"]),
+    10: ("normal_load", _RULES["ratio"]),
     11: ("dissipated_energy", "would overflow (> 1.8e308 J): mu*normal_load times the length slipped, or the "
                               "slip of a load drop by more than 1e150, is too large"),
     12: ("u_x", "the increment of (u_x, u_y) from the committed input, or the slip position u - k^-1 f, "
@@ -124,26 +122,6 @@ INITIAL_ERRORS = {
 
 
 @kernel
-def _limit_code(mu, n, flo, fhi):
-    """0, or the :data:`SETUP_ERRORS` code (9, 10) of a slip limit ``mu * n`` the kernels cannot take.
-
-    The rules of ``contact.law.check_slip_limit``: ``F = mu n`` finite; 0 only when ``mu`` or
-    ``n`` is 0 (not an underflow); otherwise ``F`` in ``[SCALE_MIN, SCALE_MAX]`` and in
-    ``[flo, fhi]`` (``aux``: the stiffness over ``F`` in ``[SCALE_MIN, SCALE_MAX]``).
-    """
-    F = mu * n
-    if not math.isfinite(F):
-        return 9
-    if F == 0.0:
-        return 9 if (mu > 0.0 and n > 0.0) else 0
-    if not (F >= SCALE_MIN and F <= SCALE_MAX):
-        return 9
-    if not (F >= flo and F <= fhi):
-        return 10
-    return 0
-
-
-@kernel
 def contact_setup(par, aux):
     """Validate the parameters ``par`` and write the derived data ``aux``.
 
@@ -154,8 +132,8 @@ def contact_setup(par, aux):
     mu = par[3]
     n = par[4]
     # the stiffness rules (one place for both contact FMUs: contact._step_stiffness_kernels)
-    (code, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo,
-     fhi) = step_stiffness(par[0], par[1], par[2])
+    stiff = step_stiffness(par[0], par[1], par[2])
+    code = stiff[0]
     if code and code != STIFFNESS_RANGE:
         return code
     if not (math.isfinite(mu) and mu >= 0.0):
@@ -164,44 +142,11 @@ def contact_setup(par, aux):
         return 7
     if code:
         return 8
-    code = _limit_code(mu, n, flo, fhi)
+    code = limit_code(mu, n, stiff[11], stiff[12])
     if code:
-        return code
-    aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
-    aux[A_K] = kxx
-    aux[A_KXX] = kxx
-    aux[A_KXY] = kxy
-    aux[A_KYY] = kyy
-    aux[A_C] = c
-    aux[A_S] = s
-    aux[A_K1] = k1
-    aux[A_K2] = k2
-    aux[A_KI00] = i00
-    aux[A_KI01] = i01
-    aux[A_KI10] = i01
-    aux[A_KI11] = i11
-    aux[A_MU] = mu
-    aux[A_FLO] = flo
-    aux[A_FHI] = fhi
-    aux[A_SUB] = 1.0
+        return 8 + code
+    write_aux(aux, stiff, mu)
     return 0
-
-
-@kernel
-def _segment(aux, fx, fy, dux, duy, F):
-    """One sample of ``path_iso`` / ``path_aniso`` (overflow-safe): ``(fx, fy, slip)`` after ``du``."""
-    if aux[A_ISO] != 0.0:
-        return segment_iso(fx, fy, dux, duy, aux[A_K], F)
-    sub = int(aux[A_SUB])
-    inv = 1.0 / sub
-    dx = dux * inv
-    dy = duy * inv
-    sl = 0.0
-    for _ in range(sub):
-        fx, fy, d = segment_aniso_safe(fx, fy, dx, dy, aux[A_KXX], aux[A_KXY], aux[A_KYY], aux[A_C],
-                                       aux[A_S], aux[A_K1], aux[A_K2], F)
-        sl += d
-    return fx, fy, sl
 
 
 @kernel
@@ -210,9 +155,9 @@ def _write(aux, ux, uy, fx, fy, e, slipping, F, out):
     out[1] = -fy
     out[2] = slipping
     out[3] = e
-    # slip position w = u - k^-1 f
-    out[4] = ux - (aux[A_KI00] * fx + aux[A_KI01] * fy)
-    out[5] = uy - (aux[A_KI10] * fx + aux[A_KI11] * fy)
+    wx, wy = slip_position(aux, ux, uy, fx, fy)
+    out[4] = wx
+    out[5] = wy
     out[6] = fx
     out[7] = fy
     out[8] = e
@@ -220,22 +165,11 @@ def _write(aux, ux, uy, fx, fy, e, slipping, F, out):
     out[10] = F
 
 
-@inline_kernel
-def _outputs_code(fx, fy, e, wx, wy):
-    """0 if the outputs (force, energy, slip position) are finite, else the :data:`SETUP_ERRORS`
-    code: 12 (force or slip position), 11 (energy).  Scalars: inlined into the step."""
-    if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(wx) and math.isfinite(wy)):
-        return 12
-    if not math.isfinite(e):
-        return 11
-    return 0
-
-
 @kernel
 def _checked(out):
-    """:func:`_outputs_code` of ``out``; on an error the outputs become NaN (``slipping`` 0), as for
-    a non-finite input (called after :func:`_write`)."""
-    code = _outputs_code(out[0], out[1], out[3], out[4], out[5])
+    """The code of the outputs (12 force or slip position, 11 energy, 0 finite); on an error the
+    outputs become NaN (``slipping`` 0), as for a non-finite input (called after :func:`_write`)."""
+    code = outputs_code(out[0], out[1], out[3], out[4], out[5], 12, 11)
     if code:
         for i in range(6):
             out[i] = math.nan
@@ -263,7 +197,7 @@ def contact_initial(aux, u, f0x, f0y, out):
     if f0x == 0.0 and f0y == 0.0:
         _write(aux, ux, uy, 0.0, 0.0, 0.0, 0.0, F, out)
         return _checked(out)
-    fx, fy, sl = _segment(aux, -f0x, -f0y, 0.0, 0.0, F)
+    fx, fy, sl = segment2d(aux, -f0x, -f0y, 0.0, 0.0, F)
     e = F * sl
     if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(e)
             and math.hypot(fx, fy) <= F * (1.0 + 1e-9) + 1e-300):
@@ -292,15 +226,15 @@ def contact_eval(aux, st, u, out):
         _write(aux, ux, uy, st[2], st[3], st[4], st[5], F, out)
         return _checked(out)
     if F != st[6]:          # a new slip limit (load input): within the kernels' range?
-        code = _limit_code(aux[A_MU], u[2], aux[A_FLO], aux[A_FHI])
+        code = limit_code(aux[A_MU], u[2], aux[A_FLO], aux[A_FHI])
         if code:
             _write(aux, ux, uy, math.nan, math.nan, math.nan, 0.0, F, out)
             _checked(out)
-            return code
-    fx, fy, sl = _segment(aux, st[2], st[3], ux - st[0], uy - st[1], F)
+            return 8 + code
+    fx, fy, sl = segment2d(aux, st[2], st[3], ux - st[0], uy - st[1], F)
     e = st[4] + F * sl
     _write(aux, ux, uy, fx, fy, e, 1.0 if sl > 0.0 else 0.0, F, out)
-    if _outputs_code(fx, fy, e, out[4], out[5]) == 0:
+    if outputs_code(fx, fy, e, out[4], out[5], 12, 11) == 0:
         return 0
     return _checked(out)
 
@@ -335,19 +269,7 @@ def contact_state_check(aux, st, n, fixed_load):
         return 14
     if F > 0.0 and not (F >= SCALE_MIN and F <= SCALE_MAX and F >= aux[A_FLO] and F <= aux[A_FHI]):
         return 14
-    fx = st[2]
-    fy = st[3]
-    if not (math.isfinite(fx) and math.isfinite(fy)):
-        return 15
     # |f| <= F (1 + 1e-9), by a scaled norm (no square overflows)
-    m = max(abs(fx), abs(fy))
-    if m > 0.0:
-        p = fx / m
-        q = fy / m
-        if m * math.sqrt(p * p + q * q) > F * (1.0 + 1e-9):
-            return 15
-    wx = st[0] - (aux[A_KI00] * fx + aux[A_KI01] * fy)
-    wy = st[1] - (aux[A_KI10] * fx + aux[A_KI11] * fy)
-    if not (math.isfinite(wx) and math.isfinite(wy)):
+    if not force_state_ok(aux, st[0], st[1], st[2], st[3], scaled_norm(st[2], st[3]), F):
         return 15
     return 0

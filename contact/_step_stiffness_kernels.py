@@ -1,6 +1,18 @@
-"""The validated 2x2 stiffness of an FMU step (private kernel; shared by the 2D and 3D steps).
+"""The step bookkeeping shared by the 2D and 3D contact FMUs (private kernels).
 
-One place for the stiffness rules both contact FMUs apply at setup
+The two FMU steps (``contact._law_step_kernels``, ``contact._law3d_step_kernels``) advance
+the contact by one straight segment of the tangential input per communication step.  They
+differ in what the normal direction means, and in nothing else of the bookkeeping:
+
+* **2D** (``normal_load`` a parameter or an input): the slip limit ``F = mu n`` of a segment is
+  the one of the load **at the segment's end** (the input of the step), constant over the
+  segment: the 2D law, :func:`segment2d`;
+* **3D** (``n = n0 + kn u_z``, the input ``u_z``): the normal load **interpolates linearly**
+  from the committed ``n(u_z)`` to the one of the step's input along the segment (and may
+  open), the 3D law (``contact._law3d_kernels``); at a constant load its overflow fallback is
+  :func:`segment2d` again.
+
+What both share lives here: the stiffness rules both contact FMUs apply at setup
 (:func:`contact._law_step_kernels.contact_setup`,
 :func:`contact._law3d_step_kernels.contact3d_setup`): finite entries,
 positive definite (tested on the matrix scaled by its largest entry, since
@@ -21,16 +33,29 @@ from __future__ import annotations
 
 import math
 
-from ._jit import inline_kernel
+from ._jit import inline_kernel, kernel
+from ._law_kernels import segment_iso, segment_substeps
+from ._law_safe_kernels import segment_aniso_safe
 from ._stiffness_kernels import stiffness_eig
 
-__all__ = ["step_stiffness", "SCALE_MIN", "SCALE_MAX", "RANGE"]
+__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "outputs_code",
+           "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
 
 #: bounds of the dimensionless scale (``contact.law.SCALE_MIN``, ``SCALE_MAX``: the same rules)
 SCALE_MIN = 1e-300
 SCALE_MAX = 1e300
 #: local code of :func:`step_stiffness`: the eigenvalues are outside ``[SCALE_MIN, SCALE_MAX]``
 RANGE = 6
+
+#: the layout of ``aux`` both steps share (:func:`write_aux`; the 3D step appends ``kn, n0``):
+#: ``iso`` (1.0 isotropic), ``k`` (isotropic stiffness), ``kxx, kxy, kyy`` (the stiffness used),
+#: ``c, s, k1, k2`` (eigen-decomposition), ``ixx, ixy, iyx, iyy`` (``k^-1``), ``mu``, ``substeps``
+#: (1, the default of ``Contact2D`` and ``Contact3D``), ``flo, fhi`` (the range of slip limits
+#: ``F > 0`` the stiffness takes: ``F`` and the eigenvalues of ``k`` over ``F`` in
+#: ``[SCALE_MIN, SCALE_MAX]``)
+A_ISO, A_K, A_KXX, A_KXY, A_KYY, A_C, A_S, A_K1, A_K2 = 0, 1, 2, 3, 4, 5, 6, 7, 8
+A_IXX, A_IXY, A_IYX, A_IYY, A_MU, A_SUB, A_FLO, A_FHI = 9, 10, 11, 12, 13, 14, 15, 16
+AUX_COMMON = 17
 
 
 @inline_kernel
@@ -90,3 +115,105 @@ def step_stiffness(kxx, kxy, kyy):
         i01 = -b / detn / sc
         i11 = a / detn / sc
     return code, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo, fhi
+
+
+def stiffness_errors(k: str, load: str) -> dict:
+    """The error messages of the stiffness and slip-limit rules, ``{local code: rule}``.
+
+    ``k`` is the name of the stiffness (``k``, ``kt``), ``load`` the normal load the slip limit
+    is formed with (``normal_load``, ``n0``).  Keys: 1-5 and :data:`RANGE` of
+    :func:`step_stiffness`, ``"limit"`` and ``"ratio"`` (codes 1, 2 of :func:`limit_code`).
+    """
+    mat = f"[[{k}_xx, {k}_xy], [{k}_xy, {k}_yy]]"
+    pd = f"the stiffness {mat} must be positive definite ({k}_xx > 0 and {k}_xx*{k}_yy - {k}_xy^2 > 0)"
+    return {1: "must be finite", 2: "must be finite", 3: "must be finite", 4: pd, 5: pd,
+            RANGE: f"the stiffness {mat} must have eigenvalues in [1e-300, 1e300] N/m",
+            "limit": f"the slip limit mu*{load} must be finite and 0 (mu or {load} 0) or in [1e-300, 1e300] N",
+            "ratio": (f"the stiffness over the slip limit, {k}/(mu*{load}), must have eigenvalues in "
+                      "[1e-300, 1e300] 1/m")}
+
+
+@kernel
+def write_aux(aux, stiff, mu):
+    """Write the shared part of ``aux`` (:data:`AUX_COMMON` entries) from the tuple ``stiff`` of a
+    valid :func:`step_stiffness` and the friction coefficient ``mu``."""
+    _, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo, fhi = stiff
+    aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
+    aux[A_K] = kxx
+    aux[A_KXX] = kxx
+    aux[A_KXY] = kxy
+    aux[A_KYY] = kyy
+    aux[A_C] = c
+    aux[A_S] = s
+    aux[A_K1] = k1
+    aux[A_K2] = k2
+    aux[A_IXX] = i00
+    aux[A_IXY] = i01
+    aux[A_IYX] = i01
+    aux[A_IYY] = i11
+    aux[A_MU] = mu
+    aux[A_SUB] = 1.0
+    aux[A_FLO] = flo
+    aux[A_FHI] = fhi
+
+
+@kernel
+def limit_code(mu, n, flo, fhi):
+    """0, 1 (the slip limit ``mu n`` out of range) or 2 (the stiffness over it out of range).
+
+    The rules of ``contact.law.check_slip_limit``: ``F = mu n`` finite; 0 only when ``mu`` or
+    ``n`` is 0 (not an underflow); otherwise ``F`` in ``[SCALE_MIN, SCALE_MAX]`` and in
+    ``[flo, fhi]`` (``aux``: the stiffness over ``F`` in ``[SCALE_MIN, SCALE_MAX]``).
+    """
+    F = mu * n
+    if not math.isfinite(F):
+        return 1
+    if F == 0.0:
+        return 1 if (mu > 0.0 and n > 0.0) else 0
+    if not (F >= SCALE_MIN and F <= SCALE_MAX):
+        return 1
+    if not (F >= flo and F <= fhi):
+        return 2
+    return 0
+
+
+@kernel
+def segment2d(aux, fx, fy, dux, duy, F):
+    """The 2D law over one segment at the constant slip limit ``F`` (overflow-safe), as one sample
+    of ``path_iso`` / ``path_aniso``: ``(fx, fy, slip)`` after ``du``.
+
+    Isotropic: ``segment_iso`` (exact, its exact limit for huge segments); anisotropic:
+    ``aux[A_SUB]`` substeps of ``segment_aniso_safe`` (``contact._law_kernels.segment_substeps``).
+    """
+    if aux[A_ISO] != 0.0:
+        return segment_iso(fx, fy, dux, duy, aux[A_K], F)
+    sub = int(aux[A_SUB])
+    p = (aux[A_KXX], aux[A_KXY], aux[A_KYY], aux[A_C], aux[A_S], aux[A_K1], aux[A_K2], sub, 1.0 / sub)
+    return segment_substeps(segment_aniso_safe, fx, fy, dux, duy, p, F)
+
+
+@inline_kernel
+def slip_position(aux, ux, uy, fx, fy):
+    """The slip position ``w = u - k^-1 f`` [m] of the input ``u`` and the force ``f`` on the ground."""
+    return ux - (aux[A_IXX] * fx + aux[A_IXY] * fy), uy - (aux[A_IYX] * fx + aux[A_IYY] * fy)
+
+
+@inline_kernel
+def outputs_code(fx, fy, e, wx, wy, force_code, energy_code):
+    """0 if the outputs (force, energy, slip position) are finite, else ``force_code`` (the force
+    or the slip position overflows) or ``energy_code`` (the dissipated energy does)."""
+    if not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(wx) and math.isfinite(wy)):
+        return force_code
+    if not math.isfinite(e):
+        return energy_code
+    return 0
+
+
+@kernel
+def force_state_ok(aux, ux, uy, fx, fy, fn, R):
+    """A restored force ``f`` (norm ``fn``, the caller's) is finite, in the slip disk of radius ``R``
+    (to 1e-9 relative) and gives a finite slip position at the input ``u``."""
+    if not (math.isfinite(fx) and math.isfinite(fy)) or fn > R * (1.0 + 1e-9):
+        return False
+    wx, wy = slip_position(aux, ux, uy, fx, fy)
+    return math.isfinite(wx) and math.isfinite(wy)
