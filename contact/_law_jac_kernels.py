@@ -51,18 +51,10 @@ _RTOL = 4e-14  # round-off tolerance of the slip circle (as contact._law_kernels
 
 
 @inline_kernel
-def _separated(J):
-    """A separated segment (``F <= 0``): zero force, zero Jacobian ``J``; ``(0, 0, 2)``."""
-    for i in range(2):
-        for j in range(4):
-            J[i, j] = 0.0
-    return 0.0, 0.0, 2
-
-
-@inline_kernel
-def _stick_jac(J, r00, r01, r10, r11, kxx, kxy, kyy):
-    """The Jacobian of a segment that sticks after the return ``R`` of the start force:
-    ``d f1 / d f0 = R``, ``d f1 / d du = K`` (``K`` symmetric)."""
+def _set_jac(J, r00, r01, r10, r11, kxx, kxy, kyy):
+    """``J = [R | K]`` (``K`` symmetric): a segment that sticks after the return ``R`` of the start
+    force (``d f1 / d f0 = R``, ``d f1 / d du = K``), all 0 for a separated one.  Straight-line
+    (an array-taking inlined helper: docs/DEVELOPING.md, "Inlined kernel helpers")."""
     J[0, 0] = r00
     J[0, 1] = r01
     J[1, 0] = r10
@@ -101,7 +93,8 @@ def seg_iso_d(fx, fy, dux, duy, k, F, J):
         ``code`` 0: stick, 1: slip (or radial return), 2: separated.
     """
     if F <= 0.0:
-        return _separated(J)
+        _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return 0.0, 0.0, 2
     iF = 1.0 / F
     gx = fx * iF
     gy = fy * iF
@@ -143,7 +136,7 @@ def seg_iso_d(fx, fy, dux, duy, k, F, J):
                 stick = True
             sigma = L - s
     if stick:
-        _stick_jac(J, r00, r01, r01, r11, k, 0.0, k)
+        _set_jac(J, r00, r01, r01, r11, k, 0.0, k)
         return F * tx, F * ty, code
     g1x, g1y = _moebius_d(gx, gy, ex, ey, L, p, sD, sigma, r00, r01, r11, k, J)
     return F * g1x, F * g1y, 1
@@ -248,7 +241,8 @@ def seg_aniso_d(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F, J):
     ``J`` (2, 4) out; returns ``(fx1, fy1, code)`` as :func:`seg_iso_d`.
     """
     if F <= 0.0:
-        return _separated(J)
+        _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return 0.0, 0.0, 2
     iF = 1.0 / F
     gx = fx * iF
     gy = fy * iF
@@ -268,7 +262,7 @@ def seg_aniso_d(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F, J):
     tx = gx + kx * iF
     ty = gy + ky * iF
     if (dux == 0.0 and duy == 0.0) or tx * tx + ty * ty <= 1.0:
-        _stick_jac(J, r00, r01, r10, r11, kxx, kxy, kyy)
+        _set_jac(J, r00, r01, r10, r11, kxx, kxy, kyy)
         return F * gx + kx, F * gy + ky, code
     nx, ny, g = return_map(tx, ty, c, s, k1, k2, 1.0)
     d00, d01, d10, d11 = _rm_jac(nx, ny, g, c, s, k1, k2)
@@ -361,7 +355,8 @@ def seg_sample(kind, kp, substeps, fx, fy, dux, duy, F, Fm, lam, J, Jt):
     ``(fx1, fy1, code)``, code 2 for separated and re-contact intervals.
     """
     if F <= 0.0:
-        return _separated(J)
+        _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return 0.0, 0.0, 2
     if Fm <= F:
         Fm = F  # increasing limit: the end value throughout (the library's convention)
     if lam < 0.0:

@@ -25,7 +25,7 @@ import numpy as np
 
 from ._jit import inline_kernel, kernel
 
-__all__ = ["herm", "int_params", "s_cell", "boundary_q", "store_row", "store_swapped", "store_point", "table_loop"]
+__all__ = ["herm", "int_params", "s_cell", "boundary_q", "store_row", "store_swapped", "table_loop"]
 
 
 # ====================================================================== helpers
@@ -320,24 +320,6 @@ def store_row(kk, r, v):
     v[kk, 3] = r[3]
 
 
-@inline_kernel
-def store_point(kk, sw, want, r, ra, rb, v, va, vb):
-    """Row ``kk`` of the values ``v`` and (with ``want``) of the derivatives ``va``, ``vb`` from
-    ``r``, ``ra``, ``rb`` computed for the internal ``(a, b)``: swapped back where ``sw`` (the
-    given point has ``b > a``: given ``(u, v)`` = internal ``(v, u)``, ``d/da`` (given) =
-    ``d/db`` (internal) and vice versa)."""
-    if sw:
-        store_swapped(kk, r, v)
-        if want:
-            store_swapped(kk, rb, va)
-            store_swapped(kk, ra, vb)
-    else:
-        store_row(kk, r, v)
-        if want:
-            store_row(kk, ra, va)
-            store_row(kk, rb, vb)
-
-
 # ================================================================ the loop
 @kernel(fastmath=True)
 def table_loop(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, want, v, va, vb, far_todo):
@@ -440,5 +422,14 @@ def table_loop(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, want, v, va, vb,
                     ra[q] = fx * xa + fy * ya
                     rb[q] = fy * yb
         # given (u, v) = internal (v, u) if swapped; d/da (given) = d/db (internal) and vice versa
-        store_point(kk, sw, want, r, ra, rb, v, va, vb)
+        if sw:
+            store_swapped(kk, r, v)
+            if want:
+                store_swapped(kk, rb, va)
+                store_swapped(kk, ra, vb)
+        else:
+            store_row(kk, r, v)
+            if want:
+                store_row(kk, ra, va)
+                store_row(kk, rb, vb)
     return nfar

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import inline_kernel, kernel
-from ._table_cell_kernels import boundary_q, herm, int_params, s_cell, store_point, table_loop
+from ._table_cell_kernels import boundary_q, herm, int_params, s_cell, store_row, store_swapped, table_loop
 from .closed_forms import rigid_coulomb_kernel
 
 __all__ = ["TableArrays", "RC_FLOOR", "SYM_KAPPA", "evaluate", "eval_derivs", "eval_values",
@@ -263,7 +263,16 @@ def evaluate(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, qb, qv, far, want,
         if sw:
             a, b = b, a
         _far_sym(a, b, node, bcq, xg, xlut, dist, lut, par, qb, qv, far, want, r, ra, rb, tmp, sc, flag)
-        store_point(k, sw, want, r, ra, rb, v, va, vb)
+        if sw:
+            store_swapped(k, r, v)
+            if want:
+                store_swapped(k, rb, va)
+                store_swapped(k, ra, vb)
+        else:
+            store_row(k, r, v)
+            if want:
+                store_row(k, ra, va)
+                store_row(k, rb, vb)
 
 
 @kernel

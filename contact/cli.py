@@ -222,18 +222,25 @@ def _fmt_diagram(p: dict) -> str:
     return "\n".join(rows)
 
 
+def _ellipse_parser(sub, name: str, help_: str, description: str, a_unit: str = "", b_unit: str = ""):
+    """A subcommand of the elliptical motion ``(A cos th, B sin th)``: the positional semi-axes
+    ``A``, ``B`` (their help ``major/minor semi-axis<unit> [1]``)."""
+    p = sub.add_parser(name, help=help_, description=description)
+    p.add_argument("a", type=parse_real, metavar="A", help=f"major semi-axis{a_unit} [1]")
+    p.add_argument("b", type=parse_real, metavar="B", help=f"minor semi-axis{b_unit} [1]")
+    return p
+
+
 def register(sub) -> None:
     """Add the contact subcommands (df, boundary, trajectory, trajectory3d, diagram, surfaces) to ``sub``.
 
     ``sub`` is the object returned by ``parser.add_subparsers(...)``; see
     :mod:`contact.cli_common` for the handler protocol.
     """
-    p = sub.add_parser("df", help="describing function of an elliptical motion (eq. 15)",
-                       description="Spring resistance fs and friction damping fc of the "
-                       "dimensionless elliptical motion u = (A cos th, B sin th), A, B >= 0 "
-                       "(Yang & Menq 1998, eq. 15).")
-    p.add_argument("a", type=parse_real, metavar="A", help="major semi-axis k*u/(mu*n) [1]")
-    p.add_argument("b", type=parse_real, metavar="B", help="minor semi-axis k*v/(mu*n) [1]")
+    p = _ellipse_parser(sub, "df", "describing function of an elliptical motion (eq. 15)",
+                        "Spring resistance fs and friction damping fc of the dimensionless elliptical "
+                        "motion u = (A cos th, B sin th), A, B >= 0 (Yang & Menq 1998, eq. 15).",
+                        " k*u/(mu*n)", " k*v/(mu*n)")
     p.add_argument("--method", choices=("exact", "table"), default="exact",
                    help="exact steady state (default) or the interpolated table")
     add_json_flag(p)
@@ -246,12 +253,10 @@ def register(sub) -> None:
     add_json_flag(p)
     p.set_defaults(handler=_cmd_boundary)
 
-    p = sub.add_parser("trajectory", help="steady-state force path in the unit circle (Figs 3-4)",
-                       description="Steady state of the elliptical motion u = (A cos th, B sin th): "
-                       "regime, transitions, energy per cycle, and the force path in the unit circle "
-                       "(Figures 3-4) with --plot. Give --plot, --json or both.")
-    p.add_argument("a", type=parse_real, metavar="A", help="major semi-axis [1]")
-    p.add_argument("b", type=parse_real, metavar="B", help="minor semi-axis [1]")
+    p = _ellipse_parser(sub, "trajectory", "steady-state force path in the unit circle (Figs 3-4)",
+                        "Steady state of the elliptical motion u = (A cos th, B sin th): regime, "
+                        "transitions, energy per cycle, and the force path in the unit circle (Figures "
+                        "3-4) with --plot. Give --plot, --json or both.")
     p.add_argument("--plot", type=plot_path, default=None, metavar="FILE.png", help=PLOT_OR_JSON)
     add_json_flag(p)
     p.set_defaults(handler=_cmd_trajectory)

@@ -28,22 +28,6 @@ def _no_nan(token):
     raise AssertionError(f"non-standard JSON constant {token!r} in output")
 
 
-def run(capsys, *argv):
-    """``(exit code, stdout, stderr)`` of ``frictionfmu argv...``."""
-    rc = cli.main([str(a) for a in argv], registrars=())
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def run_json(capsys, *argv):
-    rc, out, err = run(capsys, *argv, "--json")
-    # exactly one JSON object on stdout, strict JSON (no NaN/Infinity)
-    assert out.endswith("\n") and out.count("\n") == 1, out
-    payload = json.loads(out, parse_constant=_no_nan)
-    assert isinstance(payload, dict)
-    return rc, payload, err
-
-
 def assert_png(path):
     assert path.is_file()
     data = path.read_bytes()
@@ -56,8 +40,8 @@ DF_KEYS = {"a", "b", "fs_u", "fc_u", "fs_v", "fc_v", "energy", "regime"}
 
 
 @pytest.mark.parametrize("a, b", [(2.0, 1.0), (0.5, 0.3), (3.0, 0.0), (1.5, 1.5), (1.0, 2.5)])
-def test_df_json_equals_library(capsys, a, b):
-    rc, p, err = run_json(capsys, "df", a, b)
+def test_df_json_equals_library(run_json, a, b):
+    rc, p, err = run_json("df", a, b)
     assert rc == 0 and err == ""
     assert DF_KEYS <= set(p)
     ref = contact.describing_function(a, b, method="exact")
@@ -67,11 +51,11 @@ def test_df_json_equals_library(capsys, a, b):
     assert p["swapped"] == bool(ref.swapped)
 
 
-def test_df_circle_closed_form(capsys):
+def test_df_circle_closed_form(run_json):
     # circular motion a = b = 2 slips all the time: fs = 1/a (eq. 22),
     # fc = sqrt(1 - 1/a^2) (eq. 23) in both directions.  The steady state is
     # exact (eq. 19), so only the solver tolerance remains: 1e-6.
-    rc, p, _ = run_json(capsys, "df", 2, 2)
+    rc, p, _ = run_json("df", 2, 2)
     assert rc == 0
     assert p["regime"] == "slip"
     assert p["fs_u"] == pytest.approx(0.5, abs=1e-6)
@@ -80,11 +64,11 @@ def test_df_circle_closed_form(capsys):
     assert p["fc_v"] == pytest.approx(math.sqrt(0.75), abs=1e-6)
 
 
-def test_df_one_dimensional_closed_form(capsys):
+def test_df_one_dimensional_closed_form(run_json):
     # b = 0, a = 2: theta_1 = arccos(1 - 2/a) = pi/2 (eq. 27), so
     # fs_u = (a/pi)(theta_1 - sin(2 theta_1)/2) = 1 (eq. 28) and
     # fc_u = (4/pi)(1 - 1/a) = 2/pi (eq. 29); f_v = 0.  Tolerance 1e-6 as above.
-    rc, p, _ = run_json(capsys, "df", 2, 0)
+    rc, p, _ = run_json("df", 2, 0)
     assert rc == 0
     assert p["regime"] == "stick-slip"
     assert p["fs_u"] == pytest.approx(1.0, abs=1e-6)
@@ -93,9 +77,9 @@ def test_df_one_dimensional_closed_form(capsys):
     assert p["fc_v"] == pytest.approx(0.0, abs=1e-6)
 
 
-def test_df_stuck(capsys):
+def test_df_stuck(run_json):
     # a < 1: stuck, f = u (eq. 2 with zero mean), so fs_u = a, fs_v = b, no damping
-    rc, p, _ = run_json(capsys, "df", 0.5, 0.3)
+    rc, p, _ = run_json("df", 0.5, 0.3)
     assert rc == 0 and p["regime"] == "stuck"
     assert p["fs_u"] == pytest.approx(0.5, abs=1e-9)
     assert p["fs_v"] == pytest.approx(0.3, abs=1e-9)
@@ -104,27 +88,27 @@ def test_df_stuck(capsys):
     assert p["energy"] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_df_table_method_equals_library(capsys):
+def test_df_table_method_equals_library(run_json):
     pytest.importorskip("contact.table", reason="describing-function table not shipped yet")
-    rc, p, _ = run_json(capsys, "df", 2.5, 1.2, "--method", "table")
+    rc, p, _ = run_json("df", 2.5, 1.2, "--method", "table")
     assert rc == 0 and p["method"] == "table"
     ref = contact.describing_function(2.5, 1.2, method="table")
     for key in ("fs_u", "fc_u", "fs_v", "fc_v", "energy"):
         assert p[key] == float(np.asarray(getattr(ref, key))), key
 
 
-def test_df_table_method_unavailable_is_an_error(capsys):
+def test_df_table_method_unavailable_is_an_error(run):
     try:
         import contact.table  # noqa: F401
     except ModuleNotFoundError:
-        rc, out, err = run(capsys, "df", 2, 1, "--method", "table")
+        rc, out, err = run("df", 2, 1, "--method", "table")
         assert rc == 2 and "`method`" in err and "table" in err
     else:
         pytest.skip("the table is available")
 
 
-def test_df_text_output(capsys):
-    rc, out, err = run(capsys, "df", 2, 1)
+def test_df_text_output(run):
+    rc, out, err = run("df", 2, 1)
     assert rc == 0 and err == ""
     ref = contact.describing_function(2.0, 1.0)
     assert ref.regime in out
@@ -134,8 +118,8 @@ def test_df_text_output(capsys):
 
 
 # ------------------------------------------------------------------- boundary
-def test_boundary_json_equals_library(capsys):
-    rc, p, _ = run_json(capsys, "boundary", 2)
+def test_boundary_json_equals_library(run_json):
+    rc, p, _ = run_json("boundary", 2)
     assert rc == 0
     assert set(p) == {"a", "b_critical"}
     assert p["a"] == 2.0
@@ -153,15 +137,15 @@ def test_boundary_json_equals_library(capsys):
     (("boundary", -1), "`a`"),
     (("diagram", "--plot", "x.png", "--amax", 0.5), "`amax`"),
 ])
-def test_bad_input_exit_2(capsys, tmp_path, monkeypatch, argv, name):
+def test_bad_input_exit_2(run, run_json, tmp_path, monkeypatch, argv, name):
     monkeypatch.chdir(tmp_path)
-    rc, out, err = run(capsys, *argv)
+    rc, out, err = run(*argv)
     assert rc == 2
     assert out == ""
     assert err.startswith("frictionfmu: error: ") and name in err
     assert not (tmp_path / "x.png").exists()
     # with --json the error is also the one JSON object on stdout
-    rc, p, err = run_json(capsys, *argv)
+    rc, p, err = run_json(*argv)
     assert rc == 2 and set(p) == {"error"} and name in p["error"]
     assert name in err
 
@@ -173,20 +157,20 @@ def test_bad_input_exit_2(capsys, tmp_path, monkeypatch, argv, name):
     ("nonsense",),
     (),
 ])
-def test_usage_errors_exit_2(capsys, argv):
-    rc, out, err = run(capsys, *argv)
+def test_usage_errors_exit_2(run, argv):
+    rc, out, err = run(*argv)
     assert rc == 2
     assert out == ""
     assert "usage:" in err and "error:" in err
 
 
-def test_usage_error_with_json(capsys):
-    rc, p, err = run_json(capsys, "df", 2)
+def test_usage_error_with_json(run_json):
+    rc, p, err = run_json("df", 2)
     assert rc == 2 and "error" in p and "usage:" in err
 
 
-def test_help_exit_0(capsys):
-    rc, out, _ = run(capsys, "--help")
+def test_help_exit_0(run):
+    rc, out, _ = run("--help")
     assert rc == 0
     for name in ("df", "boundary", "trajectory", "diagram", "surfaces"):
         assert name in out
@@ -202,9 +186,9 @@ def test_to_jsonable_nan_is_null():
 
 # --------------------------------------------------------------------- plots
 @pytest.mark.parametrize("a, b", [(2.0, 0.5), (0.5, 0.3), (3.0, 3.0)])
-def test_trajectory_plot_and_json(capsys, tmp_path, a, b):
+def test_trajectory_plot_and_json(run_json, tmp_path, a, b):
     png = tmp_path / "traj.png"
-    rc, p, _ = run_json(capsys, "trajectory", a, b, "--plot", png)
+    rc, p, _ = run_json("trajectory", a, b, "--plot", png)
     assert rc == 0
     assert {"regime", "transitions", "energy", "file"} <= set(p)
     ss = contact.steady_state(a, b)
@@ -217,20 +201,20 @@ def test_trajectory_plot_and_json(capsys, tmp_path, a, b):
 
 
 @pytest.mark.parametrize("cmd", ["trajectory", "trajectory3d"])
-def test_trajectory_json_without_plot(capsys, tmp_path, monkeypatch, cmd):
+def test_trajectory_json_without_plot(run, run_json, tmp_path, monkeypatch, cmd):
     """Issue 19: `trajectory`/`trajectory3d --json` without `--plot` refused to run; now the JSON
     with "file": null and no file written. Without both it is exit 2 naming --plot, before any work."""
     monkeypatch.chdir(tmp_path)
-    rc, p, _ = run_json(capsys, cmd, 2.0, 0.5)
+    rc, p, _ = run_json(cmd, 2.0, 0.5)
     assert rc == 0 and p["file"] is None and p["regime"] == contact.steady_state(2.0, 0.5).regime
-    rc, out, err = run(capsys, cmd, 2.0, 0.5)
+    rc, out, err = run(cmd, 2.0, 0.5)
     assert rc == 2 and out == "" and err.startswith("frictionfmu: error: `--plot FILE` is required")
     assert not any(tmp_path.iterdir())
 
 
-def test_diagram_plot_and_json(capsys, tmp_path):
+def test_diagram_plot_and_json(run_json, tmp_path):
     png = tmp_path / "diagram.png"
-    rc, p, _ = run_json(capsys, "diagram", "--plot", png, "--amax", 3, "--n", 6)
+    rc, p, _ = run_json("diagram", "--plot", png, "--amax", 3, "--n", 6)
     assert rc == 0
     a = np.array(p["a"])
     assert a.shape == (6,) and np.all(a > 1.0) and a[-1] == pytest.approx(3.0, rel=1e-15)
@@ -240,9 +224,9 @@ def test_diagram_plot_and_json(capsys, tmp_path):
 
 
 @pytest.mark.parametrize("method", ["exact", "auto"])
-def test_surfaces_plot(capsys, tmp_path, method):
+def test_surfaces_plot(run_json, tmp_path, method):
     png = tmp_path / "surfaces.png"
-    rc, p, _ = run_json(capsys, "surfaces", "--plot", png, "--method", method, "--n", 8)
+    rc, p, _ = run_json("surfaces", "--plot", png, "--method", method, "--n", 8)
     assert rc == 0
     assert p["method"] in ("table", "exact")
     if method == "exact":
@@ -279,8 +263,8 @@ def test_plot_functions_accept_axes():
         plots.plot_stick_slip_diagram([1.5, 2.0], [0.9])
 
 
-def test_unwritable_plot_path_exit_2(capsys, tmp_path):
-    rc, out, err = run(capsys, "trajectory", 2, 1, "--plot", tmp_path / "no_such_dir" / "x.png")
+def test_unwritable_plot_path_exit_2(run, tmp_path):
+    rc, out, err = run("trajectory", 2, 1, "--plot", tmp_path / "no_such_dir" / "x.png")
     assert rc == 2 and "--plot" in err
 
 

@@ -17,16 +17,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import contact
-from contact import cli, plots3d
+from contact import plots3d
 from contact.plots3d import cycle3d
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-
-
-def run(capsys, *argv):
-    rc = cli.main([str(a) for a in argv], registrars=())
-    out, err = capsys.readouterr()
-    return rc, out, err
 
 
 @pytest.mark.parametrize("a, b", [(0.5, 0.3), (2.0, 0.5), (1.5, 0.0), (3.0, 1.0), (5.0, 5.0)])
@@ -84,9 +78,9 @@ def test_cycle_invariants(a, b, c, psi):
     assert len(cyc.transitions) == len(cyc.transition_kinds)
 
 
-def test_cli_json_and_plot(capsys, tmp_path):
+def test_cli_json_and_plot(run, tmp_path):
     png = tmp_path / "t3.png"
-    rc, out, err = run(capsys, "trajectory3d", 2, 0.5, "--normal-amplitude", 1.5, "--normal-phase", 90,
+    rc, out, err = run("trajectory3d", 2, 0.5, "--normal-amplitude", 1.5, "--normal-phase", 90,
                        "--samples", 720, "--plot", png, "--json")
     assert rc == 0 and err == ""
     d = json.loads(out)
@@ -100,8 +94,8 @@ def test_cli_json_and_plot(capsys, tmp_path):
     assert png.read_bytes()[:8] == PNG_MAGIC
 
 
-def test_cli_text(capsys, tmp_path):
-    rc, out, _ = run(capsys, "trajectory3d", 0.5, 0.3, "--plot", tmp_path / "t.png")
+def test_cli_text(run, tmp_path):
+    rc, out, _ = run("trajectory3d", 0.5, 0.3, "--plot", tmp_path / "t.png")
     assert rc == 0 and "stuck" in out and "plot written to" in out
 
 
@@ -111,19 +105,19 @@ def test_cli_text(capsys, tmp_path):
     (["1", "0.5", "--normal-phase", "nan"], "`phase_deg` must be finite"),
     (["1", "0.5", "--samples", "8"], "`samples` must be"),
 ])
-def test_cli_bad_input_exit_2(capsys, tmp_path, argv, match):
+def test_cli_bad_input_exit_2(run, tmp_path, argv, match):
     png = tmp_path / "x.png"
-    rc, out, err = run(capsys, "trajectory3d", *argv, "--plot", png, "--json")
+    rc, out, err = run("trajectory3d", *argv, "--plot", png, "--json")
     assert rc == 2 and match in json.loads(out)["error"] and "Traceback" not in err
     assert not png.exists()
 
 
-def test_cli_not_periodic_exit_1(capsys, tmp_path, monkeypatch):
+def test_cli_not_periodic_exit_1(run, tmp_path, monkeypatch):
     """A state that does not become periodic (two cycles allowed; a = 2, b = 0.5 needs 6)
     exits 1 with the JSON still printed."""
     real = plots3d.cycle3d
     monkeypatch.setattr(plots3d, "cycle3d", lambda *a, **k: real(*a, max_cycles=2, **k))
-    rc, out, err = run(capsys, "trajectory3d", 2.0, 0.5, "--plot",
+    rc, out, err = run("trajectory3d", 2.0, 0.5, "--plot",
                        tmp_path / "t.png", "--json")
     d = json.loads(out)
     assert rc == 1 and d["success"] is False and "did not repeat" in d["message"] and "warning" in err

@@ -27,18 +27,6 @@ def _no_nan(token):
     raise AssertionError(f"non-standard JSON constant {token!r}")
 
 
-def run(capsys, *argv):
-    rc = cli.main([str(a) for a in argv], registrars=())
-    out, err = capsys.readouterr()
-    return rc, out, err
-
-
-def run_json(capsys, *argv):
-    rc, out, err = run(capsys, *argv, "--json")
-    assert out.endswith("\n") and out.count("\n") == 1, out
-    return rc, json.loads(out, parse_constant=_no_nan), err
-
-
 @pytest.fixture
 def cwd(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
@@ -46,61 +34,61 @@ def cwd(tmp_path, monkeypatch):
 
 
 # -------------------------------------------------------------------------- reproducers
-def test_df_one_and_one_plus_eps(capsys, cwd):
+def test_df_one_and_one_plus_eps(run_json, cwd):
     """Issue: exit 0 with fc = -1.9e-7 and energy -1.2e-6."""
-    rc, p, err = run_json(capsys, "df", "1.0", "1.0000000000000002")
+    rc, p, err = run_json("df", "1.0", "1.0000000000000002")
     assert rc == 0 and err == ""
     assert p["fc_u"] > 0 and p["fc_v"] > 0 and p["energy"] > 0
     assert p["fc_u"] == pytest.approx(math.sqrt(2.0 ** -52), rel=1e-6)  # Riccati: sqrt(a + b - 2)
 
 
-def test_df_just_above_one(capsys, cwd):
+def test_df_just_above_one(run_json, cwd):
     """Issue: a traceback, exit 1 and no JSON (RuntimeError "fixed-point residual")."""
-    rc, p, err = run_json(capsys, "df", "1.000000000001", "1.0")
+    rc, p, err = run_json("df", "1.000000000001", "1.0")
     assert rc == 0 and p["regime"] == "slip" and p["fc_u"] > 0
 
 
 @pytest.mark.parametrize("argv", [("boundary", "1.0000000000001"), ("boundary", "1e300"),
                                   ("boundary", "1.7e308")])
-def test_boundary_near_one_and_huge(capsys, cwd, argv):
+def test_boundary_near_one_and_huge(run_json, cwd, argv):
     """Issue: scipy's "f(a) and f(b) must have different signs" as a traceback."""
-    rc, p, _ = run_json(capsys, *argv)
+    rc, p, _ = run_json(*argv)
     a = float(argv[1])
     assert rc == 0 and 0 < p["b_critical"] < a
     assert p["b_critical"] == contact.full_slip_boundary(a)
 
 
-def test_diagram_amax_near_one(capsys, cwd):
+def test_diagram_amax_near_one(run_json, cwd):
     """Issue: `diagram --amax 1.0000000000001` crashed; one ulp above 1 leaves too little room."""
-    rc, p, _ = run_json(capsys, "diagram", "--amax", "1.0000000000001", "--plot", "d.png")
+    rc, p, _ = run_json("diagram", "--amax", "1.0000000000001", "--plot", "d.png")
     assert rc == 0 and (cwd / "d.png").is_file()
     assert all(a > 1.0 for a in p["a"]) and all(0 < b < 1 for b in p["b_critical"])
     (cwd / "d.png").unlink()
-    rc, p, err = run_json(capsys, "diagram", "--amax", "1.0000000000000002", "--plot", "d.png")
+    rc, p, err = run_json("diagram", "--amax", "1.0000000000000002", "--plot", "d.png")
     assert rc == 2 and "`amax`" in p["error"] and "`amax`" in err
     assert not any(cwd.iterdir())
 
 
 @pytest.mark.parametrize("plot", ["x.xyz", ".", "x", "sub", "sub/"])
-def test_trajectory_bad_plot_names_the_option(capsys, cwd, plot):
+def test_trajectory_bad_plot_names_the_option(run_json, cwd, plot):
     """Issue: `--plot x.xyz` gave a traceback; `--plot .` wrote `.png` while the JSON said "."."""
     (cwd / "sub").mkdir()
-    rc, p, err = run_json(capsys, "trajectory", "2", "1", "--plot", plot)
+    rc, p, err = run_json("trajectory", "2", "1", "--plot", plot)
     assert rc == 2 and "--plot" in p["error"] and "--plot" in err
     assert sorted(x.name for x in cwd.iterdir()) == ["sub"] and not any((cwd / "sub").iterdir())
 
 
-def test_trajectory_json_names_the_file_written(capsys, cwd):
-    rc, p, _ = run_json(capsys, "trajectory", "2", "1", "--plot", "t.PDF")
+def test_trajectory_json_names_the_file_written(run_json, cwd):
+    rc, p, _ = run_json("trajectory", "2", "1", "--plot", "t.PDF")
     assert rc == 0 and p["file"] == "t.PDF" and (cwd / "t.PDF").is_file()
     assert sorted(x.name for x in cwd.iterdir()) == ["t.PDF"]
 
 
 @pytest.mark.parametrize("argv", [("df", "1e10", "0.5"), ("df", "1e300", "1e150"),
                                   ("trajectory", "1e10", "0.5", "--plot", "t.png")])
-def test_large_a_answers(capsys, cwd, argv):
+def test_large_a_answers(run_json, cwd, argv):
     """Issue: > 40 s (describing_function, steady_state at 1e10) or an error (1e300)."""
-    rc, p, _ = run_json(capsys, *argv)
+    rc, p, _ = run_json(*argv)
     assert rc == 0
     assert p.get("success", True) and p["energy"] > 0
 
@@ -115,24 +103,24 @@ def test_large_a_answers(capsys, cwd, argv):
     (("surfaces", "--plot", "s.png", "--amax", "inf"), "`amax`"),
     (("boundary", "1"), "`a`"),
 ])
-def test_invalid_input_exit_2_and_no_file(capsys, cwd, argv, name):
-    rc, out, err = run(capsys, *argv)
+def test_invalid_input_exit_2_and_no_file(run, run_json, cwd, argv, name):
+    rc, out, err = run(*argv)
     assert rc == 2 and out == "" and err.startswith("frictionfmu: error: ") and name in err
-    rc, p, _ = run_json(capsys, *argv)
+    rc, p, _ = run_json(*argv)
     assert rc == 2 and set(p) == {"error"} and name in p["error"]
     assert not any(cwd.iterdir())
 
 
-def test_solver_failure_is_exit_1_with_json(capsys, cwd, monkeypatch):
+def test_solver_failure_is_exit_1_with_json(run, run_json, cwd, monkeypatch):
     """A RuntimeError of a solver: exit 1, one JSON object with success false, no traceback."""
     def fail(*args, **kw):
         raise RuntimeError("fixed-point residual 1 rad above 1e-9")
 
     monkeypatch.setattr(ellipse, "describing_function", fail)
-    rc, p, err = run_json(capsys, "df", "2", "1")
+    rc, p, err = run_json("df", "2", "1")
     assert rc == 1 and p["success"] is False and "fixed-point residual" in p["message"]
     assert "warning" in err
-    rc, out, err = run(capsys, "df", "2", "1")  # text mode: the generic rendering
+    rc, out, err = run("df", "2", "1")  # text mode: the generic rendering
     assert rc == 1 and "success" in out and "Traceback" not in err
 
 
@@ -194,12 +182,12 @@ MAGIC = {"png": b"\x89PNG", "pdf": b"%PDF", "svg": b"<?xml", "svgz": b"\x1f\x8b"
 
 
 @pytest.mark.parametrize("ext", sorted(MAGIC))
-def test_every_format_writes_exactly_the_named_file(capsys, cwd, ext):
+def test_every_format_writes_exactly_the_named_file(run_json, cwd, ext):
     """The format is the extension's (given to matplotlib explicitly): the file written is the
     one named and the JSON says so; no temporary file is left.  ``.pgf`` needs a TeX system:
     without one it is exit 2 naming --plot, and nothing is written."""
     name = f"t.{ext.upper() if ext == 'png' else ext}"
-    rc, p, err = run_json(capsys, "trajectory", "2", "1", "--plot", name)
+    rc, p, err = run_json("trajectory", "2", "1", "--plot", name)
     written = sorted(x.name for x in cwd.iterdir())
     if ext == "pgf" and rc == 2:
         assert "`--plot` could not be written to 't.pgf'" in p["error"] and written == []
@@ -222,12 +210,12 @@ def _disk_full(monkeypatch):
     monkeypatch.setattr(Figure, "savefig", savefig)
 
 
-def test_full_disk_leaves_no_file_and_keeps_the_old_one(capsys, cwd, monkeypatch):
+def test_full_disk_leaves_no_file_and_keeps_the_old_one(run, cwd, monkeypatch):
     """Issue: a full disk left files cut mid-write.  Now: exit 2, one JSON object naming --plot,
     no traceback, no temporary file, and an existing figure is left as it was."""
     (cwd / "t.png").write_bytes(b"the old figure")
     _disk_full(monkeypatch)
-    rc, out, err = run(capsys, "trajectory", "2", "1", "--plot", "t.png", "--json")
+    rc, out, err = run("trajectory", "2", "1", "--plot", "t.png", "--json")
     p = one_json(out)
     assert rc == 2 and set(p) == {"error"} and "Traceback" not in err
     assert p["error"] == "`--plot` could not be written to 't.png': No space left on device"
@@ -235,7 +223,7 @@ def test_full_disk_leaves_no_file_and_keeps_the_old_one(capsys, cwd, monkeypatch
     assert (cwd / "t.png").read_bytes() == b"the old figure"
 
 
-def test_read_only_folder_is_exit_2(capsys, cwd, monkeypatch):
+def test_read_only_folder_is_exit_2(run, cwd, monkeypatch):
     """A read-only output folder: exit 2 with one JSON object, no traceback, nothing written.
     As root a mode-0500 folder is still writable, so there the refusal is simulated at the
     file creation (EACCES, as the kernel gives a non-root user)."""
@@ -261,7 +249,7 @@ def test_read_only_folder_is_exit_2(capsys, cwd, monkeypatch):
                 return real_open(path, flags, *a)
 
             monkeypatch.setattr(os, "open", refuse)
-        rc, out, err = run(capsys, "trajectory", "2", "1", "--plot", "ro/t.png", "--json")
+        rc, out, err = run("trajectory", "2", "1", "--plot", "ro/t.png", "--json")
         monkeypatch.undo()
         p = one_json(out)
         assert rc == 2 and set(p) == {"error"} and "Traceback" not in err
@@ -271,8 +259,8 @@ def test_read_only_folder_is_exit_2(capsys, cwd, monkeypatch):
         ro.chmod(0o700)
 
 
-def test_missing_folder_is_refused_before_the_computation(capsys, cwd):
-    rc, p, err = run_json(capsys, "trajectory", "2", "1", "--plot", "no/such/t.png")
+def test_missing_folder_is_refused_before_the_computation(run_json, cwd):
+    rc, p, err = run_json("trajectory", "2", "1", "--plot", "no/such/t.png")
     assert rc == 2 and "argument --plot: `--plot` must be in an existing folder" in p["error"]
     assert not any(cwd.iterdir())
 
