@@ -17,10 +17,11 @@ dissipated on the segment is ``F * slip`` [J].
 
 Public kernels (used by ``contact.law``, the oscillator kernels, the contact
 FMU): :func:`segment_iso`, :func:`segment_aniso`, :func:`return_map`,
-:func:`path_iso`, :func:`path_iso_force`, :func:`path_aniso`,
-:func:`path_batch`.  This module imports only ``contact._jit``, numpy and
-numba, so the contact FMU can ship it on its own.  The elliptical-motion
-kernels of Section 3 are in ``contact._ellipse_kernels``.
+:func:`path_iso`, :func:`path_iso_force`, :func:`path_aniso`, :func:`path_batch`; the one
+path loop :func:`path_loop` (:func:`run_path`) takes the segment kernel (``segment_iso``, or
+:func:`segment_substeps` of ``segment_aniso`` / ``_law_safe_kernels.segment_aniso_safe``).
+This module imports only ``contact._jit`` and ``contact._stiffness_kernels``, numpy and
+numba.  The elliptical-motion kernels of Section 3 are in ``contact._ellipse_kernels``.
 """
 
 from __future__ import annotations

@@ -12,7 +12,11 @@ differ in what the normal direction means, and in nothing else of the bookkeepin
   open), the 3D law (``contact._law3d_kernels``); at a constant load its overflow fallback is
   :func:`segment2d` again.
 
-What both share lives here: the stiffness rules both contact FMUs apply at setup
+What both share lives here: the layout of ``aux`` (:data:`AUX_COMMON`, :func:`write_aux`), the
+slip-limit rules (:func:`limit_code`), the 2D segment (:func:`segment2d`), the slip position
+``w = u - k^-1 f`` (:func:`slip_position`), the overflow codes of the outputs
+(:func:`outputs_code`), the check of a restored force (:func:`force_state_ok`), the rules'
+messages (:func:`stiffness_errors`) and the stiffness rules both contact FMUs apply at setup
 (:func:`contact._law_step_kernels.contact_setup`,
 :func:`contact._law3d_step_kernels.contact3d_setup`): finite entries,
 positive definite (tested on the matrix scaled by its largest entry, since

@@ -165,35 +165,46 @@ def _dx_weights(hx, hg, idx, dxs, hy, c0, c1, sp0, sp1):
 
 
 @inline_kernel
-def _node4(node, i, j, q):
-    """The 4 node data (value, slopes, twist) of function ``q`` at node ``(i, j)``."""
-    return node[i, j, q], node[i, j, 4 + q], node[i, j, 8 + q], node[i, j, 12 + q]
-
-
-@inline_kernel
-def _dot16(w, n, m, p, o):
-    """``sum w_m d_m`` over the 16 node data of a cell: nodes ``n = (i, j)``, ``m = (i+1, j)``,
-    ``p = (i, j+1)``, ``o = (i+1, j+1)`` (:func:`_node4`), in one fixed order."""
-    return (w[0] * n[0] + w[1] * n[1] + w[2] * n[2] + w[3] * n[3] + w[4] * m[0] + w[5] * m[1] + w[6] * m[2]
-            + w[7] * m[3] + w[8] * p[0] + w[9] * p[1] + w[10] * p[2] + w[11] * p[3] + w[12] * o[0]
-            + w[13] * o[1] + w[14] * o[2] + w[15] * o[3])
-
-
-@inline_kernel
 def _cell_dot(node, i, j, q, w):
     """``sum w_m node_m`` over the 16 node data of function ``q`` in cell ``(i, j)``."""
-    return _dot16(w, _node4(node, i, j, q), _node4(node, i + 1, j, q), _node4(node, i, j + 1, q),
-                  _node4(node, i + 1, j + 1, q))
+    i1 = i + 1
+    j1 = j + 1
+    return (w[0] * node[i, j, q] + w[1] * node[i, j, 4 + q] + w[2] * node[i, j, 8 + q]
+            + w[3] * node[i, j, 12 + q] + w[4] * node[i1, j, q] + w[5] * node[i1, j, 4 + q]
+            + w[6] * node[i1, j, 8 + q] + w[7] * node[i1, j, 12 + q]
+            + w[8] * node[i, j1, q] + w[9] * node[i, j1, 4 + q] + w[10] * node[i, j1, 8 + q]
+            + w[11] * node[i, j1, 12 + q] + w[12] * node[i1, j1, q] + w[13] * node[i1, j1, 4 + q]
+            + w[14] * node[i1, j1, 8 + q] + w[15] * node[i1, j1, 12 + q])
 
 
 @inline_kernel
 def _cell_dot2(node, i, j, q, wa, wb):
     """:func:`_cell_dot` with two weight sets (the node data loaded once): ``d/dx``, ``d/dy``."""
-    n = _node4(node, i, j, q)
-    m = _node4(node, i + 1, j, q)
-    p = _node4(node, i, j + 1, q)
-    o = _node4(node, i + 1, j + 1, q)
-    return _dot16(wa, n, m, p, o), _dot16(wb, n, m, p, o)
+    i1 = i + 1
+    j1 = j + 1
+    n0 = node[i, j, q]
+    n1 = node[i, j, 4 + q]
+    n2 = node[i, j, 8 + q]
+    n3 = node[i, j, 12 + q]
+    m0 = node[i1, j, q]
+    m1 = node[i1, j, 4 + q]
+    m2 = node[i1, j, 8 + q]
+    m3 = node[i1, j, 12 + q]
+    p0 = node[i, j1, q]
+    p1 = node[i, j1, 4 + q]
+    p2 = node[i, j1, 8 + q]
+    p3 = node[i, j1, 12 + q]
+    o0 = node[i1, j1, q]
+    o1 = node[i1, j1, 4 + q]
+    o2 = node[i1, j1, 8 + q]
+    o3 = node[i1, j1, 12 + q]
+    sa = (wa[0] * n0 + wa[1] * n1 + wa[2] * n2 + wa[3] * n3 + wa[4] * m0 + wa[5] * m1 + wa[6] * m2
+          + wa[7] * m3 + wa[8] * p0 + wa[9] * p1 + wa[10] * p2 + wa[11] * p3 + wa[12] * o0
+          + wa[13] * o1 + wa[14] * o2 + wa[15] * o3)
+    sb = (wb[0] * n0 + wb[1] * n1 + wb[2] * n2 + wb[3] * n3 + wb[4] * m0 + wb[5] * m1 + wb[6] * m2
+          + wb[7] * m3 + wb[8] * p0 + wb[9] * p1 + wb[10] * p2 + wb[11] * p3 + wb[12] * o0
+          + wb[13] * o1 + wb[14] * o2 + wb[15] * o3)
+    return sa, sb
 
 
 # ============================================================ diagonal cells
