@@ -57,8 +57,8 @@ def _accuracy(a_values) -> dict:
         err = 0.0
         for beta in (0.0, 0.1, 0.3, 0.45, 0.4766, 0.5, 1.0, 3.0, 3.6, 10.0, 30.0):
             b = beta * math.sqrt(a)
-            regime, data = E._solve(a, b)
-            ref = np.array(E._df_from(a, b, regime, data)[:4])
+            x = contact.describing_function(a, b, closed_forms=False, large_a=False)
+            ref = np.array([x.fs_u, x.fc_u, x.fs_v, x.fc_v])
             d = contact.describing_function(a, b)
             err = max(err, float(np.max(np.abs(np.array([d.fs_u, d.fc_u, d.fs_v, d.fc_v]) - ref))))
         out[str(a)] = err

@@ -297,7 +297,7 @@ def df_table_namedtuple(a, b, *, table=None) -> DescribingFunction:
     return DescribingFunction(**df_table_fields(a, b, table=table))
 
 
-def describing_function(a, b, method: str = "exact", *, closed_forms: bool = True):
+def describing_function(a, b, method: str = "exact", *, closed_forms: bool = True, large_a: bool = True):
     """Describing functions of the contact for elliptical motion (eq. 15).
 
     Parameters
@@ -324,6 +324,10 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
         ``b == a``, eqs. 22-23; 1D ``b == 0``, eqs. 28-29).  ``False`` forces
         the general path (used by the tests to check one against the other;
         for ``a > LARGE_A`` that is the asymptotics).
+    large_a : bool
+        Use the large-``a`` asymptotics beyond ``LARGE_A`` (default).  ``False`` runs the exact
+        fixed-point solvers at any ``a`` (their cost grows like ``a``; the reference of the
+        asymptotics in ``benchmarks/bench_limits.py``).
 
     Returns
     -------
@@ -364,7 +368,7 @@ def describing_function(a, b, method: str = "exact", *, closed_forms: bool = Tru
         cf = closed_form(a, b)
     if cf is not None:
         fs_u, fc_u, fs_v, fc_v, W, regime = cf
-    elif a > LARGE_A:  # large-a asymptotics (rigid Coulomb + a^-1/2 correction)
+    elif a > LARGE_A and large_a:  # large-a asymptotics (rigid Coulomb + a^-1/2 correction)
         t = df_table_fields(a, b)
         fs_u, fc_u, fs_v, fc_v, W, regime = (t[k] for k in ("fs_u", "fc_u", "fs_v", "fc_v", "energy", "regime"))
     else:

@@ -51,32 +51,11 @@ def test_no_transitional_shims(tree):
     _fail_if(arch.shims(tree), "transitional shims")
 
 
-#: Private names the scripts still use, each waiting for a public way in a file of another
-#: issue-22 helper (named in the report to the integrator); the entry goes when the use does.
-PENDING_PRIVATE = {
-    # contact/ellipse.py: the exact solver at any a (the reference of the large-a asymptotics)
-    ("benchmarks.bench_limits", "_solve"), ("benchmarks.bench_limits", "_df_from"),
-}
-
-
-def _pending(item: str) -> bool:
-    return any(item.startswith(f"{mod}:") and f" private name {name} " in item for mod, name in PENDING_PRIVATE)
-
-
 def test_no_private_names_across_modules(tree):
     """No `_name` is imported from another module or read as an attribute of an imported module
     (`E._solve`); private modules only within their package (except contact._jit and the
     *_kernels modules)."""
-    used = arch.private_imports(tree) + arch.private_attributes(tree)
-    _fail_if([x for x in used if not _pending(x)], "private names used across modules")
-
-
-def test_pending_private_names_are_still_used(tree):
-    """PENDING_PRIVATE lists only uses that still exist (a fixed one leaves the list)."""
-    used = arch.private_imports(tree) + arch.private_attributes(tree)
-    _fail_if(sorted(p for p in PENDING_PRIVATE
-                    if not any(x.startswith(f"{p[0]}:") and f" private name {p[1]} " in x for x in used)),
-             "pending entries no longer used")
+    _fail_if(arch.private_imports(tree) + arch.private_attributes(tree), "private names used across modules")
 
 
 def test_function_local_imports_are_justified(tree):

@@ -288,3 +288,19 @@ def test_within_1e9_of_the_boundary(a, b):
     d = contact.describing_function(a, b)
     ref = contact.df_table(a, b)
     np.testing.assert_allclose([d.fs_u, d.fc_u, d.fs_v, d.fc_v], ref, atol=2e-5)
+
+
+def test_large_a_false_runs_the_exact_solver():
+    """Beyond LARGE_A the default answer is the large-a asymptotics; ``large_a=False`` runs the exact
+    fixed-point solvers (the reference of benchmarks/bench_limits.py).  The two agree to the
+    asymptotics' documented 2e-5 and are not the same computation."""
+    import math
+
+    from contact import ellipse as E
+    a = 1.5 * E.LARGE_A
+    b = 0.3 * math.sqrt(a)
+    asym = E.describing_function(a, b)
+    exact = E.describing_function(a, b, closed_forms=False, large_a=False)
+    d = [abs(getattr(asym, k) - getattr(exact, k)) for k in ("fs_u", "fc_u", "fs_v", "fc_v")]
+    assert max(d) < 2e-5 and max(d) > 0.0
+    assert exact.regime in ("stick-slip", "slip")
