@@ -4,8 +4,9 @@ Import as ``from _support.fmu import fmus, open_contact, ...`` (``fmus`` is a
 session fixture: importing it into a test module makes it available there).
 The FMUs are built once per session into pytest's base temporary folder by
 ``build_fmu.build_cached`` into the session's FMU cache (``tests/conftest.py``; later calls,
-also from other modules and the library's default lookups, reuse the build).  The wrapper :class:`Slave` uses fmpy only, so these tests do not
-depend on the co-simulation driver's private classes.
+also from other modules and the library's default lookups, reuse the build).  :data:`Slave` is
+the library's public :class:`oscillator.cosim.fmus.FMUSlave` (fmpy's ``FMU2Slave`` with value
+references by name and the one log router).
 """
 
 from __future__ import annotations
@@ -15,10 +16,11 @@ import os
 import struct
 import sys
 from pathlib import Path
-from typing import Optional
 
 import numpy as np
 import pytest
+
+from oscillator.cosim.fmus import FMUSlave
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -48,60 +50,9 @@ def fmus(tmp_path_factory):
     return load_build_fmu().build_cached(os.environ.get("FRICTIONFMU_FMU_CACHE") or base / "fmu-cache")
 
 
-_EXTRACTED: dict = {}
-
-
-def extract(path: Path) -> str:
-    """Extract an FMU once per process (fmpy removes nothing: the folder lives in /tmp)."""
-    from fmpy import extract as fmpy_extract
-
-    key = (str(Path(path).resolve()), Path(path).stat().st_mtime_ns)
-    d = _EXTRACTED.get(key)
-    if d is None or not os.path.isdir(d):
-        d = fmpy_extract(str(path))
-        _EXTRACTED[key] = d
-    return d
-
-
-class Slave:
-    """An instantiated FMU (fmpy ``FMU2Slave``) with its value references by name.
-
-    ``log``, a list, collects ``(status, message)`` of the FMU's log messages
-    (then all categories are logged).
-    """
-
-    def __init__(self, path: Path, instance_name: str, log: Optional[list] = None) -> None:
-        from fmpy import read_model_description
-        from fmpy.fmi2 import FMU2Slave
-
-        self.md = read_model_description(str(path))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(Path(path)),
-                             modelIdentifier=self.md.coSimulation.modelIdentifier,
-                             instanceName=instance_name)
-        self._callbacks = None
-        if log is None:
-            self.fmu.instantiate(loggingOn=False)
-            return
-        # one permanent router for all instances: fmpy's logger proxy keeps a single
-        # process-wide logger, a per-instance one dangles after the instance (see fmus.py)
-        from oscillator.cosim.fmus import logging_callbacks
-
-        self._callbacks = logging_callbacks(log)
-        self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
-
-    def refs(self, *names):
-        return [self.vr[n] for n in names]
-
-    def close(self) -> None:
-        from oscillator.cosim.fmus import release_callbacks
-
-        for call in (self.fmu.terminate, self.fmu.freeInstance):
-            try:
-                call()
-            except Exception:
-                pass
-        release_callbacks(self._callbacks)
+#: An instantiated FMU with its value references by name (``md``, ``vr``, ``fmu``, ``refs``,
+#: ``close``): the library's own wrapper, so the tests open FMUs as the co-simulation does.
+Slave = FMUSlave
 
 
 def state_bytes(fmu) -> bytes:
