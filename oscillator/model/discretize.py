@@ -45,7 +45,7 @@ from contact.validation import FrictionInputError, check_scalar
 
 from ._discretize_kernels import expm as pade_expm
 
-__all__ = ["DiscreteModal", "ModalPropagator", "discretize", "modal_state_space"]
+__all__ = ["DiscreteModal", "ModalPropagator", "discretize", "modal_state_space", "van_loan_matrix"]
 
 
 class DiscreteModal(NamedTuple):
@@ -139,6 +139,22 @@ def _expm(M: np.ndarray) -> np.ndarray:
     return w[off:off + n * n].reshape(n, n)
 
 
+def van_loan_matrix(A, B_Q, B_f, excitation_hz: float) -> np.ndarray:
+    """Van Loan's block matrix (module docstring), ``(2N + 6)`` square, of the state matrix ``A``
+    (2N, 2N), the excitation and force inputs ``B_Q``, ``B_f`` (2N, 2) at ``excitation_hz`` [Hz]:
+    ``exp(h M)`` holds the exact maps over a step ``h`` (:func:`discretize`)."""
+    om = 2.0 * math.pi * excitation_hz
+    A = np.asarray(A, dtype=float)
+    m = A.shape[0]
+    M = np.zeros((m + 6, m + 6))
+    M[:m, :m] = A
+    M[:m, m:m + 2] = B_Q
+    M[:m, m + 2:m + 4] = B_f
+    M[m:m + 2, m:m + 2] = [[0.0, -om], [om, 0.0]]
+    M[m + 2:m + 4, m + 4:m + 6] = np.eye(2)
+    return M
+
+
 def discretize(A, B_Q, B_f, excitation_hz: float, h: float) -> DiscreteModal:
     """Exact maps over a step ``h`` [s] for excitation frequency ``excitation_hz`` [Hz].
 
@@ -149,15 +165,8 @@ def discretize(A, B_Q, B_f, excitation_hz: float, h: float) -> DiscreteModal:
     :func:`scipy.linalg.expm`; agrees with it to round-off).
     """
     h = check_scalar("h", h, minimum=0.0, strict=True)
-    om = 2.0 * math.pi * check_scalar("excitation_hz", excitation_hz, minimum=0.0)
-    A = np.asarray(A, dtype=float)
-    m = A.shape[0]
-    M = np.zeros((m + 6, m + 6))
-    M[:m, :m] = A
-    M[:m, m:m + 2] = B_Q
-    M[:m, m + 2:m + 4] = B_f
-    M[m:m + 2, m:m + 2] = [[0.0, -om], [om, 0.0]]
-    M[m + 2:m + 4, m + 4:m + 6] = np.eye(2)
+    M = van_loan_matrix(A, B_Q, B_f, check_scalar("excitation_hz", excitation_hz, minimum=0.0))
+    m = M.shape[0] - 6
     E = _expm(M * h)
     return DiscreteModal(h, E[:m, :m].copy(), E[:m, m:m + 2].copy(), E[:m, m + 2:m + 4].copy(),
                          E[:m, m + 4:m + 6].copy())

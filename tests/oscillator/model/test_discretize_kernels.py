@@ -33,7 +33,7 @@ from scipy.linalg import expm as scipy_expm
 
 from oscillator import ModalSystem
 from oscillator.model import _discretize_kernels as DK
-from oscillator.model.discretize import discretize, modal_state_space
+from oscillator.model.discretize import discretize, modal_state_space, van_loan_matrix
 
 _T1 = ModalSystem.yang_menq()
 CASES = {
@@ -53,15 +53,7 @@ CASES = {
 def _van_loan(name: str, excitation_hz: float, h: float):
     """``(h M, 2N)``: the Van Loan matrix of ``discretize`` for the case ``name``."""
     A, BQ, Bf = modal_state_space(*CASES[name])
-    n2 = A.shape[0]
-    om = 2.0 * math.pi * excitation_hz
-    M = np.zeros((n2 + 6, n2 + 6))
-    M[:n2, :n2] = A
-    M[:n2, n2:n2 + 2] = BQ
-    M[:n2, n2 + 2:n2 + 4] = Bf
-    M[n2:n2 + 2, n2:n2 + 2] = [[0.0, -om], [om, 0.0]]
-    M[n2 + 2:n2 + 4, n2 + 4:n2 + 6] = np.eye(2)
-    return M * h, n2
+    return van_loan_matrix(A, BQ, Bf, excitation_hz) * h, A.shape[0]
 
 
 def _kernel_expm(M):
