@@ -285,16 +285,16 @@ def register(sub) -> None:
     p.set_defaults(handler=_cmd_trajectory3d, format_text=_fmt_trajectory3d)
 
     p = sub.add_parser("diagram", help="stick-slip diagram in the (a, b) plane (Figure 5)")
-    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
-    p.add_argument("--amax", type=parse_real, default=4.0, help="largest a (default 4)")
+    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png", help="the figure's file (PNG)")
+    p.add_argument("--amax", type=parse_real, default=4.0, help="largest a [1] (default 4)")
     p.add_argument("--n", type=parse_int, default=60,
                    help=f"number of a values in (1, amax] (default 60, at most {N_MAX['diagram']})")
     add_json_flag(p)
     p.set_defaults(handler=_cmd_diagram, format_text=_fmt_diagram)
 
     p = sub.add_parser("surfaces", help="the four describing functions over 0<=b<=a<=4 (Figure 6)")
-    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png")
-    p.add_argument("--amax", type=parse_real, default=4.0, help="largest a (default 4)")
+    p.add_argument("--plot", type=plot_path, required=True, metavar="FILE.png", help="the figure's file (PNG)")
+    p.add_argument("--amax", type=parse_real, default=4.0, help="largest a [1] (default 4)")
     p.add_argument("--n", type=parse_int, default=None,
                    help="grid points per direction (default 81 with the table, 40 exact; at most "
                    f"{N_MAX['surfaces']}, {N_MAX['surfaces-exact']} exact)")

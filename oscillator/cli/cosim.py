@@ -154,7 +154,7 @@ def register(p) -> None:
                    "(default: the model's)")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
     p.add_argument("--steps-per-period", type=parse_int, default=400, help="communication steps per period (default 400)")
-    p.add_argument("--tol", type=parse_real, default=1e-6, help="periodicity tolerance (default 1e-6)")
+    p.add_argument("--tol", type=parse_real, default=1e-6, help="periodicity tolerance [1] (default 1e-6)")
     p.add_argument("--max-periods", type=parse_int, default=5000, help="default 5000")
     p.add_argument("--coupling", choices=("gauss-seidel", "jacobi"), default="gauss-seidel",
                    help="gauss-seidel (default) or jacobi (as libcosim's fixed-step master)")

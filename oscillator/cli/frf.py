@@ -229,6 +229,20 @@ def _fmt_optimum(p: dict) -> str:
 
 
 # --------------------------------------------------------------- register
+
+def _band_options(p, provider: bool = True) -> None:
+    """The frequency band of an FRF (``frf``, ``optimum``) and the describing functions' provider."""
+    p.add_argument("--fmin", type=parse_real, default=0.8, help="lowest frequency [Hz] (default 0.8)")
+    p.add_argument("--fmax", type=parse_real, default=1.7, help="highest frequency [Hz] (default 1.7)")
+    p.add_argument("--step", type=parse_real, default=0.0025, help="frequency step [Hz] (default 0.0025)")
+    if provider:
+        _provider_option(p)
+
+
+def _provider_option(p) -> None:
+    p.add_argument("--provider", choices=("auto", "table", "exact", "path"), default="auto",
+                   help="describing functions: the table if available (auto), exact, or path")
+
 @subcommand("frf", handler=_cmd_frf, format_text=_fmt_frf,
             help="frequency responses by harmonic balance (Figure 8, Table 2)")
 def _register_frf(p) -> None:
@@ -237,11 +251,7 @@ def _register_frf(p) -> None:
     p.add_argument("--normal-load", nargs="+", type=parse_normal_load, default=None,
                    metavar="N", help="normal loads [N] (numbers or 'stuck'; default: Figure 8, or the "
                    "model file's loads with --model; with --model every contact gets each load)")
-    p.add_argument("--fmin", type=parse_real, default=0.8, help="lowest frequency [Hz] (default 0.8)")
-    p.add_argument("--fmax", type=parse_real, default=1.7, help="highest frequency [Hz] (default 1.7)")
-    p.add_argument("--step", type=parse_real, default=0.0025, help="frequency step [Hz] (default 0.0025)")
-    p.add_argument("--provider", choices=("auto", "table", "exact", "path"), default="auto",
-                   help="describing functions: the table if available (auto), exact, or path")
+    _band_options(p)
     p.add_argument("--validate", action="store_true",
                    help="also integrate in time at every --validate-step Hz and compare")
     p.add_argument("--validate-step", type=parse_real, default=0.02,
@@ -269,7 +279,7 @@ def _register_timeint(p) -> None:
                    help="normal load [N] (a number or 'stuck')")
     p.add_argument("--freq", type=parse_real, required=True, help="excitation frequency [Hz]")
     p.add_argument("--steps-per-period", type=parse_int, default=1024, help="default 1024")
-    p.add_argument("--tol", type=parse_real, default=1e-9, help="periodicity tolerance (default 1e-9)")
+    p.add_argument("--tol", type=parse_real, default=1e-9, help="periodicity tolerance [1] (default 1e-9)")
     p.add_argument("--max-periods", type=parse_int, default=20000, help="default 20000")
 
 
@@ -278,16 +288,14 @@ def _register_timeint(p) -> None:
 def _register_optimum(p) -> None:
     """Normal load that minimises the largest x amplitude over the band (Brent's method on
     harmonic-balance sweeps)."""
-    p.add_argument("--fmin", type=parse_real, default=0.8)
-    p.add_argument("--fmax", type=parse_real, default=1.7)
-    p.add_argument("--step", type=parse_real, default=0.0025)
+    _band_options(p, provider=False)
     p.add_argument("--bounds", type=parse_real, nargs=2, default=[0.2, 30.0], metavar=("LO", "HI"),
                    help="search interval [N] (default 0.2 30)")
     p.add_argument("--xtol", type=parse_real, default=1e-3, help="tolerance on n [N] (default 1e-3)")
     p.add_argument("--n-scan", type=parse_int, default=13,
                    help="loads of the coarse log-spaced scan before Brent (default 13, at most "
                    f"{MAX_SCAN_LOADS}: each is a sweep of the band)")
-    p.add_argument("--provider", choices=("auto", "table", "exact", "path"), default="auto")
+    _provider_option(p)
 
 
 def register(subparsers) -> None:

@@ -93,6 +93,6 @@ def register(p) -> None:
     p.add_argument("--samples", type=parse_int, default=256, metavar="S",
                    help="AFT samples per period (default 256, >= 4H + 4)")
     p.add_argument("--tol", type=parse_real, default=1e-10,
-                   help="Newton tolerance on the dimensionless residual (default 1e-10)")
+                   help="Newton tolerance on the dimensionless residual [1] (default 1e-10)")
     p.add_argument("--plot", type=plot_path, metavar="FILE.png", default=None,
                    help="draw frequency and damping ratio vs amplitude")

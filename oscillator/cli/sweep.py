@@ -264,7 +264,7 @@ def register(s) -> None:
     s.add_argument("--fmin", type=parse_real, default=None, help="or a grid: first frequency [Hz]")
     s.add_argument("--fmax", type=parse_real, default=None, help="last frequency [Hz]")
     s.add_argument("--step", type=parse_real, default=0.05, help="frequency step [Hz] (default 0.05)")
-    s.add_argument("--mu", type=parse_real, nargs="+", default=None, help="friction coefficients (default 0.5)")
+    s.add_argument("--mu", type=parse_real, nargs="+", default=None, help="friction coefficients [1] (default 0.5)")
     s.add_argument("--k", type=parse_stiffness, nargs="+", default=None, metavar="K",
                    help="contact stiffnesses [N/m]: 20 or 20,5,10 for (k_xx,k_xy,k_yy) (default 20)")
     s.add_argument("--kind", nargs="+", choices=("timeint", "cosim", "mhb"), default=["timeint"],
@@ -274,7 +274,7 @@ def register(s) -> None:
                    help="mhb: modal model with its contacts (JSON, or a CSV mode table; docs/mhb.md) instead of "
                    "Table 1; its content's SHA-256 is in the job key")
     s.add_argument("--load-scale", type=parse_real, nargs="+", default=None, metavar="S",
-                   help="mhb: factors on the model's normal loads and 3D preloads n0 (one FRF each), instead "
+                   help="mhb: factors [1] on the model's normal loads and 3D preloads n0 (one FRF each), instead "
                    "of --normal-load (every contact at that load or preload)")
     s.add_argument("--harmonics", type=parse_int, default=None, metavar="H",
                    help="mhb: harmonics 0..H (default 5)")

@@ -26,15 +26,6 @@ NUM = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 #: argument types whose values carry a unit (a load [N], a frequency [Hz], a stiffness [N/m]...)
 PHYSICAL = {"parse_real", "parse_stiffness", "parse_normal_load"}
 
-#: Gaps at e02c0aa, in files the tests do not own (issue 22 report): options without a help text,
-#: and long options named nowhere in README.md or docs/*.md.  Fix the option, then drop it here.
-NO_HELP = {("diagram", "--plot"), ("surfaces", "--plot"), ("optimum", "--fmin"), ("optimum", "--fmax"),
-           ("optimum", "--step"), ("optimum", "--provider")}
-#: dimensionless values whose help has no "[1]" (the docstring convention: units in brackets)
-NO_UNIT = {("cosim", "--tol"), ("timeint", "--tol"), ("nlmode", "--tol"), ("diagram", "--amax"),
-           ("surfaces", "--amax"), ("sweep", "--mu"), ("sweep", "--load-scale")}
-UNDOCUMENTED = {("optimum", "--bounds"), ("optimum", "--xtol"), ("reproduce", "--no-scaling"),
-                ("sweep", "--start"), ("sweep", "--journal")}
 
 
 def _subparsers(parser):
@@ -72,28 +63,14 @@ def test_help_explains_every_option(name):
     for a in _options(name):
         opt = a.option_strings[-1]
         h = a.help or ""
-        if (name, opt) in NO_HELP:
-            continue
         if not h.strip() or h == argparse.SUPPRESS:
             bad.append(f"{opt}: no help")
             continue
-        if getattr(a.type, "__name__", "") in PHYSICAL and not re.search(r"\[[^\]]+\]", h) \
-                and (name, opt) not in NO_UNIT:
+        if getattr(a.type, "__name__", "") in PHYSICAL and not re.search(r"\[[^\]]+\]", h):
             bad.append(f"{opt}: no unit in {h!r}")
         if a.default not in (None, False, argparse.SUPPRESS) and "default" not in h and str(a.default) not in h:
             bad.append(f"{opt}: default {a.default!r} not stated in {h!r}")
     assert bad == []
-
-
-def test_help_gaps_are_still_gaps():
-    """The lists of known gaps only shrink: a gap that is fixed is removed from them."""
-    fixed = [k for k in NO_HELP if k[0] in SUB and all((a.help or "").strip() for a in _options(k[0])
-                                                        if k[1] in a.option_strings)]
-    assert fixed == []
-    helps = {(name, o): a.help or "" for name in SUB for a in _options(name) for o in a.option_strings}
-    assert [k for k in NO_UNIT if re.search(r"\[[^\]]+\]", helps[k])] == []
-    docs = _docs()
-    assert [k for k in UNDOCUMENTED if k[1] in docs] == []
 
 
 def _docs():
@@ -106,7 +83,7 @@ def test_docs_name_every_long_option():
     docs = _docs()
     missing = [(name, o) for name in ("frf", "timeint", "optimum", "cosim", "reproduce", "sweep", "nlmode")
                for a in _options(name) for o in a.option_strings
-               if o.startswith("--") and o not in ("--json",) and o not in docs and (name, o) not in UNDOCUMENTED]
+               if o.startswith("--") and o not in ("--json",) and o not in docs]
     assert missing == []
 
 
