@@ -186,6 +186,8 @@ def default_fmu_paths(directory=None, *, native: bool = False, build: bool = Tru
     try:
         try:
             contact, oscillator, _ = find_fmus(directory, native=native, build=build, three_d=three_d)
+            if native and three_d and not Path(oscillator).is_file():
+                raise ValueError("no native ModalOscillator3D.fmu")
         except ValueError:                  # an older native folder: the native contact beside the 2D one
             native2d = find_fmus(directory, native=True, build=build)[0]
             oscillator = find_fmus(directory, build=build, three_d=True)[1]
