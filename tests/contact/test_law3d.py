@@ -274,13 +274,18 @@ def test_runs_equal_the_segment_update(u, data):
     at the first sample of another kind); every sample must be what the general update gives
     it.  Reference: ``segment_by_segment``.  Tolerance ``ROUND`` of the largest limit: the
     continuing-slip shortcut (one Moebius map) and ``segment3d_iso`` (the closed form through
-    ``closed_iso``) differ by round-off per segment; energies to 1e-10 relative (a sum)."""
+    ``closed_iso``) differ by round-off per segment; energies to 1e-10 relative (a sum).  Floor:
+    the normal load ``n0 + kn u_z`` is a difference of terms of size ``n0 + kn |u_z|``, resolved to
+    a few eps of them whatever order or fused multiply-add a kernel uses (CI's Hypothesis run found
+    ``u_z = -0.1`` on a constant path: load 1.7e-16 against 2.2e-16 N, one ulp of ``n0``), and the
+    forces follow it (``(1 + mu)`` of it)."""
     c = Contact3D(KT, KN, MU, N0)
     f0 = np.array([0.0, 0.0])
     if MU * (N0 + KN * u[0, 2]) > 0.0:
         f0 = data.draw(st.sampled_from([0.0, 0.5, 1.0])) * MU * (N0 + KN * u[0, 2]) * np.array([0.6, -0.8])
     f_ref, e_ref, p_ref = segment_by_segment(u, f0=f0)
-    scale = ROUND * rmax(u)
+    floor = 4.0 * np.finfo(float).eps * (1.0 + MU) * (N0 + KN * float(np.max(np.abs(u[:, 2]))))
+    scale = max(ROUND * rmax(u), floor)
     full = c.simulate_path(u, f0=f0)
     np.testing.assert_allclose(c.simulate(u, f0), f_ref, rtol=0, atol=scale)
     np.testing.assert_allclose(full.f, f_ref, rtol=0, atol=scale)
