@@ -74,6 +74,8 @@ class MHBProblem:
     space = "contact"
     #: compute the Floquet exponents of every result point (:mod:`oscillator.balance.stability`)
     stability = False
+    #: ``(x, dF)`` of the last evaluation (:meth:`on_point` reads its Jacobian)
+    _last = None
 
     def __init__(self, system: ModalSystem, contacts: List[ModalContact], H: int, S: int,
                  aft_tol: float = 1e-12):
@@ -194,7 +196,7 @@ class MHBProblem:
         the evaluation just made at ``x`` (``trace_branch``'s ``on_point``): :meth:`points` then
         evaluates the AFT there without its Jacobian.  None when the last evaluation was
         elsewhere."""
-        last = getattr(self, "_last", None)
+        last = self._last
         if not self.stability or last is None or last[0] is not x:
             return None
         return self.floquet(last[1], self.aft.regimes(), float(x[-1]))

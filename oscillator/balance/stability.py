@@ -58,31 +58,29 @@ __all__ = ["hill_matrices", "floquet_exponents", "linear_exponents", "is_stable"
 STABLE_TOL = 1e-9
 
 
-def _nabla(H: int, omega: float) -> np.ndarray:
-    """Derivative of the real harmonic basis, (M, M)."""
-    M = 2 * H + 1
-    D = np.zeros((M, M))
-    for h in range(1, H + 1):
-        D[2 * h - 1, 2 * h] = -h * omega
-        D[2 * h, 2 * h - 1] = h * omega
-    return D
-
-
 @functools.lru_cache(maxsize=32)
 def _layout(N: int, H: int):
-    """The coefficients' order with the even harmonics first (``q``), their count, ``I_M`` and
-    ``nabla / omega`` (cached per ``(N, H)``; read only)."""
+    """The coefficients' order with the even harmonics first (``q``) and their count (cached per
+    ``(N, H)``; read only)."""
     M = 2 * H + 1
     par = np.zeros(M, dtype=bool)                          # the coefficients of odd harmonics
     for h in range(1, H + 1, 2):
         par[2 * h - 1:2 * h + 1] = True
     odd = np.tile(par, N)
-    q = np.concatenate([np.flatnonzero(~odd), np.flatnonzero(odd)])
-    return q, N * M - int(odd.sum()), np.eye(M), _nabla(H, 1.0)
+    return np.concatenate([np.flatnonzero(~odd), np.flatnonzero(odd)]), N * M - int(odd.sum())
+
+
+def _modal(mass, omega_r, zeta):
+    """``mass``, ``w_r`` and ``c = 2 zeta_r w_r`` as contiguous float arrays (the kernels' inputs)."""
+    mass = np.ascontiguousarray(mass, dtype=float)
+    wr = np.ascontiguousarray(omega_r, dtype=float)
+    return mass, wr, 2.0 * np.ascontiguousarray(zeta, dtype=float) * wr
 
 
 def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
-    """``Delta_2, Delta_1, Delta_0`` of the quadratic Hill problem, each (N M, N M).
+    """``Delta_2, Delta_1, Delta_0`` of the quadratic Hill problem, each (N M, N M): from the
+    companion matrix that :func:`floquet_exponents` solves (``_stability_kernels.hill_companion``,
+    the one place of the formulas), ``Delta_2 = m``, ``Delta_1 = -m Y``, ``Delta_0 = -m X``.
 
     Parameters
     ----------
@@ -95,32 +93,12 @@ def hill_matrices(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray):
     K : ndarray, shape (N M, N M)
         ``Phi dF/dU Phi^T`` [N/m], row ``r M + m``, column ``t M + q``.
     """
-    N = len(mass)
-    M = 2 * H + 1
-    n = N * M
-    B0, B1 = _mode_blocks(mass, omega_r, zeta, omega, H)
-    D2 = np.zeros((n, n))
-    D1 = np.zeros((n, n))
-    D0 = np.array(K, dtype=float, copy=True)
-    for r in range(N):
-        s = slice(r * M, (r + 1) * M)
-        D2[s, s] = mass[r] * np.eye(M)
-        D1[s, s] = mass[r] * B1[r]
-        D0[s, s] += mass[r] * B0[r]
-    return D2, D1, D0
-
-
-def _mode_blocks(mass, omega_r, zeta, omega: float, H: int):
-    """Per mode, ``Delta_0`` (without ``K``) and ``Delta_1`` divided by ``m_r``: ``nabla^2 + 2
-    zeta_r w_r nabla + w_r^2`` and ``2 nabla + 2 zeta_r w_r``, each (N, M, M)."""
-    wr = np.asarray(omega_r, dtype=float)
-    c = 2.0 * np.asarray(zeta, dtype=float) * wr          # 2 zeta_r w_r
-    N = wr.size
-    _, _, I, D1u = _layout(N, H)
-    D = omega * D1u
-    B0 = (D @ D)[None] + c[:, None, None] * D[None] + (wr * wr)[:, None, None] * I[None]
-    B1 = 2.0 * D[None] + c[:, None, None] * I[None]
-    return B0, B1
+    mass, wr, c = _modal(mass, omega_r, zeta)
+    n = mass.size * (2 * H + 1)
+    A = np.empty((2 * n, 2 * n), order="F")
+    hill_companion(np.ascontiguousarray(K, dtype=float), mass, wr, c, float(omega), H, np.arange(n), A)
+    m = mass.repeat(2 * H + 1)[:, None]
+    return np.diag(m[:, 0]), -m * A[n:, n:], -m * A[n:, :n]
 
 
 def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) -> np.ndarray:
@@ -135,14 +113,11 @@ def floquet_exponents(mass, omega_r, zeta, omega: float, H: int, K: np.ndarray) 
     symmetric response, as Table 1's), neither do ``X`` and ``Y`` (``nabla`` keeps each harmonic),
     and the even and the odd harmonics' blocks are solved apart: the same spectrum, at half the
     cost."""
-    mass = np.ascontiguousarray(mass, dtype=float)
+    mass, wr, c = _modal(mass, omega_r, zeta)
     N = mass.size
-    M = 2 * H + 1
-    n = N * M
-    wr = np.ascontiguousarray(omega_r, dtype=float)
-    c = 2.0 * np.ascontiguousarray(zeta, dtype=float) * wr
+    n = N * (2 * H + 1)
     K = np.ascontiguousarray(K, dtype=float)
-    q, ne, _, _ = _layout(N, H)
+    q, ne = _layout(N, H)
     if ne < n:
         top = np.empty(2)
         hill_parity_coupling(K, mass, wr, c, float(omega), H, top)
@@ -158,9 +133,15 @@ def _eigenvalues(K, mass, wr, c, omega: float, H: int, idx: np.ndarray) -> tuple
     m = idx.size
     A = np.empty((2 * m, 2 * m), order="F")
     hill_companion(K, mass, wr, c, float(omega), H, idx, A)
+    return _dgeev(A, "Hill")
+
+
+def _dgeev(A: np.ndarray, what: str) -> tuple:
+    """The eigenvalues (real and imaginary parts) of ``A`` (Fortran order, overwritten) by LAPACK's
+    ``dgeev`` without eigenvectors."""
     wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
     if info != 0:
-        raise FrictionInputError(f"the Hill eigenproblem did not converge (LAPACK dgeev info {info})")
+        raise FrictionInputError(f"the {what} eigenproblem did not converge (LAPACK dgeev info {info})")
     return wre, wim
 
 
@@ -207,9 +188,7 @@ def linear_exponents(mass, omega_r, zeta, omega: float, K: np.ndarray) -> np.nda
     A[N:, :N] = -np.asarray(K, dtype=float) / mass[:, None]
     A[N:, :N][np.diag_indices(N)] -= wr * wr
     A[N:, N:][np.diag_indices(N)] = -2.0 * np.asarray(zeta, dtype=float) * wr
-    wre, wim, _, _, info = lapack.dgeev(A, compute_vl=0, compute_vr=0, overwrite_a=1)
-    if info != 0:
-        raise FrictionInputError(f"the linear eigenproblem did not converge (LAPACK dgeev info {info})")
+    wre, wim = _dgeev(A, "linear")
     lam = wre + 1j * (wim - omega * np.round(wim / omega))
     return lam[np.argsort(lam.imag, kind="stable")]
 

@@ -262,3 +262,17 @@ def test_a_mode_above_the_harmonics_is_moved_into_the_strip():
     np.testing.assert_allclose(np.sort_complex(ref), np.sort_complex(-zeta * w0 + 1j * np.array([wd - 4, 4 - wd])),
                                rtol=0, atol=1e-12)
     np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(ref), rtol=0, atol=1e-12)
+
+
+def test_hill_matrices_closed_form():
+    """``hill_matrices`` of one mode with ``K = 0``, H = 1 (``c = 2 zeta w_r``): ``Delta_2 = m``,
+    ``Delta_1 = m (2 nabla + c)``, ``Delta_0 = m (nabla^2 + c nabla + w_r^2)`` with ``nabla =
+    [[0, -w], [w, 0]]`` on harmonic 1 (module docstring); exact in floating point up to one rounding."""
+    from oscillator.balance import stability
+    m, wr, z, w = 2.0, 3.0, 0.05, 1.3
+    c = 2 * z * wr
+    D2, D1, D0 = stability.hill_matrices([m], [wr], [z], w, 1, np.zeros((3, 3)))
+    np.testing.assert_array_equal(D2, m * np.eye(3))
+    np.testing.assert_allclose(D1, m * np.array([[c, 0, 0], [0, c, -2 * w], [0, 2 * w, c]]), rtol=1e-15, atol=0)
+    np.testing.assert_allclose(D0, m * np.array([[wr ** 2, 0, 0], [0, wr ** 2 - w ** 2, -c * w],
+                                                 [0, c * w, wr ** 2 - w ** 2]]), rtol=1e-15, atol=1e-15)
