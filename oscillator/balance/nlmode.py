@@ -71,6 +71,7 @@ from .describing import DFProvider
 from .df_forces import DFForces
 from .frf import check_mhb_memory, cycle_energy
 from .orbit_energy import orbit_energy
+from .results import point_columns
 
 __all__ = ["NonlinearMode", "NonlinearModePoint", "EPMCProblem", "DFForces", "METHODS", "nonlinear_mode",
            "stuck_mode"]
@@ -151,6 +152,7 @@ class NonlinearModePoint:
         }
 
 
+@point_columns({None: "modal_amplitude freq_hz damping_ratio energy_per_cycle decay_damping_ratio"})
 @dataclass
 class NonlinearMode:
     """A nonlinear mode: its points at the requested modal amplitudes.
@@ -170,6 +172,8 @@ class NonlinearMode:
     message : str
     harmonics, samples : int
     elapsed_s : float
+    modal_amplitude, freq_hz, damping_ratio, energy_per_cycle, decay_damping_ratio : ndarray, shape (P,)
+        The points' fields of these names, in point order.
     """
 
     mode: int
@@ -189,26 +193,6 @@ class NonlinearMode:
                 "harmonics": self.harmonics, "samples": self.samples,
                 "linear_freq_hz": self.linear_freq_hz, "linear_damping_ratio": self.linear_damping_ratio,
                 "elapsed_s": self.elapsed_s, "points": [p.to_dict() for p in self.points]}
-
-    @property
-    def modal_amplitude(self) -> np.ndarray:
-        return np.array([p.modal_amplitude for p in self.points])
-
-    @property
-    def freq_hz(self) -> np.ndarray:
-        return np.array([p.freq_hz for p in self.points])
-
-    @property
-    def damping_ratio(self) -> np.ndarray:
-        return np.array([p.damping_ratio for p in self.points])
-
-    @property
-    def energy_per_cycle(self) -> np.ndarray:
-        return np.array([p.energy_per_cycle for p in self.points])
-
-    @property
-    def decay_damping_ratio(self) -> np.ndarray:
-        return np.array([p.decay_damping_ratio for p in self.points])
 
 
 class EPMCProblem:

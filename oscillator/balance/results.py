@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, List, Optional
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 
-__all__ = ["HBPoint", "Peak", "FRFResult", "MHBPoint", "MHBResult"]
+__all__ = ["HBPoint", "Peak", "FRFResult", "MHBPoint", "MHBResult", "point_columns"]
 
 
 @dataclass
@@ -99,6 +99,30 @@ class Peak:
                 "refined": self.refined}
 
 
+def point_columns(columns: Dict[Any, str]):
+    """Class decorator: the per-point columns of a result made of ``points``.
+
+    For every entry ``dtype: "name name ..."`` of ``columns``, a read-only
+    property ``name``: the attribute ``name`` of every point of
+    ``self.points``, ``np.array([p.name for p in self.points], dtype)``, shape
+    (P,) (``dtype`` ``None``: numpy's own choice).
+    """
+    def getter(name: str, dtype: Any):
+        def column(self) -> np.ndarray:
+            return np.array([getattr(p, name) for p in self.points], dtype=dtype)
+        column.__name__ = column.__qualname__ = name
+        return column
+
+    def add(cls):
+        for dtype, names in columns.items():
+            for name in names.split():
+                setattr(cls, name, property(getter(name, dtype), doc=f"``{name}`` of every point, shape (P,)."))
+        return cls
+    return add
+
+
+@point_columns({float: "freq_hz amp_x amp_y phase_x_deg phase_y_deg a_bar b_bar aspect_ratio residual",
+                complex: "X Y", int: "iterations", bool: "on_grid", None: "regime"})
 @dataclass
 class FRFResult:
     """Frequency response by harmonic balance for one contact.
@@ -135,65 +159,6 @@ class FRFResult:
     message: str
     provider: str
     elapsed: float = 0.0
-
-    def _arr(self, name, dtype=float):
-        return np.array([getattr(p, name) for p in self.points], dtype=dtype)
-
-    @property
-    def freq_hz(self) -> np.ndarray:
-        return self._arr("freq_hz")
-
-    @property
-    def amp_x(self) -> np.ndarray:
-        return self._arr("amp_x")
-
-    @property
-    def amp_y(self) -> np.ndarray:
-        return self._arr("amp_y")
-
-    @property
-    def phase_x_deg(self) -> np.ndarray:
-        return self._arr("phase_x_deg")
-
-    @property
-    def phase_y_deg(self) -> np.ndarray:
-        return self._arr("phase_y_deg")
-
-    @property
-    def X(self) -> np.ndarray:
-        return self._arr("X", complex)
-
-    @property
-    def Y(self) -> np.ndarray:
-        return self._arr("Y", complex)
-
-    @property
-    def a_bar(self) -> np.ndarray:
-        return self._arr("a_bar")
-
-    @property
-    def b_bar(self) -> np.ndarray:
-        return self._arr("b_bar")
-
-    @property
-    def aspect_ratio(self) -> np.ndarray:
-        return self._arr("aspect_ratio")
-
-    @property
-    def residual(self) -> np.ndarray:
-        return self._arr("residual")
-
-    @property
-    def iterations(self) -> np.ndarray:
-        return self._arr("iterations", int)
-
-    @property
-    def regime(self) -> np.ndarray:
-        return np.array([p.regime for p in self.points])
-
-    @property
-    def on_grid(self) -> np.ndarray:
-        return self._arr("on_grid", bool)
 
     def at(self, freq_hz: float) -> List[HBPoint]:
         """All grid solutions at ``freq_hz`` (several on a folded part)."""

@@ -102,14 +102,7 @@ def normal_load_harmonics(name: str, value: Any) -> np.ndarray:
     """
     if is_stuck(value):
         return _frozen(np.array([math.inf], dtype=complex))
-    if isinstance(value, str):
-        try:
-            value = float(value)
-        except ValueError:
-            raise FrictionInputError(
-                f"`{name}` must be a number >= 0, 'stuck' or harmonics, got {value!r:.40}") from None
-    if isinstance(value, bool):
-        raise FrictionInputError(f"`{name}` must be a number >= 0, 'stuck' or harmonics, got {value!r}")
+    value = _load_number(name, value, "a number >= 0, 'stuck' or harmonics")
     try:
         ndim = np.ndim(value) if not isinstance(value, dict) else -1
     except (TypeError, ValueError):  # a ragged list
@@ -135,6 +128,20 @@ def normal_load_harmonics(name: str, value: Any) -> np.ndarray:
     if out.size == 1 and out[0].real < 0:
         raise FrictionInputError(f"`{name}` must be >= 0, got {out[0].real!r}")
     return _frozen(out)
+
+
+def _load_number(name: str, value: Any, accepted: str) -> Any:
+    """A normal load that is not the stuck limit, as written: a string parsed as a number, a bool
+    refused (``True`` is not a load), anything else returned as it is.  ``accepted`` names what
+    ``name`` may be in the error ("a number >= 0 or 'stuck'")."""
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            raise FrictionInputError(f"`{name}` must be {accepted}, got {value!r:.40}") from None
+    if isinstance(value, bool):
+        raise FrictionInputError(f"`{name}` must be {accepted}, got {value!r}")
+    return value
 
 
 def _frozen(arr: np.ndarray) -> np.ndarray:
@@ -418,14 +425,7 @@ def resolve_contact(system, contact: Any) -> ContactSpec:
         return ContactSpec(contact.k.copy(), float(contact.mu), float(contact.normal_load))
     if is_stuck(contact):
         return ContactSpec(system.contact_stiffness.copy(), system.mu, math.inf)
-    if isinstance(contact, str):
-        try:
-            contact = float(contact)
-        except ValueError:
-            raise FrictionInputError(
-                f"`normal_load` must be a number >= 0 or 'stuck', got {contact!r}") from None
-    if isinstance(contact, bool):
-        raise FrictionInputError(f"`normal_load` must be a number >= 0 or 'stuck', got {contact!r}")
+    contact = _load_number("normal_load", contact, "a number >= 0 or 'stuck'")
     try:
         n = float(contact)
     except (TypeError, ValueError):
