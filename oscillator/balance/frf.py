@@ -145,7 +145,12 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
     """Bound the memory of a multi-harmonic balance, before anything is allocated.
 
     As :func:`oscillator.timeint.single.check_timeint_memory` for the time
-    integration.  With ``M = 2 H + 1`` real coefficients, ``S`` samples,
+    integration: it returns the memory needed [bytes] and raises the same
+    :class:`FrictionInputError`, here naming ``harmonics`` (when the
+    Jacobians alone exceed the limit at the least ``samples = 4 H + 4``) or
+    ``samples``, its largest allowed value and the memory the call would
+    need: "`samples` must be <= 2581086 (memory limit 1 GiB: 52 numbers per
+    sample at H = 3), got 1000000000000, which would need 4.16e+05 GB".  With ``M = 2 H + 1`` real coefficients, ``S`` samples,
     ``C`` contacts of ``d`` coordinates, the AFT keeps about ``2 S M + (12 d
     + 14) C S`` numbers (the transforms, displacement, slip-limit and force
     samples) and ``C (d M)^2`` (its Jacobian blocks), 8 bytes each.  In contact space
@@ -155,20 +160,6 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
     + 4 (H + 1) N`` (the Jacobians and the modal contact stiffness, one group
     of projected contacts, ``G =`` :data:`MODAL_GROUP_NUMBERS`, the
     receptances).  ``docs/mhb.md`` ("Memory") compares this with measured peaks.
-
-    Returns
-    -------
-    int
-        The memory needed [bytes].
-
-    Raises
-    ------
-    FrictionInputError
-        Naming ``harmonics`` (when the Jacobians alone exceed the limit at the
-        least ``samples = 4 H + 4``) or ``samples``, its largest allowed value
-        and the memory the call would need: "`samples` must be <= 2581086
-        (memory limit 1 GiB: 52 numbers per sample at H = 3), got 1000000000000,
-        which would need 4.16e+05 GB".
     """
     H, S, C, d = int(harmonics), int(samples), int(n_contacts), int(dims)
     N = None if modes is None else int(modes)

@@ -16,10 +16,12 @@ from typing import Any, Dict, List, Optional
 
 import numpy as np
 
+from ..model.records import record
+
 __all__ = ["HBPoint", "Peak", "FRFResult", "MHBPoint", "MHBResult", "point_columns"]
 
 
-@dataclass
+@record
 class HBPoint:
     """One harmonic-balance solution.
 
@@ -74,8 +76,8 @@ class HBPoint:
     residual: float
     iterations: int
     success: bool
-    modal_amplitudes: np.ndarray = field(repr=False)
-    contact_force: np.ndarray = field(repr=False)
+    modal_amplitudes: np.ndarray
+    contact_force: np.ndarray
     energy_per_cycle: float = 0.0
     on_grid: bool = True
 
@@ -186,7 +188,7 @@ class FRFResult:
         }
 
 
-@dataclass
+@record
 class MHBPoint(HBPoint):
     """One multi-harmonic balance solution: :class:`HBPoint` plus the harmonic content.
 
@@ -225,16 +227,16 @@ class MHBPoint(HBPoint):
         ``"fold"``, ``"period-doubling"`` or ``"neimark-sacker"``.
     """
 
-    harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    force_harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
-    modal_harmonics: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    harmonics: np.ndarray = None  # type: ignore[assignment]
+    force_harmonics: np.ndarray = None  # type: ignore[assignment]
+    modal_harmonics: np.ndarray = None  # type: ignore[assignment]
     amp_x_p2p: float = 0.0
     amp_y_p2p: float = 0.0
     contact_regimes: list = field(default_factory=list)
     aft_cycles: int = 0
     open_fraction: list = field(default_factory=list)
     stable: Optional[bool] = None
-    floquet_exponents: Optional[np.ndarray] = field(default=None, repr=False)
+    floquet_exponents: Optional[np.ndarray] = None
     stability_loss: Optional[str] = None
 
     @property

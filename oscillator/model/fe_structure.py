@@ -46,7 +46,7 @@ full FE model with the same springs (:meth:`FrictionBeam.natural_frequencies`, t
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import field
 from typing import Any, Sequence, Tuple
 
 import numpy as np
@@ -57,6 +57,7 @@ import scipy.sparse.linalg
 from contact.validation import FrictionInputError, as_float_array, check_int, check_scalar
 
 from .contacts import ModalContact
+from .records import record
 from .system import ModalSystem
 
 __all__ = ["FrictionBeam", "friction_beam", "friction_beam_model", "frame_element", "lowest_modes",
@@ -126,7 +127,7 @@ def torsion_constant(b: float, h: float) -> float:
 
 
 # ------------------------------------------------------------------ the model
-@dataclass(frozen=True, eq=False)
+@record(frozen=True, eq=False)
 class FrictionBeam:
     """The FE model of :func:`friction_beam_model` and its modal reduction.
 
@@ -159,16 +160,16 @@ class FrictionBeam:
     """
 
     system: ModalSystem
-    x_nodes: np.ndarray = field(repr=False)
-    stiffness: np.ndarray = field(repr=False)
-    mass: np.ndarray = field(repr=False)
-    contact_operator: np.ndarray = field(repr=False)
-    contact_positions: np.ndarray = field(repr=False)
-    contact_stiffness: np.ndarray = field(repr=False)
-    preloads: np.ndarray = field(repr=False)
-    modes: np.ndarray = field(repr=False)
-    force_vector: np.ndarray = field(repr=False)
-    response_shape: np.ndarray = field(repr=False)
+    x_nodes: np.ndarray
+    stiffness: np.ndarray
+    mass: np.ndarray
+    contact_operator: np.ndarray
+    contact_positions: np.ndarray
+    contact_stiffness: np.ndarray
+    preloads: np.ndarray
+    modes: np.ndarray
+    force_vector: np.ndarray
+    response_shape: np.ndarray
     parameters: dict = field(default_factory=dict)
 
     @property

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from typing import Any, List
 
 import numpy as np
@@ -31,60 +30,37 @@ from contact._law_jac_kernels import ANISO, FREE, ISO, STUCK
 from contact.validation import FrictionInputError, check_int, check_scalar
 
 from ..model.contacts import ModalContact, kernel_stiffness, resolve_contacts
+from ..model.records import record
 from ..model.system import ModalSystem
-from ._kernels import ANISO3, ISO3, Contacts, Run, Scheme, ti_run
-from .periodicity import periodicity_message
-from .single import check_timeint_memory, min_steps_text, timeint_coefficients
+from ._kernels import ANISO3, ISO3, Contacts, Run, ti_run
+from .periodicity import PeriodicResponse, periodicity_fields
+from .single import check_timeint_memory, stable_scheme
 
 __all__ = ["ContactsTimeIntResult", "time_integrate_contacts"]
 
 
-@dataclass
-class ContactsTimeIntResult:
+@record
+class ContactsTimeIntResult(PeriodicResponse):
     """Steady periodic response of :func:`time_integrate_contacts`.
+
+    The fields of :class:`~oscillator.timeint.periodicity.PeriodicResponse`
+    (``X, Y, amp_x, amp_y, amp_x_p2p, amp_y_p2p`` of contact 0; ``f`` of
+    shape (M, C, d): 3D ``f_x, f_y, n``, ``n = 0`` for a 2D contact), plus:
 
     Attributes
     ----------
-    freq_hz : float
-    X, Y, amp_x, amp_y
-        Fundamental of contact 0's ``x``, ``y`` over the last period [m].
-    amp_x_p2p, amp_y_p2p : float
-        Half the peak-to-peak excursions [m].
     harmonics : ndarray, complex, shape (Hmax + 1, dC)
         Harmonics of the contact displacements over the last period [m]
         (``Hmax = steps_per_period // 2 - 1``, capped at 50); ``d = 2``, or
         3 (``x, y, z``) if any contact is 3D (``kn``, ``n0``).
     force_harmonics : ndarray, complex, shape (Hmax + 1, dC)
-    t : (M,) ; q : (M, N) ; u : (M, dC) ; f : (M, C, d)
-        Last period [s], [m], [m], [N] (3D: ``f_x, f_y, n``; ``n = 0`` for a 2D contact).
-    cycles : int
-    periodicity_residual, residual_estimate : float
-    success : bool
-    message : str
-    elapsed : float [s]
-    state : ndarray (pass as ``initial`` to continue)
+    u : ndarray, shape (M, dC)
+        Contact displacements over the last period [m].
     """
 
-    freq_hz: float
-    X: complex
-    Y: complex
-    amp_x: float
-    amp_y: float
-    amp_x_p2p: float
-    amp_y_p2p: float
-    harmonics: np.ndarray = field(repr=False)
-    force_harmonics: np.ndarray = field(repr=False)
-    t: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    u: np.ndarray = field(repr=False)
-    f: np.ndarray = field(repr=False)
-    cycles: int = 0
-    periodicity_residual: float = math.nan
-    residual_estimate: float = math.nan
-    success: bool = False
-    message: str = ""
-    elapsed: float = 0.0
-    state: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
+    harmonics: np.ndarray
+    force_harmonics: np.ndarray
+    u: np.ndarray
 
 
 def _max_circular_frequency(system: ModalSystem, Phi: np.ndarray, cts: List[ModalContact]) -> float:
@@ -189,13 +165,7 @@ def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, 
     check_timeint_memory(nper, max_p, N + 4 * d * C + 1)
     wmax = _max_circular_frequency(system, Phi, cts)
     omega = 2.0 * math.pi * f0
-    if wmax * (1.0 / (f0 * nper)) > 1.0:  # omega_max h, checked before the coefficients overflow
-        raise FrictionInputError(
-            f"`steps_per_period` must be >= {min_steps_text(wmax, f0)} for a stable and accurate step at "
-            f"{f0!r} Hz (omega_max * h <= 1), got {nper}")
-    A, B, Cc, ch, h = timeint_coefficients(system, f0, nper)
-    Q = system.modal_force
-    scheme = Scheme(A, B, Cc, ch, np.ascontiguousarray(Q.real), np.ascontiguousarray(Q.imag))
+    scheme, h = stable_scheme(system, f0, nper, wmax)
     run = Run(nper, h, omega, math.cos(omega * h), math.sin(omega * h), min_p, max_p, tol)
     state = contacts_initial_state(system, cts, initial, omega, h)
     traj_q = np.empty((nper, N))
@@ -215,15 +185,12 @@ def time_integrate_contacts(system: ModalSystem, contacts: Any, freq_hz: float, 
     Fh[1:] *= 2.0
     # rfft uses e^{-i...}: U_h = 2/M sum u_j e^{-i h th_j}, which is our convention
     X, Y = complex(Uh[1, 0]), complex(Uh[1, 1])
-    periods = int(stats[0])
-    conv = bool(stats[2] > 0.5)
     return ContactsTimeIntResult(
         freq_hz=f0, X=X, Y=Y, amp_x=abs(X), amp_y=abs(Y),
         amp_x_p2p=0.5 * float(u[:, 0].max() - u[:, 0].min()),
         amp_y_p2p=0.5 * float(u[:, 1].max() - u[:, 1].min()),
         harmonics=Uh, force_harmonics=Fh, t=np.arange(nper) * h, q=traj_q, u=u, f=traj_f,
-        cycles=periods, periodicity_residual=float(stats[1]), residual_estimate=float(stats[3]),
-        success=conv, message=periodicity_message(conv, periods, stats[1], stats[3], tol),
+        **periodicity_fields(bool(stats[2] > 0.5), int(stats[0]), stats[1], stats[3], tol, hist),
         elapsed=elapsed, state=state)
 
 

@@ -25,22 +25,88 @@ Post-processing
 :func:`fundamental_fields`: the fundamental harmonic ``X, Y`` of the contact
 displacement over the last period, its ellipse (:func:`decompose_ellipse`)
 and the half peak-to-peak excursions; :func:`periodicity_fields`: the period
-count, residuals and message.  Both return the keyword arguments of
-:class:`oscillator.timeint.TimeIntResult` they fill.
+count, residuals and message.  Both return the keyword arguments they fill of
+:class:`PeriodicResponse`, the fields every time integration reports (its
+subclasses :class:`oscillator.timeint.TimeIntResult`,
+:class:`oscillator.timeint.ContactsTimeIntResult`).
 """
 
 from __future__ import annotations
 
 import math
+from typing import Optional
 
 import numpy as np
 
 from contact._jit import kernel
 
 from ..model.ellipse import decompose_ellipse
+from ..model.records import record
 
-__all__ = ["scaled_change", "poincare_update", "fundamental_fields", "periodicity_fields",
+__all__ = ["PeriodicResponse", "scaled_change", "poincare_update", "fundamental_fields", "periodicity_fields",
            "periodicity_message"]
+
+
+@record(kw_only=True)
+class PeriodicResponse:
+    """The steady periodic response of a time integration: its last period and how periodic it is.
+
+    The fields every integrator reports (keyword-only); its result adds its
+    own.  Arrays are left out of the repr (:func:`oscillator.model.records.record`).
+
+    Attributes
+    ----------
+    freq_hz : float
+        Excitation frequency [Hz].
+    X, Y : complex
+        Fundamental harmonic of (contact 0's) ``x(t)``, ``y(t)`` over the last
+        period [m]: ``x ~ Re(X exp(i omega t))`` with ``t = 0`` at a period
+        start of the excitation ``Q cos(omega t + alpha)``.
+    amp_x, amp_y : float
+        ``|X|``, ``|Y|`` [m] (the fundamental's amplitude).
+    amp_x_p2p, amp_y_p2p : float
+        Half the peak-to-peak excursion of ``x``, ``y`` over the last period [m].
+    cycles : int
+        Periods integrated (this call).
+    periodicity_residual : float
+        Poincare residual of the last period (relative, see module doc).
+    residual_estimate : float
+        Estimated remaining distance to the periodic state (relative).
+    success : bool
+        ``True`` if the periodicity criterion was met within ``max_periods``.
+    message : str
+    residual_history : ndarray, shape (cycles,)
+        Poincare residual of each period.
+    t : ndarray, shape (M,)
+        Node times of the last period [s] (``M = steps_per_period``).
+    q : ndarray, shape (M, N)
+        Modal displacements over the last period [m].
+    f : ndarray
+        Contact forces on the ground over the last period [N] (shape: the result's).
+    state : ndarray
+        Final integrator state (pass as ``initial`` to continue).
+    elapsed : float
+        Wall time of the integration [s].
+    """
+
+    freq_hz: float
+    X: complex
+    Y: complex
+    amp_x: float
+    amp_y: float
+    amp_x_p2p: float
+    amp_y_p2p: float
+    cycles: int = 0
+    periodicity_residual: float = math.nan
+    residual_estimate: float = math.nan
+    success: bool = False
+    message: str = ""
+    residual_history: Optional[np.ndarray] = None
+    t: np.ndarray
+    q: np.ndarray
+    f: np.ndarray
+    state: Optional[np.ndarray] = None
+    elapsed: float = 0.0
 
 
 @kernel

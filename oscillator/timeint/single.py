@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -36,32 +35,29 @@ import numpy as np
 from contact.validation import FrictionInputError, check_int, check_scalar, count_text, gigabytes_text
 
 from ..model.contacts import ContactSpec, resolve_contact, stiffness_eig
+from ..model.records import record
 from ..model.system import ModalSystem
 from ._kernels import ContactLaw, Run, Scheme, timeint_run
-from .periodicity import fundamental_fields, periodicity_fields
+from .periodicity import PeriodicResponse, fundamental_fields, periodicity_fields
 
 __all__ = ["MAX_TIMEINT_BYTES", "TimeIntResult", "check_timeint_memory", "initial_state", "min_steps_text",
-           "time_integrate", "timeint_coefficients"]
+           "stable_scheme", "time_integrate", "timeint_coefficients"]
 
 
-@dataclass
-class TimeIntResult:
+@record
+class TimeIntResult(PeriodicResponse):
     """Steady periodic response from direct time integration.
+
+    The fields of :class:`~oscillator.timeint.periodicity.PeriodicResponse`
+    (``freq_hz``, the fundamental ``X, Y, amp_x, amp_y``, ``amp_x_p2p,
+    amp_y_p2p``, the periodicity ``cycles, periodicity_residual,
+    residual_estimate, success, message, residual_history``, the last period
+    ``t, q`` and ``f`` (shape (M, 2)), ``state``, ``elapsed``), plus:
 
     Attributes
     ----------
-    freq_hz : float
-        Excitation frequency [Hz].
     normal_load : float or "stuck"
         Normal load [N].
-    X, Y : complex
-        Fundamental harmonic of ``x(t)``, ``y(t)`` over the last period [m]:
-        ``x ~ Re(X exp(i omega t))`` with ``t = 0`` at a period start of the
-        excitation ``Q cos(omega t + alpha)``.
-    amp_x, amp_y : float
-        ``|X|``, ``|Y|`` [m] (the fundamental's amplitude).
-    amp_x_p2p, amp_y_p2p : float
-        Half the peak-to-peak excursion of ``x``, ``y`` over the last period [m].
     a, b, aspect_ratio : float
         Semi-axes [m] of the fundamental's ellipse of relative motion and ``b/a``.
     energy_per_cycle : float
@@ -70,64 +66,25 @@ class TimeIntResult:
         Work of the excitation and energy dissipated by modal damping over the
         last period [J]; in a periodic state
         ``work_in = energy_damping + energy_per_cycle`` up to ``O(h^2)``.
-    cycles : int
-        Periods integrated (this call).
-    periodicity_residual : float
-        Poincare residual of the last period (relative, see module doc).
-    residual_estimate : float
-        Estimated remaining distance to the periodic state (relative).
-    success : bool
-        ``True`` if the periodicity criterion was met within ``max_periods``.
-    message : str
-    t : ndarray, shape (M,)
-        Node times of the last period [s] (``M = steps_per_period``).
-    q : ndarray, shape (M, N)
-        Modal displacements [m].
     x, y : ndarray, shape (M,)
         Contact displacement [m].
-    f : ndarray, shape (M, 2)
-        Contact force on the ground [N].
     slip : ndarray, shape (M,)
         Cumulative slip length within the last period [m].
-    state : ndarray
-        Final integrator state (pass as ``initial`` to continue).
     steps : int
         Number of time steps taken.
-    elapsed : float
-        Wall time of the integration [s].
-    residual_history : ndarray
-        Poincare residual of each period.
     """
 
-    freq_hz: float
     normal_load: Any
-    X: complex
-    Y: complex
-    amp_x: float
-    amp_y: float
-    amp_x_p2p: float
-    amp_y_p2p: float
     a: float
     b: float
     aspect_ratio: float
     energy_per_cycle: float
     work_in: float
     energy_damping: float
-    cycles: int
-    periodicity_residual: float
-    residual_estimate: float
-    success: bool
-    message: str
-    t: np.ndarray = field(repr=False)
-    q: np.ndarray = field(repr=False)
-    x: np.ndarray = field(repr=False)
-    y: np.ndarray = field(repr=False)
-    f: np.ndarray = field(repr=False)
-    slip: np.ndarray = field(repr=False)
-    state: np.ndarray = field(repr=False)
+    x: np.ndarray
+    y: np.ndarray
+    slip: np.ndarray
     steps: int = 0
-    elapsed: float = 0.0
-    residual_history: np.ndarray = field(default=None, repr=False)  # type: ignore[assignment]
 
     def to_dict(self) -> dict:
         """JSON-ready summary (no trajectory)."""
@@ -221,6 +178,26 @@ def min_steps_text(wmax: float, freq_hz: float) -> str:
     return str(math.ceil(need)) if need < 1e15 else f"{need:.3g}"
 
 
+def stable_scheme(system: ModalSystem, f0: float, nper: int, wmax: float) -> tuple:
+    """The central-difference scheme of a run and its step: ``(Scheme, h)``.
+
+    ``f0`` [Hz] and ``nper`` steps per period (validated); ``wmax`` [rad/s]
+    the largest circular frequency of the linearised system (every contact
+    stuck).  The step must be stable and accurate, ``omega_max h <= 1``
+    (checked before the coefficients overflow), else
+    :class:`~contact.validation.FrictionInputError` naming the least
+    ``steps_per_period`` (:func:`min_steps_text`).  The scheme holds
+    :func:`timeint_coefficients` and the modal force's real and imaginary parts.
+    """
+    if wmax * (1.0 / (f0 * nper)) > 1.0:
+        raise FrictionInputError(
+            f"`steps_per_period` must be >= {min_steps_text(wmax, f0)} for a stable and "
+            f"accurate step at {f0!r} Hz (omega_max * h <= 1), got {nper}")
+    A, B, C, ch, h = timeint_coefficients(system, f0, nper)
+    Q = system.modal_force
+    return Scheme(A, B, C, ch, np.ascontiguousarray(Q.real), np.ascontiguousarray(Q.imag)), h
+
+
 def timeint_coefficients(system: ModalSystem, freq_hz: float, steps_per_period: int):
     """Recursion coefficients ``(A, B, C, c/h, h)`` of the central-difference scheme.
 
@@ -291,16 +268,10 @@ def time_integrate(system: ModalSystem, contact: Any, freq_hz: float, *,
     check_timeint_memory(nper, max_p, system.n_modes + 15)
     omega = 2.0 * math.pi * f0
     wmax = float(np.max(system.natural_frequencies(stuck=True))) * 2.0 * math.pi
-    if wmax * (1.0 / (f0 * nper)) > 1.0:  # omega_max h, checked before the coefficients overflow
-        raise FrictionInputError(
-            f"`steps_per_period` must be >= {min_steps_text(wmax, f0)} for a stable and "
-            f"accurate step at {f0!r} Hz (omega_max * h <= 1), got {nper}")
-    A, B, C, ch, h = timeint_coefficients(system, f0, nper)
+    scheme, h = stable_scheme(system, f0, nper, wmax)
     n = system.n_modes
     phx = np.ascontiguousarray(system.mode_shape[:, 0])
     phy = np.ascontiguousarray(system.mode_shape[:, 1])
-    Qc = system.modal_force
-    scheme = Scheme(A, B, C, ch, np.ascontiguousarray(Qc.real), np.ascontiguousarray(Qc.imag))
     kxx, kxy, kyy, ec, es, k1, k2 = stiffness_eig(spec.k)
     law = ContactLaw(phx, phy, bool(spec.isotropic), float(spec.k[0, 0]), kxx, kxy, kyy, ec, es,
                      k1, k2, float(spec.slip_limit))
@@ -335,10 +306,9 @@ def initial_state(system: ModalSystem, spec: ContactSpec, initial: Any, omega: f
         The contact (its ``k`` and slip limit).
     initial : None, "rest", TimeIntResult, array_like or object
         As :func:`time_integrate`.
-    omega : float
-        Excitation frequency [rad/s].
-    h : float
-        Step [s].
+    omega, h : float
+        The run's excitation frequency [rad/s] and step [s]
+        (:func:`stable_scheme`).
 
     Returns
     -------
