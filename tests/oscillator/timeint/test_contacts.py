@@ -40,6 +40,8 @@ def test_fixed_periods_continue_exactly(sys1, name):
     c = time_integrate_contacts(sys1, cts, f, steps_per_period=512, min_periods=20, max_periods=20)
     for attr in ("state", "harmonics", "force_harmonics", "q", "u", "f"):
         np.testing.assert_array_equal(getattr(b, attr), getattr(c, attr), err_msg=attr)
+    # the Poincare residual of each period of this call (periodicity_fields, as time_integrate)
+    assert len(b.residual_history) == b.cycles == 10 and b.residual_history[-1] == b.periodicity_residual
 
 
 @pytest.mark.parametrize("name", ["two contacts", "varying load"])
