@@ -39,11 +39,57 @@ import numpy as np
 from contact.validation import FrictionInputError
 
 if __package__:     # inside an FMU's private package
-    from .fmi_common import SlaveBase, StateFormatError, finite
+    from .fmi_common import SlaveBase, StateFormatError, boolean_output, finite, real
 else:               # imported from fmu_src/ (tools, tests)
-    from fmi_common import SlaveBase, StateFormatError, finite
+    from fmi_common import SlaveBase, StateFormatError, boolean_output, finite, real
 
-__all__ = ["ContactSlave"]
+__all__ = ["ContactSlave", "displacement_inputs", "force_outputs", "friction_outputs",
+           "stiffness_parameters", "friction_coefficient", "initial_force_parameters"]
+
+#: the tangential directions, which both contacts have
+_TANGENTIAL = ("x", "y")
+
+
+# ------------------------------------------------------------------ variable table
+# The rows both contact slaves have (the 3D contact adds its normal direction between them):
+# each written once here, with the words that differ as arguments.
+def displacement_inputs() -> list:
+    """``u_x``, ``u_y`` [m]: the tangential inputs."""
+    return [real(f"u_{d}", "input", 0.0, "m", f"Relative displacement of the moving body, {d} (straight line "
+                 f"between communication points)") for d in _TANGENTIAL]
+
+
+def force_outputs(ground_force: str) -> list:
+    """``f_x``, ``f_y`` [N]: the tangential force on the moving body, minus ``ground_force``."""
+    return [real(f"f_{d}", "output", None, "N", f"Contact force on the moving body, {d} (minus {ground_force})")
+            for d in _TANGENTIAL]
+
+
+def friction_outputs(slips: str, slip_position: str) -> list:
+    """``slipping`` (the contact ``slips``), ``dissipated_energy`` [J], ``w_x``, ``w_y`` [m] (``slip_position``)."""
+    return ([boolean_output("slipping", f"True if the contact {slips}"),
+             real("dissipated_energy", "output", None, "J", "Energy dissipated by friction since the start", 0.0)]
+            + [real(f"w_{d}", "output", None, "m", f"Slip position of the contact point, {d} ({slip_position})")
+               for d in _TANGENTIAL])
+
+
+def stiffness_parameters(k: str, kind: str) -> list:
+    """``{k}_xx``, ``{k}_xy``, ``{k}_yy`` [N/m]: the ``kind`` (tangential) stiffness matrix."""
+    rule = f"{k} symmetric positive definite: {k}_xx > 0, {k}_xx {k}_yy > {k}_xy^2"
+    return [real(f"{k}_xx", "parameter", 20.0, "N/m", f"{kind} stiffness {k}_xx ({rule})", 0.0),
+            real(f"{k}_xy", "parameter", 0.0, "N/m", f"{kind} stiffness {k}_xy = {k}_yx"),
+            real(f"{k}_yy", "parameter", 20.0, "N/m", f"{kind} stiffness {k}_yy", 0.0)]
+
+
+def friction_coefficient(note: str = "") -> tuple:
+    """``mu``, the friction coefficient (its description ends with ``note``)."""
+    return real("mu", "parameter", 0.5, "1", f"Friction coefficient (>= 0){note}", 0.0)
+
+
+def initial_force_parameters(force: str, rule: str) -> list:
+    """``f0_x``, ``f0_y`` [N]: the initial ``force`` on the moving body (default 0), bound by ``rule``."""
+    return [real(f"f0_{d}", "parameter", 0.0, "N", f"Initial {force} on the moving body at the end of "
+                 f"initialization, {d} (default 0: relaxed); {rule}") for d in _TANGENTIAL]
 
 _isfinite = math.isfinite
 

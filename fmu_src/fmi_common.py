@@ -79,7 +79,7 @@ else:               # imported from fmu_src/ (tools, tests): the installed pytho
     SlaveMeta = _beside("pythonfmu_refs").SlaveMeta
 
 __all__ = ["SlaveBase", "StateFormatError", "encode_state", "decode_state", "finite",
-           "variable_names", "with_starts", "step_refusal", "HEADER"]
+           "variable_names", "with_starts", "real", "boolean_output", "step_refusal", "HEADER"]
 
 MAGIC = b"FFMU"
 HEADER = struct.Struct("<4s8sHH")
@@ -187,6 +187,25 @@ def step_refusal(time: float, t: float, h: float) -> Optional[str]:
 
 
 # -------------------------------------------------------- variable table
+#: variability and initial of a Real row by causality: an input (its start is where the FMU
+#: begins), an output (calculated: no start) or a fixed parameter (exact: its start is its default)
+_REAL_KINDS = {"input": ("continuous", None), "output": ("continuous", "calculated"),
+               "parameter": ("fixed", "exact")}
+
+
+def real(name: str, causality: str, start: Optional[float], unit: str, description: str,
+         vmin: Optional[float] = None, vmax: Optional[float] = None) -> tuple:
+    """One Real row of a slave's table (``SlaveBase.VARIABLES``): ``causality`` ``"input"``,
+    ``"output"`` (``start`` None) or ``"parameter"``, with ``unit``, bounds ``vmin``, ``vmax``."""
+    variability, initial = _REAL_KINDS[causality]
+    return (name, "Real", causality, variability, initial, start, unit, vmin, vmax, description)
+
+
+def boolean_output(name: str, description: str) -> tuple:
+    """One Boolean output row of a slave's table (discrete, calculated)."""
+    return (name, "Boolean", "output", "discrete", "calculated", None, None, None, None, description)
+
+
 def variable_names(variables: Sequence[tuple], causality: str) -> Tuple[str, ...]:
     """Names of the variables of ``causality`` in a slave's table, in table order."""
     return tuple(spec[0] for spec in variables if spec[2] == causality)

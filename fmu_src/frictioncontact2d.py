@@ -62,49 +62,24 @@ _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 from contact._law_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, SETUP_ERRORS,  # noqa: E402
                                        ST_LEN, contact_eval, contact_initial, contact_setup,
                                        contact_state_check)
-from contact_slave import ContactSlave  # noqa: E402
-from fmi_common import with_starts  # noqa: E402
+from contact_slave import (ContactSlave, displacement_inputs, force_outputs, friction_coefficient,  # noqa: E402
+                           friction_outputs, initial_force_parameters, stiffness_parameters)
+from fmi_common import real, with_starts  # noqa: E402
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])
 
-# name, type, causality, variability, initial, start, unit, min, max, description
+# name, type, causality, variability, initial, start, unit, min, max, description (the rows the 3D
+# contact shares: contact_slave's constructors)
 VARIABLES = [
-    ("u_x", "Real", "input", "continuous", None, 0.0, "m", None, None,
-     "Relative displacement of the moving body, x (straight line between communication points)"),
-    ("u_y", "Real", "input", "continuous", None, 0.0, "m", None, None,
-     "Relative displacement of the moving body, y (straight line between communication points)"),
-    ("f_x", "Real", "output", "continuous", "calculated", None, "N", None, None,
-     "Contact force on the moving body, x (minus the force on the ground k (u - w))"),
-    ("f_y", "Real", "output", "continuous", "calculated", None, "N", None, None,
-     "Contact force on the moving body, y (minus the force on the ground k (u - w))"),
-    ("slipping", "Boolean", "output", "discrete", "calculated", None, None, None, None,
-     "True if the contact slipped on the segment ending at the current input"),
-    ("dissipated_energy", "Real", "output", "continuous", "calculated", None, "J", 0.0, None,
-     "Energy dissipated by friction since the start"),
-    ("w_x", "Real", "output", "continuous", "calculated", None, "m", None, None,
-     "Slip position of the contact point, x (w = u - k^-1 f)"),
-    ("w_y", "Real", "output", "continuous", "calculated", None, "m", None, None,
-     "Slip position of the contact point, y (w = u - k^-1 f)"),
-    ("k_xx", "Real", "parameter", "fixed", "exact", 20.0, "N/m", 0.0, None,
-     "Contact stiffness k_xx (k symmetric positive definite: k_xx > 0, k_xx k_yy > k_xy^2)"),
-    ("k_xy", "Real", "parameter", "fixed", "exact", 0.0, "N/m", None, None,
-     "Contact stiffness k_xy = k_yx"),
-    ("k_yy", "Real", "parameter", "fixed", "exact", 20.0, "N/m", 0.0, None,
-     "Contact stiffness k_yy"),
-    ("mu", "Real", "parameter", "fixed", "exact", 0.5, "1", 0.0, None,
-     "Friction coefficient (>= 0)"),
-    ("normal_load", "Real", "input" if _NL_INPUT else "parameter",
-     "continuous" if _NL_INPUT else "fixed", None if _NL_INPUT else "exact", 5.0, "N", 0.0, None,
-     "Normal load (>= 0); slip limit mu * normal_load"
-     + (" at the end of each segment (time-varying input)" if _NL_INPUT else "")),
-    ("f0_x", "Real", "parameter", "fixed", "exact", 0.0, "N", None, None,
-     "Initial contact force on the moving body at the end of initialization, x (default 0: "
-     "relaxed); a force beyond the slip limit mu*normal_load is returned onto it (radially "
-     "for isotropic k)"),
-    ("f0_y", "Real", "parameter", "fixed", "exact", 0.0, "N", None, None,
-     "Initial contact force on the moving body at the end of initialization, y (default 0: "
-     "relaxed); a force beyond the slip limit mu*normal_load is returned onto it (radially "
-     "for isotropic k)"),
+    *displacement_inputs(),
+    *force_outputs("the force on the ground k (u - w)"),
+    *friction_outputs("slipped on the segment ending at the current input", "w = u - k^-1 f"),
+    *stiffness_parameters("k", "Contact"),
+    friction_coefficient(),
+    real("normal_load", "input" if _NL_INPUT else "parameter", 5.0, "N", "Normal load (>= 0); slip limit "
+         "mu * normal_load" + (" at the end of each segment (time-varying input)" if _NL_INPUT else ""), 0.0),
+    *initial_force_parameters("contact force", "a force beyond the slip limit mu*normal_load is returned "
+                              "onto it (radially for isotropic k)"),
 ]
 #: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
 VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))

@@ -53,53 +53,27 @@ from contact._law3d_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, PAR_L
                                          SETUP_ERRORS, ST_LEN, contact3d_eval, contact3d_initial,
                                          contact3d_setup, contact3d_state_check)
 from contact.validation import FrictionInputError  # noqa: E402
-from contact_slave import ContactSlave  # noqa: E402
-from fmi_common import with_starts  # noqa: E402
+from contact_slave import (ContactSlave, displacement_inputs, force_outputs, friction_coefficient,  # noqa: E402
+                           friction_outputs, initial_force_parameters, stiffness_parameters)
+from fmi_common import boolean_output, real, with_starts  # noqa: E402
 
-# name, type, causality, variability, initial, start, unit, min, max, description
+# name, type, causality, variability, initial, start, unit, min, max, description (the rows the 2D
+# contact shares: contact_slave's constructors; the normal direction between them)
 VARIABLES = [
-    ("u_x", "Real", "input", "continuous", None, 0.0, "m", None, None,
-     "Relative displacement of the moving body, x (straight line between communication points)"),
-    ("u_y", "Real", "input", "continuous", None, 0.0, "m", None, None,
-     "Relative displacement of the moving body, y (straight line between communication points)"),
-    ("u_z", "Real", "input", "continuous", None, 0.0, "m", None, None,
-     "Relative normal displacement of the moving body (> 0 presses the surfaces together)"),
-    ("f_x", "Real", "output", "continuous", "calculated", None, "N", None, None,
-     "Contact force on the moving body, x (minus the tangential force on the ground kt (u - w))"),
-    ("f_y", "Real", "output", "continuous", "calculated", None, "N", None, None,
-     "Contact force on the moving body, y (minus the tangential force on the ground kt (u - w))"),
-    ("f_z", "Real", "output", "continuous", "calculated", None, "N", None, 0.0,
-     "Contact force on the moving body, normal: -normal_load"),
-    ("normal_load", "Real", "output", "continuous", "calculated", None, "N", 0.0, None,
-     "Normal load n = max(0, n0 + kn u_z)"),
-    ("in_contact", "Boolean", "output", "discrete", "calculated", None, None, None, None,
-     "True if the contact is closed (normal_load > 0) at the current input"),
-    ("slipping", "Boolean", "output", "discrete", "calculated", None, None, None, None,
-     "True if the contact slips at the end of the segment ending at the current input"),
-    ("dissipated_energy", "Real", "output", "continuous", "calculated", None, "J", 0.0, None,
-     "Energy dissipated by friction since the start"),
-    ("w_x", "Real", "output", "continuous", "calculated", None, "m", None, None,
-     "Slip position of the contact point, x (w = u - kt^-1 f; w = u while open)"),
-    ("w_y", "Real", "output", "continuous", "calculated", None, "m", None, None,
-     "Slip position of the contact point, y (w = u - kt^-1 f; w = u while open)"),
-    ("kt_xx", "Real", "parameter", "fixed", "exact", 20.0, "N/m", 0.0, None,
-     "Tangential stiffness kt_xx (kt symmetric positive definite: kt_xx > 0, kt_xx kt_yy > kt_xy^2)"),
-    ("kt_xy", "Real", "parameter", "fixed", "exact", 0.0, "N/m", None, None,
-     "Tangential stiffness kt_xy = kt_yx"),
-    ("kt_yy", "Real", "parameter", "fixed", "exact", 20.0, "N/m", 0.0, None,
-     "Tangential stiffness kt_yy"),
-    ("kn", "Real", "parameter", "fixed", "exact", 40.0, "N/m", 0.0, None,
-     "Normal stiffness (> 0)"),
-    ("mu", "Real", "parameter", "fixed", "exact", 0.5, "1", 0.0, None,
-     "Friction coefficient (>= 0); slip limit mu * normal_load"),
-    ("n0", "Real", "parameter", "fixed", "exact", 1.0, "N", 0.0, None,
-     "Normal preload at u_z = 0 (>= 0)"),
-    ("f0_x", "Real", "parameter", "fixed", "exact", 0.0, "N", None, None,
-     "Initial tangential contact force on the moving body at the end of initialization, x "
-     "(default 0: relaxed); |f0| <= mu n(u_z)"),
-    ("f0_y", "Real", "parameter", "fixed", "exact", 0.0, "N", None, None,
-     "Initial tangential contact force on the moving body at the end of initialization, y "
-     "(default 0: relaxed); |f0| <= mu n(u_z)"),
+    *displacement_inputs(),
+    real("u_z", "input", 0.0, "m", "Relative normal displacement of the moving body (> 0 presses the surfaces "
+         "together)"),
+    *force_outputs("the tangential force on the ground kt (u - w)"),
+    real("f_z", "output", None, "N", "Contact force on the moving body, normal: -normal_load", vmax=0.0),
+    real("normal_load", "output", None, "N", "Normal load n = max(0, n0 + kn u_z)", 0.0),
+    boolean_output("in_contact", "True if the contact is closed (normal_load > 0) at the current input"),
+    *friction_outputs("slips at the end of the segment ending at the current input",
+                      "w = u - kt^-1 f; w = u while open"),
+    *stiffness_parameters("kt", "Tangential"),
+    real("kn", "parameter", 40.0, "N/m", "Normal stiffness (> 0)", 0.0),
+    friction_coefficient("; slip limit mu * normal_load"),
+    real("n0", "parameter", 1.0, "N", "Normal preload at u_z = 0 (>= 0)", 0.0),
+    *initial_force_parameters("tangential contact force", "|f0| <= mu n(u_z)"),
 ]
 #: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
 VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))

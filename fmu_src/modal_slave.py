@@ -31,11 +31,59 @@ from typing import Tuple
 from contact.validation import FrictionInputError, check_scalar
 
 if __package__:     # inside an FMU's private package
-    from .fmi_common import SlaveBase, StateFormatError, finite
+    from .fmi_common import SlaveBase, StateFormatError, finite, real
 else:               # imported from fmu_src/ (tools, tests)
-    from fmi_common import SlaveBase, StateFormatError, finite
+    from fmi_common import SlaveBase, StateFormatError, finite, real
 
-__all__ = ["ModalSlave"]
+__all__ = ["ModalSlave", "modal_variables", "modal_initial_dependencies"]
+
+#: the modes (Table 1 of Yang & Menq 1998), their natural frequencies [Hz] ...
+_MODES = (1, 2)
+_NATURAL_HZ = (0.9, 1.1)
+#: ... and the default mode shapes at the contact by direction (x, y: Table 1; z: the example
+#: model table1_3d.json), one value a mode
+_SHAPES = {"x": (1.0, 1.0), "y": (1.0, -1.0), "z": (0.4, -0.3)}
+#: what the description of a direction's mode shapes adds
+_SHAPE_NOTES = {"z": " (normal: > 0 presses the contact)"}
+
+
+def modal_variables(dirs: Tuple[str, ...], extra_parameters: Tuple[tuple, ...] = ()) -> list:
+    """The table (``SlaveBase.VARIABLES``) of the two-mode structure at a contact in the directions ``dirs``.
+
+    The force at the contact in (inputs ``f_<d>`` [N]), its motion out (``<d>`` [m], ``v_<d>``
+    [m/s]), the modal parameters of each mode ``r`` (``m_r``, ``f_r``, ``zeta_r``, the mode shapes
+    ``phi_r<d>``, ``Q_r``, ``alpha_r``), ``frequency``, then ``extra_parameters`` (rows), the
+    initial conditions ``q0_r``, ``qd0_r`` and ``input_hold``.
+    """
+    motion = {d: " + ".join(f"phi_{r}{d} q_{r}" for r in _MODES) for d in dirs}
+    return (
+        [real(f"f_{d}", "input", 0.0, "N", f"Contact force on the structure at the contact point, {d}") for d in dirs]
+        + [real(d, "output", None, "m", f"Displacement of the contact point, {d} = {motion[d]}") for d in dirs]
+        + [real(f"v_{d}", "output", None, "m/s", f"Velocity of the contact point, {d}") for d in dirs]
+        + [real(f"m_{r}", "parameter", 1.0, "kg", f"Modal mass of mode {r} (> 0)", 0.0) for r in _MODES]
+        + [real(f"f_{r}", "parameter", hz, "Hz", f"Natural frequency of mode {r} (> 0)", 0.0)
+           for r, hz in zip(_MODES, _NATURAL_HZ)]
+        + [real(f"zeta_{r}", "parameter", 0.02, "1", f"Modal damping ratio of mode {r} (>= 0)", 0.0) for r in _MODES]
+        + [real(f"phi_{r}{d}", "parameter", _SHAPES[d][i], "1",
+                f"Mode shape of mode {r} at the contact, {d}{_SHAPE_NOTES.get(d, '')}")
+           for i, r in enumerate(_MODES) for d in dirs]
+        + [real(f"Q_{r}", "parameter", 1.0, "N", f"Modal excitation amplitude of mode {r} (>= 0)", 0.0)
+           for r in _MODES]
+        + [real(f"alpha_{r}", "parameter", 0.0, "deg", f"Modal excitation phase of mode {r}"
+                + (": Q_1 cos(2 pi frequency t + alpha_1)" if r == 1 else "")) for r in _MODES]
+        + [real("frequency", "parameter", 1.3, "Hz", "Excitation frequency (>= 0)", 0.0), *extra_parameters]
+        + [real(f"q0_{r}", "parameter", 0.0, "m", f"Initial modal displacement of mode {r}") for r in _MODES]
+        + [real(f"qd0_{r}", "parameter", 0.0, "m/s", f"Initial modal velocity of mode {r}") for r in _MODES]
+        + [("input_hold", "Integer", "parameter", "fixed", "exact", 1, None, 0, 1,
+            "Input hold over a step: 1 first-order hold (ramp with the slope of the last two "
+            "inputs), 0 zero-order hold")])
+
+
+def modal_initial_dependencies(dirs: Tuple[str, ...]) -> dict:
+    """ModelStructure's initial unknowns of :func:`modal_variables`' outputs: the motion on the
+    initial conditions and the mode shapes."""
+    return {f"{kind}{d}": (*(f"phi_{r}{d}" for r in _MODES), *(f"{z}_{r}" for r in _MODES))
+            for kind, z in (("", "q0"), ("v_", "qd0")) for d in dirs}
 
 #: the modal initial conditions, ``z`` at the start
 _Z0 = ("q0_1", "q0_2", "qd0_1", "qd0_2")

@@ -36,73 +36,19 @@ _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 # build_fmu.py points these imports into the private package and ships exactly the modules
 # they need (the closure of their imports of contact/oscillator and fmu_src modules)
 from fmi_common import variable_names, with_starts  # noqa: E402
-from modal_slave import ModalSlave  # noqa: E402
+from modal_slave import ModalSlave, modal_initial_dependencies, modal_variables  # noqa: E402
 from oscillator.model.discretize import ModalPropagator  # noqa: E402
 
+_DIRS = ("x", "y")
 # name, type, causality, variability, initial, start, unit, min, max, description
-VARIABLES = [
-    ("f_x", "Real", "input", "continuous", None, 0.0, "N", None, None,
-     "Contact force on the structure at the contact point, x"),
-    ("f_y", "Real", "input", "continuous", None, 0.0, "N", None, None,
-     "Contact force on the structure at the contact point, y"),
-    ("x", "Real", "output", "continuous", "calculated", None, "m", None, None,
-     "Displacement of the contact point, x = phi_1x q_1 + phi_2x q_2"),
-    ("y", "Real", "output", "continuous", "calculated", None, "m", None, None,
-     "Displacement of the contact point, y = phi_1y q_1 + phi_2y q_2"),
-    ("v_x", "Real", "output", "continuous", "calculated", None, "m/s", None, None,
-     "Velocity of the contact point, x"),
-    ("v_y", "Real", "output", "continuous", "calculated", None, "m/s", None, None,
-     "Velocity of the contact point, y"),
-    ("m_1", "Real", "parameter", "fixed", "exact", 1.0, "kg", 0.0, None, "Modal mass of mode 1 (> 0)"),
-    ("m_2", "Real", "parameter", "fixed", "exact", 1.0, "kg", 0.0, None, "Modal mass of mode 2 (> 0)"),
-    ("f_1", "Real", "parameter", "fixed", "exact", 0.9, "Hz", 0.0, None,
-     "Natural frequency of mode 1 (> 0)"),
-    ("f_2", "Real", "parameter", "fixed", "exact", 1.1, "Hz", 0.0, None,
-     "Natural frequency of mode 2 (> 0)"),
-    ("zeta_1", "Real", "parameter", "fixed", "exact", 0.02, "1", 0.0, None,
-     "Modal damping ratio of mode 1 (>= 0)"),
-    ("zeta_2", "Real", "parameter", "fixed", "exact", 0.02, "1", 0.0, None,
-     "Modal damping ratio of mode 2 (>= 0)"),
-    ("phi_1x", "Real", "parameter", "fixed", "exact", 1.0, "1", None, None,
-     "Mode shape of mode 1 at the contact, x"),
-    ("phi_1y", "Real", "parameter", "fixed", "exact", 1.0, "1", None, None,
-     "Mode shape of mode 1 at the contact, y"),
-    ("phi_2x", "Real", "parameter", "fixed", "exact", 1.0, "1", None, None,
-     "Mode shape of mode 2 at the contact, x"),
-    ("phi_2y", "Real", "parameter", "fixed", "exact", -1.0, "1", None, None,
-     "Mode shape of mode 2 at the contact, y"),
-    ("Q_1", "Real", "parameter", "fixed", "exact", 1.0, "N", 0.0, None,
-     "Modal excitation amplitude of mode 1 (>= 0)"),
-    ("Q_2", "Real", "parameter", "fixed", "exact", 1.0, "N", 0.0, None,
-     "Modal excitation amplitude of mode 2 (>= 0)"),
-    ("alpha_1", "Real", "parameter", "fixed", "exact", 0.0, "deg", None, None,
-     "Modal excitation phase of mode 1: Q_1 cos(2 pi frequency t + alpha_1)"),
-    ("alpha_2", "Real", "parameter", "fixed", "exact", 0.0, "deg", None, None,
-     "Modal excitation phase of mode 2"),
-    ("frequency", "Real", "parameter", "fixed", "exact", 1.3, "Hz", 0.0, None,
-     "Excitation frequency (>= 0)"),
-    ("q0_1", "Real", "parameter", "fixed", "exact", 0.0, "m", None, None,
-     "Initial modal displacement of mode 1"),
-    ("q0_2", "Real", "parameter", "fixed", "exact", 0.0, "m", None, None,
-     "Initial modal displacement of mode 2"),
-    ("qd0_1", "Real", "parameter", "fixed", "exact", 0.0, "m/s", None, None,
-     "Initial modal velocity of mode 1"),
-    ("qd0_2", "Real", "parameter", "fixed", "exact", 0.0, "m/s", None, None,
-     "Initial modal velocity of mode 2"),
-    ("input_hold", "Integer", "parameter", "fixed", "exact", 1, None, 0, 1,
-     "Input hold over a step: 1 first-order hold (ramp with the slope of the last two "
-     "inputs), 0 zero-order hold"),
-]
+VARIABLES = modal_variables(_DIRS)
 #: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
 VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))
 _OUTPUTS = variable_names(VARIABLES, "output")
 #: ModelStructure: no direct feedthrough (outputs depend on the state only) ...
 OUTPUT_DEPENDENCIES = {name: () for name in _OUTPUTS}
 #: ... and the initial outputs on the initial conditions and mode shapes.
-INITIAL_DEPENDENCIES = {"x": ("phi_1x", "phi_2x", "q0_1", "q0_2"),
-                        "y": ("phi_1y", "phi_2y", "q0_1", "q0_2"),
-                        "v_x": ("phi_1x", "phi_2x", "qd0_1", "qd0_2"),
-                        "v_y": ("phi_1y", "phi_2y", "qd0_1", "qd0_2")}
+INITIAL_DEPENDENCIES = modal_initial_dependencies(_DIRS)
 
 
 class ModalOscillator2DOF(ModalSlave):

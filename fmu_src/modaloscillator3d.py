@@ -25,60 +25,26 @@ _PKG = _CONFIG["package"]
 
 _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
-from fmi_common import variable_names, with_starts  # noqa: E402
-from modal_slave import ModalSlave  # noqa: E402
+from fmi_common import real, variable_names, with_starts  # noqa: E402
+from modal_slave import ModalSlave, modal_initial_dependencies, modal_variables  # noqa: E402
 from oscillator.model.discretize import ModalPropagator  # noqa: E402
 
 _DIRS = ("x", "y", "z")
-
-
-def _real(name, causality, start, unit, description, vmin=None):
-    if causality in ("input", "output"):
-        return (name, "Real", causality, "continuous", None if causality == "input" else "calculated",
-                start, unit, vmin, None, description)
-    return (name, "Real", "parameter", "fixed", "exact", start, unit, vmin, None, description)
-
-
-_SHAPES = {"1x": 1.0, "1y": 1.0, "1z": 0.4, "2x": 1.0, "2y": -1.0, "2z": -0.3}
+#: the mode shapes' keys ``1x, ..., 2z`` (``phi_<key>``)
+_SHAPES = tuple(f"{r}{d}" for r in (1, 2) for d in _DIRS)
 # name, type, causality, variability, initial, start, unit, min, max, description
-VARIABLES = (
-    [_real(f"f_{d}", "input", 0.0, "N", f"Contact force on the structure at the contact point, {d}")
-     for d in _DIRS]
-    + [_real(d, "output", None, "m", f"Displacement of the contact point, {d} = phi_1{d} q_1 + phi_2{d} q_2")
-       for d in _DIRS]
-    + [_real(f"v_{d}", "output", None, "m/s", f"Velocity of the contact point, {d}") for d in _DIRS]
-    + [_real(f"m_{r}", "parameter", 1.0, "kg", f"Modal mass of mode {r} (> 0)", 0.0) for r in (1, 2)]
-    + [_real(f"f_{r}", "parameter", f, "Hz", f"Natural frequency of mode {r} (> 0)", 0.0)
-       for r, f in ((1, 0.9), (2, 1.1))]
-    + [_real(f"zeta_{r}", "parameter", 0.02, "1", f"Modal damping ratio of mode {r} (>= 0)", 0.0)
-       for r in (1, 2)]
-    + [_real(f"phi_{k}", "parameter", v, "1", f"Mode shape of mode {k[0]} at the contact, {k[1]}"
-             + (" (normal: > 0 presses the contact)" if k[1] == "z" else "")) for k, v in _SHAPES.items()]
-    + [_real(f"Q_{r}", "parameter", 1.0, "N", f"Modal excitation amplitude of mode {r} (>= 0)", 0.0)
-       for r in (1, 2)]
-    + [("alpha_1", "Real", "parameter", "fixed", "exact", 0.0, "deg", None, None,
-        "Modal excitation phase of mode 1: Q_1 cos(2 pi frequency t + alpha_1)"),
-       ("alpha_2", "Real", "parameter", "fixed", "exact", 0.0, "deg", None, None,
-        "Modal excitation phase of mode 2"),
-       _real("frequency", "parameter", 1.3, "Hz", "Excitation frequency (>= 0)", 0.0),
-       _real("f_static_z", "parameter", 0.0, "N",
-             "Constant force on the structure at the contact, z, added to f_z: the static load that "
-             "balances the contact preload (set it to the contact's n0 to make u = 0 the static "
-             "equilibrium, as oscillator.time_integrate_contacts)")]
-    + [_real(f"q0_{r}", "parameter", 0.0, "m", f"Initial modal displacement of mode {r}") for r in (1, 2)]
-    + [_real(f"qd0_{r}", "parameter", 0.0, "m/s", f"Initial modal velocity of mode {r}") for r in (1, 2)]
-    + [("input_hold", "Integer", "parameter", "fixed", "exact", 1, None, 0, 1,
-        "Input hold over a step: 1 first-order hold (ramp with the slope of the last two "
-        "inputs), 0 zero-order hold")])
+VARIABLES = modal_variables(_DIRS, (
+    real("f_static_z", "parameter", 0.0, "N",
+         "Constant force on the structure at the contact, z, added to f_z: the static load that "
+         "balances the contact preload (set it to the contact's n0 to make u = 0 the static "
+         "equilibrium, as oscillator.time_integrate_contacts)"),))
 #: an SSP file's copy is built with its bound values as the defaults (fmu_src/ssp.py)
 VARIABLES = with_starts(VARIABLES, _CONFIG.get("start"))
 _OUTPUTS = variable_names(VARIABLES, "output")
 #: ModelStructure: no direct feedthrough (outputs depend on the state only) ...
 OUTPUT_DEPENDENCIES = {name: () for name in _OUTPUTS}
 #: ... and the initial outputs on the initial conditions and mode shapes.
-INITIAL_DEPENDENCIES = {
-    **{d: (f"phi_1{d}", f"phi_2{d}", "q0_1", "q0_2") for d in _DIRS},
-    **{f"v_{d}": (f"phi_1{d}", f"phi_2{d}", "qd0_1", "qd0_2") for d in _DIRS}}
+INITIAL_DEPENDENCIES = modal_initial_dependencies(_DIRS)
 
 
 def _modal(phi, f):
