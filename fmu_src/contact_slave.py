@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from operator import itemgetter
-from typing import Callable, Optional, Tuple
+from typing import Callable, Dict, NamedTuple, Optional, Tuple
 
 import numpy as np
 
@@ -43,7 +43,7 @@ if __package__:     # inside an FMU's private package
 else:               # imported from fmu_src/ (tools, tests)
     from fmi_common import SlaveBase, StateFormatError, boolean_output, finite, real
 
-__all__ = ["ContactSlave", "displacement_inputs", "force_outputs", "friction_outputs",
+__all__ = ["ContactSlave", "StepKernels", "displacement_inputs", "force_outputs", "friction_outputs",
            "stiffness_parameters", "friction_coefficient", "initial_force_parameters"]
 
 #: the tangential directions, which both contacts have
@@ -91,6 +91,22 @@ def initial_force_parameters(force: str, rule: str) -> list:
     return [real(f"f0_{d}", "parameter", 0.0, "N", f"Initial {force} on the moving body at the end of "
                  f"initialization, {d} (default 0: relaxed); {rule}") for d in _TANGENTIAL]
 
+
+class StepKernels(NamedTuple):
+    """The four step kernels of a contact, their buffer lengths and error tables (a kernel module's
+    interface: ``contact._law_step_kernels``, ``contact._law3d_step_kernels``)."""
+
+    setup: Callable
+    initial: Callable
+    evaluate: Callable
+    state_check: Callable
+    aux_len: int
+    st_len: int
+    out_len: int
+    setup_errors: dict
+    initial_errors: dict
+
+
 _isfinite = math.isfinite
 
 #: the ``EVAL`` kernels loaded in this process (:meth:`ContactSlave._load_kernels`)
@@ -100,17 +116,18 @@ _LOADED = set()
 class ContactSlave(SlaveBase):
     """FMI 2.0 slave of a contact stepped by the library's step kernels (one segment per evaluation).
 
-    Subclasses set, besides :class:`~fmi_common.SlaveBase`'s attributes:
+    Subclasses set, besides :class:`~fmi_common.SlaveBase`'s attributes
+    (``STATE_FORMATS`` excepted: it is derived, see ``OLDER_STATE_FORMATS``):
 
-    ``SETUP``, ``INITIAL``, ``EVAL``, ``STATE_CHECK``
-        The kernels ``setup(par, aux) -> code``, ``initial(aux, u, f0x,
-        f0y, out) -> code``, ``eval(aux, st, u, out) -> code`` and
-        ``state_check(aux, st, ...) -> code`` (0: valid), each a
-        ``staticmethod`` (a Numba dispatcher binds like a function).
-    ``AUX_LEN``, ``ST_LEN``, ``OUT_LEN``
-        Their buffer lengths.
-    ``SETUP_ERRORS``, ``INITIAL_ERRORS``
-        ``{code: (variable, rule)}`` of the kernels.
+    ``KERNELS``
+        A :class:`StepKernels`, which sets the class attributes
+        ``SETUP``, ``INITIAL``, ``EVAL``, ``STATE_CHECK``: the kernels
+        ``setup(par, aux) -> code``, ``initial(aux, u, f0x, f0y, out) ->
+        code``, ``eval(aux, st, u, out) -> code`` and ``state_check(aux,
+        st, ...) -> code`` (0: valid), each a ``staticmethod`` (a Numba
+        dispatcher binds like a function); ``AUX_LEN``, ``ST_LEN``,
+        ``OUT_LEN``: their buffer lengths; ``SETUP_ERRORS``,
+        ``INITIAL_ERRORS``: ``{code: (variable, rule)}`` of the kernels.
     ``SETUP_PARAMETERS``
         The names of ``par`` of ``SETUP``, in its order.
     ``KERNEL_INPUTS``, ``COMMITTED_INPUTS``
@@ -118,8 +135,12 @@ class ContactSlave(SlaveBase):
         committed state begins with.
     ``STATE_PARAMETERS``, ``STATE_NAMES``, ``STATE_FLAGS``
         The parameters the state holds after ``KERNEL_INPUTS``, what each
-        state value is (for messages) and the indices of the state's flags
-        besides initialized (0 or 1).
+        state value is (for messages; their number is that of the format
+        ``STATE_VERSION``) and the indices of the state's flags besides
+        initialized (0 or 1).
+    ``OLDER_STATE_FORMATS``
+        ``{version: n_values}`` of the older formats still read (default
+        none); ``STATE_FORMATS`` is these and ``STATE_VERSION``'s.
     ``WARM_PARAMETERS``
         A valid ``par`` with which :meth:`_load_kernels` runs each kernel once.
     ``NONNEGATIVE_INPUT``
@@ -128,6 +149,8 @@ class ContactSlave(SlaveBase):
     and the static method :meth:`_as_outputs`, the outputs tuple of a kernel's ``out``.
     """
 
+    KERNELS: Optional[StepKernels] = None
+    OLDER_STATE_FORMATS: Dict[int, int] = {}
     SETUP: Callable = None
     INITIAL: Callable = None
     EVAL: Callable = None
@@ -149,6 +172,13 @@ class ContactSlave(SlaveBase):
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
+        k = cls.KERNELS
+        if k is not None:
+            cls.SETUP, cls.INITIAL = staticmethod(k.setup), staticmethod(k.initial)
+            cls.EVAL, cls.STATE_CHECK = staticmethod(k.evaluate), staticmethod(k.state_check)
+            cls.AUX_LEN, cls.ST_LEN, cls.OUT_LEN = k.aux_len, k.st_len, k.out_len
+            cls.SETUP_ERRORS, cls.INITIAL_ERRORS = k.setup_errors, k.initial_errors
+        cls.STATE_FORMATS = {**cls.OLDER_STATE_FORMATS, cls.STATE_VERSION: len(cls.STATE_NAMES)}
         types = {spec[0]: spec[1] for spec in cls.VARIABLES}
         cls.NAN_OUTPUTS = tuple(False if types[name] == "Boolean" else math.nan for name in cls.OUTPUTS)
         if cls.KERNEL_INPUTS:

@@ -62,8 +62,9 @@ _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 from contact._law_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, SETUP_ERRORS,  # noqa: E402
                                        ST_LEN, contact_eval, contact_initial, contact_setup,
                                        contact_state_check)
-from contact_slave import (ContactSlave, displacement_inputs, force_outputs, friction_coefficient,  # noqa: E402
-                           friction_outputs, initial_force_parameters, stiffness_parameters)
+from contact_slave import (ContactSlave, StepKernels, displacement_inputs, force_outputs,  # noqa: E402
+                           friction_coefficient, friction_outputs, initial_force_parameters,
+                           stiffness_parameters)
 from fmi_common import real, with_starts  # noqa: E402
 
 _NL_INPUT = bool(_CONFIG["normal_load_input"])
@@ -94,11 +95,8 @@ _INIT_KNOWNS = ("k_xx", "k_xy", "k_yy", "mu", "normal_load", "f0_x", "f0_y")
 INITIAL_DEPENDENCIES = {"f_x": _INIT_KNOWNS, "f_y": _INIT_KNOWNS, "slipping": _INIT_KNOWNS,
                         "dissipated_energy": _INIT_KNOWNS,
                         "w_x": ("u_x",) + _INIT_KNOWNS, "w_y": ("u_y",) + _INIT_KNOWNS}
-#: serialized state: version 2 = 18 values (version 1, 16 values without ``f0_x``,
-#: ``f0_y``, is still read, with ``f0 = 0``: the relaxed start of those builds)
-_STATE_FORMATS = {1: 16, 2: 18}
-#: what each value of the serialized state is (contact_slave: the committed state ``st``, the
-#: kernel inputs, the parameters, initialized, time, f0), for messages
+#: what each value of the serialized state (version 2, 18 values) is (contact_slave: the committed
+#: state ``st``, the kernel inputs, the parameters, initialized, time, f0), for messages
 _STATE_NAMES = ("committed u_x", "committed u_y", "committed f_x", "committed f_y", "dissipated_energy",
                 "slipping", "slip limit", "u_x", "u_y", "normal_load", "k_xx", "k_xy", "k_yy", "mu",
                 "initialized", "time", "f0_x", "f0_y")
@@ -114,12 +112,12 @@ class FrictionContact2D(ContactSlave):
     VARIABLES = VARIABLES
     STATE_TAG = _CONFIG["tag"]
     STATE_VERSION = 2
-    STATE_FORMATS = _STATE_FORMATS
-    # the step kernels and their buffers (layouts: contact._law_step_kernels)
-    SETUP, INITIAL = staticmethod(contact_setup), staticmethod(contact_initial)
-    EVAL, STATE_CHECK = staticmethod(contact_eval), staticmethod(contact_state_check)
-    AUX_LEN, ST_LEN, OUT_LEN = AUX_LEN, ST_LEN, OUT_LEN
-    SETUP_ERRORS, INITIAL_ERRORS = SETUP_ERRORS, INITIAL_ERRORS
+    #: version 1, 16 values without ``f0_x``, ``f0_y``, is still read, with ``f0 = 0``: the relaxed
+    #: start of those builds
+    OLDER_STATE_FORMATS = {1: 16}
+    #: layouts: contact._law_step_kernels
+    KERNELS = StepKernels(contact_setup, contact_initial, contact_eval, contact_state_check, AUX_LEN, ST_LEN,
+                          OUT_LEN, SETUP_ERRORS, INITIAL_ERRORS)
     SETUP_PARAMETERS = ("k_xx", "k_xy", "k_yy", "mu", "normal_load")
     WARM_PARAMETERS = (1.0, 0.0, 1.0, 0.5, 1.0)
     #: u: u_x, u_y, normal_load; st: committed u_x, u_y, f_x, f_y, energy, slipping, F

@@ -49,12 +49,13 @@ _pkg = _load_private_package()  # noqa: F821 - defined by the inlined bootstrap
 
 # the build points these imports into the private package and ships exactly the modules they
 # need (the closure of their imports of contact/oscillator and fmu_src modules)
-from contact._law3d_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN, PAR_LEN,  # noqa: E402
+from contact._law3d_step_kernels import (AUX_LEN, INITIAL_ERRORS, OUT_LEN,  # noqa: E402
                                          SETUP_ERRORS, ST_LEN, contact3d_eval, contact3d_initial,
                                          contact3d_setup, contact3d_state_check)
 from contact.validation import FrictionInputError  # noqa: E402
-from contact_slave import (ContactSlave, displacement_inputs, force_outputs, friction_coefficient,  # noqa: E402
-                           friction_outputs, initial_force_parameters, stiffness_parameters)
+from contact_slave import (ContactSlave, StepKernels, displacement_inputs, force_outputs,  # noqa: E402
+                           friction_coefficient, friction_outputs, initial_force_parameters,
+                           stiffness_parameters)
 from fmi_common import boolean_output, real, with_starts  # noqa: E402
 
 # name, type, causality, variability, initial, start, unit, min, max, description (the rows the 2D
@@ -87,11 +88,9 @@ OUTPUT_DEPENDENCIES = {name: _INPUTS for name in _OUTPUTS}
 #: fmi2ExitInitializationMode commits from them (every output is NaN while a parameter is invalid)
 _INIT_KNOWNS = _INPUTS + _PAR_NAMES + ("f0_x", "f0_y")
 INITIAL_DEPENDENCIES = {name: _INIT_KNOWNS for name in _OUTPUTS}
-#: serialized state: version 1 = 20 values (see ``_get_fmu_state``)
-_STATE_LEN = ST_LEN + 3 + PAR_LEN + 2 + 2
-_STATE_FORMATS = {1: _STATE_LEN}
-#: what each value of the serialized state is (contact_slave: the committed state ``st`` (7:
-#: committed u, f, energy, phase), the current inputs (3), the parameters, initialized, time, f0)
+#: what each value of the serialized state (version 1, 20 values) is (contact_slave: the committed
+#: state ``st`` (7: committed u, f, energy, phase), the current inputs (3), the parameters,
+#: initialized, time, f0)
 _STATE_NAMES = ("committed u_x", "committed u_y", "committed u_z", "committed f_x", "committed f_y",
                 "dissipated_energy", "phase", "u_x", "u_y", "u_z", *_PAR_NAMES, "initialized", "time",
                 "f0_x", "f0_y")
@@ -108,12 +107,9 @@ class FrictionContact3D(ContactSlave):
     VARIABLES = VARIABLES
     STATE_TAG = _CONFIG["tag"]
     STATE_VERSION = 1
-    STATE_FORMATS = _STATE_FORMATS
-    # the step kernels and their buffers (layouts: contact._law3d_step_kernels)
-    SETUP, INITIAL = staticmethod(contact3d_setup), staticmethod(contact3d_initial)
-    EVAL, STATE_CHECK = staticmethod(contact3d_eval), staticmethod(contact3d_state_check)
-    AUX_LEN, ST_LEN, OUT_LEN = AUX_LEN, ST_LEN, OUT_LEN
-    SETUP_ERRORS, INITIAL_ERRORS = SETUP_ERRORS, INITIAL_ERRORS
+    #: layouts: contact._law3d_step_kernels
+    KERNELS = StepKernels(contact3d_setup, contact3d_initial, contact3d_eval, contact3d_state_check, AUX_LEN,
+                          ST_LEN, OUT_LEN, SETUP_ERRORS, INITIAL_ERRORS)
     SETUP_PARAMETERS = _PAR_NAMES
     WARM_PARAMETERS = (1.0, 0.0, 1.0, 1.0, 0.5, 1.0)
     #: u: u_x, u_y, u_z; st: committed u (3), f (2), energy, phase

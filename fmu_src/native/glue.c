@@ -90,6 +90,16 @@ static int null_arg(Instance *inst, const char *fn, const void *p, const char *w
     return 1;
 }
 
+/* a call of `nvr` values of what the FMU does not have or provide (allowed in the FMI states `mask`):
+ * fmi2OK for no values, else fmi2Error with the message "<fn>: <subject><why>" */
+static fmi2Status refuse_values(Instance *inst, const char *fn, int mask, size_t nvr, const char *subject,
+                                const char *why) {
+    if (bad_state(inst, fn, mask)) return fmi2Error;
+    if (nvr == 0) return fmi2OK;
+    glue_log(inst, fmi2Error, "%s: %s%s", fn, subject, why);
+    return fmi2Error;
+}
+
 /* ---------------------------------------------------------------- common */
 FMI2_Export const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
 FMI2_Export const char *fmi2GetVersion(void) { return fmi2Version; }
@@ -298,41 +308,30 @@ static int get_values(Instance *inst, const char *fn, const fmi2ValueReference v
     return 0;
 }
 
-FMI2_Export fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    Instance *inst = (Instance *)c;
-    size_t i;
-    if (get_values(inst, "fmi2GetReal", vr, nvr, value, T_REAL)) return fmi2Error;
-    for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]];
-    return fmi2OK;
-}
+/* fmi2Get<T> of the FMI type T (C type CT, table type VT): the checks, then each value of inst->v
+ * converted by CONVERT (after Reference-FMUs' GET_VARIABLES(T) of fmi2Functions.c) */
+#define GET_VARIABLES(T, CT, VT, CONVERT)                                                                \
+    FMI2_Export fmi2Status fmi2Get##T(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,        \
+                                      CT value[]) {                                                      \
+        Instance *inst = (Instance *)c;                                                                  \
+        size_t i;                                                                                        \
+        if (get_values(inst, "fmi2Get" #T, vr, nvr, value, VT)) return fmi2Error;                        \
+        for (i = 0; i < nvr; i++) value[i] = CONVERT(inst->v[vr[i]]);                                    \
+        return fmi2OK;                                                                                   \
+    }
+#define AS_REAL(x) (x)
+#define AS_INTEGER(x) ((fmi2Integer)(x))
+#define AS_BOOLEAN(x) ((x) != 0.0 ? fmi2True : fmi2False)
 
-FMI2_Export fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                      fmi2Integer value[]) {
-    Instance *inst = (Instance *)c;
-    size_t i;
-    if (get_values(inst, "fmi2GetInteger", vr, nvr, value, T_INTEGER)) return fmi2Error;
-    for (i = 0; i < nvr; i++) value[i] = (fmi2Integer)inst->v[vr[i]];
-    return fmi2OK;
-}
-
-FMI2_Export fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
-                                      fmi2Boolean value[]) {
-    Instance *inst = (Instance *)c;
-    size_t i;
-    if (get_values(inst, "fmi2GetBoolean", vr, nvr, value, T_BOOLEAN)) return fmi2Error;
-    for (i = 0; i < nvr; i++) value[i] = inst->v[vr[i]] != 0.0 ? fmi2True : fmi2False;
-    return fmi2OK;
-}
+GET_VARIABLES(Real, fmi2Real, T_REAL, AS_REAL)
+GET_VARIABLES(Integer, fmi2Integer, T_INTEGER, AS_INTEGER)
+GET_VARIABLES(Boolean, fmi2Boolean, T_BOOLEAN, AS_BOOLEAN)
 
 FMI2_Export fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                      fmi2String value[]) {
-    Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2GetString", M_GET)) return fmi2Error;
     (void)vr;
     (void)value;
-    if (nvr == 0) return fmi2OK;
-    glue_log(inst, fmi2Error, "fmi2GetString: %s has no String variables", MODEL.identifier);
-    return fmi2Error;
+    return refuse_values((Instance *)c, "fmi2GetString", M_GET, nvr, MODEL.identifier, " has no String variables");
 }
 
 FMI2_Export fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
@@ -373,16 +372,18 @@ FMI2_Export fmi2Status fmi2SetBoolean(fmi2Component c, const fmi2ValueReference 
 
 FMI2_Export fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                      const fmi2String value[]) {
-    Instance *inst = (Instance *)c;
     (void)vr;
     (void)value;
-    if (bad_state(inst, "fmi2SetString", M_SET)) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    glue_log(inst, fmi2Error, "fmi2SetString: %s has no String variables", MODEL.identifier);
-    return fmi2Error;
+    return refuse_values((Instance *)c, "fmi2SetString", M_SET, nvr, MODEL.identifier, " has no String variables");
 }
 
 /* ------------------------------------------------------------- FMU state */
+/* the checks an FMU-state function begins with (any FMI state; its argument `arg` not NULL): 1 (logged)
+ * if the call is refused */
+static int refuse_state_call(Instance *inst, const char *fn, const void *arg, const char *what) {
+    return bad_state(inst, fn, ANY_STATE) || null_arg(inst, fn, arg, what);
+}
+
 static StateCopy *as_copy(Instance *inst, const char *fn, fmi2FMUstate s) {
     StateCopy *copy = (StateCopy *)s;
     if (copy == NULL || copy->magic != STATE_MAGIC || copy->n != MODEL.state_len) {
@@ -409,8 +410,7 @@ static StateCopy *state_copy(Instance *inst, const char *fn, fmi2FMUstate given)
 FMI2_Export fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     StateCopy *copy;
-    if (bad_state(inst, "fmi2GetFMUstate", ANY_STATE) || null_arg(inst, "fmi2GetFMUstate", FMUstate, "FMUstate"))
-        return fmi2Error;
+    if (refuse_state_call(inst, "fmi2GetFMUstate", FMUstate, "FMUstate")) return fmi2Error;
     copy = state_copy(inst, "fmi2GetFMUstate", *FMUstate);
     if (copy == NULL) return fmi2Error;
     MODEL.get_state(inst, copy->vals);
@@ -442,8 +442,7 @@ FMI2_Export fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
 FMI2_Export fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     Instance *inst = (Instance *)c;
     StateCopy *copy;
-    if (bad_state(inst, "fmi2FreeFMUstate", ANY_STATE) || null_arg(inst, "fmi2FreeFMUstate", FMUstate, "FMUstate"))
-        return fmi2Error;
+    if (refuse_state_call(inst, "fmi2FreeFMUstate", FMUstate, "FMUstate")) return fmi2Error;
     if (*FMUstate == NULL) return fmi2OK;
     copy = as_copy(inst, "fmi2FreeFMUstate", *FMUstate);
     if (copy == NULL) return fmi2Error;
@@ -490,8 +489,7 @@ static size_t serialized_size(void) { return HEADER_SIZE + 8 * (size_t)MODEL.sta
 
 FMI2_Export fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, size_t *size) {
     Instance *inst = (Instance *)c;
-    if (bad_state(inst, "fmi2SerializedFMUstateSize", ANY_STATE) ||
-        null_arg(inst, "fmi2SerializedFMUstateSize", size, "size") ||
+    if (refuse_state_call(inst, "fmi2SerializedFMUstateSize", size, "size") ||
         as_copy(inst, "fmi2SerializedFMUstateSize", FMUstate) == NULL)
         return fmi2Error;
     *size = serialized_size();
@@ -505,9 +503,7 @@ FMI2_Export fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUst
     unsigned char *p = (unsigned char *)serializedState;
     size_t need = serialized_size(), i;
     uint32_t crc;
-    if (bad_state(inst, "fmi2SerializeFMUstate", ANY_STATE) ||
-        null_arg(inst, "fmi2SerializeFMUstate", serializedState, "serializedState"))
-        return fmi2Error;
+    if (refuse_state_call(inst, "fmi2SerializeFMUstate", serializedState, "serializedState")) return fmi2Error;
     copy = as_copy(inst, "fmi2SerializeFMUstate", FMUstate);
     if (copy == NULL) return fmi2Error;
     if (size < need) {
@@ -575,8 +571,7 @@ FMI2_Export fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte s
     double vals[MAX_STATE_LEN];
     char msg[512];
     StateCopy *copy;
-    if (bad_state(inst, "fmi2DeSerializeFMUstate", ANY_STATE) ||
-        null_arg(inst, "fmi2DeSerializeFMUstate", FMUstate, "FMUstate") ||
+    if (refuse_state_call(inst, "fmi2DeSerializeFMUstate", FMUstate, "FMUstate") ||
         null_arg(inst, "fmi2DeSerializeFMUstate", serializedState, "serializedState"))
         return fmi2Error;
     if (decode_state((const unsigned char *)serializedState, size, vals, msg, sizeof msg)) {
@@ -604,22 +599,16 @@ FMI2_Export fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2V
 /* -------------------------------------------------------- co-simulation */
 FMI2_Export fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                                    const fmi2Integer order[], const fmi2Real value[]) {
-    Instance *inst = (Instance *)c;
     (void)vr; (void)order; (void)value;
-    if (bad_state(inst, "fmi2SetRealInputDerivatives", M_SET)) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    glue_log(inst, fmi2Error, "fmi2SetRealInputDerivatives: not supported (canInterpolateInputs=false)");
-    return fmi2Error;
+    return refuse_values((Instance *)c, "fmi2SetRealInputDerivatives", M_SET, nvr, "not supported",
+                         " (canInterpolateInputs=false)");
 }
 
 FMI2_Export fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t nvr,
                                                     const fmi2Integer order[], fmi2Real value[]) {
-    Instance *inst = (Instance *)c;
     (void)vr; (void)order; (void)value;
-    if (bad_state(inst, "fmi2GetRealOutputDerivatives", M_GET)) return fmi2Error;
-    if (nvr == 0) return fmi2OK;
-    glue_log(inst, fmi2Error, "fmi2GetRealOutputDerivatives: not supported (maxOutputDerivativeOrder=0)");
-    return fmi2Error;
+    return refuse_values((Instance *)c, "fmi2GetRealOutputDerivatives", M_GET, nvr, "not supported",
+                         " (maxOutputDerivativeOrder=0)");
 }
 
 FMI2_Export fmi2Status fmi2DoStep(fmi2Component c, fmi2Real currentCommunicationPoint,
