@@ -32,18 +32,80 @@ from __future__ import annotations
 
 import math
 from operator import itemgetter
-from typing import Callable, Optional, Tuple
+from typing import Callable, Dict, NamedTuple, Optional, Tuple
 
 import numpy as np
 
 from contact.validation import FrictionInputError
 
 if __package__:     # inside an FMU's private package
-    from .fmi_common import SlaveBase, StateFormatError, finite
+    from .fmi_common import SlaveBase, StateFormatError, boolean_output, finite, real
 else:               # imported from fmu_src/ (tools, tests)
-    from fmi_common import SlaveBase, StateFormatError, finite
+    from fmi_common import SlaveBase, StateFormatError, boolean_output, finite, real
 
-__all__ = ["ContactSlave"]
+__all__ = ["ContactSlave", "StepKernels", "displacement_inputs", "force_outputs", "friction_outputs",
+           "stiffness_parameters", "friction_coefficient", "initial_force_parameters"]
+
+#: the tangential directions, which both contacts have
+_TANGENTIAL = ("x", "y")
+
+
+# ------------------------------------------------------------------ variable table
+# The rows both contact slaves have (the 3D contact adds its normal direction between them):
+# each written once here, with the words that differ as arguments.
+def displacement_inputs() -> list:
+    """``u_x``, ``u_y`` [m]: the tangential inputs."""
+    return [real(f"u_{d}", "input", 0.0, "m", f"Relative displacement of the moving body, {d} (straight line "
+                 f"between communication points)") for d in _TANGENTIAL]
+
+
+def force_outputs(ground_force: str) -> list:
+    """``f_x``, ``f_y`` [N]: the tangential force on the moving body, minus ``ground_force``."""
+    return [real(f"f_{d}", "output", None, "N", f"Contact force on the moving body, {d} (minus {ground_force})")
+            for d in _TANGENTIAL]
+
+
+def friction_outputs(slips: str, slip_position: str) -> list:
+    """``slipping`` (the contact ``slips``), ``dissipated_energy`` [J], ``w_x``, ``w_y`` [m] (``slip_position``)."""
+    return ([boolean_output("slipping", f"True if the contact {slips}"),
+             real("dissipated_energy", "output", None, "J", "Energy dissipated by friction since the start", 0.0)]
+            + [real(f"w_{d}", "output", None, "m", f"Slip position of the contact point, {d} ({slip_position})")
+               for d in _TANGENTIAL])
+
+
+def stiffness_parameters(k: str, kind: str) -> list:
+    """``{k}_xx``, ``{k}_xy``, ``{k}_yy`` [N/m]: the ``kind`` (tangential) stiffness matrix."""
+    rule = f"{k} symmetric positive definite: {k}_xx > 0, {k}_xx {k}_yy > {k}_xy^2"
+    return [real(f"{k}_xx", "parameter", 20.0, "N/m", f"{kind} stiffness {k}_xx ({rule})", 0.0),
+            real(f"{k}_xy", "parameter", 0.0, "N/m", f"{kind} stiffness {k}_xy = {k}_yx"),
+            real(f"{k}_yy", "parameter", 20.0, "N/m", f"{kind} stiffness {k}_yy", 0.0)]
+
+
+def friction_coefficient(note: str = "") -> tuple:
+    """``mu``, the friction coefficient (its description ends with ``note``)."""
+    return real("mu", "parameter", 0.5, "1", f"Friction coefficient (>= 0){note}", 0.0)
+
+
+def initial_force_parameters(force: str, rule: str) -> list:
+    """``f0_x``, ``f0_y`` [N]: the initial ``force`` on the moving body (default 0), bound by ``rule``."""
+    return [real(f"f0_{d}", "parameter", 0.0, "N", f"Initial {force} on the moving body at the end of "
+                 f"initialization, {d} (default 0: relaxed); {rule}") for d in _TANGENTIAL]
+
+
+class StepKernels(NamedTuple):
+    """The four step kernels of a contact, their buffer lengths and error tables (a kernel module's
+    interface: ``contact._law_step_kernels``, ``contact._law3d_step_kernels``)."""
+
+    setup: Callable
+    initial: Callable
+    evaluate: Callable
+    state_check: Callable
+    aux_len: int
+    st_len: int
+    out_len: int
+    setup_errors: dict
+    initial_errors: dict
+
 
 _isfinite = math.isfinite
 
@@ -54,17 +116,18 @@ _LOADED = set()
 class ContactSlave(SlaveBase):
     """FMI 2.0 slave of a contact stepped by the library's step kernels (one segment per evaluation).
 
-    Subclasses set, besides :class:`~fmi_common.SlaveBase`'s attributes:
+    Subclasses set, besides :class:`~fmi_common.SlaveBase`'s attributes
+    (``STATE_FORMATS`` excepted: it is derived, see ``OLDER_STATE_FORMATS``):
 
-    ``SETUP``, ``INITIAL``, ``EVAL``, ``STATE_CHECK``
-        The kernels ``setup(par, aux) -> code``, ``initial(aux, u, f0x,
-        f0y, out) -> code``, ``eval(aux, st, u, out) -> code`` and
-        ``state_check(aux, st, ...) -> code`` (0: valid), each a
-        ``staticmethod`` (a Numba dispatcher binds like a function).
-    ``AUX_LEN``, ``ST_LEN``, ``OUT_LEN``
-        Their buffer lengths.
-    ``SETUP_ERRORS``, ``INITIAL_ERRORS``
-        ``{code: (variable, rule)}`` of the kernels.
+    ``KERNELS``
+        A :class:`StepKernels`, which sets the class attributes
+        ``SETUP``, ``INITIAL``, ``EVAL``, ``STATE_CHECK``: the kernels
+        ``setup(par, aux) -> code``, ``initial(aux, u, f0x, f0y, out) ->
+        code``, ``eval(aux, st, u, out) -> code`` and ``state_check(aux,
+        st, ...) -> code`` (0: valid), each a ``staticmethod`` (a Numba
+        dispatcher binds like a function); ``AUX_LEN``, ``ST_LEN``,
+        ``OUT_LEN``: their buffer lengths; ``SETUP_ERRORS``,
+        ``INITIAL_ERRORS``: ``{code: (variable, rule)}`` of the kernels.
     ``SETUP_PARAMETERS``
         The names of ``par`` of ``SETUP``, in its order.
     ``KERNEL_INPUTS``, ``COMMITTED_INPUTS``
@@ -72,8 +135,12 @@ class ContactSlave(SlaveBase):
         committed state begins with.
     ``STATE_PARAMETERS``, ``STATE_NAMES``, ``STATE_FLAGS``
         The parameters the state holds after ``KERNEL_INPUTS``, what each
-        state value is (for messages) and the indices of the state's flags
-        besides initialized (0 or 1).
+        state value is (for messages; their number is that of the format
+        ``STATE_VERSION``) and the indices of the state's flags besides
+        initialized (0 or 1).
+    ``OLDER_STATE_FORMATS``
+        ``{version: n_values}`` of the older formats still read (default
+        none); ``STATE_FORMATS`` is these and ``STATE_VERSION``'s.
     ``WARM_PARAMETERS``
         A valid ``par`` with which :meth:`_load_kernels` runs each kernel once.
     ``NONNEGATIVE_INPUT``
@@ -82,6 +149,8 @@ class ContactSlave(SlaveBase):
     and the static method :meth:`_as_outputs`, the outputs tuple of a kernel's ``out``.
     """
 
+    KERNELS: Optional[StepKernels] = None
+    OLDER_STATE_FORMATS: Dict[int, int] = {}
     SETUP: Callable = None
     INITIAL: Callable = None
     EVAL: Callable = None
@@ -103,6 +172,13 @@ class ContactSlave(SlaveBase):
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
+        k = cls.KERNELS
+        if k is not None:
+            cls.SETUP, cls.INITIAL = staticmethod(k.setup), staticmethod(k.initial)
+            cls.EVAL, cls.STATE_CHECK = staticmethod(k.evaluate), staticmethod(k.state_check)
+            cls.AUX_LEN, cls.ST_LEN, cls.OUT_LEN = k.aux_len, k.st_len, k.out_len
+            cls.SETUP_ERRORS, cls.INITIAL_ERRORS = k.setup_errors, k.initial_errors
+        cls.STATE_FORMATS = {**cls.OLDER_STATE_FORMATS, cls.STATE_VERSION: len(cls.STATE_NAMES)}
         types = {spec[0]: spec[1] for spec in cls.VARIABLES}
         cls.NAN_OUTPUTS = tuple(False if types[name] == "Boolean" else math.nan for name in cls.OUTPUTS)
         if cls.KERNEL_INPUTS:
