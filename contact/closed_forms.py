@@ -64,55 +64,72 @@ def closed_form_stuck(a, b) -> tuple:
     return a + zero, zero, b + zero, zero.copy()
 
 
+#: The numpydoc both one-parameter closed forms share (their parameters and the stuck case).
+_ONE_PARAMETER_DOCS = {
+    "parameters": """Parameters
+    ----------
+    a : array_like
+        Amplitude of the dimensionless motion [-] (the radius of a circle), ``>= 0``.""",
+    "stuck": "Stuck (``fs = a``, ``fc = 0``) for ``a <= 1``, else",
+}
+
+
+def _stuck_or_slipping(a, slipping) -> tuple[np.ndarray, np.ndarray]:
+    """``(fs, fc)`` of a one-parameter motion: ``(a, 0)`` where ``a <= 1`` (stuck), else ``slipping(a)``.
+
+    ``slipping`` (the slip formulas, any ``a > 1``) is evaluated at ``a = 2`` where the motion is
+    stuck, so that it never sees a value outside its range.
+    """
+    a = np.asarray(a, dtype=float)
+    slip = a > 1.0
+    fs, fc = slipping(np.where(slip, a, 2.0))
+    return np.where(slip, fs, a), np.where(slip, fc, 0.0)
+
+
 def closed_form_circle(a) -> tuple[np.ndarray, np.ndarray]:
     """Describing functions of circular motion ``b = a`` (eqs. 22-23).
 
-    Parameters
-    ----------
-    a : array_like
-        Radius of the dimensionless motion [-], ``>= 0``.
+    %(parameters)s
 
     Returns
     -------
     fs, fc : ndarray
-        ``fs_u = fs_v = fs`` and ``fc_u = fc_v = fc`` [-]: stuck
-        (``fs = a``, ``fc = 0``) for ``a <= 1``, else
+        ``fs_u = fs_v = fs`` and ``fc_u = fc_v = fc`` [-].  %(stuck)s
 
         .. math:: \\bar f_s = 1/a, \\qquad \\bar f_c = \\sqrt{1 - (1/a)^2}.
     """
-    a = np.asarray(a, dtype=float)
-    slip = a > 1.0
-    fs = 1.0 / np.where(slip, a, 2.0)
-    fc = np.sqrt(1.0 - fs * fs)
-    return np.where(slip, fs, a), np.where(slip, fc, 0.0)
+    def slipping(big):
+        fs = 1.0 / big
+        return fs, np.sqrt(1.0 - fs * fs)
+    return _stuck_or_slipping(a, slipping)
 
 
 def closed_form_1d(a) -> tuple[np.ndarray, np.ndarray]:
     """Describing functions of one-dimensional motion ``b = 0`` (eqs. 26-29).
 
-    Parameters
-    ----------
-    a : array_like
-        Amplitude of the dimensionless motion [-], ``>= 0``.
+    %(parameters)s
 
     Returns
     -------
     fs_u, fc_u : ndarray
-        [-]; ``fs_v = fc_v = 0``.  Stuck (``fs_u = a``, ``fc_u = 0``) for
-        ``a <= 1``, else, with ``theta_1 = arccos(1 - 2/a)`` (eq. 27),
+        ``fs = fs_u``, ``fc = fc_u`` [-]; ``fs_v = fc_v = 0``.  %(stuck)s, with
+        ``theta_1 = arccos(1 - 2/a)`` (eq. 27),
 
         .. math::
 
             \\bar f_s^u = \\frac a\\pi\\left[\\theta_1 - \\tfrac12\\sin 2\\theta_1\\right],
             \\qquad \\bar f_c^u = \\frac4\\pi\\left[1 - \\frac1a\\right].
     """
-    a = np.asarray(a, dtype=float)
-    slip = a > 1.0
-    big = np.where(slip, a, 2.0)
-    th1 = np.arccos(1.0 - 2.0 / big)
-    fs = big / math.pi * (th1 - 0.5 * np.sin(2.0 * th1))
-    fc = 4.0 / math.pi * (1.0 - 1.0 / big)
-    return np.where(slip, fs, a), np.where(slip, fc, 0.0)
+    def slipping(big):
+        th1 = np.arccos(1.0 - 2.0 / big)
+        return big / math.pi * (th1 - 0.5 * np.sin(2.0 * th1)), 4.0 / math.pi * (1.0 - 1.0 / big)
+    return _stuck_or_slipping(a, slipping)
+
+
+for _f in (closed_form_circle, closed_form_1d):
+    if _f.__doc__:   # None under python -OO
+        _f.__doc__ = _f.__doc__ % _ONE_PARAMETER_DOCS
+del _f
 
 
 def closed_form(a: float, b: float):

@@ -38,7 +38,7 @@ import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -52,6 +52,7 @@ from .compare import HB_TI_TOLERANCE
 from .csvfile import save_png, write_csv
 from .rows import percent
 from .sections import Figure, Section, Table
+from .study import Progress, study_function
 
 __all__ = ["TITLE", "FRICTION_INTERFACE_TOLERANCE", "HB_TI_TOLERANCE", "InterfaceSettings", "FULL", "QUICK", "interface_settings",
            "PreloadResponse", "InterfaceStudy", "friction_interface_study", "plot_friction_interface"]
@@ -333,20 +334,19 @@ def _response(beam: FrictionBeam, s: InterfaceSettings, tick) -> PreloadResponse
                            np.array([f for f, _, _ in points]), mhb_a, ti_a, mhb_a / ti_a - 1.0, tis, regimes)
 
 
+@study_function
 def friction_interface_study(out, *, quick: bool = False, settings: Optional[InterfaceSettings] = None,
-                             progress: Optional[Callable[[int, int], None]] = None) -> InterfaceStudy:
-    """The section's computations and files, into ``out`` (module docstring).
+                             progress: Optional[Progress] = None) -> InterfaceStudy:
+    """%(summary)s
 
     Parameters
     ----------
-    out : path
-        Report directory (exists).
+    %(out)s
     quick : bool
         The coarse model :data:`QUICK` (else :data:`FULL`).
     settings : InterfaceSettings, optional
         Instead of :data:`QUICK` / :data:`FULL`.
-    progress : callable, optional
-        ``progress(i, n)``.
+    %(progress)s
     """
     t0 = time.perf_counter()
     s = interface_settings(bool(quick)) if settings is None else settings

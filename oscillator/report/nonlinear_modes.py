@@ -41,7 +41,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Dict, List, Optional, Sequence
+from typing import Dict, List, Optional, Sequence
 
 import numpy as np
 
@@ -56,6 +56,7 @@ from .csvfile import save_png, write_csv
 from .normal_load import MODEL
 from .rows import percent
 from .sections import Figure, Section, Table
+from .study import Progress, study_function
 
 __all__ = ["TITLE", "PEAK_TOLERANCE", "LOADS", "QUICK_LOADS", "ModePeak", "NonlinearModesStudy",
            "nonlinear_modes_study", "plot_nonlinear_modes"]
@@ -259,15 +260,15 @@ def _amplitudes(pts: int, extra: Sequence[float]) -> np.ndarray:
     return a[np.concatenate([[True], np.diff(np.log(a)) > 1e-9])]
 
 
+@study_function
 def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[float]] = None, model=MODEL,
                           figure8: Optional[Sequence[FRFResult]] = None,
-                          progress: Optional[Callable[[int, int], None]] = None) -> NonlinearModesStudy:
-    """The section's computations and files, into ``out`` (module docstring).
+                          progress: Optional[Progress] = None) -> NonlinearModesStudy:
+    """%(summary)s
 
     Parameters
     ----------
-    out : path
-        Report directory (exists).
+    %(out)s
     quick : bool
         Fewer loads (:data:`QUICK_LOADS`, else :data:`LOADS`) and amplitudes.
     loads : sequence of float, optional
@@ -277,8 +278,7 @@ def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[
         section is not run (``skipped`` says why).
     figure8 : sequence of FRFResult, optional
         The report's Figure 8 responses (their peaks are drawn); default: computed at ``loads``.
-    progress : callable, optional
-        ``progress(i, n)``.
+    %(progress)s
     """
     t0 = time.perf_counter()
     ls = tuple(float(n) for n in (loads if loads is not None else (QUICK_LOADS if quick else LOADS)))

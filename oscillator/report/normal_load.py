@@ -52,6 +52,7 @@ from .normal_load_cosim import COSIM3D_TOLERANCE, COSIM_COLUMNS, cosim_checks, c
 from .normal_load_optimum import PreloadOptimum, frf_peak, optimal_preload
 from .rows import percent
 from .sections import Figure, Section, Table
+from .study import Progress, study_function
 
 __all__ = ["MODEL", "PRELOADS", "NORMAL_LOAD_TOLERANCE", "COSIM3D_TOLERANCE", "Cosim3D", "StudySettings",
            "study_settings", "PreloadOptimum", "frf_peak", "optimal_preload", "NormalLoadStudy",
@@ -305,15 +306,15 @@ def _ti_freqs(s: StudySettings, r: MHBResult) -> np.ndarray:
     return np.unique(f)
 
 
+@study_function
 def normal_load_study(out, *, quick: bool = False, model=MODEL, preloads: Sequence[float] = PRELOADS,
                       cosim: Optional[Cosim3D] = None, cosim_skipped: str = "", optimum: bool = True,
-                      progress: Optional[Callable[[int, int], None]] = None) -> NormalLoadStudy:
-    """The section's computations and files, into ``out`` (module docstring).
+                      progress: Optional[Progress] = None) -> NormalLoadStudy:
+    """%(summary)s
 
     Parameters
     ----------
-    out : path
-        Report directory (exists).
+    %(out)s
     quick : bool
         Coarser settings (:func:`study_settings`; about 10 s on 2 cores).
     model : path
@@ -328,8 +329,7 @@ def normal_load_study(out, *, quick: bool = False, model=MODEL, preloads: Sequen
         Without ``cosim``: why there is no co-simulation (default "no co-simulation hook given").
     optimum : bool
         Also find the preload minimising the peak (:func:`optimal_preload`).
-    progress : callable, optional
-        ``progress(i, n)``.
+    %(progress)s
     """
     t0 = time.perf_counter()
     s = study_settings(bool(quick))
