@@ -1,4 +1,7 @@
-"""Tests of the contact element :class:`contact.Contact2D` and :func:`contact.simulate_batch`.
+"""Tests of the contact element :class:`contact.Contact2D` and :func:`contact.simulate_batch`, and
+the invariants it shares with :class:`contact.law3d.Contact3D` (section "both dimensions": one test
+each, parametrised by the dimension; the 3D contact's separation physics and references are in
+``tests/contact/test_law3d.py``, whose module docstring lists the 3D sources).
 
 Reference values and their sources
 ----------------------------------
@@ -23,15 +26,19 @@ bounded by ``mu n``, so accumulated round-off stays below ``1e-13 mu n``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import contact
 from contact import Contact2D, ContactState, FrictionInputError, simulate_batch
+from contact import _law3d_kernels as k3
+from contact.law3d import PHASES, Contact3D
 
 K0 = 10.0          # [N/m]
 MU = 0.5           # [1]
@@ -94,7 +101,7 @@ def refl(a):
 def subdivide(u, m):
     """Split every segment of ``u`` into ``m`` equal pieces; sample ``i`` lands at ``i*m``."""
     n = u.shape[0]
-    out = np.empty(((n - 1) * m + 1, 2))
+    out = np.empty(((n - 1) * m + 1, u.shape[1]))
     out[0] = u[0]
     t = np.arange(1, m) / m
     for i in range(1, n):
@@ -285,41 +292,6 @@ def test_circle_from_rest_reaches_eq19(a):
 
 
 # ========================================================================= invariants
-@settings(**HYP)
-@given(k=stiffnesses(), u=paths(), substeps=st.integers(1, 3))
-def test_force_within_slip_limit(k, u, substeps):
-    """``|f| <= mu n`` (Coulomb law, eqs. 2-3) to round-off (``1 + 1e-12``)."""
-    res = Contact2D(k, MU, NL, substeps=substeps).simulate_path(u)
-    assert np.all(np.hypot(*res.f.T) <= F * (1 + ROUND))
-    f = Contact2D(k, MU, NL, substeps=substeps).simulate(u)
-    assert np.all(np.hypot(*f.T) <= F * (1 + ROUND))
-    # simulate() may take a leaner kernel path than simulate_path(): round-off
-    np.testing.assert_allclose(f, res.f, rtol=0, atol=ROUND * F)
-
-
-@settings(**HYP)
-@given(k=stiffnesses(), u=paths(), substeps=st.integers(1, 3))
-def test_energy_nonnegative_and_nondecreasing(k, u, substeps):
-    """Dissipation ``mu n |dw| >= 0`` per segment; cumulative energy nondecreasing.
-
-    Also: energy equals ``mu n * cumsum(slip)`` (relative round-off), and the
-    slipped length is at least the chord ``|Delta w|`` of ``w = u - k^-1 f``
-    (the slip position moves along a curve of that length).  The slip of a
-    segment may be ``-1e-31`` m (round-off, see
-    :func:`test_standing_still_after_slip_dissipates_nothing`), hence the
-    ``-1e-15 mu n / k`` allowance; the cumulative energy must not decrease.
-    """
-    c = Contact2D(k, MU, NL, substeps=substeps)
-    res = c.simulate_path(u)
-    assert np.all(res.slip >= -1e-15 * ELL)
-    assert res.energy[0] >= 0.0 and np.all(np.diff(res.energy) >= 0.0)
-    np.testing.assert_allclose(res.energy, F * np.cumsum(res.slip), rtol=ROUND, atol=ROUND * F * ELL)
-    chord = np.hypot(*np.diff(res.w, axis=0).T)
-    scale = ELL + np.abs(u).max()
-    assert np.all(res.slip[1:] >= chord - 1e-13 * scale)
-    assert not np.any(res.slipping & (res.slip <= 0))
-
-
 @settings(deadline=None, max_examples=25)
 @given(u=paths(min_n=2, max_n=15))
 def test_energy_balance_by_fine_quadrature(u):
@@ -392,28 +364,6 @@ def test_dimensionless_form(u, alpha, beta):
     f1 = Contact2D(K0, MU, NL).simulate(u)
     f2 = Contact2D(K0 * beta, MU, NL * alpha).simulate(u * (alpha / beta))
     np.testing.assert_allclose(f2 / alpha, f1, rtol=0, atol=ROUND * F)
-
-
-@settings(**HYP)
-@given(u=paths(min_n=2), m=st.integers(2, 20))
-def test_subdivision_invariance(u, m):
-    """Splitting each straight segment into m pieces changes nothing (isotropic k).
-
-    The exact update composes: ``tan(psi/2)`` is multiplied by ``exp(-sigma)``
-    and ``exp(-s1) exp(-s2) = exp(-(s1 + s2))``.  Tolerance ``ROUND mu n`` for
-    the force and ``ROUND (mu n * length + mu n^2/k)`` for the energy.
-
-    A radial-return scheme ``f <- mu n t/|t|``, ``t = f + k du``, fails this:
-    from ``f0 = (0, mu n)`` over ``du = (mu n / k, 0)`` it gives 45 deg in one
-    step, 43.4 deg in two, while the exact angle is ``2 atan(e^-1) = 40.4 deg``
-    (see :func:`test_radial_return_is_not_subdivision_invariant`).
-    """
-    res = Contact2D(K0, MU, NL).simulate_path(u)
-    fine = Contact2D(K0, MU, NL).simulate_path(subdivide(u, m))
-    np.testing.assert_allclose(fine.f[::m], res.f, rtol=0, atol=ROUND * F)
-    length = np.hypot(*np.diff(u, axis=0).T).sum()
-    np.testing.assert_allclose(fine.energy[::m], res.energy, rtol=0,
-                               atol=ROUND * (F * length + F * ELL))
 
 
 def test_radial_return_is_not_subdivision_invariant():
@@ -695,60 +645,6 @@ def test_f0_on_the_limit_accepted():
 U_OK = np.array([[0.0, 0.0], [0.1, 0.2]])
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(mu=-0.1), r"`mu` must be >= 0, got -0\.1"),
-    (dict(mu=np.nan), r"`mu` must be finite, got nan"),
-    (dict(mu=np.inf), r"`mu` must be finite, got inf"),
-    (dict(mu=-np.inf), r"`mu` must be finite"),
-    (dict(mu="x"), r"`mu` must be a real number"),
-    (dict(mu=[0.1, 0.2]), r"`mu` must be a real number"),
-    (dict(normal_load=-1.0), r"`normal_load` must be >= 0, got -1\.0"),
-    (dict(normal_load=np.nan), r"`normal_load` must be finite"),
-    (dict(normal_load=np.inf), r"`normal_load` must be finite"),
-    (dict(k=[[20.0, 5.0], [4.0, 10.0]]), r"`k` must be symmetric"),
-    (dict(k=[[1.0, 2.0], [2.0, 1.0]]), r"`k` must be symmetric positive definite"),
-    (dict(k=[[-1.0, 0.0], [0.0, -1.0]]), r"`k` must be symmetric positive definite"),
-    (dict(k=[[1.0, 1.0], [1.0, 1.0]]), r"`k` must be symmetric positive definite"),
-    (dict(k=0.0), r"`k` must be > 0, got 0\.0"),
-    (dict(k=-3.0), r"`k` must be > 0"),
-    (dict(k=np.eye(3)), r"`k` must be a scalar or have shape \(2, 2\), got shape \(3, 3\)"),
-    (dict(k=[1.0, 2.0]), r"`k` must be a scalar or have shape \(2, 2\)"),
-    (dict(k=[[np.nan, 0.0], [0.0, 1.0]]), r"`k` must be finite"),
-    (dict(k=[[1.0, 0.0], [0.0, np.inf]]), r"`k` must be finite"),
-    (dict(k=np.nan), r"`k` must be finite"),
-    (dict(k=np.inf), r"`k` must be finite"),
-    (dict(substeps=0), r"`substeps` must be an integer >= 1, got 0"),
-    (dict(substeps=-2), r"`substeps` must be an integer >= 1"),
-    (dict(substeps=1.5), r"`substeps` must be an integer >= 1, got 1\.5"),
-    (dict(substeps=2.0), r"`substeps` must be an integer >= 1"),
-    (dict(substeps=True), r"`substeps` must be an integer >= 1, got True"),
-    (dict(substeps="3"), r"`substeps` must be an integer >= 1"),
-])
-def test_bad_constructor_input(kwargs, match):
-    args = dict(k=K0, mu=MU, normal_load=NL) | kwargs
-    substeps = args.pop("substeps", 1)
-    with pytest.raises(FrictionInputError, match=match) as exc:
-        Contact2D(args["k"], args["mu"], args["normal_load"], substeps=substeps)
-    assert isinstance(exc.value, ValueError)
-
-
-@pytest.mark.parametrize("u, match", [
-    ([[0.0, 0.0], [np.nan, 1.0]], r"`u` must be finite, got .*nan.* at index \(1, 0\)"),
-    ([[0.0, 0.0], [1.0, np.inf]], r"`u` must be finite, got .*inf.* at index \(1, 1\)"),
-    ([[0.0, 0.0], [1.0, -np.inf]], r"`u` must be finite"),
-    (np.zeros((4, 3)), r"`u` must have shape \(N, 2\) or \(M, N, 2\), got shape \(4, 3\)"),
-    (np.zeros(4), r"`u` must have shape .* got shape \(4,\)"),
-    (np.zeros((2, 2, 2, 2)), r"`u` must have shape"),
-    (np.zeros(()), r"`u` must have shape"),
-    (np.zeros((0, 2)), r"`u` must hold at least one sample, got shape \(0, 2\)"),
-    (np.zeros((3, 0, 2)), r"`u` must hold at least one sample"),
-    ([], r"`u` must have shape"),
-])
-def test_bad_path(u, match):
-    with pytest.raises(FrictionInputError, match=match):
-        Contact2D(K0, MU, NL).simulate(u)
-
-
 @pytest.mark.parametrize("f0, match", [
     ([1.5 * F, 0.0], r"`f0` must satisfy \|f0\| <= mu\*normal_load"),
     ([0.8 * F, 0.8 * F], r"`f0` must satisfy"),
@@ -985,3 +881,365 @@ def test_error_messages_show_plain_values(call, expected):
     with pytest.raises(FrictionInputError) as exc:
         call()
     assert str(exc.value) == expected
+
+
+# ================================================================ both dimensions
+# The invariants that Contact2D and Contact3D share, one test each parametrised by the
+# dimension (DIMS: the contact class, its input's dimension, its path and stiffness strategies
+# and its reference checks); the 3D contact's own ones follow, its separation physics is in
+# tests/contact/test_law3d.py.  3D defaults: kt = K0, kn = 20 N/m, n0 = NL (mu n0 = F, opening
+# at u_z = -n0/kn = -0.1 m); the 3D tolerances are relative to the largest slip limit on the
+# path (``rmax``).
+KT = K0            # [N/m]
+KN = 20.0          # [N/m]
+N0 = NL            # [N]
+ZL = N0 / KN       # normal displacement that opens the contact [m]
+
+
+@st.composite
+def paths3(draw, min_n=1, max_n=25):
+    """Random piecewise-linear 3D path: tangential steps ``~ELL``, normal ``~ZL`` (opens often)."""
+    n = draw(st.integers(min_n, max_n))
+    sc = draw(st.sampled_from([0.03, 0.3, 1.0, 3.0])) * ELL
+    scz = draw(st.sampled_from([0.0, 0.03, 0.3, 1.0])) * ZL
+    steps = draw(hnp.arrays(np.float64, (n, 3), elements=_finite(-1.0, 1.0)))
+    u0 = draw(hnp.arrays(np.float64, (3,), elements=_finite(-1.0, 1.0))) * np.array([1.0, 1.0, ZL])
+    return u0 + np.cumsum(steps * np.array([sc, sc, scz]), axis=0)
+
+
+def stiffnesses3():
+    return st.sampled_from([KT, KANISO])
+
+
+def rmax(u, mu=MU, n0=N0, kn=KN):
+    """Largest slip limit on a 3D path [N] (the force scale of the 3D tolerances)."""
+    return max(mu * max(0.0, n0 + kn * float(np.max(u[:, 2]))), 1e-300)
+
+
+@dataclass(frozen=True)
+class Dim:
+    """One contact dimension for the shared tests."""
+
+    name: str
+    cls: type                 # the contact class
+    size: int                 # columns of its displacement input u
+    defaults: dict            # constructor keywords of the default contact
+    paths: Callable           # paths(min_n=1): strategy of displacement paths (N, size)
+    stiffnesses: Callable     # strategy of stiffnesses
+    substeps: Callable        # strategy of return-mapping substeps
+    refinements: Callable     # strategy of the subdivision m
+
+    def make(self, k=K0, substeps=1):
+        return self.cls(**{**self.defaults, self.stiffness: k}, substeps=substeps)
+
+    @property
+    def stiffness(self):
+        return "k" if self.size == 2 else "kt"
+
+
+D2 = Dim("2d", Contact2D, 2, dict(k=K0, mu=MU, normal_load=NL), lambda min_n=1: paths(min_n=min_n),
+         stiffnesses, lambda: st.integers(1, 3), lambda: st.integers(2, 20))
+D3 = Dim("3d", Contact3D, 3, dict(kt=KT, kn=KN, mu=MU, n0=N0), lambda min_n=1: paths3(min_n=min_n),
+         stiffnesses3, lambda: st.sampled_from([1, 3]), lambda: st.sampled_from([2, 3, 7]))
+DIMS = pytest.mark.parametrize("dim", [D2, D3], ids=lambda d: d.name)
+
+
+@DIMS
+@settings(**HYP)
+@given(data=st.data())
+def test_force_within_slip_limit(dim, data):
+    """``|f_t| <= mu n`` (Coulomb law, eqs. 2-3) to round-off, in ``simulate_path`` and ``simulate``.
+
+    2D: ``1 + 1e-12`` of ``mu n``, and ``simulate`` (a leaner kernel path) equals ``simulate_path``
+    to round-off.  3D: ``mu n (1 + 1e-12)`` plus ``ROUND`` of the largest limit, with
+    ``n = max(0, n0 + kn u_z) >= 0``, ``f_t = 0`` and ``w = u_t`` while open, and the phase fields
+    consistent.
+    """
+    k, u, substeps = data.draw(dim.stiffnesses()), data.draw(dim.paths()), data.draw(dim.substeps())
+    res = dim.make(k, substeps).simulate_path(u)
+    if dim is D2:
+        assert np.all(np.hypot(*res.f.T) <= F * (1 + ROUND))
+        f = dim.make(k, substeps).simulate(u)
+        assert np.all(np.hypot(*f.T) <= F * (1 + ROUND))
+        # simulate() may take a leaner kernel path than simulate_path(): round-off
+        np.testing.assert_allclose(f, res.f, rtol=0, atol=ROUND * F)
+        return
+    n = res.f[:, 2]
+    # the kernel fuses n0 + kn u_z into one multiply-add: equal to round-off
+    np.testing.assert_allclose(n, np.maximum(0.0, N0 + KN * u[:, 2]), rtol=1e-15, atol=1e-15 * N0)
+    assert np.all(n >= 0.0)
+    ft = np.hypot(res.f[:, 0], res.f[:, 1])
+    assert np.all(ft <= MU * n * (1 + 1e-12) + ROUND * rmax(u))
+    op = res.phase == "open"
+    np.testing.assert_array_equal(op, n == 0.0)
+    np.testing.assert_array_equal(res.f[op, :2], 0.0)
+    np.testing.assert_array_equal(res.w[op], u[op, :2])
+    np.testing.assert_array_equal(res.in_contact, ~op)
+    np.testing.assert_array_equal(res.slipping, res.phase == "slip")
+    np.testing.assert_array_equal(np.array(PHASES)[res.phase_code], res.phase)
+
+
+@DIMS
+@settings(**HYP)
+@given(data=st.data())
+def test_energy_nonnegative_and_nondecreasing(dim, data):
+    """Dissipation per segment ``>= 0``; cumulative energy nondecreasing; slipped lengths ``>= 0``.
+
+    2D also: energy equals ``mu n * cumsum(slip)`` (relative round-off), and the slipped length is
+    at least the chord ``|Delta w|`` of ``w = u - k^-1 f`` (the slip position moves along a curve
+    of that length).  The 2D slip of a segment may be ``-1e-31`` m (round-off, see
+    :func:`test_standing_still_after_slip_dissipates_nothing`), hence the ``-1e-15 mu n / k``
+    allowance there.  3D: the energy starts at 0 exactly, slips are ``>= 0`` exactly and stick
+    segments dissipate nothing negative.
+    """
+    k, u, substeps = data.draw(dim.stiffnesses()), data.draw(dim.paths()), data.draw(dim.substeps())
+    res = dim.make(k, substeps).simulate_path(u)
+    assert np.all(np.diff(res.energy) >= 0.0)
+    if dim is D3:
+        assert res.energy[0] == 0.0
+        assert np.all(res.slip >= 0.0)
+        stick = res.phase == "stick"
+        assert np.all(np.diff(res.energy)[stick[1:]] >= 0.0)
+        return
+    assert np.all(res.slip >= -1e-15 * ELL)
+    assert res.energy[0] >= 0.0
+    np.testing.assert_allclose(res.energy, F * np.cumsum(res.slip), rtol=ROUND, atol=ROUND * F * ELL)
+    chord = np.hypot(*np.diff(res.w, axis=0).T)
+    scale = ELL + np.abs(u).max()
+    assert np.all(res.slip[1:] >= chord - 1e-13 * scale)
+    assert not np.any(res.slipping & (res.slip <= 0))
+
+
+@DIMS
+@settings(**HYP)
+@given(data=st.data())
+def test_subdivision_invariance(dim, data):
+    """Splitting each straight segment into m pieces changes nothing (isotropic k).
+
+    The exact update composes: ``tan(psi/2)`` is multiplied by ``exp(-sigma)`` and
+    ``exp(-s1) exp(-s2) = exp(-(s1 + s2))`` (in 3D with the varying limit's power law, the same
+    composition).  2D: tolerance ``ROUND mu n`` for the force and
+    ``ROUND (mu n * length + mu n^2/k)`` for the energy.  3D: ``ROUND`` of the largest limit for
+    the force, ``1e-10`` relative for the energy and the slipped lengths (summed per segment).
+
+    A radial-return scheme ``f <- mu n t/|t|``, ``t = f + k du``, fails this:
+    from ``f0 = (0, mu n)`` over ``du = (mu n / k, 0)`` it gives 45 deg in one
+    step, 43.4 deg in two, while the exact angle is ``2 atan(e^-1) = 40.4 deg``
+    (see :func:`test_radial_return_is_not_subdivision_invariant`).
+    """
+    u, m = data.draw(dim.paths(min_n=2)), data.draw(dim.refinements())
+    c = dim.make()
+    res = c.simulate_path(u)
+    fine = c.simulate_path(subdivide(u, m))
+    if dim is D2:
+        np.testing.assert_allclose(fine.f[::m], res.f, rtol=0, atol=ROUND * F)
+        length = np.hypot(*np.diff(u, axis=0).T).sum()
+        np.testing.assert_allclose(fine.energy[::m], res.energy, rtol=0,
+                                   atol=ROUND * (F * length + F * ELL))
+        return
+    scale = rmax(u)
+    np.testing.assert_allclose(fine.f[::m], res.f, rtol=0, atol=ROUND * scale)
+    np.testing.assert_allclose(fine.energy[::m], res.energy, rtol=1e-10, atol=ROUND * scale ** 2 / KT)
+    slip_b = np.add.reduceat(fine.slip[1:], np.arange(0, len(fine.slip) - 1, m)) if len(u) > 1 else []
+    np.testing.assert_allclose(slip_b, res.slip[1:], rtol=1e-10, atol=ROUND * ELL)
+
+
+BAD_CONSTRUCTOR = [(D2, kw, match) for kw, match in [
+    (dict(mu=-0.1), r"`mu` must be >= 0, got -0\.1"),
+    (dict(mu=np.nan), r"`mu` must be finite, got nan"),
+    (dict(mu=np.inf), r"`mu` must be finite, got inf"),
+    (dict(mu=-np.inf), r"`mu` must be finite"),
+    (dict(mu="x"), r"`mu` must be a real number"),
+    (dict(mu=[0.1, 0.2]), r"`mu` must be a real number"),
+    (dict(normal_load=-1.0), r"`normal_load` must be >= 0, got -1\.0"),
+    (dict(normal_load=np.nan), r"`normal_load` must be finite"),
+    (dict(normal_load=np.inf), r"`normal_load` must be finite"),
+    (dict(k=[[20.0, 5.0], [4.0, 10.0]]), r"`k` must be symmetric"),
+    (dict(k=[[1.0, 2.0], [2.0, 1.0]]), r"`k` must be symmetric positive definite"),
+    (dict(k=[[-1.0, 0.0], [0.0, -1.0]]), r"`k` must be symmetric positive definite"),
+    (dict(k=[[1.0, 1.0], [1.0, 1.0]]), r"`k` must be symmetric positive definite"),
+    (dict(k=0.0), r"`k` must be > 0, got 0\.0"),
+    (dict(k=-3.0), r"`k` must be > 0"),
+    (dict(k=np.eye(3)), r"`k` must be a scalar or have shape \(2, 2\), got shape \(3, 3\)"),
+    (dict(k=[1.0, 2.0]), r"`k` must be a scalar or have shape \(2, 2\)"),
+    (dict(k=[[np.nan, 0.0], [0.0, 1.0]]), r"`k` must be finite"),
+    (dict(k=[[1.0, 0.0], [0.0, np.inf]]), r"`k` must be finite"),
+    (dict(k=np.nan), r"`k` must be finite"),
+    (dict(k=np.inf), r"`k` must be finite"),
+    (dict(substeps=0), r"`substeps` must be an integer >= 1, got 0"),
+    (dict(substeps=-2), r"`substeps` must be an integer >= 1"),
+    (dict(substeps=1.5), r"`substeps` must be an integer >= 1, got 1\.5"),
+    (dict(substeps=2.0), r"`substeps` must be an integer >= 1"),
+    (dict(substeps=True), r"`substeps` must be an integer >= 1, got True"),
+    (dict(substeps="3"), r"`substeps` must be an integer >= 1"),
+]] + [(D3, kw, match) for kw, match in [
+    (dict(kt=-1.0), "`kt` must be > 0"),
+    (dict(kt=[[1.0, 2.0], [2.0, 1.0]]), "`kt` must be symmetric positive definite"),
+    (dict(kn=0.0), "`kn` must be > 0"),
+    (dict(kn=float("nan")), "`kn` must be finite"),
+    (dict(mu=-0.1), "`mu` must be >= 0, got -0.1"),
+    (dict(n0=-1.0), "`n0` must be >= 0, got -1.0"),
+    (dict(substeps=0), "`substeps` must be an integer >= 1, got 0"),
+    (dict(substeps=1.5), "`substeps` must be an integer >= 1"),
+]]
+
+
+@pytest.mark.parametrize("dim, kwargs, match", BAD_CONSTRUCTOR,
+                         ids=[f"{d.name}-{i}" for i, (d, _, _) in enumerate(BAD_CONSTRUCTOR)])
+def test_bad_constructor_input(dim, kwargs, match):
+    args = {**dim.defaults, "substeps": 1, **kwargs}
+    with pytest.raises(FrictionInputError, match=match) as exc:
+        dim.cls(**args)
+    assert isinstance(exc.value, ValueError)
+
+
+BAD_PATHS = [(D2, K0, "simulate", u, match) for u, match in [
+    ([[0.0, 0.0], [np.nan, 1.0]], r"`u` must be finite, got .*nan.* at index \(1, 0\)"),
+    ([[0.0, 0.0], [1.0, np.inf]], r"`u` must be finite, got .*inf.* at index \(1, 1\)"),
+    ([[0.0, 0.0], [1.0, -np.inf]], r"`u` must be finite"),
+    (np.zeros((4, 3)), r"`u` must have shape \(N, 2\) or \(M, N, 2\), got shape \(4, 3\)"),
+    (np.zeros(4), r"`u` must have shape .* got shape \(4,\)"),
+    (np.zeros((2, 2, 2, 2)), r"`u` must have shape"),
+    (np.zeros(()), r"`u` must have shape"),
+    (np.zeros((0, 2)), r"`u` must hold at least one sample, got shape \(0, 2\)"),
+    (np.zeros((3, 0, 2)), r"`u` must hold at least one sample"),
+    ([], r"`u` must have shape"),
+]] + [(D3, k, method, u, match) for u, match in [
+    (np.zeros((3, 4)), r"`u` must have shape \(N, 3\) or \(N, 2\), got shape \(3, 4\)"),
+    (np.zeros(3), r"`u` must have shape \(N, 3\) or \(N, 2\), got shape \(3,\)"),
+    (np.zeros((0, 3)), "`u` must hold at least one sample"),
+    ([[0, 0, 0], [1, np.nan, 0]], r"`u` must be finite, got nan at index \(1, 1\)"),
+    ([[0, 0, 0], [0, 0, 0], [1, 0, np.inf]], r"`u` must be finite, got inf at index \(2, 2\)"),
+    ([[np.nan, 0, 0]], r"`u` must be finite, got nan at index \(0, 0\)"),
+    ([[0, 0, -1.0], [0, np.nan, -1.0], [0, 0, -1.0]], r"`u` must be finite, got nan at index \(1, 1\)"),
+    ([["a", 0, 0]], "`u` must be a rectangular array of real numbers"),
+    (np.zeros((2, 3), dtype=complex), "`u` must be real"),
+] for k in (KT, KANISO) for method in ("simulate", "simulate_path")]
+
+
+@pytest.mark.parametrize("dim, k, method, u, match", BAD_PATHS,
+                         ids=[f"{d.name}-{i}-{m}" for i, (d, _, m, _, _) in enumerate(BAD_PATHS)])
+def test_bad_path(dim, k, method, u, match):
+    with pytest.raises(FrictionInputError, match=match):
+        getattr(dim.make(k), method)(u)
+
+
+# ------------------------------------------------------------ the 3D contact's own invariants
+
+@settings(**HYP)
+@given(k=stiffnesses3(), u=paths3(), kn=st.sampled_from([KN, 1e12]), two=st.booleans())
+def test_reduces_to_contact2d(k, u, kn, two):
+    """``u_z = 0`` (or (N, 2) input): Contact2D with normal load n0, for any kn."""
+    ut = np.ascontiguousarray(u[:, :2])
+    u3 = ut if two else np.c_[ut, np.zeros(len(u))]
+    res = Contact3D(k, kn, MU, N0).simulate_path(u3)
+    ref = Contact2D(k, MU, N0).simulate_path(ut)
+    np.testing.assert_allclose(res.f[:, :2], ref.f, rtol=0, atol=ROUND * MU * N0)
+    np.testing.assert_array_equal(res.f[:, 2], N0)
+    np.testing.assert_allclose(res.energy, ref.energy, rtol=1e-11, atol=ROUND * MU * N0 * ELL)
+    np.testing.assert_allclose(res.w, ref.w, rtol=0, atol=ROUND * ELL)
+    np.testing.assert_allclose(Contact3D(k, kn, MU, N0).simulate(u3)[:, :2], Contact2D(k, MU, N0).simulate(ut),
+                               rtol=0, atol=ROUND * MU * N0)
+
+
+@settings(**HYP)
+@given(k=stiffnesses3(), u=paths3(), data=st.data())
+def test_simulate_equals_simulate_path_and_state_carry(k, u, data):
+    """The force-only loop equals the full one; chained calls equal one call."""
+    c = Contact3D(k, KN, MU, N0)
+    full = c.simulate_path(u)
+    scale = ROUND * rmax(u)
+    np.testing.assert_allclose(c.simulate(u), full.f, rtol=0, atol=scale)
+    j = data.draw(st.integers(1, len(u)))
+    a = c.simulate_path(u[:j])
+    if j < len(u):
+        b = c.simulate_path(u[j:], a.state)
+        np.testing.assert_allclose(np.vstack([a.f, b.f]), full.f, rtol=0, atol=scale)
+        np.testing.assert_allclose(np.r_[a.energy, b.energy], full.energy, rtol=1e-10,
+                                   atol=scale * rmax(u) / KT)
+        assert b.state.energy == b.energy[-1]
+    np.testing.assert_array_equal(a.state.u, u[j - 1])
+
+
+def segment_by_segment(u, k=KT, kn=KN, mu=MU, n0=N0, f0=(0.0, 0.0)):
+    """The path through the general update ``segment3d_iso`` alone, one call per segment
+    (no run loops, no continuing-slip shortcut): forces (N, 3), cumulative energy, phases."""
+    fx, fy = f0
+    ua, e = u[0], 0.0
+    fs, es, ps = [], [], []
+    for ub in u:
+        Na, Nb = n0 + kn * ua[2], n0 + kn * ub[2]
+        fx, fy, _, de, ph = k3.segment3d_iso(fx, fy, ub[0] - ua[0], ub[1] - ua[1], k, mu, Na, Nb, True)
+        e += de
+        fs.append((fx, fy, max(Nb, 0.0)))
+        es.append(e)
+        ps.append(ph)
+        ua = ub
+    return np.array(fs), np.array(es), np.array(ps, dtype=np.uint8)
+
+
+@settings(**HYP)
+@given(u=paths3(min_n=2, max_n=80), data=st.data())
+def test_runs_equal_the_segment_update(u, data):
+    """The kernel's loop takes stick, continuing-slip and open samples in runs (tight loops left
+    at the first sample of another kind); every sample must be what the general update gives
+    it.  Reference: ``segment_by_segment``.  Tolerance ``ROUND`` of the largest limit: the
+    continuing-slip shortcut (one Moebius map) and ``segment3d_iso`` (the closed form through
+    ``closed_iso``) differ by round-off per segment; energies to 1e-10 relative (a sum).  Floor:
+    the normal load ``n0 + kn u_z`` is a difference of terms of size ``n0 + kn |u_z|``, resolved to
+    a few eps of them whatever order or fused multiply-add a kernel uses (CI's Hypothesis run found
+    ``u_z = -0.1`` on a constant path: load 1.7e-16 against 2.2e-16 N, one ulp of ``n0``), and the
+    forces follow it (``(1 + mu)`` of it)."""
+    c = Contact3D(KT, KN, MU, N0)
+    f0 = np.array([0.0, 0.0])
+    if MU * (N0 + KN * u[0, 2]) > 0.0:
+        f0 = data.draw(st.sampled_from([0.0, 0.5, 1.0])) * MU * (N0 + KN * u[0, 2]) * np.array([0.6, -0.8])
+    f_ref, e_ref, p_ref = segment_by_segment(u, f0=f0)
+    floor = 4.0 * np.finfo(float).eps * (1.0 + MU) * (N0 + KN * float(np.max(np.abs(u[:, 2]))))
+    scale = max(ROUND * rmax(u), floor)
+    full = c.simulate_path(u, f0=f0)
+    np.testing.assert_allclose(c.simulate(u, f0), f_ref, rtol=0, atol=scale)
+    np.testing.assert_allclose(full.f, f_ref, rtol=0, atol=scale)
+    np.testing.assert_allclose(full.energy, e_ref, rtol=1e-10, atol=scale * rmax(u) / KT)
+    # phases agree but where the segment ends on the limit to round-off (stick or slip)
+    differ = full.phase_code != p_ref
+    if differ.any():
+        rel = np.abs(np.hypot(f_ref[:, 0], f_ref[:, 1]) - MU * f_ref[:, 2]) / rmax(u)
+        assert np.all(rel[differ] <= 1e-12), (full.phase_code, p_ref)
+
+
+@settings(**HYP)
+@given(u=paths3(), angle=_finite(0.0, 2 * math.pi), shift=_finite(-1.0, 1.0))
+# found by CI (2026-12-24): u_z at -0.1 makes n0 + kn u_z rounding noise (2e-16 N), the slip limit
+# 1e-16 N, and the rotated force differed by 8e-11 of it (1.7e-27 N).  The example is that path as
+# printed (9 digits; the exact floats were not recovered), u_z one ulp above -0.1 so it slips
+@example(u=np.array([[3e-3, 0.0, np.nextafter(-0.1, 0.0)], [3e-3, 7.06027609e-09, np.nextafter(-0.1, 0.0)]]),
+         angle=0.25, shift=0.0)
+def test_rotation_and_translation(u, angle, shift):
+    """Isotropic kt: rotating / translating the tangential plane rotates the force.
+
+    Tolerance 1e-11 of the largest slip limit, with a floor: the normal force ``n0 + kn u_z``
+    is known to ``eps (n0 + kn |u_z|)`` only (rounding), so a limit near that noise, and the
+    tangential force on it, are defined to ``mu`` times it (4 eps of it here)."""
+    Q = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+    c = Contact3D(KT, KN, MU, N0)
+    a = c.simulate_path(u)
+    v = u.copy()
+    v[:, :2] = u[:, :2] @ Q.T + shift
+    b = c.simulate_path(v)
+    noise = 4 * np.finfo(float).eps * MU * (N0 + KN * float(np.max(np.abs(u[:, 2]))))
+    np.testing.assert_allclose(b.f[:, :2], a.f[:, :2] @ Q.T, rtol=0, atol=1e-11 * rmax(u) + noise)
+    np.testing.assert_allclose(b.energy, a.energy, rtol=1e-9, atol=1e-11 * rmax(u) ** 2 / KT)
+
+
+def test_energy_balance_by_fine_quadrature_3d():
+    """Energy = int f.du - delta(|f|^2 / 2k) (trapezoid on a 200x subdivision, O(h^2))."""
+    th = np.linspace(0.0, 3 * np.pi, 31)
+    u = np.c_[0.3 * np.cos(th), 0.15 * np.sin(th), 0.12 * np.cos(th + 0.7)]
+    c = Contact3D(KT, KN, MU, N0)
+    e = c.simulate_path(u).energy[-1]
+    fine = subdivide(u, 200)
+    f = c.simulate(fine)[:, :2]
+    work = np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(fine[:, :2], axis=0))
+    stored = (f[-1] @ f[-1] - f[0] @ f[0]) / (2 * KT)
+    assert e == pytest.approx(work - stored, rel=1e-4)

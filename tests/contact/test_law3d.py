@@ -1,4 +1,9 @@
-"""Tests of the 3D contact :class:`contact.law3d.Contact3D` (issue 14, the element).
+"""Tests of the 3D contact :class:`contact.law3d.Contact3D` (issue 14, the element): its own physics.
+
+The invariants it shares with :class:`contact.Contact2D` (force within the limit, energy,
+subdivision, bad input), its reduction to ``Contact2D``, state carry, rotation and the energy
+balance by quadrature are in ``tests/contact/test_law.py`` (section "both dimensions"), with
+the references below.
 
 Reference values and their sources
 ----------------------------------
@@ -38,15 +43,12 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import example, given, settings
-from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from contact import Contact2D, FrictionInputError
+from contact import FrictionInputError
 from contact import _law3d_kernels as k3
-from contact.law3d import PHASES, Contact3D, ContactState3D, PathResult3D
+from contact.law3d import Contact3D, ContactState3D, PathResult3D
 
 KT = 10.0          # [N/m]
 KN = 20.0          # [N/m]
@@ -56,44 +58,12 @@ ELL = MU * N0 / KT  # stick length scale [m]
 ZL = N0 / KN       # normal displacement that opens the contact [m]
 ROUND = 1e-12
 KANISO = np.array([[20.0, 5.0], [5.0, 10.0]])
-HYP = dict(deadline=None, max_examples=40)
 
 
 # --------------------------------------------------------------------------- helpers
-def _finite(lo, hi):
-    return st.floats(lo, hi, allow_nan=False, allow_infinity=False, allow_subnormal=False)
-
-
-@st.composite
-def paths3(draw, min_n=1, max_n=25):
-    """Random piecewise-linear 3D path: tangential steps ``~ELL``, normal ``~ZL`` (opens often)."""
-    n = draw(st.integers(min_n, max_n))
-    sc = draw(st.sampled_from([0.03, 0.3, 1.0, 3.0])) * ELL
-    scz = draw(st.sampled_from([0.0, 0.03, 0.3, 1.0])) * ZL
-    steps = draw(hnp.arrays(np.float64, (n, 3), elements=_finite(-1.0, 1.0)))
-    u0 = draw(hnp.arrays(np.float64, (3,), elements=_finite(-1.0, 1.0))) * np.array([1.0, 1.0, ZL])
-    return u0 + np.cumsum(steps * np.array([sc, sc, scz]), axis=0)
-
-
-def stiffnesses():
-    return st.sampled_from([KT, KANISO])
-
-
 def rmax(u, mu=MU, n0=N0, kn=KN):
     """Largest slip limit on the path [N] (the force scale of the tolerances)."""
     return max(mu * max(0.0, n0 + kn * float(np.max(u[:, 2]))), 1e-300)
-
-
-def subdivide(u, m):
-    """Split every segment of ``u`` into ``m`` equal pieces; sample ``i`` lands at ``i*m``."""
-    n = u.shape[0]
-    out = np.empty(((n - 1) * m + 1, u.shape[1]))
-    out[0] = u[0]
-    t = np.arange(1, m) / m
-    for i in range(1, n):
-        out[(i - 1) * m + 1:i * m] = u[i - 1] + t[:, None] * (u[i] - u[i - 1])
-        out[i * m] = u[i]
-    return out
 
 
 def ode_reference(u, k, mu, n0, kn, f0=(0.0, 0.0)):
@@ -167,158 +137,6 @@ def ode_reference(u, k, mu, n0, kn, f0=(0.0, 0.0)):
             sl += (1 - send) * dl
         fs.append(np.r_[f, max(0.0, Nb)]), es.append(e), ss.append(sl)
     return np.array(fs), np.array(es), np.array(ss)
-
-
-# ======================================================================= invariants
-@settings(**HYP)
-@given(k=stiffnesses(), u=paths3(), substeps=st.sampled_from([1, 3]))
-def test_force_within_limit_and_normal_load(k, u, substeps):
-    """|f_t| <= mu n (round-off), n = max(0, n0 + kn u_z) >= 0, f_t = 0 and w = u_t while open."""
-    res = Contact3D(k, KN, MU, N0, substeps=substeps).simulate_path(u)
-    n = res.f[:, 2]
-    # the kernel fuses n0 + kn u_z into one multiply-add: equal to round-off
-    np.testing.assert_allclose(n, np.maximum(0.0, N0 + KN * u[:, 2]), rtol=1e-15, atol=1e-15 * N0)
-    assert np.all(n >= 0.0)
-    ft = np.hypot(res.f[:, 0], res.f[:, 1])
-    assert np.all(ft <= MU * n * (1 + 1e-12) + ROUND * rmax(u))
-    op = res.phase == "open"
-    np.testing.assert_array_equal(op, n == 0.0)
-    np.testing.assert_array_equal(res.f[op, :2], 0.0)
-    np.testing.assert_array_equal(res.w[op], u[op, :2])
-    np.testing.assert_array_equal(res.in_contact, ~op)
-    np.testing.assert_array_equal(res.slipping, res.phase == "slip")
-    np.testing.assert_array_equal(np.array(PHASES)[res.phase_code], res.phase)
-
-
-@settings(**HYP)
-@given(k=stiffnesses(), u=paths3(), substeps=st.sampled_from([1, 3]))
-def test_energy_nonnegative_and_nondecreasing(k, u, substeps):
-    res = Contact3D(k, KN, MU, N0, substeps=substeps).simulate_path(u)
-    assert res.energy[0] == 0.0
-    assert np.all(np.diff(res.energy) >= 0.0)
-    assert np.all(res.slip >= 0.0)
-    stick = res.phase == "stick"
-    assert np.all(np.diff(res.energy)[stick[1:]] >= 0.0)
-
-
-@settings(**HYP)
-@given(u=paths3(min_n=2), m=st.sampled_from([2, 3, 7]))
-def test_subdivision_invariance(u, m):
-    """Exact on straight segments: resampling a path changes neither force nor energy."""
-    c = Contact3D(KT, KN, MU, N0)
-    a = c.simulate_path(u)
-    b = c.simulate_path(subdivide(u, m))
-    scale = rmax(u)
-    np.testing.assert_allclose(b.f[::m], a.f, rtol=0, atol=ROUND * scale)
-    np.testing.assert_allclose(b.energy[::m], a.energy, rtol=1e-10, atol=ROUND * scale ** 2 / KT)
-    slip_b = np.add.reduceat(b.slip[1:], np.arange(0, len(b.slip) - 1, m)) if len(u) > 1 else []
-    np.testing.assert_allclose(slip_b, a.slip[1:], rtol=1e-10, atol=ROUND * ELL)
-
-
-@settings(**HYP)
-@given(k=stiffnesses(), u=paths3(), kn=st.sampled_from([KN, 1e12]), two=st.booleans())
-def test_reduces_to_contact2d(k, u, kn, two):
-    """``u_z = 0`` (or (N, 2) input): Contact2D with normal load n0, for any kn."""
-    ut = np.ascontiguousarray(u[:, :2])
-    u3 = ut if two else np.c_[ut, np.zeros(len(u))]
-    res = Contact3D(k, kn, MU, N0).simulate_path(u3)
-    ref = Contact2D(k, MU, N0).simulate_path(ut)
-    np.testing.assert_allclose(res.f[:, :2], ref.f, rtol=0, atol=ROUND * MU * N0)
-    np.testing.assert_array_equal(res.f[:, 2], N0)
-    np.testing.assert_allclose(res.energy, ref.energy, rtol=1e-11, atol=ROUND * MU * N0 * ELL)
-    np.testing.assert_allclose(res.w, ref.w, rtol=0, atol=ROUND * ELL)
-    np.testing.assert_allclose(Contact3D(k, kn, MU, N0).simulate(u3)[:, :2], Contact2D(k, MU, N0).simulate(ut),
-                               rtol=0, atol=ROUND * MU * N0)
-
-
-@settings(**HYP)
-@given(k=stiffnesses(), u=paths3(), data=st.data())
-def test_simulate_equals_simulate_path_and_state_carry(k, u, data):
-    """The force-only loop equals the full one; chained calls equal one call."""
-    c = Contact3D(k, KN, MU, N0)
-    full = c.simulate_path(u)
-    scale = ROUND * rmax(u)
-    np.testing.assert_allclose(c.simulate(u), full.f, rtol=0, atol=scale)
-    j = data.draw(st.integers(1, len(u)))
-    a = c.simulate_path(u[:j])
-    if j < len(u):
-        b = c.simulate_path(u[j:], a.state)
-        np.testing.assert_allclose(np.vstack([a.f, b.f]), full.f, rtol=0, atol=scale)
-        np.testing.assert_allclose(np.r_[a.energy, b.energy], full.energy, rtol=1e-10,
-                                   atol=scale * rmax(u) / KT)
-        assert b.state.energy == b.energy[-1]
-    np.testing.assert_array_equal(a.state.u, u[j - 1])
-
-
-def segment_by_segment(u, k=KT, kn=KN, mu=MU, n0=N0, f0=(0.0, 0.0)):
-    """The path through the general update ``segment3d_iso`` alone, one call per segment
-    (no run loops, no continuing-slip shortcut): forces (N, 3), cumulative energy, phases."""
-    fx, fy = f0
-    ua, e = u[0], 0.0
-    fs, es, ps = [], [], []
-    for ub in u:
-        Na, Nb = n0 + kn * ua[2], n0 + kn * ub[2]
-        fx, fy, _, de, ph = k3.segment3d_iso(fx, fy, ub[0] - ua[0], ub[1] - ua[1], k, mu, Na, Nb, True)
-        e += de
-        fs.append((fx, fy, max(Nb, 0.0)))
-        es.append(e)
-        ps.append(ph)
-        ua = ub
-    return np.array(fs), np.array(es), np.array(ps, dtype=np.uint8)
-
-
-@settings(**HYP)
-@given(u=paths3(min_n=2, max_n=80), data=st.data())
-def test_runs_equal_the_segment_update(u, data):
-    """The kernel's loop takes stick, continuing-slip and open samples in runs (tight loops left
-    at the first sample of another kind); every sample must be what the general update gives
-    it.  Reference: ``segment_by_segment``.  Tolerance ``ROUND`` of the largest limit: the
-    continuing-slip shortcut (one Moebius map) and ``segment3d_iso`` (the closed form through
-    ``closed_iso``) differ by round-off per segment; energies to 1e-10 relative (a sum).  Floor:
-    the normal load ``n0 + kn u_z`` is a difference of terms of size ``n0 + kn |u_z|``, resolved to
-    a few eps of them whatever order or fused multiply-add a kernel uses (CI's Hypothesis run found
-    ``u_z = -0.1`` on a constant path: load 1.7e-16 against 2.2e-16 N, one ulp of ``n0``), and the
-    forces follow it (``(1 + mu)`` of it)."""
-    c = Contact3D(KT, KN, MU, N0)
-    f0 = np.array([0.0, 0.0])
-    if MU * (N0 + KN * u[0, 2]) > 0.0:
-        f0 = data.draw(st.sampled_from([0.0, 0.5, 1.0])) * MU * (N0 + KN * u[0, 2]) * np.array([0.6, -0.8])
-    f_ref, e_ref, p_ref = segment_by_segment(u, f0=f0)
-    floor = 4.0 * np.finfo(float).eps * (1.0 + MU) * (N0 + KN * float(np.max(np.abs(u[:, 2]))))
-    scale = max(ROUND * rmax(u), floor)
-    full = c.simulate_path(u, f0=f0)
-    np.testing.assert_allclose(c.simulate(u, f0), f_ref, rtol=0, atol=scale)
-    np.testing.assert_allclose(full.f, f_ref, rtol=0, atol=scale)
-    np.testing.assert_allclose(full.energy, e_ref, rtol=1e-10, atol=scale * rmax(u) / KT)
-    # phases agree but where the segment ends on the limit to round-off (stick or slip)
-    differ = full.phase_code != p_ref
-    if differ.any():
-        rel = np.abs(np.hypot(f_ref[:, 0], f_ref[:, 1]) - MU * f_ref[:, 2]) / rmax(u)
-        assert np.all(rel[differ] <= 1e-12), (full.phase_code, p_ref)
-
-
-@settings(**HYP)
-@given(u=paths3(), angle=_finite(0.0, 2 * math.pi), shift=_finite(-1.0, 1.0))
-# found by CI (2026-12-24): u_z at -0.1 makes n0 + kn u_z rounding noise (2e-16 N), the slip limit
-# 1e-16 N, and the rotated force differed by 8e-11 of it (1.7e-27 N).  The example is that path as
-# printed (9 digits; the exact floats were not recovered), u_z one ulp above -0.1 so it slips
-@example(u=np.array([[3e-3, 0.0, np.nextafter(-0.1, 0.0)], [3e-3, 7.06027609e-09, np.nextafter(-0.1, 0.0)]]),
-         angle=0.25, shift=0.0)
-def test_rotation_and_translation(u, angle, shift):
-    """Isotropic kt: rotating / translating the tangential plane rotates the force.
-
-    Tolerance 1e-11 of the largest slip limit, with a floor: the normal force ``n0 + kn u_z``
-    is known to ``eps (n0 + kn |u_z|)`` only (rounding), so a limit near that noise, and the
-    tangential force on it, are defined to ``mu`` times it (4 eps of it here)."""
-    Q = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
-    c = Contact3D(KT, KN, MU, N0)
-    a = c.simulate_path(u)
-    v = u.copy()
-    v[:, :2] = u[:, :2] @ Q.T + shift
-    b = c.simulate_path(v)
-    noise = 4 * np.finfo(float).eps * MU * (N0 + KN * float(np.max(np.abs(u[:, 2]))))
-    np.testing.assert_allclose(b.f[:, :2], a.f[:, :2] @ Q.T, rtol=0, atol=1e-11 * rmax(u) + noise)
-    np.testing.assert_allclose(b.energy, a.energy, rtol=1e-9, atol=1e-11 * rmax(u) ** 2 / KT)
 
 
 # ======================================================================= closed forms
@@ -514,19 +332,6 @@ def test_energy_integral_against_mpmath(z0, beta, T):
     assert gh == pytest.approx(G(beta / 2), rel=1e-14, abs=tol)
 
 
-def test_energy_balance_by_fine_quadrature():
-    """Energy = int f.du - delta(|f|^2 / 2k) (trapezoid on a 200x subdivision, O(h^2))."""
-    th = np.linspace(0.0, 3 * np.pi, 31)
-    u = np.c_[0.3 * np.cos(th), 0.15 * np.sin(th), 0.12 * np.cos(th + 0.7)]
-    c = Contact3D(KT, KN, MU, N0)
-    e = c.simulate_path(u).energy[-1]
-    fine = subdivide(u, 200)
-    f = c.simulate(fine)[:, :2]
-    work = np.sum(0.5 * (f[1:] + f[:-1]) * np.diff(fine[:, :2], axis=0))
-    stored = (f[-1] @ f[-1] - f[0] @ f[0]) / (2 * KT)
-    assert e == pytest.approx(work - stored, rel=1e-4)
-
-
 # ======================================================================= API and validation
 def test_api_shapes_and_state():
     c = Contact3D(KT, KN, MU, N0)
@@ -544,41 +349,6 @@ def test_api_shapes_and_state():
     assert "Contact3D(kt=10.0" in repr(c)
     st0 = c.initial_state((0.1, 0.2))
     np.testing.assert_array_equal(st0.u, [0.1, 0.2, 0.0])
-
-
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(kt=-1.0), "`kt` must be > 0"),
-    (dict(kt=[[1.0, 2.0], [2.0, 1.0]]), "`kt` must be symmetric positive definite"),
-    (dict(kn=0.0), "`kn` must be > 0"),
-    (dict(kn=float("nan")), "`kn` must be finite"),
-    (dict(mu=-0.1), "`mu` must be >= 0, got -0.1"),
-    (dict(n0=-1.0), "`n0` must be >= 0, got -1.0"),
-    (dict(substeps=0), "`substeps` must be an integer >= 1, got 0"),
-    (dict(substeps=1.5), "`substeps` must be an integer >= 1"),
-])
-def test_bad_constructor_input(kwargs, match):
-    args = dict(kt=KT, kn=KN, mu=MU, n0=N0)
-    args.update(kwargs)
-    with pytest.raises(FrictionInputError, match=match):
-        Contact3D(**args)
-
-
-@pytest.mark.parametrize("u, match", [
-    (np.zeros((3, 4)), r"`u` must have shape \(N, 3\) or \(N, 2\), got shape \(3, 4\)"),
-    (np.zeros(3), r"`u` must have shape \(N, 3\) or \(N, 2\), got shape \(3,\)"),
-    (np.zeros((0, 3)), "`u` must hold at least one sample"),
-    ([[0, 0, 0], [1, np.nan, 0]], r"`u` must be finite, got nan at index \(1, 1\)"),
-    ([[0, 0, 0], [0, 0, 0], [1, 0, np.inf]], r"`u` must be finite, got inf at index \(2, 2\)"),
-    ([[np.nan, 0, 0]], r"`u` must be finite, got nan at index \(0, 0\)"),
-    ([[0, 0, -1.0], [0, np.nan, -1.0], [0, 0, -1.0]], r"`u` must be finite, got nan at index \(1, 1\)"),
-    ([["a", 0, 0]], "`u` must be a rectangular array of real numbers"),
-    (np.zeros((2, 3), dtype=complex), "`u` must be real"),
-])
-@pytest.mark.parametrize("k", [KT, KANISO])
-@pytest.mark.parametrize("method", ["simulate", "simulate_path"])
-def test_bad_path(u, match, k, method):
-    with pytest.raises(FrictionInputError, match=match):
-        getattr(Contact3D(k, KN, MU, N0), method)(u)
 
 
 def test_nonfinite_u_is_caught_in_every_phase():
