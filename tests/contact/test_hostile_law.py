@@ -28,6 +28,7 @@ from hypothesis import strategies as st
 
 import contact
 from contact import Contact2D, ContactState, FrictionInputError, simulate_batch
+from contact.law3d import Contact3D
 
 KANI = np.array([[2.0, 1.0], [1.0, 2.0]])
 ROUND = 1e-12
@@ -76,12 +77,31 @@ def test_slip_limit_out_of_range_names_mu_and_normal_load(mu, n):
         simulate_batch(1.0, mu, n, np.zeros((1, 3, 2)))
 
 
-@pytest.mark.parametrize("k, mu, n", [(1e300, 1e-10, 1.0), (1e-300, 1e10, 1.0), (1e-310, 1.0, 1.0),
-                                      ([[1e305, 0.0], [0.0, 1.0]], 1.0, 1.0)])
-def test_stiffness_out_of_the_dimensionless_range_names_k(k, mu, n):
-    """k/(mu n) must be a normal float (the kernels work in u_bar = k u / (mu n))."""
-    with pytest.raises(FrictionInputError, match="`k`"):
-        Contact2D(k, mu, n)
+#: Constructor arguments out of the kernels' ranges, of both contacts: ``Contact2D(k, mu, n)`` and
+#: ``Contact3D(kt, kn, mu, n0)`` (its range rules are those of Contact2D, docs/limits.md).
+OUT_OF_RANGE = [(Contact2D, args, "`k`") for args in [
+    (1e300, 1e-10, 1.0), (1e-300, 1e10, 1.0), (1e-310, 1.0, 1.0), ([[1e305, 0.0], [0.0, 1.0]], 1.0, 1.0),
+]] + [(Contact3D, args, match) for args, match in [
+    ((5e-324, 1.0, 0.5, 1.0), r"`kt` must have eigenvalues in \[1e-300, 1e\+300\]"),
+    ((1e301, 1.0, 0.5, 1.0), r"`kt` must have eigenvalues"),
+    ((1.0, 1e300, 0.5, 1e308), r"`mu` \* `n0` must be finite and 0 or in \[1e-300, 1e\+300\] N, got 5e\+307"),
+    ((1.0, 1.0, 5e-324, 1.0), r"`mu` \* `n0` must be finite and 0 or in \[1e-300, 1e\+300\] N, got 5e-324"),
+    ((1.0, 1.0, 1e-200, 1e-200), r"`mu` \* `n0` must be 0 .* got an underflow to 0"),
+    ((1e200, 1.0, 1e-150, 1e-50), r"`kt` / \(mu \* n0\) must be in \[1e-300, 1e\+300\] 1/m"),
+    ((1.0, 5e-324, 0.5, 1.0), r"`kn` must be in \[1e-300, 1e\+300\] N/m, got 5e-324"),
+    ((1.0, 1e301, 0.5, 1.0), r"`kn` must be in"),
+]]
+
+
+@pytest.mark.parametrize("cls, args, match", OUT_OF_RANGE,
+                         ids=[f"{c.__name__}-{i}" for i, (c, _, _) in enumerate(OUT_OF_RANGE)])
+def test_out_of_range_parameters_name_the_parameter(cls, args, match):
+    """k/(mu n) must be a normal float (the kernels work in u_bar = k u / (mu n)); the 3D contact
+    has the same rules for kt and mu n0, and kn in [1e-300, 1e300].  Issue (3D): ``Contact3D(5e-324,
+    1, .5, 1).simulate_path`` gave ``w = [nan, nan]``, ``Contact3D(1, 1e300, .5, 1e308)`` a normal
+    load of inf, ``mu = 5e-324`` "u too large"."""
+    with pytest.raises(FrictionInputError, match=match):
+        cls(*args)
 
 
 def test_mu_n_zero_is_still_valid():
