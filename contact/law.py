@@ -33,49 +33,83 @@ __all__ = ["Contact2D", "ContactState", "PathResult", "simulate_batch"]
 _EMPTY = np.empty(0)
 _EMPTY8 = np.empty(0, dtype=np.uint8)
 
-class ContactState(NamedTuple):
-    """State of a contact between two calls.
+def result_types(dim: int, module: str = __name__) -> tuple[type, type]:
+    """The state and path-result NamedTuples of the contact with ``dim`` displacement directions.
 
-    Attributes
+    One definition of the results of both contacts: ``dim = 2`` gives :class:`ContactState` and
+    :class:`PathResult` (:class:`Contact2D`), ``dim = 3`` gives
+    :class:`~contact.law3d.ContactState3D` and :class:`~contact.law3d.PathResult3D`
+    (:class:`~contact.law3d.Contact3D`: ``u`` has the normal displacement, ``f`` the normal load,
+    and the path result adds the phases with separation).  ``module`` is where the types are
+    public (their ``__module__``, for pickling).
+
+    Parameters
     ----------
-    u : ndarray, shape (2,)
-        Last committed relative displacement [m].
-    f : ndarray, shape (2,)
-        Force on the ground at that displacement [N].
-    energy : float
-        Energy dissipated so far [J].
+    dim : int
+        2 or 3.
+    module : str, optional
+        The module that defines the public names.
+
+    Returns
+    -------
+    state_type, path_result_type : type
+        NamedTuple classes (``ContactState``, ``PathResult``, with the suffix ``3D`` for 3D).
     """
+    three = dim == 3
+    suffix = "3D" if three else ""
+    owner = f":meth:`Contact{dim}D.simulate_path`"
+    # (name, annotation, numpydoc type, description); fields of one dimension only are skipped
+    state = [
+        ("u", np.ndarray, f"ndarray, shape ({dim},)",
+         "Last committed relative displacement " + ("``(u_x, u_y, u_z)`` " if three else "") + "[m]."),
+        ("f", np.ndarray, "ndarray, shape (2,)",
+         ("Tangential force" if three else "Force") + " on the ground at that displacement [N]"
+         + (" (zero while open)." if three else ".")),
+        ("energy", float, "float", "Energy dissipated " + ("by friction " if three else "") + "so far [J]."),
+    ]
+    state_type = _named_tuple(f"ContactState{suffix}", module,
+                              f"State of a {'3D ' if three else ''}contact between two calls.", state)
+    path = [
+        ("f", np.ndarray, f"ndarray, shape (N, {dim})",
+         "Force on the ground " + ("``(f_x, f_y, n)`` " if three else "") + "after each sample [N]."),
+        ("w", np.ndarray, "ndarray, shape (N, 2)",
+         "Slip position of the contact point [m]" + (" (``w = u_t`` while open)." if three else ".")),
+    ]
+    if three:
+        path += [
+            ("phase", np.ndarray, "ndarray of str, shape (N,)",
+             '``"stick"``, ``"slip"`` or ``"open"`` for the segment that ends at each sample: ``"open"`` if\n'
+             '``n = 0`` at the sample, ``"slip"`` if the contact slips at the end of the segment, else\n'
+             '``"stick"``.'),
+            ("phase_code", np.ndarray, "ndarray of uint8, shape (N,)",
+             "The same as codes 0, 1, 2 (indices into :data:`PHASES`)."),
+        ]
+    path.append(("slipping", np.ndarray, "ndarray of bool, shape (N,)",
+                 '``phase == "slip"``.' if three else "True where the segment that ends at the sample slipped."))
+    if three:
+        path.append(("in_contact", np.ndarray, "ndarray of bool, shape (N,)", '``phase != "open"`` (``n > 0``).'))
+    path += [
+        ("slip", np.ndarray, "ndarray, shape (N,)",
+         "Length " + ("travelled by the slip point" if three else "slipped") + " on each segment [m]"
+         + (", including\nwhile open (where ``w`` follows ``u_t``)." if three else ".")),
+        ("energy", np.ndarray, "ndarray, shape (N,)",
+         "Cumulative energy dissipated " + ("by friction " if three else "") + "[J]."),
+        ("state", state_type, state_type.__name__, "State after the last sample (pass it to the next call to go on)."),
+    ]
+    return state_type, _named_tuple(f"PathResult{suffix}", module, f"Result of {owner} (N samples).", path)
 
-    u: np.ndarray
-    f: np.ndarray
-    energy: float
+
+def _named_tuple(name: str, module: str, summary: str, fields) -> type:
+    """A NamedTuple class with a numpydoc "Attributes" section from ``fields`` (see result_types)."""
+    cls = NamedTuple(name, [(n, t) for n, t, _, _ in fields])
+    doc = "".join(f"{n} : {kind}\n" + "".join(f"    {line}\n" for line in text.split("\n"))
+                  for n, _, kind, text in fields)
+    cls.__doc__ = f"{summary}\n\nAttributes\n----------\n{doc}"
+    cls.__module__ = module
+    return cls
 
 
-class PathResult(NamedTuple):
-    """Result of :meth:`Contact2D.simulate_path` (N samples).
-
-    Attributes
-    ----------
-    f : ndarray, shape (N, 2)
-        Force on the ground after each sample [N].
-    w : ndarray, shape (N, 2)
-        Slip position of the contact point [m].
-    slipping : ndarray of bool, shape (N,)
-        True where the segment that ends at the sample slipped.
-    slip : ndarray, shape (N,)
-        Length slipped on each segment [m].
-    energy : ndarray, shape (N,)
-        Cumulative dissipated energy [J].
-    state : ContactState
-        State after the last sample (pass it to the next call to go on).
-    """
-
-    f: np.ndarray
-    w: np.ndarray
-    slipping: np.ndarray
-    slip: np.ndarray
-    energy: np.ndarray
-    state: ContactState
+ContactState, PathResult = result_types(2)
 
 
 class Contact2D:
@@ -263,12 +297,7 @@ class Contact2D:
                 raise_nonfinite("u", u)
         huge = not (lo >= -1e307 and hi <= 1e307)  # |w| <= |u| + mu n / k_min < 1.8e308 otherwise
         n = u.shape[0]
-        if state is None:
-            state = self.initial_state(u[0], f0)
-        elif f0 is not None:
-            raise FrictionInputError("`f0` must not be given together with `state`")
-        if not isinstance(state, ContactState):
-            raise FrictionInputError(f"`state` must be a ContactState, got {type(state).__name__}")
+        state = start_state(self, u[0], state, f0, ContactState)
         su = check_vec2("state.u", state.u)
         sf = check_vec2("state.f", state.f)
         se = check_scalar("state.energy", state.energy)
@@ -297,6 +326,20 @@ class Contact2D:
                                      f"{float(np.abs(u).max())!r} is too close to the float limit")
         new_state = ContactState(st[0:2].copy(), st[2:4].copy(), float(st[4]))
         return PathResult(f, w, sliding.astype(bool), slip, energy, new_state)
+
+
+def start_state(contact, u0, state, f0, state_type: type):
+    """Where ``contact.simulate_path`` starts: ``state``, or without it ``contact.initial_state(u0, f0)``.
+
+    The rule of both contacts: ``state`` (of ``state_type``) and ``f0`` exclude each other.
+    """
+    if state is None:
+        return contact.initial_state(u0, f0)
+    if f0 is not None:
+        raise FrictionInputError("`f0` must not be given together with `state`")
+    if not isinstance(state, state_type):
+        raise FrictionInputError(f"`state` must be a {state_type.__name__}, got {type(state).__name__}")
+    return state
 
 
 _vec2 = check_vec2

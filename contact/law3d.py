@@ -29,12 +29,11 @@ its negative.  The derivation of the exact isotropic update is in
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
 from . import _law3d_kernels as _k3
 from . import _law3d_path_kernels as _kp
+from .law import result_types, start_state
 from .validation import (SCALE_MAX, SCALE_MIN, FrictionInputError, check_scalar, check_slip_limit,
                           check_stiffness, raise_nonfinite)
 
@@ -46,62 +45,9 @@ _EMPTY = np.empty(0)
 _EMPTY8 = np.empty(0, dtype=np.uint8)
 
 
-class ContactState3D(NamedTuple):
-    """State of a 3D contact between two calls.
-
-    Attributes
-    ----------
-    u : ndarray, shape (3,)
-        Last committed relative displacement ``(u_x, u_y, u_z)`` [m].
-    f : ndarray, shape (2,)
-        Tangential force on the ground at that displacement [N] (zero while
-        open).
-    energy : float
-        Energy dissipated by friction so far [J].
-    """
-
-    u: np.ndarray
-    f: np.ndarray
-    energy: float
-
-
-class PathResult3D(NamedTuple):
-    """Result of :meth:`Contact3D.simulate_path` (N samples).
-
-    Attributes
-    ----------
-    f : ndarray, shape (N, 3)
-        Force on the ground ``(f_x, f_y, n)`` after each sample [N].
-    w : ndarray, shape (N, 2)
-        Slip position of the contact point [m] (``w = u_t`` while open).
-    phase : ndarray of str, shape (N,)
-        ``"stick"``, ``"slip"`` or ``"open"`` for the segment that ends at
-        each sample: ``"open"`` if ``n = 0`` at the sample, ``"slip"`` if the
-        contact slips at the end of the segment, else ``"stick"``.
-    phase_code : ndarray of uint8, shape (N,)
-        The same as codes 0, 1, 2 (indices into :data:`PHASES`).
-    slipping : ndarray of bool, shape (N,)
-        ``phase == "slip"``.
-    in_contact : ndarray of bool, shape (N,)
-        ``phase != "open"`` (``n > 0``).
-    slip : ndarray, shape (N,)
-        Length travelled by the slip point on each segment [m], including
-        while open (where ``w`` follows ``u_t``).
-    energy : ndarray, shape (N,)
-        Cumulative energy dissipated by friction [J].
-    state : ContactState3D
-        State after the last sample (pass it to the next call to go on).
-    """
-
-    f: np.ndarray
-    w: np.ndarray
-    phase: np.ndarray
-    phase_code: np.ndarray
-    slipping: np.ndarray
-    in_contact: np.ndarray
-    slip: np.ndarray
-    energy: np.ndarray
-    state: ContactState3D
+#: The state between calls and the result of :meth:`Contact3D.simulate_path`: the NamedTuples of
+#: :class:`contact.Contact2D` in three directions (one definition, :func:`contact.law.result_types`).
+ContactState3D, PathResult3D = result_types(3, __name__)
 
 
 class Contact3D:
@@ -338,12 +284,7 @@ class Contact3D:
         """
         u = _check_path3("u", u)
         n = u.shape[0]
-        if state is None:
-            state = self.initial_state(u[0], f0)
-        elif f0 is not None:
-            raise FrictionInputError("`f0` must not be given together with `state`")
-        if not isinstance(state, ContactState3D):
-            raise FrictionInputError(f"`state` must be a ContactState3D, got {type(state).__name__}")
+        state = start_state(self, u[0], state, f0, ContactState3D)
         st = np.array([*state.u, *state.f, state.energy], dtype=float)
         if st.shape != (6,) or not np.all(np.isfinite(st)):
             raise FrictionInputError(f"`state` must hold finite u (3,), f (2,), energy, got {state!r}")
