@@ -31,6 +31,9 @@ nonlinear_modes
 scaling, rows, csvfile
     The 1-vs-2-worker measurement and what its speed-up means; reading the sweep's rows; writing
     the report's files, each atomically (:func:`~oscillator.report.csvfile.atomic_write`).
+study
+    The one signature of the sections' study functions (:class:`~oscillator.report.study.StudyFunction`)
+    and their shared docstring entries (:func:`~oscillator.report.study.study_function`).
 """
 
 from .compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE, Comparison, compare_frf_ti, compare_hb_ti

@@ -52,7 +52,7 @@ from .compare import HB_TI_TOLERANCE
 from .csvfile import save_png, write_csv
 from .rows import percent
 from .sections import Figure, Section, Table
-from .study import Progress, study_function
+from .study import StudyProgress, study_function
 
 __all__ = ["TITLE", "FRICTION_INTERFACE_TOLERANCE", "HB_TI_TOLERANCE", "InterfaceSettings", "FULL", "QUICK", "interface_settings",
            "PreloadResponse", "InterfaceStudy", "friction_interface_study", "plot_friction_interface"]
@@ -336,7 +336,7 @@ def _response(beam: FrictionBeam, s: InterfaceSettings, tick) -> PreloadResponse
 
 @study_function
 def friction_interface_study(out, *, quick: bool = False, settings: Optional[InterfaceSettings] = None,
-                             progress: Optional[Progress] = None) -> InterfaceStudy:
+                             progress: Optional[StudyProgress] = None) -> InterfaceStudy:
     """%(summary)s
 
     Parameters

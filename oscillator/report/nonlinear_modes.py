@@ -56,7 +56,7 @@ from .csvfile import save_png, write_csv
 from .normal_load import MODEL
 from .rows import percent
 from .sections import Figure, Section, Table
-from .study import Progress, study_function
+from .study import StudyProgress, study_function
 
 __all__ = ["TITLE", "PEAK_TOLERANCE", "LOADS", "QUICK_LOADS", "ModePeak", "NonlinearModesStudy",
            "nonlinear_modes_study", "plot_nonlinear_modes"]
@@ -263,7 +263,7 @@ def _amplitudes(pts: int, extra: Sequence[float]) -> np.ndarray:
 @study_function
 def nonlinear_modes_study(out, *, quick: bool = False, loads: Optional[Sequence[float]] = None, model=MODEL,
                           figure8: Optional[Sequence[FRFResult]] = None,
-                          progress: Optional[Progress] = None) -> NonlinearModesStudy:
+                          progress: Optional[StudyProgress] = None) -> NonlinearModesStudy:
     """%(summary)s
 
     Parameters

@@ -52,7 +52,7 @@ from .normal_load_cosim import COSIM3D_TOLERANCE, COSIM_COLUMNS, cosim_checks, c
 from .normal_load_optimum import PreloadOptimum, frf_peak, optimal_preload
 from .rows import percent
 from .sections import Figure, Section, Table
-from .study import Progress, study_function
+from .study import StudyProgress, study_function
 
 __all__ = ["MODEL", "PRELOADS", "NORMAL_LOAD_TOLERANCE", "COSIM3D_TOLERANCE", "Cosim3D", "StudySettings",
            "study_settings", "PreloadOptimum", "frf_peak", "optimal_preload", "NormalLoadStudy",
@@ -309,7 +309,7 @@ def _ti_freqs(s: StudySettings, r: MHBResult) -> np.ndarray:
 @study_function
 def normal_load_study(out, *, quick: bool = False, model=MODEL, preloads: Sequence[float] = PRELOADS,
                       cosim: Optional[Cosim3D] = None, cosim_skipped: str = "", optimum: bool = True,
-                      progress: Optional[Progress] = None) -> NormalLoadStudy:
+                      progress: Optional[StudyProgress] = None) -> NormalLoadStudy:
     """%(summary)s
 
     Parameters

@@ -16,10 +16,10 @@ from __future__ import annotations
 import inspect
 from typing import Any, Callable, Optional, Protocol, TypeVar
 
-__all__ = ["Progress", "StudyFunction", "study_function", "STUDY_DOCS"]
+__all__ = ["StudyProgress", "StudyFunction", "study_function", "STUDY_DOCS"]
 
 #: ``progress(i, n)``: ``i`` of the study's ``n`` steps are done.
-Progress = Callable[[int, int], None]
+StudyProgress = Callable[[int, int], None]
 
 #: The docstring entries every study function shares (numpydoc, indented for a function body).
 STUDY_DOCS = {
@@ -34,7 +34,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 class StudyFunction(Protocol):
     """``study(out, *, quick=False, ..., progress=None) -> result``: a section's computations."""
 
-    def __call__(self, out: Any, *, quick: bool = False, progress: Optional[Progress] = None,
+    def __call__(self, out: Any, *, quick: bool = False, progress: Optional[StudyProgress] = None,
                  **section: Any) -> Any: ...
 
 
