@@ -331,7 +331,26 @@ class Contact2D:
 def start_state(contact, u0, state, f0, state_type: type):
     """Where ``contact.simulate_path`` starts: ``state``, or without it ``contact.initial_state(u0, f0)``.
 
-    The rule of both contacts: ``state`` (of ``state_type``) and ``f0`` exclude each other.
+    The rule of both contacts (:class:`Contact2D`, :class:`~contact.law3d.Contact3D`): ``state``
+    and ``f0`` exclude each other.
+
+    Parameters
+    ----------
+    contact : Contact2D or Contact3D
+        The contact (its ``initial_state`` validates ``u0`` and ``f0``).
+    u0 : ndarray
+        First displacement sample [m].
+    state : ContactState or ContactState3D or None
+        The state given to ``simulate_path``; must be a ``state_type``.
+    f0 : array_like or None
+        The initial tangential force given to ``simulate_path`` [N].
+    state_type : type
+        The contact's state NamedTuple (:func:`result_types`).
+
+    Returns
+    -------
+    state_type
+        The start state (its fields are validated by the caller).
     """
     if state is None:
         return contact.initial_state(u0, f0)
