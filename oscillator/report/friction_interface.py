@@ -52,7 +52,7 @@ from .compare import HB_TI_TOLERANCE
 from .csvfile import save_png, write_csv
 from .rows import percent
 from .sections import Figure, Section, Table
-from .study import StudyProgress, study_function
+from .study import StudyProgress, section_checks, study_function
 
 __all__ = ["TITLE", "FRICTION_INTERFACE_TOLERANCE", "HB_TI_TOLERANCE", "InterfaceSettings", "FULL", "QUICK", "interface_settings",
            "PreloadResponse", "InterfaceStudy", "friction_interface_study", "plot_friction_interface"]
@@ -230,11 +230,10 @@ class InterfaceStudy:
 
     def checks(self) -> dict:
         """The ``summary.json`` entries (``friction_interface_*``)."""
-        return {"friction_interface_mhb_ti_peak_rel_dev": self.peak_rel_dev,
-                "friction_interface_mhb_ti_max_rel_dev": self.max_rel_dev,
-                "friction_interface_beyond_tolerance": self.beyond_tolerance,
-                "friction_interface_linear_limits_max_rel_err": self.limits_max_rel_err,
-                "friction_interface_ok": self.ok}
+        return section_checks("friction_interface", dict(
+            mhb_ti_peak_rel_dev=self.peak_rel_dev, mhb_ti_max_rel_dev=self.max_rel_dev,
+            beyond_tolerance=self.beyond_tolerance, linear_limits_max_rel_err=self.limits_max_rel_err,
+            ok=self.ok))
 
     def summary_line(self) -> str:
         s = self.settings

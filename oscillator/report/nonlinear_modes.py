@@ -56,7 +56,7 @@ from .csvfile import save_png, write_csv
 from .normal_load import MODEL
 from .rows import percent
 from .sections import Figure, Section, Table
-from .study import StudyProgress, study_function
+from .study import StudyProgress, section_checks, study_function
 
 __all__ = ["TITLE", "PEAK_TOLERANCE", "LOADS", "QUICK_LOADS", "ModePeak", "NonlinearModesStudy",
            "nonlinear_modes_study", "plot_nonlinear_modes"]
@@ -199,12 +199,11 @@ class NonlinearModesStudy:
     def checks(self) -> dict:
         """The ``summary.json`` entries (``nonlinear_modes_*``)."""
         if self.skipped:
-            return {"nonlinear_modes_skipped": self.skipped}
-        return {"nonlinear_modes_peak_rel_dev": self.peak_rel_dev,
-                "nonlinear_modes_figure8_peak_rel_dev": self.figure8_peak_rel_dev,
-                "nonlinear_modes_beyond_tolerance": self.beyond_tolerance,
-                "nonlinear_modes_3d_max_open_fraction": self.max_open_fraction_3d,
-                "nonlinear_modes_ok": self.ok}
+            return section_checks("nonlinear_modes", {}, self.skipped)
+        return section_checks("nonlinear_modes", {
+            "peak_rel_dev": self.peak_rel_dev, "figure8_peak_rel_dev": self.figure8_peak_rel_dev,
+            "beyond_tolerance": self.beyond_tolerance, "3d_max_open_fraction": self.max_open_fraction_3d,
+            "ok": self.ok})
 
     def summary_line(self) -> str:
         if self.skipped:

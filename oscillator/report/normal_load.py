@@ -52,7 +52,7 @@ from .normal_load_cosim import COSIM3D_TOLERANCE, COSIM_COLUMNS, cosim_checks, c
 from .normal_load_optimum import PreloadOptimum, frf_peak, optimal_preload
 from .rows import percent
 from .sections import Figure, Section, Table
-from .study import StudyProgress, study_function
+from .study import StudyProgress, section_checks, study_function
 
 __all__ = ["MODEL", "PRELOADS", "NORMAL_LOAD_TOLERANCE", "COSIM3D_TOLERANCE", "Cosim3D", "StudySettings",
            "study_settings", "PreloadOptimum", "frf_peak", "optimal_preload", "NormalLoadStudy",
@@ -231,14 +231,13 @@ class NormalLoadStudy:
     def checks(self) -> dict:
         """The ``summary.json`` entries (``normal_load_*``)."""
         if self.skipped:
-            return {"normal_load_skipped": self.skipped}
-        return {"normal_load_mhb_ti_max_rel_dev": self.max_rel_dev,
-                "normal_load_beyond_tolerance": self.beyond_tolerance,
-                "normal_load_max_open_fraction": self.max_open_fraction,
-                "normal_load_optimum": self.optimum.to_dict() if self.optimum is not None else None,
-                "normal_load_cosim": cosim_checks(self.cosim_rows, self.cosim_errors, self.cosim_note,
-                                                  self.cosim_skipped),
-                "normal_load_ok": self.ok}
+            return section_checks("normal_load", {}, self.skipped)
+        return section_checks("normal_load", dict(
+            mhb_ti_max_rel_dev=self.max_rel_dev, beyond_tolerance=self.beyond_tolerance,
+            max_open_fraction=self.max_open_fraction,
+            optimum=self.optimum.to_dict() if self.optimum is not None else None,
+            cosim=cosim_checks(self.cosim_rows, self.cosim_errors, self.cosim_note, self.cosim_skipped),
+            ok=self.ok))
 
     def summary_line(self) -> str:
         if self.skipped:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import inspect
 from typing import Any, Callable, Optional, Protocol, TypeVar
 
-__all__ = ["StudyProgress", "StudyFunction", "study_function", "STUDY_DOCS"]
+__all__ = ["StudyProgress", "StudyFunction", "study_function", "STUDY_DOCS", "section_checks"]
 
 #: ``progress(i, n)``: ``i`` of the study's ``n`` steps are done.
 StudyProgress = Callable[[int, int], None]
@@ -54,3 +54,20 @@ def study_function(func: F) -> F:
     if func.__doc__:   # None under python -OO
         func.__doc__ = func.__doc__ % STUDY_DOCS
     return func
+
+
+def section_checks(section: str, entries: dict, skipped: Optional[str] = None) -> dict:
+    """A section's ``summary.json`` entries: ``{"<section>_<name>": value}``.
+
+    Parameters
+    ----------
+    section : str
+        The section's key prefix (``"normal_load"``, ...).
+    entries : dict
+        ``name: value`` in the order they are written (``ok`` last, by convention).
+    skipped : str, optional
+        Why the section did not run; then the one entry ``<section>_skipped``.
+    """
+    if skipped:
+        return {f"{section}_skipped": skipped}
+    return {f"{section}_{name}": value for name, value in entries.items()}
