@@ -2,6 +2,8 @@
 
 Modules (each imports only the ones above it in this list, and ``contact``):
 
+* :mod:`~oscillator.model.records`: :func:`record`, the dataclass of results and
+  models that keeps its array fields out of the repr.
 * :mod:`~oscillator.model.contacts`: :class:`ContactSpec`, :class:`ModalContact`
   (one encoding of the stuck limit: an infinite normal load), their resolution
   against a system (:func:`resolve_contact`, :func:`resolve_contacts`), the 2x2
