@@ -165,46 +165,37 @@ def _dx_weights(hx, hg, idx, dxs, hy, c0, c1, sp0, sp1):
 
 
 @inline_kernel
+def _corner(node, i, j, q):
+    """The 4 node data ``F, F_s, E, E_s`` of function ``q`` at node ``(i, j)``."""
+    return node[i, j, q], node[i, j, 4 + q], node[i, j, 8 + q], node[i, j, 12 + q]
+
+
+@inline_kernel
+def _cell_data(node, i, j, q):
+    """The 16 node data of function ``q`` in cell ``(i, j)``, in the order of :func:`_outer16`."""
+    return (_corner(node, i, j, q) + _corner(node, i + 1, j, q) + _corner(node, i, j + 1, q)
+            + _corner(node, i + 1, j + 1, q))
+
+
+@inline_kernel
+def _dot16(w, d):
+    """``sum w_m d_m`` over 16 weights and node data (in this order of summation)."""
+    return (w[0] * d[0] + w[1] * d[1] + w[2] * d[2] + w[3] * d[3] + w[4] * d[4] + w[5] * d[5]
+            + w[6] * d[6] + w[7] * d[7] + w[8] * d[8] + w[9] * d[9] + w[10] * d[10] + w[11] * d[11]
+            + w[12] * d[12] + w[13] * d[13] + w[14] * d[14] + w[15] * d[15])
+
+
+@inline_kernel
 def _cell_dot(node, i, j, q, w):
     """``sum w_m node_m`` over the 16 node data of function ``q`` in cell ``(i, j)``."""
-    i1 = i + 1
-    j1 = j + 1
-    return (w[0] * node[i, j, q] + w[1] * node[i, j, 4 + q] + w[2] * node[i, j, 8 + q]
-            + w[3] * node[i, j, 12 + q] + w[4] * node[i1, j, q] + w[5] * node[i1, j, 4 + q]
-            + w[6] * node[i1, j, 8 + q] + w[7] * node[i1, j, 12 + q]
-            + w[8] * node[i, j1, q] + w[9] * node[i, j1, 4 + q] + w[10] * node[i, j1, 8 + q]
-            + w[11] * node[i, j1, 12 + q] + w[12] * node[i1, j1, q] + w[13] * node[i1, j1, 4 + q]
-            + w[14] * node[i1, j1, 8 + q] + w[15] * node[i1, j1, 12 + q])
+    return _dot16(w, _cell_data(node, i, j, q))
 
 
 @inline_kernel
 def _cell_dot2(node, i, j, q, wa, wb):
     """:func:`_cell_dot` with two weight sets (the node data loaded once): ``d/dx``, ``d/dy``."""
-    i1 = i + 1
-    j1 = j + 1
-    n0 = node[i, j, q]
-    n1 = node[i, j, 4 + q]
-    n2 = node[i, j, 8 + q]
-    n3 = node[i, j, 12 + q]
-    m0 = node[i1, j, q]
-    m1 = node[i1, j, 4 + q]
-    m2 = node[i1, j, 8 + q]
-    m3 = node[i1, j, 12 + q]
-    p0 = node[i, j1, q]
-    p1 = node[i, j1, 4 + q]
-    p2 = node[i, j1, 8 + q]
-    p3 = node[i, j1, 12 + q]
-    o0 = node[i1, j1, q]
-    o1 = node[i1, j1, 4 + q]
-    o2 = node[i1, j1, 8 + q]
-    o3 = node[i1, j1, 12 + q]
-    sa = (wa[0] * n0 + wa[1] * n1 + wa[2] * n2 + wa[3] * n3 + wa[4] * m0 + wa[5] * m1 + wa[6] * m2
-          + wa[7] * m3 + wa[8] * p0 + wa[9] * p1 + wa[10] * p2 + wa[11] * p3 + wa[12] * o0
-          + wa[13] * o1 + wa[14] * o2 + wa[15] * o3)
-    sb = (wb[0] * n0 + wb[1] * n1 + wb[2] * n2 + wb[3] * n3 + wb[4] * m0 + wb[5] * m1 + wb[6] * m2
-          + wb[7] * m3 + wb[8] * p0 + wb[9] * p1 + wb[10] * p2 + wb[11] * p3 + wb[12] * o0
-          + wb[13] * o1 + wb[14] * o2 + wb[15] * o3)
-    return sa, sb
+    d = _cell_data(node, i, j, q)
+    return _dot16(wa, d), _dot16(wb, d)
 
 
 # ============================================================ diagonal cells
