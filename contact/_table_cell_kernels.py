@@ -25,7 +25,7 @@ import numpy as np
 
 from ._jit import inline_kernel, kernel
 
-__all__ = ["herm", "int_params", "s_cell", "boundary_q", "store_row", "store_swapped", "table_loop"]
+__all__ = ["herm", "int_params", "s_cell", "boundary_q", "store_row", "table_loop"]
 
 
 # ====================================================================== helpers
@@ -305,21 +305,17 @@ def _stuck_derivs(ra, rb):
 
 
 @inline_kernel
-def store_swapped(kk, r, v):
-    """Row ``kk`` of ``v`` from ``r`` in the internal axes: given ``(u, v)`` = internal ``(v, u)``."""
-    v[kk, 0] = r[2]
-    v[kk, 1] = r[3]
-    v[kk, 2] = r[0]
-    v[kk, 3] = r[1]
+def store_row(kk, res, m, sw, v):
+    """Row ``kk`` of ``v`` from row ``m`` of ``res`` (internal axes); ``sw``: swapped axes.
 
-
-@inline_kernel
-def store_row(kk, r, v):
-    """Row ``kk`` of ``v`` from ``r``."""
-    v[kk, 0] = r[0]
-    v[kk, 1] = r[1]
-    v[kk, 2] = r[2]
-    v[kk, 3] = r[3]
+    With ``sw`` the given ``(u, v)`` functions are the internal ``(v, u)``:
+    the pairs are exchanged by the column offset ``o = 2 sw`` (no branch).
+    """
+    o = 2 * sw
+    v[kk, 0] = res[m, o]
+    v[kk, 1] = res[m, o + 1]
+    v[kk, 2] = res[m, 2 - o]
+    v[kk, 3] = res[m, 3 - o]
 
 
 # ================================================================ the loop
@@ -345,9 +341,10 @@ def table_loop(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, want, v, va, vb,
     fb = np.empty(1)
     ib = fb.view(np.int64)
     w = np.empty((8, 4))
-    r = np.empty(4)
-    ra = np.empty(4)
-    rb = np.empty(4)
+    res = np.empty((3, 4))  # rows: values, d/da, d/db (internal axes)
+    r = res[0]
+    ra = res[1]
+    rb = res[2]
     nfar = 0
     for kk in range(a_in.shape[0]):
         a = a_in[kk]
@@ -424,14 +421,8 @@ def table_loop(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, want, v, va, vb,
                     ra[q] = fx * xa + fy * ya
                     rb[q] = fy * yb
         # given (u, v) = internal (v, u) if swapped; d/da (given) = d/db (internal) and vice versa
-        if sw:
-            store_swapped(kk, r, v)
-            if want:
-                store_swapped(kk, rb, va)
-                store_swapped(kk, ra, vb)
-        else:
-            store_row(kk, r, v)
-            if want:
-                store_row(kk, ra, va)
-                store_row(kk, rb, vb)
+        store_row(kk, res, 0, sw, v)
+        if want:
+            store_row(kk, res, 1 + sw, sw, va)
+            store_row(kk, res, 2 - sw, sw, vb)
     return nfar

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import inline_kernel, kernel
-from ._table_cell_kernels import boundary_q, herm, int_params, s_cell, store_row, store_swapped, table_loop
+from ._table_cell_kernels import boundary_q, herm, int_params, s_cell, store_row, table_loop
 from .closed_forms import rigid_coulomb_kernel
 
 __all__ = ["TableArrays", "RC_FLOOR", "SYM_KAPPA", "evaluate", "eval_derivs", "eval_values",
@@ -251,9 +251,10 @@ def evaluate(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, qb, qv, far, want,
     tmp = np.empty((10, 8))
     sc = np.empty((5, 4))
     flag = np.empty(1, dtype=np.bool_)
-    r = np.empty(4)
-    ra = np.zeros(4)
-    rb = np.zeros(4)
+    res = np.zeros((3, 4))  # rows: values, d/da, d/db (internal axes)
+    r = res[0]
+    ra = res[1]
+    rb = res[2]
     for k in range(n):
         if not todo[k]:
             continue
@@ -263,16 +264,10 @@ def evaluate(a_in, b_in, node, bcq, xg, xlut, dist, lut, par, qb, qv, far, want,
         if sw:
             a, b = b, a
         _far_sym(a, b, node, bcq, xg, xlut, dist, lut, par, qb, qv, far, want, r, ra, rb, tmp, sc, flag)
-        if sw:
-            store_swapped(k, r, v)
-            if want:
-                store_swapped(k, rb, va)
-                store_swapped(k, ra, vb)
-        else:
-            store_row(k, r, v)
-            if want:
-                store_row(k, ra, va)
-                store_row(k, rb, vb)
+        store_row(k, res, 0, sw, v)
+        if want:
+            store_row(k, res, 1 + sw, sw, va)
+            store_row(k, res, 2 - sw, sw, vb)
 
 
 @kernel
