@@ -65,6 +65,72 @@ Run = namedtuple("Run", "nper h omega cw sw min_periods max_periods tol")
 
 
 # --------------------------------------------------------------------------
+# the scheme's pieces (inlined into every loop)
+# --------------------------------------------------------------------------
+
+
+@inline_kernel
+def _project(phx, phy, q):
+    """The contact displacement ``(u_x, u_y) = sum_r (phx_r, phy_r) q_r`` of the modes ``q``."""
+    ux = 0.0
+    uy = 0.0
+    for r in range(q.shape[0]):
+        ux += phx[r] * q[r]
+        uy += phy[r] * q[r]
+    return ux, uy
+
+
+@inline_kernel
+def _excitation(qc, qs, c, s):
+    """The modal excitation ``Re(Q e^{i w t}) = Re Q cos(w t) - Im Q sin(w t)``, ``(c, s)`` the phasor."""
+    return qc * c - qs * s
+
+
+@inline_kernel
+def _recursion(a, b, c, q, qp, g):
+    """The central-difference step of one mode: ``q[n+1] = A q[n] - B q[n-1] + C g[n]``."""
+    return a * q - b * qp + c * g
+
+
+@inline_kernel
+def _shift(q, qp, qn):
+    """Advance the modal state one step: ``q[n-1], q[n] <- q[n], q[n+1]``."""
+    for r in range(q.shape[0]):
+        qp[r] = q[r]
+        q[r] = qn[r]
+
+
+@inline_kernel
+def _rotate(c, s, cw, sw):
+    """The excitation phasor ``(cos, sin)`` one step on: rotated by ``(cw, sw)``."""
+    return c * cw - s * sw, s * cw + c * sw
+
+
+@inline_kernel
+def _put_modes(q, qp, out):
+    """``out[:2N] = [q, q_prev]``: the modal part of a state."""
+    n = q.shape[0]
+    for r in range(n):
+        out[r] = q[r]
+        out[n + r] = qp[r]
+
+
+@inline_kernel
+def _contact_state(state, o):
+    """``(fx, fy, ux_prev, uy_prev)`` of a contact from ``state[o:o + 4]``."""
+    return state[o], state[o + 1], state[o + 2], state[o + 3]
+
+
+@inline_kernel
+def _set_contact_state(state, o, fx, fy, uxp, uyp):
+    """``state[o:o + 4] = (fx, fy, ux_prev, uy_prev)`` (as :func:`_contact_state` reads it)."""
+    state[o] = fx
+    state[o + 1] = fy
+    state[o + 2] = uxp
+    state[o + 3] = uyp
+
+
+# --------------------------------------------------------------------------
 # one contact
 # --------------------------------------------------------------------------
 
@@ -95,11 +161,7 @@ def _period(scheme, law, nper, cw, sw, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj
     e_damp = 0.0
     qmax = 0.0
     for j in range(nper):
-        ux = 0.0
-        uy = 0.0
-        for r in range(n):
-            ux += phx[r] * q[r]
-            uy += phy[r] * q[r]
+        ux, uy = _project(phx, phy, q)
         if iso:
             fx, fy, sl = segment_iso(fx, fy, ux - uxp, uy - uyp, k, F)
         else:
@@ -113,8 +175,8 @@ def _period(scheme, law, nper, cw, sw, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj
         for r in range(n):
             qr = q[r]
             traj_q[j, r] = qr
-            ex = qc[r] * c - qs[r] * s
-            qnew = a_[r] * qr - b_[r] * qp[r] + c_[r] * (ex - (phx[r] * fx + phy[r] * fy))
+            ex = _excitation(qc[r], qs[r], c, s)
+            qnew = _recursion(a_[r], b_[r], c_[r], qr, qp[r], ex - (phx[r] * fx + phy[r] * fy))
             qn[r] = qnew
             dq = 0.5 * (qnew - qp[r])
             w_in += ex * dq
@@ -122,12 +184,8 @@ def _period(scheme, law, nper, cw, sw, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj
             a = abs(qr)
             if a > qmax:
                 qmax = a
-        for r in range(n):
-            qp[r] = q[r]
-            q[r] = qn[r]
-        cn = c * cw - s * sw
-        s = s * cw + c * sw
-        c = cn
+        _shift(q, qp, qn)
+        c, s = _rotate(c, s, cw, sw)
     return fx, fy, uxp, uyp, slip, w_in, e_damp, qmax
 
 
@@ -135,9 +193,7 @@ def _period(scheme, law, nper, cw, sw, q, qp, qn, fx, fy, uxp, uyp, traj_q, traj
 def _nodal_state(q, qp, fx, fy, out):
     """``out = [q, q_prev, fx, fy]``: the state compared by the periodicity criterion."""
     n = q.shape[0]
-    for r in range(n):
-        out[r] = q[r]
-        out[n + r] = qp[r]
+    _put_modes(q, qp, out)
     out[2 * n] = fx
     out[2 * n + 1] = fy
 
@@ -179,10 +235,7 @@ def timeint_run(scheme, law, run, state, traj_q, traj_f, stats, hist):
     qn = np.empty(n)
     s0 = np.empty(2 * n + 2)
     s1 = np.empty(2 * n + 2)
-    fx = state[2 * n]
-    fy = state[2 * n + 1]
-    uxp = state[2 * n + 2]
-    uyp = state[2 * n + 3]
+    fx, fy, uxp, uyp = _contact_state(state, 2 * n)
     friction = F > 0.0 and F < math.inf
     fscale = F if friction else 1.0
     rho = math.nan
@@ -205,10 +258,7 @@ def timeint_run(scheme, law, run, state, traj_q, traj_f, stats, hist):
             break
     state[:n] = q
     state[n:2 * n] = qp
-    state[2 * n] = fx
-    state[2 * n + 1] = fy
-    state[2 * n + 2] = uxp
-    state[2 * n + 3] = uyp
+    _set_contact_state(state, 2 * n, fx, fy, uxp, uyp)
     stats[0] = p
     stats[1] = res
     stats[2] = rho
@@ -233,39 +283,23 @@ def timeint_steps(coef_a, coef_b, coef_c, phx, phy, qc, qs, cw, sw, k, F, nsteps
     for r in range(n):
         q[r] = state[r]
         qp[r] = state[n + r]
-    fx = state[2 * n]
-    fy = state[2 * n + 1]
-    uxp = state[2 * n + 2]
-    uyp = state[2 * n + 3]
+    fx, fy, uxp, uyp = _contact_state(state, 2 * n)
     c = 1.0
     s = 0.0
     slip = 0.0
     for j in range(nsteps):
-        ux = 0.0
-        uy = 0.0
-        for r in range(n):
-            ux += phx[r] * q[r]
-            uy += phy[r] * q[r]
+        ux, uy = _project(phx, phy, q)
         fx, fy, sl = segment_iso(fx, fy, ux - uxp, uy - uyp, k, F)
         slip += sl
         uxp = ux
         uyp = uy
         for r in range(n):
-            g = qc[r] * c - qs[r] * s - (phx[r] * fx + phy[r] * fy)
-            qn[r] = coef_a[r] * q[r] - coef_b[r] * qp[r] + coef_c[r] * g
-        for r in range(n):
-            qp[r] = q[r]
-            q[r] = qn[r]
-        cn = c * cw - s * sw
-        s = s * cw + c * sw
-        c = cn
-    for r in range(n):
-        state[r] = q[r]
-        state[n + r] = qp[r]
-    state[2 * n] = fx
-    state[2 * n + 1] = fy
-    state[2 * n + 2] = uxp
-    state[2 * n + 3] = uyp
+            g = _excitation(qc[r], qs[r], c, s) - (phx[r] * fx + phy[r] * fy)
+            qn[r] = _recursion(coef_a[r], coef_b[r], coef_c[r], q[r], qp[r], g)
+        _shift(q, qp, qn)
+        c, s = _rotate(c, s, cw, sw)
+    _put_modes(q, qp, state)
+    _set_contact_state(state, 2 * n, fx, fy, uxp, uyp)
     return slip
 
 
@@ -375,19 +409,17 @@ def _make_ti_period(d):
             for r in range(N):
                 qr = q[r]
                 traj_q[j, r] = qr
-                g = qc[r] * cw - qs[r] * sw
+                g = _excitation(qc[r], qs[r], cw, sw)
                 for c in range(C):
                     e = Phi[r, d * c] * fx[c] + Phi[r, d * c + 1] * fy[c]
                     if three:
                         e += Phi[r, d * c + 2] * fz[c]
                     g -= e
-                qn[r] = a_[r] * qr - b_[r] * qp[r] + c_[r] * g
+                qn[r] = _recursion(a_[r], b_[r], c_[r], qr, qp[r], g)
                 a = abs(qr)
                 if a > qmax:
                     qmax = a
-            for r in range(N):
-                qp[r] = q[r]
-                q[r] = qn[r]
+            _shift(q, qp, qn)
         return qmax
     return period
 
@@ -400,9 +432,7 @@ _ti_period3 = _make_ti_period(3)
 def _nodal_state_contacts(q, qp, fx, fy, out):
     """``out = [q, q_prev, (fx_c, fy_c) per contact]`` (the periodicity criterion's state)."""
     N = q.shape[0]
-    for r in range(N):
-        out[r] = q[r]
-        out[N + r] = qp[r]
+    _put_modes(q, qp, out)
     for c in range(fx.shape[0]):
         out[2 * N + 2 * c] = fx[c]
         out[2 * N + 2 * c + 1] = fy[c]
@@ -447,11 +477,7 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
             uzp[c] = state[2 * N + 4 * C + c]
     Fsc = np.empty(C)
     for c in range(C):
-        o = 2 * N + 4 * c
-        fx[c] = state[o]
-        fy[c] = state[o + 1]
-        uxp[c] = state[o + 2]
-        uyp[c] = state[o + 3]
+        fx[c], fy[c], uxp[c], uyp[c] = _contact_state(state, 2 * N + 4 * c)
         mx = 0.0
         for hh in range(cts.nload.shape[1]):
             mx += abs(cts.nload[c, hh])
@@ -478,11 +504,7 @@ def ti_run(scheme, cts, run, state, traj_q, traj_f, stats, hist):
     state[:N] = q
     state[N:2 * N] = qp
     for c in range(C):
-        o = 2 * N + 4 * c
-        state[o] = fx[c]
-        state[o + 1] = fy[c]
-        state[o + 2] = uxp[c]
-        state[o + 3] = uyp[c]
+        _set_contact_state(state, 2 * N + 4 * c, fx[c], fy[c], uxp[c], uyp[c])
         if three:
             state[2 * N + 4 * C + c] = uzp[c]
     stats[0] = p
