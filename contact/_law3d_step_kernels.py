@@ -78,8 +78,8 @@ from ._jit import kernel
 from ._law3d_kernels import OPEN, SLIP, STICK, segment3d_aniso, segment3d_iso
 from ._step_stiffness_kernels import (A_C, A_FHI, A_FLO, A_ISO, A_IXX, A_IXY, A_IYY, A_K, A_K1, A_K2, A_KXX,
                                       A_KXY, A_KYY, A_MU, A_S, A_SUB, AUX_COMMON, SCALE_MAX, SCALE_MIN,
-                                      force_state_ok, limit_code, outputs_code, segment2d, slip_position,
-                                      step_stiffness, stiffness_errors, write_aux)
+                                      force_state_ok, limit_code, outputs_code, segment2d, step_stiffness,
+                                      stiffness_errors, write_aux, write_slip_state)
 from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
 
 __all__ = ["contact3d_setup", "contact3d_initial", "contact3d_eval", "contact3d_state_check", "PAR_LEN",
@@ -97,18 +97,14 @@ OUT_LEN = 13
 #: :func:`contact3d_state_check` (16-18): (variable named, rule)
 _RULES = stiffness_errors("kt", "n0")
 SETUP_ERRORS = {
-    1: ("kt_xx", _RULES[1]),
-    2: ("kt_xy", _RULES[2]),
-    3: ("kt_yy", _RULES[3]),
-    4: ("kt_xx", _RULES[4]),
-    5: ("kt_xy", _RULES[5]),
+    **{c: _RULES[c] for c in range(1, 6)},    # the stiffness entries (step_stiffness)
     6: ("kn", "must be finite and > 0"),
     7: ("mu", "must be finite and >= 0"),
     8: ("n0", "must be finite and >= 0"),
-    9: ("kt_xx", _RULES[STIFFNESS_RANGE]),
+    9: _RULES[STIFFNESS_RANGE],
     10: ("kn", "must be in [1e-300, 1e300] N/m"),
-    11: ("n0", _RULES["limit"]),
-    12: ("n0", _RULES["ratio"]),
+    11: _RULES["limit"],
+    12: _RULES["ratio"],
     13: ("u_z", "the normal load n0 + kn*u_z must be finite, and the slip limit mu*n(u_z) 0 (open) or in "
                 "[1e-300, 1e300] N with kt/(mu*n) in [1e-300, 1e300] 1/m"),
     14: ("dissipated_energy", "would overflow (> 1.8e308 J): the friction work of the segment, or an "
@@ -270,13 +266,7 @@ def _write(aux, ux, uy, Nb, fx, fy, e, ph, out):
     out[4] = 0.0 if ph == OPEN else 1.0
     out[5] = 1.0 if ph == SLIP else 0.0
     out[6] = e
-    # slip position w = u_t - kt^-1 f (w = u_t while open: f = 0)
-    wx, wy = slip_position(aux, ux, uy, fx, fy)
-    out[7] = wx
-    out[8] = wy
-    out[9] = fx
-    out[10] = fy
-    out[11] = e
+    write_slip_state(aux, out, 7, ux, uy, fx, fy, e)  # w = u_t while open (f = 0)
     out[12] = ph
 
 

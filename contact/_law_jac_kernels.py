@@ -51,18 +51,39 @@ _RTOL = 4e-14  # round-off tolerance of the slip circle (as contact._law_kernels
 
 
 @inline_kernel
+def _put_jac(J, a00, a01, a10, a11, b00, b01, b10, b11):
+    """``J = [A | B]`` (2, 4): ``A = d f1 / d f0``, ``B = d f1 / d du``.  Straight-line (an
+    array-taking inlined helper: docs/DEVELOPING.md, "Inlined kernel helpers")."""
+    J[0, 0] = a00
+    J[0, 1] = a01
+    J[1, 0] = a10
+    J[1, 1] = a11
+    J[0, 2] = b00
+    J[0, 3] = b01
+    J[1, 2] = b10
+    J[1, 3] = b11
+
+
+@inline_kernel
 def _set_jac(J, r00, r01, r10, r11, kxx, kxy, kyy):
     """``J = [R | K]`` (``K`` symmetric): a segment that sticks after the return ``R`` of the start
-    force (``d f1 / d f0 = R``, ``d f1 / d du = K``), all 0 for a separated one.  Straight-line
-    (an array-taking inlined helper: docs/DEVELOPING.md, "Inlined kernel helpers")."""
-    J[0, 0] = r00
-    J[0, 1] = r01
-    J[1, 0] = r10
-    J[1, 1] = r11
-    J[0, 2] = kxx
-    J[0, 3] = kxy
-    J[1, 2] = kxy
-    J[1, 3] = kyy
+    force (``d f1 / d f0 = R``, ``d f1 / d du = K``), all 0 for a separated one."""
+    _put_jac(J, r00, r01, r10, r11, kxx, kxy, kxy, kyy)
+
+
+@inline_kernel
+def _separated(J):
+    """A separated segment (``F <= 0``): ``J = 0`` and ``(0, 0, 2)`` (zero force, code 2)."""
+    _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    return 0.0, 0.0, 2
+
+
+@inline_kernel
+def _unit_force(fx, fy, F):
+    """The start of a segment with ``F > 0``: ``(1/F, g_x, g_y, r00, r01, r10, r11)``, the force in
+    units of the slip limit, ``g = f / F``, and the return ``R = I`` (none yet)."""
+    iF = 1.0 / F
+    return iF, fx * iF, fy * iF, 1.0, 0.0, 0.0, 1.0
 
 
 @kernel
@@ -93,14 +114,8 @@ def seg_iso_d(fx, fy, dux, duy, k, F, J):
         ``code`` 0: stick, 1: slip (or radial return), 2: separated.
     """
     if F <= 0.0:
-        _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        return 0.0, 0.0, 2
-    iF = 1.0 / F
-    gx = fx * iF
-    gy = fy * iF
-    r00 = 1.0
-    r01 = 0.0
-    r11 = 1.0
+        return _separated(J)
+    iF, gx, gy, r00, r01, _, r11 = _unit_force(fx, fy, F)
     code = 0
     g2 = gx * gx + gy * gy
     if g2 > 1.0 + _RTOL:
@@ -241,15 +256,8 @@ def seg_aniso_d(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F, J):
     ``J`` (2, 4) out; returns ``(fx1, fy1, code)`` as :func:`seg_iso_d`.
     """
     if F <= 0.0:
-        _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        return 0.0, 0.0, 2
-    iF = 1.0 / F
-    gx = fx * iF
-    gy = fy * iF
-    r00 = 1.0
-    r01 = 0.0
-    r10 = 0.0
-    r11 = 1.0
+        return _separated(J)
+    iF, gx, gy, r00, r01, r10, r11 = _unit_force(fx, fy, F)
     code = 0
     if gx * gx + gy * gy > 1.0 + _RTOL:
         nx, ny, g = return_map(gx, gy, c, s, k1, k2, 1.0)
@@ -266,14 +274,8 @@ def seg_aniso_d(fx, fy, dux, duy, kxx, kxy, kyy, c, s, k1, k2, F, J):
         return F * gx + kx, F * gy + ky, code
     nx, ny, g = return_map(tx, ty, c, s, k1, k2, 1.0)
     d00, d01, d10, d11 = _rm_jac(nx, ny, g, c, s, k1, k2)
-    J[0, 0] = d00 * r00 + d01 * r10
-    J[0, 1] = d00 * r01 + d01 * r11
-    J[1, 0] = d10 * r00 + d11 * r10
-    J[1, 1] = d10 * r01 + d11 * r11
-    J[0, 2] = d00 * kxx + d01 * kxy
-    J[0, 3] = d00 * kxy + d01 * kyy
-    J[1, 2] = d10 * kxx + d11 * kxy
-    J[1, 3] = d10 * kxy + d11 * kyy
+    _put_jac(J, d00 * r00 + d01 * r10, d00 * r01 + d01 * r11, d10 * r00 + d11 * r10, d10 * r01 + d11 * r11,
+             d00 * kxx + d01 * kxy, d00 * kxy + d01 * kyy, d10 * kxx + d11 * kxy, d10 * kxy + d11 * kyy)
     return F * nx, F * ny, 1
 
 
@@ -317,14 +319,7 @@ def seg_d(kind, kp, substeps, fx, fy, dux, duy, F, J, Jt):
         m11 = Jt[1, 0] * b01 + Jt[1, 1] * b11 + Jt[1, 3] * inv
         a00, a01, a10, a11 = n00, n01, n10, n11
         b00, b01, b10, b11 = m00, m01, m10, m11
-    J[0, 0] = a00
-    J[0, 1] = a01
-    J[1, 0] = a10
-    J[1, 1] = a11
-    J[0, 2] = b00
-    J[0, 3] = b01
-    J[1, 2] = b10
-    J[1, 3] = b11
+    _put_jac(J, a00, a01, a10, a11, b00, b01, b10, b11)
     return fx, fy, code
 
 
@@ -355,8 +350,7 @@ def seg_sample(kind, kp, substeps, fx, fy, dux, duy, F, Fm, lam, J, Jt):
     ``(fx1, fy1, code)``, code 2 for separated and re-contact intervals.
     """
     if F <= 0.0:
-        _set_jac(J, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        return 0.0, 0.0, 2
+        return _separated(J)
     if Fm <= F:
         Fm = F  # increasing limit: the end value throughout (the library's convention)
     if lam < 0.0:

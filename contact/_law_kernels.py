@@ -457,6 +457,12 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     else:
         ux, uy, fx, fy, e = path_loop(segment_iso, k, u, F, ux, uy, fx, fy, e, f_out, slip_out, energy_out,
                                       sliding_out)
+    _put_state(state, ux, uy, fx, fy, e)
+
+
+@inline_kernel
+def _put_state(state, ux, uy, fx, fy, e):
+    """Write the 2D path state (5,) ``[u_x, u_y, f_x, f_y, energy]`` (straight-line: inlined)."""
     state[0] = ux
     state[1] = uy
     state[2] = fx
@@ -475,10 +481,7 @@ def path_iso_force(u, k, F, state, f_out):
     """
     ux, uy, fx, fy, e = _iso_fast(u, k, F[0], state[0], state[1], state[2], state[3], state[4], f_out,
                                   False)
-    state[0] = ux
-    state[1] = uy
-    state[2] = fx
-    state[3] = fy
+    _put_state(state, ux, uy, fx, fy, e)  # e: state[4] unchanged (no energy tracked)
 
 
 @inline_kernel
@@ -556,11 +559,7 @@ def run_path(segment, p, u, F, state, f_out, slip_out, energy_out, sliding_out):
     """:func:`path_loop` from and back into ``state`` (5,) ``[u_x, u_y, f_x, f_y, energy]``."""
     ux, uy, fx, fy, e = path_loop(segment, p, u, F, state[0], state[1], state[2], state[3], state[4], f_out,
                                   slip_out, energy_out, sliding_out)
-    state[0] = ux
-    state[1] = uy
-    state[2] = fx
-    state[3] = fy
-    state[4] = e
+    _put_state(state, ux, uy, fx, fy, e)
 
 
 @kernel

@@ -73,7 +73,7 @@ from ._jit import kernel
 from ._law_safe_kernels import scaled_norm
 from ._step_stiffness_kernels import (A_FHI, A_FLO, A_ISO, A_IXX, A_IXY, A_IYX, A_IYY, A_K, A_MU, AUX_COMMON,
                                       SCALE_MAX, SCALE_MIN, force_state_ok, limit_code, outputs_code,
-                                      segment2d, slip_position, step_stiffness, stiffness_errors, write_aux)
+                                      segment2d, step_stiffness, stiffness_errors, write_aux, write_slip_state)
 from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
 
 __all__ = ["contact_setup", "contact_initial", "contact_eval", "contact_state_check", "AUX_LEN",
@@ -94,16 +94,12 @@ LIMIT_RTOL = 1e-12
 #: (13-15): (variable named, rule)
 _RULES = stiffness_errors("k", "normal_load")
 SETUP_ERRORS = {
-    1: ("k_xx", _RULES[1]),
-    2: ("k_xy", _RULES[2]),
-    3: ("k_yy", _RULES[3]),
-    4: ("k_xx", _RULES[4]),
-    5: ("k_xy", _RULES[5]),
+    **{c: _RULES[c] for c in range(1, 6)},    # the stiffness entries (step_stiffness)
     6: ("mu", "must be finite and >= 0"),
     7: ("normal_load", "must be finite and >= 0"),
-    8: ("k_xx", _RULES[STIFFNESS_RANGE]),
-    9: ("normal_load", _RULES["limit"]),
-    10: ("normal_load", _RULES["ratio"]),
+    8: _RULES[STIFFNESS_RANGE],
+    9: _RULES["limit"],
+    10: _RULES["ratio"],
     11: ("dissipated_energy", "would overflow (> 1.8e308 J): mu*normal_load times the length slipped, or the "
                               "slip of a load drop by more than 1e150, is too large"),
     12: ("u_x", "the increment of (u_x, u_y) from the committed input, or the slip position u - k^-1 f, "
@@ -155,12 +151,7 @@ def _write(aux, ux, uy, fx, fy, e, slipping, F, out):
     out[1] = -fy
     out[2] = slipping
     out[3] = e
-    wx, wy = slip_position(aux, ux, uy, fx, fy)
-    out[4] = wx
-    out[5] = wy
-    out[6] = fx
-    out[7] = fy
-    out[8] = e
+    write_slip_state(aux, out, 4, ux, uy, fx, fy, e)
     out[9] = slipping
     out[10] = F
 

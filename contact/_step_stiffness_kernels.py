@@ -42,7 +42,7 @@ from ._law_kernels import segment_iso, segment_substeps
 from ._law_safe_kernels import segment_aniso_safe
 from ._stiffness_kernels import stiffness_eig
 
-__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "outputs_code",
+__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state", "outputs_code",
            "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
 
 #: bounds of the dimensionless scale (``contact.law.SCALE_MIN``, ``SCALE_MAX``: the same rules)
@@ -122,43 +122,44 @@ def step_stiffness(kxx, kxy, kyy):
 
 
 def stiffness_errors(k: str, load: str) -> dict:
-    """The error messages of the stiffness and slip-limit rules, ``{local code: rule}``.
+    """The errors of the stiffness and slip-limit rules, ``{local code: (variable named, rule)}``.
 
     ``k`` is the name of the stiffness (``k``, ``kt``), ``load`` the normal load the slip limit
     is formed with (``normal_load``, ``n0``).  Keys: 1-5 and :data:`RANGE` of
-    :func:`step_stiffness`, ``"limit"`` and ``"ratio"`` (codes 1, 2 of :func:`limit_code`).
+    :func:`step_stiffness` (the entry ``{k}_xx``, ``{k}_xy`` or ``{k}_yy`` named), ``"limit"``
+    and ``"ratio"`` (codes 1, 2 of :func:`limit_code`, ``load`` named).
     """
-    mat = f"[[{k}_xx, {k}_xy], [{k}_xy, {k}_yy]]"
-    pd = f"the stiffness {mat} must be positive definite ({k}_xx > 0 and {k}_xx*{k}_yy - {k}_xy^2 > 0)"
-    return {1: "must be finite", 2: "must be finite", 3: "must be finite", 4: pd, 5: pd,
-            RANGE: f"the stiffness {mat} must have eigenvalues in [1e-300, 1e300] N/m",
-            "limit": f"the slip limit mu*{load} must be finite and 0 (mu or {load} 0) or in [1e-300, 1e300] N",
-            "ratio": (f"the stiffness over the slip limit, {k}/(mu*{load}), must have eigenvalues in "
-                      "[1e-300, 1e300] 1/m")}
+    xx, xy, yy = f"{k}_xx", f"{k}_xy", f"{k}_yy"
+    mat = f"[[{xx}, {xy}], [{xy}, {yy}]]"
+    pd = f"the stiffness {mat} must be positive definite ({xx} > 0 and {xx}*{yy} - {xy}^2 > 0)"
+    return {1: (xx, "must be finite"), 2: (xy, "must be finite"), 3: (yy, "must be finite"), 4: (xx, pd),
+            5: (xy, pd), RANGE: (xx, f"the stiffness {mat} must have eigenvalues in [1e-300, 1e300] N/m"),
+            "limit": (load, f"the slip limit mu*{load} must be finite and 0 (mu or {load} 0) or in "
+                            "[1e-300, 1e300] N"),
+            "ratio": (load, f"the stiffness over the slip limit, {k}/(mu*{load}), must have eigenvalues in "
+                            "[1e-300, 1e300] 1/m")}
 
 
 @kernel
 def write_aux(aux, stiff, mu):
     """Write the shared part of ``aux`` (:data:`AUX_COMMON` entries) from the tuple ``stiff`` of a
-    valid :func:`step_stiffness` and the friction coefficient ``mu``."""
+    valid :func:`step_stiffness` and the friction coefficient ``mu``: ``iso``, then four blocks of
+    four (:data:`AUX_COMMON`'s order)."""
     _, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo, fhi = stiff
     aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
-    aux[A_K] = kxx
-    aux[A_KXX] = kxx
-    aux[A_KXY] = kxy
-    aux[A_KYY] = kyy
-    aux[A_C] = c
-    aux[A_S] = s
-    aux[A_K1] = k1
-    aux[A_K2] = k2
-    aux[A_IXX] = i00
-    aux[A_IXY] = i01
-    aux[A_IYX] = i01
-    aux[A_IYY] = i11
-    aux[A_MU] = mu
-    aux[A_SUB] = 1.0
-    aux[A_FLO] = flo
-    aux[A_FHI] = fhi
+    _put4(aux, A_K, kxx, kxx, kxy, kyy)       # k (the isotropic value), k_xx, k_xy, k_yy
+    _put4(aux, A_C, c, s, k1, k2)             # the eigen-decomposition
+    _put4(aux, A_IXX, i00, i01, i01, i11)     # k^-1
+    _put4(aux, A_MU, mu, 1.0, flo, fhi)       # mu, substeps, the range of slip limits
+
+
+@inline_kernel
+def _put4(aux, j, a, b, c, d):
+    """``aux[j:j + 4] = (a, b, c, d)`` (straight-line, for :func:`write_aux`)."""
+    aux[j] = a
+    aux[j + 1] = b
+    aux[j + 2] = c
+    aux[j + 3] = d
 
 
 @kernel
@@ -200,6 +201,21 @@ def segment2d(aux, fx, fy, dux, duy, F):
 def slip_position(aux, ux, uy, fx, fy):
     """The slip position ``w = u - k^-1 f`` [m] of the input ``u`` and the force ``f`` on the ground."""
     return ux - (aux[A_IXX] * fx + aux[A_IXY] * fy), uy - (aux[A_IYX] * fx + aux[A_IYY] * fy)
+
+
+@inline_kernel
+def write_slip_state(aux, out, j, ux, uy, fx, fy, e):
+    """``out[j:j + 5]`` of both steps' outputs: the slip position ``w_x, w_y`` [m]
+    (:func:`slip_position`), then the start of the state a commit takes, ``f_x, f_y`` [N] (the force
+    on the ground) and the energy ``e`` [J].  The one place the two layouts meet: ``j`` is 4 in the 2D
+    step (after ``-f_x, -f_y, slipping, energy``; ``slipping, F`` follow), 7 in the 3D step (after
+    ``-f_x, -f_y, -n, n, in_contact, slipping, energy``; the phase follows)."""
+    wx, wy = slip_position(aux, ux, uy, fx, fy)
+    out[j] = wx
+    out[j + 1] = wy
+    out[j + 2] = fx
+    out[j + 3] = fy
+    out[j + 4] = e
 
 
 @inline_kernel
