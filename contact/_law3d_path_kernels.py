@@ -41,6 +41,7 @@ import numpy as np
 from ._jit import inline_kernel, kernel, prefetch_row
 from ._law3d_kernels import (OPEN, R_BAND_HI, R_BAND_LO, SLIP, STICK, log1p_over, segment3d_aniso,
                              segment3d_iso, slip_integrals)
+from ._law_kernels import store_sample
 from ._law_safe_kernels import safe_norm
 from ._stiffness_kernels import stiffness_eig
 
@@ -90,16 +91,10 @@ def path3d_aniso(u, kmat, mu, n0, kn, substeps, state, f_out, slip_out, energy_o
             e += de
             N0 = N1
         ux, uy, uz, Na = nx, ny, nz, Nb
-        # stores written here, not by an inlined helper (one made this loop 2x slower)
         f_out[i, 0] = fx
         f_out[i, 1] = fy
         f_out[i, 2] = Nb if Nb > 0.0 else 0.0
-        if want_slip:
-            slip_out[i] = sl
-        if want_e:
-            energy_out[i] = e
-        if want_p:
-            phase_out[i] = ph
+        store_sample(i, sl, e, ph, slip_out, energy_out, phase_out, want_slip, want_e, want_p)
     state[0], state[1], state[2], state[3], state[4], state[5] = ux, uy, uz, fx, fy, e
     return acc
 
@@ -227,16 +222,10 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
                 fx = Rb * ex
                 fy = Rb * ey
                 ux, uy, uz, Na, Ra = nx, ny, nz, Nb, Rb
-                # stores written in the loops, not by an inlined helper (docs/DEVELOPING.md)
                 f_out[i, 0] = fx
                 f_out[i, 1] = fy
                 f_out[i, 2] = Nb
-                if want_slip:
-                    slip_out[i] = sl
-                if want_e:
-                    energy_out[i] = e
-                if want_p:
-                    phase_out[i] = SLIP
+                store_sample(i, sl, e, SLIP, slip_out, energy_out, phase_out, want_slip, want_e, want_p)
                 i += one
         elif Na > 0.0:  # stick: Na > 0 holds in the run, each sample has Nb > 0
             while i < n:
@@ -253,12 +242,7 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
                 f_out[i, 0] = fx
                 f_out[i, 1] = fy
                 f_out[i, 2] = Nb
-                if want_slip:
-                    slip_out[i] = 0.0
-                if want_e:
-                    energy_out[i] = e
-                if want_p:
-                    phase_out[i] = STICK
+                store_sample(i, 0.0, e, STICK, slip_out, energy_out, phase_out, want_slip, want_e, want_p)
                 i += one
         elif not want:  # open at both ends, force only (a NaN in u_z lands here too: in acc)
             fx, fy = 0.0, 0.0
@@ -291,12 +275,7 @@ def _iso_loop(u, k, mu, n0, kn, state, f_out, slip_out, energy_out, phase_out, f
         f_out[i, 0] = fx
         f_out[i, 1] = fy
         f_out[i, 2] = Nb if Nb > 0.0 else 0.0
-        if want_slip:
-            slip_out[i] = sl
-        if want_e:
-            energy_out[i] = e
-        if want_p:
-            phase_out[i] = ph
+        store_sample(i, sl, e, ph, slip_out, energy_out, phase_out, want_slip, want_e, want_p)
         i += one
     state[0], state[1], state[2], state[3], state[4] = ux, uy, uz, fx, fy
     if full:

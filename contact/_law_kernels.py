@@ -447,17 +447,11 @@ def path_iso(u, k, F, state, f_out, slip_out, energy_out, sliding_out):
     validate ``u`` by looking at the final state instead of a separate pass.
     """
     n = u.shape[0]
-    ux = state[0]
-    uy = state[1]
-    fx = state[2]
-    fy = state[3]
-    e = state[4]
     if F.shape[0] == 1 and not (slip_out.shape[0] == n or energy_out.shape[0] == n or sliding_out.shape[0] == n):
-        ux, uy, fx, fy, e = _iso_fast(u, k, F[0], ux, uy, fx, fy, e, f_out, True)
+        ux, uy, fx, fy, e = _iso_fast(u, k, F[0], state[0], state[1], state[2], state[3], state[4], f_out, True)
+        _put_state(state, ux, uy, fx, fy, e)
     else:
-        ux, uy, fx, fy, e = path_loop(segment_iso, k, u, F, ux, uy, fx, fy, e, f_out, slip_out, energy_out,
-                                      sliding_out)
-    _put_state(state, ux, uy, fx, fy, e)
+        run_path(segment_iso, k, u, F, state, f_out, slip_out, energy_out, sliding_out)
 
 
 @inline_kernel
@@ -474,10 +468,9 @@ def _put_state(state, ux, uy, fx, fy, e):
 def path_iso_force(u, k, F, state, f_out):
     """Force along a sampled path, isotropic stiffness, constant slip limit: force only.
 
-    The loop of :func:`path_iso` without the energy bookkeeping (for callers
-    that return only the force: ``Contact2D.simulate``, ``simulate_batch``).
-    ``state`` (5,) in/out as in :func:`path_iso`, except that ``state[4]``
-    (the energy) is left unchanged; ``F`` has shape (1,).
+    The loop of :func:`path_iso` without the energy bookkeeping (for callers that return only
+    the force: ``Contact2D.simulate``, ``simulate_batch``).  ``state`` (5,) in/out as in
+    :func:`path_iso`, but ``state[4]`` (the energy) is left unchanged; ``F`` has shape (1,).
     """
     ux, uy, fx, fy, e = _iso_fast(u, k, F[0], state[0], state[1], state[2], state[3], state[4], f_out,
                                   False)
@@ -542,16 +535,26 @@ def path_loop(segment, p, u, F, ux, uy, fx, fy, e, f_out, slip_out, energy_out, 
         ux = nx
         uy = ny
         e += Fi * sl
-        # written here, not by an inlined helper: one made path_aniso 5x slower
         f_out[i, 0] = fx
         f_out[i, 1] = fy
-        if want_slip:
-            slip_out[i] = sl
-        if want_e:
-            energy_out[i] = e
-        if want_s:
-            sliding_out[i] = 1 if sl > 0.0 else 0
+        store_sample(i, sl, e, 1 if sl > 0.0 else 0, slip_out, energy_out, sliding_out, want_slip, want_e, want_s)
     return ux, uy, fx, fy, e
+
+
+@inline_kernel
+def store_sample(i, sl, e, ph, slip_out, energy_out, phase_out, want_slip, want_e, want_p):
+    """Sample ``i``'s outputs of the 2D and 3D path loops but the force, where wanted: slip [m],
+    cumulative energy [J], phase (2D: 1 sliding).  The arrays' last use is after the branches
+    (the lengths returned, unused): Numba's pruning then removes the reference-count pair of each
+    array argument; a last use inside a branch leaves two atomic operations per array and sample
+    in the loop (measured 4-20x slower in the stick loops: docs/DEVELOPING.md)."""
+    if want_slip:
+        slip_out[i] = sl
+    if want_e:
+        energy_out[i] = e
+    if want_p:
+        phase_out[i] = ph
+    return slip_out.shape[0] + energy_out.shape[0] + phase_out.shape[0]
 
 
 @inline_kernel

@@ -42,8 +42,8 @@ from ._law_kernels import segment_iso, segment_substeps
 from ._law_safe_kernels import segment_aniso_safe
 from ._stiffness_kernels import stiffness_eig
 
-__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state", "outputs_code",
-           "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
+__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state",
+           "outputs_code", "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
 
 #: bounds of the dimensionless scale (``contact.law.SCALE_MIN``, ``SCALE_MAX``: the same rules)
 SCALE_MIN = 1e-300
