@@ -77,9 +77,8 @@ import math
 from ._jit import kernel
 from ._law3d_kernels import OPEN, SLIP, STICK, segment3d_aniso, segment3d_iso
 from ._step_stiffness_kernels import (A_C, A_FHI, A_FLO, A_ISO, A_IXX, A_IXY, A_IYY, A_K, A_K1, A_K2, A_KXX,
-                                      A_KXY, A_KYY, A_MU, A_S, A_SUB, AUX_COMMON, SCALE_MAX, SCALE_MIN,
-                                      force_state_ok, limit_code, outputs_code, segment2d, step_stiffness,
-                                      stiffness_errors, write_aux, write_slip_state)
+                                      A_KXY, A_KYY, A_MU, A_S, A_SUB, AUX_COMMON, force_state_ok, limit_code,
+                                      outputs_code, segment2d, setup_code, stiffness_errors, write_slip_state)
 from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
 
 __all__ = ["contact3d_setup", "contact3d_initial", "contact3d_eval", "contact3d_state_check", "PAR_LEN",
@@ -135,35 +134,16 @@ _M64 = 1.0 / 18446744073709551616.0    # 2**-64
 def contact3d_setup(par, aux):
     """Validate ``par`` and write ``aux``; 0 or a :data:`SETUP_ERRORS` code (``aux`` then untouched).
 
-    The stiffness by ``contact._step_stiffness_kernels.step_stiffness`` (the rules of the 2D
-    FMU's ``contact_setup``), then ``kn``, ``mu``, ``n0`` finite and in range, then the ranges of
-    ``contact.law.check_slip_limit``: the eigenvalues of ``kt`` (9), ``kn`` (10), the slip limit
-    ``mu n0`` (11) and ``kt`` over it (12).
+    The rules both contact FMUs share (``contact._step_stiffness_kernels.setup_code``, its
+    numbering): the stiffness (1-5), then ``kn``, ``mu``, ``n0`` finite and in range, then the
+    ranges of ``contact.law.check_slip_limit``: the eigenvalues of ``kt`` (9), ``kn`` (10), the
+    slip limit ``mu n0`` (11) and ``kt`` over it (12).
     """
-    kn = par[3]
-    mu = par[4]
-    n0 = par[5]
-    stiff = step_stiffness(par[0], par[1], par[2])
-    code = stiff[0]
-    if code and code != STIFFNESS_RANGE:
-        return code
-    if not (math.isfinite(kn) and kn > 0.0):
-        return 6
-    if not (math.isfinite(mu) and mu >= 0.0):
-        return 7
-    if not (math.isfinite(n0) and n0 >= 0.0):
-        return 8
-    if code:
-        return 9
-    if not (kn >= SCALE_MIN and kn <= SCALE_MAX):
-        return 10
-    code = limit_code(mu, n0, stiff[11], stiff[12])
-    if code:
-        return 10 + code
-    write_aux(aux, stiff, mu)
-    aux[A_KN] = kn
-    aux[A_N0] = n0
-    return 0
+    code = setup_code(aux, par, par[4], par[5], par[3])
+    if code == 0:
+        aux[A_KN] = par[3]
+        aux[A_N0] = par[5]
+    return code
 
 
 @kernel

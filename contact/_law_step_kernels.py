@@ -73,7 +73,7 @@ from ._jit import kernel
 from ._law_safe_kernels import scaled_norm
 from ._step_stiffness_kernels import (A_FHI, A_FLO, A_ISO, A_IXX, A_IXY, A_IYX, A_IYY, A_K, A_MU, AUX_COMMON,
                                       SCALE_MAX, SCALE_MIN, force_state_ok, limit_code, outputs_code,
-                                      segment2d, step_stiffness, stiffness_errors, write_aux, write_slip_state)
+                                      segment2d, setup_code, stiffness_errors, write_slip_state)
 from ._step_stiffness_kernels import RANGE as STIFFNESS_RANGE
 
 __all__ = ["contact_setup", "contact_initial", "contact_eval", "contact_state_check", "AUX_LEN",
@@ -125,24 +125,9 @@ def contact_setup(par, aux):
     ``Contact2D(k, mu, normal_load)``: the first failing rule gives the code
     (:data:`SETUP_ERRORS`, 0: valid).  ``aux`` is written only when valid.
     """
-    mu = par[3]
-    n = par[4]
-    # the stiffness rules (one place for both contact FMUs: contact._step_stiffness_kernels)
-    stiff = step_stiffness(par[0], par[1], par[2])
-    code = stiff[0]
-    if code and code != STIFFNESS_RANGE:
-        return code
-    if not (math.isfinite(mu) and mu >= 0.0):
-        return 6
-    if not (math.isfinite(n) and n >= 0.0):
-        return 7
-    if code:
-        return 8
-    code = limit_code(mu, n, stiff[11], stiff[12])
-    if code:
-        return 8 + code
-    write_aux(aux, stiff, mu)
-    return 0
+    # the rules of both contact FMUs (contact._step_stiffness_kernels), numbered without kn's 6 and 10
+    code = setup_code(aux, par, par[3], par[4], 1.0)
+    return code - (1 if code > 5 else 0) - (1 if code > 9 else 0)
 
 
 @kernel

@@ -16,9 +16,10 @@ What both share lives here: the layout of ``aux`` (:data:`AUX_COMMON`, :func:`wr
 slip-limit rules (:func:`limit_code`), the 2D segment (:func:`segment2d`), the slip position
 ``w = u - k^-1 f`` (:func:`slip_position`), the overflow codes of the outputs
 (:func:`outputs_code`), the check of a restored force (:func:`force_state_ok`), the rules'
-messages (:func:`stiffness_errors`) and the stiffness rules both contact FMUs apply at setup
-(:func:`contact._law_step_kernels.contact_setup`,
-:func:`contact._law3d_step_kernels.contact3d_setup`): finite entries,
+messages (:func:`stiffness_errors`), the step outputs' slip position and state
+(:func:`write_slip_state`), and the setup rules both contact FMUs apply
+(:func:`setup_code`, for :func:`contact._law_step_kernels.contact_setup` and
+:func:`contact._law3d_step_kernels.contact3d_setup`), among them the stiffness rules: finite entries,
 positive definite (tested on the matrix scaled by its largest entry, since
 ``k_xx k_yy`` overflows beyond 1.3e154 N/m), isotropic to 1e-12 (relative)
 made exactly ``k I`` (as ``contact.law.check_stiffness``), eigenvalues in
@@ -26,8 +27,8 @@ made exactly ``k I`` (as ``contact.law.check_stiffness``), eigenvalues in
 the eigen-decomposition (``stiffness_eig``, as the path kernels) and ``k^-1``
 (by the scaled adjugate where the determinant over- or underflows).
 
-The caller maps the local codes to its own numbering and order (the 2D FMU
-checks ``mu`` and the load before the eigenvalue range): 1-3 an entry not
+The local codes of :func:`step_stiffness` (:func:`setup_code` checks ``kn``, ``mu`` and the load
+between codes 1-5 and the eigenvalue range): 1-3 an entry not
 finite (``xx, xy, yy``), 4 ``k_xx <= 0``, 5 not positive definite,
 :data:`RANGE` eigenvalues out of range (the other values are then still
 written, so the caller may report a later rule first).
@@ -42,7 +43,7 @@ from ._law_kernels import segment_iso, segment_substeps
 from ._law_safe_kernels import segment_aniso_safe
 from ._stiffness_kernels import stiffness_eig
 
-__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state",
+__all__ = ["step_stiffness", "setup_code", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state",
            "outputs_code", "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
 
 #: bounds of the dimensionless scale (``contact.law.SCALE_MIN``, ``SCALE_MAX``: the same rules)
@@ -160,6 +161,37 @@ def _put4(aux, j, a, b, c, d):
     aux[j + 1] = b
     aux[j + 2] = c
     aux[j + 3] = d
+
+
+@kernel
+def setup_code(aux, par, mu, n, kn):
+    """The setup rules of both contact FMUs, in their order; ``aux`` written when all hold.
+
+    The stiffness ``par[0:3]`` (:func:`step_stiffness`: codes 1-5), the normal stiffness ``kn``
+    finite and > 0 (6), ``mu`` (7) and the normal load ``n`` (8) finite and >= 0, the eigenvalues
+    of the stiffness in range (9), ``kn`` in ``[SCALE_MIN, SCALE_MAX]`` (10), the slip limit
+    ``mu n`` and the stiffness over it (11, 12: :func:`limit_code`).  Returns 0 or the first
+    failing code: the 3D FMU's numbering; the 2D FMU has no ``kn`` (it passes 1: never 6 or 10).
+    """
+    stiff = step_stiffness(par[0], par[1], par[2])
+    code = stiff[0]
+    if code and code != RANGE:
+        return code
+    if not (math.isfinite(kn) and kn > 0.0):
+        return 6
+    if not (math.isfinite(mu) and mu >= 0.0):
+        return 7
+    if not (math.isfinite(n) and n >= 0.0):
+        return 8
+    if code:
+        return 9
+    if not (kn >= SCALE_MIN and kn <= SCALE_MAX):
+        return 10
+    code = limit_code(mu, n, stiff[11], stiff[12])
+    if code:
+        return 10 + code
+    write_aux(aux, stiff, mu)
+    return 0
 
 
 @kernel
