@@ -16,9 +16,10 @@ What both share lives here: the layout of ``aux`` (:data:`AUX_COMMON`, :func:`wr
 slip-limit rules (:func:`limit_code`), the 2D segment (:func:`segment2d`), the slip position
 ``w = u - k^-1 f`` (:func:`slip_position`), the overflow codes of the outputs
 (:func:`outputs_code`), the check of a restored force (:func:`force_state_ok`), the rules'
-messages (:func:`stiffness_errors`) and the stiffness rules both contact FMUs apply at setup
-(:func:`contact._law_step_kernels.contact_setup`,
-:func:`contact._law3d_step_kernels.contact3d_setup`): finite entries,
+messages (:func:`stiffness_errors`), the step outputs' slip position and state
+(:func:`write_slip_state`), and the setup rules both contact FMUs apply
+(:func:`setup_code`, for :func:`contact._law_step_kernels.contact_setup` and
+:func:`contact._law3d_step_kernels.contact3d_setup`), among them the stiffness rules: finite entries,
 positive definite (tested on the matrix scaled by its largest entry, since
 ``k_xx k_yy`` overflows beyond 1.3e154 N/m), isotropic to 1e-12 (relative)
 made exactly ``k I`` (as ``contact.law.check_stiffness``), eigenvalues in
@@ -26,8 +27,8 @@ made exactly ``k I`` (as ``contact.law.check_stiffness``), eigenvalues in
 the eigen-decomposition (``stiffness_eig``, as the path kernels) and ``k^-1``
 (by the scaled adjugate where the determinant over- or underflows).
 
-The caller maps the local codes to its own numbering and order (the 2D FMU
-checks ``mu`` and the load before the eigenvalue range): 1-3 an entry not
+The local codes of :func:`step_stiffness` (:func:`setup_code` checks ``kn``, ``mu`` and the load
+between codes 1-5 and the eigenvalue range): 1-3 an entry not
 finite (``xx, xy, yy``), 4 ``k_xx <= 0``, 5 not positive definite,
 :data:`RANGE` eigenvalues out of range (the other values are then still
 written, so the caller may report a later rule first).
@@ -42,8 +43,8 @@ from ._law_kernels import segment_iso, segment_substeps
 from ._law_safe_kernels import segment_aniso_safe
 from ._stiffness_kernels import stiffness_eig
 
-__all__ = ["step_stiffness", "write_aux", "limit_code", "segment2d", "slip_position", "outputs_code",
-           "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
+__all__ = ["step_stiffness", "setup_code", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state",
+           "outputs_code", "force_state_ok", "stiffness_errors", "SCALE_MIN", "SCALE_MAX", "RANGE", "AUX_COMMON"]
 
 #: bounds of the dimensionless scale (``contact.law.SCALE_MIN``, ``SCALE_MAX``: the same rules)
 SCALE_MIN = 1e-300
@@ -122,43 +123,75 @@ def step_stiffness(kxx, kxy, kyy):
 
 
 def stiffness_errors(k: str, load: str) -> dict:
-    """The error messages of the stiffness and slip-limit rules, ``{local code: rule}``.
+    """The errors of the stiffness and slip-limit rules, ``{local code: (variable named, rule)}``.
 
     ``k`` is the name of the stiffness (``k``, ``kt``), ``load`` the normal load the slip limit
     is formed with (``normal_load``, ``n0``).  Keys: 1-5 and :data:`RANGE` of
-    :func:`step_stiffness`, ``"limit"`` and ``"ratio"`` (codes 1, 2 of :func:`limit_code`).
+    :func:`step_stiffness` (the entry ``{k}_xx``, ``{k}_xy`` or ``{k}_yy`` named), ``"limit"``
+    and ``"ratio"`` (codes 1, 2 of :func:`limit_code`, ``load`` named).
     """
-    mat = f"[[{k}_xx, {k}_xy], [{k}_xy, {k}_yy]]"
-    pd = f"the stiffness {mat} must be positive definite ({k}_xx > 0 and {k}_xx*{k}_yy - {k}_xy^2 > 0)"
-    return {1: "must be finite", 2: "must be finite", 3: "must be finite", 4: pd, 5: pd,
-            RANGE: f"the stiffness {mat} must have eigenvalues in [1e-300, 1e300] N/m",
-            "limit": f"the slip limit mu*{load} must be finite and 0 (mu or {load} 0) or in [1e-300, 1e300] N",
-            "ratio": (f"the stiffness over the slip limit, {k}/(mu*{load}), must have eigenvalues in "
-                      "[1e-300, 1e300] 1/m")}
+    xx, xy, yy = f"{k}_xx", f"{k}_xy", f"{k}_yy"
+    mat = f"[[{xx}, {xy}], [{xy}, {yy}]]"
+    pd = f"the stiffness {mat} must be positive definite ({xx} > 0 and {xx}*{yy} - {xy}^2 > 0)"
+    return {1: (xx, "must be finite"), 2: (xy, "must be finite"), 3: (yy, "must be finite"), 4: (xx, pd),
+            5: (xy, pd), RANGE: (xx, f"the stiffness {mat} must have eigenvalues in [1e-300, 1e300] N/m"),
+            "limit": (load, f"the slip limit mu*{load} must be finite and 0 (mu or {load} 0) or in "
+                            "[1e-300, 1e300] N"),
+            "ratio": (load, f"the stiffness over the slip limit, {k}/(mu*{load}), must have eigenvalues in "
+                            "[1e-300, 1e300] 1/m")}
 
 
 @kernel
 def write_aux(aux, stiff, mu):
     """Write the shared part of ``aux`` (:data:`AUX_COMMON` entries) from the tuple ``stiff`` of a
-    valid :func:`step_stiffness` and the friction coefficient ``mu``."""
+    valid :func:`step_stiffness` and the friction coefficient ``mu``: ``iso``, then four blocks of
+    four (:data:`AUX_COMMON`'s order)."""
     _, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo, fhi = stiff
     aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
-    aux[A_K] = kxx
-    aux[A_KXX] = kxx
-    aux[A_KXY] = kxy
-    aux[A_KYY] = kyy
-    aux[A_C] = c
-    aux[A_S] = s
-    aux[A_K1] = k1
-    aux[A_K2] = k2
-    aux[A_IXX] = i00
-    aux[A_IXY] = i01
-    aux[A_IYX] = i01
-    aux[A_IYY] = i11
-    aux[A_MU] = mu
-    aux[A_SUB] = 1.0
-    aux[A_FLO] = flo
-    aux[A_FHI] = fhi
+    _put4(aux, A_K, kxx, kxx, kxy, kyy)       # k (the isotropic value), k_xx, k_xy, k_yy
+    _put4(aux, A_C, c, s, k1, k2)             # the eigen-decomposition
+    _put4(aux, A_IXX, i00, i01, i01, i11)     # k^-1
+    _put4(aux, A_MU, mu, 1.0, flo, fhi)       # mu, substeps, the range of slip limits
+
+
+@inline_kernel
+def _put4(aux, j, a, b, c, d):
+    """``aux[j:j + 4] = (a, b, c, d)`` (straight-line, for :func:`write_aux`)."""
+    aux[j] = a
+    aux[j + 1] = b
+    aux[j + 2] = c
+    aux[j + 3] = d
+
+
+@kernel
+def setup_code(aux, par, mu, n, kn):
+    """The setup rules of both contact FMUs, in their order; ``aux`` written when all hold.
+
+    The stiffness ``par[0:3]`` (:func:`step_stiffness`: codes 1-5), the normal stiffness ``kn``
+    finite and > 0 (6), ``mu`` (7) and the normal load ``n`` (8) finite and >= 0, the eigenvalues
+    of the stiffness in range (9), ``kn`` in ``[SCALE_MIN, SCALE_MAX]`` (10), the slip limit
+    ``mu n`` and the stiffness over it (11, 12: :func:`limit_code`).  Returns 0 or the first
+    failing code: the 3D FMU's numbering; the 2D FMU has no ``kn`` (it passes 1: never 6 or 10).
+    """
+    stiff = step_stiffness(par[0], par[1], par[2])
+    code = stiff[0]
+    if code and code != RANGE:
+        return code
+    if not (math.isfinite(kn) and kn > 0.0):
+        return 6
+    if not (math.isfinite(mu) and mu >= 0.0):
+        return 7
+    if not (math.isfinite(n) and n >= 0.0):
+        return 8
+    if code:
+        return 9
+    if not (kn >= SCALE_MIN and kn <= SCALE_MAX):
+        return 10
+    code = limit_code(mu, n, stiff[11], stiff[12])
+    if code:
+        return 10 + code
+    write_aux(aux, stiff, mu)
+    return 0
 
 
 @kernel
@@ -200,6 +233,21 @@ def segment2d(aux, fx, fy, dux, duy, F):
 def slip_position(aux, ux, uy, fx, fy):
     """The slip position ``w = u - k^-1 f`` [m] of the input ``u`` and the force ``f`` on the ground."""
     return ux - (aux[A_IXX] * fx + aux[A_IXY] * fy), uy - (aux[A_IYX] * fx + aux[A_IYY] * fy)
+
+
+@inline_kernel
+def write_slip_state(aux, out, j, ux, uy, fx, fy, e):
+    """``out[j:j + 5]`` of both steps' outputs: the slip position ``w_x, w_y`` [m]
+    (:func:`slip_position`), then the start of the state a commit takes, ``f_x, f_y`` [N] (the force
+    on the ground) and the energy ``e`` [J].  The one place the two layouts meet: ``j`` is 4 in the 2D
+    step (after ``-f_x, -f_y, slipping, energy``; ``slipping, F`` follow), 7 in the 3D step (after
+    ``-f_x, -f_y, -n, n, in_contact, slipping, energy``; the phase follows)."""
+    wx, wy = slip_position(aux, ux, uy, fx, fy)
+    out[j] = wx
+    out[j + 1] = wy
+    out[j + 2] = fx
+    out[j + 3] = fy
+    out[j + 4] = e
 
 
 @inline_kernel
