@@ -41,6 +41,7 @@ import math
 from ._jit import inline_kernel, kernel
 from ._law_kernels import segment_iso, segment_substeps
 from ._law_safe_kernels import segment_aniso_safe
+from ._store_kernels import put4
 from ._stiffness_kernels import stiffness_eig
 
 __all__ = ["step_stiffness", "setup_code", "write_aux", "limit_code", "segment2d", "slip_position", "write_slip_state",
@@ -148,19 +149,10 @@ def write_aux(aux, stiff, mu):
     four (:data:`AUX_COMMON`'s order)."""
     _, kxx, kxy, kyy, c, s, k1, k2, i00, i01, i11, flo, fhi = stiff
     aux[A_ISO] = 1.0 if (kxy == 0.0 and kxx == kyy) else 0.0
-    _put4(aux, A_K, kxx, kxx, kxy, kyy)       # k (the isotropic value), k_xx, k_xy, k_yy
-    _put4(aux, A_C, c, s, k1, k2)             # the eigen-decomposition
-    _put4(aux, A_IXX, i00, i01, i01, i11)     # k^-1
-    _put4(aux, A_MU, mu, 1.0, flo, fhi)       # mu, substeps, the range of slip limits
-
-
-@inline_kernel
-def _put4(aux, j, a, b, c, d):
-    """``aux[j:j + 4] = (a, b, c, d)`` (straight-line, for :func:`write_aux`)."""
-    aux[j] = a
-    aux[j + 1] = b
-    aux[j + 2] = c
-    aux[j + 3] = d
+    put4(aux, A_K, kxx, kxx, kxy, kyy)       # k (the isotropic value), k_xx, k_xy, k_yy
+    put4(aux, A_C, c, s, k1, k2)             # the eigen-decomposition
+    put4(aux, A_IXX, i00, i01, i01, i11)     # k^-1
+    put4(aux, A_MU, mu, 1.0, flo, fhi)       # mu, substeps, the range of slip limits
 
 
 @kernel

@@ -115,7 +115,7 @@ def fmi2_headers() -> Path:
 #: every kernel module the native kernels compile (the step kernels and what they import)
 _KERNEL_SOURCES = ["contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
                    "contact/_law3d_kernels.py", "contact/_law3d_step_kernels.py", "contact/_stiffness_kernels.py",
-                   "contact/_step_stiffness_kernels.py", "contact/_law_safe_kernels.py",
+                   "contact/_step_stiffness_kernels.py", "contact/_law_safe_kernels.py", "contact/_store_kernels.py",
                    "oscillator/model/_discretize_kernels.py"]
 #: model -> (kernel tag, C glue of its kind, pythonfmu slave); a contact's own configuration is
 #: ``_CONTACT_CONFIG``, an oscillator's is generated (``_oscillator_extra``)

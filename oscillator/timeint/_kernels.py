@@ -32,6 +32,7 @@ from contact._jit import inline_kernel, kernel
 from contact._law3d_kernels import segment3d_aniso, segment3d_iso
 from contact._law_jac_kernels import FREE, ISO, STUCK, interval_slip_limit, seg_sample
 from contact._law_kernels import segment_aniso, segment_iso
+from contact._store_kernels import put4
 
 from .periodicity import poincare_update, scaled_change
 
@@ -121,13 +122,8 @@ def _contact_state(state, o):
     return state[o], state[o + 1], state[o + 2], state[o + 3]
 
 
-@inline_kernel
-def _set_contact_state(state, o, fx, fy, uxp, uyp):
-    """``state[o:o + 4] = (fx, fy, ux_prev, uy_prev)`` (as :func:`_contact_state` reads it)."""
-    state[o] = fx
-    state[o + 1] = fy
-    state[o + 2] = uxp
-    state[o + 3] = uyp
+#: ``state[o:o + 4] = (fx, fy, ux_prev, uy_prev)``, as :func:`_contact_state` reads it
+_set_contact_state = put4
 
 
 # --------------------------------------------------------------------------
