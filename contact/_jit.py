@@ -34,9 +34,12 @@ memory latency (the continuing-slip run of ``contact._law3d_path_kernels``:
 Notes
 -----
 * ``inline="always"`` inlines the helper into every caller at Numba-IR level.
-  That is usually free, but it is not always: an inlined helper once made
-  ``path_aniso`` 5x slower.  Run ``benchmarks/bench_contact.py`` after
-  changing which helpers are inlined.
+  That is free for straight-line helpers; a helper whose last use of an
+  array argument is inside a branch or a loop leaves a reference-count
+  increment/decrement per call in a hot loop (measured 3-20x slower; the
+  rule and how to check it: ``docs/DEVELOPING.md``, "Inlined kernel
+  helpers").  Run the module's benchmark (``benchmarks/bench_ab.py``
+  against the previous commit) after changing which helpers are inlined.
 * Numba's cache checks only the source file of the cached function, not of
   the kernels it inlines from other modules.  After editing a kernel module
   that others call, clear the caches:
