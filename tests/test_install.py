@@ -3,8 +3,9 @@
 The wheel is built from this checkout and installed (not editable) into a new virtual
 environment; the dependencies come from the environment running the tests (a ``.pth`` file
 appends its site-packages *after* the new environment's own, so the installed ``frictionfmu``
-wins and the checkout is never on ``sys.path``). Everything runs from an empty folder, with
-private FMU caches (builds and package copies) and no ``$FRICTIONFMU_DIST``.
+wins and the checkout is never on ``sys.path``). Everything runs from an empty folder, with a
+private FMU build cache, the session's private cache of the FMUs' package copies (see ``venv``)
+and no ``$FRICTIONFMU_DIST``.
 
 Reference: issue 12's user path: ``frictionfmu build-fmu``; ``frictionfmu cosim --json`` with
 no FMU paths; the README's sweep example with no failed job; a sweep with a failing job exits 1.
@@ -55,9 +56,12 @@ def venv(tmp_path_factory):
     assert r.returncode == 0, r.stderr[-3000:]
     work = base / "empty"
     work.mkdir()
-    # both caches private (tests/conftest.py): the FMU builds and the FMUs' package copies, which
-    # would otherwise go to ~/.cache/frictionfmu
-    env = dict(env, FRICTIONFMU_FMU_CACHE=str(base / "cache"), FRICTIONFMU_CACHE_DIR=str(base / "pkg-cache"),
+    # both caches private (never ~/.cache/frictionfmu): the FMU builds of this environment's own, the
+    # FMUs' package copies the session's (tests/conftest.py).  A copy is named by the hash of the
+    # sources it ships, so the FMUs this package builds from the same sources use the copies (and
+    # their Numba caches) the session's FMUs made, instead of compiling the same kernels cold again
+    pkg_cache = os.environ.get("FRICTIONFMU_CACHE_DIR") or str(base / "pkg-cache")
+    env = dict(env, FRICTIONFMU_FMU_CACHE=str(base / "cache"), FRICTIONFMU_CACHE_DIR=pkg_cache,
                MPLBACKEND="Agg",
                PATH=str(py.parent) + os.pathsep + env.get("PATH", ""))
     env.pop("VIRTUAL_ENV", None)
@@ -92,20 +96,44 @@ def test_build_fmu_from_the_installed_package(venv):
     assert not (venv["cwd"] / "dist").exists()
 
 
-@pytest.mark.slow     # a native build (3 platforms) from a cold package; the sources shipped: test above
+#: ``frictionfmu build-fmu ARGS`` run by the installed package's ``oscillator.cli.main`` (the console
+#: script's entry point) with the native build's default platforms set to this machine's only
+_CLI_ONE_PLATFORM = """
+import sys
+from fmu_src.dist import host_platform
+from fmu_src.native import build
+build.build_native.__kwdefaults__["targets"] = (host_platform(),)
+from oscillator.cli import main
+sys.exit(main(["build-fmu", *sys.argv[1:]]))
+"""
+
+
+@pytest.mark.slow     # a native build (one platform) from a cold package; the sources shipped: test above
 def test_build_fmu_native_from_the_installed_package(venv):
+    """``frictionfmu build-fmu --native`` of the installed package: its kernels compiled from the
+    wheel's modules and linked with the wheel's C glue.  For this machine's platform only (the
+    build's default platforms are set so, ``_CLI_ONE_PLATFORM``): the cross-compilation to all five
+    platforms is tested on the session build (tests/fmu/test_native_build.py), the same code."""
     pytest.importorskip("ziglang")
+    import zipfile
+    from fmu_src.dist import host_platform
+
+    target = host_platform()
+    if target is None:
+        pytest.skip("no native build for this platform")
     out = venv["cwd"] / "built_native"
-    r = _cli(venv, "build-fmu", "--out", str(out), "--native", "--json")
+    r = _run([str(venv["python"]), "-c", _CLI_ONE_PLATFORM, "--out", str(out), "--native", "--json"],
+             venv["cwd"], venv["env"])
     assert r.returncode == 0, r.stderr[-3000:] + r.stdout[-3000:]
     d = json.loads(r.stdout)
-    import zipfile
-
+    assert d["success"] and d["native"] is True
+    for key in ("native_contact", "native_oscillator", "native_contact3d", "native_oscillator3d",
+                "native_ssp", "native_ssp3d"):
+        assert Path(d["files"][key]).is_file() and Path(d["files"][key]).parent == out / "native", key
     with zipfile.ZipFile(d["files"]["native_contact"]) as zf:
-        names = zf.namelist()
-    for lib in ("binaries/linux64/FrictionContact2D.so", "binaries/win64/FrictionContact2D.dll",
-                "binaries/darwin64/FrictionContact2D.dylib"):
-        assert lib in names
+        libs = [n for n in zf.namelist() if n.startswith("binaries/")]
+    suffix = {"linux64": ".so", "aarch64-linux": ".so", "win64": ".dll"}.get(target, ".dylib")
+    assert libs == [f"binaries/{target}/FrictionContact2D{suffix}"]
 
 
 def test_cosim_without_fmu_paths(venv):

@@ -1,7 +1,9 @@
 """The native FMUs (fmu_src/native/) for the tests of the co-simulation, sweep, CLI and report.
 
 Import as ``from _support.native import native_fmus, native_dist`` (session fixtures: importing
-them into a test module makes them available there).  The FMUs come from the cached native build
+them into a test module makes them available there).  :func:`reuse_session_kernels`: a test of
+the build's plumbing (its stages, the user cache) links its FMUs from the session build's kernel
+objects instead of compiling the kernels once more.  The FMUs come from the cached native build
 of ``fmu_src/native/harness.py`` (``build.build_native_cached``, the same cache as
 ``tests/fmu/test_native_*.py``: ``$FRICTIONFMU_NATIVE_CACHE``, default
 ``~/.cache/frictionfmu/native-build``), built once per source digest, so a session builds at
@@ -12,6 +14,7 @@ most once (about 30 s) and reruns take no build time.  Without the native toolch
 from __future__ import annotations
 
 import importlib.util
+import json
 import shutil
 import sys
 from pathlib import Path
@@ -50,3 +53,27 @@ def native_dist(tmp_path_factory, native_fmus):
                       ("contact", dist / "native"), ("oscillator", dist / "native")):
         shutil.copy2(native_fmus[key], dest / Path(native_fmus[key]).name)
     return dist
+
+
+def reuse_session_kernels(monkeypatch, native_fmus) -> list:
+    """Make ``fmu_src.native.build.compile_kernels`` copy the kernel objects of the session build
+    (``native_fmus["kernels"]``: all five platforms, compiled from these sources) instead of
+    compiling the kernels in a fresh Numba process (about 20 s); everything after the kernels
+    (the C glue linked per FMU and platform, the SSP variants) is still built.  For the tests of
+    the build's plumbing; the kernel compile itself is the session build's (tests/fmu/).
+
+    Returns the list of ``(out_dir, platforms)`` of the calls (the test can check it was used).
+    """
+    from fmu_src.native import build
+
+    src = Path(native_fmus["kernels"])
+    calls = []
+
+    def copied(out_dir, platforms):
+        out_dir = Path(out_dir)
+        calls.append((out_dir, tuple(platforms)))
+        shutil.copytree(src, out_dir, dirs_exist_ok=True)
+        return json.loads((out_dir / "kernels.json").read_text())
+
+    monkeypatch.setattr(build, "compile_kernels", copied)
+    return calls

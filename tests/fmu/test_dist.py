@@ -27,9 +27,33 @@ from oscillator.cosim import default_fmu_paths
 NAMES = ("FrictionContact2D.fmu", "ModalOscillator2DOF.fmu")
 
 
+def copy_build(src: dict):
+    """``builder.build_pythonfmu`` as a copy of the session's build ``src`` (the ``fmus`` fixture:
+    ``dist.cached_build`` of the session's cache, a real build), file for file: for the tests of
+    the cache's logic, where what the build writes does not matter (the build itself:
+    tests/fmu/test_build_fmu.py); the SSP files are still written by ``build_all``."""
+    def build(out_dir, *, normal_load_input: bool = False, stage=None) -> dict:
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        paths = {}
+        for key, (_, name, _) in builder.pythonfmu_files(normal_load_input).items():
+            if stage is not None:
+                stage(name)
+            paths[key] = Path(shutil.copy2(src[key], out / name))
+        return paths
+
+    return build
+
+
 @pytest.fixture
-def counting(monkeypatch):
-    """Count the pythonfmu builds (each a real build)."""
+def copying(monkeypatch, fmus):  # noqa: F811
+    """The pythonfmu builds of this test are copies of the session's (:func:`copy_build`)."""
+    monkeypatch.setattr(builder, "build_pythonfmu", copy_build(fmus))
+
+
+@pytest.fixture
+def counting(monkeypatch, copying):
+    """Count the pythonfmu builds (each a copy of the session's, :func:`copy_build`)."""
     calls = []
     real = builder.build_pythonfmu
 
@@ -84,10 +108,16 @@ def test_failed_build_leaves_nothing(tmp_path, monkeypatch):
 
 
 _CONCURRENT = textwrap.dedent("""
-    import json, sys, time
+    import json, shutil, sys, time
+    from pathlib import Path
     sys.path.insert(0, sys.argv[1])
     from fmu_src import builder, dist
-    real = builder.build_pythonfmu
+    src = json.loads(sys.argv[5])
+    def real(out_dir, *, normal_load_input=False, stage=None):   # copy_build of the test module
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        return {k: Path(shutil.copy2(src[k], out / name))
+                for k, (_, name, _) in builder.pythonfmu_files(normal_load_input).items()}
     def logged(*a, **k):
         with open(sys.argv[3], "a") as f:
             f.write("build\\n")
@@ -101,14 +131,16 @@ _CONCURRENT = textwrap.dedent("""
 """)
 
 
-def test_concurrent_processes_build_once(tmp_path):
-    """Three processes released at the same instant: one builds, all get the same complete build."""
+def test_concurrent_processes_build_once(tmp_path, fmus):  # noqa: F811
+    """Three processes released at the same instant: one builds (a copy of the session's build,
+    :func:`copy_build`), all get the same complete build."""
     import time
 
     log = tmp_path / "builds.log"
+    src = json.dumps({k: str(v) for k, v in fmus.items()})
     start = time.time() + 4.0            # after the interpreters have started
     procs = [subprocess.Popen([sys.executable, "-c", _CONCURRENT, str(ROOT), str(tmp_path / "cache"), str(log),
-                               str(start)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                               str(start), src], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for _ in range(3)]
     outs = [p.communicate(timeout=600) for p in procs]
     assert all(p.returncode == 0 for p in procs), [o[1][-2000:] for o in outs]
@@ -175,7 +207,7 @@ def test_cache_dir_follows_the_platform_conventions(monkeypatch, tmp_path):
         assert dist.cache_dir() == tmp_path / "xdg" / "frictionfmu"
 
 
-def test_cache_folders_are_private_and_others_refused(tmp_path, monkeypatch):
+def test_cache_folders_are_private_and_others_refused(tmp_path, monkeypatch, copying):
     """Issue 19, 5.8: the cache root is made 0700; a root or build folder that another user could
     write (mode 0755/0777) or that another uid owns is refused, naming folder, owner, mode and fix,
     by ``cached_build`` and so by ``find_fmus``."""

@@ -16,6 +16,7 @@ import pytest
 from oscillator.cli import main
 from oscillator.cli import build as cli_build
 from _support import ssp_hosts
+from _support.native import native_fmus, reuse_session_kernels  # noqa: F401 (session fixture)
 
 
 class _Recorder:
@@ -114,16 +115,18 @@ def test_full_disk_removes_the_temporary_and_names_the_file(tmp_path, capsys, mo
     assert not (out / "YangMenq2DOF.ssp").exists()
 
 
-def test_native_build_reports_each_stage_and_annotates_its_ssp(tmp_path):
+def test_native_build_reports_each_stage_and_annotates_its_ssp(tmp_path, monkeypatch, native_fmus):  # noqa: F811
     """``build-fmu --native`` was silent for 52 s: ``build_all`` reports every stage (the kernels,
     each native FMU, the native SSP) through its callback, and the native SSP carries
-    OMSimulator's annotation.  One platform only (the stages are the same for five)."""
-    pytest.importorskip("ziglang")
+    OMSimulator's annotation.  One platform only (the stages are the same for five), linked from
+    the session build's kernel objects (the stages are what is tested here, not the kernel
+    compile: ``reuse_session_kernels``)."""
     from fmu_src import dist
 
     target = dist.host_platform()
     if target is None:
         pytest.skip("no native build for this platform")
+    kernels = reuse_session_kernels(monkeypatch, native_fmus)
     calls = []
     paths = dist.build_all(tmp_path, native=True, targets=(target,),
                            progress=lambda *a: calls.append(a))
@@ -137,3 +140,4 @@ def test_native_build_reports_each_stage_and_annotates_its_ssp(tmp_path):
     assert paths["native_ssp"] == tmp_path / "native" / "YangMenq2DOF.ssp"
     assert paths["native_ssp3d"] == tmp_path / "native" / "YangMenq2DOF3D.ssp"
     ssp_hosts.check_ssd(paths["native_ssp"], 1.0 / (1.3 * 400))
+    assert [k[1] for k in kernels] == [(target,)]                 # the kernel stage ran, for one platform

@@ -7,10 +7,12 @@ model descriptions (``needsExecutionTool``).
 
 from __future__ import annotations
 
+import shutil
+
 import pytest
 
 from _support.fmu import fmus  # noqa: F401 (session fixture)
-from _support.native import native_dist, native_fmus  # noqa: F401 (session fixtures)
+from _support.native import native_dist, native_fmus, reuse_session_kernels  # noqa: F401 (session fixtures)
 from contact import FrictionInputError
 from oscillator.report import fmus as RF
 from oscillator.report.reproduce import reproduce
@@ -50,19 +52,28 @@ def test_fallback_without_the_toolchain(tmp_path, monkeypatch, fmus):  # noqa: F
         RF.stage_fmus(tmp_path, None, fmus="native")
 
 
-@pytest.mark.slow     # a native build of its own: 1-2.5 min on 2 loaded cores (cache logic: tests/fmu/test_dist.py)
-def test_native_from_the_user_cache(tmp_path, monkeypatch, fmus):  # noqa: F811
+@pytest.mark.slow     # a native build of its own (cache logic: tests/fmu/test_dist.py)
+def test_native_from_the_user_cache(tmp_path, monkeypatch, fmus, native_fmus):  # noqa: F811
     """With the toolchain and no dist/: the native pair for this platform is built once into the
-    user cache and copied into out/fmu/native/ (143 s measured on 2 loaded cores, cold)."""
-    pytest.importorskip("ziglang")
+    user cache and copied into out/fmu/native/.  The build links its FMUs from the session
+    build's kernel objects (``reuse_session_kernels``: where the FMUs come from is tested here,
+    not the kernel compile), into a user cache of its own that holds a copy of the session's
+    pythonfmu build (so the native build is made here whatever ran before, and nothing else is)."""
     if RF.host_platform() is None:
         pytest.skip("no native build for this platform")
+    kernels = reuse_session_kernels(monkeypatch, native_fmus)
     monkeypatch.delenv("FRICTIONFMU_DIST", raising=False)
+    cache = tmp_path / "user-cache"
+    cache.mkdir(mode=0o700)
+    build = fmus["contact"].parent                    # the session's pythonfmu build, as found there
+    shutil.copytree(build, cache / build.name, symlinks=True)
+    monkeypatch.setenv("FRICTIONFMU_FMU_CACHE", str(cache))
     monkeypatch.chdir(tmp_path)
     s = RF.stage_fmus(tmp_path / "out", None)
     assert s.build == "native" and s.contact == str(tmp_path / "out" / "fmu" / "native" / "FrictionContact2D.fmu")
     assert (tmp_path / "out" / "fmu" / "FrictionContact2D.fmu").is_file()          # the pythonfmu pair too
-    assert "user cache" in s.source
+    assert "user cache" in s.source and str(tmp_path / "user-cache") in s.source
+    assert [k[1] for k in kernels] == [(RF.host_platform(),)]     # built now, for this platform
 
 
 def test_reproduce_checks_the_argument():
