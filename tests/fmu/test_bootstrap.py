@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -55,13 +56,19 @@ def _run_two(fmus, cache, env_extra=None):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=str(ROOT))
 
 
-def test_unique_modules_and_cache_outside_extraction(fmus, tmp_path):
-    """Both FMUs in one process: private packages only, loaded from the per-user cache copy."""
-    cache = tmp_path / "cache"
+@pytest.fixture(scope="module")
+def first_start(fmus, tmp_path_factory):  # noqa: F811
+    """Both FMUs started once in one process on an empty cache: ``(cache, its JSON line)``."""
+    cache = tmp_path_factory.mktemp("first-start") / "cache"
     p = _run_two(fmus, cache)
     out, err = p.communicate(timeout=300)
     assert p.returncode == 0, err
-    d = json.loads(out.strip().splitlines()[-1])
+    return cache, json.loads(out.strip().splitlines()[-1])
+
+
+def test_unique_modules_and_cache_outside_extraction(first_start):
+    """Both FMUs in one process: private packages only, loaded from the per-user cache copy."""
+    cache, d = first_start
     assert d["f"] == pytest.approx(-0.5 * 5.0)       # slipping at mu*n (paper's k = 20 N/m)
     assert len(d["packages"]) == 2 and all("_fc2d_" in q or "_mo2d_" in q for q in d["packages"])
     assert not d["contact_in_modules"] and not d["pythonfmu"]
@@ -126,12 +133,13 @@ def test_planted_edit_beside_the_genuine_manifest_is_replaced(boot, planted):
         assert (target / rel).read_bytes() == Path(src, rel).read_bytes()
 
 
-def test_planted_init_never_runs_in_an_fmu(fmus, tmp_path):
+def test_planted_init_never_runs_in_an_fmu(fmus, first_start, tmp_path):  # noqa: F811
     """End to end (the issue's report): an edited ``__init__.py`` in the cache copy beside its real
-    MANIFEST, then the FMUs are instantiated: the edit does not run, the FMUs work."""
+    MANIFEST, then the FMUs are instantiated: the edit does not run, the FMUs work.  The cache is a
+    copy of the one :func:`first_start` made (the FMUs' first start, checked there)."""
     cache = tmp_path / "cache"
-    p = _run_two(fmus, cache)
-    assert p.wait(timeout=300) == 0
+    shutil.copytree(first_start[0], cache, symlinks=True)
+    assert len(list(cache.glob("_frictionfmu_*/__init__.py"))) == 2
     for init in cache.glob("_frictionfmu_*/__init__.py"):
         init.write_text(init.read_text() + _PLANT)
     mark = tmp_path / "ran"
