@@ -9,14 +9,13 @@ outputs, step); ``reference3d`` is the library's answer for the same path
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import contact
-from _support.fmu import ROOT, Slave, load_state, open_fmu, state_bytes
+from _support.fmu import Slave, load_state, open_fmu, session_build, state_bytes
 
 #: the benchmark contact of the example table1_3d.json (kt = 20 N/m, kn = 40 N/m, mu = 0.5, n0 = 1 N)
 ISO3 = {"kt_xx": 20.0, "kt_xy": 0.0, "kt_yy": 20.0, "kn": 40.0, "mu": 0.5, "n0": 1.0}
@@ -27,27 +26,15 @@ BOOLS = ("in_contact", "slipping")
 
 @pytest.fixture(scope="session")
 def fmu3d(tmp_path_factory):
-    """The pythonfmu ``FrictionContact3D.fmu``, built once per session (alone: the other FMUs'
-    sources do not matter here)."""
-    import sys
-
+    """The pythonfmu ``FrictionContact3D.fmu`` of the session's build (``_support.fmu.session_build``)."""
     pytest.importorskip("pythonfmu")
-    base = tmp_path_factory.getbasetemp()
-    os.environ.setdefault("FRICTIONFMU_CACHE_DIR", str(base / "frictionfmu-cache"))
-    if str(ROOT) not in sys.path:
-        sys.path.insert(0, str(ROOT))
-    from fmu_src import builder  # lazy: the build tools, only for the FMU tests
-
-    return builder.build_fmu(builder.CONTACT3D_MODEL, tmp_path_factory.mktemp("fmu3d"))
+    return session_build(tmp_path_factory)["contact3d"]
 
 
 @pytest.fixture(scope="session")
 def fmus3d(tmp_path_factory, fmu3d):
     """The pythonfmu 3D pair: ``{"contact": FrictionContact3D.fmu, "oscillator": ModalOscillator3D.fmu}``."""
-    from fmu_src import builder  # lazy: fmu3d put the checkout on sys.path
-
-    return {"contact": fmu3d,
-            "oscillator": builder.build_fmu(builder.OSCILLATOR3D_MODEL, tmp_path_factory.mktemp("osc3d"))}
+    return {"contact": fmu3d, "oscillator": session_build(tmp_path_factory)["oscillator3d"]}
 
 
 def open3d(path, params=None, u0=(0.0, 0.0, 0.0), log=None, init=True) -> Slave:

@@ -41,13 +41,20 @@ def load_build_fmu(root: Path = ROOT):
     return mod
 
 
-@pytest.fixture(scope="session")
-def fmus(tmp_path_factory):
-    """Build the FMUs once per session: ``{"contact", "oscillator", "contact_load_input", "ssp"}``."""
+def session_build(tmp_path_factory) -> dict:
+    """The session's pythonfmu build (built on the first call, then found in the cache): what the
+    :func:`fmus` fixture returns, for fixtures that need one of its FMUs without that fixture."""
     base = tmp_path_factory.getbasetemp()
     os.environ.setdefault("FRICTIONFMU_CACHE_DIR", str(base / "frictionfmu-cache"))
     # the session's FMU cache (tests/conftest.py), which the library's default lookups use too
     return load_build_fmu().build_cached(os.environ.get("FRICTIONFMU_FMU_CACHE") or base / "fmu-cache")
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    """Build the FMUs once per session: ``{"contact", "oscillator", "contact_load_input", "ssp",
+    "contact3d", "oscillator3d", "ssp3d"}``."""
+    return session_build(tmp_path_factory)
 
 
 #: An instantiated FMU with its value references by name (``md``, ``vr``, ``fmu``, ``refs``,

@@ -13,13 +13,12 @@ against scipy and mpmath in ``tests/oscillator/model/``.
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from _support.fmu import ROOT, Slave, load_state, state_bytes
+from _support.fmu import Slave, load_state, session_build, state_bytes
 
 pytest.importorskip("pythonfmu")
 fmpy = pytest.importorskip("fmpy")
@@ -32,13 +31,9 @@ TOL = 1e-12
 
 @pytest.fixture(scope="module")
 def osc(tmp_path_factory):
-    if str(ROOT) not in sys.path:
-        sys.path.insert(0, str(ROOT))
-    from fmu_src import builder  # lazy: the build tools, only for the FMU tests
-
-    d = tmp_path_factory.mktemp("osc3d")
-    return {"3d": builder.build_fmu(builder.OSCILLATOR3D_MODEL, d),
-            "2d": builder.build_fmu(builder.OSCILLATOR_MODEL, d)}
+    """The two oscillators of the session's pythonfmu build (one build)."""
+    build = session_build(tmp_path_factory)
+    return {"3d": build["oscillator3d"], "2d": build["oscillator"]}
 
 
 def _run(path, params, forces, h, inputs, outputs, hold=1, log=None):
