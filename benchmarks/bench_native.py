@@ -65,7 +65,7 @@ def libpython():
 def python_env(cache: Path) -> dict:
     site = [p for p in sys.path if p.endswith("site-packages") and os.path.isdir(p)]
     return dict(os.environ, PYTHONHOME=sys.base_prefix, PYTHONPATH=os.pathsep.join(site),
-                FRICTIONFMU_CACHE_DIR=str(cache))
+                FRICTIONFMU_CACHE_DIR=os.environ.get("FRICTIONFMU_CACHE_DIR") or str(cache))
 
 
 def _number(out: str) -> float:

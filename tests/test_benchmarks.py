@@ -31,6 +31,7 @@ BENCH = ROOT / "benchmarks"
 
 #: "script [arguments]" -> pattern of a figure line in its stdout
 CASES = {
+    "bench_ab.py": r"mhb_table1_n2 +[0-9.]+ +[0-9.]+ +[0-9.]+\n",
     "bench_aft_threads.py": r"\n2d +2 +3( +[0-9.]+){10}\n",
     "bench_contact.py": r"iso\s+stick\s+[0-9.]+\s+[0-9.]+",
     "bench_contact3d.py": r"target \(issue 14\).*worst [0-9.]+x",

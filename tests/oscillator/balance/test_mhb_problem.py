@@ -8,7 +8,7 @@ the peaks to the Newton tolerance (1e-10 on the dimensionless residual: 1e-9 rel
 
 import numpy as np
 import pytest
-from _support.finite_differences import fd_jacobian
+from _support.finite_differences import assert_residual_jacobian
 
 from contact import FrictionInputError
 from oscillator.balance.frf import check_mhb_memory
@@ -67,10 +67,8 @@ def test_modal_jacobian_vs_finite_differences(sys1, case):
     p = mhb_point(sys1, cts, 1.1, harmonics=3, samples=128, space="modal")
     assert p.success
     prob = ModalMHBProblem(sys1, cts, 3, 128)
-    for x in (prob.x_of_modal(p.modal_harmonics, 1.1), prob.x_of_modal(p.modal_harmonics * 1.05, 1.12)):
-        R, J = prob(x)
-        fd = fd_jacobian(lambda y: prob(y)[0], x, 1e-6)
-        np.testing.assert_allclose(J, fd, atol=1e-6 * np.abs(J).max())
+    assert_residual_jacobian(prob, (prob.x_of_modal(p.modal_harmonics, 1.1),
+                                    prob.x_of_modal(p.modal_harmonics * 1.05, 1.12)))
 
 
 def _frf_both(system, contacts, f, **kw):

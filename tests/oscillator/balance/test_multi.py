@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from _support.finite_differences import fd_jacobian
+from _support.finite_differences import assert_residual_jacobian
 
 from contact import FrictionInputError
 from oscillator.balance.aft import aft_forces
@@ -41,10 +41,7 @@ def test_residual_jacobian_vs_finite_differences(sys1, case):
     p = mhb_point(sys1, cts, 1.1, harmonics=5, samples=128)
     assert p.success
     prob = MHBProblem(sys1, cts, 5, 128)
-    for x in (prob.x_of(p.harmonics, 1.1), prob.x_of(p.harmonics * 1.05, 1.12)):
-        R, J = prob(x)
-        fd = fd_jacobian(lambda y: prob(y)[0], x, 1e-6)
-        np.testing.assert_allclose(J, fd, atol=1e-6 * np.abs(J).max())
+    assert_residual_jacobian(prob, (prob.x_of(p.harmonics, 1.1), prob.x_of(p.harmonics * 1.05, 1.12)))
 
 
 # -------------------------------------------------- against the single-term path
