@@ -49,6 +49,7 @@ import sys
 import tempfile
 import uuid
 import zipfile
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
@@ -357,12 +358,18 @@ def build_one(model: str, reference_fmu: Path, objdir: Path, manifest: dict, wor
         xml = zf.read("modelDescription.xml")
     tool = f"frictionfmu fmu_src/native/build.py ({_versions()}; Numba kernels, C FMI 2.0 glue)"
     files = {"modelDescription.xml": native_model_description(xml, guid=guid, tool=tool)}
+    libs = {}
     for platform in platforms:
         triple, _, suffix = PLATFORMS[platform]
         lib = gen / platform / f"{model}{suffix}"
         lib.parent.mkdir(parents=True, exist_ok=True)
-        link_library(platform, model_c, objdir / manifest["objects"][f"{tag}/{triple}"], gen, lib)
-        files[f"binaries/{platform}/{model}{suffix}"] = lib.read_bytes()
+        libs[platform] = (lib, objdir / manifest["objects"][f"{tag}/{triple}"])
+    # one zig process per platform, as many at a time as there are cores (they are independent)
+    with ThreadPoolExecutor(max_workers=max(1, min(len(libs), os.cpu_count() or 1))) as pool:
+        for done in [pool.submit(link_library, p, model_c, obj, gen, lib) for p, (lib, obj) in libs.items()]:
+            done.result()
+    for platform, (lib, _) in libs.items():
+        files[f"binaries/{platform}/{lib.name}"] = lib.read_bytes()
     _zip(out, files)
     return out
 

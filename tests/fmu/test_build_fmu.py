@@ -128,7 +128,7 @@ def test_ships_exactly_the_import_closure(fmus, key):
 #: docs/native.md): the contact's step kernels, the oscillator's Pade expm
 SHIPPED = {"FrictionContact2D": {"contact/_jit.py", "contact/_law_kernels.py", "contact/_law_step_kernels.py",
                                  "contact/_law_safe_kernels.py", "contact/_stiffness_kernels.py",
-                                 "contact/_step_stiffness_kernels.py", "contact/validation.py"},
+                                 "contact/_step_stiffness_kernels.py", "contact/_store_kernels.py", "contact/validation.py"},
            "ModalOscillator2DOF": {"contact/_jit.py", "contact/validation.py", "oscillator/model/discretize.py",
                                    "oscillator/model/_discretize_kernels.py"}}
 
