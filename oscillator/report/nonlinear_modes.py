@@ -199,7 +199,7 @@ class NonlinearModesStudy:
     def checks(self) -> dict:
         """The ``summary.json`` entries (``nonlinear_modes_*``)."""
         if self.skipped:
-            return section_checks("nonlinear_modes", {}, self.skipped)
+            return section_checks("nonlinear_modes", {"skipped": self.skipped})
         return section_checks("nonlinear_modes", {
             "peak_rel_dev": self.peak_rel_dev, "figure8_peak_rel_dev": self.figure8_peak_rel_dev,
             "beyond_tolerance": self.beyond_tolerance, "3d_max_open_fraction": self.max_open_fraction_3d,

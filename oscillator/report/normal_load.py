@@ -231,7 +231,7 @@ class NormalLoadStudy:
     def checks(self) -> dict:
         """The ``summary.json`` entries (``normal_load_*``)."""
         if self.skipped:
-            return section_checks("normal_load", {}, self.skipped)
+            return section_checks("normal_load", {"skipped": self.skipped})
         return section_checks("normal_load", dict(
             mhb_ti_max_rel_dev=self.max_rel_dev, beyond_tolerance=self.beyond_tolerance,
             max_open_fraction=self.max_open_fraction,

@@ -56,7 +56,7 @@ def study_function(func: F) -> F:
     return func
 
 
-def section_checks(section: str, entries: dict, skipped: Optional[str] = None) -> dict:
+def section_checks(section: str, entries: dict) -> dict:
     """A section's ``summary.json`` entries: ``{"<section>_<name>": value}``.
 
     Parameters
@@ -64,10 +64,7 @@ def section_checks(section: str, entries: dict, skipped: Optional[str] = None) -
     section : str
         The section's key prefix (``"normal_load"``, ...).
     entries : dict
-        ``name: value`` in the order they are written (``ok`` last, by convention).
-    skipped : str, optional
-        Why the section did not run; then the one entry ``<section>_skipped``.
+        ``name: value`` in the order they are written (``ok`` last, by convention; a section
+        that did not run writes only ``skipped``, why).
     """
-    if skipped:
-        return {f"{section}_skipped": skipped}
     return {f"{section}_{name}": value for name, value in entries.items()}
