@@ -9,6 +9,11 @@ library's own lookups share one build.
 The ``slow`` marker (registered in pyproject.toml): a long test whose checks faster tests also
 make.  A bare ``pytest`` skips it; ``pytest --runslow`` (the README's test command, which CI runs)
 runs everything.
+
+Long subprocess jobs some tests need (the native FMU build, ``reproduce --quick``, the installed
+package's environment and its commands: ``_support.background``) start on a background thread
+before the first test, one at a time, on the core pytest leaves idle; the tests take their
+results.
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ from __future__ import annotations
 import os
 
 import pytest
+
+from _support import background
 
 
 def pytest_addoption(parser):
@@ -32,6 +39,11 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
+def pytest_collection_finish(session):
+    # after the deselection (-k, -m) and the skips above: the background jobs a selected test needs
+    background.select(session.items)
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _private_fmu_cache(tmp_path_factory):
     # the builds (fmu_src.dist) and the FMUs' package copies (fmu_src/_bootstrap.py): both must be
@@ -41,7 +53,9 @@ def _private_fmu_cache(tmp_path_factory):
     old = {key: os.environ.get(key) for key in keys}
     for key, folder in keys.items():
         os.environ[key] = str(folder)
+    background.start(tmp_path_factory)          # with the environment the tests see
     yield
+    background.stop()
     for key, value in old.items():
         if value is None:
             os.environ.pop(key, None)

@@ -7,12 +7,18 @@ wins and the checkout is never on ``sys.path``). Everything runs from an empty f
 private FMU build cache, the session's private cache of the FMUs' package copies (see ``venv``)
 and no ``$FRICTIONFMU_DIST``.
 
+The environment and the long commands (the native build, the co-simulation with no paths, the
+README's sweep example) are background jobs (``_support.background``): they start before the
+first test, one after the other on the core pytest leaves idle, and each test checks its
+command's result.
+
 Reference: issue 12's user path: ``frictionfmu build-fmu``; ``frictionfmu cosim --json`` with
 no FMU paths; the README's sweep example with no failed job; a sweep with a failing job exits 1.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import re
@@ -23,6 +29,8 @@ from pathlib import Path
 
 import pytest
 
+from _support import background
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -30,29 +38,29 @@ def _run(cmd, cwd, env, timeout=900):
     return subprocess.run(cmd, cwd=str(cwd), env=env, capture_output=True, text=True, timeout=timeout)
 
 
-@pytest.fixture(scope="module")
-def venv(tmp_path_factory):
-    base = tmp_path_factory.mktemp("install")
+def make_venv(base: Path, environ: dict, run=_run) -> dict:
+    """The wheel of this checkout installed into a new virtual environment in ``base`` (the
+    environment of its commands made from ``environ``); ``run(cmd, cwd, env)`` runs a command."""
     wheels = base / "wheels"
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("FRICTIONFMU_", "PYTHONPATH"))}
+    env = {k: v for k, v in environ.items() if not k.startswith(("FRICTIONFMU_", "PYTHONPATH"))}
     env.update(PIP_NO_INPUT="1", PIP_DISABLE_PIP_VERSION_CHECK="1")
-    r = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)], base, env)
+    r = run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)], base, env)
     if r.returncode != 0:       # no network for the isolated build: the installed setuptools
-        r = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
-                  str(wheels), str(ROOT)], base, env)
+        r = run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
+                 str(wheels), str(ROOT)], base, env)
     assert r.returncode == 0, r.stderr[-3000:]
     (wheel,) = wheels.glob("frictionfmu-*.whl")
     v = base / "venv"
-    r = _run([sys.executable, "-m", "venv", "--without-pip", str(v)], base, env)
+    r = run([sys.executable, "-m", "venv", "--without-pip", str(v)], base, env)
     assert r.returncode == 0, r.stderr[-2000:]
     py = v / ("Scripts/python.exe" if os.name == "nt" else "bin/python")
-    site = Path(_run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], base, env)
+    site = Path(run([str(py), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"], base, env)
                 .stdout.strip())
     parent = {sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]}
     (site / "zz_parent_env.pth").write_text("\n".join(sorted(parent)) + "\n")
     # --ignore-installed: the parent environment's frictionfmu (visible through the .pth) must
     # not count as "already satisfied"
-    r = _run([str(py), "-m", "pip", "install", "--no-deps", "--ignore-installed", "-q", str(wheel)], base, env)
+    r = run([str(py), "-m", "pip", "install", "--no-deps", "--ignore-installed", "-q", str(wheel)], base, env)
     assert r.returncode == 0, r.stderr[-3000:]
     work = base / "empty"
     work.mkdir()
@@ -60,12 +68,29 @@ def venv(tmp_path_factory):
     # FMUs' package copies the session's (tests/conftest.py).  A copy is named by the hash of the
     # sources it ships, so the FMUs this package builds from the same sources use the copies (and
     # their Numba caches) the session's FMUs made, instead of compiling the same kernels cold again
-    pkg_cache = os.environ.get("FRICTIONFMU_CACHE_DIR") or str(base / "pkg-cache")
+    pkg_cache = environ.get("FRICTIONFMU_CACHE_DIR") or str(base / "pkg-cache")
     env = dict(env, FRICTIONFMU_FMU_CACHE=str(base / "cache"), FRICTIONFMU_CACHE_DIR=pkg_cache,
                MPLBACKEND="Agg",
                PATH=str(py.parent) + os.pathsep + env.get("PATH", ""))
     env.pop("VIRTUAL_ENV", None)
     return {"python": py, "bin": py.parent, "cwd": work, "env": env, "site": site, "cache": base / "cache"}
+
+
+def _background_run(ctx):
+    """:func:`_run` through a background job's killable ``ctx.run``."""
+    return lambda cmd, cwd, env, timeout=900: ctx.run(cmd, cwd=cwd, env=env, timeout=timeout)
+
+
+# the environment and the long commands run in it start before the first test, one after the
+# other on the core pytest leaves idle (_support.background); each test checks its command's result
+@background.job("venv", __file__, fixture="venv")
+def _venv_job(ctx):
+    return make_venv(ctx.mktemp("install"), ctx.environ, _background_run(ctx))
+
+
+@pytest.fixture(scope="module")
+def venv():
+    return background.result("venv")
 
 
 def _cli(venv, *args, timeout=900):
@@ -108,6 +133,19 @@ sys.exit(main(["build-fmu", *sys.argv[1:]]))
 """
 
 
+@background.job("installed-native", __file__, tests=("test_build_fmu_native_from_the_installed_package",))
+def _installed_native_job(ctx):
+    """``build-fmu --native`` in the environment, for this machine's platform: ``(out, process)``."""
+    from fmu_src.dist import host_platform
+
+    if importlib.util.find_spec("ziglang") is None or host_platform() is None:
+        return None                     # the test skips
+    venv = background.result("venv")
+    out = venv["cwd"] / "built_native"
+    return out, ctx.run([venv["python"], "-c", _CLI_ONE_PLATFORM, "--out", out, "--native", "--json"],
+                        cwd=venv["cwd"], env=venv["env"])
+
+
 @pytest.mark.slow     # a native build (one platform) from a cold package; the sources shipped: test above
 def test_build_fmu_native_from_the_installed_package(venv):
     """``frictionfmu build-fmu --native`` of the installed package: its kernels compiled from the
@@ -121,9 +159,7 @@ def test_build_fmu_native_from_the_installed_package(venv):
     target = host_platform()
     if target is None:
         pytest.skip("no native build for this platform")
-    out = venv["cwd"] / "built_native"
-    r = _run([str(venv["python"]), "-c", _CLI_ONE_PLATFORM, "--out", str(out), "--native", "--json"],
-             venv["cwd"], venv["env"])
+    out, r = background.result("installed-native")
     assert r.returncode == 0, r.stderr[-3000:] + r.stdout[-3000:]
     d = json.loads(r.stdout)
     assert d["success"] and d["native"] is True
@@ -136,15 +172,23 @@ def test_build_fmu_native_from_the_installed_package(venv):
     assert libs == [f"binaries/{target}/FrictionContact2D{suffix}"]
 
 
+@background.job("cosim-no-paths", __file__, tests=("test_cosim_without_fmu_paths",))
+def _cosim_job(ctx):
+    """``frictionfmu cosim --json`` with no FMU paths, twice (the second finds the first's build)."""
+    venv = background.result("venv")
+    argv = [venv["bin"] / ("frictionfmu.exe" if os.name == "nt" else "frictionfmu"), "cosim", "--normal-load",
+            "5", "--freq", "1.3", "--json"]
+    return [ctx.run(argv, cwd=venv["cwd"], env=venv["env"]) for _ in range(2)]
+
+
 def test_cosim_without_fmu_paths(venv):
     """No dist/, no paths: the FMUs are built once into the user cache, then run."""
-    r = _cli(venv, "cosim", "--normal-load", "5", "--freq", "1.3", "--json")
+    r, r2 = background.result("cosim-no-paths")
     assert r.returncode == 0, r.stderr[-3000:] + r.stdout[-2000:]
     d = json.loads(r.stdout)
     assert d["success"] is True and d["amp_x"] > 0
     assert Path(d["contact_fmu"]).resolve().is_relative_to(venv["cache"].resolve())
-    r2 = _cli(venv, "cosim", "--normal-load", "5", "--freq", "1.3", "--json")          # reused
-    assert json.loads(r2.stdout)["contact_fmu"] == d["contact_fmu"]
+    assert json.loads(r2.stdout)["contact_fmu"] == d["contact_fmu"]          # reused
 
 
 def _readme_sweep_example() -> str:
@@ -154,13 +198,22 @@ def _readme_sweep_example() -> str:
     return "\n".join(line[2:] if line.startswith("  ") else line for line in code.splitlines())
 
 
-def test_readme_sweep_example_has_no_failed_job(venv):
-    script = venv["cwd"] / "readme_sweep.py"
+@background.job("readme-sweep", __file__, tests=("test_readme_sweep_example_has_no_failed_job",))
+def _readme_sweep_job(ctx):
+    """The README's sweep example as a script in an empty folder of its own: ``(folder, process)``."""
+    venv = background.result("venv")
+    folder = venv["cwd"] / "readme"
+    folder.mkdir()
+    script = folder / "readme_sweep.py"
     script.write_text(_readme_sweep_example() + "\n    print('SUCCESS', res.success, res.n_failed)\n")
-    r = _run([str(venv["python"]), str(script)], venv["cwd"], venv["env"])
+    return folder, ctx.run([venv["python"], script], cwd=folder, env=venv["env"])
+
+
+def test_readme_sweep_example_has_no_failed_job(venv):
+    folder, r = background.result("readme-sweep")
     assert r.returncode == 0, r.stderr[-3000:]
     assert "SUCCESS True 0" in r.stdout, r.stdout[-2000:]
-    assert (venv["cwd"] / "sweep.parquet").is_file()
+    assert (folder / "sweep.parquet").is_file()
 
 
 def test_sweep_with_a_failing_job_exits_1(venv):

@@ -50,6 +50,23 @@ def session_build(tmp_path_factory) -> dict:
     return load_build_fmu().build_cached(os.environ.get("FRICTIONFMU_FMU_CACHE") or base / "fmu-cache")
 
 
+#: :func:`session_build` in a process of its own: prints the folder of the build's FMUs
+_SESSION_BUILD = ("import sys\n"
+                  "sys.path.insert(0, sys.argv[1])\n"
+                  "from fmu_src.dist import build_cached\n"
+                  "print(build_cached(sys.argv[2])['contact'].parent)\n")
+
+
+def session_build_folder(ctx) -> Path:
+    """The folder of the session's pythonfmu build (:func:`session_build`), for a background job
+    (``_support.background``: ``ctx``): built in a subprocess if nobody has built it yet (the
+    build cache has a lock: a second builder waits and then finds it)."""
+    r = ctx.run([sys.executable, "-c", _SESSION_BUILD, ROOT, ctx.environ["FRICTIONFMU_FMU_CACHE"]], cwd=ROOT)
+    if r.returncode != 0:
+        raise RuntimeError(f"the session's FMU build failed:\n{r.stderr[-3000:]}")
+    return Path(r.stdout.strip().splitlines()[-1])
+
+
 @pytest.fixture(scope="session")
 def fmus(tmp_path_factory):
     """Build the FMUs once per session: ``{"contact", "oscillator", "contact_load_input", "ssp",

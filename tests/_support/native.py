@@ -7,7 +7,8 @@ objects instead of compiling the kernels once more.  The FMUs come from the cach
 of ``fmu_src/native/harness.py`` (``build.build_native_cached``, the same cache as
 ``tests/fmu/test_native_*.py``: ``$FRICTIONFMU_NATIVE_CACHE``, default
 ``~/.cache/frictionfmu/native-build``), built once per source digest, so a session builds at
-most once (about 30 s) and reruns take no build time.  Without the native toolchain (the
+most once (80-100 s with a cold Numba cache: a background job, ``_support.background``, starts it
+before the first test) and reruns take no build time.  Without the native toolchain (the
 ``ziglang`` package) the tests that use them are skipped.
 """
 
@@ -21,7 +22,16 @@ from pathlib import Path
 
 import pytest
 
+from _support import background
+
 ROOT = Path(__file__).resolve().parents[2]
+
+#: the session build in a process of its own (``build_native_cached``: a second caller waits for
+#: the first one's build and then finds it)
+_BUILD = ("import importlib.util, sys\n"
+          "spec = importlib.util.spec_from_file_location('frictionfmu_native_harness', sys.argv[1])\n"
+          "mod = importlib.util.module_from_spec(spec); spec.loader.exec_module(mod)\n"
+          "mod.native_build()\n")
 
 
 def harness():
@@ -35,11 +45,20 @@ def harness():
     return sys.modules[name]
 
 
+@background.job("native", __file__, fixture="native_fmus")
+def _native_build_job(ctx):
+    """The session build, started before the first test (about 80-100 s with a cold Numba cache)."""
+    if importlib.util.find_spec("ziglang") is None:
+        return None
+    return ctx.run([sys.executable, "-c", _BUILD, ROOT / "fmu_src" / "native" / "harness.py"], cwd=ROOT)
+
+
 @pytest.fixture(scope="session")
 def native_fmus():
     """The cached native build: ``contact``, ``oscillator``, ``ssp``, and the pythonfmu build of
     the same sources they were made from (``pythonfmu_contact``, ``pythonfmu_oscillator``)."""
     pytest.importorskip("ziglang")
+    background.result("native")         # then found in the cache (a failed build fails again here)
     return harness().native_build()
 
 

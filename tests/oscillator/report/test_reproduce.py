@@ -1,7 +1,8 @@
 """``frictionfmu reproduce --quick``: the report exists, holds the expected values and renders.
 
-The run is the real command (a subprocess, as a user types it; its Dask
-LocalCluster spawns worker processes), once per session (minutes on 2 cores).
+The run is the real command (a subprocess, as a user types it; its Dask LocalCluster spawns
+worker processes), once per session (minutes on 2 cores), started before the first test on the
+core pytest leaves idle (``_support.background``).
 
 Reference values:
 * linear-limit peaks: the undamped natural frequencies of the free and the
@@ -23,7 +24,6 @@ import html as _html
 import json
 import math
 import os
-import subprocess
 import sys
 from pathlib import Path
 
@@ -35,7 +35,8 @@ from oscillator.report.compare import COSIM_TI_TOLERANCE, HB_TI_TOLERANCE
 from oscillator.report.paper import PAPER_TABLE2
 from oscillator.report.scaling import VERDICTS
 from _support._chromium import dump_dom, find_chromium
-from _support.fmu import fmus  # noqa: F401 (session fixture)
+from _support import background
+from _support.fmu import fmus, session_build_folder  # noqa: F401 (session fixture)
 from _support.report_outline import missing, report_structure, sections
 from _support.report_stage import reuse_interface_study
 
@@ -46,17 +47,22 @@ N2_BOUND = 0.05
 ROOT = Path(__file__).resolve().parents[3]
 
 
-def _run(args, **kw):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + sys.path))
-    return subprocess.run([sys.executable, "-m", "oscillator.cli"] + args, capture_output=True, text=True,
-                          env=env, timeout=900, **kw)
+@background.job("reproduce-quick", __file__, fixture="report")
+def _reproduce_quick(ctx):
+    """``frictionfmu reproduce --quick --json`` into a new folder with the session's pythonfmu
+    FMUs, started before the first test (``_support.background``): ``(out, fmu_dir, process)``."""
+    out = ctx.mktemp("report")
+    fmu_dir = session_build_folder(ctx)
+    env = dict(ctx.environ, PYTHONPATH=os.pathsep.join([str(ROOT)] + sys.path))
+    argv = [sys.executable, "-m", "oscillator.cli", "reproduce", "--quick", "--out", out, "--fmu-dir", fmu_dir,
+            "--json"]
+    return out, fmu_dir, ctx.run(argv, env=env)
 
 
 @pytest.fixture(scope="module")
-def report(tmp_path_factory, fmus):  # noqa: F811
-    out = tmp_path_factory.mktemp("report")
-    p = _run(["reproduce", "--quick", "--out", str(out), "--fmu-dir", str(fmus["contact"].parent),
-              "--json"])
+def report(fmus):  # noqa: F811
+    out, fmu_dir, p = background.result("reproduce-quick")
+    assert fmu_dir == fmus["contact"].parent            # the session's FMUs
     assert p.returncode == 0, p.stderr[-3000:]
     lines = [ln for ln in p.stdout.splitlines() if ln.strip()]
     assert len(lines) == 1                      # one JSON object on stdout

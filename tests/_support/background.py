@@ -1,0 +1,197 @@
+"""The suite's few long subprocess jobs, run early on the core that pytest leaves idle.
+
+pytest runs one test at a time, so on the 2-core CI machine one core is idle most of the time.
+A handful of inputs of the suite are long subprocess runs that nothing before them changes: the
+session's native FMU build (tests/_support/native.py), ``frictionfmu reproduce --quick``
+(tests/oscillator/report/test_reproduce.py), the installed package's virtual environment and
+the commands the install tests run in it (tests/test_install.py).  Together they take about
+three of the suite's ten minutes.  Each is a **job**, declared beside the tests that use it::
+
+    @background.job("venv", __file__, tests=("test_the_installed_package_runs_from_the_wheel", ...))
+    def _venv(ctx):                       # runs on the background thread, or in the test
+        return make_venv(ctx.mktemp("install"), ctx.environ)
+
+``tests`` names the test functions of the declaring module (``__file__``) that need the job;
+a job behind a shared fixture names that fixture instead (``fixture="native_fmus"``: any selected
+test that uses it).  After collection,
+:func:`select` keeps the jobs with at least one of those tests selected and not skipped;
+:func:`start` (tests/conftest.py's session fixture, before the first test) runs them one after
+the other, in the order they were declared, on one background thread: one more busy core at a
+time, never more.  A test (or fixture) calls :func:`result`: the job's return value, waiting
+for it if it is still running.  If the background thread has not started the job yet, the caller
+claims it and runs it itself, so a test never waits behind jobs it does not need, and with no
+background thread at all (a job no selected test declared, or :func:`start` not called) a
+job simply runs when its test asks.
+
+A job function gets a :class:`Context`: ``ctx.environ`` (the environment when the jobs were
+started: a job never sees what a test sets meanwhile), ``ctx.mktemp`` (pytest's
+``tmp_path_factory.mktemp``) and ``ctx.run`` (``subprocess.run`` with ``capture_output`` and
+``text``, which :func:`stop` can kill).  Its exception is raised again by :func:`result` in the
+test.  What a job computes must not depend on the tests that run before it (only on the
+checkout and the session's folders); a job may use another's :func:`result`.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+
+@dataclass
+class Context:
+    """What a job function gets: the environment at :func:`start`, folders, a killable ``run``."""
+
+    environ: dict
+    tmp_path_factory: Any = None
+    _procs: list = field(default_factory=list)
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+    stopped: bool = False
+
+    def mktemp(self, name: str) -> Path:
+        """A new folder in pytest's base temporary folder (``tmp_path_factory.mktemp``)."""
+        return self.tmp_path_factory.mktemp(name)
+
+    def run(self, argv, *, cwd=None, env=None, timeout: float = 900.0) -> subprocess.CompletedProcess:
+        """``subprocess.run(argv, cwd=, env=, capture_output=True, text=True, timeout=)``; ``env``
+        defaults to :attr:`environ`."""
+        with self._lock:
+            if self.stopped:
+                raise RuntimeError("the background jobs were stopped (the session is ending)")
+            proc = subprocess.Popen([str(a) for a in argv], cwd=None if cwd is None else str(cwd),
+                                    env=self.environ if env is None else env, stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True)
+            self._procs.append(proc)
+        try:
+            out, err = proc.communicate(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.communicate()
+            raise
+        finally:
+            with self._lock:
+                self._procs.remove(proc)
+        return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+    def running(self) -> int:
+        """How many subprocesses of :meth:`run` are running."""
+        with self._lock:
+            return len(self._procs)
+
+    def kill(self) -> None:
+        with self._lock:
+            self.stopped = True
+            for proc in self._procs:
+                proc.kill()
+
+
+@dataclass
+class Job:
+    name: str
+    fn: Callable[[Context], Any]
+    module: str                 # the declaring module's file
+    tests: tuple                # the test functions of that module that need it
+    fixture: str | None         # ... or: the tests that use this fixture
+    wanted: bool = False
+    state: str = "pending"      # pending -> running -> done
+    value: Any = None
+    error: BaseException | None = None
+    done: threading.Event = field(default_factory=threading.Event)
+
+
+class Jobs:
+    """A set of jobs and the one thread that runs them (the suite's: :data:`SESSION`)."""
+
+    def __init__(self):
+        self.jobs: dict = {}
+        self.ctx: Context | None = None
+        self.thread: threading.Thread | None = None
+        self._lock = threading.Lock()
+
+    def job(self, name: str, module_file: str, *, tests=(), fixture: str | None = None) -> Callable:
+        """Declare the decorated ``fn(ctx)`` as the job ``name``, needed by the test functions
+        ``tests`` of the test module ``module_file``, or by every test that uses ``fixture``
+        (declared at the module's import: collection)."""
+        module = os.path.realpath(module_file)
+
+        def declare(fn):
+            old = self.jobs.get(name)
+            if old is not None and old.module != module:
+                raise ValueError(f"background job {name!r} declared twice: {old.module} and {module}")
+            self.jobs[name] = Job(name, fn, module, tuple(tests), fixture)
+            return fn
+
+        return declare
+
+    def select(self, items) -> list:
+        """Mark the jobs some of ``items`` (the collected test items, skips already added) need;
+        returns their names, in declaration order."""
+        for item in items:
+            if item.get_closest_marker("skip") is not None:
+                continue
+            path = os.path.realpath(str(item.path))
+            name = getattr(item, "originalname", item.name)
+            fixtures = getattr(item, "fixturenames", ())
+            for j in self.jobs.values():
+                if (j.module == path and name in j.tests) or (j.fixture is not None and j.fixture in fixtures):
+                    j.wanted = True
+        return [j.name for j in self.jobs.values() if j.wanted]
+
+    def start(self, tmp_path_factory) -> None:
+        """Start the selected jobs on one background thread (once)."""
+        if self.ctx is not None:
+            return
+        self.ctx = Context(dict(os.environ), tmp_path_factory)
+        if any(j.wanted for j in self.jobs.values()):
+            self.thread = threading.Thread(target=self._loop, name="suite-background-jobs", daemon=True)
+            self.thread.start()
+
+    def result(self, name: str):
+        """The return value of job ``name`` (its exception raised again): waited for if it is
+        running, run here and now if the background thread has not started it."""
+        j = self.jobs[name]
+        if self._claim(j):
+            if self.ctx is None:
+                raise RuntimeError(f"background job {name!r} asked for before start()")
+            self._execute(j)
+        j.done.wait()
+        if j.error is not None:
+            raise j.error
+        return j.value
+
+    def stop(self) -> None:
+        """No job starts any more, a running job's subprocess is killed, the thread is joined."""
+        if self.ctx is not None:
+            self.ctx.kill()
+        if self.thread is not None:
+            self.thread.join(timeout=60)
+
+    def _claim(self, j: Job) -> bool:
+        with self._lock:
+            if j.state != "pending":
+                return False
+            j.state = "running"
+            return True
+
+    def _execute(self, j: Job) -> None:
+        try:
+            j.value = j.fn(self.ctx)
+        except BaseException as exc:   # noqa: BLE001 - raised again in the test that asks
+            j.error = exc
+        finally:
+            j.state = "done"
+            j.done.set()
+
+    def _loop(self) -> None:
+        for j in list(self.jobs.values()):
+            if j.wanted and not self.ctx.stopped and self._claim(j):
+                self._execute(j)
+
+
+#: the suite's jobs; the module's functions are its methods
+SESSION = Jobs()
+job, select, start, result, stop = SESSION.job, SESSION.select, SESSION.start, SESSION.result, SESSION.stop
