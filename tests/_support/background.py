@@ -4,8 +4,9 @@ pytest runs one test at a time, so on the 2-core CI machine one core is idle mos
 A handful of inputs of the suite are long subprocess runs that nothing before them changes: the
 session's native FMU build (tests/_support/native.py), ``frictionfmu reproduce --quick``
 (tests/oscillator/report/test_reproduce.py), the installed package's virtual environment and
-the commands the install tests run in it (tests/test_install.py).  Together they take about
-three of the suite's ten minutes.  Each is a **job**, declared beside the tests that use it::
+the commands the install tests run in it (tests/test_install.py).  Run in their tests they took
+about 205 s of a 580 s suite on the 2-core machine (a clean-clone CI run, 2026-12-24).  Each is a
+**job**, declared beside the tests that use it::
 
     @background.job("venv", __file__, tests=("test_the_installed_package_runs_from_the_wheel", ...))
     def _venv(ctx):                       # runs on the background thread, or in the test
@@ -13,33 +14,49 @@ three of the suite's ten minutes.  Each is a **job**, declared beside the tests 
 
 ``tests`` names the test functions of the declaring module (``__file__``) that need the job;
 a job behind a shared fixture names that fixture instead (``fixture="native_fmus"``: any selected
-test that uses it).  After collection,
-:func:`select` keeps the jobs with at least one of those tests selected and not skipped;
-:func:`start` (tests/conftest.py's session fixture, before the first test) runs them one after
-the other, in the order they were declared, on one background thread: one more busy core at a
-time, never more.  A test (or fixture) calls :func:`result`: the job's return value, waiting
+test that uses it).  After collection, :func:`select` keeps the jobs with at least one of those
+tests selected and not skipped; :func:`start` (tests/conftest.py's session fixture, before the
+first test) runs them one after the other, in the order they were declared, on one background
+thread: one job at a time (a job's command may itself use both cores for a while, as the
+README's sweep does).  A test (or fixture) calls :func:`result`: the job's return value, waiting
 for it if it is still running.  If the background thread has not started the job yet, the caller
-claims it and runs it itself, so a test never waits behind jobs it does not need, and with no
-background thread at all (a job no selected test declared, or :func:`start` not called) a
-job simply runs when its test asks.
+claims it and runs it itself, so a test never waits behind jobs it does not need; a job no
+selected test declared runs when a test asks for it (:func:`start` must have been called: the
+session fixture of tests/conftest.py does).
 
 A job function gets a :class:`Context`: ``ctx.environ`` (the environment when the jobs were
 started: a job never sees what a test sets meanwhile), ``ctx.mktemp`` (pytest's
 ``tmp_path_factory.mktemp``) and ``ctx.run`` (``subprocess.run`` with ``capture_output`` and
-``text``, which :func:`stop` can kill).  Its exception is raised again by :func:`result` in the
-test.  What a job computes must not depend on the tests that run before it (only on the
-checkout and the session's folders); a job may use another's :func:`result`.
+``text``; the command runs in a process group of its own, which :func:`stop` kills).  The job's
+exception is raised again by :func:`result` in each test that asks.  What a job computes must
+not depend on the tests that run before it (only on the checkout and the session's folders); a
+job may use another's :func:`result`.
 """
 
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
+
+
+_POSIX = hasattr(os, "killpg")
+
+
+def _kill(proc: subprocess.Popen) -> None:
+    """Kill ``proc`` and, on POSIX, its process group (a job's Dask workers, zig, pip)."""
+    try:
+        if _POSIX:
+            os.killpg(proc.pid, signal.SIGKILL)
+        else:  # pragma: no cover - Windows
+            proc.kill()
+    except (ProcessLookupError, PermissionError):
+        pass
 
 
 @dataclass
@@ -64,12 +81,12 @@ class Context:
                 raise RuntimeError("the background jobs were stopped (the session is ending)")
             proc = subprocess.Popen([str(a) for a in argv], cwd=None if cwd is None else str(cwd),
                                     env=self.environ if env is None else env, stdout=subprocess.PIPE,
-                                    stderr=subprocess.PIPE, text=True)
+                                    stderr=subprocess.PIPE, text=True, start_new_session=_POSIX)
             self._procs.append(proc)
         try:
             out, err = proc.communicate(timeout=timeout)
         except subprocess.TimeoutExpired:
-            proc.kill()
+            _kill(proc)
             proc.communicate()
             raise
         finally:
@@ -86,7 +103,7 @@ class Context:
         with self._lock:
             self.stopped = True
             for proc in self._procs:
-                proc.kill()
+                _kill(proc)
 
 
 @dataclass
