@@ -21,6 +21,7 @@ __all__ = [
     "check_int",
     "count_text",
     "gigabytes_text",
+    "memory_limit_error",
     "check_stiffness",
     "check_path",
     "check_slip_limit",
@@ -112,6 +113,15 @@ def gigabytes_text(nbytes: int) -> str:
     if nbytes < 10 ** 300:
         return f"{nbytes / 1e9:.3g} GB"
     return f"about 10^{int(nbytes.bit_length() * 0.30103) - 9} GB"
+
+
+def memory_limit_error(name: str, value: int, most: int, limit: int, why: str, need: int) -> FrictionInputError:
+    """The error of a size ``value`` of ``name`` whose run would need ``need`` bytes, more than
+    ``limit`` [bytes] (``most``: the largest allowed value; ``why``: what grows with it), for the
+    memory checks of the time integration and the balance methods:
+    "`name` must be <= most (memory limit 1 GiB: why), got value, which would need 120 GB"."""
+    return FrictionInputError(f"`{name}` must be <= {most} (memory limit {limit / 2 ** 30:g} GiB: {why}), got "
+                              f"{count_text(value)}, which would need {gigabytes_text(need)}")
 
 
 def check_stiffness(k: Any, name: str = "k") -> np.ndarray:

@@ -46,6 +46,16 @@ def test_selected_jobs_run_once_on_the_thread_in_order():
     jobs.stop()
 
 
+def test_early_jobs_run_first():
+    jobs, ran = Jobs(), []
+    for name, early in (("a", False), ("b", True), ("c", False), ("d", True)):
+        jobs.job(name, __file__, tests=("t",), early=early)(lambda ctx, name=name: ran.append(name))
+    assert jobs.select([_item(__file__, "t")]) == ["b", "d", "a", "c"]
+    jobs.start(_Factory())
+    jobs.thread.join(10)
+    assert ran == ["b", "d", "a", "c"]
+
+
 def test_selection_by_fixture_and_skips():
     jobs = Jobs()
     jobs.job("by-fixture", "elsewhere.py", fixture="native_fmus")(lambda ctx: None)

@@ -27,7 +27,7 @@ from typing import Any, List, Optional, Protocol, Sequence, Tuple
 import numpy as np
 from scipy.optimize import brentq
 
-from contact.validation import FrictionInputError, count_text, gigabytes_text
+from contact.validation import FrictionInputError, memory_limit_error
 
 from .continuation import Branch, BranchPoint, NewtonResult, newton, tangent, trace_branch
 from .results import HBPoint, Peak
@@ -176,7 +176,6 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
     total = need(H, S)
     if total <= limit:
         return total
-    gib = f"{limit / 2 ** 30:g} GiB"
     if need(H, 4 * H + 4) > limit:
         most = 1
         while need(2 * most, 8 * most + 4) <= limit:
@@ -185,16 +184,11 @@ def check_mhb_memory(harmonics: int, samples: int, n_contacts: int, dims: int,
         while hi - lo > 1:
             mid = (lo + hi) // 2
             lo, hi = (mid, hi) if need(mid, 4 * mid + 4) <= limit else (lo, mid)
-        name, value, most = "harmonics", H, lo
         what = f"{d * C} contact coordinates" if N is None else f"{N} modes"
-        why = f"memory limit {gib}: the Jacobians of {what} grow as H^2"
-    else:
-        per = need(H, 1) - need(H, 0)
-        most = (limit - need(H, 0)) // per
-        name, value = "samples", S
-        why = f"memory limit {gib}: {per // 8} numbers per sample at H = {H}"
-    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {count_text(value)}, which would "
-                             f"need {gigabytes_text(total)}")
+        raise memory_limit_error("harmonics", H, lo, limit, f"the Jacobians of {what} grow as H^2", total)
+    per = need(H, 1) - need(H, 0)
+    raise memory_limit_error("samples", S, (limit - need(H, 0)) // per, limit,
+                             f"{per // 8} numbers per sample at H = {H}", total)
 
 
 def static_response(Phi, Q, mass, wr) -> np.ndarray:

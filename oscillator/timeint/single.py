@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from contact.validation import FrictionInputError, check_int, check_scalar, count_text, gigabytes_text
+from contact.validation import FrictionInputError, check_int, check_scalar, memory_limit_error
 
 from ..model.contacts import ContactSpec, resolve_contact, stiffness_eig
 from ..model.records import record
@@ -153,17 +153,11 @@ def check_timeint_memory(steps_per_period: int, max_periods: int, floats_per_ste
     need = per_step * int(steps_per_period) + 8 * int(max_periods)
     if need <= limit:
         return need
-    gib = f"{limit / 2 ** 30:g} GiB"
     if per_step * steps_per_period >= 8 * max_periods:
-        most = max((limit - 8 * max_periods) // per_step, 0)
-        why = f"memory limit {gib}: {floats_per_step} numbers per step are kept for the last period"
-        name, value = "steps_per_period", steps_per_period
-    else:
-        most = max((limit - per_step * steps_per_period) // 8, 0)
-        why = f"memory limit {gib}: one residual per period is kept"
-        name, value = "max_periods", max_periods
-    raise FrictionInputError(f"`{name}` must be <= {most} ({why}), got {count_text(value)}, which would "
-                             f"need {gigabytes_text(need)}")
+        raise memory_limit_error("steps_per_period", steps_per_period, max((limit - 8 * max_periods) // per_step, 0),
+                                 limit, f"{floats_per_step} numbers per step are kept for the last period", need)
+    raise memory_limit_error("max_periods", max_periods, max((limit - per_step * steps_per_period) // 8, 0), limit,
+                             "one residual per period is kept", need)
 
 
 def min_steps_text(wmax: float, freq_hz: float) -> str:

@@ -16,13 +16,13 @@ about 205 s of a 580 s suite on the 2-core machine (a clean-clone CI run, 2026-1
 a job behind a shared fixture names that fixture instead (``fixture="native_fmus"``: any selected
 test that uses it).  After collection, :func:`select` keeps the jobs with at least one of those
 tests selected and not skipped; :func:`start` (tests/conftest.py's session fixture, before the
-first test) runs them one after the other, in the order they were declared, on one background
-thread: one job at a time (a job's command may itself use both cores for a while, as the
-README's sweep does).  A test (or fixture) calls :func:`result`: the job's return value, waiting
-for it if it is still running.  If the background thread has not started the job yet, the caller
-claims it and runs it itself, so a test never waits behind jobs it does not need; a job no
-selected test declared runs when a test asks for it (:func:`start` must have been called: the
-session fixture of tests/conftest.py does).
+first test) runs them one after the other on one background thread, in the order they were
+declared, those declared ``early=True`` first: one job at a time (a job's command may itself
+use both cores for a while, as the README's sweep does).  A test (or fixture) calls
+:func:`result`: the job's return value, waiting for it if it is still running.  If the
+background thread has not started the job yet, the caller claims it and runs it itself, so a
+test never waits behind jobs it does not need; a job no selected test declared runs when a test
+asks for it (:func:`start` must have been called: the session fixture of tests/conftest.py does).
 
 A job function gets a :class:`Context`: ``ctx.environ`` (the environment when the jobs were
 started: a job never sees what a test sets meanwhile), ``ctx.mktemp`` (pytest's
@@ -113,6 +113,7 @@ class Job:
     module: str                 # the declaring module's file
     tests: tuple                # the test functions of that module that need it
     fixture: str | None         # ... or: the tests that use this fixture
+    early: bool = False         # run before the jobs without it
     wanted: bool = False
     state: str = "pending"      # pending -> running -> done
     value: Any = None
@@ -129,17 +130,19 @@ class Jobs:
         self.thread: threading.Thread | None = None
         self._lock = threading.Lock()
 
-    def job(self, name: str, module_file: str, *, tests=(), fixture: str | None = None) -> Callable:
+    def job(self, name: str, module_file: str, *, tests=(), fixture: str | None = None,
+            early: bool = False) -> Callable:
         """Declare the decorated ``fn(ctx)`` as the job ``name``, needed by the test functions
         ``tests`` of the test module ``module_file``, or by every test that uses ``fixture``
-        (declared at the module's import: collection)."""
+        (declared at the module's import: collection).  ``early``: run before the jobs declared
+        without it (a job the first tests need, or the longest)."""
         module = os.path.realpath(module_file)
 
         def declare(fn):
             old = self.jobs.get(name)
             if old is not None and old.module != module:
                 raise ValueError(f"background job {name!r} declared twice: {old.module} and {module}")
-            self.jobs[name] = Job(name, fn, module, tuple(tests), fixture)
+            self.jobs[name] = Job(name, fn, module, tuple(tests), fixture, early)
             return fn
 
         return declare
@@ -156,7 +159,12 @@ class Jobs:
             for j in self.jobs.values():
                 if (j.module == path and name in j.tests) or (j.fixture is not None and j.fixture in fixtures):
                     j.wanted = True
-        return [j.name for j in self.jobs.values() if j.wanted]
+        return [j.name for j in self._ordered() if j.wanted]
+
+    def _ordered(self) -> list:
+        """The jobs in the order the thread runs them: the ``early`` ones, then the others, each
+        in declaration order."""
+        return sorted(self.jobs.values(), key=lambda j: not j.early)
 
     def start(self, tmp_path_factory) -> None:
         """Start the selected jobs on one background thread (once)."""
@@ -204,7 +212,7 @@ class Jobs:
             j.done.set()
 
     def _loop(self) -> None:
-        for j in list(self.jobs.values()):
+        for j in self._ordered():
             if j.wanted and not self.ctx.stopped and self._claim(j):
                 self._execute(j)
 
