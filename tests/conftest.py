@@ -44,6 +44,14 @@ def pytest_collection_finish(session):
     background.select(session.items)
 
 
+def pytest_terminal_summary(terminalreporter):
+    lines = background.report()
+    if lines:
+        terminalreporter.write_sep("-", "background jobs (tests/_support/background.py)")
+        for line in lines:
+            terminalreporter.write_line(line)
+
+
 @pytest.fixture(scope="session", autouse=True)
 def _private_fmu_cache(tmp_path_factory):
     # the builds (fmu_src.dist) and the FMUs' package copies (fmu_src/_bootstrap.py): both must be

@@ -43,6 +43,8 @@ def test_selected_jobs_run_once_on_the_thread_in_order():
     jobs.thread.join(10)
     assert jobs.result("a") == "A" and jobs.result("b") == "B" and jobs.result("a") == "A"
     assert ran == [("a", "suite-background-jobs"), ("b", "suite-background-jobs")]
+    lines = jobs.report()
+    assert [ln.split(":")[0] for ln in lines] == ["a", "b"] and all("in the background" in ln for ln in lines)
     jobs.stop()
 
 
@@ -82,6 +84,7 @@ def test_a_job_the_thread_has_not_reached_runs_in_the_test():
     assert jobs.result("later") == threading.current_thread().name      # not behind "slow"
     release.set()
     assert jobs.result("slow") == "suite-background-jobs"
+    assert [ln.split(" in the ")[1].split(",")[0] for ln in jobs.report()] == ["background", "test"]
     jobs.stop()
 
 

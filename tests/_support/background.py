@@ -39,6 +39,7 @@ import os
 import signal
 import subprocess
 import threading
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -119,6 +120,9 @@ class Job:
     value: Any = None
     error: BaseException | None = None
     done: threading.Event = field(default_factory=threading.Event)
+    where: str = ""             # "background" or "test": who ran it
+    run_s: float = 0.0          # how long it ran [s]
+    waited_s: float = 0.0       # how long the tests waited for it [s]
 
 
 class Jobs:
@@ -182,8 +186,10 @@ class Jobs:
         if self._claim(j):
             if self.ctx is None:
                 raise RuntimeError(f"background job {name!r} asked for before start()")
-            self._execute(j)
+            self._execute(j, "test")
+        t0 = time.monotonic()
         j.done.wait()
+        j.waited_s += time.monotonic() - t0
         if j.error is not None:
             raise j.error
         return j.value
@@ -202,21 +208,31 @@ class Jobs:
             j.state = "running"
             return True
 
-    def _execute(self, j: Job) -> None:
+    def report(self) -> list:
+        """One line per job that ran: who ran it, how long, how long the tests waited for it."""
+        return [f"{j.name}: {j.run_s:.1f} s in the {j.where}" + (f", waited for {j.waited_s:.1f} s"
+                                                                 if j.where == "background" else "")
+                + (" (failed)" if j.error is not None else "")
+                for j in self._ordered() if j.where]
+
+    def _execute(self, j: Job, where: str) -> None:
+        j.where, t0 = where, time.monotonic()
         try:
             j.value = j.fn(self.ctx)
         except BaseException as exc:   # noqa: BLE001 - raised again in the test that asks
             j.error = exc
         finally:
+            j.run_s = time.monotonic() - t0
             j.state = "done"
             j.done.set()
 
     def _loop(self) -> None:
         for j in self._ordered():
             if j.wanted and not self.ctx.stopped and self._claim(j):
-                self._execute(j)
+                self._execute(j, "background")
 
 
 #: the suite's jobs; the module's functions are its methods
 SESSION = Jobs()
-job, select, start, result, stop = SESSION.job, SESSION.select, SESSION.start, SESSION.result, SESSION.stop
+job, select, start, result, stop, report = (SESSION.job, SESSION.select, SESSION.start, SESSION.result,
+                                            SESSION.stop, SESSION.report)
