@@ -20,7 +20,6 @@ import pytest
 
 import contact
 from contact import cli
-from _support import background
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -326,21 +325,11 @@ def test_import_contact_does_not_import_matplotlib():
     assert r.stdout.strip() == "False"
 
 
-@background.job("console-script", __file__, tests=("test_console_script",))
-def _console_script(ctx):
-    """The installed console script (its package's first compile, 10-17 s), before the first test
-    (``_support.background``): ``df 2 1 --json`` and ``df -1 1`` in an empty folder."""
-    exe, cwd = shutil.which("frictionfmu", path=ctx.environ.get("PATH")), ctx.mktemp("console")
-    if exe is None:
-        return None
-    env = dict(ctx.environ, MPLBACKEND="Agg")
-    return [ctx.run([exe, *args], cwd=cwd, env=env, timeout=300) for args in (("df", "2", "1", "--json"),
-                                                                             ("df", "-1", "1"))]
-
-
 @pytest.mark.skipif(shutil.which("frictionfmu") is None, reason="console script not installed")
-def test_console_script():
-    r, bad = background.result("console-script")
+def test_console_script(tmp_path):
+    exe = shutil.which("frictionfmu")
+    r = subprocess.run([exe, "df", "2", "1", "--json"], capture_output=True, text=True,
+                       cwd=tmp_path, env=_env(), timeout=300)
     assert r.returncode == 0, r.stderr
     p = json.loads(r.stdout, parse_constant=_no_nan)
     ref = contact.describing_function(2.0, 1.0)
@@ -348,4 +337,6 @@ def test_console_script():
     # the installed copy may be a different build of the same code: compare numerically
     assert p["fs_u"] == pytest.approx(float(ref.fs_u), abs=1e-9)
     assert p["fc_v"] == pytest.approx(float(ref.fc_v), abs=1e-9)
-    assert bad.returncode == 2 and "`a`" in bad.stderr and bad.stdout == ""
+    r = subprocess.run([exe, "df", "-1", "1"], capture_output=True, text=True, cwd=tmp_path,
+                       env=_env(), timeout=300)
+    assert r.returncode == 2 and "`a`" in r.stderr and r.stdout == ""
