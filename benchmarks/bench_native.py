@@ -133,7 +133,12 @@ def main(argv=None) -> int:
     smoke.tiny(p, repeat=1, steps=2000, periods=2, libcosim_steps=500, init_runs=20)
     args = p.parse_args(argv)
     nat = H.native_build()
-    tmp = Path(tempfile.mkdtemp(prefix="bench_native_"))
+    with tempfile.TemporaryDirectory(prefix="bench_native_") as tmpd:     # removed afterwards
+        return _measure(args, nat, Path(tmpd))
+
+
+def _measure(args, nat: dict, tmp: Path) -> int:
+    """Build the hosts and the SSPs in ``tmp``, run each case ``args.repeat`` times, print the medians."""
     host = H.compile_host(tmp)
     kbench = H.compile_kernel_bench(tmp, nat["kernels"])
     ex = {k: (str(H.extracted(nat[k], tmp / k)), m, H.guid(nat[k]))

@@ -10,7 +10,8 @@ The FMUs come from the session's caches: the pythonfmu build from ``$FRICTIONFMU
 (``tests/conftest.py``), the native build from the harness's cache (``_support.native``,
 skipped without the ``ziglang`` toolchain).  Heavy ones (``HEAVY``: a Numba compile of a
 second copy of the kernels, zig linking an SSP variant, valgrind) are marked slow: they run,
-tiny, with ``--runslow`` (CI).
+tiny, with ``--runslow`` (CI).  Each case is a background job (``_support.background``): the
+scripts run one after the other before their tests, on the core pytest leaves idle.
 """
 
 from __future__ import annotations
@@ -18,12 +19,12 @@ from __future__ import annotations
 import importlib.util
 import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
+from _support import background
 from _support.native import native_fmus  # noqa: F401 (session fixture)
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -71,16 +72,34 @@ def test_every_script_has_a_smoke_case():
     assert HEAVY <= scripts and NATIVE <= scripts
 
 
+def _smoke_job(case: str):
+    """The background job of one case (``_support.background``): the script's smoke run, started
+    before the first test (a native case after the session's native build, or not at all
+    without the toolchain)."""
+    script, *extra = case.split()
+
+    def run(ctx):
+        if script in NATIVE:
+            if importlib.util.find_spec("ziglang") is None:
+                return None                             # the test skips
+            background.result("native")
+        env = dict(ctx.environ, FRICTIONFMU_BENCH_SMOKE="1", MPLBACKEND="Agg",
+                   PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [ctx.environ.get("PYTHONPATH")])]))
+        return ctx.run([sys.executable, BENCH / script, *extra], cwd=ROOT, env=env, timeout=600)
+
+    background.job(f"smoke {case}", __file__, tests=(f"test_benchmark_smoke[{case}]",))(run)
+
+
+for _case in sorted(CASES):
+    _smoke_job(_case)
+
+
 @pytest.mark.parametrize("case", [pytest.param(c, marks=pytest.mark.slow) if c.split()[0] in HEAVY else c
                                   for c in sorted(CASES)])
 def test_benchmark_smoke(case, request):
-    script, *extra = case.split()
-    if script in NATIVE:
+    if case.split()[0] in NATIVE:
         request.getfixturevalue("native_fmus")           # built once per session, or skipped
-    env = dict(os.environ, FRICTIONFMU_BENCH_SMOKE="1", MPLBACKEND="Agg",
-               PYTHONPATH=os.pathsep.join([str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]))
-    p = subprocess.run([sys.executable, str(BENCH / script), *extra], cwd=ROOT, env=env,
-                       capture_output=True, text=True, timeout=600)
+    p = background.result(f"smoke {case}")
     assert p.returncode == 0, p.stderr[-3000:]
     assert "Traceback" not in p.stderr, p.stderr[-3000:]
     assert re.search(CASES[case], p.stdout), p.stdout[-3000:]

@@ -12,7 +12,8 @@ about 205 s of a 580 s suite on the 2-core machine (a clean-clone CI run, 2026-1
     def _venv(ctx):                       # runs on the background thread, or in the test
         return make_venv(ctx.mktemp("install"), ctx.environ)
 
-``tests`` names the test functions of the declaring module (``__file__``) that need the job;
+``tests`` names the test functions of the declaring module (``__file__``) that need the job
+(or one case of a parametrized test: ``"test_benchmark_smoke[bench_ab.py]"``);
 a job behind a shared fixture names that fixture instead (``fixture="native_fmus"``: any selected
 test that uses it).  After collection, :func:`select` keeps the jobs with at least one of those
 tests selected and not skipped; :func:`start` (tests/conftest.py's session fixture, before the
@@ -158,10 +159,10 @@ class Jobs:
             if item.get_closest_marker("skip") is not None:
                 continue
             path = os.path.realpath(str(item.path))
-            name = getattr(item, "originalname", item.name)
+            names = {getattr(item, "originalname", item.name), item.name}
             fixtures = getattr(item, "fixturenames", ())
             for j in self.jobs.values():
-                if (j.module == path and name in j.tests) or (j.fixture is not None and j.fixture in fixtures):
+                if (j.module == path and names & set(j.tests)) or (j.fixture is not None and j.fixture in fixtures):
                     j.wanted = True
         return [j.name for j in self._ordered() if j.wanted]
 
@@ -186,7 +187,7 @@ class Jobs:
         if self._claim(j):
             if self.ctx is None:
                 raise RuntimeError(f"background job {name!r} asked for before start()")
-            self._execute(j, "test")
+            self._execute(j, "background" if threading.current_thread() is self.thread else "test")
         t0 = time.monotonic()
         j.done.wait()
         j.waited_s += time.monotonic() - t0
