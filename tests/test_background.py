@@ -48,14 +48,14 @@ def test_selected_jobs_run_once_on_the_thread_in_order():
     jobs.stop()
 
 
-def test_early_jobs_run_first():
+def test_jobs_run_by_rank_then_in_declaration_order():
     jobs, ran = Jobs(), []
-    for name, early in (("a", False), ("b", True), ("c", False), ("d", True)):
-        jobs.job(name, __file__, tests=("t",), early=early)(lambda ctx, name=name: ran.append(name))
-    assert jobs.select([_item(__file__, "t")]) == ["b", "d", "a", "c"]
+    for name, rank in (("a", 0), ("b", -1), ("c", 2), ("d", -1), ("e", 0)):
+        jobs.job(name, __file__, tests=("t",), rank=rank)(lambda ctx, name=name: ran.append(name))
+    assert jobs.select([_item(__file__, "t")]) == ["b", "d", "a", "e", "c"]
     jobs.start(_Factory())
     jobs.thread.join(10)
-    assert ran == ["b", "d", "a", "c"]
+    assert ran == ["b", "d", "a", "e", "c"]
 
 
 def test_selection_by_fixture_and_skips():

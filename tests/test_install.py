@@ -82,8 +82,9 @@ def _background_run(ctx):
 
 
 # the environment and the long commands run in it start before the first test, one after the
-# other on the core pytest leaves idle (_support.background); each test checks its command's result
-@background.job("venv", __file__, fixture="venv")
+# other on the core pytest leaves idle (_support.background); each test checks its command's result.
+# Rank 2: last, as their tests are the last of the suite
+@background.job("venv", __file__, fixture="venv", rank=2)
 def _venv_job(ctx):
     return make_venv(ctx.mktemp("install"), ctx.environ, _background_run(ctx))
 
@@ -133,7 +134,8 @@ sys.exit(main(["build-fmu", *sys.argv[1:]]))
 """
 
 
-@background.job("installed-native", __file__, tests=("test_build_fmu_native_from_the_installed_package",))
+@background.job("installed-native", __file__, tests=("test_build_fmu_native_from_the_installed_package",),
+                rank=2)
 def _installed_native_job(ctx):
     """``build-fmu --native`` in the environment, for this machine's platform: ``(out, process)``."""
     from fmu_src.dist import host_platform
@@ -172,7 +174,7 @@ def test_build_fmu_native_from_the_installed_package(venv):
     assert libs == [f"binaries/{target}/FrictionContact2D{suffix}"]
 
 
-@background.job("cosim-no-paths", __file__, tests=("test_cosim_without_fmu_paths",))
+@background.job("cosim-no-paths", __file__, tests=("test_cosim_without_fmu_paths",), rank=2)
 def _cosim_job(ctx):
     """``frictionfmu cosim --json`` with no FMU paths, twice (the second finds the first's build)."""
     venv = background.result("venv")
@@ -198,7 +200,8 @@ def _readme_sweep_example() -> str:
     return "\n".join(line[2:] if line.startswith("  ") else line for line in code.splitlines())
 
 
-@background.job("readme-sweep", __file__, tests=("test_readme_sweep_example_has_no_failed_job",))
+@background.job("readme-sweep", __file__, tests=("test_readme_sweep_example_has_no_failed_job",),
+                rank=2)
 def _readme_sweep_job(ctx):
     """The README's sweep example as a script in an empty folder of its own: ``(folder, process)``."""
     venv = background.result("venv")

@@ -18,7 +18,7 @@ a job behind a shared fixture names that fixture instead (``fixture="native_fmus
 test that uses it).  After collection, :func:`select` keeps the jobs with at least one of those
 tests selected and not skipped; :func:`start` (tests/conftest.py's session fixture, before the
 first test) runs them one after the other on one background thread, in the order they were
-declared, those declared ``early=True`` first: one job at a time (a job's command may itself
+declared, by ``rank`` first (default 0; lower first): one job at a time (a job's command may itself
 use both cores for a while, as the README's sweep does).  A test (or fixture) calls
 :func:`result`: the job's return value, waiting for it if it is still running.  If the
 background thread has not started the job yet, the caller claims it and runs it itself, so a
@@ -115,14 +115,16 @@ class Job:
     module: str                 # the declaring module's file
     tests: tuple                # the test functions of that module that need it
     fixture: str | None         # ... or: the tests that use this fixture
-    early: bool = False         # run before the jobs without it
+    rank: int = 0               # the thread runs the lower ranks first
     wanted: bool = False
     state: str = "pending"      # pending -> running -> done
     value: Any = None
     error: BaseException | None = None
     done: threading.Event = field(default_factory=threading.Event)
     where: str = ""             # "background" or "test": who ran it
+    began_s: float = 0.0        # when it started, from start() [s]
     run_s: float = 0.0          # how long it ran [s]
+    asked_s: float | None = None  # when a test first asked for it, from start() [s]
     waited_s: float = 0.0       # how long the tests waited for it [s]
 
 
@@ -134,20 +136,22 @@ class Jobs:
         self.ctx: Context | None = None
         self.thread: threading.Thread | None = None
         self._lock = threading.Lock()
+        self._t0 = time.monotonic()
 
     def job(self, name: str, module_file: str, *, tests=(), fixture: str | None = None,
-            early: bool = False) -> Callable:
+            rank: int = 0) -> Callable:
         """Declare the decorated ``fn(ctx)`` as the job ``name``, needed by the test functions
         ``tests`` of the test module ``module_file``, or by every test that uses ``fixture``
-        (declared at the module's import: collection).  ``early``: run before the jobs declared
-        without it (a job the first tests need, or the longest)."""
+        (declared at the module's import: collection).  ``rank``: the thread runs the jobs of a
+        lower rank first (a job the first tests need; a job that should find the Numba cache the
+        jobs before it filled), each rank in declaration order."""
         module = os.path.realpath(module_file)
 
         def declare(fn):
             old = self.jobs.get(name)
             if old is not None and old.module != module:
                 raise ValueError(f"background job {name!r} declared twice: {old.module} and {module}")
-            self.jobs[name] = Job(name, fn, module, tuple(tests), fixture, early)
+            self.jobs[name] = Job(name, fn, module, tuple(tests), fixture, rank)
             return fn
 
         return declare
@@ -167,15 +171,15 @@ class Jobs:
         return [j.name for j in self._ordered() if j.wanted]
 
     def _ordered(self) -> list:
-        """The jobs in the order the thread runs them: the ``early`` ones, then the others, each
-        in declaration order."""
-        return sorted(self.jobs.values(), key=lambda j: not j.early)
+        """The jobs in the order the thread runs them: by rank, each rank in declaration order."""
+        return sorted(self.jobs.values(), key=lambda j: j.rank)
 
     def start(self, tmp_path_factory) -> None:
         """Start the selected jobs on one background thread (once)."""
         if self.ctx is not None:
             return
         self.ctx = Context(dict(os.environ), tmp_path_factory)
+        self._t0 = time.monotonic()
         if any(j.wanted for j in self.jobs.values()):
             self.thread = threading.Thread(target=self._loop, name="suite-background-jobs", daemon=True)
             self.thread.start()
@@ -184,6 +188,8 @@ class Jobs:
         """The return value of job ``name`` (its exception raised again): waited for if it is
         running, run here and now if the background thread has not started it."""
         j = self.jobs[name]
+        if j.asked_s is None and threading.current_thread() is not self.thread:
+            j.asked_s = time.monotonic() - self._t0
         if self._claim(j):
             if self.ctx is None:
                 raise RuntimeError(f"background job {name!r} asked for before start()")
@@ -210,14 +216,19 @@ class Jobs:
             return True
 
     def report(self) -> list:
-        """One line per job that ran: who ran it, how long, how long the tests waited for it."""
-        return [f"{j.name}: {j.run_s:.1f} s in the {j.where}" + (f", waited for {j.waited_s:.1f} s"
-                                                                 if j.where == "background" else "")
-                + (" (failed)" if j.error is not None else "")
-                for j in self._ordered() if j.where]
+        """One line per job that ran: who ran it, when [s from :meth:`start`] and how long, when
+        a test first asked for it and how long the tests waited."""
+        def line(j):
+            asked = "" if j.asked_s is None else f"; first asked at {j.asked_s:.0f} s, waited {j.waited_s:.1f} s"
+            failed = " (failed)" if j.error is not None else ""
+            span = f"{j.began_s:.0f}-{j.began_s + j.run_s:.0f} s"
+            return f"{j.name}: {j.run_s:.1f} s in the {j.where}, {span}{asked}{failed}"
+
+        return [line(j) for j in self._ordered() if j.where]
 
     def _execute(self, j: Job, where: str) -> None:
         j.where, t0 = where, time.monotonic()
+        j.began_s = t0 - self._t0
         try:
             j.value = j.fn(self.ctx)
         except BaseException as exc:   # noqa: BLE001 - raised again in the test that asks

@@ -45,7 +45,7 @@ def harness():
     return sys.modules[name]
 
 
-@background.job("native", __file__, fixture="native_fmus", early=True)     # the longest
+@background.job("native", __file__, fixture="native_fmus", rank=-1)     # first: the longest, needed early
 def _native_build_job(ctx):
     """The session build, started before the first test (about 80-100 s with a cold Numba cache)."""
     if importlib.util.find_spec("ziglang") is None:

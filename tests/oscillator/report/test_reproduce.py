@@ -47,7 +47,10 @@ N2_BOUND = 0.05
 ROOT = Path(__file__).resolve().parents[3]
 
 
-@background.job("reproduce-quick", __file__, fixture="report")
+# rank 1: after the benchmarks' smoke runs, whose compiles its Dask workers then find in the
+# checkout's Numba cache (run right after the native build, with that cache cold, it took 162 s
+# in the background: ci24; 28-41 s as a fixture after the balance and timeint tests)
+@background.job("reproduce-quick", __file__, fixture="report", rank=1)
 def _reproduce_quick(ctx):
     """``frictionfmu reproduce --quick --json`` into a new folder with the session's pythonfmu
     FMUs, started before the first test (``_support.background``): ``(out, fmu_dir, process)``."""
