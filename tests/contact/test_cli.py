@@ -14,6 +14,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -327,16 +328,18 @@ def test_import_contact_does_not_import_matplotlib():
 
 @pytest.mark.skipif(shutil.which("frictionfmu") is None, reason="console script not installed")
 def test_console_script(tmp_path):
+    """The installed console script runs the CLI: one JSON object on stdout, exit 2 on bad input.
+    Its subcommands here compile no kernel (a cold compile of the installed copy's describing
+    function took 12-22 s): the CLI's numbers are checked in-process above, and the installed
+    package's kernels by tests/test_install.py."""
     exe = shutil.which("frictionfmu")
-    r = subprocess.run([exe, "df", "2", "1", "--json"], capture_output=True, text=True,
+    out = tmp_path / "ex"
+    r = subprocess.run([exe, "examples", "--out", str(out), "--json"], capture_output=True, text=True,
                        cwd=tmp_path, env=_env(), timeout=300)
     assert r.returncode == 0, r.stderr
-    p = json.loads(r.stdout, parse_constant=_no_nan)
-    ref = contact.describing_function(2.0, 1.0)
-    assert p["regime"] == ref.regime
-    # the installed copy may be a different build of the same code: compare numerically
-    assert p["fs_u"] == pytest.approx(float(ref.fs_u), abs=1e-9)
-    assert p["fc_v"] == pytest.approx(float(ref.fc_v), abs=1e-9)
+    p = json.loads(r.stdout)
+    assert p["success"] is True and len(p["files"]) >= 4
+    assert all(Path(f).is_file() and Path(f).parent == out for f in p["files"])
     r = subprocess.run([exe, "df", "-1", "1"], capture_output=True, text=True, cwd=tmp_path,
                        env=_env(), timeout=300)
     assert r.returncode == 2 and "`a`" in r.stderr and r.stdout == ""
