@@ -26,8 +26,6 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from _support.contact3d_fmu import fmu3d, open3d, outputs3d, restore, serialize  # noqa: F401
-from _support.native import native_fmus  # noqa: F401
 from contact import Contact2D, FrictionInputError
 from contact import _law3d_step_kernels as sk
 from contact.law3d import Contact3D
@@ -100,36 +98,6 @@ def test_step_kernel_closing_under_huge_stiffness(kt):
     np.testing.assert_allclose(out[:4], [-0.5, 0.0, -1.0, 1.0], rtol=ROUND)
     assert out[5] == 1.0   # slipping
     assert sk.contact3d_state_check(aux, st1) == 0
-
-
-@pytest.fixture(params=["pythonfmu", "native"])
-def contact3d_fmu(request):
-    """The FrictionContact3D.fmu of one build (both run ``contact._law3d_step_kernels``; the FMU
-    cache is shared with tests/fmu; the native one skips without ``ziglang``)."""
-    if request.param == "pythonfmu":
-        return request.getfixturevalue("fmu3d")
-    return request.getfixturevalue("native_fmus")["contact3d"]
-
-
-def test_fmu_closing_under_huge_stiffness(contact3d_fmu):
-    """Issue: both FMU builds gave ``|f| = 4 mu n`` at kt = 1e170 (inside their limits, docs/limits.md:
-    eigenvalues of kt <= 1e300 N/m, kt / (mu n0) = 2e170 <= 1e300 1/m) and then refused their own
-    saved state.  Reference: the closing case of the module docstring, ``f = -(0.5, 0, 1)`` on the body."""
-    kt = 1e170
-    params = {"kt_xx": kt, "kt_xy": 0.0, "kt_yy": kt, "kn": 1e10, "mu": 0.5, "n0": 1.0}
-    s = open3d(contact3d_fmu, params, u0=(0.0, 0.0, -2e-10))
-    try:
-        f = s.fmu
-        f.setReal(s.refs("u_x", "u_y", "u_z"), [4.0 / kt, 0.0, 0.0])
-        reals, bools = outputs3d(s)
-        f.doStep(0.0, 0.01)
-        np.testing.assert_allclose(reals[:4], [-0.5, 0.0, -1.0, 1.0], rtol=ROUND, atol=0.0)
-        assert list(bools) == [True, True]
-        data = serialize(s)
-        restore(s, data)   # raised: the committed force outside the slip disk
-        np.testing.assert_array_equal(outputs3d(s)[0], reals)
-    finally:
-        s.close()
 
 
 def test_energy_integral_against_du_is_bounded_in_time():

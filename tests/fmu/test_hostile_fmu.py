@@ -39,7 +39,8 @@ from hypothesis import strategies as st
 import contact
 from contact.law import check_slip_limit
 from fmu_src.cycles import run_cycles
-from _support.contact3d_fmu import ANISO3, ISO3, drive3d, fmu3d, fmus3d, max_dev, open3d, paths3d  # noqa: F401
+from _support.contact3d_fmu import (ANISO3, ISO3, drive3d, fmu3d, fmus3d, max_dev, open3d,  # noqa: F401
+                                   outputs3d, paths3d, restore, serialize)
 from _support.fmu import (K_ANISO, K_ISO, check_communication_points, fmus, open_contact,  # noqa: F401
                           state_bytes)
 from _support.native import native_fmus  # noqa: F401
@@ -561,3 +562,25 @@ def test_pythonfmu_instances_are_freed_and_rss_stays_flat(fmus, key):
     r = run_cycles(fmus[key], 120, 30)
     assert r["live"] == 0 and r["dict_refs"] == 0, r
     assert r["growth"] < 4 * 2**20, r
+
+
+def test_contact3d_closing_under_huge_stiffness(build):
+    """Issue: both FMU builds gave ``|f| = 4 mu n`` at kt = 1e170 (inside their limits, docs/limits.md:
+    eigenvalues of kt <= 1e300 N/m, kt / (mu n0) = 2e170 <= 1e300 1/m) and then refused their own
+    saved state.  Reference: the closing case of tests/contact/test_hostile_law3d.py (its step-kernel
+    test is there), ``f = -(0.5, 0, 1)`` on the body."""
+    kt = 1e170
+    params = {"kt_xx": kt, "kt_xy": 0.0, "kt_yy": kt, "kn": 1e10, "mu": 0.5, "n0": 1.0}
+    s = open3d(build["contact3d"], params, u0=(0.0, 0.0, -2e-10))
+    try:
+        f = s.fmu
+        f.setReal(s.refs("u_x", "u_y", "u_z"), [4.0 / kt, 0.0, 0.0])
+        reals, bools = outputs3d(s)
+        f.doStep(0.0, 0.01)
+        np.testing.assert_allclose(reals[:4], [-0.5, 0.0, -1.0, 1.0], rtol=1e-12, atol=0.0)   # round-off
+        assert list(bools) == [True, True]
+        data = serialize(s)
+        restore(s, data)   # raised: the committed force outside the slip disk
+        np.testing.assert_array_equal(outputs3d(s)[0], reals)
+    finally:
+        s.close()
