@@ -154,3 +154,29 @@ def test_stop_kills_the_running_job_and_starts_no_other():
     r = jobs.result("sleeper")
     assert isinstance(r, subprocess.CompletedProcess) and r.returncode != 0
     assert ran == [] and jobs.jobs["next"].state == "pending"
+
+
+@pytest.mark.skipif(not hasattr(os, "wait4"), reason="the CPU time comes from os.wait4 (POSIX)")
+def test_cpu_time_of_a_job_counts_its_commands_and_their_waited_children():
+    """A job whose command burns CPU in a child it waits for reports that CPU time; a job whose
+    command sleeps reports almost none (wall time is not CPU time)."""
+    jobs = Jobs()
+    burn = ("import subprocess, sys; subprocess.run([sys.executable, '-c', "
+            "'import time\\nt = time.process_time()\\nwhile time.process_time() - t < 0.6: pass'])")
+
+    @jobs.job("burn", __file__, tests=("t",))
+    def _burn(ctx):
+        return ctx.run([sys.executable, "-c", burn]).returncode
+
+    @jobs.job("sleep", __file__, tests=("t",))
+    def _sleep(ctx):
+        return ctx.run([sys.executable, "-c", "import time; time.sleep(0.6)"]).returncode
+
+    jobs.select([_item(__file__, "t")])
+    jobs.start(_Factory())
+    assert jobs.result("burn") == 0 and jobs.result("sleep") == 0
+    cpu = {j.name: j.cpu_s for j in jobs.jobs.values()}
+    assert 0.6 <= cpu["burn"] < 30, cpu             # the grandchild's 0.6 s, plus two interpreters
+    assert cpu["sleep"] < 0.5, cpu                  # one interpreter's start (~0.03 s), no sleep
+    assert all(" s of CPU" in ln for ln in jobs.report())
+    jobs.stop()

@@ -381,10 +381,10 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
     try:
         nw = len(client.scheduler_info().get("workers", {}))
         if todo:
-            client.run(warm_up)
+            _warm_workers(client, warm_up)
             first = next((j for j in todo if isinstance(j, MHBJob)), None)
             if first is not None:      # the balance kernels too, so that job times are the jobs'
-                client.run(warm_up_mhb, first.to_dict(), {first.model.sha256: first.model.text})
+                _warm_workers(client, warm_up_mhb, first.to_dict(), {first.model.sha256: first.model.text})
         startup = time.perf_counter() - t0
         t1 = time.perf_counter()
         if not todo:
@@ -419,6 +419,24 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
             except Exception:  # noqa: BLE001 - a dead worker; its process exit cleans up
                 pass
         _close_cluster(client, cluster)
+
+
+def _warm_workers(client, fn, *args) -> None:
+    """Run ``fn(*args)`` (a warm-up: the kernels compiled or loaded) on one worker, then on all others.
+
+    With a cold Numba cache the first worker compiles the kernels and writes them to the on-disk
+    cache, and the others then load them from it (about a second each).  Run on every worker at
+    once, each would compile the same kernels: n times the CPU time for the same wall time on n
+    free cores, and longer than that when the workers outnumber the cores.  With a warm cache
+    the order costs one load (about a second); workers on other machines, with a cache of
+    their own, compile once more each.
+    """
+    workers = sorted(client.scheduler_info().get("workers", {}))
+    if not workers:
+        return
+    client.run(fn, *args, workers=workers[:1])
+    if len(workers) > 1:
+        client.run(fn, *args, workers=workers[1:])
 
 
 #: Loggers whose messages while a local cluster shuts down are the shutdown's own noise.

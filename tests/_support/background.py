@@ -50,6 +50,24 @@ from typing import Any
 _POSIX = hasattr(os, "killpg")
 
 
+class _Popen(subprocess.Popen):
+    """``subprocess.Popen`` that keeps the CPU time [s] of the child and of the descendants it
+    waited for (``os.wait4``'s user + system time) in ``cpu_s`` (POSIX; 0 elsewhere)."""
+
+    cpu_s = 0.0
+
+    def _try_wait(self, wait_flags):       # CPython's one waitpid call of Popen, made a wait4
+        if not hasattr(os, "wait4"):       # pragma: no cover - Windows
+            return super()._try_wait(wait_flags)
+        try:
+            pid, sts, usage = os.wait4(self.pid, wait_flags)
+        except ChildProcessError:
+            return self.pid, 0
+        if pid == self.pid:
+            self.cpu_s = usage.ru_utime + usage.ru_stime
+        return pid, sts
+
+
 def _kill(proc: subprocess.Popen) -> None:
     """Kill ``proc`` and, on POSIX, its process group (a job's Dask workers, zig, pip)."""
     try:
@@ -70,6 +88,7 @@ class Context:
     _procs: list = field(default_factory=list)
     _lock: threading.Lock = field(default_factory=threading.Lock)
     stopped: bool = False
+    _cpu: dict = field(default_factory=dict)   # thread id -> CPU time of its commands so far [s]
 
     def mktemp(self, name: str) -> Path:
         """A new folder in pytest's base temporary folder (``tmp_path_factory.mktemp``)."""
@@ -81,7 +100,7 @@ class Context:
         with self._lock:
             if self.stopped:
                 raise RuntimeError("the background jobs were stopped (the session is ending)")
-            proc = subprocess.Popen([str(a) for a in argv], cwd=None if cwd is None else str(cwd),
+            proc = _Popen([str(a) for a in argv], cwd=None if cwd is None else str(cwd),
                                     env=self.environ if env is None else env, stdout=subprocess.PIPE,
                                     stderr=subprocess.PIPE, text=True, start_new_session=_POSIX)
             self._procs.append(proc)
@@ -94,7 +113,15 @@ class Context:
         finally:
             with self._lock:
                 self._procs.remove(proc)
+                tid = threading.get_ident()
+                self._cpu[tid] = self._cpu.get(tid, 0.0) + proc.cpu_s
         return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+    def cpu_s(self) -> float:
+        """The CPU time [s] of the commands this thread ran so far (each command's own and that
+        of the descendants it waited for: Dask's workers, zig)."""
+        with self._lock:
+            return self._cpu.get(threading.get_ident(), 0.0)
 
     def running(self) -> int:
         """How many subprocesses of :meth:`run` are running."""
@@ -126,6 +153,7 @@ class Job:
     run_s: float = 0.0          # how long it ran [s]
     asked_s: float | None = None  # when a test first asked for it, from start() [s]
     waited_s: float = 0.0       # how long the tests waited for it [s]
+    cpu_s: float = 0.0          # the CPU time of its commands (Context.run) [s]
 
 
 class Jobs:
@@ -222,12 +250,13 @@ class Jobs:
             asked = "" if j.asked_s is None else f"; first asked at {j.asked_s:.0f} s, waited {j.waited_s:.1f} s"
             failed = " (failed)" if j.error is not None else ""
             span = f"{j.began_s:.0f}-{j.began_s + j.run_s:.0f} s"
-            return f"{j.name}: {j.run_s:.1f} s in the {j.where}, {span}{asked}{failed}"
+            return (f"{j.name}: {j.run_s:.1f} s in the {j.where}, {span}, {j.cpu_s:.0f} s of CPU"
+                    f"{asked}{failed}")
 
         return [line(j) for j in self._ordered() if j.where]
 
     def _execute(self, j: Job, where: str) -> None:
-        j.where, t0 = where, time.monotonic()
+        j.where, t0, cpu0 = where, time.monotonic(), self.ctx.cpu_s()
         j.began_s = t0 - self._t0
         try:
             j.value = j.fn(self.ctx)
@@ -235,6 +264,7 @@ class Jobs:
             j.error = exc
         finally:
             j.run_s = time.monotonic() - t0
+            j.cpu_s = self.ctx.cpu_s() - cpu0
             j.state = "done"
             j.done.set()
 

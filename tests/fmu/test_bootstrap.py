@@ -58,34 +58,35 @@ def _run_two(fmus, cache, env_extra=None):
 
 @pytest.fixture(scope="module")
 def first_start(fmus, tmp_path_factory):  # noqa: F811
-    """Both FMUs started once in one process on an empty cache: ``(cache, its JSON line)``."""
+    """Both FMUs started in each of two processes at once on an empty cache (the first start, and
+    two of them racing for the cache copy and Numba's cache): ``(cache, [their JSON lines])``."""
     cache = tmp_path_factory.mktemp("first-start") / "cache"
-    p = _run_two(fmus, cache)
-    out, err = p.communicate(timeout=300)
-    assert p.returncode == 0, err
-    return cache, json.loads(out.strip().splitlines()[-1])
+    procs = [_run_two(fmus, cache) for _ in range(2)]
+    results = [p.communicate(timeout=600) for p in procs]
+    for p, (_, err) in zip(procs, results):
+        assert p.returncode == 0, err
+    return cache, [json.loads(out.strip().splitlines()[-1]) for out, _ in results]
 
 
 def test_unique_modules_and_cache_outside_extraction(first_start):
     """Both FMUs in one process: private packages only, loaded from the per-user cache copy."""
-    cache, d = first_start
-    assert d["f"] == pytest.approx(-0.5 * 5.0)       # slipping at mu*n (paper's k = 20 N/m)
-    assert len(d["packages"]) == 2 and all("_fc2d_" in q or "_mo2d_" in q for q in d["packages"])
-    assert not d["contact_in_modules"] and not d["pythonfmu"]
-    for where in d["loaded"].values():
-        assert Path(where).parent == cache
+    cache, lines = first_start
+    for d in lines:
+        assert d["f"] == pytest.approx(-0.5 * 5.0)       # slipping at mu*n (paper's k = 20 N/m)
+        assert len(d["packages"]) == 2 and all("_fc2d_" in q or "_mo2d_" in q for q in d["packages"])
+        assert not d["contact_in_modules"] and not d["pythonfmu"]
+        for where in d["loaded"].values():
+            assert Path(where).parent == cache
+    assert lines[0]["loaded"] == lines[1]["loaded"]          # the one copy, not one per process
     nbi = list(cache.rglob("*.nbi"))
     assert nbi, "no Numba cache index in the cache folder"
 
 
-def test_concurrent_first_start(fmus, tmp_path):
-    """Several processes starting at once on an empty cache all succeed (atomic copy, Numba cache)."""
-    cache = tmp_path / "cache"
-    procs = [_run_two(fmus, cache) for _ in range(3)]
-    results = [p.communicate(timeout=600) for p in procs]
-    for p, (out, err) in zip(procs, results):
-        assert p.returncode == 0, err
-        assert json.loads(out.strip().splitlines()[-1])["f"] == pytest.approx(-2.5)
+def test_concurrent_first_start(first_start):
+    """Two processes starting at once on an empty cache both succeed (atomic copy, Numba cache), and
+    leave no temporary folder behind."""
+    cache, lines = first_start
+    assert [d["f"] for d in lines] == [pytest.approx(-2.5)] * 2
     assert not [q for q in cache.iterdir() if q.name.startswith(".")]   # no temporary leftovers
 
 

@@ -107,6 +107,32 @@ def test_local_cluster_two_workers_same_numbers(serial, fmus, tmp_path, monkeypa
     assert all(w != serial.rows[0]["worker"] for w in workers)
 
 
+class _RecordingClient:
+    """The two calls of ``distributed.Client`` that the warm-up uses, recorded."""
+
+    def __init__(self, workers):
+        self.workers, self.calls = workers, []
+
+    def scheduler_info(self):
+        return {"workers": {w: {} for w in self.workers}}
+
+    def run(self, fn, *args, workers=None):
+        self.calls.append((fn, args, workers))
+
+
+@pytest.mark.parametrize("n", [0, 1, 3])
+def test_warm_up_runs_on_one_worker_before_the_others(n):
+    """The first worker compiles the kernels (and fills the Numba cache) alone; only then do
+    the others warm up, loading them from the cache instead of each compiling them again."""
+    from oscillator.sweep import runner
+
+    names = [f"tcp://127.0.0.1:{4000 + i}" for i in reversed(range(n))]
+    client = _RecordingClient(names)
+    runner._warm_workers(client, len, "arg")
+    first, rest = sorted(names)[:1], sorted(names)[1:]
+    assert client.calls == ([(len, ("arg",), first)] if n else []) + ([(len, ("arg",), rest)] if rest else [])
+
+
 def test_resume_computes_only_missing(tmp_path):
     jr = tmp_path / "j.jsonl"
     first = make_grid([1.0], [1.2, 1.3]) + [failing_job(1.0, 1.4)]
