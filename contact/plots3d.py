@@ -131,6 +131,9 @@ def cycle3d(a: float, b: float, c: float = 0.0, phase_deg: float = 0.0, *, sampl
     tol : float
         Periodicity: the tangential force at the cycle start repeats to ``tol`` [``mu n0``].
     max_cycles : int
+        Most cycles simulated: plain iteration (each cycle from the last one's end), and, if that
+        has not converged, the last ``min(60, max_cycles // 2)`` of them on Newton's method on the
+        cycle map (:func:`_cycle_fixed_point`).
 
     Returns
     -------
@@ -159,12 +162,16 @@ def cycle3d(a: float, b: float, c: float = 0.0, phase_deg: float = 0.0, *, sampl
     f0 = np.array([min(a, r0), 0.0])
     state = law.initial_state(u[0], f0)
     ok = False
-    for cycles in range(1, max_cycles + 1):
+    reserve = min(_NEWTON_CYCLES, max_cycles // 2)
+    for cycles in range(1, max_cycles - reserve + 1):
         res = law.simulate_path(u[1:], state)
         prev, state = state, res.state
         if float(np.max(np.abs(state.f - prev.f))) <= tol:
             ok = True
             break
+    if not ok and reserve >= 3:
+        prev, state, res, extra, ok = _cycle_fixed_point(law, u, state, tol, reserve)
+        cycles += extra
     code = np.concatenate([res.phase_code[-1:], res.phase_code])
     f = np.vstack([np.append(state.f, max(0.0, 1.0 + u[0, 2])), res.f])
     seg = res.phase_code
@@ -179,6 +186,61 @@ def cycle3d(a: float, b: float, c: float = 0.0, phase_deg: float = 0.0, *, sampl
     return Cycle3D(a, b, c, psi_deg, th, u, f, np.array(PHASES)[code], fractions, trans, kinds,
                    float(res.energy[-1] - prev.energy),
                    _regime({p for p, v in fractions.items() if v > 0}), cycles, ok, msg)
+
+
+#: Most cycles of :func:`cycle3d` on Newton's method (a step costs three).
+_NEWTON_CYCLES = 60
+
+
+def _cycle_fixed_point(law: Contact3D, u: np.ndarray, state, tol: float, budget: int) -> tuple:
+    """Newton's method on the cycle map ``P``: the tangential force at the cycle start -> the one a
+    cycle later, from ``state`` where plain iteration stopped.
+
+    Plain iteration contracts slowly where the cycle barely slips (``(a, b, c) = (1, 0.5, 0.5)``:
+    not within 2000 cycles of ``tol = 1e-12``; ``a = 0.999``: 1369).  ``P`` is piecewise smooth, so
+    Newton on ``P(f) - f = 0`` converges in a few steps there.  The Jacobian by forward differences
+    (step ``1e-7`` times the slip limit, towards the disk's centre, so the perturbed start is
+    admissible); each iterate is clipped onto the slip disk ``|f| <= mu n(u_0)``.  At most
+    ``budget >= 1`` cycles (three per step, one to check the last).  Returns ``(start state, end state, last cycle, cycles,
+    converged)``: the last cycle is from the start state, and converged means its end force repeats
+    the start's to ``tol``.
+    """
+    R = float(law.slip_limit(u[0, 2]))
+
+    def clip(f):
+        r = float(np.hypot(f[0], f[1]))
+        return f if r <= R else f * (R / r)
+
+    def cycle(f):
+        s0 = law.initial_state(u[0], clip(f))
+        return s0, law.simulate_path(u[1:], s0)
+
+    f = clip(np.array(state.f, dtype=float))
+    n = 0
+    while True:
+        s0, res = cycle(f)
+        n += 1
+        g = res.state.f - s0.f
+        if float(np.max(np.abs(g))) <= tol:
+            return s0, res.state, res, n, True
+        if n + 3 > budget:
+            break
+        h = 1e-7 * max(R, 1e-300)
+        J = np.empty((2, 2))
+        for k in range(2):
+            e = np.zeros(2)
+            e[k] = -h if s0.f[k] > 0 else h          # towards the centre: inside the disk
+            s1, r1 = cycle(s0.f + e)
+            n += 1
+            J[:, k] = ((r1.state.f - s1.f) - g) / (s1.f[k] - s0.f[k])
+        try:
+            step = np.linalg.solve(J, -g)
+        except np.linalg.LinAlgError:
+            break
+        if not np.all(np.isfinite(step)):
+            break
+        f = clip(s0.f + step)
+    return s0, res.state, res, n, False
 
 
 def plot_cycle3d(cyc: Cycle3D):

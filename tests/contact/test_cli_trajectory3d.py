@@ -149,3 +149,24 @@ def test_plot_legends_name_the_bands_and_lie_outside_the_data():
                     assert not leg.overlaps(ln.get_window_extent(rend))
     finally:
         plt.close(fig)
+
+
+def test_slowly_contracting_cycle_is_found_by_newton():
+    """CI's Hypothesis run found ``(a, b, c, psi) = (1, 0.5, 0.5, 0)``: the cycle barely slips and
+    plain iteration did not repeat the start force to 1e-12 within 2000 cycles.  Newton's method on
+    the cycle map finishes it.  Checks: one more cycle from the returned start force repeats it to
+    ``tol`` (periodicity, computed here); at ``a = 1.001`` the force agrees with plain iteration run
+    to 60000 cycles (the independent reference; it stops at 2496) to 1e-9, the distance to the
+    fixed point at which a contraction this slow meets the 1e-12 step criterion."""
+    from contact.law3d import Contact3D
+
+    cyc = cycle3d(1.0, 0.5, 0.5, 0.0, samples=256)
+    assert cyc.success and 1940 < cyc.cycles <= 2000, cyc.message
+    law = Contact3D(1.0, 1.0, 1.0, 1.0)
+    again = law.simulate_path(cyc.u[1:], law.initial_state(cyc.u[0], cyc.f[0, :2]))
+    assert np.max(np.abs(again.state.f - cyc.f[0, :2])) <= 1e-12
+    newton = cycle3d(1.001, 0.5, 0.5, 0.0, samples=256)
+    plain = cycle3d(1.001, 0.5, 0.5, 0.0, samples=256, max_cycles=60000)
+    assert newton.success and newton.cycles <= 2000 and plain.success and plain.cycles > 2000
+    np.testing.assert_allclose(newton.f, plain.f, rtol=0, atol=1e-9)
+    assert newton.energy == pytest.approx(plain.energy, rel=1e-6)

@@ -1189,7 +1189,10 @@ def test_runs_equal_the_segment_update(u, data):
     the normal load ``n0 + kn u_z`` is a difference of terms of size ``n0 + kn |u_z|``, resolved to
     a few eps of them whatever order or fused multiply-add a kernel uses (CI's Hypothesis run found
     ``u_z = -0.1`` on a constant path: load 1.7e-16 against 2.2e-16 N, one ulp of ``n0``), and the
-    forces follow it (``(1 + mu)`` of it)."""
+    forces follow it (``(1 + mu)`` of it).  The energies' floor: each segment's work is a force
+    (known to ``scale``) times a slip no longer than the segment's tangential step, so their error
+    is at most ``scale`` times the tangential path length (CI's Hypothesis run found two samples at
+    a load of one ulp: energies 3.5e-19 against 4.7e-19 J, forces 1e-16 N to their floor)."""
     c = Contact3D(KT, KN, MU, N0)
     f0 = np.array([0.0, 0.0])
     if MU * (N0 + KN * u[0, 2]) > 0.0:
@@ -1200,7 +1203,8 @@ def test_runs_equal_the_segment_update(u, data):
     full = c.simulate_path(u, f0=f0)
     np.testing.assert_allclose(c.simulate(u, f0), f_ref, rtol=0, atol=scale)
     np.testing.assert_allclose(full.f, f_ref, rtol=0, atol=scale)
-    np.testing.assert_allclose(full.energy, e_ref, rtol=1e-10, atol=scale * rmax(u) / KT)
+    path_t = float(np.sum(np.hypot(*np.diff(u[:, :2], axis=0).T)))
+    np.testing.assert_allclose(full.energy, e_ref, rtol=1e-10, atol=scale * (rmax(u) / KT + path_t))
     # phases agree but where the segment ends on the limit to round-off (stick or slip)
     differ = full.phase_code != p_ref
     if differ.any():
