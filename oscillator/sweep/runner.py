@@ -52,6 +52,7 @@ import os
 import time
 import uuid
 from collections import Counter
+from concurrent.futures import CancelledError
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Dict, List, Optional, Sequence, Union
@@ -393,22 +394,34 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
         texts = {j.model.sha256: j.model.text for j in todo if isinstance(j, MHBJob)}
         mf = client.scatter(texts, broadcast=True) if texts else None      # each model once, not per job
         futs = {}
-        # the expensive jobs first (FRFs, co-simulation, then time integration): the short ones
-        # fill the gaps at the end, so that the workers finish together
-        for j in sorted(todo, key=lambda j: -_PRIORITY[j.kind]):
+
+        def submit(j):
             tag = hashlib.sha1(j.key.encode()).hexdigest()[:16]
             fut = client.submit(run_job, j.to_dict(), fb, models=mf, key=f"frictionfmu-{tag}-{uuid.uuid4().hex[:8]}",
                                 pure=False, retries=0, priority=_PRIORITY[j.kind])
             futs[fut] = j
-        for fut in as_completed(list(futs)):
-            j = futs[fut]
+            return fut
+
+        # the expensive jobs first (FRFs, co-simulation, then time integration): the short ones
+        # fill the gaps at the end, so that the workers finish together
+        for j in sorted(todo, key=lambda j: -_PRIORITY[j.kind]):
+            submit(j)
+        again = set()
+        pending = as_completed(list(futs))
+        for fut in pending:
+            j = futs.pop(fut)
             try:
                 row = fut.result()
+            except CancelledError as exc:
+                # the scheduler dropped the job (its worker died while it ran, and the scheduler
+                # "already forgot" it: distributed 2026.11, a worker killed mid-sweep): once more
+                if j.key not in again:
+                    again.add(j.key)
+                    pending.add(submit(j))
+                    continue
+                row = _error_row(j, exc)
             except Exception as exc:  # the worker died, or the job could not be run at all
-                row = empty_row(j)
-                row["worker"] = None
-                row.update(status="error", error=f"{type(exc).__name__}: {exc}",
-                           finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+                row = _error_row(j, exc)
             accept(row)
         wall = time.perf_counter() - t1
         return nw, name, startup, wall
@@ -419,6 +432,14 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
             except Exception:  # noqa: BLE001 - a dead worker; its process exit cleans up
                 pass
         _close_cluster(client, cluster)
+
+
+def _error_row(j, exc: BaseException) -> dict:
+    """The row of a job that returned no row: ``status`` "error", the exception as ``error``."""
+    row = empty_row(j)
+    row["worker"] = None
+    row.update(status="error", error=f"{type(exc).__name__}: {exc}", finished_at=time.strftime("%Y-%m-%dT%H:%M:%S"))
+    return row
 
 
 def _warm_workers(client, fn, *args) -> None:
