@@ -201,9 +201,9 @@ def _cycle_fixed_point(law: Contact3D, u: np.ndarray, state, tol: float, budget:
     Newton on ``P(f) - f = 0`` converges in a few steps there.  The Jacobian by forward differences
     (step ``1e-7`` times the slip limit, towards the disk's centre, so the perturbed start is
     admissible); each iterate is clipped onto the slip disk ``|f| <= mu n(u_0)``.  At most
-    ``budget >= 1`` cycles (three per step, one to check the last).  Returns ``(start state, end state, last cycle, cycles,
-    converged)``: the last cycle is from the start state, and converged means its end force repeats
-    the start's to ``tol``.
+    ``budget >= 1`` cycles (three per step, one to check the last).  Returns ``(start state, end
+    state, last cycle, cycles, converged)``: the last cycle is from the start state, and converged
+    means its end force repeats the start's to ``tol``.
     """
     R = float(law.slip_limit(u[0, 2]))
 

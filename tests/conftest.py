@@ -23,10 +23,9 @@ import os
 # One BLAS thread in this process and in every process the tests start (they inherit it; numpy is
 # not imported yet): the suite keeps both cores of the 2-core CI machine busy (the background jobs
 # beside the tests), and OpenBLAS's threads then spin against the other core's work.  One MHB
-# frequency response of the report's quick friction-interface model (240 unknowns) took 22 s so
+# frequency response of the report's quick friction-interface model (240 unknowns) took 22 s
 # instead of 0.5 s (docs/mhb.md: "set OPENBLAS_NUM_THREADS=1 on shared machines").  A value the
-# caller set wins.
-# (Not OMP_NUM_THREADS: the parallel Numba kernels' thread tests need their threads.)
+# caller set wins.  Not OMP_NUM_THREADS: the parallel Numba kernels' thread tests need their threads.
 for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 

@@ -412,15 +412,13 @@ def _run_dask(todo, blobs, scheduler, n_workers, accept):
             j = futs.pop(fut)
             try:
                 row = fut.result()
-            except CancelledError as exc:
-                # the scheduler dropped the job (its worker died while it ran, and the scheduler
-                # "already forgot" it: distributed 2026.11, a worker killed mid-sweep): once more
-                if j.key not in again:
+            except Exception as exc:  # the worker died, or the job could not be run at all
+                if isinstance(exc, CancelledError) and j.key not in again:
+                    # the scheduler dropped the job (its worker died while it ran, and the scheduler
+                    # "already forgot" it: distributed 2026.11, a worker killed mid-sweep): once more
                     again.add(j.key)
                     pending.add(submit(j))
                     continue
-                row = _error_row(j, exc)
-            except Exception as exc:  # the worker died, or the job could not be run at all
                 row = _error_row(j, exc)
             accept(row)
         wall = time.perf_counter() - t1
