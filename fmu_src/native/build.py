@@ -95,8 +95,8 @@ OSCILLATOR_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES, *_EXCITATION)
 #: the parameter layout of the mo3d entry points (``kernels._Oscillator3D``)
 OSCILLATOR3D_KERNEL_PARAMETERS = (*_MODAL, *_SHAPES3D, *_EXCITATION, "f_static_z")
 
-_SOURCES = ["glue.c", "glue.h", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c", "kernels.py",
-            "build.py"]
+_SOURCES = ["glue.c", "glue.h", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c", "win64.c",
+            "kernels.py", "build.py"]
 #: the FMI 2.0 headers the glue includes (the standard's, 2-clause BSD), from :func:`fmi2_headers`
 FMI2_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 
@@ -256,18 +256,56 @@ def zig_cc(target: str, args: list, cwd: Path) -> None:
         raise RuntimeError(f"zig cc failed ({' '.join(cmd)}):\n{proc.stdout}{proc.stderr}")
 
 
+#: what the win64 DLL imports from the Universal CRT, by API set: the functions of the glue and of the
+#: kernels that zig's compiler_rt does not define (it defines memcpy, memset, sin, cos, exp, log, ...).
+#: The DLL links no MinGW runtime (``win64.c``): a function missing here fails the link by name.
+WIN64_IMPORTS = {
+    "api-ms-win-crt-heap-l1-1-0": ("calloc", "free", "malloc"),
+    "api-ms-win-crt-math-l1-1-0": ("atan2", "expm1", "hypot", "log1p", "pow"),
+    "api-ms-win-crt-stdio-l1-1-0": ("__stdio_common_vsprintf",),
+    "api-ms-win-crt-string-l1-1-0": ("strcmp", "strcpy", "strncmp"),
+}
+_CFLAGS = ["-O2", "-std=c99", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter"]
+
+
+def win64_import_libraries(folder: Path) -> list:
+    """Import libraries of :data:`WIN64_IMPORTS` in ``folder`` (``zig dlltool`` on generated ``.def`` files)."""
+    folder.mkdir(parents=True, exist_ok=True)
+    libs = []
+    for dll, names in WIN64_IMPORTS.items():
+        (folder / f"{dll}.def").write_text(f"LIBRARY {dll}.dll\nEXPORTS\n" + "".join(f"{n}\n" for n in names))
+        lib = folder / f"lib{dll}.a"
+        cmd = [sys.executable, "-m", "ziglang", "dlltool", "-m", "i386:x86-64", "-d", f"{dll}.def", "-l", lib.name]
+        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=str(folder))
+        if proc.returncode != 0:
+            raise RuntimeError(f"zig dlltool failed ({' '.join(cmd)}):\n{proc.stdout}{proc.stderr}")
+        libs.append(lib)
+    return libs
+
+
 def link_library(platform: str, model_c: str, obj: Path, gen: Path, out: Path) -> Path:
-    """Compile the glue and ``model_c`` and link them with the kernel object ``obj``."""
+    """Compile the glue and ``model_c`` and link them with the kernel object ``obj``.
+
+    The win64 DLL is compiled, then linked without MinGW's C runtime: with ``win64.c``, zig's
+    compiler_rt and the import libraries of :func:`win64_import_libraries` (docs/native.md).
+    """
     _, target, _ = PLATFORMS[platform]
-    args = ["-shared", "-O2", "-std=c99", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror",
-            "-Wno-unused-parameter", "-I", str(fmi2_headers()), "-I", str(HERE), "-I", str(gen),
-            "-o", str(out), str(HERE / "glue.c"), str(HERE / model_c), str(obj)]
+    include = ["-I", str(fmi2_headers()), "-I", str(HERE), "-I", str(gen)]
+    sources = [HERE / "glue.c", HERE / model_c]
+    if platform == "win64":
+        objects = []
+        for src in [*sources, HERE / "win64.c"]:
+            objects.append(out.parent / f"{src.stem}.o")
+            zig_cc(target, ["-c", *_CFLAGS, *include, "-o", str(objects[-1]), str(src)], out.parent)
+        imports = win64_import_libraries(out.parent / "imports")
+        zig_cc(target, ["-shared", "-O2", "-s", "-nostdlib", "-rtlib=compiler-rt", "-o", str(out),
+                        *map(str, objects), str(obj), *map(str, imports)], out.parent)
+        return out
+    args = ["-shared", *_CFLAGS, *include, "-o", str(out), *map(str, sources), str(obj)]
     if platform.endswith("linux") or platform == "linux64":
         args += ["-fPIC", "-s", "-Wl,--as-needed", "-lm"]
-    elif "darwin" in platform:
-        args += ["-Wl,-install_name,@rpath/" + out.name]
     else:
-        args += ["-s"]
+        args += ["-Wl,-install_name,@rpath/" + out.name]
     zig_cc(target, args, out.parent)
     return out
 

@@ -19,6 +19,18 @@
 #include <stddef.h>
 #include "fmi2Functions.h"
 
+#ifdef _WIN32
+/* MinGW's <math.h> classifies by calls into __fpclassify and __isnan of its libmingwex, which the
+ * DLL does not link (win64.c): the compiler's builtins are the same IEEE tests, with no library. */
+#include <math.h>
+#undef isnan
+#undef isinf
+#undef isfinite
+#define isnan(x) __builtin_isnan(x)
+#define isinf(x) __builtin_isinf(x)
+#define isfinite(x) __builtin_isfinite(x)
+#endif
+
 typedef enum { T_REAL = 0, T_INTEGER = 1, T_BOOLEAN = 2 } VarType;
 typedef enum { C_PARAMETER = 0, C_INPUT = 1, C_OUTPUT = 2 } VarCausality;
 

@@ -73,15 +73,20 @@ def extracted(fmu, dest) -> Path:
     return dest
 
 
-def compile_host(out_dir, name: str = "host") -> Path:
-    """Compile ``host/host.c`` with the system C compiler (gcc/cc), linked with libdl and libm only."""
+def compile_host(out_dir, name: str = "host", *, target: str | None = None) -> Path:
+    """Compile ``host/host.c`` with the system C compiler (gcc/cc), linked with libdl and libm only;
+    with ``target`` (``"x86_64-windows-gnu"``), with ``python -m ziglang cc -target`` into ``name.exe``."""
+    flags = ["-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter",
+             "-I", str(load_build().fmi2_headers())]
+    if target is not None:
+        exe = Path(out_dir) / f"{name}.exe"
+        load_build().zig_cc(target, [*flags, "-o", str(exe), str(HERE / "host" / "host.c")], Path(out_dir))
+        return exe
     cc = shutil.which(os.environ.get("CC", "gcc")) or shutil.which("cc")
     if cc is None:
         raise FileNotFoundError("no C compiler (gcc/cc)")
     exe = Path(out_dir) / name
-    subprocess.run([cc, "-O2", "-std=c99", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter",
-                    "-I", str(load_build().fmi2_headers()), "-o", str(exe), str(HERE / "host" / "host.c"), "-ldl", "-lm"],
-                   check=True)
+    subprocess.run([cc, *flags, "-o", str(exe), str(HERE / "host" / "host.c"), "-ldl", "-lm"], check=True)
     return exe
 
 

@@ -6,7 +6,8 @@
   type, every parameter with its start value);
 * every platform's binary has the right format and architecture and exports
   the FMI 2.0 co-simulation functions (checked with lief: only linux64 can run
-  here); the Linux binaries need only libc and libm;
+  here); the Linux binaries need only libc and libm, the Windows DLL only the
+  Universal CRT functions of ``build.WIN64_IMPORTS``;
 * the kernel objects reference nothing but C math functions, and the C
   files compute no physics (no math function calls);
 * fmpy's validation and fmu-manipulation-toolbox's ``fmutool -check`` pass.
@@ -151,8 +152,10 @@ def test_binaries_of_every_platform(nat, tmp_path, platform, key):
     assert not [i for i in imports if re.match(r"_?(Py|_Py|NRT_|numba_)", i)]       # nothing of Python
     if fmt == "ELF":
         assert sorted(libs) == ["libc.so.6", "libm.so.6"]
-    elif fmt == "PE":
-        assert all(lib.lower().startswith(("api-ms-win-crt-", "kernel32")) for lib in libs), libs
+    elif fmt == "PE":                             # the Universal CRT only, no MinGW runtime (win64.c)
+        assert set(lib.lower() for lib in libs) <= {f"{dll}.dll" for dll in B.WIN64_IMPORTS}, libs
+        assert set(imports) <= {name for names in B.WIN64_IMPORTS.values() for name in names}, imports
+        assert _lief(path).optional_header.addressof_entrypoint != 0
     else:
         assert [lib for lib in libs if not lib.startswith("@rpath/")] == ["/usr/lib/libSystem.B.dylib"]
         b = _lief(path)
@@ -186,7 +189,7 @@ def test_kernel_objects_reference_only_c_math(nat):
 def test_c_files_compute_no_physics():
     """The glue and model files call no math function: the formulas are the kernels'."""
     calls = re.compile(r"\b(exp|log|log1p|sqrt|pow|hypot|atan2|a?sin|a?cos|a?tan|expm1|fma)\s*\(")
-    for name in ("glue.c", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c"):
+    for name in ("glue.c", "contact.c", "frictioncontact2d.h", "frictioncontact3d.h", "oscillator.c", "win64.c", "glue.h"):
         text = re.sub(r"/\*.*?\*/", "", (NATIVE / name).read_text(), flags=re.S)
         assert not calls.findall(text), (name, calls.findall(text))
 

@@ -19,12 +19,18 @@
  *       us per fmi2Instantiate + fmi2SetupExperiment + initialization + fmi2FreeInstance.
  *   host bench-pair CDIR CID CGUID ODIR OID OGUID NSTEPS
  *       us per coupled Jacobi step of the pair.
+ *   host drive DIR ID GUID NSTEPS IN_VRS OUT_VRS
+ *       any of the FMUs alone, default parameters, steps of 1/520 s: the inputs IN_VRS
+ *       (comma-separated value references) are 0.3 cos(2 pi 1.3 t + k) for the k-th;
+ *       prints one line per step: t and the outputs OUT_VRS (%.17g).
+ *
+ * The same source builds for Windows (LoadLibrary for dlopen, binaries/win64/ID.dll;
+ * python -m ziglang cc -target x86_64-windows-gnu ... and Wine: docs/native.md).
  *
  * A pythonfmu FMU needs its interpreter: pass --preload LIBPYTHON first (dlopen
  * with RTLD_GLOBAL before the FMU) and set PYTHONHOME / PYTHONPATH.
  */
 #define _POSIX_C_SOURCE 200809L
-#include <dlfcn.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -33,6 +39,23 @@
 #include <time.h>
 
 #include "fmi2Functions.h"
+
+#ifdef _WIN32
+#include <windows.h>
+#define PLATFORM "win64"
+#define SUFFIX ".dll"
+#define RTLD_NOW 0
+#define RTLD_LOCAL 0
+#define RTLD_GLOBAL 0
+static void *dlopen(const char *path, int flags) { (void)flags; return (void *)LoadLibraryA(path); }
+static void *dlsym(void *lib, const char *name) { return (void *)GetProcAddress((HMODULE)lib, name); }
+static int dlclose(void *lib) { return !FreeLibrary((HMODULE)lib); }
+static const char *dlerror(void) { return "LoadLibrary failed"; }
+#else
+#include <dlfcn.h>
+#define PLATFORM "linux64"
+#define SUFFIX ".so"
+#endif
 
 typedef struct {
     void *lib;
@@ -87,7 +110,7 @@ static void *sym(void *lib, const char *name) {
 
 static void load(FMU *f, const char *dir, const char *id, const char *guid) {
     char path[4096];
-    snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", dir, id);
+    snprintf(path, sizeof path, "%s/binaries/" PLATFORM "/%s" SUFFIX, dir, id);
     f->lib = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (f->lib == NULL) die("dlopen %s: %s", path, dlerror());
     f->instantiate = (fmi2InstantiateTYPE *)sym(f->lib, "fmi2Instantiate");
@@ -118,9 +141,16 @@ static void instantiate(FMU *f, const char *name) {
 }
 
 static double now(void) {
+#ifdef _WIN32
+    LARGE_INTEGER count, rate;
+    QueryPerformanceCounter(&count);
+    QueryPerformanceFrequency(&rate);
+    return (double)count.QuadPart / (double)rate.QuadPart;
+#else
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return ts.tv_sec + 1e-9 * ts.tv_nsec;
+#endif
 }
 
 /* value references of the frictionfmu FMUs (checked by the tests against modelDescription.xml) */
@@ -302,6 +332,46 @@ static int cmd_bench_pair(char **a) {
     return errors ? 1 : 0;
 }
 
+/* comma-separated value references into vr (at most max); returns how many */
+static size_t vr_list(const char *text, fmi2ValueReference *vr, size_t max) {
+    size_t n = 0;
+    char *end;
+    while (*text != '\0') {
+        if (n == max) die("more than %u value references in %s", (unsigned)max, text);
+        vr[n++] = (fmi2ValueReference)strtoul(text, &end, 10);
+        if (end == text || (*end != ',' && *end != '\0')) die("bad value reference list: %s", text);
+        text = *end == ',' ? end + 1 : end;
+    }
+    return n;
+}
+
+static int cmd_drive(char **a) {
+    FMU f;
+    fmi2ValueReference in[16], out[16];
+    double u[16], y[16], h = 1.0 / 520.0;
+    long i, n = atol(a[3]);
+    size_t k, nin = vr_list(a[4], in, 16), nout = vr_list(a[5], out, 16);
+    load(&f, a[0], a[1], a[2]);
+    instantiate(&f, "drive");
+    CHECK(f.setupExperiment(f.c, fmi2False, 0.0, 0.0, fmi2False, 0.0));
+    CHECK(f.enterInit(f.c));
+    CHECK(f.exitInit(f.c));
+    for (i = 0; i < n; i++) {
+        double t = (double)i * h;
+        for (k = 0; k < nin; k++) u[k] = 0.3 * cos(6.283185307179586 * 1.3 * t + (double)k);
+        CHECK(f.setReal(f.c, in, nin, u));
+        CHECK(f.doStep(f.c, t, h, fmi2True));
+        CHECK(f.getReal(f.c, out, nout, y));
+        printf("%.17g", t + h);
+        for (k = 0; k < nout; k++) printf(" %.17g", y[k]);
+        printf("\n");
+    }
+    CHECK(f.terminate(f.c));
+    f.freeInstance(f.c);
+    dlclose(f.lib);
+    return errors ? 1 : 0;
+}
+
 int main(int argc, char **argv) {
     int first = 1;
     if (argc > 3 && strcmp(argv[1], "--preload") == 0) {
@@ -313,6 +383,7 @@ int main(int argc, char **argv) {
     if (argc - first >= 5 && strcmp(argv[first], "bench-contact") == 0) return cmd_bench_contact(argv + first + 1);
     if (argc - first >= 5 && strcmp(argv[first], "bench-init") == 0) return cmd_bench_init(argv + first + 1);
     if (argc - first >= 8 && strcmp(argv[first], "bench-pair") == 0) return cmd_bench_pair(argv + first + 1);
-    fprintf(stderr, "usage: host [--preload LIBPYTHON] cosim|cycles|bench-contact|bench-init|bench-pair ...\n");
+    if (argc - first >= 7 && strcmp(argv[first], "drive") == 0) return cmd_drive(argv + first + 1);
+    fprintf(stderr, "usage: host [--preload LIBPYTHON] cosim|cycles|bench-contact|bench-init|bench-pair|drive ...\n");
     return 2;
 }
