@@ -7,8 +7,8 @@ objects instead of compiling the kernels once more.  The FMUs come from the cach
 of ``fmu_src/native/harness.py`` (``build.build_native_cached``, the same cache as
 ``tests/fmu/test_native_*.py``: ``$FRICTIONFMU_NATIVE_CACHE``, default
 ``~/.cache/frictionfmu/native-build``), built once per source digest, so a session builds at
-most once (77-171 s with a cold Numba cache on 2 cores: a background job, ``_support.background``, starts it
-before the first test) and reruns take no build time.  Without the native toolchain (the
+most once (57-88 s with cold Numba and zig caches on 2 cores: a background job, ``_support.background``,
+starts it before the first test) and reruns take no build time.  Without the native toolchain (the
 ``ziglang`` package) the tests that use them are skipped.
 """
 
@@ -47,7 +47,7 @@ def harness():
 
 @background.job("native", __file__, fixture="native_fmus", rank=-1)     # first: the longest, needed early
 def _native_build_job(ctx):
-    """The session build, started before the first test (77-171 s with a cold Numba cache)."""
+    """The session build, started before the first test (57-88 s with cold Numba and zig caches)."""
     if importlib.util.find_spec("ziglang") is None:
         return None
     return ctx.run([sys.executable, "-c", _BUILD, ROOT / "fmu_src" / "native" / "harness.py"], cwd=ROOT)
