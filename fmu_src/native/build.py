@@ -257,13 +257,14 @@ def zig_cc(target: str, args: list, cwd: Path) -> None:
 
 
 #: what the win64 DLL imports from the Universal CRT, by API set: the functions of the glue and of the
-#: kernels that zig's compiler_rt does not define (it defines memcpy, memset, sin, cos, exp, log, ...).
+#: kernels that zig's compiler_rt does not define (it defines memcpy, memset, sin, cos, exp, log, ...;
+#: strlen from zig 0.16 on, and a function listed here is the UCRT's whether or not compiler_rt has it).
 #: The DLL links no MinGW runtime (``win64.c``): a function missing here fails the link by name.
 WIN64_IMPORTS = {
     "api-ms-win-crt-heap-l1-1-0": ("calloc", "free", "malloc"),
     "api-ms-win-crt-math-l1-1-0": ("atan2", "expm1", "hypot", "log1p", "pow"),
     "api-ms-win-crt-stdio-l1-1-0": ("__stdio_common_vsprintf",),
-    "api-ms-win-crt-string-l1-1-0": ("strcmp", "strcpy", "strncmp"),
+    "api-ms-win-crt-string-l1-1-0": ("strcmp", "strcpy", "strlen", "strncmp"),
 }
 _CFLAGS = ["-O2", "-std=c99", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werror", "-Wno-unused-parameter"]
 
