@@ -248,12 +248,17 @@ def compile_kernels(out_dir: Path, platforms) -> dict:
     return json.loads((out_dir / "kernels.json").read_text())
 
 
-def zig_cc(target: str, args: list, cwd: Path) -> None:
-    """``python -m ziglang cc -target <target> <args>`` (raises with its output on failure)."""
-    cmd = [sys.executable, "-m", "ziglang", "cc", "-target", target, *args]
+def zig(args: list, cwd: Path) -> None:
+    """``python -m ziglang <args>`` (raises with its output on failure)."""
+    cmd = [sys.executable, "-m", "ziglang", *args]
     proc = subprocess.run(cmd, capture_output=True, text=True, cwd=str(cwd))
     if proc.returncode != 0:
-        raise RuntimeError(f"zig cc failed ({' '.join(cmd)}):\n{proc.stdout}{proc.stderr}")
+        raise RuntimeError(f"zig {args[0]} failed ({' '.join(cmd)}):\n{proc.stdout}{proc.stderr}")
+
+
+def zig_cc(target: str, args: list, cwd: Path) -> None:
+    """``python -m ziglang cc -target <target> <args>`` (raises with its output on failure)."""
+    zig(["cc", "-target", target, *args], cwd)
 
 
 #: what the win64 DLL imports from the Universal CRT, by API set: the functions of the glue and of the
@@ -270,17 +275,15 @@ _CFLAGS = ["-O2", "-std=c99", "-fvisibility=hidden", "-Wall", "-Wextra", "-Werro
 
 
 def win64_import_libraries(folder: Path) -> list:
-    """Import libraries of :data:`WIN64_IMPORTS` in ``folder`` (``zig dlltool`` on generated ``.def`` files)."""
+    """Import libraries of :data:`WIN64_IMPORTS` in ``folder`` (``zig dlltool`` on generated ``.def`` files),
+    made once: a folder that holds them all (the same build's earlier links) is reused."""
+    libs = [folder / f"lib{dll}.a" for dll in WIN64_IMPORTS]
+    if all(lib.is_file() for lib in libs):
+        return libs
     folder.mkdir(parents=True, exist_ok=True)
-    libs = []
-    for dll, names in WIN64_IMPORTS.items():
+    for (dll, names), lib in zip(WIN64_IMPORTS.items(), libs):
         (folder / f"{dll}.def").write_text(f"LIBRARY {dll}.dll\nEXPORTS\n" + "".join(f"{n}\n" for n in names))
-        lib = folder / f"lib{dll}.a"
-        cmd = [sys.executable, "-m", "ziglang", "dlltool", "-m", "i386:x86-64", "-d", f"{dll}.def", "-l", lib.name]
-        proc = subprocess.run(cmd, capture_output=True, text=True, cwd=str(folder))
-        if proc.returncode != 0:
-            raise RuntimeError(f"zig dlltool failed ({' '.join(cmd)}):\n{proc.stdout}{proc.stderr}")
-        libs.append(lib)
+        zig(["dlltool", "-m", "i386:x86-64", "-d", f"{dll}.def", "-l", lib.name], folder)
     return libs
 
 
@@ -298,7 +301,7 @@ def link_library(platform: str, model_c: str, obj: Path, gen: Path, out: Path) -
         for src in [*sources, HERE / "win64.c"]:
             objects.append(out.parent / f"{src.stem}.o")
             zig_cc(target, ["-c", *_CFLAGS, *include, "-o", str(objects[-1]), str(src)], out.parent)
-        imports = win64_import_libraries(out.parent / "imports")
+        imports = win64_import_libraries(gen.parent / "win64-imports")   # one per build: gen's parent
         zig_cc(target, ["-shared", "-O2", "-s", "-nostdlib", "-rtlib=compiler-rt", "-o", str(out),
                         *map(str, objects), str(obj), *map(str, imports)], out.parent)
         return out

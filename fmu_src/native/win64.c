@@ -31,13 +31,9 @@ BOOL WINAPI _DllMainCRTStartup(HINSTANCE instance, DWORD reason, LPVOID reserved
     return DllMainCRTStartup(instance, reason, reserved);
 }
 
-#ifdef _CRT_INTERNAL_PRINTF_STANDARD_ROUNDING
-/* MinGW's __local_stdio_printf_options() default (ucrt___local_stdio_printf_options.c) */
+/* MinGW's printf options (ucrt___local_stdio_printf_options.c; the headers of zig 0.14 and later) */
 static const unsigned __int64 PRINTF_OPTIONS =
     _CRT_INTERNAL_PRINTF_LEGACY_WIDE_SPECIFIERS | _CRT_INTERNAL_PRINTF_STANDARD_ROUNDING;
-#else /* older MinGW headers (zig 0.13): their _CRT_INTERNAL_LOCAL_PRINTF_OPTIONS */
-static const unsigned __int64 PRINTF_OPTIONS = _CRT_INTERNAL_PRINTF_LEGACY_WIDE_SPECIFIERS;
-#endif
 
 int __cdecl vsnprintf(char *restrict buffer, size_t size, const char *restrict format, va_list args) {
     return __stdio_common_vsprintf(PRINTF_OPTIONS | _CRT_INTERNAL_PRINTF_STANDARD_SNPRINTF_BEHAVIOR, buffer, size,

@@ -143,15 +143,15 @@ def _wine_env() -> dict:
 
 
 def _drive(exe, fmu, d, steps, *, wine=None):
-    """``host drive`` of ``fmu`` (unpacked into ``d``): its Real outputs after each step, as an array,
-    and the value references of its inputs and Real outputs."""
+    """``host drive`` of ``fmu`` (unpacked into ``d``): t and its Real outputs after each step, as an
+    array; its model description, the value references of its inputs and its Real output variables."""
     from fmpy import read_model_description
 
     md = read_model_description(str(fmu))
     ins = [v.valueReference for v in md.modelVariables if v.causality == "input"]
-    outs = [v.valueReference for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+    outs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
     cmd = [str(exe), "drive", str(H.extracted(fmu, d)), md.coSimulation.modelIdentifier, md.guid, str(steps),
-           ",".join(map(str, ins)), ",".join(map(str, outs))]
+           ",".join(map(str, ins)), ",".join(str(v.valueReference) for v in outs)]
     proc = subprocess.run(([wine] if wine else []) + cmd, capture_output=True, text=True, timeout=600,
                           env=_wine_env() if wine else {})
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -164,7 +164,8 @@ def test_drive_equals_the_same_calls_from_python(setup, key, tmp_path):
     outputs bit for bit (the inputs are the same doubles: ``0.3 cos(2 pi 1.3 t + k)`` of glibc's cos)."""
     nat, exe, _ = setup
     steps = 600
-    got, md, ins, outs = _drive(exe, nat[key], tmp_path / key, steps)
+    got, _, ins, outs = _drive(exe, nat[key], tmp_path / key, steps)
+    outs = [v.valueReference for v in outs]
     s = H.Slave(nat[key], "drive")
     try:
         s.fmu.setupExperiment(startTime=0.0)
@@ -199,13 +200,13 @@ def test_win64_library_runs_in_wine(setup, tmp_path_factory):
     d = tmp_path_factory.mktemp("wine")
     win_exe = H.compile_host(d, target="x86_64-windows-gnu")
     for key in DRIVE_KEYS:
-        linux, md, _, _ = _drive(exe, nat[key], d / key, 5200)
+        linux, md, _, outs = _drive(exe, nat[key], d / key, 5200)
         win, _, _, _ = _drive(win_exe, nat[key], d / key, 5200, wine=wine)
         assert win.shape == linux.shape
         scale = np.abs(linux).max(axis=0)
         assert (np.abs(win - linux) <= 1e-12 * scale).all(), (key, np.abs(win - linux).max(axis=0))
         if key == "contact3d":                   # the path separates and closes the contact, and slips
-            reals = [v.name for v in md.modelVariables if v.causality == "output" and v.type == "Real"]
+            reals = [v.name for v in outs]
             load = linux[:, 1 + reals.index("normal_load")]
             assert (load == 0).any() and (load > 0).any() and linux[-1, 1 + reals.index("dissipated_energy")] > 0
         proc = subprocess.run([wine, str(win_exe), "cycles", str(d / key), md.coSimulation.modelIdentifier, md.guid,
